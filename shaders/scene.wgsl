@@ -1,0 +1,68 @@
+// inkgraph node `scene`: rasterizes the model once into the G-buffer (DESIGN: Scene /
+// G-buffer). Outputs, each only when a live node reads it: albedo (linear base colour ×
+// texture, alpha = coverage), view-space normal (interpolated vertex normals, turned to the
+// viewer's side of the face), linear view depth, view-space position and a coverage mask.
+#import inkgraph::frame::frame
+#import inkgraph::safe::{safe_normalize, store_color}
+
+struct Material {
+    base_color: vec4<f32>,
+}
+
+@group(1) @binding(0) var<uniform> material: Material;
+@group(1) @binding(1) var base_texture: texture_2d<f32>;
+@group(1) @binding(2) var base_sampler: sampler;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) view_position: vec3<f32>,
+    @location(1) view_normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    let view_from_model = frame.view_from_world * frame.world_from_model;
+    let view = view_from_model * vec4<f32>(v.position, 1.0);
+    var out: VertexOut;
+    out.clip = frame.clip_from_view * view;
+    out.view_position = view.xyz;
+    // The model matrix is a rotation plus translation, so it transforms normals directly.
+    out.view_normal = (view_from_model * vec4<f32>(v.normal, 0.0)).xyz;
+    out.uv = v.uv;
+    return out;
+}
+
+struct GBuffer {
+    @location(0) albedo: vec4<f32>,
+    @location(1) normal: vec4<f32>,
+    @location(2) depth: vec4<f32>,
+    @location(3) position: vec4<f32>,
+    @location(4) mask: vec4<f32>,
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> GBuffer {
+    // The face's geometric normal from screen derivatives, turned toward the viewer. The
+    // shading normal is flipped when it points to the other side, so back faces and
+    // files with inconsistent winding shade like front faces (no reliance on winding).
+    let toward_viewer = select(safe_normalize(-in.view_position, vec3<f32>(0.0, 0.0, 1.0)), vec3<f32>(0.0, 0.0, 1.0), frame.depth_range.z > 0.5);
+    var face = safe_normalize(cross(dpdx(in.view_position), dpdy(in.view_position)), toward_viewer);
+    face = select(face, -face, dot(face, toward_viewer) < 0.0);
+    var n = safe_normalize(in.view_normal, face);
+    n = select(n, -n, dot(n, face) < 0.0);
+    let albedo = material.base_color * textureSample(base_texture, base_sampler, in.uv);
+    var out: GBuffer;
+    out.albedo = store_color(vec4<f32>(albedo.rgb, 1.0));
+    out.normal = vec4<f32>(n, 1.0);
+    out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 1.0);
+    out.position = vec4<f32>(in.view_position, 1.0);
+    out.mask = vec4<f32>(1.0);
+    return out;
+}

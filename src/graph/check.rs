@@ -1,0 +1,394 @@
+//! Turns a parsed [`GraphDocument`] into a checked [`Graph`], or into every problem at
+//! once: unknown kinds, sockets and parameters (with the nearest known name), wrong
+//! socket types, doubly-driven or missing inputs, cycles and out-of-range values.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use super::document::{GraphDocument, FORMAT_VERSION};
+use super::error::Diagnostic;
+use super::params::{check_value, ParamSet};
+use super::spec::Catalog;
+use super::{locate, nearest, Endpoint, Graph, Link, Node};
+
+/// Collects diagnostics with positions looked up in the source text (when there is one).
+struct Report<'a> {
+    source: Option<&'a str>,
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl Report<'_> {
+    fn push(&mut self, node: Option<&str>, position: Option<(usize, usize)>, message: String) {
+        self.diagnostics.push(Diagnostic {
+            position,
+            node: node.map(str::to_string),
+            message,
+        });
+    }
+
+    fn at<F: Fn(&str) -> Option<(usize, usize)>>(&self, find: F) -> Option<(usize, usize)> {
+        self.source.and_then(find)
+    }
+}
+
+/// Checks a document against the node kinds of `catalog`. `source` is the RON text the
+/// document came from, used only to give diagnostics a line:column.
+pub fn check(
+    doc: &GraphDocument,
+    catalog: &dyn Catalog,
+    source: Option<&str>,
+) -> Result<Graph, Vec<Diagnostic>> {
+    let mut report = Report {
+        source,
+        diagnostics: Vec::new(),
+    };
+    if doc.version != FORMAT_VERSION {
+        let pos = report.at(|t| t.find("version").map(|o| locate::line_column(t, o)));
+        report.push(
+            None,
+            pos,
+            format!(
+                "unsupported format version {}: this inkgraph reads version {FORMAT_VERSION}",
+                doc.version
+            ),
+        );
+    }
+
+    let nodes = check_nodes(doc, catalog, &mut report);
+    let links = check_links(doc, &nodes, &mut report);
+    let output = check_output(doc, &nodes, &mut report);
+
+    let graph = Graph {
+        meta: doc.meta.clone(),
+        nodes,
+        links,
+        output,
+    };
+    if let Some(cycle) = find_cycle(&graph) {
+        let pos = report.at(|t| locate::node(t, &cycle[0]));
+        report.push(
+            None,
+            pos,
+            format!("the links form a cycle: {}", cycle.join(" -> ")),
+        );
+    } else if report.diagnostics.is_empty() {
+        check_required_inputs(&graph, &mut report);
+    }
+
+    if report.diagnostics.is_empty() {
+        Ok(graph)
+    } else {
+        Err(report.diagnostics)
+    }
+}
+
+fn check_nodes(
+    doc: &GraphDocument,
+    catalog: &dyn Catalog,
+    report: &mut Report<'_>,
+) -> BTreeMap<String, Node> {
+    let mut nodes = BTreeMap::new();
+    for (id, node_doc) in &doc.nodes {
+        if id.is_empty()
+            || !id
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            let pos = report.at(|t| locate::node(t, id));
+            report.push(
+                Some(id),
+                pos,
+                "node ids may use only letters, digits, `_` and `-`".to_string(),
+            );
+            continue;
+        }
+        let Some(spec) = catalog.spec(&node_doc.kind) else {
+            let hint = nearest(&node_doc.kind, catalog.kinds().into_iter())
+                .map(|n| format!(" (did you mean \"{n}\"?)"))
+                .unwrap_or_default();
+            let pos = report.at(|t| locate::node_field(t, id, "kind"));
+            report.push(
+                Some(id),
+                pos,
+                format!(
+                    "unknown node kind \"{}\"{hint}; `inkgraph nodes` lists them",
+                    node_doc.kind
+                ),
+            );
+            continue;
+        };
+        let mut params = ParamSet::defaults(spec.params);
+        for (name, value) in &node_doc.params {
+            let pos = report.at(|t| locate::param(t, id, name));
+            let Some(param_spec) = spec.param(name) else {
+                let known: Vec<&str> = spec.params.iter().map(|p| p.name).collect();
+                let hint = match nearest(name, known.iter().copied()) {
+                    Some(n) => format!(" (did you mean \"{n}\"?)"),
+                    None if known.is_empty() => " (this kind has no parameters)".to_string(),
+                    None => format!(" (known: {})", known.join(", ")),
+                };
+                report.push(
+                    Some(id),
+                    pos,
+                    format!(
+                        "unknown parameter \"{name}\" for kind \"{}\"{hint}",
+                        spec.kind
+                    ),
+                );
+                continue;
+            };
+            match check_value(param_spec, value) {
+                Ok(v) => params.set(name, v),
+                Err(why) => report.push(Some(id), pos, format!("parameter \"{name}\": {why}")),
+            }
+        }
+        nodes.insert(
+            id.clone(),
+            Node {
+                id: id.clone(),
+                spec,
+                params,
+                pos: node_doc.pos,
+            },
+        );
+    }
+    nodes
+}
+
+/// Parses `node.socket` and checks that the node exists (it may have been rejected
+/// above, in which case the caller stays quiet to avoid repeating the same problem).
+fn parse_endpoint(text: &str) -> Result<Endpoint, String> {
+    let (node, socket) = text
+        .trim()
+        .split_once('.')
+        .ok_or_else(|| format!("\"{text}\" is not `node.socket`"))?;
+    if node.is_empty() || socket.is_empty() || socket.contains('.') {
+        return Err(format!("\"{text}\" is not `node.socket`"));
+    }
+    Ok(Endpoint {
+        node: node.to_string(),
+        socket: socket.to_string(),
+    })
+}
+
+fn check_links(
+    doc: &GraphDocument,
+    nodes: &BTreeMap<String, Node>,
+    report: &mut Report<'_>,
+) -> Vec<Link> {
+    let mut links: Vec<Link> = Vec::new();
+    for text in &doc.links {
+        let pos = report.at(|t| locate::literal(t, text));
+        let Some((from, to)) = text.split_once("->") else {
+            report.push(
+                None,
+                pos,
+                format!("link \"{text}\" is not `from_node.socket -> to_node.socket`"),
+            );
+            continue;
+        };
+        let (from, to) = match (parse_endpoint(from), parse_endpoint(to)) {
+            (Ok(f), Ok(t)) => (f, t),
+            (Err(e), _) | (_, Err(e)) => {
+                report.push(None, pos, format!("link \"{text}\": {e}"));
+                continue;
+            }
+        };
+        let Some(from_ty) = socket_type(&from, nodes, false, doc, report, pos, text) else {
+            continue;
+        };
+        let Some(to_ty) = socket_type(&to, nodes, true, doc, report, pos, text) else {
+            continue;
+        };
+        if from_ty != to_ty {
+            report.push(
+                Some(&to.node),
+                pos,
+                format!(
+                    "link \"{text}\": wrong socket type: {} is {from_ty} but {} expects {to_ty}",
+                    from.socket, to.socket
+                ),
+            );
+            continue;
+        }
+        if let Some(other) = links.iter().find(|l| l.to == to) {
+            report.push(
+                Some(&to.node),
+                pos,
+                format!(
+                    "input \"{}\" is driven twice: by {} and by {}",
+                    to.socket, other.from, from
+                ),
+            );
+            continue;
+        }
+        links.push(Link { from, to });
+    }
+    links
+}
+
+/// The type of a link end, or a diagnostic for an unknown node or socket.
+fn socket_type(
+    end: &Endpoint,
+    nodes: &BTreeMap<String, Node>,
+    is_input: bool,
+    doc: &GraphDocument,
+    report: &mut Report<'_>,
+    pos: Option<(usize, usize)>,
+    link_text: &str,
+) -> Option<super::SocketType> {
+    let Some(node) = nodes.get(&end.node) else {
+        if !doc.nodes.contains_key(&end.node) {
+            let hint = nearest(&end.node, nodes.keys().map(String::as_str))
+                .map(|n| format!(" (did you mean \"{n}\"?)"))
+                .unwrap_or_default();
+            report.push(
+                None,
+                pos,
+                format!("link \"{link_text}\": no node \"{}\"{hint}", end.node),
+            );
+        }
+        return None;
+    };
+    let (sockets, what) = if is_input {
+        (node.spec.inputs, "input")
+    } else {
+        (node.spec.outputs, "output")
+    };
+    match sockets.iter().find(|s| s.name == end.socket) {
+        Some(s) => Some(s.ty),
+        None => {
+            let names: Vec<&str> = sockets.iter().map(|s| s.name).collect();
+            let hint = match nearest(&end.socket, names.iter().copied()) {
+                Some(n) => format!(" (did you mean \"{n}\"?)"),
+                None if names.is_empty() => format!(" (it has no {what}s)"),
+                None => format!(" (its {what}s: {})", names.join(", ")),
+            };
+            report.push(
+                Some(&end.node),
+                pos,
+                format!(
+                    "link \"{link_text}\": kind \"{}\" has no {what} socket \"{}\"{hint}",
+                    node.spec.kind, end.socket
+                ),
+            );
+            None
+        }
+    }
+}
+
+fn check_output(
+    doc: &GraphDocument,
+    nodes: &BTreeMap<String, Node>,
+    report: &mut Report<'_>,
+) -> Endpoint {
+    let pos = report.at(|t| t.find("output").map(|o| locate::line_column(t, o)));
+    let end = match parse_endpoint(&doc.output) {
+        Ok(end) => end,
+        Err(e) => {
+            report.push(None, pos, format!("output: {e}"));
+            return Endpoint {
+                node: String::new(),
+                socket: String::new(),
+            };
+        }
+    };
+    if let Some(node) = nodes.get(&end.node) {
+        if node.spec.output(&end.socket).is_none() {
+            let names: Vec<&str> = node.spec.outputs.iter().map(|s| s.name).collect();
+            report.push(
+                Some(&end.node),
+                pos,
+                format!(
+                    "output: kind \"{}\" has no output socket \"{}\" (its outputs: {})",
+                    node.spec.kind,
+                    end.socket,
+                    names.join(", ")
+                ),
+            );
+        } else if node.spec.output(&end.socket).map(|s| s.ty) == Some(super::SocketType::ShadowMap)
+        {
+            report.push(
+                Some(&end.node),
+                pos,
+                "output: a ShadowMap cannot be shown as an image".to_string(),
+            );
+        }
+    } else if !doc.nodes.contains_key(&end.node) {
+        let hint = nearest(&end.node, nodes.keys().map(String::as_str))
+            .map(|n| format!(" (did you mean \"{n}\"?)"))
+            .unwrap_or_default();
+        report.push(None, pos, format!("output: no node \"{}\"{hint}", end.node));
+    }
+    end
+}
+
+/// A cycle as node ids, first repeated at the end, or `None`.
+fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        Unseen,
+        OnStack,
+        Done,
+    }
+    fn visit<'a>(
+        id: &'a str,
+        graph: &'a Graph,
+        marks: &mut BTreeMap<&'a str, Mark>,
+        stack: &mut Vec<&'a str>,
+    ) -> Option<Vec<String>> {
+        marks.insert(id, Mark::OnStack);
+        stack.push(id);
+        for link in graph.links.iter().filter(|l| l.from.node == id) {
+            let next = link.to.node.as_str();
+            match marks.get(next).copied().unwrap_or(Mark::Unseen) {
+                Mark::OnStack => {
+                    let start = stack.iter().position(|n| *n == next).unwrap_or(0);
+                    let mut cycle: Vec<String> =
+                        stack[start..].iter().map(|s| s.to_string()).collect();
+                    cycle.push(next.to_string());
+                    return Some(cycle);
+                }
+                Mark::Unseen => {
+                    if let Some(c) = visit(next, graph, marks, stack) {
+                        return Some(c);
+                    }
+                }
+                Mark::Done => {}
+            }
+        }
+        stack.pop();
+        marks.insert(id, Mark::Done);
+        None
+    }
+    let mut marks = BTreeMap::new();
+    for id in graph.nodes.keys() {
+        if marks.get(id.as_str()).copied().unwrap_or(Mark::Unseen) == Mark::Unseen {
+            if let Some(c) = visit(id, graph, &mut marks, &mut Vec::new()) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+/// Required inputs must be connected on every node that feeds the output; a node that
+/// is not live may be half-wired (as in an editor session) without failing the render.
+fn check_required_inputs(graph: &Graph, report: &mut Report<'_>) {
+    let live: BTreeSet<String> = graph.live_nodes();
+    for id in &live {
+        let node = &graph.nodes[id];
+        for input in node.spec.inputs.iter().filter(|s| !s.optional) {
+            if graph.source_of(id, input.name).is_none() {
+                let pos = report.at(|t| locate::node(t, id));
+                report.push(
+                    Some(id),
+                    pos,
+                    format!(
+                        "required input \"{}\" ({}) is not connected: link a {} output to \"{id}.{}\"",
+                        input.name, input.ty, input.ty, input.name
+                    ),
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,126 @@
+//! The graph file as it is saved: RON, versioned, diff-friendly. These are the only types
+//! in the crate that derive serde; everything else works on the checked [`super::Graph`].
+//!
+//! Maps are `BTreeMap`s so keys are always written in the same (sorted) order, and a
+//! save → load → save is byte-identical.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// The format version this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A whole graph file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraphDocument {
+    /// File format version; only [`FORMAT_VERSION`] is accepted.
+    pub version: u32,
+    /// Name and description shown in the editor and the gallery.
+    #[serde(default)]
+    pub meta: Meta,
+    /// Node instances by id. Ids are stable names (`"outline"`), never indices.
+    pub nodes: BTreeMap<String, NodeDocument>,
+    /// Links written `"from_node.socket -> to_node.socket"`.
+    #[serde(default)]
+    pub links: Vec<String>,
+    /// The socket whose texture is the image, written `"node.socket"`.
+    pub output: String,
+}
+
+/// Graph metadata.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Meta {
+    /// Short display name.
+    #[serde(default)]
+    pub name: String,
+    /// What the look is for.
+    #[serde(default)]
+    pub description: String,
+}
+
+/// One node instance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeDocument {
+    /// The node kind (snake_case), e.g. `"lighting"`.
+    pub kind: String,
+    /// Editor position of the node's top-left corner.
+    #[serde(default)]
+    pub pos: (f32, f32),
+    /// Parameter values that differ from (or restate) the kind's defaults.
+    #[serde(default)]
+    pub params: BTreeMap<String, ParamValue>,
+}
+
+/// A parameter value as written in the file; its meaning is checked against the kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParamValue {
+    /// `true` / `false`.
+    Bool(bool),
+    /// A number written without a fraction, e.g. `3`.
+    Int(i64),
+    /// A number with a fraction, e.g. `0.5`.
+    Float(f64),
+    /// A choice name or a path, e.g. `"pcf3"`.
+    Text(String),
+    /// A vector, e.g. `[0.0, 1.0, 0.5]`.
+    List(Vec<f64>),
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Bool(b) => write!(f, "{b}"),
+            ParamValue::Int(i) => write!(f, "{i}"),
+            ParamValue::Float(x) => write!(f, "{x:?}"),
+            ParamValue::Text(s) => write!(f, "\"{s}\""),
+            ParamValue::List(v) => {
+                let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+                write!(f, "[{}]", items.join(", "))
+            }
+        }
+    }
+}
+
+/// A syntax error with its 1-based position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SyntaxError {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What the parser expected.
+    pub message: String,
+}
+
+impl GraphDocument {
+    /// Parses RON text. Only syntax and shape are checked here; meaning is checked by
+    /// [`super::check`].
+    pub fn from_ron(text: &str) -> Result<Self, SyntaxError> {
+        ron::Options::default()
+            .from_str(text)
+            .map_err(|e: ron::error::SpannedError| SyntaxError {
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })
+    }
+
+    /// Writes the canonical RON form (4-space indent, sorted keys, trailing newline).
+    pub fn to_ron(&self) -> String {
+        let config = ron::ser::PrettyConfig::new()
+            .indentor("    ".to_string())
+            .struct_names(false)
+            .separate_tuple_members(false)
+            .enumerate_arrays(false)
+            .escape_strings(false);
+        let mut text = ron::ser::to_string_pretty(self, config)
+            .expect("a GraphDocument always serialises: it holds only strings, numbers and maps");
+        text.push('\n');
+        text
+    }
+}

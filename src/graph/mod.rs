@@ -1,0 +1,227 @@
+//! The graph model: the RON document, the node declarations it is checked against, and
+//! the checked [`Graph`] the planner consumes.
+//!
+//! Invariant: this module knows nothing of wgpu, egui or node implementations; it gets
+//! the node kinds through the [`Catalog`] trait.
+
+mod check;
+mod document;
+mod error;
+mod locate;
+mod params;
+mod spec;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt;
+use std::path::Path;
+
+pub use check::check;
+pub use document::{GraphDocument, Meta, NodeDocument, ParamValue, SyntaxError, FORMAT_VERSION};
+pub use error::{Diagnostic, GraphError};
+pub use params::{check_value, default_value, to_document_value, ParamSet, Value};
+pub use spec::{quoted_list, Catalog, NodeSpec, ParamSpec, ParamType, SocketSpec, SocketType};
+
+/// A socket of a node instance: `node.socket`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Endpoint {
+    /// Node id.
+    pub node: String,
+    /// Socket name.
+    pub socket: String,
+}
+
+impl fmt::Display for Endpoint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}", self.node, self.socket)
+    }
+}
+
+/// A checked link from an output socket to an input socket of the same type.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Link {
+    /// The output end.
+    pub from: Endpoint,
+    /// The input end.
+    pub to: Endpoint,
+}
+
+/// A checked node instance.
+#[derive(Clone, Debug)]
+pub struct Node {
+    /// Stable id.
+    pub id: String,
+    /// Its kind's declaration.
+    pub spec: &'static NodeSpec,
+    /// Every parameter, defaults filled in, ranges checked.
+    pub params: ParamSet,
+    /// Editor position.
+    pub pos: (f32, f32),
+}
+
+/// A graph whose names, types, ranges and acyclicity have been checked.
+#[derive(Clone, Debug)]
+pub struct Graph {
+    /// Name and description.
+    pub meta: Meta,
+    /// Node instances by id.
+    pub nodes: BTreeMap<String, Node>,
+    /// Links, each input driven at most once.
+    pub links: Vec<Link>,
+    /// The socket shown as the image.
+    pub output: Endpoint,
+}
+
+impl Graph {
+    /// The output socket that drives `node.input`, if connected.
+    pub fn source_of(&self, node: &str, input: &str) -> Option<&Endpoint> {
+        self.links
+            .iter()
+            .find(|l| l.to.node == node && l.to.socket == input)
+            .map(|l| &l.from)
+    }
+
+    /// Ids of the nodes the output depends on (the output node included).
+    pub fn live_nodes(&self) -> BTreeSet<String> {
+        let mut live = BTreeSet::new();
+        let mut todo = vec![self.output.node.clone()];
+        while let Some(id) = todo.pop() {
+            if self.nodes.contains_key(&id) && live.insert(id.clone()) {
+                todo.extend(
+                    self.links
+                        .iter()
+                        .filter(|l| l.to.node == id)
+                        .map(|l| l.from.node.clone()),
+                );
+            }
+        }
+        live
+    }
+
+    /// Sets one parameter from its written form (`--set node.param=value`), checked like
+    /// the file's values.
+    pub fn set_param(&mut self, node: &str, param: &str, text: &str) -> Result<(), String> {
+        let ids: Vec<&str> = self.nodes.keys().map(String::as_str).collect();
+        let hint = nearest(node, ids.iter().copied()).map(|n| format!(" (did you mean \"{n}\"?)"));
+        let Some(n) = self.nodes.get_mut(node) else {
+            return Err(format!("no node \"{node}\"{}", hint.unwrap_or_default()));
+        };
+        let Some(spec) = n.spec.param(param) else {
+            let names: Vec<&str> = n.spec.params.iter().map(|p| p.name).collect();
+            let hint = nearest(param, names.iter().copied())
+                .map(|x| format!(" (did you mean \"{x}\"?)"))
+                .unwrap_or_else(|| format!(" (known: {})", names.join(", ")));
+            return Err(format!(
+                "node \"{node}\" ({}) has no parameter \"{param}\"{hint}",
+                n.spec.kind
+            ));
+        };
+        // Bare words are accepted for choices and paths: `--set shadow.filter=pcf3`.
+        let value = ron::from_str::<ParamValue>(text)
+            .ok()
+            .filter(|v| !matches!(v, ParamValue::Text(_)) || text.trim_start().starts_with('"'))
+            .unwrap_or_else(|| ParamValue::Text(text.to_string()));
+        let value = match (&spec.ty, value) {
+            (ParamType::Vec3 { .. }, ParamValue::Text(t)) => {
+                parse_list(&t).unwrap_or(ParamValue::Text(t))
+            }
+            (_, v) => v,
+        };
+        let checked = check_value(spec, &value).map_err(|e| format!("{node}.{param}: {e}"))?;
+        n.params.set(param, checked);
+        Ok(())
+    }
+
+    /// The document form of this graph (for saving after an edit).
+    pub fn to_document(&self) -> GraphDocument {
+        let nodes = self
+            .nodes
+            .values()
+            .map(|n| {
+                let params = n
+                    .params
+                    .iter()
+                    .filter(|(name, value)| {
+                        n.spec.param(name).map(|s| default_value(&s.ty)) != Some((*value).clone())
+                    })
+                    .map(|(name, value)| (name.to_string(), to_document_value(value)))
+                    .collect();
+                (
+                    n.id.clone(),
+                    NodeDocument {
+                        kind: n.spec.kind.to_string(),
+                        pos: n.pos,
+                        params,
+                    },
+                )
+            })
+            .collect();
+        GraphDocument {
+            version: FORMAT_VERSION,
+            meta: self.meta.clone(),
+            nodes,
+            links: self
+                .links
+                .iter()
+                .map(|l| format!("{} -> {}", l.from, l.to))
+                .collect(),
+            output: self.output.to_string(),
+        }
+    }
+}
+
+/// `1,2,3` (as typed on a command line) as a list value.
+fn parse_list(text: &str) -> Option<ParamValue> {
+    let items: Result<Vec<f64>, _> = text.split(',').map(|s| s.trim().parse::<f64>()).collect();
+    items.ok().map(ParamValue::List)
+}
+
+/// The known name closest to `name`, if it is close enough to be a likely typo.
+pub fn nearest<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    known
+        .map(|k| (strsim::levenshtein(name, k), k))
+        .filter(|(d, k)| *d <= (k.len().max(name.len()) / 3).max(2))
+        .min()
+        .map(|(_, k)| k)
+}
+
+/// Parses and checks graph text; `path` is only used to name the file in errors.
+pub fn load_str(text: &str, path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError> {
+    if text.trim().is_empty() {
+        return Err(GraphError::Syntax {
+            path: path.to_path_buf(),
+            line: 1,
+            column: 1,
+            message: "the file is empty: expected a graph `(version: 1, nodes: { ... }, links: [ ... ], output: \"node.socket\")`".to_string(),
+        });
+    }
+    let doc = GraphDocument::from_ron(text).map_err(|e| GraphError::Syntax {
+        path: path.to_path_buf(),
+        line: e.line,
+        column: e.column,
+        message: e.message,
+    })?;
+    check(&doc, catalog, Some(text)).map_err(|diagnostics| GraphError::Invalid {
+        path: path.to_path_buf(),
+        diagnostics,
+    })
+}
+
+/// Reads, parses and checks a graph file.
+pub fn load_file(path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError> {
+    let bytes = std::fs::read(path).map_err(|source| GraphError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let valid = std::str::from_utf8(&e.as_bytes()[..offset]).unwrap_or_default();
+        let (line, column) = locate::line_column(valid, offset);
+        GraphError::NotText {
+            path: path.to_path_buf(),
+            line,
+            column,
+            offset,
+        }
+    })?;
+    load_str(&text, path, catalog)
+}

@@ -1,0 +1,226 @@
+//! Node declarations: what a node kind offers (typed sockets, typed parameters with
+//! defaults and valid ranges, a one-line doc each). Plain data so that the graph checker,
+//! the planner, the CLI's `nodes` listing and the editor all read the same facts; nothing
+//! here knows about wgpu.
+
+use std::fmt;
+
+/// The type carried by a socket. A link is legal only between sockets of the same type.
+///
+/// Each type has one texture format at run time (chosen by the runtime, not here), so a
+/// node never has to guess how to read its input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SocketType {
+    /// Linear HDR RGBA colour; alpha is coverage.
+    Color,
+    /// Linear view-space depth (distance along the view axis), background = far plane.
+    Depth,
+    /// View-space unit normal in xyz, coverage in w.
+    Normal,
+    /// View-space position in xyz, coverage in w.
+    Position,
+    /// Per-pixel light intensities: diffuse cosine, specular, rim, shadow factor.
+    LightTerms,
+    /// Single-channel coverage or ink (1 = model / line, 0 = empty).
+    Mask,
+    /// Screen-space light visibility (1 lit, 0 in shadow) looked up in a light-view depth
+    /// map: the shadow map's result, read by lighting.
+    ShadowMap,
+}
+
+impl SocketType {
+    /// Lower-case name used in messages and docs.
+    pub fn name(self) -> &'static str {
+        match self {
+            SocketType::Color => "Color",
+            SocketType::Depth => "Depth",
+            SocketType::Normal => "Normal",
+            SocketType::Position => "Position",
+            SocketType::LightTerms => "LightTerms",
+            SocketType::Mask => "Mask",
+            SocketType::ShadowMap => "ShadowMap",
+        }
+    }
+}
+
+impl fmt::Display for SocketType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One input or output of a node kind.
+#[derive(Clone, Copy, Debug)]
+pub struct SocketSpec {
+    /// Socket name, unique among the kind's inputs (or outputs); used in links.
+    pub name: &'static str,
+    /// What flows through it.
+    pub ty: SocketType,
+    /// An input that may stay unconnected (the node then behaves as documented).
+    pub optional: bool,
+    /// One line for the node listing.
+    pub doc: &'static str,
+}
+
+impl SocketSpec {
+    /// A socket that must be connected when the node is live.
+    pub const fn required(name: &'static str, ty: SocketType, doc: &'static str) -> Self {
+        SocketSpec {
+            name,
+            ty,
+            optional: false,
+            doc,
+        }
+    }
+
+    /// An input that may be left unconnected.
+    pub const fn optional(name: &'static str, ty: SocketType, doc: &'static str) -> Self {
+        SocketSpec {
+            name,
+            ty,
+            optional: true,
+            doc,
+        }
+    }
+}
+
+/// The type, default and valid range of a parameter.
+#[derive(Clone, Copy, Debug)]
+pub enum ParamType {
+    /// A real number in `[min, max]` (or `(min, max]` when `min_exclusive`).
+    Float {
+        default: f32,
+        min: f32,
+        max: f32,
+        min_exclusive: bool,
+    },
+    /// An integer in `[min, max]`.
+    Int { default: i32, min: i32, max: i32 },
+    /// On or off.
+    Bool { default: bool },
+    /// One of a fixed list of names.
+    Choice {
+        default: &'static str,
+        options: &'static [&'static str],
+    },
+    /// Three numbers, each in `[min, max]` (a colour, a direction, Euler angles).
+    Vec3 {
+        default: [f32; 3],
+        min: f32,
+        max: f32,
+    },
+    /// A file path (relative to the graph file); empty means "none, use the built-in".
+    Path,
+}
+
+impl ParamType {
+    /// A float parameter with an inclusive range.
+    pub const fn float(default: f32, min: f32, max: f32) -> Self {
+        ParamType::Float {
+            default,
+            min,
+            max,
+            min_exclusive: false,
+        }
+    }
+
+    /// Human-readable type name and valid range, e.g. `float in [0, 1]`.
+    pub fn describe(&self) -> String {
+        match self {
+            ParamType::Float {
+                min,
+                max,
+                min_exclusive,
+                ..
+            } => {
+                let open = if *min_exclusive { "(" } else { "[" };
+                format!("float in {open}{min}, {max}]")
+            }
+            ParamType::Int { min, max, .. } => format!("integer in [{min}, {max}]"),
+            ParamType::Bool { .. } => "true or false".to_string(),
+            ParamType::Choice { options, .. } => format!("one of {}", quoted_list(options)),
+            ParamType::Vec3 { min, max, .. } => {
+                format!("three floats [x, y, z], each in [{min}, {max}]")
+            }
+            ParamType::Path => "a file path string (\"\" = built-in)".to_string(),
+        }
+    }
+
+    /// The default, formatted as it would be written in RON.
+    pub fn default_text(&self) -> String {
+        match self {
+            ParamType::Float { default, .. } => format!("{default:?}"),
+            ParamType::Int { default, .. } => default.to_string(),
+            ParamType::Bool { default } => default.to_string(),
+            ParamType::Choice { default, .. } => format!("\"{default}\""),
+            ParamType::Vec3 { default, .. } => {
+                format!("[{:?}, {:?}, {:?}]", default[0], default[1], default[2])
+            }
+            ParamType::Path => "\"\"".to_string(),
+        }
+    }
+}
+
+/// `"a", "b", "c"` for messages.
+pub fn quoted_list(items: &[&str]) -> String {
+    items
+        .iter()
+        .map(|s| format!("\"{s}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One parameter of a node kind.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamSpec {
+    /// Name used in RON and on the command line (`--set node.name=value`).
+    pub name: &'static str,
+    /// Type, default and range.
+    pub ty: ParamType,
+    /// One line: what it does and, for accuracy knobs, what it costs.
+    pub doc: &'static str,
+}
+
+/// Everything a node kind declares, as data.
+#[derive(Debug)]
+pub struct NodeSpec {
+    /// snake_case kind name, also its name in RON and its shader's file stem.
+    pub kind: &'static str,
+    /// One paragraph: the technique, the paper section or reference.
+    pub doc: &'static str,
+    /// Inputs in binding order.
+    pub inputs: &'static [SocketSpec],
+    /// Outputs in render-target order.
+    pub outputs: &'static [SocketSpec],
+    /// Parameters in uniform order.
+    pub params: &'static [ParamSpec],
+    /// When the parameters make the node the identity, the (input, output) pair that is
+    /// passed through instead of running the pass.
+    pub bypass: Option<fn(&super::ParamSet) -> Option<(&'static str, &'static str)>>,
+}
+
+impl NodeSpec {
+    /// The input socket with this name.
+    pub fn input(&self, name: &str) -> Option<&SocketSpec> {
+        self.inputs.iter().find(|s| s.name == name)
+    }
+
+    /// The output socket with this name.
+    pub fn output(&self, name: &str) -> Option<&SocketSpec> {
+        self.outputs.iter().find(|s| s.name == name)
+    }
+
+    /// The parameter with this name.
+    pub fn param(&self, name: &str) -> Option<&ParamSpec> {
+        self.params.iter().find(|p| p.name == name)
+    }
+}
+
+/// The set of node kinds a graph may use. The graph layer receives it from the caller
+/// (the runtime's registry), so it never depends on node implementations.
+pub trait Catalog {
+    /// The declaration of `kind`, if it exists.
+    fn spec(&self, kind: &str) -> Option<&'static NodeSpec>;
+    /// All kind names, for "did you mean" suggestions and listings.
+    fn kinds(&self) -> Vec<&'static str>;
+}

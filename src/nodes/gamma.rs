@@ -1,0 +1,50 @@
+//! `gamma`: display encoding, the last step of the paper's pipeline (§2): `pow(c, 1/γ)`
+//! with γ = 2.2, or the exact sRGB curve. Bypassed when it would be the identity
+//! (power mode with γ = 1).
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `gamma` kind.
+pub struct Gamma;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "gamma",
+    doc: "Encodes linear colour for the display: pow(c, 1/gamma) as in the paper (§2), or the exact sRGB curve.",
+    inputs: &[SocketSpec::required("color", SocketType::Color, "linear colour")],
+    outputs: &[SocketSpec::required("color", SocketType::Color, "display-encoded colour")],
+    params: &[
+        ParamSpec {
+            name: "mode",
+            ty: ParamType::Choice { default: "power", options: &["power", "srgb"] },
+            doc: "power: pow(c, 1/gamma) (the paper); srgb: the exact piecewise sRGB curve",
+        },
+        ParamSpec { name: "gamma", ty: ParamType::float(2.2, 1.0, 3.0), doc: "display gamma of the power mode" },
+    ],
+    bypass: Some(|p| (p.choice("mode") == "power" && p.f32("gamma") == 1.0).then_some(("color", "color"))),
+};
+
+/// Mirrors `Params` in `shaders/gamma.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    settings: [f32; 4],
+}
+
+impl NodeKind for Gamma {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/gamma.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        let srgb = if p.choice("mode") == "srgb" { 1.0 } else { 0.0 };
+        bytemuck::bytes_of(&Params {
+            settings: [p.f32("gamma"), srgb, 0.0, 0.0],
+        })
+        .to_vec()
+    }
+}

@@ -1,0 +1,74 @@
+//! `lighting`: the paper's light model (§2) on the G-buffer: diffuse, Blinn-Phong
+//! specular, ambient (0.3 × albedo by default), fresnel rim multiplied by the diffuse
+//! term, and shadow from an optional ShadowMap input. Outputs the composed colour and
+//! the light terms apart from albedo, so cel shading and tone mapping act on the right
+//! parts.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `lighting` kind.
+pub struct Lighting;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "lighting",
+    doc: "Diffuse, Blinn-Phong specular, ambient and fresnel rim light (paper §2), shadowed by an optional shadow input.",
+    inputs: &[
+        SocketSpec::required("albedo", SocketType::Color, "linear surface colour"),
+        SocketSpec::required("normal", SocketType::Normal, "view-space normal"),
+        SocketSpec::required("position", SocketType::Position, "view-space position"),
+        SocketSpec::optional("shadow", SocketType::ShadowMap, "light visibility; unconnected = fully lit"),
+    ],
+    outputs: &[
+        SocketSpec::required("color", SocketType::Color, "ambient + diffuse + specular + rim, linear HDR"),
+        SocketSpec::required("terms", SocketType::LightTerms, "diffuse, specular, rim intensities and ambient factor"),
+    ],
+    params: &[
+        ParamSpec { name: "ambient", ty: ParamType::float(0.3, 0.0, 1.0), doc: "ambient = this × albedo (the paper: 0.3)" },
+        ParamSpec {
+            name: "specular_exponent",
+            ty: ParamType::float(32.0, 0.0, 10000.0),
+            doc: "Blinn-Phong exponent: larger = smaller, sharper highlights",
+        },
+        ParamSpec { name: "specular_strength", ty: ParamType::float(1.0, 0.0, 10.0), doc: "specular intensity (white light)" },
+        ParamSpec { name: "rim_strength", ty: ParamType::float(1.0, 0.0, 10.0), doc: "fresnel rim (1 - v·n) intensity" },
+        ParamSpec {
+            name: "background",
+            ty: ParamType::Vec3 { default: [0.55, 0.6, 0.66], min: 0.0, max: 1000.0 },
+            doc: "linear colour where no model covers the pixel",
+        },
+    ],
+    bypass: None,
+};
+
+/// Mirrors `Params` in `shaders/lighting.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    light: [f32; 4],
+    background: [f32; 4],
+}
+
+impl NodeKind for Lighting {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/lighting.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        let [r, g, b] = p.vec3("background");
+        bytemuck::bytes_of(&Params {
+            light: [
+                p.f32("ambient"),
+                p.f32("specular_exponent"),
+                p.f32("specular_strength"),
+                p.f32("rim_strength"),
+            ],
+            background: [r, g, b, 0.0],
+        })
+        .to_vec()
+    }
+}

@@ -1,0 +1,287 @@
+//! `scene`: the G-buffer pass and the owner of the camera and light (DESIGN: Scene /
+//! G-buffer, Camera). Rasterizes the model once into albedo, normal, linear depth,
+//! position and coverage; only the targets that live nodes read are rendered.
+
+use glam::{Mat4, Vec3, Vec4};
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::{
+    color_targets, size_vec, FrameUniforms, GpuScene, NodeKind, PassContext, PipelineKey,
+    RuntimeError,
+};
+use crate::scene::{frame, key_light, CameraMode, CameraSetup, Model};
+
+/// The `scene` kind.
+pub struct Scene;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "scene",
+    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage) and sets the camera and the directional light.",
+    inputs: &[],
+    outputs: &[
+        SocketSpec::required("albedo", SocketType::Color, "linear base colour × texture; alpha = coverage"),
+        SocketSpec::required("normal", SocketType::Normal, "view-space normal (interpolated vertex normals)"),
+        SocketSpec::required("depth", SocketType::Depth, "linear view depth; background = far plane"),
+        SocketSpec::required("position", SocketType::Position, "view-space position"),
+        SocketSpec::required("mask", SocketType::Mask, "1 where the model covers the pixel"),
+    ],
+    params: &[
+        ParamSpec {
+            name: "camera",
+            ty: ParamType::Choice { default: "iso", options: &["iso", "ortho", "perspective", "file"] },
+            doc: "iso: the paper's isometric view; ortho: front view; perspective; file: the model file's first camera",
+        },
+        ParamSpec {
+            name: "rotate",
+            ty: ParamType::Vec3 { default: [0.0, 0.0, 0.0], min: -360.0, max: 360.0 },
+            doc: "model rotation in degrees, Euler X then Y then Z, about the model's centre",
+        },
+        ParamSpec { name: "fov", ty: ParamType::float(40.0, 5.0, 120.0), doc: "vertical field of view (degrees) of the perspective camera" },
+        ParamSpec {
+            name: "translate",
+            ty: ParamType::Vec3 { default: [0.0, 0.0, 0.0], min: -10.0, max: 10.0 },
+            doc: "model offset along the camera's right, up and back axes, in model radii",
+        },
+        ParamSpec {
+            name: "light",
+            ty: ParamType::Choice { default: "auto", options: &["auto", "custom"] },
+            doc: "auto: the file's directional light, else a fixed key light; custom: light_direction and light_color",
+        },
+        ParamSpec {
+            name: "light_direction",
+            ty: ParamType::Vec3 { default: [-0.4, 0.8, 0.45], min: -1.0, max: 1.0 },
+            doc: "world-space direction toward the light (custom light; need not be unit length, must not be zero)",
+        },
+        ParamSpec {
+            name: "light_color",
+            ty: ParamType::Vec3 { default: [1.0, 1.0, 1.0], min: 0.0, max: 1000.0 },
+            doc: "linear light colour × intensity (custom light)",
+        },
+    ],
+    bypass: None,
+};
+
+/// The depth attachment format of the G-buffer pass.
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+impl NodeKind for Scene {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/scene.wgsl")
+    }
+
+    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
+        // Everything the pass needs is in the frame uniforms and the material groups.
+        Vec::new()
+    }
+
+    fn frame_uniforms(
+        &self,
+        p: &ParamSet,
+        model: &Model,
+        width: u32,
+        height: u32,
+    ) -> Option<Result<FrameUniforms, RuntimeError>> {
+        Some(frame_uniforms(p, model, width, height))
+    }
+
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        let targets = ctx.output_formats();
+        let key = PipelineKey {
+            kind: SPEC.kind,
+            variant: "",
+            targets: targets.clone(),
+        };
+        let device = &ctx.gpu.device;
+        let frame_layout = ctx.frame_layout;
+        let material_layout = &ctx.scene.material_layout;
+        let wgsl = self.wgsl();
+        let pipeline = ctx.pipelines.pipeline(key, |cache| {
+            let module = cache.module(device, SPEC.kind, wgsl)?;
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("scene.layout"),
+                bind_group_layouts: &[Some(frame_layout), Some(material_layout)],
+                immediate_size: 0,
+            });
+            Ok(
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("scene.pipeline"),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(GpuScene::vertex_layout())],
+                    },
+                    // Two-sided: open meshes (scans, teapot patches) show their inside.
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode: None,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::Less),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("fs_main"),
+                        compilation_options: Default::default(),
+                        targets: &color_targets(&targets),
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }),
+            )
+        })?;
+
+        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let depth = ctx.scratch(DEPTH_FORMAT, width, height);
+        let far = f64::from(ctx.frame.depth_range.y);
+        let clears = [
+            wgpu::Color::TRANSPARENT,
+            wgpu::Color::TRANSPARENT,
+            wgpu::Color {
+                r: far,
+                g: 0.0,
+                b: 0.0,
+                a: 1.0,
+            },
+            wgpu::Color::TRANSPARENT,
+            wgpu::Color::TRANSPARENT,
+        ];
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = ctx
+            .outputs
+            .iter()
+            .zip(clears)
+            .map(|(view, clear)| {
+                view.map(|view| wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let timestamp_writes = ctx.timestamps(true, true);
+        let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene.pass"),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth.view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
+        pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for draw in &ctx.scene.draws {
+            pass.set_bind_group(1, &ctx.scene.materials[draw.material], &[]);
+            pass.draw_indexed(
+                draw.first_index..draw.first_index + draw.index_count,
+                0,
+                0..1,
+            );
+        }
+        drop(pass);
+        *ctx.passes += 1;
+        ctx.release(depth);
+        Ok(())
+    }
+}
+
+/// Camera, model transform and light for this frame, from the node's parameters.
+fn frame_uniforms(
+    p: &ParamSet,
+    model: &Model,
+    width: u32,
+    height: u32,
+) -> Result<FrameUniforms, RuntimeError> {
+    let mode: CameraMode = p
+        .choice("camera")
+        .parse()
+        .map_err(|e: String| RuntimeError::Graph(format!("scene.camera: {e}")))?;
+    let setup = CameraSetup {
+        mode,
+        rotate_deg: Vec3::from(p.vec3("rotate")),
+        fov_y_deg: p.f32("fov"),
+        aspect: width as f32 / height as f32,
+    };
+    let camera = frame(&model.bounds, &setup, &model.cameras)?;
+    let radius = model.bounds.radius().max(f32::MIN_POSITIVE);
+
+    // Translation along the camera's axes, in model radii (rows of the view rotation).
+    let [tx, ty, tz] = p.vec3("translate");
+    let inverse_view = camera.view.inverse();
+    let offset_world = (inverse_view.x_axis.truncate() * tx
+        + inverse_view.y_axis.truncate() * ty
+        + inverse_view.z_axis.truncate() * tz)
+        * radius;
+    let world_from_model = Mat4::from_translation(offset_world) * camera.model;
+
+    let (to_light, light_color) = match p.choice("light") {
+        "custom" => {
+            let d = Vec3::from(p.vec3("light_direction"));
+            if d.length_squared() < 1e-12 {
+                return Err(RuntimeError::Graph(
+                    "scene.light_direction must not be [0, 0, 0] with light: \"custom\""
+                        .to_string(),
+                ));
+            }
+            (d.normalize(), Vec3::from(p.vec3("light_color")))
+        }
+        _ => {
+            let light = key_light(model);
+            (-light.direction.normalize_or(Vec3::NEG_Y), light.color)
+        }
+    };
+
+    // Shadow camera: orthographic along the light, fitted to the bounding sphere.
+    let centre = world_from_model.transform_point3(model.bounds.center());
+    let up = if to_light.y.abs() > 0.99 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    };
+    let light_view = Mat4::look_at_rh(centre + to_light * 2.0 * radius, centre, up);
+    let light_proj =
+        Mat4::orthographic_rh(-radius, radius, -radius, radius, radius * 0.5, radius * 3.5);
+
+    let light_dir_view = (camera.view * to_light.extend(0.0))
+        .truncate()
+        .normalize_or(Vec3::Z);
+    Ok(FrameUniforms {
+        view_from_world: camera.view,
+        clip_from_view: camera.proj,
+        view_from_clip: camera.proj.inverse(),
+        world_from_model,
+        light_clip_from_world: light_proj * light_view,
+        light_dir_view: light_dir_view.extend(0.0),
+        light_color: light_color.extend(1.0),
+        size: size_vec(width, height),
+        depth_range: Vec4::new(
+            camera.near,
+            camera.far,
+            if camera.orthographic { 1.0 } else { 0.0 },
+            0.0,
+        ),
+        translation: Vec4::new(tx * radius, ty * radius, tz * radius, 0.0),
+    })
+}

@@ -1,0 +1,352 @@
+//! The planner: turns a checked [`Graph`] into a [`Plan`], the list of passes to run and
+//! the textures they need, in four named phases (after Granite's and kajiya's render
+//! graphs): **filter** (walk back from the output; everything else is culled), **order**
+//! (topological), **bypass** (identity nodes pass their input through), **allocate**
+//! (one texture per read output, lifetimes, aliasing into pool slots).
+//!
+//! Invariant: the plan is plain data over resource ids; it imports no wgpu, so it can be
+//! tested and inspected without a GPU.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use crate::graph::{Endpoint, Graph, SocketType};
+
+/// What happens to a node this frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeState {
+    /// Its pass runs.
+    Run,
+    /// It does not reach the output: it never touches the GPU.
+    Culled,
+    /// Its parameters make it the identity: its input is passed through.
+    Bypassed,
+}
+
+impl NodeState {
+    /// The name used in `--stats-json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            NodeState::Run => "ran",
+            NodeState::Culled => "culled",
+            NodeState::Bypassed => "bypassed",
+        }
+    }
+}
+
+/// Index into [`Plan::resources`].
+pub type ResourceId = usize;
+
+/// The extent of a texture, resolved against the frame size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Extent {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+/// One texture produced by one output socket.
+#[derive(Clone, Debug)]
+pub struct Resource {
+    /// The socket that writes it.
+    pub producer: Endpoint,
+    /// What it holds (the runtime picks the format from this).
+    pub ty: SocketType,
+    /// Its size.
+    pub extent: Extent,
+    /// Step index that writes it.
+    pub first_use: usize,
+    /// Last step index that reads it (`steps.len()` for the graph output, read back).
+    pub last_use: usize,
+    /// The pool slot it lives in; resources with disjoint lifetimes share slots.
+    pub slot: usize,
+}
+
+/// One pass to run.
+#[derive(Clone, Debug)]
+pub struct Step {
+    /// Node id.
+    pub node: String,
+    /// For each input socket of the kind, in declaration order: the texture it reads.
+    pub inputs: Vec<Option<ResourceId>>,
+    /// For each output socket, in declaration order: the texture it writes, or `None`
+    /// when nothing reads that output (the pass skips that target).
+    pub outputs: Vec<Option<ResourceId>>,
+}
+
+/// A pool slot: one texture, shared by resources whose lifetimes do not overlap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Slot {
+    /// What it holds.
+    pub ty: SocketType,
+    /// Its size.
+    pub extent: Extent,
+}
+
+/// Everything the executor needs for one frame.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Passes in execution order.
+    pub steps: Vec<Step>,
+    /// State of every node of the graph.
+    pub states: BTreeMap<String, NodeState>,
+    /// Textures written by the steps.
+    pub resources: Vec<Resource>,
+    /// Pool slots after aliasing.
+    pub slots: Vec<Slot>,
+    /// The texture read back as the image.
+    pub output: ResourceId,
+}
+
+/// Why a graph cannot be planned.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PlanError {
+    /// The frame has no pixels or exceeds what a texture can hold.
+    #[error(
+        "impossible image size {width}x{height}: width and height must be between 1 and {max}"
+    )]
+    ImpossibleSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// Largest side the device allows.
+        max: u32,
+    },
+}
+
+impl Plan {
+    /// Builds the plan for `graph` at `width`×`height`; `max_side` is the device's
+    /// largest texture dimension.
+    pub fn build(graph: &Graph, width: u32, height: u32, max_side: u32) -> Result<Plan, PlanError> {
+        if width == 0 || height == 0 || width > max_side || height > max_side {
+            return Err(PlanError::ImpossibleSize {
+                width,
+                height,
+                max: max_side,
+            });
+        }
+        let frame = Extent { width, height };
+        let live = filter(graph);
+        let order = order(graph, &live);
+        let (states, aliases) = bypass(graph, &order, &live);
+        let steps_order: Vec<&String> = order
+            .iter()
+            .filter(|id| states[*id] == NodeState::Run)
+            .collect();
+        let (steps, mut resources, output) = build_steps(graph, &steps_order, &aliases, frame);
+        let slots = allocate(&mut resources);
+        Ok(Plan {
+            steps,
+            states,
+            resources,
+            slots,
+            output,
+        })
+    }
+
+    /// Sum of the bytes of every resource if each had its own texture (no aliasing),
+    /// given the bytes per texel of each socket type.
+    pub fn naive_bytes(&self, texel_bytes: impl Fn(SocketType) -> u64) -> u64 {
+        self.resources
+            .iter()
+            .map(|r| texel_bytes(r.ty) * u64::from(r.extent.width) * u64::from(r.extent.height))
+            .sum()
+    }
+
+    /// Bytes of the pool's slots (what is really allocated).
+    pub fn pooled_bytes(&self, texel_bytes: impl Fn(SocketType) -> u64) -> u64 {
+        self.slots
+            .iter()
+            .map(|s| texel_bytes(s.ty) * u64::from(s.extent.width) * u64::from(s.extent.height))
+            .sum()
+    }
+}
+
+/// Phase 1: the nodes the output depends on.
+fn filter(graph: &Graph) -> BTreeSet<String> {
+    graph.live_nodes()
+}
+
+/// Phase 2: live nodes in dependency order (Kahn; ties broken by id for determinism).
+fn order(graph: &Graph, live: &BTreeSet<String>) -> Vec<String> {
+    let mut pending: BTreeMap<&str, usize> = live.iter().map(|id| (id.as_str(), 0)).collect();
+    for link in &graph.links {
+        if live.contains(&link.from.node) && live.contains(&link.to.node) {
+            *pending.get_mut(link.to.node.as_str()).expect("live node") += 1;
+        }
+    }
+    let mut ready: BTreeSet<&str> = pending
+        .iter()
+        .filter(|(_, n)| **n == 0)
+        .map(|(id, _)| *id)
+        .collect();
+    let mut out = Vec::with_capacity(live.len());
+    while let Some(id) = ready.pop_first() {
+        out.push(id.to_string());
+        for link in graph
+            .links
+            .iter()
+            .filter(|l| l.from.node == id && live.contains(&l.to.node))
+        {
+            let n = pending.get_mut(link.to.node.as_str()).expect("live node");
+            *n -= 1;
+            if *n == 0 {
+                ready.insert(link.to.node.as_str());
+            }
+        }
+    }
+    out
+}
+
+/// Phase 3: which live nodes are the identity, and where their output really comes from.
+fn bypass(
+    graph: &Graph,
+    order: &[String],
+    live: &BTreeSet<String>,
+) -> (BTreeMap<String, NodeState>, BTreeMap<Endpoint, Endpoint>) {
+    let mut states: BTreeMap<String, NodeState> = graph
+        .nodes
+        .keys()
+        .map(|id| {
+            (
+                id.clone(),
+                if live.contains(id) {
+                    NodeState::Run
+                } else {
+                    NodeState::Culled
+                },
+            )
+        })
+        .collect();
+    let mut aliases: BTreeMap<Endpoint, Endpoint> = BTreeMap::new();
+    for id in order {
+        let node = &graph.nodes[id];
+        let Some((input, output)) = node.spec.bypass.and_then(|rule| rule(&node.params)) else {
+            continue;
+        };
+        let Some(source) = graph.source_of(id, input) else {
+            continue;
+        };
+        let other_output_read = graph
+            .links
+            .iter()
+            .any(|l| &l.from.node == id && l.from.socket != output && live.contains(&l.to.node));
+        let is_graph_output_elsewhere = graph.output.node == *id && graph.output.socket != output;
+        if other_output_read || is_graph_output_elsewhere {
+            continue;
+        }
+        let resolved = aliases
+            .get(source)
+            .cloned()
+            .unwrap_or_else(|| source.clone());
+        aliases.insert(
+            Endpoint {
+                node: id.clone(),
+                socket: output.to_string(),
+            },
+            resolved,
+        );
+        states.insert(id.clone(), NodeState::Bypassed);
+    }
+    (states, aliases)
+}
+
+/// Phase 4a: one resource per output socket that somebody reads, with its lifetime.
+fn build_steps(
+    graph: &Graph,
+    order: &[&String],
+    aliases: &BTreeMap<Endpoint, Endpoint>,
+    frame: Extent,
+) -> (Vec<Step>, Vec<Resource>, ResourceId) {
+    let resolve = |e: &Endpoint| aliases.get(e).cloned().unwrap_or_else(|| e.clone());
+    let step_of: BTreeMap<&str, usize> = order
+        .iter()
+        .enumerate()
+        .map(|(i, id)| (id.as_str(), i))
+        .collect();
+    let graph_output = resolve(&graph.output);
+
+    // Which producer sockets are read, and by which step last.
+    let mut last_read: BTreeMap<Endpoint, usize> = BTreeMap::new();
+    for link in &graph.links {
+        if let Some(&reader) = step_of.get(link.to.node.as_str()) {
+            let source = resolve(&link.from);
+            let entry = last_read.entry(source).or_insert(reader);
+            *entry = (*entry).max(reader);
+        }
+    }
+    last_read.insert(graph_output.clone(), order.len());
+
+    let mut resources = Vec::new();
+    let mut by_endpoint: BTreeMap<Endpoint, ResourceId> = BTreeMap::new();
+    let mut steps = Vec::with_capacity(order.len());
+    for (index, id) in order.iter().enumerate() {
+        let node = &graph.nodes[id.as_str()];
+        let extent = frame;
+        let outputs = node
+            .spec
+            .outputs
+            .iter()
+            .map(|socket| {
+                let end = Endpoint {
+                    node: id.to_string(),
+                    socket: socket.name.to_string(),
+                };
+                let last = *last_read.get(&end)?;
+                let rid = resources.len();
+                resources.push(Resource {
+                    producer: end.clone(),
+                    ty: socket.ty,
+                    extent,
+                    first_use: index,
+                    last_use: last,
+                    slot: 0,
+                });
+                by_endpoint.insert(end, rid);
+                Some(rid)
+            })
+            .collect();
+        let inputs = node
+            .spec
+            .inputs
+            .iter()
+            .map(|socket| {
+                graph
+                    .source_of(id, socket.name)
+                    .and_then(|src| by_endpoint.get(&resolve(src)).copied())
+            })
+            .collect();
+        steps.push(Step {
+            node: id.to_string(),
+            inputs,
+            outputs,
+        });
+    }
+    let output = by_endpoint[&graph_output];
+    (steps, resources, output)
+}
+
+/// Phase 4b: aliasing. A slot is reused by a resource of the same type and extent once
+/// the slot's previous resource has had its last read (strictly before the new write:
+/// a pass never reads and writes the same texture).
+fn allocate(resources: &mut [Resource]) -> Vec<Slot> {
+    let mut slots: Vec<Slot> = Vec::new();
+    let mut busy_until: Vec<usize> = Vec::new();
+    for r in resources.iter_mut() {
+        let free = (0..slots.len()).find(|&s| {
+            slots[s].ty == r.ty && slots[s].extent == r.extent && busy_until[s] < r.first_use
+        });
+        let slot = free.unwrap_or_else(|| {
+            slots.push(Slot {
+                ty: r.ty,
+                extent: r.extent,
+            });
+            busy_until.push(0);
+            slots.len() - 1
+        });
+        busy_until[slot] = r.last_use;
+        r.slot = slot;
+    }
+    slots
+}

@@ -1,0 +1,48 @@
+//! Runtime errors: device, shaders, models and graphs that cannot be executed.
+
+/// Why a frame could not be rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum RuntimeError {
+    /// No adapter at all, or none matching `WGPU_ADAPTER_NAME`.
+    #[error("{0}")]
+    NoAdapter(String),
+    /// The adapter refused to open a device.
+    #[error("cannot open a GPU device on {0}")]
+    Device(String),
+    /// A shader failed to compose or validate (a build defect, reported with its file).
+    #[error("shader {file}: {message}")]
+    Shader {
+        /// The WGSL file.
+        file: String,
+        /// naga's report.
+        message: String,
+    },
+    /// wgpu reported a validation or out-of-memory error while rendering.
+    #[error("GPU error while rendering: {0}")]
+    Gpu(String),
+    /// The graph cannot be planned (e.g. an impossible image size).
+    #[error(transparent)]
+    Plan(#[from] crate::plan::PlanError),
+    /// The graph uses a kind this build does not implement.
+    #[error("node \"{node}\": kind \"{kind}\" has no implementation")]
+    UnknownKind {
+        /// Node id.
+        node: String,
+        /// Kind name.
+        kind: String,
+    },
+    /// A graph whose structure the runtime cannot execute (e.g. two scene nodes).
+    #[error("{0}")]
+    Graph(String),
+    /// The camera could not be set up for this model.
+    #[error(transparent)]
+    Model(#[from] crate::scene::ModelError),
+    /// A node's texture file (paper, hatch) could not be read.
+    #[error("node \"{node}\": {message}")]
+    Texture {
+        /// Node id.
+        node: String,
+        /// What went wrong, naming the file.
+        message: String,
+    },
+}

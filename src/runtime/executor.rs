@@ -1,0 +1,537 @@
+//! The executor: runs a [`Plan`] on the GPU. One command encoder per frame, textures from
+//! the pool, cached pipelines, GPU timestamps per pass where the adapter has them (CPU
+//! wall time otherwise), and the output read back as an [`Image`].
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use wgpu::util::DeviceExt;
+
+use crate::graph::{Graph, SocketType};
+use crate::nodes;
+use crate::plan::{NodeState, Plan};
+use crate::scene::Model;
+
+use super::formats::{format_of, texel_bytes};
+use super::frame::FrameUniforms;
+use super::gpu::Gpu;
+use super::gpu_scene::GpuScene;
+use super::node::{NodeKind, PassContext, StepTimer};
+use super::pipelines::PipelineCache;
+use super::pool::{PooledTexture, TextureKey, TexturePool};
+use super::readback::{decode, padded_row_bytes, Image};
+use super::stats::{FrameStats, NodeStats};
+use super::RuntimeError;
+
+/// A rendered frame: the output image and what it cost.
+pub struct RenderedFrame {
+    /// The graph's output socket, read back.
+    pub image: Image,
+    /// Per-node states and timings.
+    pub stats: FrameStats,
+}
+
+/// Long-lived GPU state: device, caches, pool, the uploaded model.
+pub struct Renderer {
+    gpu: Gpu,
+    pipelines: PipelineCache,
+    pool: TexturePool,
+    frame_layout: wgpu::BindGroupLayout,
+    frame_buffer: wgpu::Buffer,
+    frame_bind_group: wgpu::BindGroup,
+    params_buffers: HashMap<String, wgpu::Buffer>,
+    neutral: HashMap<SocketType, wgpu::TextureView>,
+    model: Model,
+    scene: GpuScene,
+}
+
+impl Renderer {
+    /// A renderer on `gpu` showing `model`.
+    pub fn new(gpu: Gpu, model: Model) -> Result<Renderer, RuntimeError> {
+        let device = &gpu.device;
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame.layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame.uniforms"),
+            size: std::mem::size_of::<FrameUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame.bind_group"),
+            layout: &frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame_buffer.as_entire_binding(),
+            }],
+        });
+        let neutral = neutral_textures(&gpu);
+        let scene = GpuScene::upload(device, &gpu.queue, &model);
+        Ok(Renderer {
+            pipelines: PipelineCache::new()?,
+            pool: TexturePool::default(),
+            frame_layout,
+            frame_buffer,
+            frame_bind_group,
+            params_buffers: HashMap::new(),
+            neutral,
+            model,
+            scene,
+            gpu,
+        })
+    }
+
+    /// The device in use.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// The model being shown.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Replaces the model (uploads it once).
+    pub fn set_model(&mut self, model: Model) {
+        self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model);
+        self.model = model;
+    }
+
+    /// Plans and renders one frame of `graph` at `width`×`height`.
+    pub fn render(
+        &mut self,
+        graph: &Graph,
+        width: u32,
+        height: u32,
+    ) -> Result<RenderedFrame, RuntimeError> {
+        let started = Instant::now();
+        let plan = Plan::build(graph, width, height, self.gpu.max_texture_side)?;
+        let kinds = resolve_kinds(graph)?;
+        let frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        self.gpu
+            .queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+
+        let error_scope = self
+            .gpu
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
+        self.pool.reset_peak();
+        let slots: Vec<PooledTexture> = plan
+            .slots
+            .iter()
+            .map(|s| {
+                self.pool.acquire(
+                    &self.gpu.device,
+                    TextureKey {
+                        format: format_of(s.ty),
+                        width: s.extent.width,
+                        height: s.extent.height,
+                    },
+                )
+            })
+            .collect();
+        let timer = self
+            .gpu
+            .timestamps
+            .then(|| Timestamps::new(&self.gpu.device, plan.steps.len() as u32));
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame.encoder"),
+            });
+        let mut passes = 0u32;
+        let mut cpu_ms = Vec::with_capacity(plan.steps.len());
+        for (index, step) in plan.steps.iter().enumerate() {
+            let node = &graph.nodes[&step.node];
+            let kind = kinds[step.node.as_str()];
+            let step_started = Instant::now();
+            let params = params_buffer(
+                &mut self.params_buffers,
+                &self.gpu,
+                &step.node,
+                &kind.uniform(&node.params),
+            );
+            let inputs = step
+                .inputs
+                .iter()
+                .zip(node.spec.inputs)
+                .map(|(rid, socket)| match rid {
+                    Some(rid) => &slots[plan.resources[*rid].slot].view,
+                    None => &self.neutral[&socket.ty],
+                })
+                .collect();
+            let outputs = step
+                .outputs
+                .iter()
+                .map(|rid| rid.map(|rid| &slots[plan.resources[rid].slot].view))
+                .collect();
+            let mut ctx = PassContext {
+                gpu: &self.gpu,
+                encoder: &mut encoder,
+                node,
+                inputs,
+                outputs,
+                params: &params,
+                frame_bind_group: &self.frame_bind_group,
+                frame_layout: &self.frame_layout,
+                frame: &frame,
+                scene: &self.scene,
+                pipelines: &mut self.pipelines,
+                pool: &mut self.pool,
+                timer: timer.as_ref().map(|t| StepTimer {
+                    queries: &t.queries,
+                    begin: index as u32 * 2,
+                }),
+                passes: &mut passes,
+                kind,
+            };
+            kind.encode(&mut ctx)?;
+            cpu_ms.push(step_started.elapsed().as_secs_f64() * 1e3);
+        }
+
+        let output = &plan.resources[plan.output];
+        let readback = Readback::record(
+            &self.gpu.device,
+            &mut encoder,
+            &slots[output.slot].texture,
+            output.extent.width,
+            output.extent.height,
+            output.ty,
+        );
+        if let Some(t) = &timer {
+            t.resolve(&mut encoder);
+        }
+        self.gpu.queue.submit([encoder.finish()]);
+        for texture in slots {
+            self.pool.release(texture);
+        }
+        if let Some(error) = pollster::block_on(error_scope.pop()) {
+            return Err(RuntimeError::Gpu(error.to_string()));
+        }
+        let image = readback.finish(&self.gpu.device)?;
+        let gpu_ms = match &timer {
+            Some(t) => t.read(&self.gpu)?,
+            None => vec![None; plan.steps.len()],
+        };
+
+        let peak = self.pool.peak_bytes();
+        let stats = self.stats(graph, &plan, &gpu_ms, &cpu_ms, passes, peak, started);
+        Ok(RenderedFrame { image, stats })
+    }
+
+    /// The frame uniforms from the live scene node (exactly one may feed the output).
+    fn frame_uniforms(
+        &self,
+        graph: &Graph,
+        plan: &Plan,
+        kinds: &HashMap<&str, &'static dyn NodeKind>,
+        width: u32,
+        height: u32,
+    ) -> Result<FrameUniforms, RuntimeError> {
+        let mut found = Vec::new();
+        for step in &plan.steps {
+            let node = &graph.nodes[&step.node];
+            if let Some(frame) =
+                kinds[step.node.as_str()].frame_uniforms(&node.params, &self.model, width, height)
+            {
+                found.push((step.node.clone(), frame?));
+            }
+        }
+        match found.len() {
+            0 => Ok(FrameUniforms::empty(width, height)),
+            1 => Ok(found.remove(0).1),
+            _ => Err(RuntimeError::Graph(format!(
+                "the output depends on {} scene nodes ({}); a graph renders one scene",
+                found.len(),
+                found
+                    .iter()
+                    .map(|(id, _)| id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn stats(
+        &self,
+        graph: &Graph,
+        plan: &Plan,
+        gpu_ms: &[Option<f64>],
+        cpu_ms: &[f64],
+        passes: u32,
+        peak: u64,
+        started: Instant,
+    ) -> FrameStats {
+        let mut nodes: Vec<NodeStats> = plan
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, step)| NodeStats {
+                id: step.node.clone(),
+                kind: graph.nodes[&step.node].spec.kind.to_string(),
+                state: NodeState::Run.name(),
+                gpu_ms: gpu_ms[i],
+                cpu_ms: cpu_ms[i],
+            })
+            .collect();
+        nodes.extend(
+            plan.states
+                .iter()
+                .filter(|(_, s)| **s != NodeState::Run)
+                .map(|(id, state)| NodeStats {
+                    id: id.clone(),
+                    kind: graph.nodes[id].spec.kind.to_string(),
+                    state: state.name(),
+                    gpu_ms: None,
+                    cpu_ms: 0.0,
+                }),
+        );
+        FrameStats {
+            adapter: self.gpu.info.name.clone(),
+            backend: self.gpu.info.backend.to_string(),
+            size: [
+                plan.resources[plan.output].extent.width,
+                plan.resources[plan.output].extent.height,
+            ],
+            nodes,
+            passes,
+            peak_texture_bytes: peak,
+            naive_texture_bytes: plan.naive_bytes(texel_bytes),
+            frame_ms: started.elapsed().as_secs_f64() * 1e3,
+        }
+    }
+}
+
+/// The implementation of every node kind in the graph.
+fn resolve_kinds(graph: &Graph) -> Result<HashMap<&str, &'static dyn NodeKind>, RuntimeError> {
+    graph
+        .nodes
+        .values()
+        .map(|n| {
+            nodes::registry()
+                .implementation(n.spec.kind)
+                .map(|k| (n.id.as_str(), k))
+                .ok_or_else(|| RuntimeError::UnknownKind {
+                    node: n.id.clone(),
+                    kind: n.spec.kind.to_string(),
+                })
+        })
+        .collect()
+}
+
+/// The node's uniform buffer, (re)created when its size changes, with `bytes` written.
+fn params_buffer(
+    buffers: &mut HashMap<String, wgpu::Buffer>,
+    gpu: &Gpu,
+    node: &str,
+    bytes: &[u8],
+) -> wgpu::Buffer {
+    let size = bytes.len().max(16) as u64;
+    let buffer = buffers
+        .entry(node.to_string())
+        .and_modify(|b| {
+            if b.size() != size {
+                *b = new_uniform(gpu, node, size);
+            }
+        })
+        .or_insert_with(|| new_uniform(gpu, node, size))
+        .clone();
+    if !bytes.is_empty() {
+        gpu.queue.write_buffer(&buffer, 0, bytes);
+    }
+    buffer
+}
+
+fn new_uniform(gpu: &Gpu, node: &str, size: u64) -> wgpu::Buffer {
+    gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(node),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// 1×1 textures bound where an optional input is left open: "lit" for a shadow input,
+/// zero for everything else.
+fn neutral_textures(gpu: &Gpu) -> HashMap<SocketType, wgpu::TextureView> {
+    use SocketType::*;
+    [Color, Depth, Normal, Position, LightTerms, Mask, ShadowMap]
+        .into_iter()
+        .map(|ty| {
+            let texel = format_of(ty).block_copy_size(None).expect("uncompressed") as usize;
+            let fill = if ty == ShadowMap { 255u8 } else { 0 };
+            let texture = gpu.device.create_texture_with_data(
+                &gpu.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("runtime.neutral"),
+                    size: wgpu::Extent3d {
+                        width: 1,
+                        height: 1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: format_of(ty),
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &vec![fill; texel],
+            );
+            (
+                ty,
+                texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            )
+        })
+        .collect()
+}
+
+/// Begin/end timestamps for every step of a frame.
+struct Timestamps {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    count: u32,
+}
+
+impl Timestamps {
+    fn new(device: &wgpu::Device, steps: u32) -> Self {
+        let count = (steps * 2).max(2);
+        let bytes = u64::from(count) * 8;
+        Timestamps {
+            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("frame.timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            }),
+            resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("frame.timestamps.resolve"),
+                size: bytes,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+            read: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("frame.timestamps.read"),
+                size: bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            count,
+        }
+    }
+
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.queries, 0..self.count, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, u64::from(self.count) * 8);
+    }
+
+    /// Milliseconds per step (begin to end query).
+    fn read(&self, gpu: &Gpu) -> Result<Vec<Option<f64>>, RuntimeError> {
+        let bytes = map_read(&gpu.device, &self.read)?;
+        let ticks: Vec<u64> = bytes
+            .chunks_exact(8)
+            .map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        let period = f64::from(gpu.queue.get_timestamp_period());
+        Ok(ticks
+            .chunks_exact(2)
+            .map(|pair| (pair[1] > pair[0]).then(|| (pair[1] - pair[0]) as f64 * period / 1e6))
+            .collect())
+    }
+}
+
+/// A texture-to-buffer copy recorded in the frame's encoder.
+struct Readback {
+    buffer: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    ty: SocketType,
+}
+
+impl Readback {
+    fn record(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        width: u32,
+        height: u32,
+        ty: SocketType,
+    ) -> Self {
+        let row = padded_row_bytes(width, ty);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame.readback"),
+            size: u64::from(row) * u64::from(height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        Readback {
+            buffer,
+            width,
+            height,
+            ty,
+        }
+    }
+
+    fn finish(self, device: &wgpu::Device) -> Result<Image, RuntimeError> {
+        let bytes = map_read(device, &self.buffer)?;
+        Ok(decode(&bytes, self.width, self.height, self.ty))
+    }
+}
+
+/// Maps a buffer, waits for the GPU and copies its bytes out.
+fn map_read(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Result<Vec<u8>, RuntimeError> {
+    let slice = buffer.slice(..);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = sender.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?;
+    receiver
+        .recv()
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?
+        .map_err(|e| RuntimeError::Gpu(format!("reading back a texture: {e}")))?;
+    let bytes = slice
+        .get_mapped_range()
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?
+        .to_vec();
+    buffer.unmap();
+    Ok(bytes)
+}

@@ -1,0 +1,34 @@
+//! One texture format per socket type, chosen for what the socket must hold.
+
+use crate::graph::SocketType;
+
+/// The format a socket type's textures use.
+pub fn format_of(ty: SocketType) -> wgpu::TextureFormat {
+    match ty {
+        // HDR colour and unit vectors: half floats are enough (10-bit mantissa).
+        SocketType::Color | SocketType::Normal | SocketType::LightTerms => {
+            wgpu::TextureFormat::Rgba16Float
+        }
+        // Depth and positions feed outline kernels that subtract neighbours: full floats,
+        // or the differences drown in rounding (the paper's precision concern).
+        SocketType::Depth => wgpu::TextureFormat::R32Float,
+        SocketType::Position => wgpu::TextureFormat::Rgba32Float,
+        // Coverage, ink and visibility are fractions in [0, 1].
+        SocketType::Mask | SocketType::ShadowMap => wgpu::TextureFormat::R8Unorm,
+    }
+}
+
+/// Bytes per texel of a socket type's format (for memory statistics).
+pub fn texel_bytes(ty: SocketType) -> u64 {
+    u64::from(
+        format_of(ty)
+            .block_copy_size(None)
+            .expect("uncompressed colour format"),
+    )
+}
+
+/// How a pass binds a texture of this format: every socket texture is read with
+/// `textureLoad`, so none needs to be filterable.
+pub fn sample_type(_ty: SocketType) -> wgpu::TextureSampleType {
+    wgpu::TextureSampleType::Float { filterable: false }
+}

@@ -1,0 +1,194 @@
+//! The model on the GPU: one vertex and one index buffer, and one bind group per
+//! material (base colour + base colour texture, sRGB-decoded by the sampler's format).
+//! Uploaded once per model; frames only bind it.
+
+use wgpu::util::DeviceExt;
+
+use crate::scene::{Model, Vertex};
+
+/// Per-material uniform of `scene.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct MaterialUniform {
+    base_color: [f32; 4],
+}
+
+/// One draw: an index range with its material.
+pub struct Draw {
+    /// First index.
+    pub first_index: u32,
+    /// Number of indices.
+    pub index_count: u32,
+    /// Index into [`GpuScene::materials`].
+    pub material: usize,
+}
+
+/// GPU copy of a [`Model`].
+pub struct GpuScene {
+    /// Interleaved [`Vertex`] data.
+    pub vertices: wgpu::Buffer,
+    /// u32 indices.
+    pub indices: wgpu::Buffer,
+    /// Draw calls, one per primitive.
+    pub draws: Vec<Draw>,
+    /// Bind group (group 1 of the scene pass) per material.
+    pub materials: Vec<wgpu::BindGroup>,
+    /// Layout of those bind groups.
+    pub material_layout: wgpu::BindGroupLayout,
+}
+
+impl GpuScene {
+    /// The vertex layout matching [`Vertex`] and `scene.wgsl`'s `VertexIn`.
+    pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
+        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
+
+    /// The vertex buffer layout for pipelines that draw the model.
+    pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+        wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &Self::VERTEX_ATTRIBUTES,
+        }
+    }
+
+    /// Uploads the model.
+    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, model: &Model) -> GpuScene {
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene.vertices"),
+            contents: bytemuck::cast_slice(&model.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene.indices"),
+            contents: bytemuck::cast_slice(&model.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene.material_layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("scene.sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let white = upload_texture(device, queue, "scene.white", 1, 1, &[255, 255, 255, 255]);
+        let textures: Vec<wgpu::TextureView> = model
+            .textures
+            .iter()
+            .map(|t| upload_texture(device, queue, &t.name, t.width, t.height, &t.rgba8_srgb))
+            .collect();
+        let materials = model
+            .materials
+            .iter()
+            .map(|m| {
+                let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("scene.material"),
+                    contents: bytemuck::bytes_of(&MaterialUniform {
+                        base_color: m.base_color,
+                    }),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let view = m
+                    .texture
+                    .and_then(|t| textures.get(t as usize))
+                    .unwrap_or(&white);
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("scene.material_bind_group"),
+                    layout: &material_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: uniform.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
+                    ],
+                })
+            })
+            .collect();
+        let draws = model
+            .primitives
+            .iter()
+            .map(|p| Draw {
+                first_index: p.first_index,
+                index_count: p.index_count,
+                material: p.material as usize,
+            })
+            .collect();
+        GpuScene {
+            vertices,
+            indices,
+            draws,
+            materials,
+            material_layout,
+        }
+    }
+}
+
+/// An sRGB RGBA8 texture with its view.
+fn upload_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+) -> wgpu::TextureView {
+    let texture = device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        rgba,
+    );
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}

@@ -1,0 +1,30 @@
+//! The runtime: executes a plan on wgpu with no window. The CLI, the benchmarks and the
+//! editor all render through [`Renderer`]; none has a render path of its own.
+//!
+//! Invariant: the runtime never imports egui; node kinds reach it only through the
+//! [`NodeKind`] trait.
+
+mod error;
+mod executor;
+mod formats;
+mod frame;
+mod gpu;
+mod gpu_scene;
+mod node;
+mod pipelines;
+mod pool;
+mod readback;
+mod shader;
+mod stats;
+
+pub use error::RuntimeError;
+pub use executor::{RenderedFrame, Renderer};
+pub use formats::{format_of, texel_bytes};
+pub use frame::{size_vec, FrameUniforms};
+pub use gpu::Gpu;
+pub use gpu_scene::GpuScene;
+pub use node::{NodeKind, PassContext};
+pub use pipelines::{color_targets, PipelineKey};
+pub use readback::Image;
+pub use shader::{ShaderComposer, SHARED_MODULES};
+pub use stats::{FrameStats, NodeStats};

@@ -1,0 +1,266 @@
+//! What a node kind implements to run, and the context a pass is encoded in.
+//!
+//! A node declares; the runtime allocates (STYLE §2): the context hands a pass its input
+//! views, its output views, its parameter buffer and scratch textures from the pool; a
+//! kind never creates textures itself and never names another node.
+
+use crate::graph::{Node, NodeSpec, ParamSet};
+use crate::scene::Model;
+
+use super::frame::FrameUniforms;
+use super::gpu::Gpu;
+use super::gpu_scene::GpuScene;
+use super::pipelines::{color_targets, PipelineCache, PipelineKey};
+use super::pool::{PooledTexture, TextureKey, TexturePool};
+use super::RuntimeError;
+
+/// A node kind's implementation: its declaration, its WGSL, its uniform bytes and how
+/// it encodes its pass (by default one full-screen pass over all inputs and outputs).
+pub trait NodeKind: Sync {
+    /// The declaration (sockets, parameters, docs).
+    fn spec(&self) -> &'static NodeSpec;
+
+    /// The WGSL source of `shaders/<kind>.wgsl`, embedded at build time.
+    fn wgsl(&self) -> &'static str;
+
+    /// The bytes of the shader's `Params` uniform (a `#[repr(C)]` struct, a multiple of
+    /// 16 bytes) for these parameter values.
+    fn uniform(&self, params: &ParamSet) -> Vec<u8>;
+
+    /// Encodes the node's passes.
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        ctx.fullscreen("")
+    }
+
+    /// For the node that owns the camera and light (the scene): this frame's uniforms.
+    fn frame_uniforms(
+        &self,
+        _params: &ParamSet,
+        _model: &Model,
+        _width: u32,
+        _height: u32,
+    ) -> Option<Result<FrameUniforms, RuntimeError>> {
+        None
+    }
+}
+
+/// Timestamp slots of the current step, when the adapter can time passes.
+pub struct StepTimer<'a> {
+    /// The frame's query set.
+    pub queries: &'a wgpu::QuerySet,
+    /// Index of this step's "begin" query; "end" is the next one.
+    pub begin: u32,
+}
+
+/// Everything a node's `encode` may use.
+pub struct PassContext<'a> {
+    /// Device and queue.
+    pub gpu: &'a Gpu,
+    /// The frame's one command encoder.
+    pub encoder: &'a mut wgpu::CommandEncoder,
+    /// The node being encoded (id, spec, checked parameters).
+    pub node: &'a Node,
+    /// One view per input socket (a neutral 1×1 texture where an optional input is open).
+    pub inputs: Vec<&'a wgpu::TextureView>,
+    /// One view per output socket, `None` when nothing reads that output.
+    pub outputs: Vec<Option<&'a wgpu::TextureView>>,
+    /// The node's parameter uniform buffer.
+    pub params: &'a wgpu::Buffer,
+    /// Group 0: the frame uniforms.
+    pub frame_bind_group: &'a wgpu::BindGroup,
+    /// Layout of group 0.
+    pub frame_layout: &'a wgpu::BindGroupLayout,
+    /// This frame's uniform values (CPU copy, for kinds that derive matrices).
+    pub frame: &'a FrameUniforms,
+    /// The model on the GPU.
+    pub scene: &'a GpuScene,
+    /// Shader, layout and pipeline caches.
+    pub pipelines: &'a mut PipelineCache,
+    /// Scratch textures.
+    pub pool: &'a mut TexturePool,
+    /// GPU timing of this step, if available.
+    pub timer: Option<StepTimer<'a>>,
+    /// Render passes encoded so far this frame.
+    pub passes: &'a mut u32,
+    /// The implementation of this node's kind.
+    pub kind: &'a dyn NodeKind,
+}
+
+impl<'a> PassContext<'a> {
+    /// Timestamp writes for a pass of this step: `first` records the begin, `last` the end.
+    pub fn timestamps(
+        &self,
+        first: bool,
+        last: bool,
+    ) -> Option<wgpu::RenderPassTimestampWrites<'a>> {
+        let timer = self.timer.as_ref()?;
+        Some(wgpu::RenderPassTimestampWrites {
+            query_set: timer.queries,
+            beginning_of_pass_write_index: first.then_some(timer.begin),
+            end_of_pass_write_index: last.then_some(timer.begin + 1),
+        })
+    }
+
+    /// The formats of the outputs that are rendered this frame.
+    pub fn output_formats(&self) -> Vec<Option<wgpu::TextureFormat>> {
+        self.node
+            .spec
+            .outputs
+            .iter()
+            .zip(&self.outputs)
+            .map(|(socket, view)| view.map(|_| super::formats::format_of(socket.ty)))
+            .collect()
+    }
+
+    /// A scratch texture from the pool, for the duration of this step.
+    pub fn scratch(
+        &mut self,
+        format: wgpu::TextureFormat,
+        width: u32,
+        height: u32,
+    ) -> PooledTexture {
+        self.pool.acquire(
+            &self.gpu.device,
+            TextureKey {
+                format,
+                width,
+                height,
+            },
+        )
+    }
+
+    /// Returns a scratch texture to the pool.
+    pub fn release(&mut self, texture: PooledTexture) {
+        self.pool.release(texture);
+    }
+
+    /// The node's group-1 bind group over the given input views.
+    pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
+        let layout = self.pipelines.node_layout(&self.gpu.device, self.node.spec);
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: self.params.as_entire_binding(),
+        }];
+        entries.extend(
+            inputs
+                .iter()
+                .enumerate()
+                .map(|(i, view)| wgpu::BindGroupEntry {
+                    binding: i as u32 + 1,
+                    resource: wgpu::BindingResource::TextureView(view),
+                }),
+        );
+        self.gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(self.node.spec.kind),
+                layout: &layout,
+                entries: &entries,
+            })
+    }
+
+    /// The full-screen pipeline of this kind for the given target formats.
+    pub fn fullscreen_pipeline(
+        &mut self,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let spec = self.node.spec;
+        let device = &self.gpu.device;
+        let frame_layout = self.frame_layout;
+        let wgsl = self.kind.wgsl();
+        let key = PipelineKey {
+            kind: spec.kind,
+            variant,
+            targets: targets.clone(),
+        };
+        self.pipelines.pipeline(key, |cache| {
+            let module = cache.module(device, spec.kind, wgsl)?;
+            let node_layout = cache.node_layout(device, spec);
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(spec.kind),
+                bind_group_layouts: &[Some(frame_layout), Some(&node_layout)],
+                immediate_size: 0,
+            });
+            let color = color_targets(&targets);
+            Ok(
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(spec.kind),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some(if variant.is_empty() {
+                            "fs_main"
+                        } else {
+                            variant
+                        }),
+                        compilation_options: Default::default(),
+                        targets: &color,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }),
+            )
+        })
+    }
+
+    /// One full-screen pass: all inputs bound, all read outputs written. `variant`
+    /// selects a fragment entry point other than `fs_main` when not empty.
+    pub fn fullscreen(&mut self, variant: &'static str) -> Result<(), RuntimeError> {
+        let targets = self.output_formats();
+        let pipeline = self.fullscreen_pipeline(variant, targets)?;
+        let inputs = self.inputs.clone();
+        let bind_group = self.node_bind_group(&inputs);
+        let outputs = self.outputs.clone();
+        self.draw_fullscreen(&pipeline, &bind_group, &outputs, (true, true));
+        Ok(())
+    }
+
+    /// Records one full-screen triangle into `outputs` (cleared first).
+    pub fn draw_fullscreen(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        bind_group: &wgpu::BindGroup,
+        outputs: &[Option<&wgpu::TextureView>],
+        (first, last): (bool, bool),
+    ) {
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = outputs
+            .iter()
+            .map(|view| {
+                view.map(|view| wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let timestamp_writes = self.timestamps(first, last);
+        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(self.node.spec.kind),
+            color_attachments: &attachments,
+            depth_stencil_attachment: None,
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        pass.set_bind_group(1, bind_group, &[]);
+        pass.draw(0..3, 0..1);
+        drop(pass);
+        *self.passes += 1;
+    }
+}

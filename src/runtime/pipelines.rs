@@ -1,0 +1,136 @@
+//! Shader modules and pipelines, cached so a frame after the first builds nothing:
+//! modules by kind, bind group layouts by kind, pipelines by a small key struct (kind,
+//! variant, target formats), as Bevy's specialised pipelines do.
+
+use std::collections::HashMap;
+
+use crate::graph::NodeSpec;
+
+use super::formats::sample_type;
+use super::shader::ShaderComposer;
+use super::RuntimeError;
+
+/// What makes two pipelines of one kind differ.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    /// Node kind.
+    pub kind: &'static str,
+    /// A kind-defined variant (e.g. `"depth_only"`), `""` for the main one.
+    pub variant: &'static str,
+    /// Colour target formats; `None` where the output is not read this frame.
+    pub targets: Vec<Option<wgpu::TextureFormat>>,
+}
+
+/// Caches shared by all passes.
+pub struct PipelineCache {
+    composer: ShaderComposer,
+    modules: HashMap<&'static str, wgpu::ShaderModule>,
+    node_layouts: HashMap<&'static str, wgpu::BindGroupLayout>,
+    pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+    /// Pipelines built since creation (a frame that builds none is fully warm).
+    pub built: usize,
+}
+
+impl PipelineCache {
+    /// An empty cache with the shared shader modules registered.
+    pub fn new() -> Result<Self, RuntimeError> {
+        Ok(PipelineCache {
+            composer: ShaderComposer::new()?,
+            modules: HashMap::new(),
+            node_layouts: HashMap::new(),
+            pipelines: HashMap::new(),
+            built: 0,
+        })
+    }
+
+    /// The composed shader module of `kind`.
+    pub fn module(
+        &mut self,
+        device: &wgpu::Device,
+        kind: &'static str,
+        source: &str,
+    ) -> Result<wgpu::ShaderModule, RuntimeError> {
+        if let Some(m) = self.modules.get(kind) {
+            return Ok(m.clone());
+        }
+        let file = format!("shaders/{kind}.wgsl");
+        let naga = self.composer.compose(&file, source)?;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(kind),
+            source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(naga)),
+        });
+        self.modules.insert(kind, module.clone());
+        Ok(module)
+    }
+
+    /// Group 1 of an image-space pass: binding 0 the node's params uniform, then one
+    /// texture per input socket in declaration order.
+    pub fn node_layout(
+        &mut self,
+        device: &wgpu::Device,
+        spec: &'static NodeSpec,
+    ) -> wgpu::BindGroupLayout {
+        self.node_layouts
+            .entry(spec.kind)
+            .or_insert_with(|| {
+                let mut entries = vec![wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                }];
+                entries.extend(spec.inputs.iter().enumerate().map(|(i, socket)| {
+                    wgpu::BindGroupLayoutEntry {
+                        binding: i as u32 + 1,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: sample_type(socket.ty),
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
+                    }
+                }));
+                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(spec.kind),
+                    entries: &entries,
+                })
+            })
+            .clone()
+    }
+
+    /// The cached pipeline for `key`, built by `build` the first time.
+    pub fn pipeline(
+        &mut self,
+        key: PipelineKey,
+        build: impl FnOnce(&mut Self) -> Result<wgpu::RenderPipeline, RuntimeError>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        if let Some(p) = self.pipelines.get(&key) {
+            return Ok(p.clone());
+        }
+        let pipeline = build(self)?;
+        self.built += 1;
+        self.pipelines.insert(key, pipeline.clone());
+        Ok(pipeline)
+    }
+}
+
+/// Colour target states for the given formats (no blending: passes overwrite).
+pub fn color_targets(
+    formats: &[Option<wgpu::TextureFormat>],
+) -> Vec<Option<wgpu::ColorTargetState>> {
+    formats
+        .iter()
+        .map(|f| {
+            f.map(|format| wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        })
+        .collect()
+}

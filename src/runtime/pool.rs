@@ -1,0 +1,96 @@
+//! The texture pool: textures are kept between frames and handed out by (format, size),
+//! so a plan's aliased slots and a pass's scratch targets reuse memory instead of
+//! allocating every frame. It also measures the peak bytes in use.
+
+use std::collections::HashMap;
+
+/// What a pooled texture is for; all pooled textures can be rendered to, read by passes
+/// and copied out (read back).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TextureKey {
+    /// Texel format.
+    pub format: wgpu::TextureFormat,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl TextureKey {
+    /// Bytes of one texture with this key.
+    pub fn bytes(&self) -> u64 {
+        let texel = self
+            .format
+            .block_copy_size(Some(wgpu::TextureAspect::All))
+            .unwrap_or(4);
+        u64::from(texel) * u64::from(self.width) * u64::from(self.height)
+    }
+}
+
+/// A texture on loan from the pool.
+pub struct PooledTexture {
+    /// Its key.
+    pub key: TextureKey,
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// Its default view.
+    pub view: wgpu::TextureView,
+}
+
+/// Free textures by key, plus accounting of what is on loan.
+#[derive(Default)]
+pub struct TexturePool {
+    free: HashMap<TextureKey, Vec<PooledTexture>>,
+    in_use_bytes: u64,
+    peak_bytes: u64,
+}
+
+impl TexturePool {
+    /// A texture for `key`: a free one if any, else a new one.
+    pub fn acquire(&mut self, device: &wgpu::Device, key: TextureKey) -> PooledTexture {
+        let texture = self
+            .free
+            .get_mut(&key)
+            .and_then(Vec::pop)
+            .unwrap_or_else(|| {
+                let texture = device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("pool.texture"),
+                    size: wgpu::Extent3d {
+                        width: key.width,
+                        height: key.height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: key.format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                        | wgpu::TextureUsages::TEXTURE_BINDING
+                        | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                });
+                let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+                PooledTexture { key, texture, view }
+            });
+        self.in_use_bytes += key.bytes();
+        self.peak_bytes = self.peak_bytes.max(self.in_use_bytes);
+        texture
+    }
+
+    /// Gives a texture back. Commands already recorded that use it stay valid: wgpu
+    /// orders later passes that reuse it after them.
+    pub fn release(&mut self, texture: PooledTexture) {
+        self.in_use_bytes = self.in_use_bytes.saturating_sub(texture.key.bytes());
+        self.free.entry(texture.key).or_default().push(texture);
+    }
+
+    /// Starts measuring a new frame's peak.
+    pub fn reset_peak(&mut self) {
+        self.peak_bytes = self.in_use_bytes;
+    }
+
+    /// The most bytes on loan at once since [`TexturePool::reset_peak`].
+    pub fn peak_bytes(&self) -> u64 {
+        self.peak_bytes
+    }
+}

@@ -1,0 +1,113 @@
+//! Copying a texture back to the CPU as f32 RGBA, whatever its format, so the CLI can
+//! write images and tests can inspect exact values (NaN checks, level counts).
+
+use crate::graph::SocketType;
+
+use super::formats::format_of;
+
+/// A texture read back: `width × height` RGBA pixels, row-major, top row first.
+#[derive(Clone, Debug)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// What the texture held (decides how it is shown).
+    pub ty: SocketType,
+    /// RGBA per pixel; single-channel formats repeat the value in rgb with a = 1.
+    pub pixels: Vec<[f32; 4]>,
+}
+
+impl Image {
+    /// The pixel at (x, y).
+    pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// Display-ready 8-bit RGB: colours clamped to [0, 1]; normals mapped from [-1, 1];
+    /// depth and positions scaled by their largest finite magnitude.
+    pub fn to_rgb8(&self) -> image::RgbImage {
+        let scale = match self.ty {
+            SocketType::Depth | SocketType::Position => {
+                let m = self
+                    .pixels
+                    .iter()
+                    .flat_map(|p| p[..3].iter())
+                    .filter(|v| v.is_finite())
+                    .fold(0.0f32, |a, v| a.max(v.abs()));
+                if m > 0.0 {
+                    1.0 / m
+                } else {
+                    1.0
+                }
+            }
+            _ => 1.0,
+        };
+        let encode = |v: f32| -> u8 {
+            let v = match self.ty {
+                SocketType::Normal => v * 0.5 + 0.5,
+                SocketType::Position => v.abs() * scale,
+                _ => v * scale,
+            };
+            (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+        };
+        image::RgbImage::from_fn(self.width, self.height, |x, y| {
+            let p = self.at(x, y);
+            image::Rgb([encode(p[0]), encode(p[1]), encode(p[2])])
+        })
+    }
+}
+
+/// Rows in a copy buffer are padded to 256 bytes.
+pub fn padded_row_bytes(width: u32, ty: SocketType) -> u32 {
+    let texel = format_of(ty)
+        .block_copy_size(None)
+        .expect("uncompressed format");
+    (width * texel).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+/// Decodes a mapped copy buffer into an [`Image`].
+pub fn decode(bytes: &[u8], width: u32, height: u32, ty: SocketType) -> Image {
+    let row = padded_row_bytes(width, ty) as usize;
+    let mut pixels = Vec::with_capacity((width * height) as usize);
+    for y in 0..height as usize {
+        let line = &bytes[y * row..];
+        for x in 0..width as usize {
+            pixels.push(match format_of(ty) {
+                wgpu::TextureFormat::Rgba16Float => {
+                    let h = |i: usize| {
+                        half::f16::from_le_bytes([line[x * 8 + i * 2], line[x * 8 + i * 2 + 1]])
+                            .to_f32()
+                    };
+                    [h(0), h(1), h(2), h(3)]
+                }
+                wgpu::TextureFormat::Rgba32Float => {
+                    let f = |i: usize| {
+                        f32::from_le_bytes(
+                            line[x * 16 + i * 4..x * 16 + i * 4 + 4]
+                                .try_into()
+                                .expect("4 bytes"),
+                        )
+                    };
+                    [f(0), f(1), f(2), f(3)]
+                }
+                wgpu::TextureFormat::R32Float => {
+                    let v = f32::from_le_bytes(line[x * 4..x * 4 + 4].try_into().expect("4 bytes"));
+                    [v, v, v, 1.0]
+                }
+                wgpu::TextureFormat::R8Unorm => {
+                    let v = f32::from(line[x]) / 255.0;
+                    [v, v, v, 1.0]
+                }
+                other => unreachable!("socket textures never use {other:?}"),
+            });
+        }
+    }
+    Image {
+        width,
+        height,
+        ty,
+        pixels,
+    }
+}

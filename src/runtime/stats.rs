@@ -1,0 +1,65 @@
+//! What a frame did, per node: ran, culled, bypassed or cached, with GPU and CPU time,
+//! plus the pass count and texture memory. Written by `--stats-json`.
+
+/// One node's part of a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeStats {
+    /// Node id.
+    pub id: String,
+    /// Kind name.
+    pub kind: String,
+    /// `ran`, `culled`, `bypassed` or `cached`.
+    pub state: &'static str,
+    /// GPU time of its passes (timestamp queries), when the adapter has them.
+    pub gpu_ms: Option<f64>,
+    /// CPU time spent encoding its passes.
+    pub cpu_ms: f64,
+}
+
+/// One frame's statistics.
+#[derive(Clone, Debug)]
+pub struct FrameStats {
+    /// Adapter name.
+    pub adapter: String,
+    /// Backend name (vulkan, gl, …).
+    pub backend: String,
+    /// Frame size.
+    pub size: [u32; 2],
+    /// Every node of the graph: executed ones in execution order, then the others.
+    pub nodes: Vec<NodeStats>,
+    /// Render passes encoded.
+    pub passes: u32,
+    /// Most texture bytes on loan from the pool at once.
+    pub peak_texture_bytes: u64,
+    /// What the plan's textures would take with one texture each (no aliasing).
+    pub naive_texture_bytes: u64,
+    /// Wall time from planning to the image being on the CPU.
+    pub frame_ms: f64,
+}
+
+impl FrameStats {
+    /// The JSON document of `--stats-json`.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "adapter": self.adapter,
+            "backend": self.backend,
+            "size": self.size,
+            "nodes": self.nodes.iter().map(|n| serde_json::json!({
+                "id": n.id,
+                "kind": n.kind,
+                "state": n.state,
+                "gpu_ms": n.gpu_ms,
+                "cpu_ms": n.cpu_ms,
+            })).collect::<Vec<_>>(),
+            "passes": self.passes,
+            "peak_texture_bytes": self.peak_texture_bytes,
+            "naive_texture_bytes": self.naive_texture_bytes,
+            "frame_ms": self.frame_ms,
+        })
+    }
+
+    /// The entry of node `id`.
+    pub fn node(&self, id: &str) -> Option<&NodeStats> {
+        self.nodes.iter().find(|n| n.id == id)
+    }
+}

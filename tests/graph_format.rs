@@ -1,0 +1,90 @@
+//! The RON format: canonical files round-trip byte for byte; edits survive save/load.
+
+mod common;
+
+use inkgraph::graph::{check, GraphDocument};
+use inkgraph::nodes::registry;
+
+fn preset_files() -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(common::root().join("graphs"))
+        .expect("graphs/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "graphs/ has presets");
+    files
+}
+
+#[test]
+fn presets_are_canonical_and_round_trip_byte_identical() {
+    for file in preset_files() {
+        let text = std::fs::read_to_string(&file).expect("read preset");
+        let doc =
+            GraphDocument::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e:?}", file.display()));
+        let saved = doc.to_ron();
+        assert_eq!(
+            saved,
+            text,
+            "{} is not in canonical form (save it with to_ron)",
+            file.display()
+        );
+        let reloaded = GraphDocument::from_ron(&saved).expect("reload");
+        assert_eq!(
+            reloaded.to_ron(),
+            saved,
+            "{}: save → load → save changed bytes",
+            file.display()
+        );
+    }
+}
+
+#[test]
+fn checked_graph_saves_back_to_the_same_document() {
+    for file in preset_files() {
+        let text = std::fs::read_to_string(&file).expect("read preset");
+        let doc = GraphDocument::from_ron(&text).expect("parse");
+        let graph = check(&doc, registry(), Some(&text))
+            .unwrap_or_else(|e| panic!("{}: {e:?}", file.display()));
+        let again = graph.to_document();
+        assert_eq!(
+            again.to_ron(),
+            GraphDocument::from_ron(&again.to_ron())
+                .expect("parse")
+                .to_ron()
+        );
+        let rechecked = check(&again, registry(), None).expect("saved graph checks");
+        assert_eq!(rechecked.nodes.len(), graph.nodes.len());
+        assert_eq!(rechecked.links, graph.links);
+    }
+}
+
+#[test]
+fn a_parameter_edit_survives_save_and_load() {
+    let text = inkgraph::defaults::GRAPH_RON;
+    let mut graph = common::graph(text);
+    graph.set_param("gamma", "mode", "srgb").expect("set");
+    graph
+        .set_param("lighting", "background", "0.1,0.2,0.3")
+        .expect("set vector");
+    let saved = graph.to_document().to_ron();
+    assert!(saved.contains("\"mode\": \"srgb\""), "{saved}");
+    let reloaded = common::graph(&saved);
+    assert_eq!(reloaded.nodes["gamma"].params.choice("mode"), "srgb");
+    let bg = reloaded.nodes["lighting"].params.vec3("background");
+    assert!(
+        (bg[0] - 0.1).abs() < 1e-6 && (bg[2] - 0.3).abs() < 1e-6,
+        "{bg:?}"
+    );
+}
+
+#[test]
+fn set_param_rejects_out_of_range_and_unknown_names() {
+    let mut graph = common::graph(inkgraph::defaults::GRAPH_RON);
+    let e = graph.set_param("gamma", "gamma", "7").unwrap_err();
+    assert!(e.contains("out of range") && e.contains("[1, 3]"), "{e}");
+    let e = graph.set_param("gama", "gamma", "2").unwrap_err();
+    assert!(e.contains("did you mean \"gamma\""), "{e}");
+    let e = graph.set_param("gamma", "mod", "srgb").unwrap_err();
+    assert!(e.contains("did you mean \"mode\""), "{e}");
+}

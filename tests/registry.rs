@@ -1,0 +1,125 @@
+//! The node registry keeps its promises: one kind = one Rust file + one WGSL file, every
+//! shader composes and validates, and the committed node reference is current.
+
+mod common;
+
+use std::collections::BTreeSet;
+
+use inkgraph::graph::ParamType;
+use inkgraph::nodes::registry;
+
+#[test]
+fn every_kind_has_its_shader_and_every_shader_its_kind() {
+    let root = common::root();
+    let kinds: BTreeSet<String> = registry().specs().map(|s| s.kind.to_string()).collect();
+    let shaders: BTreeSet<String> = std::fs::read_dir(root.join("shaders"))
+        .expect("shaders/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "wgsl"))
+        .map(|p| p.file_stem().expect("stem").to_string_lossy().to_string())
+        .collect();
+    assert_eq!(
+        kinds, shaders,
+        "shaders/*.wgsl and the registered kinds differ"
+    );
+    for kind in &kinds {
+        assert!(
+            root.join(format!("src/nodes/{kind}.rs")).is_file(),
+            "src/nodes/{kind}.rs is missing"
+        );
+    }
+}
+
+#[test]
+fn every_shared_wgsl_module_is_registered() {
+    let on_disk: BTreeSet<String> = std::fs::read_dir(common::root().join("shaders/shared"))
+        .expect("shaders/shared")
+        .map(|e| {
+            format!(
+                "shaders/shared/{}",
+                e.expect("entry").file_name().to_string_lossy()
+            )
+        })
+        .collect();
+    let registered: BTreeSet<String> = inkgraph::runtime::SHARED_MODULES
+        .iter()
+        .map(|(p, _)| p.to_string())
+        .collect();
+    assert_eq!(on_disk, registered);
+}
+
+#[test]
+fn every_kind_documents_its_sockets_and_parameters_with_valid_defaults() {
+    for spec in registry().specs() {
+        assert!(!spec.doc.is_empty(), "{} has no doc", spec.kind);
+        for s in spec.inputs.iter().chain(spec.outputs) {
+            assert!(!s.doc.is_empty(), "{}.{} has no doc", spec.kind, s.name);
+        }
+        for p in spec.params {
+            assert!(!p.doc.is_empty(), "{}.{} has no doc", spec.kind, p.name);
+            let ok = match p.ty {
+                ParamType::Float {
+                    default,
+                    min,
+                    max,
+                    min_exclusive,
+                } => {
+                    default <= max
+                        && if min_exclusive {
+                            default > min
+                        } else {
+                            default >= min
+                        }
+                }
+                ParamType::Int { default, min, max } => (min..=max).contains(&default),
+                ParamType::Choice { default, options } => options.contains(&default),
+                ParamType::Vec3 { default, min, max } => {
+                    default.iter().all(|v| (min..=max).contains(v))
+                }
+                ParamType::Bool { .. } | ParamType::Path => true,
+            };
+            assert!(ok, "{}.{}: default outside its range", spec.kind, p.name);
+        }
+    }
+}
+
+#[test]
+fn committed_node_reference_is_current() {
+    let path = common::root().join("docs/nodes.md");
+    let expected = inkgraph::docs::nodes_markdown();
+    if std::env::var_os("INKGRAPH_UPDATE_DOCS").is_some() {
+        std::fs::write(&path, &expected).expect("write docs/nodes.md");
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == expected,
+        "docs/nodes.md is stale: run `cargo run -- nodes --markdown > docs/nodes.md` (or INKGRAPH_UPDATE_DOCS=1 cargo test)"
+    );
+}
+
+#[test]
+fn every_kind_shader_composes_and_validates() {
+    let mut composer = inkgraph::runtime::ShaderComposer::new().expect("shared modules compose");
+    for kind in registry().all() {
+        let file = format!("shaders/{}.wgsl", kind.spec().kind);
+        let module = composer
+            .compose(&file, kind.wgsl())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut validator = wgpu::naga::valid::Validator::new(
+            wgpu::naga::valid::ValidationFlags::all(),
+            wgpu::naga::valid::Capabilities::all(),
+        );
+        validator
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{file}: {e:?}"));
+        let entry_points: Vec<&str> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        assert!(
+            entry_points.contains(&"vs_main") && entry_points.contains(&"fs_main"),
+            "{file}: {entry_points:?}"
+        );
+    }
+}

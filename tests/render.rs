@@ -1,0 +1,151 @@
+//! Rendering on the adapter wgpu finds (lavapipe in CI): the model lands where the
+//! camera says, unused branches never run, and the default look is shaded.
+
+mod common;
+
+use glam::{Vec3, Vec4Swizzles};
+use inkgraph::scene::{default_scene, frame, CameraMode, CameraSetup};
+
+/// Centroid and area (pixels) of the covered part of a mask image.
+fn coverage(image: &inkgraph::runtime::Image) -> (f32, f32, f32) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if image.at(x, y)[0] > 0.5 {
+                sx += x as f32 + 0.5;
+                sy += y as f32 + 0.5;
+                n += 1.0;
+            }
+        }
+    }
+    (sx / n, sy / n, n)
+}
+
+/// Where the camera puts the model's bounding-box centre, in pixels.
+fn predicted_centre(mode: CameraMode, size: u32, offset_x_radii: f32) -> (f32, f32) {
+    let model = default_scene();
+    let setup = CameraSetup {
+        mode,
+        rotate_deg: Vec3::ZERO,
+        fov_y_deg: 40.0,
+        aspect: 1.0,
+    };
+    let camera = frame(&model.bounds, &setup, &model.cameras).expect("camera");
+    let right = camera.view.inverse().x_axis.truncate();
+    let centre = camera.model.transform_point3(model.bounds.center())
+        + right * offset_x_radii * model.bounds.radius();
+    let clip = camera.proj * camera.view * centre.extend(1.0);
+    let ndc = clip.xy() / clip.w;
+    (
+        (ndc.x * 0.5 + 0.5) * size as f32,
+        (0.5 - ndc.y * 0.5) * size as f32,
+    )
+}
+
+#[test]
+fn the_model_is_where_the_camera_says() {
+    let size = 96;
+    for (mode, name) in [
+        (CameraMode::Isometric, "iso"),
+        (CameraMode::Orthographic, "ortho"),
+    ] {
+        let graph = common::scene_only("mask", &format!("\"camera\": \"{name}\""));
+        let frame = common::render(&graph, default_scene(), size);
+        let (cx, cy, area) = coverage(&frame.image);
+        assert!(
+            area > 0.05 * (size * size) as f32,
+            "{name}: the model covers {area} px"
+        );
+        let (px, py) = predicted_centre(mode, size, 0.0);
+        // The mask's centroid is the silhouette's, not the box centre's: allow 15% of the image.
+        let tolerance = 0.15 * size as f32;
+        assert!(
+            (cx - px).abs() < tolerance && (cy - py).abs() < tolerance,
+            "{name}: centroid ({cx}, {cy}) vs camera ({px}, {py})"
+        );
+    }
+}
+
+#[test]
+fn translating_the_model_moves_it_by_the_projected_offset() {
+    let size = 128;
+    let base = common::render(
+        &common::scene_only("mask", "\"camera\": \"ortho\""),
+        default_scene(),
+        size,
+    );
+    let moved = common::render(
+        &common::scene_only(
+            "mask",
+            "\"camera\": \"ortho\", \"translate\": [0.25, 0.0, 0.0]",
+        ),
+        default_scene(),
+        size,
+    );
+    let (x0, y0, a0) = coverage(&base.image);
+    let (x1, y1, a1) = coverage(&moved.image);
+    let expected = predicted_centre(CameraMode::Orthographic, size, 0.25).0
+        - predicted_centre(CameraMode::Orthographic, size, 0.0).0;
+    assert!(expected > 5.0, "the offset is visible: {expected} px");
+    assert!(
+        ((x1 - x0) - expected).abs() < 1.0,
+        "moved {} px, camera says {expected}",
+        x1 - x0
+    );
+    assert!(
+        (y1 - y0).abs() < 0.5 && (a1 - a0).abs() / a0 < 0.05,
+        "same height and area"
+    );
+}
+
+#[test]
+fn an_unused_branch_is_culled_and_runs_no_pass() {
+    let text = r#"(
+        version: 1,
+        nodes: {
+            "scene": (kind: "scene"),
+            "lighting": (kind: "lighting"),
+            "gamma": (kind: "gamma"),
+            "heavy": (kind: "lighting", params: { "specular_exponent": 500.0 }),
+            "heavy_gamma": (kind: "gamma"),
+        },
+        links: [
+            "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
+            "lighting.color -> gamma.color",
+            "scene.albedo -> heavy.albedo", "scene.normal -> heavy.normal", "scene.position -> heavy.position",
+            "heavy.color -> heavy_gamma.color",
+        ],
+        output: "gamma.color",
+    )"#;
+    let frame = common::render(&common::graph(text), default_scene(), 32);
+    assert_eq!(frame.stats.passes, 3);
+    for id in ["heavy", "heavy_gamma"] {
+        let node = frame.stats.node(id).expect("listed");
+        assert_eq!(node.state, "culled");
+        assert_eq!(node.gpu_ms, None);
+    }
+    assert_eq!(frame.stats.node("lighting").expect("listed").state, "ran");
+}
+
+#[test]
+fn default_look_is_shaded_and_finite() {
+    let graph = inkgraph::defaults::graph().expect("embedded graph");
+    let frame = common::render(&graph, default_scene(), 64);
+    assert!(
+        frame
+            .image
+            .pixels
+            .iter()
+            .all(|p| p.iter().all(|v| v.is_finite())),
+        "no NaN/Inf"
+    );
+    let lum: Vec<f32> = frame
+        .image
+        .pixels
+        .iter()
+        .map(|p| p[0] + p[1] + p[2])
+        .collect();
+    let mean = lum.iter().sum::<f32>() / lum.len() as f32;
+    let var = lum.iter().map(|l| (l - mean).powi(2)).sum::<f32>() / lum.len() as f32;
+    assert!(var.sqrt() > 0.05, "not a flat colour (std {})", var.sqrt());
+}
