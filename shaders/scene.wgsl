@@ -1,7 +1,8 @@
 // inkgraph node `scene`: rasterizes the model once into the G-buffer (DESIGN: Scene /
 // G-buffer). Outputs, each only when a live node reads it: albedo (linear base colour ×
 // texture, alpha = coverage), view-space normal (interpolated vertex normals, turned to the
-// viewer's side of the face), linear view depth, view-space position and a coverage mask.
+// viewer's side of the face), linear view depth, view-space position, a coverage mask and
+// the raw depth-buffer value (the fragment's position.z, for `linear_depth`).
 #import inkgraph::frame::frame
 #import inkgraph::safe::{safe_normalize, store_color}
 
@@ -45,6 +46,7 @@ struct GBuffer {
     @location(2) depth: vec4<f32>,
     @location(3) position: vec4<f32>,
     @location(4) mask: vec4<f32>,
+    @location(5) zbuffer: vec4<f32>,
 }
 
 @fragment
@@ -64,5 +66,6 @@ fn fs_main(in: VertexOut) -> GBuffer {
     out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 1.0);
     out.position = vec4<f32>(in.view_position, 1.0);
     out.mask = vec4<f32>(1.0);
+    out.zbuffer = vec4<f32>(in.clip.z, 0.0, 0.0, 1.0);
     return out;
 }

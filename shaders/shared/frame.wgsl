@@ -2,6 +2,8 @@
 // Mirrored by `runtime::frame::FrameUniforms` (#[repr(C)], bytemuck); keep them in step.
 #define_import_path inkgraph::frame
 
+#import inkgraph::safe::safe_div
+
 struct Frame {
     view_from_world: mat4x4<f32>,
     clip_from_view: mat4x4<f32>,
@@ -21,3 +23,21 @@ struct Frame {
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+
+// World-space size of one pixel at linear view depth `depth`: the height of the view
+// volume there divided by the frame height (orthographic: the same at every depth;
+// perspective: proportional to depth). Dividing a world distance by it gives pixels, so
+// thresholds written in pixels hold for any model scale and camera distance.
+fn pixel_footprint(depth: f32) -> f32 {
+    let focal = abs(frame.clip_from_view[1][1]);
+    let extent = select(2.0 * max(depth, 0.0), 2.0, frame.depth_range.z > 0.5);
+    return safe_div(extent, focal * frame.size.y, 1e-30);
+}
+
+// View space → world space for a point. The view matrix is rigid (a rotation and a
+// translation, as every camera here builds it), so its inverse is the transposed rotation.
+fn world_from_view_point(p: vec3<f32>) -> vec3<f32> {
+    let v = frame.view_from_world;
+    let rotation = mat3x3<f32>(v[0].xyz, v[1].xyz, v[2].xyz);
+    return transpose(rotation) * (p - v[3].xyz);
+}

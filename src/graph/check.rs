@@ -62,6 +62,7 @@ pub fn check(
         nodes,
         links,
         output,
+        base_dir: None,
     };
     if let Some(cycle) = find_cycle(&graph) {
         let pos = report.at(|t| locate::node(t, &cycle[0]));
@@ -304,13 +305,6 @@ fn check_output(
                     end.socket,
                     names.join(", ")
                 ),
-            );
-        } else if node.spec.output(&end.socket).map(|s| s.ty) == Some(super::SocketType::ShadowMap)
-        {
-            report.push(
-                Some(&end.node),
-                pos,
-                "output: a ShadowMap cannot be shown as an image".to_string(),
             );
         }
     } else if !doc.nodes.contains_key(&end.node) {

@@ -13,7 +13,7 @@ mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pub use check::check;
 pub use document::{GraphDocument, Meta, NodeDocument, ParamValue, SyntaxError, FORMAT_VERSION};
@@ -69,6 +69,10 @@ pub struct Graph {
     pub links: Vec<Link>,
     /// The socket shown as the image.
     pub output: Endpoint,
+    /// The directory of the graph file, against which relative paths in `Path` parameters
+    /// (paper textures) resolve; `None` for graphs not read from a file (then relative
+    /// paths resolve against the working directory).
+    pub base_dir: Option<PathBuf>,
 }
 
 impl Graph {
@@ -206,7 +210,8 @@ pub fn load_str(text: &str, path: &Path, catalog: &dyn Catalog) -> Result<Graph,
     })
 }
 
-/// Reads, parses and checks a graph file.
+/// Reads, parses and checks a graph file; the graph's [`Graph::base_dir`] is the file's
+/// directory.
 pub fn load_file(path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError> {
     let bytes = std::fs::read(path).map_err(|source| GraphError::Read {
         path: path.to_path_buf(),
@@ -223,5 +228,12 @@ pub fn load_file(path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError
             offset,
         }
     })?;
-    load_str(&text, path, catalog)
+    let mut graph = load_str(&text, path, catalog)?;
+    graph.base_dir = Some(
+        path.parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf(),
+    );
+    Ok(graph)
 }

@@ -26,6 +26,10 @@ pub enum SocketType {
     /// Screen-space light visibility (1 lit, 0 in shadow) looked up in a light-view depth
     /// map: the shadow map's result, read by lighting.
     ShadowMap,
+    /// The raw depth-buffer value, as the rasterizer wrote it (`@builtin(position).z`):
+    /// wgpu's [0, 1] range, non-linear in perspective, 1 − d with reversed-Z; background =
+    /// the cleared value (the far plane). `linear_depth` turns it into a [`SocketType::Depth`].
+    RawDepth,
 }
 
 impl SocketType {
@@ -39,6 +43,7 @@ impl SocketType {
             SocketType::LightTerms => "LightTerms",
             SocketType::Mask => "Mask",
             SocketType::ShadowMap => "ShadowMap",
+            SocketType::RawDepth => "RawDepth",
         }
     }
 }

@@ -1,6 +1,8 @@
 //! `scene`: the G-buffer pass and the owner of the camera and light (DESIGN: Scene /
 //! G-buffer, Camera). Rasterizes the model once into albedo, normal, linear depth,
-//! position and coverage; only the targets that live nodes read are rendered.
+//! position, coverage and the raw depth-buffer value; only the targets that live nodes
+//! read are rendered. `reversed_z` flips the projection's depth (near = 1, far = 0, depth
+//! test `Greater`, cleared to 0), the usual precision trick for perspective.
 
 use glam::{Mat4, Vec3, Vec4};
 
@@ -16,7 +18,7 @@ pub struct Scene;
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "scene",
-    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage) and sets the camera and the directional light.",
+    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage, raw depth buffer) and sets the camera and the directional light; reversed-Z optional.",
     inputs: &[],
     outputs: &[
         SocketSpec::required("albedo", SocketType::Color, "linear base colour × texture; alpha = coverage"),
@@ -24,6 +26,11 @@ static SPEC: NodeSpec = NodeSpec {
         SocketSpec::required("depth", SocketType::Depth, "linear view depth; background = far plane"),
         SocketSpec::required("position", SocketType::Position, "view-space position"),
         SocketSpec::required("mask", SocketType::Mask, "1 where the model covers the pixel"),
+        SocketSpec::required(
+            "zbuffer",
+            SocketType::RawDepth,
+            "raw depth-buffer value (position.z, wgpu [0, 1], reversed with reversed_z); background = far",
+        ),
     ],
     params: &[
         ParamSpec {
@@ -56,6 +63,11 @@ static SPEC: NodeSpec = NodeSpec {
             name: "light_color",
             ty: ParamType::Vec3 { default: [1.0, 1.0, 1.0], min: 0.0, max: 1000.0 },
             doc: "linear light colour × intensity (custom light)",
+        },
+        ParamSpec {
+            name: "reversed_z",
+            ty: ParamType::Bool { default: false },
+            doc: "reversed-Z depth: near plane at depth 1, far at 0, test Greater, clear 0 (changes the zbuffer output only)",
         },
     ],
     bypass: None,
@@ -90,9 +102,15 @@ impl NodeKind for Scene {
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let targets = ctx.output_formats();
+        let reversed = ctx.node.params.bool("reversed_z");
+        let (variant, compare, clear_depth) = if reversed {
+            ("reversed_z", wgpu::CompareFunction::Greater, 0.0)
+        } else {
+            ("", wgpu::CompareFunction::Less, 1.0)
+        };
         let key = PipelineKey {
             kind: SPEC.kind,
-            variant: "",
+            variant,
             targets: targets.clone(),
         };
         let device = &ctx.gpu.device;
@@ -124,7 +142,7 @@ impl NodeKind for Scene {
                     depth_stencil: Some(wgpu::DepthStencilState {
                         format: DEPTH_FORMAT,
                         depth_write_enabled: Some(true),
-                        depth_compare: Some(wgpu::CompareFunction::Less),
+                        depth_compare: Some(compare),
                         stencil: Default::default(),
                         bias: Default::default(),
                     }),
@@ -155,6 +173,12 @@ impl NodeKind for Scene {
             },
             wgpu::Color::TRANSPARENT,
             wgpu::Color::TRANSPARENT,
+            wgpu::Color {
+                r: f64::from(clear_depth),
+                g: 0.0,
+                b: 0.0,
+                a: 1.0,
+            },
         ];
         let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = ctx
             .outputs
@@ -179,7 +203,7 @@ impl NodeKind for Scene {
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &depth.view,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
+                    load: wgpu::LoadOp::Clear(clear_depth),
                     store: wgpu::StoreOp::Discard,
                 }),
                 stencil_ops: None,
@@ -264,13 +288,20 @@ fn frame_uniforms(
     let light_proj =
         Mat4::orthographic_rh(-radius, radius, -radius, radius, radius * 0.5, radius * 3.5);
 
+    let reversed = p.bool("reversed_z");
+    let clip_from_view = if reversed {
+        reversed_z(camera.proj, camera.near, camera.far, camera.orthographic)
+    } else {
+        camera.proj
+    };
+
     let light_dir_view = (camera.view * to_light.extend(0.0))
         .truncate()
         .normalize_or(Vec3::Z);
     Ok(FrameUniforms {
         view_from_world: camera.view,
-        clip_from_view: camera.proj,
-        view_from_clip: camera.proj.inverse(),
+        clip_from_view,
+        view_from_clip: clip_from_view.inverse(),
         world_from_model,
         light_clip_from_world: light_proj * light_view,
         light_dir_view: light_dir_view.extend(0.0),
@@ -280,8 +311,71 @@ fn frame_uniforms(
             camera.near,
             camera.far,
             if camera.orthographic { 1.0 } else { 0.0 },
-            0.0,
+            if reversed { 1.0 } else { 0.0 },
         ),
         translation: Vec4::new(tx * radius, ty * radius, tz * radius, 0.0),
     })
+}
+
+/// The projection `proj` (near `n`, far `f`, wgpu depth) with reversed depth: d' = 1 − d,
+/// near → 1, far → 0. Only the depth row changes, and it is rebuilt from n and f in f64
+/// rather than as `w − z` in f32, which would cancel away n/(f − n) when f/n is large —
+/// the very precision reversed-Z is for. The result equals glam's projection with near
+/// and far swapped.
+pub fn reversed_z(proj: Mat4, near: f32, far: f32, orthographic: bool) -> Mat4 {
+    let (n, f) = (f64::from(near), f64::from(far));
+    // z_clip = a · z_view + b · w_view (the view looks along -z).
+    let (a, b) = if orthographic {
+        (1.0 / (f - n), f / (f - n))
+    } else {
+        (n / (f - n), n * f / (f - n))
+    };
+    let mut reversed = proj;
+    reversed.z_axis.z = a as f32;
+    reversed.w_axis.z = b as f32;
+    reversed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reversed_z_is_the_projection_with_near_and_far_swapped() {
+        for (n, f) in [(0.5f32, 4.0f32), (1.0, 1e6)] {
+            let cases = [
+                (
+                    Mat4::perspective_rh(0.7, 1.3, n, f),
+                    Mat4::perspective_rh(0.7, 1.3, f, n),
+                    false,
+                ),
+                (
+                    Mat4::orthographic_rh(-2.0, 2.0, -1.0, 1.0, n, f),
+                    Mat4::orthographic_rh(-2.0, 2.0, -1.0, 1.0, f, n),
+                    true,
+                ),
+            ];
+            for (proj, swapped, orthographic) in cases {
+                let ours = reversed_z(proj, n, f, orthographic);
+                let close = ours
+                    .to_cols_array()
+                    .iter()
+                    .zip(swapped.to_cols_array())
+                    .all(|(x, y)| (x - y).abs() <= 1e-6 * y.abs().max(1.0));
+                assert!(close, "{ours} vs {swapped}");
+                for z in [n, (n * f).sqrt(), f] {
+                    let clip = ours * Vec4::new(0.0, 0.0, -z, 1.0);
+                    let d = clip.z / clip.w;
+                    let expected = if z == n {
+                        1.0
+                    } else if z == f {
+                        0.0
+                    } else {
+                        d
+                    };
+                    assert!((d - expected).abs() < 1e-6, "n {n} f {f} z {z}: {d}");
+                }
+            }
+        }
+    }
 }

@@ -16,6 +16,7 @@ use super::formats::{format_of, texel_bytes};
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
+use super::images::ImageCache;
 use super::node::{NodeKind, PassContext, StepTimer};
 use super::pipelines::PipelineCache;
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -43,6 +44,7 @@ pub struct Renderer {
     neutral: HashMap<SocketType, wgpu::TextureView>,
     model: Model,
     scene: GpuScene,
+    images: ImageCache,
 }
 
 impl Renderer {
@@ -88,6 +90,7 @@ impl Renderer {
             neutral,
             model,
             scene,
+            images: ImageCache::default(),
             gpu,
         })
     }
@@ -197,6 +200,8 @@ impl Renderer {
                 }),
                 passes: &mut passes,
                 kind,
+                images: &mut self.images,
+                base_dir: graph.base_dir.as_deref(),
             };
             kind.encode(&mut ctx)?;
             cpu_ms.push(step_started.elapsed().as_secs_f64() * 1e3);
@@ -369,36 +374,38 @@ fn new_uniform(gpu: &Gpu, node: &str, size: u64) -> wgpu::Buffer {
 /// zero for everything else.
 fn neutral_textures(gpu: &Gpu) -> HashMap<SocketType, wgpu::TextureView> {
     use SocketType::*;
-    [Color, Depth, Normal, Position, LightTerms, Mask, ShadowMap]
-        .into_iter()
-        .map(|ty| {
-            let texel = format_of(ty).block_copy_size(None).expect("uncompressed") as usize;
-            let fill = if ty == ShadowMap { 255u8 } else { 0 };
-            let texture = gpu.device.create_texture_with_data(
-                &gpu.queue,
-                &wgpu::TextureDescriptor {
-                    label: Some("runtime.neutral"),
-                    size: wgpu::Extent3d {
-                        width: 1,
-                        height: 1,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: format_of(ty),
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
+    [
+        Color, Depth, Normal, Position, LightTerms, Mask, ShadowMap, RawDepth,
+    ]
+    .into_iter()
+    .map(|ty| {
+        let texel = format_of(ty).block_copy_size(None).expect("uncompressed") as usize;
+        let fill = if ty == ShadowMap { 255u8 } else { 0 };
+        let texture = gpu.device.create_texture_with_data(
+            &gpu.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("runtime.neutral"),
+                size: wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
                 },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &vec![fill; texel],
-            );
-            (
-                ty,
-                texture.create_view(&wgpu::TextureViewDescriptor::default()),
-            )
-        })
-        .collect()
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: format_of(ty),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &vec![fill; texel],
+        );
+        (
+            ty,
+            texture.create_view(&wgpu::TextureViewDescriptor::default()),
+        )
+    })
+    .collect()
 }
 
 /// Begin/end timestamps for every step of a frame.

@@ -11,7 +11,7 @@ pub fn format_of(ty: SocketType) -> wgpu::TextureFormat {
         }
         // Depth and positions feed outline kernels that subtract neighbours: full floats,
         // or the differences drown in rounding (the paper's precision concern).
-        SocketType::Depth => wgpu::TextureFormat::R32Float,
+        SocketType::Depth | SocketType::RawDepth => wgpu::TextureFormat::R32Float,
         SocketType::Position => wgpu::TextureFormat::Rgba32Float,
         // Coverage, ink and visibility are fractions in [0, 1].
         SocketType::Mask | SocketType::ShadowMap => wgpu::TextureFormat::R8Unorm,

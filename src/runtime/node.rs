@@ -4,12 +4,15 @@
 //! views, its output views, its parameter buffer and scratch textures from the pool; a
 //! kind never creates textures itself and never names another node.
 
+use std::path::Path;
+
 use crate::graph::{Node, NodeSpec, ParamSet};
 use crate::scene::Model;
 
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
+use super::images::{resolve, ImageCache, ImageTexture};
 use super::pipelines::{color_targets, PipelineCache, PipelineKey};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
@@ -84,6 +87,10 @@ pub struct PassContext<'a> {
     pub passes: &'a mut u32,
     /// The implementation of this node's kind.
     pub kind: &'a dyn NodeKind,
+    /// Image files loaded by path (paper textures).
+    pub images: &'a mut ImageCache,
+    /// Where relative `Path` parameters resolve (the graph file's directory).
+    pub base_dir: Option<&'a Path>,
 }
 
 impl<'a> PassContext<'a> {
@@ -134,6 +141,24 @@ impl<'a> PassContext<'a> {
         self.pool.release(texture);
     }
 
+    /// The luminance texture named by the `Path` parameter `param`, or `None` when it is
+    /// empty (the kind's built-in). Loaded once and cached; a file that cannot be read
+    /// is an error naming the node, the parameter and the file.
+    pub fn image_texture(&mut self, param: &str) -> Result<Option<ImageTexture>, RuntimeError> {
+        let written = self.node.params.path(param);
+        if written.is_empty() {
+            return Ok(None);
+        }
+        let path = resolve(self.base_dir, written);
+        self.images
+            .luminance(self.gpu, &path)
+            .map(Some)
+            .map_err(|message| RuntimeError::Texture {
+                node: self.node.id.clone(),
+                message: format!("{param}: {message}"),
+            })
+    }
+
     /// The node's group-1 bind group over the given input views.
     pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
         let layout = self.pipelines.node_layout(&self.gpu.device, self.node.spec);
@@ -165,6 +190,17 @@ impl<'a> PassContext<'a> {
         variant: &'static str,
         targets: Vec<Option<wgpu::TextureFormat>>,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        self.fullscreen_pipeline_with(variant, targets, None)
+    }
+
+    /// The full-screen pipeline of this kind with a group 2 of the kind's own (`extra`,
+    /// from [`PipelineCache::extra_layout`]) after the frame and node groups.
+    pub fn fullscreen_pipeline_with(
+        &mut self,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let spec = self.node.spec;
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
@@ -177,9 +213,11 @@ impl<'a> PassContext<'a> {
         self.pipelines.pipeline(key, |cache| {
             let module = cache.module(device, spec.kind, wgsl)?;
             let node_layout = cache.node_layout(device, spec);
+            let mut groups = vec![Some(frame_layout), Some(&node_layout)];
+            groups.extend(extra.map(Some));
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(spec.kind),
-                bind_group_layouts: &[Some(frame_layout), Some(&node_layout)],
+                bind_group_layouts: &groups,
                 immediate_size: 0,
             });
             let color = color_targets(&targets);
@@ -231,6 +269,19 @@ impl<'a> PassContext<'a> {
         pipeline: &wgpu::RenderPipeline,
         bind_group: &wgpu::BindGroup,
         outputs: &[Option<&wgpu::TextureView>],
+        timing: (bool, bool),
+    ) {
+        self.draw_fullscreen_with(pipeline, &[bind_group], outputs, timing);
+    }
+
+    /// Records one full-screen triangle into `outputs` (cleared first) with `groups`
+    /// bound from group 1 on (the node group, then the kind's own). `first`/`last` say
+    /// whether this pass opens or closes the step's timing.
+    pub fn draw_fullscreen_with(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        groups: &[&wgpu::BindGroup],
+        outputs: &[Option<&wgpu::TextureView>],
         (first, last): (bool, bool),
     ) {
         let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = outputs
@@ -258,7 +309,9 @@ impl<'a> PassContext<'a> {
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
-        pass.set_bind_group(1, bind_group, &[]);
+        for (index, group) in groups.iter().enumerate() {
+            pass.set_bind_group(index as u32 + 1, *group, &[]);
+        }
         pass.draw(0..3, 0..1);
         drop(pass);
         *self.passes += 1;

@@ -26,6 +26,7 @@ pub struct PipelineCache {
     composer: ShaderComposer,
     modules: HashMap<&'static str, wgpu::ShaderModule>,
     node_layouts: HashMap<&'static str, wgpu::BindGroupLayout>,
+    extra_layouts: HashMap<&'static str, wgpu::BindGroupLayout>,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
     /// Pipelines built since creation (a frame that builds none is fully warm).
     pub built: usize,
@@ -38,6 +39,7 @@ impl PipelineCache {
             composer: ShaderComposer::new()?,
             modules: HashMap::new(),
             node_layouts: HashMap::new(),
+            extra_layouts: HashMap::new(),
             pipelines: HashMap::new(),
             built: 0,
         })
@@ -98,6 +100,25 @@ impl PipelineCache {
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some(spec.kind),
                     entries: &entries,
+                })
+            })
+            .clone()
+    }
+
+    /// A kind's own bind group layout beyond group 1 (a shadow depth map, a paper
+    /// texture), built from `entries` the first time `label` is asked for.
+    pub fn extra_layout(
+        &mut self,
+        device: &wgpu::Device,
+        label: &'static str,
+        entries: &[wgpu::BindGroupLayoutEntry],
+    ) -> wgpu::BindGroupLayout {
+        self.extra_layouts
+            .entry(label)
+            .or_insert_with(|| {
+                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(label),
+                    entries,
                 })
             })
             .clone()

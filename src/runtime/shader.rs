@@ -13,12 +13,12 @@ use super::RuntimeError;
 /// The shared modules, embedded so the binary needs no shader files at run time.
 pub const SHARED_MODULES: &[(&str, &str)] = &[
     (
-        "shaders/shared/frame.wgsl",
-        include_str!("../../shaders/shared/frame.wgsl"),
-    ),
-    (
         "shaders/shared/safe.wgsl",
         include_str!("../../shaders/shared/safe.wgsl"),
+    ),
+    (
+        "shaders/shared/frame.wgsl",
+        include_str!("../../shaders/shared/frame.wgsl"),
     ),
     (
         "shaders/shared/fullscreen.wgsl",
@@ -27,6 +27,10 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
     (
         "shaders/shared/shading.wgsl",
         include_str!("../../shaders/shared/shading.wgsl"),
+    ),
+    (
+        "shaders/shared/noise.wgsl",
+        include_str!("../../shaders/shared/noise.wgsl"),
     ),
 ];
 

@@ -148,17 +148,45 @@ pub struct CameraMatrices {
     pub orthographic: bool,
 }
 pub fn frame(b: &Aabb, s: &CameraSetup, _c: &[FileCamera]) -> Result<CameraMatrices, ModelError> {
+    // Mirrors the real camera framing (iso / front ortho / perspective, the bounding sphere
+    // filling 0.9 of the image, near/far hugging the sphere) until it lands.
     let c = b.center();
     let r = b.radius();
-    let dir = Vec3::ONE.normalize();
-    let eye = c + dir * 3.0 * r;
-    let view = Mat4::look_at_rh(eye, c, Vec3::Y);
-    let (near, far) = (r, 5.0 * r);
-    let proj = Mat4::orthographic_rh(-r * s.aspect, r * s.aspect, -r, r, near, far);
+    let fit = |depth: f32| {
+        let pad = r * 1.01;
+        let far = depth + pad;
+        ((depth - pad).max(far * 1e-5), far)
+    };
     let rot = s.rotate_deg * (std::f32::consts::PI / 180.0);
     let model = Mat4::from_translation(c)
         * Mat4::from_euler(EulerRot::XYZ, rot.x, rot.y, rot.z)
         * Mat4::from_translation(-c);
+    let (view, proj, near, far, eye, orthographic) = match s.mode {
+        CameraMode::Perspective => {
+            let fov = s.fov_y_deg.to_radians();
+            let tan_y = (fov * 0.5).tan();
+            let distance = r / (0.9 * tan_y.min(tan_y * s.aspect)).atan().sin();
+            let eye = c + Vec3::ONE.normalize() * distance;
+            let (near, far) = fit(distance);
+            let view = Mat4::look_at_rh(eye, c, Vec3::Y);
+            let proj = Mat4::perspective_rh(fov, s.aspect, near, far);
+            (view, proj, near, far, eye, false)
+        }
+        mode => {
+            let dir = if mode == CameraMode::Orthographic {
+                Vec3::Z
+            } else {
+                Vec3::ONE.normalize()
+            };
+            let eye = c + dir * 2.0 * r;
+            let (near, far) = fit(2.0 * r);
+            let half_h = r / 0.9 * (1.0f32).max(1.0 / s.aspect);
+            let half_w = half_h * s.aspect;
+            let view = Mat4::look_at_rh(eye, c, Vec3::Y);
+            let proj = Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far);
+            (view, proj, near, far, eye, true)
+        }
+    };
     Ok(CameraMatrices {
         view,
         proj,
@@ -166,7 +194,7 @@ pub fn frame(b: &Aabb, s: &CameraSetup, _c: &[FileCamera]) -> Result<CameraMatri
         near,
         far,
         eye,
-        orthographic: true,
+        orthographic,
     })
 }
 pub fn key_light(_m: &Model) -> DirectionalLight {

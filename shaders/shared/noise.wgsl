@@ -1,0 +1,33 @@
+// inkgraph shared module: deterministic hash and tileable value noise, for procedural
+// textures (paper grain, pencil wobble). Integer hashing only: the same pixel gives the
+// same value on every device and every frame.
+#define_import_path inkgraph::noise
+
+// A 2D lattice point → [0, 1) (PCG-style integer mix).
+fn hash2(p: vec2<i32>) -> f32 {
+    var v = bitcast<u32>(p.x) * 1664525u + bitcast<u32>(p.y) * 2654435769u + 1013904223u;
+    v = v ^ (v >> 16u);
+    v = v * 2246822519u;
+    v = v ^ (v >> 13u);
+    v = v * 3266489917u;
+    v = v ^ (v >> 16u);
+    return f32(v >> 8u) / 16777216.0;
+}
+
+// i modulo `period` (period > 0), always in [0, period).
+fn wrap(i: vec2<i32>, period: vec2<i32>) -> vec2<i32> {
+    return ((i % period) + period) % period;
+}
+
+// Smooth value noise in [0, 1] at `x` (lattice units), periodic with `period` cells on
+// each axis, so a texture built from it tiles when its size is a multiple of the period.
+fn value_noise(x: vec2<f32>, period: vec2<i32>) -> f32 {
+    let cell = vec2<i32>(floor(x));
+    let f = fract(x);
+    let u = f * f * (3.0 - 2.0 * f);
+    let a = hash2(wrap(cell, period));
+    let b = hash2(wrap(cell + vec2<i32>(1, 0), period));
+    let c = hash2(wrap(cell + vec2<i32>(0, 1), period));
+    let d = hash2(wrap(cell + vec2<i32>(1, 1), period));
+    return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
+}
