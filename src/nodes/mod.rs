@@ -2,15 +2,43 @@
 //! Adding a technique means adding one file here and one line to [`KINDS`]; nothing else
 //! in the runtime changes.
 
+mod cel_quantize;
+mod dilate;
 mod gamma;
+mod hatch;
+mod ink;
 mod lighting;
+mod linear_depth;
+mod outline_depth;
+mod outline_tangent;
+mod paper;
 mod scene;
+mod shadow_map;
+mod tone_map;
+
+pub use linear_depth::{linearize, DepthConvention};
 
 use crate::graph::{Catalog, NodeSpec};
 use crate::runtime::NodeKind;
 
 /// Every kind this build implements, in the order `inkgraph nodes` lists them.
-static KINDS: &[&dyn NodeKind] = &[&scene::Scene, &lighting::Lighting, &gamma::Gamma];
+/// The order follows the paper's pipeline: G-buffer, shadows, light, cel, tone, gamma,
+/// depth, outlines, paper, pencil, compositing.
+static KINDS: &[&dyn NodeKind] = &[
+    &scene::Scene,
+    &shadow_map::ShadowMap,
+    &lighting::Lighting,
+    &cel_quantize::CelQuantize,
+    &tone_map::ToneMap,
+    &gamma::Gamma,
+    &linear_depth::LinearDepth,
+    &outline_depth::OutlineDepth,
+    &outline_tangent::OutlineTangent,
+    &dilate::Dilate,
+    &paper::Paper,
+    &hatch::Hatch,
+    &ink::Ink,
+];
 
 /// The node kinds, as a [`Catalog`] for the graph checker and as implementations for
 /// the runtime.

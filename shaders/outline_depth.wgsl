@@ -1,0 +1,31 @@
+// inkgraph node `outline_depth`: depth-discontinuity outline (paper §3.2). Ink where the
+// 4-neighbour discrete Laplacian of linear depth, |4 d(p) − Σ d(q)|, exceeds `threshold`
+// pixel widths at the pixel's depth (pixel_footprint), so the threshold is scale-free.
+#import inkgraph::frame::pixel_footprint
+#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
+
+struct Params {
+    // x: threshold in pixel widths, yzw: unused.
+    settings: vec4<f32>,
+}
+
+@group(1) @binding(0) var<uniform> params: Params;
+@group(1) @binding(1) var depth_in: texture_2d<f32>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
+    return fullscreen_vertex(index);
+}
+
+@fragment
+fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let d = load_clamped(depth_in, p).r;
+    let around = load_clamped(depth_in, p + vec2<i32>(1, 0)).r
+        + load_clamped(depth_in, p - vec2<i32>(1, 0)).r
+        + load_clamped(depth_in, p + vec2<i32>(0, 1)).r
+        + load_clamped(depth_in, p - vec2<i32>(0, 1)).r;
+    let laplacian = abs(4.0 * d - around);
+    let ink = select(0.0, 1.0, laplacian > params.settings.x * pixel_footprint(d));
+    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+}

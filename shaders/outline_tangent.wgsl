@@ -1,0 +1,44 @@
+// inkgraph node `outline_tangent`: tangent-plane outline (paper §3.2). For each
+// 4-neighbour q, the distance |dot(P − Q, N_q)| of this pixel's position from q's tangent
+// plane, in pixel widths at P's depth; ink where the largest exceeds `threshold`. A pixel
+// whose coverage differs from a neighbour's (model next to background) is ink.
+#import inkgraph::frame::pixel_footprint
+#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
+#import inkgraph::safe::{safe_normalize, safe_div}
+
+struct Params {
+    // x: threshold in pixel widths, yzw: unused.
+    settings: vec4<f32>,
+}
+
+@group(1) @binding(0) var<uniform> params: Params;
+@group(1) @binding(1) var position_in: texture_2d<f32>;
+@group(1) @binding(2) var normal_in: texture_2d<f32>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
+    return fullscreen_vertex(index);
+}
+
+@fragment
+fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let here = load_clamped(position_in, p);
+    let covered = here.w > 0.5;
+    let footprint = pixel_footprint(-here.z);
+    var distance = 0.0;
+    var silhouette = false;
+    let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
+    for (var i = 0; i < 4; i++) {
+        let q = p + offsets[i];
+        let there = load_clamped(position_in, q);
+        if (there.w > 0.5) != covered {
+            silhouette = true;
+        } else if covered {
+            let n = safe_normalize(load_clamped(normal_in, q).xyz, vec3<f32>(0.0, 0.0, 1.0));
+            distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
+        }
+    }
+    let edge = silhouette || safe_div(distance, footprint, 1e-30) > params.settings.x;
+    return vec4<f32>(select(0.0, 1.0, edge), 0.0, 0.0, 1.0);
+}

@@ -1,0 +1,72 @@
+//! `cel_quantize`: cel shading (paper §3.1). Thresholds the light *intensities* — the
+//! diffuse cosine n·l (× shadow), the specular intensity (n·h)^e and the rim intensity
+//! 1 − v·n — into a few levels each, never the colours, so a level depends on light only
+//! and not on the texture. The rim is quantized before it is multiplied by the diffuse
+//! term (that product happens later, in `inkgraph::shading`), as in the paper.
+//!
+//! The mapping, for N levels and an intensity x clamped to [0, 1]: the interval is cut
+//! into N equal bins, bin k = min(⌊x·N⌋, N − 1), and bin k takes the value k / (N − 1),
+//! so the levels are 0, 1/(N−1), …, 1: the lowest is "unlit" (ambient only, as the paper
+//! sets it) and the highest is fully lit. N = 1 is the single level 0: that term is off.
+//! The ambient factor passes through.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `cel_quantize` kind.
+pub struct CelQuantize;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "cel_quantize",
+    doc: "Cel shading (paper §3.1): the diffuse cosine, specular and rim intensities each cut into N equal bins [k/N, (k+1)/N) with values k/(N-1) (N = 1: the term is off); colours are never quantized.",
+    inputs: &[SocketSpec::required("terms", SocketType::LightTerms, "light intensities from lighting")],
+    outputs: &[SocketSpec::required("terms", SocketType::LightTerms, "the same terms, quantized; ambient unchanged")],
+    params: &[
+        ParamSpec {
+            name: "diffuse_levels",
+            ty: ParamType::Int { default: 3, min: 1, max: 32 },
+            doc: "levels of the diffuse cosine n·l (× shadow), unlit level included",
+        },
+        ParamSpec {
+            name: "specular_levels",
+            ty: ParamType::Int { default: 2, min: 1, max: 32 },
+            doc: "levels of the specular intensity (2 = one hard highlight; 1 = no highlight)",
+        },
+        ParamSpec {
+            name: "rim_levels",
+            ty: ParamType::Int { default: 2, min: 1, max: 32 },
+            doc: "levels of the rim intensity 1 − v·n, before it is multiplied by the diffuse term (1 = no rim)",
+        },
+    ],
+    bypass: None,
+};
+
+/// Mirrors `Params` in `shaders/cel_quantize.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// diffuse, specular, rim levels, unused.
+    levels: [f32; 4],
+}
+
+impl NodeKind for CelQuantize {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/cel_quantize.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        bytemuck::bytes_of(&Params {
+            levels: [
+                p.f32("diffuse_levels"),
+                p.f32("specular_levels"),
+                p.f32("rim_levels"),
+                0.0,
+            ],
+        })
+        .to_vec()
+    }
+}

@@ -1,0 +1,81 @@
+//! `dilate`: thicker lines (paper §3.2): each pass writes the darkest (most ink) of the
+//! 3×3 neighbours, so a line grows by one pixel on each side, +2 px width per pass.
+//! Passes ping-pong between two scratch textures; the first reads the input and the last
+//! writes the output. Bypassed at 0 passes.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::{format_of, NodeKind, PassContext, RuntimeError};
+
+/// The `dilate` kind.
+pub struct Dilate;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "dilate",
+    doc: "Line thickening (paper §3.2): each pass takes the most ink of the 3×3 neighbourhood, +2 px line width per pass.",
+    inputs: &[SocketSpec::required("mask", SocketType::Mask, "lines to thicken (1 = ink)")],
+    outputs: &[SocketSpec::required("mask", SocketType::Mask, "the lines, 2 px wider per pass")],
+    params: &[ParamSpec {
+        name: "passes",
+        ty: ParamType::Int { default: 1, min: 0, max: 16 },
+        doc: "number of 3×3 max passes: +2 px width each; each costs one 9-tap full-screen pass (0 = bypassed)",
+    }],
+    bypass: Some(|p| (p.i32("passes") == 0).then_some(("mask", "mask"))),
+};
+
+/// Mirrors `Params` in `shaders/dilate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// Neighbourhood radius (1; 0 copies), unused ×3.
+    settings: [f32; 4],
+}
+
+impl NodeKind for Dilate {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/dilate.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        // Radius 0 makes the one pass a copy, should the planner ever run 0 passes.
+        let radius = if p.i32("passes") > 0 { 1.0 } else { 0.0 };
+        bytemuck::bytes_of(&Params {
+            settings: [radius, 0.0, 0.0, 0.0],
+        })
+        .to_vec()
+    }
+
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        let passes = ctx.node.params.i32("passes").max(1) as usize;
+        let format = format_of(SocketType::Mask);
+        let pipeline = ctx.fullscreen_pipeline("", vec![Some(format)])?;
+        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let scratch: Vec<_> = (0..(passes - 1).min(2))
+            .map(|_| ctx.scratch(format, width, height))
+            .collect();
+        let input = ctx.inputs[0].clone();
+        let output = ctx.outputs[0].cloned();
+        let mut source = input;
+        for pass in 0..passes {
+            let last = pass + 1 == passes;
+            let target = if last {
+                output.clone()
+            } else {
+                Some(scratch[pass % 2].view.clone())
+            };
+            let group = ctx.node_bind_group(&[&source]);
+            ctx.draw_fullscreen(&pipeline, &group, &[target.as_ref()], (pass == 0, last));
+            match target {
+                Some(view) => source = view,
+                None => break,
+            }
+        }
+        for texture in scratch {
+            ctx.release(texture);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,54 @@
+//! `ink`: draws a mask (outlines, hatching) over a colour in one line colour:
+//! `mix(c, line_color, mask · opacity)` per pixel. The compositing step of the paper's
+//! outline (§3.2) and pencil (§3.4) looks. Bypassed at opacity 0.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `ink` kind.
+pub struct Ink;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "ink",
+    doc: "Inks a mask over a colour: mix(c, line_color, mask × opacity); composites outlines and pencil strokes.",
+    inputs: &[
+        SocketSpec::required("color", SocketType::Color, "linear colour underneath"),
+        SocketSpec::required("mask", SocketType::Mask, "ink amount (1 = full line)"),
+    ],
+    outputs: &[SocketSpec::required("color", SocketType::Color, "the colour with the lines drawn")],
+    params: &[
+        ParamSpec {
+            name: "line_color",
+            ty: ParamType::Vec3 { default: [0.02, 0.02, 0.03], min: 0.0, max: 1000.0 },
+            doc: "linear colour of the ink",
+        },
+        ParamSpec { name: "opacity", ty: ParamType::float(1.0, 0.0, 1.0), doc: "ink opacity (0 = no lines, bypassed)" },
+    ],
+    bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
+};
+
+/// Mirrors `Params` in `shaders/ink.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// rgb: line colour, a: opacity.
+    line: [f32; 4],
+}
+
+impl NodeKind for Ink {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/ink.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        let [r, g, b] = p.vec3("line_color");
+        bytemuck::bytes_of(&Params {
+            line: [r, g, b, p.f32("opacity")],
+        })
+        .to_vec()
+    }
+}

@@ -1,0 +1,53 @@
+//! `outline_depth`: outlines where depth changes suddenly (paper §3.2, figs. 7 and 9): the
+//! 4-neighbour discrete Laplacian of linear depth, |4·d(p) − Σ d(q)|, above a threshold.
+//!
+//! The threshold is in pixels: the Laplacian (a world distance) is divided by the world
+//! size of one pixel at that depth (`pixel_footprint`: the view volume's height there /
+//! frame height), so a threshold of 2 means "a depth jump of two pixel widths" for any
+//! model size, camera distance and projection. Both sides of a jump are marked (a 2 px
+//! line). Too sensitive where the surface runs nearly parallel to the view, as the paper
+//! says: there, neighbouring depths differ a lot even on a smooth surface.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `outline_depth` kind.
+pub struct OutlineDepth;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "outline_depth",
+    doc: "Depth-discontinuity outline (paper §3.2): 4-neighbour Laplacian of linear depth, in pixel widths at that depth, above a threshold.",
+    inputs: &[SocketSpec::required("depth", SocketType::Depth, "linear view depth")],
+    outputs: &[SocketSpec::required("outline", SocketType::Mask, "1 = ink")],
+    params: &[ParamSpec {
+        name: "threshold",
+        ty: ParamType::Float { default: 2.0, min: 0.0, max: 1000.0, min_exclusive: true },
+        doc: "least |Laplacian| that is an edge, in pixel widths at the pixel's depth (scale-free): lower = more lines, more false ones at grazing angles",
+    }],
+    bypass: None,
+};
+
+/// Mirrors `Params` in `shaders/outline_depth.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// threshold (pixels), unused ×3.
+    settings: [f32; 4],
+}
+
+impl NodeKind for OutlineDepth {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/outline_depth.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        bytemuck::bytes_of(&Params {
+            settings: [p.f32("threshold"), 0.0, 0.0, 0.0],
+        })
+        .to_vec()
+    }
+}

@@ -1,0 +1,56 @@
+//! `outline_tangent`: outlines from tangent-plane distances (paper §3.2, figs. 8 and 10).
+//! For each 4-neighbour q, the distance of this pixel's position P from q's tangent plane,
+//! |dot(P − Q, N_q)|; ink where the largest exceeds the threshold. On any smooth surface,
+//! however grazing, neighbours lie (nearly) in each other's tangent planes, so the method
+//! finds creases and occlusions without the depth method's false edges.
+//!
+//! The threshold is in pixels, as for `outline_depth`: distances are divided by the world
+//! size of a pixel at P's depth. The silhouette: a model pixel next to a background pixel
+//! (and that background pixel) is ink, so the outline closes around the model (2 px).
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `outline_tangent` kind.
+pub struct OutlineTangent;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "outline_tangent",
+    doc: "Tangent-plane outline (paper §3.2): ink where a pixel's position lies farther than a threshold (in pixel widths) from a 4-neighbour's tangent plane; model/background boundaries are ink.",
+    inputs: &[
+        SocketSpec::required("position", SocketType::Position, "view-space position; w = coverage"),
+        SocketSpec::required("normal", SocketType::Normal, "view-space normal"),
+    ],
+    outputs: &[SocketSpec::required("outline", SocketType::Mask, "1 = ink")],
+    params: &[ParamSpec {
+        name: "threshold",
+        ty: ParamType::Float { default: 0.5, min: 0.0, max: 1000.0, min_exclusive: true },
+        doc: "least distance from a neighbour's tangent plane that is an edge, in pixel widths at the pixel's depth (scale-free)",
+    }],
+    bypass: None,
+};
+
+/// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// threshold (pixels), unused ×3.
+    settings: [f32; 4],
+}
+
+impl NodeKind for OutlineTangent {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/outline_tangent.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        bytemuck::bytes_of(&Params {
+            settings: [p.f32("threshold"), 0.0, 0.0, 0.0],
+        })
+        .to_vec()
+    }
+}

@@ -1,0 +1,126 @@
+//! `paper`: a paper texture under the image (paper §3.3). Model pixels are multiplied by
+//! the paper's grey level with an opacity, `mix(c, c·paper, opacity)`; background pixels
+//! show the paper, `mix(c, paper, opacity)`, so at opacity 1 the background *is* the paper
+//! and at opacity 0 the node is the identity (bypassed). Pixels between (a fractional
+//! mask) blend the two rules by coverage.
+//!
+//! The paper is an image file (`texture`, resolved against the graph file's directory,
+//! converted to linear luminance, tiled at `scale` screen pixels per texel) or, when
+//! `texture` is empty, a procedural grain built in the shader: tileable value-noise
+//! fibres and grain with a 256-texel period, deterministic (integer hashing), so the
+//! default look needs no image file at all.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::{NodeKind, PassContext, RuntimeError};
+
+/// The `paper` kind.
+pub struct Paper;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "paper",
+    doc: "Paper texture (paper §3.3): model pixels mix(c, c·paper, opacity), background mix(c, paper, opacity); an image file as luminance or a built-in procedural grain.",
+    inputs: &[
+        SocketSpec::required("color", SocketType::Color, "linear colour"),
+        SocketSpec::required("mask", SocketType::Mask, "model coverage (1 = model)"),
+    ],
+    outputs: &[SocketSpec::required("color", SocketType::Color, "the colour on paper")],
+    params: &[
+        ParamSpec {
+            name: "texture",
+            ty: ParamType::Path,
+            doc: "paper image (PNG/JPEG, any colour type; used as linear luminance), relative to the graph file; \"\" = procedural grain",
+        },
+        ParamSpec {
+            name: "opacity",
+            ty: ParamType::float(1.0, 0.0, 1.0),
+            doc: "paper transparency: 0 = no paper (bypassed), 1 = full multiply on the model and paper as background",
+        },
+        ParamSpec {
+            name: "scale",
+            ty: ParamType::float(1.0, 0.25, 16.0),
+            doc: "screen pixels per paper texel (2 = grain twice as coarse)",
+        },
+    ],
+    bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
+};
+
+/// Mirrors `Params` in `shaders/paper.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// opacity, scale, 1 = image texture bound, unused.
+    settings: [f32; 4],
+}
+
+impl NodeKind for Paper {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/paper.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        let image = if p.path("texture").is_empty() {
+            0.0
+        } else {
+            1.0
+        };
+        bytemuck::bytes_of(&Params {
+            settings: [p.f32("opacity"), p.f32("scale"), image, 0.0],
+        })
+        .to_vec()
+    }
+
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        // The procedural grain reads no texture, but the binding must hold one.
+        let (view, placeholder) = match ctx.image_texture("texture")? {
+            Some(image) => (image.view, None),
+            None => {
+                let texture = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);
+                (texture.view.clone(), Some(texture))
+            }
+        };
+        let layout = ctx.pipelines.extra_layout(
+            &ctx.gpu.device,
+            "paper.texture_layout",
+            &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
+        );
+        let texture_group = ctx
+            .gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("paper.texture_group"),
+                layout: &layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                }],
+            });
+        let targets = ctx.output_formats();
+        let pipeline = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
+        let inputs = ctx.inputs.clone();
+        let node_group = ctx.node_bind_group(&inputs);
+        let outputs = ctx.outputs.clone();
+        ctx.draw_fullscreen_with(
+            &pipeline,
+            &[&node_group, &texture_group],
+            &outputs,
+            (true, true),
+        );
+        if let Some(texture) = placeholder {
+            ctx.release(texture);
+        }
+        Ok(())
+    }
+}

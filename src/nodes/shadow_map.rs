@@ -1,0 +1,202 @@
+//! `shadow_map`: dynamic shadows from a directional light (paper §2). The model is drawn
+//! again from the light with an orthographic projection fitted to its bounding sphere
+//! (`frame.light_clip_from_world`) into a square depth map; then each G-buffer pixel is
+//! taken to world space and to the light's clip space, and is shadowed where its light
+//! depth minus the bias exceeds the stored depth. The bias grows as the light grazes the
+//! surface, against shadow acne: `max(bias_scale · (1 − n·l), bias_min)` (the paper:
+//! 0.01 and 0.001), in light NDC depth units (the light volume's depth is 3 model radii,
+//! so 0.01 is 0.03 radii). PCF averages the test over 3×3 or 5×5 map texels.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::{GpuScene, NodeKind, PassContext, PipelineKey, RuntimeError};
+
+/// The `shadow_map` kind.
+pub struct ShadowMap;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "shadow_map",
+    doc: "Shadow mapping (paper §2): light-view depth with an orthographic projection fitted to the model's bounds, looked up per G-buffer pixel with the paper's slope bias; optional PCF.",
+    inputs: &[
+        SocketSpec::required("position", SocketType::Position, "view-space position"),
+        SocketSpec::required("normal", SocketType::Normal, "view-space normal (for the slope bias)"),
+    ],
+    outputs: &[SocketSpec::required("shadow", SocketType::ShadowMap, "light visibility: 1 lit, 0 shadowed; background 1")],
+    params: &[
+        ParamSpec {
+            name: "resolution",
+            ty: ParamType::Int { default: 1024, min: 256, max: 4096 },
+            doc: "side of the light depth map in texels: sharper shadow edges; cost grows with its square (one depth pass)",
+        },
+        ParamSpec {
+            name: "filter",
+            ty: ParamType::Choice { default: "pcf3", options: &["none", "pcf3", "pcf5"] },
+            doc: "none: one test per pixel (hard, aliased edge); pcf3/pcf5: mean of 3×3 / 5×5 tests (9 / 25 loads per pixel)",
+        },
+        ParamSpec {
+            name: "bias_scale",
+            ty: ParamType::float(0.01, 0.0, 1.0),
+            doc: "slope bias: bias = max(bias_scale·(1 − n·l), bias_min), light NDC depth (1 = 3 model radii); the paper: 0.01",
+        },
+        ParamSpec {
+            name: "bias_min",
+            ty: ParamType::float(0.001, 0.0, 1.0),
+            doc: "least bias (light NDC depth), where the light hits the surface head-on; the paper: 0.001",
+        },
+    ],
+    bypass: None,
+};
+
+/// Depth format of the light's map.
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Mirrors `Params` in `shaders/shadow_map.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// bias_scale, bias_min, PCF radius (0, 1, 2), unused.
+    settings: [f32; 4],
+}
+
+impl NodeKind for ShadowMap {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/shadow_map.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        let radius = match p.choice("filter") {
+            "pcf3" => 1.0,
+            "pcf5" => 2.0,
+            _ => 0.0,
+        };
+        bytemuck::bytes_of(&Params {
+            settings: [p.f32("bias_scale"), p.f32("bias_min"), radius, 0.0],
+        })
+        .to_vec()
+    }
+
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
+        let depth_pipeline = depth_pipeline(ctx)?;
+        let depth = ctx.scratch(DEPTH_FORMAT, side, side);
+        let timestamp_writes = ctx.timestamps(true, false);
+        let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow_map.depth_pass"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth.view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&depth_pipeline);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
+        pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for draw in &ctx.scene.draws {
+            pass.draw_indexed(
+                draw.first_index..draw.first_index + draw.index_count,
+                0,
+                0..1,
+            );
+        }
+        drop(pass);
+        *ctx.passes += 1;
+
+        let layout = ctx.pipelines.extra_layout(
+            &ctx.gpu.device,
+            "shadow_map.depth_layout",
+            &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
+        );
+        let depth_group = ctx
+            .gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("shadow_map.depth_group"),
+                layout: &layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&depth.view),
+                }],
+            });
+        let targets = ctx.output_formats();
+        let lookup = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
+        let inputs = ctx.inputs.clone();
+        let node_group = ctx.node_bind_group(&inputs);
+        let outputs = ctx.outputs.clone();
+        ctx.draw_fullscreen_with(
+            &lookup,
+            &[&node_group, &depth_group],
+            &outputs,
+            (false, true),
+        );
+        ctx.release(depth);
+        Ok(())
+    }
+}
+
+/// The light-view depth-only pipeline (`vs_depth`, no fragment stage), drawn two-sided
+/// like the G-buffer so open meshes cast shadows from both sides.
+fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, RuntimeError> {
+    let device = &ctx.gpu.device;
+    let frame_layout = ctx.frame_layout;
+    let wgsl = ShadowMap.wgsl();
+    let key = PipelineKey {
+        kind: SPEC.kind,
+        variant: "depth",
+        targets: Vec::new(),
+    };
+    ctx.pipelines.pipeline(key, |cache| {
+        let module = cache.module(device, SPEC.kind, wgsl)?;
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow_map.depth_layout"),
+            bind_group_layouts: &[Some(frame_layout)],
+            immediate_size: 0,
+        });
+        Ok(
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("shadow_map.depth_pipeline"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_depth"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(GpuScene::vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            }),
+        )
+    })
+}

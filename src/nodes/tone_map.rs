@@ -1,0 +1,79 @@
+//! `tone_map`: HDR tone mapping (paper §2). Reinhard per channel, applied only to the
+//! diffuse + ambient light (`base_light` in `inkgraph::shading`) so it never exceeds 1;
+//! specular and rim (`highlight_light`) are added afterwards and may saturate, which the
+//! paper wants. Two curves, both sending the white point W to exactly 1 and both
+//! increasing, so the order of intensities is kept:
+//! - `paper`: the formula as the paper prints it, C(1 + W/W²)/(1 + C) = C(1 + 1/W)/(1 + C)
+//!   (tends to 1 + 1/W for huge C);
+//! - `extended`: the usual extended Reinhard, C(1 + C/W²)/(1 + C) (reaches 1 at W and
+//!   keeps rising above it).
+//!
+//! The background (no coverage in the albedo's alpha) gets the `background` colour.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `tone_map` kind.
+pub struct ToneMap;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "tone_map",
+    doc: "Reinhard tone mapping per channel (paper §2) of diffuse + ambient only; specular and rim added after and allowed to saturate. paper: C(1 + W/W²)/(1 + C) as printed; extended: C(1 + C/W²)/(1 + C). Both map W to 1.",
+    inputs: &[
+        SocketSpec::required("albedo", SocketType::Color, "linear surface colour; alpha = coverage"),
+        SocketSpec::required("terms", SocketType::LightTerms, "light intensities (lighting or cel_quantize)"),
+    ],
+    outputs: &[SocketSpec::required("color", SocketType::Color, "tone-mapped base light + highlights, linear")],
+    params: &[
+        ParamSpec {
+            name: "mode",
+            ty: ParamType::Choice { default: "paper", options: &["paper", "extended"] },
+            doc: "paper: C(1 + W/W²)/(1 + C) as printed in the paper; extended: C(1 + C/W²)/(1 + C)",
+        },
+        ParamSpec {
+            name: "white",
+            ty: ParamType::Float { default: 1.0, min: 0.0, max: 1000.0, min_exclusive: true },
+            doc: "white point W: the base-light intensity mapped to 1.0 (W > 0)",
+        },
+        ParamSpec {
+            name: "background",
+            ty: ParamType::Vec3 { default: [0.55, 0.6, 0.66], min: 0.0, max: 1000.0 },
+            doc: "linear colour where no model covers the pixel (not tone-mapped)",
+        },
+    ],
+    bypass: None,
+};
+
+/// Mirrors `Params` in `shaders/tone_map.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// white point, 1 = extended curve, unused, unused.
+    curve: [f32; 4],
+    /// rgb: background colour.
+    background: [f32; 4],
+}
+
+impl NodeKind for ToneMap {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../../shaders/tone_map.wgsl")
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        let extended = if p.choice("mode") == "extended" {
+            1.0
+        } else {
+            0.0
+        };
+        let [r, g, b] = p.vec3("background");
+        bytemuck::bytes_of(&Params {
+            curve: [p.f32("white"), extended, 0.0, 0.0],
+            background: [r, g, b, 0.0],
+        })
+        .to_vec()
+    }
+}
