@@ -94,12 +94,16 @@ pub struct PassContext<'a> {
 }
 
 impl<'a> PassContext<'a> {
-    /// Timestamp writes for a pass of this step: `first` records the begin, `last` the end.
+    /// Timestamp writes for a pass of this step: `first` records the begin, `last` the end;
+    /// a pass in the middle of a multi-pass step records nothing.
     pub fn timestamps(
         &self,
         first: bool,
         last: bool,
     ) -> Option<wgpu::RenderPassTimestampWrites<'a>> {
+        if !(first || last) {
+            return None;
+        }
         let timer = self.timer.as_ref()?;
         Some(wgpu::RenderPassTimestampWrites {
             query_set: timer.queries,

@@ -52,3 +52,179 @@ pub fn scene_only(output: &str, scene_params: &str) -> Graph {
         r#"(version: 1, nodes: {{ "scene": (kind: "scene", params: {{ {scene_params} }}) }}, links: [], output: "scene.{output}")"#
     ))
 }
+
+/// One piece of a test model: triangles with their own material colour.
+#[derive(Clone)]
+pub struct Part {
+    /// Vertices (position, normal, uv).
+    pub vertices: Vec<inkgraph::scene::Vertex>,
+    /// Triangle list into `vertices`.
+    pub indices: Vec<u32>,
+    /// Linear base colour.
+    pub color: [f32; 4],
+}
+
+/// A model built from `parts` (one primitive and material each). `bounds` defaults to
+/// the box around all vertices; passing a box fixes the camera's framing.
+pub fn model(parts: Vec<Part>, bounds: Option<inkgraph::scene::Aabb>) -> Model {
+    use inkgraph::scene::{Aabb, Material, Primitive};
+    let mut m = Model {
+        name: "test".to_string(),
+        vertices: Vec::new(),
+        indices: Vec::new(),
+        primitives: Vec::new(),
+        materials: Vec::new(),
+        textures: Vec::new(),
+        bounds: Aabb {
+            min: glam::Vec3::ZERO,
+            max: glam::Vec3::ZERO,
+        },
+        lights: Vec::new(),
+        cameras: Vec::new(),
+        warnings: Vec::new(),
+    };
+    for (i, part) in parts.into_iter().enumerate() {
+        let base = m.vertices.len() as u32;
+        m.primitives.push(Primitive {
+            first_index: m.indices.len() as u32,
+            index_count: part.indices.len() as u32,
+            material: i as u32,
+        });
+        m.materials.push(Material {
+            name: format!("part{i}"),
+            base_color: part.color,
+            texture: None,
+        });
+        m.indices.extend(part.indices.iter().map(|k| k + base));
+        m.vertices.extend(part.vertices);
+    }
+    m.bounds = bounds.unwrap_or_else(|| {
+        let points = m.vertices.iter().map(|v| glam::Vec3::from(v.position));
+        let min = points
+            .clone()
+            .fold(glam::Vec3::splat(f32::MAX), glam::Vec3::min);
+        let max = points.fold(glam::Vec3::splat(f32::MIN), glam::Vec3::max);
+        Aabb { min, max }
+    });
+    m
+}
+
+/// A flat quad with corners `c[0..4]` (counter-clockwise seen from the side `normal`
+/// points to); uv (0,0), (1,0), (1,1), (0,1).
+pub fn quad(c: [glam::Vec3; 4], normal: glam::Vec3, color: [f32; 4]) -> Part {
+    let uv = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    Part {
+        vertices: (0..4)
+            .map(|i| inkgraph::scene::Vertex {
+                position: c[i].into(),
+                normal: normal.normalize().into(),
+                uv: uv[i],
+            })
+            .collect(),
+        indices: vec![0, 1, 2, 0, 2, 3],
+        color,
+    }
+}
+
+/// A horizontal square at height `y`, facing +Y, of half-size `half`.
+pub fn floor(y: f32, half: f32, color: [f32; 4]) -> Part {
+    use glam::Vec3;
+    quad(
+        [
+            Vec3::new(-half, y, half),
+            Vec3::new(half, y, half),
+            Vec3::new(half, y, -half),
+            Vec3::new(-half, y, -half),
+        ],
+        Vec3::Y,
+        color,
+    )
+}
+
+/// An axis-aligned cube with flat faces.
+pub fn cube(center: glam::Vec3, half: f32, color: [f32; 4]) -> Part {
+    use glam::Vec3;
+    let mut part = Part {
+        vertices: Vec::new(),
+        indices: Vec::new(),
+        color,
+    };
+    for axis in 0..3 {
+        for sign in [-1.0f32, 1.0] {
+            let mut n = Vec3::ZERO;
+            n[axis] = sign;
+            let u = if axis == 0 { Vec3::Y } else { Vec3::X };
+            // u × v = n: the corners run counter-clockwise seen from outside.
+            let v = n.cross(u);
+            let corners = [n - u - v, n + u - v, n + u + v, n - u + v].map(|p| center + p * half);
+            let face = quad(corners, n, color);
+            let base = part.vertices.len() as u32;
+            part.vertices.extend(face.vertices);
+            part.indices.extend(face.indices.iter().map(|k| k + base));
+        }
+    }
+    part
+}
+
+/// A UV sphere with smooth normals.
+pub fn sphere(center: glam::Vec3, radius: f32, color: [f32; 4]) -> Part {
+    let (segments, rings) = (64u32, 32u32);
+    let mut vertices = Vec::new();
+    for r in 0..=rings {
+        for s in 0..=segments {
+            let theta = std::f32::consts::PI * r as f32 / rings as f32;
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let n = glam::Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
+            vertices.push(inkgraph::scene::Vertex {
+                position: (center + n * radius).into(),
+                normal: n.into(),
+                uv: [s as f32 / segments as f32, r as f32 / rings as f32],
+            });
+        }
+    }
+    let mut indices = Vec::new();
+    for r in 0..rings {
+        for s in 0..segments {
+            let a = r * (segments + 1) + s;
+            let b = a + segments + 1;
+            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
+        }
+    }
+    Part {
+        vertices,
+        indices,
+        color,
+    }
+}
+
+/// The camera the scene node builds for `model` with `mode` at a square frame.
+pub fn camera(model: &Model, mode: inkgraph::scene::CameraMode) -> inkgraph::scene::CameraMatrices {
+    let setup = inkgraph::scene::CameraSetup {
+        mode,
+        rotate_deg: glam::Vec3::ZERO,
+        fov_y_deg: 40.0,
+        aspect: 1.0,
+    };
+    inkgraph::scene::frame(&model.bounds, &setup, &model.cameras).expect("camera")
+}
+
+/// World positions of a view-space position image (with no model rotation or offset the
+/// model frame is the world frame); `None` where the pixel is background.
+pub fn world_positions(
+    positions: &inkgraph::runtime::Image,
+    camera: &inkgraph::scene::CameraMatrices,
+) -> Vec<Option<glam::Vec3>> {
+    let world_from_view = camera.view.inverse();
+    positions
+        .pixels
+        .iter()
+        .map(|p| {
+            (p[3] > 0.5)
+                .then(|| world_from_view.transform_point3(glam::Vec3::new(p[0], p[1], p[2])))
+        })
+        .collect()
+}

@@ -1,0 +1,952 @@
+//! The paper's techniques do what the paper says, measured on analytic scenes: cel
+//! levels, shadow shape and acne, tone-map white point, outline behaviour at grazing
+//! angles, dilation width, the paper background, the hatch pattern following the model.
+//! Each tolerance says why it is what it is.
+
+mod common;
+
+use glam::{Vec2, Vec3};
+use inkgraph::runtime::Image;
+use inkgraph::scene::CameraMode;
+
+const GREY: [f32; 4] = [0.7, 0.7, 0.7, 1.0];
+
+/// A graph from RON node and link lists, output `output`.
+fn graph(nodes: &str, links: &str, output: &str) -> inkgraph::graph::Graph {
+    common::graph(&format!(
+        "(version: 1, nodes: {{ {nodes} }}, links: [ {links} ], output: \"{output}\")"
+    ))
+}
+
+/// The shadow mask of `model` under a custom light toward `to_light`.
+fn shadow_image(
+    model: inkgraph::scene::Model,
+    to_light: Vec3,
+    shadow_params: &str,
+    size: u32,
+) -> (Image, Image) {
+    let light = format!(
+        "\"light\": \"custom\", \"light_direction\": [{}, {}, {}]",
+        to_light.x, to_light.y, to_light.z
+    );
+    let mut renderer = common::renderer(model);
+    let shadow = graph(
+        &format!(
+            r#""scene": (kind: "scene", params: {{ {light} }}), "shadow": (kind: "shadow_map", params: {{ {shadow_params} }})"#
+        ),
+        r#""scene.position -> shadow.position", "scene.normal -> shadow.normal""#,
+        "shadow.shadow",
+    );
+    let positions = common::scene_only("position", &light);
+    let s = renderer.render(&shadow, size, size).expect("render").image;
+    let p = renderer
+        .render(&positions, size, size)
+        .expect("render")
+        .image;
+    (s, p)
+}
+
+/// Convex hull (counter-clockwise) of 2D points: Andrew's monotone chain.
+fn convex_hull(mut points: Vec<Vec2>) -> Vec<Vec2> {
+    points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    let cross = |o: Vec2, a: Vec2, b: Vec2| (a - o).perp_dot(b - o);
+    let mut hull: Vec<Vec2> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &Vec2>> = if pass == 0 {
+            Box::new(points.iter())
+        } else {
+            Box::new(points.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+fn inside_convex(hull: &[Vec2], p: Vec2) -> bool {
+    (0..hull.len()).all(|i| (hull[(i + 1) % hull.len()] - hull[i]).perp_dot(p - hull[i]) >= 0.0)
+}
+
+#[test]
+fn cube_shadow_on_a_plane_covers_the_geometric_shadow() {
+    // A unit cube resting on a 3×3 ground, lit from 40° above the horizon on the camera's
+    // right, so its shadow falls to the left on screen, not hidden behind the cube.
+    let to_light = Vec3::new(0.6, 0.7, -0.6);
+    let (cube_centre, half) = (Vec3::new(0.4, 0.5, -0.4), 0.5);
+    let scene = || {
+        common::model(
+            vec![
+                common::floor(0.0, 1.5, GREY),
+                common::cube(cube_centre, half, GREY),
+            ],
+            None,
+        )
+    };
+    let camera = common::camera(&scene(), CameraMode::Isometric);
+    // The shadow on y = 0: the cube's corners projected along the light, and their hull.
+    let mut corners = Vec::new();
+    for i in 0..8 {
+        let c = cube_centre
+            + half
+                * Vec3::new(
+                    [-1.0, 1.0][i & 1],
+                    [-1.0, 1.0][(i >> 1) & 1],
+                    [-1.0, 1.0][i >> 2],
+                );
+        let on_ground = c - to_light * (c.y / to_light.y);
+        corners.push(Vec2::new(on_ground.x, on_ground.z));
+    }
+    let hull = convex_hull(corners);
+    let size = 128;
+    for (resolution, filter) in [(1024, "none"), (1024, "pcf3"), (256, "none"), (256, "pcf5")] {
+        let (shadow, positions) = shadow_image(
+            scene(),
+            to_light,
+            &format!("\"filter\": \"{filter}\", \"resolution\": {resolution}"),
+            size,
+        );
+        let world = common::world_positions(&positions, &camera);
+        let (mut both, mut either, mut predicted_px) = (0, 0, 0);
+        for (i, w) in world.iter().enumerate() {
+            let Some(w) = w else { continue };
+            if w.y.abs() > 1e-3 {
+                continue; // not a ground pixel
+            }
+            let predicted = inside_convex(&hull, Vec2::new(w.x, w.z));
+            let measured = shadow.pixels[i][0] < 0.5;
+            predicted_px += usize::from(predicted);
+            both += usize::from(predicted && measured);
+            either += usize::from(predicted || measured);
+        }
+        let iou = both as f32 / either as f32;
+        println!(
+            "{resolution}², {filter}: IoU {iou:.3} over {either} px ({predicted_px} predicted)"
+        );
+        assert!(
+            predicted_px > 300,
+            "the shadow is in view: {predicted_px} px"
+        );
+        // At 128² the shadow (~600 px) has an outline of ~110 px; a 1 px error band all
+        // round it (shadow-map texels, PCF blur, the G-buffer's own pixels) would cost
+        // ~0.17, so 0.85 leaves room for that worst case yet fails a shifted or
+        // mis-scaled shadow (half a cube side off costs more than 0.3).
+        assert!(iou >= 0.85, "{resolution}², {filter}: IoU {iou}");
+    }
+}
+
+/// Fraction of ground pixels in shadow for a lone ground lit at `angle_deg` from its normal.
+fn acne_fraction(angle_deg: f32, shadow_params: &str) -> f32 {
+    let a = angle_deg.to_radians();
+    let to_light = Vec3::new(a.sin(), a.cos(), 0.0);
+    let (shadow, positions) = shadow_image(
+        common::model(vec![common::floor(0.0, 2.0, GREY)], None),
+        to_light,
+        shadow_params,
+        128,
+    );
+    let ground: Vec<usize> = (0..positions.pixels.len())
+        .filter(|&i| positions.pixels[i][3] > 0.5)
+        .collect();
+    let shadowed = ground
+        .iter()
+        .filter(|&&i| shadow.pixels[i][0] < 0.5)
+        .count();
+    shadowed as f32 / ground.len() as f32
+}
+
+#[test]
+fn the_papers_bias_removes_acne_at_a_steep_light_and_no_bias_shows_it() {
+    for angle in [60.0, 80.0] {
+        let with_bias = acne_fraction(angle, "\"filter\": \"none\"");
+        let without = acne_fraction(
+            angle,
+            "\"filter\": \"none\", \"bias_scale\": 0.0, \"bias_min\": 0.0",
+        );
+        println!(
+            "light {angle}° from the normal: acne {:.3}% with the paper's bias, {:.1}% without",
+            with_bias * 100.0,
+            without * 100.0
+        );
+        // Nothing is above the ground, so every shadowed pixel is acne.
+        assert!(with_bias < 0.005, "{angle}°: {with_bias}");
+        // Without bias the stored depth (a texel centre) is behind about half the points
+        // of a sloped texel: the test really can see acne.
+        assert!(without > 0.2, "{angle}°: {without}");
+    }
+}
+
+#[test]
+fn cel_with_n_diffuse_levels_gives_n_diffuse_values_on_a_sphere() {
+    let mut renderer = common::renderer(common::model(
+        vec![common::sphere(Vec3::ZERO, 1.0, GREY)],
+        None,
+    ));
+    for n in [1, 3, 5] {
+        let g = graph(
+            &format!(
+                r#""scene": (kind: "scene"), "lighting": (kind: "lighting"), "cel": (kind: "cel_quantize", params: {{ "diffuse_levels": {n} }})"#
+            ),
+            r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "lighting.terms -> cel.terms""#,
+            "cel.terms",
+        );
+        let terms = renderer.render(&g, 96, 96).expect("render").image;
+        // Model pixels carry the ambient factor (0.3) in w; the background is all zero.
+        let model: Vec<f32> = terms
+            .pixels
+            .iter()
+            .filter(|p| p[3] > 0.1)
+            .map(|p| p[0])
+            .collect();
+        let mut levels: Vec<(f32, usize)> = Vec::new();
+        for x in &model {
+            // Levels are k/(N-1), exact in f16 for these N: 1e-3 only absorbs printing.
+            match levels.iter_mut().find(|(v, _)| (v - x).abs() < 1e-3) {
+                Some(level) => level.1 += 1,
+                None => levels.push((*x, 1)),
+            }
+        }
+        levels.sort_by(|a, b| a.0.total_cmp(&b.0));
+        println!("{n} levels: {levels:?} over {} model pixels", model.len());
+        assert_eq!(levels.len(), n, "{n} levels: {levels:?}");
+        for (k, (value, count)) in levels.iter().enumerate() {
+            let expected = if n == 1 {
+                0.0
+            } else {
+                k as f32 / (n - 1) as f32
+            };
+            assert!((value - expected).abs() < 1e-3, "level {k} of {n}: {value}");
+            assert!(
+                *count >= 20,
+                "level {k} of {n} covers {count} px: a visible band"
+            );
+        }
+    }
+}
+
+/// A square facing the front camera (+Z), textured with a grey ramp over u, and the
+/// ramp's upper 16 texels pure white.
+fn ramp_card() -> inkgraph::scene::Model {
+    let mut m = common::model(
+        vec![common::quad(
+            [
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(-1.0, 1.0, 0.0),
+            ],
+            Vec3::Z,
+            [1.0, 1.0, 1.0, 1.0],
+        )],
+        None,
+    );
+    // u runs 0.01 → 0.99 across the card, so the repeat sampler never wraps.
+    for v in &mut m.vertices {
+        v.uv[0] = 0.01 + 0.98 * (v.position[0] * 0.5 + 0.5);
+    }
+    let texels: Vec<u8> = (0..256u32)
+        .flat_map(|i| {
+            let g = if i >= 240 { 255 } else { i as u8 };
+            [g, g, g, 255]
+        })
+        .collect();
+    m.textures.push(inkgraph::scene::Texture {
+        name: "ramp".into(),
+        width: 256,
+        height: 1,
+        rgba8_srgb: texels,
+    });
+    m.materials[0].texture = Some(0);
+    m
+}
+
+#[test]
+fn tone_map_sends_the_white_point_to_one_and_keeps_order() {
+    let mut renderer = common::renderer(ramp_card());
+    // Light straight along the card's normal (n·l = 1), colour W: the base light C is
+    // albedo × W, from 0 to exactly W on the white texels. No ambient, specular or rim.
+    let scene_params = |w: f32| {
+        format!(
+            r#""camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, 1.0], "light_color": [{w}, {w}, {w}]"#
+        )
+    };
+    let lighting = r#""lighting": (kind: "lighting", params: { "ambient": 0.0, "specular_strength": 0.0, "rim_strength": 0.0 })"#;
+    let light_links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position""#;
+    let size = 64;
+    for white in [0.5f32, 1.0, 4.0, 16.0] {
+        let scene = format!(
+            r#""scene": (kind: "scene", params: {{ {} }})"#,
+            scene_params(white)
+        );
+        let albedo = renderer
+            .render(
+                &common::scene_only("albedo", &scene_params(white)),
+                size,
+                size,
+            )
+            .expect("render")
+            .image;
+        let terms = renderer
+            .render(
+                &graph(
+                    &format!("{scene}, {lighting}"),
+                    light_links,
+                    "lighting.terms",
+                ),
+                size,
+                size,
+            )
+            .expect("render")
+            .image;
+        for mode in ["paper", "extended"] {
+            let g = graph(
+                &format!(
+                    r#"{scene}, {lighting}, "tone": (kind: "tone_map", params: {{ "mode": "{mode}", "white": {white} }})"#
+                ),
+                &format!(
+                    r#"{light_links}, "scene.albedo -> tone.albedo", "lighting.terms -> tone.terms""#
+                ),
+                "tone.color",
+            );
+            let out = renderer.render(&g, size, size).expect("render").image;
+            let mut samples: Vec<(f32, f32)> = Vec::new();
+            let mut at_white = 0;
+            for i in 0..out.pixels.len() {
+                if albedo.pixels[i][3] < 0.5 {
+                    continue;
+                }
+                let c = albedo.pixels[i][0] * (terms.pixels[i][3] + terms.pixels[i][0] * white);
+                let expected = match mode {
+                    "paper" => c * (1.0 + white / (white * white)) / (1.0 + c),
+                    _ => c * (1.0 + c / (white * white)) / (1.0 + c),
+                };
+                let got = out.pixels[i][0];
+                // The output is f16: half an ulp is 2^-11 relative; 1e-3 covers it twice.
+                assert!(
+                    (got - expected).abs() <= 1e-3 * expected.max(1.0),
+                    "{mode} W {white}: C {c} → {got}, expected {expected}"
+                );
+                if (c - white).abs() <= 1e-3 * white {
+                    at_white += 1;
+                    assert!(
+                        (got - 1.0).abs() <= 1e-3,
+                        "{mode}: W = {white} maps to {got}"
+                    );
+                }
+                samples.push((c, got));
+            }
+            samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let inversions = samples
+                .windows(2)
+                .filter(|w| w[1].1 < w[0].1 - 1e-3)
+                .count();
+            println!("{mode} W {white}: {} px, {at_white} at the white point, {inversions} order inversions", samples.len());
+            assert!(
+                at_white >= 16,
+                "{mode} W {white}: the white texels are in view ({at_white} px)"
+            );
+            assert_eq!(
+                inversions, 0,
+                "{mode} W {white}: a brighter input came out darker"
+            );
+        }
+    }
+}
+
+#[test]
+fn linear_depth_of_the_zbuffer_matches_the_scenes_view_depth() {
+    let mut renderer = common::renderer(common::model(
+        vec![
+            common::floor(-1.0, 1.5, GREY),
+            common::sphere(Vec3::ZERO, 1.0, GREY),
+        ],
+        None,
+    ));
+    for camera in ["iso", "perspective"] {
+        for reversed in [false, true] {
+            let params = format!("\"camera\": \"{camera}\", \"reversed_z\": {reversed}");
+            let linear = graph(
+                &format!(
+                    r#""scene": (kind: "scene", params: {{ {params} }}), "linear": (kind: "linear_depth")"#
+                ),
+                r#""scene.zbuffer -> linear.zbuffer""#,
+                "linear.depth",
+            );
+            let ours = renderer.render(&linear, 64, 64).expect("render").image;
+            let truth = renderer
+                .render(&common::scene_only("depth", &params), 64, 64)
+                .expect("render")
+                .image;
+            let raw = renderer
+                .render(&common::scene_only("zbuffer", &params), 64, 64)
+                .expect("render")
+                .image;
+            let mut worst = 0.0f32;
+            for i in 0..ours.pixels.len() {
+                let (z, t) = (ours.pixels[i][0], truth.pixels[i][0]);
+                worst = worst.max((z - t).abs() / t);
+            }
+            // Background: the cleared raw depth (1, or 0 reversed) is the far plane, as
+            // the scene's own depth clears to far.
+            let background = if reversed { 0.0 } else { 1.0 };
+            assert!(
+                raw.pixels[0][0] == background,
+                "{camera}: raw background {}",
+                raw.pixels[0][0]
+            );
+            println!("{camera}, reversed {reversed}: worst relative error {worst:.2e}");
+            // Both are f32 per pixel; the raw depth's rounding (2^-24) grows by at most
+            // z²(f − n)/(n f) ≈ 3 here (near/far hug the model), so 1e-5 is ample yet
+            // catches any wrong formula (the wrong convention is off by > 10%).
+            assert!(worst < 1e-5, "{camera}, reversed {reversed}: {worst}");
+        }
+    }
+}
+
+/// Pixels within `radius` (Chebyshev) of a pixel where `on` holds.
+fn near(on: &[bool], size: usize, radius: i32) -> Vec<bool> {
+    (0..on.len())
+        .map(|i| {
+            let (x, y) = ((i % size) as i32, (i / size) as i32);
+            (-radius..=radius).any(|dy| {
+                (-radius..=radius).any(|dx| {
+                    let (qx, qy) = (x + dx, y + dy);
+                    (0..size as i32).contains(&qx)
+                        && (0..size as i32).contains(&qy)
+                        && on[qy as usize * size + qx as usize]
+                })
+            })
+        })
+        .collect()
+}
+
+/// Where two labellings of neighbouring pixels differ (object boundaries).
+fn boundary(labels: &[u8], size: usize) -> Vec<bool> {
+    (0..labels.len())
+        .map(|i| {
+            let (x, y) = (i % size, i / size);
+            [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
+                .iter()
+                .any(|(dx, dy)| {
+                    let (qx, qy) = (x as i32 + dx, y as i32 + dy);
+                    (0..size as i32).contains(&qx)
+                        && (0..size as i32).contains(&qy)
+                        && labels[qy as usize * size + qx as usize] != labels[i]
+                })
+        })
+        .collect()
+}
+
+#[test]
+fn depth_outlines_mark_a_grazing_plane_where_tangent_outlines_mark_only_true_edges() {
+    // The perspective camera looks along -(1,1,1) at the bounds' centre (fixed here to the
+    // box [-1, 1]³: eye 5.6 away, near 3.8, far 7.3). A ground 0.8 below the view axis,
+    // parallel to it, is seen at 6° (far) to 12° (near) — a floor toward the horizon —
+    // and a sphere of radius 0.6 floats above it.
+    let back = Vec3::ONE.normalize();
+    let right = Vec3::new(1.0, 0.0, -1.0).normalize();
+    let up = back.cross(right);
+    let origin = -up * 0.8;
+    let ground = common::quad(
+        [
+            origin - right * 3.0 + back * 1.7,
+            origin + right * 3.0 + back * 1.7,
+            origin + right * 3.0 - back * 1.7,
+            origin - right * 3.0 - back * 1.7,
+        ],
+        up,
+        GREY,
+    );
+    let centre = up * 0.3;
+    let bounds = inkgraph::scene::Aabb {
+        min: Vec3::splat(-1.0),
+        max: Vec3::ONE,
+    };
+    let scene = || {
+        common::model(
+            vec![ground.clone(), common::sphere(centre, 0.6, GREY)],
+            Some(bounds),
+        )
+    };
+    let size = 128usize;
+    let mut renderer = common::renderer(scene());
+    let camera = common::camera(&scene(), CameraMode::Perspective);
+    let scene_params = "\"camera\": \"perspective\"";
+    let positions = renderer
+        .render(
+            &common::scene_only("position", scene_params),
+            size as u32,
+            size as u32,
+        )
+        .expect("render")
+        .image;
+    // 0 background, 1 ground, 2 sphere, from the world positions.
+    let labels: Vec<u8> = common::world_positions(&positions, &camera)
+        .iter()
+        .map(|w| match w {
+            None => 0,
+            Some(w) if ((*w - centre).length() - 0.6).abs() < 0.02 => 2,
+            Some(_) => 1,
+        })
+        .collect();
+    let edges = boundary(&labels, size);
+    let near_edge = near(&edges, size, 2);
+    let sphere_rim: Vec<bool> = (0..labels.len())
+        .map(|i| edges[i] && labels[i] == 2)
+        .collect();
+    let ground_inside: Vec<usize> = (0..labels.len())
+        .filter(|&i| labels[i] == 1 && !near_edge[i])
+        .collect();
+
+    let depth = graph(
+        &format!(
+            r#""scene": (kind: "scene", params: {{ {scene_params} }}), "linear": (kind: "linear_depth"), "outline": (kind: "outline_depth", params: {{ "threshold": 0.5 }})"#
+        ),
+        r#""scene.zbuffer -> linear.zbuffer", "linear.depth -> outline.depth""#,
+        "outline.outline",
+    );
+    let tangent = graph(
+        &format!(
+            r#""scene": (kind: "scene", params: {{ {scene_params} }}), "outline": (kind: "outline_tangent", params: {{ "threshold": 0.5 }})"#
+        ),
+        r#""scene.position -> outline.position", "scene.normal -> outline.normal""#,
+        "outline.outline",
+    );
+    let mut false_edges = Vec::new();
+    for (name, g) in [("depth", &depth), ("tangent", &tangent)] {
+        let ink: Vec<bool> = renderer
+            .render(g, size as u32, size as u32)
+            .expect("render")
+            .image
+            .pixels
+            .iter()
+            .map(|p| p[0] > 0.5)
+            .collect();
+        let on_ground = ground_inside.iter().filter(|&&i| ink[i]).count();
+        let inked = near(&ink, size, 2);
+        let rim_found = sphere_rim
+            .iter()
+            .enumerate()
+            .filter(|(i, r)| **r && inked[*i])
+            .count();
+        let rim_total = sphere_rim.iter().filter(|r| **r).count();
+        let stray = (0..ink.len()).filter(|&i| ink[i] && !near_edge[i]).count();
+        println!(
+            "{name}: {on_ground} of {} ground-interior px inked, sphere rim {rim_found}/{rim_total} within 2 px of ink, {stray} ink px farther than 2 px from an object boundary",
+            ground_inside.len()
+        );
+        // Every rim pixel of the sphere (against ground or background) has ink within
+        // 2 px: both methods draw the silhouette.
+        assert_eq!(
+            rim_found, rim_total,
+            "{name} misses part of the sphere's silhouette"
+        );
+        false_edges.push((on_ground, stray));
+    }
+    assert!(
+        ground_inside.len() > 1000,
+        "the ground fills a good part of the frame"
+    );
+    // The paper's figs. 7/8, both at the same threshold (0.5 pixel widths): the depth
+    // Laplacian fires on the grazing ground (there it is about 2·footprint/tan²(angle)),
+    // the tangent planes never do (one plane: every distance is 0 up to rounding).
+    assert!(
+        false_edges[0].0 as f32 > 0.05 * ground_inside.len() as f32,
+        "depth: {:?}",
+        false_edges[0]
+    );
+    assert_eq!(
+        false_edges[1],
+        (0, 0),
+        "tangent planes: no ink away from true edges"
+    );
+}
+
+/// A card facing the front camera covering the pixel rectangle [x0, x1] × [y0, y1] of a
+/// `size`² frame (pixel centres inside it are covered), with bounds fixed to [-1, 1]³.
+fn pixel_card(size: u32, (x0, x1): (f32, f32), (y0, y1): (f32, f32)) -> inkgraph::scene::Model {
+    let bounds = inkgraph::scene::Aabb {
+        min: Vec3::splat(-1.0),
+        max: Vec3::ONE,
+    };
+    let probe = common::model(vec![common::floor(0.0, 1.0, GREY)], Some(bounds));
+    let camera = common::camera(&probe, CameraMode::Orthographic);
+    let clip_from_world = camera.proj * camera.view;
+    let world_from_clip = clip_from_world.inverse();
+    let depth = clip_from_world.project_point3(Vec3::ZERO).z;
+    let at = |x: f32, y: f32| {
+        let ndc = Vec3::new(
+            x / size as f32 * 2.0 - 1.0,
+            1.0 - y / size as f32 * 2.0,
+            depth,
+        );
+        world_from_clip.project_point3(ndc)
+    };
+    let card = common::quad(
+        [at(x0, y1), at(x1, y1), at(x1, y0), at(x0, y0)],
+        Vec3::Z,
+        GREY,
+    );
+    common::model(vec![card], Some(bounds))
+}
+
+#[test]
+fn each_dilate_pass_widens_a_one_pixel_line_by_two_pixels() {
+    let size = 64;
+    // Column 31 (centre 31.5) and rows 16..47 (centres 16.5 ..= 47.5).
+    let mut renderer = common::renderer(pixel_card(size, (31.2, 31.8), (16.0, 48.0)));
+    for passes in 0..=4usize {
+        let g = graph(
+            &format!(
+                r#""scene": (kind: "scene", params: {{ "camera": "ortho" }}), "thick": (kind: "dilate", params: {{ "passes": {passes} }})"#
+            ),
+            r#""scene.mask -> thick.mask""#,
+            "thick.mask",
+        );
+        let frame = renderer.render(&g, size, size).expect("render");
+        let ink = |x: usize, y: usize| frame.image.pixels[y * size as usize + x][0] > 0.5;
+        let state = &frame.stats.node("thick").expect("listed").state;
+        assert_eq!(*state, if passes == 0 { "bypassed" } else { "ran" });
+        // Every row of the line: exactly 1 + 2·passes contiguous columns around 31.
+        for y in 16..48 {
+            let columns: Vec<usize> = (0..size as usize).filter(|&x| ink(x, y)).collect();
+            let expected: Vec<usize> = (31 - passes..=31 + passes).collect();
+            assert_eq!(columns, expected, "{passes} passes, row {y}");
+        }
+        // And it grows by `passes` at both ends.
+        let rows: Vec<usize> = (0..size as usize).filter(|&y| ink(31, y)).collect();
+        assert_eq!(
+            rows,
+            (16 - passes..48 + passes).collect::<Vec<_>>(),
+            "{passes} passes"
+        );
+    }
+}
+
+/// A graph: lit sphere colour on paper, with the paper node's `params`.
+fn paper_graph(paper_params: &str) -> String {
+    format!(
+        r#"(version: 1, nodes: {{ "scene": (kind: "scene"), "lighting": (kind: "lighting"), "paper": (kind: "paper", params: {{ {paper_params} }}) }},
+        links: ["scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "lighting.color -> paper.color", "scene.mask -> paper.mask"],
+        output: "paper.color")"#
+    )
+}
+
+/// Renders the paper graph read from a file in `dir` (so relative paths resolve there),
+/// with the lit colour and the mask alongside.
+fn render_paper(
+    dir: &std::path::Path,
+    paper_params: &str,
+    size: u32,
+) -> Result<(Image, Image, Image), inkgraph::runtime::RuntimeError> {
+    let file = dir.join("look.ron");
+    std::fs::write(&file, paper_graph(paper_params)).expect("write graph");
+    let g = inkgraph::graph::load_file(&file, inkgraph::nodes::registry()).expect("graph");
+    let mut renderer = common::renderer(common::model(
+        vec![common::sphere(Vec3::ZERO, 1.0, GREY)],
+        None,
+    ));
+    let out = renderer.render(&g, size, size)?.image;
+    let mut under = g.clone();
+    under.output = inkgraph::graph::Endpoint {
+        node: "lighting".into(),
+        socket: "color".into(),
+    };
+    let color = renderer.render(&under, size, size)?.image;
+    let mask = renderer
+        .render(&common::scene_only("mask", ""), size, size)?
+        .image;
+    Ok((out, color, mask))
+}
+
+/// Checks the paper rule against the luminance texture `paper` (`w`×`h`, tiled 1:1).
+fn assert_on_paper(
+    out: &Image,
+    color: &Image,
+    mask: &Image,
+    paper: &[f32],
+    w: usize,
+    h: usize,
+) -> usize {
+    let mut background = 0;
+    for y in 0..out.height as usize {
+        for x in 0..out.width as usize {
+            let i = y * out.width as usize + x;
+            let p = paper[(y % h) * w + x % w];
+            // Rule: background shows the paper, the model is multiplied by it (opacity 1).
+            let expected = if mask.pixels[i][0] > 0.5 {
+                color.pixels[i][0] * p
+            } else {
+                background += 1;
+                p
+            };
+            // The texture is R16Float and the output Rgba16Float: two roundings of 2^-11.
+            let got = out.pixels[i][0];
+            assert!(
+                (got - expected).abs() <= 2e-3 * expected + 1e-4,
+                "({x}, {y}): {got} vs {expected}"
+            );
+        }
+    }
+    background
+}
+
+#[test]
+fn at_full_opacity_the_background_is_the_paper_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // An RGB pattern that is not a multiple of the frame, so tiling is exercised.
+    let (w, h) = (37u32, 23u32);
+    let img = image::RgbaImage::from_fn(w, h, |x, y| {
+        image::Rgba([
+            (x * 7 % 256) as u8,
+            (y * 11 % 256) as u8,
+            ((x + y) * 5 % 256) as u8,
+            255,
+        ])
+    });
+    img.save(dir.path().join("paper.png")).expect("write png");
+    let luminance = inkgraph::runtime::linear_luminance(&img);
+    let (out, color, mask) =
+        render_paper(dir.path(), "\"texture\": \"paper.png\"", 64).expect("render");
+    let background = assert_on_paper(&out, &color, &mask, &luminance, w as usize, h as usize);
+    assert!(background > 1000, "{background} background px compared");
+
+    // The project's reference paper: a palette PNG, converted to luminance.
+    if let Some(assets) = common::shared_assets() {
+        let path = assets.join("textures/HR_SketchPaper.png");
+        let decoded = image::open(&path).expect("decode").to_rgba8();
+        let luminance = inkgraph::runtime::linear_luminance(&decoded);
+        let params = format!("\"texture\": \"{}\"", path.display());
+        let (out, color, mask) = render_paper(dir.path(), &params, 64).expect("render");
+        assert_on_paper(
+            &out,
+            &color,
+            &mask,
+            &luminance,
+            decoded.width() as usize,
+            decoded.height() as usize,
+        );
+    }
+}
+
+#[test]
+fn paper_errors_name_the_node_and_the_file_and_opacity_zero_is_the_identity() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let error = render_paper(dir.path(), "\"texture\": \"missing.png\"", 16)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("\"paper\"") && error.contains("texture") && error.contains("missing.png"),
+        "{error}"
+    );
+    std::fs::write(dir.path().join("garbage.png"), b"not an image").expect("write");
+    let error = render_paper(dir.path(), "\"texture\": \"garbage.png\"", 16)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("garbage.png") && error.contains("decode"),
+        "{error}"
+    );
+
+    let g = common::graph(&paper_graph(
+        "\"opacity\": 0.0, \"texture\": \"missing.png\"",
+    ));
+    let mut renderer = common::renderer(common::model(
+        vec![common::sphere(Vec3::ZERO, 1.0, GREY)],
+        None,
+    ));
+    let frame = renderer
+        .render(&g, 32, 32)
+        .expect("a bypassed paper reads no file");
+    assert_eq!(frame.stats.node("paper").expect("listed").state, "bypassed");
+    let mut under = g.clone();
+    under.output.node = "lighting".into();
+    let color = renderer.render(&under, 32, 32).expect("render").image;
+    assert!(
+        frame.image.pixels == color.pixels,
+        "opacity 0 passes the colour through"
+    );
+}
+
+#[test]
+fn procedural_paper_is_deterministic_and_tiles_every_256_pixels() {
+    let g = common::graph(&paper_graph(""));
+    let mut renderer = common::renderer(common::model(
+        vec![common::sphere(Vec3::ZERO, 1.0, GREY)],
+        None,
+    ));
+    let (w, h) = (320usize, 24usize);
+    let a = renderer
+        .render(&g, w as u32, h as u32)
+        .expect("render")
+        .image;
+    let b = renderer
+        .render(&g, w as u32, h as u32)
+        .expect("render")
+        .image;
+    assert!(a.pixels == b.pixels, "the same frame twice");
+    // The sphere sits in the middle; columns 0..64 and 256..320 are background.
+    let mut values = Vec::new();
+    for y in 0..h {
+        for x in 0..64 {
+            let (p, q) = (a.pixels[y * w + x][0], a.pixels[y * w + x + 256][0]);
+            assert_eq!(p, q, "({x}, {y}) vs ({}, {y})", x + 256);
+            values.push(p);
+        }
+    }
+    let mean = values.iter().sum::<f32>() / values.len() as f32;
+    let std = (values.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / values.len() as f32).sqrt();
+    println!("procedural paper: mean {mean:.3}, std {std:.4}");
+    assert!(
+        (0.7..0.98).contains(&mean) && std > 0.005,
+        "a light paper with visible grain"
+    );
+}
+
+/// Normalized cross-correlation of `b` against `a` shifted right by `s` pixels, over the
+/// pixels inside both regions.
+fn correlation(
+    a: &[f32],
+    b: &[f32],
+    inside_a: &[bool],
+    inside_b: &[bool],
+    size: usize,
+    s: i32,
+) -> f32 {
+    let mut pairs = Vec::new();
+    for y in 0..size {
+        for x in 0..size {
+            let from = x as i32 - s;
+            if !(0..size as i32).contains(&from) {
+                continue;
+            }
+            let (i, j) = (y * size + x, y * size + from as usize);
+            if inside_b[i] && inside_a[j] {
+                pairs.push((a[j], b[i]));
+            }
+        }
+    }
+    let n = pairs.len() as f32;
+    let (ma, mb) = (
+        pairs.iter().map(|p| p.0).sum::<f32>() / n,
+        pairs.iter().map(|p| p.1).sum::<f32>() / n,
+    );
+    let cov: f32 = pairs.iter().map(|p| (p.0 - ma) * (p.1 - mb)).sum();
+    let va: f32 = pairs.iter().map(|p| (p.0 - ma).powi(2)).sum();
+    let vb: f32 = pairs.iter().map(|p| (p.1 - mb).powi(2)).sum();
+    cov / (va * vb).sqrt().max(1e-12)
+}
+
+/// The best-correlating horizontal shift of `b` against `a` in -20..=30 px, refined to a
+/// sub-pixel peak (the parabola through the best score and its neighbours), its score,
+/// and the score at shift 0.
+fn best_shift(
+    a: &[f32],
+    b: &[f32],
+    inside_a: &[bool],
+    inside_b: &[bool],
+    size: usize,
+) -> (f32, f32, f32) {
+    let scores: Vec<(i32, f32)> = (-20..=30)
+        .map(|s| (s, correlation(a, b, inside_a, inside_b, size, s)))
+        .collect();
+    let (k, &(peak, best)) = scores
+        .iter()
+        .enumerate()
+        .max_by(|x, y| x.1 .1.total_cmp(&y.1 .1))
+        .expect("scores");
+    let (l, r) = (scores[k - 1].1, scores[k + 1].1);
+    let still = scores.iter().find(|(s, _)| *s == 0).expect("0 in range").1;
+    (
+        peak as f32 + 0.5 * (l - r) / (l - 2.0 * best + r),
+        best,
+        still,
+    )
+}
+
+#[test]
+fn the_hatch_pattern_moves_with_the_models_translation() {
+    let size = 128usize;
+    let model = || common::model(vec![common::sphere(Vec3::ZERO, 1.0, GREY)], None);
+    let mut renderer = common::renderer(model());
+    // Wide, widely spaced strokes so the pattern repeats only every 40+ px: a shift of
+    // ~12 px cannot be confused with a whole period.
+    let hatch = r#""hatch": (kind: "hatch", params: { "shadow_angle": 90.0, "shadow_spacing": 40.0, "shadow_width": 5.0, "sketch_angle": 60.0, "sketch_spacing": 40.0, "sketch_width": 5.0, "sketch_ink": 1.0 })"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "lighting.terms -> hatch.terms", "scene.depth -> hatch.depth", "scene.mask -> hatch.mask""#;
+    let translate = 0.2;
+    for camera_name in ["iso", "perspective"] {
+        let render = |renderer: &mut inkgraph::runtime::Renderer, x: f32| {
+            let params = format!(r#""camera": "{camera_name}", "translate": [{x}, 0.0, 0.0]"#);
+            let scene = format!(
+                r#""scene": (kind: "scene", params: {{ {params} }}), "lighting": (kind: "lighting")"#
+            );
+            let ink = renderer
+                .render(
+                    &graph(&format!("{scene}, {hatch}"), links, "hatch.ink"),
+                    size as u32,
+                    size as u32,
+                )
+                .expect("render")
+                .image;
+            let terms = renderer
+                .render(
+                    &graph(&format!("{scene}, {hatch}"), links, "lighting.terms"),
+                    size as u32,
+                    size as u32,
+                )
+                .expect("render")
+                .image;
+            let mask = renderer
+                .render(
+                    &common::scene_only("mask", &params),
+                    size as u32,
+                    size as u32,
+                )
+                .expect("render")
+                .image;
+            let inside: Vec<bool> = mask.pixels.iter().map(|p| p[0] > 0.5).collect();
+            // Away from the silhouette (3 px), where strokes are cut by the outline.
+            let outside: Vec<bool> = inside.iter().map(|i| !i).collect();
+            let rim = near(&outside, size, 3);
+            let interior: Vec<bool> = (0..inside.len()).map(|i| inside[i] && !rim[i]).collect();
+            let channel = |img: &Image| img.pixels.iter().map(|p| p[0]).collect::<Vec<f32>>();
+            (channel(&ink), channel(&terms), interior)
+        };
+        let (ink_a, light_a, inside_a) = render(&mut renderer, 0.0);
+        let (ink_b, light_b, inside_b) = render(&mut renderer, translate);
+        // The surface's own motion, seen in its shading (n·l is fixed to the surface under
+        // a directional light): in orthographic view exactly the projected offset.
+        let (surface, _, _) = best_shift(&light_a, &light_b, &inside_a, &inside_b, size);
+        let (strokes, best, still) = best_shift(&ink_a, &ink_b, &inside_a, &inside_b, size);
+        println!("{camera_name}: strokes moved {strokes:.2} px, the surface {surface:.2} px; correlation {best:.3} there, {still:.3} unshifted (shower door)");
+        if camera_name == "iso" {
+            let camera = common::camera(&model(), CameraMode::Isometric);
+            let projected =
+                translate * model().bounds.radius() * camera.proj.x_axis.x * size as f32 / 2.0;
+            assert!(
+                (surface - projected).abs() < 0.25,
+                "the surface moved {surface}, projected {projected}"
+            );
+        }
+        // Orthographic: a rigid copy, so the peak is sharp and within half a pixel of the
+        // surface. Perspective: the shift is exact at each pixel's depth, the nearer parts
+        // move more than the farther ones, and the measured peak is an average of both, so
+        // a pixel of slack.
+        let tolerance = if camera_name == "iso" { 0.5 } else { 1.0 };
+        assert!(
+            (strokes - surface).abs() < tolerance,
+            "{camera_name}: strokes {strokes} px, surface {surface} px"
+        );
+        assert!(
+            best > 0.8 && still < 0.5,
+            "{camera_name}: correlation {best} at the shift, {still} unshifted"
+        );
+    }
+}
