@@ -3,13 +3,14 @@
 //! wall time otherwise), and the output read back as an [`Image`].
 
 use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
 use std::time::Instant;
 
 use wgpu::util::DeviceExt;
 
 use crate::graph::{Graph, SocketType};
 use crate::nodes;
-use crate::plan::{NodeState, Plan};
+use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
 use super::formats::{format_of, texel_bytes};
@@ -42,7 +43,62 @@ pub struct Renderer {
     params_buffers: HashMap<String, wgpu::Buffer>,
     neutral: HashMap<SocketType, wgpu::TextureView>,
     model: Model,
+    /// Bumped on every [`Renderer::set_model`]: part of every node's cache key.
+    model_version: u64,
     scene: GpuScene,
+    incremental: bool,
+    cache: HashMap<String, CachedNode>,
+}
+
+/// A node's outputs kept between frames with the key they were made from.
+struct CachedNode {
+    key: u64,
+    outputs: Vec<Option<PooledTexture>>,
+}
+
+/// What happened to one step this frame.
+struct StepOutcome {
+    cached: bool,
+    cpu_ms: f64,
+}
+
+/// A node's cache key: its kind and parameter bytes, the frame (camera, light, size)
+/// and model versions, which outputs are wanted, and the keys of the nodes that
+/// produced its inputs. Equal keys mean equal outputs.
+fn node_key(
+    kind: &str,
+    uniform: &[u8],
+    frame_version: u64,
+    step: &Step,
+    plan: &Plan,
+    keys: &HashMap<&str, u64>,
+) -> u64 {
+    let inputs: Vec<Option<(u64, &str)>> = step
+        .inputs
+        .iter()
+        .map(|rid| {
+            rid.map(|rid| {
+                let producer = &plan.resources[rid].producer;
+                (keys[producer.node.as_str()], producer.socket.as_str())
+            })
+        })
+        .collect();
+    let wanted: Vec<bool> = step.outputs.iter().map(Option::is_some).collect();
+    hash_of(&(kind, uniform, frame_version, inputs, wanted))
+}
+
+fn hash_of(value: &impl Hash) -> u64 {
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    value.hash(&mut hasher);
+    hasher.finish()
+}
+
+fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
+    TextureKey {
+        format: format_of(ty),
+        width: extent.width,
+        height: extent.height,
+    }
 }
 
 impl Renderer {
@@ -87,7 +143,10 @@ impl Renderer {
             params_buffers: HashMap::new(),
             neutral,
             model,
+            model_version: 0,
             scene,
+            incremental: false,
+            cache: HashMap::new(),
             gpu,
         })
     }
@@ -106,6 +165,18 @@ impl Renderer {
     pub fn set_model(&mut self, model: Model) {
         self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model);
         self.model = model;
+        self.model_version += 1;
+    }
+
+    /// Chooses how textures live between frames. Incremental: every node keeps its
+    /// outputs with the key they were made from, and a frame re-runs only the nodes whose
+    /// key changed (the editor's mode). Not incremental (the default, for one-shot
+    /// renders): outputs are aliased in the pool and nothing is kept.
+    pub fn set_incremental(&mut self, incremental: bool) {
+        self.incremental = incremental;
+        if !incremental {
+            self.drop_cache(|_| true);
+        }
     }
 
     /// Plans and renders one frame of `graph` at `width`×`height`.
@@ -122,24 +193,33 @@ impl Renderer {
         self.gpu
             .queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
 
         let error_scope = self
             .gpu
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
         self.pool.reset_peak();
-        let slots: Vec<PooledTexture> = plan
-            .slots
+        let slots: Vec<PooledTexture> = if self.incremental {
+            Vec::new()
+        } else {
+            plan.slots
+                .iter()
+                .map(|s| {
+                    self.pool
+                        .acquire(&self.gpu.device, texture_key(s.ty, s.extent))
+                })
+                .collect()
+        };
+        // The texture behind each resource this frame: its pool slot, or the producing
+        // node's retained output in incremental mode.
+        let mut textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>> = plan
+            .resources
             .iter()
-            .map(|s| {
-                self.pool.acquire(
-                    &self.gpu.device,
-                    TextureKey {
-                        format: format_of(s.ty),
-                        width: s.extent.width,
-                        height: s.extent.height,
-                    },
-                )
+            .map(|r| {
+                slots
+                    .get(r.slot)
+                    .map(|t| (t.texture.clone(), t.view.clone()))
             })
             .collect();
         let timer = self
@@ -153,31 +233,68 @@ impl Renderer {
                 label: Some("frame.encoder"),
             });
         let mut passes = 0u32;
-        let mut cpu_ms = Vec::with_capacity(plan.steps.len());
+        let mut outcomes = Vec::with_capacity(plan.steps.len());
+        let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
             let node = &graph.nodes[&step.node];
             let kind = kinds[step.node.as_str()];
             let step_started = Instant::now();
-            let params = params_buffer(
-                &mut self.params_buffers,
-                &self.gpu,
-                &step.node,
-                &kind.uniform(&node.params),
-            );
+            let uniform = kind.uniform(&node.params);
+            let key = node_key(node.spec.kind, &uniform, frame_version, step, &plan, &keys);
+            keys.insert(step.node.as_str(), key);
+
+            if self.incremental {
+                if let Some(cached) = self.cache.get(&step.node).filter(|c| c.key == key) {
+                    for (rid, texture) in step.outputs.iter().zip(&cached.outputs) {
+                        if let (Some(rid), Some(t)) = (rid, texture) {
+                            textures[*rid] = Some((t.texture.clone(), t.view.clone()));
+                        }
+                    }
+                    outcomes.push(StepOutcome {
+                        cached: true,
+                        cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
+                    });
+                    continue;
+                }
+                self.drop_cache(|id| id == step.node);
+                let outputs: Vec<Option<PooledTexture>> = step
+                    .outputs
+                    .iter()
+                    .map(|rid| {
+                        rid.map(|rid| {
+                            self.pool.acquire(
+                                &self.gpu.device,
+                                texture_key(plan.resources[rid].ty, plan.resources[rid].extent),
+                            )
+                        })
+                    })
+                    .collect();
+                for (rid, texture) in step.outputs.iter().zip(&outputs) {
+                    if let (Some(rid), Some(t)) = (rid, texture) {
+                        textures[*rid] = Some((t.texture.clone(), t.view.clone()));
+                    }
+                }
+                self.cache
+                    .insert(step.node.clone(), CachedNode { key, outputs });
+            }
+
+            let params = params_buffer(&mut self.params_buffers, &self.gpu, &step.node, &uniform);
+            let view_of = |rid: usize| {
+                &textures[rid]
+                    .as_ref()
+                    .expect("inputs are produced by earlier steps")
+                    .1
+            };
             let inputs = step
                 .inputs
                 .iter()
                 .zip(node.spec.inputs)
                 .map(|(rid, socket)| match rid {
-                    Some(rid) => &slots[plan.resources[*rid].slot].view,
+                    Some(rid) => view_of(*rid),
                     None => &self.neutral[&socket.ty],
                 })
                 .collect();
-            let outputs = step
-                .outputs
-                .iter()
-                .map(|rid| rid.map(|rid| &slots[plan.resources[rid].slot].view))
-                .collect();
+            let outputs = step.outputs.iter().map(|rid| rid.map(view_of)).collect();
             let mut ctx = PassContext {
                 gpu: &self.gpu,
                 encoder: &mut encoder,
@@ -198,15 +315,25 @@ impl Renderer {
                 passes: &mut passes,
                 kind,
             };
-            kind.encode(&mut ctx)?;
-            cpu_ms.push(step_started.elapsed().as_secs_f64() * 1e3);
+            if let Err(e) = kind.encode(&mut ctx) {
+                // Nothing of this frame is submitted: forget what was claimed for it.
+                self.drop_cache(|_| true);
+                return Err(e);
+            }
+            outcomes.push(StepOutcome {
+                cached: false,
+                cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
+            });
         }
 
         let output = &plan.resources[plan.output];
+        let (output_texture, _) = textures[plan.output]
+            .as_ref()
+            .expect("the output is produced");
         let readback = Readback::record(
             &self.gpu.device,
             &mut encoder,
-            &slots[output.slot].texture,
+            output_texture,
             output.extent.width,
             output.extent.height,
             output.ty,
@@ -218,7 +345,11 @@ impl Renderer {
         for texture in slots {
             self.pool.release(texture);
         }
+        let live: std::collections::HashSet<&str> =
+            plan.steps.iter().map(|s| s.node.as_str()).collect();
+        self.drop_cache(|id| !live.contains(id));
         if let Some(error) = pollster::block_on(error_scope.pop()) {
+            self.drop_cache(|_| true);
             return Err(RuntimeError::Gpu(error.to_string()));
         }
         let image = readback.finish(&self.gpu.device)?;
@@ -228,8 +359,22 @@ impl Renderer {
         };
 
         let peak = self.pool.peak_bytes();
-        let stats = self.stats(graph, &plan, &gpu_ms, &cpu_ms, passes, peak, started);
+        let stats = self.stats(graph, &plan, &gpu_ms, &outcomes, passes, peak, started);
         Ok(RenderedFrame { image, stats })
+    }
+
+    /// Releases the retained outputs of the nodes `which` selects.
+    fn drop_cache(&mut self, which: impl Fn(&str) -> bool) {
+        let ids: Vec<String> = self.cache.keys().filter(|id| which(id)).cloned().collect();
+        for id in ids {
+            if let Some(entry) = self.cache.remove(&id) {
+                entry
+                    .outputs
+                    .into_iter()
+                    .flatten()
+                    .for_each(|t| self.pool.release(t));
+            }
+        }
     }
 
     /// The frame uniforms from the live scene node (exactly one may feed the output).
@@ -271,7 +416,7 @@ impl Renderer {
         graph: &Graph,
         plan: &Plan,
         gpu_ms: &[Option<f64>],
-        cpu_ms: &[f64],
+        outcomes: &[StepOutcome],
         passes: u32,
         peak: u64,
         started: Instant,
@@ -283,9 +428,13 @@ impl Renderer {
             .map(|(i, step)| NodeStats {
                 id: step.node.clone(),
                 kind: graph.nodes[&step.node].spec.kind.to_string(),
-                state: NodeState::Run.name(),
-                gpu_ms: gpu_ms[i],
-                cpu_ms: cpu_ms[i],
+                state: if outcomes[i].cached {
+                    "cached"
+                } else {
+                    NodeState::Run.name()
+                },
+                gpu_ms: if outcomes[i].cached { None } else { gpu_ms[i] },
+                cpu_ms: outcomes[i].cpu_ms,
             })
             .collect();
         nodes.extend(
