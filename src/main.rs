@@ -23,6 +23,8 @@ enum Command {
     Validate(cli::validate::ValidateArgs),
     /// List every node kind with its sockets and parameters.
     Nodes(cli::nodes::NodesArgs),
+    /// Measure the runtime: culling, incremental frames, texture memory.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cli::render::run(args),
         Command::Validate(args) => cli::validate::run(args),
         Command::Nodes(args) => cli::nodes::run(args),
+        Command::Bench(args) => cli::bench::run(args),
     };
     match result {
         Ok(code) => code,

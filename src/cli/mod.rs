@@ -1,5 +1,6 @@
 //! One file per subcommand; `anyhow` lives only here, at the binary's edge.
 
+pub mod bench;
 pub mod nodes;
 pub mod output;
 pub mod render;

@@ -44,7 +44,7 @@ pub struct RenderArgs {
 }
 
 /// `WIDTHxHEIGHT` → (width, height); the planner checks the device's limits.
-fn parse_size(text: &str) -> Result<(u32, u32), String> {
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("\"{text}\" is not WIDTHxHEIGHT, e.g. 512x512"))?;

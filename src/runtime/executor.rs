@@ -179,6 +179,11 @@ impl Renderer {
         }
     }
 
+    /// Forgets every retained output: the next incremental frame runs every node.
+    pub fn clear_cache(&mut self) {
+        self.drop_cache(|_| true);
+    }
+
     /// Plans and renders one frame of `graph` at `width`×`height`.
     pub fn render(
         &mut self,
