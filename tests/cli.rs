@@ -202,3 +202,46 @@ fn camera_and_rotate_flags_set_the_scene_node() {
         stderr(&out)
     );
 }
+
+#[test]
+fn without_any_adapter_the_error_names_the_package_to_install() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A backend this platform lacks stands in for a machine with no driver at all.
+    let backend = if cfg!(target_os = "macos") {
+        "dx12"
+    } else {
+        "metal"
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--size", "16x16"])
+        .env("WGPU_BACKEND", backend)
+        .current_dir(dir.path())
+        .output()
+        .expect("run inkgraph");
+    assert!(!out.status.success());
+    assert_no_panic(&out);
+    let err = stderr(&out);
+    assert!(
+        err.contains("no GPU adapter found") && err.contains("mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert!(files_in(dir.path()).is_empty());
+}
+
+#[test]
+fn an_adapter_name_that_matches_nothing_is_an_error_listing_the_adapters() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--size", "16x16"])
+        .env("WGPU_ADAPTER_NAME", "no-such-adapter-xyz")
+        .current_dir(dir.path())
+        .output()
+        .expect("run inkgraph");
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("WGPU_ADAPTER_NAME=no-such-adapter-xyz matches no adapter")
+            && err.contains("adapters found"),
+        "{err}"
+    );
+}
