@@ -5,7 +5,8 @@ use std::path::Path;
 
 use crate::graph::{load_str, Graph, GraphError};
 use crate::nodes::registry;
-use crate::scene::{default_scene, Model};
+use crate::scene::procedural::default_scene;
+use crate::scene::Model;
 
 /// The embedded default look, as RON.
 pub const GRAPH_RON: &str = include_str!("../graphs/basic.ron");

@@ -4,7 +4,7 @@
 mod common;
 
 use inkgraph::runtime::FrameStats;
-use inkgraph::scene::default_scene;
+use inkgraph::scene::procedural::default_scene;
 
 fn states(stats: &FrameStats) -> Vec<(String, &'static str)> {
     stats

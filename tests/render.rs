@@ -4,7 +4,8 @@
 mod common;
 
 use glam::{Vec3, Vec4Swizzles};
-use inkgraph::scene::{default_scene, frame, CameraMode, CameraSetup};
+use inkgraph::scene::procedural::default_scene;
+use inkgraph::scene::{frame, CameraMode, CameraSetup};
 
 /// Centroid and area (pixels) of the covered part of a mask image.
 fn coverage(image: &inkgraph::runtime::Image) -> (f32, f32, f32) {

@@ -214,10 +214,7 @@ fn frame_uniforms(
     width: u32,
     height: u32,
 ) -> Result<FrameUniforms, RuntimeError> {
-    let mode: CameraMode = p
-        .choice("camera")
-        .parse()
-        .map_err(|e: String| RuntimeError::Graph(format!("scene.camera: {e}")))?;
+    let mode: CameraMode = p.choice("camera").parse()?;
     let setup = CameraSetup {
         mode,
         rotate_deg: Vec3::from(p.vec3("rotate")),

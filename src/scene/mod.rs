@@ -1,177 +1,40 @@
-//! TEMPORARY stand-in until the real scene module lands (same API).
-use glam::{EulerRot, Mat4, Vec3};
-use std::path::Path;
+//! The CPU side of a scene: loading models (glTF 2.0, OBJ + MTL), procedural test
+//! scenes, camera framing and the key light.
+//!
+//! Everything the GPU runtime needs comes out as a [`Model`]: one vertex buffer of
+//! [`Vertex`], one `u32` index buffer, draw ranges ([`Primitive`]) with
+//! [`Material`]s and sRGB [`Texture`]s, bounds, file lights and cameras, and
+//! warnings. Positions are stored relative to [`Model::origin`] (computed in
+//! `f64`) so far-away or huge models keep `f32` precision. [`frame`] turns the
+//! bounds and a [`CameraSetup`] into [`CameraMatrices`] (wgpu conventions), and
+//! [`key_light`] picks the [`DirectionalLight`] to shade with.
+//!
+//! Errors are [`ModelError`]s naming the file and the problem; nothing here panics
+//! on user input.
+//!
+//! Layout: `model` (types), `load` (entry points) → `gltf_loader` / `obj_loader`,
+//! `builder` (the shared assembly step with its invariants), `normals` (repair),
+//! `texture` (sRGB and image conversion), `procedural`, `camera`, `light`,
+//! `error`.
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable, PartialEq)]
-pub struct Vertex {
-    pub position: [f32; 3],
-    pub normal: [f32; 3],
-    pub uv: [f32; 2],
-}
-pub struct Primitive {
-    pub first_index: u32,
-    pub index_count: u32,
-    pub material: u32,
-}
-pub struct Material {
-    pub name: String,
-    pub base_color: [f32; 4],
-    pub texture: Option<u32>,
-}
-pub struct Texture {
-    pub name: String,
-    pub width: u32,
-    pub height: u32,
-    pub rgba8_srgb: Vec<u8>,
-}
-pub struct DirectionalLight {
-    pub direction: Vec3,
-    pub color: Vec3,
-}
-pub struct FileCamera {
-    pub world_from_camera: Mat4,
-}
-#[derive(Clone, Copy, Debug)]
-pub struct Aabb {
-    pub min: Vec3,
-    pub max: Vec3,
-}
-impl Aabb {
-    pub fn center(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-    pub fn radius(&self) -> f32 {
-        (self.max - self.min).length() * 0.5
-    }
-}
-pub struct Model {
-    pub name: String,
-    pub vertices: Vec<Vertex>,
-    pub indices: Vec<u32>,
-    pub primitives: Vec<Primitive>,
-    pub materials: Vec<Material>,
-    pub textures: Vec<Texture>,
-    pub bounds: Aabb,
-    pub lights: Vec<DirectionalLight>,
-    pub cameras: Vec<FileCamera>,
-    pub warnings: Vec<String>,
-}
-#[derive(Debug, thiserror::Error)]
-pub enum ModelError {
-    #[error("{0}")]
-    Other(String),
-}
-pub fn load_model(path: &Path) -> Result<Model, ModelError> {
-    Err(ModelError::Other(format!("{}: not yet", path.display())))
-}
-pub fn default_scene() -> Model {
-    let (seg, rings) = (48u32, 24u32);
-    let mut vertices = Vec::new();
-    for r in 0..=rings {
-        for s in 0..=seg {
-            let th = std::f32::consts::PI * r as f32 / rings as f32;
-            let ph = 2.0 * std::f32::consts::PI * s as f32 / seg as f32;
-            let n = Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin());
-            vertices.push(Vertex {
-                position: n.into(),
-                normal: n.into(),
-                uv: [s as f32 / seg as f32, r as f32 / rings as f32],
-            });
-        }
-    }
-    let mut indices = Vec::new();
-    for r in 0..rings {
-        for s in 0..seg {
-            let a = r * (seg + 1) + s;
-            let b = a + seg + 1;
-            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
-        }
-    }
-    let n = indices.len() as u32;
-    Model {
-        name: "sphere".into(),
-        vertices,
-        indices,
-        primitives: vec![Primitive {
-            first_index: 0,
-            index_count: n,
-            material: 0,
-        }],
-        materials: vec![Material {
-            name: "m".into(),
-            base_color: [0.8, 0.3, 0.2, 1.0],
-            texture: None,
-        }],
-        textures: vec![],
-        bounds: Aabb {
-            min: Vec3::splat(-1.0),
-            max: Vec3::splat(1.0),
-        },
-        lights: vec![],
-        cameras: vec![],
-        warnings: vec![],
-    }
-}
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum CameraMode {
-    Isometric,
-    Orthographic,
-    Perspective,
-    File,
-}
-impl std::str::FromStr for CameraMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "iso" => Ok(Self::Isometric),
-            "ortho" => Ok(Self::Orthographic),
-            "perspective" => Ok(Self::Perspective),
-            "file" => Ok(Self::File),
-            _ => Err(format!("bad camera {s}")),
-        }
-    }
-}
-pub struct CameraSetup {
-    pub mode: CameraMode,
-    pub rotate_deg: Vec3,
-    pub fov_y_deg: f32,
-    pub aspect: f32,
-}
-pub struct CameraMatrices {
-    pub view: Mat4,
-    pub proj: Mat4,
-    pub model: Mat4,
-    pub near: f32,
-    pub far: f32,
-    pub eye: Vec3,
-    pub orthographic: bool,
-}
-pub fn frame(b: &Aabb, s: &CameraSetup, _c: &[FileCamera]) -> Result<CameraMatrices, ModelError> {
-    let c = b.center();
-    let r = b.radius();
-    let dir = Vec3::ONE.normalize();
-    let eye = c + dir * 3.0 * r;
-    let view = Mat4::look_at_rh(eye, c, Vec3::Y);
-    let (near, far) = (r, 5.0 * r);
-    let proj = Mat4::orthographic_rh(-r * s.aspect, r * s.aspect, -r, r, near, far);
-    let rot = s.rotate_deg * (std::f32::consts::PI / 180.0);
-    let model = Mat4::from_translation(c)
-        * Mat4::from_euler(EulerRot::XYZ, rot.x, rot.y, rot.z)
-        * Mat4::from_translation(-c);
-    Ok(CameraMatrices {
-        view,
-        proj,
-        model,
-        near,
-        far,
-        eye,
-        orthographic: true,
-    })
-}
-pub fn key_light(_m: &Model) -> DirectionalLight {
-    DirectionalLight {
-        direction: Vec3::new(0.4, -0.8, -0.45).normalize(),
-        color: Vec3::ONE,
-    }
-}
+pub mod builder;
+pub mod camera;
+mod error;
+mod gltf_loader;
+pub mod light;
+pub mod load;
+pub mod model;
+pub mod normals;
+mod obj_loader;
+pub mod procedural;
+#[cfg(test)]
+mod tests;
+pub mod texture;
+
+pub use camera::{frame, CameraMatrices, CameraMode, CameraSetup};
+pub use error::ModelError;
+pub use light::key_light;
+pub use load::{load_model, load_model_from_bytes};
+pub use model::{
+    Aabb, DirectionalLight, FileCamera, FileProjection, Material, Model, Primitive, Texture, Vertex,
+};

@@ -1,0 +1,476 @@
+//! Camera framing: from a model's bounds and the user's [`CameraSetup`] to view
+//! and projection matrices ([`frame`]).
+//!
+//! Pure `glam`, wgpu conventions: right-handed world and view space (the camera
+//! looks along -Z, +Y up), clip depth in [0, 1] (`Mat4::perspective_rh` /
+//! `Mat4::orthographic_rh`). The framing is scale- and offset-invariant: the
+//! bounding sphere (centre and half-diagonal of the bounds) always covers the
+//! same fraction [`FRAME_FILL`] of the image, and near/far hug the sphere, so a
+//! model of radius 1e-3 or 1e4 renders identically and depth precision is spent
+//! on the model only.
+
+use std::fmt;
+use std::str::FromStr;
+
+use glam::{EulerRot, Mat4, Vec3, Vec4Swizzles};
+
+use super::error::ModelError;
+use super::model::{Aabb, FileCamera, FileProjection};
+
+/// Fraction of the image's half-extent (on its shorter axis) that the bounding
+/// sphere's silhouette spans.
+pub const FRAME_FILL: f32 = 0.9;
+
+/// Extra depth range around the bounding sphere, relative to its radius, so the
+/// nearest and farthest points never touch the clip planes.
+pub const DEPTH_MARGIN: f32 = 0.01;
+
+/// Smallest near/far ratio used when a camera is inside (or very close to) the
+/// bounding sphere: near = far × this.
+pub const MIN_NEAR_FAR_RATIO: f32 = 1e-5;
+
+/// How the camera is placed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CameraMode {
+    /// Orthographic, looking from the direction (1,1,1) toward the model: the
+    /// classic isometric view (35.264° elevation, 45° azimuth). The paper's viewer.
+    #[default]
+    Isometric,
+    /// Orthographic front view, looking along -Z.
+    Orthographic,
+    /// Perspective from the isometric direction, at the distance where the
+    /// bounding sphere fills [`FRAME_FILL`] of the image.
+    Perspective,
+    /// The file's first camera.
+    File,
+}
+
+impl CameraMode {
+    /// All modes, in the order they are listed to users.
+    pub const ALL: [CameraMode; 4] = [
+        CameraMode::Isometric,
+        CameraMode::Orthographic,
+        CameraMode::Perspective,
+        CameraMode::File,
+    ];
+
+    /// The command-line name: "iso", "ortho", "perspective" or "file".
+    pub fn name(self) -> &'static str {
+        match self {
+            CameraMode::Isometric => "iso",
+            CameraMode::Orthographic => "ortho",
+            CameraMode::Perspective => "perspective",
+            CameraMode::File => "file",
+        }
+    }
+}
+
+impl fmt::Display for CameraMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for CameraMode {
+    type Err = ModelError;
+
+    /// Parses "iso", "ortho", "perspective" or "file" (case-insensitive; the long
+    /// forms "isometric", "orthographic" and "persp" are accepted too).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "iso" | "isometric" => Ok(CameraMode::Isometric),
+            "ortho" | "orthographic" | "front" => Ok(CameraMode::Orthographic),
+            "perspective" | "persp" => Ok(CameraMode::Perspective),
+            "file" => Ok(CameraMode::File),
+            _ => Err(ModelError::InvalidCamera(format!(
+                "unknown camera mode '{s}'; expected iso, ortho, perspective or file"
+            ))),
+        }
+    }
+}
+
+/// What the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraSetup {
+    /// Camera placement.
+    pub mode: CameraMode,
+    /// Rotation of the *model* about its bounds centre, in degrees, as Euler
+    /// angles X, Y, Z: `Mat4::from_euler(EulerRot::XYZ, x, y, z)`, i.e. the matrix
+    /// `Rx · Ry · Rz` (intrinsic X, then Y, then Z; equivalently, a point is
+    /// rotated about world Z first, then Y, then X).
+    pub rotate_deg: Vec3,
+    /// Vertical field of view in degrees, for [`CameraMode::Perspective`]; must be
+    /// in (0, 180) whatever the mode.
+    pub fov_y_deg: f32,
+    /// Output image width / height (> 0).
+    pub aspect: f32,
+}
+
+impl Default for CameraSetup {
+    /// Isometric, no rotation, 40° field of view, square image.
+    fn default() -> Self {
+        CameraSetup {
+            mode: CameraMode::Isometric,
+            rotate_deg: Vec3::ZERO,
+            fov_y_deg: 40.0,
+            aspect: 1.0,
+        }
+    }
+}
+
+/// The matrices a render pass needs. A model-space point `p` (the recentred frame
+/// of [`crate::scene::Model`]) reaches clip space as `proj * view * model * p`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraMatrices {
+    /// World (recentred model frame) → view space.
+    pub view: Mat4,
+    /// View → clip space, depth in [0, 1].
+    pub proj: Mat4,
+    /// The Euler rotation of [`CameraSetup::rotate_deg`] about the bounds centre.
+    pub model: Mat4,
+    /// Near plane distance (> 0).
+    pub near: f32,
+    /// Far plane distance (> near).
+    pub far: f32,
+    /// Camera position in world space (for orthographic modes: a point on the
+    /// viewing axis in front of the model).
+    pub eye: Vec3,
+    /// True for orthographic projections (the linear-depth formula differs).
+    pub orthographic: bool,
+}
+
+impl CameraMatrices {
+    /// `proj * view`.
+    pub fn view_proj(&self) -> Mat4 {
+        self.proj * self.view
+    }
+
+    /// `proj * view * model`: model space straight to clip space.
+    pub fn clip_from_model(&self) -> Mat4 {
+        self.proj * self.view * self.model
+    }
+
+    /// Unit vector the camera looks along, in world space.
+    pub fn forward(&self) -> Vec3 {
+        (-self.view.inverse().z_axis.xyz()).normalize_or(Vec3::NEG_Z)
+    }
+}
+
+/// The direction from the model toward the isometric camera: (1,1,1) normalized.
+pub fn isometric_direction() -> Vec3 {
+    Vec3::ONE.normalize()
+}
+
+fn check_setup(setup: &CameraSetup) -> Result<(), ModelError> {
+    if !(setup.aspect.is_finite() && setup.aspect > 0.0) {
+        return Err(ModelError::InvalidCamera(format!(
+            "the aspect ratio must be a positive number, got {}",
+            setup.aspect
+        )));
+    }
+    if !(setup.fov_y_deg.is_finite() && setup.fov_y_deg > 0.0 && setup.fov_y_deg < 180.0) {
+        return Err(ModelError::InvalidCamera(format!(
+            "the vertical field of view must be between 0 and 180 degrees (exclusive), got {}",
+            setup.fov_y_deg
+        )));
+    }
+    if !setup.rotate_deg.is_finite() {
+        return Err(ModelError::InvalidCamera(format!(
+            "the model rotation must be finite, got {}",
+            setup.rotate_deg
+        )));
+    }
+    Ok(())
+}
+
+/// Near and far planes hugging a sphere whose centre is at view depth `depth`.
+fn fit_depth(depth: f32, radius: f32) -> (f32, f32) {
+    let pad = radius * (1.0 + DEPTH_MARGIN);
+    let far = if depth + pad > 0.0 {
+        depth + pad
+    } else {
+        2.0 * pad
+    };
+    let near = (depth - pad).max(far * MIN_NEAR_FAR_RATIO);
+    (near, far)
+}
+
+/// Frames `bounds` (the model's recentred bounds) as `setup` asks.
+///
+/// Default modes look at the bounds centre from [`isometric_direction`] (iso,
+/// perspective) or from +Z (ortho), with the bounding sphere covering
+/// [`FRAME_FILL`] of the image on its shorter axis and near/far fitted to the
+/// sphere (plus [`DEPTH_MARGIN`]). `File` uses `file_cameras[0]`: its pose (scale
+/// removed) and field of view / `ymag`, with the *image's* aspect (so nothing is
+/// stretched: `xmag` becomes `ymag * aspect`), the file's near/far where it has
+/// valid ones and fitted ones otherwise (glTF's infinite `zfar`).
+///
+/// Errors: non-finite or non-positive aspect, field of view outside (0°, 180°),
+/// non-finite rotation or bounds, `File` without a camera, an invalid file camera.
+pub fn frame(
+    bounds: &Aabb,
+    setup: &CameraSetup,
+    file_cameras: &[FileCamera],
+) -> Result<CameraMatrices, ModelError> {
+    check_setup(setup)?;
+    let center = bounds.center();
+    let radius = bounds.radius();
+    if !center.is_finite() || !radius.is_finite() {
+        return Err(ModelError::InvalidCamera(format!(
+            "the model bounds are not finite ({:?} .. {:?})",
+            bounds.min, bounds.max
+        )));
+    }
+    // A point-sized model still gets a usable (tiny) frame.
+    let radius = if radius > 0.0 {
+        radius
+    } else {
+        (center.length() * 1e-6).max(1e-6)
+    };
+    let r = setup.rotate_deg;
+    let rotation = Mat4::from_euler(
+        EulerRot::XYZ,
+        r.x.to_radians(),
+        r.y.to_radians(),
+        r.z.to_radians(),
+    );
+    let model = Mat4::from_translation(center) * rotation * Mat4::from_translation(-center);
+    let aspect = setup.aspect;
+
+    let matrices = match setup.mode {
+        CameraMode::Isometric | CameraMode::Orthographic => {
+            let dir = if setup.mode == CameraMode::Isometric {
+                isometric_direction()
+            } else {
+                Vec3::Z
+            };
+            let distance = 2.0 * radius;
+            let eye = center + dir * distance;
+            let view = Mat4::look_at_rh(eye, center, Vec3::Y);
+            let half_h = radius / FRAME_FILL * (1.0f32).max(1.0 / aspect);
+            let half_w = half_h * aspect;
+            let (near, far) = fit_depth(distance, radius);
+            CameraMatrices {
+                view,
+                proj: Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far),
+                model,
+                near,
+                far,
+                eye,
+                orthographic: true,
+            }
+        }
+        CameraMode::Perspective => {
+            let fov = setup.fov_y_deg.to_radians();
+            let tan_y = (fov * 0.5).tan();
+            let tan_limit = tan_y.min(tan_y * aspect);
+            // The silhouette of a sphere at distance D has angular radius asin(r/D);
+            // it spans FRAME_FILL of the half-extent when tan(asin(r/D)) = FILL·tan.
+            let angular_radius = (FRAME_FILL * tan_limit).atan();
+            let distance = radius / angular_radius.sin();
+            let eye = center + isometric_direction() * distance;
+            let view = Mat4::look_at_rh(eye, center, Vec3::Y);
+            let (near, far) = fit_depth(distance, radius);
+            CameraMatrices {
+                view,
+                proj: Mat4::perspective_rh(fov, aspect, near, far),
+                model,
+                near,
+                far,
+                eye,
+                orthographic: false,
+            }
+        }
+        CameraMode::File => {
+            let cam = file_cameras.first().ok_or(ModelError::NoFileCamera)?;
+            let (_scale, rot, eye) = cam.world_from_camera.to_scale_rotation_translation();
+            if !rot.is_finite() || !eye.is_finite() {
+                return Err(ModelError::InvalidCamera(
+                    "the file camera's transform is not finite".to_owned(),
+                ));
+            }
+            let rot = rot.normalize();
+            let view = Mat4::from_rotation_translation(rot, eye).inverse();
+            let forward = rot * Vec3::NEG_Z;
+            let depth = forward.dot(center - eye);
+            let (fit_near, fit_far) = fit_depth(depth, radius);
+            match cam.projection {
+                FileProjection::Perspective {
+                    yfov_rad,
+                    znear,
+                    zfar,
+                    ..
+                } => {
+                    if !(yfov_rad.is_finite() && yfov_rad > 0.0 && yfov_rad < std::f32::consts::PI)
+                    {
+                        return Err(ModelError::InvalidCamera(format!(
+                            "the file camera's yfov {yfov_rad} rad is outside (0, π)"
+                        )));
+                    }
+                    let near = if znear.is_finite() && znear > 0.0 {
+                        znear
+                    } else {
+                        fit_near
+                    };
+                    let far = match zfar {
+                        Some(f) if f.is_finite() && f > near => f,
+                        _ => fit_far.max(near * 2.0),
+                    };
+                    CameraMatrices {
+                        view,
+                        proj: Mat4::perspective_rh(yfov_rad, aspect, near, far),
+                        model,
+                        near,
+                        far,
+                        eye,
+                        orthographic: false,
+                    }
+                }
+                FileProjection::Orthographic {
+                    ymag, znear, zfar, ..
+                } => {
+                    let half_h = ymag.abs();
+                    if !(half_h.is_finite() && half_h > 0.0) {
+                        return Err(ModelError::InvalidCamera(format!(
+                            "the file camera's ymag {ymag} is not a positive number"
+                        )));
+                    }
+                    let (near, far) =
+                        if znear.is_finite() && zfar.is_finite() && znear >= 0.0 && zfar > znear {
+                            (znear, zfar)
+                        } else {
+                            (fit_near, fit_far)
+                        };
+                    let half_w = half_h * aspect;
+                    CameraMatrices {
+                        view,
+                        proj: Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far),
+                        model,
+                        near,
+                        far,
+                        eye,
+                        orthographic: true,
+                    }
+                }
+            }
+        }
+    };
+    Ok(matrices)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mode_names_round_trip() {
+        for m in CameraMode::ALL {
+            assert_eq!(m.to_string().parse::<CameraMode>().unwrap(), m);
+        }
+        assert_eq!("ISO".parse::<CameraMode>().unwrap(), CameraMode::Isometric);
+        let e = "fisheye".parse::<CameraMode>().unwrap_err().to_string();
+        assert!(e.contains("fisheye") && e.contains("iso"), "{e}");
+    }
+
+    #[test]
+    fn bad_aspect_fov_and_rotation_are_errors() {
+        let b = Aabb::new(Vec3::splat(-1.0), Vec3::ONE);
+        for setup in [
+            CameraSetup {
+                aspect: 0.0,
+                ..Default::default()
+            },
+            CameraSetup {
+                aspect: -1.0,
+                ..Default::default()
+            },
+            CameraSetup {
+                aspect: f32::NAN,
+                ..Default::default()
+            },
+            CameraSetup {
+                aspect: f32::INFINITY,
+                ..Default::default()
+            },
+            CameraSetup {
+                fov_y_deg: 0.0,
+                ..Default::default()
+            },
+            CameraSetup {
+                fov_y_deg: 180.0,
+                ..Default::default()
+            },
+            CameraSetup {
+                fov_y_deg: f32::NAN,
+                ..Default::default()
+            },
+            CameraSetup {
+                rotate_deg: Vec3::new(f32::NAN, 0.0, 0.0),
+                ..Default::default()
+            },
+        ] {
+            assert!(
+                matches!(frame(&b, &setup, &[]), Err(ModelError::InvalidCamera(_))),
+                "{setup:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn file_mode_without_camera_says_what_to_use() {
+        let b = Aabb::new(Vec3::splat(-1.0), Vec3::ONE);
+        let setup = CameraSetup {
+            mode: CameraMode::File,
+            ..Default::default()
+        };
+        let e = frame(&b, &setup, &[]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "the model has no camera; use --camera iso|ortho|perspective"
+        );
+    }
+
+    #[test]
+    fn file_camera_with_infinite_far_gets_fitted_far() {
+        let b = Aabb::new(Vec3::splat(-1.0), Vec3::ONE);
+        let cam = FileCamera {
+            world_from_camera: Mat4::from_translation(Vec3::new(0.0, 0.0, 10.0)),
+            projection: FileProjection::Perspective {
+                yfov_rad: 0.8,
+                aspect: Some(2.0),
+                znear: 0.5,
+                zfar: None,
+            },
+        };
+        let setup = CameraSetup {
+            mode: CameraMode::File,
+            ..Default::default()
+        };
+        let m = frame(&b, &setup, &[cam]).unwrap();
+        assert_eq!(m.near, 0.5);
+        let r = b.radius();
+        assert!(m.far >= 10.0 + r && m.far < 10.0 + 1.1 * r, "{}", m.far);
+        assert!(m.forward().abs_diff_eq(Vec3::NEG_Z, 1e-6));
+        assert!(m.eye.abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-6));
+    }
+
+    #[test]
+    fn rotation_pivots_on_the_bounds_centre() {
+        let b = Aabb::new(Vec3::new(9.0, 9.0, 9.0), Vec3::new(11.0, 11.0, 11.0));
+        let setup = CameraSetup {
+            rotate_deg: Vec3::new(30.0, 60.0, 90.0),
+            ..Default::default()
+        };
+        let m = frame(&b, &setup, &[]).unwrap();
+        assert!(m
+            .model
+            .transform_point3(b.center())
+            .abs_diff_eq(b.center(), 1e-5));
+        let want = Mat4::from_rotation_x(30f32.to_radians())
+            * Mat4::from_rotation_y(60f32.to_radians())
+            * Mat4::from_rotation_z(90f32.to_radians());
+        let got =
+            Mat4::from_translation(-b.center()) * m.model * Mat4::from_translation(b.center());
+        assert!(got.abs_diff_eq(want, 1e-5));
+    }
+}

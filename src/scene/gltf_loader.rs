@@ -1,0 +1,503 @@
+//! glTF 2.0 (`.gltf`, `.glb`) loading through the `gltf` crate.
+//!
+//! What is read: every `Triangles` primitive of every mesh instance in the
+//! default scene (or the first scene; all root nodes when the file has no scene),
+//! with node transforms composed down the hierarchy in `f64` (normals by the
+//! inverse transpose, winding reversed under mirroring transforms); base colour
+//! factor and texture, reading the texture's own `TEXCOORD_n` set as the uv;
+//! indexed and non-indexed primitives; sparse accessors (resolved by the crate's
+//! reader); images in any decoded format, expanded to sRGB RGBA8;
+//! `KHR_lights_punctual` directional lights; and cameras.
+//!
+//! What is not: skins and animations. A skinned mesh (the Fox) is drawn in its
+//! bind pose, placed by its node transform alone; morph targets are ignored too.
+//! Other primitive modes (points, lines, strips, fans) are skipped with a warning,
+//! as are point and spot lights. An image that cannot be loaded is a warning (the
+//! material is drawn untextured), not an error.
+//!
+//! Required extensions that change how geometry is stored (Draco, meshopt,
+//! quantization) are errors naming the extension; other unsupported required
+//! extensions are warnings. The `gltf` crate indexes buffers with offsets from the
+//! file; it validates most of them, zero-count accessors are skipped before they
+//! reach it, and any reading failure it still does not catch is turned into a
+//! [`ModelError::Gltf`] instead of a panic.
+
+use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+
+use glam::{DMat3, DMat4, DVec3, Vec3};
+use gltf::mesh::Mode;
+
+use super::builder::{MeshPart, ModelBuilder};
+use super::error::{file_label, ModelError};
+use super::light::intensity_from_lux;
+use super::model::{FileProjection, Material, Model};
+use super::texture::from_gltf_image;
+
+/// Required extensions that change how geometry is stored: without them the
+/// accessors cannot be read, so such files are rejected with a clear message.
+const GEOMETRY_EXTENSIONS: [&str; 3] = [
+    "KHR_draco_mesh_compression",
+    "EXT_meshopt_compression",
+    "KHR_mesh_quantization",
+];
+
+/// Required extensions whose absence only changes shading details this renderer
+/// does not use anyway (or which it implements: lights).
+const IGNORABLE_EXTENSIONS: [&str; 7] = [
+    "KHR_lights_punctual",
+    "KHR_materials_unlit",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_materials_transmission",
+    "KHR_materials_volume",
+];
+
+/// Loads a `.gltf` (external buffers and images resolved next to it, or data:
+/// URIs) or `.glb` file.
+pub(crate) fn load_gltf_path(path: &Path) -> Result<Model, ModelError> {
+    let file = file_label(path);
+    let bytes = std::fs::read(path).map_err(|e| ModelError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => Path::new(".").to_path_buf(),
+    };
+    load(&bytes, Some(&base), &file, &model_name(path))
+}
+
+/// Loads a self-contained glTF from memory: a `.glb`, or a `.gltf` whose buffers
+/// and images are data: URIs. There is no folder to resolve external files in: an
+/// external buffer is an error, an external image a warning (drawn untextured).
+/// `name_hint` names the model in messages.
+pub(crate) fn load_gltf_bytes(bytes: &[u8], name_hint: &str) -> Result<Model, ModelError> {
+    load(bytes, None, name_hint, &model_name(Path::new(name_hint)))
+}
+
+fn model_name(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".to_owned())
+}
+
+fn gltf_error(file: &str, message: impl Into<String>) -> ModelError {
+    ModelError::Gltf {
+        file: file.to_owned(),
+        message: message.into(),
+    }
+}
+
+/// Runs the loader, turning a panic inside the `gltf` crate (it slices buffers with
+/// offsets from the file) into an error, so a hostile file cannot crash the app.
+fn load(bytes: &[u8], base: Option<&Path>, file: &str, name: &str) -> Result<Model, ModelError> {
+    match catch_unwind(AssertUnwindSafe(|| load_unguarded(bytes, base, file, name))) {
+        Ok(result) => result,
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown failure".to_owned());
+            Err(gltf_error(
+                file,
+                format!("the file's data is inconsistent and could not be read ({what})"),
+            ))
+        }
+    }
+}
+
+/// Explains a `gltf::Error` from parsing the container and JSON.
+fn describe_parse_error(e: &gltf::Error) -> String {
+    match e {
+        gltf::Error::Binary(b) => format!("corrupt or truncated GLB: {b}"),
+        gltf::Error::Deserialize(j) => format!("the JSON does not parse: {j}"),
+        gltf::Error::Validation(_) => format!("the document is not valid glTF 2.0: {e}"),
+        gltf::Error::Io(io) => format!("cannot read: {io}"),
+        other => other.to_string(),
+    }
+}
+
+/// Names the buffer that failed to load, for a useful message.
+fn describe_buffer_error(doc: &gltf::Document, base: Option<&Path>, e: &gltf::Error) -> String {
+    if let gltf::Error::BufferLength {
+        buffer,
+        expected,
+        actual,
+    } = e
+    {
+        return format!(
+            "buffer {buffer} has {actual} bytes but declares {expected} (is the file truncated?)"
+        );
+    }
+    for buffer in doc.buffers() {
+        match buffer.source() {
+            gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => match base {
+                None => {
+                    return format!(
+                        "buffer {} refers to the external file '{uri}', which cannot be resolved when loading from memory",
+                        buffer.index()
+                    );
+                }
+                Some(dir) => {
+                    let path = dir.join(uri);
+                    if !path.is_file() {
+                        return format!(
+                            "buffer {} refers to '{uri}', which was not found ({}): {e}",
+                            buffer.index(),
+                            path.display()
+                        );
+                    }
+                }
+            },
+            gltf::buffer::Source::Bin if e.to_string().contains("binary") => {
+                return format!(
+                    "buffer {} refers to the GLB's BIN chunk, which is missing",
+                    buffer.index()
+                );
+            }
+            _ => {}
+        }
+    }
+    format!("cannot load the buffers: {e}")
+}
+
+/// An accessor is safe to hand to the crate's reader when it has elements (a
+/// zero count would underflow its end computation) and, if sparse, a non-empty
+/// substitution list.
+fn accessor_readable(acc: &gltf::Accessor<'_>) -> bool {
+    acc.count() > 0 && acc.sparse().is_none_or(|s| s.count() > 0)
+}
+
+fn load_unguarded(
+    bytes: &[u8],
+    base: Option<&Path>,
+    file: &str,
+    name: &str,
+) -> Result<Model, ModelError> {
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
+    let buffers = gltf::import_buffers(&document, base, blob)
+        .map_err(|e| gltf_error(file, describe_buffer_error(&document, base, &e)))?;
+
+    let mut b = ModelBuilder::new(name, file);
+    for ext in document.extensions_required() {
+        if GEOMETRY_EXTENSIONS.contains(&ext) {
+            return Err(gltf_error(
+                file,
+                format!(
+                    "the file requires the extension {ext}, which is not supported (re-export it without mesh compression or quantization)"
+                ),
+            ));
+        }
+        if !IGNORABLE_EXTENSIONS.contains(&ext) {
+            b.warn(format!(
+                "the file requires the extension {ext}, which is not supported; it may look wrong"
+            ));
+        }
+    }
+
+    // Images: decode each one lazily, once, when a material uses it.
+    let mut texture_of_image: HashMap<usize, Option<u32>> = HashMap::new();
+    let mut texture_for = |b: &mut ModelBuilder, image: gltf::Image<'_>| -> Option<u32> {
+        if let Some(&t) = texture_of_image.get(&image.index()) {
+            return t;
+        }
+        let label = image
+            .name()
+            .map(str::to_owned)
+            .or_else(|| match image.source() {
+                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                    Some(uri.to_owned())
+                }
+                _ => None,
+            })
+            .unwrap_or_else(|| format!("image {}", image.index()));
+        let decoded = gltf::image::Data::from_source(image.source(), base, &buffers)
+            .map_err(|e| e.to_string())
+            .and_then(|data| from_gltf_image(&data, label.clone()));
+        let t = match decoded {
+            Ok(tex) => Some(b.add_texture(tex)),
+            Err(e) => {
+                b.warn(format!(
+                    "texture '{label}' could not be loaded ({e}); drawn untextured"
+                ));
+                None
+            }
+        };
+        texture_of_image.insert(image.index(), t);
+        t
+    };
+
+    // Materials, one per document material, same indices.
+    for mat in document.materials() {
+        let pbr = mat.pbr_metallic_roughness();
+        let texture = pbr
+            .base_color_texture()
+            .and_then(|info| texture_for(&mut b, info.texture().source()));
+        b.add_material(Material {
+            name: mat
+                .name()
+                .map(str::to_owned)
+                .unwrap_or_else(|| format!("material {}", mat.index().unwrap_or(0))),
+            base_color: pbr.base_color_factor(),
+            texture,
+        });
+    }
+    let doc_material_count = b.material_count() as u32;
+    let mut default_material: Option<u32> = None;
+
+    // Nodes to visit.
+    let roots: Vec<gltf::Node<'_>> = match document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+    {
+        Some(scene) => scene.nodes().collect(),
+        None => {
+            let mut is_child = vec![false; document.nodes().count()];
+            for n in document.nodes() {
+                for c in n.children() {
+                    if let Some(slot) = is_child.get_mut(c.index()) {
+                        *slot = true;
+                    }
+                }
+            }
+            let roots: Vec<_> = document.nodes().filter(|n| !is_child[n.index()]).collect();
+            if !roots.is_empty() {
+                b.warn("the file has no scene; drawing all root nodes".to_owned());
+            }
+            roots
+        }
+    };
+
+    let mut skipped_modes: HashMap<String, usize> = HashMap::new();
+    let mut ignored_lights = 0usize;
+    let mut skins = 0usize;
+    let mut primitives_seen = 0usize;
+    let mut stack: Vec<(gltf::Node<'_>, DMat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, DMat4::IDENTITY))
+        .collect();
+    // glTF nodes form a tree (one parent each); a file that breaks this (a cycle,
+    // or a node under two parents) must not loop or explode, so each node is
+    // visited once.
+    let mut visited = vec![false; document.nodes().count()];
+    let mut revisits = 0usize;
+    while let Some((node, parent)) = stack.pop() {
+        match visited.get_mut(node.index()) {
+            Some(seen) if !*seen => *seen = true,
+            _ => {
+                revisits += 1;
+                continue;
+            }
+        }
+        let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
+        let world = parent * local;
+        for child in node.children().collect::<Vec<_>>().into_iter().rev() {
+            stack.push((child, world));
+        }
+
+        if let Some(light) = node.light() {
+            match light.kind() {
+                gltf::khr_lights_punctual::Kind::Directional => {
+                    let dir = world.transform_vector3(DVec3::NEG_Z);
+                    let color =
+                        Vec3::from_array(light.color()) * intensity_from_lux(light.intensity());
+                    b.add_light(dir, color);
+                }
+                _ => ignored_lights += 1,
+            }
+        }
+        if let Some(camera) = node.camera() {
+            let projection = match camera.projection() {
+                gltf::camera::Projection::Perspective(p) => FileProjection::Perspective {
+                    yfov_rad: p.yfov(),
+                    aspect: p.aspect_ratio(),
+                    znear: p.znear(),
+                    zfar: p.zfar(),
+                },
+                gltf::camera::Projection::Orthographic(o) => FileProjection::Orthographic {
+                    xmag: o.xmag(),
+                    ymag: o.ymag(),
+                    znear: o.znear(),
+                    zfar: o.zfar(),
+                },
+            };
+            b.add_camera(world, projection);
+        }
+        let Some(mesh) = node.mesh() else { continue };
+        if node.skin().is_some() {
+            skins += 1;
+        }
+        let normal_matrix = {
+            let m3 = DMat3::from_mat4(world);
+            let det = m3.determinant();
+            if det.is_finite() && det.abs() > 1e-300 {
+                Some((m3.inverse().transpose(), det < 0.0))
+            } else {
+                None
+            }
+        };
+        let flip = normal_matrix.is_some_and(|(_, f)| f);
+        let mesh_name = mesh
+            .name()
+            .map(|n| format!("mesh '{n}'"))
+            .unwrap_or_else(|| format!("mesh {}", mesh.index()));
+
+        for prim in mesh.primitives() {
+            let label = format!("{mesh_name} primitive {}", prim.index());
+            if prim.mode() != Mode::Triangles {
+                *skipped_modes
+                    .entry(format!("{:?}", prim.mode()))
+                    .or_default() += 1;
+                continue;
+            }
+            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
+                b.warn(format!("{label} has no POSITION attribute and was skipped"));
+                continue;
+            };
+            if !accessor_readable(&pos_acc) {
+                b.warn(format!(
+                    "{label} has an empty POSITION accessor and was skipped"
+                ));
+                continue;
+            }
+            let reader = prim.reader(|buf| buffers.get(buf.index()).map(|d| d.0.as_slice()));
+            let Some(positions) = reader.read_positions() else {
+                return Err(gltf_error(
+                    file,
+                    format!(
+                        "{label}: the POSITION data cannot be read (no buffer view, or it lies outside its buffer)"
+                    ),
+                ));
+            };
+            let positions: Vec<DVec3> = positions
+                .map(|p| world.transform_point3(Vec3::from_array(p).as_dvec3()))
+                .collect();
+            if positions.len() != pos_acc.count() {
+                return Err(gltf_error(
+                    file,
+                    format!(
+                        "{label}: POSITION has {} of its {} elements",
+                        positions.len(),
+                        pos_acc.count()
+                    ),
+                ));
+            }
+
+            let normals: Option<Vec<Vec3>> =
+                match (prim.get(&gltf::Semantic::Normals), normal_matrix) {
+                    (Some(acc), Some((nm, _))) if accessor_readable(&acc) => {
+                        reader.read_normals().map(|it| {
+                            it.map(|n| {
+                                (nm * Vec3::from_array(n).as_dvec3())
+                                    .normalize_or_zero()
+                                    .as_vec3()
+                            })
+                            .collect()
+                        })
+                    }
+                    _ => None,
+                };
+
+            let material = prim.material();
+            let uv_set = material
+                .pbr_metallic_roughness()
+                .base_color_texture()
+                .map(|info| info.tex_coord())
+                .unwrap_or(0);
+            let uvs: Option<Vec<[f32; 2]>> = match prim.get(&gltf::Semantic::TexCoords(uv_set)) {
+                Some(acc) if accessor_readable(&acc) => reader
+                    .read_tex_coords(uv_set)
+                    .map(|t| t.into_f32().collect()),
+                _ => {
+                    if material
+                        .pbr_metallic_roughness()
+                        .base_color_texture()
+                        .is_some()
+                    {
+                        b.warn(format!(
+                            "{label} has no TEXCOORD_{uv_set} for its base colour texture; uvs set to (0,0)"
+                        ));
+                    }
+                    None
+                }
+            };
+
+            let indices: Option<Vec<u32>> = match prim.indices() {
+                Some(acc) => {
+                    if !accessor_readable(&acc) {
+                        b.warn(format!(
+                            "{label} has an empty index accessor and was skipped"
+                        ));
+                        continue;
+                    }
+                    match reader.read_indices() {
+                        Some(it) => Some(it.into_u32().collect()),
+                        None => {
+                            return Err(gltf_error(
+                                file,
+                                format!(
+                                    "{label}: the index data cannot be read (no buffer view, or it lies outside its buffer)"
+                                ),
+                            ));
+                        }
+                    }
+                }
+                None => None,
+            };
+
+            let material_index = match material.index() {
+                Some(i) if (i as u32) < doc_material_count => i as u32,
+                _ => *default_material
+                    .get_or_insert_with(|| b.add_material(Material::default_grey())),
+            };
+            b.add_mesh(MeshPart {
+                label: &label,
+                material: material_index,
+                positions: &positions,
+                normals: normals.as_deref(),
+                uvs: uvs.as_deref(),
+                indices: indices.as_deref(),
+                flip_winding: flip,
+            })?;
+            primitives_seen += 1;
+        }
+    }
+
+    if revisits > 0 {
+        b.warn(format!(
+            "the node hierarchy is not a tree ({revisits} nodes reached more than once, or in a cycle); each node is drawn once"
+        ));
+    }
+    for (mode, n) in skipped_modes {
+        b.warn(format!(
+            "skipped {n} primitives in mode {mode} (only triangles are drawn)"
+        ));
+    }
+    if ignored_lights > 0 {
+        b.warn(format!(
+            "ignored {ignored_lights} point/spot lights (only directional lights are used)"
+        ));
+    }
+    if skins > 0 {
+        log::info!(
+            "{file}: {skins} skinned mesh instances drawn in bind pose (skins and animations are ignored)"
+        );
+    }
+    if primitives_seen == 0 {
+        let mut detail = "; the scene has no readable triangle primitives".to_owned();
+        if !b.warnings().is_empty() {
+            detail.push_str(&format!(" ({})", b.warnings().join("; ")));
+        }
+        return Err(ModelError::NoTriangles {
+            file: file.to_owned(),
+            detail,
+        });
+    }
+    b.build()
+}
