@@ -70,7 +70,7 @@ pub struct Material {
 
 impl Material {
     /// The linear colour of [`Material::default_grey`]: light grey.
-    pub const DEFAULT_BASE_COLOR: [f32; 4] = [0.8, 0.8, 0.8, 1.0];
+    pub const DEFAULT_BASE_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
 
     /// The material used when a file has none (or a face has none): untextured
     /// light grey, so an untextured model still shows its shading.

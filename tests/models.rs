@@ -1,0 +1,158 @@
+//! Models as a user brings them: every shared asset renders framed, scale and offset do
+//! not change the picture, bad files are clear errors from the command line.
+
+mod common;
+
+use std::process::Command;
+
+use glam::{DMat4, DVec3};
+use inkgraph::runtime::Image;
+use inkgraph::scene::load_model;
+use inkgraph::scene::procedural::{default_scene, SceneBuilder};
+
+/// Fraction of pixels covered by the model in a mask image.
+fn covered_fraction(image: &Image) -> f32 {
+    image.pixels.iter().filter(|p| p[0] > 0.5).count() as f32 / image.pixels.len() as f32
+}
+
+/// Bounding box of the covered pixels: (min_x, min_y, max_x, max_y).
+fn covered_box(image: &Image) -> (u32, u32, u32, u32) {
+    let mut b = (u32::MAX, u32::MAX, 0, 0);
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if image.at(x, y)[0] > 0.5 {
+                b = (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y));
+            }
+        }
+    }
+    b
+}
+
+#[test]
+fn scale_and_offset_do_not_change_the_image() {
+    let base = default_scene();
+    let graph = inkgraph::defaults::graph().expect("default graph");
+    let size = 96;
+    let reference = common::render(&graph, default_scene(), size).image;
+    let variants = [
+        ("scale 1e-3", DMat4::from_scale(DVec3::splat(1e-3))),
+        ("scale 1e4", DMat4::from_scale(DVec3::splat(1e4))),
+        (
+            "offset 1e5",
+            DMat4::from_translation(DVec3::new(1e5, -1e5, 1e5)),
+        ),
+    ];
+    for (name, transform) in variants {
+        let model = SceneBuilder::new(name).add(&base, transform).build();
+        let image = common::render(&graph, model, size).image;
+        // Tolerance: the same geometry rasterized at the same pixels; only f32 rounding of
+        // the recentred positions differs, which may flip a few edge pixels. Allow a mean
+        // colour difference of 1/255 and at most 1% of pixels differing by more than 8/255.
+        let mut sum = 0.0;
+        let mut large = 0;
+        for (a, b) in reference.pixels.iter().zip(&image.pixels) {
+            let d = (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f32::max);
+            sum += d;
+            if d > 8.0 / 255.0 {
+                large += 1;
+            }
+        }
+        let mean = sum / reference.pixels.len() as f32;
+        let large_fraction = large as f32 / reference.pixels.len() as f32;
+        assert!(
+            mean < 1.0 / 255.0 && large_fraction < 0.01,
+            "{name}: mean diff {mean}, {large_fraction} of pixels differ"
+        );
+    }
+}
+
+#[test]
+fn every_shared_model_renders_framed() {
+    let Some(assets) = common::shared_assets() else {
+        return;
+    };
+    let graph = common::scene_only("mask", "");
+    let size = 64;
+    let models = [
+        "Fox.glb",
+        "BoxTextured/BoxTextured.gltf",
+        "SimpleSparseAccessor.gltf",
+        "TriangleWithoutIndices.gltf",
+        "spot/spot_triangulated.obj",
+        "spot/spot_quadrangulated.obj",
+        "spot/spot_control_mesh.obj",
+        "stanford-bunny.obj",
+        "teapot.obj",
+        "spider/spider.obj",
+    ];
+    for name in models {
+        let model = load_model(&assets.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        let image = common::render(&graph, model, size).image;
+        let fraction = covered_fraction(&image);
+        let (x0, y0, x1, y1) = covered_box(&image);
+        // Framed: the model is on screen, not a speck and not cut off at the edges, and its
+        // box reaches at least 40% of the image in one direction (flat models seen at an
+        // angle cover little area but still span the frame).
+        assert!(fraction > 0.02, "{name}: covers only {fraction}");
+        assert!(
+            x0 > 0 && y0 > 0 && x1 < size - 1 && y1 < size - 1,
+            "{name}: touches the border {:?}",
+            (x0, y0, x1, y1)
+        );
+        let span = (x1 - x0).max(y1 - y0) as f32 / size as f32;
+        assert!(span > 0.4, "{name}: spans only {span} of the image");
+    }
+}
+
+#[test]
+fn a_multi_material_model_keeps_its_materials_in_the_render() {
+    let Some(assets) = common::shared_assets() else {
+        return;
+    };
+    let model = load_model(&assets.join("spider/spider.obj")).expect("spider");
+    assert_eq!(model.materials.len(), 4);
+    assert_eq!(model.textures.len(), 4);
+    let image = common::render(&common::scene_only("albedo", ""), model, 96).image;
+    // Distinct albedo colours on screen: several textured materials, not one flat grey.
+    let mut colours = std::collections::BTreeSet::new();
+    for p in image.pixels.iter().filter(|p| p[3] > 0.5) {
+        colours.insert([
+            (p[0] * 15.0) as u8,
+            (p[1] * 15.0) as u8,
+            (p[2] * 15.0) as u8,
+        ]);
+    }
+    assert!(colours.len() > 8, "only {} albedo colours", colours.len());
+}
+
+#[test]
+fn bad_model_files_are_clear_errors_and_write_nothing() {
+    let data = common::root().join("tests/data/bad_models");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let cases = [
+        ("truncated.glb", "truncated.glb"),
+        ("not_json.gltf", "not_json.gltf"),
+        ("index_out_of_range.obj", "index_out_of_range.obj"),
+        ("nan_vertex.obj", "nan_vertex.obj"),
+        ("no_faces.obj", "no_faces.obj"),
+        ("model.stl", ".obj"),
+        ("does_not_exist.obj", "does_not_exist.obj"),
+    ];
+    for (file, expected) in cases {
+        let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+            .args(["render", "--size", "16x16", "--model"])
+            .arg(data.join(file))
+            .current_dir(dir.path())
+            .output()
+            .expect("run inkgraph");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{file} rendered");
+        assert!(!err.contains("panicked"), "{file}: panic\n{err}");
+        assert!(err.contains(expected), "{file}: {err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).expect("dir").count(),
+        0,
+        "no output file"
+    );
+}
