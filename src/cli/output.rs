@@ -45,3 +45,14 @@ pub fn png_bytes(image: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
         .context("PNG encoding failed")?;
     Ok(bytes)
 }
+
+#[cfg(unix)]
+fn default_permissions() -> std::fs::Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::Permissions::from_mode(0o644)
+}
+
+#[cfg(not(unix))]
+fn default_permissions() -> std::fs::Permissions {
+    tempfile::tempfile().and_then(|f| f.metadata()).map(|m| m.permissions()).expect("a temporary file has permissions")
+}
