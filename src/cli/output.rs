@@ -25,6 +25,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         })?;
     temp.write_all(bytes)
         .with_context(|| format!("{}: write failed", path.display()))?;
+    // Temporary files are created private (0600); the result should look like any file
+    // the user writes: keep an existing file's permissions, else the usual 0644.
+    let permissions = match std::fs::metadata(path) {
+        Ok(meta) => meta.permissions(),
+        Err(_) => default_permissions(),
+    };
+    temp.as_file()
+        .set_permissions(permissions)
+        .with_context(|| format!("{}: cannot set permissions", path.display()))?;
     temp.as_file()
         .sync_all()
         .with_context(|| format!("{}: write failed", path.display()))?;
@@ -54,5 +63,8 @@ fn default_permissions() -> std::fs::Permissions {
 
 #[cfg(not(unix))]
 fn default_permissions() -> std::fs::Permissions {
-    tempfile::tempfile().and_then(|f| f.metadata()).map(|m| m.permissions()).expect("a temporary file has permissions")
+    tempfile::tempfile()
+        .and_then(|f| f.metadata())
+        .map(|m| m.permissions())
+        .expect("a temporary file has permissions")
 }
