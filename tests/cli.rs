@@ -125,7 +125,8 @@ fn stats_json_lists_every_node_with_state_and_timing() {
     assert!(stats["adapter"].is_string() && stats["backend"].is_string());
     assert_eq!(stats["size"], serde_json::json!([64, 48]));
     assert!(stats["passes"].as_u64().expect("passes") >= 3);
-    assert!(stats["peak_texture_bytes"].as_u64().expect("peak") > 0);
+    let peak = stats["peak_texture_bytes"].as_u64().expect("peak");
+    assert!(peak > 0 && peak <= stats["naive_texture_bytes"].as_u64().expect("naive"));
     assert!(stats["frame_ms"].as_f64().expect("frame_ms") > 0.0);
     let nodes = stats["nodes"].as_array().expect("nodes");
     assert_eq!(nodes.len(), 3);
@@ -134,6 +135,7 @@ fn stats_json_lists_every_node_with_state_and_timing() {
         assert!(node["id"].is_string() && node["kind"].is_string());
         assert!(node["cpu_ms"].is_number());
         assert!(node["gpu_ms"].is_number() || node["gpu_ms"].is_null());
+        assert!(!node["outputs"].as_array().expect("outputs").is_empty());
     }
 }
 

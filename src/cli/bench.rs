@@ -10,7 +10,7 @@ use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use inkgraph::graph::{load_file, Graph, Link, ParamType};
-use inkgraph::runtime::{texel_bytes, Gpu, Renderer};
+use inkgraph::runtime::{Gpu, Renderer};
 
 use super::output::write_atomic;
 
@@ -74,8 +74,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
 
     // (d) Texture memory: the pool's peak against one texture per resource.
     let frame = renderer.render(&graph, width, height)?;
-    let plan = inkgraph::plan::Plan::build(&graph, width, height, u32::MAX)?;
-    let naive = plan.naive_bytes(texel_bytes);
+    let naive = frame.stats.naive_texture_bytes;
     let pooled_peak = frame.stats.peak_texture_bytes;
 
     // (b) and (c): incremental frames.

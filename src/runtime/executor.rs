@@ -13,7 +13,7 @@ use crate::nodes;
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
-use super::formats::{format_of, texel_bytes};
+use super::formats::format_of;
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
@@ -439,6 +439,7 @@ impl Renderer {
                     NodeState::Run.name()
                 },
                 gpu_ms: if outcomes[i].cached { None } else { gpu_ms[i] },
+                outputs: written_outputs(graph, step),
                 cpu_ms: outcomes[i].cpu_ms,
             })
             .collect();
@@ -452,6 +453,7 @@ impl Renderer {
                     state: state.name(),
                     gpu_ms: None,
                     cpu_ms: 0.0,
+                    outputs: Vec::new(),
                 }),
         );
         FrameStats {
@@ -464,10 +466,21 @@ impl Renderer {
             nodes,
             passes,
             peak_texture_bytes: peak,
-            naive_texture_bytes: plan.naive_bytes(texel_bytes),
+            naive_texture_bytes: self.pool.acquired_bytes(),
             frame_ms: started.elapsed().as_secs_f64() * 1e3,
         }
     }
+}
+
+/// Names of the output sockets a step writes (those somebody reads).
+fn written_outputs(graph: &Graph, step: &Step) -> Vec<String> {
+    let spec = graph.nodes[&step.node].spec;
+    spec.outputs
+        .iter()
+        .zip(&step.outputs)
+        .filter(|(_, rid)| rid.is_some())
+        .map(|(s, _)| s.name.to_string())
+        .collect()
 }
 
 /// The implementation of every node kind in the graph.

@@ -43,6 +43,7 @@ pub struct TexturePool {
     free: HashMap<TextureKey, Vec<PooledTexture>>,
     in_use_bytes: u64,
     peak_bytes: u64,
+    acquired_bytes: u64,
 }
 
 impl TexturePool {
@@ -73,6 +74,7 @@ impl TexturePool {
                 PooledTexture { key, texture, view }
             });
         self.in_use_bytes += key.bytes();
+        self.acquired_bytes += key.bytes();
         self.peak_bytes = self.peak_bytes.max(self.in_use_bytes);
         texture
     }
@@ -84,9 +86,16 @@ impl TexturePool {
         self.free.entry(texture.key).or_default().push(texture);
     }
 
-    /// Starts measuring a new frame's peak.
+    /// Starts measuring a new frame's peak and total.
     pub fn reset_peak(&mut self) {
         self.peak_bytes = self.in_use_bytes;
+        self.acquired_bytes = 0;
+    }
+
+    /// Bytes of every loan since [`TexturePool::reset_peak`], counted as if none were
+    /// given back: what the frame would allocate with a fresh texture per use.
+    pub fn acquired_bytes(&self) -> u64 {
+        self.acquired_bytes
     }
 
     /// The most bytes on loan at once since [`TexturePool::reset_peak`].

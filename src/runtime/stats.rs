@@ -14,6 +14,8 @@ pub struct NodeStats {
     pub gpu_ms: Option<f64>,
     /// CPU time spent encoding its passes.
     pub cpu_ms: f64,
+    /// The output sockets it wrote (only those some live node reads).
+    pub outputs: Vec<String>,
 }
 
 /// One frame's statistics.
@@ -31,7 +33,8 @@ pub struct FrameStats {
     pub passes: u32,
     /// Most texture bytes on loan from the pool at once.
     pub peak_texture_bytes: u64,
-    /// What the plan's textures would take with one texture each (no aliasing).
+    /// What the frame's textures would take with a fresh texture for every output and
+    /// every scratch target (no pool, no aliasing).
     pub naive_texture_bytes: u64,
     /// Wall time from planning to the image being on the CPU.
     pub frame_ms: f64,
@@ -50,6 +53,7 @@ impl FrameStats {
                 "state": n.state,
                 "gpu_ms": n.gpu_ms,
                 "cpu_ms": n.cpu_ms,
+                "outputs": n.outputs,
             })).collect::<Vec<_>>(),
             "passes": self.passes,
             "peak_texture_bytes": self.peak_texture_bytes,
