@@ -181,6 +181,10 @@ pub struct ParamSpec {
     pub doc: &'static str,
 }
 
+/// Given a node's parameters, the (input, output) sockets to pass through when they make
+/// the node the identity, or `None` when the node must run.
+pub type BypassRule = fn(&super::ParamSet) -> Option<(&'static str, &'static str)>;
+
 /// Everything a node kind declares, as data.
 #[derive(Debug)]
 pub struct NodeSpec {
@@ -196,7 +200,7 @@ pub struct NodeSpec {
     pub params: &'static [ParamSpec],
     /// When the parameters make the node the identity, the (input, output) pair that is
     /// passed through instead of running the pass.
-    pub bypass: Option<fn(&super::ParamSet) -> Option<(&'static str, &'static str)>>,
+    pub bypass: Option<BypassRule>,
 }
 
 impl NodeSpec {
