@@ -51,79 +51,61 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         None => inkgraph::defaults::model(),
     };
     let (width, height) = args.size;
-    let mut renderer = Renderer::new(Gpu::headless()?, model)?;
     let frames = args.frames.max(1);
-    let progress = ProgressBar::new(5 * (frames as u64 + 2));
+    let progress = ProgressBar::new(2 * (frames as u64 + 2));
     progress.set_style(
         ProgressStyle::with_template("{msg:24} {bar:40} {pos}/{len}")
             .context("progress template")?,
     );
+    let mut bench = Bench {
+        renderer: Renderer::new(Gpu::headless()?, model)?,
+        frames,
+        progress,
+    };
 
     // (a) Unused heavy branch: a full copy of the graph that does not reach the output.
-    progress.set_message("unused branch");
-    renderer.set_incremental(false);
+    bench.progress.set_message("unused branch");
+    bench.renderer.set_incremental(false);
     let with_branch = with_unused_copy(&graph);
-    let (plain_ms, branch_ms) = interleaved_medians(
-        &mut renderer,
-        [&graph, &with_branch],
-        width,
-        height,
-        frames,
-        &progress,
-    )?;
+    let [plain_ms, branch_ms] = bench.interleaved(|renderer, which| {
+        let g = if which == 0 { &graph } else { &with_branch };
+        Ok(renderer.render(g, width, height)?.stats.frame_ms)
+    })?;
 
-    // (d) Texture memory: the pool's peak against one texture per resource.
-    let frame = renderer.render(&graph, width, height)?;
+    // (d) Texture memory: the pool's peak against a fresh texture for every use.
+    let frame = bench.renderer.render(&graph, width, height)?;
     let naive = frame.stats.naive_texture_bytes;
     let pooled_peak = frame.stats.peak_texture_bytes;
 
-    // (b) and (c): incremental frames.
-    renderer.set_incremental(true);
-    progress.set_message("full frames");
-    let full_ms = median_frame_ms(
-        &mut renderer,
-        &graph,
-        width,
-        height,
-        frames,
-        &progress,
-        |r, _, _| {
-            r.clear_cache();
-            Ok(())
-        },
-    )?;
-    progress.set_message("late parameter change");
-    let (late_node, late_param, values) = late_parameter(&graph)?;
-    let late_ms = median_frame_ms(
-        &mut renderer,
-        &graph,
-        width,
-        height,
-        frames,
-        &progress,
-        |_, g, i| {
-            g.set_param(&late_node, &late_param, &values[i % 2])
-                .map_err(anyhow::Error::msg)
-        },
-    )?;
-    progress.set_message("camera change");
-    let camera_ms = median_frame_ms(
-        &mut renderer,
-        &graph,
-        width,
-        height,
-        frames,
-        &progress,
-        |_, g, i| {
-            g.set_param(
-                &scene_id(g)?,
-                "rotate",
-                if i % 2 == 0 { "0,2,0" } else { "0,3,0" },
-            )
-            .map_err(anyhow::Error::msg)
-        },
-    )?;
-    progress.finish_and_clear();
+    // (b) and (c), incremental frames: a full frame (nothing kept), and a frame after one
+    // change from a warm cache of the unchanged graph.
+    bench.progress.set_message("incremental frames");
+    bench.renderer.set_incremental(true);
+    let (late_node, late_param, late_value) = late_parameter(&graph)?;
+    let scene = scene_id(&graph)?;
+    let mut late_graph = graph.clone();
+    late_graph
+        .set_param(&late_node, &late_param, &late_value)
+        .map_err(anyhow::Error::msg)?;
+    let mut camera_graph = graph.clone();
+    camera_graph
+        .set_param(&scene, "rotate", "0,3,0")
+        .map_err(anyhow::Error::msg)?;
+    let [full_ms, late_ms, camera_ms] = bench.interleaved(|renderer, which| {
+        if which == 0 {
+            renderer.clear_cache();
+            return Ok(renderer.render(&graph, width, height)?.stats.frame_ms);
+        }
+        renderer.render(&graph, width, height)?;
+        let changed = if which == 1 {
+            &late_graph
+        } else {
+            &camera_graph
+        };
+        Ok(renderer.render(changed, width, height)?.stats.frame_ms)
+    })?;
+    bench.progress.finish_and_clear();
+    let renderer = bench.renderer;
 
     let gpu = renderer.gpu().describe();
     println!("runtime benchmark on {gpu}, {width}x{height}, median of {frames} frames");
@@ -155,58 +137,37 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Median frame time over `frames` frames after two warm-ups; `before` may edit the
-/// graph or the renderer before each frame (frame index given).
-fn median_frame_ms(
-    renderer: &mut Renderer,
-    graph: &Graph,
-    width: u32,
-    height: u32,
+/// The renderer and the settings every measurement shares.
+struct Bench {
+    renderer: Renderer,
     frames: usize,
-    progress: &ProgressBar,
-    mut before: impl FnMut(&mut Renderer, &mut Graph, usize) -> anyhow::Result<()>,
-) -> anyhow::Result<f64> {
-    let mut graph = graph.clone();
-    let mut times = Vec::with_capacity(frames);
-    for i in 0..frames + 2 {
-        before(renderer, &mut graph, i)?;
-        let frame = renderer.render(&graph, width, height)?;
-        if i >= 2 {
-            times.push(frame.stats.frame_ms);
-        }
-        progress.inc(1);
-    }
-    times.sort_by(f64::total_cmp);
-    Ok(times[times.len() / 2])
+    progress: ProgressBar,
 }
 
-/// Median frame times of two graphs rendered alternately in ABBA order (so drift in
-/// the machine's load and warm-up effects affect both alike), after two warm-up rounds.
-fn interleaved_medians(
-    renderer: &mut Renderer,
-    graphs: [&Graph; 2],
-    width: u32,
-    height: u32,
-    frames: usize,
-    progress: &ProgressBar,
-) -> anyhow::Result<(f64, f64)> {
-    let mut times = [Vec::new(), Vec::new()];
-    for i in 0..frames + 2 {
-        // ABBA order: whichever goes first in a round pays for waking the device.
-        let order = if i % 2 == 0 { [0, 1] } else { [1, 0] };
-        for g in order {
-            let frame = renderer.render(graphs[g], width, height)?;
-            if i >= 2 {
-                times[g].push(frame.stats.frame_ms);
+impl Bench {
+    /// Median times of `N` scenarios measured in rotating order each round (so drift in
+    /// the machine's load and warm-up effects touch all alike), after two warm-up rounds.
+    /// `measure(renderer, scenario)` returns one timed frame's milliseconds.
+    fn interleaved<const N: usize>(
+        &mut self,
+        mut measure: impl FnMut(&mut Renderer, usize) -> anyhow::Result<f64>,
+    ) -> anyhow::Result<[f64; N]> {
+        let mut times: [Vec<f64>; N] = std::array::from_fn(|_| Vec::with_capacity(self.frames));
+        for round in 0..self.frames + 2 {
+            for k in 0..N {
+                let which = (k + round) % N;
+                let ms = measure(&mut self.renderer, which)?;
+                if round >= 2 {
+                    times[which].push(ms);
+                }
             }
+            self.progress.inc(1);
         }
-        progress.inc(2);
+        Ok(times.map(|mut t| {
+            t.sort_by(f64::total_cmp);
+            t[t.len() / 2]
+        }))
     }
-    let median = |t: &mut Vec<f64>| {
-        t.sort_by(f64::total_cmp);
-        t[t.len() / 2]
-    };
-    Ok((median(&mut times[0]), median(&mut times[1])))
 }
 
 /// The graph plus a renamed copy of all its nodes and links that reaches nothing.
@@ -235,18 +196,18 @@ fn scene_id(graph: &Graph) -> anyhow::Result<String> {
         .context("the graph has no scene node")
 }
 
-/// The output node and one of its float parameters, with two values to alternate.
-fn late_parameter(graph: &Graph) -> anyhow::Result<(String, String, [String; 2])> {
+/// The output node and one of its float parameters, with a value other than its own.
+fn late_parameter(graph: &Graph) -> anyhow::Result<(String, String, String)> {
     let node = &graph.nodes[&graph.output.node];
     for p in node.spec.params {
         if let ParamType::Float { min, max, .. } = p.ty {
-            let a = min + (max - min) * 0.25;
-            let b = min + (max - min) * 0.75;
-            return Ok((
-                node.id.clone(),
-                p.name.to_string(),
-                [format!("{a}"), format!("{b}")],
-            ));
+            let current = node.params.f32(p.name);
+            let other = if current > (min + max) * 0.5 {
+                min + (max - min) * 0.25
+            } else {
+                min + (max - min) * 0.75
+            };
+            return Ok((node.id.clone(), p.name.to_string(), format!("{other}")));
         }
     }
     bail!(

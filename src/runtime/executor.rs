@@ -13,7 +13,7 @@ use crate::nodes;
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
-use super::formats::format_of;
+use super::formats::{format_of, texel_bytes};
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
@@ -466,7 +466,7 @@ impl Renderer {
             nodes,
             passes,
             peak_texture_bytes: peak,
-            naive_texture_bytes: self.pool.acquired_bytes(),
+            naive_texture_bytes: plan.naive_bytes(texel_bytes) + self.pool.scratch_bytes(),
             frame_ms: started.elapsed().as_secs_f64() * 1e3,
         }
     }

@@ -119,7 +119,7 @@ impl<'a> PassContext<'a> {
         width: u32,
         height: u32,
     ) -> PooledTexture {
-        self.pool.acquire(
+        self.pool.acquire_scratch(
             &self.gpu.device,
             TextureKey {
                 format,

@@ -43,7 +43,7 @@ pub struct TexturePool {
     free: HashMap<TextureKey, Vec<PooledTexture>>,
     in_use_bytes: u64,
     peak_bytes: u64,
-    acquired_bytes: u64,
+    scratch_bytes: u64,
 }
 
 impl TexturePool {
@@ -74,7 +74,6 @@ impl TexturePool {
                 PooledTexture { key, texture, view }
             });
         self.in_use_bytes += key.bytes();
-        self.acquired_bytes += key.bytes();
         self.peak_bytes = self.peak_bytes.max(self.in_use_bytes);
         texture
     }
@@ -89,13 +88,19 @@ impl TexturePool {
     /// Starts measuring a new frame's peak and total.
     pub fn reset_peak(&mut self) {
         self.peak_bytes = self.in_use_bytes;
-        self.acquired_bytes = 0;
+        self.scratch_bytes = 0;
     }
 
-    /// Bytes of every loan since [`TexturePool::reset_peak`], counted as if none were
-    /// given back: what the frame would allocate with a fresh texture per use.
-    pub fn acquired_bytes(&self) -> u64 {
-        self.acquired_bytes
+    /// A texture for a pass's own use (a depth attachment, a ping-pong target), counted
+    /// apart so statistics can say what a frame would take without any reuse.
+    pub fn acquire_scratch(&mut self, device: &wgpu::Device, key: TextureKey) -> PooledTexture {
+        self.scratch_bytes += key.bytes();
+        self.acquire(device, key)
+    }
+
+    /// Bytes of every scratch loan since [`TexturePool::reset_peak`].
+    pub fn scratch_bytes(&self) -> u64 {
+        self.scratch_bytes
     }
 
     /// The most bytes on loan at once since [`TexturePool::reset_peak`].
