@@ -125,7 +125,8 @@ fn stats_json_lists_every_node_with_state_and_timing() {
     assert!(stats["adapter"].is_string() && stats["backend"].is_string());
     assert_eq!(stats["size"], serde_json::json!([64, 48]));
     assert!(stats["passes"].as_u64().expect("passes") >= 3);
-    assert!(stats["peak_texture_bytes"].as_u64().expect("peak") > 0);
+    let peak = stats["peak_texture_bytes"].as_u64().expect("peak");
+    assert!(peak > 0 && peak <= stats["naive_texture_bytes"].as_u64().expect("naive"));
     assert!(stats["frame_ms"].as_f64().expect("frame_ms") > 0.0);
     let nodes = stats["nodes"].as_array().expect("nodes");
     assert_eq!(nodes.len(), 3);
@@ -134,6 +135,7 @@ fn stats_json_lists_every_node_with_state_and_timing() {
         assert!(node["id"].is_string() && node["kind"].is_string());
         assert!(node["cpu_ms"].is_number());
         assert!(node["gpu_ms"].is_number() || node["gpu_ms"].is_null());
+        assert!(!node["outputs"].as_array().expect("outputs").is_empty());
     }
 }
 
@@ -200,5 +202,48 @@ fn camera_and_rotate_flags_set_the_scene_node() {
         stderr(&out).contains("fisheye") && stderr(&out).contains("perspective"),
         "{}",
         stderr(&out)
+    );
+}
+
+#[test]
+fn without_any_adapter_the_error_names_the_package_to_install() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A backend this platform lacks stands in for a machine with no driver at all.
+    let backend = if cfg!(target_os = "macos") {
+        "dx12"
+    } else {
+        "metal"
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--size", "16x16"])
+        .env("WGPU_BACKEND", backend)
+        .current_dir(dir.path())
+        .output()
+        .expect("run inkgraph");
+    assert!(!out.status.success());
+    assert_no_panic(&out);
+    let err = stderr(&out);
+    assert!(
+        err.contains("no GPU adapter found") && err.contains("mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert!(files_in(dir.path()).is_empty());
+}
+
+#[test]
+fn an_adapter_name_that_matches_nothing_is_an_error_listing_the_adapters() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--size", "16x16"])
+        .env("WGPU_ADAPTER_NAME", "no-such-adapter-xyz")
+        .current_dir(dir.path())
+        .output()
+        .expect("run inkgraph");
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("WGPU_ADAPTER_NAME=no-such-adapter-xyz matches no adapter")
+            && err.contains("adapters found"),
+        "{err}"
     );
 }

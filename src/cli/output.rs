@@ -25,6 +25,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         })?;
     temp.write_all(bytes)
         .with_context(|| format!("{}: write failed", path.display()))?;
+    // Temporary files are created private (0600); the result should look like any file
+    // the user writes: keep an existing file's permissions, else the usual 0644.
+    let permissions = match std::fs::metadata(path) {
+        Ok(meta) => meta.permissions(),
+        Err(_) => default_permissions(),
+    };
+    temp.as_file()
+        .set_permissions(permissions)
+        .with_context(|| format!("{}: cannot set permissions", path.display()))?;
     temp.as_file()
         .sync_all()
         .with_context(|| format!("{}: write failed", path.display()))?;
@@ -44,4 +53,18 @@ pub fn png_bytes(image: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
         )
         .context("PNG encoding failed")?;
     Ok(bytes)
+}
+
+#[cfg(unix)]
+fn default_permissions() -> std::fs::Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::Permissions::from_mode(0o644)
+}
+
+#[cfg(not(unix))]
+fn default_permissions() -> std::fs::Permissions {
+    tempfile::tempfile()
+        .and_then(|f| f.metadata())
+        .map(|m| m.permissions())
+        .expect("a temporary file has permissions")
 }

@@ -43,6 +43,7 @@ pub struct TexturePool {
     free: HashMap<TextureKey, Vec<PooledTexture>>,
     in_use_bytes: u64,
     peak_bytes: u64,
+    scratch_bytes: u64,
 }
 
 impl TexturePool {
@@ -84,9 +85,22 @@ impl TexturePool {
         self.free.entry(texture.key).or_default().push(texture);
     }
 
-    /// Starts measuring a new frame's peak.
+    /// Starts measuring a new frame's peak and total.
     pub fn reset_peak(&mut self) {
         self.peak_bytes = self.in_use_bytes;
+        self.scratch_bytes = 0;
+    }
+
+    /// A texture for a pass's own use (a depth attachment, a ping-pong target), counted
+    /// apart so statistics can say what a frame would take without any reuse.
+    pub fn acquire_scratch(&mut self, device: &wgpu::Device, key: TextureKey) -> PooledTexture {
+        self.scratch_bytes += key.bytes();
+        self.acquire(device, key)
+    }
+
+    /// Bytes of every scratch loan since [`TexturePool::reset_peak`].
+    pub fn scratch_bytes(&self) -> u64 {
+        self.scratch_bytes
     }
 
     /// The most bytes on loan at once since [`TexturePool::reset_peak`].

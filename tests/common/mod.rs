@@ -79,6 +79,7 @@ pub fn model(parts: Vec<Part>, bounds: Option<inkgraph::scene::Aabb>) -> Model {
             min: glam::Vec3::ZERO,
             max: glam::Vec3::ZERO,
         },
+        origin: glam::DVec3::ZERO,
         lights: Vec::new(),
         cameras: Vec::new(),
         warnings: Vec::new(),
