@@ -776,13 +776,13 @@ fn paper_errors_name_the_node_and_the_file_and_opacity_zero_is_the_identity() {
 }
 
 #[test]
-fn procedural_paper_is_deterministic_and_tiles_every_256_pixels() {
+fn procedural_paper_is_deterministic_and_tiles_every_512_pixels() {
     let g = common::graph(&paper_graph(""));
     let mut renderer = common::renderer(common::model(
         vec![common::sphere(Vec3::ZERO, 1.0, GREY)],
         None,
     ));
-    let (w, h) = (320usize, 24usize);
+    let (w, h) = (576usize, 24usize);
     let a = renderer
         .render(&g, w as u32, h as u32)
         .expect("render")
@@ -792,12 +792,12 @@ fn procedural_paper_is_deterministic_and_tiles_every_256_pixels() {
         .expect("render")
         .image;
     assert!(a.pixels == b.pixels, "the same frame twice");
-    // The sphere sits in the middle; columns 0..64 and 256..320 are background.
+    // The sphere sits in the middle; columns 0..64 and 512..576 are background.
     let mut values = Vec::new();
     for y in 0..h {
         for x in 0..64 {
-            let (p, q) = (a.pixels[y * w + x][0], a.pixels[y * w + x + 256][0]);
-            assert_eq!(p, q, "({x}, {y}) vs ({}, {y})", x + 256);
+            let (p, q) = (a.pixels[y * w + x][0], a.pixels[y * w + x + 512][0]);
+            assert_eq!(p, q, "({x}, {y}) vs ({}, {y})", x + 512);
             values.push(p);
         }
     }

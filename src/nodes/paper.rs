@@ -6,9 +6,9 @@
 //!
 //! The paper is an image file (`texture`, resolved against the graph file's directory,
 //! converted to linear luminance, tiled at `scale` screen pixels per texel) or, when
-//! `texture` is empty, a procedural grain built in the shader: tileable value-noise
-//! fibres and grain with a 256-texel period, deterministic (integer hashing), so the
-//! default look needs no image file at all.
+//! `texture` is empty, a procedural grain built in the shader: curvy value-noise fibres
+//! over fine tooth and soft blotches, tileable with a 512-texel period, deterministic
+//! (integer hashing), so the default look needs no image file at all.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{NodeKind, PassContext, RuntimeError};
