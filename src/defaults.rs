@@ -9,10 +9,10 @@ use crate::scene::procedural::default_scene;
 use crate::scene::Model;
 
 /// The embedded default look, as RON.
-pub const GRAPH_RON: &str = include_str!("../graphs/basic.ron");
+pub const GRAPH_RON: &str = include_str!("../graphs/sketch.ron");
 
 /// How the embedded graph is named in messages.
-pub const GRAPH_NAME: &str = "<embedded graphs/basic.ron>";
+pub const GRAPH_NAME: &str = "<embedded graphs/sketch.ron>";
 
 /// The embedded default graph, checked.
 pub fn graph() -> Result<Graph, GraphError> {
