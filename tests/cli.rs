@@ -129,7 +129,10 @@ fn stats_json_lists_every_node_with_state_and_timing() {
     assert!(peak > 0 && peak <= stats["naive_texture_bytes"].as_u64().expect("naive"));
     assert!(stats["frame_ms"].as_f64().expect("frame_ms") > 0.0);
     let nodes = stats["nodes"].as_array().expect("nodes");
-    let default_nodes = inkgraph::defaults::graph().expect("default graph").nodes.len();
+    let default_nodes = inkgraph::defaults::graph()
+        .expect("default graph")
+        .nodes
+        .len();
     assert_eq!(nodes.len(), default_nodes, "every node of the default look");
     for node in nodes {
         assert_eq!(node["state"], "ran");

@@ -950,3 +950,153 @@ fn the_hatch_pattern_moves_with_the_models_translation() {
         );
     }
 }
+
+/// Every node kind in one graph (the sketch look plus the depth outline), scene
+/// parameters `scene_params`; `overrides` are `node.param=value` edits.
+fn every_node(scene_params: &str, overrides: &[&str]) -> inkgraph::graph::Graph {
+    let mut g = graph(
+        &format!(
+            r#""scene": (kind: "scene", params: {{ {scene_params} }}), "shadow": (kind: "shadow_map"), "lighting": (kind: "lighting"),
+            "cel": (kind: "cel_quantize"), "tone": (kind: "tone_map"), "hatch": (kind: "hatch"), "hatch_ink": (kind: "ink"),
+            "depth": (kind: "linear_depth"), "depth_outline": (kind: "outline_depth"), "outline": (kind: "outline_tangent"),
+            "thicken": (kind: "dilate"), "outline_ink": (kind: "ink"), "depth_ink": (kind: "ink"), "paper": (kind: "paper"), "gamma": (kind: "gamma")"#
+        ),
+        r#""scene.position -> shadow.position", "scene.normal -> shadow.normal",
+        "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "shadow.shadow -> lighting.shadow",
+        "lighting.terms -> cel.terms", "scene.albedo -> tone.albedo", "cel.terms -> tone.terms",
+        "lighting.terms -> hatch.terms", "scene.depth -> hatch.depth", "scene.mask -> hatch.mask",
+        "tone.color -> hatch_ink.color", "hatch.ink -> hatch_ink.mask",
+        "scene.zbuffer -> depth.zbuffer", "depth.depth -> depth_outline.depth",
+        "scene.position -> outline.position", "scene.normal -> outline.normal", "outline.outline -> thicken.mask",
+        "hatch_ink.color -> outline_ink.color", "thicken.mask -> outline_ink.mask",
+        "outline_ink.color -> depth_ink.color", "depth_outline.outline -> depth_ink.mask",
+        "depth_ink.color -> paper.color", "scene.mask -> paper.mask", "paper.color -> gamma.color""#,
+        "gamma.color",
+    );
+    for o in overrides {
+        let (target, value) = o.split_once('=').expect("node.param=value");
+        let (node, param) = target.split_once('.').expect("node.param");
+        g.set_param(node, param, value)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    g
+}
+
+#[test]
+fn every_output_stays_finite_at_extreme_parameters_and_scales() {
+    let variants: &[(&str, &[&str])] = &[
+        ("", &[]),
+        ("\"camera\": \"perspective\", \"reversed_z\": true", &["lighting.specular_exponent=0", "cel.diffuse_levels=1", "cel.specular_levels=1", "cel.rim_levels=1"]),
+        (
+            "\"light\": \"custom\", \"light_direction\": [1.0, 0.0001, 0.0], \"light_color\": [1000.0, 1000.0, 1000.0]",
+            &["lighting.specular_exponent=10000", "lighting.specular_strength=10", "lighting.rim_strength=10", "tone.white=0.000001", "tone.mode=extended"],
+        ),
+        (
+            "\"camera\": \"perspective\", \"translate\": [10.0, -10.0, 10.0]",
+            &["shadow.bias_scale=0", "shadow.bias_min=0", "shadow.filter=pcf5", "hatch.shadow_spacing=1", "hatch.shadow_width=64", "hatch.wobble=16", "thicken.passes=16", "paper.scale=0.25"],
+        ),
+    ];
+    let scales = [1e-4f32, 1.0, 1e5];
+    for scale in scales {
+        let model = common::model(
+            vec![
+                common::floor(0.0, 1.5 * scale, GREY),
+                common::sphere(Vec3::new(0.4, 0.6, 0.2) * scale, 0.6 * scale, GREY),
+                common::cube(Vec3::new(-0.6, 0.3, -0.5) * scale, 0.3 * scale, GREY),
+            ],
+            None,
+        );
+        let mut renderer = common::renderer(model);
+        for (scene_params, overrides) in variants {
+            let mut g = every_node(scene_params, overrides);
+            let outputs: Vec<(String, String)> = g
+                .nodes
+                .values()
+                .flat_map(|n| {
+                    n.spec
+                        .outputs
+                        .iter()
+                        .map(|s| (n.id.clone(), s.name.to_string()))
+                })
+                .collect();
+            for (node, socket) in outputs {
+                g.output = inkgraph::graph::Endpoint {
+                    node: node.clone(),
+                    socket: socket.clone(),
+                };
+                let image = renderer
+                    .render(&g, 40, 40)
+                    .unwrap_or_else(|e| {
+                        panic!("scale {scale}, {scene_params}: {node}.{socket}: {e}")
+                    })
+                    .image;
+                let bad = image
+                    .pixels
+                    .iter()
+                    .flatten()
+                    .filter(|v| !v.is_finite())
+                    .count();
+                assert_eq!(bad, 0, "scale {scale}, {scene_params} {overrides:?}: {node}.{socket} has {bad} NaN/Inf values");
+            }
+        }
+    }
+}
+
+#[test]
+fn outline_and_hatch_masks_do_not_depend_on_the_models_scale() {
+    let scene = |s: f32| {
+        common::model(
+            vec![
+                common::floor(0.0, 1.5 * s, GREY),
+                common::sphere(Vec3::new(0.4, 0.6, 0.2) * s, 0.6 * s, GREY),
+                common::cube(Vec3::new(-0.6, 0.3, -0.5) * s, 0.3 * s, GREY),
+            ],
+            None,
+        )
+    };
+    let size = 96;
+    for camera in ["iso", "perspective"] {
+        let masks = |s: f32| -> Vec<Vec<f32>> {
+            let mut renderer = common::renderer(scene(s));
+            let mut g = every_node(&format!("\"camera\": \"{camera}\""), &[]);
+            ["depth_outline.outline", "outline.outline", "hatch.ink"]
+                .iter()
+                .map(|end| {
+                    let (node, socket) = end.split_once('.').expect("node.socket");
+                    g.output = inkgraph::graph::Endpoint {
+                        node: node.into(),
+                        socket: socket.into(),
+                    };
+                    renderer
+                        .render(&g, size, size)
+                        .expect("render")
+                        .image
+                        .pixels
+                        .iter()
+                        .map(|p| p[0])
+                        .collect()
+                })
+                .collect()
+        };
+        let reference = masks(1.0);
+        for s in [1e-3f32, 1e3] {
+            for (which, (a, b)) in ["outline_depth", "outline_tangent", "hatch"]
+                .iter()
+                .zip(reference.iter().zip(masks(s)))
+            {
+                let differing = a
+                    .iter()
+                    .zip(&b)
+                    .filter(|(x, y)| (**x - **y).abs() > 0.25)
+                    .count();
+                println!("{camera}, scale {s}: {which} differs on {differing} px");
+                // Thresholds are in pixel widths and strokes in pixels, so only rounding
+                // differs between scales: a few borderline pixels, never a pattern (0.5%).
+                assert!(
+                    differing * 200 <= a.len(),
+                    "{camera}, scale {s}: {which} differs on {differing} px"
+                );
+            }
+        }
+    }
+}
