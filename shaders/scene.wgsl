@@ -14,6 +14,13 @@ struct Material {
 @group(1) @binding(1) var base_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
 
+struct Params {
+    // x: 1 = sample the colour texture, 0 = base colour only; yzw: unused.
+    settings: vec4<f32>,
+}
+
+@group(2) @binding(0) var<uniform> params: Params;
+
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
@@ -59,7 +66,9 @@ fn fs_main(in: VertexOut) -> GBuffer {
     face = select(face, -face, dot(face, toward_viewer) < 0.0);
     var n = safe_normalize(in.view_normal, face);
     n = select(n, -n, dot(n, face) < 0.0);
-    let albedo = material.base_color * textureSample(base_texture, base_sampler, in.uv);
+    // Sampled either way: textureSample needs uniform control flow.
+    let texel = textureSample(base_texture, base_sampler, in.uv);
+    let albedo = material.base_color * select(vec4<f32>(1.0), texel, params.settings.x > 0.5);
     var out: GBuffer;
     out.albedo = store_color(vec4<f32>(albedo.rgb, 1.0));
     out.normal = vec4<f32>(n, 1.0);

@@ -268,6 +268,41 @@ fn ramp_card() -> inkgraph::scene::Model {
 }
 
 #[test]
+fn scene_without_textures_gives_the_base_colour() {
+    let mut renderer = common::renderer(ramp_card());
+    // The ramp spans the card's ~40 columns at 64²: one grey per column with textures.
+    for (textures, distinct_at_least) in [(true, 30), (false, 1)] {
+        let albedo = renderer
+            .render(
+                &common::scene_only(
+                    "albedo",
+                    &format!("\"camera\": \"ortho\", \"textures\": {textures}"),
+                ),
+                64,
+                64,
+            )
+            .expect("render")
+            .image;
+        let mut values: Vec<f32> = albedo
+            .pixels
+            .iter()
+            .filter(|p| p[3] > 0.5)
+            .map(|p| p[0])
+            .collect();
+        values.sort_by(f32::total_cmp);
+        values.dedup();
+        assert!(
+            values.len() >= distinct_at_least,
+            "textures {textures}: {} values",
+            values.len()
+        );
+        if !textures {
+            assert_eq!(values, [1.0], "the card's base colour is white");
+        }
+    }
+}
+
+#[test]
 fn tone_map_sends_the_white_point_to_one_and_keeps_order() {
     let mut renderer = common::renderer(ramp_card());
     // Light straight along the card's normal (n·l = 1), colour W: the base light C is

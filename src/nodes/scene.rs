@@ -65,6 +65,11 @@ static SPEC: NodeSpec = NodeSpec {
             doc: "linear light colour × intensity (custom light)",
         },
         ParamSpec {
+            name: "textures",
+            ty: ParamType::Bool { default: true },
+            doc: "use the materials' colour textures; false = base colours only (the paper's fig. 11 drops them to show the paper)",
+        },
+        ParamSpec {
             name: "reversed_z",
             ty: ParamType::Bool { default: false },
             doc: "reversed-Z depth: near plane at depth 1, far at 0, test Greater, clear 0 (changes the zbuffer output only)",
@@ -72,6 +77,14 @@ static SPEC: NodeSpec = NodeSpec {
     ],
     bypass: None,
 };
+
+/// Mirrors `Params` in `shaders/scene.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    /// 1 = sample colour textures, unused ×3.
+    settings: [f32; 4],
+}
 
 /// The depth attachment format of the G-buffer pass.
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -85,9 +98,13 @@ impl NodeKind for Scene {
         include_str!("../../shaders/scene.wgsl")
     }
 
-    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
-        // Everything the pass needs is in the frame uniforms and the material groups.
-        Vec::new()
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        // The camera and light are in the frame uniforms, materials in their groups.
+        let textures = if p.bool("textures") { 1.0 } else { 0.0 };
+        bytemuck::bytes_of(&Params {
+            settings: [textures, 0.0, 0.0, 0.0],
+        })
+        .to_vec()
     }
 
     fn frame_uniforms(
@@ -114,6 +131,28 @@ impl NodeKind for Scene {
             targets: targets.clone(),
         };
         let device = &ctx.gpu.device;
+        let params_layout = ctx.pipelines.extra_layout(
+            device,
+            "scene.params_layout",
+            &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        );
+        let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene.params_group"),
+            layout: &params_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: ctx.params.as_entire_binding(),
+            }],
+        });
         let frame_layout = ctx.frame_layout;
         let material_layout = &ctx.scene.material_layout;
         let wgsl = self.wgsl();
@@ -121,7 +160,11 @@ impl NodeKind for Scene {
             let module = cache.module(device, SPEC.kind, wgsl)?;
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("scene.layout"),
-                bind_group_layouts: &[Some(frame_layout), Some(material_layout)],
+                bind_group_layouts: &[
+                    Some(frame_layout),
+                    Some(material_layout),
+                    Some(&params_layout),
+                ],
                 immediate_size: 0,
             });
             Ok(
@@ -214,6 +257,7 @@ impl NodeKind for Scene {
         });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_bind_group(2, &params_group, &[]);
         pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
         pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
         for draw in &ctx.scene.draws {
