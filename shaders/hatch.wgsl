@@ -49,8 +49,11 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     }
     let diffuse = textureLoad(terms_in, p, 0).x;
     let depth = textureLoad(depth_in, p, 0).r;
-    // The model's translation in pixels at this depth (screen y points down).
-    let shift = vec2<f32>(frame.translation.x, frame.translation.y) / max(pixel_footprint(depth), 1e-30);
+    // The model's view-space translation in pixels at this depth; the footprint is
+    // proportional to depth in perspective, so safe_div guards depth → 0.
+    let footprint = pixel_footprint(depth);
+    let shift = vec2<f32>(safe_div(frame.translation.x, footprint, 1e-30), safe_div(frame.translation.y, footprint, 1e-30));
+    // Pattern coordinates: pixels with y up, like the view, moved back by the shift.
     let centre = vec2<f32>(p) + 0.5;
     let q = vec2<f32>(centre.x, -centre.y) - shift;
     var ink = 0.0;

@@ -29,10 +29,9 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 fn reinhard(hdr: f32) -> f32 {
     let c = clamp(hdr, 0.0, HALF_MAX);
     let w = params.curve.x;
-    let w2 = max(w * w, 1e-30);
     let t = c / (1.0 + c);
-    // paper: 1 + W/W²; extended: 1 + C/W².
-    let factor = 1.0 + safe_div(select(w, c, params.curve.y > 0.5), w2, 1e-30);
+    // paper: 1 + W/W²; extended: 1 + C/W² (W² may underflow for tiny W: safe_div).
+    let factor = 1.0 + safe_div(select(w, c, params.curve.y > 0.5), w * w, 1e-30);
     return min(t * min(factor, HALF_MAX), HALF_MAX);
 }
 
