@@ -258,16 +258,7 @@ impl NodeKind for Scene {
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, ctx.frame_bind_group, &[]);
         pass.set_bind_group(2, &params_group, &[]);
-        pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
-        pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-        for draw in &ctx.scene.draws {
-            pass.set_bind_group(1, &ctx.scene.materials[draw.material], &[]);
-            pass.draw_indexed(
-                draw.first_index..draw.first_index + draw.index_count,
-                0,
-                0..1,
-            );
-        }
+        ctx.scene.draw(&mut pass, Some(1));
         drop(pass);
         *ctx.passes += 1;
         ctx.release(depth);

@@ -100,15 +100,7 @@ impl NodeKind for ShadowMap {
         });
         pass.set_pipeline(&depth_pipeline);
         pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_vertex_buffer(0, ctx.scene.vertices.slice(..));
-        pass.set_index_buffer(ctx.scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-        for draw in &ctx.scene.draws {
-            pass.draw_indexed(
-                draw.first_index..draw.first_index + draw.index_count,
-                0,
-                0..1,
-            );
-        }
+        ctx.scene.draw(&mut pass, None);
         drop(pass);
         *ctx.passes += 1;
 

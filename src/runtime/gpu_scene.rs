@@ -38,6 +38,24 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
+    /// Draws the whole model into `pass` (its pipeline and other groups already set),
+    /// binding each primitive's material at group `material_group` when given (the
+    /// G-buffer) or no material at all (depth-only passes such as the shadow map).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, material_group: Option<u32>) {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for draw in &self.draws {
+            if let Some(group) = material_group {
+                pass.set_bind_group(group, &self.materials[draw.material], &[]);
+            }
+            pass.draw_indexed(
+                draw.first_index..draw.first_index + draw.index_count,
+                0,
+                0..1,
+            );
+        }
+    }
+
     /// The vertex layout matching [`Vertex`] and `scene.wgsl`'s `VertexIn`.
     pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
         wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
