@@ -33,6 +33,18 @@ pub enum SocketType {
 }
 
 impl SocketType {
+    /// Every socket type.
+    pub const ALL: [SocketType; 8] = [
+        SocketType::Color,
+        SocketType::Depth,
+        SocketType::Normal,
+        SocketType::Position,
+        SocketType::LightTerms,
+        SocketType::Mask,
+        SocketType::ShadowMap,
+        SocketType::RawDepth,
+    ];
+
     /// Lower-case name used in messages and docs.
     pub fn name(self) -> &'static str {
         match self {

@@ -563,38 +563,36 @@ fn new_uniform(gpu: &Gpu, node: &str, size: u64) -> wgpu::Buffer {
 /// zero for everything else.
 fn neutral_textures(gpu: &Gpu) -> HashMap<SocketType, wgpu::TextureView> {
     use SocketType::*;
-    [
-        Color, Depth, Normal, Position, LightTerms, Mask, ShadowMap, RawDepth,
-    ]
-    .into_iter()
-    .map(|ty| {
-        let texel = format_of(ty).block_copy_size(None).expect("uncompressed") as usize;
-        let fill = if ty == ShadowMap { 255u8 } else { 0 };
-        let texture = gpu.device.create_texture_with_data(
-            &gpu.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("runtime.neutral"),
-                size: wgpu::Extent3d {
-                    width: 1,
-                    height: 1,
-                    depth_or_array_layers: 1,
+    SocketType::ALL
+        .into_iter()
+        .map(|ty| {
+            let texel = format_of(ty).block_copy_size(None).expect("uncompressed") as usize;
+            let fill = if ty == ShadowMap { 255u8 } else { 0 };
+            let texture = gpu.device.create_texture_with_data(
+                &gpu.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("runtime.neutral"),
+                    size: wgpu::Extent3d {
+                        width: 1,
+                        height: 1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: format_of(ty),
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
                 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: format_of(ty),
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            &vec![fill; texel],
-        );
-        (
-            ty,
-            texture.create_view(&wgpu::TextureViewDescriptor::default()),
-        )
-    })
-    .collect()
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &vec![fill; texel],
+            );
+            (
+                ty,
+                texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            )
+        })
+        .collect()
 }
 
 /// Begin/end timestamps for every step of a frame.
