@@ -3,7 +3,7 @@
 mod common;
 
 use inkgraph::plan::{NodeState, Plan};
-use inkgraph::runtime::texel_bytes;
+use inkgraph::runtime::{storage_class, texel_bytes};
 
 const BRANCHED: &str = r#"(
     version: 1,
@@ -29,7 +29,7 @@ const BRANCHED: &str = r#"(
 
 #[test]
 fn culls_nodes_unreachable_from_output() {
-    let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192).expect("plan");
+    let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192, &storage_class).expect("plan");
     let order: Vec<&str> = plan.steps.iter().map(|s| s.node.as_str()).collect();
     assert_eq!(order, ["scene", "lighting", "gamma"]);
     assert_eq!(plan.states["unused_light"], NodeState::Culled);
@@ -38,7 +38,7 @@ fn culls_nodes_unreachable_from_output() {
 
 #[test]
 fn only_outputs_somebody_reads_get_a_texture() {
-    let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192).expect("plan");
+    let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192, &storage_class).expect("plan");
     let scene = &plan.steps[0];
     // albedo, normal, depth, position, mask, zbuffer: depth, mask and zbuffer are read
     // by nobody.
@@ -57,7 +57,7 @@ fn only_outputs_somebody_reads_get_a_texture() {
 
 #[test]
 fn textures_are_reused_after_their_last_reader() {
-    let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192).expect("plan");
+    let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192, &storage_class).expect("plan");
     assert_eq!(plan.resources.len(), 5);
     // gamma's colour is written after scene.albedo's last read: they share a slot.
     assert_eq!(plan.slots.len(), 4);
@@ -80,7 +80,7 @@ fn textures_are_reused_after_their_last_reader() {
 fn identity_gamma_is_bypassed_and_its_input_passed_through() {
     let mut graph = common::graph(BRANCHED);
     graph.set_param("gamma", "gamma", "1.0").expect("set");
-    let plan = Plan::build(&graph, 64, 64, 8192).expect("plan");
+    let plan = Plan::build(&graph, 64, 64, 8192, &storage_class).expect("plan");
     assert_eq!(plan.states["gamma"], NodeState::Bypassed);
     assert_eq!(plan.steps.len(), 2);
     assert_eq!(
@@ -93,7 +93,9 @@ fn identity_gamma_is_bypassed_and_its_input_passed_through() {
 fn impossible_sizes_are_plan_errors() {
     let graph = common::graph(BRANCHED);
     for (w, h) in [(0, 10), (10, 0), (9000, 10)] {
-        let e = Plan::build(&graph, w, h, 8192).unwrap_err().to_string();
+        let e = Plan::build(&graph, w, h, 8192, &storage_class)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("impossible image size") && e.contains("8192"),
             "{e}"

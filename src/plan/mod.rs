@@ -77,10 +77,14 @@ pub struct Step {
 /// A pool slot: one texture, shared by resources whose lifetimes do not overlap.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Slot {
-    /// What it holds.
+    /// The type of its first resource (all its resources share one storage class).
     pub ty: SocketType,
     /// Its size.
     pub extent: Extent,
+    /// First step that writes it.
+    pub first_use: usize,
+    /// Last step that reads it: the texture can go back to the pool after this step.
+    pub last_use: usize,
 }
 
 /// Everything the executor needs for one frame.
@@ -117,8 +121,15 @@ pub enum PlanError {
 
 impl Plan {
     /// Builds the plan for `graph` at `width`×`height`; `max_side` is the device's
-    /// largest texture dimension.
-    pub fn build(graph: &Graph, width: u32, height: u32, max_side: u32) -> Result<Plan, PlanError> {
+    /// largest texture dimension, and `storage_class` says which socket types can share
+    /// a texture (the runtime maps each type to its format; the planner knows none).
+    pub fn build(
+        graph: &Graph,
+        width: u32,
+        height: u32,
+        max_side: u32,
+        storage_class: &dyn Fn(SocketType) -> u32,
+    ) -> Result<Plan, PlanError> {
         if width == 0 || height == 0 || width > max_side || height > max_side {
             return Err(PlanError::ImpossibleSize {
                 width,
@@ -135,7 +146,7 @@ impl Plan {
             .filter(|id| states[*id] == NodeState::Run)
             .collect();
         let (steps, mut resources, output) = build_steps(graph, &steps_order, &aliases, frame);
-        let slots = allocate(&mut resources);
+        let slots = allocate(&mut resources, storage_class);
         Ok(Plan {
             steps,
             states,
@@ -330,22 +341,26 @@ fn build_steps(
 /// Phase 4b: aliasing. A slot is reused by a resource of the same type and extent once
 /// the slot's previous resource has had its last read (strictly before the new write:
 /// a pass never reads and writes the same texture).
-fn allocate(resources: &mut [Resource]) -> Vec<Slot> {
+///
+/// Types of the same storage class (one texture format) share slots: a normal buffer
+/// can hold a colour once the normals are no longer read.
+fn allocate(resources: &mut [Resource], storage_class: &dyn Fn(SocketType) -> u32) -> Vec<Slot> {
     let mut slots: Vec<Slot> = Vec::new();
-    let mut busy_until: Vec<usize> = Vec::new();
     for r in resources.iter_mut() {
-        let free = (0..slots.len()).find(|&s| {
-            slots[s].ty == r.ty && slots[s].extent == r.extent && busy_until[s] < r.first_use
+        let class = storage_class(r.ty);
+        let free = slots.iter().position(|s| {
+            storage_class(s.ty) == class && s.extent == r.extent && s.last_use < r.first_use
         });
         let slot = free.unwrap_or_else(|| {
             slots.push(Slot {
                 ty: r.ty,
                 extent: r.extent,
+                first_use: r.first_use,
+                last_use: 0,
             });
-            busy_until.push(0);
             slots.len() - 1
         });
-        busy_until[slot] = r.last_use;
+        slots[slot].last_use = r.last_use;
         r.slot = slot;
     }
     slots

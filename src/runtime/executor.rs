@@ -14,7 +14,7 @@ use crate::nodes;
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
-use super::formats::{format_of, texel_bytes};
+use super::formats::{format_of, storage_class, texel_bytes};
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
@@ -209,7 +209,13 @@ impl Renderer {
         height: u32,
     ) -> Result<RenderedFrame, RuntimeError> {
         let started = Instant::now();
-        let plan = Plan::build(graph, width, height, self.gpu.max_texture_side)?;
+        let plan = Plan::build(
+            graph,
+            width,
+            height,
+            self.gpu.max_texture_side,
+            &storage_class,
+        )?;
         let kinds = resolve_kinds(graph)?;
         let frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
         self.gpu
@@ -222,28 +228,13 @@ impl Renderer {
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
         self.pool.reset_peak();
-        let slots: Vec<PooledTexture> = if self.incremental {
-            Vec::new()
-        } else {
-            plan.slots
-                .iter()
-                .map(|s| {
-                    self.pool
-                        .acquire(&self.gpu.device, texture_key(s.ty, s.extent))
-                })
-                .collect()
-        };
+        // One-shot frames take each pool slot at its first write and give it back after
+        // its last read, so scratch targets and later slots reuse the memory.
+        let mut slots: Vec<Option<PooledTexture>> = plan.slots.iter().map(|_| None).collect();
         // The texture behind each resource this frame: its pool slot, or the producing
         // node's retained output in incremental mode.
-        let mut textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>> = plan
-            .resources
-            .iter()
-            .map(|r| {
-                slots
-                    .get(r.slot)
-                    .map(|t| (t.texture.clone(), t.view.clone()))
-            })
-            .collect();
+        let mut textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>> =
+            vec![None; plan.resources.len()];
         let timer = self
             .gpu
             .timestamps
@@ -308,6 +299,25 @@ impl Renderer {
                     .insert(step.node.clone(), CachedNode { key, outputs });
             }
 
+            if !self.incremental {
+                for (slot, texture) in plan
+                    .slots
+                    .iter()
+                    .zip(slots.iter_mut())
+                    .filter(|(s, _)| s.first_use == index)
+                {
+                    *texture = Some(
+                        self.pool
+                            .acquire(&self.gpu.device, texture_key(slot.ty, slot.extent)),
+                    );
+                }
+                for rid in step.outputs.iter().flatten() {
+                    let t = slots[plan.resources[*rid].slot]
+                        .as_ref()
+                        .expect("slot acquired at its first use");
+                    textures[*rid] = Some((t.texture.clone(), t.view.clone()));
+                }
+            }
             let params = params_buffer(&mut self.params_buffers, &self.gpu, &step.node, &uniform);
             let view_of = |rid: usize| {
                 &textures[rid]
@@ -350,7 +360,18 @@ impl Renderer {
             if let Err(e) = kind.encode(&mut ctx) {
                 // Nothing of this frame is submitted: forget what was claimed for it.
                 self.drop_cache(|_| true);
+                slots
+                    .into_iter()
+                    .flatten()
+                    .for_each(|t| self.pool.release(t));
                 return Err(e);
+            }
+            for (slot, texture) in plan.slots.iter().zip(slots.iter_mut()) {
+                if slot.last_use == index {
+                    if let Some(t) = texture.take() {
+                        self.pool.release(t);
+                    }
+                }
             }
             outcomes.push(StepOutcome {
                 cached: false,
@@ -374,9 +395,10 @@ impl Renderer {
             t.resolve(&mut encoder);
         }
         self.gpu.queue.submit([encoder.finish()]);
-        for texture in slots {
-            self.pool.release(texture);
-        }
+        slots
+            .into_iter()
+            .flatten()
+            .for_each(|t| self.pool.release(t));
         let live: std::collections::HashSet<&str> =
             plan.steps.iter().map(|s| s.node.as_str()).collect();
         self.drop_cache(|id| !live.contains(id));

@@ -32,3 +32,13 @@ pub fn texel_bytes(ty: SocketType) -> u64 {
 pub fn sample_type(_ty: SocketType) -> wgpu::TextureSampleType {
     wgpu::TextureSampleType::Float { filterable: false }
 }
+
+/// Socket types with equal formats can share a pooled texture: the class of a type is the
+/// index of the first type in [`SocketType::ALL`] with the same format.
+pub fn storage_class(ty: SocketType) -> u32 {
+    let format = format_of(ty);
+    SocketType::ALL
+        .iter()
+        .position(|t| format_of(*t) == format)
+        .expect("ty is in SocketType::ALL") as u32
+}

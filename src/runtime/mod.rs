@@ -20,7 +20,7 @@ mod stats;
 
 pub use error::RuntimeError;
 pub use executor::{RenderedFrame, Renderer};
-pub use formats::{format_of, texel_bytes};
+pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
 pub use gpu::Gpu;
 pub use gpu_scene::GpuScene;
