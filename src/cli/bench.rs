@@ -1,12 +1,19 @@
 //! `inkgraph bench --runtime`: measures, in one run on one scene, what the runtime saves
-//! by simulating only what the output needs (issue: culling, bypass, reuse, incremental
-//! frames). Frame times are medians of repeated frames; ratios are what to compare
-//! across machines, absolute times only on a real GPU.
+//! by simulating only what the output needs: an unused branch, incremental frames after
+//! a late parameter or a camera change, and pooled texture memory.
+//!
+//! Scenarios are measured in rotating order each round, so drift in the machine's load
+//! touches all alike. Each frame is timed twice: wall time, and the CPU time of this
+//! process (all threads). On a software adapter (lavapipe) the GPU *is* this process's
+//! CPU, and CPU time ignores the time a virtual machine's vCPU is stolen, which makes
+//! single wall-clock frames spike to 2x; ratios then come from CPU time. On a real GPU
+//! they come from wall time. Ratios are what to compare across machines.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
+use cpu_time::ProcessTime;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use inkgraph::graph::{load_file, Graph, Link, ParamType};
@@ -29,12 +36,35 @@ pub struct BenchArgs {
     /// Frame size as WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512", value_parser = super::render::parse_size)]
     size: (u32, u32),
-    /// Timed frames per measurement (after 2 warm-up frames).
-    #[arg(long, default_value_t = 9)]
+    /// Timed rounds (after 2 warm-up rounds); each round times every scenario once.
+    #[arg(long, default_value_t = 21)]
     frames: usize,
     /// Also write the results as JSON.
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
+}
+
+/// One timed frame.
+#[derive(Clone, Copy)]
+struct Sample {
+    wall_ms: f64,
+    cpu_ms: f64,
+    passes: u32,
+}
+
+/// Renders one frame and times it on both clocks.
+fn timed(
+    renderer: &mut Renderer,
+    graph: &Graph,
+    (width, height): (u32, u32),
+) -> anyhow::Result<Sample> {
+    let cpu = ProcessTime::now();
+    let frame = renderer.render(graph, width, height)?;
+    Ok(Sample {
+        wall_ms: frame.stats.frame_ms,
+        cpu_ms: cpu.elapsed().as_secs_f64() * 1e3,
+        passes: frame.stats.passes,
+    })
 }
 
 /// Runs the four measurements and prints a table.
@@ -50,16 +80,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         Some(path) => inkgraph::scene::load_model(path)?,
         None => inkgraph::defaults::model(),
     };
-    let (width, height) = args.size;
-    let frames = args.frames.max(1);
-    let progress = ProgressBar::new(2 * (frames as u64 + 2));
+    let size = args.size;
+    let rounds = args.frames.max(1);
+    let gpu = Gpu::headless()?;
+    let cpu_clock = gpu.info.device_type == wgpu::DeviceType::Cpu;
+    let progress = ProgressBar::new(2 * (rounds as u64 + 2));
     progress.set_style(
         ProgressStyle::with_template("{msg:24} {bar:40} {pos}/{len}")
             .context("progress template")?,
     );
     let mut bench = Bench {
-        renderer: Renderer::new(Gpu::headless()?, model)?,
-        frames,
+        renderer: Renderer::new(gpu, model)?,
+        rounds,
         progress,
     };
 
@@ -67,70 +99,84 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     bench.progress.set_message("unused branch");
     bench.renderer.set_incremental(false);
     let with_branch = with_unused_copy(&graph);
-    let [plain_ms, branch_ms] = bench.interleaved(|renderer, which| {
-        let g = if which == 0 { &graph } else { &with_branch };
-        Ok(renderer.render(g, width, height)?.stats.frame_ms)
+    let unused = bench.interleaved::<2>(|renderer, which| {
+        timed(
+            renderer,
+            if which == 0 { &graph } else { &with_branch },
+            size,
+        )
     })?;
 
     // (d) Texture memory: the pool's peak against a fresh texture for every use.
-    let frame = bench.renderer.render(&graph, width, height)?;
-    let naive = frame.stats.naive_texture_bytes;
-    let pooled_peak = frame.stats.peak_texture_bytes;
+    let stats = bench.renderer.render(&graph, size.0, size.1)?.stats;
+    let (pooled_peak, naive) = (stats.peak_texture_bytes, stats.naive_texture_bytes);
 
     // (b) and (c), incremental frames: a full frame (nothing kept), and a frame after one
     // change from a warm cache of the unchanged graph.
     bench.progress.set_message("incremental frames");
     bench.renderer.set_incremental(true);
     let (late_node, late_param, late_value) = late_parameter(&graph)?;
-    let scene = scene_id(&graph)?;
     let mut late_graph = graph.clone();
     late_graph
         .set_param(&late_node, &late_param, &late_value)
         .map_err(anyhow::Error::msg)?;
     let mut camera_graph = graph.clone();
     camera_graph
-        .set_param(&scene, "rotate", "0,3,0")
+        .set_param(&scene_id(&graph)?, "rotate", "0,3,0")
         .map_err(anyhow::Error::msg)?;
-    let [full_ms, late_ms, camera_ms] = bench.interleaved(|renderer, which| {
+    let incremental = bench.interleaved::<3>(|renderer, which| {
         if which == 0 {
             renderer.clear_cache();
-            return Ok(renderer.render(&graph, width, height)?.stats.frame_ms);
+            return timed(renderer, &graph, size);
         }
-        renderer.render(&graph, width, height)?;
-        let changed = if which == 1 {
-            &late_graph
-        } else {
-            &camera_graph
-        };
-        Ok(renderer.render(changed, width, height)?.stats.frame_ms)
+        renderer.render(&graph, size.0, size.1)?;
+        timed(
+            renderer,
+            if which == 1 {
+                &late_graph
+            } else {
+                &camera_graph
+            },
+            size,
+        )
     })?;
     bench.progress.finish_and_clear();
-    let renderer = bench.renderer;
 
-    let gpu = renderer.gpu().describe();
-    println!("runtime benchmark on {gpu}, {width}x{height}, median of {frames} frames");
+    let clock = if cpu_clock {
+        "process CPU time (software adapter)"
+    } else {
+        "wall time"
+    };
+    let ratio = |r: &Rounds<3>, a: usize| r.median(a, cpu_clock) / r.median(0, cpu_clock);
+    let branch_ratio = unused.median(1, cpu_clock) / unused.median(0, cpu_clock);
+    let (late_ratio, camera_ratio) = (ratio(&incremental, 1), ratio(&incremental, 2));
+    let memory_ratio = pooled_peak as f64 / naive as f64;
+    println!("runtime benchmark on {}, {}x{}, {rounds} rounds; medians of wall (cpu) ms; ratios from {clock}", bench.renderer.gpu().describe(), size.0, size.1);
     println!(
-        "(a) unused heavy branch: {branch_ms:8.2} ms vs {plain_ms:8.2} ms without it: ratio {:.3}",
-        branch_ms / plain_ms
+        "(a) unused heavy branch:  {} vs {} without it: ratio {branch_ratio:.3}, {} vs {} passes",
+        unused.show(1),
+        unused.show(0),
+        unused.passes(1),
+        unused.passes(0)
     );
-    println!("(b) late parameter ({late_node}.{late_param}) change: {late_ms:8.2} ms vs full frame {full_ms:8.2} ms: ratio {:.3}", late_ms / full_ms);
+    println!("(b) late parameter change ({late_node}.{late_param}): {} vs full frame {}: ratio {late_ratio:.3}", incremental.show(1), incremental.show(0));
     println!(
-        "(c) camera change:       {camera_ms:8.2} ms vs full frame {full_ms:8.2} ms: ratio {:.3}",
-        camera_ms / full_ms
+        "(c) camera change:        {} vs full frame {}: ratio {camera_ratio:.3}",
+        incremental.show(2),
+        incremental.show(0)
     );
     println!(
-        "(d) texture memory: pool peak {:.2} MiB vs {:.2} MiB without aliasing: ratio {:.3}",
+        "(d) texture memory: pool peak {:.2} MiB vs {:.2} MiB with a fresh texture per use: ratio {memory_ratio:.3}",
         pooled_peak as f64 / 1048576.0,
-        naive as f64 / 1048576.0,
-        pooled_peak as f64 / naive as f64
+        naive as f64 / 1048576.0
     );
     if let Some(path) = &args.json {
         let json = serde_json::json!({
-            "adapter": gpu, "size": [width, height], "frames": frames,
-            "unused_branch": {"with_ms": branch_ms, "without_ms": plain_ms, "ratio": branch_ms / plain_ms},
-            "late_parameter": {"node": late_node, "param": late_param, "ms": late_ms, "full_ms": full_ms, "ratio": late_ms / full_ms},
-            "camera_change": {"ms": camera_ms, "full_ms": full_ms, "ratio": camera_ms / full_ms},
-            "texture_memory": {"pool_peak_bytes": pooled_peak, "naive_bytes": naive, "ratio": pooled_peak as f64 / naive as f64},
+            "adapter": bench.renderer.gpu().describe(), "size": [size.0, size.1], "rounds": rounds, "ratio_clock": clock,
+            "unused_branch": {"with": unused.json(1), "without": unused.json(0), "ratio": branch_ratio},
+            "late_parameter": {"node": late_node, "param": late_param, "changed": incremental.json(1), "full": incremental.json(0), "ratio": late_ratio},
+            "camera_change": {"changed": incremental.json(2), "full": incremental.json(0), "ratio": camera_ratio},
+            "texture_memory": {"pool_peak_bytes": pooled_peak, "naive_bytes": naive, "ratio": memory_ratio},
         });
         write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
     }
@@ -140,33 +186,66 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
 /// The renderer and the settings every measurement shares.
 struct Bench {
     renderer: Renderer,
-    frames: usize,
+    rounds: usize,
     progress: ProgressBar,
 }
 
 impl Bench {
-    /// Median times of `N` scenarios measured in rotating order each round (so drift in
-    /// the machine's load and warm-up effects touch all alike), after two warm-up rounds.
-    /// `measure(renderer, scenario)` returns one timed frame's milliseconds.
+    /// Samples of `N` scenarios measured in rotating order each round, after two warm-up
+    /// rounds. `measure(renderer, scenario)` renders and times one frame.
     fn interleaved<const N: usize>(
         &mut self,
-        mut measure: impl FnMut(&mut Renderer, usize) -> anyhow::Result<f64>,
-    ) -> anyhow::Result<[f64; N]> {
-        let mut times: [Vec<f64>; N] = std::array::from_fn(|_| Vec::with_capacity(self.frames));
-        for round in 0..self.frames + 2 {
+        mut measure: impl FnMut(&mut Renderer, usize) -> anyhow::Result<Sample>,
+    ) -> anyhow::Result<Rounds<N>> {
+        let mut samples: [Vec<Sample>; N] =
+            std::array::from_fn(|_| Vec::with_capacity(self.rounds));
+        for round in 0..self.rounds + 2 {
             for k in 0..N {
                 let which = (k + round) % N;
-                let ms = measure(&mut self.renderer, which)?;
+                let sample = measure(&mut self.renderer, which)?;
                 if round >= 2 {
-                    times[which].push(ms);
+                    samples[which].push(sample);
                 }
             }
             self.progress.inc(1);
         }
-        Ok(times.map(|mut t| {
-            t.sort_by(f64::total_cmp);
-            t[t.len() / 2]
-        }))
+        Ok(Rounds { samples })
+    }
+}
+
+/// Timed frames per scenario, one per round.
+struct Rounds<const N: usize> {
+    samples: [Vec<Sample>; N],
+}
+
+impl<const N: usize> Rounds<N> {
+    /// Median frame time of scenario `k` on the CPU clock or the wall clock.
+    fn median(&self, k: usize, cpu: bool) -> f64 {
+        let mut values: Vec<f64> = self.samples[k]
+            .iter()
+            .map(|s| if cpu { s.cpu_ms } else { s.wall_ms })
+            .collect();
+        values.sort_by(f64::total_cmp);
+        values[values.len() / 2]
+    }
+
+    /// Passes of scenario `k` (the same every round).
+    fn passes(&self, k: usize) -> u32 {
+        self.samples[k][0].passes
+    }
+
+    /// `wall (cpu) ms` medians for the table.
+    fn show(&self, k: usize) -> String {
+        format!(
+            "{:6.2} ({:6.2}) ms",
+            self.median(k, false),
+            self.median(k, true)
+        )
+    }
+
+    /// Medians of scenario `k` for the JSON report.
+    fn json(&self, k: usize) -> serde_json::Value {
+        serde_json::json!({"wall_ms": self.median(k, false), "cpu_ms": self.median(k, true), "passes": self.passes(k)})
     }
 }
 
