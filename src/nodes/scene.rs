@@ -8,7 +8,7 @@ use glam::{Mat4, Vec3, Vec4};
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    color_targets, size_vec, FrameUniforms, GpuScene, NodeKind, PassContext, PipelineKey,
+    color_targets, size_vec, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey,
     RuntimeError,
 };
 use crate::scene::{frame, key_light, CameraMode, CameraSetup, Model};
@@ -167,39 +167,17 @@ impl NodeKind for Scene {
                 ],
                 immediate_size: 0,
             });
-            Ok(
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("scene.pipeline"),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[Some(GpuScene::vertex_layout())],
-                    },
-                    // Two-sided: open meshes (scans, teapot patches) show their inside.
-                    primitive: wgpu::PrimitiveState {
-                        cull_mode: None,
-                        ..Default::default()
-                    },
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: DEPTH_FORMAT,
-                        depth_write_enabled: Some(true),
-                        depth_compare: Some(compare),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }),
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("fs_main"),
-                        compilation_options: Default::default(),
-                        targets: &color_targets(&targets),
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                }),
-            )
+            let color = color_targets(&targets);
+            Ok(MeshPipeline {
+                label: "scene.pipeline",
+                layout: &layout,
+                module: &module,
+                vertex_entry: "vs_main",
+                fragment: Some(("fs_main", &color)),
+                depth_format: DEPTH_FORMAT,
+                depth_compare: compare,
+            }
+            .build(device))
         })?;
 
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);

@@ -8,7 +8,7 @@
 //! so 0.01 is 0.03 radii). PCF averages the test over 3×3 or 5×5 map texels.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{GpuScene, NodeKind, PassContext, PipelineKey, RuntimeError};
+use crate::runtime::{MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError};
 
 /// The `shadow_map` kind.
 pub struct ShadowMap;
@@ -163,32 +163,15 @@ fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, Run
             bind_group_layouts: &[Some(frame_layout)],
             immediate_size: 0,
         });
-        Ok(
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("shadow_map.depth_pipeline"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_depth"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(GpuScene::vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: None,
-                multiview_mask: None,
-                cache: None,
-            }),
-        )
+        Ok(MeshPipeline {
+            label: "shadow_map.depth_pipeline",
+            layout: &layout,
+            module: &module,
+            vertex_entry: "vs_depth",
+            fragment: None,
+            depth_format: DEPTH_FORMAT,
+            depth_compare: wgpu::CompareFunction::Less,
+        }
+        .build(device))
     })
 }

@@ -180,6 +180,63 @@ impl GpuScene {
     }
 }
 
+/// What differs between the pipelines that rasterize the model (the G-buffer and the
+/// shadow map's light-view depth); the rest — the vertex layout, two-sided drawing so open
+/// meshes (scans, the teapot's patches) show and cast from both sides, depth writes — is
+/// the same for every pass over the mesh.
+pub struct MeshPipeline<'a> {
+    /// Label of the pipeline.
+    pub label: &'a str,
+    /// Its layout (group 0 is always the frame).
+    pub layout: &'a wgpu::PipelineLayout,
+    /// The composed shader module.
+    pub module: &'a wgpu::ShaderModule,
+    /// Vertex entry point.
+    pub vertex_entry: &'a str,
+    /// Fragment entry point and colour targets; `None` for a depth-only pass.
+    pub fragment: Option<(&'a str, &'a [Option<wgpu::ColorTargetState>])>,
+    /// Depth attachment format.
+    pub depth_format: wgpu::TextureFormat,
+    /// Depth test (`Less`, or `Greater` for reversed-Z).
+    pub depth_compare: wgpu::CompareFunction,
+}
+
+impl MeshPipeline<'_> {
+    /// Builds the pipeline.
+    pub fn build(&self, device: &wgpu::Device) -> wgpu::RenderPipeline {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(self.label),
+            layout: Some(self.layout),
+            vertex: wgpu::VertexState {
+                module: self.module,
+                entry_point: Some(self.vertex_entry),
+                compilation_options: Default::default(),
+                buffers: &[Some(GpuScene::vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: self.depth_format,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(self.depth_compare),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: self.fragment.map(|(entry, targets)| wgpu::FragmentState {
+                module: self.module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+}
+
 /// An sRGB RGBA8 texture with its view.
 fn upload_texture(
     device: &wgpu::Device,

@@ -23,7 +23,7 @@ pub use executor::{RenderedFrame, Renderer};
 pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
 pub use gpu::Gpu;
-pub use gpu_scene::GpuScene;
+pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{NodeKind, PassContext};
 pub use pipelines::{color_targets, PipelineCache, PipelineKey};
