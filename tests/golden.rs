@@ -24,16 +24,6 @@ const MEAN_LIMIT: f64 = 1.0 / 255.0;
 /// may flip). A misplaced line, stroke set or shadow moves far more than 1% of values.
 const P99_LIMIT: f64 = 8.0 / 255.0;
 
-fn presets() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(common::root().join("graphs"))
-        .expect("graphs/")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    files
-}
-
 fn failures_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR"))
         .parent()
@@ -60,7 +50,7 @@ fn every_preset_matches_its_reference_image() {
     let update = std::env::var("INKGRAPH_UPDATE_GOLDEN").is_ok_and(|v| v == "1");
     let mut renderer = common::renderer(inkgraph::defaults::model());
     let mut problems = Vec::new();
-    for file in presets() {
+    for file in common::preset_files() {
         let name = file
             .file_stem()
             .expect("stem")

@@ -5,20 +5,9 @@ mod common;
 use inkgraph::graph::{check, GraphDocument};
 use inkgraph::nodes::registry;
 
-fn preset_files() -> Vec<std::path::PathBuf> {
-    let mut files: Vec<_> = std::fs::read_dir(common::root().join("graphs"))
-        .expect("graphs/")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    assert!(!files.is_empty(), "graphs/ has presets");
-    files
-}
-
 #[test]
 fn presets_are_canonical_and_round_trip_byte_identical() {
-    for file in preset_files() {
+    for file in common::preset_files() {
         let text = std::fs::read_to_string(&file).expect("read preset");
         let doc =
             GraphDocument::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e:?}", file.display()));
@@ -41,7 +30,7 @@ fn presets_are_canonical_and_round_trip_byte_identical() {
 
 #[test]
 fn checked_graph_saves_back_to_the_same_document() {
-    for file in preset_files() {
+    for file in common::preset_files() {
         let text = std::fs::read_to_string(&file).expect("read preset");
         let doc = GraphDocument::from_ron(&text).expect("parse");
         let graph = check(&doc, registry(), Some(&text))

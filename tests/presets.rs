@@ -3,29 +3,17 @@
 
 mod common;
 
-use std::path::PathBuf;
-
 use inkgraph::graph::load_file;
 use inkgraph::nodes::registry;
 use inkgraph::scene::load_model;
 use inkgraph::scene::procedural::default_scene;
-
-fn presets() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(common::root().join("graphs"))
-        .expect("graphs/")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    files
-}
 
 #[test]
 fn every_preset_renders_on_every_shared_model() {
     let Some(assets) = common::shared_assets() else {
         return;
     };
-    let graphs: Vec<_> = presets()
+    let graphs: Vec<_> = common::preset_files()
         .iter()
         .map(|p| {
             (

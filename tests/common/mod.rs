@@ -34,6 +34,18 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The preset graphs in `graphs/`, sorted.
+pub fn preset_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("graphs"))
+        .expect("graphs/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "graphs/ has presets");
+    files
+}
+
 /// `../shared/assets`, or `None` (after printing the skip line) when it is absent, as in
 /// a user's fresh clone.
 pub fn shared_assets() -> Option<PathBuf> {
