@@ -156,3 +156,70 @@ fn bad_model_files_are_clear_errors_and_write_nothing() {
         "no output file"
     );
 }
+
+/// Scene → lighting with the light terms as the output (x = n·l).
+fn light_terms_graph(scene_params: &str) -> inkgraph::graph::Graph {
+    common::graph(&format!(
+        r#"(version: 1, nodes: {{
+            "scene": (kind: "scene", params: {{ {scene_params} }}),
+            "lighting": (kind: "lighting"),
+        }}, links: ["scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position"],
+        output: "lighting.terms")"#
+    ))
+}
+
+#[test]
+fn the_files_camera_is_used_with_camera_file() {
+    let path = common::root().join("tests/data/models/quad_camera_light.gltf");
+    let size = 128;
+    let image = common::render(
+        &common::scene_only("mask", "\"camera\": \"file\""),
+        load_model(&path).expect("quad"),
+        size,
+    )
+    .image;
+    // The camera sits at (0.4, 0, 4) looking down -Z with yfov 0.6 rad: the quad's right
+    // edge (x = 1) projects to NDC 0.6 / (4 tan 0.3) = 0.485, pixel 95.0; its top edge to
+    // NDC 1 / (4 tan 0.3) = 0.808, pixel 12.3 from the top; its left edge is off screen.
+    let (x0, y0, x1, y1) = covered_box(&image);
+    assert_eq!(x0, 0, "the left edge is outside the file camera's view");
+    assert!((94..=96).contains(&x1), "right edge at {x1}");
+    assert!(
+        (11..=13).contains(&y0) && (114..=116).contains(&y1),
+        "top {y0}, bottom {y1}"
+    );
+
+    let iso = common::render(
+        &common::scene_only("mask", "\"camera\": \"iso\""),
+        load_model(&path).expect("quad"),
+        size,
+    )
+    .image;
+    assert_ne!(
+        covered_box(&iso),
+        (x0, y0, x1, y1),
+        "iso frames the quad differently"
+    );
+}
+
+#[test]
+fn the_files_directional_light_is_the_default_light() {
+    let models = common::root().join("tests/data/models");
+    let centre = |name: &str| {
+        let model = load_model(&models.join(name)).expect("quad");
+        let image = common::render(&light_terms_graph("\"camera\": \"ortho\""), model, 32).image;
+        image.at(16, 16)[0]
+    };
+    // The file's light shines straight onto the quad: n·l = 1. Without one, the fixed key
+    // light from (-1, 2, 1) gives n·l = 1/sqrt(6) = 0.408 on a +Z face.
+    let with_file_light = centre("quad_camera_light.gltf");
+    let with_key_light = centre("quad_plain.gltf");
+    assert!(
+        (with_file_light - 1.0).abs() < 0.01,
+        "file light: n·l = {with_file_light}"
+    );
+    assert!(
+        (with_key_light - 1.0 / 6f32.sqrt()).abs() < 0.01,
+        "key light: n·l = {with_key_light}"
+    );
+}
