@@ -51,6 +51,8 @@ pub struct Renderer {
     images: ImageCache,
     incremental: bool,
     cache: HashMap<String, CachedNode>,
+    timestamps: Option<Timestamps>,
+    readback_buffer: Option<wgpu::Buffer>,
 }
 
 /// A node's outputs kept between frames with the key they were made from.
@@ -164,6 +166,8 @@ impl Renderer {
             images: ImageCache::default(),
             incremental: false,
             cache: HashMap::new(),
+            timestamps: None,
+            readback_buffer: None,
             gpu,
         })
     }
@@ -235,10 +239,14 @@ impl Renderer {
         // node's retained output in incremental mode.
         let mut textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>> =
             vec![None; plan.resources.len()];
-        let timer = self
-            .gpu
-            .timestamps
-            .then(|| Timestamps::new(&self.gpu.device, plan.steps.len() as u32));
+        // Query sets and readback buffers are kept between frames of the same shape.
+        let timer = self.gpu.timestamps.then(|| {
+            let steps = plan.steps.len() as u32;
+            match self.timestamps.take() {
+                Some(t) if t.count == Timestamps::count_for(steps) => t,
+                _ => Timestamps::new(&self.gpu.device, steps),
+            }
+        });
         let mut encoder = self
             .gpu
             .device
@@ -390,6 +398,7 @@ impl Renderer {
             output.extent.width,
             output.extent.height,
             output.ty,
+            self.readback_buffer.take(),
         );
         if let Some(t) = &timer {
             t.resolve(&mut encoder);
@@ -406,11 +415,13 @@ impl Renderer {
             self.drop_cache(|_| true);
             return Err(RuntimeError::Gpu(error.to_string()));
         }
-        let image = readback.finish(&self.gpu.device)?;
+        let (image, buffer) = readback.finish(&self.gpu.device)?;
+        self.readback_buffer = Some(buffer);
         let gpu_ms = match &timer {
             Some(t) => t.read(&self.gpu)?,
             None => vec![None; plan.steps.len()],
         };
+        self.timestamps = timer;
 
         let peak = self.pool.peak_bytes();
         let stats = self.stats(graph, &plan, &gpu_ms, &outcomes, passes, peak, started);
@@ -626,8 +637,13 @@ struct Timestamps {
 }
 
 impl Timestamps {
+    /// Queries needed for `steps` steps (a begin and an end each).
+    fn count_for(steps: u32) -> u32 {
+        (steps * 2).max(2)
+    }
+
     fn new(device: &wgpu::Device, steps: u32) -> Self {
-        let count = (steps * 2).max(2);
+        let count = Self::count_for(steps);
         let bytes = u64::from(count) * 8;
         Timestamps {
             queries: device.create_query_set(&wgpu::QuerySetDescriptor {
@@ -687,13 +703,17 @@ impl Readback {
         width: u32,
         height: u32,
         ty: SocketType,
+        reuse: Option<wgpu::Buffer>,
     ) -> Self {
         let row = padded_row_bytes(width, ty);
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("frame.readback"),
-            size: u64::from(row) * u64::from(height),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let size = u64::from(row) * u64::from(height);
+        let buffer = reuse.filter(|b| b.size() == size).unwrap_or_else(|| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("frame.readback"),
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
@@ -724,9 +744,13 @@ impl Readback {
         }
     }
 
-    fn finish(self, device: &wgpu::Device) -> Result<Image, RuntimeError> {
+    /// The image, and the buffer for the next frame to reuse.
+    fn finish(self, device: &wgpu::Device) -> Result<(Image, wgpu::Buffer), RuntimeError> {
         let bytes = map_read(device, &self.buffer)?;
-        Ok(decode(&bytes, self.width, self.height, self.ty))
+        Ok((
+            decode(&bytes, self.width, self.height, self.ty),
+            self.buffer,
+        ))
     }
 }
 
