@@ -139,6 +139,42 @@ pub struct CameraMatrices {
     pub orthographic: bool,
 }
 
+/// Where the camera is and how the model is turned: what every projection shares.
+struct Pose {
+    view: Mat4,
+    eye: Vec3,
+    model: Mat4,
+}
+
+impl Pose {
+    fn orthographic(self, half_w: f32, half_h: f32, near: f32, far: f32) -> CameraMatrices {
+        let proj = Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far);
+        self.with(proj, near, far, true)
+    }
+
+    fn perspective(self, fov_y: f32, aspect: f32, near: f32, far: f32) -> CameraMatrices {
+        self.with(
+            Mat4::perspective_rh(fov_y, aspect, near, far),
+            near,
+            far,
+            false,
+        )
+    }
+
+    fn with(self, proj: Mat4, near: f32, far: f32, orthographic: bool) -> CameraMatrices {
+        let Pose { view, eye, model } = self;
+        CameraMatrices {
+            view,
+            proj,
+            model,
+            near,
+            far,
+            eye,
+            orthographic,
+        }
+    }
+}
+
 impl CameraMatrices {
     /// `proj * view`.
     pub fn view_proj(&self) -> Mat4 {
@@ -250,15 +286,7 @@ pub fn frame(
             let half_h = radius / FRAME_FILL * (1.0f32).max(1.0 / aspect);
             let half_w = half_h * aspect;
             let (near, far) = fit_depth(distance, radius);
-            CameraMatrices {
-                view,
-                proj: Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far),
-                model,
-                near,
-                far,
-                eye,
-                orthographic: true,
-            }
+            Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
         }
         CameraMode::Perspective => {
             let fov = setup.fov_y_deg.to_radians();
@@ -271,15 +299,7 @@ pub fn frame(
             let eye = center + isometric_direction() * distance;
             let view = Mat4::look_at_rh(eye, center, Vec3::Y);
             let (near, far) = fit_depth(distance, radius);
-            CameraMatrices {
-                view,
-                proj: Mat4::perspective_rh(fov, aspect, near, far),
-                model,
-                near,
-                far,
-                eye,
-                orthographic: false,
-            }
+            Pose { view, eye, model }.perspective(fov, aspect, near, far)
         }
         CameraMode::File => {
             let cam = file_cameras.first().ok_or(ModelError::NoFileCamera)?;
@@ -316,15 +336,7 @@ pub fn frame(
                         Some(f) if f.is_finite() && f > near => f,
                         _ => fit_far.max(near * 2.0),
                     };
-                    CameraMatrices {
-                        view,
-                        proj: Mat4::perspective_rh(yfov_rad, aspect, near, far),
-                        model,
-                        near,
-                        far,
-                        eye,
-                        orthographic: false,
-                    }
+                    Pose { view, eye, model }.perspective(yfov_rad, aspect, near, far)
                 }
                 FileProjection::Orthographic {
                     ymag, znear, zfar, ..
@@ -342,15 +354,7 @@ pub fn frame(
                             (fit_near, fit_far)
                         };
                     let half_w = half_h * aspect;
-                    CameraMatrices {
-                        view,
-                        proj: Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far),
-                        model,
-                        near,
-                        far,
-                        eye,
-                        orthographic: true,
-                    }
+                    Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
                 }
             }
         }
