@@ -8,8 +8,8 @@ use glam::{Mat4, Vec3, Vec4};
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    color_targets, size_vec, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey,
-    RuntimeError,
+    color_targets, size_vec, uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext,
+    PipelineKey, RuntimeError,
 };
 use crate::scene::{frame, key_light, CameraMode, CameraSetup, Model};
 
@@ -134,16 +134,7 @@ impl NodeKind for Scene {
         let params_layout = ctx.pipelines.extra_layout(
             device,
             "scene.params_layout",
-            &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
         let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("scene.params_group"),

@@ -20,6 +20,7 @@ use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
 use super::node::{NodeKind, PassContext, StepTimer};
+use super::pipelines::uniform_entry;
 use super::pipelines::PipelineCache;
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
@@ -125,16 +126,7 @@ impl Renderer {
         let device = &gpu.device;
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame.layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
         });
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame.uniforms"),

@@ -26,7 +26,7 @@ pub use gpu::Gpu;
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{NodeKind, PassContext};
-pub use pipelines::{color_targets, PipelineCache, PipelineKey};
+pub use pipelines::{color_targets, uniform_entry, PipelineCache, PipelineKey};
 pub use readback::Image;
 pub use shader::{ShaderComposer, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats};

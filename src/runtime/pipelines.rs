@@ -75,16 +75,7 @@ impl PipelineCache {
         self.node_layouts
             .entry(spec.kind)
             .or_insert_with(|| {
-                let mut entries = vec![wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                }];
+                let mut entries = vec![uniform_entry(0, wgpu::ShaderStages::FRAGMENT)];
                 entries.extend(spec.inputs.iter().enumerate().map(|(i, socket)| {
                     wgpu::BindGroupLayoutEntry {
                         binding: i as u32 + 1,
@@ -137,6 +128,20 @@ impl PipelineCache {
         self.built += 1;
         self.pipelines.insert(key, pipeline.clone());
         Ok(pipeline)
+    }
+}
+
+/// A uniform-buffer binding: every params block and the frame uniforms.
+pub fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
     }
 }
 
