@@ -9,6 +9,7 @@
 #import inkgraph::frame::frame
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
 #import inkgraph::safe::safe_div
+#import inkgraph::pack::pack_f32
 
 @group(1) @binding(1) var zbuffer_in: texture_2d<f32>;
 
@@ -41,4 +42,12 @@ fn linearize(raw: f32) -> f32 {
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let raw = textureLoad(zbuffer_in, pixel_of(in.clip), 0).r;
     return vec4<f32>(linearize(raw), 0.0, 0.0, 1.0);
+}
+
+// The same, as the value's bytes, for adapters that cannot render to R32Float (GL): the
+// runtime unpacks it into the depth texture.
+@fragment
+fn fs_packed(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let raw = textureLoad(zbuffer_in, pixel_of(in.clip), 0).r;
+    return pack_f32(linearize(raw));
 }

@@ -2,9 +2,11 @@
 // G-buffer). Outputs, each only when a live node reads it: albedo (linear base colour ×
 // texture, alpha = coverage), view-space normal (interpolated vertex normals, turned to the
 // viewer's side of the face), linear view depth, view-space position, a coverage mask and
-// the raw depth-buffer value (the fragment's position.z, for `linear_depth`).
+// the raw depth-buffer value (the fragment's position.z, for `linear_depth`). `fs_packed`
+// is the same for adapters without 32-bit float targets.
 #import inkgraph::frame::frame
 #import inkgraph::safe::{safe_normalize, store_color}
+#import inkgraph::pack::pack_f32
 
 struct Material {
     base_color: vec4<f32>,
@@ -56,8 +58,8 @@ struct GBuffer {
     @location(5) zbuffer: vec4<f32>,
 }
 
-@fragment
-fn fs_main(in: VertexOut) -> GBuffer {
+// The G-buffer values of one fragment.
+fn gbuffer(in: VertexOut) -> GBuffer {
     // The face's geometric normal from screen derivatives, turned toward the viewer. The
     // shading normal is flipped when it points to the other side, so back faces and
     // files with inconsistent winding shade like front faces (no reliance on winding).
@@ -76,5 +78,21 @@ fn fs_main(in: VertexOut) -> GBuffer {
     out.position = vec4<f32>(in.view_position, 1.0);
     out.mask = vec4<f32>(1.0);
     out.zbuffer = vec4<f32>(in.clip.z, 0.0, 0.0, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> GBuffer {
+    return gbuffer(in);
+}
+
+// For adapters that cannot render to 32-bit floats (GL): linear depth and the raw depth
+// go out as their bytes (`inkgraph::pack`); the runtime unpacks them, and rebuilds the
+// position from the depth, so location 3 has no target here.
+@fragment
+fn fs_packed(in: VertexOut) -> GBuffer {
+    var out = gbuffer(in);
+    out.depth = pack_f32(out.depth.x);
+    out.zbuffer = pack_f32(out.zbuffer.x);
     return out;
 }

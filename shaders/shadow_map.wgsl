@@ -3,13 +3,15 @@
 // into a depth map; `fs_main` takes each G-buffer pixel to world space, then to light
 // clip space, and shadows it where light depth − bias > stored depth, with the paper's
 // slope bias max(bias_scale · (1 − n·l), bias_min) in light NDC depth units. PCF: the
-// fraction of lit tests over (2r + 1)² neighbouring map texels.
+// fraction of lit tests over (2r + 1)² neighbouring map texels, or the sampler's own
+// bilinear filtering of 2×2 tests.
 #import inkgraph::frame::{frame, world_from_view_point}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
 #import inkgraph::safe::{safe_normalize, safe_div}
 
 struct Params {
-    // x: bias scale, y: least bias, z: PCF radius in texels (0, 1, 2), w: unused.
+    // x: bias scale, y: least bias, z: PCF radius in texels (0, 1, 2), w: 1 = one
+    // hardware-filtered (bilinear) comparison instead.
     settings: vec4<f32>,
 }
 
@@ -17,6 +19,10 @@ struct Params {
 @group(1) @binding(1) var position_in: texture_2d<f32>;
 @group(1) @binding(2) var normal_in: texture_2d<f32>;
 @group(2) @binding(0) var light_depth: texture_depth_2d;
+// A comparison sampler (LessEqual: 1 where the reference is not behind the stored depth).
+// Nearest: exactly the paper's test per texel; linear: the hardware's bilinear PCF. Depth
+// textures are never read with textureLoad: GL cannot (naga's GLSL has no such load).
+@group(2) @binding(1) var light_compare: sampler_comparison;
 
 @vertex
 fn vs_depth(@location(0) position: vec3<f32>) -> @builtin(position) vec4<f32> {
@@ -49,12 +55,20 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let size = vec2<i32>(textureDimensions(light_depth));
     let texel = vec2<i32>(floor((vec2<f32>(ndc.x, -ndc.y) * 0.5 + 0.5) * vec2<f32>(size)));
     let r = i32(params.settings.z);
+    let reference = ndc.z - bias;
+    if params.settings.w > 0.5 {
+        // Hardware bilinear PCF: one filtered comparison at the point itself.
+        let uv = vec2<f32>(ndc.x, -ndc.y) * 0.5 + 0.5;
+        return vec4<f32>(textureSampleCompareLevel(light_depth, light_compare, uv, reference), 0.0, 0.0, 1.0);
+    }
     var lit = 0.0;
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
+            // The centre of texel q: the nearest sampler compares exactly that texel
+            // (clamped to the edge, like the map's border).
             let q = clamp(texel + vec2<i32>(dx, dy), vec2<i32>(0), size - 1);
-            let stored = textureLoad(light_depth, q, 0);
-            lit += select(1.0, 0.0, ndc.z - bias > stored);
+            let uv = (vec2<f32>(q) + 0.5) / vec2<f32>(size);
+            lit += textureSampleCompareLevel(light_depth, light_compare, uv, reference);
         }
     }
     let taps = f32((2 * r + 1) * (2 * r + 1));

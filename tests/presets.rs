@@ -86,7 +86,7 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
     }
     let ran = stats.nodes.iter().filter(|n| n.state == "ran").count() as u32;
     assert_eq!(
-        stats.passes,
+        stats.passes - stats.conversion_passes,
         ran + 1,
         "one pass per node, plus the shadow map's light-view depth pass"
     );
@@ -97,7 +97,7 @@ fn a_look_without_shadows_runs_no_shadow_pass() {
     let stats = stats_for("basic.ron", &[]);
     assert!(stats.nodes.iter().all(|n| n.kind != "shadow_map"));
     let ran = stats.nodes.iter().filter(|n| n.state == "ran").count() as u32;
-    assert_eq!(stats.passes, ran);
+    assert_eq!(stats.passes - stats.conversion_passes, ran);
 }
 
 #[test]

@@ -119,7 +119,7 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
         output: "gamma.color",
     )"#;
     let frame = common::render(&common::graph(text), default_scene(), 32);
-    assert_eq!(frame.stats.passes, 3);
+    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 3);
     for id in ["heavy", "heavy_gamma"] {
         let node = frame.stats.node(id).expect("listed");
         assert_eq!(node.state, "culled");

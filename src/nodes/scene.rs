@@ -8,8 +8,9 @@ use glam::{Mat4, Vec3, Vec4};
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    color_targets, size_vec, uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext,
-    PipelineKey, RuntimeError,
+    check_target_limits, color_targets, needs_packing, packed_clear, size_vec, uniform_entry,
+    FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError, Unpack,
+    PACKED_FORMAT,
 };
 use crate::scene::{frame, key_light, CameraMode, CameraSetup, Model};
 
@@ -118,16 +119,18 @@ impl NodeKind for Scene {
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        let targets = ctx.output_formats();
         let reversed = ctx.node.params.bool("reversed_z");
-        let (variant, compare, clear_depth) = if reversed {
-            ("reversed_z", wgpu::CompareFunction::Greater, 0.0)
+        let (compare, clear_depth) = if reversed {
+            (wgpu::CompareFunction::Greater, 0.0)
         } else {
-            ("", wgpu::CompareFunction::Less, 1.0)
+            (wgpu::CompareFunction::Less, 1.0)
         };
+        let layout = GBufferLayout::new(ctx, reversed);
+        let targets = layout.targets.clone();
+        check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
         let key = PipelineKey {
             kind: SPEC.kind,
-            variant,
+            variant: layout.variant,
             targets: targets.clone(),
         };
         let device = &ctx.gpu.device;
@@ -147,6 +150,7 @@ impl NodeKind for Scene {
         let frame_layout = ctx.frame_layout;
         let material_layout = &ctx.scene.material_layout;
         let wgsl = self.wgsl();
+        let fragment_entry = layout.fragment_entry;
         let pipeline = ctx.pipelines.pipeline(key, |cache| {
             let module = cache.module(device, SPEC.kind, wgsl)?;
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -164,7 +168,7 @@ impl NodeKind for Scene {
                 layout: &layout,
                 module: &module,
                 vertex_entry: "vs_main",
-                fragment: Some(("fs_main", &color)),
+                fragment: Some((fragment_entry, &color)),
                 depth_format: DEPTH_FORMAT,
                 depth_compare: compare,
             }
@@ -173,27 +177,47 @@ impl NodeKind for Scene {
 
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
         let depth = ctx.scratch(DEPTH_FORMAT, width, height);
-        let far = f64::from(ctx.frame.depth_range.y);
-        let clears = [
+        // Packed float targets (adapters without 32-bit float attachments): the linear
+        // depth (also the source of positions) and the raw depth, as bytes.
+        let packed_depth = layout
+            .packed_depth
+            .then(|| ctx.scratch(PACKED_FORMAT, width, height));
+        let packed_zbuffer = layout
+            .packed_zbuffer
+            .then(|| ctx.scratch(PACKED_FORMAT, width, height));
+        let far = ctx.frame.depth_range.y;
+        let mut clears = [
             wgpu::Color::TRANSPARENT,
             wgpu::Color::TRANSPARENT,
-            wgpu::Color {
-                r: far,
-                g: 0.0,
-                b: 0.0,
-                a: 1.0,
-            },
+            solid(far),
             wgpu::Color::TRANSPARENT,
             wgpu::Color::TRANSPARENT,
-            wgpu::Color {
-                r: f64::from(clear_depth),
-                g: 0.0,
-                b: 0.0,
-                a: 1.0,
-            },
+            solid(clear_depth),
         ];
-        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = ctx
-            .outputs
+        let mut views: Vec<Option<&wgpu::TextureView>> = ctx.outputs.clone();
+        if let Some(t) = &packed_depth {
+            views[DEPTH] = Some(&t.view);
+            views[POSITION] = None;
+            clears[DEPTH] = packed_clear(far);
+        }
+        if let Some(t) = &packed_zbuffer {
+            views[ZBUFFER] = Some(&t.view);
+            clears[ZBUFFER] = packed_clear(clear_depth);
+        }
+        // wgpu 30's GL backend sends each clear to the wrong draw buffer when the
+        // attachment list has holes (it counts only the present ones), so there the
+        // targets are cleared one pass each and the G-buffer pass loads them.
+        let last = views.iter().rposition(Option::is_some).unwrap_or(0);
+        let holes = views[..last].iter().any(Option::is_none);
+        let separate_clears = holes && ctx.gpu.info.backend == wgpu::Backend::Gl;
+        if separate_clears {
+            for (view, clear) in views.iter().zip(clears) {
+                if let Some(view) = view {
+                    clear_target(ctx, view, clear);
+                }
+            }
+        }
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = views
             .iter()
             .zip(clears)
             .map(|(view, clear)| {
@@ -202,15 +226,31 @@ impl NodeKind for Scene {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(clear),
+                        load: if separate_clears {
+                            wgpu::LoadOp::Load
+                        } else {
+                            wgpu::LoadOp::Clear(clear)
+                        },
                         store: wgpu::StoreOp::Store,
                     },
                 })
             })
             .collect();
-        let timestamp_writes = ctx.timestamps(true, true);
+        let mut unpacks: Vec<(Unpack, &wgpu::TextureView, &wgpu::TextureView)> = Vec::new();
+        if let Some(t) = &packed_depth {
+            if let Some(out) = ctx.outputs[DEPTH] {
+                unpacks.push((Unpack::R32, &t.view, out));
+            }
+            if let Some(out) = ctx.outputs[POSITION] {
+                unpacks.push((Unpack::PositionFromDepth, &t.view, out));
+            }
+        }
+        if let (Some(t), Some(out)) = (&packed_zbuffer, ctx.outputs[ZBUFFER]) {
+            unpacks.push((Unpack::R32, &t.view, out));
+        }
+        let timestamp_writes = ctx.timestamps(true, unpacks.is_empty());
         let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("scene.pass"),
+            label: Some(&ctx.node.id),
             color_attachments: &attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &depth.view,
@@ -230,8 +270,104 @@ impl NodeKind for Scene {
         ctx.scene.draw(&mut pass, Some(1));
         drop(pass);
         *ctx.passes += 1;
-        ctx.release(depth);
+        let count = unpacks.len();
+        for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
+            ctx.unpack(what, packed, out, i + 1 == count)?;
+        }
+        for t in [Some(depth), packed_depth, packed_zbuffer]
+            .into_iter()
+            .flatten()
+        {
+            ctx.release(t);
+        }
         Ok(())
+    }
+}
+
+/// Output indices of the G-buffer targets that may be packed.
+const DEPTH: usize = 2;
+const POSITION: usize = 3;
+const ZBUFFER: usize = 5;
+
+/// Clears one colour target in a pass of its own (no draw).
+fn clear_target(ctx: &mut PassContext<'_>, view: &wgpu::TextureView, clear: wgpu::Color) {
+    ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("scene.clear"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    *ctx.passes += 1;
+    *ctx.conversion_passes += 1;
+}
+
+/// A clear colour of one value in the red channel.
+fn solid(value: f32) -> wgpu::Color {
+    wgpu::Color {
+        r: f64::from(value),
+        g: 0.0,
+        b: 0.0,
+        a: 1.0,
+    }
+}
+
+/// The G-buffer pass's targets this frame: the read outputs, with 32-bit float ones
+/// packed where the adapter cannot render them (see `runtime::float_targets`).
+struct GBufferLayout {
+    /// Pipeline variant (reversed-Z and packing).
+    variant: &'static str,
+    /// `fs_main`, or `fs_packed` which writes depth and raw depth as bytes.
+    fragment_entry: &'static str,
+    /// One format per output location (`None`: not written).
+    targets: Vec<Option<wgpu::TextureFormat>>,
+    /// Linear depth is rendered packed (for the depth output and/or positions).
+    packed_depth: bool,
+    /// The raw depth is rendered packed.
+    packed_zbuffer: bool,
+}
+
+impl GBufferLayout {
+    fn new(ctx: &PassContext<'_>, reversed: bool) -> Self {
+        let mut targets = ctx.output_formats();
+        let pack = targets
+            .iter()
+            .flatten()
+            .any(|f| needs_packing(ctx.gpu.targets.float32, *f));
+        if !pack {
+            return GBufferLayout {
+                variant: if reversed { "reversed_z" } else { "" },
+                fragment_entry: "fs_main",
+                targets,
+                packed_depth: false,
+                packed_zbuffer: false,
+            };
+        }
+        let packed_depth = targets[DEPTH].is_some() || targets[POSITION].is_some();
+        let packed_zbuffer = targets[ZBUFFER].is_some();
+        targets[DEPTH] = packed_depth.then_some(PACKED_FORMAT);
+        targets[POSITION] = None;
+        targets[ZBUFFER] = packed_zbuffer.then_some(PACKED_FORMAT);
+        GBufferLayout {
+            variant: if reversed {
+                "packed_reversed_z"
+            } else {
+                "packed"
+            },
+            fragment_entry: "fs_packed",
+            targets,
+            packed_depth,
+            packed_zbuffer,
+        }
     }
 }
 

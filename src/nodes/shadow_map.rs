@@ -5,7 +5,9 @@
 //! depth minus the bias exceeds the stored depth. The bias grows as the light grazes the
 //! surface, against shadow acne: `max(bias_scale · (1 − n·l), bias_min)` (the paper:
 //! 0.01 and 0.001), in light NDC depth units (the light volume's depth is 3 model radii,
-//! so 0.01 is 0.03 radii). PCF averages the test over 3×3 or 5×5 map texels.
+//! so 0.01 is 0.03 radii). PCF averages the test over 3×3 or 5×5 map texels, or takes one
+//! hardware-filtered (bilinear) comparison. The map is read only through a comparison
+//! sampler, never `textureLoad`, which GL cannot do on depth textures.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError};
@@ -29,8 +31,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
         ParamSpec {
             name: "filter",
-            ty: ParamType::Choice { default: "pcf3", options: &["none", "pcf3", "pcf5"] },
-            doc: "none: one test per pixel (hard, aliased edge); pcf3/pcf5: mean of 3×3 / 5×5 tests (9 / 25 loads per pixel)",
+            ty: ParamType::Choice { default: "pcf3", options: &["none", "pcf3", "pcf5", "bilinear"] },
+            doc: "none: one test per pixel (hard, aliased edge); pcf3/pcf5: mean of 3×3 / 5×5 tests (9 / 25 lookups per pixel); bilinear: the hardware's 2×2 filtered comparison (one lookup)",
         },
         ParamSpec {
             name: "bias_scale",
@@ -53,7 +55,7 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// bias_scale, bias_min, PCF radius (0, 1, 2), unused.
+    /// bias_scale, bias_min, PCF radius (0, 1, 2), 1 = hardware bilinear comparison.
     settings: [f32; 4],
 }
 
@@ -72,8 +74,13 @@ impl NodeKind for ShadowMap {
             "pcf5" => 2.0,
             _ => 0.0,
         };
+        let hardware = if p.choice("filter") == "bilinear" {
+            1.0
+        } else {
+            0.0
+        };
         bytemuck::bytes_of(&Params {
-            settings: [p.f32("bias_scale"), p.f32("bias_min"), radius, 0.0],
+            settings: [p.f32("bias_scale"), p.f32("bias_min"), radius, hardware],
         })
         .to_vec()
     }
@@ -84,7 +91,7 @@ impl NodeKind for ShadowMap {
         let depth = ctx.scratch(DEPTH_FORMAT, side, side);
         let timestamp_writes = ctx.timestamps(true, false);
         let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("shadow_map.depth_pass"),
+            label: Some(&ctx.node.id),
             color_attachments: &[],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &depth.view,
@@ -107,27 +114,53 @@ impl NodeKind for ShadowMap {
         let layout = ctx.pipelines.extra_layout(
             &ctx.gpu.device,
             "shadow_map.depth_layout",
-            &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Depth,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
+            &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
                 },
-                count: None,
-            }],
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
         );
+        let filter = if ctx.node.params.choice("filter") == "bilinear" {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
+        let sampler = ctx.gpu.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow_map.compare"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            mag_filter: filter,
+            min_filter: filter,
+            ..Default::default()
+        });
         let depth_group = ctx
             .gpu
             .device
             .create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("shadow_map.depth_group"),
                 layout: &layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&depth.view),
-                }],
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&depth.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(&sampler),
+                    },
+                ],
             });
         let targets = ctx.output_formats();
         let lookup = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;

@@ -20,6 +20,28 @@ pub enum RuntimeError {
     /// wgpu reported a validation or out-of-memory error while rendering.
     #[error("GPU error while rendering: {0}")]
     Gpu(String),
+    /// wgpu reported an error in a node's pipeline or passes.
+    #[error("node \"{node}\": GPU error: {message}")]
+    NodeGpu {
+        /// Node id.
+        node: String,
+        /// wgpu's report.
+        message: String,
+    },
+    /// A node's pass needs more than the adapter allows (targets, bytes per sample).
+    #[error("node \"{node}\": {message}")]
+    Limits {
+        /// Node id.
+        node: String,
+        /// What is needed and what the adapter allows.
+        message: String,
+    },
+    /// The frame would need more memory than the budget or the adapter allows.
+    #[error("{0}")]
+    Memory(String),
+    /// The device was lost (driver reset, GPU removed); a new renderer is needed.
+    #[error("the GPU device was lost: {0}")]
+    DeviceLost(String),
     /// The graph cannot be planned (e.g. an impossible image size).
     #[error(transparent)]
     Plan(#[from] crate::plan::PlanError),

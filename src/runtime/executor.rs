@@ -126,7 +126,11 @@ impl Renderer {
         let device = &gpu.device;
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame.layout"),
-            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
+            // Compute too: the float-target unpacking passes read the camera.
+            entries: &[uniform_entry(
+                0,
+                wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
+            )],
         });
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame.uniforms"),
@@ -146,7 +150,7 @@ impl Renderer {
         let scene = GpuScene::upload(device, &gpu.queue, &model);
         Ok(Renderer {
             pipelines: PipelineCache::new()?,
-            pool: TexturePool::default(),
+            pool: TexturePool::new(gpu.allowed_usages.clone()),
             frame_layout,
             frame_buffer,
             frame_bind_group,
@@ -219,10 +223,12 @@ impl Renderer {
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
 
-        let error_scope = self
-            .gpu
-            .device
-            .push_error_scope(wgpu::ErrorFilter::Validation);
+        if let Some(reason) = self.gpu.errors.lost() {
+            return Err(RuntimeError::DeviceLost(reason));
+        }
+        // Errors of the frame as a whole (recording, submission) are caught here; those
+        // of a node's pipelines and passes by the node's own scopes below.
+        let frame_scope = ErrorScopes::push(&self.gpu.device);
         self.pool.reset_peak();
         // One-shot frames take each pool slot at its first write and give it back after
         // its last read, so scratch targets and later slots reuse the memory.
@@ -246,6 +252,7 @@ impl Renderer {
                 label: Some("frame.encoder"),
             });
         let mut passes = 0u32;
+        let mut conversion_passes = 0u32;
         let mut outcomes = Vec::with_capacity(plan.steps.len());
         let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
@@ -353,12 +360,23 @@ impl Renderer {
                     begin: index as u32 * 2,
                 }),
                 passes: &mut passes,
+                conversion_passes: &mut conversion_passes,
                 kind,
                 images: &mut self.images,
                 base_dir: graph.base_dir.as_deref(),
             };
-            if let Err(e) = kind.encode(&mut ctx) {
+            let node_scope = ErrorScopes::push(&self.gpu.device);
+            let encoded = kind.encode(&mut ctx);
+            let encoded = match node_scope.pop() {
+                Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
+                    node: step.node.clone(),
+                    message,
+                }),
+                _ => encoded,
+            };
+            if let Err(e) = encoded {
                 // Nothing of this frame is submitted: forget what was claimed for it.
+                let _ = frame_scope.pop();
                 self.drop_cache(|_| true);
                 slots
                     .into_iter()
@@ -403,11 +421,20 @@ impl Renderer {
         let live: std::collections::HashSet<&str> =
             plan.steps.iter().map(|s| s.node.as_str()).collect();
         self.drop_cache(|id| !live.contains(id));
-        if let Some(error) = pollster::block_on(error_scope.pop()) {
+        if let Some(message) = frame_scope.pop() {
             self.drop_cache(|_| true);
-            return Err(RuntimeError::Gpu(error.to_string()));
+            return Err(blame(message, &plan));
         }
-        let (image, buffer) = readback.finish(&self.gpu.device)?;
+        let finished = readback.finish(&self.gpu.device);
+        if let Some(message) = self.gpu.errors.take().into_iter().next() {
+            self.drop_cache(|_| true);
+            return Err(blame(message, &plan));
+        }
+        if let Some(reason) = self.gpu.errors.lost() {
+            self.drop_cache(|_| true);
+            return Err(RuntimeError::DeviceLost(reason));
+        }
+        let (image, buffer) = finished?;
         self.readback_buffer = Some(buffer);
         let gpu_ms = match &timer {
             Some(t) => t.read(&self.gpu)?,
@@ -416,7 +443,15 @@ impl Renderer {
         self.timestamps = timer;
 
         let peak = self.pool.peak_bytes();
-        let stats = self.stats(graph, &plan, &gpu_ms, &outcomes, passes, peak, started);
+        let stats = self.stats(
+            graph,
+            &plan,
+            &gpu_ms,
+            &outcomes,
+            (passes, conversion_passes),
+            peak,
+            started,
+        );
         Ok(RenderedFrame { image, stats })
     }
 
@@ -474,7 +509,7 @@ impl Renderer {
         plan: &Plan,
         gpu_ms: &[Option<f64>],
         outcomes: &[StepOutcome],
-        passes: u32,
+        (passes, conversion_passes): (u32, u32),
         peak: u64,
         started: Instant,
     ) -> FrameStats {
@@ -517,10 +552,67 @@ impl Renderer {
             ],
             nodes,
             passes,
+            conversion_passes,
             peak_texture_bytes: peak,
             naive_texture_bytes: plan.naive_bytes(texel_bytes) + self.pool.scratch_bytes(),
             frame_ms: started.elapsed().as_secs_f64() * 1e3,
         }
+    }
+}
+
+/// Error scopes for validation, out-of-memory and internal errors, popped together.
+struct ErrorScopes {
+    scopes: Vec<wgpu::ErrorScopeGuard>,
+}
+
+impl ErrorScopes {
+    fn push(device: &wgpu::Device) -> Self {
+        ErrorScopes {
+            scopes: [
+                wgpu::ErrorFilter::Validation,
+                wgpu::ErrorFilter::OutOfMemory,
+                wgpu::ErrorFilter::Internal,
+            ]
+            .into_iter()
+            .map(|filter| device.push_error_scope(filter))
+            .collect(),
+        }
+    }
+
+    /// The first error caught, as text. Native wgpu resolves the futures at once.
+    fn pop(mut self) -> Option<String> {
+        let mut first = None;
+        while let Some(scope) = self.scopes.pop() {
+            if let Some(error) = pollster::block_on(scope.pop()) {
+                first.get_or_insert(error.to_string());
+            }
+        }
+        first
+    }
+}
+
+impl Drop for ErrorScopes {
+    /// Scopes must be popped in the reverse order of their pushes.
+    fn drop(&mut self) {
+        while let Some(scope) = self.scopes.pop() {
+            drop(scope);
+        }
+    }
+}
+
+/// A frame-level wgpu error, attributed to the node whose pass it names (passes are
+/// labelled with node ids) when it names one.
+fn blame(message: String, plan: &Plan) -> RuntimeError {
+    match plan
+        .steps
+        .iter()
+        .find(|s| message.contains(&format!("'{}'", s.node)))
+    {
+        Some(step) => RuntimeError::NodeGpu {
+            node: step.node.clone(),
+            message,
+        },
+        None => RuntimeError::Gpu(message),
     }
 }
 

@@ -1,7 +1,56 @@
 //! The headless device: any adapter wgpu finds (a real GPU, lavapipe, llvmpipe), honouring
 //! `WGPU_BACKEND` and `WGPU_ADAPTER_NAME`, with timestamp queries when the adapter has them.
+//!
+//! No wgpu error ends the process: wgpu's default handler panics on any validation or
+//! out-of-memory error, so the device gets a handler that records errors instead, and
+//! frames check that record (and error scopes) and return a [`RuntimeError`].
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 use super::RuntimeError;
+
+/// Errors wgpu reported outside any error scope, and whether the device was lost.
+#[derive(Default)]
+pub struct ErrorSink {
+    uncaptured: Mutex<Vec<String>>,
+    lost: Mutex<Option<String>>,
+}
+
+impl ErrorSink {
+    /// Takes the errors recorded since the last call.
+    pub fn take(&self) -> Vec<String> {
+        std::mem::take(&mut *self.uncaptured.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+
+    /// Why the device was lost, if it was.
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+}
+
+/// What the adapter can render to and how many targets one pass may write.
+#[derive(Clone, Copy, Debug)]
+pub struct TargetCaps {
+    /// `R32Float` and `Rgba32Float` are colour-renderable (Vulkan, Metal, DX12: yes; GL
+    /// and WebGL2: no). Without them 32-bit float targets are written packed into
+    /// `Rgba8Unorm` and unpacked by a compute pass ([`super::float_targets`]).
+    pub float32: bool,
+    /// Colour attachments one pass may write.
+    pub max_attachments: u32,
+    /// Bytes all colour attachments of one pass may take per sample.
+    pub max_bytes_per_sample: u32,
+}
+
+/// The texture formats the runtime creates (socket formats, packed targets, depth).
+pub const RUNTIME_FORMATS: [wgpu::TextureFormat; 6] = [
+    wgpu::TextureFormat::Rgba16Float,
+    wgpu::TextureFormat::R32Float,
+    wgpu::TextureFormat::Rgba32Float,
+    wgpu::TextureFormat::R8Unorm,
+    wgpu::TextureFormat::Rgba8Unorm,
+    wgpu::TextureFormat::Depth32Float,
+];
 
 /// A device and queue plus what we learned about the adapter.
 pub struct Gpu {
@@ -15,6 +64,14 @@ pub struct Gpu {
     pub timestamps: bool,
     /// Largest 2D texture side.
     pub max_texture_side: u32,
+    /// Largest buffer (bounds the readback of one image).
+    pub max_buffer_size: u64,
+    /// Render-target capabilities.
+    pub targets: TargetCaps,
+    /// Errors wgpu reported outside error scopes, and device loss.
+    pub errors: Arc<ErrorSink>,
+    /// The usages the adapter allows for each of [`RUNTIME_FORMATS`].
+    pub allowed_usages: HashMap<wgpu::TextureFormat, wgpu::TextureUsages>,
 }
 
 impl Gpu {
@@ -30,7 +87,7 @@ impl Gpu {
         }
         // The G-buffer pass writes up to five targets (37 bytes per sample), above the
         // WebGPU default of 32, so ask for what the adapter really offers.
-        let limits = adapter.limits();
+        let limits = Gpu::required_limits(&adapter);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("inkgraph.device"),
             required_features: features,
@@ -38,13 +95,59 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|e| RuntimeError::Device(format!("{} ({:?}): {e}", info.name, info.backend)))?;
-        Ok(Gpu {
+        Ok(Gpu::wrap(&adapter, device, queue))
+    }
+
+    /// Wraps a device opened on `adapter` (headless, or an editor window's): reads the
+    /// adapter's target capabilities and installs the error handler and the device-lost
+    /// callback. The device must have been requested with [`Gpu::required_limits`].
+    pub fn wrap(adapter: &wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Gpu {
+        let allowed_usages: HashMap<_, _> = RUNTIME_FORMATS
+            .into_iter()
+            .map(|f| (f, adapter.get_texture_format_features(f).allowed_usages))
+            .collect();
+        let renderable =
+            |format| allowed_usages[&format].contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let limits = device.limits();
+        let targets = TargetCaps {
+            float32: renderable(wgpu::TextureFormat::R32Float)
+                && renderable(wgpu::TextureFormat::Rgba32Float),
+            max_attachments: limits.max_color_attachments,
+            max_bytes_per_sample: limits.max_color_attachment_bytes_per_sample,
+        };
+        let errors = Arc::new(ErrorSink::default());
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            sink.uncaptured
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(error.to_string());
+        }));
+        let sink = errors.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            // Dropping the device at exit also "loses" it; only real losses count.
+            if reason != wgpu::DeviceLostReason::Destroyed {
+                *sink.lost.lock().unwrap_or_else(|e| e.into_inner()) =
+                    Some(format!("{reason:?}: {message}"));
+            }
+        });
+        Gpu {
+            timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+            info: adapter.get_info(),
+            max_texture_side: limits.max_texture_dimension_2d,
+            max_buffer_size: limits.max_buffer_size,
+            targets,
+            errors,
+            allowed_usages,
             device,
             queue,
-            info,
-            timestamps,
-            max_texture_side: limits.max_texture_dimension_2d,
-        })
+        }
+    }
+
+    /// The limits to request on `adapter`: all it offers, since the G-buffer may write
+    /// more bytes per sample than the WebGPU default.
+    pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
+        adapter.limits()
     }
 
     /// "name (backend)" for messages and stats.

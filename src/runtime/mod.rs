@@ -6,6 +6,7 @@
 
 mod error;
 mod executor;
+mod float_targets;
 mod formats;
 mod frame;
 mod gpu;
@@ -20,13 +21,16 @@ mod stats;
 
 pub use error::RuntimeError;
 pub use executor::{RenderedFrame, Renderer};
+pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
 pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
-pub use gpu::Gpu;
+pub use gpu::{ErrorSink, Gpu, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{NodeKind, PassContext};
-pub use pipelines::{color_targets, uniform_entry, PipelineCache, PipelineKey};
+pub use pipelines::{
+    check_target_limits, color_targets, uniform_entry, PipelineCache, PipelineKey,
+};
 pub use readback::Image;
 pub use shader::{ShaderComposer, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats};

@@ -9,11 +9,12 @@ use std::path::Path;
 use crate::graph::{Node, NodeSpec, ParamSet};
 use crate::scene::Model;
 
+use super::float_targets::{needs_packing, Unpack, PACKED_FORMAT};
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::{resolve, ImageCache, ImageTexture};
-use super::pipelines::{color_targets, PipelineCache, PipelineKey};
+use super::pipelines::{check_target_limits, color_targets, PipelineCache, PipelineKey};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
 
@@ -83,8 +84,10 @@ pub struct PassContext<'a> {
     pub pool: &'a mut TexturePool,
     /// GPU timing of this step, if available.
     pub timer: Option<StepTimer<'a>>,
-    /// Render passes encoded so far this frame.
+    /// Passes encoded so far this frame.
     pub passes: &'a mut u32,
+    /// Of those, float-target conversions (unpacking, separate clears).
+    pub conversion_passes: &'a mut u32,
     /// The implementation of this node's kind.
     pub kind: &'a dyn NodeKind,
     /// Image files loaded by path (paper textures).
@@ -256,14 +259,66 @@ impl<'a> PassContext<'a> {
     }
 
     /// One full-screen pass: all inputs bound, all read outputs written. `variant`
-    /// selects a fragment entry point other than `fs_main` when not empty.
+    /// selects a fragment entry point other than `fs_main` when not empty. Where the
+    /// adapter cannot render an output's 32-bit float format, the kind's `fs_packed`
+    /// entry writes it as bytes and a compute pass unpacks it (`float_targets`).
     pub fn fullscreen(&mut self, variant: &'static str) -> Result<(), RuntimeError> {
         let targets = self.output_formats();
-        let pipeline = self.fullscreen_pipeline(variant, targets)?;
+        check_target_limits(&self.node.id, &targets, self.gpu)?;
+        let float32 = self.gpu.targets.float32;
+        let packed: Vec<bool> = targets
+            .iter()
+            .map(|f| f.is_some_and(|f| needs_packing(float32, f)))
+            .collect();
         let inputs = self.inputs.clone();
         let bind_group = self.node_bind_group(&inputs);
         let outputs = self.outputs.clone();
-        self.draw_fullscreen(&pipeline, &bind_group, &outputs, (true, true));
+        if !packed.contains(&true) {
+            let pipeline = self.fullscreen_pipeline(variant, targets)?;
+            self.draw_fullscreen(&pipeline, &bind_group, &outputs, (true, true));
+            return Ok(());
+        }
+        let single_channel = targets
+            .iter()
+            .zip(&packed)
+            .all(|(f, p)| !p || *f == Some(wgpu::TextureFormat::R32Float));
+        if !variant.is_empty() || !single_channel {
+            return Err(RuntimeError::Limits {
+                node: self.node.id.clone(),
+                message: format!(
+                    "{} cannot render to {:?}, and this pass has no packed form",
+                    self.gpu.describe(),
+                    targets
+                ),
+            });
+        }
+        let packed_targets: Vec<Option<wgpu::TextureFormat>> = targets
+            .iter()
+            .zip(&packed)
+            .map(|(f, p)| if *p { Some(PACKED_FORMAT) } else { *f })
+            .collect();
+        let pipeline = self.fullscreen_pipeline("fs_packed", packed_targets)?;
+        let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
+        let scratch: Vec<Option<PooledTexture>> = packed
+            .iter()
+            .map(|p| p.then(|| self.scratch(PACKED_FORMAT, width, height)))
+            .collect();
+        let views: Vec<Option<&wgpu::TextureView>> = outputs
+            .iter()
+            .zip(&scratch)
+            .map(|(out, s)| s.as_ref().map(|s| &s.view).or(*out))
+            .collect();
+        self.draw_fullscreen(&pipeline, &bind_group, &views, (true, false));
+        let unpacks: Vec<(&wgpu::TextureView, &wgpu::TextureView)> = scratch
+            .iter()
+            .zip(&outputs)
+            .filter_map(|(s, out)| Some((&s.as_ref()?.view, (*out)?)))
+            .collect();
+        let count = unpacks.len();
+        for (i, (from, to)) in unpacks.into_iter().enumerate() {
+            self.unpack(Unpack::R32, from, to, i + 1 == count)?;
+        }
+        scratch.into_iter().flatten().for_each(|t| self.release(t));
         Ok(())
     }
 
@@ -304,7 +359,7 @@ impl<'a> PassContext<'a> {
             .collect();
         let timestamp_writes = self.timestamps(first, last);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(self.node.spec.kind),
+            label: Some(&self.node.id),
             color_attachments: &attachments,
             depth_stencil_attachment: None,
             timestamp_writes,

@@ -7,6 +7,7 @@ use std::collections::HashMap;
 use crate::graph::NodeSpec;
 
 use super::formats::sample_type;
+use super::gpu::Gpu;
 use super::shader::ShaderComposer;
 use super::RuntimeError;
 
@@ -28,6 +29,7 @@ pub struct PipelineCache {
     node_layouts: HashMap<&'static str, wgpu::BindGroupLayout>,
     extra_layouts: HashMap<&'static str, wgpu::BindGroupLayout>,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+    compute_pipelines: HashMap<(&'static str, &'static str), wgpu::ComputePipeline>,
     /// Pipelines built since creation (a frame that builds none is fully warm).
     pub built: usize,
 }
@@ -41,6 +43,7 @@ impl PipelineCache {
             node_layouts: HashMap::new(),
             extra_layouts: HashMap::new(),
             pipelines: HashMap::new(),
+            compute_pipelines: HashMap::new(),
             built: 0,
         })
     }
@@ -131,6 +134,26 @@ impl PipelineCache {
     }
 }
 
+impl PipelineCache {
+    /// The cached compute pipeline `entry` of the runtime shader `module`, built by
+    /// `build` the first time.
+    pub fn compute_pipeline(
+        &mut self,
+        module: &'static str,
+        entry: &'static str,
+        build: impl FnOnce(&mut Self) -> Result<wgpu::ComputePipeline, RuntimeError>,
+    ) -> Result<wgpu::ComputePipeline, RuntimeError> {
+        if let Some(p) = self.compute_pipelines.get(&(module, entry)) {
+            return Ok(p.clone());
+        }
+        let pipeline = build(self)?;
+        self.built += 1;
+        self.compute_pipelines
+            .insert((module, entry), pipeline.clone());
+        Ok(pipeline)
+    }
+}
+
 /// A uniform-buffer binding: every params block and the frame uniforms.
 pub fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -143,6 +166,42 @@ pub fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::Bind
         },
         count: None,
     }
+}
+
+/// Checks that one pass of `node` writing `targets` fits the adapter: the number of
+/// colour attachments and their bytes per sample (WebGPU's rule: each target's byte
+/// cost, aligned to its component size). WebGL2 allows 4 targets and 32 bytes.
+pub fn check_target_limits(
+    node: &str,
+    targets: &[Option<wgpu::TextureFormat>],
+    gpu: &Gpu,
+) -> Result<(), RuntimeError> {
+    let attachments = targets
+        .iter()
+        .rposition(Option::is_some)
+        .map_or(0, |i| i + 1) as u32;
+    let mut bytes = 0u32;
+    for format in targets.iter().flatten() {
+        let align = format.target_component_alignment().unwrap_or(1);
+        bytes = bytes.div_ceil(align) * align + format.target_pixel_byte_cost().unwrap_or(0);
+    }
+    let caps = gpu.targets;
+    if attachments > caps.max_attachments || bytes > caps.max_bytes_per_sample {
+        let formats: Vec<String> = targets.iter().flatten().map(|f| format!("{f:?}")).collect();
+        return Err(RuntimeError::Limits {
+            node: node.to_string(),
+            message: format!(
+                "one pass would write {attachments} colour targets ({}) taking {bytes} bytes per \
+                 sample; {} allows {} targets and {} bytes per sample. Read fewer of this \
+                 node's outputs.",
+                formats.join(", "),
+                gpu.describe(),
+                caps.max_attachments,
+                caps.max_bytes_per_sample
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Colour target states for the given formats (no blending: passes overwrite).

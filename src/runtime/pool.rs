@@ -40,13 +40,45 @@ pub struct PooledTexture {
 /// Free textures by key, plus accounting of what is on loan.
 #[derive(Default)]
 pub struct TexturePool {
+    /// What the adapter allows per format (a format missing here gets what is asked).
+    allowed: HashMap<wgpu::TextureFormat, wgpu::TextureUsages>,
     free: HashMap<TextureKey, Vec<PooledTexture>>,
     in_use_bytes: u64,
     peak_bytes: u64,
     scratch_bytes: u64,
 }
 
+/// The usages a pooled texture of `format` is created with, out of those the adapter
+/// allows: colour textures are rendered to, read and copied out; 32-bit floats may also
+/// be written as storage (where they cannot be rendered to, e.g. on GL); depth textures
+/// are attachments read by comparison.
+pub fn usages_for(
+    format: wgpu::TextureFormat,
+    allowed: Option<wgpu::TextureUsages>,
+) -> wgpu::TextureUsages {
+    use wgpu::TextureUsages as U;
+    let wanted = if format.is_depth_stencil_format() {
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING
+    } else if matches!(
+        format,
+        wgpu::TextureFormat::R32Float | wgpu::TextureFormat::Rgba32Float
+    ) {
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::STORAGE_BINDING
+    } else {
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC
+    };
+    allowed.map_or(wanted, |a| wanted & a)
+}
+
 impl TexturePool {
+    /// An empty pool for an adapter that allows `allowed` per format.
+    pub fn new(allowed: HashMap<wgpu::TextureFormat, wgpu::TextureUsages>) -> Self {
+        TexturePool {
+            allowed,
+            ..Default::default()
+        }
+    }
+
     /// A texture for `key`: a free one if any, else a new one.
     pub fn acquire(&mut self, device: &wgpu::Device, key: TextureKey) -> PooledTexture {
         let texture = self
@@ -65,9 +97,7 @@ impl TexturePool {
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
                     format: key.format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                        | wgpu::TextureUsages::TEXTURE_BINDING
-                        | wgpu::TextureUsages::COPY_SRC,
+                    usage: usages_for(key.format, self.allowed.get(&key.format).copied()),
                     view_formats: &[],
                 });
                 let view = texture.create_view(&wgpu::TextureViewDescriptor::default());

@@ -32,6 +32,10 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
         "shaders/shared/noise.wgsl",
         include_str!("../../shaders/shared/noise.wgsl"),
     ),
+    (
+        "shaders/shared/pack.wgsl",
+        include_str!("../../shaders/shared/pack.wgsl"),
+    ),
 ];
 
 /// A composer with every shared module loaded.

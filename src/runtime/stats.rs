@@ -29,8 +29,12 @@ pub struct FrameStats {
     pub size: [u32; 2],
     /// Every node of the graph: executed ones in execution order, then the others.
     pub nodes: Vec<NodeStats>,
-    /// Render passes encoded.
+    /// Render and compute passes encoded.
     pub passes: u32,
+    /// Of those, passes the adapter needs beyond the plan's: unpacking 32-bit float
+    /// targets and separate clears where float targets cannot be rendered (GL); 0 on
+    /// Vulkan, Metal and DX12.
+    pub conversion_passes: u32,
     /// Most texture bytes on loan from the pool at once.
     pub peak_texture_bytes: u64,
     /// What the frame's textures would take with a fresh texture for every output and
@@ -56,6 +60,7 @@ impl FrameStats {
                 "outputs": n.outputs,
             })).collect::<Vec<_>>(),
             "passes": self.passes,
+            "conversion_passes": self.conversion_passes,
             "peak_texture_bytes": self.peak_texture_bytes,
             "naive_texture_bytes": self.naive_texture_bytes,
             "frame_ms": self.frame_ms,
