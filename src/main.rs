@@ -28,10 +28,11 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // wgpu's GL backend logs EGL probing failures (e.g. "DRI2: failed to load driver")
-    // as errors on its way to a working display; real wgpu errors reach the renderer.
+    // wgpu's backends log their probing as errors on the way to a working adapter (EGL:
+    // "DRI2: failed to load driver"; the Vulkan loader: "Found no drivers!" on a GL-only
+    // machine); real wgpu errors reach the renderer and are reported. RUST_LOG shows all.
     env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or("warn,wgpu_hal::gles::egl=off"),
+        env_logger::Env::default().default_filter_or("warn,wgpu_hal=off"),
     )
     .init();
     let cli = Cli::parse();

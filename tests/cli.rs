@@ -251,3 +251,50 @@ fn an_adapter_name_that_matches_nothing_is_an_error_listing_the_adapters() {
         "{err}"
     );
 }
+
+#[test]
+fn a_plain_render_prints_only_its_own_line_even_without_xdg_runtime_dir() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--size", "32x32"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("RUST_LOG")
+        .current_dir(dir.path())
+        .output()
+        .expect("run inkgraph");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "stderr holds more than inkgraph's line:\n{err}"
+    );
+    assert!(
+        lines[0].starts_with("wrote render.png (32x32) on "),
+        "{err}"
+    );
+}
+
+#[test]
+fn without_a_vulkan_driver_it_renders_on_gl() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--size", "32x32"])
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env_remove("WGPU_BACKEND")
+        .env_remove("RUST_LOG")
+        .current_dir(dir.path())
+        .output()
+        .expect("run inkgraph");
+    assert_no_panic(&out);
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("(gl)"),
+        "the wrote line names the GL backend: {err}"
+    );
+    assert_eq!(err.lines().count(), 1, "probing noise on stderr:\n{err}");
+    assert!(dir.path().join("render.png").is_file());
+}

@@ -90,7 +90,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .context("progress template")?,
     );
     let mut bench = Bench {
-        renderer: Renderer::new(gpu, model)?,
+        renderer: Renderer::new(gpu, model, inkgraph::nodes::registry())?,
         rounds,
         progress,
     };

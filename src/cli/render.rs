@@ -38,6 +38,10 @@ pub struct RenderArgs {
     /// Model rotation in degrees, X,Y,Z (Euler, X first).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     rotate: Option<String>,
+    /// Most memory a frame may take (textures + reading the image back), e.g. 512M, 8G;
+    /// a larger frame is refused up front with the estimate.
+    #[arg(long, value_name = "BYTES", default_value = "4G", value_parser = parse_bytes)]
+    max_memory: u64,
     /// Write per-node states and timings as JSON.
     #[arg(long, value_name = "PATH")]
     stats_json: Option<PathBuf>,
@@ -60,6 +64,27 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
         ));
     }
     Ok(size)
+}
+
+/// `4G`, `512M`, `64K`, `1.5GiB` or a plain byte count → bytes.
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let digits = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (number, unit) = t.split_at(digits);
+    let scale: u64 = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1,
+        "k" | "kb" | "kib" => 1 << 10,
+        "m" | "mb" | "mib" => 1 << 20,
+        "g" | "gb" | "gib" => 1 << 30,
+        "t" | "tb" | "tib" => 1 << 40,
+        _ => return Err(format!("\"{text}\" is not a size such as 512M or 4G")),
+    };
+    match number.parse::<f64>() {
+        Ok(n) if n.is_finite() && n > 0.0 => Ok((n * scale as f64) as u64),
+        _ => Err(format!("\"{text}\" is not a size such as 512M or 4G")),
+    }
 }
 
 /// Renders and writes the image (and the stats) atomically.
@@ -96,7 +121,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
 
     let gpu = Gpu::headless()?;
-    let mut renderer = Renderer::new(gpu, model)?;
+    let mut renderer = Renderer::new(gpu, model, registry())?;
+    renderer.set_memory_budget(args.max_memory);
     let (width, height) = args.size;
     let frame = renderer
         .render(&graph, width, height)

@@ -48,6 +48,12 @@ impl NodeKind for Dilate {
         .to_vec()
     }
 
+    fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {
+        // Up to two ping-pong masks of one byte per pixel.
+        let textures = (p.i32("passes").max(1) as u64 - 1).min(2);
+        textures * u64::from(width) * u64::from(height)
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let passes = ctx.node.params.i32("passes").max(1) as usize;
         let format = format_of(SocketType::Mask);

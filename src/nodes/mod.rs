@@ -19,7 +19,7 @@ mod tone_map;
 pub use linear_depth::{linearize, DepthConvention};
 
 use crate::graph::{Catalog, NodeSpec};
-use crate::runtime::NodeKind;
+use crate::runtime::{KindCatalog, NodeKind};
 
 /// Every kind this build implements, in the order `inkgraph nodes` lists them.
 /// The order follows the paper's pipeline: G-buffer, shadows, light, cel, tone, gamma,
@@ -67,6 +67,12 @@ impl Registry {
     /// All implementations, in listing order.
     pub fn all(&self) -> &'static [&'static dyn NodeKind] {
         self.kinds
+    }
+}
+
+impl KindCatalog for Registry {
+    fn implementation(&self, kind: &str) -> Option<&'static dyn NodeKind> {
+        Registry::implementation(self, kind)
     }
 }
 

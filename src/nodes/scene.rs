@@ -108,6 +108,11 @@ impl NodeKind for Scene {
         .to_vec()
     }
 
+    fn scratch_bytes(&self, _p: &ParamSet, width: u32, height: u32) -> u64 {
+        // The Depth32Float attachment, and two packed targets where floats are packed.
+        u64::from(width) * u64::from(height) * 12
+    }
+
     fn frame_uniforms(
         &self,
         p: &ParamSet,

@@ -85,6 +85,12 @@ impl NodeKind for ShadowMap {
         .to_vec()
     }
 
+    fn scratch_bytes(&self, p: &ParamSet, _width: u32, _height: u32) -> u64 {
+        // The light's Depth32Float map.
+        let side = u64::from(p.i32("resolution").max(0) as u32);
+        side * side * 4
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
         let depth_pipeline = depth_pipeline(ctx)?;

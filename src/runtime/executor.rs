@@ -10,7 +10,6 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use crate::graph::{Graph, Node, SocketType};
-use crate::nodes;
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
@@ -19,7 +18,7 @@ use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
-use super::node::{NodeKind, PassContext, StepTimer};
+use super::node::{KindCatalog, NodeKind, PassContext, StepTimer};
 use super::pipelines::uniform_entry;
 use super::pipelines::PipelineCache;
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -35,9 +34,14 @@ pub struct RenderedFrame {
     pub stats: FrameStats,
 }
 
+/// The default memory budget of a frame: textures plus the readback of the image.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
+
 /// Long-lived GPU state: device, caches, pool, the uploaded model.
 pub struct Renderer {
     gpu: Gpu,
+    kinds: &'static dyn KindCatalog,
+    memory_budget: u64,
     pipelines: PipelineCache,
     pool: TexturePool,
     frame_layout: wgpu::BindGroupLayout,
@@ -121,8 +125,13 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
 }
 
 impl Renderer {
-    /// A renderer on `gpu` showing `model`.
-    pub fn new(gpu: Gpu, model: Model) -> Result<Renderer, RuntimeError> {
+    /// A renderer on `gpu` showing `model`, running the kinds of `kinds` (usually
+    /// `inkgraph::nodes::registry()`).
+    pub fn new(
+        gpu: Gpu,
+        model: Model,
+        kinds: &'static dyn KindCatalog,
+    ) -> Result<Renderer, RuntimeError> {
         let device = &gpu.device;
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame.layout"),
@@ -164,6 +173,8 @@ impl Renderer {
             cache: HashMap::new(),
             timestamps: None,
             readback_buffer: None,
+            kinds,
+            memory_budget: DEFAULT_MEMORY_BUDGET,
             gpu,
         })
     }
@@ -196,6 +207,12 @@ impl Renderer {
         }
     }
 
+    /// Sets the most memory a frame may need (textures and the image's readback): a
+    /// larger frame is refused before anything is allocated, with the estimate.
+    pub fn set_memory_budget(&mut self, bytes: u64) {
+        self.memory_budget = bytes;
+    }
+
     /// Forgets every retained output: the next incremental frame runs every node.
     pub fn clear_cache(&mut self) {
         self.drop_cache(|_| true);
@@ -216,7 +233,8 @@ impl Renderer {
             self.gpu.max_texture_side,
             &storage_class,
         )?;
-        let kinds = resolve_kinds(graph)?;
+        let kinds = resolve_kinds(graph, self.kinds)?;
+        self.check_memory(graph, &plan, &kinds)?;
         let frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
         self.gpu
             .queue
@@ -455,6 +473,61 @@ impl Renderer {
         Ok(RenderedFrame { image, stats })
     }
 
+    /// Refuses a frame whose textures and readback would exceed the memory budget or
+    /// the adapter's largest buffer, before anything is allocated: at 16384² a look
+    /// needs gigabytes, and running out mid-frame aborts the process.
+    fn check_memory(
+        &self,
+        graph: &Graph,
+        plan: &Plan,
+        kinds: &HashMap<&str, &'static dyn NodeKind>,
+    ) -> Result<(), RuntimeError> {
+        let output = &plan.resources[plan.output];
+        let (width, height) = (output.extent.width, output.extent.height);
+        let textures = if self.incremental {
+            plan.naive_bytes(texel_bytes)
+        } else {
+            plan.pooled_bytes(texel_bytes)
+        };
+        let scratch: u64 = plan
+            .steps
+            .iter()
+            .map(|s| {
+                kinds[s.node.as_str()].scratch_bytes(&graph.nodes[&s.node].params, width, height)
+            })
+            .max()
+            .unwrap_or(0);
+        let pixels = u64::from(width) * u64::from(height);
+        let buffer = u64::from(padded_row_bytes(width, output.ty)) * u64::from(height);
+        // The mapped buffer, its copy, and the decoded f32 RGBA image.
+        let readback = 2 * buffer + pixels * 16;
+        let total = textures + scratch + readback;
+        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        if buffer > self.gpu.max_buffer_size {
+            return Err(RuntimeError::Memory(format!(
+                "a {width}x{height} image needs a {:.2} GiB readback buffer; {} allows at most \
+                 {:.2} GiB in one buffer. Render a smaller --size.",
+                gib(buffer),
+                self.gpu.describe(),
+                gib(self.gpu.max_buffer_size)
+            )));
+        }
+        if total > self.memory_budget {
+            return Err(RuntimeError::Memory(format!(
+                "a {width}x{height} frame of this graph needs about {:.2} GiB ({:.2} GiB of \
+                 textures, {:.2} GiB of scratch targets, {:.2} GiB to read the image back), \
+                 over the memory budget of {:.2} GiB. Render a smaller --size or raise \
+                 --max-memory.",
+                gib(total),
+                gib(textures),
+                gib(scratch),
+                gib(readback),
+                gib(self.memory_budget)
+            )));
+        }
+        Ok(())
+    }
+
     /// Releases the retained outputs of the nodes `which` selects.
     fn drop_cache(&mut self, which: impl Fn(&str) -> bool) {
         let ids: Vec<String> = self.cache.keys().filter(|id| which(id)).cloned().collect();
@@ -628,12 +701,15 @@ fn written_outputs(graph: &Graph, step: &Step) -> Vec<String> {
 }
 
 /// The implementation of every node kind in the graph.
-fn resolve_kinds(graph: &Graph) -> Result<HashMap<&str, &'static dyn NodeKind>, RuntimeError> {
+fn resolve_kinds<'g>(
+    graph: &'g Graph,
+    catalog: &dyn KindCatalog,
+) -> Result<HashMap<&'g str, &'static dyn NodeKind>, RuntimeError> {
     graph
         .nodes
         .values()
         .map(|n| {
-            nodes::registry()
+            catalog
                 .implementation(n.spec.kind)
                 .map(|k| (n.id.as_str(), k))
                 .ok_or_else(|| RuntimeError::UnknownKind {
@@ -831,10 +907,13 @@ impl Readback {
     /// The image, and the buffer for the next frame to reuse.
     fn finish(self, device: &wgpu::Device) -> Result<(Image, wgpu::Buffer), RuntimeError> {
         let bytes = map_read(device, &self.buffer)?;
-        Ok((
-            decode(&bytes, self.width, self.height, self.ty),
-            self.buffer,
-        ))
+        let image = decode(&bytes, self.width, self.height, self.ty).ok_or_else(|| {
+            RuntimeError::Memory(format!(
+                "out of memory decoding the {}x{} image",
+                self.width, self.height
+            ))
+        })?;
+        Ok((image, self.buffer))
     }
 }
 
@@ -852,10 +931,15 @@ fn map_read(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Result<Vec<u8>, Run
         .recv()
         .map_err(|e| RuntimeError::Gpu(e.to_string()))?
         .map_err(|e| RuntimeError::Gpu(format!("reading back a texture: {e}")))?;
-    let bytes = slice
+    let mapped = slice
         .get_mapped_range()
-        .map_err(|e| RuntimeError::Gpu(e.to_string()))?
-        .to_vec();
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?;
+    let mut bytes = Vec::new();
+    bytes.try_reserve_exact(mapped.len()).map_err(|_| {
+        RuntimeError::Memory(format!("out of memory reading back {} bytes", mapped.len()))
+    })?;
+    bytes.extend_from_slice(&mapped);
+    drop(mapped);
     buffer.unmap();
     Ok(bytes)
 }

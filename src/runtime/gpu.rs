@@ -78,7 +78,15 @@ impl Gpu {
     /// Opens a device without a window. Errors say which adapters were seen and, when
     /// there are none, which package provides a software one.
     pub fn headless() -> Result<Gpu, RuntimeError> {
-        let adapter = pollster::block_on(pick_adapter())?;
+        Gpu::headless_on(backend_sets())
+    }
+
+    /// Opens a device on the first of `backend_sets` that has an adapter (tests compare
+    /// backends with it; [`Gpu::headless`] passes `WGPU_BACKEND` or Vulkan/Metal/DX12,
+    /// then GL).
+    pub fn headless_on(backend_sets: Vec<wgpu::Backends>) -> Result<Gpu, RuntimeError> {
+        quiet_wsi_probe();
+        let adapter = pollster::block_on(pick_adapter(backend_sets))?;
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let mut features = wgpu::Features::empty();
@@ -156,6 +164,37 @@ impl Gpu {
     }
 }
 
+/// Mesa's Vulkan WSI prints "error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment." on every instance when the variable is missing (CI runners, ssh, docker),
+/// which reads like an inkgraph error. A headless device never presents, so a private
+/// empty runtime directory is all it needs: set once, before the first instance, while
+/// no other thread can be inside the drivers (every instance is created after this).
+fn quiet_wsi_probe() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let valid = std::env::var_os("XDG_RUNTIME_DIR")
+            .map(std::path::PathBuf::from)
+            .is_some_and(|dir| dir.is_absolute() && dir.is_dir());
+        if valid {
+            return;
+        }
+        // One directory for all runs, never written to: nothing to clean up. Another
+        // user's directory of that name fails the chmod and is left alone.
+        let dir = std::env::temp_dir().join("inkgraph-xdg-runtime");
+        let made = std::fs::create_dir_all(&dir).and_then(|()| {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700))?;
+            }
+            Ok(())
+        });
+        if made.is_ok() {
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    });
+}
+
 /// The backends to try: `WGPU_BACKEND` if set, else the primary ones (Vulkan, Metal,
 /// DX12) and only when those have no adapter, GL: probing GL first prints EGL noise on
 /// headless machines and finds llvmpipe, which lavapipe outperforms.
@@ -168,9 +207,9 @@ fn backend_sets() -> Vec<wgpu::Backends> {
 
 /// `WGPU_ADAPTER_NAME` (a case-insensitive substring) picks among all adapters; otherwise
 /// wgpu's default choice, falling back to any adapter at all (software ones included).
-async fn pick_adapter() -> Result<wgpu::Adapter, RuntimeError> {
+async fn pick_adapter(backend_sets: Vec<wgpu::Backends>) -> Result<wgpu::Adapter, RuntimeError> {
     let mut last_seen = Vec::new();
-    for backends in backend_sets() {
+    for backends in backend_sets {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
@@ -191,7 +230,8 @@ async fn pick_adapter() -> Result<wgpu::Adapter, RuntimeError> {
     }
     Err(RuntimeError::NoAdapter(
         "no GPU adapter found (wgpu saw none on any backend). Without a GPU, install the \
-         software Vulkan driver lavapipe: on Debian/Ubuntu `apt-get install mesa-vulkan-drivers`. \
+         software Vulkan driver lavapipe: on Debian/Ubuntu `apt-get install mesa-vulkan-drivers` \
+         (or Mesa's OpenGL: `apt-get install libegl-mesa0 libgl1-mesa-dri`). \
          WGPU_BACKEND (vulkan, gl, metal, dx12) and WGPU_ADAPTER_NAME select an adapter."
             .to_string(),
     ))

@@ -20,14 +20,14 @@ mod shader;
 mod stats;
 
 pub use error::RuntimeError;
-pub use executor::{RenderedFrame, Renderer};
+pub use executor::{RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
 pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
 pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
 pub use gpu::{ErrorSink, Gpu, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
-pub use node::{NodeKind, PassContext};
+pub use node::{KindCatalog, NodeKind, PassContext};
 pub use pipelines::{
     check_target_limits, color_targets, uniform_entry, PipelineCache, PipelineKey,
 };

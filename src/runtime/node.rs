@@ -36,6 +36,12 @@ pub trait NodeKind: Sync {
         ctx.fullscreen("")
     }
 
+    /// Bytes of the scratch textures its passes borrow at `width`×`height` (depth
+    /// attachments, ping-pong targets), for the memory estimate made before a frame.
+    fn scratch_bytes(&self, _params: &ParamSet, _width: u32, _height: u32) -> u64 {
+        0
+    }
+
     /// For the node that owns the camera and light (the scene): this frame's uniforms.
     fn frame_uniforms(
         &self,
@@ -46,6 +52,13 @@ pub trait NodeKind: Sync {
     ) -> Option<Result<FrameUniforms, RuntimeError>> {
         None
     }
+}
+
+/// Where the renderer finds the implementation of a kind: the node registry, or a test's
+/// own set. Passed in, so the runtime depends on no particular list of kinds.
+pub trait KindCatalog: Sync {
+    /// The implementation of `kind`, if this catalog has it.
+    fn implementation(&self, kind: &str) -> Option<&'static dyn NodeKind>;
 }
 
 /// Timestamp slots of the current step, when the adapter can time passes.

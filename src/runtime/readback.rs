@@ -67,10 +67,14 @@ pub fn padded_row_bytes(width: u32, ty: SocketType) -> u32 {
         * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
 }
 
-/// Decodes a mapped copy buffer into an [`Image`].
-pub fn decode(bytes: &[u8], width: u32, height: u32, ty: SocketType) -> Image {
+/// Decodes a mapped copy buffer into an [`Image`]; `None` when the pixels do not fit in
+/// memory (an allocation failure must not abort the process).
+pub fn decode(bytes: &[u8], width: u32, height: u32, ty: SocketType) -> Option<Image> {
     let row = padded_row_bytes(width, ty) as usize;
-    let mut pixels = Vec::with_capacity((width * height) as usize);
+    let mut pixels = Vec::new();
+    pixels
+        .try_reserve_exact(width as usize * height as usize)
+        .ok()?;
     for y in 0..height as usize {
         let line = &bytes[y * row..];
         for x in 0..width as usize {
@@ -104,10 +108,10 @@ pub fn decode(bytes: &[u8], width: u32, height: u32, ty: SocketType) -> Image {
             });
         }
     }
-    Image {
+    Some(Image {
         width,
         height,
         ty,
         pixels,
-    }
+    })
 }

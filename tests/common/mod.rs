@@ -14,7 +14,7 @@ use inkgraph::scene::Model;
 pub fn renderer(model: Model) -> Renderer {
     let gpu =
         Gpu::headless().unwrap_or_else(|e| panic!("no GPU adapter for the render tests: {e}"));
-    Renderer::new(gpu, model).expect("renderer")
+    Renderer::new(gpu, model, registry()).expect("renderer")
 }
 
 /// A graph checked from RON text.

@@ -1,0 +1,178 @@
+//! No wgpu error ends in a panic or an abort: a failing pipeline, a frame over the memory
+//! budget and an image too large for one readback buffer are errors that name what went
+//! wrong (the node, the estimate), and the renderer keeps working afterwards.
+
+mod common;
+
+use std::process::Command;
+
+use inkgraph::graph::{load_str, Catalog, NodeSpec, ParamSet, SocketSpec, SocketType};
+use inkgraph::nodes::registry;
+use inkgraph::runtime::{Gpu, KindCatalog, NodeKind, PassContext, Renderer, RuntimeError};
+
+/// A kind whose pipeline names a fragment entry point its shader does not have: wgpu
+/// rejects the pipeline with a validation error, which by default panics.
+struct BrokenPipeline;
+
+static BROKEN_SPEC: NodeSpec = NodeSpec {
+    kind: "broken_pipeline",
+    doc: "test kind: its pipeline is invalid",
+    inputs: &[SocketSpec::required(
+        "color",
+        SocketType::Color,
+        "any colour",
+    )],
+    outputs: &[SocketSpec::required(
+        "color",
+        SocketType::Color,
+        "never written",
+    )],
+    params: &[],
+    bypass: None,
+};
+
+impl NodeKind for BrokenPipeline {
+    fn spec(&self) -> &'static NodeSpec {
+        &BROKEN_SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        include_str!("../shaders/gamma.wgsl")
+    }
+
+    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
+        vec![0; 16]
+    }
+
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        ctx.fullscreen("fs_no_such_entry_point")
+    }
+}
+
+/// The registry plus the broken kind, for the checker and the renderer.
+struct WithBroken;
+
+impl Catalog for WithBroken {
+    fn spec(&self, kind: &str) -> Option<&'static NodeSpec> {
+        if kind == BROKEN_SPEC.kind {
+            return Some(&BROKEN_SPEC);
+        }
+        Catalog::spec(registry(), kind)
+    }
+
+    fn kinds(&self) -> Vec<&'static str> {
+        let mut kinds = registry().kinds();
+        kinds.push(BROKEN_SPEC.kind);
+        kinds
+    }
+}
+
+impl KindCatalog for WithBroken {
+    fn implementation(&self, kind: &str) -> Option<&'static dyn NodeKind> {
+        if kind == BROKEN_SPEC.kind {
+            return Some(&BrokenPipeline);
+        }
+        registry().implementation(kind)
+    }
+}
+
+fn renderer(kinds: &'static dyn KindCatalog) -> Renderer {
+    let gpu = Gpu::headless().unwrap_or_else(|e| panic!("no GPU adapter: {e}"));
+    Renderer::new(gpu, inkgraph::defaults::model(), kinds).expect("renderer")
+}
+
+#[test]
+fn a_failing_pipeline_is_an_error_naming_its_node_and_the_renderer_recovers() {
+    let graph = load_str(
+        r#"(version: 1, nodes: {
+            "scene": (kind: "scene"),
+            "oops": (kind: "broken_pipeline"),
+        }, links: ["scene.albedo -> oops.color"], output: "oops.color")"#,
+        std::path::Path::new("<broken>"),
+        &WithBroken,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = renderer(&WithBroken);
+    let error = match renderer.render(&graph, 32, 32) {
+        Ok(_) => panic!("an invalid pipeline rendered"),
+        Err(e) => e,
+    };
+    assert!(
+        matches!(&error, RuntimeError::NodeGpu { node, .. } if node == "oops"),
+        "{error:?}"
+    );
+    assert!(
+        error.to_string().contains("fs_no_such_entry_point"),
+        "{error}"
+    );
+    // Nothing is left half-done: a good graph renders on the same renderer.
+    let good = common::graph(
+        r#"(version: 1, nodes: { "scene": (kind: "scene") }, links: [], output: "scene.albedo")"#,
+    );
+    let frame = renderer
+        .render(&good, 32, 32)
+        .expect("a good frame after the error");
+    assert!(frame.image.pixels.iter().any(|p| p[3] > 0.5));
+}
+
+#[test]
+fn a_frame_over_the_memory_budget_is_refused_with_the_estimate() {
+    let graph = inkgraph::defaults::graph().expect("default graph");
+    let mut renderer = renderer(registry());
+    renderer.set_memory_budget(1 << 20);
+    let error = match renderer.render(&graph, 256, 256) {
+        Ok(_) => panic!("a frame of several MiB passed a 1 MiB budget"),
+        Err(e) => e,
+    };
+    let text = error.to_string();
+    assert!(matches!(error, RuntimeError::Memory(_)), "{error:?}");
+    assert!(
+        text.contains("256x256") && text.contains("GiB") && text.contains("--max-memory"),
+        "{text}"
+    );
+    // Under a budget that fits, the same renderer renders.
+    renderer.set_memory_budget(inkgraph::runtime::DEFAULT_MEMORY_BUDGET);
+    renderer.render(&graph, 32, 32).expect("within budget");
+}
+
+#[test]
+fn an_impossible_size_is_refused_before_anything_is_allocated_and_writes_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for args in [
+        &["render", "--size", "16384x16384", "-o", "big.png"][..],
+        &[
+            "render",
+            "--size",
+            "4096x4096",
+            "--max-memory",
+            "64M",
+            "-o",
+            "big.png",
+        ][..],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .expect("run inkgraph");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(
+            !err.contains("panicked") && !err.contains("memory allocation"),
+            "{err}"
+        );
+        assert!(err.contains("GiB"), "{args:?}: {err}");
+        assert!(!dir.path().join("big.png").exists());
+    }
+}
+
+#[test]
+fn max_memory_rejects_sizes_that_are_not_sizes() {
+    let out = Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(["render", "--max-memory", "lots"])
+        .output()
+        .expect("run inkgraph");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("512M or 4G"), "{err}");
+}
