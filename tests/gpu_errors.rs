@@ -176,3 +176,59 @@ fn max_memory_rejects_sizes_that_are_not_sizes() {
     assert!(!out.status.success());
     assert!(err.contains("512M or 4G"), "{err}");
 }
+
+#[test]
+fn a_lost_device_is_an_error_not_an_abort() {
+    let graph = inkgraph::defaults::graph().expect("default graph");
+    let mut renderer = renderer(registry());
+    renderer.render(&graph, 16, 16).expect("a frame before the loss");
+    renderer.gpu().device.destroy();
+    match renderer.render(&graph, 16, 16) {
+        Err(RuntimeError::DeviceLost(reason)) => assert!(!reason.is_empty()),
+        Err(other) => panic!("expected a device-lost error, got {other:?}"),
+        Ok(_) => panic!("rendered on a destroyed device"),
+    }
+}
+
+#[test]
+fn a_g_buffer_beyond_the_adapters_target_limits_is_an_error_naming_the_scene() {
+    // WebGL2's downlevel limits: 4 colour targets, 32 bytes per sample. A graph reading
+    // every scene output needs 6 targets (41 bytes) in the G-buffer pass.
+    let mut gpu = Gpu::headless().unwrap_or_else(|e| panic!("no GPU adapter: {e}"));
+    gpu.targets.max_attachments = 4;
+    gpu.targets.max_bytes_per_sample = 32;
+    let mut renderer =
+        Renderer::new(gpu, inkgraph::defaults::model(), registry()).expect("renderer");
+    let graph = common::graph(
+        r#"(version: 1, nodes: {
+            "scene": (kind: "scene"),
+            "lighting": (kind: "lighting"),
+            "shadow": (kind: "shadow_map"),
+            "lines": (kind: "outline_depth"),
+            "lines2": (kind: "outline_depth"),
+            "raw": (kind: "linear_depth"),
+            "ink": (kind: "ink"),
+            "ink2": (kind: "ink"),
+            "ink3": (kind: "ink"),
+        }, links: [
+            "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal",
+            "scene.position -> lighting.position", "scene.position -> shadow.position",
+            "scene.normal -> shadow.normal", "shadow.shadow -> lighting.shadow",
+            "scene.zbuffer -> raw.zbuffer", "raw.depth -> lines.depth",
+            "scene.depth -> lines2.depth", "lighting.color -> ink.color",
+            "lines.outline -> ink.mask", "ink.color -> ink2.color",
+            "lines2.outline -> ink2.mask", "ink2.color -> ink3.color",
+            "scene.mask -> ink3.mask",
+        ], output: "ink3.color")"#,
+    );
+    let error = match renderer.render(&graph, 32, 32) {
+        Ok(_) => panic!("six targets passed a four-target limit"),
+        Err(e) => e,
+    };
+    let text = error.to_string();
+    assert!(
+        matches!(&error, RuntimeError::Limits { node, .. } if node == "scene"),
+        "{error:?}"
+    );
+    assert!(text.contains("allows 4 targets and 32 bytes"), "{text}");
+}

@@ -133,11 +133,8 @@ impl Gpu {
         }));
         let sink = errors.clone();
         device.set_device_lost_callback(move |reason, message| {
-            // Dropping the device at exit also "loses" it; only real losses count.
-            if reason != wgpu::DeviceLostReason::Destroyed {
-                *sink.lost.lock().unwrap_or_else(|e| e.into_inner()) =
-                    Some(format!("{reason:?}: {message}"));
-            }
+            *sink.lost.lock().unwrap_or_else(|e| e.into_inner()) =
+                Some(format!("{reason:?}: {message}"));
         });
         Gpu {
             timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
