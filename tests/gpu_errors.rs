@@ -181,7 +181,9 @@ fn max_memory_rejects_sizes_that_are_not_sizes() {
 fn a_lost_device_is_an_error_not_an_abort() {
     let graph = inkgraph::defaults::graph().expect("default graph");
     let mut renderer = renderer(registry());
-    renderer.render(&graph, 16, 16).expect("a frame before the loss");
+    renderer
+        .render(&graph, 16, 16)
+        .expect("a frame before the loss");
     renderer.gpu().device.destroy();
     match renderer.render(&graph, 16, 16) {
         Err(RuntimeError::DeviceLost(reason)) => assert!(!reason.is_empty()),

@@ -86,8 +86,13 @@ impl Graph {
 
     /// Ids of the nodes the output depends on (the output node included).
     pub fn live_nodes(&self) -> BTreeSet<String> {
+        self.live_nodes_from(std::slice::from_ref(&self.output))
+    }
+
+    /// Ids of the nodes any of `roots` depends on (the roots' nodes included).
+    pub fn live_nodes_from(&self, roots: &[Endpoint]) -> BTreeSet<String> {
         let mut live = BTreeSet::new();
-        let mut todo = vec![self.output.node.clone()];
+        let mut todo: Vec<String> = roots.iter().map(|r| r.node.clone()).collect();
         while let Some(id) = todo.pop() {
             if self.nodes.contains_key(&id) && live.insert(id.clone()) {
                 todo.extend(

@@ -98,8 +98,10 @@ pub struct Plan {
     pub resources: Vec<Resource>,
     /// Pool slots after aliasing.
     pub slots: Vec<Slot>,
-    /// The texture read back as the image.
+    /// The texture of the first root (the graph's output for [`Plan::build`]).
     pub output: ResourceId,
+    /// The texture of each root, in the order asked for.
+    pub outputs: Vec<ResourceId>,
 }
 
 /// Why a graph cannot be planned.
@@ -117,6 +119,12 @@ pub enum PlanError {
         /// Largest side the device allows.
         max: u32,
     },
+    /// A frame was asked for a socket the graph does not have.
+    #[error("no output socket \"{0}\" in the graph")]
+    UnknownRoot(String),
+    /// A frame was asked for no socket at all.
+    #[error("nothing to render: no output socket was asked for")]
+    NoRoots,
 }
 
 impl Plan {
@@ -130,6 +138,31 @@ impl Plan {
         max_side: u32,
         storage_class: &dyn Fn(SocketType) -> u32,
     ) -> Result<Plan, PlanError> {
+        let roots = [graph.output.clone()];
+        Plan::build_for(graph, &roots, width, height, max_side, storage_class)
+    }
+
+    /// Builds the plan that produces every socket of `roots` (the editor's preview and
+    /// thumbnails): the union of what they need, each node once.
+    pub fn build_for(
+        graph: &Graph,
+        roots: &[Endpoint],
+        width: u32,
+        height: u32,
+        max_side: u32,
+        storage_class: &dyn Fn(SocketType) -> u32,
+    ) -> Result<Plan, PlanError> {
+        if roots.is_empty() {
+            return Err(PlanError::NoRoots);
+        }
+        if let Some(bad) = roots.iter().find(|r| {
+            graph
+                .nodes
+                .get(&r.node)
+                .is_none_or(|n| n.spec.output(&r.socket).is_none())
+        }) {
+            return Err(PlanError::UnknownRoot(bad.to_string()));
+        }
         if width == 0 || height == 0 || width > max_side || height > max_side {
             return Err(PlanError::ImpossibleSize {
                 width,
@@ -138,21 +171,23 @@ impl Plan {
             });
         }
         let frame = Extent { width, height };
-        let live = filter(graph);
+        let live = filter(graph, roots);
         let order = order(graph, &live);
-        let (states, aliases) = bypass(graph, &order, &live);
+        let (states, aliases) = bypass(graph, &order, &live, roots);
         let steps_order: Vec<&String> = order
             .iter()
             .filter(|id| states[*id] == NodeState::Run)
             .collect();
-        let (steps, mut resources, output) = build_steps(graph, &steps_order, &aliases, frame);
+        let (steps, mut resources, outputs) =
+            build_steps(graph, &steps_order, &aliases, frame, roots);
         let slots = allocate(&mut resources, storage_class);
         Ok(Plan {
             steps,
             states,
             resources,
             slots,
-            output,
+            output: outputs[0],
+            outputs,
         })
     }
 
@@ -174,9 +209,9 @@ impl Plan {
     }
 }
 
-/// Phase 1: the nodes the output depends on.
-fn filter(graph: &Graph) -> BTreeSet<String> {
-    graph.live_nodes()
+/// Phase 1: the nodes the roots depend on.
+fn filter(graph: &Graph, roots: &[Endpoint]) -> BTreeSet<String> {
+    graph.live_nodes_from(roots)
 }
 
 /// Phase 2: live nodes in dependency order (Kahn; ties broken by id for determinism).
@@ -215,6 +250,7 @@ fn bypass(
     graph: &Graph,
     order: &[String],
     live: &BTreeSet<String>,
+    roots: &[Endpoint],
 ) -> (BTreeMap<String, NodeState>, BTreeMap<Endpoint, Endpoint>) {
     let mut states: BTreeMap<String, NodeState> = graph
         .nodes
@@ -243,7 +279,7 @@ fn bypass(
             .links
             .iter()
             .any(|l| &l.from.node == id && l.from.socket != output && live.contains(&l.to.node));
-        let is_graph_output_elsewhere = graph.output.node == *id && graph.output.socket != output;
+        let is_graph_output_elsewhere = roots.iter().any(|r| r.node == *id && r.socket != output);
         if other_output_read || is_graph_output_elsewhere {
             continue;
         }
@@ -269,14 +305,15 @@ fn build_steps(
     order: &[&String],
     aliases: &BTreeMap<Endpoint, Endpoint>,
     frame: Extent,
-) -> (Vec<Step>, Vec<Resource>, ResourceId) {
+    roots: &[Endpoint],
+) -> (Vec<Step>, Vec<Resource>, Vec<ResourceId>) {
     let resolve = |e: &Endpoint| aliases.get(e).cloned().unwrap_or_else(|| e.clone());
     let step_of: BTreeMap<&str, usize> = order
         .iter()
         .enumerate()
         .map(|(i, id)| (id.as_str(), i))
         .collect();
-    let graph_output = resolve(&graph.output);
+    let roots: Vec<Endpoint> = roots.iter().map(resolve).collect();
 
     // Which producer sockets are read, and by which step last.
     let mut last_read: BTreeMap<Endpoint, usize> = BTreeMap::new();
@@ -287,7 +324,9 @@ fn build_steps(
             *entry = (*entry).max(reader);
         }
     }
-    last_read.insert(graph_output.clone(), order.len());
+    for root in &roots {
+        last_read.insert(root.clone(), order.len());
+    }
 
     let mut resources = Vec::new();
     let mut by_endpoint: BTreeMap<Endpoint, ResourceId> = BTreeMap::new();
@@ -334,8 +373,8 @@ fn build_steps(
             outputs,
         });
     }
-    let output = by_endpoint[&graph_output];
-    (steps, resources, output)
+    let outputs = roots.iter().map(|r| by_endpoint[r]).collect();
+    (steps, resources, outputs)
 }
 
 /// Phase 4b: aliasing. A slot is reused by a resource of the same type and extent once

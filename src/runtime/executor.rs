@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use wgpu::util::DeviceExt;
 
-use crate::graph::{Graph, Node, SocketType};
+use crate::graph::{Endpoint, Graph, Node, SocketType};
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
@@ -25,6 +25,39 @@ use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
 use super::stats::{FrameStats, NodeStats};
 use super::RuntimeError;
+
+/// A socket's texture of a frame, on the GPU.
+#[derive(Clone, Debug)]
+pub struct FrameTexture {
+    /// The socket it holds.
+    pub socket: Endpoint,
+    /// What it holds (decides its format and how it is shown).
+    pub ty: SocketType,
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// Its default view (for binding, e.g. as an egui native texture).
+    pub view: wgpu::TextureView,
+}
+
+/// A frame's requested sockets as GPU textures, and what the frame cost.
+pub struct Frame {
+    /// One texture per root, in the order asked for.
+    pub outputs: Vec<FrameTexture>,
+    /// Per-node states and timings.
+    pub stats: FrameStats,
+}
+
+/// What one frame holds while it is being encoded.
+struct FrameState {
+    /// One-shot mode: the pool texture behind each plan slot, while it lives.
+    slots: Vec<Option<PooledTexture>>,
+    /// The texture behind each plan resource: its slot, or a retained node output.
+    textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>>,
+    timer: Option<Timestamps>,
+    encoder: wgpu::CommandEncoder,
+    /// Passes encoded, and of those, float-target conversions.
+    passes: (u32, u32),
+}
 
 /// A rendered frame: the output image and what it cost.
 pub struct RenderedFrame {
@@ -58,12 +91,22 @@ pub struct Renderer {
     cache: HashMap<String, CachedNode>,
     timestamps: Option<Timestamps>,
     readback_buffer: Option<wgpu::Buffer>,
+    /// Frames rendered so far (the clock of LRU eviction).
+    frame_counter: u64,
+    /// Bytes of retained outputs incremental mode may keep.
+    cache_budget: u64,
 }
+
+/// The default bytes of retained node outputs in incremental mode.
+pub const DEFAULT_CACHE_BUDGET: u64 = 1 << 30;
 
 /// A node's outputs kept between frames with the key they were made from.
 struct CachedNode {
     key: u64,
+    /// One per output socket; `None` where it was not made.
     outputs: Vec<Option<PooledTexture>>,
+    /// The frame that last used it (for LRU eviction).
+    last_used: u64,
 }
 
 /// What happened to one step this frame.
@@ -73,8 +116,9 @@ struct StepOutcome {
 }
 
 /// A node's cache key: its kind, parameter values and uniform bytes, the frame (camera,
-/// light, size) and model versions, which outputs are wanted, and the keys of the nodes
-/// that produced its inputs. Equal keys mean equal outputs. The parameter values count,
+/// light, size) and model versions, and the keys of the nodes that produced its inputs.
+/// Which of its outputs are read is not part of it: a retained entry serves any frame
+/// whose reads it holds. Equal keys mean equal outputs. The parameter values count,
 /// not only the uniform: some shape the passes without reaching the shader (dilation
 /// passes, shadow-map resolution, a paper texture's path and the graph's directory).
 fn node_key(
@@ -96,7 +140,6 @@ fn node_key(
             })
         })
         .collect();
-    let wanted: Vec<bool> = step.outputs.iter().map(Option::is_some).collect();
     // f32 Debug output is exact (shortest round-trip), so equal text means equal values.
     let params = format!("{:?}", node.params);
     hash_of(&(
@@ -106,7 +149,6 @@ fn node_key(
         uniform,
         frame_version,
         inputs,
-        wanted,
     ))
 }
 
@@ -175,6 +217,8 @@ impl Renderer {
             readback_buffer: None,
             kinds,
             memory_budget: DEFAULT_MEMORY_BUDGET,
+            frame_counter: 0,
+            cache_budget: DEFAULT_CACHE_BUDGET,
             gpu,
         })
     }
@@ -218,16 +262,38 @@ impl Renderer {
         self.drop_cache(|_| true);
     }
 
-    /// Plans and renders one frame of `graph` at `width`×`height`.
+    /// Plans and renders one frame of `graph` at `width`×`height` and reads its output
+    /// socket back (the CLI's and the tests' path: [`Renderer::frame`] then
+    /// [`Renderer::read_back`]).
     pub fn render(
         &mut self,
         graph: &Graph,
         width: u32,
         height: u32,
     ) -> Result<RenderedFrame, RuntimeError> {
+        let frame = self.frame(graph, width, height, std::slice::from_ref(&graph.output))?;
+        let image = self.read_back(&frame.outputs[0])?;
+        Ok(RenderedFrame {
+            image,
+            stats: frame.stats,
+        })
+    }
+
+    /// Plans and renders one frame producing every socket of `roots` (the editor asks for
+    /// its preview and each thumbnail at once), and returns them as GPU textures; nothing
+    /// is read back. The textures stay valid until the next frame (one-shot mode) or
+    /// until their node re-runs or is evicted (incremental mode).
+    pub fn frame(
+        &mut self,
+        graph: &Graph,
+        width: u32,
+        height: u32,
+        roots: &[Endpoint],
+    ) -> Result<Frame, RuntimeError> {
         let started = Instant::now();
-        let plan = Plan::build(
+        let plan = Plan::build_for(
             graph,
+            roots,
             width,
             height,
             self.gpu.max_texture_side,
@@ -240,43 +306,33 @@ impl Renderer {
             .queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
-
         if let Some(reason) = self.gpu.errors.lost() {
             return Err(RuntimeError::DeviceLost(reason));
         }
+        self.frame_counter += 1;
+
         // Errors of the frame as a whole (recording, submission) are caught here; those
-        // of a node's pipelines and passes by the node's own scopes below.
+        // of a node's pipelines and passes by the node's own scopes (`encode_step`).
         let frame_scope = ErrorScopes::push(&self.gpu.device);
         self.pool.reset_peak();
-        // One-shot frames take each pool slot at its first write and give it back after
-        // its last read, so scratch targets and later slots reuse the memory.
-        let mut slots: Vec<Option<PooledTexture>> = plan.slots.iter().map(|_| None).collect();
-        // The texture behind each resource this frame: its pool slot, or the producing
-        // node's retained output in incremental mode.
-        let mut textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>> =
-            vec![None; plan.resources.len()];
-        // Query sets and readback buffers are kept between frames of the same shape.
-        let timer = self.gpu.timestamps.then(|| {
-            let steps = plan.steps.len() as u32;
-            match self.timestamps.take() {
-                Some(t) if t.count == Timestamps::count_for(steps) => t,
-                _ => Timestamps::new(&self.gpu.device, steps),
-            }
-        });
-        let mut encoder = self
-            .gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame.encoder"),
-            });
-        let mut passes = 0u32;
-        let mut conversion_passes = 0u32;
+        let mut state = FrameState {
+            slots: plan.slots.iter().map(|_| None).collect(),
+            textures: vec![None; plan.resources.len()],
+            timer: self.take_timer(plan.steps.len() as u32),
+            encoder: self
+                .gpu
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("frame.encoder"),
+                }),
+            passes: (0, 0),
+        };
         let mut outcomes = Vec::with_capacity(plan.steps.len());
         let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
+            let step_started = Instant::now();
             let node = &graph.nodes[&step.node];
             let kind = kinds[step.node.as_str()];
-            let step_started = Instant::now();
             let uniform = kind.uniform(&node.params);
             let key = node_key(
                 node,
@@ -288,177 +344,72 @@ impl Renderer {
                 &keys,
             );
             keys.insert(step.node.as_str(), key);
-
-            if self.incremental {
-                if let Some(cached) = self.cache.get(&step.node).filter(|c| c.key == key) {
-                    for (rid, texture) in step.outputs.iter().zip(&cached.outputs) {
-                        if let (Some(rid), Some(t)) = (rid, texture) {
-                            textures[*rid] = Some((t.texture.clone(), t.view.clone()));
-                        }
-                    }
-                    outcomes.push(StepOutcome {
-                        cached: true,
-                        cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
-                    });
-                    continue;
+            let cached = self.incremental && self.reuse_cached(step, key, &mut state.textures);
+            if !cached {
+                let written = if self.incremental {
+                    self.claim_retained((step, node), &plan, key, &mut state.textures)
+                } else {
+                    self.claim_slots(index, step, &plan, &mut state)
+                };
+                let encoded = self.encode_step(
+                    (index, step),
+                    (node, kind),
+                    &uniform,
+                    &frame,
+                    graph.base_dir.as_deref(),
+                    &written,
+                    &mut state,
+                );
+                if let Err(e) = encoded {
+                    // Nothing of this frame is submitted: forget what was claimed for it.
+                    let _ = frame_scope.pop();
+                    self.abandon(state);
+                    return Err(e);
                 }
-                self.drop_cache(|id| id == step.node);
-                let outputs: Vec<Option<PooledTexture>> = step
-                    .outputs
-                    .iter()
-                    .map(|rid| {
-                        rid.map(|rid| {
-                            self.pool.acquire(
-                                &self.gpu.device,
-                                texture_key(plan.resources[rid].ty, plan.resources[rid].extent),
-                            )
-                        })
-                    })
-                    .collect();
-                for (rid, texture) in step.outputs.iter().zip(&outputs) {
-                    if let (Some(rid), Some(t)) = (rid, texture) {
-                        textures[*rid] = Some((t.texture.clone(), t.view.clone()));
-                    }
-                }
-                self.cache
-                    .insert(step.node.clone(), CachedNode { key, outputs });
-            }
-
-            if !self.incremental {
-                for (slot, texture) in plan
-                    .slots
-                    .iter()
-                    .zip(slots.iter_mut())
-                    .filter(|(s, _)| s.first_use == index)
-                {
-                    *texture = Some(
-                        self.pool
-                            .acquire(&self.gpu.device, texture_key(slot.ty, slot.extent)),
-                    );
-                }
-                for rid in step.outputs.iter().flatten() {
-                    let t = slots[plan.resources[*rid].slot]
-                        .as_ref()
-                        .expect("slot acquired at its first use");
-                    textures[*rid] = Some((t.texture.clone(), t.view.clone()));
-                }
-            }
-            let params = params_buffer(&mut self.params_buffers, &self.gpu, &step.node, &uniform);
-            let view_of = |rid: usize| {
-                &textures[rid]
-                    .as_ref()
-                    .expect("inputs are produced by earlier steps")
-                    .1
-            };
-            let inputs = step
-                .inputs
-                .iter()
-                .zip(node.spec.inputs)
-                .map(|(rid, socket)| match rid {
-                    Some(rid) => view_of(*rid),
-                    None => &self.neutral[&socket.ty],
-                })
-                .collect();
-            let outputs = step.outputs.iter().map(|rid| rid.map(view_of)).collect();
-            let mut ctx = PassContext {
-                gpu: &self.gpu,
-                encoder: &mut encoder,
-                node,
-                inputs,
-                outputs,
-                params: &params,
-                frame_bind_group: &self.frame_bind_group,
-                frame_layout: &self.frame_layout,
-                frame: &frame,
-                scene: &self.scene,
-                pipelines: &mut self.pipelines,
-                pool: &mut self.pool,
-                timer: timer.as_ref().map(|t| StepTimer {
-                    queries: &t.queries,
-                    begin: index as u32 * 2,
-                }),
-                passes: &mut passes,
-                conversion_passes: &mut conversion_passes,
-                kind,
-                images: &mut self.images,
-                base_dir: graph.base_dir.as_deref(),
-            };
-            let node_scope = ErrorScopes::push(&self.gpu.device);
-            let encoded = kind.encode(&mut ctx);
-            let encoded = match node_scope.pop() {
-                Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
-                    node: step.node.clone(),
-                    message,
-                }),
-                _ => encoded,
-            };
-            if let Err(e) = encoded {
-                // Nothing of this frame is submitted: forget what was claimed for it.
-                let _ = frame_scope.pop();
-                self.drop_cache(|_| true);
-                slots
-                    .into_iter()
-                    .flatten()
-                    .for_each(|t| self.pool.release(t));
-                return Err(e);
-            }
-            for (slot, texture) in plan.slots.iter().zip(slots.iter_mut()) {
-                if slot.last_use == index {
-                    if let Some(t) = texture.take() {
-                        self.pool.release(t);
-                    }
-                }
+                self.release_slots_after(index, &plan, &mut state.slots);
             }
             outcomes.push(StepOutcome {
-                cached: false,
+                cached,
                 cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
             });
         }
 
-        let output = &plan.resources[plan.output];
-        let (output_texture, _) = textures[plan.output]
-            .as_ref()
-            .expect("the output is produced");
-        let readback = Readback::record(
-            &self.gpu.device,
-            &mut encoder,
-            output_texture,
-            output.extent.width,
-            output.extent.height,
-            output.ty,
-            self.readback_buffer.take(),
-        );
-        if let Some(t) = &timer {
-            t.resolve(&mut encoder);
+        let outputs: Vec<FrameTexture> = plan
+            .outputs
+            .iter()
+            .zip(roots)
+            .map(|(rid, root)| {
+                let (texture, view) = state.textures[*rid].clone().expect("roots are produced");
+                FrameTexture {
+                    socket: root.clone(),
+                    ty: plan.resources[*rid].ty,
+                    texture,
+                    view,
+                }
+            })
+            .collect();
+        if let Some(t) = &state.timer {
+            t.resolve(&mut state.encoder);
         }
-        self.gpu.queue.submit([encoder.finish()]);
-        slots
+        self.gpu.queue.submit([state.encoder.finish()]);
+        state
+            .slots
             .into_iter()
             .flatten()
             .for_each(|t| self.pool.release(t));
-        let live: std::collections::HashSet<&str> =
-            plan.steps.iter().map(|s| s.node.as_str()).collect();
-        self.drop_cache(|id| !live.contains(id));
         if let Some(message) = frame_scope.pop() {
             self.drop_cache(|_| true);
             return Err(blame(message, &plan));
         }
-        let finished = readback.finish(&self.gpu.device);
-        if let Some(message) = self.gpu.errors.take().into_iter().next() {
-            self.drop_cache(|_| true);
-            return Err(blame(message, &plan));
-        }
-        if let Some(reason) = self.gpu.errors.lost() {
-            self.drop_cache(|_| true);
-            return Err(RuntimeError::DeviceLost(reason));
-        }
-        let (image, buffer) = finished?;
-        self.readback_buffer = Some(buffer);
-        let gpu_ms = match &timer {
-            Some(t) => t.read(&self.gpu)?,
-            None => vec![None; plan.steps.len()],
+        // Waits for the GPU: the frame time is to completion, as a peer's gl.finish().
+        let gpu_ms = match &state.timer {
+            Some(t) => t.read(&self.gpu),
+            None => Ok(vec![None; plan.steps.len()]),
         };
-        self.timestamps = timer;
+        self.check_device(&plan)?;
+        let gpu_ms = gpu_ms?;
+        self.timestamps = state.timer;
+        self.evict_cache();
 
         let peak = self.pool.peak_bytes();
         let stats = self.stats(
@@ -466,11 +417,297 @@ impl Renderer {
             &plan,
             &gpu_ms,
             &outcomes,
-            (passes, conversion_passes),
+            state.passes,
             peak,
             started,
         );
-        Ok(RenderedFrame { image, stats })
+        Ok(Frame { outputs, stats })
+    }
+
+    /// Reads a frame's texture back to the CPU: the one blocking wait of a frame's
+    /// life, made by the CLI, tests and export only (the editor shows textures as they
+    /// are).
+    pub fn read_back(&mut self, texture: &FrameTexture) -> Result<Image, RuntimeError> {
+        let size = texture.texture.size();
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback.encoder"),
+            });
+        let scope = ErrorScopes::push(&self.gpu.device);
+        let readback = Readback::record(
+            &self.gpu.device,
+            &mut encoder,
+            &texture.texture,
+            size.width,
+            size.height,
+            texture.ty,
+            self.readback_buffer.take(),
+        );
+        self.gpu.queue.submit([encoder.finish()]);
+        if let Some(message) = scope.pop() {
+            return Err(RuntimeError::Gpu(format!(
+                "reading back {}: {message}",
+                texture.socket
+            )));
+        }
+        let (image, buffer) = readback.finish(&self.gpu.device)?;
+        self.readback_buffer = Some(buffer);
+        Ok(image)
+    }
+
+    /// Sets how many bytes of node outputs incremental mode keeps between frames; the
+    /// least recently used are released first (never those of the last frame).
+    pub fn set_cache_budget(&mut self, bytes: u64) {
+        self.cache_budget = bytes;
+    }
+
+    /// Bytes of node outputs retained for incremental frames.
+    pub fn cached_bytes(&self) -> u64 {
+        self.cache
+            .values()
+            .flat_map(|c| c.outputs.iter().flatten())
+            .map(|t| t.key.bytes())
+            .sum()
+    }
+
+    /// Query sets are kept between frames of the same shape.
+    fn take_timer(&mut self, steps: u32) -> Option<Timestamps> {
+        self.gpu.timestamps.then(|| match self.timestamps.take() {
+            Some(t) if t.count == Timestamps::count_for(steps) => t,
+            _ => Timestamps::new(&self.gpu.device, steps),
+        })
+    }
+
+    /// Incremental mode: the step's outputs from its retained entry, when the entry's
+    /// key matches and it holds every output this frame reads.
+    fn reuse_cached(
+        &mut self,
+        step: &Step,
+        key: u64,
+        textures: &mut [Option<(wgpu::Texture, wgpu::TextureView)>],
+    ) -> bool {
+        let frame = self.frame_counter;
+        let Some(cached) = self.cache.get_mut(&step.node).filter(|c| {
+            c.key == key
+                && step
+                    .outputs
+                    .iter()
+                    .zip(&c.outputs)
+                    .all(|(wanted, held)| wanted.is_none() || held.is_some())
+        }) else {
+            return false;
+        };
+        cached.last_used = frame;
+        for (rid, texture) in step.outputs.iter().zip(&cached.outputs) {
+            if let (Some(rid), Some(t)) = (rid, texture) {
+                textures[*rid] = Some((t.texture.clone(), t.view.clone()));
+            }
+        }
+        true
+    }
+
+    /// Incremental mode: fresh textures for the step's outputs, retained under `key`.
+    /// Outputs the old entry held under the same key are made again too, so switching
+    /// the preview between two sockets of one node re-runs it at most once. Returns the
+    /// views the pass writes, per output socket.
+    fn claim_retained(
+        &mut self,
+        (step, node): (&Step, &Node),
+        plan: &Plan,
+        key: u64,
+        textures: &mut [Option<(wgpu::Texture, wgpu::TextureView)>],
+    ) -> Vec<Option<wgpu::TextureView>> {
+        let held: Vec<bool> = match self.cache.get(&step.node) {
+            Some(c) if c.key == key => c.outputs.iter().map(Option::is_some).collect(),
+            _ => vec![false; step.outputs.len()],
+        };
+        self.drop_cache(|id| id == step.node);
+        let extent = plan.resources[plan.output].extent;
+        let outputs: Vec<Option<PooledTexture>> = step
+            .outputs
+            .iter()
+            .zip(&held)
+            .zip(node.spec.outputs)
+            .map(|((rid, held), socket)| {
+                (rid.is_some() || *held).then(|| {
+                    self.pool
+                        .acquire(&self.gpu.device, texture_key(socket.ty, extent))
+                })
+            })
+            .collect();
+        for (rid, texture) in step.outputs.iter().zip(&outputs) {
+            if let (Some(rid), Some(t)) = (rid, texture) {
+                textures[*rid] = Some((t.texture.clone(), t.view.clone()));
+            }
+        }
+        let views = outputs
+            .iter()
+            .map(|t| t.as_ref().map(|t| t.view.clone()))
+            .collect();
+        self.cache.insert(
+            step.node.clone(),
+            CachedNode {
+                key,
+                outputs,
+                last_used: self.frame_counter,
+            },
+        );
+        views
+    }
+
+    /// One-shot mode: pool slots taken at their first write; returns the views the pass
+    /// writes, per output socket.
+    fn claim_slots(
+        &mut self,
+        index: usize,
+        step: &Step,
+        plan: &Plan,
+        state: &mut FrameState,
+    ) -> Vec<Option<wgpu::TextureView>> {
+        for (slot, texture) in plan
+            .slots
+            .iter()
+            .zip(state.slots.iter_mut())
+            .filter(|(s, _)| s.first_use == index)
+        {
+            *texture = Some(
+                self.pool
+                    .acquire(&self.gpu.device, texture_key(slot.ty, slot.extent)),
+            );
+        }
+        step.outputs
+            .iter()
+            .map(|rid| {
+                rid.map(|rid| {
+                    let t = state.slots[plan.resources[rid].slot]
+                        .as_ref()
+                        .expect("slot acquired at its first use");
+                    state.textures[rid] = Some((t.texture.clone(), t.view.clone()));
+                    t.view.clone()
+                })
+            })
+            .collect()
+    }
+
+    /// One-shot mode: slots whose last reader was step `index` go back to the pool.
+    fn release_slots_after(
+        &mut self,
+        index: usize,
+        plan: &Plan,
+        slots: &mut [Option<PooledTexture>],
+    ) {
+        for (slot, texture) in plan.slots.iter().zip(slots.iter_mut()) {
+            if slot.last_use == index {
+                if let Some(t) = texture.take() {
+                    self.pool.release(t);
+                }
+            }
+        }
+    }
+
+    /// Encodes one node's passes inside its own error scopes, so a wgpu error names it.
+    #[allow(clippy::too_many_arguments)]
+    fn encode_step(
+        &mut self,
+        (index, step): (usize, &Step),
+        (node, kind): (&Node, &'static dyn NodeKind),
+        uniform: &[u8],
+        frame: &FrameUniforms,
+        base_dir: Option<&Path>,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        let params = params_buffer(&mut self.params_buffers, &self.gpu, &step.node, uniform);
+        let inputs = step
+            .inputs
+            .iter()
+            .zip(node.spec.inputs)
+            .map(|(rid, socket)| match rid {
+                Some(rid) => {
+                    &state.textures[*rid]
+                        .as_ref()
+                        .expect("inputs are produced by earlier steps")
+                        .1
+                }
+                None => &self.neutral[&socket.ty],
+            })
+            .collect();
+        let outputs = written.iter().map(Option::as_ref).collect();
+        let (passes, conversion_passes) = &mut state.passes;
+        let mut ctx = PassContext {
+            gpu: &self.gpu,
+            encoder: &mut state.encoder,
+            node,
+            inputs,
+            outputs,
+            params: &params,
+            frame_bind_group: &self.frame_bind_group,
+            frame_layout: &self.frame_layout,
+            frame,
+            scene: &self.scene,
+            pipelines: &mut self.pipelines,
+            pool: &mut self.pool,
+            timer: state.timer.as_ref().map(|t| StepTimer {
+                queries: &t.queries,
+                begin: index as u32 * 2,
+            }),
+            passes,
+            conversion_passes,
+            kind,
+            images: &mut self.images,
+            base_dir,
+        };
+        let node_scope = ErrorScopes::push(&self.gpu.device);
+        let encoded = kind.encode(&mut ctx);
+        match node_scope.pop() {
+            Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
+                node: step.node.clone(),
+                message,
+            }),
+            _ => encoded,
+        }
+    }
+
+    /// Gives back what a frame that failed had claimed.
+    fn abandon(&mut self, state: FrameState) {
+        self.drop_cache(|_| true);
+        state
+            .slots
+            .into_iter()
+            .flatten()
+            .for_each(|t| self.pool.release(t));
+    }
+
+    /// Errors wgpu reported outside the scopes (e.g. while waiting) and device loss.
+    fn check_device(&mut self, plan: &Plan) -> Result<(), RuntimeError> {
+        if let Some(message) = self.gpu.errors.take().into_iter().next() {
+            self.drop_cache(|_| true);
+            return Err(blame(message, plan));
+        }
+        if let Some(reason) = self.gpu.errors.lost() {
+            self.drop_cache(|_| true);
+            return Err(RuntimeError::DeviceLost(reason));
+        }
+        Ok(())
+    }
+
+    /// Releases least recently used retained outputs beyond the cache budget; entries of
+    /// the last frame stay.
+    fn evict_cache(&mut self) {
+        while self.cached_bytes() > self.cache_budget {
+            let oldest = self
+                .cache
+                .iter()
+                .filter(|(_, c)| c.last_used < self.frame_counter)
+                .min_by_key(|(_, c)| c.last_used)
+                .map(|(id, _)| id.clone());
+            match oldest {
+                Some(id) => self.drop_cache(|other| other == id),
+                None => break,
+            }
+        }
     }
 
     /// Refuses a frame whose textures and readback would exceed the memory budget or

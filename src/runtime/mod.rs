@@ -20,7 +20,9 @@ mod shader;
 mod stats;
 
 pub use error::RuntimeError;
-pub use executor::{RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
+pub use executor::{
+    Frame, FrameTexture, RenderedFrame, Renderer, DEFAULT_CACHE_BUDGET, DEFAULT_MEMORY_BUDGET,
+};
 pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
 pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
