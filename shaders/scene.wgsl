@@ -2,7 +2,8 @@
 // G-buffer). Outputs, each only when a live node reads it: albedo (linear base colour ×
 // texture, alpha = coverage), view-space normal (interpolated vertex normals, turned to the
 // viewer's side of the face), linear view depth, view-space position, a coverage mask and
-// the raw depth-buffer value (the fragment's position.z, for `linear_depth`). `fs_packed`
+// the raw depth-buffer value (the fragment's position.z, for `linear_depth`) and the
+// geometric (face) normal, flat per triangle (the tangent-plane outline's plane). `fs_packed`
 // is the same for adapters without 32-bit float targets.
 #import inkgraph::frame::frame
 #import inkgraph::safe::{safe_normalize, store_color}
@@ -56,6 +57,7 @@ struct GBuffer {
     @location(3) position: vec4<f32>,
     @location(4) mask: vec4<f32>,
     @location(5) zbuffer: vec4<f32>,
+    @location(6) face_normal: vec4<f32>,
 }
 
 // The G-buffer values of one fragment.
@@ -78,6 +80,7 @@ fn gbuffer(in: VertexOut) -> GBuffer {
     out.position = vec4<f32>(in.view_position, 1.0);
     out.mask = vec4<f32>(1.0);
     out.zbuffer = vec4<f32>(in.clip.z, 0.0, 0.0, 1.0);
+    out.face_normal = vec4<f32>(face, 1.0);
     return out;
 }
 

@@ -1135,3 +1135,52 @@ fn outline_and_hatch_masks_do_not_depend_on_the_models_scale() {
         }
     }
 }
+
+#[test]
+fn tangent_outlines_on_a_smooth_shaded_low_poly_model_are_lines_not_faces() {
+    // An 8 × 5 sphere with smooth normals: its shading normal tilts up to ~22-36° off
+    // each facet. Against those normals the paper's test inks whole faces; against the
+    // faces' own planes only the creases between facets and the silhouette are ink. A
+    // fine threshold (0.25 px) makes the difference plain.
+    let model = common::model(
+        vec![common::sphere_with(Vec3::ZERO, 1.0, (8, 5), GREY)],
+        None,
+    );
+    let ink_share = |normal: &str| {
+        let g = graph(
+            r#""scene": (kind: "scene"), "outline": (kind: "outline_tangent", params: {"threshold": 0.25})"#,
+            &format!(r#""scene.position -> outline.position", "scene.{normal} -> outline.normal""#),
+            "outline.outline",
+        );
+        let mut mask_graph = g.clone();
+        mask_graph.output = inkgraph::graph::Endpoint {
+            node: "scene".to_string(),
+            socket: "mask".to_string(),
+        };
+        let ink = common::render(&g, model.clone(), 128).image;
+        let mask = common::render(&mask_graph, model.clone(), 128).image;
+        let inside = mask.pixels.iter().filter(|p| p[0] > 0.5).count();
+        let inked = ink
+            .pixels
+            .iter()
+            .zip(&mask.pixels)
+            .filter(|(i, m)| i[0] > 0.5 && m[0] > 0.5)
+            .count();
+        inked as f64 / inside as f64
+    };
+    let shading = ink_share("normal");
+    let face = ink_share("face_normal");
+    // Measured: shading normals ink 69% of the model, face normals 20% (the facet
+    // edges, 2 px wide at 128², and the silhouette).
+    assert!(
+        face < 0.3,
+        "face normals ink {:.1}% of the model",
+        face * 100.0
+    );
+    assert!(
+        shading > 1.8 * face,
+        "shading normals {:.1}% vs face normals {:.1}%",
+        shading * 100.0,
+        face * 100.0
+    );
+}

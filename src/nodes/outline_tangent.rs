@@ -4,6 +4,12 @@
 //! however grazing, neighbours lie (nearly) in each other's tangent planes, so the method
 //! finds creases and occlusions without the depth method's false edges.
 //!
+//! Which normal spans the planes is the graph's choice. The paper uses the interpolated
+//! shading normal; on a smooth-shaded low-poly model that normal tilts up to ~35° off the
+//! facet, so neighbours on one flat face lie far from each other's "tangent" planes and
+//! whole faces are inked. The presets wire `scene.face_normal`, the triangle's own plane:
+//! a flat face is then never an edge, and creases and occlusions still are.
+//!
 //! The threshold is in pixels, as for `outline_depth`: distances are divided by the world
 //! size of a pixel at P's depth. The silhouette: a model pixel next to a background pixel
 //! (and that background pixel) is ink, so the outline closes around the model (2 px).
@@ -19,7 +25,11 @@ static SPEC: NodeSpec = NodeSpec {
     doc: "Tangent-plane outline (paper §3.2): ink where a pixel's position lies farther than a threshold (in pixel widths) from a 4-neighbour's tangent plane; model/background boundaries are ink.",
     inputs: &[
         SocketSpec::required("position", SocketType::Position, "view-space position; w = coverage"),
-        SocketSpec::required("normal", SocketType::Normal, "view-space normal"),
+        SocketSpec::required(
+            "normal",
+            SocketType::Normal,
+            "view-space normal of the tangent planes: scene.face_normal (the triangles' own planes; smooth-shaded low-poly models get lines, not inked faces) or scene.normal (the paper's interpolated normals)",
+        ),
     ],
     outputs: &[SocketSpec::required("outline", SocketType::Mask, "1 = ink")],
     params: &[ParamSpec {

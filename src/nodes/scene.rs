@@ -1,6 +1,6 @@
 //! `scene`: the G-buffer pass and the owner of the camera and light (DESIGN: Scene /
 //! G-buffer, Camera). Rasterizes the model once into albedo, normal, linear depth,
-//! position, coverage and the raw depth-buffer value; only the targets that live nodes
+//! position, coverage, the raw depth-buffer value and the face normal; only the targets that live nodes
 //! read are rendered. `reversed_z` flips the projection's depth (near = 1, far = 0, depth
 //! test `Greater`, cleared to 0), the usual precision trick for perspective.
 
@@ -19,7 +19,7 @@ pub struct Scene;
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "scene",
-    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage, raw depth buffer) and sets the camera and the directional light; reversed-Z optional.",
+    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage, raw depth buffer, face normal) and sets the camera and the directional light; reversed-Z optional.",
     inputs: &[],
     outputs: &[
         SocketSpec::required("albedo", SocketType::Color, "linear base colour × texture; alpha = coverage"),
@@ -31,6 +31,11 @@ static SPEC: NodeSpec = NodeSpec {
             "zbuffer",
             SocketType::RawDepth,
             "raw depth-buffer value (position.z, wgpu [0, 1], reversed with reversed_z); background = far",
+        ),
+        SocketSpec::required(
+            "face_normal",
+            SocketType::Normal,
+            "view-space geometric normal of the triangle (flat, from screen derivatives of the position), turned to the viewer",
         ),
     ],
     params: &[
@@ -198,6 +203,7 @@ impl NodeKind for Scene {
             wgpu::Color::TRANSPARENT,
             wgpu::Color::TRANSPARENT,
             solid(clear_depth),
+            wgpu::Color::TRANSPARENT,
         ];
         let mut views: Vec<Option<&wgpu::TextureView>> = ctx.outputs.clone();
         if let Some(t) = &packed_depth {

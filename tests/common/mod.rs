@@ -181,7 +181,17 @@ pub fn cube(center: glam::Vec3, half: f32, color: [f32; 4]) -> Part {
 
 /// A UV sphere with smooth normals.
 pub fn sphere(center: glam::Vec3, radius: f32, color: [f32; 4]) -> Part {
-    let (segments, rings) = (64u32, 32u32);
+    sphere_with(center, radius, (64, 32), color)
+}
+
+/// A UV sphere of `segments` × `rings` quads with smooth (interpolated) normals: a
+/// low-poly one is the smooth-shaded low-poly model of the tangent-outline tests.
+pub fn sphere_with(
+    center: glam::Vec3,
+    radius: f32,
+    (segments, rings): (u32, u32),
+    color: [f32; 4],
+) -> Part {
     let mut vertices = Vec::new();
     for r in 0..=rings {
         for s in 0..=segments {
