@@ -1,4 +1,4 @@
-//! Models as a user brings them: every shared asset renders framed, scale and offset do
+//! Models as a user brings them: every test model renders framed, scale and offset do
 //! not change the picture, bad files are clear errors from the command line.
 
 mod common;
@@ -67,26 +67,12 @@ fn scale_and_offset_do_not_change_the_image() {
 }
 
 #[test]
-fn every_shared_model_renders_framed() {
-    let Some(assets) = common::shared_assets() else {
-        return;
-    };
+fn every_model_renders_framed() {
     let graph = common::scene_only("mask", "");
     let size = 64;
-    let models = [
-        "Fox.glb",
-        "BoxTextured/BoxTextured.gltf",
-        "SimpleSparseAccessor.gltf",
-        "TriangleWithoutIndices.gltf",
-        "spot/spot_triangulated.obj",
-        "spot/spot_quadrangulated.obj",
-        "spot/spot_control_mesh.obj",
-        "stanford-bunny.obj",
-        "teapot.obj",
-        "spider/spider.obj",
-    ];
-    for name in models {
-        let model = load_model(&assets.join(name)).unwrap_or_else(|e| panic!("{e}"));
+    for path in common::all_models("every_model_renders_framed") {
+        let name = path.display();
+        let model = load_model(&path).unwrap_or_else(|e| panic!("{e}"));
         let image = common::render(&graph, model, size).image;
         let fraction = covered_fraction(&image);
         let (x0, y0, x1, y1) = covered_box(&image);
@@ -106,10 +92,7 @@ fn every_shared_model_renders_framed() {
 
 #[test]
 fn a_multi_material_model_keeps_its_materials_in_the_render() {
-    let Some(assets) = common::shared_assets() else {
-        return;
-    };
-    let model = load_model(&assets.join("spider/spider.obj")).expect("spider");
+    let model = load_model(&common::assets().join("spider/spider.obj")).expect("spider");
     assert_eq!(model.materials.len(), 4);
     assert_eq!(model.textures.len(), 4);
     let image = common::render(&common::scene_only("albedo", ""), model, 96).image;

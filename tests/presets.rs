@@ -1,5 +1,5 @@
 //! The presets in `graphs/` are looks a user can put on any model: each validates and
-//! renders on every shared model, and the runtime skips what a preset does not use.
+//! renders on every test model, and the runtime skips what a preset does not use.
 
 mod common;
 
@@ -9,10 +9,7 @@ use inkgraph::scene::load_model;
 use inkgraph::scene::procedural::default_scene;
 
 #[test]
-fn every_preset_renders_on_every_shared_model() {
-    let Some(assets) = common::shared_assets() else {
-        return;
-    };
+fn every_preset_renders_on_every_model() {
     let graphs: Vec<_> = common::preset_files()
         .iter()
         .map(|p| {
@@ -24,18 +21,9 @@ fn every_preset_renders_on_every_shared_model() {
         .collect();
     assert!(graphs.len() >= 8, "the seven figure presets and basic.ron");
     let mut renderer = common::renderer(default_scene());
-    for name in [
-        "Fox.glb",
-        "BoxTextured/BoxTextured.gltf",
-        "SimpleSparseAccessor.gltf",
-        "TriangleWithoutIndices.gltf",
-        "spot/spot_triangulated.obj",
-        "spot/spot_control_mesh.obj",
-        "stanford-bunny.obj",
-        "teapot.obj",
-        "spider/spider.obj",
-    ] {
-        renderer.set_model(load_model(&assets.join(name)).unwrap_or_else(|e| panic!("{e}")));
+    for path in common::all_models("every_preset_renders_on_every_model") {
+        let name = path.display();
+        renderer.set_model(load_model(&path).unwrap_or_else(|e| panic!("{e}")));
         for (path, graph) in &graphs {
             let frame = renderer
                 .render(graph, 48, 48)

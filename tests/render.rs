@@ -30,6 +30,7 @@ fn predicted_centre(mode: CameraMode, size: u32, offset_x_radii: f32) -> (f32, f
         rotate_deg: Vec3::ZERO,
         fov_y_deg: 40.0,
         aspect: 1.0,
+        ..Default::default()
     };
     let camera = frame(&model.bounds, &setup, &model.cameras).expect("camera");
     let right = camera.view.inverse().x_axis.truncate();

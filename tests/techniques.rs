@@ -754,8 +754,8 @@ fn at_full_opacity_the_background_is_the_paper_image() {
     assert!(background > 1000, "{background} background px compared");
 
     // The project's reference paper: a palette PNG, converted to luminance.
-    if let Some(assets) = common::shared_assets() {
-        let path = assets.join("textures/HR_SketchPaper.png");
+    {
+        let path = common::assets().join("textures/HR_SketchPaper.png");
         let decoded = image::open(&path).expect("decode").to_rgba8();
         let luminance = inkgraph::runtime::linear_luminance(&decoded);
         let params = format!("\"texture\": \"{}\"", path.display());

@@ -11,7 +11,7 @@ use crate::runtime::{
     color_targets, size_vec, uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext,
     PipelineKey, RuntimeError,
 };
-use crate::scene::{frame, key_light, CameraMode, CameraSetup, Model};
+use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, Model};
 
 /// The `scene` kind.
 pub struct Scene;
@@ -45,14 +45,19 @@ static SPEC: NodeSpec = NodeSpec {
         },
         ParamSpec { name: "fov", ty: ParamType::float(40.0, 5.0, 120.0), doc: "vertical field of view (degrees) of the perspective camera" },
         ParamSpec {
+            name: "framing",
+            ty: ParamType::Choice { default: "fit", options: &["fit", "sphere"] },
+            doc: "fit: the model's box as projected in this view fills the frame (stills); sphere: its bounding sphere does, the same size as the model turns (turntables)",
+        },
+        ParamSpec {
             name: "translate",
             ty: ParamType::Vec3 { default: [0.0, 0.0, 0.0], min: -10.0, max: 10.0 },
-            doc: "model offset along the camera's right, up and back axes, in model radii",
+            doc: "model offset along the camera's right, up and back axes, in model radii; near/far follow the model",
         },
         ParamSpec {
             name: "light",
             ty: ParamType::Choice { default: "auto", options: &["auto", "custom"] },
-            doc: "auto: the file's directional light, else a fixed key light; custom: light_direction and light_color",
+            doc: "auto: the file's directional light, else a key light 35° up-left of the view axis that turns with the camera; custom: light_direction and light_color",
         },
         ParamSpec {
             name: "light_direction",
@@ -243,23 +248,21 @@ fn frame_uniforms(
     height: u32,
 ) -> Result<FrameUniforms, RuntimeError> {
     let mode: CameraMode = p.choice("camera").parse()?;
+    let framing: Framing = p.choice("framing").parse()?;
+    let [tx, ty, tz] = p.vec3("translate");
     let setup = CameraSetup {
         mode,
         rotate_deg: Vec3::from(p.vec3("rotate")),
         fov_y_deg: p.f32("fov"),
         aspect: width as f32 / height as f32,
+        framing,
+        translate: Vec3::new(tx, ty, tz),
     };
+    // The camera places the offset model too (in radii along its axes), so near/far
+    // follow it.
     let camera = frame(&model.bounds, &setup, &model.cameras)?;
     let radius = model.bounds.radius().max(f32::MIN_POSITIVE);
-
-    // Translation along the camera's axes, in model radii (rows of the view rotation).
-    let [tx, ty, tz] = p.vec3("translate");
-    let inverse_view = camera.view.inverse();
-    let offset_world = (inverse_view.x_axis.truncate() * tx
-        + inverse_view.y_axis.truncate() * ty
-        + inverse_view.z_axis.truncate() * tz)
-        * radius;
-    let world_from_model = Mat4::from_translation(offset_world) * camera.model;
+    let world_from_model = camera.model;
 
     let (to_light, light_color) = match p.choice("light") {
         "custom" => {
@@ -273,7 +276,7 @@ fn frame_uniforms(
             (d.normalize(), Vec3::from(p.vec3("light_color")))
         }
         _ => {
-            let light = key_light(model);
+            let light = key_light(model, camera.view);
             (-light.direction.normalize_or(Vec3::NEG_Y), light.color)
         }
     };

@@ -3,11 +3,14 @@
 //!
 //! Pure `glam`, wgpu conventions: right-handed world and view space (the camera
 //! looks along -Z, +Y up), clip depth in [0, 1] (`Mat4::perspective_rh` /
-//! `Mat4::orthographic_rh`). The framing is scale- and offset-invariant: the
-//! bounding sphere (centre and half-diagonal of the bounds) always covers the
-//! same fraction [`FRAME_FILL`] of the image, and near/far hug the sphere, so a
-//! model of radius 1e-3 or 1e4 renders identically and depth precision is spent
-//! on the model only.
+//! `Mat4::orthographic_rh`). The framing is scale- and offset-invariant, in either
+//! of two [`Framing`]s: `fit` makes the projection of the bounds' eight corners in
+//! this view span [`FRAME_FILL`] of the image (tight, so a long or flat model is not
+//! a speck: the default for stills), `sphere` makes the bounding sphere (centre and
+//! half-diagonal) span it, which does not change as the model turns (turntables).
+//! Near/far hug the model where [`CameraSetup::translate`] puts it, so a model of
+//! radius 1e-3 or 1e4 renders identically, moving it toward or away from the camera
+//! never clips it, and depth precision is spent on the model only.
 
 use std::fmt;
 use std::str::FromStr;
@@ -28,6 +31,54 @@ pub const DEPTH_MARGIN: f32 = 0.01;
 /// Smallest near/far ratio used when a camera is inside (or very close to) the
 /// bounding sphere: near = far × this.
 pub const MIN_NEAR_FAR_RATIO: f32 = 1e-5;
+
+/// What the default cameras fit into [`FRAME_FILL`] of the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Framing {
+    /// The projected bounds in this view: the eight corners of the model's box, turned
+    /// by [`CameraSetup::rotate_deg`], span [`FRAME_FILL`] of the image on the axis
+    /// that limits. The bounding sphere of a long or spread-out model is loose (the
+    /// Fox covered half the area other viewers give it), so stills fit the box.
+    #[default]
+    Fit,
+    /// The bounding sphere: the same size whatever the rotation, so a turntable does
+    /// not pump in and out.
+    Sphere,
+}
+
+impl Framing {
+    /// All framings, in the order they are listed to users.
+    pub const ALL: [Framing; 2] = [Framing::Fit, Framing::Sphere];
+
+    /// The parameter name: "fit" or "sphere".
+    pub fn name(self) -> &'static str {
+        match self {
+            Framing::Fit => "fit",
+            Framing::Sphere => "sphere",
+        }
+    }
+}
+
+impl fmt::Display for Framing {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Framing {
+    type Err = ModelError;
+
+    /// Parses "fit" or "sphere" (case-insensitive).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "fit" => Ok(Framing::Fit),
+            "sphere" => Ok(Framing::Sphere),
+            _ => Err(ModelError::InvalidCamera(format!(
+                "unknown framing '{s}'; expected fit or sphere"
+            ))),
+        }
+    }
+}
 
 /// How the camera is placed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -104,16 +155,24 @@ pub struct CameraSetup {
     pub fov_y_deg: f32,
     /// Output image width / height (> 0).
     pub aspect: f32,
+    /// What the default modes fit in the image (ignored by [`CameraMode::File`]).
+    pub framing: Framing,
+    /// Offset of the model along the camera's right, up and back axes, in model radii
+    /// (the bounds' half-diagonal), applied after the framing: x/y move it on screen,
+    /// z toward (+) or away from (−) the camera. Near/far follow it.
+    pub translate: Vec3,
 }
 
 impl Default for CameraSetup {
-    /// Isometric, no rotation, 40° field of view, square image.
+    /// Isometric, fit framing, no rotation or offset, 40° field of view, square image.
     fn default() -> Self {
         CameraSetup {
             mode: CameraMode::Isometric,
             rotate_deg: Vec3::ZERO,
             fov_y_deg: 40.0,
             aspect: 1.0,
+            framing: Framing::Fit,
+            translate: Vec3::ZERO,
         }
     }
 }
@@ -126,7 +185,8 @@ pub struct CameraMatrices {
     pub view: Mat4,
     /// View → clip space, depth in [0, 1].
     pub proj: Mat4,
-    /// The Euler rotation of [`CameraSetup::rotate_deg`] about the bounds centre.
+    /// Model → world: the Euler rotation of [`CameraSetup::rotate_deg`] about the
+    /// bounds centre, then the offset of [`CameraSetup::translate`].
     pub model: Mat4,
     /// Near plane distance (> 0).
     pub near: f32,
@@ -216,33 +276,77 @@ fn check_setup(setup: &CameraSetup) -> Result<(), ModelError> {
             setup.rotate_deg
         )));
     }
+    if !setup.translate.is_finite() {
+        return Err(ModelError::InvalidCamera(format!(
+            "the model offset must be finite, got {}",
+            setup.translate
+        )));
+    }
     Ok(())
 }
 
 /// Near and far planes hugging a sphere whose centre is at view depth `depth`.
 fn fit_depth(depth: f32, radius: f32) -> (f32, f32) {
-    let pad = radius * (1.0 + DEPTH_MARGIN);
-    let far = if depth + pad > 0.0 {
-        depth + pad
+    fit_depth_range(depth - radius, depth + radius, radius)
+}
+
+/// Near and far planes around the view depths `[nearest, farthest]` of the model,
+/// padded by [`DEPTH_MARGIN`] × `radius`. A model partly behind the camera keeps a
+/// positive near (far × [`MIN_NEAR_FAR_RATIO`]); one wholly behind it gets a small
+/// valid range in front (nothing is visible then anyway).
+fn fit_depth_range(nearest: f32, farthest: f32, radius: f32) -> (f32, f32) {
+    let pad = radius * DEPTH_MARGIN;
+    let far = if farthest + pad > 0.0 {
+        farthest + pad
     } else {
-        2.0 * pad
+        2.0 * (radius + pad)
     };
-    let near = (depth - pad).max(far * MIN_NEAR_FAR_RATIO);
+    let near = (nearest - pad).max(far * MIN_NEAR_FAR_RATIO);
     (near, far)
+}
+
+/// The model's box corners, turned by `model`, in the view basis `(right, up, back)`
+/// relative to the (turned) centre: `x`, `y` on screen, `z` toward the camera.
+fn corners_in_view(bounds: &Aabb, model: Mat4, view: Mat4) -> [Vec3; 8] {
+    let center = bounds.center();
+    let (lo, hi) = (bounds.min, bounds.max);
+    std::array::from_fn(|i| {
+        let corner = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        view.transform_vector3(model.transform_point3(corner) - center)
+    })
+}
+
+/// The largest half-extent the `fit` framing must show, on the image's limiting axis
+/// (in units of the vertical half-extent), or `radius` for `sphere`; never below a
+/// millionth of the radius, so a model seen exactly edge-on (a flat quad from the
+/// side) still gets a finite frame.
+fn ortho_half_height(framing: Framing, corners: &[Vec3; 8], radius: f32, aspect: f32) -> f32 {
+    match framing {
+        Framing::Sphere => radius * (1.0f32).max(1.0 / aspect),
+        Framing::Fit => corners
+            .iter()
+            .map(|c| c.y.abs().max(c.x.abs() / aspect))
+            .fold(radius * 1e-6, f32::max),
+    }
 }
 
 /// Frames `bounds` (the model's recentred bounds) as `setup` asks.
 ///
 /// Default modes look at the bounds centre from [`isometric_direction`] (iso,
-/// perspective) or from +Z (ortho), with the bounding sphere covering
-/// [`FRAME_FILL`] of the image on its shorter axis and near/far fitted to the
-/// sphere (plus [`DEPTH_MARGIN`]). `File` uses `file_cameras[0]`: its pose (scale
+/// perspective) or from +Z (ortho), with the turned box's projection ([`Framing::Fit`])
+/// or the bounding sphere ([`Framing::Sphere`]) covering [`FRAME_FILL`] of the image on
+/// the limiting axis, and near/far fitted to the box or the sphere (plus
+/// [`DEPTH_MARGIN`]) where [`CameraSetup::translate`] moved it. `File` uses `file_cameras[0]`: its pose (scale
 /// removed) and field of view / `ymag`, with the *image's* aspect (so nothing is
 /// stretched: `xmag` becomes `ymag * aspect`), the file's near/far where it has
 /// valid ones and fitted ones otherwise (glTF's infinite `zfar`).
 ///
 /// Errors: non-finite or non-positive aspect, field of view outside (0°, 180°),
-/// non-finite rotation or bounds, `File` without a camera, an invalid file camera.
+/// non-finite rotation, offset or bounds, `File` without a camera, an invalid file camera.
 pub fn frame(
     bounds: &Aabb,
     setup: &CameraSetup,
@@ -270,8 +374,17 @@ pub fn frame(
         r.y.to_radians(),
         r.z.to_radians(),
     );
-    let model = Mat4::from_translation(center) * rotation * Mat4::from_translation(-center);
+    let turn = Mat4::from_translation(center) * rotation * Mat4::from_translation(-center);
     let aspect = setup.aspect;
+    // The offset along the view axes, in radii; the camera basis is fixed per mode, so
+    // it is known before the camera is placed.
+    let offset = |view: Mat4| -> Mat4 {
+        let inverse = view.inverse();
+        let t = setup.translate * radius;
+        Mat4::from_translation(
+            inverse.x_axis.xyz() * t.x + inverse.y_axis.xyz() * t.y + inverse.z_axis.xyz() * t.z,
+        )
+    };
 
     let matrices = match setup.mode {
         CameraMode::Isometric | CameraMode::Orthographic => {
@@ -280,25 +393,63 @@ pub fn frame(
             } else {
                 Vec3::Z
             };
+            // Orthographic: moving along the view axis changes nothing on screen, so
+            // the eye moves with the model (by translate.z) and the depth range stays
+            // on it, however far it is moved.
             let distance = 2.0 * radius;
-            let eye = center + dir * distance;
-            let view = Mat4::look_at_rh(eye, center, Vec3::Y);
-            let half_h = radius / FRAME_FILL * (1.0f32).max(1.0 / aspect);
+            let axis_view = Mat4::look_at_rh(center + dir, center, Vec3::Y);
+            let model = offset(axis_view) * turn;
+            let eye = center + dir * (distance + setup.translate.z * radius);
+            let view = Mat4::look_at_rh(eye, eye - dir, Vec3::Y);
+            let corners = corners_in_view(bounds, turn, axis_view);
+            let half_h = ortho_half_height(setup.framing, &corners, radius, aspect) / FRAME_FILL;
             let half_w = half_h * aspect;
-            let (near, far) = fit_depth(distance, radius);
+            let (near, far) = match setup.framing {
+                Framing::Sphere => fit_depth(distance, radius),
+                Framing::Fit => {
+                    let (lo, hi) = z_range(&corners);
+                    fit_depth_range(distance - hi, distance - lo, radius)
+                }
+            };
             Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
         }
         CameraMode::Perspective => {
             let fov = setup.fov_y_deg.to_radians();
             let tan_y = (fov * 0.5).tan();
-            let tan_limit = tan_y.min(tan_y * aspect);
-            // The silhouette of a sphere at distance D has angular radius asin(r/D);
-            // it spans FRAME_FILL of the half-extent when tan(asin(r/D)) = FILL·tan.
-            let angular_radius = (FRAME_FILL * tan_limit).atan();
-            let distance = radius / angular_radius.sin();
+            let tan_x = tan_y * aspect;
+            let axis_view = Mat4::look_at_rh(center + isometric_direction(), center, Vec3::Y);
+            let corners = corners_in_view(bounds, turn, axis_view);
+            let distance = match setup.framing {
+                Framing::Sphere => {
+                    // The silhouette of a sphere at distance D has angular radius
+                    // asin(r/D); it spans FRAME_FILL of the half-extent when
+                    // tan(asin(r/D)) = FILL·tan.
+                    let angular_radius = (FRAME_FILL * tan_y.min(tan_x)).atan();
+                    radius / angular_radius.sin()
+                }
+                // A corner at (x, y, z) seen from distance D projects to x / (D − z):
+                // inside FRAME_FILL of the half-extents when D ≥ z + |x| / (FILL·tan_x)
+                // (and the same for y). The nearest such D fits every corner; it stays
+                // a tenth of a radius in front of the nearest one.
+                Framing::Fit => corners.iter().fold(0.0f32, |d, c| {
+                    let need = (c.x.abs() / (FRAME_FILL * tan_x))
+                        .max(c.y.abs() / (FRAME_FILL * tan_y))
+                        .max(0.1 * radius);
+                    d.max(c.z + need)
+                }),
+            };
             let eye = center + isometric_direction() * distance;
             let view = Mat4::look_at_rh(eye, center, Vec3::Y);
-            let (near, far) = fit_depth(distance, radius);
+            let model = offset(view) * turn;
+            // Perspective: the camera stays and the model moves, so its depths do.
+            let depth = distance - setup.translate.z * radius;
+            let (near, far) = match setup.framing {
+                Framing::Sphere => fit_depth(depth, radius),
+                Framing::Fit => {
+                    let (lo, hi) = z_range(&corners);
+                    fit_depth_range(depth - hi, depth - lo, radius)
+                }
+            };
             Pose { view, eye, model }.perspective(fov, aspect, near, far)
         }
         CameraMode::File => {
@@ -311,8 +462,9 @@ pub fn frame(
             }
             let rot = rot.normalize();
             let view = Mat4::from_rotation_translation(rot, eye).inverse();
+            let model = offset(view) * turn;
             let forward = rot * Vec3::NEG_Z;
-            let depth = forward.dot(center - eye);
+            let depth = forward.dot(model.transform_point3(center) - eye);
             let (fit_near, fit_far) = fit_depth(depth, radius);
             match cam.projection {
                 FileProjection::Perspective {
@@ -360,6 +512,13 @@ pub fn frame(
         }
     };
     Ok(matrices)
+}
+
+/// The smallest and largest `z` (toward the camera) of the corners.
+fn z_range(corners: &[Vec3; 8]) -> (f32, f32) {
+    corners.iter().fold((f32::MAX, f32::MIN), |(lo, hi), c| {
+        (lo.min(c.z), hi.max(c.z))
+    })
 }
 
 #[cfg(test)]

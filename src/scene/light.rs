@@ -1,37 +1,44 @@
 //! Which directional light shades the scene: [`key_light`], and how a file's
 //! physical light intensity becomes a shading colour ([`intensity_from_lux`]).
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 use super::model::{DirectionalLight, Model};
 
-/// Where the default key light comes *from*: upper left, in front (+Z is toward
-/// the front-view camera, +Y up, -X left). `(-1, 2, 1)` normalized: about 54.7°
-/// above the horizon. Seen by the isometric camera (from +X+Y+Z) the three visible
-/// faces of a cube get three distinct light levels (top bright, front mid, right
-/// side in shadow), which is what cel shading needs to read well.
-pub const DEFAULT_KEY_LIGHT_FROM: Vec3 = Vec3::new(-1.0, 2.0, 1.0);
+/// Where the default key light comes *from*, in view space (+X right, +Y up, +Z toward
+/// the viewer): upper left, in front, `(-0.45, 0.55, 1)` normalized, about 35° off the
+/// view axis (Blender's and three.js's default views light about that way). The light
+/// turns with the camera, so every view and every model gets the same first look: the
+/// faces toward the viewer lit, the lower right in half-light. A world-fixed light was
+/// ~62° off the isometric axis and left 57% of the Fox's pixels without direct light.
+pub const DEFAULT_KEY_LIGHT_FROM_VIEW: Vec3 = Vec3::new(-0.45, 0.55, 1.0);
 
 /// Colour of the default key light: white, intensity 1.
 pub const DEFAULT_KEY_LIGHT_COLOR: Vec3 = Vec3::ONE;
 
-/// The default key light used when a file has no directional light.
-pub fn default_key_light() -> DirectionalLight {
+/// The default key light used when a file has no directional light, in world space for
+/// the camera `view_from_world` (only its rotation matters).
+pub fn default_key_light(view_from_world: Mat4) -> DirectionalLight {
+    let from = view_from_world
+        .inverse()
+        .transform_vector3(DEFAULT_KEY_LIGHT_FROM_VIEW)
+        .normalize_or(DEFAULT_KEY_LIGHT_FROM_VIEW.normalize());
     DirectionalLight {
-        direction: -DEFAULT_KEY_LIGHT_FROM.normalize(),
+        direction: -from,
         color: DEFAULT_KEY_LIGHT_COLOR,
     }
 }
 
 /// The light that shades the model: the file's first directional light
-/// (KHR_lights_punctual), else [`default_key_light`].
-pub fn key_light(model: &Model) -> DirectionalLight {
+/// (KHR_lights_punctual), fixed in the scene as the file placed it, else
+/// [`default_key_light`] for the camera `view_from_world`.
+pub fn key_light(model: &Model, view_from_world: Mat4) -> DirectionalLight {
     model
         .lights
         .iter()
         .copied()
         .find(|l| l.direction.is_finite() && l.color.is_finite() && l.direction.length() > 0.5)
-        .unwrap_or_else(default_key_light)
+        .unwrap_or_else(|| default_key_light(view_from_world))
 }
 
 /// Maps a KHR_lights_punctual directional intensity (lux, lm/m²) to the
@@ -76,10 +83,21 @@ mod tests {
     }
 
     #[test]
-    fn default_key_light_comes_from_upper_left_front() {
-        let l = default_key_light();
-        assert!((l.direction.length() - 1.0).abs() < 1e-6);
-        // Travels down, to the right, toward the back.
-        assert!(l.direction.y < 0.0 && l.direction.x > 0.0 && l.direction.z < 0.0);
+    fn default_key_light_is_35_degrees_off_the_view_axis_from_the_upper_left() {
+        let iso = Mat4::look_at_rh(Vec3::ONE, Vec3::ZERO, Vec3::Y);
+        for view in [Mat4::IDENTITY, iso] {
+            let l = default_key_light(view);
+            assert!((l.direction.length() - 1.0).abs() < 1e-6);
+            // In view space it comes from the upper left, toward the viewer.
+            let from = view.transform_vector3(-l.direction);
+            assert!(from.x < 0.0 && from.y > 0.0 && from.z > 0.0, "{from}");
+            let off_axis = from.z.acos().to_degrees();
+            assert!((30.0..=45.0).contains(&off_axis), "{off_axis}°");
+        }
+        // Camera-relative: the isometric camera's light is not the front camera's.
+        let world_iso = -default_key_light(iso).direction;
+        let to_camera = Vec3::ONE.normalize();
+        let off_axis = world_iso.dot(to_camera).acos().to_degrees();
+        assert!((30.0..=45.0).contains(&off_axis), "{off_axis}°");
     }
 }

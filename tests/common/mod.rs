@@ -46,16 +46,54 @@ pub fn preset_files() -> Vec<PathBuf> {
     files
 }
 
-/// `../shared/assets`, or `None` (after printing the skip line) when it is absent, as in
-/// a user's fresh clone.
-pub fn shared_assets() -> Option<PathBuf> {
+/// The models shipped in the repository (`assets/`, see its LICENSES.md): always there.
+pub fn assets() -> PathBuf {
+    root().join("assets")
+}
+
+/// The models every "each model" test walks: all of `assets/`, relative to it.
+pub const SHIPPED_MODELS: [&str; 9] = [
+    "Fox.glb",
+    "BoxTextured/BoxTextured.gltf",
+    "SimpleSparseAccessor.gltf",
+    "TriangleWithoutIndices.gltf",
+    "spot/spot_triangulated.obj",
+    "spot/spot_quadrangulated.obj",
+    "spot/spot_control_mesh.obj",
+    "teapot.obj",
+    "spider/spider.obj",
+];
+
+/// `../shared/assets` (the larger set beside the repository: the Stanford bunny), or
+/// `None` when it is absent, as in a user's fresh clone. A skip must not look like a
+/// pass, so the line naming `what` was not checked goes to the real stderr, which
+/// libtest does not capture: plain `cargo test` shows it. With
+/// `INKGRAPH_REQUIRE_SHARED=1` (set in CI) a missing folder fails the test instead.
+pub fn shared_assets(what: &str) -> Option<PathBuf> {
     let dir = root().join("../shared/assets");
     if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: ../shared not present");
-        None
+        return Some(dir);
     }
+    assert!(
+        std::env::var_os("INKGRAPH_REQUIRE_SHARED").is_none(),
+        "{what} needs ../shared/assets, which is absent (INKGRAPH_REQUIRE_SHARED is set)"
+    );
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "SKIPPED (not checked): {what}: ../shared/assets is absent"
+    );
+    None
+}
+
+/// The shipped models, then the shared-only bunny where `../shared` is present (`what`
+/// names the test for the skip line), as absolute paths.
+pub fn all_models(what: &str) -> Vec<PathBuf> {
+    let mut models: Vec<PathBuf> = SHIPPED_MODELS.iter().map(|m| assets().join(m)).collect();
+    if let Some(shared) = shared_assets(&format!("{what} on stanford-bunny.obj")) {
+        models.push(shared.join("stanford-bunny.obj"));
+    }
+    models
 }
 
 /// A graph with the scene wired straight to the output socket `output` (e.g. `mask`).

@@ -443,7 +443,7 @@ fn gltf_light_and_camera_are_read_in_the_recentred_frame() {
         "{}",
         l.color
     );
-    assert_eq!(crate::scene::key_light(&m), l);
+    assert_eq!(crate::scene::key_light(&m, glam::Mat4::IDENTITY), l);
     assert_eq!(m.cameras.len(), 1);
     let cam_pos = m.cameras[0].world_from_camera.w_axis.truncate().as_dvec3() + m.origin;
     assert!(
@@ -465,11 +465,8 @@ fn gltf_light_and_camera_are_read_in_the_recentred_frame() {
 
 #[test]
 fn real_glb_loads_from_bytes_too() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/Fox.glb");
-    let Ok(bytes) = std::fs::read(&path) else {
-        println!("skipped: ../shared not present");
-        return;
-    };
+    let path = super::assets_dir().join("Fox.glb");
+    let bytes = std::fs::read(&path).expect("assets/Fox.glb");
     let from_bytes = load_model_from_bytes(&bytes, "Fox.glb").unwrap();
     let from_path = load_model(&path).unwrap();
     assert_eq!(from_bytes.vertices, from_path.vertices);
@@ -484,11 +481,7 @@ fn real_glb_loads_from_bytes_too() {
 
 #[test]
 fn randomly_corrupted_real_files_never_panic() {
-    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets");
-    if !shared.is_dir() {
-        println!("skipped: ../shared not present");
-        return;
-    }
+    let shared = super::assets_dir();
     // Deterministic xorshift, so a failure is reproducible.
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let mut next = move || {

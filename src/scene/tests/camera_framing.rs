@@ -1,9 +1,10 @@
 //! The default cameras frame any model the same way, whatever its scale or offset,
-//! with near/far hugging its bounding sphere.
+//! with near/far hugging it: `sphere` framing fits the bounding sphere, `fit` the box
+//! as projected in the view, and near/far follow a model moved along the view axis.
 
 use crate::scene::camera::{isometric_direction, FRAME_FILL};
 use crate::scene::procedural::{uv_sphere, SceneBuilder};
-use crate::scene::{frame, Aabb, CameraMatrices, CameraMode, CameraSetup, Model};
+use crate::scene::{frame, Aabb, CameraMatrices, CameraMode, CameraSetup, Framing, Model};
 use glam::{DMat4, DVec3, Vec3, Vec4Swizzles};
 
 /// NDC (x, y) extents of the bounding sphere's six axis-extreme points.
@@ -97,6 +98,8 @@ fn spheres_of_any_scale_and_offset_have_the_same_screen_footprint() {
                     aspect,
                     rotate_deg: rotate,
                     fov_y_deg: 45.0,
+                    framing: Framing::Sphere,
+                    ..Default::default()
                 };
                 let reference = footprint(
                     &models[1].1.bounds,
@@ -126,6 +129,7 @@ fn orthographic_silhouette_fills_the_frame_fraction_on_the_short_axis() {
     for (aspect, vertical) in [(1.0, true), (2.0, true), (0.5, false)] {
         let setup = CameraSetup {
             aspect,
+            framing: Framing::Sphere,
             ..Default::default()
         };
         let cam = frame(&m.bounds, &setup, &[]).unwrap();
@@ -148,6 +152,7 @@ fn perspective_silhouette_fills_the_frame_fraction() {
     let setup = CameraSetup {
         mode: CameraMode::Perspective,
         fov_y_deg: 50.0,
+        framing: Framing::Sphere,
         ..Default::default()
     };
     let cam = frame(&m.bounds, &setup, &[]).unwrap();
@@ -205,4 +210,149 @@ fn iso_looks_along_minus_one_one_one_and_ortho_along_minus_z() {
     // Up stays up on screen.
     let up = iso.view.transform_vector3(Vec3::Y);
     assert!(up.y > 0.0 && up.x.abs() < 1e-6);
+}
+
+/// NDC (x, y) extents and clip-depth range of the turned, moved box's eight corners.
+fn box_footprint(bounds: &Aabb, cam: &CameraMatrices) -> ([f32; 4], [f32; 2]) {
+    let m = cam.clip_from_model();
+    let (lo, hi) = (bounds.min, bounds.max);
+    let mut e = [f32::MAX, f32::MIN, f32::MAX, f32::MIN];
+    let mut z = [f32::MAX, f32::MIN];
+    for i in 0..8 {
+        let corner = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        let clip = m * corner.extend(1.0);
+        let ndc = clip.xyz() / clip.w;
+        e = [
+            e[0].min(ndc.x),
+            e[1].max(ndc.x),
+            e[2].min(ndc.y),
+            e[3].max(ndc.y),
+        ];
+        z = [z[0].min(ndc.z), z[1].max(ndc.z)];
+    }
+    (e, z)
+}
+
+/// A box `w` × `h` × `d` centred at `at`, as a model.
+fn box_model(size: Vec3, at: DVec3) -> Model {
+    let unit = crate::scene::procedural::cube(1.0);
+    SceneBuilder::new("box")
+        .add(
+            &unit,
+            DMat4::from_translation(at) * DMat4::from_scale(size.as_dvec3() * 0.5),
+        )
+        .build()
+}
+
+#[test]
+fn fit_framing_spans_the_frame_fraction_on_the_limiting_axis_at_any_scale() {
+    // A tall model (a 1 × 6 × 1 post), a flat one and a cube, at three scales and far
+    // from the origin: the projected box reaches FRAME_FILL on one axis, stays inside
+    // on the other, and the numbers do not depend on the scale or the offset.
+    for shape in [
+        Vec3::new(1.0, 6.0, 1.0),
+        Vec3::new(8.0, 0.5, 3.0),
+        Vec3::ONE,
+    ] {
+        for mode in [
+            CameraMode::Isometric,
+            CameraMode::Orthographic,
+            CameraMode::Perspective,
+        ] {
+            for aspect in [1.0, 1.6, 0.5] {
+                for rotate in [Vec3::ZERO, Vec3::new(20.0, -35.0, 10.0)] {
+                    let setup = CameraSetup {
+                        mode,
+                        aspect,
+                        rotate_deg: rotate,
+                        ..Default::default()
+                    };
+                    let what = format!("{shape} {mode} aspect {aspect} rotate {rotate}");
+                    let unit = box_model(shape, DVec3::ZERO);
+                    let (reference, _) =
+                        box_footprint(&unit.bounds, &frame(&unit.bounds, &setup, &[]).unwrap());
+                    let reach = reference.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+                    assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {reference:?}");
+                    for (scale, at) in [(1e-3, DVec3::ZERO), (1e4, DVec3::splat(-3e4))] {
+                        let m = box_model(shape * scale, at);
+                        let cam = frame(&m.bounds, &setup, &[]).unwrap();
+                        let (f, z) = box_footprint(&m.bounds, &cam);
+                        for k in 0..4 {
+                            assert!((f[k] - reference[k]).abs() < 2e-3, "{what} ×{scale}: {f:?}");
+                        }
+                        assert!(z[0] >= 0.0 && z[1] <= 1.0, "{what} ×{scale}: depth {z:?}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn fit_framing_shows_a_tall_model_bigger_than_sphere_framing() {
+    // Seen from the isometric direction the post's box is shorter on screen than its
+    // bounding sphere (half-diagonal 3.08 vs 2.86 projected): sphere framing leaves
+    // a margin, fit makes the height span exactly FRAME_FILL of the image.
+    let post = box_model(Vec3::new(1.0, 6.0, 1.0), DVec3::ZERO);
+    let setup = CameraSetup::default();
+    let (fit, _) = box_footprint(&post.bounds, &frame(&post.bounds, &setup, &[]).unwrap());
+    let sphere = CameraSetup {
+        framing: Framing::Sphere,
+        ..setup
+    };
+    let (loose, _) = box_footprint(&post.bounds, &frame(&post.bounds, &sphere, &[]).unwrap());
+    let area = |e: [f32; 4]| (e[1] - e[0]) * (e[3] - e[2]);
+    assert!(
+        area(fit) > 1.15 * area(loose),
+        "fit {fit:?} sphere {loose:?}"
+    );
+    assert!((fit[3] - FRAME_FILL).abs() < 1e-3, "{fit:?}");
+    assert!(loose[3] < FRAME_FILL - 0.05, "{loose:?}");
+}
+
+#[test]
+fn near_and_far_follow_a_model_moved_along_the_view_axis() {
+    let m = box_model(Vec3::new(2.0, 1.0, 3.0), DVec3::ZERO);
+    for mode in [
+        CameraMode::Isometric,
+        CameraMode::Orthographic,
+        CameraMode::Perspective,
+    ] {
+        for framing in Framing::ALL {
+            let still = CameraSetup {
+                mode,
+                framing,
+                ..Default::default()
+            };
+            let (base, _) = box_footprint(&m.bounds, &frame(&m.bounds, &still, &[]).unwrap());
+            for tz in [-10.0, -3.0, -0.5, 0.5, 1.0] {
+                let setup = CameraSetup {
+                    translate: Vec3::new(0.0, 0.0, tz),
+                    ..still
+                };
+                let what = format!("{mode} {framing} translate z {tz}");
+                let cam = frame(&m.bounds, &setup, &[]).unwrap();
+                let (f, z) = box_footprint(&m.bounds, &cam);
+                assert!(z[0] >= 0.0 && z[1] <= 1.0, "{what}: clip depth {z:?}");
+                assert!(cam.near > 0.0 && cam.far > cam.near, "{what}");
+                if cam.orthographic {
+                    // Orthographic: moving along the view axis changes nothing on screen.
+                    for k in 0..4 {
+                        assert!((f[k] - base[k]).abs() < 1e-4, "{what}: {f:?} vs {base:?}");
+                    }
+                } else {
+                    // Perspective: nearer is bigger, farther is smaller.
+                    let (w, w0) = (f[1] - f[0], base[1] - base[0]);
+                    assert!(
+                        if tz > 0.0 { w > w0 } else { w < w0 },
+                        "{what}: {w} vs {w0}"
+                    );
+                }
+            }
+        }
+    }
 }

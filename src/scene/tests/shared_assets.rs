@@ -1,5 +1,6 @@
-//! Every shared test model loads with valid data and plausible counts.
-//! Reads `../shared/assets` (beside the crate); skipped when it is absent.
+//! Every test model loads with valid data and plausible counts: the shipped ones in
+//! `assets/`, and the Stanford bunny from `../shared/assets` (not shipped: its terms are
+//! non-commercial), which says it was skipped when that folder is absent.
 
 use std::path::{Path, PathBuf};
 
@@ -7,13 +8,7 @@ use crate::scene::{load_model, Model};
 use glam::Vec3;
 
 fn assets() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: ../shared not present");
-        None
-    }
+    Some(super::assets_dir())
 }
 
 /// The invariants documented on `Model`, checked exhaustively.
@@ -59,7 +54,10 @@ fn check_invariants(m: &Model) {
 }
 
 fn load(rel: &str) -> Option<Model> {
-    let dir = assets()?;
+    load_from(assets()?, rel)
+}
+
+fn load_from(dir: PathBuf, rel: &str) -> Option<Model> {
     let m = load_model(&dir.join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
     check_invariants(&m);
     println!(
@@ -234,7 +232,10 @@ fn spot_control_mesh_triangle_count_matches_its_fans() {
 
 #[test]
 fn stanford_bunny_loads_at_its_small_scale() {
-    let Some(m) = load("stanford-bunny.obj") else {
+    let Some(dir) = super::shared_dir("stanford_bunny_loads_at_its_small_scale") else {
+        return;
+    };
+    let Some(m) = load_from(dir, "stanford-bunny.obj") else {
         return;
     };
     assert!(
