@@ -259,6 +259,7 @@ pub fn camera(model: &Model, mode: inkgraph::scene::CameraMode) -> inkgraph::sce
         rotate_deg: glam::Vec3::ZERO,
         fov_y_deg: 40.0,
         aspect: 1.0,
+        ..Default::default()
     };
     inkgraph::scene::frame(&model.bounds, &setup, &model.cameras).expect("camera")
 }
