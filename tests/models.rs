@@ -5,7 +5,7 @@ mod common;
 
 use std::process::Command;
 
-use glam::{DMat4, DVec3};
+use glam::{DMat4, DVec3, Vec3};
 use inkgraph::runtime::Image;
 use inkgraph::scene::load_model;
 use inkgraph::scene::procedural::{default_scene, SceneBuilder};
@@ -193,8 +193,9 @@ fn the_files_directional_light_is_the_default_light() {
         let image = common::render(&light_terms_graph("\"camera\": \"ortho\""), model, 32).image;
         image.at(16, 16)[0]
     };
-    // The file's light shines straight onto the quad: n·l = 1. Without one, the fixed key
-    // light from (-1, 2, 1) gives n·l = 1/sqrt(6) = 0.408 on a +Z face.
+    // The file's light shines straight onto the quad: n·l = 1. Without one, the key light
+    // from (-0.2, 0.6, 1) in view space (the front camera's view is the world's axes)
+    // gives n·l = 1/|(-0.2, 0.6, 1)| = 0.845 on a +Z face.
     let with_file_light = centre("quad_camera_light.gltf");
     let with_key_light = centre("quad_plain.gltf");
     assert!(
@@ -202,7 +203,28 @@ fn the_files_directional_light_is_the_default_light() {
         "file light: n·l = {with_file_light}"
     );
     assert!(
-        (with_key_light - 1.0 / 6f32.sqrt()).abs() < 0.01,
+        (with_key_light - 1.0 / Vec3::new(-0.2, 0.6, 1.0).length()).abs() < 0.01,
         "key light: n·l = {with_key_light}"
     );
+}
+
+#[test]
+fn fit_framing_gives_a_long_model_the_frame_other_viewers_give_it() {
+    // The Fox is long and low: its bounding sphere is loose. Other viewers show it on
+    // 15.8% of the frame where sphere framing gave 9.1% (0.58×); fit brings the ratio
+    // between the two framings to at least 1.4 and keeps the model inside the frame.
+    let size = 96;
+    let covered = |framing: &str| {
+        let model = load_model(&common::assets().join("Fox.glb")).expect("Fox");
+        let params = format!("\"framing\": \"{framing}\"");
+        let image = common::render(&common::scene_only("mask", &params), model, size).image;
+        let (x0, y0, x1, y1) = covered_box(&image);
+        assert!(
+            x0 > 0 && y0 > 0 && x1 < size - 1 && y1 < size - 1,
+            "{framing}: touches the border"
+        );
+        covered_fraction(&image)
+    };
+    let (fit, sphere) = (covered("fit"), covered("sphere"));
+    assert!(fit > 1.4 * sphere, "fit covers {fit}, sphere {sphere}");
 }

@@ -120,3 +120,116 @@ fn the_pool_holds_at_most_half_of_a_texture_per_use_on_the_sketch_look() {
         stats.naive_texture_bytes
     );
 }
+
+/// Hue in degrees of an RGB colour, or `None` when it is too grey to have one.
+fn hue(c: [f32; 3]) -> Option<f32> {
+    let max = c[0].max(c[1]).max(c[2]);
+    let min = c[0].min(c[1]).min(c[2]);
+    let chroma = max - min;
+    if max <= 0.05 || chroma / max < 0.25 {
+        return None;
+    }
+    let h = if max == c[0] {
+        ((c[1] - c[2]) / chroma).rem_euclid(6.0)
+    } else if max == c[1] {
+        (c[2] - c[0]) / chroma + 2.0
+    } else {
+        (c[0] - c[1]) / chroma + 4.0
+    };
+    Some(h * 60.0)
+}
+
+/// What a user sees of `preset` (with `sets`) on the textured Fox: the share of covered
+/// pixels with a channel clipped at 1, the mean hue shift (degrees) from the
+/// texture's colour (the albedo, gamma-encoded like the output), and the share of
+/// covered pixels the key light does not reach.
+fn first_look(preset: &str, sets: &[(&str, &str, &str)]) -> (f32, f32, f32) {
+    let model = load_model(&common::assets().join("Fox.glb")).expect("Fox");
+    let mut renderer = common::renderer(model);
+    let mut graph =
+        load_file(&common::root().join("graphs").join(preset), registry()).expect("preset");
+    for (node, param, value) in sets {
+        graph.set_param(node, param, value).expect("set");
+    }
+    let size = 128;
+    let out = renderer.render(&graph, size, size).expect("render").image;
+    let albedo = renderer
+        .render(&common::scene_only("albedo", ""), size, size)
+        .expect("albedo")
+        .image;
+    let terms = common::graph(
+        r#"(version: 1, nodes: { "scene": (kind: "scene"), "lighting": (kind: "lighting") },
+            links: ["scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal",
+                    "scene.position -> lighting.position"], output: "lighting.terms")"#,
+    );
+    let terms = renderer.render(&terms, size, size).expect("terms").image;
+    let encode = |v: f32| {
+        if v <= 0.0031308 {
+            12.92 * v
+        } else {
+            1.055 * v.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    let (mut covered, mut clipped, mut unlit) = (0usize, 0usize, 0usize);
+    let (mut shift, mut hued) = (0.0f32, 0usize);
+    for i in 0..out.pixels.len() {
+        if albedo.pixels[i][3] < 0.5 {
+            continue;
+        }
+        covered += 1;
+        let o = out.pixels[i];
+        if o[..3].iter().any(|v| *v >= 0.999) {
+            clipped += 1;
+        }
+        if terms.pixels[i][0] <= 0.0 {
+            unlit += 1;
+        }
+        let a = albedo.pixels[i];
+        if let (Some(h0), Some(h1)) = (
+            hue([encode(a[0]), encode(a[1]), encode(a[2])]),
+            hue([o[0], o[1], o[2]]),
+        ) {
+            let d = (h1 - h0).abs();
+            shift += d.min(360.0 - d);
+            hued += 1;
+        }
+    }
+    assert!(
+        covered > 500 && hued > 100,
+        "{covered} covered, {hued} with a hue"
+    );
+    (
+        clipped as f32 / covered as f32,
+        shift / hued as f32,
+        unlit as f32 / covered as f32,
+    )
+}
+
+#[test]
+fn the_first_look_keeps_a_textured_models_colour_and_lights_what_the_camera_sees() {
+    // Blender and three.js show the Fox with no clipped pixels, its orange unchanged,
+    // and almost every visible pixel in direct light; basic and realistic should too.
+    // The lighting is the same in both, so one light measurement serves.
+    for preset in ["basic.ron", "realistic.ron"] {
+        let (clipped, shift, unlit) = first_look(preset, &[]);
+        eprintln!("{preset}: clipped {clipped:.3}, hue shift {shift:.2}°, unlit {unlit:.3}");
+        // Specular highlights may saturate (the paper wants them to): a few pixels.
+        assert!(clipped < 0.02, "{preset}: {clipped} of the pixels clip");
+        // Measured 0.3°: only the white highlights and f16 rounding move it.
+        assert!(shift < 1.0, "{preset}: hue moves by {shift}° on average");
+        assert!(
+            unlit < 0.15,
+            "{preset}: {unlit} of the pixels get no direct light"
+        );
+    }
+    // The paper's printed curve at W = 1 (2C/(1 + C)) is still there for its figures,
+    // and it is what overexposed the first look.
+    let (clipped, shift, _) = first_look(
+        "realistic.ron",
+        &[("tone", "mode", "paper"), ("tone", "white", "1")],
+    );
+    eprintln!("printed form: clipped {clipped:.3}, hue shift {shift:.2}°");
+    // Measured 25% clipped and 2.4° (the issue saw 29-43% and 8° on the yellow Duck).
+    assert!(clipped > 0.1, "the printed form clips {clipped}");
+    assert!(shift > 1.5, "the printed form moves the hue by {shift}°");
+}

@@ -5,7 +5,7 @@ mod common;
 
 use glam::{Vec3, Vec4Swizzles};
 use inkgraph::scene::procedural::default_scene;
-use inkgraph::scene::{frame, CameraMode, CameraSetup};
+use inkgraph::scene::{frame, CameraMode, CameraSetup, Framing};
 
 /// Centroid and area (pixels) of the covered part of a mask image.
 fn coverage(image: &inkgraph::runtime::Image) -> (f32, f32, f32) {
@@ -23,10 +23,16 @@ fn coverage(image: &inkgraph::runtime::Image) -> (f32, f32, f32) {
 }
 
 /// Where the camera puts the model's bounding-box centre, in pixels.
-fn predicted_centre(mode: CameraMode, size: u32, offset_x_radii: f32) -> (f32, f32) {
+fn predicted_centre(
+    mode: CameraMode,
+    framing: Framing,
+    size: u32,
+    offset_x_radii: f32,
+) -> (f32, f32) {
     let model = default_scene();
     let setup = CameraSetup {
         mode,
+        framing,
         rotate_deg: Vec3::ZERO,
         fov_y_deg: 40.0,
         aspect: 1.0,
@@ -58,7 +64,7 @@ fn the_model_is_where_the_camera_says() {
             area > 0.05 * (size * size) as f32,
             "{name}: the model covers {area} px"
         );
-        let (px, py) = predicted_centre(mode, size, 0.0);
+        let (px, py) = predicted_centre(mode, Framing::Fit, size, 0.0);
         // The mask's centroid is the silhouette's, not the box centre's: allow 15% of the image.
         let tolerance = 0.15 * size as f32;
         assert!(
@@ -72,22 +78,23 @@ fn the_model_is_where_the_camera_says() {
 fn translating_the_model_moves_it_by_the_projected_offset() {
     let size = 128;
     let base = common::render(
-        &common::scene_only("mask", "\"camera\": \"ortho\""),
+        &common::scene_only("mask", "\"camera\": \"ortho\", \"framing\": \"sphere\""),
         default_scene(),
         size,
     );
+    // Sphere framing leaves room at the sides: the moved model stays whole in the frame.
     let moved = common::render(
         &common::scene_only(
             "mask",
-            "\"camera\": \"ortho\", \"translate\": [0.25, 0.0, 0.0]",
+            "\"camera\": \"ortho\", \"framing\": \"sphere\", \"translate\": [0.25, 0.0, 0.0]",
         ),
         default_scene(),
         size,
     );
     let (x0, y0, a0) = coverage(&base.image);
     let (x1, y1, a1) = coverage(&moved.image);
-    let expected = predicted_centre(CameraMode::Orthographic, size, 0.25).0
-        - predicted_centre(CameraMode::Orthographic, size, 0.0).0;
+    let expected = predicted_centre(CameraMode::Orthographic, Framing::Sphere, size, 0.25).0
+        - predicted_centre(CameraMode::Orthographic, Framing::Sphere, size, 0.0).0;
     assert!(expected > 5.0, "the offset is visible: {expected} px");
     assert!(
         ((x1 - x0) - expected).abs() < 1.0,
@@ -150,4 +157,46 @@ fn default_look_is_shaded_and_finite() {
     let mean = lum.iter().sum::<f32>() / lum.len() as f32;
     let var = lum.iter().map(|l| (l - mean).powi(2)).sum::<f32>() / lum.len() as f32;
     assert!(var.sqrt() > 0.05, "not a flat colour (std {})", var.sqrt());
+}
+
+#[test]
+fn translating_along_the_view_axis_never_clips_the_model() {
+    // The documented range is [-10, 10] radii; near/far used to stay put, so the model
+    // was cut from about ±0.5 radii and gone by ±3.
+    let size = 64;
+    let mask = |params: &str| {
+        common::render(&common::scene_only("mask", params), default_scene(), size).image
+    };
+    for camera in ["iso", "ortho"] {
+        let base = mask(&format!("\"camera\": \"{camera}\""));
+        for z in [-10.0, -3.0, -0.5, 0.5, 3.0, 10.0] {
+            let moved = mask(&format!(
+                "\"camera\": \"{camera}\", \"translate\": [0.0, 0.0, {z}]"
+            ));
+            // Orthographic: the same picture wherever the model is along the axis.
+            let differ = (0..base.pixels.len())
+                .filter(|&i| (base.pixels[i][0] - moved.pixels[i][0]).abs() > 0.5)
+                .count();
+            assert_eq!(
+                differ, 0,
+                "{camera} translate z {z}: {differ} pixels differ"
+            );
+        }
+    }
+    // Perspective: nearer is bigger, farther smaller, never cut by the depth range.
+    let (_, _, area0) = coverage(&mask("\"camera\": \"perspective\""));
+    for (z, bigger) in [(-3.0, false), (-0.5, false), (0.5, true)] {
+        let (_, _, area) = coverage(&mask(&format!(
+            "\"camera\": \"perspective\", \"translate\": [0.0, 0.0, {z}]"
+        )));
+        assert!(
+            area > 0.05 * area0,
+            "perspective translate z {z}: covers {area} px"
+        );
+        assert_eq!(
+            area > area0,
+            bigger,
+            "perspective translate z {z}: {area} vs {area0} px"
+        );
+    }
 }

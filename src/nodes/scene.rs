@@ -57,7 +57,7 @@ static SPEC: NodeSpec = NodeSpec {
         ParamSpec {
             name: "light",
             ty: ParamType::Choice { default: "auto", options: &["auto", "custom"] },
-            doc: "auto: the file's directional light, else a key light 35° up-left of the view axis that turns with the camera; custom: light_direction and light_color",
+            doc: "auto: the file's directional light, else a key light 32° above-left of the view axis that turns with the camera; custom: light_direction and light_color",
         },
         ParamSpec {
             name: "light_direction",

@@ -8,6 +8,12 @@
 //! - `extended`: the usual extended Reinhard, C(1 + C/W²)/(1 + C) (reaches 1 at W and
 //!   keeps rising above it).
 //!
+//! The default is `extended` with W = 1.3 = 1 + the lighting's default ambient 0.3, so a
+//! fully lit surface (diffuse 1 + ambient 0.3) maps to its albedo's brightness and
+//! nothing clips. The printed form with W = 1 is 2C/(1 + C), above 1 for every C > 1:
+//! 29-43% of a yellow model's pixels clipped two channels and its hue moved by 8°. It
+//! stays selectable (`mode: "paper", white: 1.0`) to reproduce the paper's figures.
+//!
 //! The background (no coverage in the albedo's alpha) gets the `background` colour.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
@@ -27,13 +33,13 @@ static SPEC: NodeSpec = NodeSpec {
     params: &[
         ParamSpec {
             name: "mode",
-            ty: ParamType::Choice { default: "paper", options: &["paper", "extended"] },
-            doc: "paper: C(1 + W/W²)/(1 + C) as printed in the paper; extended: C(1 + C/W²)/(1 + C)",
+            ty: ParamType::Choice { default: "extended", options: &["extended", "paper"] },
+            doc: "extended: C(1 + C/W²)/(1 + C), never above 1 below W; paper: C(1 + W/W²)/(1 + C) as printed in the paper (its figures use W = 1)",
         },
         ParamSpec {
             name: "white",
-            ty: ParamType::Float { default: 1.0, min: 0.0, max: 1000.0, min_exclusive: true },
-            doc: "white point W: the base-light intensity mapped to 1.0 (W > 0)",
+            ty: ParamType::Float { default: 1.3, min: 0.0, max: 1000.0, min_exclusive: true },
+            doc: "white point W: the base-light intensity mapped to 1.0 (W > 0); 1.3 = full diffuse + the default ambient 0.3",
         },
         ParamSpec {
             name: "background",

@@ -6,12 +6,13 @@ use glam::{Mat4, Vec3};
 use super::model::{DirectionalLight, Model};
 
 /// Where the default key light comes *from*, in view space (+X right, +Y up, +Z toward
-/// the viewer): upper left, in front, `(-0.45, 0.55, 1)` normalized, about 35° off the
-/// view axis (Blender's and three.js's default views light about that way). The light
-/// turns with the camera, so every view and every model gets the same first look: the
-/// faces toward the viewer lit, the lower right in half-light. A world-fixed light was
-/// ~62° off the isometric axis and left 57% of the Fox's pixels without direct light.
-pub const DEFAULT_KEY_LIGHT_FROM_VIEW: Vec3 = Vec3::new(-0.45, 0.55, 1.0);
+/// the viewer): above and a little to the left, in front, `(-0.2, 0.6, 1)` normalized,
+/// about 32° off the view axis (viewers such as three.js light their default view about
+/// that way). The light turns with the camera, so every view and every model gets the
+/// same first look: the faces toward the viewer lit, the lower right in half-light. A
+/// world-fixed light was ~62° off the isometric axis and left 57% of the Fox's pixels
+/// without direct light (10% with this one; 35° from the upper left left 23%).
+pub const DEFAULT_KEY_LIGHT_FROM_VIEW: Vec3 = Vec3::new(-0.2, 0.6, 1.0);
 
 /// Colour of the default key light: white, intensity 1.
 pub const DEFAULT_KEY_LIGHT_COLOR: Vec3 = Vec3::ONE;
@@ -83,7 +84,7 @@ mod tests {
     }
 
     #[test]
-    fn default_key_light_is_35_degrees_off_the_view_axis_from_the_upper_left() {
+    fn default_key_light_is_30_to_45_degrees_off_the_view_axis_from_above_left() {
         let iso = Mat4::look_at_rh(Vec3::ONE, Vec3::ZERO, Vec3::Y);
         for view in [Mat4::IDENTITY, iso] {
             let l = default_key_light(view);
