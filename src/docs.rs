@@ -49,31 +49,57 @@ fn socket_table(out: &mut String, title: &str, sockets: &[crate::graph::SocketSp
 
 /// Plain-text reference of every node kind, for the terminal.
 pub fn nodes_text() -> String {
-    registry()
-        .specs()
-        .map(node_text)
+    let specs: Vec<&NodeSpec> = registry().specs().collect();
+    // One set of column widths for the whole list, so every node reads alike.
+    let name_width = specs
+        .iter()
+        .flat_map(|s| {
+            let sockets = s.inputs.iter().chain(s.outputs).map(|x| x.name.len());
+            sockets.chain(s.params.iter().map(|p| p.name.len()))
+        })
+        .max()
+        .unwrap_or(0);
+    let type_width = specs
+        .iter()
+        .flat_map(|s| s.inputs.iter().chain(s.outputs))
+        .map(|x| socket_type(x).len())
+        .max()
+        .unwrap_or(0);
+    specs
+        .iter()
+        .map(|spec| node_text(spec, name_width, type_width))
         .collect::<Vec<_>>()
         .join("\n")
 }
 
-fn node_text(spec: &NodeSpec) -> String {
+fn socket_type(s: &crate::graph::SocketSpec) -> String {
+    let optional = if s.optional { ", optional" } else { "" };
+    format!("{}{optional}", s.ty)
+}
+
+/// One node: its sockets in aligned columns (role, name, type, doc); each parameter's
+/// type and default on its line and its doc below it, under the name column, since
+/// the type descriptions are too long to share a column with the docs.
+fn node_text(spec: &NodeSpec, name_width: usize, type_width: usize) -> String {
     let mut out = format!("{}\n  {}\n", spec.kind, spec.doc);
-    for s in spec.inputs {
-        let optional = if s.optional { ", optional" } else { "" };
+    let sockets = spec.inputs.iter().map(|s| ("in", s));
+    for (role, s) in sockets.chain(spec.outputs.iter().map(|s| ("out", s))) {
         out.push_str(&format!(
-            "  in  {:<16} {}{optional}  {}\n",
-            s.name, s.ty, s.doc
+            "  {role:<5} {:<name_width$}  {:<type_width$}  {}\n",
+            s.name,
+            socket_type(s),
+            s.doc
         ));
-    }
-    for s in spec.outputs {
-        out.push_str(&format!("  out {:<16} {}  {}\n", s.name, s.ty, s.doc));
     }
     for p in spec.params {
         out.push_str(&format!(
-            "  param {:<14} {} (default {})  {}\n",
+            "  {:<5} {:<name_width$}  {} (default {})\n  {:<5} {:<name_width$}  {}\n",
+            "param",
             p.name,
             p.ty.describe(),
             p.ty.default_text(),
+            "",
+            "",
             p.doc
         ));
     }

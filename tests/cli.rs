@@ -251,3 +251,168 @@ fn an_adapter_name_that_matches_nothing_is_an_error_listing_the_adapters() {
         "{err}"
     );
 }
+
+#[test]
+fn messages_speak_of_graphs_folders_and_files_not_of_internals() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let write =
+        |name: &str, text: &str| std::fs::write(dir.path().join(name), text).expect("write");
+    // A RON value that is not a graph: "a graph", not the Rust type's name.
+    write("number.ron", "42\n");
+    write("named.ron", "Foo(version: 1)\n");
+    for file in ["number.ron", "named.ron"] {
+        let out = inkgraph(dir.path(), &["validate", file]);
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{file} validated");
+        assert!(
+            err.contains("a graph") && !err.contains("GraphDocument"),
+            "{file}: {err}"
+        );
+    }
+    // A missing graph: the OS reason once, without its code.
+    let out = inkgraph(dir.path(), &["render", "missing.ron", "-o", "x.png"]);
+    let err = stderr(&out);
+    assert!(!out.status.success());
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+    assert!(!err.contains("os error"), "{err}");
+    // A folder given as the model says it is a folder.
+    let out = inkgraph(
+        &common::root(),
+        &[
+            "render",
+            "--model",
+            "assets/spot",
+            "-o",
+            dir.path().join("x.png").to_str().expect("utf-8"),
+        ],
+    );
+    let err = stderr(&out);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("assets/spot: ") && err.contains("is a folder"),
+        "{err}"
+    );
+    assert!(!err.contains("unsupported model format"), "{err}");
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_fails_before_the_render_and_hides_temp_names() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // The folder is checked first: even a broken graph is not read before it.
+    std::fs::write(dir.path().join("broken.ron"), "(").expect("write");
+    for (args, names) in [
+        (
+            vec!["render", "broken.ron", "-o", "no/such/folder/x.png"],
+            "no/such/folder",
+        ),
+        (
+            vec!["render", "--stats-json", "nowhere/s.json", "-o", "x.png"],
+            "nowhere",
+        ),
+    ] {
+        let out = inkgraph(dir.path(), &args);
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(
+            err.contains(names) && err.contains("does not exist"),
+            "{args:?}: {err}"
+        );
+        assert!(
+            !err.contains(".tmp") && !err.contains(".inkgraph-"),
+            "{err}"
+        );
+        assert!(
+            !err.contains("syntax error"),
+            "the graph was read first: {err}"
+        );
+    }
+    assert_eq!(files_in(dir.path()), vec!["broken.ron".to_string()]);
+}
+
+#[test]
+fn model_warnings_are_printed_once() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let spider = common::assets().join("spider/spider.obj");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "render",
+            "--model",
+            spider.to_str().expect("utf-8"),
+            "--size",
+            "32x32",
+        ],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(err.matches("degenerate triangles").count(), 1, "{err}");
+}
+
+#[test]
+fn validate_lists_problems_in_file_order() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // The checker finds the unknown kind (line 5) before the bad value (line 4).
+    let text = r#"(
+    version: 1,
+    nodes: {
+        "b": (kind: "gamma", params: {"gamma": 99.0}),
+        "a": (kind: "nosuchkind"),
+        "c": (kind: "lighting", params: {"bogus": 1.0}),
+    },
+    links: ["b.color -> c.nothing"],
+    output: "c.color",
+)
+"#;
+    std::fs::write(dir.path().join("multi.ron"), text).expect("write");
+    let out = inkgraph(dir.path(), &["validate", "multi.ron"]);
+    let err = stderr(&out);
+    let lines: Vec<usize> = err
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("multi.ron:"))
+        .filter_map(|rest| rest.split(':').next()?.parse().ok())
+        .collect();
+    assert!(lines.len() >= 4, "{err}");
+    assert!(
+        lines.windows(2).all(|w| w[0] <= w[1]),
+        "lines {lines:?}:\n{err}"
+    );
+}
+
+#[test]
+fn nodes_prints_aligned_columns() {
+    let out = inkgraph(&common::root(), &["nodes"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    // Every socket and parameter line starts its name in one column, and every socket
+    // line its type in one column.
+    let mut name_columns = std::collections::BTreeSet::new();
+    let mut type_columns = std::collections::BTreeSet::new();
+    for line in text.lines() {
+        let Some(role) = ["  in ", "  out ", "  param "]
+            .iter()
+            .find(|r| line.starts_with(**r))
+        else {
+            continue;
+        };
+        let name_at = role.len() + line[role.len()..].find(|c: char| c != ' ').expect("name");
+        name_columns.insert(name_at);
+        if !role.contains("param") {
+            let after_name = name_at + line[name_at..].find(' ').expect("end of name");
+            type_columns
+                .insert(after_name + line[after_name..].find(|c: char| c != ' ').expect("type"));
+        }
+    }
+    assert_eq!(name_columns.len(), 1, "name columns {name_columns:?}");
+    assert_eq!(type_columns.len(), 1, "type columns {type_columns:?}");
+}
+
+#[test]
+fn bench_with_zero_frames_is_an_error() {
+    let out = inkgraph(&common::root(), &["bench", "--runtime", "--frames", "0"]);
+    let err = stderr(&out);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("--frames") && err.contains("at least 1"),
+        "{err}"
+    );
+}

@@ -37,11 +37,23 @@ pub struct BenchArgs {
     #[arg(long, default_value = "512x512", value_parser = super::render::parse_size)]
     size: (u32, u32),
     /// Timed rounds (after 2 warm-up rounds); each round times every scenario once.
-    #[arg(long, default_value_t = 21)]
+    #[arg(long, default_value_t = 21, value_parser = parse_rounds)]
     frames: usize,
     /// Also write the results as JSON.
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
+}
+
+/// `--frames`: a whole number of at least 1 (0 rounds measure nothing; it used to run
+/// one round silently).
+fn parse_rounds(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("at least 1 timed round is needed, got 0".to_string()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!(
+            "\"{text}\" is not a whole number of rounds, e.g. 21"
+        )),
+    }
 }
 
 /// One timed frame.
@@ -72,6 +84,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if !args.runtime {
         bail!("choose a benchmark: --runtime");
     }
+    if let Some(path) = &args.json {
+        super::output::check_writable(path)?;
+    }
     let graph = match &args.graph {
         Some(path) => load_file(path, inkgraph::nodes::registry())?,
         None => inkgraph::defaults::graph()?,
@@ -81,7 +96,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         None => inkgraph::defaults::model(),
     };
     let size = args.size;
-    let rounds = args.frames.max(1);
+    let rounds = args.frames;
     let gpu = Gpu::headless()?;
     let cpu_clock = gpu.info.device_type == wgpu::DeviceType::Cpu;
     let progress = ProgressBar::new(2 * (rounds as u64 + 2));

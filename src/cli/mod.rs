@@ -3,5 +3,6 @@
 pub mod bench;
 pub mod nodes;
 pub mod output;
+pub mod progress;
 pub mod render;
 pub mod validate;

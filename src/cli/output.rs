@@ -4,27 +4,82 @@
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::Context;
+use anyhow::{bail, Context};
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = match path.parent() {
+/// The folder `path` goes into ("." for a bare file name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
+    }
+}
+
+/// An I/O error as a user reads it: the reason only, without the temporary file's name
+/// (`at path ".../.inkgraph-Q6e7kz.tmp"`, an internal detail) or the "(os error N)" code.
+fn reason(error: &std::io::Error) -> String {
+    let mut text = error.to_string();
+    if let Some(at) = text.find(" at path ") {
+        text.truncate(at);
+    }
+    if let Some(at) = text.rfind(" (os error ") {
+        text.truncate(at);
+    }
+    text
+}
+
+/// Checks that a file can be created beside `path` (its folder exists, is a folder and
+/// is writable), so a bad `-o` fails before a long render rather than after it.
+pub fn check_writable(path: &Path) -> anyhow::Result<()> {
+    let dir = folder_of(path);
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => {}
+        Ok(_) => bail!(
+            "{}: cannot write there: {} is not a folder",
+            path.display(),
+            dir.display()
+        ),
+        Err(_) => bail!(
+            "{}: cannot write there: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        ),
+    }
+    if path.is_dir() {
+        bail!(
+            "{}: is a folder; give a file name such as {}",
+            path.display(),
+            path.join("render.png").display()
+        );
+    }
+    tempfile::Builder::new()
+        .prefix(".inkgraph-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{}: cannot create a file in {}: {}",
+                path.display(),
+                dir.display(),
+                reason(&e)
+            )
+        })?;
+    Ok(())
+}
+
+/// Writes `bytes` to `path` atomically. Errors name `path` and its folder, never the
+/// temporary file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = folder_of(path);
+    let fail = |what: &str, e: &std::io::Error| {
+        anyhow::anyhow!("{}: {what}: {}", path.display(), reason(e))
     };
     let mut temp = tempfile::Builder::new()
         .prefix(".inkgraph-")
         .suffix(".tmp")
         .tempfile_in(dir)
-        .with_context(|| {
-            format!(
-                "{}: cannot create a file in {}",
-                path.display(),
-                dir.display()
-            )
-        })?;
+        .map_err(|e| fail(&format!("cannot create a file in {}", dir.display()), &e))?;
     temp.write_all(bytes)
-        .with_context(|| format!("{}: write failed", path.display()))?;
+        .map_err(|e| fail("write failed", &e))?;
     // Temporary files are created private (0600); the result should look like any file
     // the user writes: keep an existing file's permissions, else the usual 0644.
     let permissions = match std::fs::metadata(path) {
@@ -33,13 +88,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     };
     temp.as_file()
         .set_permissions(permissions)
-        .with_context(|| format!("{}: cannot set permissions", path.display()))?;
+        .map_err(|e| fail("cannot set permissions", &e))?;
     temp.as_file()
         .sync_all()
-        .with_context(|| format!("{}: write failed", path.display()))?;
+        .map_err(|e| fail("write failed", &e))?;
     temp.persist(path)
-        .map_err(|e| e.error)
-        .with_context(|| format!("{}: cannot replace the file", path.display()))?;
+        .map_err(|e| fail("cannot replace the file", &e.error))?;
     Ok(())
 }
 

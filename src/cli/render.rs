@@ -10,7 +10,8 @@ use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, Renderer};
 use inkgraph::scene::load_model;
 
-use super::output::{png_bytes, write_atomic};
+use super::output::{check_writable, png_bytes, write_atomic};
+use super::progress::Steps;
 
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
@@ -42,6 +43,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "PATH")]
     stats_json: Option<PathBuf>,
 }
+
+/// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
+/// their steps on a terminal.
+const LARGE_FRAME_PIXELS: u64 = 2048 * 2048;
 
 /// `WIDTHxHEIGHT` → (width, height); the planner checks the device's limits.
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -75,39 +80,59 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             args.out.display()
         );
     }
+    // Where the results go is checked first: a bad folder should not cost a render.
+    check_writable(&args.out)?;
+    if let Some(path) = &args.stats_json {
+        check_writable(path)?;
+    }
     let mut graph = match &args.graph {
         Some(path) => load_file(path, registry())?,
         None => inkgraph::defaults::graph()?,
     };
     apply_overrides(&mut graph, &args)?;
 
+    let (width, height) = args.size;
+    let progress = Steps::new(
+        u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS,
+        &[
+            "loading the model",
+            "opening the GPU",
+            "rendering",
+            "encoding the PNG",
+            "writing",
+        ],
+    );
     let model = match &args.model {
         Some(path) => load_model(path)?,
         None => inkgraph::defaults::model(),
     };
+    // The loader only records warnings; they are printed here, once each.
+    let source = args
+        .model
+        .as_deref()
+        .unwrap_or(Path::new("<default scene>"))
+        .display();
     for warning in &model.warnings {
-        log::warn!(
-            "{}: {warning}",
-            args.model
-                .as_deref()
-                .unwrap_or(Path::new("<default scene>"))
-                .display()
-        );
+        progress.println(&format!("warning: {source}: {warning}"));
     }
 
+    progress.next();
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model)?;
-    let (width, height) = args.size;
+    progress.next();
     let frame = renderer
         .render(&graph, width, height)
         .context("render failed")?;
 
+    progress.next();
     let png = png_bytes(&frame.image.to_rgb8())?;
+    progress.next();
     write_atomic(&args.out, &png)?;
     if let Some(path) = &args.stats_json {
         let json = serde_json::to_string_pretty(&frame.stats.to_json()).context("stats JSON")?;
         write_atomic(path, json.as_bytes())?;
     }
+    progress.finish();
     eprintln!(
         "wrote {} ({width}x{height}) on {} in {:.1} ms",
         args.out.display(),

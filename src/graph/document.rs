@@ -86,6 +86,25 @@ impl std::fmt::Display for ParamValue {
     }
 }
 
+/// The parser's message with the Rust type names a user never wrote replaced by what
+/// they are: "Expected struct `GraphDocument` but found `Foo`" → "Expected a graph but
+/// found `Foo`".
+fn plain_names(message: &str) -> String {
+    [
+        ("struct `GraphDocument`", "a graph"),
+        ("`GraphDocument`", "a graph"),
+        ("struct `NodeDocument`", "a node"),
+        ("`NodeDocument`", "a node"),
+        ("struct `Meta`", "the meta block"),
+        ("`Meta`", "the meta block"),
+        ("`ParamValue`", "a parameter value"),
+    ]
+    .iter()
+    .fold(message.to_string(), |text, (from, to)| {
+        text.replace(from, to)
+    })
+}
+
 /// A syntax error with its 1-based position.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SyntaxError {
@@ -106,7 +125,7 @@ impl GraphDocument {
             .map_err(|e: ron::error::SpannedError| SyntaxError {
                 line: e.span.start.line,
                 column: e.span.start.col,
-                message: e.code.to_string(),
+                message: plain_names(&e.code.to_string()),
             })
     }
 

@@ -31,12 +31,13 @@ impl fmt::Display for Diagnostic {
 #[derive(Debug, thiserror::Error)]
 pub enum GraphError {
     /// The file could not be read at all.
-    #[error("{}: cannot read graph file: {source}", path.display())]
+    #[error("{}: cannot read graph file: {reason}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
+        /// The OS error's text, without its "(os error N)" code. Not kept as a
+        /// `source`: the chain printer would repeat it.
+        reason: String,
     },
     /// The bytes are not UTF-8 text (e.g. a binary file).
     #[error("{}:{line}:{column}: not a text file: invalid UTF-8 at byte {offset}", path.display())]
@@ -70,6 +71,16 @@ pub enum GraphError {
         /// Every problem found.
         diagnostics: Vec<Diagnostic>,
     },
+}
+
+/// An I/O error as a user reads it: "No such file or directory", not "No such file or
+/// directory (os error 2)"; the code says nothing the text does not.
+pub fn io_reason(error: &std::io::Error) -> String {
+    let text = error.to_string();
+    match text.rfind(" (os error ") {
+        Some(at) if text.ends_with(')') => text[..at].to_string(),
+        _ => text,
+    }
 }
 
 fn format_invalid(path: &std::path::Path, diagnostics: &[Diagnostic]) -> String {

@@ -204,18 +204,24 @@ pub fn load_str(text: &str, path: &Path, catalog: &dyn Catalog) -> Result<Graph,
         column: e.column,
         message: e.message,
     })?;
-    check(&doc, catalog, Some(text)).map_err(|diagnostics| GraphError::Invalid {
-        path: path.to_path_buf(),
-        diagnostics,
+    check(&doc, catalog, Some(text)).map_err(|mut diagnostics| {
+        // In the order a reader meets them in the file; problems without a place
+        // (whole-graph ones) after those that have one. The sort is stable, so
+        // problems at the same place keep the checker's order.
+        diagnostics.sort_by_key(|d| d.position.unwrap_or((usize::MAX, usize::MAX)));
+        GraphError::Invalid {
+            path: path.to_path_buf(),
+            diagnostics,
+        }
     })
 }
 
 /// Reads, parses and checks a graph file; the graph's [`Graph::base_dir`] is the file's
 /// directory.
 pub fn load_file(path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError> {
-    let bytes = std::fs::read(path).map_err(|source| GraphError::Read {
+    let bytes = std::fs::read(path).map_err(|error| GraphError::Read {
         path: path.to_path_buf(),
-        source,
+        reason: error::io_reason(&error),
     })?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();

@@ -1,5 +1,5 @@
 //! The node kinds: one file per kind, each with its WGSL under `shaders/<kind>.wgsl`.
-//! Adding a technique means adding one file here and one line to [`KINDS`]; nothing else
+//! Adding a technique means adding one file here and one line to `KINDS`; nothing else
 //! in the runtime changes.
 
 mod cel_quantize;

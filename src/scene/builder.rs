@@ -130,9 +130,11 @@ impl ModelBuilder {
         &self.warnings
     }
 
-    /// Records a problem that does not stop loading (also logged).
+    /// Records a problem that does not stop loading, in [`Model::warnings`]; the caller
+    /// shows them (the command line prints each once). Only a debug log here, so they
+    /// are not printed twice.
     pub fn warn(&mut self, message: String) {
-        log::warn!("{}: {}", self.file, message);
+        log::debug!("{}: {}", self.file, message);
         self.warnings.push(message);
     }
 

@@ -45,6 +45,14 @@ fn format_of(path: &Path, file: &str) -> Result<Format, ModelError> {
 /// degenerate triangles, …) are reported in [`Model::warnings`] instead.
 pub fn load_model(path: &Path) -> Result<Model, ModelError> {
     let file = file_label(path);
+    // A folder has no format to complain about: say what it is, and what to pass.
+    if path.is_dir() {
+        return Err(ModelError::Io {
+            file,
+            message: "is a folder, not a model file; pass the .gltf, .glb or .obj inside it"
+                .to_owned(),
+        });
+    }
     let format = format_of(path, &file)?;
     match std::fs::metadata(path) {
         Ok(m) if m.is_file() => {}
