@@ -416,3 +416,17 @@ fn bench_with_zero_frames_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn progress_bars_stay_off_a_pipe() {
+    // Here stderr is a pipe, as in a script or a log: no bar, no terminal escapes.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = inkgraph(
+        dir.path(),
+        &["bench", "--runtime", "--frames", "1", "--size", "16x16"],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains('\r') && !err.contains('\u{1b}'), "{err:?}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("ratio"));
+}
