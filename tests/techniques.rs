@@ -753,7 +753,8 @@ fn at_full_opacity_the_background_is_the_paper_image() {
     let background = assert_on_paper(&out, &color, &mask, &luminance, w as usize, h as usize);
     assert!(background > 1000, "{background} background px compared");
 
-    // The project's reference paper: a palette PNG, converted to luminance.
+    // The project's reference paper (shipped in assets/): a palette PNG, converted to
+    // luminance.
     {
         let path = common::assets().join("textures/HR_SketchPaper.png");
         let decoded = image::open(&path).expect("decode").to_rgba8();

@@ -16,7 +16,7 @@ use super::progress::Steps;
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  inkgraph render\n  inkgraph render graphs/basic.ron --model teapot.obj --size 256x256 -o teapot.png\n  inkgraph render --set lighting.specular_exponent=8 --camera perspective --rotate 0,30,0"
+    after_help = "Examples:\n  inkgraph render\n  inkgraph render graphs/basic.ron --model assets/teapot.obj --size 256x256 -o teapot.png\n  inkgraph render --set lighting.specular_exponent=8 --camera perspective --rotate 0,30,0"
 )]
 pub struct RenderArgs {
     /// Graph file (.ron); default: the embedded default look.

@@ -5,15 +5,14 @@ use std::path::{Path, PathBuf};
 
 use crate::scene::{load_model, load_model_from_bytes, ModelError};
 
-/// `tests/data/bad_models` of the crate, or `None` (after saying so) when the
-/// folder was not copied along.
+/// `tests/data/bad_models` of the crate. It is in the repository, so a missing folder
+/// is a broken checkout: the test fails rather than passing without checking.
 fn bad_dir() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad_models");
     if dir.is_dir() {
         Some(dir)
     } else {
-        println!("skipped: tests/data/bad_models not present");
-        None
+        panic!("{} is missing from the checkout", dir.display())
     }
 }
 
