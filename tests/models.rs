@@ -1,11 +1,11 @@
-//! Models as a user brings them: every shared asset renders framed, scale and offset do
+//! Models as a user brings them: every test model renders framed, scale and offset do
 //! not change the picture, bad files are clear errors from the command line.
 
 mod common;
 
 use std::process::Command;
 
-use glam::{DMat4, DVec3};
+use glam::{DMat4, DVec3, Vec3};
 use inkgraph::runtime::Image;
 use inkgraph::scene::load_model;
 use inkgraph::scene::procedural::{default_scene, SceneBuilder};
@@ -67,26 +67,12 @@ fn scale_and_offset_do_not_change_the_image() {
 }
 
 #[test]
-fn every_shared_model_renders_framed() {
-    let Some(assets) = common::shared_assets() else {
-        return;
-    };
+fn every_model_renders_framed() {
     let graph = common::scene_only("mask", "");
     let size = 64;
-    let models = [
-        "Fox.glb",
-        "BoxTextured/BoxTextured.gltf",
-        "SimpleSparseAccessor.gltf",
-        "TriangleWithoutIndices.gltf",
-        "spot/spot_triangulated.obj",
-        "spot/spot_quadrangulated.obj",
-        "spot/spot_control_mesh.obj",
-        "stanford-bunny.obj",
-        "teapot.obj",
-        "spider/spider.obj",
-    ];
-    for name in models {
-        let model = load_model(&assets.join(name)).unwrap_or_else(|e| panic!("{e}"));
+    for path in common::all_models("every_model_renders_framed") {
+        let name = path.display();
+        let model = load_model(&path).unwrap_or_else(|e| panic!("{e}"));
         let image = common::render(&graph, model, size).image;
         let fraction = covered_fraction(&image);
         let (x0, y0, x1, y1) = covered_box(&image);
@@ -106,10 +92,7 @@ fn every_shared_model_renders_framed() {
 
 #[test]
 fn a_multi_material_model_keeps_its_materials_in_the_render() {
-    let Some(assets) = common::shared_assets() else {
-        return;
-    };
-    let model = load_model(&assets.join("spider/spider.obj")).expect("spider");
+    let model = load_model(&common::assets().join("spider/spider.obj")).expect("spider");
     assert_eq!(model.materials.len(), 4);
     assert_eq!(model.textures.len(), 4);
     let image = common::render(&common::scene_only("albedo", ""), model, 96).image;
@@ -210,8 +193,9 @@ fn the_files_directional_light_is_the_default_light() {
         let image = common::render(&light_terms_graph("\"camera\": \"ortho\""), model, 32).image;
         image.at(16, 16)[0]
     };
-    // The file's light shines straight onto the quad: n·l = 1. Without one, the fixed key
-    // light from (-1, 2, 1) gives n·l = 1/sqrt(6) = 0.408 on a +Z face.
+    // The file's light shines straight onto the quad: n·l = 1. Without one, the key light
+    // from (-0.2, 0.6, 1) in view space (the front camera's view is the world's axes)
+    // gives n·l = 1/|(-0.2, 0.6, 1)| = 0.845 on a +Z face.
     let with_file_light = centre("quad_camera_light.gltf");
     let with_key_light = centre("quad_plain.gltf");
     assert!(
@@ -219,7 +203,28 @@ fn the_files_directional_light_is_the_default_light() {
         "file light: n·l = {with_file_light}"
     );
     assert!(
-        (with_key_light - 1.0 / 6f32.sqrt()).abs() < 0.01,
+        (with_key_light - 1.0 / Vec3::new(-0.2, 0.6, 1.0).length()).abs() < 0.01,
         "key light: n·l = {with_key_light}"
     );
+}
+
+#[test]
+fn fit_framing_gives_a_long_model_the_frame_other_viewers_give_it() {
+    // The Fox is long and low: its bounding sphere is loose. Other viewers show it on
+    // 15.8% of the frame where sphere framing gave 9.1% (0.58×); fit brings the ratio
+    // between the two framings to at least 1.4 and keeps the model inside the frame.
+    let size = 96;
+    let covered = |framing: &str| {
+        let model = load_model(&common::assets().join("Fox.glb")).expect("Fox");
+        let params = format!("\"framing\": \"{framing}\"");
+        let image = common::render(&common::scene_only("mask", &params), model, size).image;
+        let (x0, y0, x1, y1) = covered_box(&image);
+        assert!(
+            x0 > 0 && y0 > 0 && x1 < size - 1 && y1 < size - 1,
+            "{framing}: touches the border"
+        );
+        covered_fraction(&image)
+    };
+    let (fit, sphere) = (covered("fit"), covered("sphere"));
+    assert!(fit > 1.4 * sphere, "fit covers {fit}, sphere {sphere}");
 }
