@@ -234,3 +234,130 @@ fn a_g_buffer_beyond_the_adapters_target_limits_is_an_error_naming_the_scene() {
     );
     assert!(text.contains("allows 4 targets and 32 bytes"), "{text}");
 }
+
+/// A kind that writes its first parameter slot (a NaN here) at pixel (5, 7) and copies
+/// its input elsewhere.
+struct NanAt57;
+
+static NAN_SPEC: NodeSpec = NodeSpec {
+    kind: "nan_at_5_7",
+    doc: "test kind: one NaN texel",
+    inputs: &[SocketSpec::required(
+        "color",
+        SocketType::Color,
+        "any colour",
+    )],
+    outputs: &[SocketSpec::required(
+        "color",
+        SocketType::Color,
+        "the input, NaN at (5, 7)",
+    )],
+    params: &[],
+    bypass: None,
+};
+
+const NAN_WGSL: &str = r#"
+#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
+struct Params { settings: vec4<f32> }
+@group(1) @binding(0) var<uniform> params: Params;
+@group(1) @binding(1) var color_in: texture_2d<f32>;
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
+    return fullscreen_vertex(index);
+}
+@fragment
+fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let c = textureLoad(color_in, p, 0);
+    return select(c, vec4<f32>(params.settings.x), p.x == 5 && p.y == 7);
+}
+"#;
+
+impl NodeKind for NanAt57 {
+    fn spec(&self) -> &'static NodeSpec {
+        &NAN_SPEC
+    }
+
+    fn wgsl(&self) -> &'static str {
+        NAN_WGSL
+    }
+
+    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
+        bytemuck::cast_slice(&[f32::NAN, 0.0, 0.0, 0.0]).to_vec()
+    }
+}
+
+struct WithNan;
+
+impl Catalog for WithNan {
+    fn spec(&self, kind: &str) -> Option<&'static NodeSpec> {
+        if kind == NAN_SPEC.kind {
+            return Some(&NAN_SPEC);
+        }
+        Catalog::spec(registry(), kind)
+    }
+
+    fn kinds(&self) -> Vec<&'static str> {
+        let mut kinds = registry().kinds();
+        kinds.push(NAN_SPEC.kind);
+        kinds
+    }
+}
+
+impl KindCatalog for WithNan {
+    fn implementation(&self, kind: &str) -> Option<&'static dyn NodeKind> {
+        if kind == NAN_SPEC.kind {
+            return Some(&NanAt57);
+        }
+        registry().implementation(kind)
+    }
+}
+
+#[test]
+fn check_finite_names_the_node_socket_and_pixel_of_a_nan() {
+    let graph = load_str(
+        r#"(version: 1, nodes: {
+            "scene": (kind: "scene"),
+            "bad": (kind: "nan_at_5_7"),
+            "gamma": (kind: "gamma"),
+        }, links: ["scene.albedo -> bad.color", "bad.color -> gamma.color"], output: "gamma.color")"#,
+        std::path::Path::new("<nan>"),
+        &WithNan,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = renderer(&WithNan);
+    // Unchecked, the NaN goes unnoticed (gamma's safe pow even hides it in the image).
+    let bad = inkgraph::graph::Endpoint {
+        node: "bad".to_string(),
+        socket: "color".to_string(),
+    };
+    let frame = renderer
+        .frame(&graph, 16, 16, &[bad])
+        .expect("unchecked frame");
+    let image = renderer.read_back(&frame.outputs[0]).expect("read back");
+    assert!(image.at(5, 7).iter().any(|v| v.is_nan()));
+    renderer
+        .render(&graph, 16, 16)
+        .expect("an unchecked frame succeeds");
+    renderer.set_check_finite(true);
+    let error = match renderer.render(&graph, 16, 16) {
+        Ok(_) => panic!("the NaN went unnoticed"),
+        Err(e) => e,
+    };
+    match &error {
+        RuntimeError::NonFinite {
+            node,
+            socket,
+            x,
+            y,
+            count,
+        } => {
+            // The first node whose output holds it, not the later ones it flows into.
+            assert_eq!((node.as_str(), socket.as_str()), ("bad", "color"));
+            assert_eq!((*x, *y), (5, 7));
+            assert_eq!(*count, 1);
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    assert!(error.to_string().contains("pixel (5, 7)"), "{error}");
+}

@@ -1043,36 +1043,48 @@ fn every_output_stays_finite_at_extreme_parameters_and_scales() {
             None,
         );
         let mut renderer = common::renderer(model);
+        // Every float output of every node, checked on the GPU after its pass.
+        renderer.set_check_finite(true);
         for (scene_params, overrides) in variants {
-            let mut g = every_node(scene_params, overrides);
-            let outputs: Vec<(String, String)> = g
+            let g = every_node(scene_params, overrides);
+            let roots: Vec<inkgraph::graph::Endpoint> = g
                 .nodes
                 .values()
                 .flat_map(|n| {
-                    n.spec
-                        .outputs
-                        .iter()
-                        .map(|s| (n.id.clone(), s.name.to_string()))
+                    n.spec.outputs.iter().map(|s| inkgraph::graph::Endpoint {
+                        node: n.id.clone(),
+                        socket: s.name.to_string(),
+                    })
                 })
                 .collect();
-            for (node, socket) in outputs {
-                g.output = inkgraph::graph::Endpoint {
-                    node: node.clone(),
-                    socket: socket.clone(),
-                };
-                let image = renderer
-                    .render(&g, 40, 40)
-                    .unwrap_or_else(|e| {
-                        panic!("scale {scale}, {scene_params}: {node}.{socket}: {e}")
-                    })
-                    .image;
-                let bad = image
-                    .pixels
-                    .iter()
-                    .flatten()
-                    .filter(|v| !v.is_finite())
-                    .count();
-                assert_eq!(bad, 0, "scale {scale}, {scene_params} {overrides:?}: {node}.{socket} has {bad} NaN/Inf values");
+            renderer
+                .frame(&g, 40, 40, &roots)
+                .unwrap_or_else(|e| panic!("scale {scale}, {scene_params} {overrides:?}: {e}"));
+        }
+    }
+}
+
+#[test]
+fn every_preset_stays_finite_on_the_hard_case_scenes() {
+    for scale in [1e-4f32, 1e5] {
+        for offset in [0.0f32, 1e5] {
+            let at = |p: Vec3| (p + Vec3::splat(offset)) * scale;
+            let model = common::model(
+                vec![
+                    common::floor(at(Vec3::ZERO).y, 1.5 * scale, GREY),
+                    common::sphere(at(Vec3::new(0.4, 0.6, 0.2)), 0.6 * scale, GREY),
+                    common::cube(at(Vec3::new(-0.6, 0.3, -0.5)), 0.3 * scale, GREY),
+                ],
+                None,
+            );
+            let mut renderer = common::renderer(model);
+            renderer.set_check_finite(true);
+            for path in common::preset_files() {
+                let g = inkgraph::graph::load_file(&path, inkgraph::nodes::registry())
+                    .unwrap_or_else(|e| panic!("{e}"));
+                renderer.render(&g, 40, 40).unwrap_or_else(|e| {
+                    panic!("{} at scale {scale}, offset {offset}: {e}", path.display())
+                });
             }
         }
     }

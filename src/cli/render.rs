@@ -43,6 +43,10 @@ pub struct RenderArgs {
     /// a larger frame is refused up front with the estimate.
     #[arg(long, value_name = "BYTES", default_value = "4G", value_parser = parse_bytes)]
     max_memory: u64,
+    /// After each pass, check its float outputs for NaN/Inf on the GPU; fail naming the
+    /// node, the socket and the first bad pixel.
+    #[arg(long)]
+    check_finite: bool,
     /// Write per-node states and timings as JSON.
     #[arg(long, value_name = "PATH")]
     stats_json: Option<PathBuf>,
@@ -145,6 +149,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model, registry())?;
     renderer.set_memory_budget(args.max_memory);
+    renderer.set_check_finite(args.check_finite);
     progress.next();
     let frame = renderer
         .render(&graph, width, height)

@@ -39,6 +39,20 @@ pub enum RuntimeError {
     /// The frame would need more memory than the budget or the adapter allows.
     #[error("{0}")]
     Memory(String),
+    /// `--check-finite` found NaN or Inf in a pass's output.
+    #[error("node \"{node}\": output \"{socket}\" holds {count} NaN/Inf texel(s), the first at pixel ({x}, {y})")]
+    NonFinite {
+        /// Node id.
+        node: String,
+        /// Output socket.
+        socket: String,
+        /// First bad pixel, column.
+        x: u32,
+        /// First bad pixel, row.
+        y: u32,
+        /// How many texels are not finite.
+        count: u32,
+    },
     /// The device was lost (driver reset, GPU removed); a new renderer is needed.
     #[error("the GPU device was lost: {0}")]
     DeviceLost(String),

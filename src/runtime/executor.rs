@@ -13,6 +13,7 @@ use crate::graph::{Endpoint, Graph, Node, SocketType};
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
+use super::finite::{can_be_non_finite, FiniteChecks};
 use super::formats::{format_of, storage_class, texel_bytes};
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
@@ -95,6 +96,8 @@ pub struct Renderer {
     frame_counter: u64,
     /// Bytes of retained outputs incremental mode may keep.
     cache_budget: u64,
+    /// Check every float output for NaN/Inf after its pass (`--check-finite`).
+    check_finite: bool,
 }
 
 /// The default bytes of retained node outputs in incremental mode.
@@ -219,6 +222,7 @@ impl Renderer {
             memory_budget: DEFAULT_MEMORY_BUDGET,
             frame_counter: 0,
             cache_budget: DEFAULT_CACHE_BUDGET,
+            check_finite: false,
             gpu,
         })
     }
@@ -327,6 +331,14 @@ impl Renderer {
                 }),
             passes: (0, 0),
         };
+        let mut finite = self.check_finite.then(|| {
+            let checks = plan
+                .resources
+                .iter()
+                .filter(|r| can_be_non_finite(r.ty))
+                .count();
+            FiniteChecks::new(&self.gpu.device, checks)
+        });
         let mut outcomes = Vec::with_capacity(plan.steps.len());
         let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
@@ -360,7 +372,11 @@ impl Renderer {
                     &written,
                     &mut state,
                 );
-                if let Err(e) = encoded {
+                let checked = match (&mut finite, &encoded) {
+                    (Some(checks), Ok(())) => self.check_outputs(checks, step, &plan, &mut state),
+                    _ => Ok(()),
+                };
+                if let Err(e) = encoded.and(checked) {
                     // Nothing of this frame is submitted: forget what was claimed for it.
                     let _ = frame_scope.pop();
                     self.abandon(state);
@@ -408,6 +424,9 @@ impl Renderer {
         };
         self.check_device(&plan)?;
         let gpu_ms = gpu_ms?;
+        if let Some(checks) = finite {
+            checks.verify(&self.gpu.device, &self.gpu.queue)?;
+        }
         self.timestamps = state.timer;
         self.evict_cache();
 
@@ -455,6 +474,13 @@ impl Renderer {
         let (image, buffer) = readback.finish(&self.gpu.device)?;
         self.readback_buffer = Some(buffer);
         Ok(image)
+    }
+
+    /// Checks every float texture a pass writes for NaN and Inf (a compute pass each,
+    /// eight bytes read back per texture); a frame with any fails naming the node, the
+    /// socket and the first bad pixel.
+    pub fn set_check_finite(&mut self, check: bool) {
+        self.check_finite = check;
     }
 
     /// Sets how many bytes of node outputs incremental mode keeps between frames; the
@@ -668,6 +694,34 @@ impl Renderer {
             }),
             _ => encoded,
         }
+    }
+
+    /// Records the NaN/Inf check of each float output the step wrote.
+    fn check_outputs(
+        &mut self,
+        checks: &mut FiniteChecks,
+        step: &Step,
+        plan: &Plan,
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        for rid in step.outputs.iter().flatten() {
+            let resource = &plan.resources[*rid];
+            if !can_be_non_finite(resource.ty) {
+                continue;
+            }
+            let (_, view) = state.textures[*rid].as_ref().expect("just written");
+            checks.record(
+                (&self.gpu.device, &self.gpu.queue),
+                &mut self.pipelines,
+                &mut state.encoder,
+                (
+                    resource.producer.clone(),
+                    view,
+                    (resource.extent.width, resource.extent.height),
+                ),
+            )?;
+        }
+        Ok(())
     }
 
     /// Gives back what a frame that failed had claimed.
@@ -1155,7 +1209,10 @@ impl Readback {
 }
 
 /// Maps a buffer, waits for the GPU and copies its bytes out.
-fn map_read(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Result<Vec<u8>, RuntimeError> {
+pub(crate) fn map_read(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+) -> Result<Vec<u8>, RuntimeError> {
     let slice = buffer.slice(..);
     let (sender, receiver) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {

@@ -6,6 +6,7 @@
 
 mod error;
 mod executor;
+mod finite;
 mod float_targets;
 mod formats;
 mod frame;
