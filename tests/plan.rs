@@ -102,3 +102,64 @@ fn impossible_sizes_are_plan_errors() {
         );
     }
 }
+
+/// Every step that runs writes something: a pass with no target is a wgpu validation
+/// error, and a producer nobody reads any more must be culled instead.
+fn assert_every_step_writes(plan: &Plan, what: &str) {
+    for step in &plan.steps {
+        assert!(
+            step.outputs.iter().any(Option::is_some),
+            "{what}: step {} runs but nothing reads any of its outputs",
+            step.node
+        );
+    }
+}
+
+#[test]
+fn producers_read_only_by_a_bypassed_node_are_culled() {
+    // An ink node at opacity 0 passes its colour through: its mask (the outline and its
+    // dilation) is read by nobody, so those passes must not run.
+    for file in common::preset_files() {
+        let base = inkgraph::graph::load_file(&file, inkgraph::nodes::registry()).expect("preset");
+        let bypassable: Vec<(String, &str, &str)> = base
+            .nodes
+            .values()
+            .filter_map(|n| match n.spec.kind {
+                "ink" | "paper" => Some((n.id.clone(), "opacity", "0")),
+                "dilate" => Some((n.id.clone(), "passes", "0")),
+                "gamma" => Some((n.id.clone(), "gamma", "1.0")),
+                _ => None,
+            })
+            .collect();
+        for (id, param, value) in &bypassable {
+            let mut graph = base.clone();
+            graph.set_param(id, param, value).expect("set");
+            let plan = Plan::build(&graph, 64, 64, 8192, &storage_class).expect("plan");
+            let what = format!("{} with {id}.{param}={value}", file.display());
+            assert_eq!(plan.states[id], NodeState::Bypassed, "{what}");
+            assert_every_step_writes(&plan, &what);
+        }
+        // And all of them at once: chains of bypassed nodes resolve through each other.
+        let mut graph = base.clone();
+        for (id, param, value) in &bypassable {
+            graph.set_param(id, param, value).expect("set");
+        }
+        let plan = Plan::build(&graph, 64, 64, 8192, &storage_class).expect("plan");
+        assert_every_step_writes(&plan, &format!("{} all bypassed", file.display()));
+    }
+}
+
+#[test]
+fn bypassed_ink_culls_the_outline_it_no_longer_reads() {
+    let mut graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/sketch.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("sketch");
+    graph.set_param("outline_ink", "opacity", "0").expect("set");
+    let plan = Plan::build(&graph, 64, 64, 8192, &storage_class).expect("plan");
+    assert_eq!(plan.states["outline_ink"], NodeState::Bypassed);
+    assert_eq!(plan.states["outline"], NodeState::Culled);
+    assert_eq!(plan.states["thicken"], NodeState::Culled);
+    assert_eq!(plan.states["hatch"], NodeState::Run);
+}

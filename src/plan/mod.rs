@@ -138,9 +138,20 @@ impl Plan {
             });
         }
         let frame = Extent { width, height };
-        let live = filter(graph);
-        let order = order(graph, &live);
-        let (states, aliases) = bypass(graph, &order, &live);
+        // Filter and bypass until nothing changes: a bypassed node no longer reads its
+        // other inputs (an ink node at opacity 0 drops its mask), so their producers may
+        // now be unread and must be culled, or they would run a pass with no target.
+        // Each round can only shrink the live set, so this ends.
+        let mut live = filter(graph);
+        let (order, states, aliases) = loop {
+            let order = order(graph, &live);
+            let (states, aliases) = bypass(graph, &order, &live);
+            let still_read = refilter(graph, &states);
+            if still_read == live {
+                break (order, states, aliases);
+            }
+            live = still_read;
+        };
         let steps_order: Vec<&String> = order
             .iter()
             .filter(|id| states[*id] == NodeState::Run)
@@ -177,6 +188,36 @@ impl Plan {
 /// Phase 1: the nodes the output depends on.
 fn filter(graph: &Graph) -> BTreeSet<String> {
     graph.live_nodes()
+}
+
+/// Phase 1 again, after bypass: the nodes still read when every bypassed node reads
+/// only the input its output is an alias of. Bypassed nodes on the way stay live (their
+/// state says `bypassed`); nodes only they read fall out.
+fn refilter(graph: &Graph, states: &BTreeMap<String, NodeState>) -> BTreeSet<String> {
+    let mut live = BTreeSet::new();
+    let mut todo = vec![graph.output.node.clone()];
+    while let Some(id) = todo.pop() {
+        if !graph.nodes.contains_key(&id) || !live.insert(id.clone()) {
+            continue;
+        }
+        if states.get(&id) == Some(&NodeState::Bypassed) {
+            // Only the input its output passes through is read (through the next
+            // bypassed node too, so chains of bypassed nodes stay live and resolvable).
+            let node = &graph.nodes[&id];
+            if let Some((input, _)) = node.spec.bypass.and_then(|rule| rule(&node.params)) {
+                todo.extend(graph.source_of(&id, input).map(|e| e.node.clone()));
+            }
+            continue;
+        }
+        todo.extend(
+            graph
+                .links
+                .iter()
+                .filter(|l| l.to.node == id)
+                .map(|l| l.from.node.clone()),
+        );
+    }
+    live
 }
 
 /// Phase 2: live nodes in dependency order (Kahn; ties broken by id for determinism).
