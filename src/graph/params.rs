@@ -136,11 +136,14 @@ pub fn check_value(spec: &ParamSpec, value: &ParamValue) -> Result<Value, String
             },
             ParamValue::Float(_) | ParamValue::Int(_),
         ) => {
-            let x = match value {
+            let written = match value {
                 ParamValue::Float(x) => *x,
                 ParamValue::Int(i) => *i as f64,
                 _ => unreachable!("matched above"),
             };
+            // The range is checked on the value the passes will see: 1e-50 becomes 0.0
+            // in f32, which `(0, x]` must refuse just like a written 0.
+            let x = f64::from(written as f32);
             let below = if *min_exclusive {
                 x <= f64::from(*min)
             } else {
@@ -178,8 +181,10 @@ pub fn check_value(spec: &ParamSpec, value: &ParamValue) -> Result<Value, String
             if v.len() != 3 {
                 return Err(expected());
             }
-            if v.iter()
-                .any(|x| !x.is_finite() || *x < f64::from(*min) || *x > f64::from(*max))
+            let narrowed = v.iter().map(|x| f64::from(*x as f32));
+            if narrowed
+                .clone()
+                .any(|x| !x.is_finite() || x < f64::from(*min) || x > f64::from(*max))
             {
                 return Err(format!(
                     "{value} is out of range: expected {}",
