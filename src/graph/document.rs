@@ -20,13 +20,51 @@ pub struct GraphDocument {
     /// Name and description shown in the editor and the gallery.
     #[serde(default)]
     pub meta: Meta,
-    /// Node instances by id. Ids are stable names (`"outline"`), never indices.
+    /// Node instances by id. Ids are stable names (`"outline"`), never indices. An id
+    /// written twice is an error (a plain map would keep the last one silently).
+    #[serde(deserialize_with = "unique_keys")]
     pub nodes: BTreeMap<String, NodeDocument>,
     /// Links written `"from_node.socket -> to_node.socket"`.
     #[serde(default)]
     pub links: Vec<String>,
     /// The socket whose texture is the image, written `"node.socket"`.
     pub output: String,
+}
+
+/// Reads a map, refusing a key written twice. The error is raised right after the
+/// second key is read, so the parser's position (the line:column of the message) points
+/// at the duplicate.
+fn unique_keys<'de, D, V>(deserializer: D) -> Result<BTreeMap<String, V>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    V: Deserialize<'de>,
+{
+    struct Unique<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Unique<V> {
+        type Value = BTreeMap<String, V>;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a map of node ids to nodes")
+        }
+
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some(key) = map.next_key::<String>()? {
+                if out.contains_key(&key) {
+                    return Err(serde::de::Error::custom(format!(
+                        "duplicate node id \"{key}\": each node needs its own id"
+                    )));
+                }
+                let value = map.next_value()?;
+                out.insert(key, value);
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_map(Unique(std::marker::PhantomData))
 }
 
 /// Graph metadata.
