@@ -90,6 +90,28 @@ const CASES: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "rounds_to_zero.ron",
+        &[
+            "rounds_to_zero.ron:9:17",
+            "node \"tone\"",
+            "out of range",
+            "(0, 1000]",
+        ],
+    ),
+    (
+        "duplicate_id.ron",
+        &["duplicate_id.ron:6:", "duplicate node id \"look\""],
+    ),
+    (
+        "zero_light_direction.ron",
+        &[
+            "zero_light_direction.ron:8:17",
+            "node \"scene\"",
+            "light_direction",
+            "non-zero",
+        ],
+    ),
+    (
         "wrong_value_type.ron",
         &[
             "wrong_value_type.ron:8:17",

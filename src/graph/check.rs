@@ -142,6 +142,10 @@ fn check_nodes(
                 Err(why) => report.push(Some(id), pos, format!("parameter \"{name}\": {why}")),
             }
         }
+        for (name, why) in catalog.check_params(spec.kind, &params) {
+            let pos = report.at(|t| locate::param(t, id, name));
+            report.push(Some(id), pos, format!("parameter \"{name}\": {why}"));
+        }
         nodes.insert(
             id.clone(),
             Node {

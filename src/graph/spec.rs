@@ -244,4 +244,11 @@ pub trait Catalog {
     fn spec(&self, kind: &str) -> Option<&'static NodeSpec>;
     /// All kind names, for "did you mean" suggestions and listings.
     fn kinds(&self) -> Vec<&'static str>;
+    /// Constraints between one node's parameters that a single range cannot say (a
+    /// custom light needs a non-zero direction): each `(parameter, what is wrong)`.
+    /// Checked with the ranges, so `validate` refuses what the render would refuse.
+    fn check_params(&self, kind: &str, params: &super::ParamSet) -> Vec<(&'static str, String)> {
+        let _ = (kind, params);
+        Vec::new()
+    }
 }

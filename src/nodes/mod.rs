@@ -3,6 +3,7 @@
 //! in the runtime changes.
 
 mod cel_quantize;
+mod constraints;
 mod dilate;
 mod gamma;
 mod hatch;
@@ -18,7 +19,7 @@ mod tone_map;
 
 pub use linear_depth::{linearize, DepthConvention};
 
-use crate::graph::{Catalog, NodeSpec};
+use crate::graph::{Catalog, NodeSpec, ParamSet};
 use crate::runtime::NodeKind;
 
 /// Every kind this build implements, in the order `inkgraph nodes` lists them.
@@ -77,5 +78,9 @@ impl Catalog for Registry {
 
     fn kinds(&self) -> Vec<&'static str> {
         self.specs().map(|s| s.kind).collect()
+    }
+
+    fn check_params(&self, kind: &str, params: &ParamSet) -> Vec<(&'static str, String)> {
+        constraints::check(kind, params)
     }
 }
