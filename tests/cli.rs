@@ -251,3 +251,67 @@ fn an_adapter_name_that_matches_nothing_is_an_error_listing_the_adapters() {
         "{err}"
     );
 }
+
+#[test]
+fn a_missing_graph_file_says_the_os_error_once() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = inkgraph(dir.path(), &["render", "missing.ron", "-o", "new.png"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(err.contains("missing.ron"), "{err}");
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+}
+
+#[cfg(unix)]
+#[test]
+fn the_image_replaces_the_old_file_by_rename() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let target = dir.path().join("out.png");
+    std::fs::write(&target, b"previous good file").expect("write");
+    // A hard link to the old file keeps its content when the new one is renamed over
+    // it; writing in place would change both names.
+    std::fs::hard_link(&target, dir.path().join("link.png")).expect("hard link");
+    let inode_before = std::fs::metadata(&target).expect("meta").ino();
+    let out = inkgraph(dir.path(), &["render", "--size", "16x16", "-o", "out.png"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ne!(
+        std::fs::metadata(&target).expect("meta").ino(),
+        inode_before
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("link.png")).expect("read"),
+        b"previous good file"
+    );
+    assert!(image::open(&target).is_ok(), "the new file is a PNG");
+}
+
+#[test]
+fn a_stats_write_failure_after_rendering_keeps_the_old_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("keep.png"), b"previous good file").expect("write");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "render",
+            "--size",
+            "16x16",
+            "-o",
+            "keep.png",
+            "--stats-json",
+            "no/such/folder/stats.json",
+        ],
+    );
+    assert!(!out.status.success());
+    assert_no_panic(&out);
+    assert!(stderr(&out).contains("stats.json"), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read(dir.path().join("keep.png")).expect("read"),
+        b"previous good file"
+    );
+    assert_eq!(
+        files_in(dir.path()),
+        vec!["keep.png"],
+        "no temporary files left"
+    );
+}

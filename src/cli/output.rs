@@ -8,6 +8,30 @@ use anyhow::Context;
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_all_atomic(&[(path, bytes)])
+}
+
+/// Writes several files as one unit: every file goes to a temporary file beside its
+/// target first, and only when all of them are written and synced are they renamed into
+/// place. So a failure on any one (a missing folder for `--stats-json`, a full disk)
+/// leaves every target as it was. Renames themselves happen in the given order; a
+/// rename failing after another succeeded is the only case that leaves a mix.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
+    let mut staged = Vec::with_capacity(files.len());
+    for (path, bytes) in files {
+        staged.push((*path, stage(path, bytes)?));
+    }
+    for (path, temp) in staged {
+        temp.persist(path)
+            .map_err(|e| e.error)
+            .with_context(|| format!("{}: cannot replace the file", path.display()))?;
+    }
+    Ok(())
+}
+
+/// A temporary file beside `path` holding `bytes`, synced, with the permissions the
+/// final file should have.
+fn stage(path: &Path, bytes: &[u8]) -> anyhow::Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -37,10 +61,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     temp.as_file()
         .sync_all()
         .with_context(|| format!("{}: write failed", path.display()))?;
-    temp.persist(path)
-        .map_err(|e| e.error)
-        .with_context(|| format!("{}: cannot replace the file", path.display()))?;
-    Ok(())
+    Ok(temp)
 }
 
 /// Encodes an image as PNG in memory.

@@ -10,7 +10,7 @@ use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, Renderer};
 use inkgraph::scene::load_model;
 
-use super::output::{png_bytes, write_atomic};
+use super::output::{png_bytes, write_all_atomic};
 
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
@@ -103,11 +103,18 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         .context("render failed")?;
 
     let png = png_bytes(&frame.image.to_rgb8())?;
-    write_atomic(&args.out, &png)?;
-    if let Some(path) = &args.stats_json {
-        let json = serde_json::to_string_pretty(&frame.stats.to_json()).context("stats JSON")?;
-        write_atomic(path, json.as_bytes())?;
+    let json = match &args.stats_json {
+        Some(_) => {
+            Some(serde_json::to_string_pretty(&frame.stats.to_json()).context("stats JSON")?)
+        }
+        None => None,
+    };
+    // The image and the stats are one result: both are written, or neither is.
+    let mut files: Vec<(&Path, &[u8])> = vec![(&args.out, &png)];
+    if let (Some(path), Some(json)) = (&args.stats_json, &json) {
+        files.push((path, json.as_bytes()));
     }
+    write_all_atomic(&files)?;
     eprintln!(
         "wrote {} ({width}x{height}) on {} in {:.1} ms",
         args.out.display(),

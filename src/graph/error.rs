@@ -31,12 +31,13 @@ impl fmt::Display for Diagnostic {
 #[derive(Debug, thiserror::Error)]
 pub enum GraphError {
     /// The file could not be read at all.
-    #[error("{}: cannot read graph file: {source}", path.display())]
+    #[error("{}: cannot read graph file: {error}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
+        /// The OS error. Not a `#[source]`: the message already says it, and a source
+        /// would be printed a second time by `{:#}` (anyhow's chain).
+        error: std::io::Error,
     },
     /// The bytes are not UTF-8 text (e.g. a binary file).
     #[error("{}:{line}:{column}: not a text file: invalid UTF-8 at byte {offset}", path.display())]

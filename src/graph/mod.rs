@@ -213,9 +213,9 @@ pub fn load_str(text: &str, path: &Path, catalog: &dyn Catalog) -> Result<Graph,
 /// Reads, parses and checks a graph file; the graph's [`Graph::base_dir`] is the file's
 /// directory.
 pub fn load_file(path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError> {
-    let bytes = std::fs::read(path).map_err(|source| GraphError::Read {
+    let bytes = std::fs::read(path).map_err(|error| GraphError::Read {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();
