@@ -33,6 +33,7 @@ use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
 use super::light::intensity_from_lux;
 use super::model::{FileProjection, Material, Model};
+use super::normals;
 use super::texture::from_gltf_image;
 
 /// Required extensions that change how geometry is stored: without them the
@@ -449,6 +450,33 @@ fn load_unguarded(
                     }
                 }
                 None => None,
+            };
+
+            // Without NORMAL the spec asks for flat normals: unweld every face. (With
+            // an index out of range, leave the part as it is: the builder reports it.)
+            let (positions, normals, uvs, indices) = match normals {
+                Some(n) => (positions, Some(n), uvs, indices),
+                None => {
+                    let all: Vec<u32> = match indices {
+                        Some(i) => i,
+                        None => (0..positions.len() as u32).collect(),
+                    };
+                    if all.iter().any(|&i| i as usize >= positions.len()) {
+                        (positions, None, uvs, Some(all))
+                    } else {
+                        let split = normals::flat_normals(&positions, &all, flip);
+                        let uvs = match uvs {
+                            Some(uv) if uv.len() == positions.len() => Some(split.gather(&uv)),
+                            other => other,
+                        };
+                        (
+                            split.gather(&positions),
+                            Some(split.normals),
+                            uvs,
+                            Some(split.indices),
+                        )
+                    }
+                }
             };
 
             let material_index = match material.index() {

@@ -7,7 +7,27 @@ use std::path::Path;
 use super::error::{file_label, ModelError};
 use super::gltf_loader::{load_gltf_bytes, load_gltf_path};
 use super::model::Model;
+use super::normals::DEFAULT_CREASE_DEGREES;
 use super::obj_loader::{load_obj_bytes, load_obj_path};
+
+/// Choices a caller can make about how a model is read; [`Default`] is what
+/// [`load_model`] uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadOptions {
+    /// For meshes without normals in an OBJ file: faces meeting at a larger angle (in
+    /// degrees, 0 to 180) are shaded apart, smaller ones smoothly. 30° by default, so
+    /// hard edges stay hard and curved surfaces smooth. (glTF meshes without normals
+    /// are always flat, as the glTF spec requires.)
+    pub crease_angle_degrees: f64,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            crease_angle_degrees: DEFAULT_CREASE_DEGREES,
+        }
+    }
+}
 
 /// The extensions [`load_model`] understands (lower case, without the dot).
 pub const SUPPORTED_EXTENSIONS: [&str; 3] = ["gltf", "glb", "obj"];
@@ -44,6 +64,11 @@ fn format_of(path: &Path, file: &str) -> Result<Format, ModelError> {
 /// something to draw (missing MTL or texture, skipped primitives, dropped
 /// degenerate triangles, …) are reported in [`Model::warnings`] instead.
 pub fn load_model(path: &Path) -> Result<Model, ModelError> {
+    load_model_with(path, &LoadOptions::default())
+}
+
+/// [`load_model`] with explicit [`LoadOptions`].
+pub fn load_model_with(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
     let file = file_label(path);
     let format = format_of(path, &file)?;
     match std::fs::metadata(path) {
@@ -66,7 +91,7 @@ pub fn load_model(path: &Path) -> Result<Model, ModelError> {
     }
     let model = match format {
         Format::Gltf => load_gltf_path(path),
-        Format::Obj => load_obj_path(path),
+        Format::Obj => load_obj_path(path, options),
     }?;
     log::info!(
         "{file}: {} triangles, {} materials, {} textures, {} warnings",
@@ -86,8 +111,17 @@ pub fn load_model(path: &Path) -> Result<Model, ModelError> {
 /// (an external buffer is an error), and an OBJ's `mtllib` is not followed (a
 /// warning; the default material is used).
 pub fn load_model_from_bytes(bytes: &[u8], name_hint: &str) -> Result<Model, ModelError> {
+    load_model_from_bytes_with(bytes, name_hint, &LoadOptions::default())
+}
+
+/// [`load_model_from_bytes`] with explicit [`LoadOptions`].
+pub fn load_model_from_bytes_with(
+    bytes: &[u8],
+    name_hint: &str,
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
     match format_of(Path::new(name_hint), name_hint)? {
         Format::Gltf => load_gltf_bytes(bytes, name_hint),
-        Format::Obj => load_obj_bytes(bytes, name_hint),
+        Format::Obj => load_obj_bytes(bytes, name_hint, options),
     }
 }

@@ -34,7 +34,9 @@ pub mod texture;
 pub use camera::{frame, CameraMatrices, CameraMode, CameraSetup};
 pub use error::ModelError;
 pub use light::key_light;
-pub use load::{load_model, load_model_from_bytes};
+pub use load::{
+    load_model, load_model_from_bytes, load_model_from_bytes_with, load_model_with, LoadOptions,
+};
 pub use model::{
     Aabb, DirectionalLight, FileCamera, FileProjection, Material, Model, Primitive, Texture, Vertex,
 };

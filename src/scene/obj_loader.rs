@@ -21,9 +21,13 @@
 //! a failure. OBJ `vt` (origin bottom-left) is flipped to the top-left convention
 //! of [`crate::scene::Vertex::uv`]; without `vt`, uvs are (0,0).
 //!
-//! Precision: `tobj` parses coordinates as `f32`; recentring happens after that,
-//! so an OBJ written with coordinates far from the origin keeps only the precision
-//! its `f32` values had (glTF node offsets, in contrast, are applied in `f64`).
+//! Precision: coordinates are read in `f64` (the pre-scan, and `tobj` with its
+//! `use_f64` feature) and only become `f32` after recentring, so an OBJ 1e7 units
+//! from the origin keeps its shape, like glTF (whose node offsets are `f64` too).
+//!
+//! Normals: a mesh without `vn` gets normals smooth within
+//! [`LoadOptions::crease_angle_degrees`] (30° by default): a cube is flat-shaded, a
+//! sphere smooth, as in Blender's auto smooth.
 
 use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
@@ -35,11 +39,13 @@ use glam::{DVec3, Vec3};
 
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
+use super::load::LoadOptions;
 use super::model::{Material, Model};
+use super::normals;
 use super::texture::{load_image_file, srgb_to_linear};
 
 /// Loads an OBJ file; its MTL libraries and textures are looked up next to it.
-pub(crate) fn load_obj_path(path: &Path) -> Result<Model, ModelError> {
+pub(crate) fn load_obj_path(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
     let file = file_label(path);
     let bytes = std::fs::read(path).map_err(|e| ModelError::Io {
         file: file.clone(),
@@ -49,13 +55,17 @@ pub(crate) fn load_obj_path(path: &Path) -> Result<Model, ModelError> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    load(&bytes, Some(&dir), &file, &stem(path))
+    load(&bytes, Some(&dir), &file, &stem(path), options)
 }
 
 /// Loads an OBJ from memory. There is no folder to find MTL libraries in, so a
 /// `mtllib` line only produces a warning and the default material is used.
-pub(crate) fn load_obj_bytes(bytes: &[u8], name_hint: &str) -> Result<Model, ModelError> {
-    load(bytes, None, name_hint, &stem(Path::new(name_hint)))
+pub(crate) fn load_obj_bytes(
+    bytes: &[u8],
+    name_hint: &str,
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
+    load(bytes, None, name_hint, &stem(Path::new(name_hint)), options)
 }
 
 fn stem(path: &Path) -> String {
@@ -99,7 +109,9 @@ fn prescan(src: &str, file: &str) -> Result<Prescan, ModelError> {
         let args: Vec<&str> = words.collect();
         match keyword {
             Some("v") => {
-                let nums: Option<Vec<f32>> = args.iter().map(|t| parse_f32(t)).collect();
+                // f64, and written back in f64 for tobj (its `use_f64` feature): an
+                // OBJ 1e7 units from the origin keeps its shape until recentring.
+                let nums: Option<Vec<f64>> = args.iter().map(|t| t.parse::<f64>().ok()).collect();
                 let Some(nums) = nums.filter(|n| matches!(n.len(), 3 | 4 | 6 | 7)) else {
                     return Err(obj_error(
                         file,
@@ -375,7 +387,13 @@ fn resolve_relative(dir: &Path, name: &str) -> Option<PathBuf> {
     case_insensitive(dir, &file_name)
 }
 
-fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Model, ModelError> {
+fn load(
+    bytes: &[u8],
+    dir: Option<&Path>,
+    file: &str,
+    name: &str,
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
     let src = String::from_utf8_lossy(bytes);
     let scan = prescan(&src, file)?;
     if scan.faces == 0 {
@@ -436,13 +454,17 @@ fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Mode
             }
         }
     };
-    let options = tobj::LoadOptions {
+    let tobj_options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..Default::default()
     };
     let loaded = catch_unwind(AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut Cursor::new(scan.text.as_bytes()), &options, loader)
+        tobj::load_obj_buf(
+            &mut Cursor::new(scan.text.as_bytes()),
+            &tobj_options,
+            loader,
+        )
     }));
     let (objects, materials) = match loaded {
         Ok(Ok(r)) => r,
@@ -503,13 +525,16 @@ fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Mode
                             .and_then(|spec| {
                                 load_texture(&mut b, &mut texture_cache, &dir, &spec, &mtl.name)
                             });
-                        let kd = mtl.diffuse.unwrap_or(if texture.is_some() {
-                            [1.0; 3]
-                        } else {
-                            [0.8; 3]
-                        });
+                        let kd = mtl.diffuse.map(|c| c.map(|x| x as f32)).unwrap_or(
+                            if texture.is_some() {
+                                [1.0; 3]
+                            } else {
+                                [0.8; 3]
+                            },
+                        );
                         let alpha = mtl
                             .dissolve
+                            .map(|d| d as f32)
                             .filter(|d| d.is_finite())
                             .unwrap_or(1.0)
                             .clamp(0.0, 1.0);
@@ -541,7 +566,7 @@ fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Mode
         let positions: Vec<DVec3> = mesh
             .positions
             .chunks_exact(3)
-            .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+            .map(|p| DVec3::new(p[0], p[1], p[2]))
             .collect();
         let normals: Option<Vec<Vec3>> = if mesh.normals.is_empty() {
             None
@@ -549,7 +574,7 @@ fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Mode
             Some(
                 mesh.normals
                     .chunks_exact(3)
-                    .map(|c| Vec3::new(c[0], c[1], c[2]))
+                    .map(|c| DVec3::new(c[0], c[1], c[2]).as_vec3())
                     .collect(),
             )
         } else {
@@ -564,7 +589,7 @@ fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Mode
             Some(
                 mesh.texcoords
                     .chunks_exact(2)
-                    .map(|c| [c[0], 1.0 - c[1]])
+                    .map(|c| [c[0] as f32, 1.0 - c[1] as f32])
                     .collect(),
             )
         } else {
@@ -573,13 +598,33 @@ fn load(bytes: &[u8], dir: Option<&Path>, file: &str, name: &str) -> Result<Mode
             ));
             None
         };
+        // Without normals: smooth within the crease angle, split at sharper edges.
+        let (positions, normals, uvs, indices) = match normals {
+            Some(n) => (positions, Some(n), uvs, mesh.indices.clone()),
+            None if mesh.indices.iter().all(|&i| (i as usize) < n) => {
+                let split = normals::crease_normals(
+                    &positions,
+                    &mesh.indices,
+                    options.crease_angle_degrees,
+                    false,
+                );
+                let uvs = uvs.map(|uv| split.gather(&uv));
+                (
+                    split.gather(&positions),
+                    Some(split.normals),
+                    uvs,
+                    split.indices,
+                )
+            }
+            None => (positions, None, uvs, mesh.indices.clone()),
+        };
         b.add_mesh(MeshPart {
             label: &label,
             material,
             positions: &positions,
             normals: normals.as_deref(),
             uvs: uvs.as_deref(),
-            indices: Some(&mesh.indices),
+            indices: Some(&indices),
             flip_winding: false,
         })?;
     }

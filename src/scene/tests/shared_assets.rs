@@ -78,7 +78,7 @@ fn load(rel: &str) -> Option<Model> {
 }
 
 #[test]
-fn fox_glb_loads_with_computed_smooth_normals_and_its_texture() {
+fn fox_glb_loads_with_flat_normals_and_its_texture() {
     let Some(m) = load("Fox.glb") else { return };
     // 576 non-indexed triangles in the Khronos sample.
     assert!(
@@ -91,20 +91,17 @@ fn fox_glb_loads_with_computed_smooth_normals_and_its_texture() {
     // About 170 units long.
     let size = m.bounds.size().max_element();
     assert!((100.0..300.0).contains(&size), "{size}");
-    // Smooth, welded normals: vertices at the same position share one normal.
-    let mut by_pos = std::collections::HashMap::new();
-    for v in &m.vertices {
-        let key = v.position.map(f32::to_bits);
-        let n = by_pos.entry(key).or_insert(v.normal);
-        assert_eq!(
-            *n, v.normal,
-            "non-indexed Fox normals must be welded by position"
-        );
+    // The Fox has no NORMAL: glTF requires flat normals, so every corner's normal is
+    // its triangle's face normal (the low-poly facets show, as in other viewers).
+    for tri in m.indices.chunks_exact(3) {
+        let [a, b, c] =
+            [0, 1, 2].map(|k| glam::Vec3::from_array(m.vertices[tri[k] as usize].position));
+        let face = (b - a).cross(c - a).normalize();
+        for &i in tri {
+            let n = glam::Vec3::from_array(m.vertices[i as usize].normal);
+            assert!(n.dot(face) > 0.999, "corner normal {n} vs face {face}");
+        }
     }
-    assert!(
-        by_pos.len() < m.vertices.len() / 2,
-        "positions should be shared"
-    );
 }
 
 #[test]
