@@ -66,6 +66,65 @@ fn scale_and_offset_do_not_change_the_image() {
     }
 }
 
+/// `model` written as OBJ text (positions, normals, triangles), moved by `offset`: the
+/// coordinates are printed in full f64 precision, as a file far from the origin has them.
+fn obj_text(model: &inkgraph::scene::Model, offset: DVec3) -> String {
+    let mut text = String::new();
+    for v in &model.vertices {
+        let p = model.origin + glam::Vec3::from_array(v.position).as_dvec3() + offset;
+        text.push_str(&format!("v {:?} {:?} {:?}\n", p.x, p.y, p.z));
+    }
+    for v in &model.vertices {
+        let [x, y, z] = v.normal;
+        text.push_str(&format!("vn {x:?} {y:?} {z:?}\n"));
+    }
+    for t in model.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0] + 1, t[1] + 1, t[2] + 1];
+        text.push_str(&format!("f {a}//{a} {b}//{b} {c}//{c}\n"));
+    }
+    text
+}
+
+/// Mean colour difference and the fraction of pixels off by more than 8/255.
+fn image_difference(a: &Image, b: &Image) -> (f32, f32) {
+    let mut sum = 0.0;
+    let mut large = 0;
+    for (p, q) in a.pixels.iter().zip(&b.pixels) {
+        let d = (0..3).map(|c| (p[c] - q[c]).abs()).fold(0.0, f32::max);
+        sum += d;
+        if d > 8.0 / 255.0 {
+            large += 1;
+        }
+    }
+    let n = a.pixels.len() as f32;
+    (sum / n, large as f32 / n)
+}
+
+#[test]
+fn an_obj_far_from_the_origin_renders_like_one_at_the_origin() {
+    // OBJ coordinates are read in f64: at 1e7 an f32 keeps only whole units, which
+    // would crush the default scene (radius ~1.5) into a few lattice points.
+    let graph = inkgraph::defaults::graph().expect("default graph");
+    let size = 96;
+    let base = default_scene();
+    let load = |offset: DVec3| {
+        inkgraph::scene::load_model_from_bytes(obj_text(&base, offset).as_bytes(), "far.obj")
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let reference = common::render(&graph, load(DVec3::ZERO), size).image;
+    for offset in [1e6, 1e7] {
+        let model = load(DVec3::new(offset, -offset, offset));
+        let image = common::render(&graph, model, size).image;
+        // Same tolerance as scale_and_offset_do_not_change_the_image: only rounding of
+        // the recentred positions differs, which may flip a few edge pixels.
+        let (mean, large) = image_difference(&reference, &image);
+        assert!(
+            mean < 1.0 / 255.0 && large < 0.01,
+            "OBJ at {offset:e}: mean diff {mean}, {large} of pixels differ"
+        );
+    }
+}
+
 #[test]
 fn every_shared_model_renders_framed() {
     let Some(assets) = common::shared_assets() else {

@@ -132,3 +132,26 @@ fn the_pool_holds_at_most_half_of_a_texture_per_use_on_the_sketch_look() {
         stats.naive_texture_bytes
     );
 }
+
+#[test]
+fn every_preset_renders_with_each_ink_and_paper_at_opacity_zero() {
+    // The documented "bypassed" value must render, not only validate: the mask the
+    // bypassed node no longer reads is culled with its producers.
+    for file in common::preset_files() {
+        let base = load_file(&file, registry()).expect("preset");
+        let targets: Vec<String> = base
+            .nodes
+            .values()
+            .filter(|n| n.spec.kind == "ink" || n.spec.kind == "paper")
+            .map(|n| n.id.clone())
+            .collect();
+        for id in targets {
+            let mut graph = base.clone();
+            graph.set_param(&id, "opacity", "0").expect("set");
+            let frame = common::renderer(default_scene())
+                .render(&graph, 32, 32)
+                .unwrap_or_else(|e| panic!("{} with {id}.opacity=0: {e}", file.display()));
+            assert_eq!(frame.stats.node(&id).expect("node").state, "bypassed");
+        }
+    }
+}

@@ -7,4 +7,5 @@
 mod bad_models;
 mod camera_framing;
 mod computed_normals;
+mod far_obj;
 mod shared_assets;
