@@ -15,16 +15,22 @@
 //! as are point and spot lights. An image that cannot be loaded is a warning (the
 //! material is drawn untextured), not an error.
 //!
-//! Required extensions that change how geometry is stored (Draco, meshopt,
-//! quantization) are errors naming the extension; other unsupported required
-//! extensions are warnings. The `gltf` crate indexes buffers with offsets from the
-//! file; it validates most of them, zero-count accessors are skipped before they
-//! reach it, and any reading failure it still does not catch is turned into a
-//! [`ModelError::Gltf`] instead of a panic.
+//! Primitives without `NORMAL` get flat normals (each face its own, as the glTF spec
+//! requires). Application-specific attributes (`_NAME`) are ignored. The base colour
+//! texture's `KHR_texture_transform` (offset, rotation, scale, texCoord) is applied
+//! to the uvs. Buffers and images in external files must be regular files; only a
+//! buffer's declared `byteLength` is read, and an image file over 256 MiB is refused.
+//!
+//! A required extension that is neither implemented nor harmless to ignore (Draco,
+//! meshopt, `KHR_mesh_quantization` — the `gltf` crate does not decode quantized
+//! accessors — or any unknown one) is an error naming it. The `gltf` crate indexes
+//! buffers with offsets from the file; it validates most of them, zero-count
+//! accessors are skipped before they reach it, and any reading failure it still does
+//! not catch is turned into a [`ModelError::Gltf`] instead of a panic.
 
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::{DMat3, DMat4, DVec3, Vec3};
 use gltf::mesh::Mode;
@@ -44,10 +50,12 @@ const GEOMETRY_EXTENSIONS: [&str; 3] = [
     "KHR_mesh_quantization",
 ];
 
-/// Required extensions whose absence only changes shading details this renderer
-/// does not use anyway (or which it implements: lights).
-const IGNORABLE_EXTENSIONS: [&str; 7] = [
+/// Required extensions this loader implements (lights, uv transforms) or whose
+/// absence only changes shading details this renderer does not use anyway. Any other
+/// required extension is refused: the file says it cannot be drawn without it.
+const SUPPORTED_EXTENSIONS: [&str; 8] = [
     "KHR_lights_punctual",
+    "KHR_texture_transform",
     "KHR_materials_unlit",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
@@ -166,6 +174,151 @@ fn describe_buffer_error(doc: &gltf::Document, base: Option<&Path>, e: &gltf::Er
     format!("cannot load the buffers: {e}")
 }
 
+/// The file an external (not `data:`) URI names, resolved against `base`; `None`
+/// for `data:` URIs and schemes the `gltf` crate refuses itself.
+fn external_path(base: &Path, uri: &str) -> Option<PathBuf> {
+    if uri.starts_with("data:") {
+        return None;
+    }
+    if let Some(rest) = uri
+        .strip_prefix("file://")
+        .or_else(|| uri.strip_prefix("file:"))
+    {
+        return Some(PathBuf::from(percent_decode(rest)));
+    }
+    if uri.contains(':') {
+        return None;
+    }
+    Some(base.join(percent_decode(uri)))
+}
+
+/// `%20` → ` ` (URIs in glTF are percent-encoded); malformed escapes are kept as
+/// written, and bytes that are not UTF-8 are replaced, so any URI decodes.
+fn percent_decode(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |b: u8| (b as char).to_digit(16);
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            if let (Some(h), Some(l)) = (hex(bytes[i + 1]), hex(bytes[i + 2])) {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Opens an external file a glTF refers to, refusing what is not a regular file (a
+/// device, a FIFO, a folder: reading one could block or never end).
+fn open_regular(path: &Path, what: &str, uri: &str) -> Result<std::fs::File, String> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => {
+            return Err(format!(
+                "{what} refers to '{uri}' ({}), which is not a regular file",
+                path.display()
+            ));
+        }
+        Err(e) => {
+            return Err(format!(
+                "{what} refers to '{uri}', which was not found ({}): {e}",
+                path.display()
+            ));
+        }
+    }
+    std::fs::File::open(path).map_err(|e| format!("{what}: cannot open '{uri}': {e}"))
+}
+
+/// Reads every buffer: the GLB's BIN chunk, `data:` URIs, or external files. An
+/// external file must be a regular file and only its declared `byteLength` is read,
+/// so a `uri` naming a huge file costs no more than the file says.
+fn read_buffers(
+    document: &gltf::Document,
+    base: Option<&Path>,
+    mut blob: Option<Vec<u8>>,
+    file: &str,
+) -> Result<Vec<gltf::buffer::Data>, ModelError> {
+    use std::io::Read;
+    let mut buffers = Vec::new();
+    for buffer in document.buffers() {
+        let what = format!("buffer {}", buffer.index());
+        let external = match (buffer.source(), base) {
+            (gltf::buffer::Source::Uri(uri), Some(dir)) => {
+                external_path(dir, uri).map(|p| (p, uri))
+            }
+            _ => None,
+        };
+        let mut data = match external {
+            Some((path, uri)) => {
+                let f = open_regular(&path, &what, uri).map_err(|m| gltf_error(file, m))?;
+                let mut data = Vec::new();
+                f.take(buffer.length() as u64)
+                    .read_to_end(&mut data)
+                    .map_err(|e| gltf_error(file, format!("{what}: cannot read '{uri}': {e}")))?;
+                data
+            }
+            None => {
+                gltf::buffer::Data::from_source_and_blob(buffer.source(), base, &mut blob)
+                    .map_err(|e| gltf_error(file, describe_buffer_error(document, base, &e)))?
+                    .0
+            }
+        };
+        if data.len() < buffer.length() {
+            let e = gltf::Error::BufferLength {
+                buffer: buffer.index(),
+                expected: buffer.length(),
+                actual: data.len(),
+            };
+            return Err(gltf_error(file, describe_buffer_error(document, base, &e)));
+        }
+        while data.len() % 4 != 0 {
+            data.push(0);
+        }
+        buffers.push(gltf::buffer::Data(data));
+    }
+    Ok(buffers)
+}
+
+/// An image file larger than this is not read (a texture this renderer can use is
+/// far smaller; the limit keeps a wrong `uri` from reading gigabytes).
+const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
+
+/// Checks an external image before the `gltf` crate reads it whole: a regular file
+/// of at most [`MAX_IMAGE_FILE_BYTES`].
+fn check_image_source(image: &gltf::Image<'_>, base: Option<&Path>) -> Result<(), String> {
+    let (gltf::image::Source::Uri { uri, .. }, Some(dir)) = (image.source(), base) else {
+        return Ok(());
+    };
+    let Some(path) = external_path(dir, uri) else {
+        return Ok(());
+    };
+    let f = open_regular(&path, &format!("image {}", image.index()), uri)?;
+    let len = f.metadata().map(|m| m.len()).unwrap_or(0);
+    if len > MAX_IMAGE_FILE_BYTES {
+        return Err(format!(
+            "'{uri}' has {len} bytes, more than the {} MiB an image may have",
+            MAX_IMAGE_FILE_BYTES >> 20
+        ));
+    }
+    Ok(())
+}
+
+/// `uv` moved by `KHR_texture_transform`: scale, then rotate, then offset (the
+/// extension's `T * R * S`).
+fn transform_uv(uv: [f32; 2], offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [f32; 2] {
+    let (sin, cos) = rotation.sin_cos();
+    let (u, v) = (uv[0] * scale[0], uv[1] * scale[1]);
+    [
+        cos * u + sin * v + offset[0],
+        -sin * u + cos * v + offset[1],
+    ]
+}
+
 /// An accessor is safe to hand to the crate's reader when it has elements (a
 /// zero count would underflow its end computation) and, if sparse, a non-empty
 /// substitution list.
@@ -181,8 +334,7 @@ fn load_unguarded(
 ) -> Result<Model, ModelError> {
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
-    let buffers = gltf::import_buffers(&document, base, blob)
-        .map_err(|e| gltf_error(file, describe_buffer_error(&document, base, &e)))?;
+    let buffers = read_buffers(&document, base, blob, file)?;
 
     let mut b = ModelBuilder::new(name, file);
     for ext in document.extensions_required() {
@@ -194,9 +346,13 @@ fn load_unguarded(
                 ),
             ));
         }
-        if !IGNORABLE_EXTENSIONS.contains(&ext) {
-            b.warn(format!(
-                "the file requires the extension {ext}, which is not supported; it may look wrong"
+        if !SUPPORTED_EXTENSIONS.contains(&ext) {
+            return Err(gltf_error(
+                file,
+                format!(
+                    "the file requires the extension {ext}, which is not supported (supported: {})",
+                    SUPPORTED_EXTENSIONS.join(", ")
+                ),
             ));
         }
     }
@@ -217,8 +373,11 @@ fn load_unguarded(
                 _ => None,
             })
             .unwrap_or_else(|| format!("image {}", image.index()));
-        let decoded = gltf::image::Data::from_source(image.source(), base, &buffers)
-            .map_err(|e| e.to_string())
+        let decoded = check_image_source(&image, base)
+            .and_then(|()| {
+                gltf::image::Data::from_source(image.source(), base, &buffers)
+                    .map_err(|e| e.to_string())
+            })
             .and_then(|data| from_gltf_image(&data, label.clone()));
         let t = match decoded {
             Ok(tex) => Some(b.add_texture(tex)),
@@ -367,6 +526,22 @@ fn load_unguarded(
                 ));
                 continue;
             }
+            for (semantic, acc) in [
+                ("POSITION", Some(pos_acc.clone())),
+                ("NORMAL", prim.get(&gltf::Semantic::Normals)),
+            ] {
+                if let Some(acc) = acc.filter(|a| a.data_type() != gltf::accessor::DataType::F32) {
+                    // Integer positions or normals need KHR_mesh_quantization, which
+                    // this loader does not decode: refuse rather than read garbage.
+                    return Err(gltf_error(
+                        file,
+                        format!(
+                            "{label}: {semantic} uses component type {:?}; only float is supported (KHR_mesh_quantization is not)",
+                            acc.data_type()
+                        ),
+                    ));
+                }
+            }
             let reader = prim.reader(|buf| buffers.get(buf.index()).map(|d| d.0.as_slice()));
             let Some(positions) = reader.read_positions() else {
                 return Err(gltf_error(
@@ -406,15 +581,41 @@ fn load_unguarded(
                 };
 
             let material = prim.material();
-            let uv_set = material
-                .pbr_metallic_roughness()
-                .base_color_texture()
-                .map(|info| info.tex_coord())
+            let base_texture = material.pbr_metallic_roughness().base_color_texture();
+            let uv_transform = base_texture
+                .as_ref()
+                .and_then(|info| info.texture_transform());
+            let uv_set = uv_transform
+                .as_ref()
+                .and_then(|t| t.tex_coord())
+                .or_else(|| base_texture.as_ref().map(|info| info.tex_coord()))
                 .unwrap_or(0);
             let uvs: Option<Vec<[f32; 2]>> = match prim.get(&gltf::Semantic::TexCoords(uv_set)) {
-                Some(acc) if accessor_readable(&acc) => reader
-                    .read_tex_coords(uv_set)
-                    .map(|t| t.into_f32().collect()),
+                // The crate reads float and unsigned normalized uvs; the signed forms
+                // of KHR_mesh_quantization would reach an `unreachable!` in it.
+                Some(acc)
+                    if !matches!(
+                        acc.data_type(),
+                        gltf::accessor::DataType::F32
+                            | gltf::accessor::DataType::U8
+                            | gltf::accessor::DataType::U16
+                    ) =>
+                {
+                    b.warn(format!(
+                        "{label}: TEXCOORD_{uv_set} uses component type {:?}, which is not supported; uvs set to (0,0)",
+                        acc.data_type()
+                    ));
+                    None
+                }
+                Some(acc) if accessor_readable(&acc) => {
+                    reader.read_tex_coords(uv_set).map(|t| match &uv_transform {
+                        Some(tt) => t
+                            .into_f32()
+                            .map(|uv| transform_uv(uv, tt.offset(), tt.rotation(), tt.scale()))
+                            .collect(),
+                        None => t.into_f32().collect(),
+                    })
+                }
                 _ => {
                     if material
                         .pbr_metallic_roughness()

@@ -305,7 +305,7 @@ fn gltf_with(accessors: &str, views: &str, primitive: &str, extra: &str) -> Stri
     )
 }
 
-fn base64_encode(data: &[u8]) -> String {
+pub(super) fn base64_encode(data: &[u8]) -> String {
     const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::new();
     for c in data.chunks(3) {
@@ -574,5 +574,163 @@ fn gltf_node_cycle_terminates_with_a_warning() {
         }
         // Rejecting the cycle in validation is fine too; it must just not hang.
         Err(e) => assert!(e.to_string().starts_with("cycle.gltf: "), "{e}"),
+    }
+}
+
+/// [`gltf_with`] with the buffer in the external file `uri` instead of a data: URI,
+/// declaring `byte_length` bytes; returns the JSON and the 44 buffer bytes.
+fn gltf_external(uri: &str) -> (String, Vec<u8>) {
+    let text = gltf_with(ACCESSORS, VIEWS, PRIM, "");
+    let start = text.find("data:").unwrap();
+    let end = text[start..].find('"').unwrap() + start;
+    let b64 = text[start + "data:application/octet-stream;base64,".len()..end].to_owned();
+    let bytes = base64_decode(&b64);
+    (format!("{}{uri}{}", &text[..start], &text[end..]), bytes)
+}
+
+fn base64_decode(text: &str) -> Vec<u8> {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let vals: Vec<u32> = text
+        .bytes()
+        .filter(|&c| c != b'=')
+        .map(|c| T.iter().position(|&t| t == c).unwrap() as u32)
+        .collect();
+    let mut out = Vec::new();
+    for chunk in vals.chunks(4) {
+        let n = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (i, v)| n | v << (18 - 6 * i));
+        for k in 0..chunk.len().saturating_sub(1) {
+            out.push((n >> (16 - 8 * k)) as u8);
+        }
+    }
+    out
+}
+
+#[test]
+fn gltf_buffer_that_is_not_a_regular_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("folder.bin")).unwrap();
+    let mut uris = vec!["folder.bin".to_owned()];
+    // A device would be read forever (/dev/zero) or block; refused before reading.
+    if Path::new("/dev/zero").exists() {
+        uris.push("file:///dev/zero".to_owned());
+    }
+    for (i, uri) in uris.iter().enumerate() {
+        let (text, _) = gltf_external(uri);
+        let p = write(dir.path(), &format!("dev{i}.gltf"), text.as_bytes());
+        let e = load_model(&p).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("dev{i}.gltf")) && e.contains("not a regular file"),
+            "{uri}: {e}"
+        );
+    }
+}
+
+/// Bytes this thread has read so far (Linux), to see how much a load reads.
+#[cfg(target_os = "linux")]
+fn thread_bytes_read() -> u64 {
+    let io = std::fs::read_to_string("/proc/thread-self/io").unwrap_or_default();
+    io.lines()
+        .find_map(|l| l.strip_prefix("rchar: "))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(0)
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn gltf_buffer_reads_only_its_declared_byte_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let (text, bytes) = gltf_external("big.bin");
+    // The 44 declared bytes, then 64 MiB more (sparse: costs no disk).
+    let big = std::fs::File::create(dir.path().join("big.bin")).unwrap();
+    std::io::Write::write_all(&mut &big, &bytes).unwrap();
+    big.set_len(64 << 20).unwrap();
+    let p = write(dir.path(), "big.gltf", text.as_bytes());
+    let before = thread_bytes_read();
+    let m = load_model(&p).unwrap();
+    let read = thread_bytes_read() - before;
+    assert_eq!(m.triangle_count(), 1);
+    assert!(
+        read < 1 << 20,
+        "loading read {read} bytes for a 44-byte buffer"
+    );
+}
+
+#[test]
+fn gltf_application_specific_attributes_are_ignored() {
+    // `_TEMPERATURE` is a legal application-specific attribute (glTF 2.0 §3.7.2.1).
+    let prim = r#"{"attributes":{"POSITION":0,"_TEMPERATURE":0},"indices":1}"#;
+    let m = load_model_from_bytes(gltf_with(ACCESSORS, VIEWS, prim, "").as_bytes(), "app.gltf")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.triangle_count(), 1);
+}
+
+/// [`gltf_with`] requiring `ext`.
+fn requiring(ext: &str) -> String {
+    gltf_with(ACCESSORS, VIEWS, PRIM, "").replacen(
+        r#""asset":{"version":"2.0"}"#,
+        &format!(r#""asset":{{"version":"2.0"}},"extensionsUsed":["{ext}"],"extensionsRequired":["{ext}"]"#),
+        1,
+    )
+}
+
+#[test]
+fn gltf_requiring_an_unsupported_extension_is_refused_by_name() {
+    for ext in ["KHR_mesh_quantization", "EXT_made_up_for_this_test"] {
+        let e = load_model_from_bytes(requiring(ext).as_bytes(), "req.gltf")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("req.gltf") && e.contains(ext), "{ext}: {e}");
+    }
+    // Extensions that only change shading this renderer does not do load.
+    for ext in ["KHR_materials_emissive_strength", "KHR_texture_transform"] {
+        load_model_from_bytes(requiring(ext).as_bytes(), "req.gltf")
+            .unwrap_or_else(|e| panic!("{ext}: {e}"));
+    }
+}
+
+#[test]
+fn gltf_texture_transform_moves_the_uvs() {
+    // One triangle with uvs (0,0) (1,0) (0,1) and a 1×1 PNG texture whose info has
+    // KHR_texture_transform: scale 2, rotation 90°, offset (0.5, 0.25).
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([255, 0, 0, 255]))
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut bin: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.]
+        .iter()
+        .chain(&[0f32, 0., 1., 0., 0., 1.])
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    let text = format!(
+        r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["KHR_texture_transform"],"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"TEXCOORD_0":2}},"indices":1,"material":0}}]}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{{"offset":[0.5,0.25],"rotation":1.5707964,"scale":[2,2]}}}}}}}}}}],
+"textures":[{{"source":0}}],"images":[{{"uri":"data:image/png;base64,{png}"}}],
+"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{b64}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":24}},{{"buffer":0,"byteOffset":60,"byteLength":6}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},{{"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"}},{{"bufferView":1,"componentType":5126,"count":3,"type":"VEC2"}}]}}"#,
+        png = base64_encode(&png),
+        b64 = base64_encode(&bin),
+        len = bin.len()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "tt.gltf", text.as_bytes());
+    let m = load_model(&p).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.textures.len(), 1, "{:?}", m.warnings);
+    // u' = cos·2u + sin·2v + 0.5, v' = -sin·2u + cos·2v + 0.25 with the angle 90°.
+    let expected = |u: f32, v: f32| [2.0 * v + 0.5, -2.0 * u + 0.25];
+    let mut uvs: Vec<[f32; 2]> = m.vertices.iter().map(|v| v.uv).collect();
+    uvs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let mut want = vec![expected(0.0, 0.0), expected(1.0, 0.0), expected(0.0, 1.0)];
+    want.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    for (got, want) in uvs.iter().zip(&want) {
+        assert!(
+            (got[0] - want[0]).abs() < 1e-5 && (got[1] - want[1]).abs() < 1e-5,
+            "{uvs:?} vs {want:?}"
+        );
     }
 }

@@ -182,7 +182,7 @@ fn gltf_without_normal_gets_flat_normals() {
         .flat_map(|x| x.to_le_bytes())
         .collect();
     bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
-    let data = base64_encode(&bin);
+    let data = super::bad_models::base64_encode(&bin);
     let json = format!(
         r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
         "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
@@ -202,26 +202,4 @@ fn gltf_without_normal_gets_flat_normals() {
             assert!(n.abs_diff_eq(face, 1e-6), "{n} vs {face}");
         }
     }
-}
-
-/// Standard base64 (for data: URIs in hand-made glTF).
-pub(crate) fn base64_encode(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(A[((n >> (18 - 6 * k)) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
