@@ -15,6 +15,18 @@ use super::model::{
 };
 use super::normals;
 
+/// The smallest bounding radius a model may have. Below it the `f32` bounds
+/// underflow (the squared extent at radius 1e-24 is below the smallest `f32`), the
+/// frame degenerates and the image comes out empty. Measured on the default scene
+/// (lavapipe, 64²): radius 3e-20 renders identically to radius 3, 3e-22 within 0.1%
+/// of pixels, 3e-24 is empty.
+pub const MIN_RADIUS: f64 = 1e-20;
+
+/// The largest bounding radius a model may have: above it the `f32` extent overflows
+/// (measured: radius 3e18 renders identically to radius 3; scale 1e19 gives infinite
+/// bounds).
+pub const MAX_RADIUS: f64 = 1e18;
+
 /// One mesh part to add: a triangle list with one material.
 #[derive(Clone, Copy, Debug)]
 pub struct MeshPart<'a> {
@@ -402,6 +414,21 @@ impl ModelBuilder {
             lo = lo.min(p);
             hi = hi.max(p);
         }
+        let radius = (hi - lo).length() * 0.5;
+        if !(MIN_RADIUS..=MAX_RADIUS).contains(&radius) {
+            return Err(ModelError::Scale {
+                file: self.file.clone(),
+                radius,
+                what: if radius < MIN_RADIUS {
+                    "too small"
+                } else {
+                    "too large"
+                },
+                unit: "units",
+                min: MIN_RADIUS,
+                max: MAX_RADIUS,
+            });
+        }
         let origin = (lo + hi) * 0.5;
         let vertices: Vec<Vertex> = self
             .positions
@@ -580,5 +607,44 @@ mod tests {
         assert_eq!(m.primitives[0].material, 1);
         assert_eq!(m.primitives[0].index_count, 6);
         assert_eq!(m.primitives[1].first_index, 6);
+    }
+}
+
+#[cfg(test)]
+mod scale_tests {
+    use super::*;
+
+    fn triangle_of_radius(r: f64) -> Result<Model, ModelError> {
+        let p = [DVec3::ZERO, DVec3::X * r, DVec3::Y * r];
+        let mut b = ModelBuilder::new("t", "scaled.obj");
+        b.add_mesh(MeshPart {
+            label: "t",
+            material: 0,
+            positions: &p,
+            normals: None,
+            uvs: None,
+            indices: None,
+            flip_winding: false,
+        })?;
+        b.build()
+    }
+
+    #[test]
+    fn models_too_small_or_too_large_to_frame_are_errors_naming_the_file() {
+        for (r, what) in [
+            (1e-25, "too small"),
+            (1e-40, "too small"),
+            (1e20, "too large"),
+            (1e30, "too large"),
+        ] {
+            let e = triangle_of_radius(r).unwrap_err().to_string();
+            assert!(
+                e.contains("scaled.obj") && e.contains(what) && e.contains("rescale"),
+                "radius {r:e}: {e}"
+            );
+        }
+        // The limits themselves load (the radius of this triangle is r/√2).
+        triangle_of_radius(MIN_RADIUS * 2.0).expect("smallest");
+        triangle_of_radius(MAX_RADIUS).expect("largest");
     }
 }

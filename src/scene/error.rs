@@ -110,6 +110,24 @@ pub enum ModelError {
         limit: u64,
     },
 
+    /// The model's size is outside what `f32` rendering can frame: too small, its
+    /// extent underflows (an empty image); too large, it overflows (non-finite bounds).
+    #[error("{file}: the model's bounding radius is {radius:e} {unit}, {what}; inkgraph draws radii from {min:e} to {max:e}: rescale the model")]
+    Scale {
+        /// The path or name hint as given.
+        file: String,
+        /// The radius of the bounding sphere, in the file's units.
+        radius: f64,
+        /// "too small" or "too large".
+        what: &'static str,
+        /// "units" (the file's).
+        unit: &'static str,
+        /// The smallest radius drawn.
+        min: f64,
+        /// The largest radius drawn.
+        max: f64,
+    },
+
     /// `--camera file` was asked for but the model has no camera.
     #[error("the model has no camera; use --camera iso|ortho|perspective")]
     NoFileCamera,
