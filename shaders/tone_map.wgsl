@@ -3,11 +3,12 @@
 //   paper    C(1 + W/W²)/(1 + C)   (the formula as printed)
 //   extended C(1 + C/W²)/(1 + C)
 // Both send C = W to 1 and increase with C. Computed as t = C/(1 + C) times the second
-// factor, with C clamped to HALF_MAX and W² kept away from 0, so HDR input near float max
-// gives a large finite value, never Inf or NaN.
+// factor, with C clamped to HALF_MAX and the factor clamped too, so HDR input near float
+// max or a tiny W gives a large finite value, never Inf or NaN, and a smaller W never
+// gives a darker image.
 #import inkgraph::frame::frame
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
-#import inkgraph::safe::{HALF_MAX, safe_div, store_color}
+#import inkgraph::safe::{HALF_MAX, store_color}
 #import inkgraph::shading::{base_light, highlight_light}
 
 struct Params {
@@ -30,8 +31,12 @@ fn reinhard(hdr: f32) -> f32 {
     let c = clamp(hdr, 0.0, HALF_MAX);
     let w = params.curve.x;
     let t = c / (1.0 + c);
-    // paper: 1 + W/W²; extended: 1 + C/W² (W² may underflow for tiny W: safe_div).
-    let factor = 1.0 + safe_div(select(w, c, params.curve.y > 0.5), w * w, 1e-30);
+    // paper: 1 + W/W² = 1 + 1/W; extended: 1 + C/W² = 1 + (C/W)/W. Never W²: it
+    // underflows for W < 1e-19, and a floor on it made every tiny W render alike (not
+    // monotonic). W > 0 (the parameter's range is checked in f32); 1/W may overflow to
+    // +Inf, which the min() against HALF_MAX absorbs (C/W is 0 when C is 0, never NaN).
+    let w_pos = max(w, 1e-45);
+    let factor = 1.0 + select(1.0 / w_pos, (c / w_pos) / w_pos, params.curve.y > 0.5);
     return min(t * min(factor, HALF_MAX), HALF_MAX);
 }
 

@@ -1135,3 +1135,54 @@ fn outline_and_hatch_masks_do_not_depend_on_the_models_scale() {
         }
     }
 }
+
+#[test]
+fn tone_map_brightens_as_the_white_point_shrinks_even_for_tiny_w() {
+    // A smaller white point W maps the same light to a brighter value, in both modes,
+    // down to the smallest W the range allows (before the fix W = 1e-30 rendered like
+    // W = 1: W² underflowed and was floored).
+    let mut renderer = common::renderer(ramp_card());
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, 1.0] })"#;
+    let lighting = r#""lighting": (kind: "lighting", params: { "ambient": 0.0, "specular_strength": 0.0, "rim_strength": 0.0 })"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "scene.albedo -> tone.albedo", "lighting.terms -> tone.terms""#;
+    for mode in ["paper", "extended"] {
+        let mut previous: Option<(f32, f32)> = None;
+        for white in [4.0f32, 1.0, 1e-2, 1e-5, 1e-10, 1e-20, 1e-30, 1e-38] {
+            let g = graph(
+                &format!(
+                    r#"{scene}, {lighting}, "tone": (kind: "tone_map", params: {{ "mode": "{mode}", "white": {white:e} }})"#
+                ),
+                links,
+                "tone.color",
+            );
+            let out = renderer.render(&g, 32, 32).expect("render").image;
+            let lit: Vec<f32> = out
+                .pixels
+                .iter()
+                .filter(|p| p[3] > 0.5 && p[0] > 0.0)
+                .map(|p| p[0])
+                .collect();
+            assert!(!lit.is_empty(), "{mode} W {white:e}: no lit pixel");
+            assert!(
+                lit.iter().all(|x| x.is_finite()),
+                "{mode} W {white:e}: not finite"
+            );
+            let mean = lit.iter().sum::<f32>() / lit.len() as f32;
+            if let Some((w0, m0)) = previous {
+                // Never darker; strictly brighter until the factor saturates at the
+                // f16 maximum (1/W or C/W² above 65504: W below ~1e-5 on this card).
+                assert!(
+                    mean >= m0 * (1.0 - 1e-3),
+                    "{mode}: W {white:e} gives mean {mean}, W {w0:e} gave {m0}"
+                );
+                if white >= 1e-2 {
+                    assert!(
+                        mean > m0 * 1.01,
+                        "{mode}: W {white:e} is not brighter than W {w0:e}"
+                    );
+                }
+            }
+            previous = Some((white, mean));
+        }
+    }
+}
