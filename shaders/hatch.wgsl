@@ -31,13 +31,22 @@ fn strokes(q: vec2<f32>, lines: vec4<f32>) -> f32 {
     let along_dir = vec2<f32>(cos(lines.x), sin(lines.x));
     let across_dir = vec2<f32>(-along_dir.y, along_dir.x);
     let spacing = max(lines.y, 1e-3);
-    var across = dot(q, across_dir);
+    let across = dot(q, across_dir);
     let along = dot(q, along_dir);
-    // Each stroke wanders on its own: noise along the stroke, one noise row per stroke.
-    let stroke = floor(across / spacing + 0.5);
-    let wander = value_noise(vec2<f32>(along / 24.0, stroke * 7.0), vec2<i32>(1 << 20)) - 0.5;
-    across += 2.0 * params.look.y * wander;
-    let distance = abs(fract(across / spacing + 0.5) - 0.5) * spacing;
+    // Each stroke wanders on its own (noise along the stroke, one noise row per stroke),
+    // by at most `wobble` px. The wander comes first and the stroke is picked after it:
+    // the nearest of the wandered centre lines that can reach this pixel. (Picking the
+    // stroke from the unwandered position cut every stroke that wandered past half a
+    // spacing.) Each stroke is a continuous curve, so it never breaks.
+    let wobble = params.look.y;
+    let nearest = floor(across / spacing + 0.5);
+    let reach = min(ceil(wobble / spacing), 16.0);
+    var distance = 1e30;
+    for (var k = nearest - reach; k <= nearest + reach; k += 1.0) {
+        let wander = value_noise(vec2<f32>(along / 24.0, k * 7.0), vec2<i32>(1 << 20)) - 0.5;
+        let centre = k * spacing - 2.0 * wobble * wander;
+        distance = min(distance, abs(across - centre));
+    }
     return clamp(lines.z * 0.5 + 0.5 - distance, 0.0, 1.0);
 }
 

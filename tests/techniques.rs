@@ -1186,3 +1186,110 @@ fn tone_map_brightens_as_the_white_point_shrinks_even_for_tiny_w() {
         }
     }
 }
+
+/// Connected pieces (8-neighbour, `on` pixels) of a `w`×`h` window that touch none of
+/// its four edges: a stroke running across the window touches its sides, a broken
+/// stroke leaves pieces floating inside.
+fn floating_pieces(on: &[bool], w: usize, h: usize) -> usize {
+    let mut seen = vec![false; on.len()];
+    let mut floating = 0;
+    for start in 0..on.len() {
+        if !on[start] || seen[start] {
+            continue;
+        }
+        let mut stack = vec![start];
+        seen[start] = true;
+        let mut touches_edge = false;
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            touches_edge |= x == 0 || y == 0 || x == w - 1 || y == h - 1;
+            let mut visit = |j: usize| {
+                if on[j] && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            };
+            // 8 neighbours: a steep stroke one pixel thick steps diagonally.
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if (dx, dy) != (0, 0) && nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64 {
+                        visit(ny as usize * w + nx as usize);
+                    }
+                }
+            }
+        }
+        if !touches_edge {
+            floating += 1;
+        }
+    }
+    floating
+}
+
+#[test]
+fn wobbly_hatch_strokes_stay_continuous() {
+    // A card facing the camera, lit from behind: all in shadow, so shadow strokes
+    // everywhere. Horizontal strokes wandering by up to `wobble` px must each stay one
+    // unbroken line across the card. Before the fix the stroke was picked before its
+    // wander was added, which cut strokes wherever they wandered past half a spacing
+    // (5 broken pieces at spacing 16, wobble 10).
+    let h = 1.0;
+    let card = common::quad(
+        [
+            Vec3::new(-h, -h, 0.0),
+            Vec3::new(h, -h, 0.0),
+            Vec3::new(h, h, 0.0),
+            Vec3::new(-h, h, 0.0),
+        ],
+        Vec3::Z,
+        GREY,
+    );
+    let mut renderer = common::renderer(common::model(vec![card], None));
+    let size = 128usize;
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, -1.0] }), "lighting": (kind: "lighting")"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "lighting.terms -> hatch.terms", "scene.depth -> hatch.depth", "scene.mask -> hatch.mask""#;
+    for (spacing, wobble) in [(9.0, 3.0), (16.0, 7.0), (16.0, 10.0), (24.0, 14.0)] {
+        let hatch = format!(
+            r#""hatch": (kind: "hatch", params: {{ "shadow_angle": 0.0, "shadow_spacing": {spacing}, "shadow_width": 1.5, "wobble": {wobble} }})"#
+        );
+        let ink = renderer
+            .render(
+                &graph(&format!("{scene}, {hatch}"), links, "hatch.ink"),
+                size as u32,
+                size as u32,
+            )
+            .expect("render")
+            .image;
+        let mask = renderer
+            .render(
+                &common::scene_only("mask", r#""camera": "ortho""#),
+                size as u32,
+                size as u32,
+            )
+            .expect("render")
+            .image;
+        // The window: the card's covered box, less a margin.
+        let inside: Vec<usize> = (0..size * size)
+            .filter(|&i| mask.pixels[i][0] > 0.5)
+            .collect();
+        let (x0, x1) = (
+            inside.iter().map(|i| i % size).min().unwrap() + 4,
+            inside.iter().map(|i| i % size).max().unwrap() - 4,
+        );
+        let (y0, y1) = (
+            inside.iter().map(|i| i / size).min().unwrap() + 4,
+            inside.iter().map(|i| i / size).max().unwrap() - 4,
+        );
+        let (w, wh) = (x1 - x0 + 1, y1 - y0 + 1);
+        let on: Vec<bool> = (0..w * wh)
+            .map(|i| ink.pixels[(y0 + i / w) * size + x0 + i % w][0] > 0.5)
+            .collect();
+        let inked = on.iter().filter(|&&o| o).count();
+        assert!(
+            inked > w * wh / 20,
+            "spacing {spacing} wobble {wobble}: strokes are drawn ({inked} px)"
+        );
+        let pieces = floating_pieces(&on, w, wh);
+        assert_eq!(pieces, 0, "spacing {spacing} wobble {wobble}: {pieces} broken-off stroke pieces in a {w}×{wh} window");
+    }
+}
