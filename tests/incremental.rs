@@ -85,3 +85,52 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
     let resized = renderer.render(&graph, 40, 48).expect("resized");
     assert!(resized.stats.nodes.iter().all(|n| n.state == "ran"));
 }
+
+/// Renders `graph` incrementally, changes one parameter, renders again: the node must
+/// re-run (its cache key holds the parameter even where it never reaches a uniform),
+/// and the image must equal a one-shot render of the changed graph.
+fn a_change_reruns(mut graph: inkgraph::graph::Graph, node: &str, param: &str, value: &str) {
+    let mut renderer = common::renderer(default_scene());
+    renderer.set_incremental(true);
+    let before = renderer.render(&graph, 48, 48).expect("first frame");
+    graph.set_param(node, param, value).expect("set");
+    let after = renderer.render(&graph, 48, 48).expect("second frame");
+    assert_eq!(
+        state_of(&after.stats, node),
+        "ran",
+        "{node}.{param}={value}: {:?}",
+        states(&after.stats)
+    );
+    let fresh = common::render(&graph, default_scene(), 48);
+    assert_eq!(
+        after.image.pixels, fresh.image.pixels,
+        "{node}.{param}={value}: incremental and one-shot renders agree"
+    );
+    assert_ne!(
+        before.image.pixels, after.image.pixels,
+        "{node}.{param}={value} changes the image"
+    );
+}
+
+#[test]
+fn dilate_passes_shadow_resolution_and_the_paper_texture_are_in_the_cache_key() {
+    let sketch = inkgraph::defaults::graph().expect("default graph");
+    a_change_reruns(sketch.clone(), "thicken", "passes", "4");
+    a_change_reruns(sketch.clone(), "shadow", "resolution", "256");
+
+    // Two paper images that differ: switching the path must re-run the paper node.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let write = |name: &str, level: u8| {
+        let path = dir.path().join(name);
+        image::GrayImage::from_fn(16, 16, |x, y| {
+            image::Luma([level.wrapping_add((x * 7 + y * 3) as u8)])
+        })
+        .save(&path)
+        .expect("png");
+        path.display().to_string()
+    };
+    let (light, dark) = (write("light.png", 230), write("dark.png", 60));
+    let mut graph = sketch;
+    graph.set_param("paper", "texture", &light).expect("set");
+    a_change_reruns(graph, "paper", "texture", &dark);
+}
