@@ -315,3 +315,24 @@ fn a_stats_write_failure_after_rendering_keeps_the_old_image() {
         "no temporary files left"
     );
 }
+
+#[test]
+fn camera_and_rotate_flags_change_the_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let render = |name: &str, extra: &[&str]| {
+        let mut args = vec!["render", "--size", "32x32", "-o", name];
+        args.extend_from_slice(extra);
+        let out = inkgraph(dir.path(), &args);
+        assert!(out.status.success(), "{extra:?}: {}", stderr(&out));
+        image::open(dir.path().join(name))
+            .expect("png")
+            .to_rgb8()
+            .into_raw()
+    };
+    let plain = render("plain.png", &[]);
+    let perspective = render("perspective.png", &["--camera", "perspective"]);
+    let rotated = render("rotated.png", &["--rotate", "0,90,0"]);
+    assert_ne!(plain, perspective, "--camera perspective changes the image");
+    assert_ne!(plain, rotated, "--rotate changes the image");
+    assert_ne!(perspective, rotated);
+}

@@ -77,3 +77,27 @@ fn set_param_rejects_out_of_range_and_unknown_names() {
     let e = graph.set_param("gamma", "mod", "srgb").unwrap_err();
     assert!(e.contains("did you mean \"mode\""), "{e}");
 }
+
+#[test]
+fn a_presets_positions_and_meta_survive_load_and_save() {
+    for file in common::preset_files() {
+        let text = std::fs::read_to_string(&file).expect("read preset");
+        let doc = GraphDocument::from_ron(&text).expect("parse");
+        let graph = inkgraph::graph::load_file(&file, registry()).expect("load");
+        let saved = GraphDocument::from_ron(&graph.to_document().to_ron()).expect("reparse");
+        assert_eq!(saved.meta, doc.meta, "{}: meta", file.display());
+        assert!(
+            !doc.meta.name.is_empty(),
+            "{}: presets have a name",
+            file.display()
+        );
+        for (id, node) in &doc.nodes {
+            assert_eq!(
+                saved.nodes[id].pos,
+                node.pos,
+                "{}: {id}.pos",
+                file.display()
+            );
+        }
+    }
+}

@@ -1293,3 +1293,111 @@ fn wobbly_hatch_strokes_stay_continuous() {
         assert_eq!(pieces, 0, "spacing {spacing} wobble {wobble}: {pieces} broken-off stroke pieces in a {w}×{wh} window");
     }
 }
+
+#[test]
+fn cel_quantize_at_full_light_reaches_the_top_level_and_not_above() {
+    // The card faces the light head-on: n·l = 1 exactly, the edge case of
+    // min(floor(x·N), N − 1) / (N − 1), which must give 1, never N / (N − 1).
+    let mut renderer = common::renderer(ramp_card());
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, 1.0] })"#;
+    let lighting = r#""lighting": (kind: "lighting", params: { "ambient": 0.0, "specular_strength": 0.0, "rim_strength": 0.0 })"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position""#;
+    let terms = renderer
+        .render(
+            &graph(&format!("{scene}, {lighting}"), links, "lighting.terms"),
+            32,
+            32,
+        )
+        .expect("render")
+        .image;
+    let full: Vec<usize> = (0..terms.pixels.len())
+        .filter(|&i| terms.pixels[i][0] == 1.0)
+        .collect();
+    assert!(
+        full.len() > 100,
+        "the card is lit at exactly n·l = 1 ({} px)",
+        full.len()
+    );
+    for levels in [2, 3, 4, 7] {
+        let cel =
+            format!(r#""cel": (kind: "cel_quantize", params: {{ "diffuse_levels": {levels} }})"#);
+        let out = renderer
+            .render(
+                &graph(
+                    &format!("{scene}, {lighting}, {cel}"),
+                    &format!(r#"{links}, "lighting.terms -> cel.terms""#),
+                    "cel.terms",
+                ),
+                32,
+                32,
+            )
+            .expect("render")
+            .image;
+        for &i in &full {
+            assert_eq!(
+                out.pixels[i][0], 1.0,
+                "{levels} levels: n·l = 1 gives {}",
+                out.pixels[i][0]
+            );
+        }
+    }
+}
+
+#[test]
+fn srgb_gamma_follows_the_srgb_formula() {
+    // The ramp card's albedo holds linear values from 0 to 1; gamma in srgb mode must
+    // encode each with the piecewise sRGB curve (IEC 61966-2-1).
+    let mut renderer = common::renderer(ramp_card());
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho" })"#;
+    let albedo = renderer
+        .render(
+            &common::scene_only("albedo", r#""camera": "ortho""#),
+            64,
+            64,
+        )
+        .expect("render")
+        .image;
+    let out = renderer
+        .render(
+            &graph(
+                &format!(r#"{scene}, "gamma": (kind: "gamma", params: {{ "mode": "srgb" }})"#),
+                r#""scene.albedo -> gamma.color""#,
+                "gamma.color",
+            ),
+            64,
+            64,
+        )
+        .expect("render")
+        .image;
+    let srgb = |c: f64| {
+        let c = c.clamp(0.0, 1.0);
+        if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    let mut checked = 0;
+    let mut below_knee = 0;
+    for (a, g) in albedo.pixels.iter().zip(&out.pixels) {
+        if a[3] < 0.5 {
+            continue;
+        }
+        let expected = srgb(f64::from(a[0]));
+        // The output is f16: half an ulp is 2^-11 relative; 1e-3 covers it twice.
+        assert!(
+            (f64::from(g[0]) - expected).abs() <= 1e-3 * expected.max(1e-2),
+            "linear {} → {}, expected {expected}",
+            a[0],
+            g[0]
+        );
+        checked += 1;
+        if a[0] <= 0.0031308 {
+            below_knee += 1;
+        }
+    }
+    assert!(
+        checked > 1000 && below_knee > 0,
+        "{checked} px, {below_knee} on the linear segment"
+    );
+}
