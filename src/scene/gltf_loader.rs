@@ -638,6 +638,21 @@ fn load_unguarded(
                         ));
                         continue;
                     }
+                    // glTF indices are unsigned; the crate's reader would reach an
+                    // `unreachable!` on any other component type.
+                    use gltf::accessor::DataType;
+                    if !matches!(
+                        acc.data_type(),
+                        DataType::U8 | DataType::U16 | DataType::U32
+                    ) {
+                        return Err(gltf_error(
+                            file,
+                            format!(
+                                "{label}: the indices use component type {:?}; glTF indices are unsigned bytes, shorts or ints",
+                                acc.data_type()
+                            ),
+                        ));
+                    }
                     match reader.read_indices() {
                         Some(it) => Some(it.into_u32().collect()),
                         None => {

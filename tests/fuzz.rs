@@ -1,0 +1,440 @@
+//! Fuzzing in the test suite (`arbtest`): the RON graph (parse, check, plan), the OBJ
+//! loader and the glTF loader get mutated copies of the files in `tests/fuzz_corpus/`
+//! (plus, for graphs, graphs generated from the node catalog). The property is that no
+//! input panics, and that a graph the checker accepts gets a plan the runtime can run
+//! (every pass writes something, every required input has a texture): `validate` and
+//! `render` agree.
+//!
+//! `cargo test --test fuzz` runs `INKGRAPH_FUZZ_CASES` inputs per target (default 3000:
+//! a few seconds); a longer run is e.g. `INKGRAPH_FUZZ_CASES=200000 cargo test --release
+//! --test fuzz -- --nocapture`. A failure prints `arbtest` seed; `ARBTEST_SEED=0x…`
+//! replays it. cargo-fuzz would need a nightly toolchain, which this project does not
+//! require, hence `arbtest` on stable (docs/stability.md).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use arbtest::arbitrary::{self, Unstructured};
+use inkgraph::graph::{load_str, Catalog, Graph, ParamType};
+use inkgraph::nodes::registry;
+use inkgraph::plan::{NodeState, Plan};
+use inkgraph::runtime::storage_class;
+
+/// Inputs per target.
+fn cases() -> u64 {
+    std::env::var("INKGRAPH_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(3000)
+}
+
+/// The seed files of one target.
+fn corpus(target: &str) -> Vec<(String, Vec<u8>)> {
+    let dir = common::root().join("tests/fuzz_corpus").join(target);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.expect("entry").path())
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "{} has seed files", dir.display());
+    files
+        .into_iter()
+        .map(|p| {
+            let name = p.file_name().expect("name").to_string_lossy().to_string();
+            (name, std::fs::read(&p).expect("read seed"))
+        })
+        .collect()
+}
+
+/// Applies 1 to 8 random edits (byte flips, dictionary tokens, deletions, duplicated
+/// ranges, splices from another seed) to a copy of a random seed.
+fn mutate(
+    u: &mut Unstructured<'_>,
+    seeds: &[(String, Vec<u8>)],
+    tokens: &[&str],
+) -> arbitrary::Result<(String, Vec<u8>)> {
+    let (name, seed) = u.choose(seeds)?;
+    let mut data = seed.clone();
+    for _ in 0..u.int_in_range(1..=8)? {
+        let at = if data.is_empty() {
+            0
+        } else {
+            u.int_in_range(0..=data.len() - 1)?
+        };
+        match u.int_in_range(0..=5)? {
+            0 if !data.is_empty() => data[at] ^= 1 << u.int_in_range(0..=7)?,
+            1 => {
+                let token = u.choose(tokens)?;
+                data.splice(at..at, token.bytes());
+            }
+            2 if !data.is_empty() => {
+                let end = (at + u.int_in_range(1..=64)?).min(data.len());
+                data.drain(at..end);
+            }
+            3 if !data.is_empty() => {
+                let end = (at + u.int_in_range(1..=64)?).min(data.len());
+                let copy = data[at..end].to_vec();
+                data.splice(at..at, copy);
+            }
+            4 => {
+                let (_, other) = u.choose(seeds)?;
+                if !other.is_empty() {
+                    let from = u.int_in_range(0..=other.len() - 1)?;
+                    let end = (from + u.int_in_range(1..=128)?).min(other.len());
+                    data.splice(at..at, other[from..end].iter().copied());
+                }
+            }
+            _ if !data.is_empty() => data[at] = u.arbitrary()?,
+            _ => {}
+        }
+    }
+    Ok((name.clone(), data))
+}
+
+/// Runs `property` on `cases()` generated inputs, each from its own `arbtest` seed
+/// (input sizes growing from 64 bytes to 16 KiB), and prints how many ran.
+fn fuzz(name: &str, mut property: impl FnMut(&mut Unstructured<'_>) -> arbitrary::Result<()>) {
+    install_panic_counter();
+    let n = cases();
+    let ran = AtomicUsize::new(0);
+    let panics_before = CAUGHT.load(Ordering::Relaxed);
+    for i in 0..n {
+        // arbtest seeds: random high half, input size in the low half.
+        let random = (i.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) ^ (0xC0FF_EE00 + i);
+        let size = 64 + (i * 16_320 / n.max(1));
+        arbtest::arbtest(|u| {
+            ran.fetch_add(1, Ordering::Relaxed);
+            property(u)
+        })
+        .seed((random << 32) | size)
+        .run();
+    }
+    // Panics that reached here failed the test; these were caught inside a loader's
+    // guard (the glTF loader turns a panic in the `gltf` crate into an error).
+    let caught = CAUGHT.load(Ordering::Relaxed) - panics_before;
+    println!(
+        "fuzz {name}: {} inputs, no panic escaped ({caught} caught by a loader's guard, at most: the count is shared by the targets running at once)",
+        ran.load(Ordering::Relaxed)
+    );
+}
+
+/// Panics seen by the panic hook, in any thread of this test binary.
+static CAUGHT: AtomicUsize = AtomicUsize::new(0);
+
+/// Counts panics and prints one line for each (where it happened), instead of the
+/// default backtrace for a panic that a loader catches anyway.
+fn install_panic_counter() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            CAUGHT.fetch_add(1, Ordering::Relaxed);
+            if std::env::var_os("INKGRAPH_FUZZ_VERBOSE").is_some() {
+                default(info);
+            } else {
+                eprintln!("panic: {info}");
+            }
+        }));
+    });
+}
+
+/// The plan invariants the runtime relies on: every pass writes at least one texture
+/// and every required input of a pass has one.
+fn assert_runnable(graph: &Graph, what: &str) {
+    let plan = match Plan::build(graph, 16, 16, 8192, &storage_class) {
+        Ok(plan) => plan,
+        Err(e) => panic!("{what}: a checked graph does not plan: {e}"),
+    };
+    for step in &plan.steps {
+        let node = &graph.nodes[&step.node];
+        assert!(
+            step.outputs.iter().any(Option::is_some),
+            "{what}: {} runs but writes nothing",
+            step.node
+        );
+        for (socket, input) in node.spec.inputs.iter().zip(&step.inputs) {
+            assert!(
+                socket.optional || input.is_some(),
+                "{what}: {}.{} has no texture",
+                step.node,
+                socket.name
+            );
+        }
+    }
+    assert!(
+        plan.states.values().any(|s| *s != NodeState::Culled),
+        "{what}: something reaches the output"
+    );
+}
+
+const RON_TOKENS: &[&str] = &[
+    "\"",
+    "(",
+    ")",
+    "{",
+    "}",
+    "[",
+    "]",
+    ",",
+    ":",
+    "->",
+    ".",
+    "\n",
+    "0",
+    "-1",
+    "1e-50",
+    "1e40",
+    "0.0",
+    "NaN",
+    "inf",
+    "true",
+    "\"scene\"",
+    "kind:",
+    "params:",
+    "pos:",
+    "\"opacity\": 0",
+    "\"passes\": 0",
+    "\"gamma\": 1.0",
+    "\"light\": \"custom\"",
+    "\"light_direction\": [0,0,0]",
+    "\"ink\"",
+    "\"dilate\"",
+    "\"paper\"",
+    "\"x\": (kind: \"gamma\"),",
+    "\"scene.mask -> x.color\"",
+    "version: 1",
+    "output: \"scene.albedo\"",
+    "\u{e9}",
+    "\0",
+];
+
+#[test]
+fn fuzz_graph_parse_check_and_plan() {
+    let seeds = corpus("graph");
+    let kinds = registry().kinds();
+    fuzz("graph", |u| {
+        if u.ratio(1, 2)? {
+            let (name, bytes) = mutate(u, &seeds, RON_TOKENS)?;
+            let text = String::from_utf8_lossy(&bytes);
+            if let Ok(graph) = load_str(&text, Path::new(&name), registry()) {
+                assert_runnable(&graph, &format!("mutated {name}:\n{text}"));
+            }
+        } else {
+            let text = generated_graph(u, &kinds)?;
+            if let Ok(mut graph) = load_str(&text, Path::new("generated.ron"), registry()) {
+                assert_runnable(&graph, &format!("generated:\n{text}"));
+                // And after random `--set` edits, which are checked like the file.
+                let ids: Vec<String> = graph.nodes.keys().cloned().collect();
+                for _ in 0..u.int_in_range(0..=3)? {
+                    let id = u.choose(&ids)?;
+                    let params: Vec<&str> =
+                        graph.nodes[id].spec.params.iter().map(|p| p.name).collect();
+                    if params.is_empty() {
+                        continue;
+                    }
+                    let param = *u.choose(&params)?;
+                    let value = *u.choose(&[
+                        "0", "1", "-1", "1e-50", "0.5", "2,3,4", "srgb", "custom", "0,0,0", "x",
+                    ])?;
+                    let _ = graph.set_param(id, param, value);
+                }
+                assert_runnable(&graph, &format!("generated and edited:\n{text}"));
+            }
+        }
+        Ok(())
+    });
+}
+
+/// A random graph over the catalog: up to 8 nodes of random kinds with random values
+/// for some parameters (in and out of range), random links between sockets of the
+/// same type, and a random output.
+fn generated_graph(u: &mut Unstructured<'_>, kinds: &[&'static str]) -> arbitrary::Result<String> {
+    let count = u.int_in_range(1..=8)?;
+    let mut nodes = Vec::new();
+    for i in 0..count {
+        let kind = if i == 0 { "scene" } else { *u.choose(kinds)? };
+        let spec = registry().spec(kind).expect("listed kind");
+        let mut params = Vec::new();
+        for p in spec.params {
+            if !u.ratio(1, 3)? {
+                continue;
+            }
+            let value = match p.ty {
+                ParamType::Float { min, max, .. } => {
+                    let pick =
+                        *u.choose(&[f64::from(min), f64::from(max), 0.0, 1e-50, -1.0, 1.5])?;
+                    format!("{pick:?}")
+                }
+                ParamType::Int { min, max, .. } => format!("{}", u.choose(&[min, max, 0, -1, 1])?),
+                ParamType::Bool { .. } => format!("{}", u.arbitrary::<bool>()?),
+                ParamType::Choice { options, .. } => format!("\"{}\"", u.choose(options)?),
+                ParamType::Vec3 { .. } => "[0.0, 0.0, 0.0]".to_string(),
+                ParamType::Path => "\"\"".to_string(),
+            };
+            params.push(format!("\"{}\": {value}", p.name));
+        }
+        nodes.push((format!("n{i}"), kind, params.join(", ")));
+    }
+    let mut links = Vec::new();
+    for (to, to_kind, _) in &nodes {
+        let to_spec = registry().spec(to_kind).expect("kind");
+        for input in to_spec.inputs {
+            let sources: Vec<(String, &str)> = nodes
+                .iter()
+                .filter(|(from, _, _)| from != to)
+                .flat_map(|(from, kind, _)| {
+                    registry()
+                        .spec(kind)
+                        .expect("kind")
+                        .outputs
+                        .iter()
+                        .filter(|o| o.ty == input.ty)
+                        .map(move |o| (from.clone(), o.name))
+                })
+                .collect();
+            if !sources.is_empty() && !u.ratio(1, 8)? {
+                let (from, socket) = u.choose(&sources)?;
+                links.push(format!("\"{from}.{socket} -> {to}.{}\"", input.name));
+            }
+        }
+    }
+    let (out_id, out_kind, _) = u.choose(&nodes)?;
+    let outputs = registry().spec(out_kind).expect("kind").outputs;
+    let output = format!("{out_id}.{}", u.choose(outputs)?.name);
+    let body: Vec<String> = nodes
+        .iter()
+        .map(|(id, kind, params)| format!("\"{id}\": (kind: \"{kind}\", params: {{ {params} }})"))
+        .collect();
+    Ok(format!(
+        "(version: 1, nodes: {{ {} }}, links: [ {} ], output: \"{output}\")",
+        body.join(", "),
+        links.join(", ")
+    ))
+}
+
+const OBJ_TOKENS: &[&str] = &[
+    "\n",
+    " ",
+    "/",
+    "//",
+    "v ",
+    "vn ",
+    "vt ",
+    "f ",
+    "l ",
+    "o x\n",
+    "g y\n",
+    "s off\n",
+    "usemtl m\n",
+    "mtllib none.mtl\n",
+    "-1",
+    "0",
+    "9",
+    "-2147483648",
+    "99999999999",
+    "1e38",
+    "1e7",
+    "-1e-45",
+    "nan",
+    "inf",
+    "0.5",
+    "\t",
+    "\r\n",
+    "#",
+    "\\\n",
+    "f 1 2 3\n",
+    "v 1e30 0 0\n",
+    "v 0 0 0 0\n",
+    "f 1/1/1 2/2/2 3/3/3\n",
+];
+
+#[test]
+fn fuzz_obj_loader() {
+    let seeds = corpus("obj");
+    fuzz("obj", |u| {
+        let (_, bytes) = mutate(u, &seeds, OBJ_TOKENS)?;
+        if let Ok(model) = inkgraph::scene::load_model_from_bytes(&bytes, "fuzz.obj") {
+            assert_model_usable(&model);
+        }
+        Ok(())
+    });
+}
+
+const GLTF_TOKENS: &[&str] = &[
+    "0",
+    "1",
+    "-1",
+    "4294967295",
+    "18446744073709551615",
+    "1e40",
+    "null",
+    "\"\"",
+    "[]",
+    "{}",
+    ",",
+    ":",
+    "\"count\":0,",
+    "\"byteOffset\":3,",
+    "\"byteStride\":4,",
+    "\"componentType\":5121,",
+    "\"componentType\":5122,",
+    "\"type\":\"VEC2\",",
+    "\"mode\":0,",
+    "\"_APP\":0,",
+    "\"extensionsRequired\":[\"KHR_mesh_quantization\"],",
+    "\"extensionsUsed\":[\"KHR_texture_transform\"],",
+    "\"children\":[0],",
+    "\"matrix\":[0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0],",
+    "\"scale\":[0,0,0],",
+    "\"uri\":\"/dev/zero\",",
+    "\"uri\":\".\",",
+    "\"uri\":\"%ff%fe\",",
+    "\"sparse\":{\"count\":1},",
+    "\"NORMAL\"",
+    "\"TEXCOORD_0\"",
+    "\"POSITION\"",
+];
+
+#[test]
+fn fuzz_gltf_loader() {
+    let seeds = corpus("gltf");
+    fuzz("gltf", |u| {
+        let (name, bytes) = mutate(u, &seeds, GLTF_TOKENS)?;
+        let hint = if name.ends_with(".glb") {
+            "fuzz.glb"
+        } else {
+            "fuzz.gltf"
+        };
+        if let Ok(model) = inkgraph::scene::load_model_from_bytes(&bytes, hint) {
+            assert_model_usable(&model);
+        }
+        Ok(())
+    });
+}
+
+/// What the renderer relies on in a loaded model: finite data, unit normals, indices
+/// in range, a frameable size.
+fn assert_model_usable(model: &inkgraph::scene::Model) {
+    assert!(!model.indices.is_empty() && model.indices.len() % 3 == 0);
+    assert!(model
+        .indices
+        .iter()
+        .all(|&i| (i as usize) < model.vertices.len()));
+    for v in &model.vertices {
+        let n = glam::Vec3::from_array(v.normal);
+        assert!(
+            glam::Vec3::from_array(v.position).is_finite(),
+            "position {:?}",
+            v.position
+        );
+        assert!((n.length() - 1.0).abs() < 1e-3, "normal {n}");
+        assert!(v.uv.iter().all(|x| x.is_finite()), "uv {:?}", v.uv);
+    }
+    let r = model.bounds.radius();
+    assert!(r.is_finite() && r > 0.0, "radius {r}");
+    for p in &model.primitives {
+        assert!((p.material as usize) < model.materials.len());
+    }
+}
