@@ -417,7 +417,7 @@ fn fuzz_gltf_loader() {
 /// What the renderer relies on in a loaded model: finite data, unit normals, indices
 /// in range, a frameable size.
 fn assert_model_usable(model: &inkgraph::scene::Model) {
-    assert!(!model.indices.is_empty() && model.indices.len() % 3 == 0);
+    assert!(!model.indices.is_empty() && model.indices.len().is_multiple_of(3));
     assert!(model
         .indices
         .iter()
