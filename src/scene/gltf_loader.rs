@@ -326,12 +326,61 @@ fn accessor_readable(acc: &gltf::Accessor<'_>) -> bool {
     acc.count() > 0 && acc.sparse().is_none_or(|s| s.count() > 0)
 }
 
+/// Checks what the `gltf` crate would panic on before validating (found by
+/// `tests/fuzz.rs`): a GLB header whose length is shorter than the header itself, and
+/// a primitive attribute naming an accessor that does not exist.
+fn precheck(bytes: &[u8]) -> Result<(), String> {
+    let json: &[u8] = if bytes.starts_with(b"glTF") {
+        let word = |at: usize| {
+            bytes
+                .get(at..at + 4)
+                .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]) as usize)
+        };
+        match (word(8), word(12)) {
+            (Some(length), _) if length < 12 => {
+                return Err(format!(
+                    "corrupt or truncated GLB: the header gives a length of {length} bytes, less than the 12-byte header"
+                ));
+            }
+            (Some(_), Some(chunk)) => bytes
+                .get(20..20usize.saturating_add(chunk))
+                .unwrap_or_default(),
+            _ => return Ok(()),
+        }
+    } else {
+        bytes
+    };
+    // Only a document that parses is looked at; the crate reports the rest itself.
+    let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) else {
+        return Ok(());
+    };
+    let accessors = root["accessors"].as_array().map_or(0, Vec::len);
+    for (m, mesh) in root["meshes"].as_array().into_iter().flatten().enumerate() {
+        for (p, prim) in mesh["primitives"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            for (name, index) in prim["attributes"].as_object().into_iter().flatten() {
+                if let Some(i) = index.as_u64().filter(|&i| i as usize >= accessors) {
+                    return Err(format!(
+                        "mesh {m} primitive {p}: attribute {name} refers to accessor {i}, but the file has {accessors} accessors"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn load_unguarded(
     bytes: &[u8],
     base: Option<&Path>,
     file: &str,
     name: &str,
 ) -> Result<Model, ModelError> {
+    precheck(bytes).map_err(|m| gltf_error(file, m))?;
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
     let buffers = read_buffers(&document, base, blob, file)?;
@@ -526,10 +575,44 @@ fn load_unguarded(
                 ));
                 continue;
             }
+            // A buffer view whose stride is shorter than one element would make the
+            // crate read overlapping elements (a debug assertion in it).
+            let short_stride = prim
+                .attributes()
+                .map(|(_, a)| a)
+                .chain(prim.indices())
+                .find(|a| {
+                    a.view()
+                        .and_then(|v| v.stride())
+                        .is_some_and(|stride| stride < a.size())
+                });
+            if let Some(acc) = short_stride {
+                return Err(gltf_error(
+                    file,
+                    format!(
+                        "{label}: accessor {} has {}-byte elements but its buffer view's byteStride is {}",
+                        acc.index(),
+                        acc.size(),
+                        acc.view().and_then(|v| v.stride()).unwrap_or(0)
+                    ),
+                ));
+            }
             for (semantic, acc) in [
                 ("POSITION", Some(pos_acc.clone())),
                 ("NORMAL", prim.get(&gltf::Semantic::Normals)),
             ] {
+                if let Some(acc) = acc
+                    .as_ref()
+                    .filter(|a| a.dimensions() != gltf::accessor::Dimensions::Vec3)
+                {
+                    return Err(gltf_error(
+                        file,
+                        format!(
+                            "{label}: {semantic} is a {:?} accessor; glTF requires VEC3",
+                            acc.dimensions()
+                        ),
+                    ));
+                }
                 if let Some(acc) = acc.filter(|a| a.data_type() != gltf::accessor::DataType::F32) {
                     // Integer positions or normals need KHR_mesh_quantization, which
                     // this loader does not decode: refuse rather than read garbage.
@@ -593,6 +676,13 @@ fn load_unguarded(
             let uvs: Option<Vec<[f32; 2]>> = match prim.get(&gltf::Semantic::TexCoords(uv_set)) {
                 // The crate reads float and unsigned normalized uvs; the signed forms
                 // of KHR_mesh_quantization would reach an `unreachable!` in it.
+                Some(acc) if acc.dimensions() != gltf::accessor::Dimensions::Vec2 => {
+                    b.warn(format!(
+                        "{label}: TEXCOORD_{uv_set} is a {:?} accessor, not VEC2; uvs set to (0,0)",
+                        acc.dimensions()
+                    ));
+                    None
+                }
                 Some(acc)
                     if !matches!(
                         acc.data_type(),

@@ -734,3 +734,43 @@ fn gltf_texture_transform_moves_the_uvs() {
         );
     }
 }
+
+#[test]
+fn gltf_inputs_the_gltf_crate_would_panic_on_get_their_own_message() {
+    // Found by tests/fuzz.rs; each reached a panic inside the `gltf` crate, which the
+    // loader's guard turned into a vague "inconsistent data" error.
+    let mut glb = b"glTF".to_vec();
+    glb.extend(2u32.to_le_bytes());
+    glb.extend(4u32.to_le_bytes());
+    let e = load_model_from_bytes(&glb, "short.glb")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("short.glb") && e.contains("12-byte header"),
+        "{e}"
+    );
+
+    let prim = r#"{"attributes":{"POSITION":0,"NORMAL":7},"indices":1}"#;
+    let e = load_model_from_bytes(
+        gltf_with(ACCESSORS, VIEWS, prim, "").as_bytes(),
+        "attr.gltf",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("attr.gltf") && e.contains("NORMAL refers to accessor 7"),
+        "{e}"
+    );
+
+    let views = r#"{"buffer":0,"byteOffset":0,"byteLength":36,"byteStride":4},{"buffer":0,"byteOffset":36,"byteLength":6}"#;
+    let e = load_model_from_bytes(
+        gltf_with(ACCESSORS, views, PRIM, "").as_bytes(),
+        "stride.gltf",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("stride.gltf") && e.contains("byteStride is 4"),
+        "{e}"
+    );
+}
