@@ -163,3 +163,36 @@ fn bypassed_ink_culls_the_outline_it_no_longer_reads() {
     assert_eq!(plan.states["thicken"], NodeState::Culled);
     assert_eq!(plan.states["hatch"], NodeState::Run);
 }
+
+#[test]
+fn bypassed_paper_culls_a_mask_producer_nothing_else_reads() {
+    // paper's mask comes from a dilation only paper reads: at opacity 0 the dilation
+    // and the outline it thickens must be culled, not run with no target.
+    let mut graph = common::graph(
+        r#"(
+    version: 1,
+    nodes: {
+        "scene": (kind: "scene"),
+        "outline": (kind: "outline_tangent"),
+        "thick": (kind: "dilate"),
+        "paper": (kind: "paper", params: { "opacity": 0.0 }),
+    },
+    links: [
+        "scene.position -> outline.position",
+        "scene.normal -> outline.normal",
+        "outline.outline -> thick.mask",
+        "scene.albedo -> paper.color",
+        "thick.mask -> paper.mask",
+    ],
+    output: "paper.color",
+)"#,
+    );
+    let plan = Plan::build(&graph, 64, 64, 8192, &storage_class).expect("plan");
+    assert_eq!(plan.states["paper"], NodeState::Bypassed);
+    assert_eq!(plan.states["thick"], NodeState::Culled);
+    assert_eq!(plan.states["outline"], NodeState::Culled);
+    assert_every_step_writes(&plan, "paper at opacity 0");
+    graph.set_param("paper", "opacity", "0.5").expect("set");
+    let plan = Plan::build(&graph, 64, 64, 8192, &storage_class).expect("plan");
+    assert_eq!(plan.states["thick"], NodeState::Run);
+}
