@@ -477,3 +477,88 @@ fn without_a_vulkan_driver_it_renders_on_gl() {
     assert_eq!(err.lines().count(), 1, "probing noise on stderr:\n{err}");
     assert!(dir.path().join("render.png").is_file());
 }
+
+#[test]
+fn a_missing_graph_file_says_the_os_error_once() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = inkgraph(dir.path(), &["render", "missing.ron", "-o", "new.png"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(err.contains("missing.ron"), "{err}");
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+}
+
+#[cfg(unix)]
+#[test]
+fn the_image_replaces_the_old_file_by_rename() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let target = dir.path().join("out.png");
+    std::fs::write(&target, b"previous good file").expect("write");
+    // A hard link to the old file keeps its content when the new one is renamed over
+    // it; writing in place would change both names.
+    std::fs::hard_link(&target, dir.path().join("link.png")).expect("hard link");
+    let inode_before = std::fs::metadata(&target).expect("meta").ino();
+    let out = inkgraph(dir.path(), &["render", "--size", "16x16", "-o", "out.png"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ne!(
+        std::fs::metadata(&target).expect("meta").ino(),
+        inode_before
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("link.png")).expect("read"),
+        b"previous good file"
+    );
+    assert!(image::open(&target).is_ok(), "the new file is a PNG");
+}
+
+#[test]
+fn a_stats_write_failure_after_rendering_keeps_the_old_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("keep.png"), b"previous good file").expect("write");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "render",
+            "--size",
+            "16x16",
+            "-o",
+            "keep.png",
+            "--stats-json",
+            "no/such/folder/stats.json",
+        ],
+    );
+    assert!(!out.status.success());
+    assert_no_panic(&out);
+    assert!(stderr(&out).contains("stats.json"), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read(dir.path().join("keep.png")).expect("read"),
+        b"previous good file"
+    );
+    assert_eq!(
+        files_in(dir.path()),
+        vec!["keep.png"],
+        "no temporary files left"
+    );
+}
+
+#[test]
+fn camera_and_rotate_flags_change_the_image() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let render = |name: &str, extra: &[&str]| {
+        let mut args = vec!["render", "--size", "32x32", "-o", name];
+        args.extend_from_slice(extra);
+        let out = inkgraph(dir.path(), &args);
+        assert!(out.status.success(), "{extra:?}: {}", stderr(&out));
+        image::open(dir.path().join(name))
+            .expect("png")
+            .to_rgb8()
+            .into_raw()
+    };
+    let plain = render("plain.png", &[]);
+    let perspective = render("perspective.png", &["--camera", "perspective"]);
+    let rotated = render("rotated.png", &["--rotate", "0,90,0"]);
+    assert_ne!(plain, perspective, "--camera perspective changes the image");
+    assert_ne!(plain, rotated, "--rotate changes the image");
+    assert_ne!(perspective, rotated);
+}

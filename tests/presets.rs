@@ -233,3 +233,26 @@ fn the_first_look_keeps_a_textured_models_colour_and_lights_what_the_camera_sees
     assert!(clipped > 0.1, "the printed form clips {clipped}");
     assert!(shift > 1.5, "the printed form moves the hue by {shift}°");
 }
+
+#[test]
+fn every_preset_renders_with_each_ink_and_paper_at_opacity_zero() {
+    // The documented "bypassed" value must render, not only validate: the mask the
+    // bypassed node no longer reads is culled with its producers.
+    for file in common::preset_files() {
+        let base = load_file(&file, registry()).expect("preset");
+        let targets: Vec<String> = base
+            .nodes
+            .values()
+            .filter(|n| n.spec.kind == "ink" || n.spec.kind == "paper")
+            .map(|n| n.id.clone())
+            .collect();
+        for id in targets {
+            let mut graph = base.clone();
+            graph.set_param(&id, "opacity", "0").expect("set");
+            let frame = common::renderer(default_scene())
+                .render(&graph, 32, 32)
+                .unwrap_or_else(|e| panic!("{} with {id}.opacity=0: {e}", file.display()));
+            assert_eq!(frame.stats.node(&id).expect("node").state, "bypassed");
+        }
+    }
+}

@@ -1197,3 +1197,269 @@ fn tangent_outlines_on_a_smooth_shaded_low_poly_model_are_lines_not_faces() {
         face * 100.0
     );
 }
+
+#[test]
+fn tone_map_brightens_as_the_white_point_shrinks_even_for_tiny_w() {
+    // A smaller white point W maps the same light to a brighter value, in both modes,
+    // down to the smallest W the range allows (before the fix W = 1e-30 rendered like
+    // W = 1: W² underflowed and was floored).
+    let mut renderer = common::renderer(ramp_card());
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, 1.0] })"#;
+    let lighting = r#""lighting": (kind: "lighting", params: { "ambient": 0.0, "specular_strength": 0.0, "rim_strength": 0.0 })"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "scene.albedo -> tone.albedo", "lighting.terms -> tone.terms""#;
+    for mode in ["paper", "extended"] {
+        let mut previous: Option<(f32, f32)> = None;
+        for white in [4.0f32, 1.0, 1e-2, 1e-5, 1e-10, 1e-20, 1e-30, 1e-38] {
+            let g = graph(
+                &format!(
+                    r#"{scene}, {lighting}, "tone": (kind: "tone_map", params: {{ "mode": "{mode}", "white": {white:e} }})"#
+                ),
+                links,
+                "tone.color",
+            );
+            let out = renderer.render(&g, 32, 32).expect("render").image;
+            let lit: Vec<f32> = out
+                .pixels
+                .iter()
+                .filter(|p| p[3] > 0.5 && p[0] > 0.0)
+                .map(|p| p[0])
+                .collect();
+            assert!(!lit.is_empty(), "{mode} W {white:e}: no lit pixel");
+            assert!(
+                lit.iter().all(|x| x.is_finite()),
+                "{mode} W {white:e}: not finite"
+            );
+            let mean = lit.iter().sum::<f32>() / lit.len() as f32;
+            if let Some((w0, m0)) = previous {
+                // Never darker; strictly brighter until the factor saturates at the
+                // f16 maximum (1/W or C/W² above 65504: W below ~1e-5 on this card).
+                assert!(
+                    mean >= m0 * (1.0 - 1e-3),
+                    "{mode}: W {white:e} gives mean {mean}, W {w0:e} gave {m0}"
+                );
+                if white >= 1e-2 {
+                    assert!(
+                        mean > m0 * 1.01,
+                        "{mode}: W {white:e} is not brighter than W {w0:e}"
+                    );
+                }
+            }
+            previous = Some((white, mean));
+        }
+    }
+}
+
+/// Connected pieces (8-neighbour, `on` pixels) of a `w`×`h` window that touch none of
+/// its four edges: a stroke running across the window touches its sides, a broken
+/// stroke leaves pieces floating inside.
+fn floating_pieces(on: &[bool], w: usize, h: usize) -> usize {
+    let mut seen = vec![false; on.len()];
+    let mut floating = 0;
+    for start in 0..on.len() {
+        if !on[start] || seen[start] {
+            continue;
+        }
+        let mut stack = vec![start];
+        seen[start] = true;
+        let mut touches_edge = false;
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            touches_edge |= x == 0 || y == 0 || x == w - 1 || y == h - 1;
+            let mut visit = |j: usize| {
+                if on[j] && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            };
+            // 8 neighbours: a steep stroke one pixel thick steps diagonally.
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if (dx, dy) != (0, 0) && nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64 {
+                        visit(ny as usize * w + nx as usize);
+                    }
+                }
+            }
+        }
+        if !touches_edge {
+            floating += 1;
+        }
+    }
+    floating
+}
+
+#[test]
+fn wobbly_hatch_strokes_stay_continuous() {
+    // A card facing the camera, lit from behind: all in shadow, so shadow strokes
+    // everywhere. Horizontal strokes wandering by up to `wobble` px must each stay one
+    // unbroken line across the card. Before the fix the stroke was picked before its
+    // wander was added, which cut strokes wherever they wandered past half a spacing
+    // (5 broken pieces at spacing 16, wobble 10).
+    let h = 1.0;
+    let card = common::quad(
+        [
+            Vec3::new(-h, -h, 0.0),
+            Vec3::new(h, -h, 0.0),
+            Vec3::new(h, h, 0.0),
+            Vec3::new(-h, h, 0.0),
+        ],
+        Vec3::Z,
+        GREY,
+    );
+    let mut renderer = common::renderer(common::model(vec![card], None));
+    let size = 128usize;
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, -1.0] }), "lighting": (kind: "lighting")"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position", "lighting.terms -> hatch.terms", "scene.depth -> hatch.depth", "scene.mask -> hatch.mask""#;
+    for (spacing, wobble) in [(9.0, 3.0), (16.0, 7.0), (16.0, 10.0), (24.0, 14.0)] {
+        let hatch = format!(
+            r#""hatch": (kind: "hatch", params: {{ "shadow_angle": 0.0, "shadow_spacing": {spacing}, "shadow_width": 1.5, "wobble": {wobble} }})"#
+        );
+        let ink = renderer
+            .render(
+                &graph(&format!("{scene}, {hatch}"), links, "hatch.ink"),
+                size as u32,
+                size as u32,
+            )
+            .expect("render")
+            .image;
+        let mask = renderer
+            .render(
+                &common::scene_only("mask", r#""camera": "ortho""#),
+                size as u32,
+                size as u32,
+            )
+            .expect("render")
+            .image;
+        // The window: the card's covered box, less a margin.
+        let inside: Vec<usize> = (0..size * size)
+            .filter(|&i| mask.pixels[i][0] > 0.5)
+            .collect();
+        let (x0, x1) = (
+            inside.iter().map(|i| i % size).min().unwrap() + 4,
+            inside.iter().map(|i| i % size).max().unwrap() - 4,
+        );
+        let (y0, y1) = (
+            inside.iter().map(|i| i / size).min().unwrap() + 4,
+            inside.iter().map(|i| i / size).max().unwrap() - 4,
+        );
+        let (w, wh) = (x1 - x0 + 1, y1 - y0 + 1);
+        let on: Vec<bool> = (0..w * wh)
+            .map(|i| ink.pixels[(y0 + i / w) * size + x0 + i % w][0] > 0.5)
+            .collect();
+        let inked = on.iter().filter(|&&o| o).count();
+        assert!(
+            inked > w * wh / 20,
+            "spacing {spacing} wobble {wobble}: strokes are drawn ({inked} px)"
+        );
+        let pieces = floating_pieces(&on, w, wh);
+        assert_eq!(pieces, 0, "spacing {spacing} wobble {wobble}: {pieces} broken-off stroke pieces in a {w}×{wh} window");
+    }
+}
+
+#[test]
+fn cel_quantize_at_full_light_reaches_the_top_level_and_not_above() {
+    // The card faces the light head-on: n·l = 1 exactly, the edge case of
+    // min(floor(x·N), N − 1) / (N − 1), which must give 1, never N / (N − 1).
+    let mut renderer = common::renderer(ramp_card());
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho", "light": "custom", "light_direction": [0.0, 0.0, 1.0] })"#;
+    let lighting = r#""lighting": (kind: "lighting", params: { "ambient": 0.0, "specular_strength": 0.0, "rim_strength": 0.0 })"#;
+    let links = r#""scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position""#;
+    let terms = renderer
+        .render(
+            &graph(&format!("{scene}, {lighting}"), links, "lighting.terms"),
+            32,
+            32,
+        )
+        .expect("render")
+        .image;
+    let full: Vec<usize> = (0..terms.pixels.len())
+        .filter(|&i| terms.pixels[i][0] == 1.0)
+        .collect();
+    assert!(
+        full.len() > 100,
+        "the card is lit at exactly n·l = 1 ({} px)",
+        full.len()
+    );
+    for levels in [2, 3, 4, 7] {
+        let cel =
+            format!(r#""cel": (kind: "cel_quantize", params: {{ "diffuse_levels": {levels} }})"#);
+        let out = renderer
+            .render(
+                &graph(
+                    &format!("{scene}, {lighting}, {cel}"),
+                    &format!(r#"{links}, "lighting.terms -> cel.terms""#),
+                    "cel.terms",
+                ),
+                32,
+                32,
+            )
+            .expect("render")
+            .image;
+        for &i in &full {
+            assert_eq!(
+                out.pixels[i][0], 1.0,
+                "{levels} levels: n·l = 1 gives {}",
+                out.pixels[i][0]
+            );
+        }
+    }
+}
+
+#[test]
+fn srgb_gamma_follows_the_srgb_formula() {
+    // The ramp card's albedo holds linear values from 0 to 1; gamma in srgb mode must
+    // encode each with the piecewise sRGB curve (IEC 61966-2-1).
+    let mut renderer = common::renderer(ramp_card());
+    let scene = r#""scene": (kind: "scene", params: { "camera": "ortho" })"#;
+    let albedo = renderer
+        .render(
+            &common::scene_only("albedo", r#""camera": "ortho""#),
+            64,
+            64,
+        )
+        .expect("render")
+        .image;
+    let out = renderer
+        .render(
+            &graph(
+                &format!(r#"{scene}, "gamma": (kind: "gamma", params: {{ "mode": "srgb" }})"#),
+                r#""scene.albedo -> gamma.color""#,
+                "gamma.color",
+            ),
+            64,
+            64,
+        )
+        .expect("render")
+        .image;
+    let srgb = |c: f64| {
+        let c = c.clamp(0.0, 1.0);
+        if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    let mut checked = 0;
+    let mut below_knee = 0;
+    for (a, g) in albedo.pixels.iter().zip(&out.pixels) {
+        if a[3] < 0.5 {
+            continue;
+        }
+        let expected = srgb(f64::from(a[0]));
+        // The output is f16: half an ulp is 2^-11 relative; 1e-3 covers it twice.
+        assert!(
+            (f64::from(g[0]) - expected).abs() <= 1e-3 * expected.max(1e-2),
+            "linear {} → {}, expected {expected}",
+            a[0],
+            g[0]
+        );
+        checked += 1;
+        if a[0] <= 0.0031308 {
+            below_knee += 1;
+        }
+    }
+    assert!(
+        checked > 1000 && below_knee > 0,
+        "{checked} px, {below_knee} on the linear segment"
+    );
+}

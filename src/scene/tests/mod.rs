@@ -10,6 +10,7 @@ use std::path::PathBuf;
 mod bad_models;
 mod camera_framing;
 mod computed_normals;
+mod far_obj;
 mod shared_assets;
 
 /// The models shipped in the repository (`assets/`): always present.
