@@ -562,3 +562,50 @@ fn camera_and_rotate_flags_change_the_image() {
     assert_ne!(plain, rotated, "--rotate changes the image");
     assert_ne!(perspective, rotated);
 }
+
+#[test]
+fn the_scene_crease_angle_decides_how_an_obj_without_normals_is_shaded() {
+    // The cube without `vn`: at the default 30° its faces stay flat (one normal per
+    // face); at 180° the normals are smoothed across its 90° edges.
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(
+        dir.path().join("normals.ron"),
+        r#"(version: 1, nodes: { "scene": (kind: "scene") }, links: [], output: "scene.normal")"#,
+    )
+    .expect("write");
+    let model = common::root().join("tests/data/models/cube_no_normals.obj");
+    let render = |crease: &str, out: &str| {
+        let run = inkgraph(
+            dir.path(),
+            &[
+                "render",
+                "normals.ron",
+                "--model",
+                model.to_str().expect("utf-8"),
+                "--set",
+                &format!("scene.crease_angle={crease}"),
+                "--size",
+                "64x64",
+                "-o",
+                out,
+            ],
+        );
+        assert!(run.status.success(), "{}", stderr(&run));
+        image::open(dir.path().join(out)).expect("png").to_rgb8()
+    };
+    let flat = render("30", "flat.png");
+    let smooth = render("180", "smooth.png");
+    // Flat faces: few distinct normal colours (one per visible face, plus background).
+    let distinct = |img: &image::RgbImage| {
+        img.pixels()
+            .map(|p| p.0)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+    };
+    assert!(distinct(&flat) <= 8, "{} colours with 30°", distinct(&flat));
+    assert!(
+        distinct(&smooth) > 50,
+        "{} colours with 180°",
+        distinct(&smooth)
+    );
+}

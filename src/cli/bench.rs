@@ -92,7 +92,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         None => inkgraph::defaults::graph()?,
     };
     let model = match &args.model {
-        Some(path) => inkgraph::scene::load_model(path)?,
+        Some(path) => {
+            inkgraph::scene::load_model_with(path, &inkgraph::nodes::load_options(&graph))?
+        }
         None => inkgraph::defaults::model(),
     };
     let size = args.size;

@@ -84,7 +84,11 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
     }
     for (path, temp) in staged {
         temp.persist(path).map_err(|e| {
-            anyhow::anyhow!("{}: cannot replace the file: {}", path.display(), reason(&e.error))
+            anyhow::anyhow!(
+                "{}: cannot replace the file: {}",
+                path.display(),
+                reason(&e.error)
+            )
         })?;
     }
     Ok(())

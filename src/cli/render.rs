@@ -8,7 +8,7 @@ use anyhow::{bail, Context};
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, Renderer};
-use inkgraph::scene::load_model;
+use inkgraph::scene::load_model_with;
 
 use super::output::{check_writable, png_bytes, write_all_atomic};
 use super::progress::Steps;
@@ -132,7 +132,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         ],
     );
     let model = match &args.model {
-        Some(path) => load_model(path)?,
+        Some(path) => load_model_with(path, &inkgraph::nodes::load_options(&graph))?,
         None => inkgraph::defaults::model(),
     };
     // The loader only records warnings; they are printed here, once each.

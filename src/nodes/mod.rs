@@ -18,6 +18,7 @@ mod shadow_map;
 mod tone_map;
 
 pub use linear_depth::{linearize, DepthConvention};
+pub use scene::load_options;
 
 use crate::graph::{Catalog, NodeSpec, ParamSet};
 use crate::runtime::{KindCatalog, NodeKind};

@@ -12,7 +12,7 @@ use crate::runtime::{
     FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError, Unpack,
     PACKED_FORMAT,
 };
-use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, Model};
+use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
 
 /// The `scene` kind.
 pub struct Scene;
@@ -74,6 +74,11 @@ static SPEC: NodeSpec = NodeSpec {
             name: "light_color",
             ty: ParamType::Vec3 { default: [1.0, 1.0, 1.0], min: 0.0, max: 1000.0 },
             doc: "linear light colour × intensity (custom light)",
+        },
+        ParamSpec {
+            name: "crease_angle",
+            ty: ParamType::float(30.0, 0.0, 180.0),
+            doc: "OBJ meshes without normals: faces meeting at a larger angle (degrees) are shaded apart, smaller ones smoothly (Blender's auto smooth); read when the model is loaded",
         },
         ParamSpec {
             name: "textures",
@@ -385,6 +390,17 @@ impl GBufferLayout {
             packed_zbuffer,
         }
     }
+}
+
+/// How to load a model for `graph`: the scene node's `crease_angle` (the default when
+/// the graph has no scene node). Normals are computed on load, so a change needs a
+/// reload.
+pub fn load_options(graph: &crate::graph::Graph) -> LoadOptions {
+    let mut options = LoadOptions::default();
+    if let Some(scene) = graph.nodes.values().find(|n| n.spec.kind == SPEC.kind) {
+        options.crease_angle_degrees = f64::from(scene.params.f32("crease_angle"));
+    }
+    options
 }
 
 /// Camera, model transform and light for this frame, from the node's parameters.
