@@ -13,6 +13,7 @@ use crate::graph::{Endpoint, Graph, Node, SocketType};
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
+use super::display::Displays;
 use super::finite::{can_be_non_finite, FiniteChecks};
 use super::formats::{format_of, storage_class, texel_bytes};
 use super::frame::FrameUniforms;
@@ -73,14 +74,16 @@ pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
 
 /// Long-lived GPU state: device, caches, pool, the uploaded model.
 pub struct Renderer {
-    gpu: Gpu,
+    pub(super) gpu: Gpu,
     kinds: &'static dyn KindCatalog,
     memory_budget: u64,
-    pipelines: PipelineCache,
+    pub(super) pipelines: PipelineCache,
     pool: TexturePool,
-    frame_layout: wgpu::BindGroupLayout,
+    pub(super) frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
-    frame_bind_group: wgpu::BindGroup,
+    pub(super) frame_bind_group: wgpu::BindGroup,
+    /// Display textures of sockets (the editor's previews).
+    pub(super) displays: Displays,
     params_buffers: HashMap<String, wgpu::Buffer>,
     neutral: HashMap<SocketType, wgpu::TextureView>,
     model: Model,
@@ -223,6 +226,7 @@ impl Renderer {
             frame_counter: 0,
             cache_budget: DEFAULT_CACHE_BUDGET,
             check_finite: false,
+            displays: Displays::default(),
             gpu,
         })
     }

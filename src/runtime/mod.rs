@@ -4,6 +4,7 @@
 //! Invariant: the runtime never imports egui; node kinds reach it only through the
 //! [`NodeKind`] trait.
 
+mod display;
 mod error;
 mod executor;
 mod finite;
@@ -20,6 +21,7 @@ mod readback;
 mod shader;
 mod stats;
 
+pub use display::DISPLAY_FORMAT;
 pub use error::RuntimeError;
 pub use executor::{
     Frame, FrameTexture, RenderedFrame, Renderer, DEFAULT_CACHE_BUDGET, DEFAULT_MEMORY_BUDGET,

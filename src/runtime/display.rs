@@ -1,0 +1,171 @@
+//! Socket textures as images a person sees, on the GPU: the editor's previews and
+//! thumbnails are egui native textures of these, never copied through the CPU. One
+//! full-screen pass of `shaders/runtime/display.wgsl` maps any socket format into an
+//! `Rgba8UnormSrgb` texture (filterable, what egui samples), with the same mapping as
+//! the PNG the CLI writes (`Image::to_rgb8`), except that depth and positions are scaled
+//! by the far plane rather than by their largest value.
+
+use crate::graph::{Endpoint, SocketType};
+
+use super::executor::{FrameTexture, Renderer};
+use super::formats::format_of;
+use super::pipelines::{color_targets, uniform_entry, PipelineKey};
+use super::RuntimeError;
+
+/// The format display textures have.
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+const WGSL: &str = include_str!("../../shaders/runtime/display.wgsl");
+
+/// Display textures by socket, reused while the size stays the same.
+#[derive(Default)]
+pub struct Displays {
+    textures: std::collections::HashMap<Endpoint, (wgpu::Texture, wgpu::TextureView)>,
+}
+
+impl Renderer {
+    /// The display form of a frame's texture (see the module doc), rendered now; the
+    /// view stays valid until the same socket is displayed at another size.
+    pub fn display(&mut self, shown: &FrameTexture) -> Result<wgpu::TextureView, RuntimeError> {
+        let size = shown.texture.size();
+        let device = self.gpu.device.clone();
+        let entry = self
+            .displays
+            .textures
+            .entry(shown.socket.clone())
+            .or_insert_with(|| new_display(&device, size));
+        if entry.0.size() != size {
+            *entry = new_display(&device, size);
+        }
+        let target = entry.1.clone();
+        let mode = match shown.ty {
+            SocketType::Normal => 1.0,
+            SocketType::Depth | SocketType::Position => 2.0,
+            _ => 0.0,
+        };
+        let single = if format_of(shown.ty).components() == 1 {
+            1.0
+        } else {
+            0.0
+        };
+        let params = wgpu::util::DeviceExt::create_buffer_init(
+            &device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("display.params"),
+                contents: bytemuck::cast_slice(&[mode, single, 0.0f32, 0.0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
+        let layout = self.pipelines.extra_layout(
+            &device,
+            "display.layout",
+            &[
+                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
+        );
+        let frame_layout = self.frame_layout.clone();
+        let key = PipelineKey {
+            kind: "runtime/display",
+            variant: "",
+            targets: vec![Some(DISPLAY_FORMAT)],
+        };
+        let pipeline = self.pipelines.pipeline(key, |cache| {
+            let module = cache.module(&device, "runtime/display", WGSL)?;
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("display.pipeline_layout"),
+                bind_group_layouts: &[Some(&frame_layout), Some(&layout)],
+                immediate_size: 0,
+            });
+            Ok(
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("display.pipeline"),
+                    layout: Some(&pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("fs_main"),
+                        compilation_options: Default::default(),
+                        targets: &color_targets(&[Some(DISPLAY_FORMAT)]),
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }),
+            )
+        })?;
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("display.group"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&shown.view),
+                },
+            ],
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("display.encoder"),
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("display.pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &self.frame_bind_group, &[]);
+        pass.set_bind_group(1, &group, &[]);
+        pass.draw(0..3, 0..1);
+        drop(pass);
+        self.gpu.queue.submit([encoder.finish()]);
+        Ok(target)
+    }
+}
+
+fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("display.texture"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: DISPLAY_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    (texture, view)
+}
