@@ -27,8 +27,10 @@ fn store_color(c: vec4<f32>) -> vec4<f32> {
 // normalize() that returns `fallback` for zero-length, tiny, huge or non-finite vectors.
 // The vector is scaled by its largest component first so dot(v, v) cannot overflow.
 fn safe_normalize(v: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
+    // Each component is tested: max() with a NaN operand may return the other one, so
+    // a finite maximum does not prove a finite vector.
     let m = max(abs(v.x), max(abs(v.y), abs(v.z)));
-    if !(is_finite(m)) || m < 1e-30 {
+    if !(is_finite(v.x) && is_finite(v.y) && is_finite(v.z)) || m < 1e-30 {
         return fallback;
     }
     let s = v / m;
