@@ -4,8 +4,8 @@
 // Writes the composed colour and, separately, the light terms for cel shading / tone map.
 #import inkgraph::frame::frame
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
-#import inkgraph::safe::{safe_normalize, safe_pow, store_color}
-#import inkgraph::shading::{base_light, highlight_light}
+#import inkgraph::safe::{safe_normalize, store_color}
+#import inkgraph::shading::{base_light, blinn_phong, highlight_light}
 
 struct Params {
     // x: ambient factor, y: specular exponent, z: specular strength, w: rim strength.
@@ -48,10 +48,8 @@ fn fs_main(in: FullscreenVertex) -> Out {
     let l = safe_normalize(frame.light_dir_view.xyz, vec3<f32>(0.0, 0.0, 1.0));
     // Orthographic: the view direction is the same everywhere; perspective: toward the eye.
     let v = select(safe_normalize(-position, vec3<f32>(0.0, 0.0, 1.0)), vec3<f32>(0.0, 0.0, 1.0), frame.depth_range.z > 0.5);
-    let h = safe_normalize(l + v, n);
     let n_dot_l = max(dot(n, l), 0.0);
-    let lit = select(0.0, 1.0, n_dot_l > 0.0) * shadow;
-    let specular = safe_pow(max(dot(n, h), 0.0), params.light.y) * params.light.z * lit;
+    let specular = blinn_phong(n, l, v, params.light.y) * params.light.z * shadow;
     let rim = (1.0 - clamp(dot(v, n), 0.0, 1.0)) * params.light.w;
     let terms = vec4<f32>(n_dot_l * shadow, specular, rim, params.light.x);
     let light = frame.light_color.rgb;

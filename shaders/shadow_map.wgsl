@@ -24,6 +24,11 @@ struct Params {
 // textures are never read with textureLoad: GL cannot (naga's GLSL has no such load).
 @group(2) @binding(1) var light_compare: sampler_comparison;
 
+// The paper's slope bias: larger as the light grazes the surface, against acne.
+fn slope_bias(n_dot_l: f32, scale: f32, least: f32) -> f32 {
+    return max(scale * (1.0 - clamp(n_dot_l, 0.0, 1.0)), least);
+}
+
 @vertex
 fn vs_depth(@location(0) position: vec3<f32>) -> @builtin(position) vec4<f32> {
     return frame.light_clip_from_world * frame.world_from_model * vec4<f32>(position, 1.0);
@@ -43,7 +48,7 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     }
     let l = safe_normalize(frame.light_dir_view.xyz, vec3<f32>(0.0, 0.0, 1.0));
     let n = safe_normalize(textureLoad(normal_in, p, 0).xyz, l);
-    let bias = max(params.settings.x * (1.0 - clamp(dot(n, l), 0.0, 1.0)), params.settings.y);
+    let bias = slope_bias(dot(n, l), params.settings.x, params.settings.y);
 
     let clip = frame.light_clip_from_world * vec4<f32>(world_from_view_point(position.xyz), 1.0);
     let w = select(clip.w, 1.0, abs(clip.w) < 1e-30);

@@ -399,3 +399,57 @@ fn eval(x: vec4<f32>) -> vec4<f32> {{
         );
     }
 }
+
+#[test]
+fn blinn_phong_matches_f64_from_head_on_to_grazing_and_behind() {
+    let mut inputs = Vec::new();
+    // Light at angle a from the normal (in the xz plane), view along the normal.
+    for a_deg in [0.0f32, 10.0, 45.0, 89.9, 90.0, 120.0, 180.0] {
+        for exponent in [0.0f32, 1.0, 48.0, 1e4] {
+            inputs.push([a_deg.to_radians(), exponent, 0.0, 0.0]);
+        }
+    }
+    let out = run(
+        "#import inkgraph::shading::blinn_phong
+fn eval(x: vec4<f32>) -> vec4<f32> {
+    let l = vec3<f32>(sin(x.x), 0.0, cos(x.x));
+    return vec4<f32>(blinn_phong(vec3<f32>(0.0, 0.0, 1.0), l, vec3<f32>(0.0, 0.0, 1.0), x.y));
+}",
+        &inputs,
+    );
+    for (i, o) in inputs.iter().zip(&out) {
+        let (a, e) = (f64::from(i[0]), f64::from(i[1]));
+        // h is halfway between l and v: n·h = cos(a / 2); 0 once the light is behind.
+        let want = if a.cos() <= 0.0 {
+            0.0
+        } else if e <= 0.0 {
+            1.0
+        } else {
+            ((a / 2.0).cos().powf(e)).min(65504.0)
+        };
+        // sin/cos of the f32 angle and exp2/log2: 2e-5 relative + 1e-6 absolute.
+        assert!(close(o[0], want, 2e-5, 1e-6), "angle {a} exponent {e}: {} vs {want}", o[0]);
+    }
+}
+
+#[test]
+fn the_papers_slope_bias_grows_toward_grazing_light_and_never_drops_below_its_floor() {
+    let source =
+        std::fs::read_to_string(common::root().join("shaders/shadow_map.wgsl")).expect("shader");
+    let bias = function(&source, "slope_bias");
+    let mut inputs = Vec::new();
+    for n_dot_l in [-1.0f32, 0.0, 1e-6, 0.3, 0.999, 1.0, 2.0] {
+        for (scale, least) in [(0.01f32, 0.001f32), (0.0, 0.0), (1.0, 0.5)] {
+            inputs.push([n_dot_l, scale, least, 0.0]);
+        }
+    }
+    let out = run(
+        &format!("{bias}\nfn eval(x: vec4<f32>) -> vec4<f32> {{ return vec4<f32>(slope_bias(x.x, x.y, x.z)); }}"),
+        &inputs,
+    );
+    for (i, o) in inputs.iter().zip(&out) {
+        let (c, scale, least) = (f64::from(i[0]), f64::from(i[1]), f64::from(i[2]));
+        let want = (scale * (1.0 - c.clamp(0.0, 1.0))).max(least);
+        assert!(close(o[0], want, 2.0 * f64::from(f32::EPSILON), 1e-9), "n·l {c}: {} vs {want}", o[0]);
+    }
+}
