@@ -4,7 +4,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::document::{GraphDocument, FORMAT_VERSION};
+use super::document::{GraphDocument, FORMAT_VERSION, OLDEST_VERSION};
 use super::error::Diagnostic;
 use super::params::{check_value, ParamSet};
 use super::spec::Catalog;
@@ -41,16 +41,25 @@ pub fn check(
         source,
         diagnostics: Vec::new(),
     };
-    if doc.version != FORMAT_VERSION {
+    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&doc.version) {
         let pos = report.at(|t| t.find("version").map(|o| locate::line_column(t, o)));
         report.push(
             None,
             pos,
             format!(
-                "unsupported format version {}: this inkgraph reads version {FORMAT_VERSION}",
+                "unsupported format version {}: this inkgraph reads version {OLDEST_VERSION} to {FORMAT_VERSION}",
                 doc.version
             ),
         );
+    } else if doc.version < 2 {
+        for (id, _) in doc.nodes.iter().filter(|(_, n)| n.muted) {
+            let pos = report.at(|t| locate::node_field(t, id, "muted"));
+            report.push(
+                Some(id),
+                pos,
+                "`muted` needs format version 2: write `version: 2`".to_string(),
+            );
+        }
     }
 
     let nodes = check_nodes(doc, catalog, &mut report);
@@ -149,6 +158,7 @@ fn check_nodes(
                 spec,
                 params,
                 pos: node_doc.pos,
+                muted: node_doc.muted,
             },
         );
     }

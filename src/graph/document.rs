@@ -8,14 +8,19 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-/// The format version this build reads and writes.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version this build writes. Version 2 added the per-node `muted` flag;
+/// version 1 files are read as they are (no node muted): [`super::check`] accepts both,
+/// and a checked graph is always saved as this version.
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The oldest format version this build still reads.
+pub const OLDEST_VERSION: u32 = 1;
 
 /// A whole graph file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GraphDocument {
-    /// File format version; only [`FORMAT_VERSION`] is accepted.
+    /// File format version, [`OLDEST_VERSION`] to [`FORMAT_VERSION`].
     pub version: u32,
     /// Name and description shown in the editor and the gallery.
     #[serde(default)]
@@ -53,6 +58,14 @@ pub struct NodeDocument {
     /// Parameter values that differ from (or restate) the kind's defaults.
     #[serde(default)]
     pub params: BTreeMap<String, ParamValue>,
+    /// Muted in the editor: bypassed, its first input of the output's type passed
+    /// through (version 2). Written only when set, so unmuted nodes look as in version 1.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub muted: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// A parameter value as written in the file; its meaning is checked against the kind.
@@ -108,6 +121,17 @@ impl GraphDocument {
                 column: e.span.start.col,
                 message: e.code.to_string(),
             })
+    }
+
+    /// Brings a document of an older version up to [`FORMAT_VERSION`], as the editor
+    /// does on open. Version 1 → 2 only adds the `muted` flag (absent = not muted), so a
+    /// v1 file means the same in v2; an unknown version is left for [`super::check`] to
+    /// report.
+    pub fn migrate(mut self) -> Self {
+        if (OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {
+            self.version = FORMAT_VERSION;
+        }
+        self
     }
 
     /// Writes the canonical RON form (4-space indent, sorted keys, trailing newline).

@@ -6,6 +6,7 @@
 
 mod check;
 mod document;
+pub mod edit;
 mod error;
 mod locate;
 mod params;
@@ -16,7 +17,9 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub use check::check;
-pub use document::{GraphDocument, Meta, NodeDocument, ParamValue, SyntaxError, FORMAT_VERSION};
+pub use document::{
+    GraphDocument, Meta, NodeDocument, ParamValue, SyntaxError, FORMAT_VERSION, OLDEST_VERSION,
+};
 pub use error::{Diagnostic, GraphError};
 pub use params::{check_value, default_value, to_document_value, ParamSet, Value};
 pub use spec::{quoted_list, Catalog, NodeSpec, ParamSpec, ParamType, SocketSpec, SocketType};
@@ -56,6 +59,25 @@ pub struct Node {
     pub params: ParamSet,
     /// Editor position.
     pub pos: (f32, f32),
+    /// Muted: the planner bypasses it, passing its first input of the output's type
+    /// through (see [`Node::mute_passthrough`]).
+    pub muted: bool,
+}
+
+impl Node {
+    /// The (input, output) sockets a muted node passes through: the first output that
+    /// has an input of the same type, with the first such input that is connected in
+    /// `graph`. `None` when nothing can pass (a scene node has no inputs): then the node
+    /// runs although muted, and [`crate::graph::edit`] says so when it is muted.
+    pub fn mute_passthrough(&self, graph: &Graph) -> Option<(&'static str, &'static str)> {
+        self.spec.outputs.iter().find_map(|out| {
+            self.spec
+                .inputs
+                .iter()
+                .find(|i| i.ty == out.ty && graph.source_of(&self.id, i.name).is_some())
+                .map(|i| (i.name, out.name))
+        })
+    }
 }
 
 /// A graph whose names, types, ranges and acyclicity have been checked.
@@ -155,6 +177,7 @@ impl Graph {
                         kind: n.spec.kind.to_string(),
                         pos: n.pos,
                         params,
+                        muted: n.muted,
                     },
                 )
             })

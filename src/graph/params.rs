@@ -196,11 +196,18 @@ pub fn check_value(spec: &ParamSpec, value: &ParamValue) -> Result<Value, String
 /// The written form of a checked value (for saving a graph edited in memory).
 pub fn to_document_value(value: &Value) -> ParamValue {
     match value {
-        Value::Float(x) => ParamValue::Float(f64::from(*x)),
+        Value::Float(x) => ParamValue::Float(f32_to_f64_shortest(*x)),
         Value::Int(i) => ParamValue::Int(i64::from(*i)),
         Value::Bool(b) => ParamValue::Bool(*b),
         Value::Choice(c) => ParamValue::Text((*c).to_string()),
-        Value::Vec3(v) => ParamValue::List(v.iter().map(|x| f64::from(*x)).collect()),
+        Value::Vec3(v) => ParamValue::List(v.iter().map(|x| f32_to_f64_shortest(*x)).collect()),
         Value::Path(p) => ParamValue::Text(p.clone()),
     }
+}
+
+/// The f64 with the same shortest decimal form as `x`: `0.85f32` is written `0.85`, not
+/// `0.8500000238418579`, so a saved file says what the user typed (and a file read and
+/// saved again keeps its bytes).
+fn f32_to_f64_shortest(x: f32) -> f64 {
+    format!("{x}").parse().unwrap_or(f64::from(x))
 }
