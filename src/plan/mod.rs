@@ -1,7 +1,7 @@
 //! The planner: turns a checked [`Graph`] into a [`Plan`], the list of passes to run and
 //! the textures they need, in four named phases (after Granite's and kajiya's render
 //! graphs): **filter** (walk back from the output; everything else is culled), **order**
-//! (topological), **bypass** (identity nodes pass their input through), **allocate**
+//! (topological), **bypass** (identity and muted nodes pass their input through), **allocate**
 //! (one texture per read output, lifetimes, aliasing into pool slots).
 //!
 //! Invariant: the plan is plain data over resource ids; it imports no wgpu, so it can be
@@ -233,7 +233,13 @@ fn bypass(
     let mut aliases: BTreeMap<Endpoint, Endpoint> = BTreeMap::new();
     for id in order {
         let node = &graph.nodes[id];
-        let Some((input, output)) = node.spec.bypass.and_then(|rule| rule(&node.params)) else {
+        // A muted node (the editor's M) is bypassed like an identity one.
+        let rule = if node.muted {
+            node.mute_passthrough(graph)
+        } else {
+            node.spec.bypass.and_then(|rule| rule(&node.params))
+        };
+        let Some((input, output)) = rule else {
             continue;
         };
         let Some(source) = graph.source_of(id, input) else {
