@@ -8,6 +8,8 @@
 
 pub mod defaults;
 pub mod docs;
+#[cfg(feature = "editor")]
+pub mod editor;
 pub mod graph;
 pub mod nodes;
 pub mod plan;

@@ -1,5 +1,5 @@
-//! The `inkgraph` command line: the product's front door. Subcommands render, validate
-//! and list nodes; errors are one paragraph on stderr and a non-zero exit code.
+//! The `inkgraph` command line: the product's front door. Subcommands render, edit,
+//! validate and list nodes; errors are one paragraph on stderr and a non-zero exit code.
 
 mod cli;
 
@@ -19,6 +19,9 @@ struct Cli {
 enum Command {
     /// Render a graph on a model to an image (defaults: the embedded look and model).
     Render(cli::render::RenderArgs),
+    /// Open the node-graph editor with a live preview (F1 in the window lists the keys).
+    #[cfg(feature = "editor")]
+    Edit(cli::edit::EditArgs),
     /// Check graph files; prints `ok` or every problem with file:line:column.
     Validate(cli::validate::ValidateArgs),
     /// List every node kind with its sockets and parameters.
@@ -32,6 +35,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => cli::render::run(args),
+        #[cfg(feature = "editor")]
+        Command::Edit(args) => cli::edit::run_edit(args),
         Command::Validate(args) => cli::validate::run(args),
         Command::Nodes(args) => cli::nodes::run(args),
         Command::Bench(args) => cli::bench::run(args),

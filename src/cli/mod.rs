@@ -1,6 +1,8 @@
 //! One file per subcommand; `anyhow` lives only here, at the binary's edge.
 
 pub mod bench;
+#[cfg(feature = "editor")]
+pub mod edit;
 pub mod nodes;
 pub mod output;
 pub mod render;

@@ -1,0 +1,252 @@
+//! Files: atomic saves, the autosave beside the file, recent files and the presets a new
+//! graph starts from. No egui here.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// Why a file operation failed; every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// Reading failed.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Writing failed; the previous file (if any) is untouched.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename,
+/// so a failed save never destroys the previous good file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
+    let write_err = |source| FileError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut temp = tempfile::Builder::new()
+        .prefix(".inkgraph-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(write_err)?;
+    temp.write_all(bytes).map_err(write_err)?;
+    if let Ok(meta) = std::fs::metadata(path) {
+        temp.as_file()
+            .set_permissions(meta.permissions())
+            .map_err(write_err)?;
+    } else {
+        set_default_permissions(temp.as_file()).map_err(write_err)?;
+    }
+    temp.as_file().sync_all().map_err(write_err)?;
+    temp.persist(path).map_err(|e| write_err(e.error))?;
+    Ok(())
+}
+
+#[cfg(unix)]
+fn set_default_permissions(file: &std::fs::File) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    file.set_permissions(std::fs::Permissions::from_mode(0o644))
+}
+
+#[cfg(not(unix))]
+fn set_default_permissions(_file: &std::fs::File) -> std::io::Result<()> {
+    Ok(())
+}
+
+/// Where the autosave of `file` lives: beside it, hidden, `.<name>.autosave`; for an
+/// untitled graph, `untitled.ron.autosave` in the editor's data directory.
+pub fn autosave_path(file: Option<&Path>, data_dir: &Path) -> PathBuf {
+    match file {
+        Some(file) => {
+            let name = file
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "graph.ron".to_string());
+            file.with_file_name(format!(".{name}.autosave"))
+        }
+        None => data_dir.join("untitled.ron.autosave"),
+    }
+}
+
+/// An autosave worth offering back: it exists, is newer than the file (or the file is
+/// gone), and says something the file does not.
+pub fn recoverable_autosave(file: Option<&Path>, data_dir: &Path) -> Option<(PathBuf, String)> {
+    let autosave = autosave_path(file, data_dir);
+    let text = std::fs::read_to_string(&autosave).ok()?;
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    if let Some(file) = file {
+        if let Ok(saved) = std::fs::read_to_string(file) {
+            let newer = modified(&autosave).unwrap_or(SystemTime::UNIX_EPOCH)
+                >= modified(file).unwrap_or(SystemTime::UNIX_EPOCH);
+            if saved == text || !newer {
+                return None;
+            }
+        }
+    }
+    Some((autosave, text))
+}
+
+/// Removes the autosave (after a save, or when the user declines it). A missing file is
+/// not an error.
+pub fn remove_autosave(file: Option<&Path>, data_dir: &Path) {
+    let _ = std::fs::remove_file(autosave_path(file, data_dir));
+}
+
+/// The recent-files list: newest first, at most ten, one path per line in
+/// `<config_dir>/recent.txt`.
+#[derive(Debug, Default)]
+pub struct RecentFiles {
+    /// The paths, newest first.
+    pub paths: Vec<PathBuf>,
+}
+
+impl RecentFiles {
+    const MAX: usize = 10;
+
+    /// Reads the list (an absent or unreadable list is empty).
+    pub fn load(config_dir: &Path) -> RecentFiles {
+        let paths = std::fs::read_to_string(config_dir.join("recent.txt"))
+            .map(|t| {
+                t.lines()
+                    .filter(|l| !l.trim().is_empty())
+                    .map(PathBuf::from)
+                    .collect()
+            })
+            .unwrap_or_default();
+        RecentFiles { paths }
+    }
+
+    /// Puts `path` first and writes the list.
+    pub fn push(&mut self, path: &Path, config_dir: &Path) -> Result<(), FileError> {
+        let path = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        self.paths.retain(|p| *p != path);
+        self.paths.insert(0, path);
+        self.paths.truncate(Self::MAX);
+        std::fs::create_dir_all(config_dir).map_err(|source| FileError::Write {
+            path: config_dir.to_path_buf(),
+            source,
+        })?;
+        let text: String = self
+            .paths
+            .iter()
+            .map(|p| format!("{}\n", p.display()))
+            .collect();
+        write_atomic(&config_dir.join("recent.txt"), text.as_bytes())
+    }
+}
+
+/// The preset graphs a new file can start from: `graphs/*.ron` of the checkout the
+/// binary was built in, or of the working directory, sorted by name.
+pub fn presets() -> Vec<PathBuf> {
+    let dirs = [
+        PathBuf::from("graphs"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs"),
+    ];
+    for dir in dirs {
+        if let Ok(entries) = std::fs::read_dir(&dir) {
+            let mut files: Vec<PathBuf> = entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+                .collect();
+            files.sort();
+            if !files.is_empty() {
+                return files;
+            }
+        }
+    }
+    Vec::new()
+}
+
+/// The editor's per-user directories: recent files (config) and untitled autosaves
+/// (data), from `XDG_CONFIG_HOME` / `XDG_DATA_HOME` or `~/.config` / `~/.local/share`.
+pub fn user_dirs() -> (PathBuf, PathBuf) {
+    let home = std::env::var_os("HOME").map(PathBuf::from);
+    let pick = |var: &str, fallback: &str| {
+        std::env::var_os(var)
+            .map(PathBuf::from)
+            .or_else(|| home.as_ref().map(|h| h.join(fallback)))
+            .unwrap_or_else(std::env::temp_dir)
+            .join("inkgraph")
+    };
+    (
+        pick("XDG_CONFIG_HOME", ".config"),
+        pick("XDG_DATA_HOME", ".local/share"),
+    )
+}
+
+/// Reads a text file.
+pub fn read_text(path: &Path) -> Result<String, FileError> {
+    std::fs::read_to_string(path).map_err(|source| FileError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn autosave_is_offered_only_when_newer_and_different() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("look.ron");
+        std::fs::write(&file, "saved").unwrap();
+        assert!(recoverable_autosave(Some(&file), dir.path()).is_none());
+        let autosave = autosave_path(Some(&file), dir.path());
+        assert_eq!(autosave, dir.path().join(".look.ron.autosave"));
+        std::fs::write(&autosave, "saved").unwrap();
+        assert!(
+            recoverable_autosave(Some(&file), dir.path()).is_none(),
+            "same text"
+        );
+        std::fs::write(&autosave, "newer work").unwrap();
+        let (_, text) = recoverable_autosave(Some(&file), dir.path()).expect("offered");
+        assert_eq!(text, "newer work");
+        remove_autosave(Some(&file), dir.path());
+        assert!(!autosave.exists());
+    }
+
+    #[test]
+    fn recent_files_keep_the_newest_first_without_duplicates() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut recent = RecentFiles::default();
+        let a = dir.path().join("a.ron");
+        let b = dir.path().join("b.ron");
+        std::fs::write(&a, "").unwrap();
+        std::fs::write(&b, "").unwrap();
+        recent.push(&a, dir.path()).unwrap();
+        recent.push(&b, dir.path()).unwrap();
+        recent.push(&a, dir.path()).unwrap();
+        let loaded = RecentFiles::load(dir.path());
+        let names: Vec<String> = loaded
+            .paths
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["a.ron", "b.ron"]);
+    }
+
+    #[test]
+    fn a_failed_atomic_write_keeps_the_old_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("g.ron");
+        write_atomic(&file, b"one").unwrap();
+        let missing = dir.path().join("no/such/dir/g.ron");
+        let err = write_atomic(&missing, b"two").unwrap_err();
+        assert!(err.to_string().contains("no/such/dir/g.ron"), "{err}");
+        assert_eq!(std::fs::read(&file).unwrap(), b"one");
+    }
+}

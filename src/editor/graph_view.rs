@@ -1,0 +1,723 @@
+//! The node graph, drawn by egui-snarl. The [`Snarl`] here is a *view* rebuilt from the
+//! graph document whenever its structure changes; it is never read back as the source of
+//! truth. Everything the user does in it becomes an [`Action`] that the app turns into
+//! an [`Edit`] (or refuses, saying why).
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use egui::emath::TSTransform;
+use egui::{Color32, Pos2, Rect, Ui};
+use egui_snarl::ui::{AnyPins, PinInfo, SnarlPin, SnarlViewer};
+use egui_snarl::{InPin, InPinId, NodeId, OutPin, OutPinId, Snarl};
+
+use crate::graph::edit::{parse_endpoint, parse_link, Edit};
+use crate::graph::{Catalog, Endpoint, GraphDocument, NodeSpec, SocketType};
+
+/// One node as the view shows it.
+pub struct ViewNode {
+    /// The node id in the document.
+    pub id: String,
+    /// The kind name as written (it may be unknown).
+    pub kind: String,
+    /// The kind's declaration; `None` for a kind this build does not know (shown as
+    /// missing, without sockets).
+    pub spec: Option<&'static NodeSpec>,
+    /// Muted in the document.
+    pub muted: bool,
+}
+
+/// What the user did in the graph this frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Apply an edit (`dragging` merges it into the current undo step).
+    Edit(Edit, bool),
+    /// Select one node (a plain click).
+    Select(String),
+    /// Show this output socket in the large preview.
+    Preview(Endpoint),
+    /// Add a node of `kind` at `pos` (graph space), wired to `wire` when a dropped wire
+    /// opened the search.
+    Add {
+        /// The kind.
+        kind: &'static str,
+        /// Where (graph space).
+        pos: (f32, f32),
+        /// The dropped wire's end: an output to wire into the new node, or an input the
+        /// new node must drive.
+        wire: Option<WireEnd>,
+    },
+    /// Mute or unmute, remove, duplicate a node from its context menu.
+    NodeCommand(String, NodeCommand),
+}
+
+/// The end of a wire dropped on empty canvas.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WireEnd {
+    /// An output socket: the new node's first input of its type is wired from it.
+    From(Endpoint, SocketType),
+    /// An input socket: the new node's first output of its type is wired to it.
+    To(Endpoint, SocketType),
+}
+
+/// Commands of a node's context menu.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NodeCommand {
+    /// Toggle the mute flag.
+    ToggleMute,
+    /// Remove the node.
+    Remove,
+    /// Duplicate it.
+    Duplicate,
+    /// Make its first output the graph's output.
+    SetOutput,
+}
+
+/// The snarl view and its mapping to document ids.
+pub struct GraphView {
+    /// The view.
+    pub snarl: Snarl<ViewNode>,
+    /// Document id → snarl node.
+    pub ids: BTreeMap<String, NodeId>,
+    /// What the view was built from (nodes, kinds, wires, mute flags).
+    structure: String,
+    /// Node rectangles of the last frame (graph space), for clicks and fitting the view.
+    pub rects: BTreeMap<String, Rect>,
+    /// The graph → screen transform of the last frame.
+    pub to_global: TSTransform,
+    /// The screen rectangle of the graph widget.
+    pub viewport: Rect,
+    /// Fit every node into the view on the next frame (Home).
+    pub fit_requested: bool,
+}
+
+impl Default for GraphView {
+    fn default() -> Self {
+        GraphView {
+            snarl: Snarl::new(),
+            ids: BTreeMap::new(),
+            structure: String::new(),
+            rects: BTreeMap::new(),
+            to_global: TSTransform::IDENTITY,
+            viewport: Rect::NOTHING,
+            fit_requested: false,
+        }
+    }
+}
+
+/// The search menu's typed text lives in egui memory under this id.
+const SEARCH_ID: &str = "inkgraph.search";
+
+impl GraphView {
+    /// Rebuilds the view when the document's structure changed; otherwise only copies
+    /// node positions (an undone move).
+    pub fn sync(&mut self, doc: &GraphDocument, catalog: &dyn Catalog) {
+        let structure = format!(
+            "{:?}|{:?}",
+            doc.nodes
+                .iter()
+                .map(|(id, n)| (id, &n.kind, n.muted))
+                .collect::<Vec<_>>(),
+            doc.links
+        );
+        if structure != self.structure {
+            self.structure = structure;
+            self.snarl = Snarl::new();
+            self.ids.clear();
+            for (id, node) in &doc.nodes {
+                let view = ViewNode {
+                    id: id.clone(),
+                    kind: node.kind.clone(),
+                    spec: catalog.spec(&node.kind),
+                    muted: node.muted,
+                };
+                let nid = self
+                    .snarl
+                    .insert_node(Pos2::new(node.pos.0, node.pos.1), view);
+                self.ids.insert(id.clone(), nid);
+            }
+            for (from, to) in doc.links.iter().filter_map(|l| parse_link(l)) {
+                let (Some(out), Some(inp)) = (self.out_pin(&from), self.in_pin(&to)) else {
+                    continue;
+                };
+                self.snarl.connect(out, inp);
+            }
+        } else {
+            for (id, node) in &doc.nodes {
+                if let Some(n) = self
+                    .ids
+                    .get(id)
+                    .and_then(|nid| self.snarl.get_node_info_mut(*nid))
+                {
+                    n.pos = Pos2::new(node.pos.0, node.pos.1);
+                }
+            }
+        }
+    }
+
+    fn out_pin(&self, end: &Endpoint) -> Option<OutPinId> {
+        let node = *self.ids.get(&end.node)?;
+        let spec = self.snarl.get_node(node)?.spec?;
+        let output = spec.outputs.iter().position(|s| s.name == end.socket)?;
+        Some(OutPinId { node, output })
+    }
+
+    fn in_pin(&self, end: &Endpoint) -> Option<InPinId> {
+        let node = *self.ids.get(&end.node)?;
+        let spec = self.snarl.get_node(node)?.spec?;
+        let input = spec.inputs.iter().position(|s| s.name == end.socket)?;
+        Some(InPinId { node, input })
+    }
+
+    /// Moves made by dragging nodes this frame, as edits against `doc`.
+    pub fn moves(&self, doc: &GraphDocument) -> Vec<Edit> {
+        self.snarl
+            .nodes_pos_ids()
+            .filter_map(|(nid, pos, node)| {
+                let _ = nid;
+                let old = doc.nodes.get(&node.id)?.pos;
+                ((old.0 - pos.x).abs() > 0.01 || (old.1 - pos.y).abs() > 0.01).then(|| Edit::Move {
+                    node: node.id.clone(),
+                    pos: (pos.x, pos.y),
+                })
+            })
+            .collect()
+    }
+
+    /// Ids of the nodes selected with snarl's box or shift-click selection.
+    pub fn box_selection(&self, ctx: &egui::Context, widget_id: egui::Id) -> BTreeSet<String> {
+        egui_snarl::ui::get_selected_nodes(widget_id, ctx)
+            .into_iter()
+            .filter_map(|nid| self.snarl.get_node(nid).map(|n| n.id.clone()))
+            .collect()
+    }
+
+    /// Graph-space position of a screen position.
+    pub fn to_graph(&self, screen: Pos2) -> Pos2 {
+        self.to_global.inverse() * screen
+    }
+}
+
+/// The colour of a socket type, shared by pins and wires.
+pub fn socket_colour(ty: SocketType) -> Color32 {
+    match ty {
+        SocketType::Color => Color32::from_rgb(230, 200, 60),
+        SocketType::Depth => Color32::from_rgb(150, 150, 150),
+        SocketType::Normal => Color32::from_rgb(120, 120, 240),
+        SocketType::Position => Color32::from_rgb(90, 200, 220),
+        SocketType::LightTerms => Color32::from_rgb(240, 140, 60),
+        SocketType::Mask => Color32::from_rgb(235, 235, 235),
+        SocketType::ShadowMap => Color32::from_rgb(150, 90, 200),
+        SocketType::RawDepth => Color32::from_rgb(100, 100, 100),
+    }
+}
+
+/// What the viewer shows besides the view itself, and where it puts the user's actions.
+pub struct Viewer<'a> {
+    /// The catalog for the search menu.
+    pub catalog: &'a dyn Catalog,
+    /// Problems per node id (the messages `inkgraph validate` prints).
+    pub problems: &'a BTreeMap<String, Vec<String>>,
+    /// Per node: state (ran/cached/culled/bypassed) and GPU time of the last preview.
+    pub costs: &'a BTreeMap<String, (&'static str, Option<f64>)>,
+    /// Per node: its thumbnail texture.
+    pub thumbnails: &'a BTreeMap<String, egui::TextureHandle>,
+    /// The socket shown in the large preview.
+    pub previewed: &'a Endpoint,
+    /// The graph's output socket.
+    pub output: Option<Endpoint>,
+    /// Selected node ids.
+    pub selected: &'a BTreeSet<String>,
+    /// Collected actions.
+    pub actions: Vec<Action>,
+    /// Node rectangles reported this frame.
+    pub rects: BTreeMap<String, Rect>,
+    /// The current transform, reported by snarl (and overridden by a fit).
+    pub to_global: TSTransform,
+    /// A fit to compute this frame: (viewport, node bounds).
+    pub fit: Option<(Rect, Rect)>,
+}
+
+impl Viewer<'_> {
+    fn endpoint_out(
+        &self,
+        snarl: &Snarl<ViewNode>,
+        pin: OutPinId,
+    ) -> Option<(Endpoint, SocketType)> {
+        let node = snarl.get_node(pin.node)?;
+        let s = node.spec?.outputs.get(pin.output)?;
+        Some((
+            Endpoint {
+                node: node.id.clone(),
+                socket: s.name.to_string(),
+            },
+            s.ty,
+        ))
+    }
+
+    fn endpoint_in(&self, snarl: &Snarl<ViewNode>, pin: InPinId) -> Option<(Endpoint, SocketType)> {
+        let node = snarl.get_node(pin.node)?;
+        let s = node.spec?.inputs.get(pin.input)?;
+        Some((
+            Endpoint {
+                node: node.id.clone(),
+                socket: s.name.to_string(),
+            },
+            s.ty,
+        ))
+    }
+}
+
+impl SnarlViewer<ViewNode> for Viewer<'_> {
+    fn title(&mut self, node: &ViewNode) -> String {
+        if node.spec.is_some() {
+            format!("{} ({})", node.id, node.kind)
+        } else {
+            format!("{} (missing kind \"{}\")", node.id, node.kind)
+        }
+    }
+
+    fn node_frame(
+        &mut self,
+        default: egui::Frame,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        snarl: &Snarl<ViewNode>,
+    ) -> egui::Frame {
+        let Some(n) = snarl.get_node(node) else {
+            return default;
+        };
+        let mut frame = default;
+        if n.muted {
+            frame = frame.multiply_with_opacity(0.45);
+        }
+        if self.problems.contains_key(&n.id) {
+            frame = frame.stroke(egui::Stroke::new(2.0, Color32::from_rgb(220, 60, 60)));
+        } else if self.selected.contains(&n.id) {
+            frame = frame.stroke(egui::Stroke::new(2.0, Color32::from_rgb(90, 160, 255)));
+        }
+        frame
+    }
+
+    fn show_header(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<ViewNode>,
+    ) {
+        let Some(n) = snarl.get_node(node) else {
+            return;
+        };
+        let mut title = egui::RichText::new(self.title(n));
+        if n.muted {
+            title = title.weak().italics();
+        }
+        if self.problems.contains_key(&n.id) {
+            title = title.color(Color32::from_rgb(230, 80, 80));
+        }
+        ui.label(title);
+        if n.muted {
+            ui.label(egui::RichText::new("muted").small().weak());
+        }
+    }
+
+    fn inputs(&mut self, node: &ViewNode) -> usize {
+        node.spec.map_or(0, |s| s.inputs.len())
+    }
+
+    fn outputs(&mut self, node: &ViewNode) -> usize {
+        node.spec.map_or(0, |s| s.outputs.len())
+    }
+
+    fn show_input(
+        &mut self,
+        pin: &InPin,
+        ui: &mut Ui,
+        snarl: &mut Snarl<ViewNode>,
+    ) -> impl SnarlPin + 'static {
+        let spec = snarl
+            .get_node(pin.id.node)
+            .and_then(|n| n.spec)
+            .and_then(|s| s.inputs.get(pin.id.input));
+        match spec {
+            Some(s) => {
+                let text = if s.optional {
+                    format!("{} (optional)", s.name)
+                } else {
+                    s.name.to_string()
+                };
+                ui.label(text).on_hover_text(format!("{}: {}", s.ty, s.doc));
+                PinInfo::circle().with_fill(socket_colour(s.ty))
+            }
+            None => PinInfo::circle(),
+        }
+    }
+
+    fn show_output(
+        &mut self,
+        pin: &OutPin,
+        ui: &mut Ui,
+        snarl: &mut Snarl<ViewNode>,
+    ) -> impl SnarlPin + 'static {
+        let Some((end, ty)) = self.endpoint_out(snarl, pin.id) else {
+            return PinInfo::circle();
+        };
+        let doc = snarl
+            .get_node(pin.id.node)
+            .and_then(|n| n.spec)
+            .and_then(|s| s.outputs.get(pin.id.output))
+            .map_or("", |s| s.doc);
+        let mut text = egui::RichText::new(&end.socket);
+        if *self.previewed == end {
+            text = text.strong().underline();
+        }
+        if self.output.as_ref() == Some(&end) {
+            text = text.color(Color32::from_rgb(120, 220, 120));
+        }
+        let r = ui
+            .add(egui::Label::new(text).sense(egui::Sense::click()))
+            .on_hover_text(format!("{ty}: {doc}\nclick: show in the preview"));
+        if r.clicked() {
+            self.actions.push(Action::Preview(end));
+        }
+        PinInfo::circle().with_fill(socket_colour(ty))
+    }
+
+    fn has_body(&mut self, _node: &ViewNode) -> bool {
+        true
+    }
+
+    fn show_body(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<ViewNode>,
+    ) {
+        let Some(n) = snarl.get_node(node) else {
+            return;
+        };
+        ui.vertical(|ui| {
+            if let Some(texture) = self.thumbnails.get(&n.id) {
+                ui.add(egui::Image::new((texture.id(), egui::vec2(64.0, 64.0))));
+            }
+            if let Some((state, gpu)) = self.costs.get(&n.id) {
+                let text = match gpu {
+                    Some(ms) if *state == "ran" => format!("{state} {ms:.2} ms"),
+                    _ => state.to_string(),
+                };
+                ui.label(egui::RichText::new(text).small().weak());
+            }
+            if let Some(problems) = self.problems.get(&n.id) {
+                for p in problems {
+                    ui.label(
+                        egui::RichText::new(p)
+                            .small()
+                            .color(Color32::from_rgb(230, 80, 80)),
+                    );
+                }
+            }
+        });
+    }
+
+    fn final_node_rect(
+        &mut self,
+        node: NodeId,
+        rect: Rect,
+        ui: &mut Ui,
+        snarl: &mut Snarl<ViewNode>,
+    ) {
+        let Some(n) = snarl.get_node(node) else {
+            return;
+        };
+        self.rects.insert(n.id.clone(), rect);
+        // egui-snarl leaves selection by a plain click to the app.
+        let clicked = ui.input(|i| i.pointer.primary_clicked() && !i.modifiers.shift);
+        if clicked && ui.rect_contains_pointer(rect) {
+            self.actions.push(Action::Select(n.id.clone()));
+        }
+    }
+
+    fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<ViewNode>) {
+        if let (Some((f, _)), Some((t, _))) = (
+            self.endpoint_out(snarl, from.id),
+            self.endpoint_in(snarl, to.id),
+        ) {
+            self.actions
+                .push(Action::Edit(Edit::Connect { from: f, to: t }, false));
+        }
+    }
+
+    fn disconnect(&mut self, _from: &OutPin, to: &InPin, snarl: &mut Snarl<ViewNode>) {
+        if let Some((t, _)) = self.endpoint_in(snarl, to.id) {
+            self.actions
+                .push(Action::Edit(Edit::Disconnect { to: t }, false));
+        }
+    }
+
+    fn drop_inputs(&mut self, pin: &InPin, snarl: &mut Snarl<ViewNode>) {
+        if !pin.remotes.is_empty() {
+            self.disconnect(&snarl.out_pin(pin.remotes[0]), pin, snarl);
+        }
+    }
+
+    fn drop_outputs(&mut self, pin: &OutPin, snarl: &mut Snarl<ViewNode>) {
+        let edits: Vec<Edit> = pin
+            .remotes
+            .iter()
+            .filter_map(|r| self.endpoint_in(snarl, *r))
+            .map(|(t, _)| Edit::Disconnect { to: t })
+            .collect();
+        if !edits.is_empty() {
+            self.actions.push(Action::Edit(Edit::Batch(edits), false));
+        }
+    }
+
+    fn has_graph_menu(&mut self, _pos: Pos2, _snarl: &mut Snarl<ViewNode>) -> bool {
+        true
+    }
+
+    fn show_graph_menu(&mut self, pos: Pos2, ui: &mut Ui, _snarl: &mut Snarl<ViewNode>) {
+        if let Some(kind) = search_menu(ui, self.catalog, None) {
+            self.actions.push(Action::Add {
+                kind,
+                pos: (pos.x, pos.y),
+                wire: None,
+            });
+            ui.close();
+        }
+    }
+
+    fn has_dropped_wire_menu(&mut self, _src: AnyPins, _snarl: &mut Snarl<ViewNode>) -> bool {
+        true
+    }
+
+    fn show_dropped_wire_menu(
+        &mut self,
+        pos: Pos2,
+        ui: &mut Ui,
+        src: AnyPins,
+        snarl: &mut Snarl<ViewNode>,
+    ) {
+        let wire = match src {
+            AnyPins::Out(pins) => pins
+                .first()
+                .and_then(|p| self.endpoint_out(snarl, *p))
+                .map(|(e, ty)| WireEnd::From(e, ty)),
+            AnyPins::In(pins) => pins
+                .first()
+                .and_then(|p| self.endpoint_in(snarl, *p))
+                .map(|(e, ty)| WireEnd::To(e, ty)),
+        };
+        let Some(wire) = wire else {
+            return;
+        };
+        if let Some(kind) = search_menu(ui, self.catalog, Some(&wire)) {
+            self.actions.push(Action::Add {
+                kind,
+                pos: (pos.x, pos.y),
+                wire: Some(wire),
+            });
+            ui.close();
+        }
+    }
+
+    fn has_node_menu(&mut self, _node: &ViewNode) -> bool {
+        true
+    }
+
+    fn show_node_menu(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<ViewNode>,
+    ) {
+        let Some(n) = snarl.get_node(node) else {
+            return;
+        };
+        let id = n.id.clone();
+        let mute = if n.muted { "Unmute (M)" } else { "Mute (M)" };
+        for (label, command) in [
+            (mute, NodeCommand::ToggleMute),
+            ("Duplicate (Ctrl+D)", NodeCommand::Duplicate),
+            ("Use as the graph's output", NodeCommand::SetOutput),
+            ("Remove (Delete)", NodeCommand::Remove),
+        ] {
+            if ui.button(label).clicked() {
+                self.actions.push(Action::NodeCommand(id.clone(), command));
+                ui.close();
+            }
+        }
+    }
+
+    fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<ViewNode>) {
+        if let Some((viewport, bounds)) = self.fit.take() {
+            let bounds = bounds.expand(40.0);
+            let scale = (viewport.width() / bounds.width())
+                .min(viewport.height() / bounds.height())
+                .clamp(0.1, 2.0);
+            *to_global = TSTransform::new(
+                viewport.center().to_vec2() - bounds.center().to_vec2() * scale,
+                scale,
+            );
+        }
+        self.to_global = *to_global;
+    }
+}
+
+/// Whether `spec` can take the dropped wire (has a socket of its type on the other side).
+pub fn accepts(spec: &NodeSpec, wire: &WireEnd) -> bool {
+    match wire {
+        WireEnd::From(_, ty) => spec.inputs.iter().any(|s| s.ty == *ty),
+        WireEnd::To(_, ty) => spec.outputs.iter().any(|s| s.ty == *ty),
+    }
+}
+
+/// Kinds matching `query` (case-insensitive, in the kind name or its doc; kind-name
+/// matches first), filtered to those that accept `wire`.
+pub fn search(catalog: &dyn Catalog, query: &str, wire: Option<&WireEnd>) -> Vec<&'static str> {
+    let q = query.trim().to_lowercase();
+    let mut by_name = Vec::new();
+    let mut by_doc = Vec::new();
+    for kind in catalog.kinds() {
+        let Some(spec) = catalog.spec(kind) else {
+            continue;
+        };
+        if wire.is_some_and(|w| !accepts(spec, w)) {
+            continue;
+        }
+        if kind.contains(&q) || kind.replace('_', " ").contains(&q) {
+            by_name.push(kind);
+        } else if spec.doc.to_lowercase().contains(&q) {
+            by_doc.push(kind);
+        }
+    }
+    by_name.extend(by_doc);
+    by_name
+}
+
+/// The searchable kind list: a text field (focused) and the matching kinds; Enter picks
+/// the first. Returns the picked kind.
+pub fn search_menu(
+    ui: &mut Ui,
+    catalog: &dyn Catalog,
+    wire: Option<&WireEnd>,
+) -> Option<&'static str> {
+    let id = egui::Id::new(SEARCH_ID);
+    let mut query: String = ui.data(|d| d.get_temp(id)).unwrap_or_default();
+    let field = ui.add(
+        egui::TextEdit::singleline(&mut query)
+            .hint_text("search node kinds")
+            .desired_width(180.0),
+    );
+    if !field.has_focus() && !field.lost_focus() {
+        field.request_focus();
+    }
+    ui.data_mut(|d| d.insert_temp(id, query.clone()));
+    let found = search(catalog, &query, wire);
+    let mut picked = None;
+    if field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+        picked = found.first().copied();
+    }
+    ui.separator();
+    if found.is_empty() {
+        ui.label(egui::RichText::new("no kind matches").weak());
+    }
+    for kind in found.iter().take(14) {
+        let doc = catalog.spec(kind).map_or("", |s| s.doc);
+        if ui.button(*kind).on_hover_text(doc).clicked() {
+            picked = Some(*kind);
+        }
+    }
+    if picked.is_some() {
+        ui.data_mut(|d| d.remove::<String>(id));
+    }
+    picked
+}
+
+/// The edit that adds a node of `kind` at `pos` with id `id`, wired to `wire`.
+pub fn add_edit(
+    id: String,
+    kind: &'static str,
+    pos: (f32, f32),
+    spec: &NodeSpec,
+    wire: Option<WireEnd>,
+) -> Edit {
+    let add = Edit::AddNode {
+        id: id.clone(),
+        node: crate::graph::NodeDocument {
+            kind: kind.to_string(),
+            pos,
+            params: Default::default(),
+            muted: false,
+        },
+    };
+    let connect = match wire {
+        Some(WireEnd::From(from, ty)) => {
+            spec.inputs
+                .iter()
+                .find(|s| s.ty == ty)
+                .map(|s| Edit::Connect {
+                    from,
+                    to: Endpoint {
+                        node: id.clone(),
+                        socket: s.name.to_string(),
+                    },
+                })
+        }
+        Some(WireEnd::To(to, ty)) => {
+            spec.outputs
+                .iter()
+                .find(|s| s.ty == ty)
+                .map(|s| Edit::Connect {
+                    from: Endpoint {
+                        node: id.clone(),
+                        socket: s.name.to_string(),
+                    },
+                    to,
+                })
+        }
+        None => None,
+    };
+    match connect {
+        Some(c) => Edit::Batch(vec![add, c]),
+        None => add,
+    }
+}
+
+/// The graph's output as an endpoint, if well formed.
+pub fn output_of(doc: &GraphDocument) -> Option<Endpoint> {
+    parse_endpoint(&doc.output)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nodes::registry;
+
+    #[test]
+    fn search_finds_cel_first_and_filters_by_dropped_wire() {
+        assert_eq!(
+            search(registry(), "cel", None).first(),
+            Some(&"cel_quantize")
+        );
+        let from_depth = WireEnd::From(
+            Endpoint {
+                node: "scene".into(),
+                socket: "depth".into(),
+            },
+            SocketType::Depth,
+        );
+        let kinds = search(registry(), "", Some(&from_depth));
+        assert!(kinds.contains(&"outline_depth"), "{kinds:?}");
+        assert!(!kinds.contains(&"gamma"), "{kinds:?}");
+        for kind in kinds {
+            assert!(accepts(registry().spec(kind).unwrap(), &from_depth));
+        }
+    }
+}

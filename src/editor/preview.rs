@@ -1,0 +1,351 @@
+//! The preview: a worker thread that owns the runtime's [`Renderer`]s (incremental
+//! mode) and renders what the editor asks, newest request only, so the UI never waits
+//! on a frame. Each wanted socket is rendered as the graph's output and read back (the
+//! runtime renders one output per frame today); the editor only sees [`PreviewResult`],
+//! so GPU-native textures can replace the readback behind this interface later.
+//!
+//! Two renderers: one for the large preview and one for the thumbnails, so the
+//! thumbnails' small frames never evict the preview's cached nodes (the cache is per node
+//! and per frame size).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use crate::graph::{Endpoint, Graph};
+use crate::runtime::{FrameStats, Gpu, Image, Renderer};
+use crate::scene::Model;
+
+/// What to render.
+#[derive(Clone)]
+pub struct PreviewRequest {
+    /// Increases with every request; results carry it back.
+    pub generation: u64,
+    /// The checked graph.
+    pub graph: Graph,
+    /// The socket shown large.
+    pub socket: Endpoint,
+    /// Size of the large preview (square).
+    pub size: u32,
+    /// Sockets to render as thumbnails (one per node), with their size.
+    pub thumbnails: Vec<Endpoint>,
+    /// Thumbnail size (square).
+    pub thumbnail_size: u32,
+}
+
+/// A finished render.
+pub struct PreviewResult {
+    /// The request it answers.
+    pub generation: u64,
+    /// The large preview, or why it failed.
+    pub main: Result<Image, String>,
+    /// Its frame statistics (states and GPU times per node).
+    pub stats: Option<FrameStats>,
+    /// From request to image, in milliseconds.
+    pub latency_ms: f64,
+}
+
+/// A finished thumbnail.
+pub struct ThumbnailResult {
+    /// The request it belongs to.
+    pub generation: u64,
+    /// The node.
+    pub node: String,
+    /// The image.
+    pub image: Image,
+}
+
+/// A finished PNG export.
+pub struct ExportResult {
+    /// The file written, or why not.
+    pub outcome: Result<PathBuf, String>,
+}
+
+/// Something the worker reports.
+pub enum PreviewEvent {
+    /// The large preview is ready.
+    Main(PreviewResult),
+    /// One thumbnail is ready.
+    Thumbnail(ThumbnailResult),
+    /// An export finished.
+    Exported(ExportResult),
+    /// Every image of this request (preview and thumbnails) has been sent, or the
+    /// thumbnails were cut short by a newer job.
+    Done(u64),
+    /// The worker could not start (no GPU adapter).
+    Failed(String),
+}
+
+enum Job {
+    Render(Box<PreviewRequest>),
+    Model(Box<Model>),
+    Export {
+        graph: Box<Graph>,
+        size: (u32, u32),
+        path: PathBuf,
+    },
+}
+
+/// The handle the editor holds: send requests, poll results.
+pub struct PreviewWorker {
+    jobs: Option<Sender<Job>>,
+    events: Receiver<PreviewEvent>,
+    thread: Option<JoinHandle<()>>,
+    /// The generation of the last request sent.
+    pub sent: u64,
+    /// The generation of the last request fully answered.
+    pub received: u64,
+}
+
+impl PreviewWorker {
+    /// Starts the worker on its own device with `model`; `wake` is called after each
+    /// event so the UI repaints.
+    pub fn start(model: Model, wake: impl Fn() + Send + 'static) -> PreviewWorker {
+        let (jobs, job_rx) = mpsc::channel::<Job>();
+        let (event_tx, events) = mpsc::channel();
+        let thread = std::thread::Builder::new()
+            .name("inkgraph-preview".to_string())
+            .spawn(move || worker(model, job_rx, event_tx, wake))
+            .expect("the OS can start a thread");
+        PreviewWorker {
+            jobs: Some(jobs),
+            events,
+            thread: Some(thread),
+            sent: 0,
+            received: 0,
+        }
+    }
+
+    /// Asks for a render; older pending requests are dropped by the worker.
+    pub fn request(&mut self, request: PreviewRequest) {
+        self.sent = request.generation;
+        self.send(Job::Render(Box::new(request)));
+    }
+
+    /// Replaces the model (a file dropped on the window).
+    pub fn set_model(&mut self, model: Model) {
+        self.send(Job::Model(Box::new(model)));
+    }
+
+    /// Renders `graph` at `size` to a PNG at `path`, as `inkgraph render` does.
+    pub fn export(&mut self, graph: Graph, size: (u32, u32), path: PathBuf) {
+        self.send(Job::Export {
+            graph: Box::new(graph),
+            size,
+            path,
+        });
+    }
+
+    fn send(&self, job: Job) {
+        if let Some(jobs) = &self.jobs {
+            // A closed channel means the worker failed to start; that was reported.
+            let _ = jobs.send(job);
+        }
+    }
+
+    /// Events that arrived since the last call.
+    pub fn poll(&mut self) -> Vec<PreviewEvent> {
+        let mut out = Vec::new();
+        while let Ok(event) = self.events.try_recv() {
+            self.note(&event);
+            out.push(event);
+        }
+        out
+    }
+
+    /// Blocks until the worker answered the last request (tests and export wait on it).
+    pub fn wait(&mut self) -> Vec<PreviewEvent> {
+        let mut out = self.poll();
+        while self.received < self.sent {
+            match self.events.recv() {
+                Ok(event) => {
+                    self.note(&event);
+                    let failed = matches!(event, PreviewEvent::Failed(_));
+                    out.push(event);
+                    if failed {
+                        break;
+                    }
+                }
+                Err(_) => break,
+            }
+        }
+        out
+    }
+
+    /// Blocks until the next event of any kind (an export's result).
+    pub fn wait_event(&mut self) -> Option<PreviewEvent> {
+        let event = self.events.recv().ok()?;
+        self.note(&event);
+        Some(event)
+    }
+
+    fn note(&mut self, event: &PreviewEvent) {
+        match event {
+            PreviewEvent::Done(generation) => self.received = *generation,
+            // Nothing more will come: do not wait for it.
+            PreviewEvent::Failed(_) => self.received = self.sent,
+            _ => {}
+        }
+    }
+}
+
+impl Drop for PreviewWorker {
+    fn drop(&mut self) {
+        // Closing the channel ends the worker's loop after its current frame.
+        self.jobs = None;
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+fn worker(
+    model: Model,
+    jobs: Receiver<Job>,
+    events: Sender<PreviewEvent>,
+    wake: impl Fn() + Send + 'static,
+) {
+    let send = |event| {
+        let _ = events.send(event);
+        wake();
+    };
+    let open = || -> Result<Renderer, String> {
+        let gpu = Gpu::headless().map_err(|e| e.to_string())?;
+        let mut renderer = Renderer::new(gpu, model.clone()).map_err(|e| e.to_string())?;
+        renderer.set_incremental(true);
+        Ok(renderer)
+    };
+    let (mut main, mut thumbs) = match (open(), open()) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) | (_, Err(e)) => {
+            send(PreviewEvent::Failed(e));
+            return;
+        }
+    };
+    let mut pending: Option<Job> = None;
+    loop {
+        let job = match pending.take() {
+            Some(job) => job,
+            None => match jobs.recv() {
+                Ok(job) => job,
+                Err(_) => return,
+            },
+        };
+        match job {
+            Job::Model(model) => {
+                main.set_model((*model).clone());
+                thumbs.set_model(*model);
+            }
+            Job::Export { graph, size, path } => {
+                let outcome = export(&mut main, &graph, size, &path).map(|()| path);
+                send(PreviewEvent::Exported(ExportResult { outcome }));
+            }
+            Job::Render(request) => {
+                // Only the newest render request matters; keep other jobs in order.
+                let mut request = request;
+                loop {
+                    match jobs.try_recv() {
+                        Ok(Job::Render(newer)) => request = newer,
+                        Ok(other) => {
+                            pending = Some(other);
+                            break;
+                        }
+                        Err(TryRecvError::Empty) => break,
+                        Err(TryRecvError::Disconnected) => return,
+                    }
+                }
+                let started = Instant::now();
+                let graph = with_output(&request.graph, &request.socket);
+                let frame = main.render(&graph, request.size, request.size);
+                let (main_image, stats) = match frame {
+                    Ok(frame) => (Ok(frame.image), Some(frame.stats)),
+                    Err(e) => (Err(e.to_string()), None),
+                };
+                send(PreviewEvent::Main(PreviewResult {
+                    generation: request.generation,
+                    main: main_image,
+                    stats,
+                    latency_ms: started.elapsed().as_secs_f64() * 1e3,
+                }));
+                for socket in &request.thumbnails {
+                    if pending.is_some() {
+                        break;
+                    }
+                    // A newer request makes these thumbnails stale: stop and take it.
+                    match jobs.try_recv() {
+                        Ok(job) => {
+                            pending = Some(job);
+                            break;
+                        }
+                        Err(TryRecvError::Disconnected) => return,
+                        Err(TryRecvError::Empty) => {}
+                    }
+                    let graph = with_output(&request.graph, socket);
+                    let size = request.thumbnail_size;
+                    if let Ok(frame) = thumbs.render(&graph, size, size) {
+                        send(PreviewEvent::Thumbnail(ThumbnailResult {
+                            generation: request.generation,
+                            node: socket.node.clone(),
+                            image: frame.image,
+                        }));
+                    }
+                }
+                send(PreviewEvent::Done(request.generation));
+            }
+        }
+    }
+}
+
+/// `graph` with `socket` as its output (how the runtime renders any socket today).
+fn with_output(graph: &Graph, socket: &Endpoint) -> Graph {
+    let mut graph = graph.clone();
+    graph.output = socket.clone();
+    graph
+}
+
+/// The same steps as `inkgraph render`: render, 8-bit RGB, PNG, atomic write.
+fn export(
+    renderer: &mut Renderer,
+    graph: &Graph,
+    (width, height): (u32, u32),
+    path: &std::path::Path,
+) -> Result<(), String> {
+    let frame = renderer
+        .render(graph, width, height)
+        .map_err(|e| format!("render failed: {e}"))?;
+    let mut bytes = Vec::new();
+    frame
+        .image
+        .to_rgb8()
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("PNG encoding failed: {e}"))?;
+    super::files::write_atomic(path, &bytes).map_err(|e| e.to_string())
+}
+
+/// Thumbnail sockets: each live-able node's first output, keyed by node.
+pub fn thumbnail_sockets(graph: &Graph) -> Vec<Endpoint> {
+    graph
+        .nodes
+        .values()
+        .filter_map(|n| {
+            n.spec.outputs.first().map(|s| Endpoint {
+                node: n.id.clone(),
+                socket: s.name.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// Per-node summaries of a frame for the node bodies: state and GPU time.
+pub fn node_costs(stats: &FrameStats) -> BTreeMap<String, (&'static str, Option<f64>)> {
+    stats
+        .nodes
+        .iter()
+        .map(|n| (n.id.clone(), (n.state, n.gpu_ms)))
+        .collect()
+}

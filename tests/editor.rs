@@ -1,0 +1,337 @@
+//! The editor, driven through its UI with egui_kittest (wgpu on whatever adapter exists,
+//! lavapipe in CI, no display): open, add through the search menu, refuse a wrong-typed
+//! wire, mute, parameters, undo/redo with identical previews, save, autosave recovery,
+//! problems on their node, a snapshot of the whole window.
+#![cfg(feature = "editor")]
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use egui::accesskit::Role;
+use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+
+use inkgraph::editor::app::{EditorApp, EditorOptions};
+use inkgraph::graph::edit::Edit;
+use inkgraph::graph::{Endpoint, Value};
+
+const SKETCH: &str = include_str!("../graphs/sketch.ron");
+
+fn end(node: &str, socket: &str) -> Endpoint {
+    Endpoint {
+        node: node.to_string(),
+        socket: socket.to_string(),
+    }
+}
+
+/// A copy of sketch.ron in a fresh directory, with the editor's user directories there
+/// too (tests never touch the real home).
+fn setup() -> (tempfile::TempDir, PathBuf, EditorOptions) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("sketch.ron");
+    std::fs::write(&file, SKETCH).expect("write graph");
+    let options = EditorOptions {
+        graph: Some(file.clone()),
+        model: None,
+        preview_size: 128,
+        thumbnail_size: 32,
+        config_dir: dir.path().join("config"),
+        data_dir: dir.path().join("data"),
+        // Autosave is triggered by hand in the tests.
+        autosave_every: Duration::from_secs(3600),
+    };
+    (dir, file, options)
+}
+
+fn harness(options: EditorOptions) -> Harness<'static, EditorApp> {
+    let app = EditorApp::new(options).unwrap_or_else(|e| panic!("editor: {e}"));
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1000.0, 640.0))
+        .wgpu()
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+/// Renders the preview and thumbnails of the current document and shows them.
+fn settle(harness: &mut Harness<'static, EditorApp>) {
+    harness.run_steps(2);
+    harness.state_mut().settle();
+    harness.run_steps(2);
+}
+
+fn preview(harness: &Harness<'static, EditorApp>) -> Vec<[f32; 4]> {
+    harness
+        .state()
+        .preview_image()
+        .expect("a preview was rendered")
+        .pixels
+        .clone()
+}
+
+fn differing(a: &[[f32; 4]], b: &[[f32; 4]]) -> usize {
+    a.iter()
+        .zip(b)
+        .filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| (x - y).abs() > 1e-3))
+        .count()
+}
+
+#[test]
+fn opening_sketch_shows_every_node_a_preview_and_thumbnails() {
+    let (_dir, _file, options) = setup();
+    let harness = harness(options);
+    let app = harness.state();
+    let image = app.preview_image().expect("preview");
+    assert_eq!((image.width, image.height), (128, 128));
+    assert_eq!(app.thumbnail_ids().len(), 12, "{:?}", app.thumbnail_ids());
+    for title in ["gamma (gamma)", "cel (cel_quantize)", "scene (scene)"] {
+        harness.get_by_label(title);
+    }
+    assert!(!harness.state().node_problems().contains_key("gamma"));
+}
+
+#[test]
+fn a_node_is_added_through_the_search_menu_and_wired() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    harness.hover_at(egui::pos2(300.0, 420.0));
+    harness.run_steps(1);
+    harness.key_press(Key::Space);
+    harness.run_steps(2);
+    harness.get_by_role(Role::TextInput).type_text("cel");
+    harness.run_steps(2);
+    harness.key_press(Key::Enter);
+    harness.run_steps(2);
+    let app = harness.state();
+    let added = &app.document().nodes["cel_quantize"];
+    assert_eq!(added.kind, "cel_quantize");
+    assert!(app.selection().contains("cel_quantize"));
+    // Wire it: lighting.terms → the new node (through the same edit the view emits).
+    let wired = harness.state_mut().apply(
+        Edit::Connect {
+            from: end("lighting", "terms"),
+            to: end("cel_quantize", "terms"),
+        },
+        false,
+    );
+    assert!(wired);
+    harness.run_steps(2);
+    assert!(harness
+        .state()
+        .document()
+        .links
+        .contains(&"lighting.terms -> cel_quantize.terms".to_string()));
+}
+
+#[test]
+fn a_wrong_typed_wire_is_refused_and_the_reason_shown() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let before = harness.state().document().clone();
+    let wired = harness.state_mut().apply(
+        Edit::Connect {
+            from: end("scene", "depth"),
+            to: end("gamma", "color"),
+        },
+        false,
+    );
+    assert!(!wired);
+    harness.run_steps(2);
+    assert_eq!(*harness.state().document(), before);
+    harness.get_by_label_contains("scene.depth is Depth but gamma.color expects Color");
+}
+
+#[test]
+fn mute_changes_the_preview_and_undo_redo_restore_identical_previews() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let original = preview(&harness);
+    harness.state_mut().select("paper");
+    harness.run_steps(1);
+    harness.key_press(Key::M);
+    harness.run_steps(1);
+    assert!(harness.state().document().nodes["paper"].muted);
+    settle(&mut harness);
+    let muted = preview(&harness);
+    let changed = differing(&original, &muted);
+    assert!(
+        changed > 100,
+        "muting the paper changed only {changed} pixels"
+    );
+    harness.get_by_label("muted");
+
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut harness);
+    assert!(!harness.state().document().nodes["paper"].muted);
+    assert_eq!(
+        preview(&harness),
+        original,
+        "undo gives back the identical preview"
+    );
+
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    settle(&mut harness);
+    assert!(harness.state().document().nodes["paper"].muted);
+    assert_eq!(
+        preview(&harness),
+        muted,
+        "redo gives back the muted preview"
+    );
+}
+
+#[test]
+fn a_parameter_slider_changes_the_preview_and_undo_restores_it() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let original = preview(&harness);
+    harness.state_mut().select("gamma");
+    harness.run_steps(2);
+    // The gamma node's parameters: `mode` (combo box), then the `gamma` slider.
+    let slider = harness.get_by_role(Role::Slider);
+    slider.focus();
+    harness.run_steps(1);
+    for _ in 0..5 {
+        harness.key_press(Key::ArrowRight);
+        harness.run_steps(1);
+    }
+    let gamma = harness.state().document().nodes["gamma"]
+        .params
+        .get("gamma")
+        .cloned();
+    assert!(gamma.is_some(), "the slider set gamma.gamma");
+    settle(&mut harness);
+    let changed = preview(&harness);
+    assert!(differing(&original, &changed) > 100);
+    // Five key presses are five steps; undo them all.
+    for _ in 0..5 {
+        harness.state_mut().undo();
+    }
+    settle(&mut harness);
+    assert!(harness.state().document().nodes["gamma"]
+        .params
+        .get("gamma")
+        .is_none());
+    assert_eq!(preview(&harness), original);
+}
+
+#[test]
+fn save_writes_the_canonical_ron_and_clears_the_unsaved_mark() {
+    let (_dir, file, options) = setup();
+    let mut harness = harness(options);
+    assert!(!harness.state_mut().title().contains('*'));
+    harness.state_mut().apply(
+        Edit::SetMuted {
+            node: "paper".into(),
+            muted: true,
+        },
+        false,
+    );
+    harness.state_mut().apply(
+        Edit::SetParam {
+            node: "gamma".into(),
+            param: "gamma".into(),
+            value: Value::Float(1.8),
+        },
+        false,
+    );
+    harness.run_steps(1);
+    assert!(harness.state_mut().title().starts_with("sketch.ron*"));
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    harness.run_steps(2);
+    assert!(!harness.state_mut().title().contains('*'));
+    let expected = SKETCH
+        .replace("version: 1,", "version: 2,")
+        .replace(
+            "            kind: \"gamma\",\n            pos: (1760.0, 0.0),\n            params: {},",
+            "            kind: \"gamma\",\n            pos: (1760.0, 0.0),\n            params: {\n                \"gamma\": 1.8,\n            },",
+        )
+        .replace(
+            "            kind: \"paper\",\n            pos: (1540.0, 0.0),\n            params: {},",
+            "            kind: \"paper\",\n            pos: (1540.0, 0.0),\n            params: {},\n            muted: true,",
+        );
+    assert_ne!(expected, SKETCH);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), expected);
+}
+
+#[test]
+fn an_autosave_is_offered_back_after_a_crash() {
+    let (_dir, file, options) = setup();
+    {
+        let mut harness = harness(options.clone());
+        harness
+            .state_mut()
+            .apply(Edit::RemoveNode { id: "hatch".into() }, false);
+        harness.state_mut().autosave();
+        // The harness is dropped without saving: the process "crashed".
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), SKETCH);
+    let mut harness = harness(options);
+    assert!(harness.state().offers_recovery());
+    harness.get_by_label("Restore").click();
+    harness.run_steps(2);
+    let app = harness.state_mut();
+    assert!(!app.document().nodes.contains_key("hatch"));
+    assert!(app.is_dirty());
+    assert!(!app.offers_recovery());
+}
+
+#[test]
+fn a_validation_problem_is_shown_on_its_node_and_the_preview_keeps_the_last_frame() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let good = preview(&harness);
+    harness.state_mut().apply(
+        Edit::Disconnect {
+            to: end("gamma", "color"),
+        },
+        false,
+    );
+    settle(&mut harness);
+    let problems = harness.state().node_problems();
+    let text =
+        "required input \"color\" (Color) is not connected: link a Color output to \"gamma.color\"";
+    assert_eq!(problems["gamma"], [text.to_string()]);
+    harness.get_by_label(text);
+    assert_eq!(preview(&harness), good, "the last good frame stays");
+}
+
+#[test]
+fn export_writes_a_png_and_the_command_line_reproduces_the_view() {
+    let (dir, file, options) = setup();
+    let mut harness = harness(options);
+    harness.state_mut().apply(
+        Edit::SetParam {
+            node: "gamma".into(),
+            param: "gamma".into(),
+            value: Value::Float(1.8),
+        },
+        false,
+    );
+    let out = dir.path().join("out.png");
+    harness.state_mut().export(out.clone(), (48, 32));
+    harness.state_mut().wait_export();
+    let png = image::open(&out).expect("a PNG was written");
+    assert_eq!((png.width(), png.height()), (48, 32));
+    let cmd = harness.state().command_line();
+    assert_eq!(
+        cmd,
+        format!("inkgraph render {} --set gamma.gamma=1.8", file.display())
+    );
+}
+
+#[test]
+fn snapshot_of_the_editor_with_sketch() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    // The status bar holds timings, which vary from run to run.
+    harness.mask(egui::Rect::from_min_max(
+        egui::pos2(0.0, 600.0),
+        egui::pos2(1000.0, 640.0),
+    ));
+    // Software rasterizers differ in antialiasing by a few levels on edges.
+    harness.snapshot_options(
+        "editor_sketch",
+        &SnapshotOptions::new().threshold(2.0).max_failed_pixels(400),
+    );
+}
