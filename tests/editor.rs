@@ -125,6 +125,30 @@ fn a_node_is_added_through_the_search_menu_and_wired() {
 }
 
 #[test]
+fn a_plain_click_on_a_node_selects_it_and_shows_its_parameters() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let rect = harness
+        .state()
+        .node_screen_rect("lighting")
+        .expect("the lighting node was drawn");
+    let at = rect.left_top() + egui::vec2(rect.width() * 0.5, 6.0);
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        harness.run_steps(1);
+    }
+    harness.run_steps(1);
+    let selected: Vec<&String> = harness.state().selection().iter().collect();
+    assert_eq!(selected, ["lighting"]);
+    harness.get_by_label("specular_exponent");
+}
+
+#[test]
 fn a_wrong_typed_wire_is_refused_and_the_reason_shown() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);

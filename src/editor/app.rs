@@ -323,6 +323,11 @@ impl EditorApp {
         self.previewed = socket;
     }
 
+    /// A node's rectangle on screen in the last frame (tests click it).
+    pub fn node_screen_rect(&self, id: &str) -> Option<egui::Rect> {
+        self.view.screen_rect(id)
+    }
+
     /// Selects exactly this node.
     pub fn select(&mut self, id: &str) {
         self.selected = BTreeSet::from([id.to_string()]);
@@ -896,7 +901,7 @@ impl EditorApp {
                 ));
             }
             if let Some(ms) = self.latency_ms {
-                ui.label(format!("· change → preview {ms:.0} ms"));
+                ui.label(format!("· change to preview {ms:.0} ms"));
             }
             if self.exporting {
                 ui.spinner();
@@ -1169,14 +1174,18 @@ impl EditorApp {
         } else if !pointer_down {
             self.history.end_drag();
         }
-        let clicked_empty = ui.input(|i| i.pointer.primary_clicked())
-            && self
-                .view
-                .viewport
-                .contains(ui.input(|i| i.pointer.interact_pos()).unwrap_or(Pos2::ZERO))
-            && !actions.iter().any(|a| matches!(a, Action::Select(_)));
-        if clicked_empty && self.search.is_none() {
-            self.selected.clear();
+        let click = ui.input(|i| {
+            (i.pointer.primary_clicked() && !i.modifiers.shift)
+                .then(|| i.pointer.interact_pos())
+                .flatten()
+        });
+        if let Some(pos) = click.filter(|p| self.view.viewport.contains(*p)) {
+            if self.search.is_none() && !ui.ctx().any_popup_open() {
+                match self.view.node_at(pos) {
+                    Some(id) => self.selected = BTreeSet::from([id.to_string()]),
+                    None => self.selected.clear(),
+                }
+            }
         }
         for action in actions {
             self.act(action);

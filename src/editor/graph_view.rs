@@ -191,6 +191,21 @@ impl GraphView {
             .collect()
     }
 
+    /// The node under a screen position (egui-snarl leaves selection by a plain click
+    /// to the app).
+    pub fn node_at(&self, screen: Pos2) -> Option<&str> {
+        let at = self.to_graph(screen);
+        self.rects
+            .iter()
+            .find(|(_, r)| r.contains(at))
+            .map(|(id, _)| id.as_str())
+    }
+
+    /// A node's rectangle on screen in the last frame.
+    pub fn screen_rect(&self, id: &str) -> Option<Rect> {
+        self.rects.get(id).map(|r| self.to_global * *r)
+    }
+
     /// Graph-space position of a screen position.
     pub fn to_graph(&self, screen: Pos2) -> Pos2 {
         self.to_global.inverse() * screen
@@ -385,11 +400,13 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         PinInfo::circle().with_fill(socket_colour(ty))
     }
 
-    fn has_body(&mut self, _node: &ViewNode) -> bool {
+    fn has_footer(&mut self, _node: &ViewNode) -> bool {
         true
     }
 
-    fn show_body(
+    /// Below the sockets (not between them, which would widen every node): the
+    /// thumbnail, what the node cost in the last preview, its problems.
+    fn show_footer(
         &mut self,
         node: NodeId,
         _inputs: &[InPin],
@@ -433,12 +450,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         let Some(n) = snarl.get_node(node) else {
             return;
         };
+        let _ = ui;
         self.rects.insert(n.id.clone(), rect);
-        // egui-snarl leaves selection by a plain click to the app.
-        let clicked = ui.input(|i| i.pointer.primary_clicked() && !i.modifiers.shift);
-        if clicked && ui.rect_contains_pointer(rect) {
-            self.actions.push(Action::Select(n.id.clone()));
-        }
     }
 
     fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<ViewNode>) {
