@@ -232,10 +232,9 @@ fn a_parameter_slider_changes_the_preview_and_undo_restores_it() {
         harness.state_mut().undo();
     }
     settle(&mut harness);
-    assert!(harness.state().document().nodes["gamma"]
+    assert!(!harness.state().document().nodes["gamma"]
         .params
-        .get("gamma")
-        .is_none());
+        .contains_key("gamma"));
     assert_eq!(preview(&harness), original);
 }
 

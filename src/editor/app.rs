@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use egui::{Color32, Key, Modifiers, Pos2};
+use egui::{Color32, Key, Pos2};
 
 use crate::graph::edit::{canonical_ron, fragment, fresh_id, paste, problems, Edit, History};
 use crate::graph::{check, Catalog, Endpoint, GraphDocument, Value};
@@ -742,7 +742,7 @@ impl EditorApp {
             egui::Window::new("Keys")
                 .open(&mut self.show_keys)
                 .collapsible(false)
-                .show(&ctx, |ui| keys_help(ui));
+                .show(&ctx, keys_help);
         }
         self.keyboard(&ctx);
 
@@ -1720,8 +1720,3 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     ("F1", "this list"),
 ];
-
-/// Simulated key input for tests: the modifiers of a command shortcut.
-pub fn command_modifiers() -> Modifiers {
-    Modifiers::COMMAND
-}
