@@ -40,6 +40,7 @@ fn setup() -> (tempfile::TempDir, PathBuf, EditorOptions) {
         data_dir: dir.path().join("data"),
         // Autosave is triggered by hand in the tests.
         autosave_every: Duration::from_secs(3600),
+        timings: false,
     };
     (dir, file, options)
 }
@@ -357,4 +358,97 @@ fn snapshot_of_the_editor_with_sketch() {
         "editor_sketch",
         &SnapshotOptions::new().threshold(2.0).max_failed_pixels(400),
     );
+}
+
+#[test]
+fn delete_removes_the_selection_but_not_while_a_text_field_has_focus() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    harness.state_mut().select("paper");
+    harness.run_steps(2);
+    // The paper's `texture` path field.
+    harness.get_by_role(Role::TextInput).focus();
+    harness.run_steps(1);
+    harness.key_press(Key::Delete);
+    harness.run_steps(1);
+    assert!(harness.state().document().nodes.contains_key("paper"));
+    harness.key_press(Key::Escape);
+    harness.run_steps(1);
+    harness.state_mut().select("paper");
+    harness.run_steps(1);
+    harness.key_press(Key::Delete);
+    harness.run_steps(1);
+    let doc = harness.state().document();
+    assert!(!doc.nodes.contains_key("paper"));
+    assert!(
+        doc.links.iter().all(|l| !l.contains("paper.")),
+        "{:?}",
+        doc.links
+    );
+}
+
+#[test]
+fn ctrl_d_duplicates_the_selection_with_its_parameters() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    harness.state_mut().select("hatch_ink");
+    harness.run_steps(1);
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::D);
+    harness.run_steps(1);
+    let app = harness.state();
+    let copy = &app.document().nodes["hatch_ink_2"];
+    let original = &app.document().nodes["hatch_ink"];
+    assert_eq!(copy.kind, "ink");
+    assert_eq!(copy.params, original.params);
+    assert_eq!(copy.pos, (original.pos.0 + 40.0, original.pos.1 + 40.0));
+    assert!(app.selection().contains("hatch_ink_2"));
+}
+
+#[test]
+fn a_file_with_an_unknown_kind_opens_with_the_node_marked() {
+    let (dir, _file, mut options) = setup();
+    let broken = dir.path().join("broken.ron");
+    std::fs::write(
+        &broken,
+        SKETCH.replace("kind: \"hatch\"", "kind: \"hatchh\""),
+    )
+    .unwrap();
+    options.graph = Some(broken);
+    let harness = harness(options);
+    let problems = &harness.state().node_problems()["hatch"];
+    assert!(
+        problems[0].contains("unknown node kind \"hatchh\" (did you mean \"hatch\"?)"),
+        "{problems:?}"
+    );
+    harness.get_by_label("hatch (missing kind \"hatchh\")");
+    assert!(
+        harness.state().preview_image().is_none(),
+        "an invalid graph is not rendered"
+    );
+}
+
+#[test]
+fn a_thumbnail_is_the_render_of_its_nodes_first_output() {
+    let (_dir, _file, options) = setup();
+    let harness = harness(options);
+    let thumb = harness
+        .state()
+        .thumbnail("outline")
+        .expect("outline thumbnail");
+    assert_eq!((thumb.width, thumb.height), (32, 32));
+    let mut graph = inkgraph::graph::load_str(
+        SKETCH,
+        std::path::Path::new("sketch.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .unwrap();
+    graph.output = end("outline", "outline");
+    let gpu = inkgraph::runtime::Gpu::headless().expect("adapter");
+    let mut renderer =
+        inkgraph::runtime::Renderer::new(gpu, inkgraph::defaults::model()).expect("renderer");
+    let reference = renderer.render(&graph, 32, 32).expect("render").image;
+    // The same runtime, the same device kind: the same pixels (a raw mask, 0 or 1).
+    assert_eq!(differing(&thumb.pixels, &reference.pixels), 0);
+    let lit = thumb.pixels.iter().filter(|p| p[0] > 0.5).count();
+    assert!(lit > 10, "the outline thumbnail shows lines ({lit} px)");
 }

@@ -38,6 +38,9 @@ pub struct EditorOptions {
     pub data_dir: PathBuf,
     /// How often unsaved work is written to the autosave file.
     pub autosave_every: Duration,
+    /// Show costs (state and GPU time on nodes, frame time in the status bar). Snapshot
+    /// tests turn them off: they vary from run to run.
+    pub timings: bool,
 }
 
 impl Default for EditorOptions {
@@ -51,6 +54,7 @@ impl Default for EditorOptions {
             config_dir,
             data_dir,
             autosave_every: Duration::from_secs(5),
+            timings: true,
         }
     }
 }
@@ -242,6 +246,11 @@ impl EditorApp {
     /// The node thumbnails received, by node id.
     pub fn thumbnail_ids(&self) -> Vec<String> {
         self.thumbnails.keys().cloned().collect()
+    }
+
+    /// The thumbnail of a node, as received.
+    pub fn thumbnail(&self, id: &str) -> Option<&Image> {
+        self.thumb_images.get(id)
     }
 
     /// Problems shown on each node, by node id.
@@ -891,7 +900,7 @@ impl EditorApp {
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if let Some(stats) = &self.stats {
+            if let Some(stats) = self.stats.as_ref().filter(|_| self.options.timings) {
                 ui.label(format!(
                     "frame {:.1} ms · {} passes · textures {:.1} MiB · {}",
                     stats.frame_ms,
@@ -900,7 +909,7 @@ impl EditorApp {
                     stats.adapter
                 ));
             }
-            if let Some(ms) = self.latency_ms {
+            if let Some(ms) = self.latency_ms.filter(|_| self.options.timings) {
                 ui.label(format!("· change to preview {ms:.0} ms"));
             }
             if self.exporting {
@@ -1145,6 +1154,7 @@ impl EditorApp {
             catalog: self.catalog,
             problems: &self.problems,
             costs: &self.costs,
+            timings: self.options.timings,
             thumbnails: &self.thumbnails,
             previewed: &self.previewed,
             output,

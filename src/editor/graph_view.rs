@@ -234,6 +234,9 @@ pub struct Viewer<'a> {
     pub problems: &'a BTreeMap<String, Vec<String>>,
     /// Per node: state (ran/cached/culled/bypassed) and GPU time of the last preview.
     pub costs: &'a BTreeMap<String, (&'static str, Option<f64>)>,
+    /// Show each node's cost line (off in snapshot tests: GPU times vary, and whether a
+    /// node ran or was cached depends on what rendered before).
+    pub timings: bool,
     /// Per node: its thumbnail texture.
     pub thumbnails: &'a BTreeMap<String, egui::TextureHandle>,
     /// The socket shown in the large preview.
@@ -421,7 +424,7 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             if let Some(texture) = self.thumbnails.get(&n.id) {
                 ui.add(egui::Image::new((texture.id(), egui::vec2(64.0, 64.0))));
             }
-            if let Some((state, gpu)) = self.costs.get(&n.id) {
+            if let Some((state, gpu)) = self.costs.get(&n.id).filter(|_| self.timings) {
                 let text = match gpu {
                     Some(ms) if *state == "ran" => format!("{state} {ms:.2} ms"),
                     _ => state.to_string(),
