@@ -452,3 +452,46 @@ fn a_thumbnail_is_the_render_of_its_nodes_first_output() {
     let lit = thumb.pixels.iter().filter(|p| p[0] > 0.5).count();
     assert!(lit > 10, "the outline thumbnail shows lines ({lit} px)");
 }
+
+#[test]
+fn dragging_on_the_preview_orbits_the_camera_in_one_undo_step_and_iso_resets_it() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let original = preview(&harness);
+    let rect = harness.state().preview_rect();
+    assert!(rect.width() > 100.0, "{rect:?}");
+    harness.drag_at(rect.center());
+    harness.run_steps(1);
+    for i in 1..=4 {
+        harness.hover_at(rect.center() + egui::vec2(10.0 * i as f32, 0.0));
+        harness.run_steps(1);
+    }
+    harness.drop_at(rect.center() + egui::vec2(40.0, 0.0));
+    harness.run_steps(1);
+    let rotate = harness.state().document().nodes["scene"]
+        .params
+        .get("rotate")
+        .cloned();
+    let Some(inkgraph::graph::ParamValue::List(r)) = rotate else {
+        panic!("dragging did not set scene.rotate: {rotate:?}");
+    };
+    assert!(r[1] > 5.0, "a horizontal drag turns about Y: {r:?}");
+    settle(&mut harness);
+    assert!(differing(&original, &preview(&harness)) > 100);
+    harness.state_mut().undo();
+    assert!(
+        !harness.state().document().nodes["scene"]
+            .params
+            .contains_key("rotate"),
+        "the whole drag is one undo step"
+    );
+    harness.state_mut().redo();
+    harness.run_steps(1);
+    harness.get_by_label("iso view").click();
+    harness.run_steps(2);
+    assert!(!harness.state().document().nodes["scene"]
+        .params
+        .contains_key("rotate"));
+    settle(&mut harness);
+    assert_eq!(preview(&harness), original);
+}

@@ -148,6 +148,8 @@ pub struct EditorApp {
     thumb_images: BTreeMap<String, Image>,
     thumbs_dirty: BTreeSet<String>,
     title: String,
+    /// Where the large preview was drawn in the last frame.
+    preview_rect: egui::Rect,
 }
 
 const SNARL_ID: &str = "inkgraph.graph";
@@ -217,6 +219,7 @@ impl EditorApp {
             thumb_images: BTreeMap::new(),
             thumbs_dirty: BTreeSet::new(),
             title: String::new(),
+            preview_rect: egui::Rect::NOTHING,
             doc,
             options,
         };
@@ -246,6 +249,12 @@ impl EditorApp {
     /// The node thumbnails received, by node id.
     pub fn thumbnail_ids(&self) -> Vec<String> {
         self.thumbnails.keys().cloned().collect()
+    }
+
+    /// From receiving the last preview request to its image, in milliseconds (the
+    /// status bar's "change to preview").
+    pub fn latency_ms(&self) -> Option<f64> {
+        self.latency_ms
     }
 
     /// The thumbnail of a node, as received.
@@ -330,6 +339,11 @@ impl EditorApp {
     /// Chooses the socket shown in the large preview.
     pub fn set_previewed(&mut self, socket: Endpoint) {
         self.previewed = socket;
+    }
+
+    /// The large preview's rectangle on screen in the last frame (tests drag on it).
+    pub fn preview_rect(&self) -> egui::Rect {
+        self.preview_rect
     }
 
     /// A node's rectangle on screen in the last frame (tests click it).
@@ -949,6 +963,7 @@ impl EditorApp {
         let side = self.options.preview_size as f32;
         let (rect, response) =
             ui.allocate_exact_size(egui::vec2(side, side), egui::Sense::click_and_drag());
+        self.preview_rect = rect;
         match &self.preview_texture {
             Some(t) => {
                 ui.painter().image(

@@ -736,4 +736,49 @@ mod tests {
             assert!(accepts(registry().spec(kind).unwrap(), &from_depth));
         }
     }
+
+    #[test]
+    fn a_node_added_from_a_dropped_wire_is_wired_to_its_first_matching_socket() {
+        let mut doc = crate::graph::GraphDocument::from_ron(crate::defaults::GRAPH_RON)
+            .unwrap()
+            .migrate();
+        let from_depth = WireEnd::From(
+            Endpoint {
+                node: "scene".into(),
+                socket: "depth".into(),
+            },
+            SocketType::Depth,
+        );
+        let spec = registry().spec("outline_depth").unwrap();
+        add_edit(
+            "od".into(),
+            "outline_depth",
+            (0.0, 0.0),
+            spec,
+            Some(from_depth),
+        )
+        .apply(&mut doc, registry())
+        .expect("add and wire");
+        assert!(
+            doc.links.contains(&"scene.depth -> od.depth".to_string()),
+            "{:?}",
+            doc.links
+        );
+        let into_gamma = WireEnd::To(
+            Endpoint {
+                node: "gamma".into(),
+                socket: "color".into(),
+            },
+            SocketType::Color,
+        );
+        let spec = registry().spec("tone_map").unwrap();
+        add_edit("t2".into(), "tone_map", (0.0, 0.0), spec, Some(into_gamma))
+            .apply(&mut doc, registry())
+            .expect("add and wire");
+        assert!(
+            doc.links.contains(&"t2.color -> gamma.color".to_string()),
+            "{:?}",
+            doc.links
+        );
+    }
 }
