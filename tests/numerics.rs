@@ -428,7 +428,11 @@ fn eval(x: vec4<f32>) -> vec4<f32> {
             ((a / 2.0).cos().powf(e)).min(65504.0)
         };
         // sin/cos of the f32 angle and exp2/log2: 2e-5 relative + 1e-6 absolute.
-        assert!(close(o[0], want, 2e-5, 1e-6), "angle {a} exponent {e}: {} vs {want}", o[0]);
+        assert!(
+            close(o[0], want, 2e-5, 1e-6),
+            "angle {a} exponent {e}: {} vs {want}",
+            o[0]
+        );
     }
 }
 
@@ -450,6 +454,10 @@ fn the_papers_slope_bias_grows_toward_grazing_light_and_never_drops_below_its_fl
     for (i, o) in inputs.iter().zip(&out) {
         let (c, scale, least) = (f64::from(i[0]), f64::from(i[1]), f64::from(i[2]));
         let want = (scale * (1.0 - c.clamp(0.0, 1.0))).max(least);
-        assert!(close(o[0], want, 2.0 * f64::from(f32::EPSILON), 1e-9), "n·l {c}: {} vs {want}", o[0]);
+        assert!(
+            close(o[0], want, 2.0 * f64::from(f32::EPSILON), 1e-9),
+            "n·l {c}: {} vs {want}",
+            o[0]
+        );
     }
 }

@@ -1,7 +1,7 @@
 //! The planner: turns a checked [`Graph`] into a [`Plan`], the list of passes to run and
 //! the textures they need, in four named phases (after Granite's and kajiya's render
 //! graphs): **filter** (walk back from the output; everything else is culled), **order**
-//! (topological), **bypass** (identity nodes pass their input through), **allocate**
+//! (topological), **bypass** (identity and muted nodes pass their input through), **allocate**
 //! (one texture per read output, lifetimes, aliasing into pool slots).
 //!
 //! Invariant: the plan is plain data over resource ids; it imports no wgpu, so it can be
@@ -9,7 +9,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use crate::graph::{Endpoint, Graph, SocketType};
+use crate::graph::{Endpoint, Graph, Node, SocketType};
 
 /// What happens to a node this frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -242,8 +242,7 @@ fn refilter(
         if states.get(&id) == Some(&NodeState::Bypassed) {
             // Only the input its output passes through is read (through the next
             // bypassed node too, so chains of bypassed nodes stay live and resolvable).
-            let node = &graph.nodes[&id];
-            if let Some((input, _)) = node.spec.bypass.and_then(|rule| rule(&node.params)) {
+            if let Some((input, _)) = bypass_rule(graph, &graph.nodes[&id]) {
                 todo.extend(graph.source_of(&id, input).map(|e| e.node.clone()));
             }
             continue;
@@ -257,6 +256,16 @@ fn refilter(
         );
     }
     live
+}
+
+/// The (input, output) a node passes through when bypassed: a muted node's (the editor's
+/// M) first input of an output's type, or an identity node's by its kind's rule.
+fn bypass_rule(graph: &Graph, node: &Node) -> Option<(&'static str, &'static str)> {
+    if node.muted {
+        node.mute_passthrough(graph)
+    } else {
+        node.spec.bypass.and_then(|rule| rule(&node.params))
+    }
 }
 
 /// Phase 2: live nodes in dependency order (Kahn; ties broken by id for determinism).
@@ -314,7 +323,7 @@ fn bypass(
     let mut aliases: BTreeMap<Endpoint, Endpoint> = BTreeMap::new();
     for id in order {
         let node = &graph.nodes[id];
-        let Some((input, output)) = node.spec.bypass.and_then(|rule| rule(&node.params)) else {
+        let Some((input, output)) = bypass_rule(graph, node) else {
             continue;
         };
         let Some(source) = graph.source_of(id, input) else {
