@@ -477,3 +477,62 @@ fn without_a_vulkan_driver_it_renders_on_gl() {
     assert_eq!(err.lines().count(), 1, "probing noise on stderr:\n{err}");
     assert!(dir.path().join("render.png").is_file());
 }
+
+#[test]
+fn bench_speed_reports_each_graph_against_a_trivial_pass() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let json = dir.path().join("speed.json");
+    let cel = common::root().join("graphs/cel.ron");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--speed",
+            cel.to_str().expect("utf-8 path"),
+            "--frames",
+            "1",
+            "--size",
+            "16x16",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("json written")).expect("json");
+    assert!(
+        report["trivial_pass_ms"]["wall_median"]
+            .as_f64()
+            .expect("trivial")
+            > 0.0
+    );
+    let rows = report["graphs"].as_array().expect("graphs");
+    assert!(!rows.is_empty());
+    for row in rows {
+        assert_eq!(row["graph"], "cel", "{row}");
+        assert!(row["passes"].as_u64().expect("passes") >= 1, "{row}");
+        // cel writes at least its RGBA8 colour per pixel.
+        assert!(
+            row["bytes_written_per_pixel"].as_u64().expect("bytes") >= 4,
+            "{row}"
+        );
+        for field in ["wall_ms", "cpu_ms"] {
+            let (median, p90) = (row[field]["median"].as_f64(), row[field]["p90"].as_f64());
+            assert!(median.expect("median") <= p90.expect("p90"), "{row}");
+        }
+        assert!(row["trivial_passes"]["wall"].as_f64().expect("multiple") > 0.0);
+        assert!(
+            row["readback_ms"]["wall_median"]
+                .as_f64()
+                .expect("readback")
+                > 0.0
+        );
+    }
+    // No --model: the peer cannot load the same file and the report says so.
+    assert_eq!(report["peer"]["measured"], false, "{}", report["peer"]);
+    assert!(report["peer"]["reason"]
+        .as_str()
+        .expect("reason")
+        .contains("--model"));
+}

@@ -23,13 +23,24 @@ use super::output::write_atomic;
 
 /// Arguments of `inkgraph bench`.
 #[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed"])))]
 pub struct BenchArgs {
     /// Measure the runtime's savings: unused branch, late-parameter and camera changes
     /// under incremental frames, pooled texture memory.
-    #[arg(long, required = true)]
+    #[arg(long)]
     runtime: bool,
-    /// Graph to measure; default: the embedded default look.
-    graph: Option<PathBuf>,
+    /// Measure frame cost per graph: median and p90 wall and CPU time to GPU completion,
+    /// the readback apart, passes, bytes written per pixel, and each frame as a multiple
+    /// of one trivial full-screen pass timed in the same run; the three.js peer too,
+    /// where Chromium is installed.
+    #[arg(long)]
+    speed: bool,
+    /// Graphs to measure. --runtime: one, default the embedded default look; --speed:
+    /// any number, default every preset in graphs/.
+    graphs: Vec<PathBuf>,
+    /// --speed: the three.js peer's folder (its README says how to set it up).
+    #[arg(long, value_name = "DIR", default_value = "../shared/peers/threejs")]
+    peer: PathBuf,
     /// Model file; default: the embedded scene.
     #[arg(long)]
     model: Option<PathBuf>,
@@ -42,6 +53,20 @@ pub struct BenchArgs {
     /// Also write the results as JSON.
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
+}
+
+impl BenchArgs {
+    /// What `--speed` uses of the arguments.
+    fn speed_args(self) -> super::speed::SpeedArgs {
+        super::speed::SpeedArgs {
+            graphs: self.graphs,
+            model: self.model,
+            size: self.size,
+            frames: self.frames,
+            json: self.json,
+            peer: self.peer,
+        }
+    }
 }
 
 /// `--frames`: a whole number of at least 1 (0 rounds measure nothing; it used to run
@@ -81,13 +106,19 @@ fn timed(
 
 /// Runs the four measurements and prints a table.
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
-    if !args.runtime {
-        bail!("choose a benchmark: --runtime");
-    }
     if let Some(path) = &args.json {
         super::output::check_writable(path)?;
     }
-    let graph = match &args.graph {
+    if args.speed {
+        return super::speed::run(args.speed_args());
+    }
+    if args.graphs.len() > 1 {
+        bail!(
+            "bench --runtime measures one graph; {} were given",
+            args.graphs.len()
+        );
+    }
+    let graph = match args.graphs.first() {
         Some(path) => load_file(path, inkgraph::nodes::registry())?,
         None => inkgraph::defaults::graph()?,
     };

@@ -5,4 +5,5 @@ pub mod nodes;
 pub mod output;
 pub mod progress;
 pub mod render;
+pub mod speed;
 pub mod validate;

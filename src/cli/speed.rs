@@ -1,0 +1,471 @@
+//! `inkgraph bench --speed`: what a frame of each look costs, in units that mean the same
+//! on lavapipe and on a GPU.
+//!
+//! Every round times, in rotating order, one trivial full-screen pass (read one RGBA16F
+//! texture, write one, at the frame size) and one frame of every graph, fused and with
+//! `--no-fuse`'s one pass per node. A frame is timed to GPU completion (the renderer
+//! waits for its timestamps; the bench then waits for the queue, as the peer's
+//! `gl.finish()`), and reading the image back is timed apart. Frames are reported as
+//! multiples of the trivial pass: a look that costs "6 trivial passes" costs that on any
+//! adapter. The three.js peer (`../shared/peers/threejs`) runs after, in the same process
+//! run, where Chromium and its `node_modules` are installed; otherwise the report says
+//! why it was not measured.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use cpu_time::ProcessTime;
+
+use inkgraph::graph::{load_file, Graph};
+use inkgraph::nodes::registry;
+use inkgraph::runtime::{texel_bytes, FrameStats, Gpu, Renderer};
+
+use super::output::write_atomic;
+
+/// What `bench --speed` was asked for.
+pub struct SpeedArgs {
+    pub graphs: Vec<PathBuf>,
+    pub model: Option<PathBuf>,
+    pub size: (u32, u32),
+    pub frames: usize,
+    pub json: Option<PathBuf>,
+    pub peer: PathBuf,
+}
+
+/// One timed frame (or trivial pass) on both clocks.
+#[derive(Clone, Copy, Default)]
+struct Sample {
+    wall_ms: f64,
+    cpu_ms: f64,
+    readback_wall_ms: f64,
+    readback_cpu_ms: f64,
+}
+
+/// Median and 90th percentile of a series.
+fn quantiles(mut values: Vec<f64>) -> (f64, f64) {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    let p90 = ((n as f64 * 0.9).ceil() as usize).clamp(1, n) - 1;
+    (values[n / 2], values[p90])
+}
+
+/// A graph measured in one mode.
+struct Case {
+    name: String,
+    graph: Graph,
+    fuse: bool,
+    samples: Vec<Sample>,
+    passes: u32,
+    bytes_per_pixel: u64,
+}
+
+pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
+    let paths = if args.graphs.is_empty() {
+        presets()?
+    } else {
+        args.graphs.clone()
+    };
+    let model = match &args.model {
+        Some(path) => inkgraph::scene::load_model(path)?,
+        None => inkgraph::defaults::model(),
+    };
+    let (width, height) = args.size;
+    let gpu = Gpu::headless()?;
+    let mut renderer = Renderer::new(gpu, model, registry())?;
+    renderer.set_incremental(false);
+    let trivial = TrivialPass::new(renderer.gpu(), width, height);
+
+    let mut cases = Vec::new();
+    for path in &paths {
+        let graph = load_file(path, registry())?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| path.display().to_string());
+        for fuse in [false] {
+            cases.push(Case {
+                name: name.clone(),
+                graph: graph.clone(),
+                fuse,
+                samples: Vec::with_capacity(args.frames),
+                passes: 0,
+                bytes_per_pixel: 0,
+            });
+        }
+    }
+
+    let mut trivial_samples = Vec::with_capacity(args.frames);
+    let slots = cases.len() + 1;
+    for round in 0..args.frames + 2 {
+        for k in 0..slots {
+            let which = (k + round) % slots;
+            if which == cases.len() {
+                let sample = trivial.time(renderer.gpu());
+                if round >= 2 {
+                    trivial_samples.push(sample);
+                }
+                continue;
+            }
+            let case = &mut cases[which];
+            let (sample, stats) = time_frame(&mut renderer, &case.graph, args.size)?;
+            case.passes = stats.passes;
+            case.bytes_per_pixel = bytes_written_per_pixel(&stats);
+            if round >= 2 {
+                case.samples.push(sample);
+            }
+        }
+    }
+
+    let (trivial_wall, trivial_wall_p90) =
+        quantiles(trivial_samples.iter().map(|s| s.wall_ms).collect());
+    let (trivial_cpu, _) = quantiles(trivial_samples.iter().map(|s| s.cpu_ms).collect());
+    let adapter = renderer.gpu().describe();
+    println!(
+        "speed benchmark on {adapter}, {width}x{height}, {} rounds; frames to GPU completion, readback apart",
+        args.frames
+    );
+    println!(
+        "trivial full-screen pass (RGBA16F -> RGBA16F): median {trivial_wall:.2} ms wall ({trivial_cpu:.2} ms cpu), p90 {trivial_wall_p90:.2} ms"
+    );
+    println!(
+        "{:<16} {:>7} {:>6} {:>5} {:>10} {:>9} {:>10} {:>9} {:>9} {:>11}",
+        "graph",
+        "mode",
+        "passes",
+        "B/px",
+        "wall med",
+        "wall p90",
+        "cpu med",
+        "cpu p90",
+        "x trivial",
+        "readback"
+    );
+    let mut rows = Vec::new();
+    for case in &cases {
+        let (wall, wall_p90) = quantiles(case.samples.iter().map(|s| s.wall_ms).collect());
+        let (cpu, cpu_p90) = quantiles(case.samples.iter().map(|s| s.cpu_ms).collect());
+        let (readback, _) = quantiles(case.samples.iter().map(|s| s.readback_wall_ms).collect());
+        let (readback_cpu, _) = quantiles(case.samples.iter().map(|s| s.readback_cpu_ms).collect());
+        let mode = if case.fuse { "fused" } else { "no-fuse" };
+        println!(
+            "{:<16} {:>7} {:>6} {:>5} {:>7.2} ms {:>6.2} ms {:>7.2} ms {:>6.2} ms {:>9.2} {:>8.2} ms",
+            case.name,
+            mode,
+            case.passes,
+            case.bytes_per_pixel,
+            wall,
+            wall_p90,
+            cpu,
+            cpu_p90,
+            wall / trivial_wall,
+            readback
+        );
+        rows.push(serde_json::json!({
+            "graph": case.name, "mode": mode, "passes": case.passes,
+            "bytes_written_per_pixel": case.bytes_per_pixel,
+            "wall_ms": {"median": wall, "p90": wall_p90},
+            "cpu_ms": {"median": cpu, "p90": cpu_p90},
+            "trivial_passes": {"wall": wall / trivial_wall, "cpu": cpu / trivial_cpu},
+            "readback_ms": {"wall_median": readback, "cpu_median": readback_cpu},
+        }));
+    }
+
+    let peer = measure_peer(&args);
+    match &peer {
+        Ok(results) => {
+            for r in results {
+                let median = r["median_ms"].as_f64().unwrap_or(f64::NAN);
+                println!(
+                    "three.js {:<8} median {median:.2} ms, p90 {:.2} ms ({:.2} trivial passes)",
+                    r["mode"].as_str().unwrap_or("?"),
+                    r["p90_ms"].as_f64().unwrap_or(f64::NAN),
+                    median / trivial_wall
+                );
+            }
+            let toon = peer_median(results, "toon");
+            let outline = peer_median(results, "outline");
+            for case in cases.iter().filter(|c| c.fuse) {
+                let (wall, _) = quantiles(case.samples.iter().map(|s| s.wall_ms).collect());
+                println!(
+                    "{:<16} fused / three.js toon {:.2}, / toon + outline {:.2}",
+                    case.name,
+                    wall / toon,
+                    wall / outline
+                );
+            }
+        }
+        Err(why) => println!("three.js peer: not measured ({why})"),
+    }
+
+    if let Some(path) = &args.json {
+        let peer_json = match &peer {
+            Ok(results) => serde_json::json!({"measured": true, "results": results}),
+            Err(why) => serde_json::json!({"measured": false, "reason": why.to_string()}),
+        };
+        let json = serde_json::json!({
+            "adapter": adapter, "size": [width, height], "rounds": args.frames,
+            "trivial_pass_ms": {"wall_median": trivial_wall, "wall_p90": trivial_wall_p90, "cpu_median": trivial_cpu},
+            "graphs": rows,
+            "peer": peer_json,
+        });
+        write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Every `graphs/*.ron` under the current directory, by name.
+fn presets() -> anyhow::Result<Vec<PathBuf>> {
+    let dir = Path::new("graphs");
+    let entries = std::fs::read_dir(dir).with_context(|| {
+        "bench --speed measures every preset in graphs/ by default, and there is no graphs/ \
+         folder here: run it in the repository or name the graphs"
+            .to_string()
+    })?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    paths.sort();
+    if paths.is_empty() {
+        bail!("graphs/ holds no .ron file to measure");
+    }
+    Ok(paths)
+}
+
+/// One frame to GPU completion, then its readback, each on both clocks.
+fn time_frame(
+    renderer: &mut Renderer,
+    graph: &Graph,
+    (width, height): (u32, u32),
+) -> anyhow::Result<(Sample, FrameStats)> {
+    let (wall, cpu) = (Instant::now(), ProcessTime::now());
+    let frame = renderer.frame(graph, width, height, std::slice::from_ref(&graph.output))?;
+    // The renderer waits for its timestamps where it has them; this covers the rest.
+    let _ = renderer
+        .gpu()
+        .device
+        .poll(wgpu::PollType::wait_indefinitely());
+    let mut sample = Sample {
+        wall_ms: wall.elapsed().as_secs_f64() * 1e3,
+        cpu_ms: cpu.elapsed().as_secs_f64() * 1e3,
+        ..Sample::default()
+    };
+    let (wall, cpu) = (Instant::now(), ProcessTime::now());
+    renderer.read_back(&frame.outputs[0])?;
+    sample.readback_wall_ms = wall.elapsed().as_secs_f64() * 1e3;
+    sample.readback_cpu_ms = cpu.elapsed().as_secs_f64() * 1e3;
+    Ok((sample, frame.stats))
+}
+
+/// Bytes the frame's passes write to node outputs per pixel (scratch targets such as
+/// depth attachments and ping-pong buffers not counted).
+fn bytes_written_per_pixel(stats: &FrameStats) -> u64 {
+    stats
+        .nodes
+        .iter()
+        .filter(|n| n.state == "ran" || n.state == "fused")
+        .filter_map(|n| Some((registry().implementation(&n.kind)?.spec(), &n.outputs)))
+        .flat_map(|(spec, outputs)| outputs.iter().filter_map(|o| spec.output(o)))
+        .map(|socket| texel_bytes(socket.ty))
+        .sum()
+}
+
+/// The unit of the report: one full-screen triangle that loads one RGBA16F texel and
+/// stores it into another texture of the frame's size.
+struct TrivialPass {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+    target: wgpu::TextureView,
+}
+
+const TRIVIAL_WGSL: &str = r#"
+@group(0) @binding(0) var source: texture_2d<f32>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(source, vec2<i32>(floor(p.xy)), 0);
+}
+"#;
+
+impl TrivialPass {
+    fn new(gpu: &Gpu, width: u32, height: u32) -> Self {
+        let device = &gpu.device;
+        let texture = |label| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba16Float,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING
+                        | wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        let (source, target) = (
+            texture("bench.trivial.source"),
+            texture("bench.trivial.target"),
+        );
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("bench.trivial"),
+            source: wgpu::ShaderSource::Wgsl(TRIVIAL_WGSL.into()),
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("bench.trivial"),
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::TextureFormat::Rgba16Float.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("bench.trivial"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&source),
+            }],
+        });
+        TrivialPass {
+            pipeline,
+            bind_group,
+            target,
+        }
+    }
+
+    /// Encodes, submits and waits for one pass.
+    fn time(&self, gpu: &Gpu) -> Sample {
+        let (wall, cpu) = (Instant::now(), ProcessTime::now());
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("bench.trivial"),
+            });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("bench.trivial"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+        Sample {
+            wall_ms: wall.elapsed().as_secs_f64() * 1e3,
+            cpu_ms: cpu.elapsed().as_secs_f64() * 1e3,
+            ..Sample::default()
+        }
+    }
+}
+
+/// The peer's `PEER_RESULT` records for toon and toon + outline on the same model and
+/// size, or why it could not run.
+fn measure_peer(args: &SpeedArgs) -> Result<Vec<serde_json::Value>, String> {
+    let (width, height) = args.size;
+    if width != height {
+        return Err(format!(
+            "the peer renders square frames; --size is {width}x{height}"
+        ));
+    }
+    let Some(model) = &args.model else {
+        return Err("no --model file (the peer loads the same .glb)".to_string());
+    };
+    let model = std::fs::canonicalize(model).map_err(|e| format!("{}: {e}", model.display()))?;
+    if !args.peer.join("run.mjs").is_file() {
+        return Err(format!("no peer at {}", args.peer.display()));
+    }
+    if !args.peer.join("node_modules").is_dir() {
+        return Err(format!(
+            "{} has no node_modules: run `npm install` there",
+            args.peer.display()
+        ));
+    }
+    if !Path::new("/usr/bin/chromium").is_file() {
+        return Err("no /usr/bin/chromium: `apt-get install -y chromium`".to_string());
+    }
+    let out = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let output = Command::new("node")
+        .current_dir(&args.peer)
+        .args(["run.mjs", "--models"])
+        .arg(&model)
+        .args(["--modes", "toon,outline", "--sizes", &width.to_string()])
+        .args([
+            "--frames",
+            &args.frames.max(5).to_string(),
+            "--gl",
+            "angle",
+            "--out",
+        ])
+        .arg(out.path())
+        .output()
+        .map_err(|e| format!("running node: {e}"))?;
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let results: Vec<serde_json::Value> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("PEER_RESULT "))
+        .filter_map(|j| serde_json::from_str(j).ok())
+        .collect();
+    if results.is_empty() || results.iter().any(|r| r["ok"] != serde_json::json!(true)) {
+        let err = String::from_utf8_lossy(&output.stderr);
+        return Err(format!(
+            "the peer failed: {} {}",
+            results
+                .iter()
+                .filter_map(|r| r["error"].as_str())
+                .collect::<Vec<_>>()
+                .join("; "),
+            err.lines().last().unwrap_or("")
+        ));
+    }
+    Ok(results)
+}
+
+fn peer_median(results: &[serde_json::Value], mode: &str) -> f64 {
+    results
+        .iter()
+        .find(|r| r["mode"] == mode)
+        .and_then(|r| r["median_ms"].as_f64())
+        .unwrap_or(f64::NAN)
+}
