@@ -1,12 +1,7 @@
-// inkgraph node `ink`: a mask drawn over a colour in one line colour,
-// mix(c, line_color, mask · opacity); coverage becomes at least the ink's.
+// inkgraph node `ink`: a mask drawn over a colour in one line colour; the work is
+// `apply` in shaders/pointwise/ink.wgsl, which a fused pass calls too.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
-#import inkgraph::safe::store_color
-
-struct Params {
-    // rgb: line colour (linear), a: opacity.
-    line: vec4<f32>,
-}
+#import inkgraph::pointwise::ink::{Params, apply}
 
 @group(1) @binding(0) var<uniform> params: Params;
 @group(1) @binding(1) var color_in: texture_2d<f32>;
@@ -20,7 +15,5 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
-    let c = textureLoad(color_in, p, 0);
-    let k = clamp(textureLoad(mask_in, p, 0).r, 0.0, 1.0) * params.line.a;
-    return store_color(vec4<f32>(mix(c.rgb, params.line.rgb, k), max(c.a, k)));
+    return apply(params, p, textureLoad(color_in, p, 0), textureLoad(mask_in, p, 0)).color;
 }

@@ -46,6 +46,11 @@ fn every_node_shader_translates_to_glsl_es_3_0() {
     let mut translated = 0;
     for kind in registry().all() {
         let file = format!("shaders/{}.wgsl", kind.spec().kind);
+        if let Some(source) = kind.pointwise() {
+            composer
+                .add_pointwise(kind.spec().kind, source)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
         let module = composer
             .compose(&file, kind.wgsl())
             .unwrap_or_else(|e| panic!("{e}"));

@@ -102,6 +102,11 @@ fn every_kind_shader_composes_and_validates() {
     let mut composer = inkgraph::runtime::ShaderComposer::new().expect("shared modules compose");
     for kind in registry().all() {
         let file = format!("shaders/{}.wgsl", kind.spec().kind);
+        if let Some(source) = kind.pointwise() {
+            composer
+                .add_pointwise(kind.spec().kind, source)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
         let module = composer
             .compose(&file, kind.wgsl())
             .unwrap_or_else(|e| panic!("{e}"));

@@ -41,7 +41,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/cel_quantize.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/cel_quantize.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -56,6 +56,10 @@ impl NodeKind for CelQuantize {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/cel_quantize.wgsl")
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/cel_quantize.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

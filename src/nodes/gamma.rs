@@ -24,7 +24,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.choice("mode") == "power" && p.f32("gamma") == 1.0).then_some(("color", "color"))),
 };
 
-/// Mirrors `Params` in `shaders/gamma.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/gamma.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -38,6 +38,10 @@ impl NodeKind for Gamma {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/gamma.wgsl")
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/gamma.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

@@ -63,7 +63,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/hatch.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/hatch.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -82,6 +82,10 @@ impl NodeKind for Hatch {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/hatch.wgsl")
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/hatch.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

@@ -27,7 +27,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
 };
 
-/// Mirrors `Params` in `shaders/ink.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/ink.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -42,6 +42,10 @@ impl NodeKind for Ink {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/ink.wgsl")
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/ink.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

@@ -41,7 +41,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/lighting.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/lighting.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -56,6 +56,10 @@ impl NodeKind for Lighting {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/lighting.wgsl")
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/lighting.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

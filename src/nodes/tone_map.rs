@@ -50,7 +50,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/tone_map.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -67,6 +67,10 @@ impl NodeKind for ToneMap {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/tone_map.wgsl")
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/tone_map.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

@@ -31,6 +31,17 @@ pub trait NodeKind: Sync {
     /// 16 bytes) for these parameter values.
     fn uniform(&self, params: &ParamSet) -> Vec<u8>;
 
+    /// A pointwise kind (its output pixel depends only on the same pixel of its inputs)
+    /// returns the WGSL of `shaders/pointwise/<kind>.wgsl`: its `Params`, an `Out` struct
+    /// with one `vec4<f32>` field per output socket, and
+    /// `fn apply(params: Params, pixel: vec2<i32>, <one vec4<f32> per input>) -> Out`.
+    /// Its own pass calls `apply`; the runtime may also put a whole chain of such kinds
+    /// into one generated pass (`plan::fuse`, `runtime::generate`). Its `encode` must be
+    /// the default single full-screen pass.
+    fn pointwise(&self) -> Option<&'static str> {
+        None
+    }
+
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         ctx.fullscreen("")
@@ -230,7 +241,11 @@ impl<'a> PassContext<'a> {
             variant,
             targets: targets.clone(),
         };
+        let pointwise = self.kind.pointwise();
         self.pipelines.pipeline(key, |cache| {
+            if let Some(source) = pointwise {
+                cache.add_pointwise(spec.kind, source)?;
+            }
             let module = cache.module(device, spec.kind, wgsl)?;
             let node_layout = cache.node_layout(device, spec);
             let mut groups = vec![Some(frame_layout), Some(&node_layout)];

@@ -68,6 +68,11 @@ impl PipelineCache {
         Ok(module)
     }
 
+    /// Registers a pointwise kind's `apply` module with the composer (once).
+    pub fn add_pointwise(&mut self, kind: &str, source: &str) -> Result<(), RuntimeError> {
+        self.composer.add_pointwise(kind, source)
+    }
+
     /// Group 1 of an image-space pass: binding 0 the node's params uniform, then one
     /// texture per input socket in declaration order.
     pub fn node_layout(

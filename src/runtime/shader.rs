@@ -41,6 +41,8 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
 /// A composer with every shared module loaded.
 pub struct ShaderComposer {
     composer: Composer,
+    /// Pointwise kinds whose `apply` module is registered.
+    pointwise: std::collections::HashSet<String>,
 }
 
 impl ShaderComposer {
@@ -61,7 +63,36 @@ impl ShaderComposer {
                 });
             }
         }
-        Ok(ShaderComposer { composer })
+        Ok(ShaderComposer {
+            composer,
+            pointwise: Default::default(),
+        })
+    }
+
+    /// Registers the `apply` module of the pointwise kind `kind`
+    /// (`shaders/pointwise/<kind>.wgsl`, import path `inkgraph::pointwise::<kind>`), once:
+    /// the kind's own pass and every fused pass that contains it import it.
+    pub fn add_pointwise(&mut self, kind: &str, source: &str) -> Result<(), RuntimeError> {
+        if self.pointwise.contains(kind) {
+            return Ok(());
+        }
+        let file = format!("shaders/pointwise/{kind}.wgsl");
+        let added = self
+            .composer
+            .add_composable_module(ComposableModuleDescriptor {
+                source,
+                file_path: &file,
+                language: ShaderLanguage::Wgsl,
+                ..Default::default()
+            });
+        if let Err(e) = added {
+            return Err(RuntimeError::Shader {
+                message: e.emit_to_string(&self.composer),
+                file,
+            });
+        }
+        self.pointwise.insert(kind.to_string());
+        Ok(())
     }
 
     /// Composes one node's shader into a naga module ready for wgpu.

@@ -1,0 +1,37 @@
+// inkgraph pointwise module of `cel_quantize` (the pass is shaders/cel_quantize.wgsl, or
+// a fused pass): cel shading (paper §3.1). Each light intensity (diffuse cosine,
+// specular, rim; clamped to [0, 1]) is cut into N equal bins, bin
+// k = min(floor(x·N), N − 1) taking the value k / (N − 1); N = 1 gives 0 (term off).
+// Intensities, not colours, are quantized, so levels do not depend on the texture.
+#define_import_path inkgraph::pointwise::cel_quantize
+#import inkgraph::safe::store_color
+
+struct Params {
+    // x: diffuse levels, y: specular levels, z: rim levels (each >= 1), w: unused.
+    levels: vec4<f32>,
+}
+
+// One field per output socket.
+struct Out {
+    terms: vec4<f32>,
+}
+
+// x in [0, 1] → one of n levels 0, 1/(n−1), …, 1 (n = 1 → 0).
+fn quantize(x: f32, n: f32) -> f32 {
+    if n < 1.5 {
+        return 0.0;
+    }
+    let k = min(floor(clamp(x, 0.0, 1.0) * n), n - 1.0);
+    return k / (n - 1.0);
+}
+
+fn apply(params: Params, pixel: vec2<i32>, t: vec4<f32>) -> Out {
+    var out: Out;
+    out.terms = store_color(vec4<f32>(
+        quantize(t.x, params.levels.x),
+        quantize(t.y, params.levels.y),
+        quantize(t.z, params.levels.z),
+        t.w,
+    ));
+    return out;
+}

@@ -1,0 +1,46 @@
+// inkgraph pointwise module of `tone_map` (the pass is shaders/tone_map.wgsl, or a fused
+// pass): Reinhard per channel (paper §2) on diffuse + ambient only (`base_light`);
+// specular and rim (`highlight_light`) are added after and may saturate.
+//   paper    C(1 + W/W²)/(1 + C)   (the formula as printed)
+//   extended C(1 + C/W²)/(1 + C)
+// Both send C = W to 1 and increase with C. Computed as t = C/(1 + C) times the second
+// factor, with C clamped to HALF_MAX and W² kept away from 0, so HDR input near float max
+// gives a large finite value, never Inf or NaN.
+#define_import_path inkgraph::pointwise::tone_map
+#import inkgraph::frame::frame
+#import inkgraph::safe::{HALF_MAX, safe_div, store_color}
+#import inkgraph::shading::{base_light, highlight_light}
+
+struct Params {
+    // x: white point W (> 0), y: 1 = extended curve, zw: unused.
+    curve: vec4<f32>,
+    // rgb: background colour (linear).
+    background: vec4<f32>,
+}
+
+// One field per output socket.
+struct Out {
+    color: vec4<f32>,
+}
+
+fn reinhard(params: Params, hdr: f32) -> f32 {
+    let c = clamp(hdr, 0.0, HALF_MAX);
+    let w = params.curve.x;
+    let t = c / (1.0 + c);
+    // paper: 1 + W/W²; extended: 1 + C/W² (W² may underflow for tiny W: safe_div).
+    let factor = 1.0 + safe_div(select(w, c, params.curve.y > 0.5), w * w, 1e-30);
+    return min(t * min(factor, HALF_MAX), HALF_MAX);
+}
+
+fn apply(params: Params, pixel: vec2<i32>, albedo: vec4<f32>, terms: vec4<f32>) -> Out {
+    var out: Out;
+    if albedo.a < 0.5 {
+        out.color = vec4<f32>(params.background.rgb, 0.0);
+        return out;
+    }
+    let light = frame.light_color.rgb;
+    let base = base_light(albedo.rgb, terms, light);
+    let mapped = vec3<f32>(reinhard(params, base.r), reinhard(params, base.g), reinhard(params, base.b));
+    out.color = store_color(vec4<f32>(mapped + highlight_light(albedo.rgb, terms, light), 1.0));
+    return out;
+}
