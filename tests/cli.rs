@@ -134,13 +134,27 @@ fn stats_json_lists_every_node_with_state_and_timing() {
         .nodes
         .len();
     assert_eq!(nodes.len(), default_nodes, "every node of the default look");
+    let mut roots = std::collections::BTreeSet::new();
     for node in nodes {
-        assert_eq!(node["state"], "ran");
         assert!(node["id"].is_string() && node["kind"].is_string());
         assert!(node["cpu_ms"].is_number());
         assert!(node["gpu_ms"].is_number() || node["gpu_ms"].is_null());
-        assert!(!node["outputs"].as_array().expect("outputs").is_empty());
+        let writes = !node["outputs"].as_array().expect("outputs").is_empty();
+        match node["state"].as_str().expect("state") {
+            "ran" => assert!(writes && node["group"].is_null(), "{node}"),
+            // A fused group's pass writes only its last member's outputs.
+            "fused" => {
+                let group = node["group"]
+                    .as_u64()
+                    .expect("a fused node names its group");
+                if writes {
+                    assert!(roots.insert(group), "two writers in group {group}");
+                }
+            }
+            other => panic!("{other}: {node}"),
+        }
     }
+    assert!(!roots.is_empty(), "the default look fuses nothing");
 }
 
 #[test]
@@ -508,7 +522,16 @@ fn bench_speed_reports_each_graph_against_a_trivial_pass() {
             > 0.0
     );
     let rows = report["graphs"].as_array().expect("graphs");
-    assert!(!rows.is_empty());
+    let modes: Vec<&str> = rows
+        .iter()
+        .map(|r| r["mode"].as_str().expect("mode"))
+        .collect();
+    assert_eq!(modes, ["no-fuse", "fused"]);
+    // cel.ron's lighting, cel, tone map and gamma fuse into one pass.
+    assert!(
+        rows[1]["passes"].as_u64() < rows[0]["passes"].as_u64(),
+        "{rows:?}"
+    );
     for row in rows {
         assert_eq!(row["graph"], "cel", "{row}");
         assert!(row["passes"].as_u64().expect("passes") >= 1, "{row}");

@@ -40,6 +40,11 @@ impl NodeKind for BrokenPipeline {
         include_str!("../shaders/gamma.wgsl")
     }
 
+    // gamma's pass imports gamma's pointwise module: register it with the borrowed shader.
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../shaders/pointwise/gamma.wgsl"))
+    }
+
     fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
         vec![0; 16]
     }

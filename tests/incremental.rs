@@ -73,7 +73,11 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
     graph.set_param("scene", "rotate", "0,30,0").expect("set");
     let frame = renderer.render(&graph, 48, 48).expect("rotated");
     assert!(
-        frame.stats.nodes.iter().all(|n| n.state == "ran"),
+        frame
+            .stats
+            .nodes
+            .iter()
+            .all(|n| n.state == "ran" || n.state == "fused"),
         "{:?}",
         states(&frame.stats)
     );
@@ -83,5 +87,9 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
         "incremental and one-shot renders agree"
     );
     let resized = renderer.render(&graph, 40, 48).expect("resized");
-    assert!(resized.stats.nodes.iter().all(|n| n.state == "ran"));
+    assert!(resized
+        .stats
+        .nodes
+        .iter()
+        .all(|n| n.state == "ran" || n.state == "fused"));
 }

@@ -72,11 +72,10 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
             scene.outputs
         );
     }
-    let ran = stats.nodes.iter().filter(|n| n.state == "ran").count() as u32;
     assert_eq!(
         stats.passes - stats.conversion_passes,
-        ran + 1,
-        "one pass per node, plus the shadow map's light-view depth pass"
+        passes_of_nodes(&stats) + 1,
+        "one pass per node or fused group, plus the shadow map's light-view depth pass"
     );
 }
 
@@ -84,8 +83,18 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
 fn a_look_without_shadows_runs_no_shadow_pass() {
     let stats = stats_for("basic.ron", &[]);
     assert!(stats.nodes.iter().all(|n| n.kind != "shadow_map"));
-    let ran = stats.nodes.iter().filter(|n| n.state == "ran").count() as u32;
-    assert_eq!(stats.passes - stats.conversion_passes, ran);
+    assert_eq!(
+        stats.passes - stats.conversion_passes,
+        passes_of_nodes(&stats)
+    );
+}
+
+/// One pass per node that ran alone, one per fused group.
+fn passes_of_nodes(stats: &inkgraph::runtime::FrameStats) -> u32 {
+    let ran = stats.nodes.iter().filter(|n| n.state == "ran").count();
+    let groups: std::collections::BTreeSet<usize> =
+        stats.nodes.iter().filter_map(|n| n.group).collect();
+    (ran + groups.len()) as u32
 }
 
 #[test]

@@ -127,13 +127,14 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
         output: "gamma.color",
     )"#;
     let frame = common::render(&common::graph(text), default_scene(), 32);
-    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 3);
+    // The scene, then lighting and gamma fused into one pass.
+    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 2);
     for id in ["heavy", "heavy_gamma"] {
         let node = frame.stats.node(id).expect("listed");
         assert_eq!(node.state, "culled");
         assert_eq!(node.gpu_ms, None);
     }
-    assert_eq!(frame.stats.node("lighting").expect("listed").state, "ran");
+    assert_eq!(frame.stats.node("lighting").expect("listed").state, "fused");
 }
 
 #[test]

@@ -38,6 +38,10 @@ pub struct BenchArgs {
     /// Graphs to measure. --runtime: one, default the embedded default look; --speed:
     /// any number, default every preset in graphs/.
     graphs: Vec<PathBuf>,
+    /// One pass per node instead of fused pointwise chains (--speed: measure only that;
+    /// by default it measures both, side by side).
+    #[arg(long)]
+    no_fuse: bool,
     /// --speed: the three.js peer's folder (its README says how to set it up).
     #[arg(long, value_name = "DIR", default_value = "../shared/peers/threejs")]
     peer: PathBuf,
@@ -65,6 +69,7 @@ impl BenchArgs {
             frames: self.frames,
             json: self.json,
             peer: self.peer,
+            no_fuse: self.no_fuse,
         }
     }
 }
@@ -140,6 +145,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         rounds,
         progress,
     };
+    bench.renderer.set_fuse(!args.no_fuse);
 
     // (a) Unused heavy branch: a full copy of the graph that does not reach the output.
     bench.progress.set_message("unused branch");

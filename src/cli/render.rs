@@ -46,6 +46,10 @@ pub struct RenderArgs {
     /// Write per-node states and timings as JSON.
     #[arg(long, value_name = "PATH")]
     stats_json: Option<PathBuf>,
+    /// Run one pass per node instead of fusing chains of pointwise nodes into one
+    /// generated pass (to compare; the image is the same within 1/255).
+    #[arg(long)]
+    no_fuse: bool,
 }
 
 /// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
@@ -145,6 +149,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model, registry())?;
     renderer.set_memory_budget(args.max_memory);
+    renderer.set_fuse(!args.no_fuse);
     progress.next();
     let frame = renderer
         .render(&graph, width, height)

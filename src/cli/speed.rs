@@ -2,8 +2,8 @@
 //! on lavapipe and on a GPU.
 //!
 //! Every round times, in rotating order, one trivial full-screen pass (read one RGBA16F
-//! texture, write one, at the frame size) and one frame of every graph, fused and with
-//! `--no-fuse`'s one pass per node. A frame is timed to GPU completion (the renderer
+//! texture, write one, at the frame size) and one frame of every graph, with `--no-fuse`'s
+//! one pass per node and fused (pointwise chains as one generated pass), side by side. A frame is timed to GPU completion (the renderer
 //! waits for its timestamps; the bench then waits for the queue, as the peer's
 //! `gl.finish()`), and reading the image back is timed apart. Frames are reported as
 //! multiples of the trivial pass: a look that costs "6 trivial passes" costs that on any
@@ -32,6 +32,7 @@ pub struct SpeedArgs {
     pub frames: usize,
     pub json: Option<PathBuf>,
     pub peer: PathBuf,
+    pub no_fuse: bool,
 }
 
 /// One timed frame (or trivial pass) on both clocks.
@@ -84,7 +85,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| path.display().to_string());
-        for fuse in [false] {
+        for fuse in [false, true].into_iter().filter(|f| !*f || !args.no_fuse) {
             cases.push(Case {
                 name: name.clone(),
                 graph: graph.clone(),
@@ -109,6 +110,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
                 continue;
             }
             let case = &mut cases[which];
+            renderer.set_fuse(case.fuse);
             let (sample, stats) = time_frame(&mut renderer, &case.graph, args.size)?;
             case.passes = stats.passes;
             case.bytes_per_pixel = bytes_written_per_pixel(&stats);

@@ -11,6 +11,9 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use crate::graph::{Endpoint, Graph, SocketType};
 
+mod fuse;
+pub use fuse::Group;
+
 /// What happens to a node this frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NodeState {
@@ -102,6 +105,8 @@ pub struct Plan {
     pub output: ResourceId,
     /// The texture of each root, in the order asked for.
     pub outputs: Vec<ResourceId>,
+    /// Steps that run as one generated pass ([`Plan::fused`]); empty when not fused.
+    pub groups: Vec<Group>,
 }
 
 /// Why a graph cannot be planned.
@@ -188,6 +193,7 @@ impl Plan {
             slots,
             output: outputs[0],
             outputs,
+            groups: Vec::new(),
         })
     }
 

@@ -13,14 +13,16 @@ use crate::graph::{Endpoint, Graph, Node, SocketType};
 use crate::plan::{Extent, NodeState, Plan, Step};
 use crate::scene::Model;
 
+use super::float_targets::needs_packing;
 use super::formats::{format_of, storage_class, texel_bytes};
 use super::frame::FrameUniforms;
+use super::generate::{generate, Binding, FusedPipelines};
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
 use super::node::{KindCatalog, NodeKind, PassContext, StepTimer};
-use super::pipelines::uniform_entry;
 use super::pipelines::PipelineCache;
+use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
 use super::stats::{FrameStats, NodeStats};
@@ -95,6 +97,10 @@ pub struct Renderer {
     frame_counter: u64,
     /// Bytes of retained outputs incremental mode may keep.
     cache_budget: u64,
+    /// Whether chains of pointwise nodes run as one generated pass.
+    fuse: bool,
+    /// The generated passes' pipelines, by structure.
+    fused: FusedPipelines,
 }
 
 /// The default bytes of retained node outputs in incremental mode.
@@ -113,6 +119,8 @@ struct CachedNode {
 struct StepOutcome {
     cached: bool,
     cpu_ms: f64,
+    /// The fused group the step ran in.
+    group: Option<usize>,
 }
 
 /// A node's cache key: its kind, parameter values and uniform bytes, the frame (camera,
@@ -219,6 +227,8 @@ impl Renderer {
             memory_budget: DEFAULT_MEMORY_BUDGET,
             frame_counter: 0,
             cache_budget: DEFAULT_CACHE_BUDGET,
+            fuse: true,
+            fused: FusedPipelines::default(),
             gpu,
         })
     }
@@ -249,6 +259,18 @@ impl Renderer {
         if !incremental {
             self.drop_cache(|_| true);
         }
+    }
+
+    /// Chooses whether chains of pointwise nodes run as one generated pass each (the
+    /// default) or one pass per node (`--no-fuse`: to measure and compare).
+    pub fn set_fuse(&mut self, fuse: bool) {
+        self.fuse = fuse;
+    }
+
+    /// Render and compute pipelines built since the renderer was made (a frame that
+    /// builds none was fully warm).
+    pub fn pipelines_built(&self) -> usize {
+        self.pipelines.built
     }
 
     /// Sets the most memory a frame may need (textures and the image's readback): a
@@ -300,6 +322,21 @@ impl Renderer {
             &storage_class,
         )?;
         let kinds = resolve_kinds(graph, self.kinds)?;
+        let plan = if self.fuse {
+            let float32 = self.gpu.targets.float32;
+            // Outputs that need packing (GL's 32-bit floats) keep their own pass.
+            let fusable = |id: &str| {
+                kinds[id].pointwise().is_some()
+                    && graph.nodes[id]
+                        .spec
+                        .outputs
+                        .iter()
+                        .all(|o| !needs_packing(float32, format_of(o.ty)))
+            };
+            plan.fused(&fusable, &storage_class)
+        } else {
+            plan
+        };
         self.check_memory(graph, &plan, &kinds)?;
         let frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
         self.gpu
@@ -344,22 +381,56 @@ impl Renderer {
                 &keys,
             );
             keys.insert(step.node.as_str(), key);
+            let group = plan.group_of(index);
+            // A fused group runs at its root, under the hash of its members' keys.
+            let key = match group.map(|g| &plan.groups[g]) {
+                Some(g) if index != g.root() => {
+                    self.drop_cache(|id| id == step.node);
+                    outcomes.push(StepOutcome {
+                        cached: false,
+                        cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
+                        group,
+                    });
+                    continue;
+                }
+                Some(g) => hash_of(
+                    &g.members
+                        .clone()
+                        .map(|i| keys[plan.steps[i].node.as_str()])
+                        .collect::<Vec<u64>>(),
+                ),
+                None => key,
+            };
             let cached = self.incremental && self.reuse_cached(step, key, &mut state.textures);
+            if let Some(g) = group {
+                for outcome in &mut outcomes[plan.groups[g].members.start..] {
+                    outcome.cached = cached;
+                }
+            }
             if !cached {
                 let written = if self.incremental {
                     self.claim_retained((step, node), &plan, key, &mut state.textures)
                 } else {
                     self.claim_slots(index, step, &plan, &mut state)
                 };
-                let encoded = self.encode_step(
-                    (index, step),
-                    (node, kind),
-                    &uniform,
-                    &frame,
-                    graph.base_dir.as_deref(),
-                    &written,
-                    &mut state,
-                );
+                let encoded = match group {
+                    Some(g) => self.encode_group(
+                        (index, g),
+                        (graph, &plan, &kinds),
+                        &frame,
+                        &written,
+                        &mut state,
+                    ),
+                    None => self.encode_step(
+                        (index, step),
+                        (node, kind),
+                        &uniform,
+                        &frame,
+                        graph.base_dir.as_deref(),
+                        &written,
+                        &mut state,
+                    ),
+                };
                 if let Err(e) = encoded {
                     // Nothing of this frame is submitted: forget what was claimed for it.
                     let _ = frame_scope.pop();
@@ -371,6 +442,7 @@ impl Renderer {
             outcomes.push(StepOutcome {
                 cached,
                 cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
+                group,
             });
         }
 
@@ -670,6 +742,139 @@ impl Renderer {
         }
     }
 
+    /// Encodes a fused group's one generated pass (at its root step `index`) inside its
+    /// own error scopes; an error names the root node.
+    fn encode_group(
+        &mut self,
+        (index, g): (usize, usize),
+        (graph, plan, kinds): (&Graph, &Plan, &HashMap<&str, &'static dyn NodeKind>),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        let root = &plan.steps[index];
+        let node_scope = ErrorScopes::push(&self.gpu.device);
+        let encoded =
+            self.encode_group_pass((index, g), (graph, plan, kinds), frame, written, state);
+        match node_scope.pop() {
+            Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
+                node: root.node.clone(),
+                message,
+            }),
+            _ => encoded,
+        }
+    }
+
+    fn encode_group_pass(
+        &mut self,
+        (index, g): (usize, usize),
+        (graph, plan, kinds): (&Graph, &Plan, &HashMap<&str, &'static dyn NodeKind>),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        let generated = generate(graph, plan, &plan.groups[g]);
+        let members: Vec<&'static dyn NodeKind> = generated
+            .members
+            .iter()
+            .map(|id| kinds[id.as_str()])
+            .collect();
+        let buffers: Vec<wgpu::Buffer> = generated
+            .members
+            .iter()
+            .zip(&members)
+            .map(|(id, kind)| {
+                let uniform = kind.uniform(&graph.nodes[id].params);
+                params_buffer(&mut self.params_buffers, &self.gpu, id, &uniform)
+            })
+            .collect();
+        let texture_types: Vec<SocketType> = generated
+            .textures
+            .iter()
+            .map(|b| match b {
+                Binding::Resource(rid) => plan.resources[*rid].ty,
+                Binding::Open(ty) => *ty,
+            })
+            .collect();
+        let root = &plan.steps[index];
+        let node = &graph.nodes[&root.node];
+        let targets: Vec<Option<wgpu::TextureFormat>> = node
+            .spec
+            .outputs
+            .iter()
+            .zip(written)
+            .map(|(socket, view)| view.as_ref().map(|_| format_of(socket.ty)))
+            .collect();
+        check_target_limits(&root.node, &targets, &self.gpu)?;
+        let (pipeline, layout) = self.fused.pipeline(
+            &mut self.pipelines,
+            &self.gpu.device,
+            &self.frame_layout,
+            &generated,
+            &members,
+            &texture_types,
+            targets,
+        )?;
+        let mut entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(j, buffer)| wgpu::BindGroupEntry {
+                binding: j as u32,
+                resource: buffer.as_entire_binding(),
+            })
+            .collect();
+        for (k, binding) in generated.textures.iter().enumerate() {
+            let view = match binding {
+                Binding::Resource(rid) => {
+                    &state.textures[*rid]
+                        .as_ref()
+                        .expect("inputs are produced by earlier steps")
+                        .1
+                }
+                Binding::Open(ty) => &self.neutral[ty],
+            };
+            entries.push(wgpu::BindGroupEntry {
+                binding: (buffers.len() + k) as u32,
+                resource: wgpu::BindingResource::TextureView(view),
+            });
+        }
+        let bind_group = self
+            .gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(&root.node),
+                layout: &layout,
+                entries: &entries,
+            });
+        let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
+        let (passes, conversion_passes) = &mut state.passes;
+        let mut ctx = PassContext {
+            gpu: &self.gpu,
+            encoder: &mut state.encoder,
+            node,
+            inputs: Vec::new(),
+            outputs: outputs.clone(),
+            params: buffers.last().expect("a group has members"),
+            frame_bind_group: &self.frame_bind_group,
+            frame_layout: &self.frame_layout,
+            frame,
+            scene: &self.scene,
+            pipelines: &mut self.pipelines,
+            pool: &mut self.pool,
+            timer: state.timer.as_ref().map(|t| StepTimer {
+                queries: &t.queries,
+                begin: index as u32 * 2,
+            }),
+            passes,
+            conversion_passes,
+            kind: kinds[root.node.as_str()],
+            images: &mut self.images,
+            base_dir: graph.base_dir.as_deref(),
+        };
+        ctx.draw_fullscreen_with(&pipeline, &[&bind_group], &outputs, (true, true));
+        Ok(())
+    }
+
     /// Gives back what a frame that failed had claimed.
     fn abandon(&mut self, state: FrameState) {
         self.drop_cache(|_| true);
@@ -827,17 +1032,32 @@ impl Renderer {
             .steps
             .iter()
             .enumerate()
-            .map(|(i, step)| NodeStats {
-                id: step.node.clone(),
-                kind: graph.nodes[&step.node].spec.kind.to_string(),
-                state: if outcomes[i].cached {
-                    "cached"
-                } else {
-                    NodeState::Run.name()
-                },
-                gpu_ms: if outcomes[i].cached { None } else { gpu_ms[i] },
-                outputs: written_outputs(graph, step),
-                cpu_ms: outcomes[i].cpu_ms,
+            .map(|(i, step)| {
+                let group = outcomes[i].group;
+                // A group's time is measured at its root; its other members write nothing.
+                let (timed, outputs) = match group.map(|g| &plan.groups[g]) {
+                    Some(g) if i != g.root() => (g.root(), Vec::new()),
+                    _ => (i, written_outputs(graph, step)),
+                };
+                NodeStats {
+                    id: step.node.clone(),
+                    kind: graph.nodes[&step.node].spec.kind.to_string(),
+                    state: if outcomes[i].cached {
+                        "cached"
+                    } else if group.is_some() {
+                        "fused"
+                    } else {
+                        NodeState::Run.name()
+                    },
+                    group,
+                    gpu_ms: if outcomes[i].cached {
+                        None
+                    } else {
+                        gpu_ms[timed]
+                    },
+                    outputs,
+                    cpu_ms: outcomes[i].cpu_ms,
+                }
             })
             .collect();
         nodes.extend(
@@ -848,6 +1068,7 @@ impl Renderer {
                     id: id.clone(),
                     kind: graph.nodes[id].spec.kind.to_string(),
                     state: state.name(),
+                    group: None,
                     gpu_ms: None,
                     cpu_ms: 0.0,
                     outputs: Vec::new(),

@@ -9,6 +9,7 @@ mod executor;
 mod float_targets;
 mod formats;
 mod frame;
+mod generate;
 mod gpu;
 mod gpu_scene;
 mod images;
@@ -26,6 +27,7 @@ pub use executor::{
 pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
 pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
+pub use generate::{generate, Binding, Generated};
 pub use gpu::{ErrorSink, Gpu, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};

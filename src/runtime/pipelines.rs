@@ -68,6 +68,21 @@ impl PipelineCache {
         Ok(module)
     }
 
+    /// A shader module composed from generated WGSL (`file` names it in errors); the
+    /// caller caches it (`runtime::generate` does, by the text).
+    pub fn compose_uncached(
+        &mut self,
+        device: &wgpu::Device,
+        file: &str,
+        source: &str,
+    ) -> Result<wgpu::ShaderModule, RuntimeError> {
+        let naga = self.composer.compose(file, source)?;
+        Ok(device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(file),
+            source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(naga)),
+        }))
+    }
+
     /// Registers a pointwise kind's `apply` module with the composer (once).
     pub fn add_pointwise(&mut self, kind: &str, source: &str) -> Result<(), RuntimeError> {
         self.composer.add_pointwise(kind, source)

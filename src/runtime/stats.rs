@@ -8,8 +8,12 @@ pub struct NodeStats {
     pub id: String,
     /// Kind name.
     pub kind: String,
-    /// `ran`, `culled`, `bypassed` or `cached`.
+    /// `ran`, `fused` (in one generated pass with others: see `group`), `culled`,
+    /// `bypassed` or `cached`.
     pub state: &'static str,
+    /// The fused group it ran in (an index into the frame's groups), if any; its
+    /// `gpu_ms` is then the whole group's.
+    pub group: Option<usize>,
     /// GPU time of its passes (timestamp queries), when the adapter has them.
     pub gpu_ms: Option<f64>,
     /// CPU time spent encoding its passes.
@@ -55,6 +59,7 @@ impl FrameStats {
                 "id": n.id,
                 "kind": n.kind,
                 "state": n.state,
+                "group": n.group,
                 "gpu_ms": n.gpu_ms,
                 "cpu_ms": n.cpu_ms,
                 "outputs": n.outputs,

@@ -1,0 +1,161 @@
+//! Pass fusion: pointwise nodes (the output pixel depends only on the same pixel of the
+//! inputs) whose intermediate textures nobody else reads run as one generated pass
+//! (`runtime::generate`). On a software adapter and on tiled GPUs alike the cost of a
+//! per-pixel node is the pass (a full-screen write and read of its texture), not its few
+//! ALU operations; a group of them costs one pass.
+//!
+//! A group is an in-tree of pointwise steps: every member but the last (the *root*) has
+//! all its read outputs read by exactly one other member and by nothing else (no other
+//! step, no root of the frame). A node read by two consumers, or by a neighbourhood kind
+//! (outlines, dilate, paper), therefore ends a group; a chain is the common case. The
+//! members are moved next to each other, at the root's place (valid: the members' only
+//! readers are inside the group, and everything they read came before), and lifetimes
+//! are recomputed as if the group were one step at the root's index, so no texture the
+//! group reads is aliased with one it writes. The intermediate textures get no slot.
+//!
+//! Plain data, like the rest of the planner: the runtime says which nodes are pointwise.
+
+use std::collections::BTreeSet;
+
+use crate::graph::SocketType;
+
+use super::{allocate, Plan, ResourceId};
+
+/// Steps of a plan that run as one pass.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Group {
+    /// The members: contiguous indices into [`Plan::steps`], in dependency order. The
+    /// last is the root, the only member whose outputs are read outside the group.
+    pub members: std::ops::Range<usize>,
+}
+
+impl Group {
+    /// Index of the root step (the one whose outputs the pass writes).
+    pub fn root(&self) -> usize {
+        self.members.end - 1
+    }
+}
+
+impl Plan {
+    /// The plan with its fusable pointwise steps grouped ([`Plan::groups`]); `pointwise`
+    /// says, by node id, which nodes may be fused. Groups of one node are not groups.
+    pub fn fused(
+        mut self,
+        pointwise: &dyn Fn(&str) -> bool,
+        storage_class: &dyn Fn(SocketType) -> u32,
+    ) -> Plan {
+        let n = self.steps.len();
+        // Readers of every resource (step indices); roots are read by "the frame".
+        let mut readers: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); self.resources.len()];
+        for (i, step) in self.steps.iter().enumerate() {
+            for rid in step.inputs.iter().flatten() {
+                readers[*rid].insert(i);
+            }
+        }
+        let is_root: Vec<bool> = (0..self.resources.len())
+            .map(|rid| self.outputs.contains(&rid))
+            .collect();
+        // The one member a step feeds, where it may be folded into it.
+        let consumer: Vec<Option<usize>> = (0..n)
+            .map(|i| {
+                let step = &self.steps[i];
+                if !pointwise(&step.node) {
+                    return None;
+                }
+                let mut read: Vec<ResourceId> = step.outputs.iter().flatten().copied().collect();
+                read.retain(|rid| !readers[*rid].is_empty() || is_root[*rid]);
+                if read.is_empty() || read.iter().any(|rid| is_root[*rid]) {
+                    return None;
+                }
+                let all: BTreeSet<usize> = read.iter().flat_map(|r| readers[*r].clone()).collect();
+                let only = *all.iter().next()?;
+                (all.len() == 1 && pointwise(&self.steps[only].node)).then_some(only)
+            })
+            .collect();
+        // The root each step's consumer chain ends at.
+        let root_of = |mut i: usize| {
+            while let Some(next) = consumer[i] {
+                i = next;
+            }
+            i
+        };
+        let roots: Vec<usize> = (0..n).map(root_of).collect();
+        let size = |r: usize| roots.iter().filter(|x| **x == r).count();
+
+        // New order: members of a group of two or more move to their root's place.
+        let mut order = Vec::with_capacity(n);
+        let mut groups = Vec::new();
+        for i in 0..n {
+            let root = roots[i];
+            if size(root) < 2 {
+                order.push(i);
+            } else if root == i {
+                let start = order.len();
+                order.extend((0..n).filter(|j| roots[*j] == root));
+                groups.push(Group {
+                    members: start..order.len(),
+                });
+            }
+        }
+        let mut new_index = vec![0; n];
+        for (new, old) in order.iter().enumerate() {
+            new_index[*old] = new;
+        }
+        // Where a step's reads and writes happen: its group's root, or itself.
+        let mut effective: Vec<usize> = (0..n).collect();
+        for g in &groups {
+            for i in g.members.clone() {
+                effective[i] = g.root();
+            }
+        }
+        let steps: Vec<_> = order.iter().map(|old| self.steps[*old].clone()).collect();
+        let internal: BTreeSet<ResourceId> = groups
+            .iter()
+            .flat_map(|g| g.members.start..g.root())
+            .flat_map(|i| steps[i].outputs.iter().flatten().copied())
+            .collect();
+        for r in self.resources.iter_mut() {
+            r.first_use = n;
+            r.last_use = 0;
+        }
+        for (i, step) in steps.iter().enumerate() {
+            for rid in step.outputs.iter().flatten() {
+                self.resources[*rid].first_use = effective[i];
+            }
+            for rid in step.inputs.iter().flatten() {
+                let r = &mut self.resources[*rid];
+                r.last_use = r.last_use.max(effective[i]);
+            }
+        }
+        for rid in &self.outputs {
+            self.resources[*rid].last_use = n;
+        }
+        // Allocate what is really written, in order of first write.
+        let mut written: Vec<ResourceId> = (0..self.resources.len())
+            .filter(|rid| !internal.contains(rid))
+            .collect();
+        written.sort_by_key(|rid| self.resources[*rid].first_use);
+        let mut allocated: Vec<_> = written.iter().map(|r| self.resources[*r].clone()).collect();
+        self.slots = allocate(&mut allocated, storage_class);
+        for (rid, r) in written.iter().zip(allocated) {
+            self.resources[*rid].slot = r.slot;
+        }
+        for rid in &internal {
+            // Never read through a slot: the group's pass keeps it in registers.
+            self.resources[*rid].slot = usize::MAX;
+        }
+        self.steps = steps;
+        self.groups = groups;
+        self
+    }
+
+    /// The group step `index` belongs to, if it was fused.
+    pub fn group_of(&self, index: usize) -> Option<usize> {
+        self.groups.iter().position(|g| g.members.contains(&index))
+    }
+
+    /// Whether resource `rid` lives only inside a fused pass (no texture).
+    pub fn is_internal(&self, rid: ResourceId) -> bool {
+        self.resources[rid].slot == usize::MAX
+    }
+}

@@ -1,0 +1,292 @@
+//! The WGSL of a fused group ([`crate::plan::Group`]): one full-screen pass that loads
+//! every texture the group reads from outside, calls each member's `apply` (imported from
+//! `shaders/pointwise/<kind>.wgsl`) in order, passing values between members in
+//! registers, and writes the root's read outputs.
+//!
+//! A value passed inside the pass is rounded as its texture would store it (half floats,
+//! 8-bit unorm, dropped channels), so a fused frame computes what the unfused one does:
+//! a cel level boundary must not move because a light term skipped its f16 rounding.
+//!
+//! The text depends only on the group's structure (member kinds, their wiring, which
+//! inputs are open), never on parameter values, which live in one uniform per member:
+//! generated modules and pipelines are cached by that text and the target formats, so a
+//! slider builds no pipeline.
+
+use std::collections::HashMap;
+use std::fmt::Write;
+
+use crate::graph::{Graph, SocketType};
+use crate::plan::{Group, Plan, ResourceId};
+
+use super::formats::{format_of, sample_type};
+use super::node::NodeKind;
+use super::pipelines::{color_targets, uniform_entry, PipelineCache};
+use super::RuntimeError;
+
+/// Where a bound texture of the generated pass comes from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Binding {
+    /// A resource of the plan, written by an earlier step.
+    Resource(ResourceId),
+    /// An optional input left open: the neutral 1×1 texture of this type.
+    Open(SocketType),
+}
+
+/// A group's generated pass.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// The WGSL (imports the members' pointwise modules).
+    pub wgsl: String,
+    /// Node ids of the members, in order: group 1 bindings `0..members.len()` are their
+    /// params uniforms.
+    pub members: Vec<String>,
+    /// The textures bound after the uniforms, in binding order.
+    pub textures: Vec<Binding>,
+}
+
+/// The WGSL storing `v` the way a texture of `format` would, read back as `vec4`.
+fn stored(format: wgpu::TextureFormat, v: &str) -> String {
+    use wgpu::TextureFormat::*;
+    match format {
+        Rgba16Float => format!("as_rgba16f({v})"),
+        R8Unorm => format!("as_r8unorm({v})"),
+        R32Float => format!("as_r32f({v})"),
+        _ => v.to_string(),
+    }
+}
+
+const STORAGE_HELPERS: &str = "
+// f32 to half float precision, rounding toward zero as lavapipe stores a render target:
+// with ties-to-even one cel level flipped at one pixel of 4096 (spot, cel.ron), with
+// truncation every preset on every model matched (tests/fusion.rs). An adapter that
+// rounds to nearest may see such a flip where a term lies on a level boundary.
+// (pack2x16float would need a capability naga does not grant every backend.) Values
+// are finite and within HALF_MAX (store_color); below 2^-14 half floats are subnormal,
+// multiples of 2^-24.
+fn to_f16(x: f32) -> f32 {
+    let b = bitcast<u32>(x);
+    if ((b >> 23u) & 0xffu) < 113u {
+        return trunc(x * 16777216.0) / 16777216.0;
+    }
+    return bitcast<f32>(b & 0xffffe000u);
+}
+
+fn as_rgba16f(v: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(to_f16(v.x), to_f16(v.y), to_f16(v.z), to_f16(v.w));
+}
+
+fn as_r8unorm(v: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(round(clamp(v.x, 0.0, 1.0) * 255.0) / 255.0, 0.0, 0.0, 1.0);
+}
+
+fn as_r32f(v: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(v.x, 0.0, 0.0, 1.0);
+}
+";
+
+/// Writes the pass of `group` of `plan` (a plan of `graph`).
+pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
+    let steps = &plan.steps[group.members.clone()];
+    // Which member's which output produced each internal resource.
+    let mut internal: HashMap<ResourceId, (usize, &'static str)> = HashMap::new();
+    let mut textures: Vec<Binding> = Vec::new();
+    let mut imports: Vec<&'static str> = Vec::new();
+    let mut body = String::new();
+    let uniforms = steps.len();
+    for (j, step) in steps.iter().enumerate() {
+        let spec = graph.nodes[&step.node].spec;
+        if !imports.contains(&spec.kind) {
+            imports.push(spec.kind);
+        }
+        let mut args = vec![format!("params_{j}"), "p".to_string()];
+        for (rid, socket) in step.inputs.iter().zip(spec.inputs) {
+            let arg = match rid.and_then(|rid| internal.get(&rid).map(|m| (rid, m))) {
+                Some((rid, (member, name))) => stored(
+                    format_of(plan.resources[rid].ty),
+                    &format!("o_{member}.{name}"),
+                ),
+                None => {
+                    let binding = match rid {
+                        Some(rid) => Binding::Resource(*rid),
+                        None => Binding::Open(socket.ty),
+                    };
+                    let k = match textures.iter().position(|b| *b == binding) {
+                        Some(k) if matches!(binding, Binding::Resource(_)) => k,
+                        _ => {
+                            textures.push(binding);
+                            textures.len() - 1
+                        }
+                    };
+                    format!("t_{k}")
+                }
+            };
+            args.push(arg);
+        }
+        let _ = writeln!(
+            body,
+            "    let o_{j} = {}::apply({});",
+            spec.kind,
+            args.join(", ")
+        );
+        if j + 1 < steps.len() {
+            for (rid, socket) in step.outputs.iter().zip(spec.outputs) {
+                if let Some(rid) = rid {
+                    internal.insert(*rid, (j, socket.name));
+                }
+            }
+        }
+    }
+    let root = steps.last().expect("a group has members");
+    let root_spec = graph.nodes[&root.node].spec;
+
+    let mut wgsl = String::from(
+        "// Generated by inkgraph (runtime::generate): one fused pass of pointwise nodes.\n\
+         #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}\n",
+    );
+    for kind in &imports {
+        let _ = writeln!(wgsl, "#import inkgraph::pointwise::{kind}");
+    }
+    wgsl.push_str(STORAGE_HELPERS);
+    wgsl.push('\n');
+    for (j, step) in steps.iter().enumerate() {
+        let kind = graph.nodes[&step.node].spec.kind;
+        let _ = writeln!(
+            wgsl,
+            "@group(1) @binding({j}) var<uniform> params_{j}: {kind}::Params;"
+        );
+    }
+    for (k, _) in textures.iter().enumerate() {
+        let _ = writeln!(
+            wgsl,
+            "@group(1) @binding({}) var in_{k}: texture_2d<f32>;",
+            uniforms + k
+        );
+    }
+    wgsl.push_str(
+        "\n@vertex\nfn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {\n    \
+         return fullscreen_vertex(index);\n}\n\nstruct Targets {\n",
+    );
+    for (n, (rid, socket)) in root.outputs.iter().zip(root_spec.outputs).enumerate() {
+        if rid.is_some() {
+            let _ = writeln!(wgsl, "    @location({n}) {}: vec4<f32>,", socket.name);
+        }
+    }
+    wgsl.push_str(
+        "}\n\n@fragment\nfn fs_main(in: FullscreenVertex) -> Targets {\n    let p = pixel_of(in.clip);\n",
+    );
+    for (k, binding) in textures.iter().enumerate() {
+        // An open input is a 1×1 texture: the clamped load reads its one texel.
+        let load = match binding {
+            Binding::Resource(_) => format!("textureLoad(in_{k}, p, 0)"),
+            Binding::Open(_) => format!("load_clamped(in_{k}, p)"),
+        };
+        let _ = writeln!(wgsl, "    let t_{k} = {load};");
+    }
+    wgsl.push_str(&body);
+    wgsl.push_str("    var targets: Targets;\n");
+    let last = steps.len() - 1;
+    for (rid, socket) in root.outputs.iter().zip(root_spec.outputs) {
+        if rid.is_some() {
+            let _ = writeln!(wgsl, "    targets.{0} = o_{last}.{0};", socket.name);
+        }
+    }
+    wgsl.push_str("    return targets;\n}\n");
+    Generated {
+        wgsl,
+        members: steps.iter().map(|s| s.node.clone()).collect(),
+        textures,
+    }
+}
+
+/// Generated pipelines and their group-1 layouts, by WGSL text and target formats.
+#[derive(Default)]
+pub struct FusedPipelines {
+    pipelines: HashMap<FusedKey, (wgpu::RenderPipeline, wgpu::BindGroupLayout)>,
+}
+
+#[derive(Clone, PartialEq, Eq, Hash)]
+struct FusedKey {
+    wgsl: String,
+    targets: Vec<Option<wgpu::TextureFormat>>,
+}
+
+impl FusedPipelines {
+    /// The pipeline of `generated` for `targets`, built (and counted in
+    /// [`PipelineCache::built`]) the first time this structure is seen.
+    #[allow(clippy::too_many_arguments)]
+    pub fn pipeline(
+        &mut self,
+        cache: &mut PipelineCache,
+        device: &wgpu::Device,
+        frame_layout: &wgpu::BindGroupLayout,
+        generated: &Generated,
+        members: &[&'static dyn NodeKind],
+        texture_types: &[SocketType],
+        targets: Vec<Option<wgpu::TextureFormat>>,
+    ) -> Result<(wgpu::RenderPipeline, wgpu::BindGroupLayout), RuntimeError> {
+        let key = FusedKey {
+            wgsl: generated.wgsl.clone(),
+            targets,
+        };
+        if let Some(found) = self.pipelines.get(&key) {
+            return Ok(found.clone());
+        }
+        for kind in members {
+            if let Some(source) = kind.pointwise() {
+                cache.add_pointwise(kind.spec().kind, source)?;
+            }
+        }
+        let label = generated.members.join("+");
+        let module = cache.compose_uncached(device, &format!("fused:{label}"), &generated.wgsl)?;
+        let mut entries: Vec<wgpu::BindGroupLayoutEntry> = (0..members.len())
+            .map(|j| uniform_entry(j as u32, wgpu::ShaderStages::FRAGMENT))
+            .collect();
+        entries.extend(texture_types.iter().enumerate().map(|(k, ty)| {
+            wgpu::BindGroupLayoutEntry {
+                binding: (members.len() + k) as u32,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: sample_type(*ty),
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }
+        }));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(&label),
+            entries: &entries,
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(&label),
+            bind_group_layouts: &[Some(frame_layout), Some(&layout)],
+            immediate_size: 0,
+        });
+        let color = color_targets(&key.targets);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&label),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &color,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        cache.built += 1;
+        self.pipelines
+            .insert(key, (pipeline.clone(), layout.clone()));
+        Ok((pipeline, layout))
+    }
+}

@@ -1,0 +1,308 @@
+//! Pass fusion: pointwise chains planned as one pass (no GPU), the generated WGSL, the
+//! uniform layouts the fused passes rely on, and fused frames equal to unfused ones.
+
+mod common;
+
+use inkgraph::graph::Graph;
+use inkgraph::nodes::registry;
+use inkgraph::plan::Plan;
+use inkgraph::runtime::{generate, storage_class, ShaderComposer};
+
+fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
+    |id: &str| {
+        registry()
+            .implementation(graph.nodes[id].spec.kind)
+            .is_some_and(|k| k.pointwise().is_some())
+    }
+}
+
+fn fused(graph: &Graph) -> Plan {
+    Plan::build(graph, 64, 64, 8192, &storage_class)
+        .expect("plan")
+        .fused(&pointwise(graph), &storage_class)
+}
+
+/// Node ids of each group, in order.
+fn groups(plan: &Plan) -> Vec<Vec<&str>> {
+    plan.groups
+        .iter()
+        .map(|g| {
+            plan.steps[g.members.clone()]
+                .iter()
+                .map(|s| s.node.as_str())
+                .collect()
+        })
+        .collect()
+}
+
+const CHAIN: &str = r#"(
+    version: 1,
+    nodes: {
+        "scene": (kind: "scene"),
+        "lighting": (kind: "lighting"),
+        "cel": (kind: "cel_quantize"),
+        "tone": (kind: "tone_map"),
+        "gamma": (kind: "gamma", params: { "mode": "srgb" }),
+    },
+    links: [
+        "scene.albedo -> lighting.albedo",
+        "scene.normal -> lighting.normal",
+        "scene.position -> lighting.position",
+        "lighting.terms -> cel.terms",
+        "scene.albedo -> tone.albedo",
+        "cel.terms -> tone.terms",
+        "tone.color -> gamma.color",
+    ],
+    output: "gamma.color",
+)"#;
+
+#[test]
+fn a_pointwise_chain_is_planned_as_one_pass() {
+    let plan = fused(&common::graph(CHAIN));
+    assert_eq!(groups(&plan), [["lighting", "cel", "tone", "gamma"]]);
+    // The intermediates live in registers: only the scene's reads and the output are
+    // textures.
+    let internal: Vec<&str> = (0..plan.resources.len())
+        .filter(|r| plan.is_internal(*r))
+        .map(|r| plan.resources[r].producer.node.as_str())
+        .collect();
+    assert_eq!(internal, ["lighting", "cel", "tone"]);
+    // The group reads albedo and writes the output: they never share a texture.
+    let output = &plan.resources[plan.output];
+    for step in &plan.steps[plan.groups[0].members.clone()] {
+        for rid in step.inputs.iter().flatten() {
+            if !plan.is_internal(*rid) {
+                assert_ne!(plan.resources[*rid].slot, output.slot, "{}", step.node);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_node_read_by_two_consumers_or_a_neighbourhood_kind_ends_a_chain() {
+    // sketch.ron: lighting.terms feeds cel and hatch (two readers); outline_ink's colour
+    // is read by paper, a neighbourhood kind, so the group ends there.
+    let sketch = common::graph(
+        &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
+    );
+    let plan = fused(&sketch);
+    for group in groups(&plan) {
+        assert!(
+            !group.contains(&"lighting"),
+            "{group:?}: read by cel and hatch"
+        );
+        // paper is a neighbourhood kind: gamma after it starts afresh.
+        assert!(!group.contains(&"gamma") || group == ["gamma"], "{group:?}");
+    }
+    assert!(groups(&plan)
+        .iter()
+        .any(|g| g.contains(&"cel") && g.contains(&"tone") && g.last() == Some(&"outline_ink")));
+
+    // tone read by gamma and by an ink: with both as roots, tone ends its chain.
+    let two_readers = common::graph(&CHAIN.replace(
+        r#""tone.color -> gamma.color","#,
+        r#""tone.color -> gamma.color", "tone.color -> ink.color", "scene.mask -> ink.mask","#,
+    ).replace(
+        r#""gamma": (kind: "gamma", params: { "mode": "srgb" }),"#,
+        r#""gamma": (kind: "gamma", params: { "mode": "srgb" }), "ink": (kind: "ink"),"#,
+    ));
+    // With gamma alone as the root, ink is culled and the whole chain fuses.
+    let plan = fused(&two_readers);
+    assert_eq!(groups(&plan), [["lighting", "cel", "tone", "gamma"]]);
+    let roots = [
+        inkgraph::graph::Endpoint {
+            node: "gamma".into(),
+            socket: "color".into(),
+        },
+        inkgraph::graph::Endpoint {
+            node: "ink".into(),
+            socket: "color".into(),
+        },
+    ];
+    let plan = Plan::build_for(&two_readers, &roots, 64, 64, 8192, &storage_class)
+        .expect("plan")
+        .fused(&pointwise(&two_readers), &storage_class);
+    assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
+    assert!(plan.groups.iter().all(|g| {
+        let root = &plan.steps[g.root()].node;
+        root != "gamma" && root != "ink"
+    }));
+}
+
+#[test]
+fn a_bypassed_node_inside_a_chain_vanishes_from_the_generated_code() {
+    let mut graph = common::graph(CHAIN);
+    let plan = fused(&graph);
+    let code = generate(&graph, &plan, &plan.groups[0]).wgsl;
+    assert!(code.contains("gamma::apply"), "{code}");
+    // γ = 1 in power mode is the identity: gamma is bypassed, the chain ends at tone.
+    graph.set_param("gamma", "mode", "power").expect("mode");
+    graph.set_param("gamma", "gamma", "1.0").expect("gamma");
+    let plan = fused(&graph);
+    assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
+    let code = generate(&graph, &plan, &plan.groups[0]).wgsl;
+    assert!(!code.contains("gamma"), "{code}");
+    assert!(code.contains("tone_map::apply"), "{code}");
+}
+
+#[test]
+fn each_kind_uniform_matches_the_wgsl_params_layout() {
+    let mut composer = ShaderComposer::new().expect("shared modules");
+    let mut checked = 0;
+    for kind in registry().all() {
+        let spec = kind.spec();
+        if let Some(source) = kind.pointwise() {
+            composer.add_pointwise(spec.kind, source).expect("module");
+        }
+        let module = composer
+            .compose(&format!("shaders/{}.wgsl", spec.kind), kind.wgsl())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let params = inkgraph::graph::ParamSet::defaults(spec.params);
+        let bytes = kind.uniform(&params);
+        let global = module.global_variables.iter().find(|(_, g)| {
+            g.binding
+                .as_ref()
+                .is_some_and(|b| b.group == 1 && b.binding == 0)
+        });
+        let Some((_, global)) = global else {
+            assert!(
+                bytes.is_empty(),
+                "{}: bytes but no Params binding",
+                spec.kind
+            );
+            continue;
+        };
+        let ty = &module.types[global.ty];
+        let wgpu::naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{}: Params is not a struct", spec.kind);
+        };
+        assert_eq!(
+            bytes.len() as u32,
+            *span,
+            "{}: Rust bytes vs WGSL Params",
+            spec.kind
+        );
+        // The Rust side writes vec4<f32> rows: every member is one, 16 bytes apart.
+        for (i, member) in members.iter().enumerate() {
+            assert_eq!(
+                member.offset,
+                16 * i as u32,
+                "{}.{:?}",
+                spec.kind,
+                member.name
+            );
+            assert!(
+                matches!(
+                    module.types[member.ty].inner,
+                    wgpu::naga::TypeInner::Vector {
+                        size: wgpu::naga::VectorSize::Quad,
+                        ..
+                    }
+                ),
+                "{}.{:?} is not a vec4",
+                spec.kind,
+                member.name
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 10, "{checked} kinds checked");
+}
+
+#[test]
+fn a_slider_change_after_fusion_reruns_only_its_group_and_builds_no_pipeline() {
+    let sketch = common::graph(
+        &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
+    );
+    let model = inkgraph::defaults::model();
+    let mut renderer = common::renderer(model);
+    renderer.set_incremental(true);
+    let first = renderer.render(&sketch, 48, 48).expect("first");
+    let group = first
+        .stats
+        .node("tone")
+        .expect("tone")
+        .group
+        .expect("tone fused");
+    let built = renderer.pipelines_built();
+    let mut moved = sketch.clone();
+    moved.set_param("tone", "white", "2.0").expect("white");
+    let second = renderer.render(&moved, 48, 48).expect("second");
+    assert_eq!(
+        renderer.pipelines_built(),
+        built,
+        "a slider built a pipeline"
+    );
+    for node in &second.stats.nodes {
+        let expected = match node.group {
+            Some(g) if g == group => "fused",
+            // Downstream of the group: paper and gamma re-run.
+            _ if node.id == "paper" || node.id == "gamma" => {
+                if node.group.is_some() {
+                    "fused"
+                } else {
+                    "ran"
+                }
+            }
+            _ => "cached",
+        };
+        assert_eq!(node.state, expected, "{}", node.id);
+    }
+    assert_ne!(
+        first.image.pixels, second.image.pixels,
+        "the white point moved nothing"
+    );
+}
+
+#[test]
+fn fused_and_unfused_frames_agree_within_one_level_on_every_preset_and_model() {
+    let mut models = common::all_models("fused_and_unfused_frames_agree");
+    if let Some(shared) = common::shared_assets("fused_and_unfused_frames_agree on ../shared") {
+        models.push(shared.join("Fox.glb"));
+        models.push(shared.join("teapot.obj"));
+    }
+    let presets: Vec<Graph> = common::preset_files()
+        .iter()
+        .map(|p| inkgraph::graph::load_file(p, registry()).expect("preset"))
+        .collect();
+    let mut renderer = common::renderer(inkgraph::defaults::model());
+    let mut fused_somewhere = 0;
+    for path in &models {
+        renderer.set_model(inkgraph::scene::load_model(path).expect("model"));
+        for (graph, file) in presets.iter().zip(common::preset_files()) {
+            renderer.set_fuse(false);
+            let plain = renderer.render(graph, 64, 64).expect("unfused");
+            renderer.set_fuse(true);
+            let fused = renderer.render(graph, 64, 64).expect("fused");
+            if fused.stats.nodes.iter().any(|n| n.state == "fused") {
+                fused_somewhere += 1;
+                assert!(
+                    fused.stats.passes < plain.stats.passes,
+                    "{}",
+                    file.display()
+                );
+            }
+            let worst = plain
+                .image
+                .pixels
+                .iter()
+                .zip(&fused.image.pixels)
+                .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0f32, f32::max);
+            let off = plain
+                .image
+                .pixels
+                .iter()
+                .zip(&fused.image.pixels)
+                .filter(|(a, b)| (0..4).any(|c| (a[c] - b[c]).abs() > 1.0 / 255.0))
+                .count();
+            assert!(
+                worst <= 1.0 / 255.0,
+                "{} on {}: fused differs by {worst} at {off} pixels",
+                file.display(),
+                path.display()
+            );
+        }
+    }
+    assert!(fused_somewhere > 0, "no preset fused anything");
+}
