@@ -444,11 +444,16 @@ fn measure_peer(args: &SpeedArgs) -> Result<Vec<serde_json::Value>, String> {
         .output()
         .map_err(|e| format!("running node: {e}"))?;
     let stdout = String::from_utf8_lossy(&output.stdout);
-    let results: Vec<serde_json::Value> = stdout
+    let mut results: Vec<serde_json::Value> = stdout
         .lines()
         .filter_map(|l| l.strip_prefix("PEER_RESULT "))
         .filter_map(|j| serde_json::from_str(j).ok())
         .collect();
+    // The image lies in a folder deleted below, and Chromium's console is noise here.
+    for r in results.iter_mut().filter_map(|r| r.as_object_mut()) {
+        r.remove("png");
+        r.remove("console");
+    }
     if results.is_empty() || results.iter().any(|r| r["ok"] != serde_json::json!(true)) {
         let err = String::from_utf8_lossy(&output.stderr);
         return Err(format!(
