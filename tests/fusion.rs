@@ -306,3 +306,23 @@ fn fused_and_unfused_frames_agree_within_one_level_on_every_preset_and_model() {
     }
     assert!(fused_somewhere > 0, "no preset fused anything");
 }
+
+#[test]
+fn a_steady_frame_builds_no_pipeline_and_no_bind_group() {
+    let sketch = common::graph(
+        &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
+    );
+    let mut renderer = common::renderer(inkgraph::defaults::model());
+    for fuse in [true, false] {
+        renderer.set_fuse(fuse);
+        // The first frame fills the texture pool; from the second on, each frame takes
+        // the same textures.
+        renderer.render(&sketch, 40, 40).expect("warm-up");
+        let first = renderer.render(&sketch, 40, 40).expect("first");
+        let (pipelines, groups) = (renderer.pipelines_built(), renderer.bind_groups_created());
+        let second = renderer.render(&sketch, 40, 40).expect("second");
+        assert_eq!(renderer.pipelines_built(), pipelines, "fuse {fuse}");
+        assert_eq!(renderer.bind_groups_created(), groups, "fuse {fuse}");
+        assert_eq!(first.image.pixels, second.image.pixels, "fuse {fuse}");
+    }
+}

@@ -273,6 +273,11 @@ impl Renderer {
         self.pipelines.built
     }
 
+    /// Bind groups created since the renderer was made (a steady frame creates none).
+    pub fn bind_groups_created(&self) -> usize {
+        self.pipelines.bind_groups_created
+    }
+
     /// Sets the most memory a frame may need (textures and the image's readback): a
     /// larger frame is refused before anything is allocated, with the estimate.
     pub fn set_memory_budget(&mut self, bytes: u64) {
@@ -464,6 +469,7 @@ impl Renderer {
             t.resolve(&mut state.encoder);
         }
         self.gpu.queue.submit([state.encoder.finish()]);
+        self.pipelines.end_frame();
         state
             .slots
             .into_iter()
@@ -815,16 +821,10 @@ impl Renderer {
             &texture_types,
             targets,
         )?;
-        let mut entries: Vec<wgpu::BindGroupEntry> = buffers
+        let views: Vec<&wgpu::TextureView> = generated
+            .textures
             .iter()
-            .enumerate()
-            .map(|(j, buffer)| wgpu::BindGroupEntry {
-                binding: j as u32,
-                resource: buffer.as_entire_binding(),
-            })
-            .collect();
-        for (k, binding) in generated.textures.iter().enumerate() {
-            let view = match binding {
+            .map(|binding| match binding {
                 Binding::Resource(rid) => {
                     &state.textures[*rid]
                         .as_ref()
@@ -832,20 +832,12 @@ impl Renderer {
                         .1
                 }
                 Binding::Open(ty) => &self.neutral[ty],
-            };
-            entries.push(wgpu::BindGroupEntry {
-                binding: (buffers.len() + k) as u32,
-                resource: wgpu::BindingResource::TextureView(view),
-            });
-        }
-        let bind_group = self
-            .gpu
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(&root.node),
-                layout: &layout,
-                entries: &entries,
-            });
+            })
+            .collect();
+        let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().collect();
+        let bind_group =
+            self.pipelines
+                .bind_group(&self.gpu.device, &root.node, &layout, &buffer_refs, &views);
         let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
         let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {

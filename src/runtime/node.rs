@@ -190,29 +190,17 @@ impl<'a> PassContext<'a> {
             })
     }
 
-    /// The node's group-1 bind group over the given input views.
+    /// The node's group-1 bind group over the given input views (cached while the same
+    /// textures are bound).
     pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
         let layout = self.pipelines.node_layout(&self.gpu.device, self.node.spec);
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: self.params.as_entire_binding(),
-        }];
-        entries.extend(
-            inputs
-                .iter()
-                .enumerate()
-                .map(|(i, view)| wgpu::BindGroupEntry {
-                    binding: i as u32 + 1,
-                    resource: wgpu::BindingResource::TextureView(view),
-                }),
-        );
-        self.gpu
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(self.node.spec.kind),
-                layout: &layout,
-                entries: &entries,
-            })
+        self.pipelines.bind_group(
+            &self.gpu.device,
+            self.node.spec.kind,
+            &layout,
+            &[self.params],
+            inputs,
+        )
     }
 
     /// The full-screen pipeline of this kind for the given target formats.

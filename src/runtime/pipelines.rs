@@ -32,6 +32,20 @@ pub struct PipelineCache {
     compute_pipelines: HashMap<(&'static str, &'static str), wgpu::ComputePipeline>,
     /// Pipelines built since creation (a frame that builds none is fully warm).
     pub built: usize,
+    /// Bind groups by layout and resources, used this frame and the one before: pooled
+    /// textures come back in the same order each frame, so a steady frame creates none.
+    bind_groups: HashMap<BindGroupKey, wgpu::BindGroup>,
+    previous_bind_groups: HashMap<BindGroupKey, wgpu::BindGroup>,
+    /// Bind groups created through [`PipelineCache::bind_group`] since creation.
+    pub bind_groups_created: usize,
+}
+
+/// A bind group of buffers at bindings `0..buffers.len()` and texture views after them.
+#[derive(PartialEq, Eq, Hash)]
+struct BindGroupKey {
+    layout: wgpu::BindGroupLayout,
+    buffers: Vec<wgpu::Buffer>,
+    views: Vec<wgpu::TextureView>,
 }
 
 impl PipelineCache {
@@ -45,6 +59,9 @@ impl PipelineCache {
             pipelines: HashMap::new(),
             compute_pipelines: HashMap::new(),
             built: 0,
+            bind_groups: HashMap::new(),
+            previous_bind_groups: HashMap::new(),
+            bind_groups_created: 0,
         })
     }
 
@@ -81,6 +98,60 @@ impl PipelineCache {
             label: Some(file),
             source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(naga)),
         }))
+    }
+
+    /// The bind group of `layout` with `buffers` at bindings `0..` and `views` after them,
+    /// reused while the same resources are bound frame after frame.
+    pub fn bind_group(
+        &mut self,
+        device: &wgpu::Device,
+        label: &str,
+        layout: &wgpu::BindGroupLayout,
+        buffers: &[&wgpu::Buffer],
+        views: &[&wgpu::TextureView],
+    ) -> wgpu::BindGroup {
+        let key = BindGroupKey {
+            layout: layout.clone(),
+            buffers: buffers.iter().map(|b| (*b).clone()).collect(),
+            views: views.iter().map(|v| (*v).clone()).collect(),
+        };
+        if let Some(group) = self.bind_groups.get(&key) {
+            return group.clone();
+        }
+        let group =
+            match self.previous_bind_groups.remove(&key) {
+                Some(group) => group,
+                None => {
+                    let mut entries: Vec<wgpu::BindGroupEntry> = buffers
+                        .iter()
+                        .enumerate()
+                        .map(|(i, buffer)| wgpu::BindGroupEntry {
+                            binding: i as u32,
+                            resource: buffer.as_entire_binding(),
+                        })
+                        .collect();
+                    entries.extend(views.iter().enumerate().map(|(i, view)| {
+                        wgpu::BindGroupEntry {
+                            binding: (buffers.len() + i) as u32,
+                            resource: wgpu::BindingResource::TextureView(view),
+                        }
+                    }));
+                    self.bind_groups_created += 1;
+                    device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some(label),
+                        layout,
+                        entries: &entries,
+                    })
+                }
+            };
+        self.bind_groups.insert(key, group.clone());
+        group
+    }
+
+    /// Ends a frame for the bind group cache: groups the next frame does not use are
+    /// dropped after it, so textures the pool let go of are not kept alive.
+    pub fn end_frame(&mut self) {
+        self.previous_bind_groups = std::mem::take(&mut self.bind_groups);
     }
 
     /// Registers a pointwise kind's `apply` module with the composer (once).

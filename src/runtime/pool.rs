@@ -84,7 +84,14 @@ impl TexturePool {
         let texture = self
             .free
             .get_mut(&key)
-            .and_then(Vec::pop)
+            .and_then(|free| {
+                // Always the same free texture (the least by wgpu's order), not the last
+                // released: a steady frame then binds the same textures as the one
+                // before, and its cached bind groups hit.
+                let least =
+                    (0..free.len()).min_by(|a, b| free[*a].texture.cmp(&free[*b].texture))?;
+                Some(free.swap_remove(least))
+            })
             .unwrap_or_else(|| {
                 let texture = device.create_texture(&wgpu::TextureDescriptor {
                     label: Some("pool.texture"),
