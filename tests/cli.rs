@@ -134,13 +134,27 @@ fn stats_json_lists_every_node_with_state_and_timing() {
         .nodes
         .len();
     assert_eq!(nodes.len(), default_nodes, "every node of the default look");
+    let mut roots = std::collections::BTreeSet::new();
     for node in nodes {
-        assert_eq!(node["state"], "ran");
         assert!(node["id"].is_string() && node["kind"].is_string());
         assert!(node["cpu_ms"].is_number());
         assert!(node["gpu_ms"].is_number() || node["gpu_ms"].is_null());
-        assert!(!node["outputs"].as_array().expect("outputs").is_empty());
+        let writes = !node["outputs"].as_array().expect("outputs").is_empty();
+        match node["state"].as_str().expect("state") {
+            "ran" => assert!(writes && node["group"].is_null(), "{node}"),
+            // A fused group's pass writes only its last member's outputs.
+            "fused" => {
+                let group = node["group"]
+                    .as_u64()
+                    .expect("a fused node names its group");
+                if writes {
+                    assert!(roots.insert(group), "two writers in group {group}");
+                }
+            }
+            other => panic!("{other}: {node}"),
+        }
     }
+    assert!(!roots.is_empty(), "the default look fuses nothing");
 }
 
 #[test]
@@ -608,4 +622,72 @@ fn the_scene_crease_angle_decides_how_an_obj_without_normals_is_shaded() {
         "{} colours with 180°",
         distinct(&smooth)
     );
+}
+
+#[test]
+fn bench_speed_reports_each_graph_against_a_trivial_pass() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let json = dir.path().join("speed.json");
+    let cel = common::root().join("graphs/cel.ron");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--speed",
+            cel.to_str().expect("utf-8 path"),
+            "--frames",
+            "1",
+            "--size",
+            "16x16",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("json written")).expect("json");
+    assert!(
+        report["trivial_pass_ms"]["wall_median"]
+            .as_f64()
+            .expect("trivial")
+            > 0.0
+    );
+    let rows = report["graphs"].as_array().expect("graphs");
+    let modes: Vec<&str> = rows
+        .iter()
+        .map(|r| r["mode"].as_str().expect("mode"))
+        .collect();
+    assert_eq!(modes, ["no-fuse", "fused"]);
+    // cel.ron's lighting, cel, tone map and gamma fuse into one pass.
+    assert!(
+        rows[1]["passes"].as_u64() < rows[0]["passes"].as_u64(),
+        "{rows:?}"
+    );
+    for row in rows {
+        assert_eq!(row["graph"], "cel", "{row}");
+        assert!(row["passes"].as_u64().expect("passes") >= 1, "{row}");
+        // cel writes at least its RGBA8 colour per pixel.
+        assert!(
+            row["bytes_written_per_pixel"].as_u64().expect("bytes") >= 4,
+            "{row}"
+        );
+        for field in ["wall_ms", "cpu_ms"] {
+            let (median, p90) = (row[field]["median"].as_f64(), row[field]["p90"].as_f64());
+            assert!(median.expect("median") <= p90.expect("p90"), "{row}");
+        }
+        assert!(row["trivial_passes"]["wall"].as_f64().expect("multiple") > 0.0);
+        assert!(
+            row["readback_ms"]["wall_median"]
+                .as_f64()
+                .expect("readback")
+                > 0.0
+        );
+    }
+    // No --model: the peer cannot load the same file and the report says so.
+    assert_eq!(report["peer"]["measured"], false, "{}", report["peer"]);
+    assert!(report["peer"]["reason"]
+        .as_str()
+        .expect("reason")
+        .contains("--model"));
 }

@@ -2,7 +2,8 @@
 //! compared with an f64 reference in Rust, each with its stated tolerance: the safe
 //! helpers (`shaders/shared/safe.wgsl`), cel quantization, both Reinhard forms and the
 //! linear-depth inverse for each camera convention. The node functions are taken from
-//! the node shaders' own text, so the code tested is the code that runs.
+//! the node shaders' own text (`shaders/pointwise/` for the pointwise kinds), so the code
+//! tested is the code that runs, fused or not.
 
 mod common;
 
@@ -228,7 +229,8 @@ fn eval(x: vec4<f32>) -> vec4<f32> { return store_color(x); }",
 #[test]
 fn cel_quantize_gives_exact_levels_and_n_dot_l_of_one_is_the_top_level() {
     let source =
-        std::fs::read_to_string(common::root().join("shaders/cel_quantize.wgsl")).expect("shader");
+        std::fs::read_to_string(common::root().join("shaders/pointwise/cel_quantize.wgsl"))
+            .expect("shader");
     let quantize = function(&source, "quantize");
     let mut inputs = Vec::new();
     for n in [1.0f32, 2.0, 3.0, 5.0, 8.0] {
@@ -263,8 +265,8 @@ fn cel_quantize_gives_exact_levels_and_n_dot_l_of_one_is_the_top_level() {
 
 #[test]
 fn both_reinhard_forms_match_f64_map_the_white_point_to_one_and_stay_finite() {
-    let source =
-        std::fs::read_to_string(common::root().join("shaders/tone_map.wgsl")).expect("shader");
+    let source = std::fs::read_to_string(common::root().join("shaders/pointwise/tone_map.wgsl"))
+        .expect("shader");
     let reinhard = function(&source, "reinhard");
     let mut inputs = Vec::new();
     for white in [1e-30f32, 1e-6, 0.5, 1.0, 1.3, 4.0, 1e6] {
@@ -278,11 +280,10 @@ fn both_reinhard_forms_match_f64_map_the_white_point_to_one_and_stay_finite() {
         &format!(
             "#import inkgraph::safe::HALF_MAX
 struct Params {{ curve: vec4<f32>, background: vec4<f32> }}
-var<private> params: Params;
 {reinhard}
 fn eval(x: vec4<f32>) -> vec4<f32> {{
-    params.curve = vec4<f32>(x.y, x.z, 0.0, 0.0);
-    return vec4<f32>(reinhard(x.x));
+    let params = Params(vec4<f32>(x.y, x.z, 0.0, 0.0), vec4<f32>(0.0));
+    return vec4<f32>(reinhard(params, x.x));
 }}"
         ),
         &inputs,
