@@ -14,7 +14,9 @@ use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::{resolve, ImageCache, ImageTexture};
-use super::pipelines::{check_target_limits, color_targets, PipelineCache, PipelineKey};
+use super::pipelines::{
+    check_target_limits, color_targets, PipelineCache, PipelineKey, SamplerSpec,
+};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
 
@@ -34,6 +36,14 @@ pub trait NodeKind: Sync {
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         ctx.fullscreen("")
+    }
+
+    /// Samplers the kind's shader binds in group 1 after its input textures (binding
+    /// `inputs + 1`, then on), in this order; the runtime creates, caches and binds them.
+    /// Declaring any makes the kind's filterable inputs bind as filterable textures, so
+    /// the shader may `textureSample` them. Default: none (inputs are `textureLoad`ed).
+    fn samplers(&self) -> &'static [SamplerSpec] {
+        &[]
     }
 
     /// Bytes of the scratch textures its passes borrow at `width`×`height` (depth
@@ -179,9 +189,17 @@ impl<'a> PassContext<'a> {
             })
     }
 
-    /// The node's group-1 bind group over the given input views.
+    /// The node's group-1 bind group over the given input views (and the kind's
+    /// samplers after them).
     pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
-        let layout = self.pipelines.node_layout(&self.gpu.device, self.node.spec);
+        let samplers = self.kind.samplers();
+        let layout = self
+            .pipelines
+            .node_layout(&self.gpu.device, self.node.spec, samplers);
+        let samplers: Vec<wgpu::Sampler> = samplers
+            .iter()
+            .map(|s| self.pipelines.sampler(&self.gpu.device, *s))
+            .collect();
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 0,
             resource: self.params.as_entire_binding(),
@@ -193,6 +211,16 @@ impl<'a> PassContext<'a> {
                 .map(|(i, view)| wgpu::BindGroupEntry {
                     binding: i as u32 + 1,
                     resource: wgpu::BindingResource::TextureView(view),
+                }),
+        );
+        let first = self.node.spec.inputs.len() as u32 + 1;
+        entries.extend(
+            samplers
+                .iter()
+                .enumerate()
+                .map(|(i, sampler)| wgpu::BindGroupEntry {
+                    binding: first + i as u32,
+                    resource: wgpu::BindingResource::Sampler(sampler),
                 }),
         );
         self.gpu
@@ -225,6 +253,7 @@ impl<'a> PassContext<'a> {
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
         let wgsl = self.kind.wgsl();
+        let samplers = self.kind.samplers();
         let key = PipelineKey {
             kind: spec.kind,
             variant,
@@ -232,7 +261,7 @@ impl<'a> PassContext<'a> {
         };
         self.pipelines.pipeline(key, |cache| {
             let module = cache.module(device, spec.kind, wgsl)?;
-            let node_layout = cache.node_layout(device, spec);
+            let node_layout = cache.node_layout(device, spec, samplers);
             let mut groups = vec![Some(frame_layout), Some(&node_layout)];
             groups.extend(extra.map(Some));
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -30,6 +30,7 @@ pub struct PipelineCache {
     extra_layouts: HashMap<&'static str, wgpu::BindGroupLayout>,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
     compute_pipelines: HashMap<(&'static str, &'static str), wgpu::ComputePipeline>,
+    samplers: HashMap<SamplerSpec, wgpu::Sampler>,
     /// Pipelines built since creation (a frame that builds none is fully warm).
     pub built: usize,
 }
@@ -44,6 +45,7 @@ impl PipelineCache {
             extra_layouts: HashMap::new(),
             pipelines: HashMap::new(),
             compute_pipelines: HashMap::new(),
+            samplers: HashMap::new(),
             built: 0,
         })
     }
@@ -69,11 +71,14 @@ impl PipelineCache {
     }
 
     /// Group 1 of an image-space pass: binding 0 the node's params uniform, then one
-    /// texture per input socket in declaration order.
+    /// texture per input socket in declaration order, then the kind's `samplers` (see
+    /// [`NodeKind::samplers`](super::NodeKind::samplers)). A kind with samplers binds its
+    /// filterable inputs (colour, masks) as filterable textures, so it may sample them.
     pub fn node_layout(
         &mut self,
         device: &wgpu::Device,
         spec: &'static NodeSpec,
+        samplers: &[SamplerSpec],
     ) -> wgpu::BindGroupLayout {
         self.node_layouts
             .entry(spec.kind)
@@ -84,16 +89,48 @@ impl PipelineCache {
                         binding: i as u32 + 1,
                         visibility: wgpu::ShaderStages::FRAGMENT,
                         ty: wgpu::BindingType::Texture {
-                            sample_type: sample_type(socket.ty),
+                            sample_type: if samplers.is_empty() {
+                                sample_type(socket.ty)
+                            } else {
+                                filterable_sample_type(socket.ty)
+                            },
                             view_dimension: wgpu::TextureViewDimension::D2,
                             multisampled: false,
                         },
                         count: None,
                     }
                 }));
+                let first = spec.inputs.len() as u32 + 1;
+                entries.extend(samplers.iter().enumerate().map(|(i, sampler)| {
+                    wgpu::BindGroupLayoutEntry {
+                        binding: first + i as u32,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Sampler(sampler.binding_type()),
+                        count: None,
+                    }
+                }));
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some(spec.kind),
                     entries: &entries,
+                })
+            })
+            .clone()
+    }
+
+    /// The sampler for `spec`, created once and shared by every kind that asks for it.
+    pub fn sampler(&mut self, device: &wgpu::Device, spec: SamplerSpec) -> wgpu::Sampler {
+        self.samplers
+            .entry(spec)
+            .or_insert_with(|| {
+                device.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("runtime.sampler"),
+                    address_mode_u: spec.address,
+                    address_mode_v: spec.address,
+                    address_mode_w: spec.address,
+                    mag_filter: spec.filter,
+                    min_filter: spec.filter,
+                    mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+                    ..Default::default()
                 })
             })
             .clone()
@@ -152,6 +189,40 @@ impl PipelineCache {
             .insert((module, entry), pipeline.clone());
         Ok(pipeline)
     }
+}
+
+/// A sampler a node kind binds after its input textures: how it filters between texels
+/// and what it reads outside the texture. Samplers are cached by this value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SamplerSpec {
+    /// Linear: bilinear interpolation of the 2×2 nearest texels (what FXAA's edge search
+    /// relies on); nearest: the closest texel.
+    pub filter: wgpu::FilterMode,
+    /// Outside [0, 1]: usually clamp to the edge, so a kernel at the border repeats it.
+    pub address: wgpu::AddressMode,
+}
+
+impl SamplerSpec {
+    /// Bilinear filtering, clamped to the edge.
+    pub const LINEAR_CLAMP: SamplerSpec = SamplerSpec {
+        filter: wgpu::FilterMode::Linear,
+        address: wgpu::AddressMode::ClampToEdge,
+    };
+
+    fn binding_type(self) -> wgpu::SamplerBindingType {
+        match self.filter {
+            wgpu::FilterMode::Linear => wgpu::SamplerBindingType::Filtering,
+            wgpu::FilterMode::Nearest => wgpu::SamplerBindingType::NonFiltering,
+        }
+    }
+}
+
+/// The sample type of a socket's texture in a layout that has filtering samplers: the
+/// format's own (filterable for half floats and unorm bytes, not for 32-bit floats).
+fn filterable_sample_type(ty: crate::graph::SocketType) -> wgpu::TextureSampleType {
+    super::formats::format_of(ty)
+        .sample_type(None, None)
+        .unwrap_or_else(|| sample_type(ty))
 }
 
 /// A uniform-buffer binding: every params block and the frame uniforms.
