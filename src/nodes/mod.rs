@@ -4,6 +4,7 @@
 
 mod cel_quantize;
 mod dilate;
+mod fxaa;
 mod gamma;
 mod hatch;
 mod ink;
@@ -31,6 +32,7 @@ static KINDS: &[&dyn NodeKind] = &[
     &cel_quantize::CelQuantize,
     &tone_map::ToneMap,
     &gamma::Gamma,
+    &fxaa::Fxaa,
     &linear_depth::LinearDepth,
     &outline_depth::OutlineDepth,
     &outline_tangent::OutlineTangent,

@@ -1,0 +1,99 @@
+//! Accuracy knobs: FXAA, supersampling, and the accuracy benchmark. Images are compared
+//! with a reference rendered at 4× the size and box-filtered down on the CPU (the exact
+//! pixel coverage of the shapes), on the pixels where that reference is an edge.
+
+mod common;
+
+use common::{graph, model, renderer, sphere};
+use inkgraph::graph::Graph;
+use inkgraph::runtime::Image;
+
+const GREY: [f32; 4] = [0.8, 0.8, 0.8, 1.0];
+
+/// A sphere's albedo (flat grey on a black background: every edge is a silhouette),
+/// through `fxaa` when asked.
+fn albedo_graph(fxaa: bool) -> Graph {
+    if fxaa {
+        graph(
+            r#"(version: 1, nodes: { "scene": (kind: "scene"), "aa": (kind: "fxaa") },
+                links: ["scene.albedo -> aa.color"], output: "aa.color")"#,
+        )
+    } else {
+        graph(
+            r#"(version: 1, nodes: { "scene": (kind: "scene") }, links: [], output: "scene.albedo")"#,
+        )
+    }
+}
+
+fn sphere_model() -> inkgraph::scene::Model {
+    model(vec![sphere(glam::Vec3::ZERO, 1.0, GREY)], None)
+}
+
+/// `image` box-filtered by `k` (each output pixel the mean of its k×k block).
+fn box_down(image: &Image, k: u32) -> Vec<f32> {
+    let (w, h) = (image.width / k, image.height / k);
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = 0.0;
+            for dy in 0..k {
+                for dx in 0..k {
+                    sum += image.at(x * k + dx, y * k + dy)[0];
+                }
+            }
+            out.push(sum / (k * k) as f32);
+        }
+    }
+    out
+}
+
+/// Mean absolute error of the red channel over the reference's edge pixels (neither
+/// background nor interior), and how many there are.
+fn edge_error(image: &Image, reference: &[f32]) -> (f32, usize) {
+    let edges: Vec<usize> = (0..reference.len())
+        .filter(|&i| reference[i] > 0.02 && reference[i] < GREY[0] - 0.02)
+        .collect();
+    let sum: f32 = edges
+        .iter()
+        .map(|&i| (image.pixels[i][0] - reference[i]).abs())
+        .sum();
+    (sum / edges.len() as f32, edges.len())
+}
+
+fn render(graph: &Graph, size: u32) -> Image {
+    renderer(sphere_model())
+        .render(graph, size, size)
+        .unwrap_or_else(|e| panic!("render failed: {e}"))
+        .image
+}
+
+#[test]
+fn fxaa_reduces_the_edge_error_against_a_supersampled_reference() {
+    let size = 64;
+    let reference = box_down(&render(&albedo_graph(false), size * 4), 4);
+    let (aliased, edges) = edge_error(&render(&albedo_graph(false), size), &reference);
+    let (fxaa, _) = edge_error(&render(&albedo_graph(true), size), &reference);
+    eprintln!("edge error over {edges} px: aliased {aliased:.4}, fxaa {fxaa:.4}");
+    assert!(
+        edges > 40,
+        "the sphere's silhouette has edge pixels ({edges})"
+    );
+    assert!(
+        fxaa < 0.75 * aliased,
+        "FXAA's edge error {fxaa:.4} is not clearly below the aliased {aliased:.4} \
+         over {edges} edge pixels"
+    );
+}
+
+#[test]
+fn fxaa_leaves_a_flat_region_unchanged() {
+    let size = 64;
+    let plain = render(&albedo_graph(false), size);
+    let fxaa = render(&albedo_graph(true), size);
+    let centre = (size / 2, size / 2);
+    let (a, b) = (plain.at(centre.0, centre.1), fxaa.at(centre.0, centre.1));
+    assert!(
+        (a[0] - b[0]).abs() < 1e-3 && a[0] > 0.5,
+        "the sphere's interior {a:?} became {b:?}"
+    );
+}
