@@ -97,3 +97,96 @@ fn fxaa_leaves_a_flat_region_unchanged() {
         "the sphere's interior {a:?} became {b:?}"
     );
 }
+
+/// A graph showing the scene's albedo, rendered with supersampling `k`.
+fn render_supersampled(graph: &Graph, size: u32, k: u32) -> Image {
+    let mut r = renderer(sphere_model());
+    r.set_supersample(k).expect("a valid factor");
+    r.render(graph, size, size)
+        .unwrap_or_else(|e| panic!("render at supersample {k} failed: {e}"))
+        .image
+}
+
+#[test]
+fn supersampling_keeps_a_flat_region_and_makes_silhouette_pixels_coverage() {
+    let size = 48;
+    let graph = albedo_graph(false);
+    let plain = render_supersampled(&graph, size, 1);
+    let reference = box_down(&render(&graph, size * 4), 4);
+    for k in [2, 4] {
+        let image = render_supersampled(&graph, size, k);
+        assert_eq!(
+            (image.width, image.height),
+            (size, size),
+            "the output size at k = {k}"
+        );
+        // The flat interior and the background keep their values exactly.
+        for (x, y) in [(size / 2, size / 2), (1, 1)] {
+            let (a, b) = (plain.at(x, y), image.at(x, y));
+            assert!(
+                (a[0] - b[0]).abs() < 1e-3,
+                "pixel ({x}, {y}) {a:?} became {b:?} at k = {k}"
+            );
+        }
+        // Silhouette pixels are fractions of the grey, close to the 4x reference's.
+        let intermediate = image
+            .pixels
+            .iter()
+            .filter(|p| p[0] > 0.05 && p[0] < GREY[0] - 0.05)
+            .count();
+        let (error, edges) = edge_error(&image, &reference);
+        eprintln!(
+            "k = {k}: {intermediate} intermediate pixels, edge error {error:.4} over {edges}"
+        );
+        assert!(
+            intermediate > 40,
+            "only {intermediate} blended silhouette pixels at k = {k}"
+        );
+        assert!(
+            error < 0.1,
+            "edge error {error:.4} against the coverage reference at k = {k}"
+        );
+    }
+    let aliased = plain
+        .pixels
+        .iter()
+        .filter(|p| p[0] > 0.05 && p[0] < GREY[0] - 0.05)
+        .count();
+    assert_eq!(aliased, 0, "without supersampling every pixel is in or out");
+}
+
+#[test]
+fn a_supersampling_factor_out_of_range_is_an_error() {
+    let mut r = renderer(sphere_model());
+    let message = r
+        .set_supersample(5)
+        .expect_err("5 is out of range")
+        .to_string();
+    assert!(
+        message.contains("1 to 4") && message.contains('5'),
+        "{message}"
+    );
+}
+
+#[test]
+fn supersampling_keeps_line_widths_in_output_pixels() {
+    // The outline (2 px) dilated once (4 px): the same ink at k = 1 and k = 2, 3, not
+    // half or a third of it, because the dilation's passes are scaled with k.
+    let graph = graph(
+        r#"(version: 1, nodes: { "scene": (kind: "scene"), "outline": (kind: "outline_tangent"),
+            "thick": (kind: "dilate", params: { "passes": 1 }) },
+            links: ["scene.position -> outline.position", "scene.face_normal -> outline.normal",
+                    "outline.outline -> thick.mask"],
+            output: "thick.mask")"#,
+    );
+    let ink = |image: &Image| image.pixels.iter().map(|p| p[0]).sum::<f32>();
+    let plain = ink(&render_supersampled(&graph, 64, 1));
+    for k in [2, 3] {
+        let scaled = ink(&render_supersampled(&graph, 64, k));
+        eprintln!("ink at k = 1: {plain:.1} px, at k = {k}: {scaled:.1} px");
+        assert!(
+            (scaled / plain - 1.0).abs() < 0.2,
+            "the lines' ink changed from {plain:.1} to {scaled:.1} px at k = {k}"
+        );
+    }
+}

@@ -46,6 +46,11 @@ pub struct RenderArgs {
     /// Write per-node states and timings as JSON.
     #[arg(long, value_name = "PATH")]
     stats_json: Option<PathBuf>,
+    /// Supersampling: render every pass at K× the size in each direction (K² samples a
+    /// pixel) and box-filter down; widths stay in output pixels. 1 = off.
+    #[arg(long, value_name = "K", default_value_t = 1,
+          value_parser = clap::value_parser!(u32).range(1..=inkgraph::runtime::MAX_SUPERSAMPLE as i64))]
+    supersample: u32,
 }
 
 /// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
@@ -145,6 +150,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model, registry())?;
     renderer.set_memory_budget(args.max_memory);
+    renderer.set_supersample(args.supersample)?;
     progress.next();
     let frame = renderer
         .render(&graph, width, height)

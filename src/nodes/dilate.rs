@@ -3,7 +3,7 @@
 //! Passes ping-pong between two scratch textures; the first reads the input and the last
 //! writes the output. Bypassed at 0 passes.
 
-use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
 use crate::runtime::{format_of, NodeKind, PassContext, RuntimeError};
 
 /// The `dilate` kind.
@@ -16,11 +16,15 @@ static SPEC: NodeSpec = NodeSpec {
     outputs: &[SocketSpec::required("mask", SocketType::Mask, "the lines, 2 px wider per pass")],
     params: &[ParamSpec {
         name: "passes",
-        ty: ParamType::Int { default: 1, min: 0, max: 16 },
+        ty: ParamType::Int { default: 1, min: 0, max: MAX_PASSES },
         doc: "number of 3×3 max passes: +2 px width each; each costs one 9-tap full-screen pass (0 = bypassed)",
     }],
     bypass: Some(|p| (p.i32("passes") == 0).then_some(("mask", "mask"))),
 };
+
+/// The most passes a node runs (the parameter's maximum; a supersampled frame's scaled
+/// count is clamped to it too).
+const MAX_PASSES: i32 = 16;
 
 /// Mirrors `Params` in `shaders/dilate.wgsl`.
 #[repr(C)]
@@ -46,6 +50,16 @@ impl NodeKind for Dilate {
             settings: [radius, 0.0, 0.0, 0.0],
         })
         .to_vec()
+    }
+
+    /// At k× the size a line must be k× as wide: the outline kinds' own 2 px line plus
+    /// 2 px per pass, (2 + 2p)·k sub-pixels, takes k·(p + 1) − 1 passes (so a bypassed
+    /// dilation runs, to keep the outline 2 output pixels wide).
+    fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
+        let passes = factor as i32 * (p.i32("passes") + 1) - 1;
+        let mut scaled = p.clone();
+        scaled.set("passes", Value::Int(passes.min(MAX_PASSES)));
+        Some(scaled)
     }
 
     fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {

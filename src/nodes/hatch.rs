@@ -13,7 +13,7 @@
 //! and the frame height H; orthographic: independent of depth, so the strokes move rigidly
 //! with the model). Rotations are not compensated, as in the paper.
 
-use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
 use crate::runtime::NodeKind;
 
 /// The `hatch` kind.
@@ -82,6 +82,22 @@ impl NodeKind for Hatch {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/hatch.wgsl")
+    }
+
+    /// Spacings, widths and the wobble's amplitude are pixels: ×k at k× the size (the
+    /// wobble's wavelength, 24 frame pixels, is not scaled).
+    fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
+        let mut scaled = p.clone();
+        for name in [
+            "shadow_spacing",
+            "shadow_width",
+            "sketch_spacing",
+            "sketch_width",
+            "wobble",
+        ] {
+            scaled.set(name, Value::Float(p.f32(name) * factor as f32));
+        }
+        Some(scaled)
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

@@ -59,6 +59,9 @@ pub enum RuntimeError {
     /// The camera could not be set up for this model.
     #[error(transparent)]
     Model(#[from] crate::scene::ModelError),
+    /// A renderer setting out of its range (e.g. a supersampling factor of 5).
+    #[error("{0}")]
+    Setting(String),
     /// A node's texture file (paper, hatch) could not be read.
     #[error("node \"{node}\": {message}")]
     Texture {

@@ -24,6 +24,7 @@ use super::pipelines::PipelineCache;
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
 use super::stats::{FrameStats, NodeStats};
+use super::supersample::{self, MAX_SUPERSAMPLE};
 use super::RuntimeError;
 
 /// A socket's texture of a frame, on the GPU.
@@ -95,6 +96,10 @@ pub struct Renderer {
     frame_counter: u64,
     /// Bytes of retained outputs incremental mode may keep.
     cache_budget: u64,
+    /// Supersampling factor: passes run at this many times the output size (1 = off).
+    supersample: u32,
+    /// The filtered-down outputs of the last supersampled frame (valid until the next).
+    downsampled: Vec<PooledTexture>,
 }
 
 /// The default bytes of retained node outputs in incremental mode.
@@ -219,6 +224,8 @@ impl Renderer {
             memory_budget: DEFAULT_MEMORY_BUDGET,
             frame_counter: 0,
             cache_budget: DEFAULT_CACHE_BUDGET,
+            supersample: 1,
+            downsampled: Vec::new(),
             gpu,
         })
     }
@@ -257,6 +264,25 @@ impl Renderer {
         self.memory_budget = bytes;
     }
 
+    /// Sets the supersampling factor k (1 to [`MAX_SUPERSAMPLE`]): every pass of a frame
+    /// runs at k× the output size in each direction and the requested sockets are
+    /// box-filtered down to it (`supersample.rs`); pixel-unit parameters are scaled by k,
+    /// so a look changes only at its edges. 1 (the default) renders at the output size.
+    pub fn set_supersample(&mut self, factor: u32) -> Result<(), RuntimeError> {
+        if !(1..=MAX_SUPERSAMPLE).contains(&factor) {
+            return Err(RuntimeError::Setting(format!(
+                "supersample must be 1 to {MAX_SUPERSAMPLE} (samples per pixel: its square),                  not {factor}"
+            )));
+        }
+        self.supersample = factor;
+        Ok(())
+    }
+
+    /// The supersampling factor in use.
+    pub fn supersample(&self) -> u32 {
+        self.supersample
+    }
+
     /// Forgets every retained output: the next incremental frame runs every node.
     pub fn clear_cache(&mut self) {
         self.drop_cache(|_| true);
@@ -291,6 +317,25 @@ impl Renderer {
         roots: &[Endpoint],
     ) -> Result<Frame, RuntimeError> {
         let started = Instant::now();
+        let (out_width, out_height) = (width, height);
+        let factor = self.supersample;
+        self.downsampled
+            .drain(..)
+            .for_each(|t| self.pool.release(t));
+        let scaled;
+        let graph = if factor > 1 {
+            let formats = roots.iter().filter_map(|r| {
+                let node = graph.nodes.get(&r.node)?;
+                let socket = node.spec.outputs.iter().find(|s| s.name == r.socket)?;
+                Some(format_of(socket.ty))
+            });
+            supersample::check(&self.gpu, width, height, factor, formats)?;
+            scaled = supersample::scaled_graph(graph, &resolve_kinds(graph, self.kinds)?, factor);
+            &scaled
+        } else {
+            graph
+        };
+        let (width, height) = (width * factor, height * factor);
         let plan = Plan::build_for(
             graph,
             roots,
@@ -374,7 +419,7 @@ impl Renderer {
             });
         }
 
-        let outputs: Vec<FrameTexture> = plan
+        let mut outputs: Vec<FrameTexture> = plan
             .outputs
             .iter()
             .zip(roots)
@@ -388,6 +433,13 @@ impl Renderer {
                 }
             })
             .collect();
+        if factor > 1 {
+            if let Err(e) = self.filter_down(&mut outputs, (out_width, out_height), &mut state) {
+                let _ = frame_scope.pop();
+                self.abandon(state);
+                return Err(e);
+            }
+        }
         if let Some(t) = &state.timer {
             t.resolve(&mut state.encoder);
         }
@@ -412,7 +464,7 @@ impl Renderer {
         self.evict_cache();
 
         let peak = self.pool.peak_bytes();
-        let stats = self.stats(
+        let mut stats = self.stats(
             graph,
             &plan,
             &gpu_ms,
@@ -421,6 +473,7 @@ impl Renderer {
             peak,
             started,
         );
+        stats.size = [out_width, out_height];
         Ok(Frame { outputs, stats })
     }
 
@@ -455,6 +508,40 @@ impl Renderer {
         let (image, buffer) = readback.finish(&self.gpu.device)?;
         self.readback_buffer = Some(buffer);
         Ok(image)
+    }
+
+    /// Supersampling: replaces each k×-sized output by its box-filtered copy at the
+    /// output size, kept until the next frame.
+    fn filter_down(
+        &mut self,
+        outputs: &mut [FrameTexture],
+        (width, height): (u32, u32),
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        for output in outputs {
+            let format = format_of(output.ty);
+            let small = self.pool.acquire(
+                &self.gpu.device,
+                TextureKey {
+                    format,
+                    width,
+                    height,
+                },
+            );
+            supersample::downsample(
+                &self.gpu,
+                &mut self.pipelines,
+                &mut state.encoder,
+                (&output.view, &small.view),
+                format,
+                self.supersample,
+            )?;
+            state.passes.0 += 1;
+            output.texture = small.texture.clone();
+            output.view = small.view.clone();
+            self.downsampled.push(small);
+        }
+        Ok(())
     }
 
     /// Sets how many bytes of node outputs incremental mode keeps between frames; the

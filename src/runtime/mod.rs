@@ -18,6 +18,7 @@ mod pool;
 mod readback;
 mod shader;
 mod stats;
+mod supersample;
 
 pub use error::RuntimeError;
 pub use executor::{
@@ -36,3 +37,4 @@ pub use pipelines::{
 pub use readback::Image;
 pub use shader::{ShaderComposer, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats};
+pub use supersample::MAX_SUPERSAMPLE;

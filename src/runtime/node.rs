@@ -46,6 +46,14 @@ pub trait NodeKind: Sync {
         &[]
     }
 
+    /// Its parameters for a frame rendered at `factor`× the output size in each direction
+    /// (supersampling), so the look stays the same in output pixels: lengths in pixels
+    /// (widths, spacings, dilation passes) multiplied by `factor`. `None` (the default):
+    /// nothing of the kind is measured in pixels.
+    fn supersampled(&self, _params: &ParamSet, _factor: u32) -> Option<ParamSet> {
+        None
+    }
+
     /// Bytes of the scratch textures its passes borrow at `width`×`height` (depth
     /// attachments, ping-pong targets), for the memory estimate made before a frame.
     fn scratch_bytes(&self, _params: &ParamSet, _width: u32, _height: u32) -> u64 {
