@@ -190,3 +190,106 @@ fn supersampling_keeps_line_widths_in_output_pixels() {
         );
     }
 }
+
+#[test]
+fn bench_accuracy_quick_writes_one_finite_row_per_knob_value() {
+    let out = tempfile::tempdir().expect("temp dir");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args([
+            "bench",
+            "--accuracy",
+            "--quick",
+            "--size",
+            "32x32",
+            "--budget-flip",
+            "0.5",
+        ])
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .expect("run inkgraph");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "bench --accuracy failed: {stderr}");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        stdout.contains("cheapest settings with mean FLIP <= 0.5"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.path().join("accuracy.csv")).expect("accuracy.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    for column in [
+        "knob",
+        "value",
+        "frame_ms",
+        "knob_ms",
+        "flip_mean",
+        "flip_p99",
+        "psnr_db",
+        "adapter",
+        "size",
+        "frames",
+    ] {
+        assert!(header.contains(&column), "no column {column} in {header:?}");
+    }
+    let col = |name: &str| header.iter().position(|c| *c == name).expect("column");
+    // The default look has shadows and a scene: every knob, two quick values each.
+    let rows: Vec<Vec<String>> = lines.map(split_csv).collect();
+    let knob_values: Vec<(String, String)> = rows
+        .iter()
+        .map(|r| (r[col("knob")].clone(), r[col("value")].clone()))
+        .collect();
+    let expected: Vec<(String, String)> = [
+        ("supersample", "1"),
+        ("supersample", "2"),
+        ("fxaa", "off"),
+        ("fxaa", "on"),
+        ("shadow_resolution", "256"),
+        ("shadow_resolution", "1024"),
+        ("shadow_filter", "none"),
+        ("shadow_filter", "pcf3"),
+        ("reversed_z", "false"),
+        ("reversed_z", "true"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    assert_eq!(knob_values, expected, "one row per knob value");
+    for row in &rows {
+        for name in ["frame_ms", "knob_ms", "flip_mean", "flip_p99", "psnr_db"] {
+            let v: f64 = row[col(name)].parse().unwrap_or(f64::NAN);
+            assert!(
+                v.is_finite() && v >= 0.0,
+                "{name} = {} in {row:?}",
+                row[col(name)]
+            );
+        }
+        let flip: f64 = row[col("flip_mean")].parse().expect("a number");
+        assert!(flip <= 1.0, "FLIP is at most 1: {flip}");
+        assert_eq!(row[col("size")], "32x32");
+        assert_eq!(row[col("frames")], "3");
+    }
+    // Supersampling 2x is closer to the 4x reference than no supersampling.
+    let flip_of = |i: usize| rows[i][col("flip_mean")].parse::<f64>().expect("a number");
+    assert!(
+        flip_of(1) < flip_of(0),
+        "supersample 2 {} vs 1 {}",
+        flip_of(1),
+        flip_of(0)
+    );
+    assert!(out.path().join("accuracy.md").exists() && out.path().join("accuracy.png").exists());
+}
+
+/// One CSV line's fields (quoted fields may hold commas).
+fn split_csv(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => fields.push(String::new()),
+            c => fields.last_mut().expect("a field").push(c),
+        }
+    }
+    fields
+}

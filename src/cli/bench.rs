@@ -26,16 +26,19 @@ use super::output::write_atomic;
 pub struct BenchArgs {
     /// Measure the runtime's savings: unused branch, late-parameter and camera changes
     /// under incremental frames, pooled texture memory.
-    #[arg(long, required = true)]
+    #[arg(long, required_unless_present = "accuracy")]
     runtime: bool,
+    /// `--accuracy` and its flags (src/cli/accuracy.rs).
+    #[command(flatten)]
+    accuracy: super::accuracy::AccuracyArgs,
     /// Graph to measure; default: the embedded default look.
     graph: Option<PathBuf>,
     /// Model file; default: the embedded scene.
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Frame size as WIDTHxHEIGHT.
-    #[arg(long, default_value = "512x512", value_parser = super::render::parse_size)]
-    size: (u32, u32),
+    /// Frame size as WIDTHxHEIGHT (default 512x512; --accuracy: 256x256, --quick 128x128).
+    #[arg(long, value_parser = super::render::parse_size)]
+    size: Option<(u32, u32)>,
     /// Timed rounds (after 2 warm-up rounds); each round times every scenario once.
     #[arg(long, default_value_t = 21, value_parser = parse_rounds)]
     frames: usize,
@@ -81,8 +84,19 @@ fn timed(
 
 /// Runs the four measurements and prints a table.
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.accuracy.accuracy {
+        let graph = match &args.graph {
+            Some(path) => load_file(path, inkgraph::nodes::registry())?,
+            None => inkgraph::defaults::graph()?,
+        };
+        let model = match &args.model {
+            Some(path) => inkgraph::scene::load_model(path)?,
+            None => inkgraph::defaults::model(),
+        };
+        return super::accuracy::run(&args.accuracy, &graph, model, args.size);
+    }
     if !args.runtime {
-        bail!("choose a benchmark: --runtime");
+        bail!("choose a benchmark: --runtime or --accuracy");
     }
     if let Some(path) = &args.json {
         super::output::check_writable(path)?;
@@ -95,7 +109,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         Some(path) => inkgraph::scene::load_model(path)?,
         None => inkgraph::defaults::model(),
     };
-    let size = args.size;
+    let size = args.size.unwrap_or((512, 512));
     let rounds = args.frames;
     let gpu = Gpu::headless()?;
     let cpu_clock = gpu.info.device_type == wgpu::DeviceType::Cpu;

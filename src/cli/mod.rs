@@ -1,6 +1,8 @@
 //! One file per subcommand; `anyhow` lives only here, at the binary's edge.
 
+pub mod accuracy;
 pub mod bench;
+pub mod flip;
 pub mod nodes;
 pub mod output;
 pub mod progress;

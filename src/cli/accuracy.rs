@@ -1,0 +1,649 @@
+//! `inkgraph bench --accuracy`: what accuracy costs in time. Each knob (supersampling,
+//! FXAA, shadow-map resolution and filter, reversed-Z) is swept with everything else at
+//! the graph's own settings; for each value, the frame time (median and p90 over
+//! repeated frames) and the GPU time of the passes the knob touches, and the error of
+//! the final image against a maximum-quality reference of the same scene (supersample 4,
+//! the largest shadow map, PCF 5×5, reversed-Z): FLIP (mean and p99, `flip.rs`), PSNR,
+//! and FLIP over the region the knob affects (edges for anti-aliasing, the shadow
+//! boundary for shadows), so a local effect is not diluted by the whole image.
+//!
+//! Written to DIR: accuracy.csv, accuracy.md (the table) and accuracy.png (error against
+//! time per knob, with the Pareto front).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use inkgraph::graph::{Catalog, Endpoint, Graph, Link, Node, ParamSet, SocketType};
+use inkgraph::runtime::{FrameStats, Gpu, Image, Renderer, MAX_SUPERSAMPLE};
+use inkgraph::scene::Model;
+
+use super::flip::flip_map;
+use super::output::write_atomic;
+
+/// The flags of `bench --accuracy` (the graph, model and size are `bench`'s own).
+#[derive(clap::Args)]
+pub struct AccuracyArgs {
+    /// Measure what accuracy costs in time: sweep each quality knob and write
+    /// accuracy.csv, accuracy.md and accuracy.png to --out.
+    #[arg(long)]
+    pub accuracy: bool,
+    /// Fewer values, 3 frames each, 128x128 unless --size is given: a few minutes on a
+    /// CPU adapter.
+    #[arg(long, requires = "accuracy")]
+    pub quick: bool,
+    /// Directory for the results.
+    #[arg(
+        long,
+        value_name = "DIR",
+        default_value = "accuracy",
+        requires = "accuracy"
+    )]
+    pub out: PathBuf,
+    /// Print the cheapest value of each knob whose mean FLIP stays under X.
+    #[arg(long, value_name = "X", requires = "accuracy")]
+    pub budget_flip: Option<f64>,
+}
+
+/// The settings one frame is rendered with.
+#[derive(Clone, Debug)]
+struct Setting {
+    supersample: u32,
+    fxaa: bool,
+    /// (node kind, parameter, value as written in a graph) applied to every such node.
+    params: Vec<(&'static str, &'static str, String)>,
+}
+
+/// A knob: its values, and which node kinds' passes it touches (`None`: all).
+struct Knob {
+    name: &'static str,
+    values: Vec<String>,
+    touches: Option<&'static [&'static str]>,
+    region: Region,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Region {
+    Edges,
+    ShadowBoundary,
+    Whole,
+}
+
+impl Region {
+    fn name(self) -> &'static str {
+        match self {
+            Region::Edges => "edges",
+            Region::ShadowBoundary => "shadow_boundary",
+            Region::Whole => "image",
+        }
+    }
+}
+
+impl Knob {
+    /// `base` with this knob at `value`.
+    fn apply(&self, base: &Setting, value: &str) -> Setting {
+        let mut s = base.clone();
+        match self.name {
+            "supersample" => s.supersample = value.parse().expect("knob values are numbers"),
+            "fxaa" => s.fxaa = value == "on",
+            "shadow_resolution" => s.params.push(("shadow_map", "resolution", value.into())),
+            "shadow_filter" => s.params.push(("shadow_map", "filter", value.into())),
+            "reversed_z" => s.params.push(("scene", "reversed_z", value.into())),
+            other => unreachable!("unknown knob {other}"),
+        }
+        s
+    }
+}
+
+/// One measured value of a knob.
+struct Row {
+    knob: &'static str,
+    value: String,
+    frame_ms: f64,
+    frame_p90_ms: f64,
+    knob_ms: f64,
+    knob_p90_ms: f64,
+    /// Whether `knob_ms` is GPU time (timestamps) or the frame's wall time.
+    gpu_timed: bool,
+    flip_mean: f64,
+    flip_p99: f64,
+    psnr_db: f64,
+    region: &'static str,
+    region_flip: f64,
+}
+
+fn has_kind(graph: &Graph, kind: &str) -> bool {
+    graph.nodes.values().any(|n| n.spec.kind == kind)
+}
+
+fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
+    let pick = |full: Vec<&str>, short: Vec<&str>| -> Vec<String> {
+        (if quick { short } else { full })
+            .into_iter()
+            .map(String::from)
+            .collect()
+    };
+    let mut knobs = vec![Knob {
+        name: "supersample",
+        values: pick(vec!["1", "2", "3", "4"], vec!["1", "2"]),
+        touches: None,
+        region: Region::Edges,
+    }];
+    if output_type(graph) == Some(SocketType::Color) {
+        knobs.push(Knob {
+            name: "fxaa",
+            values: pick(vec!["off", "on"], vec!["off", "on"]),
+            touches: Some(&["fxaa"]),
+            region: Region::Edges,
+        });
+    }
+    if has_kind(graph, "shadow_map") {
+        let resolutions: Vec<String> = [256u32, 512, 1024, 2048, 4096]
+            .into_iter()
+            .filter(|r| *r <= max_shadow)
+            .map(|r| r.to_string())
+            .collect();
+        knobs.push(Knob {
+            name: "shadow_resolution",
+            values: if quick {
+                vec!["256".into(), "1024".into()]
+            } else {
+                resolutions
+            },
+            touches: Some(&["shadow_map"]),
+            region: Region::ShadowBoundary,
+        });
+        knobs.push(Knob {
+            name: "shadow_filter",
+            values: pick(
+                vec!["none", "bilinear", "pcf3", "pcf5"],
+                vec!["none", "pcf3"],
+            ),
+            touches: Some(&["shadow_map"]),
+            region: Region::ShadowBoundary,
+        });
+    }
+    if has_kind(graph, "scene") {
+        knobs.push(Knob {
+            name: "reversed_z",
+            values: pick(vec!["false", "true"], vec!["false", "true"]),
+            touches: Some(&["scene"]),
+            region: Region::Whole,
+        });
+    }
+    knobs
+}
+
+fn output_type(graph: &Graph) -> Option<SocketType> {
+    let node = graph.nodes.get(&graph.output.node)?;
+    node.spec
+        .outputs
+        .iter()
+        .find(|s| s.name == graph.output.socket)
+        .map(|s| s.ty)
+}
+
+/// `graph` with the setting's parameters and, when asked, FXAA before the output.
+fn graph_for(base: &Graph, setting: &Setting) -> anyhow::Result<Graph> {
+    let mut graph = base.clone();
+    for (kind, param, value) in &setting.params {
+        let ids: Vec<String> = graph
+            .nodes
+            .values()
+            .filter(|n| n.spec.kind == *kind)
+            .map(|n| n.id.clone())
+            .collect();
+        for id in ids {
+            graph
+                .set_param(&id, param, value)
+                .map_err(|e| anyhow::anyhow!("setting {id}.{param} = {value}: {e}"))?;
+        }
+    }
+    if setting.fxaa {
+        let registry = inkgraph::nodes::registry();
+        let spec = Catalog::spec(registry, "fxaa").context("this build has no fxaa kind")?;
+        let id = "accuracy_fxaa".to_string();
+        graph.nodes.insert(
+            id.clone(),
+            Node {
+                id: id.clone(),
+                spec,
+                params: ParamSet::defaults(spec.params),
+                pos: (0.0, 0.0),
+            },
+        );
+        let input = Endpoint {
+            node: id.clone(),
+            socket: "color".into(),
+        };
+        graph.links.push(Link {
+            from: graph.output.clone(),
+            to: input.clone(),
+        });
+        graph.output = input;
+    }
+    Ok(graph)
+}
+
+fn percentile(values: &[f64], p: f64) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let i = ((v.len() - 1) as f64 * p).round() as usize;
+    v[i]
+}
+
+fn rgb(image: &Image) -> Vec<[f32; 3]> {
+    image
+        .pixels
+        .iter()
+        .map(|p| [p[0], p[1], p[2]].map(|c| c.clamp(0.0, 1.0)))
+        .collect()
+}
+
+fn psnr(reference: &[[f32; 3]], test: &[[f32; 3]]) -> f64 {
+    let mse: f64 = reference
+        .iter()
+        .zip(test)
+        .flat_map(|(a, b)| (0..3).map(move |c| f64::from(a[c] - b[c]).powi(2)))
+        .sum::<f64>()
+        / (reference.len() * 3) as f64;
+    // Equal images: capped, so the table stays finite.
+    (10.0 * (1.0 / mse.max(1e-10)).log10()).min(100.0)
+}
+
+/// Pixels within one pixel of where `value` is "inside" (dilated by 1).
+fn dilated(width: usize, height: usize, inside: impl Fn(usize, usize) -> bool) -> Vec<bool> {
+    let core: Vec<bool> = (0..width * height)
+        .map(|i| inside(i % width, i / width))
+        .collect();
+    (0..width * height)
+        .map(|i| {
+            let (x, y) = ((i % width) as isize, (i / width) as isize);
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    nx >= 0
+                        && ny >= 0
+                        && (nx as usize) < width
+                        && (ny as usize) < height
+                        && core[ny as usize * width + nx as usize]
+                })
+            })
+        })
+        .collect()
+}
+
+/// Edges of the reference: a luma step of more than 0.05 to a 4-neighbour.
+fn edge_region(reference: &[[f32; 3]], width: usize, height: usize) -> Vec<bool> {
+    let luma: Vec<f32> = reference
+        .iter()
+        .map(|p| 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2])
+        .collect();
+    dilated(width, height, |x, y| {
+        let here = luma[y * width + x];
+        [(1, 0), (0, 1)].iter().any(|(dx, dy)| {
+            let (nx, ny) = (x + dx, y + dy);
+            nx < width && ny < height && (luma[ny * width + nx] - here).abs() > 0.05
+        })
+    })
+}
+
+/// Where the reference's (soft, PCF 5×5 and supersampled) shadow is neither lit nor dark.
+fn shadow_region(shadow: &Image) -> Vec<bool> {
+    let (w, h) = (shadow.width as usize, shadow.height as usize);
+    dilated(w, h, |x, y| {
+        let v = shadow.pixels[y * w + x][0];
+        v > 0.02 && v < 0.98
+    })
+}
+
+/// GPU milliseconds of the passes of `kinds` in one frame (`None` without timestamps).
+fn gpu_ms_of(stats: &FrameStats, kinds: Option<&[&str]>) -> Option<f64> {
+    let mut total = 0.0;
+    for node in &stats.nodes {
+        if kinds.is_none_or(|k| k.contains(&node.kind.as_str())) && node.state == "ran" {
+            total += node.gpu_ms?;
+        }
+    }
+    Some(total)
+}
+
+/// Runs the sweep and writes the results.
+pub fn run(
+    args: &AccuracyArgs,
+    graph: &Graph,
+    model: Model,
+    size: Option<(u32, u32)>,
+) -> anyhow::Result<std::process::ExitCode> {
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    let (width, height) = size.unwrap_or(if args.quick { (128, 128) } else { (256, 256) });
+    let frames = if args.quick { 3 } else { 9 };
+    let gpu = Gpu::headless()?;
+    let max_shadow = gpu.max_texture_side.min(4096);
+    let adapter = gpu.describe();
+    let mut renderer = Renderer::new(gpu, model, inkgraph::nodes::registry())?;
+    renderer.set_incremental(false);
+
+    let knobs = knobs(graph, args.quick, max_shadow);
+    let total: usize = knobs.iter().map(|k| k.values.len()).sum::<usize>() + 1;
+    let progress = ProgressBar::new(total as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{msg:32} {bar:40} {pos}/{len} {elapsed}")
+            .context("progress template")?,
+    );
+
+    // The reference: every knob at its most accurate.
+    progress.set_message("reference");
+    let mut reference_setting = Setting {
+        supersample: MAX_SUPERSAMPLE,
+        fxaa: false,
+        params: Vec::new(),
+    };
+    if has_kind(graph, "shadow_map") {
+        reference_setting
+            .params
+            .push(("shadow_map", "resolution", max_shadow.to_string()));
+        reference_setting
+            .params
+            .push(("shadow_map", "filter", "pcf5".into()));
+    }
+    if has_kind(graph, "scene") {
+        reference_setting
+            .params
+            .push(("scene", "reversed_z", "true".into()));
+    }
+    let reference_graph = graph_for(graph, &reference_setting)?;
+    renderer.set_supersample(reference_setting.supersample)?;
+    let mut roots = vec![reference_graph.output.clone()];
+    let shadow_node = reference_graph
+        .nodes
+        .values()
+        .find(|n| n.spec.kind == "shadow_map")
+        .map(|n| n.id.clone());
+    if let Some(id) = &shadow_node {
+        roots.push(Endpoint {
+            node: id.clone(),
+            socket: "shadow".into(),
+        });
+    }
+    let frame = renderer.frame(&reference_graph, width, height, &roots)?;
+    let reference_image = renderer.read_back(&frame.outputs[0])?;
+    let shadow_image = match frame.outputs.get(1) {
+        Some(t) => Some(renderer.read_back(t)?),
+        None => None,
+    };
+    let reference = rgb(&reference_image);
+    let (w, h) = (width as usize, height as usize);
+    let edges = edge_region(&reference, w, h);
+    let shadow_boundary = shadow_image.as_ref().map(shadow_region);
+    progress.inc(1);
+
+    let base = Setting {
+        supersample: 1,
+        fxaa: false,
+        params: Vec::new(),
+    };
+    // Every setting once (its image, and the warm-up of its pipelines), then `frames`
+    // rounds each timing every setting once: interleaved, so drift in the machine's
+    // load touches all settings alike.
+    let mut runs = Vec::new();
+    for knob in &knobs {
+        for value in &knob.values {
+            progress.set_message(format!("{} = {value}", knob.name));
+            let setting = knob.apply(&base, value);
+            let g = graph_for(graph, &setting)?;
+            renderer.set_supersample(setting.supersample)?;
+            let image = renderer.render(&g, width, height)?.image;
+            runs.push((knob, value, setting, g, image, Vec::new()));
+            progress.inc(1);
+        }
+    }
+    progress.set_message("timing");
+    progress.set_length((total + frames) as u64);
+    for _ in 0..frames {
+        for (_, _, setting, g, _, stats) in runs.iter_mut() {
+            renderer.set_supersample(setting.supersample)?;
+            stats.push(renderer.render(g, width, height)?.stats);
+        }
+        progress.inc(1);
+    }
+    progress.set_message("errors");
+    let mut rows = Vec::new();
+    for (knob, value, _, _, image, stats) in &runs {
+        let frame_ms: Vec<f64> = stats.iter().map(|s| s.frame_ms).collect();
+        let gpu: Option<Vec<f64>> = stats.iter().map(|s| gpu_ms_of(s, knob.touches)).collect();
+        let gpu_timed = gpu.is_some();
+        let knob_ms = gpu.unwrap_or_else(|| frame_ms.clone());
+        let test = rgb(image);
+        let map = flip_map(&reference, &test, w, h);
+        let all: Vec<f64> = map.iter().map(|v| f64::from(*v)).collect();
+        let mean = all.iter().sum::<f64>() / all.len() as f64;
+        let region_mask = match knob.region {
+            Region::Edges => Some(&edges),
+            Region::ShadowBoundary => shadow_boundary.as_ref(),
+            Region::Whole => None,
+        };
+        let region_values: Vec<f64> = match region_mask {
+            Some(mask) => all
+                .iter()
+                .zip(mask)
+                .filter(|(_, m)| **m)
+                .map(|(v, _)| *v)
+                .collect(),
+            None => all.clone(),
+        };
+        let region_flip = if region_values.is_empty() {
+            mean
+        } else {
+            region_values.iter().sum::<f64>() / region_values.len() as f64
+        };
+        rows.push(Row {
+            knob: knob.name,
+            value: (*value).clone(),
+            frame_ms: percentile(&frame_ms, 0.5),
+            frame_p90_ms: percentile(&frame_ms, 0.9),
+            knob_ms: percentile(&knob_ms, 0.5),
+            knob_p90_ms: percentile(&knob_ms, 0.9),
+            gpu_timed,
+            flip_mean: mean,
+            flip_p99: percentile(&all, 0.99),
+            psnr_db: psnr(&reference, &test),
+            region: knob.region.name(),
+            region_flip,
+        });
+    }
+    progress.finish_and_clear();
+
+    let size_text = format!("{width}x{height}");
+    let csv = csv(&rows, &adapter, &size_text, frames);
+    write_atomic(&args.out.join("accuracy.csv"), csv.as_bytes())?;
+    let md = markdown(&rows, &adapter, &size_text, frames);
+    write_atomic(&args.out.join("accuracy.md"), md.as_bytes())?;
+    plot(&rows, &args.out.join("accuracy.png"))?;
+    print!("{md}");
+    if let Some(budget) = args.budget_flip {
+        println!("\n{}", cheapest_under(&rows, budget));
+    }
+    eprintln!(
+        "wrote accuracy.csv, accuracy.md and accuracy.png to {}",
+        args.out.display()
+    );
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+const COLUMNS: &str = "knob,value,frame_ms,frame_p90_ms,knob_ms,knob_p90_ms,knob_timer,flip_mean,flip_p99,psnr_db,region,region_flip,adapter,size,frames";
+
+fn csv(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
+    let mut out = format!("{COLUMNS}\n");
+    let adapter = adapter.replace('"', "'");
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{},{},{:.3},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.2},{},{:.5},\"{adapter}\",{size},{frames}",
+            r.knob,
+            r.value,
+            r.frame_ms,
+            r.frame_p90_ms,
+            r.knob_ms,
+            r.knob_p90_ms,
+            if r.gpu_timed { "gpu" } else { "wall" },
+            r.flip_mean,
+            r.flip_p99,
+            r.psnr_db,
+            r.region,
+            r.region_flip
+        );
+    }
+    out
+}
+
+/// Indices of `rows` on the Pareto front of (knob_ms, flip_mean): no other row is both
+/// faster and more accurate.
+fn pareto(rows: &[&Row]) -> Vec<usize> {
+    (0..rows.len())
+        .filter(|&i| {
+            !rows.iter().enumerate().any(|(j, o)| {
+                j != i
+                    && o.knob_ms <= rows[i].knob_ms
+                    && o.flip_mean <= rows[i].flip_mean
+                    && (o.knob_ms < rows[i].knob_ms || o.flip_mean < rows[i].flip_mean)
+            })
+        })
+        .collect()
+}
+
+fn markdown(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
+    let mut out = format!(
+        "Accuracy against time on {adapter}, {size}, median (p90) of {frames} frames; error \
+         against the reference (supersample 4, largest shadow map, PCF 5×5, reversed-Z). \
+         `pass ms`: GPU time of the passes the knob touches (`*`: wall time, no timestamps). \
+         FLIP: the LDR port in src/cli/flip.rs. `front`: on the knob's Pareto front.\n\n\
+         | knob | value | frame ms | pass ms | FLIP mean | FLIP p99 | PSNR dB | region | FLIP in region | front |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n"
+    );
+    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
+    knobs.dedup();
+    for knob in knobs {
+        let of: Vec<&Row> = rows.iter().filter(|r| r.knob == knob).collect();
+        let front = pareto(&of);
+        for (i, r) in of.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "| {} | {} | {:.2} ({:.2}) | {:.2}{} ({:.2}) | {:.4} | {:.4} | {:.2} | {} | {:.4} | {} |",
+                r.knob,
+                r.value,
+                r.frame_ms,
+                r.frame_p90_ms,
+                r.knob_ms,
+                if r.gpu_timed { "" } else { "*" },
+                r.knob_p90_ms,
+                r.flip_mean,
+                r.flip_p99,
+                r.psnr_db,
+                r.region,
+                r.region_flip,
+                if front.contains(&i) { "yes" } else { "" }
+            );
+        }
+    }
+    out
+}
+
+/// The cheapest value of each knob whose mean FLIP is at most `budget`.
+fn cheapest_under(rows: &[Row], budget: f64) -> String {
+    let mut out = format!("cheapest settings with mean FLIP <= {budget}:\n");
+    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
+    knobs.dedup();
+    for knob in knobs {
+        let best = rows
+            .iter()
+            .filter(|r| r.knob == knob && r.flip_mean <= budget)
+            .min_by(|a, b| a.frame_ms.total_cmp(&b.frame_ms));
+        let _ = match best {
+            Some(r) => writeln!(
+                out,
+                "  {knob} = {}: {:.2} ms a frame, FLIP {:.4}",
+                r.value, r.frame_ms, r.flip_mean
+            ),
+            None => writeln!(out, "  {knob}: no value stays under {budget}"),
+        };
+    }
+    out
+}
+
+/// Colours of the knobs' panels.
+const PALETTE: [(u8, u8, u8); 5] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+];
+
+/// accuracy.png: one panel per knob, frame time (x) against mean FLIP (y), each axis
+/// from 0 to the panel's largest value; values joined in sweep order, the Pareto front
+/// drawn thick and black. No text (plotters' fonts need a font library); the panels
+/// follow the order of accuracy.md.
+fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
+    use plotters::prelude::*;
+    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
+    knobs.dedup();
+    if knobs.is_empty() {
+        bail!("nothing was measured");
+    }
+    let (panel_w, panel_h) = (320u32, 260u32);
+    let mut buffer = vec![0u8; (panel_w * knobs.len() as u32 * panel_h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (panel_w * knobs.len() as u32, panel_h))
+            .into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        let panels = root.split_evenly((1, knobs.len()));
+        for (i, (knob, area)) in knobs.iter().zip(panels.iter()).enumerate() {
+            let of: Vec<&Row> = rows.iter().filter(|r| r.knob == *knob).collect();
+            let x_max = of.iter().map(|r| r.frame_ms).fold(0.0, f64::max) * 1.1 + 1e-6;
+            let y_max = of.iter().map(|r| r.flip_mean).fold(0.0, f64::max) * 1.1 + 1e-6;
+            let area = area.margin(16, 16, 16, 16);
+            let mut chart = ChartBuilder::on(&area)
+                .build_cartesian_2d(0.0..x_max, 0.0..y_max)
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            let (c0, c1, c2) = PALETTE[i % PALETTE.len()];
+            let color = RGBColor(c0, c1, c2);
+            let frame = [(0.0, y_max), (0.0, 0.0), (x_max, 0.0)];
+            chart
+                .draw_series(LineSeries::new(frame, BLACK.stroke_width(1)))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .draw_series(LineSeries::new(
+                    of.iter().map(|r| (r.frame_ms, r.flip_mean)),
+                    color.stroke_width(1),
+                ))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            let mut front: Vec<(f64, f64)> = pareto(&of)
+                .into_iter()
+                .map(|j| (of[j].frame_ms, of[j].flip_mean))
+                .collect();
+            front.sort_by(|a, b| a.0.total_cmp(&b.0));
+            chart
+                .draw_series(LineSeries::new(front, BLACK.stroke_width(3)))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .draw_series(
+                    of.iter()
+                        .map(|r| Circle::new((r.frame_ms, r.flip_mean), 5, color.filled())),
+                )
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        }
+        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    }
+    let width = panel_w * knobs.len() as u32;
+    let image = image::RgbImage::from_raw(width, panel_h, buffer).context("plot buffer")?;
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .context("encoding accuracy.png")?;
+    write_atomic(path, &png)
+}
