@@ -62,6 +62,10 @@ struct Knob {
     values: Vec<String>,
     touches: Option<&'static [&'static str]>,
     region: Region,
+    /// The knob's own reference, as (knob, value) changes to the base setting: its best
+    /// value with everything else as swept (for FXAA: supersampling 4×). Errors against
+    /// it isolate the knob from the other knobs' error.
+    own_reference: (&'static str, String),
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -84,8 +88,15 @@ impl Region {
 impl Knob {
     /// `base` with this knob at `value`.
     fn apply(&self, base: &Setting, value: &str) -> Setting {
+        apply(self.name, base, value)
+    }
+}
+
+/// `base` with the knob `name` at `value`.
+fn apply(name: &str, base: &Setting, value: &str) -> Setting {
+    {
         let mut s = base.clone();
-        match self.name {
+        match name {
             "supersample" => s.supersample = value.parse().expect("knob values are numbers"),
             "fxaa" => s.fxaa = value == "on",
             "shadow_resolution" => s.params.push(("shadow_map", "resolution", value.into())),
@@ -112,6 +123,10 @@ struct Row {
     psnr_db: f64,
     region: &'static str,
     region_flip: f64,
+    /// Mean FLIP against the knob's own reference (only this knob differs).
+    own_flip: f64,
+    /// The same, over the knob's region.
+    own_region_flip: f64,
 }
 
 fn has_kind(graph: &Graph, kind: &str) -> bool {
@@ -130,6 +145,7 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
         values: pick(vec!["1", "2", "3", "4"], vec!["1", "2"]),
         touches: None,
         region: Region::Edges,
+        own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
     }];
     if output_type(graph) == Some(SocketType::Color) {
         knobs.push(Knob {
@@ -137,6 +153,7 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             values: pick(vec!["off", "on"], vec!["off", "on"]),
             touches: Some(&["fxaa"]),
             region: Region::Edges,
+            own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
         });
     }
     if has_kind(graph, "shadow_map") {
@@ -154,6 +171,7 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             },
             touches: Some(&["shadow_map"]),
             region: Region::ShadowBoundary,
+            own_reference: ("shadow_resolution", max_shadow.to_string()),
         });
         knobs.push(Knob {
             name: "shadow_filter",
@@ -163,6 +181,7 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             ),
             touches: Some(&["shadow_map"]),
             region: Region::ShadowBoundary,
+            own_reference: ("shadow_filter", "pcf5".into()),
         });
     }
     if has_kind(graph, "scene") {
@@ -171,6 +190,7 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             values: pick(vec!["false", "true"], vec!["false", "true"]),
             touches: Some(&["scene"]),
             region: Region::Whole,
+            own_reference: ("reversed_z", "true".into()),
         });
     }
     knobs
@@ -411,6 +431,14 @@ pub fn run(
         progress.inc(1);
     }
     progress.set_message("errors");
+    let mut own_references = std::collections::HashMap::new();
+    for knob in &knobs {
+        let (name, value) = &knob.own_reference;
+        let setting = apply(name, &base, value);
+        let g = graph_for(graph, &setting)?;
+        renderer.set_supersample(setting.supersample)?;
+        own_references.insert(knob.name, rgb(&renderer.render(&g, width, height)?.image));
+    }
     let mut rows = Vec::new();
     for (knob, value, _, _, image, stats) in &runs {
         let frame_ms: Vec<f64> = stats.iter().map(|s| s.frame_ms).collect();
@@ -418,6 +446,7 @@ pub fn run(
         let gpu_timed = gpu.is_some();
         let knob_ms = gpu.unwrap_or_else(|| frame_ms.clone());
         let test = rgb(image);
+        let own_map = flip_map(&own_references[knob.name], &test, w, h);
         let map = flip_map(&reference, &test, w, h);
         let all: Vec<f64> = map.iter().map(|v| f64::from(*v)).collect();
         let mean = all.iter().sum::<f64>() / all.len() as f64;
@@ -435,11 +464,25 @@ pub fn run(
                 .collect(),
             None => all.clone(),
         };
+        let mean_in = |map: &[f32]| -> f64 {
+            let values: Vec<f64> = match region_mask {
+                Some(mask) => map
+                    .iter()
+                    .zip(mask)
+                    .filter(|(_, m)| **m)
+                    .map(|(v, _)| f64::from(*v))
+                    .collect(),
+                None => map.iter().map(|v| f64::from(*v)).collect(),
+            };
+            values.iter().sum::<f64>() / values.len().max(1) as f64
+        };
         let region_flip = if region_values.is_empty() {
             mean
         } else {
             region_values.iter().sum::<f64>() / region_values.len() as f64
         };
+        let own_flip = own_map.iter().map(|v| f64::from(*v)).sum::<f64>() / own_map.len() as f64;
+        let own_region_flip = mean_in(&own_map);
         rows.push(Row {
             knob: knob.name,
             value: (*value).clone(),
@@ -453,6 +496,8 @@ pub fn run(
             psnr_db: psnr(&reference, &test),
             region: knob.region.name(),
             region_flip,
+            own_flip,
+            own_region_flip,
         });
     }
     progress.finish_and_clear();
@@ -474,7 +519,7 @@ pub fn run(
     Ok(std::process::ExitCode::SUCCESS)
 }
 
-const COLUMNS: &str = "knob,value,frame_ms,frame_p90_ms,knob_ms,knob_p90_ms,knob_timer,flip_mean,flip_p99,psnr_db,region,region_flip,adapter,size,frames";
+const COLUMNS: &str = "knob,value,frame_ms,frame_p90_ms,knob_ms,knob_p90_ms,knob_timer,flip_mean,flip_p99,psnr_db,region,region_flip,own_flip,own_region_flip,adapter,size,frames";
 
 fn csv(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
     let mut out = format!("{COLUMNS}\n");
@@ -482,7 +527,7 @@ fn csv(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
     for r in rows {
         let _ = writeln!(
             out,
-            "{},{},{:.3},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.2},{},{:.5},\"{adapter}\",{size},{frames}",
+            "{},{},{:.3},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.2},{},{:.5},{:.5},{:.5},\"{adapter}\",{size},{frames}",
             r.knob,
             r.value,
             r.frame_ms,
@@ -494,7 +539,9 @@ fn csv(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
             r.flip_p99,
             r.psnr_db,
             r.region,
-            r.region_flip
+            r.region_flip,
+            r.own_flip,
+            r.own_region_flip
         );
     }
     out
@@ -520,9 +567,11 @@ fn markdown(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
         "Accuracy against time on {adapter}, {size}, median (p90) of {frames} frames; error \
          against the reference (supersample 4, largest shadow map, PCF 5×5, reversed-Z). \
          `pass ms`: GPU time of the passes the knob touches (`*`: wall time, no timestamps). \
-         FLIP: the LDR port in src/cli/flip.rs. `front`: on the knob's Pareto front.\n\n\
-         | knob | value | frame ms | pass ms | FLIP mean | FLIP p99 | PSNR dB | region | FLIP in region | front |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n"
+         FLIP: the LDR port in src/cli/flip.rs. `own`: mean FLIP against the knob's own \
+         reference (only this knob at its best; FXAA's: supersample 4), whole image and in the \
+         knob's region. `front`: on the knob's Pareto front of pass time and FLIP mean.\n\n\
+         | knob | value | frame ms | pass ms | FLIP mean | FLIP p99 | PSNR dB | region | FLIP in region | own | own in region | front |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
     knobs.dedup();
@@ -532,7 +581,7 @@ fn markdown(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
         for (i, r) in of.iter().enumerate() {
             let _ = writeln!(
                 out,
-                "| {} | {} | {:.2} ({:.2}) | {:.2}{} ({:.2}) | {:.4} | {:.4} | {:.2} | {} | {:.4} | {} |",
+                "| {} | {} | {:.2} ({:.2}) | {:.2}{} ({:.2}) | {:.4} | {:.4} | {:.2} | {} | {:.4} | {:.4} | {:.4} | {} |",
                 r.knob,
                 r.value,
                 r.frame_ms,
@@ -545,6 +594,8 @@ fn markdown(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
                 r.psnr_db,
                 r.region,
                 r.region_flip,
+                r.own_flip,
+                r.own_region_flip,
                 if front.contains(&i) { "yes" } else { "" }
             );
         }
@@ -552,7 +603,8 @@ fn markdown(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
     out
 }
 
-/// The cheapest value of each knob whose mean FLIP is at most `budget`.
+/// The cheapest value of each knob (by the time of the passes it touches: less noisy
+/// than whole frames) whose mean FLIP is at most `budget`.
 fn cheapest_under(rows: &[Row], budget: f64) -> String {
     let mut out = format!("cheapest settings with mean FLIP <= {budget}:\n");
     let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
@@ -561,12 +613,12 @@ fn cheapest_under(rows: &[Row], budget: f64) -> String {
         let best = rows
             .iter()
             .filter(|r| r.knob == knob && r.flip_mean <= budget)
-            .min_by(|a, b| a.frame_ms.total_cmp(&b.frame_ms));
+            .min_by(|a, b| a.knob_ms.total_cmp(&b.knob_ms));
         let _ = match best {
             Some(r) => writeln!(
                 out,
-                "  {knob} = {}: {:.2} ms a frame, FLIP {:.4}",
-                r.value, r.frame_ms, r.flip_mean
+                "  {knob} = {}: {:.2} ms in its passes ({:.2} ms a frame), FLIP {:.4}",
+                r.value, r.knob_ms, r.frame_ms, r.flip_mean
             ),
             None => writeln!(out, "  {knob}: no value stays under {budget}"),
         };
@@ -583,7 +635,7 @@ const PALETTE: [(u8, u8, u8); 5] = [
     (148, 103, 189),
 ];
 
-/// accuracy.png: one panel per knob, frame time (x) against mean FLIP (y), each axis
+/// accuracy.png: one panel per knob, pass time (x) against mean FLIP (y), each axis
 /// from 0 to the panel's largest value; values joined in sweep order, the Pareto front
 /// drawn thick and black. No text (plotters' fonts need a font library); the panels
 /// follow the order of accuracy.md.
@@ -604,7 +656,7 @@ fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
         let panels = root.split_evenly((1, knobs.len()));
         for (i, (knob, area)) in knobs.iter().zip(panels.iter()).enumerate() {
             let of: Vec<&Row> = rows.iter().filter(|r| r.knob == *knob).collect();
-            let x_max = of.iter().map(|r| r.frame_ms).fold(0.0, f64::max) * 1.1 + 1e-6;
+            let x_max = of.iter().map(|r| r.knob_ms).fold(0.0, f64::max) * 1.1 + 1e-6;
             let y_max = of.iter().map(|r| r.flip_mean).fold(0.0, f64::max) * 1.1 + 1e-6;
             let area = area.margin(16, 16, 16, 16);
             let mut chart = ChartBuilder::on(&area)
@@ -618,13 +670,13 @@ fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             chart
                 .draw_series(LineSeries::new(
-                    of.iter().map(|r| (r.frame_ms, r.flip_mean)),
+                    of.iter().map(|r| (r.knob_ms, r.flip_mean)),
                     color.stroke_width(1),
                 ))
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             let mut front: Vec<(f64, f64)> = pareto(&of)
                 .into_iter()
-                .map(|j| (of[j].frame_ms, of[j].flip_mean))
+                .map(|j| (of[j].knob_ms, of[j].flip_mean))
                 .collect();
             front.sort_by(|a, b| a.0.total_cmp(&b.0));
             chart
@@ -633,7 +685,7 @@ fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
             chart
                 .draw_series(
                     of.iter()
-                        .map(|r| Circle::new((r.frame_ms, r.flip_mean), 5, color.filled())),
+                        .map(|r| Circle::new((r.knob_ms, r.flip_mean), 5, color.filled())),
                 )
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
         }
