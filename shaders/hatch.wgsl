@@ -35,7 +35,7 @@ fn strokes(q: vec2<f32>, lines: vec4<f32>) -> f32 {
     let along = dot(q, along_dir);
     // Each stroke wanders on its own: noise along the stroke, one noise row per stroke.
     let stroke = floor(across / spacing + 0.5);
-    let wander = value_noise(vec2<f32>(along / 24.0, stroke * 7.0), vec2<i32>(1 << 20)) - 0.5;
+    let wander = value_noise(vec2<f32>(along / (24.0 * frame.supersample.x), stroke * 7.0), vec2<i32>(1 << 20)) - 0.5;
     across += 2.0 * params.look.y * wander;
     let distance = abs(fract(across / spacing + 0.5) - 0.5) * spacing;
     return clamp(lines.z * 0.5 + 0.5 - distance, 0.0, 1.0);

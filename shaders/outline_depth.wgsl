@@ -1,7 +1,7 @@
 // inkgraph node `outline_depth`: depth-discontinuity outline (paper §3.2). Ink where the
 // 4-neighbour discrete Laplacian of linear depth, |4 d(p) − Σ d(q)|, exceeds `threshold`
 // pixel widths at the pixel's depth (pixel_footprint), so the threshold is scale-free.
-#import inkgraph::frame::pixel_footprint
+#import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 
 struct Params {
@@ -20,12 +20,16 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
+    // Supersampled k×: neighbours one output pixel (k frame pixels) away and the
+    // threshold in output pixel widths, so lines keep their output width.
+    let step = i32(max(frame.supersample.x, 1.0));
     let d = load_clamped(depth_in, p).r;
-    let around = load_clamped(depth_in, p + vec2<i32>(1, 0)).r
-        + load_clamped(depth_in, p - vec2<i32>(1, 0)).r
-        + load_clamped(depth_in, p + vec2<i32>(0, 1)).r
-        + load_clamped(depth_in, p - vec2<i32>(0, 1)).r;
+    let around = load_clamped(depth_in, p + vec2<i32>(step, 0)).r
+        + load_clamped(depth_in, p - vec2<i32>(step, 0)).r
+        + load_clamped(depth_in, p + vec2<i32>(0, step)).r
+        + load_clamped(depth_in, p - vec2<i32>(0, step)).r;
     let laplacian = abs(4.0 * d - around);
-    let ink = select(0.0, 1.0, laplacian > params.settings.x * pixel_footprint(d));
+    let footprint = pixel_footprint(d) * f32(step);
+    let ink = select(0.0, 1.0, laplacian > params.settings.x * footprint);
     return vec4<f32>(ink, 0.0, 0.0, 1.0);
 }

@@ -2,7 +2,7 @@
 // 4-neighbour q, the distance |dot(P − Q, N_q)| of this pixel's position from q's tangent
 // plane, in pixel widths at P's depth; ink where the largest exceeds `threshold`. A pixel
 // whose coverage differs from a neighbour's (model next to background) is ink.
-#import inkgraph::frame::pixel_footprint
+#import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 #import inkgraph::safe::{safe_normalize, safe_div}
 
@@ -25,12 +25,15 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
     let here = load_clamped(position_in, p);
     let covered = here.w > 0.5;
-    let footprint = pixel_footprint(-here.z);
+    // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
+    // output pixel widths, so the line stays 2 output pixels wide.
+    let step = i32(max(frame.supersample.x, 1.0));
+    let footprint = pixel_footprint(-here.z) * f32(step);
     var distance = 0.0;
     var silhouette = false;
     let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     for (var i = 0; i < 4; i++) {
-        let q = p + offsets[i];
+        let q = p + offsets[i] * step;
         let there = load_clamped(position_in, q);
         if (there.w > 0.5) != covered {
             silhouette = true;

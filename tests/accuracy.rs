@@ -170,24 +170,42 @@ fn a_supersampling_factor_out_of_range_is_an_error() {
 
 #[test]
 fn supersampling_keeps_line_widths_in_output_pixels() {
-    // The outline (2 px) dilated once (4 px): the same ink at k = 1 and k = 2, 3, not
-    // half or a third of it, because the dilation's passes are scaled with k.
-    let graph = graph(
-        r#"(version: 1, nodes: { "scene": (kind: "scene"), "outline": (kind: "outline_tangent"),
-            "thick": (kind: "dilate", params: { "passes": 1 }) },
-            links: ["scene.position -> outline.position", "scene.face_normal -> outline.normal",
-                    "outline.outline -> thick.mask"],
-            output: "thick.mask")"#,
-    );
+    // The outlines' own 2 px lines, and dilated once (4 px): the same ink at k = 1 and
+    // k = 2, 3, not half or a third of it (outline neighbours step k frame pixels; the
+    // dilation's passes are scaled with k).
+    let outline = |kind: &str, passes: i32| {
+        let (input, normal) = if kind == "outline_depth" {
+            ("scene.depth -> outline.depth", String::new())
+        } else {
+            (
+                "scene.position -> outline.position",
+                ", \"scene.face_normal -> outline.normal\"".to_string(),
+            )
+        };
+        graph(&format!(
+            r#"(version: 1, nodes: {{ "scene": (kind: "scene"), "outline": (kind: "{kind}"),
+                "thick": (kind: "dilate", params: {{ "passes": {passes} }}) }},
+                links: ["{input}"{normal}, "outline.outline -> thick.mask"],
+                output: "thick.mask")"#
+        ))
+    };
     let ink = |image: &Image| image.pixels.iter().map(|p| p[0]).sum::<f32>();
-    let plain = ink(&render_supersampled(&graph, 64, 1));
-    for k in [2, 3] {
-        let scaled = ink(&render_supersampled(&graph, 64, k));
-        eprintln!("ink at k = 1: {plain:.1} px, at k = {k}: {scaled:.1} px");
-        assert!(
-            (scaled / plain - 1.0).abs() < 0.2,
-            "the lines' ink changed from {plain:.1} to {scaled:.1} px at k = {k}"
-        );
+    for (kind, passes) in [
+        ("outline_tangent", 0),
+        ("outline_tangent", 1),
+        ("outline_depth", 0),
+    ] {
+        let graph = outline(kind, passes);
+        let plain = ink(&render_supersampled(&graph, 64, 1));
+        for k in [2, 3] {
+            let scaled = ink(&render_supersampled(&graph, 64, k));
+            eprintln!("{kind}, {passes} dilation: ink at k = 1: {plain:.1} px, at k = {k}: {scaled:.1} px");
+            assert!(
+                (scaled / plain - 1.0).abs() < 0.2,
+                "{kind} with {passes} dilation passes: the ink changed from {plain:.1} to \
+                 {scaled:.1} px at k = {k}"
+            );
+        }
     }
 }
 

@@ -20,6 +20,8 @@ struct Frame {
     depth_range: vec4<f32>,
     // xy: the model's translation in view space, for shifting screen-space patterns.
     translation: vec4<f32>,
+    // x: frame pixels per output pixel (the supersampling factor; 1 without).
+    supersample: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -52,11 +52,10 @@ impl NodeKind for Dilate {
         .to_vec()
     }
 
-    /// At k× the size a line must be k× as wide: the outline kinds' own 2 px line plus
-    /// 2 px per pass, (2 + 2p)·k sub-pixels, takes k·(p + 1) − 1 passes (so a bypassed
-    /// dilation runs, to keep the outline 2 output pixels wide).
+    /// At k× the size each pass must add 2k frame pixels: k·p passes (the outline kinds
+    /// keep their own 2 px line 2 output pixels wide themselves).
     fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
-        let passes = factor as i32 * (p.i32("passes") + 1) - 1;
+        let passes = factor as i32 * p.i32("passes");
         let mut scaled = p.clone();
         scaled.set("passes", Value::Int(passes.min(MAX_PASSES)));
         Some(scaled)

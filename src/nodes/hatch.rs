@@ -85,7 +85,7 @@ impl NodeKind for Hatch {
     }
 
     /// Spacings, widths and the wobble's amplitude are pixels: ×k at k× the size (the
-    /// wobble's wavelength, 24 frame pixels, is not scaled).
+    /// wobble's wavelength follows `frame.supersample` in the shader).
     fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
         let mut scaled = p.clone();
         for name in [

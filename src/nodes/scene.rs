@@ -465,6 +465,7 @@ fn frame_uniforms(
             if reversed { 1.0 } else { 0.0 },
         ),
         translation: Vec4::new(tx * radius, ty * radius, tz * radius, 0.0),
+        supersample: Vec4::X,
     })
 }
 

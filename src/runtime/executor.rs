@@ -346,7 +346,8 @@ impl Renderer {
         )?;
         let kinds = resolve_kinds(graph, self.kinds)?;
         self.check_memory(graph, &plan, &kinds)?;
-        let frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        frame.supersample.x = factor as f32;
         self.gpu
             .queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));

@@ -27,6 +27,9 @@ pub struct FrameUniforms {
     pub depth_range: Vec4,
     /// The model's translation in view space (xy).
     pub translation: Vec4,
+    /// x: frame pixels per output pixel (the supersampling factor, 1 without), yzw unused:
+    /// kernels whose reach is a line width (outline neighbours) step this far.
+    pub supersample: Vec4,
 }
 
 impl FrameUniforms {
@@ -43,6 +46,7 @@ impl FrameUniforms {
             size: size_vec(width, height),
             depth_range: Vec4::new(0.1, 10.0, 1.0, 0.0),
             translation: Vec4::ZERO,
+            supersample: Vec4::X,
         }
     }
 }

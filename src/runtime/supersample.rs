@@ -8,8 +8,9 @@
 //!
 //! Looks are written in output pixels, so a kind whose parameters are pixel lengths
 //! (stroke spacing and width, dilation passes, paper grain) gives the runtime its values
-//! for the k× frame ([`NodeKind::supersampled`](super::NodeKind::supersampled)); outline
-//! thresholds are already scale-free (pixel footprints from `frame.size`).
+//! for the k× frame ([`NodeKind::supersampled`](super::NodeKind::supersampled)); kernels
+//! whose reach is a line width (the outlines' neighbours, 2 px lines) read
+//! `frame.supersample` and step k frame pixels.
 
 use std::collections::HashMap;
 
