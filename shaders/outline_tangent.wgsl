@@ -7,7 +7,8 @@
 #import inkgraph::safe::{safe_normalize, safe_div}
 
 struct Params {
-    // x: threshold in pixel widths, yzw: unused.
+    // x: threshold in pixel widths, y: 1 = silhouette on the model side only,
+    // z: softness (0 = hard), w: unused.
     settings: vec4<f32>,
 }
 
@@ -42,6 +43,13 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
             distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
         }
     }
-    let edge = silhouette || safe_div(distance, footprint, 1e-30) > params.settings.x;
-    return vec4<f32>(select(0.0, 1.0, edge), 0.0, 0.0, 1.0);
+    let outline = silhouette && (covered || params.settings.y < 0.5);
+    let x = safe_div(distance, footprint, 1e-30);
+    let t = params.settings.x;
+    let soft = params.settings.z;
+    var crease = select(0.0, 1.0, x > t);
+    if soft > 0.0 {
+        crease = smoothstep(t * (1.0 - soft), t * (1.0 + soft), x);
+    }
+    return vec4<f32>(max(select(0.0, 1.0, outline), crease), 0.0, 0.0, 1.0);
 }

@@ -311,3 +311,54 @@ fn split_csv(line: &str) -> Vec<String> {
     }
     fields
 }
+
+/// The tangent outline of `model` with extra `params`, and the scene's coverage.
+fn tangent_outline(model: inkgraph::scene::Model, params: &str) -> (Image, Image) {
+    let g = graph(&format!(
+        r#"(version: 1, nodes: {{ "scene": (kind: "scene"),
+            "outline": (kind: "outline_tangent", params: {{ {params} }}) }},
+            links: ["scene.position -> outline.position", "scene.face_normal -> outline.normal"],
+            output: "outline.outline")"#
+    ));
+    let mut r = renderer(model);
+    let outline = r.render(&g, 64, 64).expect("outline render").image;
+    let mask = r
+        .render(&common::scene_only("mask", ""), 64, 64)
+        .expect("mask render")
+        .image;
+    (outline, mask)
+}
+
+#[test]
+fn model_side_silhouettes_ink_only_model_pixels_and_half_as_many() {
+    let (both, mask) = tangent_outline(sphere_model(), "");
+    let (inside, _) = tangent_outline(sphere_model(), r#""silhouette": "model""#);
+    let ink = |i: &Image| i.pixels.iter().filter(|p| p[0] > 0.5).count();
+    let outside = inside
+        .pixels
+        .iter()
+        .zip(&mask.pixels)
+        .filter(|(o, m)| o[0] > 0.5 && m[0] < 0.5)
+        .count();
+    assert_eq!(outside, 0, "model-side silhouettes ink no background pixel");
+    let (b, i) = (ink(&both), ink(&inside));
+    assert!(
+        i > 0 && (i as f32) < 0.65 * b as f32,
+        "model side only: {i} ink pixels against {b} on both sides"
+    );
+}
+
+#[test]
+fn soft_outlines_have_partial_ink_where_hard_ones_have_none() {
+    let cube = || model(vec![common::cube(glam::Vec3::ZERO, 1.0, GREY)], None);
+    let partial = |i: &Image| {
+        i.pixels
+            .iter()
+            .filter(|p| p[0] > 0.05 && p[0] < 0.95)
+            .count()
+    };
+    let (hard, _) = tangent_outline(cube(), r#""threshold": 0.5"#);
+    let (soft, _) = tangent_outline(cube(), r#""threshold": 0.5, "softness": 0.9"#);
+    assert_eq!(partial(&hard), 0, "hard lines are 0 or 1");
+    assert!(partial(&soft) > 0, "soft lines have partial ink");
+}

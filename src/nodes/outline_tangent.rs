@@ -12,7 +12,12 @@
 //!
 //! The threshold is in pixels, as for `outline_depth`: distances are divided by the world
 //! size of a pixel at P's depth. The silhouette: a model pixel next to a background pixel
-//! (and that background pixel) is ink, so the outline closes around the model (2 px).
+//! (and that background pixel) is ink, so the outline closes around the model (2 px);
+//! `silhouette: "model"` inks the model pixel only (1 px, the line inside the shape, as a
+//! pen would trace it). `softness` turns the hard test into a ramp of ink across the
+//! threshold (a smoothstep over threshold·(1 ± softness)): where a crease's distance
+//! grows gradually from pixel to pixel, the line gets partial-coverage edges without
+//! supersampling.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::NodeKind;
@@ -32,11 +37,23 @@ static SPEC: NodeSpec = NodeSpec {
         ),
     ],
     outputs: &[SocketSpec::required("outline", SocketType::Mask, "1 = ink")],
-    params: &[ParamSpec {
-        name: "threshold",
-        ty: ParamType::Float { default: 0.5, min: 0.0, max: 1000.0, min_exclusive: true },
-        doc: "least distance from a neighbour's tangent plane that is an edge, in pixel widths at the pixel's depth (scale-free)",
-    }],
+    params: &[
+        ParamSpec {
+            name: "threshold",
+            ty: ParamType::Float { default: 0.5, min: 0.0, max: 1000.0, min_exclusive: true },
+            doc: "least distance from a neighbour's tangent plane that is an edge, in pixel widths at the pixel's depth (scale-free)",
+        },
+        ParamSpec {
+            name: "silhouette",
+            ty: ParamType::Choice { default: "both", options: &["both", "model"] },
+            doc: "which side of a model/background boundary is ink: both (2 px, closes around the model) or model (1 px, inside the shape only)",
+        },
+        ParamSpec {
+            name: "softness",
+            ty: ParamType::float(0.0, 0.0, 1.0),
+            doc: "0 = hard lines; above, ink ramps from threshold·(1 − softness) to threshold·(1 + softness): anti-aliased crease edges without supersampling",
+        },
+    ],
     bypass: None,
 };
 
@@ -44,7 +61,7 @@ static SPEC: NodeSpec = NodeSpec {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// threshold (pixels), unused ×3.
+    /// threshold (pixels), 1 = silhouette on the model side only, softness, unused.
     settings: [f32; 4],
 }
 
@@ -59,7 +76,16 @@ impl NodeKind for OutlineTangent {
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
         bytemuck::bytes_of(&Params {
-            settings: [p.f32("threshold"), 0.0, 0.0, 0.0],
+            settings: [
+                p.f32("threshold"),
+                if p.choice("silhouette") == "model" {
+                    1.0
+                } else {
+                    0.0
+                },
+                p.f32("softness"),
+                0.0,
+            ],
         })
         .to_vec()
     }
