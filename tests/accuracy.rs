@@ -362,3 +362,48 @@ fn soft_outlines_have_partial_ink_where_hard_ones_have_none() {
     assert_eq!(partial(&hard), 0, "hard lines are 0 or 1");
     assert!(partial(&soft) > 0, "soft lines have partial ink");
 }
+
+/// The shadow of a cube on a floor, lit from the camera's right so the shadow falls to
+/// the left on screen (as in tests/techniques.rs), with the shadow map's `filter`.
+fn cube_shadow(filter: &str) -> Image {
+    let m = model(
+        vec![
+            common::floor(0.0, 1.5, GREY),
+            common::cube(glam::Vec3::new(0.4, 0.5, -0.4), 0.5, GREY),
+        ],
+        None,
+    );
+    let g = graph(&format!(
+        r#"(version: 1, nodes: {{ "scene": (kind: "scene", params: {{ "light": "custom",
+                "light_direction": [0.6, 0.7, -0.6] }}),
+            "shadow": (kind: "shadow_map", params: {{ "filter": "{filter}", "resolution": 512 }}) }},
+            links: ["scene.position -> shadow.position", "scene.normal -> shadow.normal"],
+            output: "shadow.shadow")"#
+    ));
+    renderer(m).render(&g, 96, 96).expect("shadow render").image
+}
+
+#[test]
+fn the_comparison_samplers_shadow_matches_the_manual_test_where_both_are_hard() {
+    let manual = cube_shadow("none");
+    let hardware = cube_shadow("bilinear");
+    let hard = |v: f32| v < 0.01 || v > 0.99;
+    let (mut both_hard, mut differ) = (0, 0);
+    for (a, b) in manual.pixels.iter().zip(&hardware.pixels) {
+        if hard(a[0]) && hard(b[0]) {
+            both_hard += 1;
+            differ += usize::from((a[0] > 0.5) != (b[0] > 0.5));
+        }
+    }
+    let shadowed = manual.pixels.iter().filter(|p| p[0] < 0.5).count();
+    assert!(shadowed > 50, "the cube casts a shadow ({shadowed} px)");
+    assert!(
+        differ * 200 <= both_hard,
+        "{differ} of {both_hard} hard pixels disagree between the manual and hardware tests"
+    );
+    let soft = hardware.pixels.iter().filter(|p| !hard(p[0])).count();
+    assert!(
+        soft > 0,
+        "the bilinear comparison softens the shadow's edge"
+    );
+}
