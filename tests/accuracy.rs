@@ -266,6 +266,8 @@ fn bench_accuracy_quick_writes_one_finite_row_per_knob_value() {
         ("shadow_resolution", "1024"),
         ("shadow_filter", "none"),
         ("shadow_filter", "pcf3"),
+        ("outline_softness", "0.0"),
+        ("outline_softness", "0.5"),
         ("reversed_z", "false"),
         ("reversed_z", "true"),
     ]

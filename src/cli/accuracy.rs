@@ -1,6 +1,6 @@
 //! `inkgraph bench --accuracy`: what accuracy costs in time. Each knob (supersampling,
-//! FXAA, shadow-map resolution and filter, reversed-Z) is swept with everything else at
-//! the graph's own settings; for each value, the frame time (median and p90 over
+//! FXAA, shadow-map resolution and filter, outline softness, reversed-Z) is swept with
+//! everything else at the graph's own settings; for each value, the frame time (median and p90 over
 //! repeated frames) and the GPU time of the passes the knob touches, and the error of
 //! the final image against a maximum-quality reference of the same scene (supersample 4,
 //! the largest shadow map, PCF 5×5, reversed-Z): FLIP (mean and p99, `flip.rs`), PSNR,
@@ -102,6 +102,7 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "shadow_resolution" => s.params.push(("shadow_map", "resolution", value.into())),
             "shadow_filter" => s.params.push(("shadow_map", "filter", value.into())),
             "reversed_z" => s.params.push(("scene", "reversed_z", value.into())),
+            "outline_softness" => s.params.push(("outline_tangent", "softness", value.into())),
             other => unreachable!("unknown knob {other}"),
         }
         s
@@ -182,6 +183,15 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             touches: Some(&["shadow_map"]),
             region: Region::ShadowBoundary,
             own_reference: ("shadow_filter", "pcf5".into()),
+        });
+    }
+    if has_kind(graph, "outline_tangent") {
+        knobs.push(Knob {
+            name: "outline_softness",
+            values: pick(vec!["0.0", "0.25", "0.5", "0.9"], vec!["0.0", "0.5"]),
+            touches: Some(&["outline_tangent"]),
+            region: Region::Edges,
+            own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
         });
     }
     if has_kind(graph, "scene") {
