@@ -1,11 +1,11 @@
 //! `inkgraph bench --accuracy`: what accuracy costs in time. Each knob (supersampling,
 //! FXAA, shadow-map resolution and filter, outline softness, reversed-Z) is swept with
-//! everything else at the graph's own settings; for each value, the frame time (median and p90 over
-//! repeated frames) and the GPU time of the passes the knob touches, and the error of
-//! the final image against a maximum-quality reference of the same scene (supersample 4,
-//! the largest shadow map, PCF 5×5, reversed-Z): FLIP (mean and p99, `flip.rs`), PSNR,
-//! and FLIP over the region the knob affects (edges for anti-aliasing, the shadow
-//! boundary for shadows), so a local effect is not diluted by the whole image.
+//! everything else at the graph's own settings; for each value, the frame time (median
+//! and p90 over repeated frames) and the GPU time of the passes the knob touches, and the
+//! error of the final image against a maximum-quality reference of the same scene
+//! (supersample 4, the largest shadow map, PCF 5×5, reversed-Z): FLIP (mean and p99,
+//! `flip.rs`), PSNR, and FLIP over the region the knob affects (edges for anti-aliasing,
+//! the shadow boundary for shadows), so a local effect is not diluted by the whole image.
 //!
 //! Written to DIR: accuracy.csv, accuracy.md (the table) and accuracy.png (error against
 //! time per knob, with the Pareto front).
