@@ -389,7 +389,7 @@ fn cube_shadow(filter: &str) -> Image {
 fn the_comparison_samplers_shadow_matches_the_manual_test_where_both_are_hard() {
     let manual = cube_shadow("none");
     let hardware = cube_shadow("bilinear");
-    let hard = |v: f32| v < 0.01 || v > 0.99;
+    let hard = |v: f32| !(0.01..=0.99).contains(&v);
     let (mut both_hard, mut differ) = (0, 0);
     for (a, b) in manual.pixels.iter().zip(&hardware.pixels) {
         if hard(a[0]) && hard(b[0]) {
