@@ -2,12 +2,13 @@
 // 4-neighbour q, the distance |dot(P − Q, N_q)| of this pixel's position from q's tangent
 // plane, in pixel widths at P's depth; ink where the largest exceeds `threshold`. A pixel
 // whose coverage differs from a neighbour's (model next to background) is ink.
-#import inkgraph::frame::pixel_footprint
+#import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 #import inkgraph::safe::{safe_normalize, safe_div}
 
 struct Params {
-    // x: threshold in pixel widths, yzw: unused.
+    // x: threshold in pixel widths, y: 1 = silhouette on the model side only,
+    // z: softness (0 = hard), w: unused.
     settings: vec4<f32>,
 }
 
@@ -25,12 +26,15 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
     let here = load_clamped(position_in, p);
     let covered = here.w > 0.5;
-    let footprint = pixel_footprint(-here.z);
+    // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
+    // output pixel widths, so the line stays 2 output pixels wide.
+    let step = i32(max(frame.supersample.x, 1.0));
+    let footprint = pixel_footprint(-here.z) * f32(step);
     var distance = 0.0;
     var silhouette = false;
     let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     for (var i = 0; i < 4; i++) {
-        let q = p + offsets[i];
+        let q = p + offsets[i] * step;
         let there = load_clamped(position_in, q);
         if (there.w > 0.5) != covered {
             silhouette = true;
@@ -39,6 +43,13 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
             distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
         }
     }
-    let edge = silhouette || safe_div(distance, footprint, 1e-30) > params.settings.x;
-    return vec4<f32>(select(0.0, 1.0, edge), 0.0, 0.0, 1.0);
+    let outline = silhouette && (covered || params.settings.y < 0.5);
+    let x = safe_div(distance, footprint, 1e-30);
+    let t = params.settings.x;
+    let soft = params.settings.z;
+    var crease = select(0.0, 1.0, x > t);
+    if soft > 0.0 {
+        crease = smoothstep(t * (1.0 - soft), t * (1.0 + soft), x);
+    }
+    return vec4<f32>(max(select(0.0, 1.0, outline), crease), 0.0, 0.0, 1.0);
 }

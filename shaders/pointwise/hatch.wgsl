@@ -39,7 +39,7 @@ fn strokes(q: vec2<f32>, lines: vec4<f32>, wobble: f32) -> f32 {
     let reach = min(ceil(wobble / spacing), 16.0);
     var distance = 1e30;
     for (var k = nearest - reach; k <= nearest + reach; k += 1.0) {
-        let wander = value_noise(vec2<f32>(along / 24.0, k * 7.0), vec2<i32>(1 << 20)) - 0.5;
+        let wander = value_noise(vec2<f32>(along / (24.0 * frame.supersample.x), k * 7.0), vec2<i32>(1 << 20)) - 0.5;
         let centre = k * spacing - 2.0 * wobble * wander;
         distance = min(distance, abs(across - centre));
     }

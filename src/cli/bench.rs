@@ -23,7 +23,7 @@ use super::output::write_atomic;
 
 /// Arguments of `inkgraph bench`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed"])))]
+#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy"])))]
 pub struct BenchArgs {
     /// Measure the runtime's savings: unused branch, late-parameter and camera changes
     /// under incremental frames, pooled texture memory.
@@ -45,12 +45,15 @@ pub struct BenchArgs {
     /// --speed: the three.js peer's folder (its README says how to set it up).
     #[arg(long, value_name = "DIR", default_value = "../shared/peers/threejs")]
     peer: PathBuf,
+    /// `--accuracy` and its flags (src/cli/accuracy.rs).
+    #[command(flatten)]
+    accuracy: super::accuracy::AccuracyArgs,
     /// Model file; default: the embedded scene.
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Frame size as WIDTHxHEIGHT.
-    #[arg(long, default_value = "512x512", value_parser = super::render::parse_size)]
-    size: (u32, u32),
+    /// Frame size as WIDTHxHEIGHT (default 512x512; --accuracy: 256x256, --quick 128x128).
+    #[arg(long, value_parser = super::render::parse_size)]
+    size: Option<(u32, u32)>,
     /// Timed rounds (after 2 warm-up rounds); each round times every scenario once.
     #[arg(long, default_value_t = 21, value_parser = parse_rounds)]
     frames: usize,
@@ -65,7 +68,7 @@ impl BenchArgs {
         super::speed::SpeedArgs {
             graphs: self.graphs,
             model: self.model,
-            size: self.size,
+            size: self.size.unwrap_or((512, 512)),
             frames: self.frames,
             json: self.json,
             peer: self.peer,
@@ -111,6 +114,19 @@ fn timed(
 
 /// Runs the four measurements and prints a table.
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.accuracy.accuracy {
+        let graph = match args.graphs.first() {
+            Some(path) => load_file(path, inkgraph::nodes::registry())?,
+            None => inkgraph::defaults::graph()?,
+        };
+        let model = match &args.model {
+            Some(path) => {
+                inkgraph::scene::load_model_with(path, &inkgraph::nodes::load_options(&graph))?
+            }
+            None => inkgraph::defaults::model(),
+        };
+        return super::accuracy::run(&args.accuracy, &graph, model, args.size);
+    }
     if let Some(path) = &args.json {
         super::output::check_writable(path)?;
     }
@@ -133,7 +149,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         }
         None => inkgraph::defaults::model(),
     };
-    let size = args.size;
+    let size = args.size.unwrap_or((512, 512));
     let rounds = args.frames;
     let gpu = Gpu::headless()?;
     let cpu_clock = gpu.info.device_type == wgpu::DeviceType::Cpu;

@@ -1,8 +1,10 @@
 //! One file per subcommand; `anyhow` lives only here, at the binary's edge.
 
+pub mod accuracy;
 pub mod bench;
 #[cfg(feature = "editor")]
 pub mod edit;
+pub mod flip;
 pub mod nodes;
 pub mod output;
 pub mod progress;

@@ -54,6 +54,11 @@ pub struct RenderArgs {
     /// generated pass (to compare; the image is the same within 1/255).
     #[arg(long)]
     no_fuse: bool,
+    /// Supersampling: render every pass at K× the size in each direction (K² samples a
+    /// pixel) and box-filter down; widths stay in output pixels. 1 = off.
+    #[arg(long, value_name = "K", default_value_t = 1,
+          value_parser = clap::value_parser!(u32).range(1..=inkgraph::runtime::MAX_SUPERSAMPLE as i64))]
+    supersample: u32,
 }
 
 /// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
@@ -155,6 +160,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     renderer.set_memory_budget(args.max_memory);
     renderer.set_check_finite(args.check_finite);
     renderer.set_fuse(!args.no_fuse);
+    renderer.set_supersample(args.supersample)?;
     progress.next();
     let frame = renderer
         .render(&graph, width, height)

@@ -5,6 +5,7 @@
 mod cel_quantize;
 mod constraints;
 mod dilate;
+mod fxaa;
 mod gamma;
 mod hatch;
 mod ink;
@@ -33,6 +34,7 @@ static KINDS: &[&dyn NodeKind] = &[
     &cel_quantize::CelQuantize,
     &tone_map::ToneMap,
     &gamma::Gamma,
+    &fxaa::Fxaa,
     &linear_depth::LinearDepth,
     &outline_depth::OutlineDepth,
     &outline_tangent::OutlineTangent,

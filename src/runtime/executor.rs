@@ -28,6 +28,7 @@ use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
 use super::stats::{FrameStats, NodeStats};
+use super::supersample::{self, MAX_SUPERSAMPLE};
 use super::RuntimeError;
 
 /// A socket's texture of a frame, on the GPU.
@@ -107,6 +108,10 @@ pub struct Renderer {
     fuse: bool,
     /// The generated passes' pipelines, by structure.
     fused: FusedPipelines,
+    /// Supersampling factor: passes run at this many times the output size (1 = off).
+    supersample: u32,
+    /// The filtered-down outputs of the last supersampled frame (valid until the next).
+    downsampled: Vec<PooledTexture>,
 }
 
 /// The default bytes of retained node outputs in incremental mode.
@@ -237,6 +242,8 @@ impl Renderer {
             displays: Displays::default(),
             fuse: true,
             fused: FusedPipelines::default(),
+            supersample: 1,
+            downsampled: Vec::new(),
             gpu,
         })
     }
@@ -292,6 +299,25 @@ impl Renderer {
         self.memory_budget = bytes;
     }
 
+    /// Sets the supersampling factor k (1 to [`MAX_SUPERSAMPLE`]): every pass of a frame
+    /// runs at k× the output size in each direction and the requested sockets are
+    /// box-filtered down to it (`supersample.rs`); pixel-unit parameters are scaled by k,
+    /// so a look changes only at its edges. 1 (the default) renders at the output size.
+    pub fn set_supersample(&mut self, factor: u32) -> Result<(), RuntimeError> {
+        if !(1..=MAX_SUPERSAMPLE).contains(&factor) {
+            return Err(RuntimeError::Setting(format!(
+                "supersample must be 1 to {MAX_SUPERSAMPLE} (samples per pixel: its square),                  not {factor}"
+            )));
+        }
+        self.supersample = factor;
+        Ok(())
+    }
+
+    /// The supersampling factor in use.
+    pub fn supersample(&self) -> u32 {
+        self.supersample
+    }
+
     /// Forgets every retained output: the next incremental frame runs every node.
     pub fn clear_cache(&mut self) {
         self.drop_cache(|_| true);
@@ -326,6 +352,25 @@ impl Renderer {
         roots: &[Endpoint],
     ) -> Result<Frame, RuntimeError> {
         let started = Instant::now();
+        let (out_width, out_height) = (width, height);
+        let factor = self.supersample;
+        self.downsampled
+            .drain(..)
+            .for_each(|t| self.pool.release(t));
+        let scaled;
+        let graph = if factor > 1 {
+            let formats = roots.iter().filter_map(|r| {
+                let node = graph.nodes.get(&r.node)?;
+                let socket = node.spec.outputs.iter().find(|s| s.name == r.socket)?;
+                Some(format_of(socket.ty))
+            });
+            supersample::check(&self.gpu, width, height, factor, formats)?;
+            scaled = supersample::scaled_graph(graph, &resolve_kinds(graph, self.kinds)?, factor);
+            &scaled
+        } else {
+            graph
+        };
+        let (width, height) = (width * factor, height * factor);
         let plan = Plan::build_for(
             graph,
             roots,
@@ -351,7 +396,8 @@ impl Renderer {
             plan
         };
         self.check_memory(graph, &plan, &kinds)?;
-        let frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        frame.supersample.x = factor as f32;
         self.gpu
             .queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
@@ -471,7 +517,7 @@ impl Renderer {
             });
         }
 
-        let outputs: Vec<FrameTexture> = plan
+        let mut outputs: Vec<FrameTexture> = plan
             .outputs
             .iter()
             .zip(roots)
@@ -485,6 +531,13 @@ impl Renderer {
                 }
             })
             .collect();
+        if factor > 1 {
+            if let Err(e) = self.filter_down(&mut outputs, (out_width, out_height), &mut state) {
+                let _ = frame_scope.pop();
+                self.abandon(state);
+                return Err(e);
+            }
+        }
         if let Some(t) = &state.timer {
             t.resolve(&mut state.encoder);
         }
@@ -513,7 +566,7 @@ impl Renderer {
         self.evict_cache();
 
         let peak = self.pool.peak_bytes();
-        let stats = self.stats(
+        let mut stats = self.stats(
             graph,
             &plan,
             &gpu_ms,
@@ -522,6 +575,7 @@ impl Renderer {
             peak,
             started,
         );
+        stats.size = [out_width, out_height];
         Ok(Frame { outputs, stats })
     }
 
@@ -563,6 +617,40 @@ impl Renderer {
     /// socket and the first bad pixel.
     pub fn set_check_finite(&mut self, check: bool) {
         self.check_finite = check;
+    }
+
+    /// Supersampling: replaces each k×-sized output by its box-filtered copy at the
+    /// output size, kept until the next frame.
+    fn filter_down(
+        &mut self,
+        outputs: &mut [FrameTexture],
+        (width, height): (u32, u32),
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        for output in outputs {
+            let format = format_of(output.ty);
+            let small = self.pool.acquire(
+                &self.gpu.device,
+                TextureKey {
+                    format,
+                    width,
+                    height,
+                },
+            );
+            supersample::downsample(
+                &self.gpu,
+                &mut self.pipelines,
+                &mut state.encoder,
+                (&output.view, &small.view),
+                format,
+                self.supersample,
+            )?;
+            state.passes.0 += 1;
+            output.texture = small.texture.clone();
+            output.view = small.view.clone();
+            self.downsampled.push(small);
+        }
+        Ok(())
     }
 
     /// Sets how many bytes of node outputs incremental mode keeps between frames; the
@@ -893,9 +981,12 @@ impl Renderer {
             })
             .collect();
         let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().collect();
-        let bind_group =
-            self.pipelines
-                .bind_group(&self.gpu.device, &root.node, &layout, &buffer_refs, &views);
+        let bind_group = self.pipelines.bind_group(
+            &self.gpu.device,
+            &root.node,
+            &layout,
+            (&buffer_refs, &views, &[]),
+        );
         let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
         let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {

@@ -21,6 +21,7 @@ mod pool;
 mod readback;
 mod shader;
 mod stats;
+mod supersample;
 
 pub use display::DISPLAY_FORMAT;
 pub use error::RuntimeError;
@@ -36,8 +37,9 @@ pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{KindCatalog, NodeKind, PassContext};
 pub use pipelines::{
-    check_target_limits, color_targets, uniform_entry, PipelineCache, PipelineKey,
+    check_target_limits, color_targets, uniform_entry, PipelineCache, PipelineKey, SamplerSpec,
 };
 pub use readback::Image;
 pub use shader::{ShaderComposer, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats};
+pub use supersample::MAX_SUPERSAMPLE;

@@ -14,7 +14,9 @@ use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::{resolve, ImageCache, ImageTexture};
-use super::pipelines::{check_target_limits, color_targets, PipelineCache, PipelineKey};
+use super::pipelines::{
+    check_target_limits, color_targets, PipelineCache, PipelineKey, SamplerSpec,
+};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
 
@@ -45,6 +47,22 @@ pub trait NodeKind: Sync {
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         ctx.fullscreen("")
+    }
+
+    /// Samplers the kind's shader binds in group 1 after its input textures (binding
+    /// `inputs + 1`, then on), in this order; the runtime creates, caches and binds them.
+    /// Declaring any makes the kind's filterable inputs bind as filterable textures, so
+    /// the shader may `textureSample` them. Default: none (inputs are `textureLoad`ed).
+    fn samplers(&self) -> &'static [SamplerSpec] {
+        &[]
+    }
+
+    /// Its parameters for a frame rendered at `factor`× the output size in each direction
+    /// (supersampling), so the look stays the same in output pixels: lengths in pixels
+    /// (widths, spacings, dilation passes) multiplied by `factor`. `None` (the default):
+    /// nothing of the kind is measured in pixels.
+    fn supersampled(&self, _params: &ParamSet, _factor: u32) -> Option<ParamSet> {
+        None
     }
 
     /// Bytes of the scratch textures its passes borrow at `width`×`height` (depth
@@ -190,16 +208,22 @@ impl<'a> PassContext<'a> {
             })
     }
 
-    /// The node's group-1 bind group over the given input views (cached while the same
-    /// textures are bound).
+    /// The node's group-1 bind group over the given input views and the kind's samplers
+    /// after them (cached while the same resources are bound).
     pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
-        let layout = self.pipelines.node_layout(&self.gpu.device, self.node.spec);
+        let samplers = self.kind.samplers();
+        let layout = self
+            .pipelines
+            .node_layout(&self.gpu.device, self.node.spec, samplers);
+        let samplers: Vec<wgpu::Sampler> = samplers
+            .iter()
+            .map(|s| self.pipelines.sampler(&self.gpu.device, *s))
+            .collect();
         self.pipelines.bind_group(
             &self.gpu.device,
             self.node.spec.kind,
             &layout,
-            &[self.params],
-            inputs,
+            (&[self.params], inputs, &samplers),
         )
     }
 
@@ -224,6 +248,7 @@ impl<'a> PassContext<'a> {
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
         let wgsl = self.kind.wgsl();
+        let samplers = self.kind.samplers();
         let key = PipelineKey {
             kind: spec.kind,
             variant,
@@ -235,7 +260,7 @@ impl<'a> PassContext<'a> {
                 cache.add_pointwise(spec.kind, source)?;
             }
             let module = cache.module(device, spec.kind, wgsl)?;
-            let node_layout = cache.node_layout(device, spec);
+            let node_layout = cache.node_layout(device, spec, samplers);
             let mut groups = vec![Some(frame_layout), Some(&node_layout)];
             groups.extend(extra.map(Some));
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
