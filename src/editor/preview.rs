@@ -1,8 +1,9 @@
 //! The preview: a worker thread that owns the runtime's [`Renderer`]s (incremental
 //! mode) and renders what the editor asks, newest request only, so the UI never waits
-//! on a frame. Each wanted socket is rendered as the graph's output and read back (the
-//! runtime renders one output per frame today); the editor only sees [`PreviewResult`],
-//! so GPU-native textures can replace the readback behind this interface later.
+//! on a frame. The preview is one frame of its socket, the thumbnails one frame of all
+//! their sockets (`Renderer::frame` with several roots), each read back; the editor only
+//! sees [`PreviewResult`], so GPU-native textures (`Renderer::display`) can replace the
+//! readback behind this interface.
 //!
 //! Two renderers: one for the large preview and one for the thumbnails, so the
 //! thumbnails' small frames never evict the preview's cached nodes (the cache is per node
@@ -270,11 +271,14 @@ fn worker(
                     stats,
                     latency_ms: started.elapsed().as_secs_f64() * 1e3,
                 }));
-                for socket in &request.thumbnails {
+                // Every thumbnail in one frame: one plan, each node once; each read
+                // back and sent, unless a newer request makes them stale.
+                let size = request.thumbnail_size;
+                let frame = thumbs.frame(&request.graph, size, size, &request.thumbnails);
+                for texture in frame.map(|f| f.outputs).unwrap_or_default() {
                     if pending.is_some() {
                         break;
                     }
-                    // A newer request makes these thumbnails stale: stop and take it.
                     match jobs.try_recv() {
                         Ok(job) => {
                             pending = Some(job);
@@ -283,13 +287,11 @@ fn worker(
                         Err(TryRecvError::Disconnected) => return,
                         Err(TryRecvError::Empty) => {}
                     }
-                    let graph = with_output(&request.graph, socket);
-                    let size = request.thumbnail_size;
-                    if let Ok(frame) = thumbs.render(&graph, size, size) {
+                    if let Ok(image) = thumbs.read_back(&texture) {
                         send(PreviewEvent::Thumbnail(ThumbnailResult {
                             generation: request.generation,
-                            node: socket.node.clone(),
-                            image: frame.image,
+                            node: texture.socket.node.clone(),
+                            image,
                         }));
                     }
                 }
