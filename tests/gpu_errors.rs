@@ -54,32 +54,35 @@ impl NodeKind for BrokenPipeline {
     }
 }
 
-/// The registry plus the broken kind, for the checker and the renderer.
-struct WithBroken;
+/// The registry plus one test kind, for the checker and the renderer.
+struct Plus(&'static dyn NodeKind);
 
-impl Catalog for WithBroken {
+impl Catalog for Plus {
     fn spec(&self, kind: &str) -> Option<&'static NodeSpec> {
-        if kind == BROKEN_SPEC.kind {
-            return Some(&BROKEN_SPEC);
+        if kind == self.0.spec().kind {
+            return Some(self.0.spec());
         }
         Catalog::spec(registry(), kind)
     }
 
     fn kinds(&self) -> Vec<&'static str> {
         let mut kinds = registry().kinds();
-        kinds.push(BROKEN_SPEC.kind);
+        kinds.push(self.0.spec().kind);
         kinds
     }
 }
 
-impl KindCatalog for WithBroken {
+impl KindCatalog for Plus {
     fn implementation(&self, kind: &str) -> Option<&'static dyn NodeKind> {
-        if kind == BROKEN_SPEC.kind {
-            return Some(&BrokenPipeline);
+        if kind == self.0.spec().kind {
+            return Some(self.0);
         }
         registry().implementation(kind)
     }
 }
+
+static WITH_BROKEN: Plus = Plus(&BrokenPipeline);
+static WITH_NAN: Plus = Plus(&NanAt57);
 
 fn renderer(kinds: &'static dyn KindCatalog) -> Renderer {
     let gpu = Gpu::headless().unwrap_or_else(|e| panic!("no GPU adapter: {e}"));
@@ -94,10 +97,10 @@ fn a_failing_pipeline_is_an_error_naming_its_node_and_the_renderer_recovers() {
             "oops": (kind: "broken_pipeline"),
         }, links: ["scene.albedo -> oops.color"], output: "oops.color")"#,
         std::path::Path::new("<broken>"),
-        &WithBroken,
+        &WITH_BROKEN,
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let mut renderer = renderer(&WithBroken);
+    let mut renderer = renderer(&WITH_BROKEN);
     let error = match renderer.render(&graph, 32, 32) {
         Ok(_) => panic!("an invalid pipeline rendered"),
         Err(e) => e,
@@ -292,32 +295,6 @@ impl NodeKind for NanAt57 {
     }
 }
 
-struct WithNan;
-
-impl Catalog for WithNan {
-    fn spec(&self, kind: &str) -> Option<&'static NodeSpec> {
-        if kind == NAN_SPEC.kind {
-            return Some(&NAN_SPEC);
-        }
-        Catalog::spec(registry(), kind)
-    }
-
-    fn kinds(&self) -> Vec<&'static str> {
-        let mut kinds = registry().kinds();
-        kinds.push(NAN_SPEC.kind);
-        kinds
-    }
-}
-
-impl KindCatalog for WithNan {
-    fn implementation(&self, kind: &str) -> Option<&'static dyn NodeKind> {
-        if kind == NAN_SPEC.kind {
-            return Some(&NanAt57);
-        }
-        registry().implementation(kind)
-    }
-}
-
 #[test]
 fn check_finite_names_the_node_socket_and_pixel_of_a_nan() {
     let graph = load_str(
@@ -327,10 +304,10 @@ fn check_finite_names_the_node_socket_and_pixel_of_a_nan() {
             "gamma": (kind: "gamma"),
         }, links: ["scene.albedo -> bad.color", "bad.color -> gamma.color"], output: "gamma.color")"#,
         std::path::Path::new("<nan>"),
-        &WithNan,
+        &WITH_NAN,
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let mut renderer = renderer(&WithNan);
+    let mut renderer = renderer(&WITH_NAN);
     // Unchecked, the NaN goes unnoticed (gamma's safe pow even hides it in the image).
     let bad = inkgraph::graph::Endpoint {
         node: "bad".to_string(),

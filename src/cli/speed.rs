@@ -327,27 +327,13 @@ impl TrivialPass {
             label: Some("bench.trivial"),
             source: wgpu::ShaderSource::Wgsl(TRIVIAL_WGSL.into()),
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("bench.trivial"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::TextureFormat::Rgba16Float.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = inkgraph::runtime::fullscreen_render_pipeline(
+            device,
+            "bench.trivial",
+            None,
+            (&module, "fs_main"),
+            &[Some(wgpu::TextureFormat::Rgba16Float)],
+        );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("bench.trivial"),
             layout: &pipeline.get_bind_group_layout(0),

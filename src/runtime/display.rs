@@ -9,7 +9,7 @@ use crate::graph::{Endpoint, SocketType};
 
 use super::executor::{FrameTexture, Renderer};
 use super::formats::format_of;
-use super::pipelines::{color_targets, uniform_entry, PipelineKey};
+use super::pipelines::{fullscreen_render_pipeline, uniform_entry, PipelineKey};
 use super::RuntimeError;
 
 /// The format display textures have.
@@ -86,29 +86,13 @@ impl Renderer {
                 bind_group_layouts: &[Some(&frame_layout), Some(&layout)],
                 immediate_size: 0,
             });
-            Ok(
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("display.pipeline"),
-                    layout: Some(&pipeline_layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState::default(),
-                    depth_stencil: None,
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("fs_main"),
-                        compilation_options: Default::default(),
-                        targets: &color_targets(&[Some(DISPLAY_FORMAT)]),
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                }),
-            )
+            Ok(fullscreen_render_pipeline(
+                &device,
+                "display.pipeline",
+                Some(&pipeline_layout),
+                (&module, "fs_main"),
+                &[Some(DISPLAY_FORMAT)],
+            ))
         })?;
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("display.group"),

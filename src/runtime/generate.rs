@@ -20,7 +20,7 @@ use crate::plan::{Group, Plan, ResourceId};
 
 use super::formats::{format_of, sample_type};
 use super::node::NodeKind;
-use super::pipelines::{color_targets, uniform_entry, PipelineCache};
+use super::pipelines::{fullscreen_render_pipeline, uniform_entry, PipelineCache};
 use super::RuntimeError;
 
 /// Where a bound texture of the generated pass comes from.
@@ -262,28 +262,13 @@ impl FusedPipelines {
             bind_group_layouts: &[Some(frame_layout), Some(&layout)],
             immediate_size: 0,
         });
-        let color = color_targets(&key.targets);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&label),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &color,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = fullscreen_render_pipeline(
+            device,
+            &label,
+            Some(&pipeline_layout),
+            (&module, "fs_main"),
+            &key.targets,
+        );
         cache.built += 1;
         self.pipelines
             .insert(key, (pipeline.clone(), layout.clone()));

@@ -15,7 +15,7 @@ use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::{resolve, ImageCache, ImageTexture};
 use super::pipelines::{
-    check_target_limits, color_targets, PipelineCache, PipelineKey, SamplerSpec,
+    check_target_limits, fullscreen_render_pipeline, PipelineCache, PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
@@ -268,34 +268,18 @@ impl<'a> PassContext<'a> {
                 bind_group_layouts: &groups,
                 immediate_size: 0,
             });
-            let color = color_targets(&targets);
-            Ok(
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(spec.kind),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState::default(),
-                    depth_stencil: None,
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some(if variant.is_empty() {
-                            "fs_main"
-                        } else {
-                            variant
-                        }),
-                        compilation_options: Default::default(),
-                        targets: &color,
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                }),
-            )
+            let fragment = if variant.is_empty() {
+                "fs_main"
+            } else {
+                variant
+            };
+            Ok(fullscreen_render_pipeline(
+                device,
+                spec.kind,
+                Some(&layout),
+                (&module, fragment),
+                &targets,
+            ))
         })
     }
 

@@ -374,6 +374,40 @@ pub fn check_target_limits(
     Ok(())
 }
 
+/// A full-screen pipeline: `vs_main` draws the full-screen triangle (no vertex buffers),
+/// `fragment` writes `targets`; `layout` `None` lets wgpu derive it. Every image-space
+/// pass (node kinds, fused groups, display, supersampling, the bench's trivial pass) is
+/// one of these.
+pub fn fullscreen_render_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: Option<&wgpu::PipelineLayout>,
+    (module, fragment): (&wgpu::ShaderModule, &str),
+    targets: &[Option<wgpu::TextureFormat>],
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout,
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fragment),
+            compilation_options: Default::default(),
+            targets: &color_targets(targets),
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 /// Colour target states for the given formats (no blending: passes overwrite).
 pub fn color_targets(
     formats: &[Option<wgpu::TextureFormat>],

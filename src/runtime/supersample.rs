@@ -21,7 +21,7 @@ use crate::graph::Graph;
 use super::float_targets::needs_packing;
 use super::gpu::Gpu;
 use super::node::NodeKind;
-use super::pipelines::{color_targets, uniform_entry, PipelineCache, PipelineKey};
+use super::pipelines::{fullscreen_render_pipeline, uniform_entry, PipelineCache, PipelineKey};
 use super::RuntimeError;
 
 /// The largest supersampling factor (16 samples per pixel).
@@ -120,29 +120,13 @@ pub(super) fn downsample(
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        Ok(
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(MODULE),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &color_targets(&[Some(format)]),
-                }),
-                multiview_mask: None,
-                cache: None,
-            }),
-        )
+        Ok(fullscreen_render_pipeline(
+            device,
+            MODULE,
+            Some(&pipeline_layout),
+            (&module, "fs_main"),
+            &[Some(format)],
+        ))
     })?;
     let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("supersample.params"),
