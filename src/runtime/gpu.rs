@@ -34,7 +34,7 @@ impl ErrorSink {
 pub struct TargetCaps {
     /// `R32Float` and `Rgba32Float` are colour-renderable (Vulkan, Metal, DX12: yes; GL
     /// and WebGL2: no). Without them 32-bit float targets are written packed into
-    /// `Rgba8Unorm` and unpacked by a compute pass ([`super::float_targets`]).
+    /// `Rgba8Unorm` and unpacked by a compute pass (`runtime::float_targets`).
     pub float32: bool,
     /// Colour attachments one pass may write.
     pub max_attachments: u32,
@@ -70,7 +70,7 @@ pub struct Gpu {
     pub targets: TargetCaps,
     /// Errors wgpu reported outside error scopes, and device loss.
     pub errors: Arc<ErrorSink>,
-    /// The usages the adapter allows for each of [`RUNTIME_FORMATS`].
+    /// The usages the adapter allows for each of the formats the runtime creates (`RUNTIME_FORMATS`).
     pub allowed_usages: HashMap<wgpu::TextureFormat, wgpu::TextureUsages>,
 }
 
