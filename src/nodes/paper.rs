@@ -11,7 +11,7 @@
 //! (integer hashing), so the default look needs no image file at all.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{NodeKind, PassContext, RuntimeError};
+use crate::runtime::{texture_entry, NodeKind, PassContext, RuntimeError};
 
 /// The `paper` kind.
 pub struct Paper;
@@ -93,16 +93,7 @@ impl NodeKind for Paper {
         let layout = ctx.pipelines.extra_layout(
             &ctx.gpu.device,
             "paper.texture_layout",
-            &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            }],
+            &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
         let texture_group = ctx
             .gpu

@@ -9,7 +9,7 @@ use crate::graph::{Endpoint, SocketType};
 
 use super::executor::{FrameTexture, Renderer};
 use super::formats::format_of;
-use super::pipelines::{fullscreen_render_pipeline, uniform_entry, PipelineKey};
+use super::pipelines::{fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineKey};
 use super::RuntimeError;
 
 /// The format display textures have.
@@ -61,16 +61,7 @@ impl Renderer {
             "display.layout",
             &[
                 uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
+                texture_entry(1, wgpu::ShaderStages::FRAGMENT),
             ],
         );
         let frame_layout = self.frame_layout.clone();

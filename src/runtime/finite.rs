@@ -6,7 +6,7 @@
 use crate::graph::{Endpoint, SocketType};
 
 use super::formats::format_of;
-use super::pipelines::PipelineCache;
+use super::pipelines::{texture_entry, PipelineCache};
 use super::RuntimeError;
 
 const WGSL: &str = include_str!("../../shaders/runtime/finite.wgsl");
@@ -63,16 +63,7 @@ impl FiniteChecks {
             device,
             "finite.layout",
             &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
+                texture_entry(0, wgpu::ShaderStages::COMPUTE),
                 wgpu::BindGroupLayoutEntry {
                     binding: 1,
                     visibility: wgpu::ShaderStages::COMPUTE,

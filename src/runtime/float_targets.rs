@@ -7,6 +7,7 @@
 //! formats, and so every reader, stay the same on every backend.
 
 use super::node::PassContext;
+use super::pipelines::texture_entry;
 use super::RuntimeError;
 
 /// The format packed float targets are rendered in.
@@ -81,16 +82,7 @@ impl PassContext<'_> {
                 Unpack::PositionFromDepth => "float_targets.position_layout",
             },
             &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
+                texture_entry(0, wgpu::ShaderStages::COMPUTE),
                 wgpu::BindGroupLayoutEntry {
                     binding,
                     visibility: wgpu::ShaderStages::COMPUTE,

@@ -37,8 +37,8 @@ pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{KindCatalog, NodeKind, PassContext};
 pub use pipelines::{
-    check_target_limits, color_targets, fullscreen_render_pipeline, uniform_entry, PipelineCache,
-    PipelineKey, SamplerSpec,
+    check_target_limits, color_targets, fullscreen_render_pipeline, texture_entry, uniform_entry,
+    PipelineCache, PipelineKey, SamplerSpec,
 };
 pub use readback::Image;
 pub use shader::{ShaderComposer, SHARED_MODULES};

@@ -338,6 +338,21 @@ pub fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::Bind
     }
 }
 
+/// A 2D texture read with `textureLoad` (unfilterable float): socket inputs of the
+/// runtime's own passes and a kind's extra textures.
+pub fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
 /// Checks that one pass of `node` writing `targets` fits the adapter: the number of
 /// colour attachments and their bytes per sample (WebGPU's rule: each target's byte
 /// cost, aligned to its component size). WebGL2 allows 4 targets and 32 bytes.

@@ -21,7 +21,9 @@ use crate::graph::Graph;
 use super::float_targets::needs_packing;
 use super::gpu::Gpu;
 use super::node::NodeKind;
-use super::pipelines::{fullscreen_render_pipeline, uniform_entry, PipelineCache, PipelineKey};
+use super::pipelines::{
+    fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey,
+};
 use super::RuntimeError;
 
 /// The largest supersampling factor (16 samples per pixel).
@@ -95,16 +97,7 @@ pub(super) fn downsample(
         device,
         "supersample.layout",
         &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            },
+            texture_entry(0, wgpu::ShaderStages::FRAGMENT),
             uniform_entry(1, wgpu::ShaderStages::FRAGMENT),
         ],
     );
