@@ -10,7 +10,7 @@
 //! sampler, never `textureLoad`, which GL cannot do on depth textures.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError};
+use crate::runtime::{MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError, SamplerSpec};
 
 /// The `shadow_map` kind.
 pub struct ShadowMap;
@@ -144,13 +144,15 @@ impl NodeKind for ShadowMap {
         } else {
             wgpu::FilterMode::Nearest
         };
-        let sampler = ctx.gpu.device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow_map.compare"),
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            mag_filter: filter,
-            min_filter: filter,
-            ..Default::default()
-        });
+        // Cached by the pipeline cache: one per filter mode, not one per frame.
+        let sampler = ctx.pipelines.sampler(
+            &ctx.gpu.device,
+            SamplerSpec {
+                filter,
+                address: wgpu::AddressMode::ClampToEdge,
+                compare: Some(wgpu::CompareFunction::LessEqual),
+            },
+        );
         let depth_group = ctx
             .gpu
             .device

@@ -21,6 +21,8 @@ const WGSL: &str = include_str!("../../shaders/runtime/display.wgsl");
 #[derive(Default)]
 pub struct Displays {
     textures: std::collections::HashMap<Endpoint, (wgpu::Texture, wgpu::TextureView)>,
+    /// The params uniform of each (mode, single-channel) pair, made once.
+    params: std::collections::HashMap<(u8, bool), wgpu::Buffer>,
 }
 
 impl Renderer {
@@ -48,14 +50,21 @@ impl Renderer {
         } else {
             0.0
         };
-        let params = wgpu::util::DeviceExt::create_buffer_init(
-            &device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("display.params"),
-                contents: bytemuck::cast_slice(&[mode, single, 0.0f32, 0.0]),
-                usage: wgpu::BufferUsages::UNIFORM,
-            },
-        );
+        let params = self
+            .displays
+            .params
+            .entry((mode as u8, single > 0.5))
+            .or_insert_with(|| {
+                wgpu::util::DeviceExt::create_buffer_init(
+                    &device,
+                    &wgpu::util::BufferInitDescriptor {
+                        label: Some("display.params"),
+                        contents: bytemuck::cast_slice(&[mode, single, 0.0f32, 0.0]),
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    },
+                )
+            })
+            .clone();
         let layout = self.pipelines.extra_layout(
             &device,
             "display.layout",

@@ -229,6 +229,7 @@ impl PipelineCache {
                     mag_filter: spec.filter,
                     min_filter: spec.filter,
                     mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+                    compare: spec.compare,
                     ..Default::default()
                 })
             })
@@ -299,6 +300,8 @@ pub struct SamplerSpec {
     pub filter: wgpu::FilterMode,
     /// Outside [0, 1]: usually clamp to the edge, so a kernel at the border repeats it.
     pub address: wgpu::AddressMode,
+    /// A comparison sampler (depth maps: `textureSampleCompare*`) with this test.
+    pub compare: Option<wgpu::CompareFunction>,
 }
 
 impl SamplerSpec {
@@ -306,9 +309,13 @@ impl SamplerSpec {
     pub const LINEAR_CLAMP: SamplerSpec = SamplerSpec {
         filter: wgpu::FilterMode::Linear,
         address: wgpu::AddressMode::ClampToEdge,
+        compare: None,
     };
 
     fn binding_type(self) -> wgpu::SamplerBindingType {
+        if self.compare.is_some() {
+            return wgpu::SamplerBindingType::Comparison;
+        }
         match self.filter {
             wgpu::FilterMode::Linear => wgpu::SamplerBindingType::Filtering,
             wgpu::FilterMode::Nearest => wgpu::SamplerBindingType::NonFiltering,
