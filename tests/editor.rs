@@ -12,7 +12,8 @@ use egui::{Key, Modifiers};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 
-use inkgraph::editor::app::{EditorApp, EditorOptions};
+use egui_kittest::wgpu::WgpuTestRenderer;
+use inkgraph::editor::app::{headless_render_state, EditorApp, EditorOptions};
 use inkgraph::graph::edit::Edit;
 use inkgraph::graph::{Endpoint, Value};
 
@@ -41,15 +42,20 @@ fn setup() -> (tempfile::TempDir, PathBuf, EditorOptions) {
         // Autosave is triggered by hand in the tests.
         autosave_every: Duration::from_secs(3600),
         timings: false,
+        shaders: None,
     };
     (dir, file, options)
 }
 
+/// The editor and the harness on one device, as in the window: the previews are native
+/// textures of egui's renderer.
 fn harness(options: EditorOptions) -> Harness<'static, EditorApp> {
-    let app = EditorApp::new(options).unwrap_or_else(|e| panic!("editor: {e}"));
+    let render_state = headless_render_state().unwrap_or_else(|e| panic!("editor: {e}"));
+    let app =
+        EditorApp::new(options, render_state.clone()).unwrap_or_else(|e| panic!("editor: {e}"));
     let mut harness = Harness::builder()
         .with_size(egui::vec2(1000.0, 640.0))
-        .wgpu()
+        .renderer(WgpuTestRenderer::from_render_state(render_state))
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
     settle(&mut harness);
     harness
@@ -333,7 +339,7 @@ fn export_writes_a_png_and_the_command_line_reproduces_the_view() {
         false,
     );
     let out = dir.path().join("out.png");
-    harness.state_mut().export(out.clone(), (48, 32));
+    harness.state_mut().export(out.clone(), (48, 32), 1);
     harness.state_mut().wait_export();
     let png = image::open(&out).expect("a PNG was written");
     assert_eq!((png.width(), png.height()), (48, 32));

@@ -135,60 +135,6 @@ fn a_socket_the_graph_does_not_have_is_an_error() {
     assert!(renderer.frame(&graph, 16, 16, &[]).is_err());
 }
 
-/// The bytes of an Rgba8 texture (a display texture), row by row.
-fn rgba8_bytes(gpu: &inkgraph::runtime::Gpu, texture: &wgpu::Texture) -> Vec<[u8; 4]> {
-    let size = texture.size();
-    let row = (size.width * 4).div_ceil(256) * 256;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("test.readback"),
-        size: u64::from(row * size.height),
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: None,
-            },
-        },
-        size,
-    );
-    gpu.queue.submit([encoder.finish()]);
-    buffer
-        .slice(..)
-        .map_async(wgpu::MapMode::Read, |r| r.expect("map"));
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .expect("poll");
-    let data = buffer
-        .slice(..)
-        .get_mapped_range()
-        .expect("mapped")
-        .to_vec();
-    (0..size.height)
-        .flat_map(|y| {
-            let line = &data[(y * row) as usize..];
-            (0..size.width as usize)
-                .map(|x| {
-                    [
-                        line[4 * x],
-                        line[4 * x + 1],
-                        line[4 * x + 2],
-                        line[4 * x + 3],
-                    ]
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect()
-}
-
 #[test]
 fn display_textures_show_what_the_png_shows_without_a_cpu_copy() {
     let graph = inkgraph::defaults::graph().expect("default graph");
@@ -201,16 +147,22 @@ fn display_textures_show_what_the_png_shows_without_a_cpu_copy() {
     let frame = renderer.frame(&graph, 40, 40, &roots).expect("frame");
     for shown in &frame.outputs {
         let png = renderer.read_back(shown).expect("read back").to_rgb8();
-        let view = renderer.display(shown).expect("display");
-        assert_eq!(view.texture().format(), inkgraph::runtime::DISPLAY_FORMAT);
-        let bytes = rgba8_bytes(renderer.gpu(), view.texture());
+        let shown_texture = renderer.display(shown).expect("display");
+        assert_eq!(
+            shown_texture.texture.format(),
+            inkgraph::runtime::DISPLAY_FORMAT
+        );
+        let gpu = renderer.gpu();
+        let displayed = inkgraph::runtime::read_display(&gpu.device, &gpu.queue, &shown_texture)
+            .expect("read the display texture")
+            .to_rgb8();
         let worst = png
             .pixels()
-            .zip(&bytes)
-            .flat_map(|(p, d)| (0..3).map(move |c| (i32::from(p.0[c]) - i32::from(d[c])).abs()))
+            .zip(displayed.pixels())
+            .flat_map(|(p, d)| (0..3).map(move |c| (i32::from(p.0[c]) - i32::from(d.0[c])).abs()))
             .max()
             .expect("pixels");
-        // One step of 8-bit rounding (the sRGB decode and re-encode round separately).
+        // One step of 8-bit rounding at most (the display pass and the PNG encode round separately).
         assert!(
             worst <= 1,
             "{}: the display differs from the PNG by {worst}/255",

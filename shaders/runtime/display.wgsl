@@ -1,10 +1,10 @@
 // inkgraph runtime shader (no node kind): a socket's texture as an image a person sees,
-// into an Rgba8UnormSrgb texture the editor shows as it is (an egui native texture, no
-// CPU copy). The values match `Image::to_rgb8` (what `render` writes to PNG): colours and
+// into an Rgba8Unorm texture the editor shows as it is (an egui native texture, no CPU
+// copy). The values match `Image::to_rgb8` (what `render` writes to PNG): colours and
 // masks as stored (already display-encoded after `gamma`), clamped; normals mapped from
 // [-1, 1]; depth and positions divided by the far plane (the PNG divides by the largest
-// value instead: a preview has no reduction pass). The target is sRGB, so the stored
-// value is decoded here and the hardware encodes it back to the same byte.
+// value instead: a preview has no reduction pass). egui samples native textures as
+// display-encoded bytes (Rgba8Unorm, not sRGB), so the value is written as it is.
 #import inkgraph::frame::frame
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
 
@@ -19,12 +19,6 @@ struct Params {
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
     return fullscreen_vertex(index);
-}
-
-fn linear_from_srgb(c: vec3<f32>) -> vec3<f32> {
-    let low = c / 12.92;
-    let high = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
-    return select(high, low, c <= vec3<f32>(0.04045));
 }
 
 @fragment
@@ -44,5 +38,5 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     }
     // NaN-safe clamp: max/min with a NaN operand may return either.
     c = select(vec3<f32>(0.0), clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), c == c);
-    return vec4<f32>(linear_from_srgb(c), 1.0);
+    return vec4<f32>(c, 1.0);
 }

@@ -13,13 +13,16 @@ use egui::{Color32, Key, Pos2};
 use crate::graph::edit::{canonical_ron, fragment, fresh_id, paste, problems, Edit, History};
 use crate::graph::{check, Catalog, Endpoint, GraphDocument, Value};
 use crate::nodes::registry;
-use crate::runtime::{FrameStats, Image};
+use crate::runtime::{
+    read_display, DisplayTexture, FrameStats, Gpu, HeadlessDevice, Image, ShaderOverrides,
+};
 use crate::scene::{load_model, Model};
+use eframe::egui_wgpu::RenderState;
 
 use super::files::{self, RecentFiles};
 use super::graph_view::{self, Action, GraphView, NodeCommand, Viewer};
 use super::params;
-use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker};
+use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
 
 /// How the editor starts.
 #[derive(Clone, Debug)]
@@ -41,6 +44,9 @@ pub struct EditorOptions {
     /// Show costs (state and GPU time on nodes, frame time in the status bar). Snapshot
     /// tests turn them off: they vary from run to run.
     pub timings: bool,
+    /// A shaders folder to read WGSL from and watch (hot reload); `None` = the
+    /// embedded shaders only.
+    pub shaders: Option<PathBuf>,
 }
 
 impl Default for EditorOptions {
@@ -55,6 +61,7 @@ impl Default for EditorOptions {
             data_dir,
             autosave_every: Duration::from_secs(5),
             timings: true,
+            shaders: None,
         }
     }
 }
@@ -72,6 +79,36 @@ pub enum EditorError {
     /// The window could not be opened.
     #[error("cannot open the editor window: {0}")]
     Window(String),
+    /// No GPU device for a headless editor (tests).
+    #[error("no GPU device for the editor: {0}")]
+    Gpu(String),
+}
+
+/// What the file browser was opened for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Browse {
+    /// Open a graph.
+    Open,
+    /// Save the graph under a new name.
+    SaveAs,
+    /// Load a model.
+    Model,
+    /// Choose the export's file; the export dialog comes back with these settings.
+    ExportTo {
+        /// Width to export at.
+        width: u32,
+        /// Height.
+        height: u32,
+        /// Supersampling factor.
+        supersample: u32,
+    },
+    /// Set a `Path` parameter.
+    Param {
+        /// The node.
+        node: String,
+        /// The parameter.
+        param: &'static str,
+    },
 }
 
 /// What a confirmation dialog does when the user agrees to drop unsaved work.
@@ -86,12 +123,11 @@ enum Then {
 #[derive(Clone, Debug, PartialEq)]
 enum Dialog {
     Discard(Then),
-    Open(String),
-    SaveAs(String),
     Export {
         path: String,
         width: u32,
         height: u32,
+        supersample: u32,
     },
     Recover {
         autosave: PathBuf,
@@ -122,9 +158,11 @@ pub struct EditorApp {
     /// the socket, the model version).
     requested: Option<(String, Endpoint, u64)>,
     model_version: u64,
-    preview_image: Option<Image>,
-    preview_texture: Option<egui::TextureHandle>,
-    thumbnails: BTreeMap<String, egui::TextureHandle>,
+    /// egui's renderer on the device the preview worker renders on: display textures
+    /// are registered with it as native textures.
+    render_state: RenderState,
+    preview: Option<Shown>,
+    thumbnails: BTreeMap<String, Shown>,
     stats: Option<FrameStats>,
     latency_ms: Option<f64>,
     costs: BTreeMap<String, (&'static str, Option<f64>)>,
@@ -139,24 +177,62 @@ pub struct EditorApp {
     last_autosave: Instant,
     autosaved_revision: u64,
     allow_close: bool,
-    exporting: bool,
+    /// The running export's step, step count and step name.
+    exporting: Option<(usize, usize, &'static str)>,
     /// The UI's context, known after the first frame.
     ctx: Option<egui::Context>,
     wake: Arc<Mutex<Option<egui::Context>>>,
-    /// The preview image changed since its texture was made.
-    preview_dirty: bool,
-    thumb_images: BTreeMap<String, Image>,
-    thumbs_dirty: BTreeSet<String>,
     title: String,
     /// Where the large preview was drawn in the last frame.
     preview_rect: egui::Rect,
+    /// The file browser (open, save as, model, export, `Path` parameters).
+    browser: egui_file_dialog::FileDialog,
+    /// The watched shaders folder, when hot reload is on.
+    shader_watch: Option<ShaderWatch>,
+    /// The last shader reload's error (file:line and message), shown until fixed.
+    shader_error: Option<String>,
+}
+
+/// A shaders folder and what its files looked like at the last look (path, length,
+/// modification time), polled a few times a second: a change reloads every shader.
+struct ShaderWatch {
+    dir: PathBuf,
+    stamp: Vec<(PathBuf, u64, Option<std::time::SystemTime>)>,
+    last_look: Instant,
+}
+
+impl ShaderWatch {
+    fn look(dir: &Path) -> Vec<(PathBuf, u64, Option<std::time::SystemTime>)> {
+        let mut stamp = Vec::new();
+        let mut folders = vec![dir.to_path_buf()];
+        while let Some(folder) = folders.pop() {
+            for entry in std::fs::read_dir(&folder).into_iter().flatten().flatten() {
+                let path = entry.path();
+                match entry.metadata() {
+                    Ok(m) if m.is_dir() => folders.push(path),
+                    Ok(m) => stamp.push((path, m.len(), m.modified().ok())),
+                    Err(_) => {}
+                }
+            }
+        }
+        stamp.sort();
+        stamp
+    }
 }
 
 const SNARL_ID: &str = "inkgraph.graph";
 
+/// How often the watched shaders folder is looked at.
+const SHADER_POLL: Duration = Duration::from_millis(400);
+
 impl EditorApp {
-    /// Opens the graph and model of `options` and starts the preview worker.
-    pub fn new(options: EditorOptions) -> Result<EditorApp, EditorError> {
+    /// Opens the graph and model of `options` and starts the preview worker on the
+    /// device of `render_state` (the window's, or a test harness's), which must have
+    /// been requested with [`Gpu::device_descriptor`].
+    pub fn new(
+        options: EditorOptions,
+        render_state: RenderState,
+    ) -> Result<EditorApp, EditorError> {
         let (doc, saved) = match &options.graph {
             Some(path) => read_document(path)?,
             None => {
@@ -171,7 +247,12 @@ impl EditorApp {
         // The worker wakes the UI once the UI has shown a frame (and so has a context).
         let wake: Arc<Mutex<Option<egui::Context>>> = Arc::default();
         let wake_ctx = wake.clone();
-        let worker = PreviewWorker::start(model, move || {
+        let gpu = Gpu::wrap(
+            &render_state.adapter,
+            render_state.device.clone(),
+            render_state.queue.clone(),
+        );
+        let worker = PreviewWorker::start(gpu, model, move || {
             if let Some(ctx) = wake_ctx.lock().ok().and_then(|c| c.clone()) {
                 ctx.request_repaint();
             }
@@ -196,8 +277,8 @@ impl EditorApp {
             generation: 0,
             requested: None,
             model_version: 0,
-            preview_image: None,
-            preview_texture: None,
+            render_state,
+            preview: None,
             thumbnails: BTreeMap::new(),
             stats: None,
             latency_ms: None,
@@ -212,22 +293,61 @@ impl EditorApp {
             last_autosave: Instant::now(),
             autosaved_revision: 0,
             allow_close: false,
-            exporting: false,
+            exporting: None,
             ctx: None,
             wake,
-            preview_dirty: false,
-            thumb_images: BTreeMap::new(),
-            thumbs_dirty: BTreeSet::new(),
             title: String::new(),
             preview_rect: egui::Rect::NOTHING,
+            shader_watch: options.shaders.clone().map(|dir| ShaderWatch {
+                dir,
+                stamp: Vec::new(),
+                last_look: Instant::now(),
+            }),
+            shader_error: None,
+            browser: egui_file_dialog::FileDialog::new()
+                .add_file_filter_extensions("graphs (.ron)", vec!["ron"])
+                .add_file_filter_extensions("models (.gltf .glb .obj)", vec!["gltf", "glb", "obj"])
+                .add_file_filter_extensions("images (.png .jpg)", vec!["png", "jpg", "jpeg"]),
             doc,
             options,
         };
         if let Some(file) = app.file.clone() {
             app.remember(&file);
         }
+        app.check_shaders();
         app.refresh();
         Ok(app)
+    }
+
+    /// Looks at the watched shaders folder now; when any file changed since the last
+    /// look, sends all its WGSL to the worker, which swaps pipelines only if every
+    /// shader composes (else the error is shown and the last good ones keep running).
+    /// Called a few times a second while the window is open.
+    pub fn check_shaders(&mut self) {
+        let Some(watch) = &mut self.shader_watch else {
+            return;
+        };
+        watch.last_look = Instant::now();
+        let stamp = ShaderWatch::look(&watch.dir);
+        if stamp == watch.stamp {
+            return;
+        }
+        watch.stamp = stamp;
+        match ShaderOverrides::read_dir(&watch.dir) {
+            Ok(overrides) => {
+                self.worker.set_shaders(overrides);
+                // Render again after the reload, even though the graph is unchanged.
+                self.requested = None;
+            }
+            Err(e) => {
+                self.shader_error = Some(format!("{}: {e}", watch.dir.display()));
+            }
+        }
+    }
+
+    /// The last shader reload's error, if the current shaders do not compose.
+    pub fn shader_error(&self) -> Option<&str> {
+        self.shader_error.as_deref()
     }
 
     /// The graph document being edited.
@@ -241,9 +361,9 @@ impl EditorApp {
     }
 
     /// The last large preview received (the last good frame while the graph has
-    /// problems).
-    pub fn preview_image(&self) -> Option<&Image> {
-        self.preview_image.as_ref()
+    /// problems), read back from its texture: what egui shows, for tests.
+    pub fn preview_image(&self) -> Option<Image> {
+        self.read(self.preview.as_ref()?)
     }
 
     /// The node thumbnails received, by node id.
@@ -257,9 +377,14 @@ impl EditorApp {
         self.latency_ms
     }
 
-    /// The thumbnail of a node, as received.
-    pub fn thumbnail(&self, id: &str) -> Option<&Image> {
-        self.thumb_images.get(id)
+    /// The thumbnail of a node, read back from its texture (tests).
+    pub fn thumbnail(&self, id: &str) -> Option<Image> {
+        self.read(self.thumbnails.get(id)?)
+    }
+
+    fn read(&self, shown: &Shown) -> Option<Image> {
+        let state = &self.render_state;
+        read_display(&state.device, &state.queue, &shown.display).ok()
     }
 
     /// Problems shown on each node, by node id.
@@ -401,17 +526,9 @@ impl EditorApp {
             return;
         }
         self.requested = Some(key);
-        let Ok(mut graph) = check(&self.doc, self.catalog, None) else {
+        let Ok(graph) = self.checked_graph() else {
             return;
         };
-        graph.base_dir = self.file.as_ref().and_then(|f| f.parent()).map(|p| {
-            if p.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                p
-            }
-            .to_path_buf()
-        });
         let socket_ok = graph
             .nodes
             .get(&self.previewed.node)
@@ -442,9 +559,8 @@ impl EditorApp {
                     }
                     self.latency_ms = Some(result.latency_ms);
                     match result.main {
-                        Ok(image) => {
-                            self.preview_image = Some(image);
-                            self.preview_dirty = true;
+                        Ok(display) => {
+                            self.preview = Some(self.register(self.preview.as_ref(), display));
                         }
                         Err(e) => self.message = Some((format!("preview: {e}"), true)),
                     }
@@ -457,59 +573,80 @@ impl EditorApp {
                     if t.generation != self.generation {
                         continue;
                     }
-                    self.thumbs_dirty.insert(t.node.clone());
-                    self.thumb_images.insert(t.node, t.image);
+                    let shown = self.register(self.thumbnails.get(&t.node), t.shown);
+                    self.thumbnails.insert(t.node, shown);
+                }
+                PreviewEvent::ExportStep { step, of, name } => {
+                    self.exporting = Some((step, of, name));
                 }
                 PreviewEvent::Exported(e) => {
-                    self.exporting = false;
+                    self.exporting = None;
                     self.message = Some(match e.outcome {
                         Ok(path) => (format!("exported {}", path.display()), false),
                         Err(e) => (format!("export failed: {e}"), true),
                     });
                 }
+                PreviewEvent::Shaders(outcome) => match outcome {
+                    Ok(changed) => {
+                        if changed && self.shader_error.take().is_some() {
+                            self.message = Some(("shaders reloaded".to_string(), false));
+                        }
+                    }
+                    Err(e) => self.shader_error = Some(e),
+                },
                 PreviewEvent::Done(_) => {}
                 PreviewEvent::Failed(e) => self.message = Some((format!("no preview: {e}"), true)),
             }
         }
-        self.thumbnails
-            .retain(|id, _| self.doc.nodes.contains_key(id));
-        self.thumb_images
-            .retain(|id, _| self.doc.nodes.contains_key(id));
-    }
-
-    /// Turns received images into egui textures (on the UI thread, with its context).
-    fn upload_textures(&mut self, ctx: &egui::Context) {
-        if std::mem::take(&mut self.preview_dirty) {
-            if let Some(image) = &self.preview_image {
-                let colour = to_colour_image(image);
-                match &mut self.preview_texture {
-                    Some(t) => t.set(colour, egui::TextureOptions::LINEAR),
-                    None => {
-                        self.preview_texture = Some(ctx.load_texture(
-                            "inkgraph.preview",
-                            colour,
-                            egui::TextureOptions::LINEAR,
-                        ))
-                    }
-                }
+        let gone: Vec<String> = self
+            .thumbnails
+            .keys()
+            .filter(|id| !self.doc.nodes.contains_key(*id))
+            .cloned()
+            .collect();
+        let mut renderer = self.render_state.renderer.write();
+        for id in gone {
+            if let Some(shown) = self.thumbnails.remove(&id) {
+                renderer.free_texture(&shown.id);
             }
         }
-        for node in std::mem::take(&mut self.thumbs_dirty) {
-            let Some(image) = self.thumb_images.get(&node) else {
-                continue;
-            };
-            let colour = to_colour_image(image);
-            match self.thumbnails.get_mut(&node) {
-                Some(h) => h.set(colour, egui::TextureOptions::LINEAR),
-                None => {
-                    let h = ctx.load_texture(
-                        format!("inkgraph.thumb.{node}"),
-                        colour,
-                        egui::TextureOptions::LINEAR,
+    }
+
+    /// Shows `display` where `old` was shown (registered now when there was nothing).
+    /// The worker draws into the same texture while its size stays, so egui's binding
+    /// is re-pointed only when the texture changed.
+    fn register(&self, old: Option<&Shown>, display: DisplayTexture) -> Shown {
+        let state = &self.render_state;
+        let filter = wgpu::FilterMode::Linear;
+        let id = match old {
+            Some(old) if old.display.texture == display.texture => old.id,
+            Some(old) => {
+                state
+                    .renderer
+                    .write()
+                    .update_egui_texture_from_wgpu_texture(
+                        &state.device,
+                        &display.view,
+                        filter,
+                        old.id,
                     );
-                    self.thumbnails.insert(node, h);
-                }
+                old.id
             }
+            None => {
+                state
+                    .renderer
+                    .write()
+                    .register_native_texture(&state.device, &display.view, filter)
+            }
+        };
+        Shown { id, display }
+    }
+
+    /// Drops every thumbnail (another graph was opened), freeing egui's bindings.
+    fn forget_thumbnails(&mut self) {
+        let mut renderer = self.render_state.renderer.write();
+        for (_, shown) in std::mem::take(&mut self.thumbnails) {
+            renderer.free_texture(&shown.id);
         }
     }
 
@@ -526,7 +663,7 @@ impl EditorApp {
         match self.file.clone() {
             Some(path) => self.save_as(&path),
             None => {
-                self.dialog = Some(Dialog::SaveAs("graph.ron".to_string()));
+                self.browse(Browse::SaveAs);
                 false
             }
         }
@@ -608,7 +745,7 @@ impl EditorApp {
                 self.file = Some(path.to_path_buf());
                 self.history.clear();
                 self.selected.clear();
-                self.thumbnails.clear();
+                self.forget_thumbnails();
                 if let Some(out) = graph_view::output_of(&self.doc) {
                     self.previewed = out;
                 }
@@ -639,7 +776,7 @@ impl EditorApp {
                 self.saved = String::new();
                 self.history.clear();
                 self.selected.clear();
-                self.thumbnails.clear();
+                self.forget_thumbnails();
                 if let Some(out) = graph_view::output_of(&self.doc) {
                     self.previewed = out;
                 }
@@ -741,7 +878,6 @@ impl EditorApp {
         }
         let events = self.worker.poll();
         self.receive(events);
-        self.upload_textures(&ctx);
         self.handle_dropped_files(&ctx);
         self.handle_close(&ctx);
 
@@ -761,6 +897,7 @@ impl EditorApp {
 
         self.search_popup(&ctx);
         self.dialogs(&ctx);
+        self.browser(&ctx);
         if self.show_keys {
             egui::Window::new("Keys")
                 .open(&mut self.show_keys)
@@ -773,6 +910,12 @@ impl EditorApp {
         if title != self.title {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
+        }
+        if let Some(watch) = &self.shader_watch {
+            if watch.last_look.elapsed() >= SHADER_POLL {
+                self.check_shaders();
+            }
+            ctx.request_repaint_after(SHADER_POLL);
         }
         self.request_preview();
         if self.last_autosave.elapsed() >= self.options.autosave_every {
@@ -840,7 +983,7 @@ impl EditorApp {
                     }
                 });
                 if ui.button("Open…").clicked() {
-                    self.dialog = Some(Dialog::Open(String::new()));
+                    self.browse(Browse::Open);
                     ui.close();
                 }
                 ui.menu_button("Open recent", |ui| {
@@ -859,11 +1002,11 @@ impl EditorApp {
                     ui.close();
                 }
                 if ui.button("Save as…").clicked() {
-                    let name = self
-                        .file
-                        .as_ref()
-                        .map_or("graph.ron".to_string(), |f| f.display().to_string());
-                    self.dialog = Some(Dialog::SaveAs(name));
+                    self.browse(Browse::SaveAs);
+                    ui.close();
+                }
+                if ui.button("Load model…").clicked() {
+                    self.browse(Browse::Model);
                     ui.close();
                 }
                 ui.separator();
@@ -872,6 +1015,7 @@ impl EditorApp {
                         path: "render.png".to_string(),
                         width: 1024,
                         height: 1024,
+                        supersample: 1,
                     });
                     ui.close();
                 }
@@ -926,9 +1070,12 @@ impl EditorApp {
             if let Some(ms) = self.latency_ms.filter(|_| self.options.timings) {
                 ui.label(format!("· change to preview {ms:.0} ms"));
             }
-            if self.exporting {
-                ui.spinner();
-                ui.label("exporting…");
+            if let Some((step, of, name)) = self.exporting {
+                ui.add(
+                    egui::ProgressBar::new(step as f32 / of as f32)
+                        .desired_width(160.0)
+                        .text(format!("exporting: {name}")),
+                );
             }
             if let Some((text, error)) = &self.message {
                 let colour = if *error {
@@ -964,10 +1111,10 @@ impl EditorApp {
         let (rect, response) =
             ui.allocate_exact_size(egui::vec2(side, side), egui::Sense::click_and_drag());
         self.preview_rect = rect;
-        match &self.preview_texture {
-            Some(t) => {
+        match &self.preview {
+            Some(shown) => {
                 ui.painter().image(
-                    t.id(),
+                    shown.id,
                     rect,
                     egui::Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
                     Color32::WHITE,
@@ -996,6 +1143,17 @@ impl EditorApp {
         self.camera_gestures(ui, &response);
         for p in &self.graph_problems {
             ui.colored_label(Color32::from_rgb(230, 90, 90), p);
+        }
+        if let Some(error) = &self.shader_error {
+            ui.colored_label(
+                Color32::from_rgb(230, 90, 90),
+                "shader error: the last good shaders keep running",
+            );
+            ui.label(
+                egui::RichText::new(error)
+                    .monospace()
+                    .color(Color32::from_rgb(230, 150, 150)),
+            );
         }
     }
 
@@ -1123,19 +1281,90 @@ impl EditorApp {
             }
         }
         let doc_params = self.doc.nodes[&id].params.clone();
-        let (change, drag_ended) = params::show(ui, spec.params, |name| {
+        let out = params::show(ui, spec.params, |name| {
             let pspec = spec.param(name).expect("spec lists it");
             doc_params
                 .get(name)
                 .and_then(|v| crate::graph::check_value(pspec, v).ok())
                 .unwrap_or_else(|| crate::graph::default_value(&pspec.ty))
         });
-        if let Some(change) = change {
+        if let Some(change) = out.change {
             let edit = self.set(&id, change.param, change.value);
             self.apply(edit, change.dragging);
         }
-        if drag_ended {
+        if out.drag_ended {
             self.history.end_drag();
+        }
+        if let Some(param) = out.browse {
+            self.browse(Browse::Param { node: id, param });
+        }
+    }
+
+    /// Opens the file browser for `purpose`, in the graph's folder.
+    pub fn browse(&mut self, purpose: Browse) {
+        let folder = self
+            .file
+            .as_ref()
+            .and_then(|f| f.parent())
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        let config = self.browser.config_mut();
+        config.initial_directory = folder;
+        config.default_file_name = match &purpose {
+            Browse::SaveAs => self
+                .file
+                .as_ref()
+                .and_then(|f| f.file_name())
+                .map_or("graph.ron".to_string(), |n| {
+                    n.to_string_lossy().into_owned()
+                }),
+            Browse::ExportTo { .. } => "render.png".to_string(),
+            _ => String::new(),
+        };
+        match purpose {
+            Browse::SaveAs | Browse::ExportTo { .. } => self.browser.save_file(),
+            _ => self.browser.pick_file(),
+        }
+        self.browser.set_user_data(purpose);
+    }
+
+    /// Draws the file browser while it is open and acts on a picked file.
+    fn browser(&mut self, ctx: &egui::Context) {
+        self.browser.update(ctx);
+        let Some(path) = self.browser.take_picked() else {
+            return;
+        };
+        let Some(purpose) = self.browser.user_data::<Browse>().cloned() else {
+            return;
+        };
+        self.picked(purpose, path);
+    }
+
+    /// Does what the file browser was opened for with `path` (tests call it directly).
+    pub fn picked(&mut self, purpose: Browse, path: PathBuf) {
+        match purpose {
+            Browse::Open => self.guarded(Then::Open(path)),
+            Browse::SaveAs => {
+                self.save_as(&path);
+            }
+            Browse::Model => self.load_model(&path),
+            Browse::ExportTo {
+                width,
+                height,
+                supersample,
+            } => {
+                self.dialog = Some(Dialog::Export {
+                    path: path.display().to_string(),
+                    width,
+                    height,
+                    supersample,
+                })
+            }
+            Browse::Param { node, param } => {
+                let stored = files::relative_to_graph(&path, self.file.as_deref());
+                let edit = self.set(&node, param, Value::Path(stored));
+                self.apply(edit, false);
+            }
         }
     }
 
@@ -1477,43 +1706,24 @@ impl EditorApp {
                         }
                     });
                 }
-                Dialog::Open(mut path) => {
-                    ui.label("Open graph file:");
-                    let r = ui.text_edit_singleline(&mut path);
-                    let enter = r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
-                    ui.horizontal(|ui| {
-                        if (ui.button("Open").clicked() || enter) && !path.trim().is_empty() {
-                            close = true;
-                            self.guarded(Then::Open(PathBuf::from(path.trim())));
-                        }
-                        if ui.button("Cancel").clicked() {
-                            close = true;
-                        }
-                    });
-                    keep = Dialog::Open(path);
-                }
-                Dialog::SaveAs(mut path) => {
-                    ui.label("Save graph as:");
-                    let r = ui.text_edit_singleline(&mut path);
-                    let enter = r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
-                    ui.horizontal(|ui| {
-                        if (ui.button("Save").clicked() || enter) && !path.trim().is_empty() {
-                            close = true;
-                            self.save_as(&PathBuf::from(path.trim()));
-                        }
-                        if ui.button("Cancel").clicked() {
-                            close = true;
-                        }
-                    });
-                    keep = Dialog::SaveAs(path);
-                }
                 Dialog::Export {
                     mut path,
                     mut width,
                     mut height,
+                    mut supersample,
                 } => {
                     ui.label("Export PNG (the same render as `inkgraph render`):");
-                    ui.text_edit_singleline(&mut path);
+                    ui.horizontal(|ui| {
+                        ui.text_edit_singleline(&mut path);
+                        if ui.button("…").on_hover_text("choose the file").clicked() {
+                            close = true;
+                            self.browse(Browse::ExportTo {
+                                width,
+                                height,
+                                supersample,
+                            });
+                        }
+                    });
                     ui.horizontal(|ui| {
                         ui.add(
                             egui::DragValue::new(&mut width)
@@ -1525,11 +1735,18 @@ impl EditorApp {
                                 .range(1..=8192)
                                 .prefix("h "),
                         );
+                        ui.add(
+                            egui::DragValue::new(&mut supersample)
+                                .range(1..=crate::runtime::MAX_SUPERSAMPLE)
+                                .prefix("supersample ")
+                                .suffix("×"),
+                        )
+                        .on_hover_text("render at k× the size and filter down (anti-aliasing)");
                     });
                     ui.horizontal(|ui| {
                         if ui.button("Export").clicked() {
                             close = true;
-                            self.export(PathBuf::from(path.trim()), (width, height));
+                            self.export(PathBuf::from(path.trim()), (width, height), supersample);
                         }
                         if ui.button("Cancel").clicked() {
                             close = true;
@@ -1539,6 +1756,7 @@ impl EditorApp {
                         path,
                         width,
                         height,
+                        supersample,
                     };
                 }
                 Dialog::Recover { autosave, text } => {
@@ -1564,12 +1782,27 @@ impl EditorApp {
         }
     }
 
-    /// Renders the graph at `size` to `path` through the same steps as `inkgraph render`.
-    pub fn export(&mut self, path: PathBuf, size: (u32, u32)) {
-        match check(&self.doc, self.catalog, None) {
+    /// The document checked, with `Path` parameters resolved against the graph's folder.
+    fn checked_graph(&self) -> Result<crate::graph::Graph, Vec<crate::graph::Diagnostic>> {
+        let mut graph = check(&self.doc, self.catalog, None)?;
+        graph.base_dir = self.file.as_ref().and_then(|f| f.parent()).map(|p| {
+            if p.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                p
+            }
+            .to_path_buf()
+        });
+        Ok(graph)
+    }
+
+    /// Renders the graph at `size`, supersampled `supersample`×, to `path` through the
+    /// same steps as `inkgraph render`.
+    pub fn export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
+        match self.checked_graph() {
             Ok(graph) => {
-                self.exporting = true;
-                self.worker.export(graph, size, path);
+                self.exporting = Some((0, 1, "starting"));
+                self.worker.export(graph, size, supersample, path);
             }
             Err(d) => {
                 self.message = Some((
@@ -1585,7 +1818,7 @@ impl EditorApp {
 
     /// Waits for an export to finish (tests).
     pub fn wait_export(&mut self) {
-        while self.exporting {
+        while self.exporting.is_some() {
             match self.worker.wait_event() {
                 Some(event) => self.receive(vec![event]),
                 None => break,
@@ -1616,21 +1849,28 @@ pub fn run(options: EditorOptions) -> Result<(), EditorError> {
             .with_title("inkgraph")
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
+        wgpu_options: window_wgpu_options(),
         ..Default::default()
     };
     let mut start_error = None;
     let result = eframe::run_native(
         "inkgraph",
         native,
-        Box::new(|_cc| match EditorApp::new(options) {
-            Ok(mut app) => {
-                app.view.fit_requested = true;
-                Ok(Box::new(app))
-            }
-            Err(e) => {
-                let text = e.to_string();
-                start_error = Some(e);
-                Err(text.into())
+        Box::new(|cc| {
+            let render_state = cc
+                .wgpu_render_state
+                .clone()
+                .ok_or("eframe started without its wgpu renderer")?;
+            match EditorApp::new(options, render_state) {
+                Ok(mut app) => {
+                    app.view.fit_requested = true;
+                    Ok(Box::new(app))
+                }
+                Err(e) => {
+                    let text = e.to_string();
+                    start_error = Some(e);
+                    Err(text.into())
+                }
             }
         }),
     );
@@ -1638,6 +1878,55 @@ pub fn run(options: EditorOptions) -> Result<(), EditorError> {
         return Err(e);
     }
     result.map_err(|e| EditorError::Window(e.to_string()))
+}
+
+/// The window's device: requested like the runtime's headless one
+/// ([`Gpu::device_descriptor`]: timestamps, the G-buffer's limits), on the adapter
+/// `WGPU_ADAPTER_NAME` names when it is set, so previews render on the device egui draws
+/// with.
+fn window_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
+    use eframe::egui_wgpu::{WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
+    let mut setup = WgpuSetupCreateNew::without_display_handle();
+    setup.device_descriptor = Arc::new(Gpu::device_descriptor);
+    if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
+        let wanted = wanted.to_lowercase();
+        setup.native_adapter_selector = Some(Arc::new(move |adapters, _surface| {
+            adapters
+                .iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                .cloned()
+                .ok_or_else(|| format!("WGPU_ADAPTER_NAME={wanted} matches no adapter"))
+        }));
+    }
+    WgpuConfiguration {
+        wgpu_setup: WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
+}
+
+/// egui's renderer on a headless device opened like the CLI's (`WGPU_BACKEND`,
+/// `WGPU_ADAPTER_NAME`): what tests and offscreen tools give [`EditorApp::new`] in place
+/// of a window's.
+pub fn headless_render_state() -> Result<RenderState, EditorError> {
+    use eframe::egui_wgpu::{RendererOptions, WgpuConfiguration, WgpuSetup, WgpuSetupExisting};
+    let parts = HeadlessDevice::open_default().map_err(|e| EditorError::Gpu(e.to_string()))?;
+    let instance = parts.instance.clone();
+    let config = WgpuConfiguration {
+        wgpu_setup: WgpuSetup::Existing(WgpuSetupExisting {
+            instance: parts.instance,
+            adapter: parts.adapter,
+            device: parts.device,
+            queue: parts.queue,
+        }),
+        ..Default::default()
+    };
+    pollster::block_on(RenderState::create(
+        &config,
+        &instance,
+        None,
+        RendererOptions::PREDICTABLE,
+    ))
+    .map_err(|e| EditorError::Gpu(e.to_string()))
 }
 
 fn read_document(path: &Path) -> Result<(GraphDocument, String), EditorError> {
@@ -1662,12 +1951,6 @@ fn load(path: Option<&Path>) -> Result<Model, EditorError> {
         Some(p) => load_model(p).map_err(|e| EditorError::Model(e.to_string())),
         None => Ok(crate::defaults::model()),
     }
-}
-
-/// An image as egui pixels, through the same 8-bit conversion as `inkgraph render`.
-fn to_colour_image(image: &Image) -> egui::ColorImage {
-    let rgb = image.to_rgb8();
-    egui::ColorImage::from_rgb([image.width as usize, image.height as usize], rgb.as_raw())
 }
 
 fn wrap_degrees(x: f32) -> f32 {

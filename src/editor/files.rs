@@ -187,6 +187,30 @@ pub fn user_dirs() -> (PathBuf, PathBuf) {
     )
 }
 
+/// `path` as a `Path` parameter stores it: relative to the graph's folder (with `..`
+/// where needed), so a graph and its images move together; absolute when the graph is
+/// untitled or the two share no folder below the root.
+pub fn relative_to_graph(path: &Path, graph: Option<&Path>) -> String {
+    let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let target = absolute(path);
+    let folder = graph.and_then(|g| absolute(g).parent().map(Path::to_path_buf));
+    let Some(folder) = folder else {
+        return target.display().to_string();
+    };
+    let to: Vec<_> = target.components().collect();
+    let from: Vec<_> = folder.components().collect();
+    let common = to.iter().zip(&from).take_while(|(a, b)| a == b).count();
+    if common <= 1 {
+        return target.display().to_string();
+    }
+    let mut relative = PathBuf::new();
+    for _ in common..from.len() {
+        relative.push("..");
+    }
+    relative.extend(&to[common..]);
+    relative.to_string_lossy().replace('\\', "/")
+}
+
 /// Reads a text file.
 pub fn read_text(path: &Path) -> Result<String, FileError> {
     std::fs::read_to_string(path).map_err(|source| FileError::Read {
@@ -198,6 +222,31 @@ pub fn read_text(path: &Path) -> Result<String, FileError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn picked_paths_are_stored_relative_to_the_graph() {
+        let graph = Path::new("/work/looks/sketch.ron");
+        assert_eq!(
+            relative_to_graph(Path::new("/work/looks/paper.png"), Some(graph)),
+            "paper.png"
+        );
+        assert_eq!(
+            relative_to_graph(Path::new("/work/looks/img/a.png"), Some(graph)),
+            "img/a.png"
+        );
+        assert_eq!(
+            relative_to_graph(Path::new("/work/assets/a.png"), Some(graph)),
+            "../assets/a.png"
+        );
+        assert_eq!(
+            relative_to_graph(Path::new("/opt/a.png"), Some(graph)),
+            "/opt/a.png"
+        );
+        assert_eq!(
+            relative_to_graph(Path::new("/work/a.png"), None),
+            "/work/a.png"
+        );
+    }
 
     #[test]
     fn autosave_is_offered_only_when_newer_and_different() {

@@ -238,7 +238,7 @@ pub struct Viewer<'a> {
     /// node ran or was cached depends on what rendered before).
     pub timings: bool,
     /// Per node: its thumbnail texture.
-    pub thumbnails: &'a BTreeMap<String, egui::TextureHandle>,
+    pub thumbnails: &'a BTreeMap<String, super::preview::Shown>,
     /// The socket shown in the large preview.
     pub previewed: &'a Endpoint,
     /// The graph's output socket.
@@ -421,8 +421,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             return;
         };
         ui.vertical(|ui| {
-            if let Some(texture) = self.thumbnails.get(&n.id) {
-                ui.add(egui::Image::new((texture.id(), egui::vec2(64.0, 64.0))));
+            if let Some(shown) = self.thumbnails.get(&n.id) {
+                ui.add(egui::Image::new((shown.id, egui::vec2(64.0, 64.0))));
             }
             if let Some((state, gpu)) = self.costs.get(&n.id).filter(|_| self.timings) {
                 let text = match gpu {

@@ -20,17 +20,27 @@ pub fn is_colour(spec: &ParamSpec) -> bool {
         && (spec.name.contains("color") || spec.doc.contains("colour"))
 }
 
-/// One row per parameter; returns the change made this frame, if any, and whether a
-/// drag ended (so the caller closes the undo step).
+/// What the parameter rows did this frame.
+#[derive(Default)]
+pub struct ParamsOutput {
+    /// The change made, if any.
+    pub change: Option<ParamChange>,
+    /// A drag ended (the caller closes the undo step).
+    pub drag_ended: bool,
+    /// The file button of this `Path` parameter was clicked (the caller opens its file
+    /// browser).
+    pub browse: Option<&'static str>,
+}
+
+/// One row per parameter: name, widget, and a file button for paths.
 pub fn show(
     ui: &mut egui::Ui,
     specs: &'static [ParamSpec],
     value_of: impl Fn(&str) -> Value,
-) -> (Option<ParamChange>, bool) {
-    let mut change = None;
-    let mut drag_ended = false;
+) -> ParamsOutput {
+    let mut out = ParamsOutput::default();
     egui::Grid::new("params")
-        .num_columns(2)
+        .num_columns(3)
         .striped(true)
         .show(ui, |ui| {
             for spec in specs {
@@ -40,21 +50,29 @@ pub fn show(
                 let (new, response) = widget(ui, spec, &value);
                 let response = response.on_hover_text(&tooltip);
                 if response.drag_stopped() {
-                    drag_ended = true;
+                    out.drag_ended = true;
                 }
                 if let Some(new) = new {
                     if new != value {
-                        change = Some(ParamChange {
+                        out.change = Some(ParamChange {
                             param: spec.name,
                             value: new,
                             dragging: response.dragged(),
                         });
                     }
                 }
+                if matches!(spec.ty, ParamType::Path)
+                    && ui
+                        .button("…")
+                        .on_hover_text("choose a file (stored relative to the graph)")
+                        .clicked()
+                {
+                    out.browse = Some(spec.name);
+                }
                 ui.end_row();
             }
         });
-    (change, drag_ended)
+    out
 }
 
 fn widget(ui: &mut egui::Ui, spec: &ParamSpec, value: &Value) -> (Option<Value>, egui::Response) {

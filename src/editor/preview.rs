@@ -1,9 +1,9 @@
 //! The preview: a worker thread that owns the runtime's [`Renderer`]s (incremental
-//! mode) and renders what the editor asks, newest request only, so the UI never waits
-//! on a frame. The preview is one frame of its socket, the thumbnails one frame of all
-//! their sockets (`Renderer::frame` with several roots), each read back; the editor only
-//! sees [`PreviewResult`], so GPU-native textures (`Renderer::display`) can replace the
-//! readback behind this interface.
+//! mode) on the editor window's own wgpu device and renders what the editor asks, newest
+//! request only, so the UI never waits on a frame. The preview is one frame of its
+//! socket, the thumbnails one frame of all their sockets (`Renderer::frame` with several
+//! roots); each result is a display texture (`Renderer::display`) that the editor
+//! registers as an egui native texture: no pixel goes through the CPU.
 //!
 //! Two renderers: one for the large preview and one for the thumbnails, so the
 //! thumbnails' small frames never evict the preview's cached nodes (the cache is per node
@@ -16,7 +16,7 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::graph::{Endpoint, Graph};
-use crate::runtime::{FrameStats, Gpu, Image, Renderer};
+use crate::runtime::{DisplayTexture, FrameStats, Gpu, Renderer, ShaderOverrides};
 use crate::scene::Model;
 
 /// What to render.
@@ -41,11 +41,20 @@ pub struct PreviewResult {
     /// The request it answers.
     pub generation: u64,
     /// The large preview, or why it failed.
-    pub main: Result<Image, String>,
+    pub main: Result<DisplayTexture, String>,
     /// Its frame statistics (states and GPU times per node).
     pub stats: Option<FrameStats>,
     /// From request to image, in milliseconds.
     pub latency_ms: f64,
+}
+
+/// A display texture and the egui texture id it is shown under (the editor registers
+/// it with egui's renderer as a native texture).
+pub struct Shown {
+    /// egui's id for it.
+    pub id: egui::TextureId,
+    /// The texture.
+    pub display: DisplayTexture,
 }
 
 /// A finished thumbnail.
@@ -54,8 +63,8 @@ pub struct ThumbnailResult {
     pub generation: u64,
     /// The node.
     pub node: String,
-    /// The image.
-    pub image: Image,
+    /// Its display texture.
+    pub shown: DisplayTexture,
 }
 
 /// A finished PNG export.
@@ -72,6 +81,17 @@ pub enum PreviewEvent {
     Thumbnail(ThumbnailResult),
     /// An export finished.
     Exported(ExportResult),
+    /// An export reached step `step` of `of` (named).
+    ExportStep {
+        /// The step now running, from 0.
+        step: usize,
+        /// How many there are.
+        of: usize,
+        /// What it does.
+        name: &'static str,
+    },
+    /// A shader reload: whether anything changed, or why nothing did (file:line).
+    Shaders(Result<bool, String>),
     /// Every image of this request (preview and thumbnails) has been sent, or the
     /// thumbnails were cut short by a newer job.
     Done(u64),
@@ -82,9 +102,11 @@ pub enum PreviewEvent {
 enum Job {
     Render(Box<PreviewRequest>),
     Model(Box<Model>),
+    Shaders(Box<ShaderOverrides>),
     Export {
         graph: Box<Graph>,
         size: (u32, u32),
+        supersample: u32,
         path: PathBuf,
     },
 }
@@ -101,14 +123,14 @@ pub struct PreviewWorker {
 }
 
 impl PreviewWorker {
-    /// Starts the worker on its own device with `model`; `wake` is called after each
-    /// event so the UI repaints.
-    pub fn start(model: Model, wake: impl Fn() + Send + 'static) -> PreviewWorker {
+    /// Starts the worker on `gpu` (the window's device) with `model`; `wake` is called
+    /// after each event so the UI repaints.
+    pub fn start(gpu: Gpu, model: Model, wake: impl Fn() + Send + 'static) -> PreviewWorker {
         let (jobs, job_rx) = mpsc::channel::<Job>();
         let (event_tx, events) = mpsc::channel();
         let thread = std::thread::Builder::new()
             .name("inkgraph-preview".to_string())
-            .spawn(move || worker(model, job_rx, event_tx, wake))
+            .spawn(move || worker(gpu, model, job_rx, event_tx, wake))
             .expect("the OS can start a thread");
         PreviewWorker {
             jobs: Some(jobs),
@@ -130,11 +152,18 @@ impl PreviewWorker {
         self.send(Job::Model(Box::new(model)));
     }
 
-    /// Renders `graph` at `size` to a PNG at `path`, as `inkgraph render` does.
-    pub fn export(&mut self, graph: Graph, size: (u32, u32), path: PathBuf) {
+    /// Reads shaders from `overrides` from now on (hot reload), if they all compose.
+    pub fn set_shaders(&mut self, overrides: ShaderOverrides) {
+        self.send(Job::Shaders(Box::new(overrides)));
+    }
+
+    /// Renders `graph` at `size` (supersampled `supersample`×) to a PNG at `path`, as
+    /// `inkgraph render` does, reporting each step.
+    pub fn export(&mut self, graph: Graph, size: (u32, u32), supersample: u32, path: PathBuf) {
         self.send(Job::Export {
             graph: Box::new(graph),
             size,
+            supersample,
             path,
         });
     }
@@ -203,7 +232,8 @@ impl Drop for PreviewWorker {
 }
 
 fn worker(
-    model: Model,
+    gpu: Gpu,
+    mut model: Model,
     jobs: Receiver<Job>,
     events: Sender<PreviewEvent>,
     wake: impl Fn() + Send + 'static,
@@ -213,8 +243,7 @@ fn worker(
         wake();
     };
     let open = || -> Result<Renderer, String> {
-        let gpu = Gpu::headless().map_err(|e| e.to_string())?;
-        let mut renderer = Renderer::new(gpu, model.clone(), crate::nodes::registry())
+        let mut renderer = Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry())
             .map_err(|e| e.to_string())?;
         renderer.set_incremental(true);
         Ok(renderer)
@@ -236,12 +265,28 @@ fn worker(
             },
         };
         match job {
-            Job::Model(model) => {
-                main.set_model((*model).clone());
-                thumbs.set_model(*model);
+            Job::Model(new) => {
+                main.set_model((*new).clone());
+                thumbs.set_model((*new).clone());
+                model = *new;
             }
-            Job::Export { graph, size, path } => {
-                let outcome = export(&mut main, &graph, size, &path).map(|()| path);
+            Job::Shaders(overrides) => {
+                // Both renderers or neither: they check the same files.
+                let outcome = main
+                    .set_shaders((*overrides).clone())
+                    .and_then(|changed| Ok(thumbs.set_shaders(*overrides)? || changed))
+                    .map_err(|e| e.to_string());
+                send(PreviewEvent::Shaders(outcome));
+            }
+            Job::Export {
+                graph,
+                size,
+                supersample,
+                path,
+            } => {
+                let step = |step, name| send(PreviewEvent::ExportStep { step, of: 4, name });
+                let outcome =
+                    export(&gpu, &model, &graph, size, supersample, &path, step).map(|()| path);
                 send(PreviewEvent::Exported(ExportResult { outcome }));
             }
             Job::Render(request) => {
@@ -259,20 +304,23 @@ fn worker(
                     }
                 }
                 let started = Instant::now();
-                let graph = with_output(&request.graph, &request.socket);
-                let frame = main.render(&graph, request.size, request.size);
-                let (main_image, stats) = match frame {
-                    Ok(frame) => (Ok(frame.image), Some(frame.stats)),
-                    Err(e) => (Err(e.to_string()), None),
-                };
+                let socket = std::slice::from_ref(&request.socket);
+                let (shown, stats) =
+                    match main.frame(&request.graph, request.size, request.size, socket) {
+                        Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
+                        Err(e) => (Err(e), None),
+                    };
+                // Latency is to the finished image: wait for the GPU (this thread
+                // only; it also keeps the worker from queueing frames ahead of it).
+                let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
                 send(PreviewEvent::Main(PreviewResult {
                     generation: request.generation,
-                    main: main_image,
+                    main: shown.map_err(|e| e.to_string()),
                     stats,
                     latency_ms: started.elapsed().as_secs_f64() * 1e3,
                 }));
-                // Every thumbnail in one frame: one plan, each node once; each read
-                // back and sent, unless a newer request makes them stale.
+                // Every thumbnail in one frame: one plan, each node once; each
+                // displayed and sent, unless a newer request makes them stale.
                 let size = request.thumbnail_size;
                 let frame = thumbs.frame(&request.graph, size, size, &request.thumbnails);
                 for texture in frame.map(|f| f.outputs).unwrap_or_default() {
@@ -287,11 +335,11 @@ fn worker(
                         Err(TryRecvError::Disconnected) => return,
                         Err(TryRecvError::Empty) => {}
                     }
-                    if let Ok(image) = thumbs.read_back(&texture) {
+                    if let Ok(shown) = thumbs.display(&texture) {
                         send(PreviewEvent::Thumbnail(ThumbnailResult {
                             generation: request.generation,
                             node: texture.socket.node.clone(),
-                            image,
+                            shown,
                         }));
                     }
                 }
@@ -301,32 +349,41 @@ fn worker(
     }
 }
 
-/// `graph` with `socket` as its output (how the runtime renders any socket today).
-fn with_output(graph: &Graph, socket: &Endpoint) -> Graph {
-    let mut graph = graph.clone();
-    graph.output = socket.clone();
-    graph
-}
-
-/// The same steps as `inkgraph render`: render, 8-bit RGB, PNG, atomic write.
+/// The same steps as `inkgraph render`: a one-shot renderer (the previews' caches stay
+/// as they are), render, read back, 8-bit RGB PNG, atomic write; `step` is told each.
 fn export(
-    renderer: &mut Renderer,
+    gpu: &Gpu,
+    model: &Model,
     graph: &Graph,
     (width, height): (u32, u32),
+    supersample: u32,
     path: &std::path::Path,
+    step: impl Fn(usize, &'static str),
 ) -> Result<(), String> {
+    step(0, "rendering");
+    let mut renderer = Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry())
+        .map_err(|e| e.to_string())?;
+    renderer
+        .set_supersample(supersample)
+        .map_err(|e| e.to_string())?;
+    let output = std::slice::from_ref(&graph.output);
     let frame = renderer
-        .render(graph, width, height)
+        .frame(graph, width, height, output)
         .map_err(|e| format!("render failed: {e}"))?;
+    step(1, "reading back");
+    let image = renderer
+        .read_back(&frame.outputs[0])
+        .map_err(|e| format!("render failed: {e}"))?;
+    step(2, "encoding the PNG");
     let mut bytes = Vec::new();
-    frame
-        .image
+    image
         .to_rgb8()
         .write_to(
             &mut std::io::Cursor::new(&mut bytes),
             image::ImageFormat::Png,
         )
         .map_err(|e| format!("PNG encoding failed: {e}"))?;
+    step(3, "writing");
     super::files::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 

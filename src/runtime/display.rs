@@ -1,34 +1,46 @@
 //! Socket textures as images a person sees, on the GPU: the editor's previews and
 //! thumbnails are egui native textures of these, never copied through the CPU. One
 //! full-screen pass of `shaders/runtime/display.wgsl` maps any socket format into an
-//! `Rgba8UnormSrgb` texture (filterable, what egui samples), with the same mapping as
+//! `Rgba8Unorm` texture of display-encoded bytes (what egui-wgpu's native textures must
+//! be), with the same mapping as
 //! the PNG the CLI writes (`Image::to_rgb8`), except that depth and positions are scaled
 //! by the far plane rather than by their largest value.
 
 use crate::graph::{Endpoint, SocketType};
 
-use super::executor::{FrameTexture, Renderer};
+use super::executor::{map_read, record_copy, FrameTexture, Renderer};
 use super::formats::format_of;
 use super::pipelines::{fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineKey};
+use super::readback::Image;
 use super::RuntimeError;
 
 /// The format display textures have.
-pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 const WGSL: &str = include_str!("../../shaders/runtime/display.wgsl");
+
+/// A socket's display texture and its view (what egui registers). Clones share it.
+#[derive(Clone, Debug)]
+pub struct DisplayTexture {
+    /// The texture, `DISPLAY_FORMAT`.
+    pub texture: wgpu::Texture,
+    /// Its full view.
+    pub view: wgpu::TextureView,
+}
 
 /// Display textures by socket, reused while the size stays the same.
 #[derive(Default)]
 pub struct Displays {
-    textures: std::collections::HashMap<Endpoint, (wgpu::Texture, wgpu::TextureView)>,
+    textures: std::collections::HashMap<Endpoint, DisplayTexture>,
     /// The params uniform of each (mode, single-channel) pair, made once.
     params: std::collections::HashMap<(u8, bool), wgpu::Buffer>,
 }
 
 impl Renderer {
     /// The display form of a frame's texture (see the module doc), rendered now; the
-    /// view stays valid until the same socket is displayed at another size.
-    pub fn display(&mut self, shown: &FrameTexture) -> Result<wgpu::TextureView, RuntimeError> {
+    /// texture is this renderer's for that socket: the next display of the socket draws
+    /// into it again (same size) or replaces it.
+    pub fn display(&mut self, shown: &FrameTexture) -> Result<DisplayTexture, RuntimeError> {
         let size = shown.texture.size();
         let device = self.gpu.device.clone();
         let entry = self
@@ -36,10 +48,10 @@ impl Renderer {
             .textures
             .entry(shown.socket.clone())
             .or_insert_with(|| new_display(&device, size));
-        if entry.0.size() != size {
+        if entry.texture.size() != size {
             *entry = new_display(&device, size);
         }
-        let target = entry.1.clone();
+        let target = entry.clone();
         let mode = match shown.ty {
             SocketType::Normal => 1.0,
             SocketType::Depth | SocketType::Position => 2.0,
@@ -114,7 +126,7 @@ impl Renderer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("display.pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target,
+                view: &target.view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
@@ -137,7 +149,7 @@ impl Renderer {
     }
 }
 
-fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> (wgpu::Texture, wgpu::TextureView) {
+fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> DisplayTexture {
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("display.texture"),
         size,
@@ -151,5 +163,35 @@ fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> (wgpu::Texture, w
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    (texture, view)
+    DisplayTexture { texture, view }
+}
+
+/// Reads a display texture back (blocking): the bytes egui shows, as a colour [`Image`]
+/// of `byte / 255` (so `Image::to_rgb8` gives the same bytes). For tests and
+/// screenshots; the editor itself never reads its previews back.
+pub fn read_display(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    shown: &DisplayTexture,
+) -> Result<Image, RuntimeError> {
+    let size = shown.texture.size();
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("display.readback"),
+    });
+    let (buffer, row) = record_copy(device, &mut encoder, &shown.texture, 4, None);
+    queue.submit([encoder.finish()]);
+    let bytes = map_read(device, &buffer)?;
+    let pixels = (0..size.height as usize)
+        .flat_map(|y| {
+            let line = &bytes[y * row as usize..];
+            (0..size.width as usize)
+                .map(move |x| std::array::from_fn(|c| f32::from(line[x * 4 + c]) / 255.0))
+        })
+        .collect();
+    Ok(Image {
+        width: size.width,
+        height: size.height,
+        ty: SocketType::Color,
+        pixels,
+    })
 }

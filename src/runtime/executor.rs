@@ -27,6 +27,7 @@ use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
+use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
 use super::RuntimeError;
@@ -263,6 +264,24 @@ impl Renderer {
         self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model);
         self.model = model;
         self.model_version += 1;
+    }
+
+    /// Reads shaders from `overrides` where it has them (the editor's hot reload). Every
+    /// overridden shader is composed and validated first: on an error nothing changes
+    /// (the pipelines built so far keep running) and the error names the file and line.
+    /// On success every pipeline is rebuilt on first use and every node re-runs.
+    /// Returns whether anything changed.
+    pub fn set_shaders(&mut self, overrides: ShaderOverrides) -> Result<bool, RuntimeError> {
+        if self.pipelines.shaders() == &overrides {
+            return Ok(false);
+        }
+        let mut fresh = PipelineCache::with_shaders(overrides)?;
+        fresh.check_shaders(self.kinds)?;
+        fresh.built = self.pipelines.built;
+        self.pipelines = fresh;
+        self.fused = FusedPipelines::default();
+        self.drop_cache(|_| true);
+        Ok(true)
     }
 
     /// Chooses how textures live between frames. Incremental: every node keeps its
@@ -583,7 +602,6 @@ impl Renderer {
     /// life, made by the CLI, tests and export only (the editor shows textures as they
     /// are).
     pub fn read_back(&mut self, texture: &FrameTexture) -> Result<Image, RuntimeError> {
-        let size = texture.texture.size();
         let mut encoder = self
             .gpu
             .device
@@ -595,8 +613,6 @@ impl Renderer {
             &self.gpu.device,
             &mut encoder,
             &texture.texture,
-            size.width,
-            size.height,
             texture.ty,
             self.readback_buffer.take(),
         );
@@ -1459,46 +1475,17 @@ impl Readback {
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
-        width: u32,
-        height: u32,
         ty: SocketType,
         reuse: Option<wgpu::Buffer>,
     ) -> Self {
-        let row = padded_row_bytes(width, ty);
-        let size = u64::from(row) * u64::from(height);
-        let buffer = reuse.filter(|b| b.size() == size).unwrap_or_else(|| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("frame.readback"),
-                size,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(height),
-                },
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        );
+        let texel = format_of(ty)
+            .block_copy_size(None)
+            .expect("uncompressed format");
+        let (buffer, _) = record_copy(device, encoder, texture, texel, reuse);
         Readback {
             buffer,
-            width,
-            height,
+            width: texture.width(),
+            height: texture.height(),
             ty,
         }
     }
@@ -1514,6 +1501,47 @@ impl Readback {
         })?;
         Ok((image, self.buffer))
     }
+}
+
+/// Records a copy of all of `texture` (`texel` bytes per pixel) into a mappable buffer,
+/// `reuse`d when it has the right size; returns it and its padded row length.
+pub(crate) fn record_copy(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    texel: u32,
+    reuse: Option<wgpu::Buffer>,
+) -> (wgpu::Buffer, u32) {
+    let extent = texture.size();
+    let row = (extent.width * texel).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let size = u64::from(row) * u64::from(extent.height);
+    let buffer = reuse.filter(|b| b.size() == size).unwrap_or_else(|| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame.readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(extent.height),
+            },
+        },
+        extent,
+    );
+    (buffer, row)
 }
 
 /// Maps a buffer, waits for the GPU and copies its bytes out.

@@ -52,7 +52,9 @@ pub const RUNTIME_FORMATS: [wgpu::TextureFormat; 6] = [
     wgpu::TextureFormat::Depth32Float,
 ];
 
-/// A device and queue plus what we learned about the adapter.
+/// A device and queue plus what we learned about the adapter. Clones share the device
+/// (the editor's two preview renderers run on one).
+#[derive(Clone)]
 pub struct Gpu {
     /// The logical device.
     pub device: wgpu::Device,
@@ -74,6 +76,45 @@ pub struct Gpu {
     pub allowed_usages: HashMap<wgpu::TextureFormat, wgpu::TextureUsages>,
 }
 
+/// A device opened without a window, with the instance and adapter it came from (what
+/// egui's renderer needs to share it: the editor's tests draw on the runtime's device).
+pub struct HeadlessDevice {
+    /// The instance the adapter was found on.
+    pub instance: wgpu::Instance,
+    /// The adapter.
+    pub adapter: wgpu::Adapter,
+    /// The logical device, requested with [`Gpu::device_descriptor`].
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+impl HeadlessDevice {
+    /// Opens a device on the first of `backend_sets` that has an adapter.
+    pub fn open(backend_sets: Vec<wgpu::Backends>) -> Result<HeadlessDevice, RuntimeError> {
+        quiet_wsi_probe();
+        let (instance, adapter) = pollster::block_on(pick_adapter(backend_sets))?;
+        let info = adapter.get_info();
+        // The G-buffer pass writes up to five targets (37 bytes per sample), above the
+        // WebGPU default of 32: the descriptor asks for what the adapter really offers.
+        let (device, queue) = pollster::block_on(
+            adapter.request_device(&Gpu::device_descriptor(&adapter)),
+        )
+        .map_err(|e| RuntimeError::Device(format!("{} ({:?}): {e}", info.name, info.backend)))?;
+        Ok(HeadlessDevice {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// The same, on `WGPU_BACKEND` or Vulkan/Metal/DX12, then GL (as [`Gpu::headless`]).
+    pub fn open_default() -> Result<HeadlessDevice, RuntimeError> {
+        HeadlessDevice::open(backend_sets())
+    }
+}
+
 impl Gpu {
     /// Opens a device without a window. Errors say which adapters were seen and, when
     /// there are none, which package provides a software one.
@@ -85,25 +126,24 @@ impl Gpu {
     /// backends with it; [`Gpu::headless`] passes `WGPU_BACKEND` or Vulkan/Metal/DX12,
     /// then GL).
     pub fn headless_on(backend_sets: Vec<wgpu::Backends>) -> Result<Gpu, RuntimeError> {
-        quiet_wsi_probe();
-        let adapter = pollster::block_on(pick_adapter(backend_sets))?;
-        let info = adapter.get_info();
-        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let mut features = wgpu::Features::empty();
-        if timestamps {
-            features |= wgpu::Features::TIMESTAMP_QUERY;
+        let parts = HeadlessDevice::open(backend_sets)?;
+        Ok(Gpu::wrap(&parts.adapter, parts.device, parts.queue))
+    }
+
+    /// What a device for the runtime is requested with: timestamps where the adapter has
+    /// them, and [`Gpu::required_limits`]. The editor hands it to eframe, so the window's
+    /// device is one the runtime can render on.
+    pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+        let mut required_features = wgpu::Features::empty();
+        if adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            required_features |= wgpu::Features::TIMESTAMP_QUERY;
         }
-        // The G-buffer pass writes up to five targets (37 bytes per sample), above the
-        // WebGPU default of 32, so ask for what the adapter really offers.
-        let limits = Gpu::required_limits(&adapter);
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        wgpu::DeviceDescriptor {
             label: Some("inkgraph.device"),
-            required_features: features,
-            required_limits: limits.clone(),
+            required_features,
+            required_limits: Gpu::required_limits(adapter),
             ..Default::default()
-        }))
-        .map_err(|e| RuntimeError::Device(format!("{} ({:?}): {e}", info.name, info.backend)))?;
-        Ok(Gpu::wrap(&adapter, device, queue))
+        }
     }
 
     /// Wraps a device opened on `adapter` (headless, or an editor window's): reads the
@@ -204,14 +244,16 @@ fn backend_sets() -> Vec<wgpu::Backends> {
 
 /// `WGPU_ADAPTER_NAME` (a case-insensitive substring) picks among all adapters; otherwise
 /// wgpu's default choice, falling back to any adapter at all (software ones included).
-async fn pick_adapter(backend_sets: Vec<wgpu::Backends>) -> Result<wgpu::Adapter, RuntimeError> {
+async fn pick_adapter(
+    backend_sets: Vec<wgpu::Backends>,
+) -> Result<(wgpu::Instance, wgpu::Adapter), RuntimeError> {
     let mut last_seen = Vec::new();
     for backends in backend_sets {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
         match pick_from(&instance, backends).await {
-            Ok(adapter) => return Ok(adapter),
+            Ok(adapter) => return Ok((instance, adapter)),
             Err(seen) => last_seen.extend(seen),
         }
     }

@@ -23,7 +23,7 @@ mod shader;
 mod stats;
 mod supersample;
 
-pub use display::DISPLAY_FORMAT;
+pub use display::{read_display, DisplayTexture, DISPLAY_FORMAT};
 pub use error::RuntimeError;
 pub use executor::{
     Frame, FrameTexture, RenderedFrame, Renderer, DEFAULT_CACHE_BUDGET, DEFAULT_MEMORY_BUDGET,
@@ -32,7 +32,7 @@ pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
 pub use formats::{format_of, storage_class, texel_bytes};
 pub use frame::{size_vec, FrameUniforms};
 pub use generate::{generate, Binding, Generated};
-pub use gpu::{ErrorSink, Gpu, TargetCaps};
+pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{KindCatalog, NodeKind, PassContext};
@@ -41,6 +41,6 @@ pub use pipelines::{
     PipelineCache, PipelineKey, SamplerSpec,
 };
 pub use readback::Image;
-pub use shader::{ShaderComposer, SHARED_MODULES};
+pub use shader::{ShaderComposer, ShaderOverrides, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats};
 pub use supersample::MAX_SUPERSAMPLE;

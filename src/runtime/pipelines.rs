@@ -8,7 +8,8 @@ use crate::graph::NodeSpec;
 
 use super::formats::sample_type;
 use super::gpu::Gpu;
-use super::shader::ShaderComposer;
+use super::node::KindCatalog;
+use super::shader::{ShaderComposer, ShaderOverrides};
 use super::RuntimeError;
 
 /// What makes two pipelines of one kind differ.
@@ -53,8 +54,13 @@ struct BindGroupKey {
 impl PipelineCache {
     /// An empty cache with the shared shader modules registered.
     pub fn new() -> Result<Self, RuntimeError> {
+        PipelineCache::with_shaders(ShaderOverrides::default())
+    }
+
+    /// An empty cache whose shaders are read from `overrides` where it has them.
+    pub fn with_shaders(overrides: ShaderOverrides) -> Result<Self, RuntimeError> {
         Ok(PipelineCache {
-            composer: ShaderComposer::new()?,
+            composer: ShaderComposer::with_overrides(overrides)?,
             modules: HashMap::new(),
             node_layouts: HashMap::new(),
             extra_layouts: HashMap::new(),
@@ -162,6 +168,17 @@ impl PipelineCache {
     /// dropped after it, so textures the pool let go of are not kept alive.
     pub fn end_frame(&mut self) {
         self.previous_bind_groups = std::mem::take(&mut self.bind_groups);
+    }
+
+    /// The shader overrides this cache composes with.
+    pub fn shaders(&self) -> &ShaderOverrides {
+        self.composer.overrides()
+    }
+
+    /// Composes and validates every overridden shader (see
+    /// [`ShaderComposer::check_overrides`]).
+    pub fn check_shaders(&mut self, kinds: &dyn KindCatalog) -> Result<(), RuntimeError> {
+        self.composer.check_overrides(kinds)
     }
 
     /// Registers a pointwise kind's `apply` module with the composer (once).

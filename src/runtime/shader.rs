@@ -2,12 +2,14 @@
 //! naga_oil, and each node's shader `#import`s what it needs. This is the only place that
 //! knows about naga_oil (STYLE: keep it behind one `compose` function).
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
 
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage,
 };
 
+use super::node::KindCatalog;
 use super::RuntimeError;
 
 /// The shared modules, embedded so the binary needs no shader files at run time.
@@ -38,20 +40,76 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
     ),
 ];
 
+/// WGSL read at run time from a shaders folder (the editor's `--shaders DIR`, for hot
+/// reload), keyed by the path the runtime names each file with (`shaders/<kind>.wgsl`,
+/// `shaders/shared/…`, `shaders/pointwise/…`, `shaders/runtime/…`): each replaces the
+/// embedded text of the same path, so an edited shader takes effect without a build.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ShaderOverrides {
+    files: BTreeMap<String, String>,
+}
+
+impl ShaderOverrides {
+    /// Every `*.wgsl` under `dir` (two folder levels, as `shaders/` has).
+    pub fn read_dir(dir: &Path) -> std::io::Result<ShaderOverrides> {
+        let mut files = BTreeMap::new();
+        read_wgsl(dir, "shaders", 2, &mut files)?;
+        Ok(ShaderOverrides { files })
+    }
+
+    /// The text of `file`: its override, else `embedded`.
+    pub fn source<'a>(&'a self, file: &str, embedded: &'a str) -> &'a str {
+        self.files.get(file).map_or(embedded, String::as_str)
+    }
+
+    /// The overridden files' paths.
+    pub fn paths(&self) -> impl Iterator<Item = &str> {
+        self.files.keys().map(String::as_str)
+    }
+}
+
+fn read_wgsl(
+    dir: &Path,
+    prefix: &str,
+    depth: u32,
+    files: &mut BTreeMap<String, String>,
+) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let path = entry.path();
+        if entry.file_type()?.is_dir() {
+            if depth > 0 {
+                read_wgsl(&path, &format!("{prefix}/{name}"), depth - 1, files)?;
+            }
+        } else if name.ends_with(".wgsl") {
+            files.insert(format!("{prefix}/{name}"), std::fs::read_to_string(&path)?);
+        }
+    }
+    Ok(())
+}
+
 /// A composer with every shared module loaded.
 pub struct ShaderComposer {
     composer: Composer,
+    overrides: ShaderOverrides,
     /// Pointwise kinds whose `apply` module is registered.
     pointwise: std::collections::HashSet<String>,
 }
 
 impl ShaderComposer {
-    /// Registers the shared modules (in dependency order: later ones may import earlier).
+    /// Registers the embedded shared modules (in dependency order: later ones may
+    /// import earlier).
     pub fn new() -> Result<Self, RuntimeError> {
+        ShaderComposer::with_overrides(ShaderOverrides::default())
+    }
+
+    /// The same, each shader read from `overrides` where it has the file.
+    pub fn with_overrides(overrides: ShaderOverrides) -> Result<Self, RuntimeError> {
         let mut composer = Composer::default();
         for (path, source) in SHARED_MODULES {
             let added = composer.add_composable_module(ComposableModuleDescriptor {
-                source,
+                source: overrides.source(path, source),
                 file_path: path,
                 language: ShaderLanguage::Wgsl,
                 ..Default::default()
@@ -65,6 +123,7 @@ impl ShaderComposer {
         }
         Ok(ShaderComposer {
             composer,
+            overrides,
             pointwise: Default::default(),
         })
     }
@@ -80,7 +139,7 @@ impl ShaderComposer {
         let added = self
             .composer
             .add_composable_module(ComposableModuleDescriptor {
-                source,
+                source: self.overrides.source(&file, source),
                 file_path: &file,
                 language: ShaderLanguage::Wgsl,
                 ..Default::default()
@@ -95,7 +154,8 @@ impl ShaderComposer {
         Ok(())
     }
 
-    /// Composes one node's shader into a naga module ready for wgpu.
+    /// Composes one node's shader (`file`'s override, else `source`) into a naga module
+    /// ready for wgpu.
     pub fn compose(
         &mut self,
         file: &str,
@@ -103,7 +163,7 @@ impl ShaderComposer {
     ) -> Result<wgpu::naga::Module, RuntimeError> {
         self.composer
             .make_naga_module(NagaModuleDescriptor {
-                source,
+                source: self.overrides.source(file, source),
                 file_path: file,
                 shader_defs: HashMap::new(),
                 ..Default::default()
@@ -112,5 +172,50 @@ impl ShaderComposer {
                 file: file.to_string(),
                 message: e.emit_to_string(&self.composer),
             })
+    }
+
+    /// The overrides this composer reads.
+    pub fn overrides(&self) -> &ShaderOverrides {
+        &self.overrides
+    }
+
+    /// Composes and validates every overridden pass shader (a kind's pass, a pointwise
+    /// module through its kind's pass, a runtime shader), so a broken file is refused
+    /// before any pipeline is replaced. Errors name the file and line.
+    pub fn check_overrides(&mut self, kinds: &dyn KindCatalog) -> Result<(), RuntimeError> {
+        let paths: Vec<String> = self.overrides.paths().map(str::to_string).collect();
+        for path in paths {
+            let Some(name) = path
+                .strip_prefix("shaders/")
+                .and_then(|p| p.strip_suffix(".wgsl"))
+            else {
+                continue;
+            };
+            let name = name.strip_prefix("pointwise/").unwrap_or(name);
+            let (file, embedded) = match kinds.implementation(name) {
+                Some(kind) => {
+                    if let Some(apply) = kind.pointwise() {
+                        self.add_pointwise(name, apply)?;
+                    }
+                    (format!("shaders/{name}.wgsl"), kind.wgsl())
+                }
+                // Runtime shaders have no embedded text here: their override is all.
+                None if name.starts_with("runtime/") => (path.clone(), ""),
+                // Shared modules were composed by `new`; other files are not shaders
+                // the runtime builds.
+                None => continue,
+            };
+            let module = self.compose(&file, embedded)?;
+            wgpu::naga::valid::Validator::new(
+                wgpu::naga::valid::ValidationFlags::all(),
+                wgpu::naga::valid::Capabilities::all(),
+            )
+            .validate(&module)
+            .map_err(|e| RuntimeError::Shader {
+                file: file.clone(),
+                message: e.emit_to_string(self.overrides.source(&file, embedded)),
+            })?;
+        }
+        Ok(())
     }
 }
