@@ -4,6 +4,8 @@
 //! problems on their node, a snapshot of the whole window.
 #![cfg(feature = "editor")]
 
+mod common;
+
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -13,7 +15,7 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 
 use egui_kittest::wgpu::WgpuTestRenderer;
-use inkgraph::editor::app::{headless_render_state, EditorApp, EditorOptions};
+use inkgraph::editor::app::{headless_render_state, Browse, EditorApp, EditorOptions};
 use inkgraph::graph::edit::Edit;
 use inkgraph::graph::{Endpoint, Value};
 
@@ -339,7 +341,7 @@ fn export_writes_a_png_and_the_command_line_reproduces_the_view() {
         false,
     );
     let out = dir.path().join("out.png");
-    harness.state_mut().export(out.clone(), (48, 32), 1);
+    harness.state_mut().export(out.clone(), (48, 32), 2);
     harness.state_mut().wait_export();
     let png = image::open(&out).expect("a PNG was written");
     assert_eq!((png.width(), png.height()), (48, 32));
@@ -504,4 +506,105 @@ fn dragging_on_the_preview_orbits_the_camera_in_one_undo_step_and_iso_resets_it(
         .contains_key("rotate"));
     settle(&mut harness);
     assert_eq!(preview(&harness), original);
+}
+
+#[test]
+fn an_edited_shader_reloads_into_the_preview_and_a_broken_one_shows_its_line() {
+    let (_dir, _file, mut options) = setup();
+    let (_shaders_guard, shaders) = common::shaders_copy();
+    options.shaders = Some(shaders.clone());
+    let mut harness = harness(options);
+    let before = preview(&harness);
+    let red = |pixels: &[[f32; 4]]| {
+        pixels
+            .iter()
+            .filter(|p| p[0] > 0.99 && p[1] < 0.01 && p[2] < 0.01)
+            .count()
+    };
+    assert!(red(&before) < before.len() / 100);
+
+    // sketch.ron ends in gamma: a gamma that paints red turns the whole preview red.
+    common::edit_file(
+        &shaders.join("pointwise/gamma.wgsl"),
+        "    let inv = 1.0 / params.settings.x;",
+        "    out.color = vec4<f32>(1.0, 0.0, 0.0, 1.0);\n    return out;\n    let inv = 1.0 / params.settings.x;",
+    );
+    harness.state_mut().check_shaders();
+    settle(&mut harness);
+    let edited = preview(&harness);
+    assert_eq!(
+        red(&edited),
+        edited.len(),
+        "the reloaded gamma runs: {:?}",
+        harness.state().shader_error()
+    );
+    assert!(harness.state().shader_error().is_none());
+
+    // A typo: the error names the file and line, the preview stays as it was.
+    common::edit_file(
+        &shaders.join("cel_quantize.wgsl"),
+        "@fragment",
+        "@fragment oops",
+    );
+    harness.state_mut().check_shaders();
+    settle(&mut harness);
+    let error = harness
+        .state()
+        .shader_error()
+        .expect("the error is shown")
+        .to_string();
+    assert!(error.contains("shaders/cel_quantize.wgsl:"), "{error}");
+    harness.get_by_label("shader error: the last good shaders keep running");
+    assert_eq!(differing(&preview(&harness), &edited), 0);
+
+    // Fixed: the error goes away.
+    common::edit_file(
+        &shaders.join("cel_quantize.wgsl"),
+        "@fragment oops",
+        "@fragment",
+    );
+    harness.state_mut().check_shaders();
+    settle(&mut harness);
+    assert!(harness.state().shader_error().is_none());
+}
+
+#[test]
+fn a_path_parameter_is_picked_with_the_file_browser_and_stored_relative_to_the_graph() {
+    let (dir, _file, options) = setup();
+    let images = dir.path().join("img");
+    std::fs::create_dir_all(&images).expect("img/");
+    let paper = images.join("paper.png");
+    std::fs::copy(
+        common::root().join("assets/textures/HR_SketchPaper.png"),
+        &paper,
+    )
+    .expect("copy the paper texture");
+    let mut harness = harness(options);
+    let before = preview(&harness);
+    harness.state_mut().select("paper");
+    harness.run_steps(2);
+    harness.get_by_label("…").click();
+    harness.run_steps(2);
+    let purpose = harness
+        .state()
+        .browsing()
+        .expect("the file browser is open");
+    assert_eq!(
+        purpose,
+        Browse::Param {
+            node: "paper".into(),
+            param: "texture"
+        }
+    );
+    // What the browser hands back when the user picks the file.
+    harness.state_mut().picked(purpose, paper);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().document().nodes["paper"].params["texture"],
+        inkgraph::graph::ParamValue::Text("img/paper.png".into())
+    );
+    assert!(
+        differing(&preview(&harness), &before) > 100,
+        "the image paper shows"
+    );
 }

@@ -199,6 +199,8 @@ struct ShaderWatch {
     dir: PathBuf,
     stamp: Vec<(PathBuf, u64, Option<std::time::SystemTime>)>,
     last_look: Instant,
+    /// Reloads sent to the worker (the first, at start, is not announced).
+    sent: u32,
 }
 
 impl ShaderWatch {
@@ -302,6 +304,7 @@ impl EditorApp {
                 dir,
                 stamp: Vec::new(),
                 last_look: Instant::now(),
+                sent: 0,
             }),
             shader_error: None,
             browser: egui_file_dialog::FileDialog::new()
@@ -335,6 +338,7 @@ impl EditorApp {
         watch.stamp = stamp;
         match ShaderOverrides::read_dir(&watch.dir) {
             Ok(overrides) => {
+                watch.sent += 1;
                 self.worker.set_shaders(overrides);
                 // Render again after the reload, even though the graph is unchanged.
                 self.requested = None;
@@ -587,8 +591,12 @@ impl EditorApp {
                     });
                 }
                 PreviewEvent::Shaders(outcome) => match outcome {
+                    // The folder's shaders are the running ones now (swapped in, or
+                    // already running after a refused edit was undone).
                     Ok(changed) => {
-                        if changed && self.shader_error.take().is_some() {
+                        let was_broken = self.shader_error.take().is_some();
+                        let first = self.shader_watch.as_ref().is_some_and(|w| w.sent == 1);
+                        if was_broken || (changed && !first) {
                             self.message = Some(("shaders reloaded".to_string(), false));
                         }
                     }
@@ -1298,6 +1306,13 @@ impl EditorApp {
         if let Some(param) = out.browse {
             self.browse(Browse::Param { node: id, param });
         }
+    }
+
+    /// What the file browser is open for, while it is open.
+    pub fn browsing(&self) -> Option<Browse> {
+        (*self.browser.state() == egui_file_dialog::DialogState::Open)
+            .then(|| self.browser.user_data::<Browse>().cloned())
+            .flatten()
     }
 
     /// Opens the file browser for `purpose`, in the graph's folder.

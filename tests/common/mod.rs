@@ -290,3 +290,31 @@ pub fn world_positions(
         })
         .collect()
 }
+
+/// A copy of the repository's `shaders/` in a fresh temporary folder (hot-reload tests
+/// edit it); the folder lives as long as the returned guard.
+pub fn shaders_copy() -> (tempfile::TempDir, PathBuf) {
+    fn copy(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).expect("create shader folder");
+        for entry in std::fs::read_dir(from).expect("read shaders/") {
+            let entry = entry.expect("entry");
+            let target = to.join(entry.file_name());
+            if entry.file_type().expect("type").is_dir() {
+                copy(&entry.path(), &target);
+            } else {
+                std::fs::copy(entry.path(), &target).expect("copy shader");
+            }
+        }
+    }
+    let dir = tempfile::tempdir().expect("temp dir");
+    let shaders = dir.path().join("shaders");
+    copy(&root().join("shaders"), &shaders);
+    (dir, shaders)
+}
+
+/// Replaces `from` by `to` in the file at `path` (which must contain it).
+pub fn edit_file(path: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).expect("read");
+    assert!(text.contains(from), "{} has no {from:?}", path.display());
+    std::fs::write(path, text.replacen(from, to, 1)).expect("write");
+}
