@@ -33,9 +33,11 @@ enum Command {
 fn main() -> ExitCode {
     // wgpu's backends log their probing as errors on the way to a working adapter (EGL:
     // "DRI2: failed to load driver"; the Vulkan loader: "Found no drivers!" on a GL-only
-    // machine); real wgpu errors reach the renderer and are reported. RUST_LOG shows all.
+    // machine); real wgpu errors reach the renderer and are reported. egui-wgpu warns
+    // "Software rasterizer detected" on lavapipe, which is where inkgraph is meant to run
+    // too. RUST_LOG shows all.
     env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or("warn,wgpu_hal=off"),
+        env_logger::Env::default().default_filter_or("warn,wgpu_hal=off,egui_wgpu=error"),
     )
     .init();
     let cli = Cli::parse();

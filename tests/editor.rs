@@ -608,3 +608,58 @@ fn a_path_parameter_is_picked_with_the_file_browser_and_stored_relative_to_the_g
         "the image paper shows"
     );
 }
+
+/// Drags with the mouse from one pin to another, as a user wires nodes.
+fn drag_wire(harness: &mut Harness<'static, EditorApp>, from: (&str, &str), to: (&str, &str)) {
+    let start = harness
+        .state()
+        .pin_screen_pos(from.0, from.1, true)
+        .unwrap_or_else(|| panic!("output pin {from:?} drawn"));
+    let target = harness
+        .state()
+        .pin_screen_pos(to.0, to.1, false)
+        .unwrap_or_else(|| panic!("input pin {to:?} drawn"));
+    harness.hover_at(start);
+    harness.run_steps(1);
+    harness.drag_at(start);
+    harness.run_steps(1);
+    for i in 1..=5 {
+        harness.hover_at(start + (target - start) * (i as f32 / 5.0));
+        harness.run_steps(1);
+    }
+    harness.drop_at(target);
+    harness.run_steps(2);
+}
+
+#[test]
+fn a_wire_dragged_between_pins_connects_them_and_a_wrong_typed_drop_is_refused() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    assert!(harness.state_mut().apply(
+        Edit::Disconnect {
+            to: end("gamma", "color")
+        },
+        false
+    ));
+    // Fit every node into the view (gamma starts under the side panel).
+    harness.hover_at(egui::pos2(300.0, 300.0));
+    harness.key_press(Key::Home);
+    harness.run_steps(3);
+    let has_wire = |harness: &Harness<'static, EditorApp>, link: &str| {
+        harness.state().document().links.iter().any(|l| l == link)
+    };
+    assert!(!has_wire(&harness, "paper.color -> gamma.color"));
+
+    drag_wire(&mut harness, ("paper", "color"), ("gamma", "color"));
+    assert!(
+        has_wire(&harness, "paper.color -> gamma.color"),
+        "{:?}",
+        harness.state().document().links
+    );
+
+    // Depth into a colour input: refused, the reason shown, the wire kept.
+    let before = harness.state().document().clone();
+    drag_wire(&mut harness, ("scene", "depth"), ("gamma", "color"));
+    assert_eq!(*harness.state().document(), before);
+    harness.get_by_label_contains("scene.depth is Depth but gamma.color expects Color");
+}

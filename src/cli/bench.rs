@@ -23,7 +23,7 @@ use super::output::write_atomic;
 
 /// Arguments of `inkgraph bench`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy"])))]
+#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy", "preview"])))]
 pub struct BenchArgs {
     /// Measure the runtime's savings: unused branch, late-parameter and camera changes
     /// under incremental frames, pooled texture memory.
@@ -35,6 +35,12 @@ pub struct BenchArgs {
     /// where Chromium is installed.
     #[arg(long)]
     speed: bool,
+    /// Measure the editor's change-to-preview time through the editor itself (its
+    /// preview worker and incremental renderer, headless): a late and an early
+    /// parameter against a camera change (everything re-runs), and the UI thread's
+    /// frame times while a preview renders.
+    #[arg(long)]
+    preview: bool,
     /// Graphs to measure. --runtime: one, default the embedded default look; --speed:
     /// any number, default every preset in graphs/.
     graphs: Vec<PathBuf>,
@@ -132,6 +138,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     if args.speed {
         return super::speed::run(args.speed_args());
+    }
+    if args.preview {
+        #[cfg(feature = "editor")]
+        return super::preview_bench::run(super::preview_bench::PreviewBenchArgs {
+            graph: args.graphs.first().cloned(),
+            model: args.model,
+            size: args.size.unwrap_or((384, 384)).0,
+            rounds: args.frames,
+            json: args.json,
+        });
+        #[cfg(not(feature = "editor"))]
+        bail!("bench --preview measures the editor: build with the `editor` feature");
     }
     if args.graphs.len() > 1 {
         bail!(
@@ -336,7 +354,7 @@ fn with_unused_copy(graph: &Graph) -> Graph {
     out
 }
 
-fn scene_id(graph: &Graph) -> anyhow::Result<String> {
+pub(crate) fn scene_id(graph: &Graph) -> anyhow::Result<String> {
     graph
         .nodes
         .values()
@@ -346,21 +364,60 @@ fn scene_id(graph: &Graph) -> anyhow::Result<String> {
 }
 
 /// The output node and one of its float parameters, with a value other than its own.
-fn late_parameter(graph: &Graph) -> anyhow::Result<(String, String, String)> {
-    let node = &graph.nodes[&graph.output.node];
-    for p in node.spec.params {
-        if let ParamType::Float { min, max, .. } = p.ty {
+pub(crate) fn late_parameter(graph: &Graph) -> anyhow::Result<(String, String, String)> {
+    float_parameter(graph, &graph.output.node).with_context(|| {
+        format!(
+            "the output node \"{}\" has no float parameter to vary",
+            graph.output.node
+        )
+    })
+}
+
+/// A node the scene feeds directly, the one farthest from the output (a change there
+/// re-runs most of the graph but not the scene), and one of its float parameters.
+pub(crate) fn early_parameter(graph: &Graph) -> anyhow::Result<(String, String, String)> {
+    let scene = scene_id(graph)?;
+    fn hops(graph: &Graph, node: &str, output: &str) -> Option<usize> {
+        if node == output {
+            return Some(0);
+        }
+        let next = graph.links.iter().filter(|l| l.from.node == node);
+        next.filter_map(|l| hops(graph, &l.to.node, output))
+            .max()
+            .map(|h| h + 1)
+    }
+    let mut fed: Vec<(usize, &str)> = graph
+        .links
+        .iter()
+        .filter(|l| l.from.node == scene)
+        .filter_map(|l| {
+            Some((
+                hops(graph, &l.to.node, &graph.output.node)?,
+                l.to.node.as_str(),
+            ))
+        })
+        .collect();
+    fed.sort();
+    fed.dedup();
+    fed.iter()
+        .rev()
+        .find_map(|(_, node)| float_parameter(graph, node))
+        .context("no node fed by the scene has a float parameter to vary")
+}
+
+/// The first float parameter of `node` and a value other than its own.
+fn float_parameter(graph: &Graph, node: &str) -> Option<(String, String, String)> {
+    let node = graph.nodes.get(node)?;
+    node.spec.params.iter().find_map(|p| match p.ty {
+        ParamType::Float { min, max, .. } => {
             let current = node.params.f32(p.name);
             let other = if current > (min + max) * 0.5 {
                 min + (max - min) * 0.25
             } else {
                 min + (max - min) * 0.75
             };
-            return Ok((node.id.clone(), p.name.to_string(), format!("{other}")));
+            Some((node.id.clone(), p.name.to_string(), format!("{other}")))
         }
-    }
-    bail!(
-        "the output node \"{}\" has no float parameter to vary",
-        node.id
-    )
+        _ => None,
+    })
 }

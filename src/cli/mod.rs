@@ -7,6 +7,8 @@ pub mod edit;
 pub mod flip;
 pub mod nodes;
 pub mod output;
+#[cfg(feature = "editor")]
+pub mod preview_bench;
 pub mod progress;
 pub mod render;
 pub mod speed;

@@ -381,6 +381,17 @@ impl EditorApp {
         self.latency_ms
     }
 
+    /// The statistics of the last preview frame (states and GPU times per node).
+    pub fn frame_stats(&self) -> Option<&FrameStats> {
+        self.stats.as_ref()
+    }
+
+    /// Whether the worker is still answering the last request (the UI goes on drawing
+    /// meanwhile).
+    pub fn rendering(&self) -> bool {
+        self.worker.received < self.worker.sent
+    }
+
     /// The thumbnail of a node, read back from its texture (tests).
     pub fn thumbnail(&self, id: &str) -> Option<Image> {
         self.read(self.thumbnails.get(id)?)
@@ -478,6 +489,12 @@ impl EditorApp {
     /// A node's rectangle on screen in the last frame (tests click it).
     pub fn node_screen_rect(&self, id: &str) -> Option<egui::Rect> {
         self.view.screen_rect(id)
+    }
+
+    /// Where a pin (`node.socket`, an output or an input) was drawn on screen in the
+    /// last frame (tests drag wires).
+    pub fn pin_screen_pos(&self, node: &str, socket: &str, output: bool) -> Option<Pos2> {
+        self.view.pin_screen_pos(node, socket, output)
     }
 
     /// Selects exactly this node.
@@ -1409,6 +1426,8 @@ impl EditorApp {
             None
         };
         let output = graph_view::output_of(&self.doc);
+        // Pins are recorded as snarl draws them; nodes gone since do not linger.
+        self.view.pins.borrow_mut().clear();
         let mut viewer = Viewer {
             catalog: self.catalog,
             problems: &self.problems,
@@ -1420,6 +1439,7 @@ impl EditorApp {
             selected: &self.selected,
             actions: Vec::new(),
             rects: BTreeMap::new(),
+            pins: self.view.pins.clone(),
             to_global: self.view.to_global,
             fit,
         };

@@ -3,11 +3,13 @@
 //! truth. Everything the user does in it becomes an [`Action`] that the app turns into
 //! an [`Edit`] (or refuses, saying why).
 
+use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet};
+use std::rc::Rc;
 
 use egui::emath::TSTransform;
 use egui::{Color32, Pos2, Rect, Ui};
-use egui_snarl::ui::{AnyPins, PinInfo, SnarlPin, SnarlViewer};
+use egui_snarl::ui::{AnyPins, PinInfo, PinWireInfo, SnarlPin, SnarlStyle, SnarlViewer};
 use egui_snarl::{InPin, InPinId, NodeId, OutPin, OutPinId, Snarl};
 
 use crate::graph::edit::{parse_endpoint, parse_link, Edit};
@@ -82,6 +84,8 @@ pub struct GraphView {
     structure: String,
     /// Node rectangles of the last frame (graph space), for clicks and fitting the view.
     pub rects: BTreeMap<String, Rect>,
+    /// Pin rectangles of the last frame (graph space).
+    pub pins: PinRects,
     /// The graph → screen transform of the last frame.
     pub to_global: TSTransform,
     /// The screen rectangle of the graph widget.
@@ -97,6 +101,7 @@ impl Default for GraphView {
             ids: BTreeMap::new(),
             structure: String::new(),
             rects: BTreeMap::new(),
+            pins: PinRects::default(),
             to_global: TSTransform::IDENTITY,
             viewport: Rect::NOTHING,
             fit_requested: false,
@@ -206,9 +211,40 @@ impl GraphView {
         self.rects.get(id).map(|r| self.to_global * *r)
     }
 
+    /// Where a pin was drawn on screen in the last frame: `node.socket`, an output or an
+    /// input (tests drag wires between pins).
+    pub fn pin_screen_pos(&self, node: &str, socket: &str, output: bool) -> Option<Pos2> {
+        let key = (node.to_string(), socket.to_string(), output);
+        let rect = *self.pins.borrow().get(&key)?;
+        Some(self.to_global * rect.center())
+    }
+
     /// Graph-space position of a screen position.
     pub fn to_graph(&self, screen: Pos2) -> Pos2 {
         self.to_global.inverse() * screen
+    }
+}
+
+/// Pin rectangles by (node, socket, is output), in graph space, as snarl drew them.
+pub type PinRects = Rc<RefCell<BTreeMap<(String, String, bool), Rect>>>;
+
+/// A pin that records where snarl draws it (egui-snarl keeps pin positions to itself).
+pub struct TrackedPin {
+    info: PinInfo,
+    key: (String, String, bool),
+    rects: PinRects,
+}
+
+impl SnarlPin for TrackedPin {
+    fn draw(
+        self,
+        snarl_style: &SnarlStyle,
+        style: &egui::Style,
+        rect: Rect,
+        painter: &egui::Painter,
+    ) -> PinWireInfo {
+        self.rects.borrow_mut().insert(self.key, rect);
+        SnarlPin::draw(self.info, snarl_style, style, rect, painter)
     }
 }
 
@@ -249,6 +285,8 @@ pub struct Viewer<'a> {
     pub actions: Vec<Action>,
     /// Node rectangles reported this frame.
     pub rects: BTreeMap<String, Rect>,
+    /// Where pins are drawn (shared with the [`GraphView`]).
+    pub pins: PinRects,
     /// The current transform, reported by snarl (and overridden by a fit).
     pub to_global: TSTransform,
     /// A fit to compute this frame: (viewport, node bounds).
@@ -256,6 +294,14 @@ pub struct Viewer<'a> {
 }
 
 impl Viewer<'_> {
+    fn tracked(&self, info: PinInfo, node: String, socket: &str, output: bool) -> TrackedPin {
+        TrackedPin {
+            info,
+            key: (node, socket.to_string(), output),
+            rects: self.pins.clone(),
+        }
+    }
+
     fn endpoint_out(
         &self,
         snarl: &Snarl<ViewNode>,
@@ -355,10 +401,11 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<ViewNode>,
     ) -> impl SnarlPin + 'static {
-        let spec = snarl
-            .get_node(pin.id.node)
+        let node = snarl.get_node(pin.id.node);
+        let spec = node
             .and_then(|n| n.spec)
             .and_then(|s| s.inputs.get(pin.id.input));
+        let node = node.map_or(String::new(), |n| n.id.clone());
         match spec {
             Some(s) => {
                 let text = if s.optional {
@@ -367,9 +414,10 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
                     s.name.to_string()
                 };
                 ui.label(text).on_hover_text(format!("{}: {}", s.ty, s.doc));
-                PinInfo::circle().with_fill(socket_colour(s.ty))
+                let info = PinInfo::circle().with_fill(socket_colour(s.ty));
+                self.tracked(info, node, s.name, false)
             }
-            None => PinInfo::circle(),
+            None => self.tracked(PinInfo::circle(), node, "", false),
         }
     }
 
@@ -380,7 +428,7 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         snarl: &mut Snarl<ViewNode>,
     ) -> impl SnarlPin + 'static {
         let Some((end, ty)) = self.endpoint_out(snarl, pin.id) else {
-            return PinInfo::circle();
+            return self.tracked(PinInfo::circle(), String::new(), "", true);
         };
         let doc = snarl
             .get_node(pin.id.node)
@@ -397,10 +445,12 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         let r = ui
             .add(egui::Label::new(text).sense(egui::Sense::click()))
             .on_hover_text(format!("{ty}: {doc}\nclick: show in the preview"));
+        let info = PinInfo::circle().with_fill(socket_colour(ty));
+        let tracked = self.tracked(info, end.node.clone(), &end.socket, true);
         if r.clicked() {
             self.actions.push(Action::Preview(end));
         }
-        PinInfo::circle().with_fill(socket_colour(ty))
+        tracked
     }
 
     fn has_footer(&mut self, _node: &ViewNode) -> bool {
