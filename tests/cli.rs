@@ -691,3 +691,49 @@ fn bench_speed_reports_each_graph_against_a_trivial_pass() {
         .expect("reason")
         .contains("--model"));
 }
+
+#[cfg(feature = "editor")]
+#[test]
+fn bench_preview_times_a_late_change_below_a_full_frame_in_the_editor() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let json = dir.path().join("preview.json");
+    let sketch = common::root().join("graphs/sketch.ron");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--preview",
+            sketch.to_str().expect("utf-8 path"),
+            "--frames",
+            "1",
+            "--size",
+            "32x32",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("json written")).expect("json");
+    let changes = report["changes"].as_array().expect("changes");
+    let names: Vec<&str> = changes
+        .iter()
+        .map(|c| c["change"].as_str().expect("name"))
+        .collect();
+    assert_eq!(
+        names,
+        ["camera turn (full frame)", "gamma.gamma", "shadow.bias_scale"]
+    );
+    // Not timings (they vary), but what the editor re-ran: the late change re-runs
+    // one pass, the early one fewer than the full frame.
+    let passes: Vec<u64> = changes
+        .iter()
+        .map(|c| c["preview_passes"].as_u64().expect("passes"))
+        .collect();
+    assert_eq!(passes[1], 1, "{changes:?}");
+    assert!(passes[1] < passes[2] && passes[2] < passes[0], "{passes:?}");
+    for change in changes {
+        assert!(change["to_preview_ms"].as_f64().expect("ms") > 0.0, "{change}");
+        assert!(change["ui_frame_max_ms"].as_f64().expect("ms") > 0.0, "{change}");
+    }
+}
