@@ -224,6 +224,11 @@ impl ShaderWatch {
 
 const SNARL_ID: &str = "inkgraph.graph";
 
+/// The file browser's filters.
+const GRAPH_FILES: &str = "graphs (.ron)";
+const MODEL_FILES: &str = "models (.gltf .glb .obj)";
+const IMAGE_FILES: &str = "images (.png .jpg)";
+
 /// How often the watched shaders folder is looked at.
 const SHADER_POLL: Duration = Duration::from_millis(400);
 
@@ -308,9 +313,9 @@ impl EditorApp {
             }),
             shader_error: None,
             browser: egui_file_dialog::FileDialog::new()
-                .add_file_filter_extensions("graphs (.ron)", vec!["ron"])
-                .add_file_filter_extensions("models (.gltf .glb .obj)", vec!["gltf", "glb", "obj"])
-                .add_file_filter_extensions("images (.png .jpg)", vec!["png", "jpg", "jpeg"]),
+                .add_file_filter_extensions(GRAPH_FILES, vec!["ron"])
+                .add_file_filter_extensions(MODEL_FILES, vec!["gltf", "glb", "obj"])
+                .add_file_filter_extensions(IMAGE_FILES, vec!["png", "jpg", "jpeg"]),
             doc,
             options,
         };
@@ -1353,6 +1358,14 @@ impl EditorApp {
             Browse::ExportTo { .. } => "render.png".to_string(),
             _ => String::new(),
         };
+        config.default_file_filter = Some(
+            match &purpose {
+                Browse::Open | Browse::SaveAs => GRAPH_FILES,
+                Browse::Model => MODEL_FILES,
+                Browse::ExportTo { .. } | Browse::Param { .. } => IMAGE_FILES,
+            }
+            .to_string(),
+        );
         match purpose {
             Browse::SaveAs | Browse::ExportTo { .. } => self.browser.save_file(),
             _ => self.browser.pick_file(),
