@@ -1,6 +1,9 @@
 // inkgraph node `outline_tangent`: tangent-plane outline (paper §3.2). For each
 // 4-neighbour q, the distance |dot(P − Q, N_q)| of this pixel's position from q's tangent
-// plane, in pixel widths at P's depth; ink where the largest exceeds `threshold`. A pixel
+// plane, in pixel widths at P's depth; ink where the largest exceeds `threshold`, or
+// where the normals of this pixel and a neighbour differ by more than the crease angle
+// (the distance alone leaves shallow creases dotted: across the edge, a neighbour one
+// pixel away lies less than the threshold off its plane at most positions). A pixel
 // whose coverage differs from a neighbour's (model next to background) is ink.
 #import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
@@ -8,7 +11,7 @@
 
 struct Params {
     // x: threshold in pixel widths, y: 1 = silhouette on the model side only,
-    // z: softness (0 = hard), w: unused.
+    // z: softness (0 = hard), w: cos(crease angle) (-1 = off).
     settings: vec4<f32>,
 }
 
@@ -29,9 +32,15 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
     // output pixel widths, so the line stays 2 output pixels wide.
     let step = i32(max(frame.supersample.x, 1.0));
-    let footprint = pixel_footprint(-here.z) * f32(step);
+    let normal_here = safe_normalize(load_clamped(normal_in, p).xyz, vec3<f32>(0.0, 0.0, 1.0));
+    // Neighbouring pixels on a surface seen at a grazing angle are 1/cos apart on it, so
+    // the distance test is measured against that span (else curved surfaces near the
+    // silhouette fire at scattered pixels); creases are the crease-angle test's.
+    let slope = 1.0 / max(abs(normal_here.z), 0.25);
+    let footprint = pixel_footprint(-here.z) * f32(step) * slope;
     var distance = 0.0;
     var silhouette = false;
+    var creased = false;
     let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     for (var i = 0; i < 4; i++) {
         let q = p + offsets[i] * step;
@@ -41,6 +50,7 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
         } else if covered {
             let n = safe_normalize(load_clamped(normal_in, q).xyz, vec3<f32>(0.0, 0.0, 1.0));
             distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
+            creased = creased || dot(n, normal_here) < params.settings.w;
         }
     }
     let outline = silhouette && (covered || params.settings.y < 0.5);
@@ -51,5 +61,6 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     if soft > 0.0 {
         crease = smoothstep(t * (1.0 - soft), t * (1.0 + soft), x);
     }
-    return vec4<f32>(max(select(0.0, 1.0, outline), crease), 0.0, 0.0, 1.0);
+    let edge = select(0.0, 1.0, outline || creased);
+    return vec4<f32>(max(edge, crease), 0.0, 0.0, 1.0);
 }

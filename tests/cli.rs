@@ -722,7 +722,11 @@ fn bench_preview_times_a_late_change_below_a_full_frame_in_the_editor() {
         .collect();
     assert_eq!(
         names,
-        ["camera turn (full frame)", "gamma.gamma", "shadow.bias_scale"]
+        [
+            "camera turn (full frame)",
+            "gamma.gamma",
+            "shadow.bias_scale"
+        ]
     );
     // Not timings (they vary), but what the editor re-ran: the late change re-runs
     // one pass, the early one fewer than the full frame.
@@ -733,7 +737,13 @@ fn bench_preview_times_a_late_change_below_a_full_frame_in_the_editor() {
     assert_eq!(passes[1], 1, "{changes:?}");
     assert!(passes[1] < passes[2] && passes[2] < passes[0], "{passes:?}");
     for change in changes {
-        assert!(change["to_preview_ms"].as_f64().expect("ms") > 0.0, "{change}");
-        assert!(change["ui_frame_max_ms"].as_f64().expect("ms") > 0.0, "{change}");
+        assert!(
+            change["to_preview_ms"].as_f64().expect("ms") > 0.0,
+            "{change}"
+        );
+        assert!(
+            change["ui_frame_max_ms"].as_f64().expect("ms") > 0.0,
+            "{change}"
+        );
     }
 }

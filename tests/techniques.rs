@@ -1183,15 +1183,16 @@ fn tangent_outlines_on_a_smooth_shaded_low_poly_model_are_lines_not_faces() {
     };
     let shading = ink_share("normal");
     let face = ink_share("face_normal");
-    // Measured: shading normals ink 69% of the model, face normals 20% (the facet
-    // edges, 2 px wide at 128², and the silhouette).
+    // Measured: shading normals ink 34% of the model, face normals 21% (the facet
+    // edges, 2 px wide at 128², and the silhouette). Before the distance test was
+    // measured against the surface's span at grazing angles, shading normals inked 69%.
     assert!(
         face < 0.3,
         "face normals ink {:.1}% of the model",
         face * 100.0
     );
     assert!(
-        shading > 1.8 * face,
+        shading > 1.4 * face,
         "shading normals {:.1}% vs face normals {:.1}%",
         shading * 100.0,
         face * 100.0

@@ -53,6 +53,11 @@ static SPEC: NodeSpec = NodeSpec {
             ty: ParamType::float(0.0, 0.0, 1.0),
             doc: "0 = hard lines; above, ink ramps from threshold·(1 − softness) to threshold·(1 + softness): anti-aliased crease edges without supersampling",
         },
+        ParamSpec {
+            name: "crease_angle",
+            ty: ParamType::float(30.0, 1.0, 180.0),
+            doc: "degrees: ink where the normals of neighbouring pixels differ by more (creases as unbroken lines; the distance test alone dots creases whose faces meet at shallow angles, since a neighbour one pixel across the edge lies less than threshold off its plane); 180 = off",
+        },
     ],
     bypass: None,
 };
@@ -61,7 +66,7 @@ static SPEC: NodeSpec = NodeSpec {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// threshold (pixels), 1 = silhouette on the model side only, softness, unused.
+    /// threshold (pixels), 1 = silhouette on the model side only, softness, cos(crease angle).
     settings: [f32; 4],
 }
 
@@ -84,7 +89,7 @@ impl NodeKind for OutlineTangent {
                     0.0
                 },
                 p.f32("softness"),
-                0.0,
+                p.f32("crease_angle").to_radians().cos(),
             ],
         })
         .to_vec()
