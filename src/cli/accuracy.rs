@@ -646,18 +646,27 @@ const PALETTE: [(u8, u8, u8); 5] = [
     (148, 103, 189),
 ];
 
-/// accuracy.png: one panel per knob, pass time (x) against mean FLIP (y), each axis
-/// from 0 to the panel's largest value; values joined in sweep order, the Pareto front
-/// drawn thick and black. No text (plotters' fonts need a font library); the panels
-/// follow the order of accuracy.md.
+/// accuracy.png: one panel per knob (titled with its name), pass time (x, ms) against
+/// mean FLIP (y), each axis from 0 to the panel's largest value with labelled ticks;
+/// values joined in sweep order and labelled, the Pareto front drawn thick and black.
+/// Text is drawn with egui's Ubuntu Light through plotters' ab_glyph (no system fonts).
 fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
     use plotters::prelude::*;
+    static FONT: std::sync::Once = std::sync::Once::new();
+    FONT.call_once(|| {
+        // The bytes are a valid TrueType font; a failure would only lose the labels.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
+    });
     let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
     knobs.dedup();
     if knobs.is_empty() {
         bail!("nothing was measured");
     }
-    let (panel_w, panel_h) = (320u32, 260u32);
+    let (panel_w, panel_h) = (340u32, 300u32);
     let mut buffer = vec![0u8; (panel_w * knobs.len() as u32 * panel_h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (panel_w * knobs.len() as u32, panel_h))
@@ -669,16 +678,33 @@ fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
             let of: Vec<&Row> = rows.iter().filter(|r| r.knob == *knob).collect();
             let x_max = of.iter().map(|r| r.knob_ms).fold(0.0, f64::max) * 1.1 + 1e-6;
             let y_max = of.iter().map(|r| r.flip_mean).fold(0.0, f64::max) * 1.1 + 1e-6;
-            let area = area.margin(16, 16, 16, 16);
+            let area = area.margin(8, 8, 8, 8);
             let mut chart = ChartBuilder::on(&area)
+                .caption(*knob, ("sans-serif", 18))
+                .x_label_area_size(34)
+                .y_label_area_size(52)
                 .build_cartesian_2d(0.0..x_max, 0.0..y_max)
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("pass ms")
+                .y_desc("FLIP mean")
+                .x_labels(4)
+                .y_labels(5)
+                .y_label_formatter(&|v| format!("{v:.3}"))
+                .x_label_formatter(&|v| {
+                    if x_max < 10.0 {
+                        format!("{v:.1}")
+                    } else {
+                        format!("{v:.0}")
+                    }
+                })
+                .label_style(("sans-serif", 12))
+                .draw()
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             let (c0, c1, c2) = PALETTE[i % PALETTE.len()];
             let color = RGBColor(c0, c1, c2);
-            let frame = [(0.0, y_max), (0.0, 0.0), (x_max, 0.0)];
-            chart
-                .draw_series(LineSeries::new(frame, BLACK.stroke_width(1)))
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             chart
                 .draw_series(LineSeries::new(
                     of.iter().map(|r| (r.knob_ms, r.flip_mean)),
@@ -693,11 +719,17 @@ fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(front, BLACK.stroke_width(3)))
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            // Each value: a dot, its name beside it (up and right, clear of the dot).
             chart
-                .draw_series(
-                    of.iter()
-                        .map(|r| Circle::new((r.knob_ms, r.flip_mean), 5, color.filled())),
-                )
+                .draw_series(of.iter().map(|r| {
+                    EmptyElement::at((r.knob_ms, r.flip_mean))
+                        + Circle::new((0, 0), 5, color.filled())
+                        + Text::new(
+                            r.value.clone(),
+                            (7, -16),
+                            ("sans-serif", 12).into_font().color(&BLACK),
+                        )
+                }))
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
         }
         root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
