@@ -466,6 +466,23 @@ fn a_thumbnail_is_the_render_of_its_nodes_first_output() {
 }
 
 #[test]
+fn snapshot_of_a_thumbnail() {
+    let (_dir, _file, options) = setup();
+    let harness = harness(options);
+    // The colour node's thumbnail (the lit, toned model) as egui shows it, against
+    // tests/snapshots/thumbnail_tone.png (UPDATE_SNAPSHOTS=1 re-makes it; a mismatch
+    // writes .new.png and .diff.png beside it).
+    let thumb = harness.state().thumbnail("tone").expect("tone thumbnail");
+    let rgb = thumb.to_rgb8();
+    let rgba = image::DynamicImage::ImageRgb8(rgb).to_rgba8();
+    egui_kittest::image_snapshot_options(
+        &rgba,
+        "thumbnail_tone",
+        &SnapshotOptions::new().threshold(2.0).max_failed_pixels(8),
+    );
+}
+
+#[test]
 fn dragging_on_the_preview_orbits_the_camera_in_one_undo_step_and_iso_resets_it() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
