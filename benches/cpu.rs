@@ -5,7 +5,7 @@
 //! frame (every pass encoded, next to no pixels). The GPU side is `inkgraph bench
 //! --speed` and `--accuracy`; these numbers are what a faster GPU cannot remove.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -14,15 +14,12 @@ use inkgraph::nodes::registry;
 use inkgraph::plan::Plan;
 use inkgraph::runtime::{storage_class, Gpu, Renderer};
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+/// Every preset's name and text.
 fn presets() -> Vec<(String, String)> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("graphs");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("graphs/")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    files
+    common::preset_files()
         .into_iter()
         .map(|p| {
             let name = p.file_stem().expect("stem").to_string_lossy().into_owned();

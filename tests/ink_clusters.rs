@@ -9,37 +9,12 @@ mod common;
 
 use inkgraph::graph::Endpoint;
 
-/// 8-connected components of `on` pixels with at most `small` pixels.
+/// Pieces of at most `small` pixels.
 fn small_clusters(on: &[bool], width: usize, height: usize, small: usize) -> usize {
-    let mut seen = vec![false; on.len()];
-    let mut count = 0;
-    for start in 0..on.len() {
-        if !on[start] || seen[start] {
-            continue;
-        }
-        let mut stack = vec![start];
-        seen[start] = true;
-        let mut size = 0;
-        while let Some(i) = stack.pop() {
-            size += 1;
-            let (x, y) = ((i % width) as i64, (i / width) as i64);
-            for (dx, dy) in (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))) {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= width as i64 || ny >= height as i64 {
-                    continue;
-                }
-                let j = ny as usize * width + nx as usize;
-                if on[j] && !seen[j] {
-                    seen[j] = true;
-                    stack.push(j);
-                }
-            }
-        }
-        if size <= small {
-            count += 1;
-        }
-    }
-    count
+    common::pieces(on, width, height)
+        .iter()
+        .filter(|p| p.size <= small)
+        .count()
 }
 
 #[test]

@@ -1254,39 +1254,10 @@ fn tone_map_brightens_as_the_white_point_shrinks_even_for_tiny_w() {
 /// its four edges: a stroke running across the window touches its sides, a broken
 /// stroke leaves pieces floating inside.
 fn floating_pieces(on: &[bool], w: usize, h: usize) -> usize {
-    let mut seen = vec![false; on.len()];
-    let mut floating = 0;
-    for start in 0..on.len() {
-        if !on[start] || seen[start] {
-            continue;
-        }
-        let mut stack = vec![start];
-        seen[start] = true;
-        let mut touches_edge = false;
-        while let Some(i) = stack.pop() {
-            let (x, y) = (i % w, i / w);
-            touches_edge |= x == 0 || y == 0 || x == w - 1 || y == h - 1;
-            let mut visit = |j: usize| {
-                if on[j] && !seen[j] {
-                    seen[j] = true;
-                    stack.push(j);
-                }
-            };
-            // 8 neighbours: a steep stroke one pixel thick steps diagonally.
-            for dy in -1i64..=1 {
-                for dx in -1i64..=1 {
-                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
-                    if (dx, dy) != (0, 0) && nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64 {
-                        visit(ny as usize * w + nx as usize);
-                    }
-                }
-            }
-        }
-        if !touches_edge {
-            floating += 1;
-        }
-    }
-    floating
+    common::pieces(on, w, h)
+        .iter()
+        .filter(|p| !p.touches_edge)
+        .count()
 }
 
 #[test]

@@ -318,3 +318,47 @@ pub fn edit_file(path: &Path, from: &str, to: &str) {
     assert!(text.contains(from), "{} has no {from:?}", path.display());
     std::fs::write(path, text.replacen(from, to, 1)).expect("write");
 }
+
+/// One 8-connected piece of `on` pixels.
+pub struct Piece {
+    /// Its pixel count.
+    pub size: usize,
+    /// Whether it touches the image's border.
+    pub touches_edge: bool,
+}
+
+/// The 8-connected pieces of the `on` pixels of a `width`×`height` image (8 neighbours:
+/// a steep stroke one pixel thick steps diagonally).
+pub fn pieces(on: &[bool], width: usize, height: usize) -> Vec<Piece> {
+    let mut seen = vec![false; on.len()];
+    let mut pieces = Vec::new();
+    for start in 0..on.len() {
+        if !on[start] || seen[start] {
+            continue;
+        }
+        let mut stack = vec![start];
+        seen[start] = true;
+        let mut piece = Piece {
+            size: 0,
+            touches_edge: false,
+        };
+        while let Some(i) = stack.pop() {
+            piece.size += 1;
+            let (x, y) = (i % width, i / width);
+            piece.touches_edge |= x == 0 || y == 0 || x == width - 1 || y == height - 1;
+            for (dx, dy) in (-1i64..=1).flat_map(|dy| (-1i64..=1).map(move |dx| (dx, dy))) {
+                let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                if nx < 0 || ny < 0 || nx >= width as i64 || ny >= height as i64 {
+                    continue;
+                }
+                let j = ny as usize * width + nx as usize;
+                if on[j] && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        pieces.push(piece);
+    }
+    pieces
+}
