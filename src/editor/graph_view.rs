@@ -4,7 +4,7 @@
 //! an [`Edit`] (or refuses, saying why).
 
 use std::cell::RefCell;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::rc::Rc;
 
 use egui::emath::TSTransform;
@@ -214,8 +214,11 @@ impl GraphView {
     /// Where a pin was drawn on screen in the last frame: `node.socket`, an output or an
     /// input (tests drag wires between pins).
     pub fn pin_screen_pos(&self, node: &str, socket: &str, output: bool) -> Option<Pos2> {
-        let key = (node.to_string(), socket.to_string(), output);
-        let rect = *self.pins.borrow().get(&key)?;
+        let id = *self.ids.get(node)?;
+        let spec = self.snarl.get_node(id)?.spec?;
+        let sockets = if output { spec.outputs } else { spec.inputs };
+        let index = sockets.iter().position(|s| s.name == socket)?;
+        let rect = *self.pins.borrow().get(&(id, index, output))?;
         Some(self.to_global * rect.center())
     }
 
@@ -225,13 +228,14 @@ impl GraphView {
     }
 }
 
-/// Pin rectangles by (node, socket, is output), in graph space, as snarl drew them.
-pub type PinRects = Rc<RefCell<BTreeMap<(String, String, bool), Rect>>>;
+/// Pin rectangles by (snarl node, socket index, is output), in graph space, as snarl
+/// drew them.
+pub type PinRects = Rc<RefCell<HashMap<(NodeId, usize, bool), Rect>>>;
 
 /// A pin that records where snarl draws it (egui-snarl keeps pin positions to itself).
 pub struct TrackedPin {
     info: PinInfo,
-    key: (String, String, bool),
+    key: (NodeId, usize, bool),
     rects: PinRects,
 }
 
@@ -294,10 +298,10 @@ pub struct Viewer<'a> {
 }
 
 impl Viewer<'_> {
-    fn tracked(&self, info: PinInfo, node: String, socket: &str, output: bool) -> TrackedPin {
+    fn tracked(&self, info: PinInfo, key: (NodeId, usize, bool)) -> TrackedPin {
         TrackedPin {
             info,
-            key: (node, socket.to_string(), output),
+            key,
             rects: self.pins.clone(),
         }
     }
@@ -401,11 +405,11 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<ViewNode>,
     ) -> impl SnarlPin + 'static {
-        let node = snarl.get_node(pin.id.node);
-        let spec = node
+        let spec = snarl
+            .get_node(pin.id.node)
             .and_then(|n| n.spec)
             .and_then(|s| s.inputs.get(pin.id.input));
-        let node = node.map_or(String::new(), |n| n.id.clone());
+        let key = (pin.id.node, pin.id.input, false);
         match spec {
             Some(s) => {
                 let text = if s.optional {
@@ -415,9 +419,9 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
                 };
                 ui.label(text).on_hover_text(format!("{}: {}", s.ty, s.doc));
                 let info = PinInfo::circle().with_fill(socket_colour(s.ty));
-                self.tracked(info, node, s.name, false)
+                self.tracked(info, key)
             }
-            None => self.tracked(PinInfo::circle(), node, "", false),
+            None => self.tracked(PinInfo::circle(), key),
         }
     }
 
@@ -427,8 +431,9 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<ViewNode>,
     ) -> impl SnarlPin + 'static {
+        let key = (pin.id.node, pin.id.output, true);
         let Some((end, ty)) = self.endpoint_out(snarl, pin.id) else {
-            return self.tracked(PinInfo::circle(), String::new(), "", true);
+            return self.tracked(PinInfo::circle(), key);
         };
         let doc = snarl
             .get_node(pin.id.node)
@@ -446,7 +451,7 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             .add(egui::Label::new(text).sense(egui::Sense::click()))
             .on_hover_text(format!("{ty}: {doc}\nclick: show in the preview"));
         let info = PinInfo::circle().with_fill(socket_colour(ty));
-        let tracked = self.tracked(info, end.node.clone(), &end.socket, true);
+        let tracked = self.tracked(info, key);
         if r.clicked() {
             self.actions.push(Action::Preview(end));
         }
