@@ -18,8 +18,25 @@ struct Material {
 @group(1) @binding(2) var base_sampler: sampler;
 
 struct Params {
-    // x: 1 = sample the colour texture, 0 = base colour only; yzw: unused.
+    // x: 1 = sample the colour texture, 0 = base colour only; y: 1 = depth and positions
+    // rounded to half floats; zw: unused.
     settings: vec4<f32>,
+}
+
+// A float rounded to a half float's 11 significant bits (ties to even), clamped to its
+// largest finite value (half subnormals, below 6.1e-5, are not emulated). Bit arithmetic:
+// `pack2x16float` needs a capability not every adapter has.
+fn round_half(x: f32) -> f32 {
+    let bits = bitcast<u32>(clamp(x, -65504.0, 65504.0));
+    return bitcast<f32>((bits + 0xfffu + ((bits >> 13u) & 1u)) & 0xffffe000u);
+}
+
+// `gbuffer_precision: half`: a value as a 16-bit float target would store it.
+fn stored(v: vec3<f32>) -> vec3<f32> {
+    if params.settings.y < 0.5 {
+        return v;
+    }
+    return vec3<f32>(round_half(v.x), round_half(v.y), round_half(v.z));
 }
 
 @group(2) @binding(0) var<uniform> params: Params;
@@ -76,8 +93,9 @@ fn gbuffer(in: VertexOut) -> GBuffer {
     var out: GBuffer;
     out.albedo = store_color(vec4<f32>(albedo.rgb, 1.0));
     out.normal = vec4<f32>(n, 1.0);
-    out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 1.0);
-    out.position = vec4<f32>(in.view_position, 1.0);
+    let position = stored(in.view_position);
+    out.depth = vec4<f32>(-position.z, 0.0, 0.0, 1.0);
+    out.position = vec4<f32>(position, 1.0);
     out.mask = vec4<f32>(1.0);
     out.zbuffer = vec4<f32>(in.clip.z, 0.0, 0.0, 1.0);
     out.face_normal = vec4<f32>(face, 1.0);

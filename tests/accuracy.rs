@@ -270,6 +270,10 @@ fn bench_accuracy_quick_writes_one_finite_row_per_knob_value() {
         ("outline_softness", "0.5"),
         ("reversed_z", "false"),
         ("reversed_z", "true"),
+        ("depth_buffer", "fixed24"),
+        ("depth_buffer", "float32"),
+        ("gbuffer_precision", "half"),
+        ("gbuffer_precision", "full"),
     ]
     .iter()
     .map(|(k, v)| (k.to_string(), v.to_string()))
@@ -359,8 +363,13 @@ fn soft_outlines_have_partial_ink_where_hard_ones_have_none() {
             .filter(|p| p[0] > 0.05 && p[0] < 0.95)
             .count()
     };
-    let (hard, _) = tangent_outline(cube(), r#""threshold": 0.5"#);
-    let (soft, _) = tangent_outline(cube(), r#""threshold": 0.5, "softness": 0.9"#);
+    // Softness ramps the distance test; the crease-angle test (which would ink the
+    // cube's 90° edges fully) is off here to see it.
+    let (hard, _) = tangent_outline(cube(), r#""threshold": 0.5, "crease_angle": 180.0"#);
+    let (soft, _) = tangent_outline(
+        cube(),
+        r#""threshold": 0.5, "softness": 0.9, "crease_angle": 180.0"#,
+    );
     assert_eq!(partial(&hard), 0, "hard lines are 0 or 1");
     assert!(partial(&soft) > 0, "soft lines have partial ink");
 }
@@ -408,4 +417,71 @@ fn the_comparison_samplers_shadow_matches_the_manual_test_where_both_are_hard() 
         soft > 0,
         "the bilinear comparison softens the shadow's edge"
     );
+}
+
+/// The scene's position output on the sphere, with the G-buffer precision `precision`.
+fn positions(precision: &str) -> Image {
+    let g = graph(&format!(
+        r#"(version: 1, nodes: {{ "scene": (kind: "scene", params: {{ "gbuffer_precision": "{precision}" }}) }},
+            links: [], output: "scene.position")"#
+    ));
+    render(&g, 48)
+}
+
+#[test]
+fn a_half_float_gbuffer_stores_positions_rounded_to_half_floats() {
+    let as_half = |v: f32| half::f16::from_f32(v).to_f32();
+    let half_precision = positions("half");
+    let full = positions("full");
+    let covered: Vec<usize> = (0..full.pixels.len())
+        .filter(|&i| full.pixels[i][3] > 0.5)
+        .collect();
+    assert!(covered.len() > 300, "the sphere covers pixels");
+    // Where 32-bit targets are packed (GL), positions are rebuilt from the depth: only
+    // their depth (z) is a stored value there.
+    let stored = if renderer(sphere_model()).gpu().targets.float32 {
+        0..3
+    } else {
+        2..3
+    };
+    let mut rounded_off = 0;
+    for &i in &covered {
+        for c in stored.clone() {
+            let (h, f) = (half_precision.pixels[i][c], full.pixels[i][c]);
+            assert_eq!(h, as_half(h), "pixel {i}: {h} is a half float");
+            assert!(
+                (h - f).abs() <= (f.abs() * 1e-3).max(1e-4),
+                "{h} rounds {f}"
+            );
+            rounded_off += usize::from(f != as_half(f));
+        }
+    }
+    // Full precision keeps what a half float would round away.
+    assert!(
+        rounded_off > covered.len() / 2,
+        "{rounded_off} components differ"
+    );
+}
+
+#[test]
+fn a_24_bit_depth_buffer_renders_the_default_look_alike() {
+    let look = |depth: &str| {
+        let mut g = inkgraph::defaults::graph().expect("default graph");
+        g.set_param("scene", "depth_buffer", &format!("\"{depth}\""))
+            .expect("depth_buffer");
+        render(&g, 64)
+    };
+    let (fixed, float) = (look("fixed24"), look("float32"));
+    let differing = fixed
+        .pixels
+        .iter()
+        .zip(&float.pixels)
+        .filter(|(a, b)| {
+            a.iter()
+                .zip(b.iter())
+                .any(|(x, y)| (x - y).abs() > 1.0 / 255.0)
+        })
+        .count();
+    // With near and far fitted to the model, 24 bits decide the same surfaces.
+    assert!(differing <= 2, "{differing} pixels differ");
 }

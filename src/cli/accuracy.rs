@@ -102,6 +102,8 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "shadow_resolution" => s.params.push(("shadow_map", "resolution", value.into())),
             "shadow_filter" => s.params.push(("shadow_map", "filter", value.into())),
             "reversed_z" => s.params.push(("scene", "reversed_z", value.into())),
+            "depth_buffer" => s.params.push(("scene", "depth_buffer", value.into())),
+            "gbuffer_precision" => s.params.push(("scene", "gbuffer_precision", value.into())),
             "outline_softness" => s.params.push(("outline_tangent", "softness", value.into())),
             other => unreachable!("unknown knob {other}"),
         }
@@ -201,6 +203,20 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             touches: Some(&["scene"]),
             region: Region::Whole,
             own_reference: ("reversed_z", "true".into()),
+        });
+        knobs.push(Knob {
+            name: "depth_buffer",
+            values: pick(vec!["fixed24", "float32"], vec!["fixed24", "float32"]),
+            touches: Some(&["scene"]),
+            region: Region::Whole,
+            own_reference: ("depth_buffer", "float32".into()),
+        });
+        knobs.push(Knob {
+            name: "gbuffer_precision",
+            values: pick(vec!["half", "full"], vec!["half", "full"]),
+            touches: Some(&["scene"]),
+            region: Region::Edges,
+            own_reference: ("gbuffer_precision", "full".into()),
         });
     }
     knobs

@@ -51,7 +51,7 @@ static SPEC: NodeSpec = NodeSpec {
         ParamSpec {
             name: "softness",
             ty: ParamType::float(0.0, 0.0, 1.0),
-            doc: "0 = hard lines; above, ink ramps from threshold·(1 − softness) to threshold·(1 + softness): anti-aliased crease edges without supersampling",
+            doc: "0 = hard lines; above, the distance test's ink ramps from threshold·(1 − softness) to threshold·(1 + softness): anti-aliased edges without supersampling (the crease-angle test stays hard)",
         },
         ParamSpec {
             name: "crease_angle",

@@ -90,6 +90,16 @@ static SPEC: NodeSpec = NodeSpec {
             ty: ParamType::Bool { default: false },
             doc: "reversed-Z depth: near plane at depth 1, far at 0, test Greater, clear 0 (changes the zbuffer output only)",
         },
+        ParamSpec {
+            name: "depth_buffer",
+            ty: ParamType::Choice { default: "float32", options: &["float32", "fixed24"] },
+            doc: "the depth test's buffer: Depth32Float, or Depth24Plus (24-bit fixed point where the adapter has it): what decides which surface is in front",
+        },
+        ParamSpec {
+            name: "gbuffer_precision",
+            ty: ParamType::Choice { default: "full", options: &["full", "half"] },
+            doc: "linear depth and positions as 32-bit floats, or rounded to 16-bit floats as a half-float G-buffer would store them (an emulation: the targets stay 32-bit, so it shows the error, not the bandwidth saved; where 32-bit targets are packed, GL, positions are rebuilt from the rounded depth)",
+        },
     ],
     bypass: None,
 };
@@ -98,12 +108,17 @@ static SPEC: NodeSpec = NodeSpec {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// 1 = sample colour textures, unused ×3.
+    /// 1 = sample colour textures, 1 = half-float depth and positions, unused ×2.
     settings: [f32; 4],
 }
 
-/// The depth attachment format of the G-buffer pass.
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The depth attachment format of the G-buffer pass (`depth_buffer`).
+fn depth_format(p: &ParamSet) -> wgpu::TextureFormat {
+    match p.choice("depth_buffer") {
+        "fixed24" => wgpu::TextureFormat::Depth24Plus,
+        _ => wgpu::TextureFormat::Depth32Float,
+    }
+}
 
 impl NodeKind for Scene {
     fn spec(&self) -> &'static NodeSpec {
@@ -117,8 +132,13 @@ impl NodeKind for Scene {
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
         // The camera and light are in the frame uniforms, materials in their groups.
         let textures = if p.bool("textures") { 1.0 } else { 0.0 };
+        let half = if p.choice("gbuffer_precision") == "half" {
+            1.0
+        } else {
+            0.0
+        };
         bytemuck::bytes_of(&Params {
-            settings: [textures, 0.0, 0.0, 0.0],
+            settings: [textures, half, 0.0, 0.0],
         })
         .to_vec()
     }
@@ -145,7 +165,8 @@ impl NodeKind for Scene {
         } else {
             (wgpu::CompareFunction::Less, 1.0)
         };
-        let layout = GBufferLayout::new(ctx, reversed);
+        let depth_format = depth_format(&ctx.node.params);
+        let layout = GBufferLayout::new(ctx, reversed, depth_format);
         let targets = layout.targets.clone();
         check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
         let key = PipelineKey {
@@ -189,14 +210,14 @@ impl NodeKind for Scene {
                 module: &module,
                 vertex_entry: "vs_main",
                 fragment: Some((fragment_entry, &color)),
-                depth_format: DEPTH_FORMAT,
+                depth_format,
                 depth_compare: compare,
             }
             .build(device))
         })?;
 
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
-        let depth = ctx.scratch(DEPTH_FORMAT, width, height);
+        let depth = ctx.scratch(depth_format, width, height);
         // Packed float targets (adapters without 32-bit float attachments): the linear
         // depth (also the source of positions) and the raw depth, as bytes.
         let packed_depth = layout
@@ -345,7 +366,7 @@ fn solid(value: f32) -> wgpu::Color {
 /// The G-buffer pass's targets this frame: the read outputs, with 32-bit float ones
 /// packed where the adapter cannot render them (see `runtime::float_targets`).
 struct GBufferLayout {
-    /// Pipeline variant (reversed-Z and packing).
+    /// Pipeline variant (reversed-Z, packing, depth format).
     variant: &'static str,
     /// `fs_main`, or `fs_packed` which writes depth and raw depth as bytes.
     fragment_entry: &'static str,
@@ -357,16 +378,27 @@ struct GBufferLayout {
     packed_zbuffer: bool,
 }
 
+/// Pipeline variants by (packed, reversed-Z, 24-bit depth).
+const VARIANTS: [[[&str; 2]; 2]; 2] = [
+    [["", "depth24"], ["reversed_z", "reversed_z_depth24"]],
+    [
+        ["packed", "packed_depth24"],
+        ["packed_reversed_z", "packed_reversed_z_depth24"],
+    ],
+];
+
 impl GBufferLayout {
-    fn new(ctx: &PassContext<'_>, reversed: bool) -> Self {
+    fn new(ctx: &PassContext<'_>, reversed: bool, depth: wgpu::TextureFormat) -> Self {
         let mut targets = ctx.output_formats();
         let pack = targets
             .iter()
             .flatten()
             .any(|f| needs_packing(ctx.gpu.targets.float32, *f));
+        let depth24 = depth == wgpu::TextureFormat::Depth24Plus;
+        let variant = VARIANTS[usize::from(pack)][usize::from(reversed)][usize::from(depth24)];
         if !pack {
             return GBufferLayout {
-                variant: if reversed { "reversed_z" } else { "" },
+                variant,
                 fragment_entry: "fs_main",
                 targets,
                 packed_depth: false,
@@ -379,11 +411,7 @@ impl GBufferLayout {
         targets[POSITION] = None;
         targets[ZBUFFER] = packed_zbuffer.then_some(PACKED_FORMAT);
         GBufferLayout {
-            variant: if reversed {
-                "packed_reversed_z"
-            } else {
-                "packed"
-            },
+            variant,
             fragment_entry: "fs_packed",
             targets,
             packed_depth,
