@@ -1,14 +1,15 @@
 // inkgraph node `paper`: paper texture (paper §3.3). Model pixels mix(c, c·paper,
-// opacity), background mix(c, paper, opacity), blended by coverage. The paper is a
-// luminance image (group 2, tiled at `scale` pixels per texel) or, without one, a
-// procedural grain: curvy value-noise fibres (level sets of noise) over fine tooth and
-// soft blotches, tileable with a period of 512 texels, deterministic.
+// opacity), background mix(c, paper, opacity), blended by coverage. The paper (group 2,
+// tiled at `scale` pixels per texel) is a luminance image or, without one, a procedural
+// grain: curvy value-noise fibres (level sets of noise) over fine tooth and soft
+// blotches, tileable with a period of 512 texels, deterministic. `fs_grain` renders one
+// period of it once; every frame after reads it like an image.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
 #import inkgraph::noise::{value_noise, wrap}
 #import inkgraph::safe::store_color
 
 struct Params {
-    // x: opacity, y: screen pixels per texel, z: 1 = image texture bound, w: unused.
+    // x: opacity, y: screen pixels per texel, zw: unused.
     settings: vec4<f32>,
 }
 
@@ -47,13 +48,16 @@ fn grain(t: vec2<i32>) -> f32 {
     return clamp(0.8 + 0.1 * tooth + 0.06 * speckle + 0.08 * blotch - 0.12 * fibre, 0.0, 1.0);
 }
 
+// One period of the grain, texel by texel (rendered once into a 512² target).
+@fragment
+fn fs_grain(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return vec4<f32>(grain(pixel_of(in.clip)), 0.0, 0.0, 1.0);
+}
+
 fn paper_at(p: vec2<i32>) -> f32 {
     let t = vec2<i32>(floor(vec2<f32>(p) / params.settings.y));
-    if params.settings.z > 0.5 {
-        let size = vec2<i32>(textureDimensions(paper_texture));
-        return textureLoad(paper_texture, wrap(t, size), 0).r;
-    }
-    return grain(t);
+    let size = vec2<i32>(textureDimensions(paper_texture));
+    return textureLoad(paper_texture, wrap(t, size), 0).r;
 }
 
 @fragment

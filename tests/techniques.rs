@@ -819,15 +819,18 @@ fn procedural_paper_is_deterministic_and_tiles_every_512_pixels() {
         None,
     ));
     let (w, h) = (576usize, 24usize);
-    let a = renderer
-        .render(&g, w as u32, h as u32)
-        .expect("render")
-        .image;
-    let b = renderer
-        .render(&g, w as u32, h as u32)
-        .expect("render")
-        .image;
+    let first = renderer.render(&g, w as u32, h as u32).expect("render");
+    let second = renderer.render(&g, w as u32, h as u32).expect("render");
+    let (a, b) = (first.image, second.image);
     assert!(a.pixels == b.pixels, "the same frame twice");
+    // The grain is static: rendered once, by one pass more in the first frame only.
+    assert_eq!(
+        first.stats.passes,
+        second.stats.passes + 1,
+        "{} then {} passes",
+        first.stats.passes,
+        second.stats.passes
+    );
     // The sphere sits in the middle; columns 0..64 and 512..576 are background.
     let mut values = Vec::new();
     for y in 0..h {

@@ -48,9 +48,13 @@ static SPEC: NodeSpec = NodeSpec {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// opacity, scale, 1 = image texture bound, unused.
+    /// opacity, scale, unused ×2.
     settings: [f32; 4],
 }
+
+/// The procedural grain: one period (512² texels, `fs_grain`), baked once per renderer.
+const GRAIN: &str = "paper.grain";
+const GRAIN_PERIOD: u32 = 512;
 
 impl NodeKind for Paper {
     fn spec(&self) -> &'static NodeSpec {
@@ -70,56 +74,60 @@ impl NodeKind for Paper {
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        let image = if p.path("texture").is_empty() {
-            0.0
-        } else {
-            1.0
-        };
         bytemuck::bytes_of(&Params {
-            settings: [p.f32("opacity"), p.f32("scale"), image, 0.0],
+            settings: [p.f32("opacity"), p.f32("scale"), 0.0, 0.0],
         })
         .to_vec()
     }
 
+    /// One pass reading the paper as a texture: the image file's, or the procedural
+    /// grain, rendered once (the first frame, one pass more) and kept across frames.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        // The procedural grain reads no texture, but the binding must hold one.
-        let (view, placeholder) = match ctx.image_texture("texture")? {
-            Some(image) => (image.view, None),
-            None => {
-                let texture = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);
-                (texture.view.clone(), Some(texture))
-            }
-        };
         let layout = ctx.pipelines.extra_layout(
             &ctx.gpu.device,
             "paper.texture_layout",
             &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
-        let texture_group = ctx
-            .gpu
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
+        let device = ctx.gpu.device.clone();
+        let texture_group = |view: &wgpu::TextureView| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("paper.texture_group"),
                 layout: &layout,
                 entries: &[wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
+                    resource: wgpu::BindingResource::TextureView(view),
                 }],
-            });
-        let targets = ctx.output_formats();
-        let pipeline = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
+            })
+        };
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
+        let (paper, baked_now) = match ctx.image_texture("texture")? {
+            Some(image) => (image.view, false),
+            None => {
+                // The grain pass reads no texture, but its layout has the group.
+                let placeholder = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);
+                let placeholder_group = texture_group(&placeholder.view);
+                let baked = ctx.baked_texture(
+                    GRAIN,
+                    "fs_grain",
+                    (GRAIN_PERIOD, GRAIN_PERIOD),
+                    Some(&layout),
+                    &[&node_group, &placeholder_group],
+                );
+                ctx.release(placeholder);
+                let (grain, now) = baked?;
+                (grain.view, now)
+            }
+        };
+        let targets = ctx.output_formats();
+        let pipeline = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
         let outputs = ctx.outputs.clone();
         ctx.draw_fullscreen_with(
             &pipeline,
-            &[&node_group, &texture_group],
+            &[&node_group, &texture_group(&paper)],
             &outputs,
-            (true, true),
+            (!baked_now, true),
         );
-        if let Some(texture) = placeholder {
-            ctx.release(texture);
-        }
         Ok(())
     }
 }

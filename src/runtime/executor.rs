@@ -280,6 +280,7 @@ impl Renderer {
         fresh.built = self.pipelines.built;
         self.pipelines = fresh;
         self.fused = FusedPipelines::default();
+        self.images.forget_baked();
         self.drop_cache(|_| true);
         Ok(true)
     }

@@ -24,13 +24,32 @@ pub struct ImageTexture {
     pub height: u32,
 }
 
-/// Loaded images by resolved path.
+/// Loaded images by resolved path, and the textures kinds bake once.
 #[derive(Default)]
 pub struct ImageCache {
     entries: HashMap<PathBuf, (Option<SystemTime>, ImageTexture)>,
+    /// Textures a kind renders once from its own shader code (a procedural pattern),
+    /// by name: they depend on nothing else, so they live as long as the renderer
+    /// (until a shader reload).
+    baked: HashMap<&'static str, ImageTexture>,
 }
 
 impl ImageCache {
+    /// The baked texture `name`, if it was rendered.
+    pub fn baked(&self, name: &str) -> Option<ImageTexture> {
+        self.baked.get(name).cloned()
+    }
+
+    /// Keeps a baked texture.
+    pub fn insert_baked(&mut self, name: &'static str, texture: ImageTexture) {
+        self.baked.insert(name, texture);
+    }
+
+    /// Drops the baked textures (the shaders that made them changed).
+    pub fn forget_baked(&mut self) {
+        self.baked.clear();
+    }
+
     /// The luminance texture of the image at `path`, loaded on first use (or when the file
     /// changed since).
     pub fn luminance(&mut self, gpu: &Gpu, path: &Path) -> Result<ImageTexture, String> {

@@ -208,6 +208,48 @@ impl<'a> PassContext<'a> {
             })
     }
 
+    /// The kind's texture `name`, rendered by its fragment entry `entry` into a
+    /// `width`×`height` `Rgba16Float` target (with `groups` bound from group 1 on, as
+    /// `extra` lays out group 2) the first time it is asked for, then kept by the
+    /// renderer across frames: static data a procedural pattern does not recompute
+    /// (the paper grain). Returns it and whether it was rendered in this pass.
+    pub fn baked_texture(
+        &mut self,
+        name: &'static str,
+        entry: &'static str,
+        (width, height): (u32, u32),
+        extra: Option<&wgpu::BindGroupLayout>,
+        groups: &[&wgpu::BindGroup],
+    ) -> Result<(ImageTexture, bool), RuntimeError> {
+        if let Some(texture) = self.images.baked(name) {
+            return Ok((texture, false));
+        }
+        let format = wgpu::TextureFormat::Rgba16Float;
+        let texture = self.gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(name),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let baked = ImageTexture {
+            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            width,
+            height,
+        };
+        let pipeline = self.fullscreen_pipeline_with(entry, vec![Some(format)], extra)?;
+        self.draw_fullscreen_with(&pipeline, groups, &[Some(&baked.view)], (true, false));
+        self.images.insert_baked(name, baked.clone());
+        Ok((baked, true))
+    }
+
     /// The node's group-1 bind group over the given input views and the kind's samplers
     /// after them (cached while the same resources are bound).
     pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
