@@ -13,11 +13,15 @@ struct Params {
     // x: threshold in pixel widths, y: 1 = silhouette on the model side only,
     // z: softness (0 = hard), w: cos(crease angle) (-1 = off).
     settings: vec4<f32>,
+    // x: despeckle's least ink count in the 7×7 window (0 = off); yzw: unused.
+    despeckle: vec4<f32>,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
 @group(1) @binding(1) var position_in: texture_2d<f32>;
 @group(1) @binding(2) var normal_in: texture_2d<f32>;
+// The first pass's ink, read by `fs_despeckle`.
+@group(2) @binding(0) var raw_in: texture_2d<f32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
@@ -63,4 +67,51 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     }
     let edge = select(0.0, 1.0, outline || creased);
     return vec4<f32>(max(edge, crease), 0.0, 0.0, 1.0);
+}
+
+// Specks out: an ink pixel stays unless its 8-connected piece of ink has at most
+// `despeckle.x` (≤ 3) pixels. A breadth-first search from the pixel, N steps over the
+// (2N + 1)² window as row bitmasks, reaches more than N pixels exactly when the piece has
+// more than N: a crease that fires at a few scattered pixels leaves such pieces, a line
+// never does. Supersampled k×, the window is sampled every k pixels (output pixels).
+@fragment
+fn fs_despeckle(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let here = load_clamped(raw_in, p).r;
+    let n = i32(params.despeckle.x);
+    if here <= 0.5 || n <= 0 {
+        return vec4<f32>(here, 0.0, 0.0, 1.0);
+    }
+    let step = i32(max(frame.supersample.x, 1.0));
+    // Row r, bit c: ink at (c − 3, r − 3) from p.
+    var ink: array<u32, 7>;
+    for (var r = 0; r < 7; r++) {
+        var row = 0u;
+        for (var c = 0; c < 7; c++) {
+            let q = p + vec2<i32>(c - 3, r - 3) * step;
+            row |= select(0u, 1u << u32(c), load_clamped(raw_in, q).r > 0.5);
+        }
+        ink[r] = row;
+    }
+    var reach: array<u32, 7>;
+    reach[3] = 1u << 3u;
+    for (var s = 0; s < n; s++) {
+        var grown: array<u32, 7>;
+        for (var r = 0; r < 7; r++) {
+            var m = reach[r];
+            if r > 0 {
+                m |= reach[r - 1];
+            }
+            if r < 6 {
+                m |= reach[r + 1];
+            }
+            grown[r] = (m | (m << 1u) | (m >> 1u)) & ink[r];
+        }
+        reach = grown;
+    }
+    var count = 0u;
+    for (var r = 0; r < 7; r++) {
+        count += countOneBits(reach[r]);
+    }
+    return vec4<f32>(select(0.0, here, count > u32(n)), 0.0, 0.0, 1.0);
 }

@@ -268,6 +268,8 @@ fn bench_accuracy_quick_writes_one_finite_row_per_knob_value() {
         ("shadow_filter", "pcf3"),
         ("outline_softness", "0.0"),
         ("outline_softness", "0.5"),
+        ("outline_despeckle", "0"),
+        ("outline_despeckle", "3"),
         ("reversed_z", "false"),
         ("reversed_z", "true"),
         ("depth_buffer", "fixed24"),

@@ -1,30 +1,28 @@
 //! Outlines draw lines, not dots: a crease test that fires at some pixels only leaves
 //! isolated clusters of ink (≤ 3 pixels, 8-connected, inside the model) that `dilate`
-//! then grows into blots. Counted on the raw outline mask of `outline_tangent.ron` (the
+//! then grows into blots. Counted on the outline mask of `outline_tangent.ron` (the
 //! default look's method: face normals, crease angle, slope-aware distance) at 512² on
-//! every model. `INKGRAPH_CLUSTER_DEBUG=DIR` writes each mask there (ink white, model
-//! dark blue) to look at.
+//! every model: with `despeckle` off (what the crease test itself leaves) and at the
+//! default (none left, the lines kept). `INKGRAPH_CLUSTER_DEBUG=DIR` writes each default
+//! mask there (ink white, model dark blue) to look at.
 
 mod common;
 
-use inkgraph::graph::Endpoint;
+use inkgraph::graph::{Endpoint, Graph};
+use inkgraph::runtime::Renderer;
+
+const SIZE: u32 = 512;
 
 /// Pieces of at most `small` pixels.
-fn small_clusters(on: &[bool], width: usize, height: usize, small: usize) -> usize {
-    common::pieces(on, width, height)
+fn small_clusters(on: &[bool], small: usize) -> usize {
+    common::pieces(on, SIZE as usize, SIZE as usize)
         .iter()
         .filter(|p| p.size <= small)
         .count()
 }
 
-#[test]
-fn tangent_outlines_leave_few_isolated_ink_clusters_on_every_model() {
-    const SIZE: u32 = 512;
-    let graph = inkgraph::graph::load_file(
-        &common::root().join("graphs/outline_tangent.ron"),
-        inkgraph::nodes::registry(),
-    )
-    .expect("preset");
+/// The outline's ink inside the model, and the model's mask.
+fn ink_inside(renderer: &mut Renderer, graph: &Graph) -> (Vec<bool>, Vec<bool>) {
     let roots = [
         Endpoint {
             node: "outline".into(),
@@ -35,19 +33,36 @@ fn tangent_outlines_leave_few_isolated_ink_clusters_on_every_model() {
             socket: "mask".into(),
         },
     ];
+    let frame = renderer.frame(graph, SIZE, SIZE, &roots).expect("frame");
+    let ink = renderer.read_back(&frame.outputs[0]).expect("ink");
+    let mask = renderer.read_back(&frame.outputs[1]).expect("mask");
+    let inside: Vec<bool> = mask.pixels.iter().map(|m| m[0] > 0.5).collect();
+    let on = ink
+        .pixels
+        .iter()
+        .zip(&inside)
+        .map(|(i, &m)| i[0] > 0.5 && m)
+        .collect();
+    (on, inside)
+}
+
+#[test]
+fn tangent_outlines_leave_no_isolated_ink_clusters_on_any_model_and_keep_their_lines() {
+    let graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/outline_tangent.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("preset");
+    let mut raw_graph = graph.clone();
+    raw_graph
+        .set_param("outline", "despeckle", "0")
+        .expect("despeckle off");
     let mut counts = Vec::new();
     for path in common::all_models("isolated ink clusters") {
         let model = inkgraph::scene::load_model_with(&path, &Default::default()).expect("model");
         let mut renderer = common::renderer(model);
-        let frame = renderer.frame(&graph, SIZE, SIZE, &roots).expect("frame");
-        let ink = renderer.read_back(&frame.outputs[0]).expect("ink");
-        let mask = renderer.read_back(&frame.outputs[1]).expect("mask");
-        let on: Vec<bool> = ink
-            .pixels
-            .iter()
-            .zip(&mask.pixels)
-            .map(|(i, m)| i[0] > 0.5 && m[0] > 0.5)
-            .collect();
+        let (raw, _) = ink_inside(&mut renderer, &raw_graph);
+        let (on, inside) = ink_inside(&mut renderer, &graph);
         let name = path
             .file_name()
             .expect("name")
@@ -56,7 +71,7 @@ fn tangent_outlines_leave_few_isolated_ink_clusters_on_every_model() {
         if let Ok(dir) = std::env::var("INKGRAPH_CLUSTER_DEBUG") {
             let shown = image::RgbImage::from_fn(SIZE, SIZE, |x, y| {
                 let i = (y * SIZE + x) as usize;
-                match (on[i], mask.pixels[i][0] > 0.5) {
+                match (on[i], inside[i]) {
                     (true, _) => image::Rgb([255, 255, 255]),
                     (false, true) => image::Rgb([40, 40, 60]),
                     (false, false) => image::Rgb([0, 0, 0]),
@@ -66,33 +81,69 @@ fn tangent_outlines_leave_few_isolated_ink_clusters_on_every_model() {
                 .save(std::path::Path::new(&dir).join(format!("{name}.png")))
                 .expect("write the debug mask");
         }
-        let lines = on.iter().filter(|&&o| o).count();
+        let ink = |on: &[bool]| on.iter().filter(|&&o| o).count();
         counts.push((
             name,
-            small_clusters(&on, SIZE as usize, SIZE as usize, 3),
-            lines,
+            small_clusters(&raw, 3),
+            small_clusters(&on, 3),
+            ink(&raw),
+            ink(&on),
         ));
     }
-    eprintln!("isolated clusters (≤ 3 px) / ink pixels inside the model: {counts:?}");
-    for (name, clusters, lines) in &counts {
-        // Measured on lavapipe: faceted models (Fox 1, teapot 2, spider 5, the boxes
-        // 0) are lines; smooth scanned ones keep the ends of fading creases as dots
-        // (spot 15-27, bunny 35). Before the crease angle and the slope-aware distance:
-        // Fox 334, spot 131, teapot 67, spider 293, bunny 164.
+    eprintln!(
+        "isolated clusters (≤ 3 px) without, with despeckle; ink pixels inside the model \
+         without, with: {counts:?}"
+    );
+    for (name, raw_clusters, clusters, raw_ink, ink) in &counts {
+        // The crease test alone, measured on lavapipe: faceted models (Fox 1, teapot 2,
+        // spider 5, the boxes 0) are lines; smooth scanned ones keep the ends of fading
+        // creases as dots (Spot 15-27, bunny 35). Before the crease angle and the
+        // slope-aware distance: Fox 334, Spot 131, teapot 67, spider 293, bunny 164.
         let bound = match name.as_str() {
             "spider.obj" => 10,
             n if n.starts_with("spot") || n.starts_with("stanford") => 45,
             _ => 5,
         };
         assert!(
-            *clusters <= bound,
-            "{name}: {clusters} isolated clusters (bound {bound}) in {lines} ink pixels"
+            *raw_clusters <= bound,
+            "{name}: {raw_clusters} isolated clusters without despeckle (bound {bound})"
         );
-        if *lines > 0 {
-            assert!(
-                *lines > 50,
-                "{name}: the outline keeps its lines ({lines} px)"
-            );
+        // At the defaults: at most 5 (the issue's target; despeckle drops every piece
+        // of ≤ 3 px, so 0), and the lines kept: the specks are a few percent of the ink
+        // at most (measured: bunny 2.4 %, Spot 1.5 %, Fox 0.04 %).
+        assert!(*clusters <= 5, "{name}: {clusters} isolated clusters");
+        assert!(
+            *ink as f64 >= 0.95 * *raw_ink as f64,
+            "{name}: despeckle kept {ink} of {raw_ink} ink pixels"
+        );
+        if *raw_ink > 0 {
+            assert!(*ink > 50, "{name}: the outline keeps its lines ({ink} px)");
         }
     }
+}
+
+#[test]
+fn despeckle_leaves_a_cubes_lines_as_they_are() {
+    // A cube's creases and silhouette are long lines: despeckle (3) changes none of them.
+    let cube = common::model(
+        vec![common::cube(glam::Vec3::ZERO, 1.0, [0.7, 0.7, 0.7, 1.0])],
+        None,
+    );
+    let graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/outline_tangent.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("preset");
+    let mut raw_graph = graph.clone();
+    raw_graph
+        .set_param("outline", "despeckle", "0")
+        .expect("despeckle off");
+    let mut renderer = common::renderer(cube);
+    let (raw, _) = ink_inside(&mut renderer, &raw_graph);
+    let (on, _) = ink_inside(&mut renderer, &graph);
+    assert!(
+        raw.iter().filter(|&&o| o).count() > 500,
+        "the cube has lines"
+    );
+    assert_eq!(raw, on, "lines are not specks");
 }

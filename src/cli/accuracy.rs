@@ -105,6 +105,7 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "depth_buffer" => s.params.push(("scene", "depth_buffer", value.into())),
             "gbuffer_precision" => s.params.push(("scene", "gbuffer_precision", value.into())),
             "outline_softness" => s.params.push(("outline_tangent", "softness", value.into())),
+            "outline_despeckle" => s.params.push(("outline_tangent", "despeckle", value.into())),
             other => unreachable!("unknown knob {other}"),
         }
         s
@@ -191,6 +192,13 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
         knobs.push(Knob {
             name: "outline_softness",
             values: pick(vec!["0.0", "0.25", "0.5", "0.9"], vec!["0.0", "0.5"]),
+            touches: Some(&["outline_tangent"]),
+            region: Region::Edges,
+            own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
+        });
+        knobs.push(Knob {
+            name: "outline_despeckle",
+            values: pick(vec!["0", "3"], vec!["0", "3"]),
             touches: Some(&["outline_tangent"]),
             region: Region::Edges,
             own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),

@@ -20,7 +20,7 @@
 //! supersampling.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{format_of, texture_entry, NodeKind, PassContext, RuntimeError};
 
 /// The `outline_tangent` kind.
 pub struct OutlineTangent;
@@ -54,6 +54,11 @@ static SPEC: NodeSpec = NodeSpec {
             doc: "0 = hard lines; above, the distance test's ink ramps from threshold·(1 − softness) to threshold·(1 + softness): anti-aliased edges without supersampling (the crease-angle test stays hard)",
         },
         ParamSpec {
+            name: "despeckle",
+            ty: ParamType::Int { default: 3, min: 0, max: 3 },
+            doc: "pieces of ink (8-connected) of at most this many pixels are dropped: the specks a fading crease leaves where it fires at a few pixels only; lines stay whole; 0 = off (one pass less)",
+        },
+        ParamSpec {
             name: "crease_angle",
             ty: ParamType::float(30.0, 1.0, 180.0),
             doc: "degrees: ink where the normals of neighbouring pixels differ by more (creases as unbroken lines; the distance test alone dots creases whose faces meet at shallow angles, since a neighbour one pixel across the edge lies less than threshold off its plane); 180 = off",
@@ -68,6 +73,8 @@ static SPEC: NodeSpec = NodeSpec {
 struct Params {
     /// threshold (pixels), 1 = silhouette on the model side only, softness, cos(crease angle).
     settings: [f32; 4],
+    /// despeckle's least ink count (0 = off), unused ×3.
+    despeckle: [f32; 4],
 }
 
 impl NodeKind for OutlineTangent {
@@ -91,7 +98,50 @@ impl NodeKind for OutlineTangent {
                 p.f32("softness"),
                 p.f32("crease_angle").to_radians().cos(),
             ],
+            despeckle: [p.i32("despeckle") as f32, 0.0, 0.0, 0.0],
         })
         .to_vec()
+    }
+
+    /// The outline pass, then (unless `despeckle` is 0) a pass that drops isolated
+    /// specks from it.
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        if ctx.node.params.i32("despeckle") == 0 {
+            return ctx.fullscreen("");
+        }
+        let format = format_of(SocketType::Mask);
+        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let raw = ctx.scratch(format, width, height);
+        let outline = ctx.fullscreen_pipeline("", vec![Some(format)])?;
+        let inputs = ctx.inputs.clone();
+        let node_group = ctx.node_bind_group(&inputs);
+        ctx.draw_fullscreen(&outline, &node_group, &[Some(&raw.view)], (true, false));
+        let layout = ctx.pipelines.extra_layout(
+            &ctx.gpu.device,
+            "outline_tangent.raw_layout",
+            &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
+        );
+        let raw_group = ctx
+            .gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("outline_tangent.raw_group"),
+                layout: &layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&raw.view),
+                }],
+            });
+        let despeckle =
+            ctx.fullscreen_pipeline_with("fs_despeckle", vec![Some(format)], Some(&layout))?;
+        let outputs = ctx.outputs.clone();
+        ctx.draw_fullscreen_with(
+            &despeckle,
+            &[&node_group, &raw_group],
+            &outputs,
+            (false, true),
+        );
+        ctx.release(raw);
+        Ok(())
     }
 }
