@@ -18,6 +18,12 @@
 //! threshold (a smoothstep over threshold·(1 ± softness)): where a crease's distance
 //! grows gradually from pixel to pixel, the line gets partial-coverage edges without
 //! supersampling.
+//!
+//! Two additions make creases lines rather than dots: `crease_angle` inks where the
+//! normals of neighbouring pixels differ by more than it, and the distance is measured
+//! against the surface's span at grazing angles (1/cos). What a fading crease still
+//! leaves as specks, `despeckle` drops in a second pass (8-connected pieces of ink of at
+//! most that many pixels).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{format_of, texture_entry, NodeKind, PassContext, RuntimeError};
