@@ -105,7 +105,9 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "depth_buffer" => s.params.push(("scene", "depth_buffer", value.into())),
             "gbuffer_precision" => s.params.push(("scene", "gbuffer_precision", value.into())),
             "outline_softness" => s.params.push(("outline_tangent", "softness", value.into())),
-            "outline_despeckle" => s.params.push(("outline_tangent", "despeckle", value.into())),
+            "outline_despeckle" => s
+                .params
+                .push(("outline_tangent", "despeckle", value.into())),
             other => unreachable!("unknown knob {other}"),
         }
         s
