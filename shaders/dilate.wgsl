@@ -1,13 +1,16 @@
-// inkgraph node `dilate`: one pass of line thickening (paper §3.2): the most ink of the
-// (2r + 1)² neighbourhood, r = 1 (+2 px line width per pass; r = 0 copies).
+// inkgraph node `dilate`: line thickening (paper §3.2). `fs_main`: one pass, the most ink
+// of the (2r + 1)² neighbourhood, r = 1 (+2 px line width per pass; r = 0 copies). The
+// `fs_jfa_*` entries: the same growth by jump flooding, in log2 passes.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 
 struct Params {
-    // x: neighbourhood radius in pixels (1, or 0 = copy), yzw: unused.
+    // x: neighbourhood radius in pixels (1, or 0 = copy), y: jump flooding's first step,
+    // z: its growth in pixels, w: unused.
     settings: vec4<f32>,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
+// The mask; in jump flooding's step and ink passes, the previous pass's offsets.
 @group(1) @binding(1) var mask_in: texture_2d<f32>;
 
 @vertex
@@ -26,4 +29,53 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
         }
     }
     return vec4<f32>(ink, 0.0, 0.0, 1.0);
+}
+
+// Jump flooding. Texel: RG the offset from this pixel to the nearest ink pixel found so
+// far, B 1 once one is found, A the step of the next pass (the same in every pixel).
+@fragment
+fn fs_jfa_seed(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let ink = load_clamped(mask_in, pixel_of(in.clip)).r > 0.5;
+    return vec4<f32>(0.0, 0.0, select(0.0, 1.0, ink), params.settings.y);
+}
+
+@fragment
+fn fs_jfa_step(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let size = vec2<i32>(textureDimensions(mask_in));
+    let here = textureLoad(mask_in, p, 0);
+    let step = i32(here.a);
+    var best = here.rg;
+    var found = here.b > 0.5;
+    var best_d2 = select(1e30, dot(best, best), found);
+    for (var j = -1; j <= 1; j++) {
+        for (var i = -1; i <= 1; i++) {
+            let q = p + vec2<i32>(i, j) * step;
+            if any(q < vec2<i32>(0)) || any(q >= size) {
+                continue;
+            }
+            let there = textureLoad(mask_in, q, 0);
+            if there.b < 0.5 {
+                continue;
+            }
+            // From p: to q, then from q to its nearest ink.
+            let offset = there.rg + vec2<f32>(vec2<i32>(i, j) * step);
+            let d2 = dot(offset, offset);
+            if d2 < best_d2 {
+                best = offset;
+                best_d2 = d2;
+                found = true;
+            }
+        }
+    }
+    return vec4<f32>(best, select(0.0, 1.0, found), f32(step / 2));
+}
+
+// Ink by the distance d to the nearest ink pixel: full within the growth, ramping to
+// none one pixel beyond it (round caps and corners, their edge anti-aliased).
+@fragment
+fn fs_jfa_ink(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let here = textureLoad(mask_in, pixel_of(in.clip), 0);
+    let d = select(1e30, length(here.rg), here.b > 0.5);
+    return vec4<f32>(clamp(params.settings.z + 1.0 - d, 0.0, 1.0), 0.0, 0.0, 1.0);
 }

@@ -665,6 +665,63 @@ fn each_dilate_pass_widens_a_one_pixel_line_by_two_pixels() {
     }
 }
 
+#[test]
+fn jump_flooding_grows_a_line_like_max_passes_in_log_passes_with_round_caps() {
+    let size = 64;
+    let mut renderer = common::renderer(pixel_card(size, (31.2, 31.8), (16.0, 48.0)));
+    let mut grow_by = |method: &str, grow: usize| {
+        let g = graph(
+            &format!(
+                r#""scene": (kind: "scene", params: {{ "camera": "ortho" }}), "thick": (kind: "dilate", params: {{ "passes": {grow}, "method": "{method}" }})"#
+            ),
+            r#""scene.mask -> thick.mask""#,
+            "thick.mask",
+        );
+        renderer.render(&g, size, size).expect("render")
+    };
+    // The frame without the node (0 = bypassed): what the other passes cost.
+    let others = grow_by("passes", 0).stats.passes;
+    for grow in [1usize, 3, 7] {
+        let jfa = grow_by("jump_flood", grow);
+        let max = grow_by("passes", grow);
+        let at = |f: &inkgraph::runtime::RenderedFrame, x: usize, y: usize| {
+            f.image.pixels[y * size as usize + x][0]
+        };
+        // Along the line: the same 1 + 2·grow full columns as max passes.
+        for y in 16..48 {
+            let columns: Vec<usize> = (0..size as usize)
+                .filter(|&x| at(&jfa, x, y) > 0.99)
+                .collect();
+            assert_eq!(
+                columns,
+                (31 - grow..=31 + grow).collect::<Vec<_>>(),
+                "grow {grow}, row {y}"
+            );
+            for x in 0..size as usize {
+                assert_eq!(
+                    at(&jfa, x, y) > 0.5,
+                    at(&max, x, y) > 0.5,
+                    "grow {grow} ({x}, {y})"
+                );
+            }
+        }
+        // The caps are round: max passes ink the corner `grow` px out diagonally, jump
+        // flooding (distance grow·√2 > grow + 1 once grow ≥ 3) does not.
+        let corner = (31 + grow, 16 - grow);
+        assert!(at(&max, corner.0, corner.1) > 0.5);
+        if grow >= 3 {
+            assert!(
+                at(&jfa, corner.0, corner.1) < 0.01,
+                "grow {grow}: round cap"
+            );
+        }
+        // Passes: seed + (⌊log2 grow⌋ + 1) steps + ink, against `grow` max passes.
+        let expected = 3 + (grow as f64).log2().floor() as u32;
+        assert_eq!(jfa.stats.passes - others, expected, "grow {grow}");
+        assert_eq!(max.stats.passes - others, grow as u32, "grow {grow}");
+    }
+}
+
 /// A graph: lit sphere colour on paper, with the paper node's `params`.
 fn paper_graph(paper_params: &str) -> String {
     format!(

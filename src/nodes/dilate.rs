@@ -14,11 +14,18 @@ static SPEC: NodeSpec = NodeSpec {
     doc: "Line thickening (paper §3.2): each pass takes the most ink of the 3×3 neighbourhood, +2 px line width per pass.",
     inputs: &[SocketSpec::required("mask", SocketType::Mask, "lines to thicken (1 = ink)")],
     outputs: &[SocketSpec::required("mask", SocketType::Mask, "the lines, 2 px wider per pass")],
-    params: &[ParamSpec {
-        name: "passes",
-        ty: ParamType::Int { default: 1, min: 0, max: MAX_PASSES },
-        doc: "number of 3×3 max passes: +2 px width each; each costs one 9-tap full-screen pass (0 = bypassed)",
-    }],
+    params: &[
+        ParamSpec {
+            name: "passes",
+            ty: ParamType::Int { default: 1, min: 0, max: MAX_PASSES },
+            doc: "how far lines grow on each side, in pixels: +2 px width each (0 = bypassed); with method passes, one 9-tap full-screen pass each",
+        },
+        ParamSpec {
+            name: "method",
+            ty: ParamType::Choice { default: "passes", options: &["passes", "jump_flood"] },
+            doc: "passes: that many 3×3 max passes (square growth); jump_flood: a distance transform by jump flooding, 3 + ⌊log2 passes⌋ passes whatever the width (round growth, the outer edge anti-aliased from the distance)",
+        },
+    ],
     bypass: Some(|p| (p.i32("passes") == 0).then_some(("mask", "mask"))),
 };
 
@@ -30,9 +37,13 @@ const MAX_PASSES: i32 = 16;
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// Neighbourhood radius (1; 0 copies), unused ×3.
+    /// Neighbourhood radius (1; 0 copies), jump flooding's first step, its growth in
+    /// pixels, unused.
     settings: [f32; 4],
 }
+
+/// Jump flooding's nearest-ink offsets (RG), found flag (B) and next step (A).
+const OFFSETS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 impl NodeKind for Dilate {
     fn spec(&self) -> &'static NodeSpec {
@@ -46,8 +57,9 @@ impl NodeKind for Dilate {
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
         // Radius 0 makes the one pass a copy, should the planner ever run 0 passes.
         let radius = if p.i32("passes") > 0 { 1.0 } else { 0.0 };
+        let grow = p.i32("passes").max(1) as u32;
         bytemuck::bytes_of(&Params {
-            settings: [radius, 0.0, 0.0, 0.0],
+            settings: [radius, first_step(grow) as f32, grow as f32, 0.0],
         })
         .to_vec()
     }
@@ -62,12 +74,20 @@ impl NodeKind for Dilate {
     }
 
     fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {
+        let pixels = u64::from(width) * u64::from(height);
+        if p.choice("method") == "jump_flood" {
+            // Two ping-pong offset textures of 8 bytes per pixel.
+            return 16 * pixels;
+        }
         // Up to two ping-pong masks of one byte per pixel.
         let textures = (p.i32("passes").max(1) as u64 - 1).min(2);
-        textures * u64::from(width) * u64::from(height)
+        textures * pixels
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        if ctx.node.params.choice("method") == "jump_flood" {
+            return jump_flood(ctx);
+        }
         let passes = ctx.node.params.i32("passes").max(1) as usize;
         let format = format_of(SocketType::Mask);
         let pipeline = ctx.fullscreen_pipeline("", vec![Some(format)])?;
@@ -97,4 +117,44 @@ impl NodeKind for Dilate {
         }
         Ok(())
     }
+}
+
+/// The largest power of two not above `grow` (jump flooding's first step).
+fn first_step(grow: u32) -> u32 {
+    1 << (31 - grow.max(1).leading_zeros())
+}
+
+/// Jump flooding (Rong and Tan, 2006): a seed pass writes each ink pixel's offset to
+/// itself, then passes at steps 2^k … 1 take, of the 3×3 pixels `step` apart, the
+/// nearest ink any of them knows of; a last pass inks by that distance. Each pass reads
+/// the step from the texture itself (alpha), so one params buffer serves them all.
+fn jump_flood(ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+    let grow = ctx.node.params.i32("passes").max(1) as u32;
+    let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+    let offsets = [
+        ctx.scratch(OFFSETS, width, height),
+        ctx.scratch(OFFSETS, width, height),
+    ];
+    let views = [offsets[0].view.clone(), offsets[1].view.clone()];
+    let seed = ctx.fullscreen_pipeline("fs_jfa_seed", vec![Some(OFFSETS)])?;
+    let step = ctx.fullscreen_pipeline("fs_jfa_step", vec![Some(OFFSETS)])?;
+    let ink = ctx.fullscreen_pipeline("fs_jfa_ink", vec![Some(format_of(SocketType::Mask))])?;
+    let input = ctx.inputs[0].clone();
+    let group = ctx.node_bind_group(&[&input]);
+    ctx.draw_fullscreen(&seed, &group, &[Some(&views[0])], (true, false));
+    let mut current = 0;
+    let mut size = first_step(grow);
+    while size >= 1 {
+        let group = ctx.node_bind_group(&[&views[current]]);
+        ctx.draw_fullscreen(&step, &group, &[Some(&views[1 - current])], (false, false));
+        current = 1 - current;
+        size /= 2;
+    }
+    let group = ctx.node_bind_group(&[&views[current]]);
+    let outputs = ctx.outputs.clone();
+    ctx.draw_fullscreen(&ink, &group, &outputs, (false, true));
+    for texture in offsets {
+        ctx.release(texture);
+    }
+    Ok(())
 }
