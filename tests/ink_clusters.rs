@@ -21,6 +21,19 @@ fn small_clusters(on: &[bool], small: usize) -> usize {
         .count()
 }
 
+/// `outline_tangent.ron`, and the same with `despeckle` off.
+fn presets() -> (Graph, Graph) {
+    let graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/outline_tangent.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("preset");
+    let mut raw = graph.clone();
+    raw.set_param("outline", "despeckle", "0")
+        .expect("despeckle off");
+    (graph, raw)
+}
+
 /// The outline's ink inside the model, and the model's mask.
 fn ink_inside(renderer: &mut Renderer, graph: &Graph) -> (Vec<bool>, Vec<bool>) {
     let roots = [
@@ -48,15 +61,7 @@ fn ink_inside(renderer: &mut Renderer, graph: &Graph) -> (Vec<bool>, Vec<bool>) 
 
 #[test]
 fn tangent_outlines_leave_no_isolated_ink_clusters_on_any_model_and_keep_their_lines() {
-    let graph = inkgraph::graph::load_file(
-        &common::root().join("graphs/outline_tangent.ron"),
-        inkgraph::nodes::registry(),
-    )
-    .expect("preset");
-    let mut raw_graph = graph.clone();
-    raw_graph
-        .set_param("outline", "despeckle", "0")
-        .expect("despeckle off");
+    let (graph, raw_graph) = presets();
     let mut counts = Vec::new();
     for path in common::all_models("isolated ink clusters") {
         let model = inkgraph::scene::load_model_with(&path, &Default::default()).expect("model");
@@ -129,15 +134,7 @@ fn despeckle_leaves_a_cubes_lines_as_they_are() {
         vec![common::cube(glam::Vec3::ZERO, 1.0, [0.7, 0.7, 0.7, 1.0])],
         None,
     );
-    let graph = inkgraph::graph::load_file(
-        &common::root().join("graphs/outline_tangent.ron"),
-        inkgraph::nodes::registry(),
-    )
-    .expect("preset");
-    let mut raw_graph = graph.clone();
-    raw_graph
-        .set_param("outline", "despeckle", "0")
-        .expect("despeckle off");
+    let (graph, raw_graph) = presets();
     let mut renderer = common::renderer(cube);
     let (raw, _) = ink_inside(&mut renderer, &raw_graph);
     let (on, _) = ink_inside(&mut renderer, &graph);

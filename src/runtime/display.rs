@@ -9,7 +9,7 @@
 use crate::graph::{Endpoint, SocketType};
 
 use super::executor::{map_read, record_copy, FrameTexture, Renderer};
-use super::formats::format_of;
+use super::formats::{format_of, texture_2d};
 use super::pipelines::{fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineKey};
 use super::readback::Image;
 use super::RuntimeError;
@@ -150,18 +150,14 @@ impl Renderer {
 }
 
 fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> DisplayTexture {
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("display.texture"),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: DISPLAY_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+    let texture = device.create_texture(&texture_2d(
+        "display.texture",
+        (size.width, size.height),
+        DISPLAY_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    ));
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     DisplayTexture { texture, view }
 }

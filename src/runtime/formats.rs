@@ -42,3 +42,27 @@ pub fn storage_class(ty: SocketType) -> u32 {
         .position(|t| format_of(*t) == format)
         .expect("ty is in SocketType::ALL") as u32
 }
+
+/// The descriptor of a plain 2D texture (one mip, one sample, no view formats): every
+/// texture the runtime creates is one.
+pub fn texture_2d(
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::TextureDescriptor<'_> {
+    wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    }
+}

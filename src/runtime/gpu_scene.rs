@@ -4,6 +4,7 @@
 
 use wgpu::util::DeviceExt;
 
+use super::formats::texture_2d;
 use super::pipelines::uniform_entry;
 use crate::scene::{Model, Vertex};
 
@@ -240,20 +241,12 @@ fn upload_texture(
 ) -> wgpu::TextureView {
     let texture = device.create_texture_with_data(
         queue,
-        &wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        },
+        &texture_2d(
+            label,
+            (width, height),
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        ),
         wgpu::util::TextureDataOrder::LayerMajor,
         rgba,
     );

@@ -11,6 +11,7 @@ use std::time::SystemTime;
 
 use wgpu::util::DeviceExt;
 
+use super::formats::texture_2d;
 use super::gpu::Gpu;
 
 /// A luminance texture on the GPU.
@@ -72,20 +73,12 @@ impl ImageCache {
             .collect();
         let texture = gpu.device.create_texture_with_data(
             &gpu.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("images.luminance"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::R16Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
+            &texture_2d(
+                "images.luminance",
+                (width, height),
+                wgpu::TextureFormat::R16Float,
+                wgpu::TextureUsages::TEXTURE_BINDING,
+            ),
             wgpu::util::TextureDataOrder::LayerMajor,
             &texels,
         );

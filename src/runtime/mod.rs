@@ -29,7 +29,7 @@ pub use executor::{
     Frame, FrameTexture, RenderedFrame, Renderer, DEFAULT_CACHE_BUDGET, DEFAULT_MEMORY_BUDGET,
 };
 pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
-pub use formats::{format_of, storage_class, texel_bytes};
+pub use formats::{format_of, storage_class, texel_bytes, texture_2d};
 pub use frame::{size_vec, FrameUniforms};
 pub use generate::{generate, Binding, Generated};
 pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};

@@ -10,6 +10,7 @@ use crate::graph::{Node, NodeSpec, ParamSet};
 use crate::scene::Model;
 
 use super::float_targets::{needs_packing, Unpack, PACKED_FORMAT};
+use super::formats::texture_2d;
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
@@ -225,20 +226,12 @@ impl<'a> PassContext<'a> {
             return Ok((texture, false));
         }
         let format = wgpu::TextureFormat::Rgba16Float;
-        let texture = self.gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(name),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
+        let texture = self.gpu.device.create_texture(&texture_2d(
+            name,
+            (width, height),
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        ));
         let baked = ImageTexture {
             view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
             width,

@@ -4,6 +4,8 @@
 
 use std::collections::HashMap;
 
+use super::formats::texture_2d;
+
 /// What a pooled texture is for; all pooled textures can be rendered to, read by passes
 /// and copied out (read back).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -93,20 +95,12 @@ impl TexturePool {
                 Some(free.swap_remove(least))
             })
             .unwrap_or_else(|| {
-                let texture = device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("pool.texture"),
-                    size: wgpu::Extent3d {
-                        width: key.width,
-                        height: key.height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: key.format,
-                    usage: usages_for(key.format, self.allowed.get(&key.format).copied()),
-                    view_formats: &[],
-                });
+                let texture = device.create_texture(&texture_2d(
+                    "pool.texture",
+                    (key.width, key.height),
+                    key.format,
+                    usages_for(key.format, self.allowed.get(&key.format).copied()),
+                ));
                 let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
                 PooledTexture { key, texture, view }
             });
