@@ -127,17 +127,7 @@ impl NodeKind for OutlineTangent {
             "outline_tangent.raw_layout",
             &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
-        let raw_group = ctx
-            .gpu
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("outline_tangent.raw_group"),
-                layout: &layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&raw.view),
-                }],
-            });
+        let raw_group = ctx.own_bind_group(&layout, &[], &[&raw.view], &[]);
         let despeckle =
             ctx.fullscreen_pipeline_with("fs_despeckle", vec![Some(format)], Some(&layout))?;
         let outputs = ctx.outputs.clone();

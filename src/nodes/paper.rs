@@ -88,17 +88,6 @@ impl NodeKind for Paper {
             "paper.texture_layout",
             &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
-        let device = ctx.gpu.device.clone();
-        let texture_group = |view: &wgpu::TextureView| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("paper.texture_group"),
-                layout: &layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(view),
-                }],
-            })
-        };
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
         let (paper, baked_now) = match ctx.image_texture("texture")? {
@@ -106,7 +95,7 @@ impl NodeKind for Paper {
             None => {
                 // The grain pass reads no texture, but its layout has the group.
                 let placeholder = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);
-                let placeholder_group = texture_group(&placeholder.view);
+                let placeholder_group = ctx.own_bind_group(&layout, &[], &[&placeholder.view], &[]);
                 let baked = ctx.baked_texture(
                     GRAIN,
                     "fs_grain",
@@ -122,9 +111,10 @@ impl NodeKind for Paper {
         let targets = ctx.output_formats();
         let pipeline = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
         let outputs = ctx.outputs.clone();
+        let paper_group = ctx.own_bind_group(&layout, &[], &[&paper], &[]);
         ctx.draw_fullscreen_with(
             &pipeline,
-            &[&node_group, &texture_group(&paper)],
+            &[&node_group, &paper_group],
             &outputs,
             (!baked_now, true),
         );

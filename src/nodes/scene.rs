@@ -180,14 +180,8 @@ impl NodeKind for Scene {
             "scene.params_layout",
             &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
-        let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene.params_group"),
-            layout: &params_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: ctx.params.as_entire_binding(),
-            }],
-        });
+        let params = ctx.params;
+        let params_group = ctx.own_bind_group(&params_layout, &[params], &[], &[]);
         let frame_layout = ctx.frame_layout;
         let material_layout = &ctx.scene.material_layout;
         let wgsl = self.wgsl();

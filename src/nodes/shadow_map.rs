@@ -153,23 +153,7 @@ impl NodeKind for ShadowMap {
                 compare: Some(wgpu::CompareFunction::LessEqual),
             },
         );
-        let depth_group = ctx
-            .gpu
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("shadow_map.depth_group"),
-                layout: &layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(&depth.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(&sampler),
-                    },
-                ],
-            });
+        let depth_group = ctx.own_bind_group(&layout, &[], &[&depth.view], &[sampler]);
         let targets = ctx.output_formats();
         let lookup = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
         let inputs = ctx.inputs.clone();

@@ -106,20 +106,13 @@ impl Renderer {
                 &[Some(DISPLAY_FORMAT)],
             ))
         })?;
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("display.group"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&shown.view),
-                },
-            ],
-        });
+        // Cached by (layout, params, view): a preview shown again binds the same group.
+        let group = self.pipelines.bind_group(
+            &device,
+            "display",
+            &layout,
+            (&[&params], &[&shown.view], &[]),
+        );
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("display.encoder"),
         });

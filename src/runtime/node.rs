@@ -262,6 +262,24 @@ impl<'a> PassContext<'a> {
         )
     }
 
+    /// A bind group of the kind's own (group 2 on, `layout` from
+    /// [`PipelineCache::extra_layout`]) over `buffers` at bindings 0.., then `views`, then
+    /// `samplers`; cached like the node groups, so a steady frame creates none.
+    pub fn own_bind_group(
+        &mut self,
+        layout: &wgpu::BindGroupLayout,
+        buffers: &[&wgpu::Buffer],
+        views: &[&wgpu::TextureView],
+        samplers: &[wgpu::Sampler],
+    ) -> wgpu::BindGroup {
+        self.pipelines.bind_group(
+            &self.gpu.device,
+            self.node.spec.kind,
+            layout,
+            (buffers, views, samplers),
+        )
+    }
+
     /// The full-screen pipeline of this kind for the given target formats.
     pub fn fullscreen_pipeline(
         &mut self,
