@@ -189,11 +189,7 @@ impl Change {
     }
 }
 
+/// The median of a series (each has one value per timed round, at least one).
 fn median(values: &[f64]) -> f64 {
-    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted.sort_by(f64::total_cmp);
-    sorted[sorted.len() / 2]
+    super::speed::quantiles(values.to_vec()).0
 }

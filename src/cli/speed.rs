@@ -44,8 +44,8 @@ struct Sample {
     readback_cpu_ms: f64,
 }
 
-/// Median and 90th percentile of a series.
-fn quantiles(mut values: Vec<f64>) -> (f64, f64) {
+/// Median and 90th percentile of a series (not empty).
+pub(crate) fn quantiles(mut values: Vec<f64>) -> (f64, f64) {
     values.sort_by(f64::total_cmp);
     let n = values.len();
     let p90 = ((n as f64 * 0.9).ceil() as usize).clamp(1, n) - 1;

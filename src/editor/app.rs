@@ -1937,11 +1937,10 @@ fn window_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
     let mut setup = WgpuSetupCreateNew::without_display_handle();
     setup.device_descriptor = Arc::new(Gpu::device_descriptor);
     if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
-        let wanted = wanted.to_lowercase();
         setup.native_adapter_selector = Some(Arc::new(move |adapters, _surface| {
             adapters
                 .iter()
-                .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                .find(|a| Gpu::is_named(a, &wanted))
                 .cloned()
                 .ok_or_else(|| format!("WGPU_ADAPTER_NAME={wanted} matches no adapter"))
         }));

@@ -195,6 +195,16 @@ impl Gpu {
         adapter.limits()
     }
 
+    /// Whether `adapter` is the one `WGPU_ADAPTER_NAME=wanted` names: its name contains
+    /// `wanted`, ignoring case.
+    pub fn is_named(adapter: &wgpu::Adapter, wanted: &str) -> bool {
+        adapter
+            .get_info()
+            .name
+            .to_lowercase()
+            .contains(&wanted.to_lowercase())
+    }
+
     /// "name (backend)" for messages and stats.
     pub fn describe(&self) -> String {
         format!("{} ({})", self.info.name, self.info.backend)
@@ -287,10 +297,9 @@ async fn pick_from(
         .map(|a| format!("{} ({})", a.get_info().name, a.get_info().backend))
         .collect();
     if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
-        let wanted_lower = wanted.to_lowercase();
         return adapters
             .into_iter()
-            .find(|a| a.get_info().name.to_lowercase().contains(&wanted_lower))
+            .find(|a| Gpu::is_named(a, &wanted))
             .ok_or(seen);
     }
     let options = wgpu::RequestAdapterOptions {

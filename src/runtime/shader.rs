@@ -184,6 +184,8 @@ impl ShaderComposer {
     /// before any pipeline is replaced. Errors name the file and line.
     pub fn check_overrides(&mut self, kinds: &dyn KindCatalog) -> Result<(), RuntimeError> {
         let paths: Vec<String> = self.overrides.paths().map(str::to_string).collect();
+        // A kind's pass and its pointwise module lead to the same composition: once.
+        let mut checked = std::collections::HashSet::new();
         for path in paths {
             let Some(name) = path
                 .strip_prefix("shaders/")
@@ -192,6 +194,9 @@ impl ShaderComposer {
                 continue;
             };
             let name = name.strip_prefix("pointwise/").unwrap_or(name);
+            if !checked.insert(name.to_string()) {
+                continue;
+            }
             let (file, embedded) = match kinds.implementation(name) {
                 Some(kind) => {
                     if let Some(apply) = kind.pointwise() {
