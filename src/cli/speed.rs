@@ -60,6 +60,8 @@ struct Case {
     samples: Vec<Sample>,
     passes: u32,
     bytes_per_pixel: u64,
+    /// Per node (or fused group, named by its members), GPU time of each timed frame.
+    node_gpu_ms: Vec<(String, Vec<f64>)>,
 }
 
 pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
@@ -93,6 +95,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
                 samples: Vec::with_capacity(args.frames),
                 passes: 0,
                 bytes_per_pixel: 0,
+                node_gpu_ms: Vec::new(),
             });
         }
     }
@@ -116,6 +119,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             case.bytes_per_pixel = bytes_written_per_pixel(&stats);
             if round >= 2 {
                 case.samples.push(sample);
+                record_node_times(&mut case.node_gpu_ms, &stats);
             }
         }
     }
@@ -164,6 +168,14 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             wall / trivial_wall,
             readback
         );
+        let per_node: Vec<String> = case
+            .node_gpu_ms
+            .iter()
+            .map(|(name, times)| format!("{name} {:.2}", quantiles(times.clone()).0))
+            .collect();
+        if !per_node.is_empty() {
+            println!("    gpu ms (median): {}", per_node.join(", "));
+        }
         rows.push(serde_json::json!({
             "graph": case.name, "mode": mode, "passes": case.passes,
             "bytes_written_per_pixel": case.bytes_per_pixel,
@@ -171,6 +183,9 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             "cpu_ms": {"median": cpu, "p90": cpu_p90},
             "trivial_passes": {"wall": wall / trivial_wall, "cpu": cpu / trivial_cpu},
             "readback_ms": {"wall_median": readback, "cpu_median": readback_cpu},
+            "gpu_ms_median": case.node_gpu_ms.iter()
+                .map(|(name, times)| (name.clone(), serde_json::json!(quantiles(times.clone()).0)))
+                .collect::<serde_json::Map<_, _>>(),
         }));
     }
 
@@ -259,6 +274,34 @@ fn time_frame(
     sample.readback_wall_ms = wall.elapsed().as_secs_f64() * 1e3;
     sample.readback_cpu_ms = cpu.elapsed().as_secs_f64() * 1e3;
     Ok((sample, frame.stats))
+}
+
+/// Appends each pass's GPU time of `stats` to `times`: a node that ran, or a fused group
+/// under its members' ids joined by `+` (its time counted once).
+fn record_node_times(times: &mut Vec<(String, Vec<f64>)>, stats: &FrameStats) {
+    let mut seen_groups = Vec::new();
+    for node in stats.nodes.iter() {
+        let Some(gpu_ms) = node.gpu_ms else { continue };
+        let name = match node.group {
+            Some(g) if seen_groups.contains(&g) => continue,
+            Some(g) => {
+                seen_groups.push(g);
+                stats
+                    .nodes
+                    .iter()
+                    .filter(|n| n.group == Some(g))
+                    .map(|n| n.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join("+")
+            }
+            None if node.state == "ran" => node.id.clone(),
+            None => continue,
+        };
+        match times.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, series)) => series.push(gpu_ms),
+            None => times.push((name, vec![gpu_ms])),
+        }
+    }
 }
 
 /// Bytes the frame's passes write to node outputs per pixel (scratch targets such as
