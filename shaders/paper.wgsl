@@ -3,15 +3,11 @@
 // tiled at `scale` pixels per texel) is a luminance image or, without one, a procedural
 // grain: curvy value-noise fibres (level sets of noise) over fine tooth and soft
 // blotches, tileable with a period of 512 texels, deterministic. `fs_grain` renders one
-// period of it once; every frame after reads it like an image.
+// period of it once; every frame after reads it like an image. The mix is `apply` in
+// shaders/pointwise/paper.wgsl, which a fused pass calls too.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
 #import inkgraph::noise::{value_noise, wrap}
-#import inkgraph::safe::store_color
-
-struct Params {
-    // x: opacity, y: screen pixels per texel, zw: unused.
-    settings: vec4<f32>,
-}
+#import inkgraph::pointwise::paper::{Params, apply}
 
 @group(1) @binding(0) var<uniform> params: Params;
 @group(1) @binding(1) var color_in: texture_2d<f32>;
@@ -54,20 +50,8 @@ fn fs_grain(in: FullscreenVertex) -> @location(0) vec4<f32> {
     return vec4<f32>(grain(pixel_of(in.clip)), 0.0, 0.0, 1.0);
 }
 
-fn paper_at(p: vec2<i32>) -> f32 {
-    let t = vec2<i32>(floor(vec2<f32>(p) / params.settings.y));
-    let size = vec2<i32>(textureDimensions(paper_texture));
-    return textureLoad(paper_texture, wrap(t, size), 0).r;
-}
-
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
-    let c = textureLoad(color_in, p, 0);
-    let coverage = clamp(textureLoad(mask_in, p, 0).r, 0.0, 1.0);
-    let paper = paper_at(p);
-    let opacity = params.settings.x;
-    let on_model = mix(c.rgb, c.rgb * paper, opacity);
-    let on_background = mix(c.rgb, vec3<f32>(paper), opacity);
-    return store_color(vec4<f32>(mix(on_background, on_model, coverage), max(c.a, opacity)));
+    return apply(params, p, textureLoad(color_in, p, 0), textureLoad(mask_in, p, 0), paper_texture).color;
 }

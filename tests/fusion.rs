@@ -78,25 +78,89 @@ fn a_pointwise_chain_is_planned_as_one_pass() {
     }
 }
 
-#[test]
-fn a_node_read_by_two_consumers_or_a_neighbourhood_kind_ends_a_chain() {
-    // sketch.ron: lighting.terms feeds cel and hatch (two readers); outline_ink's colour
-    // is read by paper, a neighbourhood kind, so the group ends there.
-    let sketch = common::graph(
-        &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
-    );
-    let plan = fused(&sketch);
-    for group in groups(&plan) {
-        assert!(
-            !group.contains(&"lighting"),
-            "{group:?}: read by cel and hatch"
-        );
-        // paper is a neighbourhood kind: gamma after it starts afresh.
-        assert!(!group.contains(&"gamma") || group == ["gamma"], "{group:?}");
+/// Each member's own resources, as the runtime passes them to `generate`.
+fn own(graph: &Graph) -> impl Fn(&str) -> &'static [inkgraph::runtime::OwnResource] + '_ {
+    |id: &str| {
+        registry()
+            .implementation(graph.nodes[id].spec.kind)
+            .expect("kind")
+            .own_resources()
     }
-    assert!(groups(&plan)
-        .iter()
-        .any(|g| g.contains(&"cel") && g.contains(&"tone") && g.last() == Some(&"outline_ink")));
+}
+
+fn sketch() -> Graph {
+    common::graph(
+        &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
+    )
+}
+
+#[test]
+fn a_node_read_by_two_consumers_ends_its_group() {
+    // sketch.ron: lighting.terms feeds cel and hatch, so lighting runs alone; cel to
+    // gamma is one group. The outline and its dilation are neighbourhood kinds and stay
+    // passes.
+    let sketch = sketch();
+    let plan = fused(&sketch);
+    assert_eq!(
+        groups(&plan),
+        [[
+            "cel",
+            "hatch",
+            "tone",
+            "hatch_ink",
+            "outline_ink",
+            "paper",
+            "gamma"
+        ]]
+    );
+    for id in ["scene", "shadow", "lighting", "outline", "thicken"] {
+        let index = plan.steps.iter().position(|s| s.node == id).expect(id);
+        assert_eq!(plan.group_of(index), None, "{id}");
+    }
+}
+
+#[test]
+fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
+    // paper takes its texture (the baked grain): bound after the group's input
+    // textures, passed to its `apply`.
+    let sketch = sketch();
+    let plan = fused(&sketch);
+    let call = |code: &str, kind: &str| {
+        code.lines()
+            .find(|l| l.contains(&format!("{kind}::apply(")))
+            .unwrap_or_else(|| panic!("{kind} in {code}"))
+            .to_string()
+    };
+    let look = generate(&sketch, &plan, &plan.groups[0], &own(&sketch));
+    assert_eq!(look.preparing, ["paper"]);
+    let first = plan.groups[0].members.len() + look.textures.len();
+    let line = format!("@group(1) @binding({first}) var own_0: texture_2d<f32>;");
+    assert!(look.wgsl.contains(&line), "{line} in {}", look.wgsl);
+    let paper = call(&look.wgsl, "paper");
+    assert!(paper.ends_with(", own_0);"), "{paper}");
+}
+
+#[test]
+fn a_node_read_outside_its_group_or_by_a_neighbourhood_kind_ends_a_chain() {
+    // gamma's only reader is fxaa, a neighbourhood kind: gamma roots the group and
+    // writes its texture.
+    let with_fxaa = common::graph(
+        &CHAIN
+            .replace(
+                r#""gamma": (kind: "gamma", params: { "mode": "srgb" }),"#,
+                r#""gamma": (kind: "gamma", params: { "mode": "srgb" }), "aa": (kind: "fxaa"),"#,
+            )
+            .replace(
+                r#""tone.color -> gamma.color","#,
+                r#""tone.color -> gamma.color", "gamma.color -> aa.color","#,
+            )
+            .replace(r#"output: "gamma.color""#, r#"output: "aa.color""#),
+    );
+    let plan = fused(&with_fxaa);
+    assert_eq!(groups(&plan), [["lighting", "cel", "tone", "gamma"]]);
+    assert!(
+        plan.steps.iter().any(|s| s.node == "aa") && plan.group_of(plan.steps.len() - 1).is_none()
+    );
 
     // tone read by gamma and by an ink: with both as roots, tone ends its chain.
     let two_readers = common::graph(&CHAIN.replace(
@@ -133,14 +197,14 @@ fn a_node_read_by_two_consumers_or_a_neighbourhood_kind_ends_a_chain() {
 fn a_bypassed_node_inside_a_chain_vanishes_from_the_generated_code() {
     let mut graph = common::graph(CHAIN);
     let plan = fused(&graph);
-    let code = generate(&graph, &plan, &plan.groups[0]).wgsl;
+    let code = generate(&graph, &plan, &plan.groups[0], &own(&graph)).wgsl;
     assert!(code.contains("gamma::apply"), "{code}");
     // γ = 1 in power mode is the identity: gamma is bypassed, the chain ends at tone.
     graph.set_param("gamma", "mode", "power").expect("mode");
     graph.set_param("gamma", "gamma", "1.0").expect("gamma");
     let plan = fused(&graph);
     assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
-    let code = generate(&graph, &plan, &plan.groups[0]).wgsl;
+    let code = generate(&graph, &plan, &plan.groups[0], &own(&graph)).wgsl;
     assert!(!code.contains("gamma"), "{code}");
     assert!(code.contains("tone_map::apply"), "{code}");
 }

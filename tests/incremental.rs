@@ -38,6 +38,12 @@ fn a_second_identical_frame_runs_no_pass_and_gives_the_same_image() {
     assert_eq!(first.image.pixels, second.image.pixels);
 }
 
+/// Whether a node's state says it was rendered this frame: its own pass, or in a fused
+/// group's.
+fn reran(state: &str) -> bool {
+    state == "ran" || state == "fused"
+}
+
 #[test]
 fn changing_a_late_parameter_reruns_only_that_node_and_its_downstream() {
     let mut graph = inkgraph::defaults::graph().expect("default graph");
@@ -48,7 +54,8 @@ fn changing_a_late_parameter_reruns_only_that_node_and_its_downstream() {
     let frame = renderer.render(&graph, 48, 48).expect("after gamma change");
     assert_eq!(state_of(&frame.stats, "scene"), "cached");
     assert_eq!(state_of(&frame.stats, "lighting"), "cached");
-    assert_eq!(state_of(&frame.stats, "gamma"), "ran");
+    // gamma re-runs in its fused group (cel to gamma): one pass.
+    assert!(reran(state_of(&frame.stats, "gamma")));
     assert_eq!(frame.stats.passes, 1);
 
     graph.set_param("lighting", "ambient", "0.5").expect("set");
@@ -56,10 +63,9 @@ fn changing_a_late_parameter_reruns_only_that_node_and_its_downstream() {
         .render(&graph, 48, 48)
         .expect("after lighting change");
     assert_eq!(state_of(&frame.stats, "scene"), "cached");
-    assert_eq!(state_of(&frame.stats, "lighting"), "ran");
-    assert_eq!(
-        state_of(&frame.stats, "gamma"),
-        "ran",
+    assert!(reran(state_of(&frame.stats, "lighting")));
+    assert!(
+        reran(state_of(&frame.stats, "gamma")),
         "downstream of a changed node re-runs"
     );
 }
@@ -73,11 +79,7 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
     graph.set_param("scene", "rotate", "0,30,0").expect("set");
     let frame = renderer.render(&graph, 48, 48).expect("rotated");
     assert!(
-        frame
-            .stats
-            .nodes
-            .iter()
-            .all(|n| n.state == "ran" || n.state == "fused"),
+        frame.stats.nodes.iter().all(|n| reran(n.state)),
         "{:?}",
         states(&frame.stats)
     );
@@ -87,11 +89,7 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
         "incremental and one-shot renders agree"
     );
     let resized = renderer.render(&graph, 40, 48).expect("resized");
-    assert!(resized
-        .stats
-        .nodes
-        .iter()
-        .all(|n| n.state == "ran" || n.state == "fused"));
+    assert!(resized.stats.nodes.iter().all(|n| reran(n.state)));
 }
 
 /// Renders `graph` incrementally, changes one parameter, renders again: the node must
@@ -103,9 +101,8 @@ fn a_change_reruns(mut graph: inkgraph::graph::Graph, node: &str, param: &str, v
     let before = renderer.render(&graph, 48, 48).expect("first frame");
     graph.set_param(node, param, value).expect("set");
     let after = renderer.render(&graph, 48, 48).expect("second frame");
-    assert_eq!(
-        state_of(&after.stats, node),
-        "ran",
+    assert!(
+        reran(state_of(&after.stats, node)),
         "{node}.{param}={value}: {:?}",
         states(&after.stats)
     );

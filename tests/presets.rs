@@ -106,7 +106,8 @@ fn paper_at_opacity_zero_and_dilate_at_zero_passes_are_bypassed() {
     assert_eq!(stats.node("paper").expect("paper").state, "bypassed");
     assert_eq!(stats.node("thicken").expect("thicken").state, "bypassed");
     let full = stats_for("sketch.ron", &[]);
-    assert_eq!(full.node("paper").expect("paper").state, "ran");
+    // paper renders in the fused group that ends at gamma.
+    assert_eq!(full.node("paper").expect("paper").state, "fused");
     assert!(
         stats.passes < full.passes,
         "bypassed nodes run no pass: {} vs {}",

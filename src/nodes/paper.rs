@@ -11,7 +11,7 @@
 //! (integer hashing), so the default look needs no image file at all.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{texture_entry, NodeKind, PassContext, RuntimeError};
+use crate::runtime::{NodeKind, OwnResource, PassContext, Prepared, RuntimeError};
 
 /// The `paper` kind.
 pub struct Paper;
@@ -44,7 +44,7 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
 };
 
-/// Mirrors `Params` in `shaders/paper.wgsl`.
+/// Mirrors `Params` in `shaders/pointwise/paper.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -80,44 +80,40 @@ impl NodeKind for Paper {
         .to_vec()
     }
 
-    /// One pass reading the paper as a texture: the image file's, or the procedural
-    /// grain, rendered once (the first frame, one pass more) and kept across frames.
-    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        let layout = ctx.pipelines.extra_layout(
-            &ctx.gpu.device,
-            "paper.texture_layout",
-            &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
-        );
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/paper.wgsl"))
+    }
+
+    fn own_resources(&self) -> &'static [OwnResource] {
+        &[OwnResource::Texture]
+    }
+
+    /// The paper as a texture: the image file's, or the procedural grain, rendered once
+    /// (the first frame, one pass more) and kept across frames.
+    fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
+        if let Some(image) = ctx.image_texture("texture")? {
+            return Ok(Prepared {
+                views: vec![image.view],
+                ..Prepared::default()
+            });
+        }
+        let layout = ctx.own_resources_layout();
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
-        let (paper, baked_now) = match ctx.image_texture("texture")? {
-            Some(image) => (image.view, false),
-            None => {
-                // The grain pass reads no texture, but its layout has the group.
-                let placeholder = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);
-                let placeholder_group = ctx.own_bind_group(&layout, &[], &[&placeholder.view], &[]);
-                let baked = ctx.baked_texture(
-                    GRAIN,
-                    "fs_grain",
-                    (GRAIN_PERIOD, GRAIN_PERIOD),
-                    Some(&layout),
-                    &[&node_group, &placeholder_group],
-                );
-                ctx.release(placeholder);
-                let (grain, now) = baked?;
-                (grain.view, now)
-            }
-        };
-        let targets = ctx.output_formats();
-        let pipeline = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
-        let outputs = ctx.outputs.clone();
-        let paper_group = ctx.own_bind_group(&layout, &[], &[&paper], &[]);
-        ctx.draw_fullscreen_with(
-            &pipeline,
-            &[&node_group, &paper_group],
-            &outputs,
-            (!baked_now, true),
+        // The grain pass reads no texture, but its layout has the group.
+        let placeholder = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);
+        let placeholder_group = ctx.own_bind_group(&layout, &[], &[&placeholder.view], &[]);
+        let baked = ctx.baked_texture(
+            GRAIN,
+            "fs_grain",
+            (GRAIN_PERIOD, GRAIN_PERIOD),
+            Some(&layout),
+            &[&node_group, &placeholder_group],
         );
-        Ok(())
+        ctx.release(placeholder);
+        Ok(Prepared {
+            views: vec![baked?.view],
+            ..Prepared::default()
+        })
     }
 }

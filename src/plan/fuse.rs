@@ -7,11 +7,19 @@
 //! A group is an in-tree of pointwise steps: every member but the last (the *root*) has
 //! all its read outputs read by exactly one other member and by nothing else (no other
 //! step, no root of the frame). A node read by two consumers, or by a neighbourhood kind
-//! (outlines, dilate, paper), therefore ends a group; a chain is the common case. The
+//! (outlines, dilate, fxaa), therefore ends a group; a chain is the common case. The
 //! members are moved next to each other, at the root's place (valid: the members' only
 //! readers are inside the group, and everything they read came before), and lifetimes
 //! are recomputed as if the group were one step at the root's index, so no texture the
 //! group reads is aliased with one it writes. The intermediate textures get no slot.
+//!
+//! Why in-trees and not any graph with one sink: a node read by two members (sketch's
+//! light terms, read by cel and hatch) could stay in registers too, and a first version
+//! did that, but lavapipe (Mesa 22.3.6) crashed (SIGSEGV on its queue thread) running
+//! one such pass (lighting, cel, tone, hatch and ink, shadow input open), while GL ran
+//! it and each smaller combination ran. A pass of the shadow lookup, lighting and hatch
+//! crashed it too, which is why `shadow_map` is not pointwise. Until that is
+//! understood, a node read twice roots its own group.
 //!
 //! Plain data, like the rest of the planner: the runtime says which nodes are pointwise.
 

@@ -942,7 +942,9 @@ impl Renderer {
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
     ) -> Result<(), RuntimeError> {
-        let generated = generate(graph, plan, &plan.groups[g]);
+        let generated = generate(graph, plan, &plan.groups[g], &|id| {
+            kinds[id].own_resources()
+        });
         let members: Vec<&'static dyn NodeKind> = generated
             .members
             .iter()
@@ -984,7 +986,46 @@ impl Renderer {
             &texture_types,
             targets,
         )?;
-        let views: Vec<&wgpu::TextureView> = generated
+        // Members' own resources first (their passes open the group's timing).
+        let (passes, conversion_passes) = &mut state.passes;
+        let passes_before = *passes;
+        let mut prepared = Vec::with_capacity(generated.preparing.len());
+        for id in &generated.preparing {
+            let member = generated.members.iter().position(|m| m == id);
+            let node = &graph.nodes[id];
+            let begun = *passes > passes_before;
+            let mut ctx = PassContext {
+                gpu: &self.gpu,
+                encoder: &mut state.encoder,
+                node,
+                inputs: node
+                    .spec
+                    .inputs
+                    .iter()
+                    .map(|s| &self.neutral[&s.ty])
+                    .collect(),
+                outputs: vec![None; node.spec.outputs.len()],
+                params: &buffers[member.expect("a member")],
+                frame_bind_group: &self.frame_bind_group,
+                frame_layout: &self.frame_layout,
+                frame,
+                scene: &self.scene,
+                pipelines: &mut self.pipelines,
+                pool: &mut self.pool,
+                timer: state.timer.as_ref().filter(|_| !begun).map(|t| StepTimer {
+                    queries: &t.queries,
+                    begin: index as u32 * 2,
+                }),
+                passes,
+                conversion_passes,
+                kind: kinds[id.as_str()],
+                images: &mut self.images,
+                base_dir: graph.base_dir.as_deref(),
+            };
+            prepared.push(kinds[id.as_str()].prepare(&mut ctx)?);
+        }
+        let first = *passes == passes_before;
+        let mut views: Vec<&wgpu::TextureView> = generated
             .textures
             .iter()
             .map(|binding| match binding {
@@ -997,15 +1038,19 @@ impl Renderer {
                 Binding::Open(ty) => &self.neutral[ty],
             })
             .collect();
+        views.extend(prepared.iter().flat_map(|p| &p.views));
+        let samplers: Vec<wgpu::Sampler> = prepared
+            .iter()
+            .flat_map(|p| p.samplers.iter().cloned())
+            .collect();
         let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().collect();
         let bind_group = self.pipelines.bind_group(
             &self.gpu.device,
             &root.node,
             &layout,
-            (&buffer_refs, &views, &[]),
+            (&buffer_refs, &views, &samplers),
         );
         let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
-        let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {
             gpu: &self.gpu,
             encoder: &mut state.encoder,
@@ -1029,7 +1074,10 @@ impl Renderer {
             images: &mut self.images,
             base_dir: graph.base_dir.as_deref(),
         };
-        ctx.draw_fullscreen_with(&pipeline, &[&bind_group], &outputs, (true, true));
+        ctx.draw_fullscreen_with(&pipeline, &[&bind_group], &outputs, (first, true));
+        for texture in prepared.into_iter().flat_map(|p| p.scratch) {
+            self.pool.release(texture);
+        }
         Ok(())
     }
 

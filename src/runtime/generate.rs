@@ -1,7 +1,9 @@
 //! The WGSL of a fused group ([`crate::plan::Group`]): one full-screen pass that loads
 //! every texture the group reads from outside, calls each member's `apply` (imported from
 //! `shaders/pointwise/<kind>.wgsl`) in order, passing values between members in
-//! registers, and writes the root's read outputs.
+//! registers, and writes the root's read outputs. Members with resources of their own
+//! (the light's depth map, the paper) get them as further bindings, made by their
+//! `prepare` before the pass.
 //!
 //! A value passed inside the pass is rounded as its texture would store it (half floats,
 //! 8-bit unorm, dropped channels), so a fused frame computes what the unfused one does:
@@ -19,7 +21,7 @@ use crate::graph::{Graph, SocketType};
 use crate::plan::{Group, Plan, ResourceId};
 
 use super::formats::{format_of, sample_type};
-use super::node::NodeKind;
+use super::node::{NodeKind, OwnResource};
 use super::pipelines::{fullscreen_render_pipeline, uniform_entry, PipelineCache};
 use super::RuntimeError;
 
@@ -42,6 +44,11 @@ pub struct Generated {
     pub members: Vec<String>,
     /// The textures bound after the uniforms, in binding order.
     pub textures: Vec<Binding>,
+    /// Members with resources of their own ([`NodeKind::own_resources`]), in order: the
+    /// pass binds their textures after `textures`, then their samplers, member by member.
+    pub preparing: Vec<String>,
+    /// The types of those textures, then of those samplers, in binding order.
+    pub own: Vec<OwnResource>,
 }
 
 /// The WGSL storing `v` the way a texture of `format` would, read back as `vec4`.
@@ -84,15 +91,24 @@ fn as_r32f(v: vec4<f32>) -> vec4<f32> {
 }
 ";
 
-/// Writes the pass of `group` of `plan` (a plan of `graph`).
-pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
+/// Writes the pass of `group` of `plan` (a plan of `graph`); `own` gives each member's
+/// resources of its own by node id.
+pub fn generate(
+    graph: &Graph,
+    plan: &Plan,
+    group: &Group,
+    own: &dyn Fn(&str) -> &'static [OwnResource],
+) -> Generated {
     let steps = &plan.steps[group.members.clone()];
-    // Which member's which output produced each internal resource.
-    let mut internal: HashMap<ResourceId, (usize, &'static str)> = HashMap::new();
+    // The internal resources, each a value `v_<rid>` of the pass, rounded once as its
+    // texture would store it.
+    let mut internal: HashMap<ResourceId, String> = HashMap::new();
     let mut textures: Vec<Binding> = Vec::new();
     let mut imports: Vec<&'static str> = Vec::new();
     let mut body = String::new();
     let uniforms = steps.len();
+    let mut preparing = Vec::new();
+    let (mut own_textures, mut own_samplers) = (Vec::new(), Vec::new());
     for (j, step) in steps.iter().enumerate() {
         let spec = graph.nodes[&step.node].spec;
         if !imports.contains(&spec.kind) {
@@ -100,11 +116,8 @@ pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
         }
         let mut args = vec![format!("params_{j}"), "p".to_string()];
         for (rid, socket) in step.inputs.iter().zip(spec.inputs) {
-            let arg = match rid.and_then(|rid| internal.get(&rid).map(|m| (rid, m))) {
-                Some((rid, (member, name))) => stored(
-                    format_of(plan.resources[rid].ty),
-                    &format!("o_{member}.{name}"),
-                ),
+            let arg = match rid.and_then(|rid| internal.get(&rid)) {
+                Some(value) => value.clone(),
                 None => {
                     let binding = match rid {
                         Some(rid) => Binding::Resource(*rid),
@@ -122,6 +135,19 @@ pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
             };
             args.push(arg);
         }
+        let resources = own(&step.node);
+        if !resources.is_empty() {
+            preparing.push(step.node.clone());
+        }
+        for resource in resources {
+            if resource.is_sampler() {
+                args.push(format!("own_sampler_{}", own_samplers.len()));
+                own_samplers.push(*resource);
+            } else {
+                args.push(format!("own_{}", own_textures.len()));
+                own_textures.push(*resource);
+            }
+        }
         let _ = writeln!(
             body,
             "    let o_{j} = {}::apply({});",
@@ -131,7 +157,12 @@ pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
         if j + 1 < steps.len() {
             for (rid, socket) in step.outputs.iter().zip(spec.outputs) {
                 if let Some(rid) = rid {
-                    internal.insert(*rid, (j, socket.name));
+                    let rounded = stored(
+                        format_of(plan.resources[*rid].ty),
+                        &format!("o_{j}.{}", socket.name),
+                    );
+                    let _ = writeln!(body, "    let v_{rid} = {rounded};");
+                    internal.insert(*rid, format!("v_{rid}"));
                 }
             }
         }
@@ -160,6 +191,23 @@ pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
             wgsl,
             "@group(1) @binding({}) var in_{k}: texture_2d<f32>;",
             uniforms + k
+        );
+    }
+    let first_own = uniforms + textures.len();
+    for (i, resource) in own_textures.iter().enumerate() {
+        let _ = writeln!(
+            wgsl,
+            "@group(1) @binding({}) var own_{i}: {};",
+            first_own + i,
+            resource.wgsl_type()
+        );
+    }
+    for (i, resource) in own_samplers.iter().enumerate() {
+        let _ = writeln!(
+            wgsl,
+            "@group(1) @binding({}) var own_sampler_{i}: {};",
+            first_own + own_textures.len() + i,
+            resource.wgsl_type()
         );
     }
     wgsl.push_str(
@@ -195,6 +243,8 @@ pub fn generate(graph: &Graph, plan: &Plan, group: &Group) -> Generated {
         wgsl,
         members: steps.iter().map(|s| s.node.clone()).collect(),
         textures,
+        preparing,
+        own: own_textures.into_iter().chain(own_samplers).collect(),
     }
 }
 
@@ -253,6 +303,14 @@ impl FusedPipelines {
                 count: None,
             }
         }));
+        let first_own = entries.len();
+        entries.extend(
+            generated
+                .own
+                .iter()
+                .enumerate()
+                .map(|(i, r)| r.layout_entry((first_own + i) as u32)),
+        );
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(&label),
             entries: &entries,

@@ -35,7 +35,7 @@ pub use generate::{generate, Binding, Generated};
 pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
-pub use node::{KindCatalog, NodeKind, PassContext};
+pub use node::{KindCatalog, NodeKind, OwnResource, PassContext, Prepared};
 pub use pipelines::{
     check_target_limits, color_targets, fullscreen_render_pipeline, texture_entry, uniform_entry,
     PipelineCache, PipelineKey, SamplerSpec,

@@ -40,14 +40,36 @@ pub trait NodeKind: Sync {
     /// `fn apply(params: Params, pixel: vec2<i32>, <one vec4<f32> per input>) -> Out`.
     /// Its own pass calls `apply`; the runtime may also put a whole chain of such kinds
     /// into one generated pass (`plan::fuse`, `runtime::generate`). Its `encode` must be
-    /// the default single full-screen pass.
+    /// the default: one full-screen pass, after [`NodeKind::prepare`] where it has
+    /// resources of its own.
     fn pointwise(&self) -> Option<&'static str> {
         None
     }
 
+    /// Textures and samplers of its own that a pointwise kind's `apply` takes after its
+    /// inputs, in this order (textures first): the light's depth map and its comparison
+    /// sampler, the paper image. [`NodeKind::prepare`] makes them each frame; its own
+    /// pass binds them as group 2, a fused pass in its group 1.
+    fn own_resources(&self) -> &'static [OwnResource] {
+        &[]
+    }
+
+    /// Makes this frame's [`NodeKind::own_resources`], encoding whatever passes they
+    /// need first (the depth pass from the light, a one-time bake); the first such pass
+    /// opens the step's timing (`ctx.timestamps(true, false)`), the pass that reads them
+    /// closes it. `ctx.inputs` may be neutral textures here (a fused pass reads the real
+    /// ones): only the resources may depend on the parameters and the frame.
+    fn prepare(&self, _ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
+        Ok(Prepared::default())
+    }
+
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        ctx.fullscreen("")
+        if self.own_resources().is_empty() {
+            ctx.fullscreen("")
+        } else {
+            ctx.fullscreen_with_own_resources()
+        }
     }
 
     /// Samplers the kind's shader binds in group 1 after its input textures (binding
@@ -82,6 +104,70 @@ pub trait NodeKind: Sync {
     ) -> Option<Result<FrameUniforms, RuntimeError>> {
         None
     }
+}
+
+/// A texture or sampler of a pointwise kind's own ([`NodeKind::own_resources`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OwnResource {
+    /// A depth texture (`texture_depth_2d`), read only through a comparison sampler.
+    DepthTexture,
+    /// A float texture read with `textureLoad` (`texture_2d<f32>`, unfilterable).
+    Texture,
+    /// A comparison sampler (`sampler_comparison`).
+    ComparisonSampler,
+}
+
+impl OwnResource {
+    /// Its WGSL type, as a binding and as an `apply` argument.
+    pub fn wgsl_type(self) -> &'static str {
+        match self {
+            OwnResource::DepthTexture => "texture_depth_2d",
+            OwnResource::Texture => "texture_2d<f32>",
+            OwnResource::ComparisonSampler => "sampler_comparison",
+        }
+    }
+
+    /// Whether it binds as a sampler (after every texture of its group).
+    pub fn is_sampler(self) -> bool {
+        matches!(self, OwnResource::ComparisonSampler)
+    }
+
+    /// Its bind group layout entry at `binding`, for the fragment stage.
+    pub fn layout_entry(self, binding: u32) -> wgpu::BindGroupLayoutEntry {
+        let ty = match self {
+            OwnResource::DepthTexture => wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Depth,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            OwnResource::Texture => wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            OwnResource::ComparisonSampler => {
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)
+            }
+        };
+        wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty,
+            count: None,
+        }
+    }
+}
+
+/// A frame's [`NodeKind::own_resources`], made by [`NodeKind::prepare`].
+#[derive(Default)]
+pub struct Prepared {
+    /// The textures, in declaration order.
+    pub views: Vec<wgpu::TextureView>,
+    /// The samplers, in declaration order.
+    pub samplers: Vec<wgpu::Sampler>,
+    /// Scratch textures behind `views`, given back to the pool once the pass that reads
+    /// them is recorded.
+    pub scratch: Vec<PooledTexture>,
 }
 
 /// Where the renderer finds the implementation of a kind: the node registry, or a test's
@@ -213,7 +299,7 @@ impl<'a> PassContext<'a> {
     /// `width`×`height` `Rgba16Float` target (with `groups` bound from group 1 on, as
     /// `extra` lays out group 2) the first time it is asked for, then kept by the
     /// renderer across frames: static data a procedural pattern does not recompute
-    /// (the paper grain). Returns it and whether it was rendered in this pass.
+    /// (the paper grain).
     pub fn baked_texture(
         &mut self,
         name: &'static str,
@@ -221,9 +307,9 @@ impl<'a> PassContext<'a> {
         (width, height): (u32, u32),
         extra: Option<&wgpu::BindGroupLayout>,
         groups: &[&wgpu::BindGroup],
-    ) -> Result<(ImageTexture, bool), RuntimeError> {
+    ) -> Result<ImageTexture, RuntimeError> {
         if let Some(texture) = self.images.baked(name) {
-            return Ok((texture, false));
+            return Ok(texture);
         }
         let format = wgpu::TextureFormat::Rgba16Float;
         let texture = self.gpu.device.create_texture(&texture_2d(
@@ -240,7 +326,7 @@ impl<'a> PassContext<'a> {
         let pipeline = self.fullscreen_pipeline_with(entry, vec![Some(format)], extra)?;
         self.draw_fullscreen_with(&pipeline, groups, &[Some(&baked.view)], (true, false));
         self.images.insert_baked(name, baked.clone());
-        Ok((baked, true))
+        Ok(baked)
     }
 
     /// The node's group-1 bind group over the given input views and the kind's samplers
@@ -398,6 +484,45 @@ impl<'a> PassContext<'a> {
         }
         scratch.into_iter().flatten().for_each(|t| self.release(t));
         Ok(())
+    }
+
+    /// A pointwise kind's own pass with resources of its own: [`NodeKind::prepare`],
+    /// then one full-screen pass with them bound as group 2.
+    pub fn fullscreen_with_own_resources(&mut self) -> Result<(), RuntimeError> {
+        let kind = self.kind;
+        let passes_before = *self.passes;
+        let prepared = kind.prepare(self)?;
+        let layout = self.own_resources_layout();
+        let views: Vec<&wgpu::TextureView> = prepared.views.iter().collect();
+        let own_group = self.own_bind_group(&layout, &[], &views, &prepared.samplers);
+        let targets = self.output_formats();
+        check_target_limits(&self.node.id, &targets, self.gpu)?;
+        let pipeline = self.fullscreen_pipeline_with("", targets, Some(&layout))?;
+        let inputs = self.inputs.clone();
+        let node_group = self.node_bind_group(&inputs);
+        let outputs = self.outputs.clone();
+        let first = *self.passes == passes_before;
+        self.draw_fullscreen_with(
+            &pipeline,
+            &[&node_group, &own_group],
+            &outputs,
+            (first, true),
+        );
+        prepared.scratch.into_iter().for_each(|t| self.release(t));
+        Ok(())
+    }
+
+    /// The group-2 layout of the kind's [`NodeKind::own_resources`] (cached by kind).
+    pub fn own_resources_layout(&mut self) -> wgpu::BindGroupLayout {
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = self
+            .kind
+            .own_resources()
+            .iter()
+            .enumerate()
+            .map(|(binding, r)| r.layout_entry(binding as u32))
+            .collect();
+        self.pipelines
+            .extra_layout(&self.gpu.device, self.kind.spec().kind, &entries)
     }
 
     /// Records one full-screen triangle into `outputs` (cleared first).

@@ -1,0 +1,32 @@
+// inkgraph pointwise module of `paper` (its pass is shaders/paper.wgsl, or a fused pass):
+// the mix of paper §3.3. Model pixels mix(c, c·paper, opacity), background
+// mix(c, paper, opacity), blended by coverage; the paper is a luminance texture (an
+// image, or the procedural grain baked once) tiled at `scale` screen pixels per texel.
+#define_import_path inkgraph::pointwise::paper
+#import inkgraph::noise::wrap
+#import inkgraph::safe::store_color
+
+struct Params {
+    // x: opacity, y: screen pixels per texel, zw: unused.
+    settings: vec4<f32>,
+}
+
+// One field per output socket.
+struct Out {
+    color: vec4<f32>,
+}
+
+fn paper_at(params: Params, p: vec2<i32>, paper_texture: texture_2d<f32>) -> f32 {
+    let t = vec2<i32>(floor(vec2<f32>(p) / params.settings.y));
+    let size = vec2<i32>(textureDimensions(paper_texture));
+    return textureLoad(paper_texture, wrap(t, size), 0).r;
+}
+
+fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>, mask: vec4<f32>, paper_texture: texture_2d<f32>) -> Out {
+    let coverage = clamp(mask.r, 0.0, 1.0);
+    let paper = paper_at(params, pixel, paper_texture);
+    let opacity = params.settings.x;
+    let on_model = mix(c.rgb, c.rgb * paper, opacity);
+    let on_background = mix(c.rgb, vec3<f32>(paper), opacity);
+    return Out(store_color(vec4<f32>(mix(on_background, on_model, coverage), max(c.a, opacity))));
+}
