@@ -5,7 +5,7 @@
 // the raw depth-buffer value (the fragment's position.z, for `linear_depth`) and the
 // geometric (face) normal, flat per triangle (the tangent-plane outline's plane). `fs_packed`
 // is the same for adapters without 32-bit float targets.
-#import inkgraph::frame::frame
+#import inkgraph::frame::{frame, view_from_model_point}
 #import inkgraph::safe::{safe_normalize, store_color}
 #import inkgraph::pack::pack_f32
 
@@ -57,7 +57,7 @@ struct VertexOut {
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
     let view_from_model = frame.view_from_world * frame.world_from_model;
-    let view = view_from_model * vec4<f32>(v.position, 1.0);
+    let view = view_from_model_point(v.position);
     var out: VertexOut;
     out.clip = frame.clip_from_view * view;
     out.view_position = view.xyz;

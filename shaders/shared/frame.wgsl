@@ -26,6 +26,14 @@ struct Frame {
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
+// A model-space point in view space: the G-buffer's vertex transform. Passes that draw
+// the model again to cover exactly the G-buffer's pixels (`vs_cover`) use the same
+// function, so they rasterize the same pixels.
+fn view_from_model_point(p: vec3<f32>) -> vec4<f32> {
+    let view_from_model = frame.view_from_world * frame.world_from_model;
+    return view_from_model * vec4<f32>(p, 1.0);
+}
+
 // World-space size of one pixel at linear view depth `depth`: the height of the view
 // volume there divided by the frame height (orthographic: the same at every depth;
 // perspective: proportional to depth). Dividing a world distance by it gives pixels, so

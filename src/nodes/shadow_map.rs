@@ -85,10 +85,10 @@ impl NodeKind for ShadowMap {
         .to_vec()
     }
 
-    fn scratch_bytes(&self, p: &ParamSet, _width: u32, _height: u32) -> u64 {
-        // The light's Depth32Float map.
+    fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {
+        // The light's Depth32Float map, and the camera's (the pixels the lookup covers).
         let side = u64::from(p.i32("resolution").max(0) as u32);
-        side * side * 4
+        side * side * 4 + u64::from(width) * u64::from(height) * 4
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
@@ -154,17 +154,22 @@ impl NodeKind for ShadowMap {
             },
         );
         let depth_group = ctx.own_bind_group(&layout, &[], &[&depth.view], &[sampler]);
+        // The lookup runs on the model's pixels only; the rest keep the clear, 1 (lit),
+        // which is what the lookup returns there.
+        let cover = ctx.cover_depth()?;
         let targets = ctx.output_formats();
-        let lookup = ctx.fullscreen_pipeline_with("", targets, Some(&layout))?;
+        let lookup = ctx.cover_pipeline(targets, Some(&layout))?;
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
         let outputs = ctx.outputs.clone();
-        ctx.draw_fullscreen_with(
+        ctx.draw_cover(
             &lookup,
             &[&node_group, &depth_group],
-            &outputs,
+            (&outputs, &[wgpu::Color::WHITE]),
+            &cover,
             (false, true),
         );
+        ctx.release(cover);
         ctx.release(depth);
         Ok(())
     }

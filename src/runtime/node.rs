@@ -13,7 +13,7 @@ use super::float_targets::{needs_packing, Unpack, PACKED_FORMAT};
 use super::formats::texture_2d;
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
-use super::gpu_scene::GpuScene;
+use super::gpu_scene::{GpuScene, MeshPipeline};
 use super::images::{resolve, ImageCache, ImageTexture};
 use super::pipelines::{
     check_target_limits, fullscreen_render_pipeline, PipelineCache, PipelineKey, SamplerSpec,
@@ -105,6 +105,9 @@ pub trait NodeKind: Sync {
         None
     }
 }
+
+/// The format of [`PassContext::cover_depth`].
+const COVER_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A texture or sampler of a pointwise kind's own ([`NodeKind::own_resources`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -523,6 +526,166 @@ impl<'a> PassContext<'a> {
             .collect();
         self.pipelines
             .extra_layout(&self.gpu.device, self.kind.spec().kind, &entries)
+    }
+
+    /// The depth test of the camera's own depth buffer (`Greater` for reversed-Z).
+    fn cover_compare(&self) -> (wgpu::CompareFunction, f32) {
+        if self.frame.depth_range.w > 0.5 {
+            (wgpu::CompareFunction::Greater, 0.0)
+        } else {
+            (wgpu::CompareFunction::Less, 1.0)
+        }
+    }
+
+    /// The camera's depth of the model, drawn by the kind's `vs_cover` (which must use
+    /// `frame::view_from_model_point`, as the G-buffer does) in one depth-only pass. A
+    /// pass that then draws the model again under an `Equal` test against it
+    /// ([`PassContext::cover_pipeline`], [`PassContext::draw_cover`]) shades each pixel
+    /// the G-buffer covers once, and no other: on a software adapter, where a shader
+    /// costs its every instruction on every pixel of a full-screen pass, branches
+    /// included, that leaves the background to the clear.
+    pub fn cover_depth(&mut self) -> Result<PooledTexture, RuntimeError> {
+        let (compare, clear) = self.cover_compare();
+        let key = PipelineKey {
+            kind: self.kind.spec().kind,
+            variant: "cover_depth",
+            targets: Vec::new(),
+        };
+        let pipeline = self.mesh_pipeline(key, None, compare, None)?;
+        let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
+        let depth = self.scratch(COVER_DEPTH, width, height);
+        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(&self.node.id),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth.view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        self.scene.draw(&mut pass, None);
+        drop(pass);
+        *self.passes += 1;
+        Ok(depth)
+    }
+
+    /// The kind's pipeline drawing the model with `vs_cover` and `fs_main` into
+    /// `targets` under an `Equal` test against [`PassContext::cover_depth`], with the
+    /// node group and, if given, the kind's own group 2.
+    pub fn cover_pipeline(
+        &mut self,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let key = PipelineKey {
+            kind: self.kind.spec().kind,
+            variant: "cover",
+            targets: targets.clone(),
+        };
+        let color = super::pipelines::color_targets(&targets);
+        self.mesh_pipeline(key, Some(&color), wgpu::CompareFunction::Equal, extra)
+    }
+
+    /// A cached pipeline of the kind's module drawing the model with `vs_cover`.
+    fn mesh_pipeline(
+        &mut self,
+        key: PipelineKey,
+        color: Option<&[Option<wgpu::ColorTargetState>]>,
+        compare: wgpu::CompareFunction,
+        extra: Option<&wgpu::BindGroupLayout>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let spec = self.kind.spec();
+        let device = &self.gpu.device;
+        let frame_layout = self.frame_layout;
+        let (wgsl, pointwise, samplers) =
+            (self.kind.wgsl(), self.kind.pointwise(), self.kind.samplers());
+        self.pipelines.pipeline(key, |cache| {
+            if let Some(source) = pointwise {
+                cache.add_pointwise(spec.kind, source)?;
+            }
+            let module = cache.module(device, spec.kind, wgsl)?;
+            let node_layout = cache.node_layout(device, spec, samplers);
+            let mut groups = vec![Some(frame_layout)];
+            if color.is_some() {
+                groups.push(Some(&node_layout));
+                groups.extend(extra.map(Some));
+            }
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(spec.kind),
+                bind_group_layouts: &groups,
+                immediate_size: 0,
+            });
+            Ok(MeshPipeline {
+                label: spec.kind,
+                layout: &layout,
+                module: &module,
+                vertex_entry: "vs_cover",
+                fragment: color.map(|c| ("fs_main", c)),
+                depth_format: COVER_DEPTH,
+                depth_compare: compare,
+            }
+            .build(device))
+        })
+    }
+
+    /// Records the model drawn with `pipeline` (from [`PassContext::cover_pipeline`])
+    /// into `outputs`, cleared first to `clears`, over `depth` (from
+    /// [`PassContext::cover_depth`]); `groups` bind from group 1 on.
+    pub fn draw_cover(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        groups: &[&wgpu::BindGroup],
+        (outputs, clears): (&[Option<&wgpu::TextureView>], &[wgpu::Color]),
+        depth: &PooledTexture,
+        (first, last): (bool, bool),
+    ) {
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = outputs
+            .iter()
+            .zip(clears)
+            .map(|(view, clear)| {
+                view.map(|view| wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(*clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let timestamp_writes = self.timestamps(first, last);
+        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(&self.node.id),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth.view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        for (index, group) in groups.iter().enumerate() {
+            pass.set_bind_group(index as u32 + 1, *group, &[]);
+        }
+        self.scene.draw(&mut pass, None);
+        drop(pass);
+        *self.passes += 1;
     }
 
     /// Records one full-screen triangle into `outputs` (cleared first).
