@@ -5,7 +5,7 @@
 // slope bias max(bias_scale · (1 − n·l), bias_min) in light NDC depth units. PCF: the
 // fraction of lit tests over (2r + 1)² neighbouring map texels, or the sampler's own
 // bilinear filtering of 2×2 tests.
-#import inkgraph::frame::{frame, view_from_model_point, world_from_view_point}
+#import inkgraph::frame::{frame, world_from_view_point, CoverVertex, cover_vertex}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
 #import inkgraph::safe::{safe_normalize, safe_div}
 
@@ -42,10 +42,8 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 // The lookup runs only on the model's pixels: the model drawn again as the G-buffer
 // draws it (`PassContext::cover_depth`); everywhere else the target keeps its clear, 1.
 @vertex
-fn vs_cover(@location(0) position: vec3<f32>) -> FullscreenVertex {
-    var out: FullscreenVertex;
-    out.clip = frame.clip_from_view * view_from_model_point(position);
-    return out;
+fn vs_cover(@location(0) position: vec3<f32>) -> CoverVertex {
+    return cover_vertex(position);
 }
 
 @fragment

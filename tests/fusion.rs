@@ -88,6 +88,18 @@ fn own(graph: &Graph) -> impl Fn(&str) -> &'static [inkgraph::runtime::OwnResour
     }
 }
 
+/// Each resource's value off the model, as the runtime passes it to `generate` (the
+/// presets have one scene and one shadow map).
+fn off_model<'a>(graph: &'a Graph, plan: &'a Plan) -> impl Fn(usize) -> Option<[f32; 4]> + 'a {
+    move |rid| {
+        let producer = &plan.resources[rid].producer;
+        registry()
+            .implementation(graph.nodes[&producer.node].spec.kind)
+            .expect("kind")
+            .off_model(&producer.socket)
+    }
+}
+
 fn sketch() -> Graph {
     common::graph(
         &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
@@ -131,13 +143,81 @@ fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
             .unwrap_or_else(|| panic!("{kind} in {code}"))
             .to_string()
     };
-    let look = generate(&sketch, &plan, &plan.groups[0], &own(&sketch));
+    let look = generate(
+        &sketch,
+        &plan,
+        &plan.groups[0],
+        &own(&sketch),
+        &off_model(&sketch, &plan),
+    );
     assert_eq!(look.preparing, ["paper"]);
     let first = plan.groups[0].members.len() + look.textures.len();
     let line = format!("@group(1) @binding({first}) var own_0: texture_2d<f32>;");
     assert!(look.wgsl.contains(&line), "{line} in {}", look.wgsl);
     let paper = call(&look.wgsl, "paper");
     assert!(paper.ends_with(", own_0);"), "{paper}");
+}
+
+#[test]
+fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_covers_the_model() {
+    // cel.ron's one group reads albedo and normal (0 off the model), the shadow (1 off
+    // it: its lookup shades the model only) and the position (not constant: GL rebuilds
+    // it from the depth).
+    let cel = common::graph(
+        &std::fs::read_to_string(common::root().join("graphs/cel.ron")).expect("cel"),
+    );
+    let plan = fused(&cel);
+    let generated = generate(
+        &cel,
+        &plan,
+        &plan.groups[0],
+        &own(&cel),
+        &off_model(&cel, &plan),
+    );
+    assert!(generated.cover);
+    let code = &generated.wgsl;
+    let entry = |name: &str| {
+        let start = code
+            .find(&format!("fn {name}("))
+            .unwrap_or_else(|| panic!("{name} in {code}"));
+        let end = code[start..].find("\n}\n").expect("end") + start;
+        code[start..end].to_string()
+    };
+    assert!(entry("vs_cover").contains("cover_vertex(position)"));
+    let (main, background) = (entry("fs_main"), entry("fs_background"));
+    let loads = |body: &str| body.matches("textureLoad(").count();
+    assert_eq!(loads(&main), 4, "{main}");
+    assert_eq!(
+        loads(&background),
+        1,
+        "only the position is loaded off the model: {background}"
+    );
+    assert_eq!(
+        background.matches("vec4<f32>(0.0, 0.0, 0.0, 0.0)").count(),
+        2,
+        "{background}"
+    );
+    assert_eq!(
+        background.matches("vec4<f32>(1.0, 1.0, 1.0, 1.0)").count(),
+        1,
+        "{background}"
+    );
+    // Both entries run the same members.
+    let calls = |body: &str| {
+        body.lines()
+            .filter(|l| l.contains("::apply("))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(calls(&main), calls(&background));
+
+    // A group reading nothing constant off the model stays one full-screen pass.
+    let plain = generate(&cel, &plan, &plan.groups[0], &own(&cel), &|_| None);
+    assert!(
+        !plain.cover && !plain.wgsl.contains("fs_background"),
+        "{}",
+        plain.wgsl
+    );
 }
 
 #[test]
@@ -197,14 +277,28 @@ fn a_node_read_outside_its_group_or_by_a_neighbourhood_kind_ends_a_chain() {
 fn a_bypassed_node_inside_a_chain_vanishes_from_the_generated_code() {
     let mut graph = common::graph(CHAIN);
     let plan = fused(&graph);
-    let code = generate(&graph, &plan, &plan.groups[0], &own(&graph)).wgsl;
+    let code = generate(
+        &graph,
+        &plan,
+        &plan.groups[0],
+        &own(&graph),
+        &off_model(&graph, &plan),
+    )
+    .wgsl;
     assert!(code.contains("gamma::apply"), "{code}");
     // γ = 1 in power mode is the identity: gamma is bypassed, the chain ends at tone.
     graph.set_param("gamma", "mode", "power").expect("mode");
     graph.set_param("gamma", "gamma", "1.0").expect("gamma");
     let plan = fused(&graph);
     assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
-    let code = generate(&graph, &plan, &plan.groups[0], &own(&graph)).wgsl;
+    let code = generate(
+        &graph,
+        &plan,
+        &plan.groups[0],
+        &own(&graph),
+        &off_model(&graph, &plan),
+    )
+    .wgsl;
     assert!(!code.contains("gamma"), "{code}");
     assert!(code.contains("tone_map::apply"), "{code}");
 }

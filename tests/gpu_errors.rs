@@ -36,13 +36,10 @@ impl NodeKind for BrokenPipeline {
         &BROKEN_SPEC
     }
 
+    // A borrowed shader with the same bindings (a uniform, one texture) and no pointwise
+    // module: a pointwise kind would have to use the default pass.
     fn wgsl(&self) -> &'static str {
-        include_str!("../shaders/gamma.wgsl")
-    }
-
-    // gamma's pass imports gamma's pointwise module: register it with the borrowed shader.
-    fn pointwise(&self) -> Option<&'static str> {
-        Some(include_str!("../shaders/pointwise/gamma.wgsl"))
+        include_str!("../shaders/dilate.wgsl")
     }
 
     fn uniform(&self, _params: &ParamSet) -> Vec<u8> {

@@ -54,9 +54,10 @@ fn changing_a_late_parameter_reruns_only_that_node_and_its_downstream() {
     let frame = renderer.render(&graph, 48, 48).expect("after gamma change");
     assert_eq!(state_of(&frame.stats, "scene"), "cached");
     assert_eq!(state_of(&frame.stats, "lighting"), "cached");
-    // gamma re-runs in its fused group (cel to gamma): one pass.
+    // gamma re-runs in its fused group (cel to gamma): one pass, and the depth pass of
+    // the model that lets it shade the model's pixels only.
     assert!(reran(state_of(&frame.stats, "gamma")));
-    assert_eq!(frame.stats.passes, 1);
+    assert_eq!(frame.stats.passes, 2);
 
     graph.set_param("lighting", "ambient", "0.5").expect("set");
     let frame = renderer

@@ -72,24 +72,22 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
             scene.outputs
         );
     }
-    assert_eq!(
-        stats.passes - stats.conversion_passes,
-        passes_of_nodes(&stats) + 1,
-        "one pass per node or fused group, plus the shadow map's light-view depth pass"
-    );
+    // scene; shadow_map: the light's depth, the model's depth (its lookup shades the
+    // model only) and the lookup; the fused group and its own depth pass of the model.
+    assert_eq!(passes_of_nodes(&stats), 3);
+    assert_eq!(stats.passes - stats.conversion_passes, 6);
 }
 
 #[test]
 fn a_look_without_shadows_runs_no_shadow_pass() {
     let stats = stats_for("basic.ron", &[]);
     assert!(stats.nodes.iter().all(|n| n.kind != "shadow_map"));
-    assert_eq!(
-        stats.passes - stats.conversion_passes,
-        passes_of_nodes(&stats)
-    );
+    // The scene, and its fused group with its depth pass of the model.
+    assert_eq!(passes_of_nodes(&stats), 2);
+    assert_eq!(stats.passes - stats.conversion_passes, 3);
 }
 
-/// One pass per node that ran alone, one per fused group.
+/// Nodes that ran alone plus fused groups (each takes one pass or more).
 fn passes_of_nodes(stats: &inkgraph::runtime::FrameStats) -> u32 {
     let ran = stats.nodes.iter().filter(|n| n.state == "ran").count();
     let groups: std::collections::BTreeSet<usize> =

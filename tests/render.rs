@@ -127,8 +127,9 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
         output: "gamma.color",
     )"#;
     let frame = common::render(&common::graph(text), default_scene(), 32);
-    // The scene, then lighting and gamma fused into one pass.
-    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 2);
+    // The scene, then lighting and gamma fused into one pass, which reads the G-buffer
+    // and so draws the model's depth first (to shade the model's pixels only).
+    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 3);
     for id in ["heavy", "heavy_gamma"] {
         let node = frame.stats.node(id).expect("listed");
         assert_eq!(node.state, "culled");

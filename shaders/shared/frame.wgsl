@@ -34,6 +34,20 @@ fn view_from_model_point(p: vec3<f32>) -> vec4<f32> {
     return view_from_model * vec4<f32>(p, 1.0);
 }
 
+// The vertex stage of a pass that draws the model to shade only its pixels
+// (`PassContext::cover_depth`): the layout of `fullscreen::FullscreenVertex`, with an
+// invariant position, since its depth pass and its `Equal`-tested draw must agree.
+struct CoverVertex {
+    @invariant @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+
+fn cover_vertex(p: vec3<f32>) -> CoverVertex {
+    var out: CoverVertex;
+    out.clip = frame.clip_from_view * view_from_model_point(p);
+    return out;
+}
+
 // World-space size of one pixel at linear view depth `depth`: the height of the view
 // volume there divided by the frame height (orthographic: the same at every depth;
 // perspective: proportional to depth). Dividing a world distance by it gives pixels, so

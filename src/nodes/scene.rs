@@ -158,6 +158,12 @@ impl NodeKind for Scene {
         Some(frame_uniforms(p, model, width, height))
     }
 
+    /// Cleared to 0 where no triangle lands, on every backend (depth, position and the
+    /// raw depth are not: far values, or rebuilt from the depth on GL).
+    fn off_model(&self, socket: &str) -> Option<[f32; 4]> {
+        matches!(socket, "albedo" | "normal" | "mask" | "face_normal").then_some([0.0; 4])
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let reversed = ctx.node.params.bool("reversed_z");
         let (compare, clear_depth) = if reversed {

@@ -91,6 +91,11 @@ impl NodeKind for ShadowMap {
         side * side * 4 + u64::from(width) * u64::from(height) * 4
     }
 
+    /// The lookup shades the model's pixels only; the rest keep the clear, 1 (lit).
+    fn off_model(&self, _socket: &str) -> Option<[f32; 4]> {
+        Some([1.0; 4])
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
         let depth_pipeline = depth_pipeline(ctx)?;
@@ -163,9 +168,9 @@ impl NodeKind for ShadowMap {
         let node_group = ctx.node_bind_group(&inputs);
         let outputs = ctx.outputs.clone();
         ctx.draw_cover(
-            &lookup,
+            (&lookup, None),
             &[&node_group, &depth_group],
-            (&outputs, &[wgpu::Color::WHITE]),
+            (&outputs, &[wgpu::Color::WHITE]), // off_model
             &cover,
             (false, true),
         );

@@ -10,7 +10,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use crate::graph::{Endpoint, Graph, Node, SocketType};
-use crate::plan::{Extent, NodeState, Plan, Step};
+use crate::plan::{Extent, Group, NodeState, Plan, ResourceId, Step};
 use crate::scene::Model;
 
 use super::display::Displays;
@@ -22,7 +22,7 @@ use super::generate::{generate, Binding, FusedPipelines};
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
-use super::node::{KindCatalog, NodeKind, PassContext, StepTimer};
+use super::node::{cover_compare, KindCatalog, NodeKind, PassContext, StepTimer};
 use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -184,6 +184,23 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
         width: extent.width,
         height: extent.height,
     }
+}
+
+/// The value of resource `rid` off the model, where its kind declares one constant there
+/// ([`NodeKind::off_model`]) and the frame has one node of that kind (so its model is
+/// the one a cover draws).
+fn off_model(
+    graph: &Graph,
+    plan: &Plan,
+    kinds: &HashMap<&str, &'static dyn NodeKind>,
+    rid: ResourceId,
+) -> Option<[f32; 4]> {
+    let producer = &plan.resources[rid].producer;
+    let kind = graph.nodes[&producer.node].spec.kind;
+    let alone = graph.nodes.values().filter(|n| n.spec.kind == kind).count() == 1;
+    kinds[producer.node.as_str()]
+        .off_model(&producer.socket)
+        .filter(|_| alone)
 }
 
 impl Renderer {
@@ -400,17 +417,17 @@ impl Renderer {
             &storage_class,
         )?;
         let kinds = resolve_kinds(graph, self.kinds)?;
+        let float32 = self.gpu.targets.float32;
+        // Outputs that need packing (GL's 32-bit floats) keep their own pass.
+        let fusable = |id: &str| {
+            kinds[id].pointwise().is_some()
+                && graph.nodes[id]
+                    .spec
+                    .outputs
+                    .iter()
+                    .all(|o| !needs_packing(float32, format_of(o.ty)))
+        };
         let plan = if self.fuse {
-            let float32 = self.gpu.targets.float32;
-            // Outputs that need packing (GL's 32-bit floats) keep their own pass.
-            let fusable = |id: &str| {
-                kinds[id].pointwise().is_some()
-                    && graph.nodes[id]
-                        .spec
-                        .outputs
-                        .iter()
-                        .all(|o| !needs_packing(float32, format_of(o.ty)))
-            };
             plan.fused(&fusable, &storage_class)
         } else {
             plan
@@ -500,9 +517,28 @@ impl Renderer {
                 } else {
                     self.claim_slots(index, step, &plan, &mut state)
                 };
+                // A pointwise node alone that reads values constant off the model runs
+                // as a generated pass too, to shade the model's pixels only.
+                let alone = Group {
+                    members: index..index + 1,
+                };
+                let covered = self.fuse
+                    && fusable(&step.node)
+                    && step
+                        .inputs
+                        .iter()
+                        .flatten()
+                        .any(|rid| off_model(graph, &plan, &kinds, *rid).is_some());
                 let encoded = match group {
                     Some(g) => self.encode_group(
-                        (index, g),
+                        (index, &plan.groups[g]),
+                        (graph, &plan, &kinds),
+                        &frame,
+                        &written,
+                        &mut state,
+                    ),
+                    None if covered => self.encode_group(
+                        (index, &alone),
                         (graph, &plan, &kinds),
                         &frame,
                         &written,
@@ -915,7 +951,7 @@ impl Renderer {
     /// own error scopes; an error names the root node.
     fn encode_group(
         &mut self,
-        (index, g): (usize, usize),
+        (index, group): (usize, &Group),
         (graph, plan, kinds): (&Graph, &Plan, &HashMap<&str, &'static dyn NodeKind>),
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
@@ -924,7 +960,7 @@ impl Renderer {
         let root = &plan.steps[index];
         let node_scope = ErrorScopes::push(&self.gpu.device);
         let encoded =
-            self.encode_group_pass((index, g), (graph, plan, kinds), frame, written, state);
+            self.encode_group_pass((index, group), (graph, plan, kinds), frame, written, state);
         match node_scope.pop() {
             Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
                 node: root.node.clone(),
@@ -936,15 +972,19 @@ impl Renderer {
 
     fn encode_group_pass(
         &mut self,
-        (index, g): (usize, usize),
+        (index, group): (usize, &Group),
         (graph, plan, kinds): (&Graph, &Plan, &HashMap<&str, &'static dyn NodeKind>),
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
     ) -> Result<(), RuntimeError> {
-        let generated = generate(graph, plan, &plan.groups[g], &|id| {
-            kinds[id].own_resources()
-        });
+        let generated = generate(
+            graph,
+            plan,
+            group,
+            &|id| kinds[id].own_resources(),
+            &|rid| off_model(graph, plan, kinds, rid),
+        );
         let members: Vec<&'static dyn NodeKind> = generated
             .members
             .iter()
@@ -977,14 +1017,14 @@ impl Renderer {
             .map(|(socket, view)| view.as_ref().map(|_| format_of(socket.ty)))
             .collect();
         check_target_limits(&root.node, &targets, &self.gpu)?;
-        let (pipeline, layout) = self.fused.pipeline(
+        let pass = self.fused.pipeline(
             &mut self.pipelines,
             &self.gpu.device,
             &self.frame_layout,
             &generated,
             &members,
             &texture_types,
-            targets,
+            (targets, cover_compare(frame).0),
         )?;
         // Members' own resources first (their passes open the group's timing).
         let (passes, conversion_passes) = &mut state.passes;
@@ -1047,7 +1087,7 @@ impl Renderer {
         let bind_group = self.pipelines.bind_group(
             &self.gpu.device,
             &root.node,
-            &layout,
+            &pass.layout,
             (&buffer_refs, &views, &samplers),
         );
         let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
@@ -1074,7 +1114,21 @@ impl Renderer {
             images: &mut self.images,
             base_dir: graph.base_dir.as_deref(),
         };
-        ctx.draw_fullscreen_with(&pipeline, &[&bind_group], &outputs, (first, true));
+        match &pass.cover {
+            Some((depth_only, background)) => {
+                let cover = ctx.cover_depth_with(depth_only, first);
+                let clears = vec![wgpu::Color::TRANSPARENT; outputs.len()];
+                ctx.draw_cover(
+                    (&pass.main, Some(background)),
+                    &[&bind_group],
+                    (&outputs, &clears),
+                    &cover,
+                    (false, true),
+                );
+                ctx.release(cover);
+            }
+            None => ctx.draw_fullscreen_with(&pass.main, &[&bind_group], &outputs, (first, true)),
+        }
         for texture in prepared.into_iter().flat_map(|p| p.scratch) {
             self.pool.release(texture);
         }

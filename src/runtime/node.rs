@@ -63,6 +63,15 @@ pub trait NodeKind: Sync {
         Ok(Prepared::default())
     }
 
+    /// The value of output `socket` on every pixel the model does not cover, where it
+    /// is one constant there (the G-buffer's cleared targets; a lookup that shades only
+    /// the model's pixels over a clear), so a fused pass can draw those pixels with it
+    /// as a constant, which the shader compiler folds, and shade the model's alone
+    /// (`Generated::cover`). Default: none.
+    fn off_model(&self, _socket: &str) -> Option<[f32; 4]> {
+        None
+    }
+
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         if self.own_resources().is_empty() {
@@ -106,8 +115,18 @@ pub trait NodeKind: Sync {
     }
 }
 
+/// The depth test and clear of [`PassContext::cover_depth`] for a frame: the G-buffer's
+/// (`Greater` and 0 for reversed-Z).
+pub fn cover_compare(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
+    if frame.depth_range.w > 0.5 {
+        (wgpu::CompareFunction::Greater, 0.0)
+    } else {
+        (wgpu::CompareFunction::Less, 1.0)
+    }
+}
+
 /// The format of [`PassContext::cover_depth`].
-const COVER_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub const COVER_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A texture or sampler of a pointwise kind's own ([`NodeKind::own_resources`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -530,11 +549,7 @@ impl<'a> PassContext<'a> {
 
     /// The depth test of the camera's own depth buffer (`Greater` for reversed-Z).
     fn cover_compare(&self) -> (wgpu::CompareFunction, f32) {
-        if self.frame.depth_range.w > 0.5 {
-            (wgpu::CompareFunction::Greater, 0.0)
-        } else {
-            (wgpu::CompareFunction::Less, 1.0)
-        }
+        cover_compare(self.frame)
     }
 
     /// The camera's depth of the model, drawn by the kind's `vs_cover` (which must use
@@ -545,13 +560,24 @@ impl<'a> PassContext<'a> {
     /// costs its every instruction on every pixel of a full-screen pass, branches
     /// included, that leaves the background to the clear.
     pub fn cover_depth(&mut self) -> Result<PooledTexture, RuntimeError> {
-        let (compare, clear) = self.cover_compare();
+        let (compare, _) = self.cover_compare();
         let key = PipelineKey {
             kind: self.kind.spec().kind,
             variant: "cover_depth",
             targets: Vec::new(),
         };
         let pipeline = self.mesh_pipeline(key, None, compare, None)?;
+        Ok(self.cover_depth_with(&pipeline, false))
+    }
+
+    /// [`PassContext::cover_depth`] drawn with `pipeline` (a depth-only `vs_cover`
+    /// pipeline testing [`cover_compare`]); `first`: this pass opens the step's timing.
+    pub fn cover_depth_with(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        first: bool,
+    ) -> PooledTexture {
+        let (_, clear) = self.cover_compare();
         let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
         let depth = self.scratch(COVER_DEPTH, width, height);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -565,16 +591,16 @@ impl<'a> PassContext<'a> {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes: self.timestamps(first, false),
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&pipeline);
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
         self.scene.draw(&mut pass, None);
         drop(pass);
         *self.passes += 1;
-        Ok(depth)
+        depth
     }
 
     /// The kind's pipeline drawing the model with `vs_cover` and `fs_main` into
@@ -605,8 +631,11 @@ impl<'a> PassContext<'a> {
         let spec = self.kind.spec();
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
-        let (wgsl, pointwise, samplers) =
-            (self.kind.wgsl(), self.kind.pointwise(), self.kind.samplers());
+        let (wgsl, pointwise, samplers) = (
+            self.kind.wgsl(),
+            self.kind.pointwise(),
+            self.kind.samplers(),
+        );
         self.pipelines.pipeline(key, |cache| {
             if let Some(source) = pointwise {
                 cache.add_pointwise(spec.kind, source)?;
@@ -637,11 +666,12 @@ impl<'a> PassContext<'a> {
     }
 
     /// Records the model drawn with `pipeline` (from [`PassContext::cover_pipeline`])
-    /// into `outputs`, cleared first to `clears`, over `depth` (from
-    /// [`PassContext::cover_depth`]); `groups` bind from group 1 on.
+    /// into `outputs`, cleared first to `clears` and, where `background` is given,
+    /// covered by that full-screen pipeline first (the pixels off the model), over
+    /// `depth` (from [`PassContext::cover_depth`]); `groups` bind from group 1 on.
     pub fn draw_cover(
         &mut self,
-        pipeline: &wgpu::RenderPipeline,
+        (pipeline, background): (&wgpu::RenderPipeline, Option<&wgpu::RenderPipeline>),
         groups: &[&wgpu::BindGroup],
         (outputs, clears): (&[Option<&wgpu::TextureView>], &[wgpu::Color]),
         depth: &PooledTexture,
@@ -678,11 +708,15 @@ impl<'a> PassContext<'a> {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
         for (index, group) in groups.iter().enumerate() {
             pass.set_bind_group(index as u32 + 1, *group, &[]);
         }
+        if let Some(background) = background {
+            pass.set_pipeline(background);
+            pass.draw(0..3, 0..1);
+        }
+        pass.set_pipeline(pipeline);
         self.scene.draw(&mut pass, None);
         drop(pass);
         *self.passes += 1;

@@ -424,6 +424,19 @@ pub fn fullscreen_render_pipeline(
     (module, fragment): (&wgpu::ShaderModule, &str),
     targets: &[Option<wgpu::TextureFormat>],
 ) -> wgpu::RenderPipeline {
+    fullscreen_render_pipeline_over(device, label, layout, (module, fragment), targets, None)
+}
+
+/// The same, in a pass with a depth attachment of `depth_format` that it neither tests
+/// nor writes (a background drawn under a cover: `PassContext::draw_cover`).
+pub fn fullscreen_render_pipeline_over(
+    device: &wgpu::Device,
+    label: &str,
+    layout: Option<&wgpu::PipelineLayout>,
+    (module, fragment): (&wgpu::ShaderModule, &str),
+    targets: &[Option<wgpu::TextureFormat>],
+    depth_format: Option<wgpu::TextureFormat>,
+) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout,
@@ -434,7 +447,13 @@ pub fn fullscreen_render_pipeline(
             buffers: &[],
         },
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: None,
+        depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
+            format,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
             module,
