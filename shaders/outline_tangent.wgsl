@@ -30,7 +30,21 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let p = pixel_of(in.clip);
+    return vec4<f32>(outline_at(pixel_of(in.clip)), 0.0, 0.0, 1.0);
+}
+
+// The same where there is ink; elsewhere discarded, so the pass leaves the clear (0) and
+// writes no depth: the pixels it marks are the only ones `fs_despeckle` runs on.
+@fragment
+fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let ink = outline_at(pixel_of(in.clip));
+    if ink <= 0.0 {
+        discard;
+    }
+    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+}
+
+fn outline_at(p: vec2<i32>) -> f32 {
     let here = load_clamped(position_in, p);
     let covered = here.w > 0.5;
     // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
@@ -66,14 +80,15 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
         crease = smoothstep(t * (1.0 - soft), t * (1.0 + soft), x);
     }
     let edge = select(0.0, 1.0, outline || creased);
-    return vec4<f32>(max(edge, crease), 0.0, 0.0, 1.0);
+    return max(edge, crease);
 }
 
 // Specks out: an ink pixel stays unless its 8-connected piece of ink has at most
 // `despeckle.x` (≤ 3) pixels. A breadth-first search from the pixel, N steps over the
 // (2N + 1)² window as row bitmasks, reaches more than N pixels exactly when the piece has
 // more than N: a crease that fires at a few scattered pixels leaves such pieces, a line
-// never does. Supersampled k×, the window is sampled every k pixels (output pixels).
+// never does. Supersampled k×, the window is sampled every k pixels (output pixels). Run
+// on the pixels `fs_marked` inked only: the rest keep the clear (no ink).
 @fragment
 fn fs_despeckle(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);

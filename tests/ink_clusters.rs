@@ -86,6 +86,11 @@ fn tangent_outlines_leave_no_isolated_ink_clusters_on_any_model_and_keep_their_l
                 .save(std::path::Path::new(&dir).join(format!("{name}.png")))
                 .expect("write the debug mask");
         }
+        // Despeckle only takes ink away: its pass runs on the pixels the first marked.
+        assert!(
+            on.iter().zip(&raw).all(|(&o, &r)| !o || r),
+            "{name}: despeckle inked a pixel the outline left blank"
+        );
         let ink = |on: &[bool]| on.iter().filter(|&&o| o).count();
         counts.push((
             name,

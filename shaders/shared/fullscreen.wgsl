@@ -3,7 +3,8 @@
 #define_import_path inkgraph::fullscreen
 
 struct FullscreenVertex {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: a pass may test `Equal` against the depth (0) an earlier one wrote.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) uv: vec2<f32>,
 }
 

@@ -26,7 +26,9 @@
 //! most that many pixels).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{format_of, texture_entry, NodeKind, PassContext, RuntimeError};
+use crate::runtime::{
+    depth_test, format_of, texture_entry, NodeKind, PassContext, RuntimeError, COVER_DEPTH,
+};
 
 /// The `outline_tangent` kind.
 pub struct OutlineTangent;
@@ -110,7 +112,10 @@ impl NodeKind for OutlineTangent {
     }
 
     /// The outline pass, then (unless `despeckle` is 0) a pass that drops isolated
-    /// specks from it.
+    /// specks from it. The first marks its ink pixels in a depth attachment and the
+    /// second tests it, so the 7×7 search runs on ink pixels only, not on the whole frame
+    /// (on lavapipe a shader costs its every instruction on every pixel it runs on, an
+    /// early return included: the search was half the node's time).
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         if ctx.node.params.i32("despeckle") == 0 {
             return ctx.fullscreen("");
@@ -118,26 +123,44 @@ impl NodeKind for OutlineTangent {
         let format = format_of(SocketType::Mask);
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
         let raw = ctx.scratch(format, width, height);
-        let outline = ctx.fullscreen_pipeline("", vec![Some(format)])?;
+        let marks = ctx.scratch(COVER_DEPTH, width, height);
+        let outline = ctx.fullscreen_pipeline_over(
+            "fs_marked",
+            vec![Some(format)],
+            None,
+            Some(depth_test(true, wgpu::CompareFunction::Always)),
+        )?;
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
-        ctx.draw_fullscreen(&outline, &node_group, &[Some(&raw.view)], (true, false));
+        ctx.draw_fullscreen_over(
+            &outline,
+            &[&node_group],
+            &[Some(&raw.view)],
+            Some((&marks, true)),
+            (true, false),
+        );
         let layout = ctx.pipelines.extra_layout(
             &ctx.gpu.device,
             "outline_tangent.raw_layout",
             &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
         let raw_group = ctx.own_bind_group(&layout, &[], &[&raw.view], &[]);
-        let despeckle =
-            ctx.fullscreen_pipeline_with("fs_despeckle", vec![Some(format)], Some(&layout))?;
+        let despeckle = ctx.fullscreen_pipeline_over(
+            "fs_despeckle",
+            vec![Some(format)],
+            Some(&layout),
+            Some(depth_test(false, wgpu::CompareFunction::Equal)),
+        )?;
         let outputs = ctx.outputs.clone();
-        ctx.draw_fullscreen_with(
+        ctx.draw_fullscreen_over(
             &despeckle,
             &[&node_group, &raw_group],
             &outputs,
+            Some((&marks, false)),
             (false, true),
         );
         ctx.release(raw);
+        ctx.release(marks);
         Ok(())
     }
 }

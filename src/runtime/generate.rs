@@ -24,8 +24,8 @@ use super::formats::{format_of, sample_type};
 use super::gpu_scene::MeshPipeline;
 use super::node::{NodeKind, OwnResource, COVER_DEPTH};
 use super::pipelines::{
-    color_targets, fullscreen_render_pipeline, fullscreen_render_pipeline_over, uniform_entry,
-    PipelineCache,
+    color_targets, depth_test, fullscreen_render_pipeline, fullscreen_render_pipeline_over,
+    uniform_entry, PipelineCache,
 };
 use super::RuntimeError;
 
@@ -406,7 +406,7 @@ impl FusedPipelines {
                         Some(&pipeline_layout),
                         (&module, "fs_background"),
                         &key.targets,
-                        Some(COVER_DEPTH),
+                        Some(depth_test(false, wgpu::CompareFunction::Always)),
                     ),
                 )),
             }

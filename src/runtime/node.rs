@@ -16,7 +16,7 @@ use super::gpu::Gpu;
 use super::gpu_scene::{GpuScene, MeshPipeline};
 use super::images::{resolve, ImageCache, ImageTexture};
 use super::pipelines::{
-    check_target_limits, fullscreen_render_pipeline, PipelineCache, PipelineKey, SamplerSpec,
+    check_target_limits, fullscreen_render_pipeline_over, PipelineCache, PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
@@ -405,6 +405,19 @@ impl<'a> PassContext<'a> {
         targets: Vec<Option<wgpu::TextureFormat>>,
         extra: Option<&wgpu::BindGroupLayout>,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        self.fullscreen_pipeline_over(variant, targets, extra, None)
+    }
+
+    /// [`PassContext::fullscreen_pipeline_with`] in a pass with a depth attachment used
+    /// as `depth` says ([`depth_test`](crate::runtime::depth_test); drawn by [`PassContext::draw_fullscreen_over`]).
+    /// Pipelines are cached by variant: a kind builds each variant with one `depth`.
+    pub fn fullscreen_pipeline_over(
+        &mut self,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+        depth: Option<wgpu::DepthStencilState>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let spec = self.node.spec;
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
@@ -434,12 +447,13 @@ impl<'a> PassContext<'a> {
             } else {
                 variant
             };
-            Ok(fullscreen_render_pipeline(
+            Ok(fullscreen_render_pipeline_over(
                 device,
                 spec.kind,
                 Some(&layout),
                 (&module, fragment),
                 &targets,
+                depth,
             ))
         })
     }
@@ -741,6 +755,22 @@ impl<'a> PassContext<'a> {
         pipeline: &wgpu::RenderPipeline,
         groups: &[&wgpu::BindGroup],
         outputs: &[Option<&wgpu::TextureView>],
+        timing: (bool, bool),
+    ) {
+        self.draw_fullscreen_over(pipeline, groups, outputs, None, timing);
+    }
+
+    /// [`PassContext::draw_fullscreen_with`] over a depth attachment (a pipeline from
+    /// [`PassContext::fullscreen_pipeline_over`]): `depth` is the texture ([`COVER_DEPTH`])
+    /// and whether this pass clears it first (to 1, unmarked) and keeps what it writes.
+    /// A pass that discards where its output is the clear and writes depth 0 elsewhere
+    /// marks the pixels a second pass testing `Equal` then shades alone.
+    pub fn draw_fullscreen_over(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        groups: &[&wgpu::BindGroup],
+        outputs: &[Option<&wgpu::TextureView>],
+        depth: Option<(&PooledTexture, bool)>,
         (first, last): (bool, bool),
     ) {
         let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = outputs
@@ -761,7 +791,24 @@ impl<'a> PassContext<'a> {
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
             color_attachments: &attachments,
-            depth_stencil_attachment: None,
+            depth_stencil_attachment: depth.map(|(depth, marks)| {
+                wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth.view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: if marks {
+                            wgpu::LoadOp::Clear(1.0)
+                        } else {
+                            wgpu::LoadOp::Load
+                        },
+                        store: if marks {
+                            wgpu::StoreOp::Store
+                        } else {
+                            wgpu::StoreOp::Discard
+                        },
+                    }),
+                    stencil_ops: None,
+                }
+            }),
             timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: None,

@@ -427,15 +427,28 @@ pub fn fullscreen_render_pipeline(
     fullscreen_render_pipeline_over(device, label, layout, (module, fragment), targets, None)
 }
 
-/// The same, in a pass with a depth attachment of `depth_format` that it neither tests
-/// nor writes (a background drawn under a cover: `PassContext::draw_cover`).
+/// How a full-screen pass uses a depth attachment (the triangle's depth is 0): a
+/// background drawn under a cover neither tests nor writes it (`PassContext::draw_cover`);
+/// a pass that marks the pixels it did not discard writes it; a pass over marked pixels
+/// only tests `Equal` ([`PassContext::draw_fullscreen_over`]).
+pub fn depth_test(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: super::node::COVER_DEPTH,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
+/// The same, in a pass with a depth attachment used as `depth` says ([`depth_test`]).
 pub fn fullscreen_render_pipeline_over(
     device: &wgpu::Device,
     label: &str,
     layout: Option<&wgpu::PipelineLayout>,
     (module, fragment): (&wgpu::ShaderModule, &str),
     targets: &[Option<wgpu::TextureFormat>],
-    depth_format: Option<wgpu::TextureFormat>,
+    depth: Option<wgpu::DepthStencilState>,
 ) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
@@ -447,13 +460,7 @@ pub fn fullscreen_render_pipeline_over(
             buffers: &[],
         },
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
-            format,
-            depth_write_enabled: Some(false),
-            depth_compare: Some(wgpu::CompareFunction::Always),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
+        depth_stencil: depth,
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
             module,
