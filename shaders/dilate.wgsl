@@ -18,14 +18,17 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
     return fullscreen_vertex(index);
 }
 
+// The 3×3 loop has constant bounds so the shader compiler unrolls it: with the radius as
+// its bound it stays a loop, and lavapipe ran the pass at twice the cost.
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
-    let r = i32(params.settings.x);
-    var ink = 0.0;
-    for (var dy = -r; dy <= r; dy++) {
-        for (var dx = -r; dx <= r; dx++) {
-            ink = max(ink, load_clamped(mask_in, p + vec2<i32>(dx, dy)).r);
+    var ink = load_clamped(mask_in, p).r;
+    if params.settings.x > 0.5 {
+        for (var dy = -1; dy <= 1; dy++) {
+            for (var dx = -1; dx <= 1; dx++) {
+                ink = max(ink, load_clamped(mask_in, p + vec2<i32>(dx, dy)).r);
+            }
         }
     }
     return vec4<f32>(ink, 0.0, 0.0, 1.0);
