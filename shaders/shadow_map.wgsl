@@ -4,14 +4,13 @@
 // clip space, and shadows it where light depth − bias > stored depth, with the paper's
 // slope bias max(bias_scale · (1 − n·l), bias_min) in light NDC depth units. PCF: the
 // fraction of lit tests over (2r + 1)² neighbouring map texels, or the sampler's own
-// bilinear filtering of 2×2 tests.
+// bilinear filtering of 2×2 tests; one fragment entry point per filter.
 #import inkgraph::frame::{frame, world_from_view_point, CoverVertex, cover_vertex}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
-#import inkgraph::safe::{safe_normalize, safe_div}
+#import inkgraph::safe::safe_normalize
 
 struct Params {
-    // x: bias scale, y: least bias, z: PCF radius in texels (0, 1, 2), w: 1 = one
-    // hardware-filtered (bilinear) comparison instead.
+    // x: bias scale, y: least bias; zw: unused (the filter is the entry point).
     settings: vec4<f32>,
 }
 
@@ -46,13 +45,19 @@ fn vs_cover(@location(0) position: vec3<f32>) -> CoverVertex {
     return cover_vertex(position);
 }
 
-@fragment
-fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let p = pixel_of(in.clip);
+// Where the pixel at `p` falls in the light's map: its texel, its coordinates and the
+// biased depth it is tested with; `inside` false where the light's volume ends (nothing
+// there can occlude it).
+struct LightLookup {
+    inside: bool,
+    texel: vec2<i32>,
+    uv: vec2<f32>,
+    reference: f32,
+}
+
+fn light_lookup(p: vec2<i32>) -> LightLookup {
+    var out: LightLookup;
     let position = textureLoad(position_in, p, 0);
-    if position.w < 0.5 {
-        return vec4<f32>(1.0);
-    }
     let l = safe_normalize(frame.light_dir_view.xyz, vec3<f32>(0.0, 0.0, 1.0));
     let n = safe_normalize(textureLoad(normal_in, p, 0).xyz, l);
     let bias = slope_bias(dot(n, l), params.settings.x, params.settings.y);
@@ -60,29 +65,56 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let clip = frame.light_clip_from_world * vec4<f32>(world_from_view_point(position.xyz), 1.0);
     let w = select(clip.w, 1.0, abs(clip.w) < 1e-30);
     let ndc = clip.xyz / w;
-    // Outside the light's volume nothing can occlude the point.
-    if abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0 || ndc.z > 1.0 {
-        return vec4<f32>(1.0);
-    }
+    out.inside = position.w > 0.5 && !(abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0 || ndc.z > 1.0);
     let size = vec2<i32>(textureDimensions(light_depth));
-    let texel = vec2<i32>(floor((vec2<f32>(ndc.x, -ndc.y) * 0.5 + 0.5) * vec2<f32>(size)));
-    let r = i32(params.settings.z);
-    let reference = ndc.z - bias;
-    if params.settings.w > 0.5 {
-        // Hardware bilinear PCF: one filtered comparison at the point itself.
-        let uv = vec2<f32>(ndc.x, -ndc.y) * 0.5 + 0.5;
-        return vec4<f32>(textureSampleCompareLevel(light_depth, light_compare, uv, reference), 0.0, 0.0, 1.0);
-    }
+    out.uv = vec2<f32>(ndc.x, -ndc.y) * 0.5 + 0.5;
+    out.texel = vec2<i32>(floor(out.uv * vec2<f32>(size)));
+    out.reference = ndc.z - bias;
+    return out;
+}
+
+// PCF: the mean of the tests at the (2r + 1)² texels around the pixel's. `r` is a
+// constant at each call (one entry point per filter), so the shader compiler unrolls the
+// loop: with the radius from the uniforms it stayed a loop, at about twice the cost on
+// lavapipe.
+fn pcf(p: vec2<i32>, r: i32) -> vec4<f32> {
+    let at = light_lookup(p);
+    let size = vec2<i32>(textureDimensions(light_depth));
     var lit = 0.0;
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
             // The centre of texel q: the nearest sampler compares exactly that texel
             // (clamped to the edge, like the map's border).
-            let q = clamp(texel + vec2<i32>(dx, dy), vec2<i32>(0), size - 1);
+            let q = clamp(at.texel + vec2<i32>(dx, dy), vec2<i32>(0), size - 1);
             let uv = (vec2<f32>(q) + 0.5) / vec2<f32>(size);
-            lit += textureSampleCompareLevel(light_depth, light_compare, uv, reference);
+            lit += textureSampleCompareLevel(light_depth, light_compare, uv, at.reference);
         }
     }
     let taps = f32((2 * r + 1) * (2 * r + 1));
-    return vec4<f32>(safe_div(lit, taps, 1.0), 0.0, 0.0, 1.0);
+    return vec4<f32>(select(1.0, lit / taps, at.inside), 0.0, 0.0, 1.0);
+}
+
+// `filter: pcf3`, the default.
+@fragment
+fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return pcf(pixel_of(in.clip), 1);
+}
+
+@fragment
+fn fs_pcf5(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return pcf(pixel_of(in.clip), 2);
+}
+
+// `filter: none`: one test.
+@fragment
+fn fs_hard(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return pcf(pixel_of(in.clip), 0);
+}
+
+// `filter: bilinear`: the sampler's own filtering of the 2×2 tests at the point itself.
+@fragment
+fn fs_bilinear(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let at = light_lookup(pixel_of(in.clip));
+    let lit = textureSampleCompareLevel(light_depth, light_compare, at.uv, at.reference);
+    return vec4<f32>(select(1.0, lit, at.inside), 0.0, 0.0, 1.0);
 }

@@ -55,7 +55,7 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// bias_scale, bias_min, PCF radius (0, 1, 2), 1 = hardware bilinear comparison.
+    /// bias_scale, bias_min, unused (the filter picks the fragment entry point).
     settings: [f32; 4],
 }
 
@@ -69,18 +69,8 @@ impl NodeKind for ShadowMap {
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        let radius = match p.choice("filter") {
-            "pcf3" => 1.0,
-            "pcf5" => 2.0,
-            _ => 0.0,
-        };
-        let hardware = if p.choice("filter") == "bilinear" {
-            1.0
-        } else {
-            0.0
-        };
         bytemuck::bytes_of(&Params {
-            settings: [p.f32("bias_scale"), p.f32("bias_min"), radius, hardware],
+            settings: [p.f32("bias_scale"), p.f32("bias_min"), 0.0, 0.0],
         })
         .to_vec()
     }
@@ -163,7 +153,13 @@ impl NodeKind for ShadowMap {
         // which is what the lookup returns there.
         let cover = ctx.cover_depth()?;
         let targets = ctx.output_formats();
-        let lookup = ctx.cover_pipeline(targets, Some(&layout))?;
+        let entry = match ctx.node.params.choice("filter") {
+            "pcf5" => "fs_pcf5",
+            "none" => "fs_hard",
+            "bilinear" => "fs_bilinear",
+            _ => "fs_main",
+        };
+        let lookup = ctx.cover_pipeline(entry, targets, Some(&layout))?;
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
         let outputs = ctx.outputs.clone();

@@ -617,28 +617,36 @@ impl<'a> PassContext<'a> {
         depth
     }
 
-    /// The kind's pipeline drawing the model with `vs_cover` and `fs_main` into
-    /// `targets` under an `Equal` test against [`PassContext::cover_depth`], with the
-    /// node group and, if given, the kind's own group 2.
+    /// The kind's pipeline drawing the model with `vs_cover` and the fragment entry
+    /// `fragment` into `targets` under an `Equal` test against
+    /// [`PassContext::cover_depth`], with the node group and, if given, the kind's own
+    /// group 2. Cached by `fragment`: a kind's cover entries are none of its full-screen
+    /// variants.
     pub fn cover_pipeline(
         &mut self,
+        fragment: &'static str,
         targets: Vec<Option<wgpu::TextureFormat>>,
         extra: Option<&wgpu::BindGroupLayout>,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let key = PipelineKey {
             kind: self.kind.spec().kind,
-            variant: "cover",
+            variant: fragment,
             targets: targets.clone(),
         };
         let color = super::pipelines::color_targets(&targets);
-        self.mesh_pipeline(key, Some(&color), wgpu::CompareFunction::Equal, extra)
+        self.mesh_pipeline(
+            key,
+            Some((fragment, &color)),
+            wgpu::CompareFunction::Equal,
+            extra,
+        )
     }
 
     /// A cached pipeline of the kind's module drawing the model with `vs_cover`.
     fn mesh_pipeline(
         &mut self,
         key: PipelineKey,
-        color: Option<&[Option<wgpu::ColorTargetState>]>,
+        fragment: Option<(&str, &[Option<wgpu::ColorTargetState>])>,
         compare: wgpu::CompareFunction,
         extra: Option<&wgpu::BindGroupLayout>,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
@@ -657,7 +665,7 @@ impl<'a> PassContext<'a> {
             let module = cache.module(device, spec.kind, wgsl)?;
             let node_layout = cache.node_layout(device, spec, samplers);
             let mut groups = vec![Some(frame_layout)];
-            if color.is_some() {
+            if fragment.is_some() {
                 groups.push(Some(&node_layout));
                 groups.extend(extra.map(Some));
             }
@@ -671,7 +679,7 @@ impl<'a> PassContext<'a> {
                 layout: &layout,
                 module: &module,
                 vertex_entry: "vs_cover",
-                fragment: color.map(|c| ("fs_main", c)),
+                fragment,
                 depth_format: COVER_DEPTH,
                 depth_compare: compare,
             }
