@@ -35,15 +35,29 @@ fn strokes(q: vec2<f32>, lines: vec4<f32>, wobble: f32) -> f32 {
     // the nearest of the wandered centre lines that can reach this pixel. (Picking the
     // stroke from the unwandered position cut every stroke that wandered past half a
     // spacing.) Each stroke is a continuous curve, so it never breaks.
+    //
+    // The nearest and its two neighbours always (a constant loop, unrolled: one with the
+    // reach as its bound stays a loop, which costs lavapipe about twice as much), then
+    // any further ones the wobble can bring this far (none at the defaults). Without
+    // wobble the neighbours are never nearer than the nearest, so nothing changes.
     let nearest = floor(across / spacing + 0.5);
     let reach = min(ceil(wobble / spacing), 16.0);
     var distance = 1e30;
-    for (var k = nearest - reach; k <= nearest + reach; k += 1.0) {
-        let wander = value_noise(vec2<f32>(along / (24.0 * frame.supersample.x), k * 7.0), vec2<i32>(1 << 20)) - 0.5;
-        let centre = k * spacing - 2.0 * wobble * wander;
-        distance = min(distance, abs(across - centre));
+    for (var i = -1; i <= 1; i++) {
+        distance = min(distance, stroke_distance(nearest + f32(i), across, along, spacing, wobble));
+    }
+    for (var j = 2.0; j <= reach; j += 1.0) {
+        distance = min(distance, stroke_distance(nearest - j, across, along, spacing, wobble));
+        distance = min(distance, stroke_distance(nearest + j, across, along, spacing, wobble));
     }
     return clamp(lines.z * 0.5 + 0.5 - distance, 0.0, 1.0);
+}
+
+// Distance across the strokes from the point to stroke `k`'s wandered centre line.
+fn stroke_distance(k: f32, across: f32, along: f32, spacing: f32, wobble: f32) -> f32 {
+    let wander = value_noise(vec2<f32>(along / (24.0 * frame.supersample.x), k * 7.0), vec2<i32>(1 << 20)) - 0.5;
+    let centre = k * spacing - 2.0 * wobble * wander;
+    return abs(across - centre);
 }
 
 fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, mask: vec4<f32>) -> Out {
@@ -61,12 +75,12 @@ fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>,
     // Pattern coordinates: pixels with y up, like the view, moved back by the shift.
     let centre = vec2<f32>(p) + 0.5;
     let q = vec2<f32>(centre.x, -centre.y) - shift;
-    var ink = 0.0;
-    if diffuse < params.shadow.w {
-        ink = strokes(q, params.shadow, params.look.y);
-    } else if diffuse <= params.sketch.w {
-        ink = strokes(q, params.sketch, params.look.y) * params.look.x;
-    }
+    // One set of strokes per pixel, its parameters chosen first: a branch per set would
+    // cost both on lavapipe, which runs every side of a branch.
+    let in_shadow = diffuse < params.shadow.w;
+    let lines = select(params.sketch, params.shadow, in_shadow);
+    let weight = select(select(0.0, params.look.x, diffuse <= params.sketch.w), 1.0, in_shadow);
+    let ink = strokes(q, lines, params.look.y) * weight;
     out.ink = vec4<f32>(ink, 0.0, 0.0, 1.0);
     return out;
 }
