@@ -100,6 +100,18 @@ fn off_model<'a>(graph: &'a Graph, plan: &'a Plan) -> impl Fn(usize) -> Option<[
     }
 }
 
+/// The generated WGSL of the plan's first group.
+fn first_group_wgsl(graph: &Graph, plan: &Plan) -> String {
+    generate(
+        graph,
+        plan,
+        &plan.groups[0],
+        &own(graph),
+        &off_model(graph, plan),
+    )
+    .wgsl
+}
+
 fn sketch() -> Graph {
     common::graph(
         &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
@@ -277,28 +289,14 @@ fn a_node_read_outside_its_group_or_by_a_neighbourhood_kind_ends_a_chain() {
 fn a_bypassed_node_inside_a_chain_vanishes_from_the_generated_code() {
     let mut graph = common::graph(CHAIN);
     let plan = fused(&graph);
-    let code = generate(
-        &graph,
-        &plan,
-        &plan.groups[0],
-        &own(&graph),
-        &off_model(&graph, &plan),
-    )
-    .wgsl;
+    let code = first_group_wgsl(&graph, &plan);
     assert!(code.contains("gamma::apply"), "{code}");
     // γ = 1 in power mode is the identity: gamma is bypassed, the chain ends at tone.
     graph.set_param("gamma", "mode", "power").expect("mode");
     graph.set_param("gamma", "gamma", "1.0").expect("gamma");
     let plan = fused(&graph);
     assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
-    let code = generate(
-        &graph,
-        &plan,
-        &plan.groups[0],
-        &own(&graph),
-        &off_model(&graph, &plan),
-    )
-    .wgsl;
+    let code = first_group_wgsl(&graph, &plan);
     assert!(!code.contains("gamma"), "{code}");
     assert!(code.contains("tone_map::apply"), "{code}");
 }

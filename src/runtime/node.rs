@@ -699,21 +699,7 @@ impl<'a> PassContext<'a> {
         depth: &PooledTexture,
         (first, last): (bool, bool),
     ) {
-        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = outputs
-            .iter()
-            .zip(clears)
-            .map(|(view, clear)| {
-                view.map(|view| wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(*clear),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })
-            })
-            .collect();
+        let attachments = cleared_attachments(outputs, clears.iter().copied());
         let timestamp_writes = self.timestamps(first, last);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
@@ -781,20 +767,7 @@ impl<'a> PassContext<'a> {
         depth: Option<(&PooledTexture, bool)>,
         (first, last): (bool, bool),
     ) {
-        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = outputs
-            .iter()
-            .map(|view| {
-                view.map(|view| wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })
-            })
-            .collect();
+        let attachments = cleared_attachments(outputs, std::iter::repeat(wgpu::Color::TRANSPARENT));
         let timestamp_writes = self.timestamps(first, last);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
@@ -830,4 +803,26 @@ impl<'a> PassContext<'a> {
         drop(pass);
         *self.passes += 1;
     }
+}
+
+/// Colour attachments over `outputs`, each cleared first to its colour of `clears`.
+fn cleared_attachments<'a>(
+    outputs: &[Option<&'a wgpu::TextureView>],
+    clears: impl Iterator<Item = wgpu::Color>,
+) -> Vec<Option<wgpu::RenderPassColorAttachment<'a>>> {
+    outputs
+        .iter()
+        .zip(clears)
+        .map(|(view, clear)| {
+            view.map(|view| wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        })
+        .collect()
 }
