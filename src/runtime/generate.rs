@@ -55,7 +55,7 @@ pub struct Generated {
     pub own: Vec<OwnResource>,
     /// Whether the pass reads inputs that are 0 off the model, and so has `vs_cover`
     /// and `fs_background` besides `fs_main`: the runtime draws the background
-    /// full-screen with the constants, then the model over it ([`PassContext::draw_cover`]).
+    /// full-screen with the constants, then the model over it ([`PassContext::draw_cover`](super::PassContext::draw_cover)).
     pub cover: bool,
 }
 

@@ -585,7 +585,7 @@ impl<'a> PassContext<'a> {
     }
 
     /// [`PassContext::cover_depth`] drawn with `pipeline` (a depth-only `vs_cover`
-    /// pipeline testing [`cover_compare`]); `first`: this pass opens the step's timing.
+    /// pipeline testing `cover_compare`); `first`: this pass opens the step's timing.
     pub fn cover_depth_with(
         &mut self,
         pipeline: &wgpu::RenderPipeline,

@@ -430,7 +430,7 @@ pub fn fullscreen_render_pipeline(
 /// How a full-screen pass uses a depth attachment (the triangle's depth is 0): a
 /// background drawn under a cover neither tests nor writes it (`PassContext::draw_cover`);
 /// a pass that marks the pixels it did not discard writes it; a pass over marked pixels
-/// only tests `Equal` ([`PassContext::draw_fullscreen_over`]).
+/// only tests `Equal` ([`PassContext::draw_fullscreen_over`](super::PassContext::draw_fullscreen_over)).
 pub fn depth_test(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
     wgpu::DepthStencilState {
         format: super::node::COVER_DEPTH,
