@@ -4,6 +4,7 @@
 mod common;
 
 use glam::{Vec3, Vec4Swizzles};
+use inkgraph::graph::{Endpoint, Graph};
 use inkgraph::scene::procedural::default_scene;
 use inkgraph::scene::{frame, CameraMode, CameraSetup, Framing};
 
@@ -200,5 +201,46 @@ fn translating_along_the_view_axis_never_clips_the_model() {
             bigger,
             "perspective translate z {z}: {area} vs {area0} px"
         );
+    }
+}
+
+#[test]
+fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_renderer() {
+    // The covered passes test the model's depth: their pipelines must follow the
+    // frame's depth direction (reversed-Z flips it), not the first frame's.
+    let graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/sketch.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("preset");
+    let mut reversed = graph.clone();
+    reversed
+        .set_param("scene", "reversed_z", "true")
+        .expect("reversed_z");
+    let model =
+        inkgraph::scene::load_model_with(&common::assets().join("Fox.glb"), &Default::default())
+            .expect("Fox");
+    let roots = [
+        Endpoint {
+            node: "shadow".into(),
+            socket: "shadow".into(),
+        },
+        graph.output.clone(),
+    ];
+    let images = |renderer: &mut inkgraph::runtime::Renderer, g: &Graph| {
+        let frame = renderer.frame(g, 64, 64, &roots).expect("frame");
+        frame
+            .outputs
+            .iter()
+            .map(|o| renderer.read_back(o).expect("read back").pixels)
+            .collect::<Vec<_>>()
+    };
+    for (before, after) in [(&reversed, &graph), (&graph, &reversed)] {
+        let fresh = images(&mut common::renderer(model.clone()), after);
+        let mut renderer = common::renderer(model.clone());
+        images(&mut renderer, before);
+        let next = images(&mut renderer, after);
+        assert_eq!(fresh[0], next[0], "the shadow");
+        assert_eq!(fresh[1], next[1], "the image");
     }
 }

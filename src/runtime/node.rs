@@ -577,7 +577,12 @@ impl<'a> PassContext<'a> {
         let (compare, _) = self.cover_compare();
         let key = PipelineKey {
             kind: self.kind.spec().kind,
-            variant: "cover_depth",
+            // The depth test is part of the pipeline: one variant per direction.
+            variant: if compare == wgpu::CompareFunction::Greater {
+                "cover_depth_reversed"
+            } else {
+                "cover_depth"
+            },
             targets: Vec::new(),
         };
         let pipeline = self.mesh_pipeline(key, None, compare, None)?;
