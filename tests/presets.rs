@@ -73,9 +73,9 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
         );
     }
     // scene; shadow_map: the light's depth, the model's depth (its lookup shades the
-    // model only) and the lookup; the fused group and its own depth pass of the model.
+    // model only) and the lookup; the fused group, over the same depth of the model.
     assert_eq!(passes_of_nodes(&stats), 3);
-    assert_eq!(stats.passes - stats.conversion_passes, 6);
+    assert_eq!(stats.passes - stats.conversion_passes, 5);
 }
 
 #[test]

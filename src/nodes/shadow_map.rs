@@ -151,7 +151,7 @@ impl NodeKind for ShadowMap {
         let depth_group = ctx.own_bind_group(&layout, &[], &[&depth.view], &[sampler]);
         // The lookup runs on the model's pixels only; the rest keep the clear, 1 (lit),
         // which is what the lookup returns there.
-        let cover = ctx.cover_depth()?;
+        let (cover, _) = ctx.cover_depth(false)?;
         let targets = ctx.output_formats();
         let entry = match ctx.node.params.choice("filter") {
             "pcf5" => "fs_pcf5",
@@ -170,7 +170,6 @@ impl NodeKind for ShadowMap {
             &cover,
             (false, true),
         );
-        ctx.release(cover);
         ctx.release(depth);
         Ok(())
     }

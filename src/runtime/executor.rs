@@ -63,6 +63,9 @@ struct FrameState {
     encoder: wgpu::CommandEncoder,
     /// Passes encoded, and of those, float-target conversions.
     passes: (u32, u32),
+    /// The camera's depth of the model, drawn by the first covered pass that needs it
+    /// (`PassContext::cover_depth`) and tested by every later one.
+    cover: Option<PooledTexture>,
 }
 
 /// A rendered frame: the output image and what it cost.
@@ -459,6 +462,7 @@ impl Renderer {
                     label: Some("frame.encoder"),
                 }),
             passes: (0, 0),
+            cover: None,
         };
         let mut finite = self.check_finite.then(|| {
             let checks = plan
@@ -603,6 +607,7 @@ impl Renderer {
             .slots
             .into_iter()
             .flatten()
+            .chain(state.cover)
             .for_each(|t| self.pool.release(t));
         if let Some(message) = frame_scope.pop() {
             self.drop_cache(|_| true);
@@ -904,6 +909,7 @@ impl Renderer {
             }),
             passes,
             conversion_passes,
+            cover: &mut state.cover,
             kind,
             images: &mut self.images,
             base_dir,
@@ -1058,6 +1064,7 @@ impl Renderer {
                 }),
                 passes,
                 conversion_passes,
+                cover: &mut state.cover,
                 kind: kinds[id.as_str()],
                 images: &mut self.images,
                 base_dir: graph.base_dir.as_deref(),
@@ -1110,22 +1117,22 @@ impl Renderer {
             }),
             passes,
             conversion_passes,
+            cover: &mut state.cover,
             kind: kinds[root.node.as_str()],
             images: &mut self.images,
             base_dir: graph.base_dir.as_deref(),
         };
         match &pass.cover {
             Some((depth_only, background)) => {
-                let cover = ctx.cover_depth_with(depth_only, first);
+                let (cover, first) = ctx.cover_depth_with(depth_only, first);
                 let clears = vec![wgpu::Color::TRANSPARENT; outputs.len()];
                 ctx.draw_cover(
                     (&pass.main, Some(background)),
                     &[&bind_group],
                     (&outputs, &clears),
                     &cover,
-                    (false, true),
+                    (first, true),
                 );
-                ctx.release(cover);
             }
             None => ctx.draw_fullscreen_with(&pass.main, &[&bind_group], &outputs, (first, true)),
         }
@@ -1142,6 +1149,7 @@ impl Renderer {
             .slots
             .into_iter()
             .flatten()
+            .chain(state.cover)
             .for_each(|t| self.pool.release(t));
     }
 

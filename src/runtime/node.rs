@@ -237,6 +237,8 @@ pub struct PassContext<'a> {
     pub timer: Option<StepTimer<'a>>,
     /// Passes encoded so far this frame.
     pub passes: &'a mut u32,
+    /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
+    pub cover: &'a mut Option<PooledTexture>,
     /// Of those, float-target conversions (unpacking, separate clears).
     pub conversion_passes: &'a mut u32,
     /// The implementation of this node's kind.
@@ -572,8 +574,14 @@ impl<'a> PassContext<'a> {
     /// ([`PassContext::cover_pipeline`], [`PassContext::draw_cover`]) shades each pixel
     /// the G-buffer covers once, and no other: on a software adapter, where a shader
     /// costs its every instruction on every pixel of a full-screen pass, branches
-    /// included, that leaves the background to the clear.
-    pub fn cover_depth(&mut self) -> Result<PooledTexture, RuntimeError> {
+    /// included, that leaves the background to the clear. One per frame: the first
+    /// step that asks draws it (each draw cost about 0.65 ms on lavapipe at 512²), the
+    /// later ones reuse it. Also returns whether the step's timing is still to be opened
+    /// (`first` and nothing drawn).
+    pub fn cover_depth(&mut self, first: bool) -> Result<(wgpu::TextureView, bool), RuntimeError> {
+        if let Some(cover) = &self.cover {
+            return Ok((cover.view.clone(), first));
+        }
         let (compare, _) = self.cover_compare();
         let key = PipelineKey {
             kind: self.kind.spec().kind,
@@ -586,16 +594,19 @@ impl<'a> PassContext<'a> {
             targets: Vec::new(),
         };
         let pipeline = self.mesh_pipeline(key, None, compare, None)?;
-        Ok(self.cover_depth_with(&pipeline, false))
+        Ok(self.cover_depth_with(&pipeline, first))
     }
 
-    /// [`PassContext::cover_depth`] drawn with `pipeline` (a depth-only `vs_cover`
-    /// pipeline testing `cover_compare`); `first`: this pass opens the step's timing.
+    /// [`PassContext::cover_depth`] drawn, if this frame has none yet, with `pipeline`
+    /// (a depth-only `vs_cover` pipeline testing `cover_compare`).
     pub fn cover_depth_with(
         &mut self,
         pipeline: &wgpu::RenderPipeline,
         first: bool,
-    ) -> PooledTexture {
+    ) -> (wgpu::TextureView, bool) {
+        if let Some(cover) = &self.cover {
+            return (cover.view.clone(), first);
+        }
         let (_, clear) = self.cover_compare();
         let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
         let depth = self.scratch(COVER_DEPTH, width, height);
@@ -619,7 +630,9 @@ impl<'a> PassContext<'a> {
         self.scene.draw(&mut pass, None);
         drop(pass);
         *self.passes += 1;
-        depth
+        let view = depth.view.clone();
+        *self.cover = Some(depth);
+        (view, false)
     }
 
     /// The kind's pipeline drawing the model with `vs_cover` and the fragment entry
@@ -701,7 +714,7 @@ impl<'a> PassContext<'a> {
         (pipeline, background): (&wgpu::RenderPipeline, Option<&wgpu::RenderPipeline>),
         groups: &[&wgpu::BindGroup],
         (outputs, clears): (&[Option<&wgpu::TextureView>], &[wgpu::Color]),
-        depth: &PooledTexture,
+        depth: &wgpu::TextureView,
         (first, last): (bool, bool),
     ) {
         let attachments = cleared_attachments(outputs, clears.iter().copied());
@@ -709,11 +722,12 @@ impl<'a> PassContext<'a> {
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
             color_attachments: &attachments,
+            // Kept: later steps of the frame test the same depth.
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth.view,
+                view: depth,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Discard,
+                    store: wgpu::StoreOp::Store,
                 }),
                 stencil_ops: None,
             }),
