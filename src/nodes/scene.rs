@@ -8,9 +8,9 @@ use glam::{Mat4, Vec3, Vec4};
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    check_target_limits, color_targets, needs_packing, packed_clear, size_vec, uniform_entry,
-    FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError, Unpack,
-    PACKED_FORMAT,
+    check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
+    uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError,
+    Unpack, PACKED_FORMAT,
 };
 use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
 
@@ -259,25 +259,16 @@ impl NodeKind for Scene {
                 }
             }
         }
-        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = views
-            .iter()
-            .zip(clears)
-            .map(|(view, clear)| {
-                view.map(|view| wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: if separate_clears {
-                            wgpu::LoadOp::Load
-                        } else {
-                            wgpu::LoadOp::Clear(clear)
-                        },
-                        store: wgpu::StoreOp::Store,
-                    },
-                })
-            })
-            .collect();
+        let attachments = color_attachments(
+            &views,
+            clears.iter().map(|clear| {
+                if separate_clears {
+                    wgpu::LoadOp::Load
+                } else {
+                    wgpu::LoadOp::Clear(*clear)
+                }
+            }),
+        );
         let mut unpacks: Vec<(Unpack, &wgpu::TextureView, &wgpu::TextureView)> = Vec::new();
         if let Some(t) = &packed_depth {
             if let Some(out) = ctx.outputs[DEPTH] {

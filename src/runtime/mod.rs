@@ -35,7 +35,9 @@ pub use generate::{generate, Binding, Generated};
 pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
-pub use node::{KindCatalog, NodeKind, OwnResource, PassContext, Prepared, COVER_DEPTH};
+pub use node::{
+    color_attachments, KindCatalog, NodeKind, OwnResource, PassContext, Prepared, COVER_DEPTH,
+};
 pub use pipelines::{
     check_target_limits, color_targets, depth_test, fullscreen_render_pipeline, texture_entry,
     uniform_entry, PipelineCache, PipelineKey, SamplerSpec,

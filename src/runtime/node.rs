@@ -717,7 +717,8 @@ impl<'a> PassContext<'a> {
         depth: &wgpu::TextureView,
         (first, last): (bool, bool),
     ) {
-        let attachments = cleared_attachments(outputs, clears.iter().copied());
+        let attachments =
+            color_attachments(outputs, clears.iter().map(|c| wgpu::LoadOp::Clear(*c)));
         let timestamp_writes = self.timestamps(first, last);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
@@ -786,7 +787,10 @@ impl<'a> PassContext<'a> {
         depth: Option<(&PooledTexture, bool)>,
         (first, last): (bool, bool),
     ) {
-        let attachments = cleared_attachments(outputs, std::iter::repeat(wgpu::Color::TRANSPARENT));
+        let attachments = color_attachments(
+            outputs,
+            std::iter::repeat(wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)),
+        );
         let timestamp_writes = self.timestamps(first, last);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
@@ -824,21 +828,22 @@ impl<'a> PassContext<'a> {
     }
 }
 
-/// Colour attachments over `outputs`, each cleared first to its colour of `clears`.
-fn cleared_attachments<'a>(
+/// Colour attachments over `outputs`, each loaded as its op of `loads` says (cleared to a
+/// colour, or kept), and stored.
+pub fn color_attachments<'a>(
     outputs: &[Option<&'a wgpu::TextureView>],
-    clears: impl Iterator<Item = wgpu::Color>,
+    loads: impl Iterator<Item = wgpu::LoadOp<wgpu::Color>>,
 ) -> Vec<Option<wgpu::RenderPassColorAttachment<'a>>> {
     outputs
         .iter()
-        .zip(clears)
-        .map(|(view, clear)| {
+        .zip(loads)
+        .map(|(view, load)| {
             view.map(|view| wgpu::RenderPassColorAttachment {
                 view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
+                    load,
                     store: wgpu::StoreOp::Store,
                 },
             })
