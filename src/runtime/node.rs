@@ -237,10 +237,10 @@ pub struct PassContext<'a> {
     pub timer: Option<StepTimer<'a>>,
     /// Passes encoded so far this frame.
     pub passes: &'a mut u32,
-    /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
-    pub cover: &'a mut Option<PooledTexture>,
     /// Of those, float-target conversions (unpacking, separate clears).
     pub conversion_passes: &'a mut u32,
+    /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
+    pub cover: &'a mut Option<PooledTexture>,
     /// The implementation of this node's kind.
     pub kind: &'a dyn NodeKind,
     /// Image files loaded by path (paper textures).
