@@ -22,7 +22,7 @@ use super::generate::{generate, Binding, FusedPipelines};
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
-use super::node::{cover_compare, KindCatalog, NodeKind, PassContext, StepTimer};
+use super::node::{KindCatalog, NodeKind, PassContext, StepTimer};
 use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -1030,7 +1030,7 @@ impl Renderer {
             &generated,
             &members,
             &texture_types,
-            (targets, cover_compare(frame).0),
+            targets,
         )?;
         // Members' own resources first (their passes open the group's timing).
         let (passes, conversion_passes) = &mut state.passes;
@@ -1123,8 +1123,8 @@ impl Renderer {
             base_dir: graph.base_dir.as_deref(),
         };
         match &pass.cover {
-            Some((depth_only, background)) => {
-                let (cover, first) = ctx.cover_depth_with(depth_only, first);
+            Some(background) => {
+                let (cover, first) = ctx.cover_depth(first)?;
                 let clears = vec![wgpu::Color::TRANSPARENT; outputs.len()];
                 ctx.draw_cover(
                     (&pass.main, Some(background)),

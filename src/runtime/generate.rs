@@ -285,7 +285,6 @@ pub fn generate(
 }
 
 /// Generated pipelines and their group-1 layouts, by WGSL text, target formats and the
-/// camera's depth test.
 #[derive(Default)]
 pub struct FusedPipelines {
     pipelines: HashMap<FusedKey, FusedPass>,
@@ -295,7 +294,6 @@ pub struct FusedPipelines {
 struct FusedKey {
     wgsl: String,
     targets: Vec<Option<wgpu::TextureFormat>>,
-    cover_compare: wgpu::CompareFunction,
 }
 
 /// The pipelines of one generated pass.
@@ -305,15 +303,13 @@ pub struct FusedPass {
     pub layout: wgpu::BindGroupLayout,
     /// `fs_main`: full-screen, or, with `cover`, the model drawn under an `Equal` test.
     pub main: wgpu::RenderPipeline,
-    /// With [`Generated::cover`]: the depth-only pass of the model (`vs_cover`) and the
-    /// full-screen `fs_background` drawn before the model.
-    pub cover: Option<(wgpu::RenderPipeline, wgpu::RenderPipeline)>,
+    /// With [`Generated::cover`]: the full-screen `fs_background` drawn before the model.
+    pub cover: Option<wgpu::RenderPipeline>,
 }
 
 impl FusedPipelines {
     /// The pipelines of `generated` for `targets`, built (and counted in
-    /// [`PipelineCache::built`]) the first time this structure is seen; `cover_compare`
-    /// is the camera's depth test ([`super::node::cover_compare`]).
+    /// [`PipelineCache::built`]) the first time this structure is seen.
     #[allow(clippy::too_many_arguments)]
     pub fn pipeline(
         &mut self,
@@ -323,12 +319,11 @@ impl FusedPipelines {
         generated: &Generated,
         members: &[&'static dyn NodeKind],
         texture_types: &[SocketType],
-        (targets, cover_compare): (Vec<Option<wgpu::TextureFormat>>, wgpu::CompareFunction),
+        targets: Vec<Option<wgpu::TextureFormat>>,
     ) -> Result<FusedPass, RuntimeError> {
         let key = FusedKey {
             wgsl: generated.wgsl.clone(),
             targets,
-            cover_compare,
         };
         if let Some(found) = self.pipelines.get(&key) {
             return Ok(found.clone());
@@ -373,41 +368,26 @@ impl FusedPipelines {
             immediate_size: 0,
         });
         let pass = if generated.cover {
-            let depth_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(&label),
-                bind_group_layouts: &[Some(frame_layout)],
-                immediate_size: 0,
-            });
-            let mesh = |fragment: Option<_>, compare| {
-                MeshPipeline {
-                    label: &label,
-                    layout: if fragment.is_some() {
-                        &pipeline_layout
-                    } else {
-                        &depth_layout
-                    },
-                    module: &module,
-                    vertex_entry: "vs_cover",
-                    fragment,
-                    depth_format: COVER_DEPTH,
-                    depth_compare: compare,
-                }
-                .build(device)
-            };
             let color = color_targets(&key.targets);
             FusedPass {
                 layout,
-                main: mesh(Some(("fs_main", &color)), wgpu::CompareFunction::Equal),
-                cover: Some((
-                    mesh(None, cover_compare),
-                    fullscreen_render_pipeline_over(
-                        device,
-                        &label,
-                        Some(&pipeline_layout),
-                        (&module, "fs_background"),
-                        &key.targets,
-                        Some(depth_test(false, wgpu::CompareFunction::Always)),
-                    ),
+                main: MeshPipeline {
+                    label: &label,
+                    layout: &pipeline_layout,
+                    module: &module,
+                    vertex_entry: "vs_cover",
+                    fragment: Some(("fs_main", &color)),
+                    depth_format: COVER_DEPTH,
+                    depth_compare: wgpu::CompareFunction::Equal,
+                }
+                .build(device),
+                cover: Some(fullscreen_render_pipeline_over(
+                    device,
+                    &label,
+                    Some(&pipeline_layout),
+                    (&module, "fs_background"),
+                    &key.targets,
+                    Some(depth_test(false, wgpu::CompareFunction::Always)),
                 )),
             }
         } else {

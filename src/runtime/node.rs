@@ -117,13 +117,16 @@ pub trait NodeKind: Sync {
 
 /// The depth test and clear of [`PassContext::cover_depth`] for a frame: the G-buffer's
 /// (`Greater` and 0 for reversed-Z).
-pub fn cover_compare(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
+fn cover_compare(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
     if frame.depth_range.w > 0.5 {
         (wgpu::CompareFunction::Greater, 0.0)
     } else {
         (wgpu::CompareFunction::Less, 1.0)
     }
 }
+
+/// The runtime's depth-only pass of the model ([`PassContext::cover_depth`]).
+const COVER_WGSL: &str = include_str!("../../shaders/runtime/cover.wgsl");
 
 /// The format of [`PassContext::cover_depth`].
 pub const COVER_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -563,51 +566,50 @@ impl<'a> PassContext<'a> {
             .extra_layout(&self.gpu.device, self.kind.spec().kind, &entries)
     }
 
-    /// The depth test of the camera's own depth buffer (`Greater` for reversed-Z).
-    fn cover_compare(&self) -> (wgpu::CompareFunction, f32) {
-        cover_compare(self.frame)
-    }
-
-    /// The camera's depth of the model, drawn by the kind's `vs_cover` (which must use
-    /// `frame::view_from_model_point`, as the G-buffer does) in one depth-only pass. A
-    /// pass that then draws the model again under an `Equal` test against it
-    /// ([`PassContext::cover_pipeline`], [`PassContext::draw_cover`]) shades each pixel
-    /// the G-buffer covers once, and no other: on a software adapter, where a shader
-    /// costs its every instruction on every pixel of a full-screen pass, branches
-    /// included, that leaves the background to the clear. One per frame: the first
-    /// step that asks draws it (each draw cost about 0.65 ms on lavapipe at 512²), the
-    /// later ones reuse it. Also returns whether the step's timing is still to be opened
-    /// (`first` and nothing drawn).
+    /// The camera's depth of the model (the runtime's `shaders/runtime/cover.wgsl`, the
+    /// G-buffer's transform) in one depth-only pass. A pass that then draws the model
+    /// again under an `Equal` test against it ([`PassContext::cover_pipeline`],
+    /// [`PassContext::draw_cover`]) shades each pixel the G-buffer covers once, and no
+    /// other: on a software adapter, where a shader costs its every instruction on every
+    /// pixel of a full-screen pass, branches included, that leaves the background to the
+    /// clear. One per frame: the first step that asks draws it (each draw cost about
+    /// 0.65 ms on lavapipe at 512²), the later ones reuse it. `first`: this step's timing
+    /// is still to be opened; returned with whether it still is (nothing drawn).
     pub fn cover_depth(&mut self, first: bool) -> Result<(wgpu::TextureView, bool), RuntimeError> {
         if let Some(cover) = &self.cover {
             return Ok((cover.view.clone(), first));
         }
-        let (compare, _) = self.cover_compare();
+        let (compare, clear) = cover_compare(self.frame);
         let key = PipelineKey {
-            kind: self.kind.spec().kind,
+            kind: "runtime/cover",
             // The depth test is part of the pipeline: one variant per direction.
             variant: if compare == wgpu::CompareFunction::Greater {
-                "cover_depth_reversed"
+                "reversed"
             } else {
-                "cover_depth"
+                ""
             },
             targets: Vec::new(),
         };
-        let pipeline = self.mesh_pipeline(key, None, compare, None)?;
-        Ok(self.cover_depth_with(&pipeline, first))
-    }
-
-    /// [`PassContext::cover_depth`] drawn, if this frame has none yet, with `pipeline`
-    /// (a depth-only `vs_cover` pipeline testing `cover_compare`).
-    pub fn cover_depth_with(
-        &mut self,
-        pipeline: &wgpu::RenderPipeline,
-        first: bool,
-    ) -> (wgpu::TextureView, bool) {
-        if let Some(cover) = &self.cover {
-            return (cover.view.clone(), first);
-        }
-        let (_, clear) = self.cover_compare();
+        let device = &self.gpu.device;
+        let frame_layout = self.frame_layout;
+        let pipeline = self.pipelines.pipeline(key, |cache| {
+            let module = cache.module(device, "runtime/cover", COVER_WGSL)?;
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("cover"),
+                bind_group_layouts: &[Some(frame_layout)],
+                immediate_size: 0,
+            });
+            Ok(MeshPipeline {
+                label: "cover",
+                layout: &layout,
+                module: &module,
+                vertex_entry: "vs_cover",
+                fragment: None,
+                depth_format: COVER_DEPTH,
+                depth_compare: compare,
+            }
+            .build(device))
+        })?;
         let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
         let depth = self.scratch(COVER_DEPTH, width, height);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -625,17 +627,18 @@ impl<'a> PassContext<'a> {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(pipeline);
+        pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
         self.scene.draw(&mut pass, None);
         drop(pass);
         *self.passes += 1;
         let view = depth.view.clone();
         *self.cover = Some(depth);
-        (view, false)
+        Ok((view, false))
     }
 
-    /// The kind's pipeline drawing the model with `vs_cover` and the fragment entry
+    /// The kind's pipeline drawing the model with its `vs_cover` (which must use
+    /// `frame::cover_vertex`, as the cover's depth does) and the fragment entry
     /// `fragment` into `targets` under an `Equal` test against
     /// [`PassContext::cover_depth`], with the node group and, if given, the kind's own
     /// group 2. Cached by `fragment`: a kind's cover entries are none of its full-screen
@@ -651,23 +654,6 @@ impl<'a> PassContext<'a> {
             variant: fragment,
             targets: targets.clone(),
         };
-        let color = super::pipelines::color_targets(&targets);
-        self.mesh_pipeline(
-            key,
-            Some((fragment, &color)),
-            wgpu::CompareFunction::Equal,
-            extra,
-        )
-    }
-
-    /// A cached pipeline of the kind's module drawing the model with `vs_cover`.
-    fn mesh_pipeline(
-        &mut self,
-        key: PipelineKey,
-        fragment: Option<(&str, &[Option<wgpu::ColorTargetState>])>,
-        compare: wgpu::CompareFunction,
-        extra: Option<&wgpu::BindGroupLayout>,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let spec = self.kind.spec();
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
@@ -682,24 +668,22 @@ impl<'a> PassContext<'a> {
             }
             let module = cache.module(device, spec.kind, wgsl)?;
             let node_layout = cache.node_layout(device, spec, samplers);
-            let mut groups = vec![Some(frame_layout)];
-            if fragment.is_some() {
-                groups.push(Some(&node_layout));
-                groups.extend(extra.map(Some));
-            }
+            let mut groups = vec![Some(frame_layout), Some(&node_layout)];
+            groups.extend(extra.map(Some));
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(spec.kind),
                 bind_group_layouts: &groups,
                 immediate_size: 0,
             });
+            let color = super::pipelines::color_targets(&targets);
             Ok(MeshPipeline {
                 label: spec.kind,
                 layout: &layout,
                 module: &module,
                 vertex_entry: "vs_cover",
-                fragment,
+                fragment: Some((fragment, &color)),
                 depth_format: COVER_DEPTH,
-                depth_compare: compare,
+                depth_compare: wgpu::CompareFunction::Equal,
             }
             .build(device))
         })
