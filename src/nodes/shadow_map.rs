@@ -10,7 +10,9 @@
 //! sampler, never `textureLoad`, which GL cannot do on depth textures.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError, SamplerSpec};
+use crate::runtime::{
+    MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey, RuntimeError, SamplerSpec,
+};
 
 /// The `shadow_map` kind.
 pub struct ShadowMap;
@@ -116,22 +118,8 @@ impl NodeKind for ShadowMap {
             &ctx.gpu.device,
             "shadow_map.depth_layout",
             &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                    count: None,
-                },
+                OwnResource::DepthTexture.layout_entry(0),
+                OwnResource::ComparisonSampler.layout_entry(1),
             ],
         );
         let filter = if ctx.node.params.choice("filter") == "bilinear" {

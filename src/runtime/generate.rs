@@ -53,7 +53,7 @@ pub struct Generated {
     pub preparing: Vec<String>,
     /// The types of those textures, then of those samplers, in binding order.
     pub own: Vec<OwnResource>,
-    /// Whether the pass reads inputs that are 0 off the model, and so has `vs_cover`
+    /// Whether the pass reads inputs constant off the model, and so has `vs_cover`
     /// and `fs_background` besides `fs_main`: the runtime draws the background
     /// full-screen with the constants, then the model over it ([`PassContext::draw_cover`](super::PassContext::draw_cover)).
     pub cover: bool,
@@ -284,7 +284,7 @@ pub fn generate(
     }
 }
 
-/// Generated pipelines and their group-1 layouts, by WGSL text, target formats and the
+/// Generated pipelines and their group-1 layouts, by WGSL text and target formats.
 #[derive(Default)]
 pub struct FusedPipelines {
     pipelines: HashMap<FusedKey, FusedPass>,

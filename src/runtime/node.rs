@@ -16,7 +16,8 @@ use super::gpu::Gpu;
 use super::gpu_scene::{GpuScene, MeshPipeline};
 use super::images::{resolve, ImageCache, ImageTexture};
 use super::pipelines::{
-    check_target_limits, fullscreen_render_pipeline_over, PipelineCache, PipelineKey, SamplerSpec,
+    check_target_limits, fullscreen_render_pipeline_over, texture_entry, PipelineCache,
+    PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::RuntimeError;
@@ -165,11 +166,7 @@ impl OwnResource {
                 view_dimension: wgpu::TextureViewDimension::D2,
                 multisampled: false,
             },
-            OwnResource::Texture => wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
+            OwnResource::Texture => return texture_entry(binding, wgpu::ShaderStages::FRAGMENT),
             OwnResource::ComparisonSampler => {
                 wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)
             }
