@@ -6,7 +6,7 @@ mod common;
 use inkgraph::graph::Graph;
 use inkgraph::nodes::registry;
 use inkgraph::plan::Plan;
-use inkgraph::runtime::{generate, storage_class, ShaderComposer};
+use inkgraph::runtime::{generate, storage_class, NodeKind, ShaderComposer};
 
 fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
     |id: &str| {
@@ -79,13 +79,12 @@ fn a_pointwise_chain_is_planned_as_one_pass() {
 }
 
 /// Each member's own resources, as the runtime passes them to `generate`.
-fn own(graph: &Graph) -> impl Fn(&str) -> &'static [inkgraph::runtime::OwnResource] + '_ {
-    |id: &str| {
+fn kind_of(graph: &Graph) -> Box<dyn Fn(&str) -> &'static (dyn NodeKind + 'static) + '_> {
+    Box::new(move |id: &str| {
         registry()
             .implementation(graph.nodes[id].spec.kind)
             .expect("kind")
-            .own_resources()
-    }
+    })
 }
 
 /// Each resource's value off the model, as the runtime passes it to `generate` (the
@@ -106,7 +105,7 @@ fn first_group_wgsl(graph: &Graph, plan: &Plan) -> String {
         graph,
         plan,
         &plan.groups[0],
-        &own(graph),
+        &kind_of(graph),
         &off_model(graph, plan),
     )
     .wgsl
@@ -120,24 +119,27 @@ fn sketch() -> Graph {
 
 #[test]
 fn a_node_read_by_two_consumers_ends_its_group() {
-    // sketch.ron: lighting.terms feeds cel and hatch, so lighting runs alone; cel to
-    // gamma is one group. The outline and its dilation are neighbourhood kinds and stay
-    // passes.
+    // sketch.ron: lighting.terms feeds cel and hatch, so lighting roots a group of its
+    // own (with the shadow lookup it alone reads); cel to gamma is one group. The
+    // outline and its dilation are neighbourhood kinds and stay passes.
     let sketch = sketch();
     let plan = fused(&sketch);
     assert_eq!(
         groups(&plan),
-        [[
-            "cel",
-            "hatch",
-            "tone",
-            "hatch_ink",
-            "outline_ink",
-            "paper",
-            "gamma"
-        ]]
+        [
+            vec!["shadow", "lighting"],
+            vec![
+                "cel",
+                "hatch",
+                "tone",
+                "hatch_ink",
+                "outline_ink",
+                "paper",
+                "gamma"
+            ]
+        ]
     );
-    for id in ["scene", "shadow", "lighting", "outline", "thicken"] {
+    for id in ["scene", "outline", "thicken"] {
         let index = plan.steps.iter().position(|s| s.node == id).expect(id);
         assert_eq!(plan.group_of(index), None, "{id}");
     }
@@ -145,36 +147,67 @@ fn a_node_read_by_two_consumers_ends_its_group() {
 
 #[test]
 fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
-    // paper takes its texture (the baked grain): bound after the group's input
-    // textures, passed to its `apply`.
-    let sketch = sketch();
+    // paper takes its texture (the baked grain), the shadow lookup the light's depth
+    // map and its comparison sampler: bound after the group's input textures (textures
+    // first, then samplers), passed to their `apply`.
+    let mut sketch = sketch();
     let plan = fused(&sketch);
     let call = |code: &str, kind: &str| {
         code.lines()
-            .find(|l| l.contains(&format!("{kind}::apply(")))
+            .find(|l| l.contains(&format!("{kind}::apply")))
             .unwrap_or_else(|| panic!("{kind} in {code}"))
             .to_string()
     };
-    let look = generate(
-        &sketch,
-        &plan,
-        &plan.groups[0],
-        &own(&sketch),
-        &off_model(&sketch, &plan),
-    );
+    let generated = |graph: &Graph, g: usize| {
+        generate(
+            graph,
+            &plan,
+            &plan.groups[g],
+            &kind_of(graph),
+            &off_model(graph, &plan),
+        )
+    };
+    let look = generated(&sketch, 1);
     assert_eq!(look.preparing, ["paper"]);
-    let first = plan.groups[0].members.len() + look.textures.len();
+    let first = plan.groups[1].members.len() + look.textures.len();
     let line = format!("@group(1) @binding({first}) var own_0: texture_2d<f32>;");
     assert!(look.wgsl.contains(&line), "{line} in {}", look.wgsl);
     let paper = call(&look.wgsl, "paper");
     assert!(paper.ends_with(", own_0);"), "{paper}");
+
+    let lit = generated(&sketch, 0);
+    assert_eq!(lit.preparing, ["shadow"]);
+    let first = plan.groups[0].members.len() + lit.textures.len();
+    for (k, ty) in [
+        "own_0: texture_depth_2d",
+        "own_sampler_0: sampler_comparison",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let line = format!("@group(1) @binding({}) var {ty};", first + k);
+        assert!(lit.wgsl.contains(&line), "{line} in {}", lit.wgsl);
+    }
+    let lookup = call(&lit.wgsl, "shadow_map");
+    assert!(
+        lookup.contains("shadow_map::apply(") && lookup.ends_with(", own_0, own_sampler_0);"),
+        "{lookup}"
+    );
+    // The filter picks the function: no filter runs another's code.
+    sketch
+        .nodes
+        .get_mut("shadow")
+        .expect("shadow")
+        .params
+        .set("filter", inkgraph::graph::Value::Choice("pcf5"));
+    let pcf5 = call(&generated(&sketch, 0).wgsl, "shadow_map");
+    assert!(pcf5.contains("shadow_map::apply_pcf5("), "{pcf5}");
 }
 
 #[test]
 fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_covers_the_model() {
-    // cel.ron's one group reads albedo and normal (0 off the model), the shadow (1 off
-    // it: its lookup shades the model only) and the position (not constant: GL rebuilds
-    // it from the depth).
+    // cel.ron's one group (the shadow lookup to gamma) reads albedo and normal (0 off
+    // the model) and the position (not constant: GL rebuilds it from the depth).
     let cel = common::graph(
         &std::fs::read_to_string(common::root().join("graphs/cel.ron")).expect("cel"),
     );
@@ -183,7 +216,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
         &cel,
         &plan,
         &plan.groups[0],
-        &own(&cel),
+        &kind_of(&cel),
         &off_model(&cel, &plan),
     );
     assert!(generated.cover);
@@ -198,7 +231,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     assert!(entry("vs_cover").contains("cover_vertex(position)"));
     let (main, background) = (entry("fs_main"), entry("fs_background"));
     let loads = |body: &str| body.matches("textureLoad(").count();
-    assert_eq!(loads(&main), 4, "{main}");
+    assert_eq!(loads(&main), 3, "{main}");
     assert_eq!(
         loads(&background),
         1,
@@ -209,22 +242,17 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
         2,
         "{background}"
     );
-    assert_eq!(
-        background.matches("vec4<f32>(1.0, 1.0, 1.0, 1.0)").count(),
-        1,
-        "{background}"
-    );
     // Both entries run the same members.
     let calls = |body: &str| {
         body.lines()
-            .filter(|l| l.contains("::apply("))
+            .filter(|l| l.contains("::apply"))
             .map(str::to_string)
             .collect::<Vec<_>>()
     };
     assert_eq!(calls(&main), calls(&background));
 
     // A group reading nothing constant off the model stays one full-screen pass.
-    let plain = generate(&cel, &plan, &plan.groups[0], &own(&cel), &|_| None);
+    let plain = generate(&cel, &plan, &plan.groups[0], &kind_of(&cel), &|_| None);
     assert!(
         !plain.cover && !plain.wgsl.contains("fs_background"),
         "{}",

@@ -439,8 +439,8 @@ fn eval(x: vec4<f32>) -> vec4<f32> {
 
 #[test]
 fn the_papers_slope_bias_grows_toward_grazing_light_and_never_drops_below_its_floor() {
-    let source =
-        std::fs::read_to_string(common::root().join("shaders/shadow_map.wgsl")).expect("shader");
+    let source = std::fs::read_to_string(common::root().join("shaders/pointwise/shadow_map.wgsl"))
+        .expect("shader");
     let bias = function(&source, "slope_bias");
     let mut inputs = Vec::new();
     for n_dot_l in [-1.0f32, 0.0, 1e-6, 0.3, 0.999, 1.0, 2.0] {

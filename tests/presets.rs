@@ -72,10 +72,10 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
             scene.outputs
         );
     }
-    // scene; shadow_map: the light's depth, the model's depth (its lookup shades the
-    // model only) and the lookup; the fused group, over the same depth of the model.
-    assert_eq!(passes_of_nodes(&stats), 3);
-    assert_eq!(stats.passes - stats.conversion_passes, 5);
+    // scene; the fused group, the shadow lookup to gamma: the light's depth, the
+    // model's depth (the group shades the model only) and the group's pass.
+    assert_eq!(passes_of_nodes(&stats), 2);
+    assert_eq!(stats.passes - stats.conversion_passes, 4);
 }
 
 #[test]

@@ -11,7 +11,8 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey, RuntimeError, SamplerSpec,
+    MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey, PointwiseEntry, Prepared,
+    RuntimeError, SamplerSpec,
 };
 
 /// The `shadow_map` kind.
@@ -83,12 +84,32 @@ impl NodeKind for ShadowMap {
         side * side * 4 + u64::from(width) * u64::from(height) * 4
     }
 
-    /// The lookup shades the model's pixels only; the rest keep the clear, 1 (lit).
+    /// The lookup returns 1 (lit) off the model: nothing is behind the background.
     fn off_model(&self, _socket: &str) -> Option<[f32; 4]> {
         Some([1.0; 4])
     }
 
-    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/shadow_map.wgsl"))
+    }
+
+    fn pointwise_entry(&self, p: &ParamSet) -> PointwiseEntry {
+        let (apply, fragment) = match p.choice("filter") {
+            "pcf5" => ("apply_pcf5", "fs_pcf5"),
+            "none" => ("apply_hard", "fs_hard"),
+            "bilinear" => ("apply_bilinear", "fs_bilinear"),
+            _ => ("apply", ""),
+        };
+        PointwiseEntry { apply, fragment }
+    }
+
+    fn own_resources(&self) -> &'static [OwnResource] {
+        &[OwnResource::DepthTexture, OwnResource::ComparisonSampler]
+    }
+
+    /// The light's depth map, drawn from the light this frame, and its comparison
+    /// sampler.
+    fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
         let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
         let depth_pipeline = depth_pipeline(ctx)?;
         let depth = ctx.scratch(DEPTH_FORMAT, side, side);
@@ -114,14 +135,6 @@ impl NodeKind for ShadowMap {
         drop(pass);
         *ctx.passes += 1;
 
-        let layout = ctx.pipelines.extra_layout(
-            &ctx.gpu.device,
-            "shadow_map.depth_layout",
-            &[
-                OwnResource::DepthTexture.layout_entry(0),
-                OwnResource::ComparisonSampler.layout_entry(1),
-            ],
-        );
         let filter = if ctx.node.params.choice("filter") == "bilinear" {
             wgpu::FilterMode::Linear
         } else {
@@ -136,30 +149,11 @@ impl NodeKind for ShadowMap {
                 compare: Some(wgpu::CompareFunction::LessEqual),
             },
         );
-        let depth_group = ctx.own_bind_group(&layout, &[], &[&depth.view], &[sampler]);
-        // The lookup runs on the model's pixels only; the rest keep the clear, 1 (lit),
-        // which is what the lookup returns there.
-        let (cover, _) = ctx.cover_depth(false)?;
-        let targets = ctx.output_formats();
-        let entry = match ctx.node.params.choice("filter") {
-            "pcf5" => "fs_pcf5",
-            "none" => "fs_hard",
-            "bilinear" => "fs_bilinear",
-            _ => "fs_main",
-        };
-        let lookup = ctx.cover_pipeline(entry, targets, Some(&layout))?;
-        let inputs = ctx.inputs.clone();
-        let node_group = ctx.node_bind_group(&inputs);
-        let outputs = ctx.outputs.clone();
-        ctx.draw_cover(
-            (&lookup, None),
-            &[&node_group, &depth_group],
-            (&outputs, &[wgpu::Color::WHITE]), // off_model
-            &cover,
-            (false, true),
-        );
-        ctx.release(depth);
-        Ok(())
+        Ok(Prepared {
+            views: vec![depth.view.clone()],
+            samplers: vec![sampler.clone()],
+            scratch: vec![depth],
+        })
     }
 }
 
@@ -174,7 +168,9 @@ fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, Run
         variant: "depth",
         targets: Vec::new(),
     };
+    let pointwise = ShadowMap.pointwise().expect("shadow_map is pointwise");
     ctx.pipelines.pipeline(key, |cache| {
+        cache.add_pointwise(SPEC.kind, pointwise)?;
         let module = cache.module(device, SPEC.kind, wgsl)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shadow_map.depth_layout"),

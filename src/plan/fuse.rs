@@ -17,9 +17,10 @@
 //! light terms, read by cel and hatch) could stay in registers too, and a first version
 //! did that, but lavapipe (Mesa 22.3.6) crashed (SIGSEGV on its queue thread) running
 //! one such pass (lighting, cel, tone, hatch and ink, shadow input open), while GL ran
-//! it and each smaller combination ran. A pass of the shadow lookup, lighting and hatch
-//! crashed it too, which is why `shadow_map` is not pointwise. Until that is
-//! understood, a node read twice roots its own group.
+//! it and each smaller combination ran. Until that is understood, a node read twice
+//! roots its own group. (A pass of the shadow lookup, lighting and hatch crashed it
+//! too in that round; with hatch's later single-stroke form it runs, and `shadow_map`
+//! is pointwise: a graph of exactly that chain is rendered on both backends.)
 //!
 //! Plain data, like the rest of the planner: the runtime says which nodes are pointwise.
 

@@ -984,13 +984,9 @@ impl Renderer {
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
     ) -> Result<(), RuntimeError> {
-        let generated = generate(
-            graph,
-            plan,
-            group,
-            &|id| kinds[id].own_resources(),
-            &|rid| off_model(graph, plan, kinds, rid),
-        );
+        let generated = generate(graph, plan, group, &|id| kinds[id], &|rid| {
+            off_model(graph, plan, kinds, rid)
+        });
         let members: Vec<&'static dyn NodeKind> = generated
             .members
             .iter()

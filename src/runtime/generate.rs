@@ -99,14 +99,14 @@ fn as_r32f(v: vec4<f32>) -> vec4<f32> {
 }
 ";
 
-/// Writes the pass of `group` of `plan` (a plan of `graph`); `own` gives each member's
-/// resources of its own by node id, `off_model` the value of a resource on every pixel
+/// Writes the pass of `group` of `plan` (a plan of `graph`); `kind_of` gives each
+/// member's implementation by node id (its own resources, its `apply` entry), `off_model` the value of a resource on every pixel
 /// the model does not cover, where it is one constant there ([`NodeKind::off_model`]).
 pub fn generate(
     graph: &Graph,
     plan: &Plan,
     group: &Group,
-    own: &dyn Fn(&str) -> &'static [OwnResource],
+    kind_of: &dyn Fn(&str) -> &'static dyn NodeKind,
     off_model: &dyn Fn(ResourceId) -> Option<[f32; 4]>,
 ) -> Generated {
     let steps = &plan.steps[group.members.clone()];
@@ -145,7 +145,8 @@ pub fn generate(
             };
             args.push(arg);
         }
-        let resources = own(&step.node);
+        let kind = kind_of(&step.node);
+        let resources = kind.own_resources();
         if !resources.is_empty() {
             preparing.push(step.node.clone());
         }
@@ -160,8 +161,9 @@ pub fn generate(
         }
         let _ = writeln!(
             body,
-            "    let o_{j} = {}::apply({});",
+            "    let o_{j} = {}::{}({});",
             spec.kind,
+            kind.pointwise_entry(&graph.nodes[&step.node].params).apply,
             args.join(", ")
         );
         if j + 1 < steps.len() {

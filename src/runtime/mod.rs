@@ -36,7 +36,8 @@ pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{
-    color_attachments, KindCatalog, NodeKind, OwnResource, PassContext, Prepared, COVER_DEPTH,
+    color_attachments, KindCatalog, NodeKind, OwnResource, PassContext, PointwiseEntry, Prepared,
+    COVER_DEPTH,
 };
 pub use pipelines::{
     check_target_limits, color_targets, depth_test, fullscreen_render_pipeline, texture_entry,

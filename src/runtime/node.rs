@@ -47,6 +47,14 @@ pub trait NodeKind: Sync {
         None
     }
 
+    /// Which function of the pointwise module a fused pass calls for these parameters,
+    /// and which fragment entry its own pass draws: `apply` and `fs_main` unless a
+    /// choice selects others (`shadow_map`'s filter: one function per filter, so none
+    /// runs another's branch, which a software adapter pays for).
+    fn pointwise_entry(&self, _params: &ParamSet) -> PointwiseEntry {
+        PointwiseEntry::default()
+    }
+
     /// Textures and samplers of its own that a pointwise kind's `apply` takes after its
     /// inputs, in this order (textures first): the light's depth map and its comparison
     /// sampler, the paper image. [`NodeKind::prepare`] makes them each frame; its own
@@ -75,10 +83,11 @@ pub trait NodeKind: Sync {
 
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        let fragment = self.pointwise_entry(&ctx.node.params).fragment;
         if self.own_resources().is_empty() {
-            ctx.fullscreen("")
+            ctx.fullscreen(fragment)
         } else {
-            ctx.fullscreen_with_own_resources()
+            ctx.fullscreen_with_own_resources(fragment)
         }
     }
 
@@ -190,6 +199,25 @@ pub struct Prepared {
     /// Scratch textures behind `views`, given back to the pool once the pass that reads
     /// them is recorded.
     pub scratch: Vec<PooledTexture>,
+}
+
+/// A pointwise kind's entry points for some parameter values
+/// ([`NodeKind::pointwise_entry`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PointwiseEntry {
+    /// The function of its pointwise module a fused pass calls.
+    pub apply: &'static str,
+    /// The fragment entry of its own pass (`""`: `fs_main`).
+    pub fragment: &'static str,
+}
+
+impl Default for PointwiseEntry {
+    fn default() -> Self {
+        PointwiseEntry {
+            apply: "apply",
+            fragment: "",
+        }
+    }
 }
 
 /// Where the renderer finds the implementation of a kind: the node registry, or a test's
@@ -525,8 +553,12 @@ impl<'a> PassContext<'a> {
     }
 
     /// A pointwise kind's own pass with resources of its own: [`NodeKind::prepare`],
-    /// then one full-screen pass with them bound as group 2.
-    pub fn fullscreen_with_own_resources(&mut self) -> Result<(), RuntimeError> {
+    /// then one full-screen pass of fragment entry `variant` (`""`: `fs_main`) with them
+    /// bound as group 2.
+    pub fn fullscreen_with_own_resources(
+        &mut self,
+        variant: &'static str,
+    ) -> Result<(), RuntimeError> {
         let kind = self.kind;
         let passes_before = *self.passes;
         let prepared = kind.prepare(self)?;
@@ -535,7 +567,7 @@ impl<'a> PassContext<'a> {
         let own_group = self.own_bind_group(&layout, &[], &views, &prepared.samplers);
         let targets = self.output_formats();
         check_target_limits(&self.node.id, &targets, self.gpu)?;
-        let pipeline = self.fullscreen_pipeline_with("", targets, Some(&layout))?;
+        let pipeline = self.fullscreen_pipeline_with(variant, targets, Some(&layout))?;
         let inputs = self.inputs.clone();
         let node_group = self.node_bind_group(&inputs);
         let outputs = self.outputs.clone();
@@ -565,8 +597,7 @@ impl<'a> PassContext<'a> {
 
     /// The camera's depth of the model (the runtime's `shaders/runtime/cover.wgsl`, the
     /// G-buffer's transform) in one depth-only pass. A pass that then draws the model
-    /// again under an `Equal` test against it ([`PassContext::cover_pipeline`],
-    /// [`PassContext::draw_cover`]) shades each pixel the G-buffer covers once, and no
+    /// again under an `Equal` test against it ([`PassContext::draw_cover`]) shades each pixel the G-buffer covers once, and no
     /// other: on a software adapter, where a shader costs its every instruction on every
     /// pixel of a full-screen pass, branches included, that leaves the background to the
     /// clear. One per frame: the first step that asks draws it (each draw cost about
@@ -634,60 +665,8 @@ impl<'a> PassContext<'a> {
         Ok((view, false))
     }
 
-    /// The kind's pipeline drawing the model with its `vs_cover` (which must use
-    /// `frame::cover_vertex`, as the cover's depth does) and the fragment entry
-    /// `fragment` into `targets` under an `Equal` test against
-    /// [`PassContext::cover_depth`], with the node group and, if given, the kind's own
-    /// group 2. Cached by `fragment`: a kind's cover entries are none of its full-screen
-    /// variants.
-    pub fn cover_pipeline(
-        &mut self,
-        fragment: &'static str,
-        targets: Vec<Option<wgpu::TextureFormat>>,
-        extra: Option<&wgpu::BindGroupLayout>,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
-        let key = PipelineKey {
-            kind: self.kind.spec().kind,
-            variant: fragment,
-            targets: targets.clone(),
-        };
-        let spec = self.kind.spec();
-        let device = &self.gpu.device;
-        let frame_layout = self.frame_layout;
-        let (wgsl, pointwise, samplers) = (
-            self.kind.wgsl(),
-            self.kind.pointwise(),
-            self.kind.samplers(),
-        );
-        self.pipelines.pipeline(key, |cache| {
-            if let Some(source) = pointwise {
-                cache.add_pointwise(spec.kind, source)?;
-            }
-            let module = cache.module(device, spec.kind, wgsl)?;
-            let node_layout = cache.node_layout(device, spec, samplers);
-            let mut groups = vec![Some(frame_layout), Some(&node_layout)];
-            groups.extend(extra.map(Some));
-            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(spec.kind),
-                bind_group_layouts: &groups,
-                immediate_size: 0,
-            });
-            let color = super::pipelines::color_targets(&targets);
-            Ok(MeshPipeline {
-                label: spec.kind,
-                layout: &layout,
-                module: &module,
-                vertex_entry: "vs_cover",
-                fragment: Some((fragment, &color)),
-                depth_format: COVER_DEPTH,
-                depth_compare: wgpu::CompareFunction::Equal,
-            }
-            .build(device))
-        })
-    }
-
-    /// Records the model drawn with `pipeline` (from [`PassContext::cover_pipeline`])
-    /// into `outputs`, cleared first to `clears` and, where `background` is given,
+    /// Records the model drawn with `pipeline` (a generated pass's `fs_main` under an
+    /// `Equal` test, `generate::FusedPass`) into `outputs`, cleared first to `clears` and, where `background` is given,
     /// covered by that full-screen pipeline first (the pixels off the model), over
     /// `depth` (from [`PassContext::cover_depth`]); `groups` bind from group 1 on.
     pub fn draw_cover(
