@@ -22,6 +22,21 @@ fn fused(graph: &Graph) -> Plan {
         .fused(&pointwise(graph), &storage_class)
 }
 
+/// [`Plan::drawn`] as the runtime calls it: the values of a surface kind (the scene)
+/// with one value off the model.
+fn drawn(graph: &Graph, plan: Plan) -> Plan {
+    let surface: Vec<bool> = plan
+        .resources
+        .iter()
+        .map(|r| {
+            let node = &graph.nodes[&r.producer.node];
+            let kind = registry().implementation(node.spec.kind).expect("kind");
+            kind.surface(&node.params) && kind.off_model(&r.producer.socket).is_some()
+        })
+        .collect();
+    plan.drawn(&|rid| surface[rid], &pointwise(graph), &storage_class)
+}
+
 /// Node ids of each group, in order.
 fn groups(plan: &Plan) -> Vec<Vec<&str>> {
     plan.groups
@@ -206,8 +221,8 @@ fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
 
 #[test]
 fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_covers_the_model() {
-    // cel.ron's one group (the shadow lookup to gamma) reads albedo and normal (0 off
-    // the model) and the position (not constant: GL rebuilds it from the depth).
+    // cel.ron's one group (the shadow lookup to gamma) reads albedo, normal and position,
+    // all 0 off the model.
     let cel = common::graph(
         &std::fs::read_to_string(common::root().join("graphs/cel.ron")).expect("cel"),
     );
@@ -220,28 +235,26 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
         &off_model(&cel, &plan),
     );
     assert!(generated.cover);
-    let code = &generated.wgsl;
-    let entry = |name: &str| {
+    assert_eq!(generated.surface, None, "nothing drawn in this plan");
+    let entry = |code: &str, name: &str| {
         let start = code
             .find(&format!("fn {name}("))
             .unwrap_or_else(|| panic!("{name} in {code}"));
         let end = code[start..].find("\n}\n").expect("end") + start;
         code[start..end].to_string()
     };
-    assert!(entry("vs_cover").contains("cover_vertex(position)"));
-    let (main, background) = (entry("fs_main"), entry("fs_background"));
+    let code = &generated.wgsl;
+    assert!(entry(code, "vs_cover").contains("cover_vertex(position)"));
+    let (main, background) = (entry(code, "fs_main"), entry(code, "fs_background"));
     let loads = |body: &str| body.matches("textureLoad(").count();
     assert_eq!(loads(&main), 3, "{main}");
     assert_eq!(
         loads(&background),
-        1,
-        "only the position is loaded off the model: {background}"
+        0,
+        "all constant off the model: {background}"
     );
-    assert_eq!(
-        background.matches("vec4<f32>(0.0, 0.0, 0.0, 0.0)").count(),
-        2,
-        "{background}"
-    );
+    let zeros = |body: &str| body.matches("vec4<f32>(0.0, 0.0, 0.0, 0.0)").count();
+    assert_eq!(zeros(&background), 3, "{background}");
     // Both entries run the same members.
     let calls = |body: &str| {
         body.lines()
@@ -251,6 +264,36 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     };
     assert_eq!(calls(&main), calls(&background));
 
+    // Nothing else reads the G-buffer: the group draws its values from the model
+    // instead of loading them, and the scene writes no target.
+    let drawn = drawn(&cel, plan.clone());
+    let scene = drawn
+        .steps
+        .iter()
+        .find(|s| s.node == "scene")
+        .expect("scene");
+    assert!(
+        scene.outputs.iter().all(Option::is_none),
+        "{:?}",
+        scene.outputs
+    );
+    let generated = generate(
+        &cel,
+        &drawn,
+        &drawn.groups[0],
+        &kind_of(&cel),
+        &off_model(&cel, &drawn),
+    );
+    assert_eq!(generated.surface.as_deref(), Some("scene"));
+    assert!(generated.textures.is_empty(), "{:?}", generated.textures);
+    let code = &generated.wgsl;
+    assert!(entry(code, "vs_cover").contains("surface::surface_vertex(position, normal, uv)"));
+    let (main, background) = (entry(code, "fs_main"), entry(code, "fs_background"));
+    assert_eq!(loads(&main), 0, "{main}");
+    assert_eq!(main.matches("surface::surface(").count(), 1, "{main}");
+    assert_eq!(zeros(&background), 3, "{background}");
+    assert_eq!(calls(&main), calls(&background));
+
     // A group reading nothing constant off the model stays one full-screen pass.
     let plain = generate(&cel, &plan, &plan.groups[0], &kind_of(&cel), &|_| None);
     assert!(
@@ -258,6 +301,44 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
         "{}",
         plain.wgsl
     );
+}
+
+#[test]
+fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
+    // sketch.ron: the tangent-plane outline loads position and face normal, and hatch
+    // the depth (not constant off the model); the albedo, normal and mask only fused
+    // passes read, so the scene writes none of them.
+    let sketch = sketch();
+    let plan = drawn(&sketch, fused(&sketch));
+    let scene = plan
+        .steps
+        .iter()
+        .find(|s| s.node == "scene")
+        .expect("scene");
+    let spec = sketch.nodes["scene"].spec;
+    let written: Vec<&str> = spec
+        .outputs
+        .iter()
+        .zip(&scene.outputs)
+        .filter(|(_, rid)| rid.is_some())
+        .map(|(s, _)| s.name)
+        .collect();
+    assert_eq!(written, ["depth", "position", "face_normal"]);
+    let values: Vec<&str> = plan
+        .resources
+        .iter()
+        .filter(|r| r.drawn)
+        .map(|r| r.producer.socket.as_str())
+        .collect();
+    assert_eq!(values, ["albedo", "normal", "mask"]);
+    // The frame's output is never drawn, even where only fused passes read it.
+    let mut albedo = sketch.clone();
+    albedo.output = inkgraph::graph::Endpoint {
+        node: "scene".into(),
+        socket: "albedo".into(),
+    };
+    let plan = drawn(&albedo, fused(&albedo));
+    assert!(plan.resources.iter().all(|r| !r.drawn));
 }
 
 #[test]

@@ -72,19 +72,23 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
             scene.outputs
         );
     }
-    // scene; the fused group, the shadow lookup to gamma: the light's depth, the
+    // The scene writes nothing: the fused group (the shadow lookup to gamma) draws the
+    // G-buffer values it reads from the model. Its passes: the light's depth, the
     // model's depth (the group shades the model only) and the group's pass.
-    assert_eq!(passes_of_nodes(&stats), 2);
-    assert_eq!(stats.passes - stats.conversion_passes, 4);
+    let scene = stats.node("scene").expect("scene");
+    assert!(scene.outputs.is_empty(), "{:?}", scene.outputs);
+    assert_eq!(scene.gpu_ms, None);
+    assert_eq!(stats.passes - stats.conversion_passes, 3);
 }
 
 #[test]
 fn a_look_without_shadows_runs_no_shadow_pass() {
     let stats = stats_for("basic.ron", &[]);
     assert!(stats.nodes.iter().all(|n| n.kind != "shadow_map"));
-    // The scene, and its fused group with its depth pass of the model.
+    // The fused group with its depth pass of the model (the scene writes nothing: the
+    // group draws the values it reads).
     assert_eq!(passes_of_nodes(&stats), 2);
-    assert_eq!(stats.passes - stats.conversion_passes, 3);
+    assert_eq!(stats.passes - stats.conversion_passes, 2);
 }
 
 /// Nodes that ran alone plus fused groups (each takes one pass or more).

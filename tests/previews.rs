@@ -39,11 +39,14 @@ fn one_frame_renders_several_sockets_and_each_matches_its_own_render() {
     let frame = renderer.frame(&graph, 48, 48, &roots).expect("frame");
     assert_eq!(frame.outputs.len(), 3);
     let alone = renderer.render(&graph, 48, 48).expect("output alone");
+    // Not counting conversions (GL's clears and unpacking, which grow with the targets
+    // the scene writes: the normal here, drawn by the fused passes alone).
+    let passes = |s: &inkgraph::runtime::FrameStats| s.passes - s.conversion_passes;
     assert!(
-        frame.stats.passes <= alone.stats.passes + 1,
+        passes(&frame.stats) <= passes(&alone.stats) + 1,
         "the roots share one plan: {} vs {} passes",
-        frame.stats.passes,
-        alone.stats.passes
+        passes(&frame.stats),
+        passes(&alone.stats)
     );
     for (texture, root) in frame.outputs.iter().zip(&roots) {
         assert_eq!(&texture.socket, root);
@@ -69,26 +72,30 @@ fn switching_the_preview_between_rendered_sockets_reruns_nothing() {
     let mut roots = thumbnails(&graph);
     roots.push(graph.output.clone());
     renderer.frame(&graph, 48, 48, &roots).expect("first frame");
-    for preview in [
-        "scene.normal",
-        "lighting.color",
-        "outline.outline",
-        "scene.albedo",
+    // The thumbnails read each node's first output; the scene's normal only generated
+    // passes read, which draw it from the model (`Plan::drawn`): previewing it runs the
+    // scene's pass once, nothing else, and from then on it is held too.
+    for (preview, reruns) in [
+        ("scene.normal", vec!["scene"]),
+        ("lighting.color", vec![]),
+        ("outline.outline", vec![]),
+        ("scene.albedo", vec![]),
+        ("scene.normal", vec![]),
     ] {
         let mut roots = thumbnails(&graph);
         roots.push(endpoint(preview));
         let frame = renderer.frame(&graph, 48, 48, &roots).expect("frame");
-        assert_eq!(
-            frame.stats.passes,
-            0,
-            "previewing {preview} re-ran: {:?}",
-            frame
-                .stats
-                .nodes
-                .iter()
-                .map(|n| (&n.id, n.state))
-                .collect::<Vec<_>>()
-        );
+        let ran: Vec<&str> = frame
+            .stats
+            .nodes
+            .iter()
+            .filter(|n| n.state == "ran")
+            .map(|n| n.id.as_str())
+            .collect();
+        assert_eq!(ran, reruns, "previewing {preview}");
+        // Not counting conversions (GL's clears and unpacking).
+        let passes = frame.stats.passes - frame.stats.conversion_passes;
+        assert_eq!(passes as usize, reruns.len(), "previewing {preview}");
     }
 }
 
@@ -101,9 +108,14 @@ fn retained_outputs_survive_a_preview_switch_and_are_evicted_beyond_the_budget()
     let early = [endpoint("scene.albedo")];
     renderer.frame(&graph, 48, 48, &whole).expect("whole look");
     let full = renderer.cached_bytes();
-    // Previewing the albedo alone needs only the scene; the rest is kept (budget 1 GiB)…
+    // Previewing the albedo alone needs only the scene (its pass again: the look's
+    // passes draw the albedo, `Plan::drawn`); the rest is kept (budget 1 GiB)…
     renderer.frame(&graph, 48, 48, &early).expect("albedo");
-    assert_eq!(renderer.cached_bytes(), full);
+    assert_eq!(
+        renderer.cached_bytes(),
+        full + 48 * 48 * 8,
+        "the albedo added"
+    );
     let back = renderer.frame(&graph, 48, 48, &whole).expect("whole again");
     assert_eq!(back.stats.passes, 0, "the look was evicted");
     // …until the budget is below it: then only the last frame's outputs stay.

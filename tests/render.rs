@@ -128,9 +128,10 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
         output: "gamma.color",
     )"#;
     let frame = common::render(&common::graph(text), default_scene(), 32);
-    // The scene, then lighting and gamma fused into one pass, which reads the G-buffer
-    // and so draws the model's depth first (to shade the model's pixels only).
-    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 3);
+    // Lighting and gamma fused into one pass, which draws the G-buffer values it reads
+    // from the model over the model's depth (so it shades the model's pixels only):
+    // the scene itself writes nothing.
+    assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 2);
     for id in ["heavy", "heavy_gamma"] {
         let node = frame.stats.node(id).expect("listed");
         assert_eq!(node.state, "culled");

@@ -158,13 +158,31 @@ impl NodeKind for Scene {
         Some(frame_uniforms(p, model, width, height))
     }
 
-    /// Cleared to 0 where no triangle lands, on every backend (depth, position and the
-    /// raw depth are not: far values, or rebuilt from the depth on GL).
+    /// Cleared to 0 where no triangle lands, on every backend (where positions are
+    /// rebuilt from the depth, GL, the far plane's depth gives 0 too:
+    /// `shaders/runtime/float_targets.wgsl`). Depth and the raw depth are not: the far
+    /// plane's values, which change with the camera.
     fn off_model(&self, socket: &str) -> Option<[f32; 4]> {
-        matches!(socket, "albedo" | "normal" | "mask" | "face_normal").then_some([0.0; 4])
+        matches!(
+            socket,
+            "albedo" | "normal" | "position" | "mask" | "face_normal"
+        )
+        .then_some([0.0; 4])
+    }
+
+    /// With a 32-bit float depth buffer, the cover's format: both then find the same
+    /// front surface. With `fixed24` its own depth test decides, so every value is
+    /// stored (that test is what the option shows).
+    fn surface(&self, p: &ParamSet) -> bool {
+        depth_format(p) == wgpu::TextureFormat::Depth32Float
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        // Every value read is drawn by the passes that read it (`Plan::drawn`): the
+        // camera and light are this frame's uniforms already, so no pass is needed.
+        if ctx.outputs.iter().all(Option::is_none) {
+            return Ok(());
+        }
         let reversed = ctx.node.params.bool("reversed_z");
         let (compare, clear_depth) = if reversed {
             (wgpu::CompareFunction::Greater, 0.0)

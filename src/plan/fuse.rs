@@ -106,22 +106,75 @@ impl Plan {
                 });
             }
         }
-        let mut new_index = vec![0; n];
-        for (new, old) in order.iter().enumerate() {
-            new_index[*old] = new;
+        let steps: Vec<_> = order.iter().map(|old| self.steps[*old].clone()).collect();
+        self.steps = steps;
+        self.groups = groups;
+        self.allocate_textures(storage_class);
+        self
+    }
+
+    /// The fused plan with the values of the model's surface (the G-buffer's) that only
+    /// fused or covered passes read taken out of textures: `surface` says which
+    /// resources a pass drawing the model can compute itself (the scene's outputs with
+    /// one value off the model), `pointwise` which nodes run in generated passes (the
+    /// ones [`Plan::fused`] was given). A pass reading such a value draws the model
+    /// over the frame's depth of it, so it computes the value there from the mesh, for
+    /// less than loading it: the producer no longer writes that target, and when it
+    /// writes none its pass is skipped (cel.ron's G-buffer). A value any other pass
+    /// reads (an outline's kernel), or the frame returns, stays a texture.
+    pub fn drawn(
+        mut self,
+        surface: &dyn Fn(ResourceId) -> bool,
+        pointwise: &dyn Fn(&str) -> bool,
+        storage_class: &dyn Fn(SocketType) -> u32,
+    ) -> Plan {
+        let drawn: BTreeSet<ResourceId> = (0..self.resources.len())
+            .filter(|rid| surface(*rid) && !self.outputs.contains(rid))
+            .filter(|rid| {
+                let mut readers = self
+                    .steps
+                    .iter()
+                    .filter(|s| s.inputs.contains(&Some(*rid)))
+                    .peekable();
+                readers.peek().is_some() && readers.all(|s| pointwise(&s.node))
+            })
+            .collect();
+        if drawn.is_empty() {
+            return self;
         }
+        for step in &mut self.steps {
+            for output in &mut step.outputs {
+                if output.is_some_and(|rid| drawn.contains(&rid)) {
+                    *output = None;
+                }
+            }
+        }
+        for rid in drawn {
+            self.resources[rid].drawn = true;
+        }
+        self.allocate_textures(storage_class);
+        self
+    }
+
+    /// Lifetimes and pool slots of the resources that are textures: not those kept in
+    /// registers inside a group, nor drawn ones. A member's reads and writes count at
+    /// its group's root, so no texture a group reads is aliased with one it writes.
+    fn allocate_textures(&mut self, storage_class: &dyn Fn(SocketType) -> u32) {
+        let n = self.steps.len();
         // Where a step's reads and writes happen: its group's root, or itself.
         let mut effective: Vec<usize> = (0..n).collect();
-        for g in &groups {
+        for g in &self.groups {
             for i in g.members.clone() {
                 effective[i] = g.root();
             }
         }
-        let steps: Vec<_> = order.iter().map(|old| self.steps[*old].clone()).collect();
-        let internal: BTreeSet<ResourceId> = groups
+        let steps = &self.steps;
+        let internal: BTreeSet<ResourceId> = self
+            .groups
             .iter()
             .flat_map(|g| g.members.start..g.root())
             .flat_map(|i| steps[i].outputs.iter().flatten().copied())
+            .chain((0..self.resources.len()).filter(|rid| self.resources[*rid].drawn))
             .collect();
         for r in self.resources.iter_mut() {
             r.first_use = n;
@@ -150,12 +203,9 @@ impl Plan {
             self.resources[*rid].slot = r.slot;
         }
         for rid in &internal {
-            // Never read through a slot: the group's pass keeps it in registers.
+            // Never read through a slot: a pass keeps it in registers, or draws it.
             self.resources[*rid].slot = usize::MAX;
         }
-        self.steps = steps;
-        self.groups = groups;
-        self
     }
 
     /// The group step `index` belongs to, if it was fused.
@@ -163,7 +213,8 @@ impl Plan {
         self.groups.iter().position(|g| g.members.contains(&index))
     }
 
-    /// Whether resource `rid` lives only inside a fused pass (no texture).
+    /// Whether resource `rid` has no texture: it lives only inside a fused pass, or is
+    /// drawn ([`Plan::drawn`]).
     pub fn is_internal(&self, rid: ResourceId) -> bool {
         self.resources[rid].slot == usize::MAX
     }

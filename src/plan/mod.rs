@@ -63,6 +63,10 @@ pub struct Resource {
     pub last_use: usize,
     /// The pool slot it lives in; resources with disjoint lifetimes share slots.
     pub slot: usize,
+    /// A value of the model's surface that every pass reading it computes itself, by
+    /// drawing the model ([`Plan::drawn`]): its producer does not write it, and it has
+    /// no texture.
+    pub drawn: bool,
 }
 
 /// One pass to run.
@@ -412,6 +416,7 @@ fn build_steps(
                     first_use: index,
                     last_use: last,
                     slot: 0,
+                    drawn: false,
                 });
                 by_endpoint.insert(end, rid);
                 Some(rid)

@@ -133,6 +133,8 @@ struct CachedNode {
 /// What happened to one step this frame.
 struct StepOutcome {
     cached: bool,
+    /// It recorded a pass (a scene whose values are all drawn records none).
+    drew: bool,
     cpu_ms: f64,
     /// The fused group the step ran in.
     group: Option<usize>,
@@ -431,7 +433,15 @@ impl Renderer {
                     .all(|o| !needs_packing(float32, format_of(o.ty)))
         };
         let plan = if self.fuse {
-            plan.fused(&fusable, &storage_class)
+            let plan = plan.fused(&fusable, &storage_class);
+            let surface: Vec<bool> = (0..plan.resources.len())
+                .map(|rid| {
+                    let producer = &graph.nodes[&plan.resources[rid].producer.node];
+                    kinds[producer.id.as_str()].surface(&producer.params)
+                        && off_model(graph, &plan, &kinds, rid).is_some()
+                })
+                .collect();
+            plan.drawn(&|rid| surface[rid], &fusable, &storage_class)
         } else {
             plan
         };
@@ -496,6 +506,7 @@ impl Renderer {
                     self.drop_cache(|id| id == step.node);
                     outcomes.push(StepOutcome {
                         cached: false,
+                        drew: false,
                         cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
                         group,
                     });
@@ -510,6 +521,7 @@ impl Renderer {
                 None => key,
             };
             let cached = self.incremental && self.reuse_cached(step, key, &mut state.textures);
+            let passes_before = state.passes.0;
             if let Some(g) = group {
                 for outcome in &mut outcomes[plan.groups[g].members.start..] {
                     outcome.cached = cached;
@@ -572,6 +584,7 @@ impl Renderer {
             }
             outcomes.push(StepOutcome {
                 cached,
+                drew: state.passes.0 > passes_before,
                 cpu_ms: step_started.elapsed().as_secs_f64() * 1e3,
                 group,
             });
@@ -1022,7 +1035,7 @@ impl Renderer {
         let pass = self.fused.pipeline(
             &mut self.pipelines,
             &self.gpu.device,
-            &self.frame_layout,
+            (&self.frame_layout, &self.scene.material_layout),
             &generated,
             &members,
             &texture_types,
@@ -1086,7 +1099,12 @@ impl Renderer {
             .iter()
             .flat_map(|p| p.samplers.iter().cloned())
             .collect();
-        let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().collect();
+        // The drawn values' producer's params follow the members' (`Generated::surface`).
+        let surface_params = generated.surface.as_ref().map(|id| {
+            let uniform = kinds[id.as_str()].uniform(&graph.nodes[id].params);
+            params_buffer(&mut self.params_buffers, &self.gpu, id, &uniform)
+        });
+        let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().chain(&surface_params).collect();
         let bind_group = self.pipelines.bind_group(
             &self.gpu.device,
             &root.node,
@@ -1124,7 +1142,7 @@ impl Renderer {
                 let clears = vec![wgpu::Color::TRANSPARENT; outputs.len()];
                 ctx.draw_cover(
                     (&pass.main, Some(background)),
-                    &[&bind_group],
+                    (&[&bind_group], generated.surface.is_some()),
                     (&outputs, &clears),
                     &cover,
                     (first, true),
@@ -1314,7 +1332,7 @@ impl Renderer {
                         NodeState::Run.name()
                     },
                     group,
-                    gpu_ms: if outcomes[i].cached {
+                    gpu_ms: if outcomes[i].cached || !outcomes[timed].drew {
                         None
                     } else {
                         gpu_ms[timed]

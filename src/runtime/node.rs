@@ -81,6 +81,15 @@ pub trait NodeKind: Sync {
         None
     }
 
+    /// Whether its outputs, with these parameters, are the model's front surface as
+    /// `shaders/shared/surface.wgsl` computes it, where the frame's depth of the model
+    /// ([`PassContext::cover_depth`]) finds it: then a generated pass that draws the
+    /// model over that depth computes the ones it reads itself ([`Plan::drawn`](crate::plan::Plan::drawn)), and
+    /// the node writes only those other passes load. Default: no (the scene says yes).
+    fn surface(&self, _params: &ParamSet) -> bool {
+        false
+    }
+
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let fragment = self.pointwise_entry(&ctx.node.params).fragment;
@@ -672,7 +681,7 @@ impl<'a> PassContext<'a> {
     pub fn draw_cover(
         &mut self,
         (pipeline, background): (&wgpu::RenderPipeline, Option<&wgpu::RenderPipeline>),
-        groups: &[&wgpu::BindGroup],
+        (groups, materials): (&[&wgpu::BindGroup], bool),
         (outputs, clears): (&[Option<&wgpu::TextureView>], &[wgpu::Color]),
         depth: &wgpu::TextureView,
         (first, last): (bool, bool),
@@ -700,12 +709,18 @@ impl<'a> PassContext<'a> {
         for (index, group) in groups.iter().enumerate() {
             pass.set_bind_group(index as u32 + 1, *group, &[]);
         }
+        // With `materials`, group 2 is the model's material, bound per draw (and any one
+        // for the background, which reads none but shares the layout).
+        let material_group = (materials).then_some(groups.len() as u32 + 1);
+        if let (Some(group), Some(first)) = (material_group, self.scene.materials.first()) {
+            pass.set_bind_group(group, first, &[]);
+        }
         if let Some(background) = background {
             pass.set_pipeline(background);
             pass.draw(0..3, 0..1);
         }
         pass.set_pipeline(pipeline);
-        self.scene.draw(&mut pass, None);
+        self.scene.draw(&mut pass, material_group);
         drop(pass);
         *self.passes += 1;
     }

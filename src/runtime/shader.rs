@@ -38,6 +38,10 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
         "shaders/shared/pack.wgsl",
         include_str!("../../shaders/shared/pack.wgsl"),
     ),
+    (
+        "shaders/shared/surface.wgsl",
+        include_str!("../../shaders/shared/surface.wgsl"),
+    ),
 ];
 
 /// WGSL read at run time from a shaders folder (the editor's `--shaders DIR`, for hot
