@@ -591,3 +591,118 @@ fn a_steady_frame_builds_no_pipeline_and_no_bind_group() {
         assert_eq!(first.image.pixels, second.image.pixels, "fuse {fuse}");
     }
 }
+
+#[test]
+fn only_the_kinds_that_read_the_pixel_position_say_so() {
+    // `uses_pixel` decides whether a pass's background may be one cleared value: it
+    // must agree with the module, whose `apply*` functions get the pixel as their
+    // second argument.
+    let words = |code: &str| -> Vec<String> {
+        code.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .filter(|w| !w.is_empty())
+            .map(str::to_string)
+            .collect()
+    };
+    for kind in registry().all() {
+        let Some(module) = kind.pointwise() else {
+            continue;
+        };
+        let code: String = module
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let mut reads = false;
+        let mut applies = 0;
+        for (start, _) in code.match_indices("fn apply") {
+            let text = function(&code[start..]);
+            let open = text.find('(').expect("arguments");
+            let pixel = text[open + 1..]
+                .split(',')
+                .nth(1)
+                .and_then(|a| a.split(':').next())
+                .expect("a pixel argument")
+                .trim()
+                .to_string();
+            let body = &text[text.find('{').expect("body")..];
+            reads |= words(body).contains(&pixel);
+            applies += 1;
+        }
+        assert!(applies > 0, "{}", kind.spec().kind);
+        assert_eq!(kind.uses_pixel(), reads, "{}", kind.spec().kind);
+    }
+}
+
+/// The text of the function `code` starts with, to its closing brace.
+fn function(code: &str) -> &str {
+    let open = code.find('{').expect("body");
+    let mut depth = 0;
+    for (i, c) in code[open..].char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return &code[..=open + i];
+                }
+            }
+            _ => {}
+        }
+    }
+    panic!("unbalanced braces")
+}
+
+#[test]
+fn a_uniform_background_is_found_once_and_cleared_to() {
+    // cel.ron off the model is tone_map's background colour through gamma: one value,
+    // so the group clears its target to it instead of drawing it on every pixel. It is
+    // found by drawing one pixel the first time (a conversion pass), kept while the
+    // parameters stay, and found again when they change; the image matches the
+    // unfused frame's, which draws every pass full-screen.
+    let mut cel = common::graph(
+        &std::fs::read_to_string(common::root().join("graphs/cel.ron")).expect("cel"),
+    );
+    let plan = fused(&cel);
+    let generated = generate(
+        &cel,
+        &plan,
+        &plan.groups[0],
+        &kind_of(&cel),
+        &off_model(&cel, &plan),
+    );
+    assert!(generated.uniform_background);
+    let sketch = sketch();
+    let plan = fused(&sketch);
+    let look = generate(
+        &sketch,
+        &plan,
+        &plan.groups[1],
+        &kind_of(&sketch),
+        &off_model(&sketch, &plan),
+    );
+    assert!(
+        look.cover && !look.uniform_background,
+        "hatch and paper read the pixel"
+    );
+
+    let model = inkgraph::defaults::model();
+    let mut renderer = common::renderer(model.clone());
+    let mut unfused = common::renderer(model);
+    unfused.set_fuse(false);
+    let mut corners = Vec::new();
+    for colour in ["[0.2, 0.4, 0.6]", "[0.9, 0.1, 0.3]"] {
+        cel.set_param("tone", "background", colour).expect("set");
+        let first = renderer.render(&cel, 48, 48).expect("first");
+        let again = renderer.render(&cel, 48, 48).expect("again");
+        assert_eq!(
+            first.stats.conversion_passes,
+            again.stats.conversion_passes + 1,
+            "{colour}: found once, then cleared to"
+        );
+        assert_eq!(first.image.pixels, again.image.pixels, "{colour}");
+        let reference = unfused.render(&cel, 48, 48).expect("unfused");
+        assert_eq!(first.image.pixels[0], reference.image.pixels[0], "{colour}");
+        corners.push(first.image.pixels[0]);
+    }
+    assert_ne!(corners[0], corners[1], "the new colour was found");
+}

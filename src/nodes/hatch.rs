@@ -84,6 +84,11 @@ impl NodeKind for Hatch {
         include_str!("../../shaders/hatch.wgsl")
     }
 
+    /// The strokes are a pattern in screen space.
+    fn uses_pixel(&self) -> bool {
+        true
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/hatch.wgsl"))
     }

@@ -80,6 +80,11 @@ impl NodeKind for Paper {
         .to_vec()
     }
 
+    /// The paper is tiled over the screen, on the background too.
+    fn uses_pixel(&self) -> bool {
+        true
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/paper.wgsl"))
     }

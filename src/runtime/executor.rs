@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use wgpu::util::DeviceExt;
 
-use crate::graph::{Endpoint, Graph, Node, SocketType};
+use crate::graph::{Endpoint, Graph, Node, SocketSpec, SocketType};
 use crate::plan::{Extent, Group, NodeState, Plan, ResourceId, Step};
 use crate::scene::Model;
 
@@ -18,11 +18,11 @@ use super::finite::{can_be_non_finite, FiniteChecks};
 use super::float_targets::needs_packing;
 use super::formats::{format_of, storage_class, texel_bytes};
 use super::frame::FrameUniforms;
-use super::generate::{generate, Binding, FusedPipelines};
+use super::generate::{generate, Binding, FusedPass, FusedPipelines};
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
-use super::node::{KindCatalog, NodeKind, PassContext, StepTimer};
+use super::node::{color_attachments, KindCatalog, NodeKind, PassContext, StepTimer, COVER_DEPTH};
 use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -112,6 +112,9 @@ pub struct Renderer {
     fuse: bool,
     /// The generated passes' pipelines, by structure.
     fused: FusedPipelines,
+    /// Uniform backgrounds of covered passes ([`Generated::uniform_background`]) by the
+    /// pass's cache key and targets: the colours its targets are cleared to.
+    backgrounds: HashMap<(u64, Vec<Option<wgpu::TextureFormat>>), Vec<wgpu::Color>>,
     /// Supersampling factor: passes run at this many times the output size (1 = off).
     supersample: u32,
     /// The filtered-down outputs of the last supersampled frame (valid until the next).
@@ -265,6 +268,7 @@ impl Renderer {
             displays: Displays::default(),
             fuse: true,
             fused: FusedPipelines::default(),
+            backgrounds: HashMap::new(),
             supersample: 1,
             downsampled: Vec::new(),
             gpu,
@@ -547,14 +551,14 @@ impl Renderer {
                         .any(|rid| off_model(graph, &plan, &kinds, *rid).is_some());
                 let encoded = match group {
                     Some(g) => self.encode_group(
-                        (index, &plan.groups[g]),
+                        (index, &plan.groups[g], key),
                         (graph, &plan, &kinds),
                         &frame,
                         &written,
                         &mut state,
                     ),
                     None if covered => self.encode_group(
-                        (index, &alone),
+                        (index, &alone, key),
                         (graph, &plan, &kinds),
                         &frame,
                         &written,
@@ -970,7 +974,7 @@ impl Renderer {
     /// own error scopes; an error names the root node.
     fn encode_group(
         &mut self,
-        (index, group): (usize, &Group),
+        (index, group, key): (usize, &Group, u64),
         (graph, plan, kinds): (&Graph, &Plan, &HashMap<&str, &'static dyn NodeKind>),
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
@@ -978,8 +982,13 @@ impl Renderer {
     ) -> Result<(), RuntimeError> {
         let root = &plan.steps[index];
         let node_scope = ErrorScopes::push(&self.gpu.device);
-        let encoded =
-            self.encode_group_pass((index, group), (graph, plan, kinds), frame, written, state);
+        let encoded = self.encode_group_pass(
+            (index, group, key),
+            (graph, plan, kinds),
+            frame,
+            written,
+            state,
+        );
         match node_scope.pop() {
             Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
                 node: root.node.clone(),
@@ -991,7 +1000,7 @@ impl Renderer {
 
     fn encode_group_pass(
         &mut self,
-        (index, group): (usize, &Group),
+        (index, group, key): (usize, &Group, u64),
         (graph, plan, kinds): (&Graph, &Plan, &HashMap<&str, &'static dyn NodeKind>),
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
@@ -1032,6 +1041,7 @@ impl Renderer {
             .map(|(socket, view)| view.as_ref().map(|_| format_of(socket.ty)))
             .collect();
         check_target_limits(&root.node, &targets, &self.gpu)?;
+        let background_key = (key, targets.clone());
         let pass = self.fused.pipeline(
             &mut self.pipelines,
             &self.gpu.device,
@@ -1112,6 +1122,35 @@ impl Renderer {
             (&buffer_refs, &views, &samplers),
         );
         let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
+        // A background of one value: the targets are cleared to it, found once by
+        // drawing it into one pixel, instead of drawing it on every pixel each frame.
+        let background = match &pass.cover {
+            Some(_) if generated.uniform_background => {
+                let clears = match self.backgrounds.get(&background_key) {
+                    Some(clears) => clears.clone(),
+                    None => {
+                        let clears = self.background_values(
+                            &pass,
+                            &bind_group,
+                            (node.spec.outputs, &background_key.1),
+                            state,
+                        )?;
+                        if self.backgrounds.len() >= BACKGROUNDS_KEPT {
+                            self.backgrounds.clear();
+                        }
+                        self.backgrounds.insert(background_key, clears.clone());
+                        clears
+                    }
+                };
+                Some((None, clears))
+            }
+            Some(pipeline) => Some((
+                Some(pipeline),
+                vec![wgpu::Color::TRANSPARENT; outputs.len()],
+            )),
+            None => None,
+        };
+        let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {
             gpu: &self.gpu,
             encoder: &mut state.encoder,
@@ -1136,12 +1175,11 @@ impl Renderer {
             images: &mut self.images,
             base_dir: graph.base_dir.as_deref(),
         };
-        match &pass.cover {
-            Some(background) => {
+        match background {
+            Some((background, clears)) => {
                 let (cover, first) = ctx.cover_depth(first)?;
-                let clears = vec![wgpu::Color::TRANSPARENT; outputs.len()];
                 ctx.draw_cover(
-                    (&pass.main, Some(background)),
+                    (&pass.main, background),
                     (&[&bind_group], generated.surface.is_some()),
                     (&outputs, &clears),
                     &cover,
@@ -1154,6 +1192,125 @@ impl Renderer {
             self.pool.release(texture);
         }
         Ok(())
+    }
+
+    /// The values of a uniform background ([`Generated::uniform_background`]): its
+    /// `fs_background` drawn into one pixel of each target (`outputs`: the root's
+    /// sockets, `targets` their formats where written), read back after submitting
+    /// the frame so far. One short wait the first time a pass's key is seen; then the
+    /// clear costs nothing, where the draw cost a full-screen pass on lavapipe.
+    fn background_values(
+        &mut self,
+        pass: &FusedPass,
+        bind_group: &wgpu::BindGroup,
+        (outputs, targets): (&[SocketSpec], &[Option<wgpu::TextureFormat>]),
+        state: &mut FrameState,
+    ) -> Result<Vec<wgpu::Color>, RuntimeError> {
+        let device = &self.gpu.device;
+        let pixels: Vec<Option<PooledTexture>> = targets
+            .iter()
+            .map(|f| {
+                f.map(|format| {
+                    self.pool.acquire(
+                        device,
+                        TextureKey {
+                            format,
+                            width: 1,
+                            height: 1,
+                        },
+                    )
+                })
+            })
+            .collect();
+        let depth = self.pool.acquire(
+            device,
+            TextureKey {
+                format: COVER_DEPTH,
+                width: 1,
+                height: 1,
+            },
+        );
+        let views: Vec<Option<&wgpu::TextureView>> =
+            pixels.iter().map(|t| t.as_ref().map(|t| &t.view)).collect();
+        let attachments = color_attachments(
+            &views,
+            views
+                .iter()
+                .map(|_| wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)),
+        );
+        let mut render = state
+            .encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("background"),
+                color_attachments: &attachments,
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth.view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+        render.set_pipeline(pass.cover.as_ref().expect("a covered pass"));
+        render.set_bind_group(0, &self.frame_bind_group, &[]);
+        render.set_bind_group(1, bind_group, &[]);
+        if let Some(material) = self.scene.materials.first() {
+            // The layout has the materials where the pass draws values (none read here).
+            render.set_bind_group(2, material, &[]);
+        }
+        render.draw(0..3, 0..1);
+        drop(render);
+        state.passes.0 += 1;
+        state.passes.1 += 1;
+        let copies: Vec<Option<(wgpu::Buffer, SocketType)>> = pixels
+            .iter()
+            .zip(outputs)
+            .map(|(t, socket)| {
+                t.as_ref().map(|t| {
+                    let texel = format_of(socket.ty)
+                        .block_copy_size(None)
+                        .expect("uncompressed format");
+                    let (buffer, _) =
+                        record_copy(device, &mut state.encoder, &t.texture, texel, None);
+                    (buffer, socket.ty)
+                })
+            })
+            .collect();
+        let encoder = std::mem::replace(
+            &mut state.encoder,
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame.encoder"),
+            }),
+        );
+        self.gpu.queue.submit([encoder.finish()]);
+        let mut clears = Vec::with_capacity(copies.len());
+        for copy in copies {
+            clears.push(match copy {
+                Some((buffer, ty)) => {
+                    let bytes = map_read(device, &buffer)?;
+                    let [r, g, b, a] = decode(&bytes, 1, 1, ty)
+                        .and_then(|image| image.pixels.first().copied())
+                        .ok_or_else(|| RuntimeError::Memory("reading a background".into()))?;
+                    wgpu::Color {
+                        r: f64::from(r),
+                        g: f64::from(g),
+                        b: f64::from(b),
+                        a: f64::from(a),
+                    }
+                }
+                None => wgpu::Color::TRANSPARENT,
+            });
+        }
+        pixels
+            .into_iter()
+            .flatten()
+            .chain([depth])
+            .for_each(|t| self.pool.release(t));
+        Ok(clears)
     }
 
     /// Gives back what a frame that failed had claimed.
@@ -1372,6 +1529,10 @@ impl Renderer {
         }
     }
 }
+
+/// How many uniform backgrounds [`Renderer`] keeps before it forgets them all (a
+/// turntable makes a new one each frame).
+const BACKGROUNDS_KEPT: usize = 64;
 
 /// Error scopes for validation, out-of-memory and internal errors, popped together.
 struct ErrorScopes {

@@ -61,6 +61,10 @@ pub struct Generated {
     /// its params uniform is group 1 binding `members.len()` (the textures follow it),
     /// and the model's materials are group 2, bound per draw.
     pub surface: Option<String>,
+    /// With `cover`: whether `fs_background` is one value on every pixel (it reads only
+    /// constants and no member uses the pixel's position, [`NodeKind::uses_pixel`]), so
+    /// the runtime may clear the targets to it instead of drawing it.
+    pub uniform_background: bool,
 }
 
 /// The WGSL storing `v` the way a texture of `format` would, read back as `vec4`.
@@ -123,6 +127,7 @@ pub fn generate(
     // Drawn values, computed in `fs_main` from the model's surface at the fragment.
     let mut drawn: Vec<ResourceId> = Vec::new();
     let mut preparing = Vec::new();
+    let mut uses_pixel = false;
     let (mut own_textures, mut own_samplers) = (Vec::new(), Vec::new());
     for (j, step) in steps.iter().enumerate() {
         let spec = graph.nodes[&step.node].spec;
@@ -158,6 +163,7 @@ pub fn generate(
             args.push(arg);
         }
         let kind = kind_of(&step.node);
+        uses_pixel |= kind.uses_pixel();
         let resources = kind.own_resources();
         if !resources.is_empty() {
             preparing.push(step.node.clone());
@@ -331,6 +337,11 @@ pub fn generate(
              return cover_vertex(position);\n}\n"
         });
     }
+    let uniform_background = cover
+        && !uses_pixel
+        && textures
+            .iter()
+            .all(|b| matches!(b, Binding::Open(_)) || constant(b).is_some());
     Generated {
         wgsl,
         members: steps.iter().map(|s| s.node.clone()).collect(),
@@ -339,6 +350,7 @@ pub fn generate(
         own: own_textures.into_iter().chain(own_samplers).collect(),
         cover,
         surface,
+        uniform_background,
     }
 }
 

@@ -55,6 +55,13 @@ pub trait NodeKind: Sync {
         PointwiseEntry::default()
     }
 
+    /// Whether a pointwise kind's `apply` reads its `pixel` argument (stroke patterns,
+    /// tiled paper): then its value off the model differs from pixel to pixel even where
+    /// its inputs are constant there. `tests/fusion.rs` checks it against the module.
+    fn uses_pixel(&self) -> bool {
+        false
+    }
+
     /// Textures and samplers of its own that a pointwise kind's `apply` takes after its
     /// inputs, in this order (textures first): the light's depth map and its comparison
     /// sampler, the paper image. [`NodeKind::prepare`] makes them each frame; its own
