@@ -14,13 +14,14 @@
 //! group reads is aliased with one it writes. The intermediate textures get no slot.
 //!
 //! Why in-trees and not any graph with one sink: a node read by two members (sketch's
-//! light terms, read by cel and hatch) could stay in registers too, and a first version
-//! did that, but lavapipe (Mesa 22.3.6) crashed (SIGSEGV on its queue thread) running
-//! one such pass (lighting, cel, tone, hatch and ink, shadow input open), while GL ran
-//! it and each smaller combination ran. Until that is understood, a node read twice
-//! roots its own group. (A pass of the shadow lookup, lighting and hatch crashed it
-//! too in that round; with hatch's later single-stroke form it runs, and `shadow_map`
-//! is pointwise: a graph of exactly that chain is rendered on both backends.)
+//! light terms, read by cel and hatch) could stay in registers too. A first version
+//! did that, and lavapipe (Mesa 22.3.6) crashed on its queue thread running such a pass;
+//! with hatch's later single-stroke form it runs (every preset, both backends, images
+//! unchanged), but it saved only about 5% of a sketch.ron frame (19.2 against 20.1
+//! trivial passes, alternating runs), and it made a late slider in the editor re-run
+//! the whole look, the shadow lookup included (`bench --preview`: 3 passes and 0.64 of
+//! a full frame, against 1 pass and 0.1). So a node read twice roots its own group,
+//! which the editor keeps.
 //!
 //! Plain data, like the rest of the planner: the runtime says which nodes are pointwise.
 
