@@ -54,10 +54,16 @@ fn changing_a_late_parameter_reruns_only_that_node_and_its_downstream() {
     let frame = renderer.render(&graph, 48, 48).expect("after gamma change");
     assert_eq!(state_of(&frame.stats, "scene"), "cached");
     assert_eq!(state_of(&frame.stats, "lighting"), "cached");
-    // gamma re-runs in its fused group (cel to gamma): one pass, and the depth pass of
-    // the model that lets it shade the model's pixels only.
+    // gamma re-runs in its fused group (cel to gamma): one pass, over the depth of the
+    // model the frame before drew (same camera), which lets it shade the model's
+    // pixels only.
     assert!(reran(state_of(&frame.stats, "gamma")));
-    assert_eq!(frame.stats.passes, 2);
+    assert_eq!(frame.stats.passes, 1);
+    let fresh = common::render(&graph, default_scene(), 48);
+    assert_eq!(
+        frame.image.pixels, fresh.image.pixels,
+        "over the kept depth"
+    );
 
     graph.set_param("lighting", "ambient", "0.5").expect("set");
     let frame = renderer

@@ -10,7 +10,7 @@ use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketT
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
     uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError,
-    Unpack, PACKED_FORMAT,
+    Unpack, COVER_DEPTH, PACKED_FORMAT,
 };
 use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
 
@@ -236,6 +236,11 @@ impl NodeKind for Scene {
 
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
         let depth = ctx.scratch(depth_format, width, height);
+        // With the cover's format, this depth is the frame's cover
+        // (`PassContext::cover_depth`): the same vertex transform (`inkgraph::surface`,
+        // invariant), test and clear, so the covered passes after it test it and the
+        // frame draws no depth pass of its own.
+        let cover = ctx.cover.is_none() && depth_format == COVER_DEPTH;
         // Packed float targets (adapters without 32-bit float attachments): the linear
         // depth (also the source of positions) and the raw depth, as bytes.
         let packed_depth = layout
@@ -307,7 +312,11 @@ impl NodeKind for Scene {
                 view: &depth.view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(clear_depth),
-                    store: wgpu::StoreOp::Discard,
+                    store: if cover {
+                        wgpu::StoreOp::Store
+                    } else {
+                        wgpu::StoreOp::Discard
+                    },
                 }),
                 stencil_ops: None,
             }),
@@ -325,10 +334,13 @@ impl NodeKind for Scene {
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
             ctx.unpack(what, packed, out, i + 1 == count)?;
         }
-        for t in [Some(depth), packed_depth, packed_zbuffer]
-            .into_iter()
-            .flatten()
-        {
+        let depth = if cover {
+            *ctx.cover = Some(depth);
+            None
+        } else {
+            Some(depth)
+        };
+        for t in [depth, packed_depth, packed_zbuffer].into_iter().flatten() {
             ctx.release(t);
         }
         Ok(())

@@ -115,6 +115,10 @@ pub struct Renderer {
     /// Uniform backgrounds of covered passes ([`Generated::uniform_background`]) by the
     /// pass's cache key and targets: the colours its targets are cleared to.
     backgrounds: HashMap<(u64, Vec<Option<wgpu::TextureFormat>>), Vec<wgpu::Color>>,
+    /// Incremental mode: the last frame's cover (`PassContext::cover_depth`) with the
+    /// frame version it was drawn for; a frame of the same camera, model and size reuses
+    /// it, so a slider draws no depth pass of the model.
+    kept_cover: Option<(u64, PooledTexture)>,
     /// Supersampling factor: passes run at this many times the output size (1 = off).
     supersample: u32,
     /// The filtered-down outputs of the last supersampled frame (valid until the next).
@@ -269,6 +273,7 @@ impl Renderer {
             fuse: true,
             fused: FusedPipelines::default(),
             backgrounds: HashMap::new(),
+            kept_cover: None,
             supersample: 1,
             downsampled: Vec::new(),
             gpu,
@@ -476,7 +481,16 @@ impl Renderer {
                     label: Some("frame.encoder"),
                 }),
             passes: (0, 0),
-            cover: None,
+            cover: match self.kept_cover.take() {
+                Some((version, cover)) if version == frame_version && self.incremental => {
+                    Some(cover)
+                }
+                Some((_, stale)) => {
+                    self.pool.release(stale);
+                    None
+                }
+                None => None,
+            },
         };
         let mut finite = self.check_finite.then(|| {
             let checks = plan
@@ -620,11 +634,18 @@ impl Renderer {
         }
         self.gpu.queue.submit([state.encoder.finish()]);
         self.pipelines.end_frame();
+        let cover = match state.cover {
+            Some(cover) if self.incremental => {
+                self.kept_cover = Some((frame_version, cover));
+                None
+            }
+            cover => cover,
+        };
         state
             .slots
             .into_iter()
             .flatten()
-            .chain(state.cover)
+            .chain(cover)
             .for_each(|t| self.pool.release(t));
         if let Some(message) = frame_scope.pop() {
             self.drop_cache(|_| true);
