@@ -44,8 +44,9 @@ pub struct BenchArgs {
     /// Graphs to measure. --runtime: one, default the embedded default look; --speed:
     /// any number, default every preset in graphs/.
     graphs: Vec<PathBuf>,
-    /// One pass per node instead of fused pointwise chains (--speed: measure only that;
-    /// by default it measures both, side by side).
+    /// One full-screen pass per node instead of fused pointwise chains, covered passes
+    /// and outlines cut to the model's rectangle (--speed: measure only that; by
+    /// default it measures both, side by side).
     #[arg(long)]
     no_fuse: bool,
     /// --speed: the three.js peer's folder (its README says how to set it up).

@@ -50,8 +50,9 @@ pub struct RenderArgs {
     /// Write per-node states and timings as JSON.
     #[arg(long, value_name = "PATH")]
     stats_json: Option<PathBuf>,
-    /// Run one pass per node instead of fusing chains of pointwise nodes into one
-    /// generated pass (to compare; the image is the same within 1/255).
+    /// Run one full-screen pass per node instead of fusing chains of pointwise nodes
+    /// into one generated pass, shading the model's pixels only and cutting outlines to
+    /// the model's rectangle (to compare; the image is the same within 1/255).
     #[arg(long)]
     no_fuse: bool,
     /// Supersampling: render every pass at K× the size in each direction (K² samples a

@@ -84,6 +84,13 @@ impl NodeKind for Dilate {
         textures * pixels
     }
 
+    /// Each 3×3 max pass grows the ink by a pixel (`passes` is already scaled by
+    /// supersampling). Jump flooding carries seeds across the whole frame: drawn
+    /// full-screen.
+    fn reach(&self, params: &ParamSet, _factor: u32) -> Option<u32> {
+        (params.choice("method") == "passes").then(|| params.i32("passes").max(1) as u32)
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         if ctx.node.params.choice("method") == "jump_flood" {
             return jump_flood(ctx);

@@ -50,4 +50,9 @@ impl NodeKind for OutlineDepth {
         })
         .to_vec()
     }
+
+    /// The Laplacian of a constant depth is 0: neighbours `factor` pixels away.
+    fn reach(&self, _params: &ParamSet, factor: u32) -> Option<u32> {
+        Some(factor)
+    }
 }

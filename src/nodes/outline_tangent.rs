@@ -116,6 +116,12 @@ impl NodeKind for OutlineTangent {
     /// second tests it, so the 7×7 search runs on ink pixels only, not on the whole frame
     /// (on lavapipe a shader costs its every instruction on every pixel it runs on, an
     /// early return included: the search was half the node's time).
+    /// Both passes read neighbours `factor` pixels away (the despeckle search runs
+    /// only on the first pass's ink).
+    fn reach(&self, _params: &ParamSet, factor: u32) -> Option<u32> {
+        Some(factor)
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         if ctx.node.params.i32("despeckle") == 0 {
             return ctx.fullscreen("");

@@ -170,6 +170,11 @@ impl NodeKind for Scene {
         .then_some([0.0; 4])
     }
 
+    /// Zeros off the model, or the far plane's depth.
+    fn constant_off_model(&self) -> bool {
+        true
+    }
+
     /// With a 32-bit float depth buffer, the cover's format: both then find the same
     /// front surface. With `fixed24` its own depth test decides, so every value is
     /// stored (that test is what the option shows).

@@ -27,6 +27,7 @@ use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
+use super::region::{model_region, step_regions, Region};
 use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
@@ -327,8 +328,10 @@ impl Renderer {
         }
     }
 
-    /// Chooses whether chains of pointwise nodes run as one generated pass each (the
-    /// default) or one pass per node (`--no-fuse`: to measure and compare).
+    /// Chooses whether chains of pointwise nodes run as one generated pass each, passes
+    /// reading the G-buffer shade the model's pixels only and neighbourhood passes
+    /// only its rectangle (the default), or every node is one full-screen pass
+    /// (`--no-fuse`: to measure and compare).
     pub fn set_fuse(&mut self, fuse: bool) {
         self.fuse = fuse;
     }
@@ -500,6 +503,20 @@ impl Renderer {
                 .count();
             FiniteChecks::new(&self.gpu.device, checks)
         });
+        // Where neighbourhood passes can ink (the model's rectangle, grown by kernels);
+        // without fusion every pass is full-screen, the plain path fused frames are
+        // tested against.
+        let regions = if self.fuse {
+            step_regions(
+                graph,
+                &plan,
+                &kinds,
+                model_region(&self.model, &frame),
+                &frame,
+            )
+        } else {
+            vec![None; plan.steps.len()]
+        };
         let mut outcomes = Vec::with_capacity(plan.steps.len());
         let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
@@ -579,7 +596,7 @@ impl Renderer {
                         &mut state,
                     ),
                     None => self.encode_step(
-                        (index, step),
+                        (index, step, regions[index]),
                         (node, kind),
                         &uniform,
                         &frame,
@@ -903,7 +920,7 @@ impl Renderer {
     #[allow(clippy::too_many_arguments)]
     fn encode_step(
         &mut self,
-        (index, step): (usize, &Step),
+        (index, step, scissor): (usize, &Step, Option<Region>),
         (node, kind): (&Node, &'static dyn NodeKind),
         uniform: &[u8],
         frame: &FrameUniforms,
@@ -948,6 +965,7 @@ impl Renderer {
             passes,
             conversion_passes,
             cover: &mut state.cover,
+            scissor,
             kind,
             images: &mut self.images,
             base_dir,
@@ -1105,6 +1123,7 @@ impl Renderer {
                 passes,
                 conversion_passes,
                 cover: &mut state.cover,
+                scissor: None,
                 kind: kinds[id.as_str()],
                 images: &mut self.images,
                 base_dir: graph.base_dir.as_deref(),
@@ -1192,6 +1211,7 @@ impl Renderer {
             passes,
             conversion_passes,
             cover: &mut state.cover,
+            scissor: None,
             kind: kinds[root.node.as_str()],
             images: &mut self.images,
             base_dir: graph.base_dir.as_deref(),

@@ -19,6 +19,7 @@ mod node;
 mod pipelines;
 mod pool;
 mod readback;
+mod region;
 mod shader;
 mod stats;
 mod supersample;

@@ -97,6 +97,21 @@ pub trait NodeKind: Sync {
         false
     }
 
+    /// Whether every output is one value on all the pixels the model does not cover (the
+    /// G-buffer: zeros, or the far plane's depth), whatever the parameters.
+    fn constant_off_model(&self) -> bool {
+        false
+    }
+
+    /// For a neighbourhood kind whose outputs are 0 wherever its inputs are constant
+    /// over its whole kernel: how far (frame pixels, at supersampling `factor`) the
+    /// kernel reaches. The runtime then draws its passes only over the pixels where
+    /// the inputs can vary, grown by that (`runtime::region`), and leaves the rest to
+    /// the clear, 0. `None` (the default): drawn full-screen.
+    fn reach(&self, _params: &ParamSet, _factor: u32) -> Option<u32> {
+        None
+    }
+
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let fragment = self.pointwise_entry(&ctx.node.params).fragment;
@@ -285,6 +300,9 @@ pub struct PassContext<'a> {
     pub conversion_passes: &'a mut u32,
     /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
     pub cover: &'a mut Option<PooledTexture>,
+    /// Where this step's outputs can be other than 0 ([`NodeKind::reach`]): its
+    /// full-screen draws are cut to it; `None`: the whole frame.
+    pub scissor: Option<super::region::Region>,
     /// The implementation of this node's kind.
     pub kind: &'a dyn NodeKind,
     /// Image files loaded by path (paper textures).
@@ -803,6 +821,10 @@ impl<'a> PassContext<'a> {
         pass.set_bind_group(0, self.frame_bind_group, &[]);
         for (index, group) in groups.iter().enumerate() {
             pass.set_bind_group(index as u32 + 1, *group, &[]);
+        }
+        if let Some(region) = self.scissor {
+            let (x, y, width, height) = region.scissor();
+            pass.set_scissor_rect(x, y, width, height);
         }
         pass.draw(0..3, 0..1);
         drop(pass);
