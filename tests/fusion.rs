@@ -116,19 +116,26 @@ fn off_model<'a>(graph: &'a Graph, plan: &'a Plan) -> impl Fn(usize) -> Option<[
 
 /// The generated WGSL of the plan's first group.
 fn first_group_wgsl(graph: &Graph, plan: &Plan) -> String {
-    generate(
-        graph,
-        plan,
-        &plan.groups[0],
-        &kind_of(graph),
-        &off_model(graph, plan),
-    )
-    .wgsl
+    group_pass(graph, plan, 0).wgsl
 }
 
 fn sketch() -> Graph {
-    common::graph(
-        &std::fs::read_to_string(common::root().join("graphs/sketch.ron")).expect("sketch"),
+    preset("sketch.ron")
+}
+
+/// A preset of `graphs/`, checked.
+fn preset(name: &str) -> Graph {
+    common::graph(&std::fs::read_to_string(common::root().join("graphs").join(name)).expect(name))
+}
+
+/// The generated pass of group `g` of `plan`, as the runtime generates it.
+fn group_pass(graph: &Graph, plan: &Plan, g: usize) -> inkgraph::runtime::Generated {
+    generate(
+        graph,
+        plan,
+        &plan.groups[g],
+        &kind_of(graph),
+        &off_model(graph, plan),
     )
 }
 
@@ -173,15 +180,7 @@ fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
             .unwrap_or_else(|| panic!("{kind} in {code}"))
             .to_string()
     };
-    let generated = |graph: &Graph, g: usize| {
-        generate(
-            graph,
-            &plan,
-            &plan.groups[g],
-            &kind_of(graph),
-            &off_model(graph, &plan),
-        )
-    };
+    let generated = |graph: &Graph, g: usize| group_pass(graph, &plan, g);
     let look = generated(&sketch, 1);
     assert_eq!(look.preparing, ["paper"]);
     let first = plan.groups[1].members.len() + look.textures.len();
@@ -223,17 +222,9 @@ fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
 fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_covers_the_model() {
     // cel.ron's one group (the shadow lookup to gamma) reads albedo, normal and position,
     // all 0 off the model.
-    let cel = common::graph(
-        &std::fs::read_to_string(common::root().join("graphs/cel.ron")).expect("cel"),
-    );
+    let cel = preset("cel.ron");
     let plan = fused(&cel);
-    let generated = generate(
-        &cel,
-        &plan,
-        &plan.groups[0],
-        &kind_of(&cel),
-        &off_model(&cel, &plan),
-    );
+    let generated = group_pass(&cel, &plan, 0);
     assert!(generated.cover);
     assert_eq!(generated.surface, None, "nothing drawn in this plan");
     let entry = |code: &str, name: &str| {
@@ -277,13 +268,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
         "{:?}",
         scene.outputs
     );
-    let generated = generate(
-        &cel,
-        &drawn,
-        &drawn.groups[0],
-        &kind_of(&cel),
-        &off_model(&cel, &drawn),
-    );
+    let generated = group_pass(&cel, &drawn, 0);
     assert_eq!(generated.surface.as_deref(), Some("scene"));
     assert!(generated.textures.is_empty(), "{:?}", generated.textures);
     let code = &generated.wgsl;
@@ -615,7 +600,8 @@ fn only_the_kinds_that_read_the_pixel_position_say_so() {
         let mut reads = false;
         let mut applies = 0;
         for (start, _) in code.match_indices("fn apply") {
-            let text = function(&code[start..]);
+            let name = &code[start + 3..start + code[start..].find('(').expect("arguments")];
+            let text = common::wgsl_function(&code, name);
             let open = text.find('(').expect("arguments");
             let pixel = text[open + 1..]
                 .split(',')
@@ -633,25 +619,6 @@ fn only_the_kinds_that_read_the_pixel_position_say_so() {
     }
 }
 
-/// The text of the function `code` starts with, to its closing brace.
-fn function(code: &str) -> &str {
-    let open = code.find('{').expect("body");
-    let mut depth = 0;
-    for (i, c) in code[open..].char_indices() {
-        match c {
-            '{' => depth += 1,
-            '}' => {
-                depth -= 1;
-                if depth == 0 {
-                    return &code[..=open + i];
-                }
-            }
-            _ => {}
-        }
-    }
-    panic!("unbalanced braces")
-}
-
 #[test]
 fn a_uniform_background_is_found_once_and_cleared_to() {
     // cel.ron off the model is tone_map's background colour through gamma: one value,
@@ -659,27 +626,13 @@ fn a_uniform_background_is_found_once_and_cleared_to() {
     // found by drawing one pixel the first time (a conversion pass), kept while the
     // parameters stay, and found again when they change; the image matches the
     // unfused frame's, which draws every pass full-screen.
-    let mut cel = common::graph(
-        &std::fs::read_to_string(common::root().join("graphs/cel.ron")).expect("cel"),
-    );
+    let mut cel = preset("cel.ron");
     let plan = fused(&cel);
-    let generated = generate(
-        &cel,
-        &plan,
-        &plan.groups[0],
-        &kind_of(&cel),
-        &off_model(&cel, &plan),
-    );
+    let generated = group_pass(&cel, &plan, 0);
     assert!(generated.uniform_background);
     let sketch = sketch();
     let plan = fused(&sketch);
-    let look = generate(
-        &sketch,
-        &plan,
-        &plan.groups[1],
-        &kind_of(&sketch),
-        &off_model(&sketch, &plan),
-    );
+    let look = group_pass(&sketch, &plan, 1);
     assert!(
         look.cover && !look.uniform_background,
         "hatch and paper read the pixel"

@@ -10,28 +10,6 @@ mod common;
 use inkgraph::nodes::{linearize, DepthConvention};
 use inkgraph::runtime::{Gpu, ShaderComposer};
 
-/// The text of `fn name(...) { ... }` in `source` (brace-matched).
-fn function(source: &str, name: &str) -> String {
-    let start = source
-        .find(&format!("fn {name}("))
-        .unwrap_or_else(|| panic!("fn {name} not found"));
-    let open = start + source[start..].find('{').expect("body");
-    let mut depth = 0;
-    for (i, c) in source[open..].char_indices() {
-        match c {
-            '{' => depth += 1,
-            '}' => {
-                depth -= 1;
-                if depth == 0 {
-                    return source[start..=open + i].to_string();
-                }
-            }
-            _ => {}
-        }
-    }
-    panic!("fn {name}: unbalanced braces")
-}
-
 /// Runs `body` — WGSL defining `fn eval(x: vec4<f32>) -> vec4<f32>` — on every input
 /// on the GPU and returns the outputs.
 fn run(body: &str, inputs: &[[f32; 4]]) -> Vec<[f32; 4]> {
@@ -231,7 +209,7 @@ fn cel_quantize_gives_exact_levels_and_n_dot_l_of_one_is_the_top_level() {
     let source =
         std::fs::read_to_string(common::root().join("shaders/pointwise/cel_quantize.wgsl"))
             .expect("shader");
-    let quantize = function(&source, "quantize");
+    let quantize = common::wgsl_function(&source, "quantize");
     let mut inputs = Vec::new();
     for n in [1.0f32, 2.0, 3.0, 5.0, 8.0] {
         for x in [
@@ -267,7 +245,7 @@ fn cel_quantize_gives_exact_levels_and_n_dot_l_of_one_is_the_top_level() {
 fn both_reinhard_forms_match_f64_map_the_white_point_to_one_and_stay_finite() {
     let source = std::fs::read_to_string(common::root().join("shaders/pointwise/tone_map.wgsl"))
         .expect("shader");
-    let reinhard = function(&source, "reinhard");
+    let reinhard = common::wgsl_function(&source, "reinhard");
     let mut inputs = Vec::new();
     for white in [1e-30f32, 1e-6, 0.5, 1.0, 1.3, 4.0, 1e6] {
         for extended in [0.0f32, 1.0] {
@@ -322,7 +300,7 @@ fn eval(x: vec4<f32>) -> vec4<f32> {{
 fn linear_depth_inverts_every_camera_convention_like_the_f64_reference() {
     let source =
         std::fs::read_to_string(common::root().join("shaders/linear_depth.wgsl")).expect("shader");
-    let body = function(&source, "linearize");
+    let body = common::wgsl_function(&source, "linearize");
     let conventions: Vec<DepthConvention> = [(0.1f32, 10.0f32), (1.0, 1e6), (1e-3, 1e3)]
         .into_iter()
         .flat_map(|(near, far)| {
@@ -441,7 +419,7 @@ fn eval(x: vec4<f32>) -> vec4<f32> {
 fn the_papers_slope_bias_grows_toward_grazing_light_and_never_drops_below_its_floor() {
     let source = std::fs::read_to_string(common::root().join("shaders/pointwise/shadow_map.wgsl"))
         .expect("shader");
-    let bias = function(&source, "slope_bias");
+    let bias = common::wgsl_function(&source, "slope_bias");
     let mut inputs = Vec::new();
     for n_dot_l in [-1.0f32, 0.0, 1e-6, 0.3, 0.999, 1.0, 2.0] {
         for (scale, least) in [(0.01f32, 0.001f32), (0.0, 0.0), (1.0, 0.5)] {

@@ -5,6 +5,13 @@
 //! (the light's depth map, the paper) get them as further bindings, made by their
 //! `prepare` before the pass.
 //!
+//! A pass that reads the G-buffer draws the model over the frame's depth of it
+//! (`Generated::cover`): `fs_background` is drawn first on every pixel, with the inputs
+//! constant off the model folded in (or, where it is one value everywhere, the runtime
+//! clears to it instead: `Generated::uniform_background`), then `fs_main` on the
+//! model's pixels, which computes the drawn G-buffer values (`Plan::drawn`) from the
+//! mesh (`inkgraph::surface`) rather than loading them.
+//!
 //! A value passed inside the pass is rounded as its texture would store it (half floats,
 //! 8-bit unorm, dropped channels), so a fused frame computes what the unfused one does:
 //! a cel level boundary must not move because a light term skipped its f16 rounding.
@@ -65,6 +72,11 @@ pub struct Generated {
     /// constants and no member uses the pixel's position, [`NodeKind::uses_pixel`]), so
     /// the runtime may clear the targets to it instead of drawing it.
     pub uniform_background: bool,
+}
+
+/// A constant `vec4<f32>` in WGSL (exact: `{:?}` writes the shortest round trip).
+fn vec4([r, g, b, a]: [f32; 4]) -> String {
+    format!("vec4<f32>({r:?}, {g:?}, {b:?}, {a:?})")
 }
 
 /// The WGSL storing `v` the way a texture of `format` would, read back as `vec4`.
@@ -292,8 +304,7 @@ pub fn generate(
         }
         for rid in &drawn {
             let value = if off_model_pass {
-                let [r, g, b, a] = off_model(*rid).expect("a drawn value has one off the model");
-                format!("vec4<f32>({r:?}, {g:?}, {b:?}, {a:?})")
+                vec4(off_model(*rid).expect("a drawn value has one off the model"))
             } else {
                 let resource = &plan.resources[*rid];
                 stored(
@@ -306,9 +317,7 @@ pub fn generate(
         for (k, binding) in textures.iter().enumerate() {
             // An open input is a 1×1 texture: the clamped load reads its one texel.
             let load = match (binding, constant(binding)) {
-                (_, Some([r, g, b, a])) if off_model_pass => {
-                    format!("vec4<f32>({r:?}, {g:?}, {b:?}, {a:?})")
-                }
+                (_, Some(value)) if off_model_pass => vec4(value),
                 (Binding::Resource(_), _) => format!("textureLoad(in_{k}, p, 0)"),
                 (Binding::Open(_), _) => format!("load_clamped(in_{k}, p)"),
             };

@@ -362,3 +362,25 @@ pub fn pieces(on: &[bool], width: usize, height: usize) -> Vec<Piece> {
     }
     pieces
 }
+
+/// The text of `fn name(...) { ... }` in `source` (brace-matched).
+pub fn wgsl_function(source: &str, name: &str) -> String {
+    let start = source
+        .find(&format!("fn {name}("))
+        .unwrap_or_else(|| panic!("fn {name} not found"));
+    let open = start + source[start..].find('{').expect("body");
+    let mut depth = 0;
+    for (i, c) in source[open..].char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return source[start..=open + i].to_string();
+                }
+            }
+            _ => {}
+        }
+    }
+    panic!("fn {name}: unbalanced braces")
+}
