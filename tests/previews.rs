@@ -38,7 +38,10 @@ fn one_frame_renders_several_sockets_and_each_matches_its_own_render() {
     ];
     let frame = renderer.frame(&graph, 48, 48, &roots).expect("frame");
     assert_eq!(frame.outputs.len(), 3);
-    let alone = renderer.render(&graph, 48, 48).expect("output alone");
+    // A renderer of its own: this one would reuse the frame's light depth map.
+    let alone = common::renderer(default_scene())
+        .render(&graph, 48, 48)
+        .expect("output alone");
     // Not counting conversions (GL's clears and unpacking, which grow with the targets
     // the scene writes: the normal here, drawn by the fused passes alone).
     let passes = |s: &inkgraph::runtime::FrameStats| s.passes - s.conversion_passes;

@@ -245,3 +245,44 @@ fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_rende
         assert_eq!(fresh[1], next[1], "the image");
     }
 }
+
+#[test]
+fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() {
+    // cel.ron on the Fox: the second frame reuses the first's depth map (one pass
+    // fewer); a turned model moves its shadow, so that frame draws it again, and every
+    // frame matches a fresh renderer's.
+    let graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/cel.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("preset");
+    let model =
+        inkgraph::scene::load_model_with(&common::assets().join("Fox.glb"), &Default::default())
+            .expect("Fox");
+    let mut turned = graph.clone();
+    turned
+        .set_param("scene", "rotate", "0,40,0")
+        .expect("rotate");
+    let mut renderer = common::renderer(model.clone());
+    let first = renderer.render(&graph, 64, 64).expect("first");
+    let again = renderer.render(&graph, 64, 64).expect("again");
+    // Not counting conversions (the uniform background found on the first frame).
+    let passes = |f: &inkgraph::runtime::RenderedFrame| f.stats.passes - f.stats.conversion_passes;
+    assert_eq!(
+        passes(&again) + 1,
+        passes(&first),
+        "the light's pass skipped"
+    );
+    assert_eq!(again.image.pixels, first.image.pixels);
+    let moved = renderer.render(&turned, 64, 64).expect("turned");
+    assert_eq!(
+        passes(&moved),
+        passes(&first),
+        "the light's pass drawn again"
+    );
+    let fresh = common::renderer(model)
+        .render(&turned, 64, 64)
+        .expect("fresh");
+    assert_eq!(moved.image.pixels, fresh.image.pixels);
+    assert_ne!(moved.image.pixels, first.image.pixels);
+}

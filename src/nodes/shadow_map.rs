@@ -10,9 +10,11 @@
 //! sampler, never `textureLoad`, which GL cannot do on depth textures.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use std::hash::{Hash, Hasher};
+
 use crate::runtime::{
-    MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey, PointwiseEntry, Prepared,
-    RuntimeError, SamplerSpec,
+    texture_2d, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey, PointwiseEntry,
+    Prepared, RuntimeError, SamplerSpec,
 };
 
 /// The `shadow_map` kind.
@@ -107,34 +109,27 @@ impl NodeKind for ShadowMap {
         &[OwnResource::DepthTexture, OwnResource::ComparisonSampler]
     }
 
-    /// The light's depth map, drawn from the light this frame, and its comparison
-    /// sampler.
+    /// The light's depth map and its comparison sampler. The map depends only on the
+    /// model, where the light and the model stand, and its size: it is drawn again
+    /// only when one of those changed (a key light that turns with the camera does, a
+    /// custom light under a turning camera does not), else the last one is reused.
     fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
         let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
-        let depth_pipeline = depth_pipeline(ctx)?;
-        let depth = ctx.scratch(DEPTH_FORMAT, side, side);
-        let timestamp_writes = ctx.timestamps(true, false);
-        let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(&ctx.node.id),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth.view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&depth_pipeline);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        ctx.scene.draw(&mut pass, None);
-        drop(pass);
-        *ctx.passes += 1;
-
+        let key = {
+            let mut hasher = std::collections::hash_map::DefaultHasher::new();
+            bytemuck::bytes_of(&ctx.frame.light_clip_from_world).hash(&mut hasher);
+            bytemuck::bytes_of(&ctx.frame.world_from_model).hash(&mut hasher);
+            (side, &ctx.scene.vertices, &ctx.scene.indices).hash(&mut hasher);
+            hasher.finish()
+        };
+        let depth = match ctx.images.kept(&ctx.node.id, key) {
+            Some(view) => view,
+            None => {
+                let view = light_depth(ctx, side)?;
+                ctx.images.keep(&ctx.node.id, key, view.clone());
+                view
+            }
+        };
         let filter = if ctx.node.params.choice("filter") == "bilinear" {
             wgpu::FilterMode::Linear
         } else {
@@ -150,11 +145,45 @@ impl NodeKind for ShadowMap {
             },
         );
         Ok(Prepared {
-            views: vec![depth.view.clone()],
-            samplers: vec![sampler.clone()],
-            scratch: vec![depth],
+            views: vec![depth],
+            samplers: vec![sampler],
+            scratch: Vec::new(),
         })
     }
+}
+
+/// The model drawn from the light into a new `side`² depth map (the step's first pass).
+fn light_depth(ctx: &mut PassContext<'_>, side: u32) -> Result<wgpu::TextureView, RuntimeError> {
+    let depth_pipeline = depth_pipeline(ctx)?;
+    let texture = ctx.gpu.device.create_texture(&texture_2d(
+        "shadow_map.light_depth",
+        (side, side),
+        DEPTH_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+    ));
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let timestamp_writes = ctx.timestamps(true, false);
+    let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(&ctx.node.id),
+        color_attachments: &[],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(&depth_pipeline);
+    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+    ctx.scene.draw(&mut pass, None);
+    drop(pass);
+    *ctx.passes += 1;
+    Ok(view)
 }
 
 /// The light-view depth-only pipeline (`vs_depth`, no fragment stage), drawn two-sided

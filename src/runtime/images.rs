@@ -33,6 +33,10 @@ pub struct ImageCache {
     /// by name: they depend on nothing else, so they live as long as the renderer
     /// (until a shader reload).
     baked: HashMap<&'static str, ImageTexture>,
+    /// Textures a node keeps across frames while what they depend on stays the same
+    /// (the light's depth map: the model, the light and the map's size), by node id,
+    /// with the key of what they were made from.
+    kept: HashMap<String, (u64, wgpu::TextureView)>,
 }
 
 impl ImageCache {
@@ -46,9 +50,23 @@ impl ImageCache {
         self.baked.insert(name, texture);
     }
 
-    /// Drops the baked textures (the shaders that made them changed).
+    /// The texture node `node` kept under `key`, if that is the key it was made from.
+    pub fn kept(&self, node: &str, key: u64) -> Option<wgpu::TextureView> {
+        self.kept
+            .get(node)
+            .filter(|(k, _)| *k == key)
+            .map(|(_, view)| view.clone())
+    }
+
+    /// Keeps `view` for node `node` under `key`, in place of what it kept before.
+    pub fn keep(&mut self, node: &str, key: u64, view: wgpu::TextureView) {
+        self.kept.insert(node.to_string(), (key, view));
+    }
+
+    /// Drops the baked and kept textures (the shaders that made them changed).
     pub fn forget_baked(&mut self) {
         self.baked.clear();
+        self.kept.clear();
     }
 
     /// The luminance texture of the image at `path`, loaded on first use (or when the file
