@@ -118,11 +118,12 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
             "gamma": (kind: "gamma"),
             "heavy": (kind: "lighting", params: { "specular_exponent": 500.0 }),
             "heavy_gamma": (kind: "gamma"),
+            "heavy_scene": (kind: "scene", params: { "rotate": [0.0, 90.0, 0.0] }),
         },
         links: [
             "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
             "lighting.color -> gamma.color",
-            "scene.albedo -> heavy.albedo", "scene.normal -> heavy.normal", "scene.position -> heavy.position",
+            "heavy_scene.albedo -> heavy.albedo", "heavy_scene.normal -> heavy.normal", "scene.position -> heavy.position",
             "heavy.color -> heavy_gamma.color",
         ],
         output: "gamma.color",
@@ -130,14 +131,16 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
     let frame = common::render(&common::graph(text), default_scene(), 32);
     // Lighting and gamma fused into one pass, which draws the G-buffer values it reads
     // from the model over the model's depth (so it shades the model's pixels only):
-    // the scene itself writes nothing.
+    // the scene itself writes nothing. The unused branch's own scene does not count.
     assert_eq!(frame.stats.passes - frame.stats.conversion_passes, 2);
-    for id in ["heavy", "heavy_gamma"] {
+    for id in ["heavy", "heavy_gamma", "heavy_scene"] {
         let node = frame.stats.node(id).expect("listed");
         assert_eq!(node.state, "culled");
         assert_eq!(node.gpu_ms, None);
     }
     assert_eq!(frame.stats.node("lighting").expect("listed").state, "fused");
+    let scene = frame.stats.node("scene").expect("listed");
+    assert!(scene.outputs.is_empty(), "drawn: {:?}", scene.outputs);
 }
 
 #[test]

@@ -200,7 +200,7 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
 }
 
 /// The value of resource `rid` off the model, where its kind declares one constant there
-/// ([`NodeKind::off_model`]) and the frame has one node of that kind (so its model is
+/// ([`NodeKind::off_model`]) and the frame runs one node of that kind (so its model is
 /// the one a cover draws).
 fn off_model(
     graph: &Graph,
@@ -210,7 +210,13 @@ fn off_model(
 ) -> Option<[f32; 4]> {
     let producer = &plan.resources[rid].producer;
     let kind = graph.nodes[&producer.node].spec.kind;
-    let alone = graph.nodes.values().filter(|n| n.spec.kind == kind).count() == 1;
+    // Nodes this frame runs: a culled copy elsewhere in the graph draws nothing.
+    let alone = plan
+        .steps
+        .iter()
+        .filter(|s| graph.nodes[&s.node].spec.kind == kind)
+        .count()
+        == 1;
     kinds[producer.node.as_str()]
         .off_model(&producer.socket)
         .filter(|_| alone)
