@@ -506,6 +506,8 @@ fn a_slider_change_after_fusion_reruns_only_its_group_and_builds_no_pipeline() {
 
 #[test]
 fn fused_and_unfused_frames_agree_within_one_level_on_every_preset_and_model() {
+    // And fused frames repeated agree exactly with the first.
+
     let mut models = common::all_models("fused_and_unfused_frames_agree");
     if let Some(shared) = common::shared_assets("fused_and_unfused_frames_agree on ../shared") {
         models.push(shared.join("Fox.glb"));
@@ -552,6 +554,17 @@ fn fused_and_unfused_frames_agree_within_one_level_on_every_preset_and_model() {
                 file.display(),
                 path.display()
             );
+            // The same frame twice more: the second draws the kept background, the
+            // third copies it in (`Renderer`'s kept backgrounds).
+            for again in 0..2 {
+                let steady = renderer.render(graph, 64, 64).expect("fused again");
+                assert!(
+                    steady.image.pixels == fused.image.pixels,
+                    "{} on {}: steady frame {again} differs",
+                    file.display(),
+                    path.display()
+                );
+            }
         }
     }
     assert!(fused_somewhere > 0, "no preset fused anything");

@@ -289,3 +289,77 @@ fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() 
     assert_eq!(moved.image.pixels, fresh.image.pixels);
     assert_ne!(moved.image.pixels, first.image.pixels);
 }
+
+#[test]
+fn a_background_that_varies_by_pixel_is_kept_while_what_it_depends_on_stays() {
+    // sketch.ron on the Fox: the paper background of its last group is drawn on every
+    // pixel the first time a key is seen, drawn into a kept image outside the outline's
+    // rectangle the second (one pass more), and copied in after (that pass fewer),
+    // with only the rectangle drawn again. An outline slider leaves it kept; a paper
+    // slider or a turned model makes it again. Every frame matches a fresh renderer's.
+    let graph = inkgraph::graph::load_file(
+        &common::root().join("graphs/sketch.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("preset");
+    let model =
+        inkgraph::scene::load_model_with(&common::assets().join("Fox.glb"), &Default::default())
+            .expect("Fox");
+    let passes = |f: &inkgraph::runtime::RenderedFrame| f.stats.passes - f.stats.conversion_passes;
+    let fresh = |graph: &inkgraph::graph::Graph| {
+        common::renderer(model.clone())
+            .render(graph, 96, 96)
+            .expect("fresh")
+            .image
+            .pixels
+    };
+    let mut renderer = common::renderer(model.clone());
+    renderer.render(&graph, 96, 96).expect("first");
+    let fresh_kept = renderer.render(&graph, 96, 96).expect("second");
+    let kept = renderer.render(&graph, 96, 96).expect("third");
+    assert_eq!(
+        passes(&kept) + 1,
+        passes(&fresh_kept),
+        "the kept image drawn once"
+    );
+    assert_eq!(kept.image.pixels, fresh(&graph));
+    assert_eq!(fresh_kept.image.pixels, kept.image.pixels);
+
+    let mut outline = graph.clone();
+    outline
+        .set_param("outline", "threshold", "0.3")
+        .expect("threshold");
+    for _ in 0..2 {
+        let frame = renderer.render(&outline, 96, 96).expect("outline slider");
+        assert_eq!(passes(&frame), passes(&kept), "still kept");
+        assert_eq!(frame.image.pixels, fresh(&outline));
+    }
+
+    let mut paper = outline.clone();
+    paper.set_param("paper", "opacity", "0.4").expect("opacity");
+    let mut turned = outline.clone();
+    turned
+        .set_param("scene", "rotate", "0,40,0")
+        .expect("rotate");
+    for changed in [&paper, &turned] {
+        let frames: Vec<_> = (0..3)
+            .map(|_| renderer.render(changed, 96, 96).expect("changed"))
+            .collect();
+        assert_eq!(passes(&frames[1]), passes(&frames[2]) + 1, "made again");
+        for frame in &frames {
+            assert_eq!(frame.image.pixels, fresh(changed));
+        }
+    }
+
+    // Supersampled, the kept image is of the supersampled size.
+    renderer.set_supersample(2).expect("supersample");
+    let frames: Vec<_> = (0..3)
+        .map(|_| renderer.render(&graph, 48, 48).expect("supersampled"))
+        .collect();
+    let mut plain = common::renderer(model.clone());
+    plain.set_supersample(2).expect("supersample");
+    let once = plain.render(&graph, 48, 48).expect("fresh supersampled");
+    for frame in &frames {
+        assert_eq!(frame.image.pixels, once.image.pixels);
+    }
+}

@@ -878,15 +878,19 @@ fn procedural_paper_is_deterministic_and_tiles_every_512_pixels() {
     let (w, h) = (576usize, 24usize);
     let first = renderer.render(&g, w as u32, h as u32).expect("render");
     let second = renderer.render(&g, w as u32, h as u32).expect("render");
+    let third = renderer.render(&g, w as u32, h as u32).expect("render");
     let (a, b) = (first.image, second.image);
     assert!(a.pixels == b.pixels, "the same frame twice");
+    assert!(a.pixels == third.image.pixels, "the same frame three times");
     // The grain is static: rendered once, by one pass more in the first frame only.
+    // (The second frame draws the background it keeps: one pass more that frame.)
     assert_eq!(
+        (first.stats.passes, second.stats.passes),
+        (third.stats.passes + 1, third.stats.passes + 1),
+        "{}, {} then {} passes",
         first.stats.passes,
-        second.stats.passes + 1,
-        "{} then {} passes",
-        first.stats.passes,
-        second.stats.passes
+        second.stats.passes,
+        third.stats.passes
     );
     // The sphere sits in the middle; columns 0..64 and 512..576 are background.
     let mut values = Vec::new();

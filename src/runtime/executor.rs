@@ -18,11 +18,14 @@ use super::finite::{can_be_non_finite, FiniteChecks};
 use super::float_targets::needs_packing;
 use super::formats::{format_of, storage_class, texel_bytes};
 use super::frame::FrameUniforms;
-use super::generate::{generate, Binding, FusedPass, FusedPipelines};
+use super::generate::{generate, Binding, FusedPass, FusedPipelines, Generated};
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
-use super::node::{color_attachments, KindCatalog, NodeKind, PassContext, StepTimer, COVER_DEPTH};
+use super::node::{
+    color_attachments, Backdrop, KindCatalog, NodeKind, PassContext, Prepared, StepTimer,
+    COVER_DEPTH,
+};
 use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -67,6 +70,11 @@ struct FrameState {
     /// The camera's depth of the model, drawn by the first covered pass that needs it
     /// (`PassContext::cover_depth`) and tested by every later one.
     cover: Option<PooledTexture>,
+    /// Where each step draws (`runtime::region`); `None`: the whole frame.
+    regions: Vec<Option<Region>>,
+    /// The outputs of uniform backgrounds ([`Generated::uniform_background`]) encoded
+    /// this frame, with the value they hold off the model.
+    cleared: HashMap<ResourceId, wgpu::Color>,
 }
 
 /// A rendered frame: the output image and what it cost.
@@ -120,6 +128,10 @@ pub struct Renderer {
     /// frame version it was drawn for; a frame of the same camera, model and size reuses
     /// it, so a slider draws no depth pass of the model.
     kept_cover: Option<(u64, PooledTexture)>,
+    /// Backgrounds of covered passes that vary by pixel: the part off the region where
+    /// the pass's inputs vary (`KeptBackground`), the most recently used
+    /// [`KEPT_BACKGROUNDS`].
+    kept_backgrounds: Vec<KeptBackground>,
     /// Supersampling factor: passes run at this many times the output size (1 = off).
     supersample: u32,
     /// The filtered-down outputs of the last supersampled frame (valid until the next).
@@ -199,6 +211,26 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
     }
 }
 
+/// How a covered pass's targets get the pixels off the model
+/// ([`Renderer::kept_background`]).
+enum Background {
+    /// Cleared to one value each (a uniform background).
+    Clear(Vec<wgpu::Color>),
+    /// `fs_background` drawn on every pixel.
+    Draw,
+    /// Copied from the last [`KeptBackground`] (drawn into it first where `fresh`),
+    /// with `fs_background` drawn again over `region`, where inputs vary this frame.
+    Kept { region: Option<Region>, fresh: bool },
+}
+
+/// A covered pass's background outside the region where its inputs vary, and the key
+/// it was drawn for ([`Renderer::background_key`]); `textures` (one per written output)
+/// once that key was seen twice.
+struct KeptBackground {
+    key: u64,
+    textures: Option<Vec<Option<PooledTexture>>>,
+}
+
 /// The value of resource `rid` off the model, where its kind declares one constant there
 /// ([`NodeKind::off_model`]) and the frame runs one node of that kind (so its model is
 /// the one a cover draws).
@@ -209,17 +241,21 @@ fn off_model(
     rid: ResourceId,
 ) -> Option<[f32; 4]> {
     let producer = &plan.resources[rid].producer;
-    let kind = graph.nodes[&producer.node].spec.kind;
-    // Nodes this frame runs: a culled copy elsewhere in the graph draws nothing.
-    let alone = plan
-        .steps
+    kinds[producer.node.as_str()]
+        .off_model(&producer.socket)
+        .filter(|_| runs_alone(graph, plan, &producer.node))
+}
+
+/// Whether the frame runs no other node of `node`'s kind (a culled copy elsewhere in
+/// the graph draws nothing): then a value it has off the model is that of the model
+/// the frame's cover draws.
+fn runs_alone(graph: &Graph, plan: &Plan, node: &str) -> bool {
+    let kind = graph.nodes[node].spec.kind;
+    plan.steps
         .iter()
         .filter(|s| graph.nodes[&s.node].spec.kind == kind)
         .count()
-        == 1;
-    kinds[producer.node.as_str()]
-        .off_model(&producer.socket)
-        .filter(|_| alone)
+        == 1
 }
 
 impl Renderer {
@@ -281,6 +317,7 @@ impl Renderer {
             fused: FusedPipelines::default(),
             backgrounds: HashMap::new(),
             kept_cover: None,
+            kept_backgrounds: Vec::new(),
             supersample: 1,
             downsampled: Vec::new(),
             gpu,
@@ -320,6 +357,15 @@ impl Renderer {
         self.fused = FusedPipelines::default();
         self.images.forget_baked();
         self.drop_cache(|_| true);
+        // Backgrounds were drawn by the old shaders.
+        self.backgrounds.clear();
+        for kept in self.kept_backgrounds.drain(..) {
+            kept.textures
+                .into_iter()
+                .flatten()
+                .flatten()
+                .for_each(|t| self.pool.release(t));
+        }
         Ok(true)
     }
 
@@ -500,6 +546,8 @@ impl Renderer {
                 }
                 None => None,
             },
+            regions: Vec::new(),
+            cleared: HashMap::new(),
         };
         let mut finite = self.check_finite.then(|| {
             let checks = plan
@@ -523,6 +571,7 @@ impl Renderer {
         } else {
             vec![None; plan.steps.len()]
         };
+        state.regions = regions.clone();
         let mut outcomes = Vec::with_capacity(plan.steps.len());
         let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
@@ -1188,12 +1237,16 @@ impl Renderer {
                         clears
                     }
                 };
-                Some((None, clears))
+                for (rid, clear) in root.outputs.iter().zip(&clears) {
+                    if let Some(rid) = rid {
+                        state.cleared.insert(*rid, *clear);
+                    }
+                }
+                Some(Background::Clear(clears))
             }
-            Some(pipeline) => Some((
-                Some(pipeline),
-                vec![wgpu::Color::TRANSPARENT; outputs.len()],
-            )),
+            Some(_) => {
+                Some(self.kept_background((&generated, graph, plan, kinds), frame, written, state))
+            }
             None => None,
         };
         let (passes, conversion_passes) = &mut state.passes;
@@ -1222,23 +1275,228 @@ impl Renderer {
             images: &mut self.images,
             base_dir: graph.base_dir.as_deref(),
         };
-        match background {
-            Some((background, clears)) => {
-                let (cover, first) = ctx.cover_depth(first)?;
-                ctx.draw_cover(
-                    (&pass.main, background),
-                    (&[&bind_group], generated.surface.is_some()),
-                    (&outputs, &clears),
-                    &cover,
-                    (first, true),
-                );
+        let groups = (&[&bind_group][..], generated.surface.is_some());
+        let Some(background) = background else {
+            ctx.draw_fullscreen_with(&pass.main, &[&bind_group], &outputs, (first, true));
+            self.release_prepared(prepared);
+            return Ok(());
+        };
+        let (cover, mut first) = ctx.cover_depth(first)?;
+        let fs_background = pass.cover.as_ref().expect("a covered pass");
+        let backdrop = match &background {
+            Background::Clear(clears) => Backdrop::Clear(clears),
+            Background::Draw => Backdrop::Draw(fs_background),
+            Background::Kept { region, fresh } => {
+                let kept = self.kept_backgrounds.last().expect("just kept");
+                let textures: Vec<&PooledTexture> =
+                    kept.textures.iter().flatten().flatten().collect();
+                if *fresh {
+                    let views: Vec<Option<&wgpu::TextureView>> = kept
+                        .textures
+                        .iter()
+                        .flatten()
+                        .map(|t| t.as_ref().map(|t| &t.view))
+                        .collect();
+                    ctx.draw_background_outside(
+                        fs_background,
+                        groups,
+                        &views,
+                        &cover,
+                        (*region, first),
+                    );
+                    first = false;
+                }
+                for (from, to) in textures.iter().zip(written.iter().flatten()) {
+                    ctx.encoder.copy_texture_to_texture(
+                        from.texture.as_image_copy(),
+                        to.texture().as_image_copy(),
+                        from.texture.size(),
+                    );
+                }
+                Backdrop::Over(fs_background, *region)
             }
-            None => ctx.draw_fullscreen_with(&pass.main, &[&bind_group], &outputs, (first, true)),
-        }
+        };
+        ctx.draw_cover(
+            (&pass.main, backdrop),
+            groups,
+            &outputs,
+            &cover,
+            (first, true),
+        );
+        self.release_prepared(prepared);
+        Ok(())
+    }
+
+    /// Returns the scratch textures of members' `prepare` to the pool.
+    fn release_prepared(&mut self, prepared: Vec<Prepared>) {
         for texture in prepared.into_iter().flat_map(|p| p.scratch) {
             self.pool.release(texture);
         }
-        Ok(())
+    }
+
+    /// How a covered pass whose background varies by pixel gets it: drawn on every
+    /// pixel (`Background::Draw`), or, where it is known to stay, kept. Off the region
+    /// where its inputs can vary this frame (`runtime::region`: outlines, thickened
+    /// lines), the background depends only on what [`background_key`] hashes: the
+    /// pass's code, its members' parameters, the frame's uniforms and the model, and
+    /// the values its other inputs have off the model. Kept the second time a root sees
+    /// the same key (so a turntable, whose camera moves every frame, draws no more than
+    /// before): that frame draws it outside the region into textures of its own, and
+    /// every frame of that key copies them in and draws only the region again.
+    fn kept_background(
+        &mut self,
+        (generated, graph, plan, kinds): (
+            &Generated,
+            &Graph,
+            &Plan,
+            &HashMap<&str, &'static dyn NodeKind>,
+        ),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &FrameState,
+    ) -> Background {
+        let copyable = written
+            .iter()
+            .flatten()
+            .all(|v| v.texture().usage().contains(wgpu::TextureUsages::COPY_DST));
+        let Some((key, region)) = copyable
+            .then(|| self.background_key((generated, graph, plan, kinds), frame, written, state))
+            .flatten()
+        else {
+            return Background::Draw;
+        };
+        // Most recently used last.
+        let seen = self.kept_backgrounds.iter().position(|k| k.key == key);
+        let mut kept = match seen {
+            Some(at) => self.kept_backgrounds.remove(at),
+            None => KeptBackground {
+                key,
+                textures: None,
+            },
+        };
+        let background = match (seen, &kept.textures) {
+            (Some(_), Some(_)) => Background::Kept {
+                region,
+                fresh: false,
+            },
+            (Some(_), None) => {
+                kept.textures = Some(
+                    written
+                        .iter()
+                        .map(|view| {
+                            view.as_ref().map(|v| {
+                                let t = v.texture();
+                                self.pool.acquire(
+                                    &self.gpu.device,
+                                    TextureKey {
+                                        format: t.format(),
+                                        width: t.width(),
+                                        height: t.height(),
+                                    },
+                                )
+                            })
+                        })
+                        .collect(),
+                );
+                Background::Kept {
+                    region,
+                    fresh: true,
+                }
+            }
+            (None, _) => Background::Draw,
+        };
+        self.kept_backgrounds.push(kept);
+        if self.kept_backgrounds.len() > KEPT_BACKGROUNDS {
+            let stale = self.kept_backgrounds.remove(0);
+            stale
+                .textures
+                .into_iter()
+                .flatten()
+                .flatten()
+                .for_each(|t| self.pool.release(t));
+        }
+        background
+    }
+
+    /// The key of a covered pass's background outside the region where its inputs
+    /// vary, with that region (the union of the regions of the steps that made them,
+    /// `runtime::region`: 0 outside it; `None`, no input varies by region). `None`
+    /// unless every other input it loads is known off the model: a constant
+    /// ([`NodeKind::off_model`], in the code), one value of a producer that has one off
+    /// the model ([`NodeKind::constant_off_model`], from its parameters and the frame),
+    /// or a uniform background encoded this frame (its value).
+    fn background_key(
+        &self,
+        (generated, graph, plan, kinds): (
+            &Generated,
+            &Graph,
+            &Plan,
+            &HashMap<&str, &'static dyn NodeKind>,
+        ),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &FrameState,
+    ) -> Option<(u64, Option<Region>)> {
+        let mut region: Option<Region> = None;
+        let mut inputs = Vec::new();
+        let mut constants = Vec::new();
+        for binding in &generated.textures {
+            let Binding::Resource(rid) = binding else {
+                continue;
+            };
+            if off_model(graph, plan, kinds, *rid).is_some() {
+                continue;
+            }
+            let producer = &plan.resources[*rid].producer.node;
+            let kind = kinds[producer.as_str()];
+            let params = &graph.nodes[producer].params;
+            let step = plan.steps.iter().position(|s| &s.node == producer)?;
+            if let Some(drawn) = state.regions[step] {
+                region = Some(region.map_or(drawn, |r| r.union(drawn)));
+            } else if let Some(c) = state.cleared.get(rid) {
+                inputs.push([c.r, c.g, c.b, c.a].map(f64::to_bits));
+            } else if runs_alone(graph, plan, producer) && kind.constant_off_model() {
+                constants.push((format!("{params:?}"), kind.uniform(params)));
+            } else {
+                return None;
+            }
+        }
+        let params: Vec<(String, Vec<u8>)> = generated
+            .members
+            .iter()
+            .chain(&generated.surface)
+            .map(|id| {
+                let node = &graph.nodes[id];
+                (
+                    format!("{:?}", node.params),
+                    kinds[id.as_str()].uniform(&node.params),
+                )
+            })
+            .collect();
+        let sizes: Vec<Option<(wgpu::TextureFormat, u32, u32)>> = written
+            .iter()
+            .map(|v| {
+                v.as_ref().map(|v| {
+                    (
+                        v.texture().format(),
+                        v.texture().width(),
+                        v.texture().height(),
+                    )
+                })
+            })
+            .collect();
+        let key = hash_of(&(
+            &generated.wgsl,
+            params,
+            graph.base_dir.as_deref(),
+            bytemuck::bytes_of(frame),
+            self.model_version,
+            inputs,
+            constants,
+            region,
+            sizes,
+        ));
+        Some((key, region))
     }
 
     /// The values of a uniform background ([`Generated::uniform_background`]): its
@@ -1580,6 +1838,11 @@ impl Renderer {
 /// How many uniform backgrounds [`Renderer`] keeps before it forgets them all (a
 /// turntable makes a new one each frame).
 const BACKGROUNDS_KEPT: usize = 64;
+
+/// How many backgrounds that vary by pixel [`Renderer`] keeps (seen once, or drawn):
+/// a few graphs or previews side by side; each drawn one holds a frame-sized texture
+/// per output.
+const KEPT_BACKGROUNDS: usize = 8;
 
 /// Error scopes for validation, out-of-memory and internal errors, popped together.
 struct ErrorScopes {

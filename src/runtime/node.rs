@@ -20,6 +20,7 @@ use super::pipelines::{
     PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
+use super::region::Region;
 use super::RuntimeError;
 
 /// A node kind's implementation: its declaration, its WGSL, its uniform bytes and how
@@ -266,6 +267,17 @@ pub struct StepTimer<'a> {
     pub begin: u32,
 }
 
+/// What a covered pass ([`PassContext::draw_cover`]) puts under the model.
+pub enum Backdrop<'p> {
+    /// The targets cleared to one value each: a uniform background.
+    Clear(&'p [wgpu::Color]),
+    /// The targets cleared, then `fs_background` (this pipeline) drawn on every pixel.
+    Draw(&'p wgpu::RenderPipeline),
+    /// The targets as they are (a kept background copied in), with `fs_background`
+    /// (this pipeline) drawn again over the region where inputs vary this frame.
+    Over(&'p wgpu::RenderPipeline, Option<Region>),
+}
+
 /// Everything a node's `encode` may use.
 pub struct PassContext<'a> {
     /// Device and queue.
@@ -302,7 +314,7 @@ pub struct PassContext<'a> {
     pub cover: &'a mut Option<PooledTexture>,
     /// Where this step's outputs can be other than 0 ([`NodeKind::reach`]): its
     /// full-screen draws are cut to it; `None`: the whole frame.
-    pub scissor: Option<super::region::Region>,
+    pub scissor: Option<Region>,
     /// The implementation of this node's kind.
     pub kind: &'a dyn NodeKind,
     /// Image files loaded by path (paper textures).
@@ -700,54 +712,126 @@ impl<'a> PassContext<'a> {
     }
 
     /// Records the model drawn with `pipeline` (a generated pass's `fs_main` under an
-    /// `Equal` test, `generate::FusedPass`) into `outputs`, cleared first to `clears` and, where `background` is given,
-    /// covered by that full-screen pipeline first (the pixels off the model), over
-    /// `depth` (from [`PassContext::cover_depth`]); `groups` bind from group 1 on.
+    /// `Equal` test, `generate::FusedPass`) into `outputs` over what `backdrop` puts
+    /// under it (the pixels off the model), over `depth` (from
+    /// [`PassContext::cover_depth`]); `groups` bind from group 1 on.
     pub fn draw_cover(
         &mut self,
-        (pipeline, background): (&wgpu::RenderPipeline, Option<&wgpu::RenderPipeline>),
+        (pipeline, backdrop): (&wgpu::RenderPipeline, Backdrop<'_>),
         (groups, materials): (&[&wgpu::BindGroup], bool),
-        (outputs, clears): (&[Option<&wgpu::TextureView>], &[wgpu::Color]),
+        outputs: &[Option<&wgpu::TextureView>],
         depth: &wgpu::TextureView,
         (first, last): (bool, bool),
     ) {
-        let attachments =
-            color_attachments(outputs, clears.iter().map(|c| wgpu::LoadOp::Clear(*c)));
-        let timestamp_writes = self.timestamps(first, last);
-        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(&self.node.id),
-            color_attachments: &attachments,
-            // Kept: later steps of the frame test the same depth.
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_bind_group(0, self.frame_bind_group, &[]);
-        for (index, group) in groups.iter().enumerate() {
-            pass.set_bind_group(index as u32 + 1, *group, &[]);
-        }
-        // With `materials`, group 2 is the model's material, bound per draw (and any one
-        // for the background, which reads none but shares the layout).
-        let material_group = (materials).then_some(groups.len() as u32 + 1);
-        if let (Some(group), Some(first)) = (material_group, self.scene.materials.first()) {
-            pass.set_bind_group(group, first, &[]);
-        }
+        let (loads, background, rects): (Vec<wgpu::LoadOp<wgpu::Color>>, _, Vec<Region>) =
+            match backdrop {
+                Backdrop::Clear(clears) => (
+                    clears.iter().map(|c| wgpu::LoadOp::Clear(*c)).collect(),
+                    None,
+                    Vec::new(),
+                ),
+                Backdrop::Draw(background) => (
+                    vec![wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT); outputs.len()],
+                    Some(background),
+                    vec![Region::whole(self.frame)],
+                ),
+                Backdrop::Over(background, region) => (
+                    vec![wgpu::LoadOp::Load; outputs.len()],
+                    Some(background),
+                    region.into_iter().collect(),
+                ),
+            };
+        let mut pass = self.begin_covered(outputs, loads, depth, (first, last));
+        let material_group = self.bind_covered(&mut pass, groups, materials);
         if let Some(background) = background {
             pass.set_pipeline(background);
-            pass.draw(0..3, 0..1);
+            for rect in &rects {
+                let (x, y, width, height) = rect.scissor();
+                pass.set_scissor_rect(x, y, width, height);
+                pass.draw(0..3, 0..1);
+            }
+            let (x, y, width, height) = Region::whole(self.frame).scissor();
+            pass.set_scissor_rect(x, y, width, height);
         }
         pass.set_pipeline(pipeline);
         self.scene.draw(&mut pass, material_group);
         drop(pass);
         *self.passes += 1;
+    }
+
+    /// Records `background` (a covered pass's `fs_background`) into `outputs`, cleared
+    /// first, on every pixel outside `region`: the part of a background that stays
+    /// while the model's rectangle does (`Renderer`'s kept backgrounds); `first` opens
+    /// the step's timing.
+    pub fn draw_background_outside(
+        &mut self,
+        background: &wgpu::RenderPipeline,
+        (groups, materials): (&[&wgpu::BindGroup], bool),
+        outputs: &[Option<&wgpu::TextureView>],
+        depth: &wgpu::TextureView,
+        (region, first): (Option<Region>, bool),
+    ) {
+        let loads = vec![wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT); outputs.len()];
+        let mut pass = self.begin_covered(outputs, loads, depth, (first, false));
+        self.bind_covered(&mut pass, groups, materials);
+        pass.set_pipeline(background);
+        let whole = Region::whole(self.frame);
+        for rect in region.map_or(vec![whole], |r| whole.outside(r)) {
+            let (x, y, width, height) = rect.scissor();
+            pass.set_scissor_rect(x, y, width, height);
+            pass.draw(0..3, 0..1);
+        }
+        drop(pass);
+        *self.passes += 1;
+    }
+
+    fn begin_covered(
+        &mut self,
+        outputs: &[Option<&wgpu::TextureView>],
+        loads: Vec<wgpu::LoadOp<wgpu::Color>>,
+        depth: &wgpu::TextureView,
+        (first, last): (bool, bool),
+    ) -> wgpu::RenderPass<'static> {
+        let attachments = color_attachments(outputs, loads.into_iter());
+        let timestamp_writes = self.timestamps(first, last);
+        self.encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some(&self.node.id),
+                color_attachments: &attachments,
+                // Kept: later steps of the frame test the same depth.
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            })
+            .forget_lifetime()
+    }
+
+    /// Binds the frame, `groups` from group 1 on and, with `materials`, the model's
+    /// first material (the background reads none but shares the layout): returns the
+    /// material group's index, bound per draw of the model.
+    fn bind_covered(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        groups: &[&wgpu::BindGroup],
+        materials: bool,
+    ) -> Option<u32> {
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        for (index, group) in groups.iter().enumerate() {
+            pass.set_bind_group(index as u32 + 1, *group, &[]);
+        }
+        let material_group = materials.then_some(groups.len() as u32 + 1);
+        if let (Some(group), Some(first)) = (material_group, self.scene.materials.first()) {
+            pass.set_bind_group(group, first, &[]);
+        }
+        material_group
     }
 
     /// Records one full-screen triangle into `outputs` (cleared first).

@@ -65,9 +65,9 @@ pub fn usages_for(
         format,
         wgpu::TextureFormat::R32Float | wgpu::TextureFormat::Rgba32Float
     ) {
-        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::STORAGE_BINDING
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::COPY_DST | U::STORAGE_BINDING
     } else {
-        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::COPY_DST
     };
     allowed.map_or(wanted, |a| wanted & a)
 }
