@@ -211,6 +211,14 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
     }
 }
 
+/// A covered pass being encoded: its code, and the graph, plan and kinds it is of.
+type CoveredPass<'a> = (
+    &'a Generated,
+    &'a Graph,
+    &'a Plan,
+    &'a HashMap<&'a str, &'static dyn NodeKind>,
+);
+
 /// How a covered pass's targets get the pixels off the model
 /// ([`Renderer::kept_background`]).
 enum Background {
@@ -1339,18 +1347,13 @@ impl Renderer {
     /// where its inputs can vary this frame (`runtime::region`: outlines, thickened
     /// lines), the background depends only on what [`background_key`] hashes: the
     /// pass's code, its members' parameters, the frame's uniforms and the model, and
-    /// the values its other inputs have off the model. Kept the second time a root sees
+    /// the values its other inputs have off the model. Kept the second time a frame has
     /// the same key (so a turntable, whose camera moves every frame, draws no more than
     /// before): that frame draws it outside the region into textures of its own, and
     /// every frame of that key copies them in and draws only the region again.
     fn kept_background(
         &mut self,
-        (generated, graph, plan, kinds): (
-            &Generated,
-            &Graph,
-            &Plan,
-            &HashMap<&str, &'static dyn NodeKind>,
-        ),
+        (generated, graph, plan, kinds): CoveredPass<'_>,
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &FrameState,
@@ -1427,12 +1430,7 @@ impl Renderer {
     /// or a uniform background encoded this frame (its value).
     fn background_key(
         &self,
-        (generated, graph, plan, kinds): (
-            &Generated,
-            &Graph,
-            &Plan,
-            &HashMap<&str, &'static dyn NodeKind>,
-        ),
+        (generated, graph, plan, kinds): CoveredPass<'_>,
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &FrameState,
