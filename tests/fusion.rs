@@ -5,7 +5,7 @@ mod common;
 
 use inkgraph::graph::Graph;
 use inkgraph::nodes::registry;
-use inkgraph::plan::Plan;
+use inkgraph::plan::{Fusion, Plan};
 use inkgraph::runtime::{generate, storage_class, NodeKind, ShaderComposer};
 
 fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
@@ -19,7 +19,7 @@ fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
 fn fused(graph: &Graph) -> Plan {
     Plan::build(graph, 64, 64, 8192, &storage_class)
         .expect("plan")
-        .fused(&pointwise(graph), &storage_class)
+        .fused(&pointwise(graph), Fusion::InTrees, &storage_class)
 }
 
 /// [`Plan::drawn`] as the runtime calls it: the values of a surface kind (the scene)
@@ -140,7 +140,7 @@ fn group_pass(graph: &Graph, plan: &Plan, g: usize) -> inkgraph::runtime::Genera
 }
 
 #[test]
-fn a_node_read_by_two_consumers_ends_its_group() {
+fn a_node_read_by_two_consumers_ends_its_group_of_in_trees() {
     // sketch.ron: lighting.terms feeds cel and hatch, so lighting roots a group of its
     // own (with the shadow lookup it alone reads); cel to gamma is one group. The
     // outline and its dilation are neighbourhood kinds and stay passes.
@@ -165,6 +165,31 @@ fn a_node_read_by_two_consumers_ends_its_group() {
         let index = plan.steps.iter().position(|s| s.node == id).expect(id);
         assert_eq!(plan.group_of(index), None, "{id}");
     }
+    // Shared groups (frames that keep nothing): the light terms stay in registers, read
+    // by both cel and hatch, and the lookup and lighting join cel to gamma.
+    let shared = Plan::build(&sketch, 64, 64, 8192, &storage_class)
+        .expect("plan")
+        .fused(&pointwise(&sketch), Fusion::Shared, &storage_class);
+    assert_eq!(
+        groups(&shared),
+        [vec![
+            "shadow",
+            "lighting",
+            "cel",
+            "hatch",
+            "tone",
+            "hatch_ink",
+            "outline_ink",
+            "paper",
+            "gamma"
+        ]]
+    );
+    let terms = shared
+        .resources
+        .iter()
+        .position(|r| r.producer.node == "lighting")
+        .expect("terms");
+    assert!(shared.is_internal(terms), "the light terms have no texture");
 }
 
 #[test]
@@ -371,7 +396,7 @@ fn a_node_read_outside_its_group_or_by_a_neighbourhood_kind_ends_a_chain() {
     ];
     let plan = Plan::build_for(&two_readers, &roots, 64, 64, 8192, &storage_class)
         .expect("plan")
-        .fused(&pointwise(&two_readers), &storage_class);
+        .fused(&pointwise(&two_readers), Fusion::InTrees, &storage_class);
     assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
     assert!(plan.groups.iter().all(|g| {
         let root = &plan.steps[g.root()].node;

@@ -4,24 +4,25 @@
 //! per-pixel node is the pass (a full-screen write and read of its texture), not its few
 //! ALU operations; a group of them costs one pass.
 //!
-//! A group is an in-tree of pointwise steps: every member but the last (the *root*) has
-//! all its read outputs read by exactly one other member and by nothing else (no other
-//! step, no root of the frame). A node read by two consumers, or by a neighbourhood kind
-//! (outlines, dilate, fxaa), therefore ends a group; a chain is the common case. The
-//! members are moved next to each other, at the root's place (valid: the members' only
-//! readers are inside the group, and everything they read came before), and lifetimes
-//! are recomputed as if the group were one step at the root's index, so no texture the
+//! A group is an in-tree of pointwise steps ([`Fusion::InTrees`]): every member but the
+//! last (the *root*) has all its read outputs read by exactly one other member and by
+//! nothing else (no other step, no root of the frame). A node read by a neighbourhood
+//! kind (outlines, dilate, fxaa) or by the frame therefore ends a group; a chain is the
+//! common case. With [`Fusion::Shared`] a member may be read by several members of its
+//! group (sketch's light terms, read by cel and hatch, stay in registers). The members
+//! are moved next to each other, at the root's place (valid: the members' only readers
+//! are inside the group, and everything they read came before), and lifetimes are
+//! recomputed as if the group were one step at the root's index, so no texture the
 //! group reads is aliased with one it writes. The intermediate textures get no slot.
 //!
-//! Why in-trees and not any graph with one sink: a node read by two members (sketch's
-//! light terms, read by cel and hatch) could stay in registers too. A first version
-//! did that, and lavapipe (Mesa 22.3.6) crashed on its queue thread running such a pass;
-//! with hatch's later single-stroke form it runs (every preset, both backends, images
-//! unchanged), but it saved only about 5% of a sketch.ron frame (19.2 against 20.1
-//! trivial passes, alternating runs), and it made a late slider in the editor re-run
-//! the whole look, the shadow lookup included (`bench --preview`: 3 passes and 0.64 of
-//! a full frame, against 1 pass and 0.1). So a node read twice roots its own group,
-//! which the editor keeps.
+//! Why both: a group re-runs whole when one member's key changes. Where frames keep
+//! node outputs (the editor), a shared node makes a late slider re-run the whole look,
+//! the shadow lookup included (`bench --preview` when every frame shared: 3 passes and
+//! 0.64 of a full frame, against 1 pass and 0.1), so incremental frames fuse in-trees
+//! and a node read twice roots its own group. A one-shot frame keeps nothing, and the
+//! shared group saves a pass (the light terms' write and two reads). (A first version
+//! of shared groups crashed lavapipe, Mesa 22.3.6, on its queue thread with hatch's
+//! earlier two-stroke form; the single-stroke form runs on both backends.)
 //!
 //! Plain data, like the rest of the planner: the runtime says which nodes are pointwise.
 
@@ -30,6 +31,19 @@ use std::collections::BTreeSet;
 use crate::graph::SocketType;
 
 use super::{allocate, Plan, ResourceId};
+
+/// Which groups [`Plan::fused`] forms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fusion {
+    /// In-trees: every member but the root read by one other member. A frame that
+    /// keeps node outputs (the editor's incremental frames) re-runs a group whole when
+    /// one member changes, so a late slider re-runs a short chain.
+    InTrees,
+    /// Members may be read by several members of their group: one pass fewer where a
+    /// value feeds two branches (sketch's light terms, read by cel and hatch), for
+    /// frames that keep nothing (one-shot renders, `bench --speed`).
+    Shared,
+}
 
 /// Steps of a plan that run as one pass.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -52,6 +66,7 @@ impl Plan {
     pub fn fused(
         mut self,
         pointwise: &dyn Fn(&str) -> bool,
+        fusion: Fusion,
         storage_class: &dyn Fn(SocketType) -> u32,
     ) -> Plan {
         let n = self.steps.len();
@@ -65,31 +80,31 @@ impl Plan {
         let is_root: Vec<bool> = (0..self.resources.len())
             .map(|rid| self.outputs.contains(&rid))
             .collect();
-        // The one member a step feeds, where it may be folded into it.
-        let consumer: Vec<Option<usize>> = (0..n)
-            .map(|i| {
-                let step = &self.steps[i];
-                if !pointwise(&step.node) {
-                    return None;
-                }
-                let mut read: Vec<ResourceId> = step.outputs.iter().flatten().copied().collect();
-                read.retain(|rid| !readers[*rid].is_empty() || is_root[*rid]);
-                if read.is_empty() || read.iter().any(|rid| is_root[*rid]) {
-                    return None;
-                }
-                let all: BTreeSet<usize> = read.iter().flat_map(|r| readers[*r].clone()).collect();
-                let only = *all.iter().next()?;
-                (all.len() == 1 && pointwise(&self.steps[only].node)).then_some(only)
-            })
-            .collect();
-        // The root each step's consumer chain ends at.
-        let root_of = |mut i: usize| {
-            while let Some(next) = consumer[i] {
-                i = next;
+        // The root of the group each step joins: its readers' (they come later, so
+        // theirs is known), where every read output is read by pointwise steps of one
+        // group only, and by one step where `fusion` asks for in-trees.
+        let mut roots: Vec<usize> = (0..n).collect();
+        for i in (0..n).rev() {
+            let step = &self.steps[i];
+            if !pointwise(&step.node) {
+                continue;
             }
-            i
-        };
-        let roots: Vec<usize> = (0..n).map(root_of).collect();
+            let mut read: Vec<ResourceId> = step.outputs.iter().flatten().copied().collect();
+            read.retain(|rid| !readers[*rid].is_empty() || is_root[*rid]);
+            if read.is_empty() || read.iter().any(|rid| is_root[*rid]) {
+                continue;
+            }
+            let all: BTreeSet<usize> = read.iter().flat_map(|r| readers[*r].clone()).collect();
+            if !all.iter().all(|r| pointwise(&self.steps[*r].node))
+                || (fusion == Fusion::InTrees && all.len() > 1)
+            {
+                continue;
+            }
+            let targets: BTreeSet<usize> = all.iter().map(|r| roots[*r]).collect();
+            if let [root] = targets.into_iter().collect::<Vec<_>>()[..] {
+                roots[i] = root;
+            }
+        }
         let size = |r: usize| roots.iter().filter(|x| **x == r).count();
 
         // New order: members of a group of two or more move to their root's place.

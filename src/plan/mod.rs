@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use crate::graph::{Endpoint, Graph, Node, SocketType};
 
 mod fuse;
-pub use fuse::Group;
+pub use fuse::{Fusion, Group};
 
 /// What happens to a node this frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

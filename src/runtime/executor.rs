@@ -10,7 +10,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use crate::graph::{Endpoint, Graph, Node, SocketSpec, SocketType};
-use crate::plan::{Extent, Group, NodeState, Plan, ResourceId, Step};
+use crate::plan::{Extent, Fusion, Group, NodeState, Plan, ResourceId, Step};
 use crate::scene::Model;
 
 use super::display::Displays;
@@ -505,7 +505,13 @@ impl Renderer {
                     .all(|o| !needs_packing(float32, format_of(o.ty)))
         };
         let plan = if self.fuse {
-            let plan = plan.fused(&fusable, &storage_class);
+            // Incremental frames re-run a group whole: in-trees keep a late slider short.
+            let fusion = if self.incremental {
+                Fusion::InTrees
+            } else {
+                Fusion::Shared
+            };
+            let plan = plan.fused(&fusable, fusion, &storage_class);
             let surface: Vec<bool> = (0..plan.resources.len())
                 .map(|rid| {
                     let producer = &graph.nodes[&plan.resources[rid].producer.node];
