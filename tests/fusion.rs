@@ -17,9 +17,13 @@ fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
 }
 
 fn fused(graph: &Graph) -> Plan {
+    fused_as(graph, Fusion::InTrees)
+}
+
+fn fused_as(graph: &Graph, fusion: Fusion) -> Plan {
     Plan::build(graph, 64, 64, 8192, &storage_class)
         .expect("plan")
-        .fused(&pointwise(graph), Fusion::InTrees, &storage_class)
+        .fused(&pointwise(graph), fusion, &storage_class)
 }
 
 /// [`Plan::drawn`] as the runtime calls it: the values of a surface kind (the scene)
@@ -120,12 +124,7 @@ fn first_group_wgsl(graph: &Graph, plan: &Plan) -> String {
 }
 
 fn sketch() -> Graph {
-    preset("sketch.ron")
-}
-
-/// A preset of `graphs/`, checked.
-fn preset(name: &str) -> Graph {
-    common::graph(&std::fs::read_to_string(common::root().join("graphs").join(name)).expect(name))
+    common::preset("sketch.ron")
 }
 
 /// The generated pass of group `g` of `plan`, as the runtime generates it.
@@ -167,9 +166,7 @@ fn a_node_read_by_two_consumers_ends_its_group_of_in_trees() {
     }
     // Shared groups (frames that keep nothing): the light terms stay in registers, read
     // by both cel and hatch, and the lookup and lighting join cel to gamma.
-    let shared = Plan::build(&sketch, 64, 64, 8192, &storage_class)
-        .expect("plan")
-        .fused(&pointwise(&sketch), Fusion::Shared, &storage_class);
+    let shared = fused_as(&sketch, Fusion::Shared);
     assert_eq!(
         groups(&shared),
         [vec![
@@ -247,7 +244,7 @@ fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
 fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_covers_the_model() {
     // cel.ron's one group (the shadow lookup to gamma) reads albedo, normal and position,
     // all 0 off the model.
-    let cel = preset("cel.ron");
+    let cel = common::preset("cel.ron");
     let plan = fused(&cel);
     let generated = group_pass(&cel, &plan, 0);
     assert!(generated.cover);
@@ -664,7 +661,7 @@ fn a_uniform_background_is_found_once_and_cleared_to() {
     // found by drawing one pixel the first time (a conversion pass), kept while the
     // parameters stay, and found again when they change; the image matches the
     // unfused frame's, which draws every pass full-screen.
-    let mut cel = preset("cel.ron");
+    let mut cel = common::preset("cel.ron");
     let plan = fused(&cel);
     let generated = group_pass(&cel, &plan, 0);
     assert!(generated.uniform_background);

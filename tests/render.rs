@@ -212,18 +212,12 @@ fn translating_along_the_view_axis_never_clips_the_model() {
 fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_renderer() {
     // The covered passes test the model's depth: their pipelines must follow the
     // frame's depth direction (reversed-Z flips it), not the first frame's.
-    let graph = inkgraph::graph::load_file(
-        &common::root().join("graphs/sketch.ron"),
-        inkgraph::nodes::registry(),
-    )
-    .expect("preset");
+    let graph = common::preset("sketch.ron");
     let mut reversed = graph.clone();
     reversed
         .set_param("scene", "reversed_z", "true")
         .expect("reversed_z");
-    let model =
-        inkgraph::scene::load_model_with(&common::assets().join("Fox.glb"), &Default::default())
-            .expect("Fox");
+    let model = common::fox();
     let roots = [
         Endpoint {
             node: "shadow".into(),
@@ -254,14 +248,8 @@ fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() 
     // cel.ron on the Fox: the second frame reuses the first's depth map (one pass
     // fewer); a turned model moves its shadow, so that frame draws it again, and every
     // frame matches a fresh renderer's.
-    let graph = inkgraph::graph::load_file(
-        &common::root().join("graphs/cel.ron"),
-        inkgraph::nodes::registry(),
-    )
-    .expect("preset");
-    let model =
-        inkgraph::scene::load_model_with(&common::assets().join("Fox.glb"), &Default::default())
-            .expect("Fox");
+    let graph = common::preset("cel.ron");
+    let model = common::fox();
     let mut turned = graph.clone();
     turned
         .set_param("scene", "rotate", "0,40,0")
@@ -297,14 +285,8 @@ fn a_background_that_varies_by_pixel_is_kept_while_what_it_depends_on_stays() {
     // rectangle the second (one pass more), and copied in after (that pass fewer),
     // with only the rectangle drawn again. An outline slider leaves it kept; a paper
     // slider or a turned model makes it again. Every frame matches a fresh renderer's.
-    let graph = inkgraph::graph::load_file(
-        &common::root().join("graphs/sketch.ron"),
-        inkgraph::nodes::registry(),
-    )
-    .expect("preset");
-    let model =
-        inkgraph::scene::load_model_with(&common::assets().join("Fox.glb"), &Default::default())
-            .expect("Fox");
+    let graph = common::preset("sketch.ron");
+    let model = common::fox();
     let passes = |f: &inkgraph::runtime::RenderedFrame| f.stats.passes - f.stats.conversion_passes;
     let fresh = |graph: &inkgraph::graph::Graph| {
         common::renderer(model.clone())

@@ -10,11 +10,9 @@
 //! sampler, never `textureLoad`, which GL cannot do on depth textures.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use std::hash::{Hash, Hasher};
-
 use crate::runtime::{
-    texture_2d, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey, PointwiseEntry,
-    Prepared, RuntimeError, SamplerSpec,
+    hash_of, texture_2d, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey,
+    PointwiseEntry, Prepared, RuntimeError, SamplerSpec,
 };
 
 /// The `shadow_map` kind.
@@ -115,13 +113,13 @@ impl NodeKind for ShadowMap {
     /// custom light under a turning camera does not), else the last one is reused.
     fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
         let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
-        let key = {
-            let mut hasher = std::collections::hash_map::DefaultHasher::new();
-            bytemuck::bytes_of(&ctx.frame.light_clip_from_world).hash(&mut hasher);
-            bytemuck::bytes_of(&ctx.frame.world_from_model).hash(&mut hasher);
-            (side, &ctx.scene.vertices, &ctx.scene.indices).hash(&mut hasher);
-            hasher.finish()
-        };
+        let key = hash_of(&(
+            bytemuck::bytes_of(&ctx.frame.light_clip_from_world),
+            bytemuck::bytes_of(&ctx.frame.world_from_model),
+            side,
+            &ctx.scene.vertices,
+            &ctx.scene.indices,
+        ));
         let depth = match ctx.images.kept(&ctx.node.id, key) {
             Some(view) => view,
             None => {
@@ -162,27 +160,7 @@ fn light_depth(ctx: &mut PassContext<'_>, side: u32) -> Result<wgpu::TextureView
         wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
     ));
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let timestamp_writes = ctx.timestamps(true, false);
-    let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some(&ctx.node.id),
-        color_attachments: &[],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(&depth_pipeline);
-    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-    ctx.scene.draw(&mut pass, None);
-    drop(pass);
-    *ctx.passes += 1;
+    ctx.draw_model_depth(&depth_pipeline, &view, 1.0, true);
     Ok(view)
 }
 

@@ -101,8 +101,8 @@ impl Plan {
                 continue;
             }
             let targets: BTreeSet<usize> = all.iter().map(|r| roots[*r]).collect();
-            if let [root] = targets.into_iter().collect::<Vec<_>>()[..] {
-                roots[i] = root;
+            if let (1, Some(root)) = (targets.len(), targets.first()) {
+                roots[i] = *root;
             }
         }
         let size = |r: usize| roots.iter().filter(|x| **x == r).count();

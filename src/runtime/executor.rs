@@ -197,7 +197,8 @@ fn node_key(
     ))
 }
 
-fn hash_of(value: &impl Hash) -> u64 {
+/// The hash the runtime keys what it caches by (within one run: `DefaultHasher`).
+pub(crate) fn hash_of(value: &impl Hash) -> u64 {
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
     value.hash(&mut hasher);
     hasher.finish()
@@ -237,6 +238,15 @@ enum Background {
 struct KeptBackground {
     key: u64,
     textures: Option<Vec<Option<PooledTexture>>>,
+}
+
+impl KeptBackground {
+    /// Gives its textures back to `pool`.
+    fn release(self, pool: &mut TexturePool) {
+        for texture in self.textures.into_iter().flatten().flatten() {
+            pool.release(texture);
+        }
+    }
 }
 
 /// The value of resource `rid` off the model, where its kind declares one constant there
@@ -368,11 +378,7 @@ impl Renderer {
         // Backgrounds were drawn by the old shaders.
         self.backgrounds.clear();
         for kept in self.kept_backgrounds.drain(..) {
-            kept.textures
-                .into_iter()
-                .flatten()
-                .flatten()
-                .for_each(|t| self.pool.release(t));
+            kept.release(&mut self.pool);
         }
         Ok(true)
     }
@@ -574,7 +580,7 @@ impl Renderer {
         // Where neighbourhood passes can ink (the model's rectangle, grown by kernels);
         // without fusion every pass is full-screen, the plain path fused frames are
         // tested against.
-        let regions = if self.fuse {
+        state.regions = if self.fuse {
             step_regions(
                 graph,
                 &plan,
@@ -585,7 +591,6 @@ impl Renderer {
         } else {
             vec![None; plan.steps.len()]
         };
-        state.regions = regions.clone();
         let mut outcomes = Vec::with_capacity(plan.steps.len());
         let mut keys: HashMap<&str, u64> = HashMap::new();
         for (index, step) in plan.steps.iter().enumerate() {
@@ -665,7 +670,7 @@ impl Renderer {
                         &mut state,
                     ),
                     None => self.encode_step(
-                        (index, step, regions[index]),
+                        (index, step, state.regions[index]),
                         (node, kind),
                         &uniform,
                         &frame,
@@ -1416,13 +1421,7 @@ impl Renderer {
         };
         self.kept_backgrounds.push(kept);
         if self.kept_backgrounds.len() > KEPT_BACKGROUNDS {
-            let stale = self.kept_backgrounds.remove(0);
-            stale
-                .textures
-                .into_iter()
-                .flatten()
-                .flatten()
-                .for_each(|t| self.pool.release(t));
+            self.kept_backgrounds.remove(0).release(&mut self.pool);
         }
         background
     }

@@ -26,6 +26,7 @@ mod supersample;
 
 pub use display::{read_display, DisplayTexture, DISPLAY_FORMAT};
 pub use error::RuntimeError;
+pub(crate) use executor::hash_of;
 pub use executor::{
     Frame, FrameTexture, RenderedFrame, Renderer, DEFAULT_CACHE_BUDGET, DEFAULT_MEMORY_BUDGET,
 };

@@ -686,29 +686,43 @@ impl<'a> PassContext<'a> {
         })?;
         let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
         let depth = self.scratch(COVER_DEPTH, width, height);
+        self.draw_model_depth(&pipeline, &depth.view, clear, first);
+        let view = depth.view.clone();
+        *self.cover = Some(depth);
+        Ok((view, false))
+    }
+
+    /// Records the model drawn with `pipeline` (depth only, the frame as group 0) into
+    /// `depth`, cleared to `clear` first and kept; `first` opens the step's timing. The
+    /// cover, the light's depth map.
+    pub fn draw_model_depth(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        depth: &wgpu::TextureView,
+        clear: f32,
+        first: bool,
+    ) {
+        let timestamp_writes = self.timestamps(first, false);
         let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&self.node.id),
             color_attachments: &[],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth.view,
+                view: depth,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(clear),
                     store: wgpu::StoreOp::Store,
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: self.timestamps(first, false),
+            timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&pipeline);
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
         self.scene.draw(&mut pass, None);
         drop(pass);
         *self.passes += 1;
-        let view = depth.view.clone();
-        *self.cover = Some(depth);
-        Ok((view, false))
     }
 
     /// Records the model drawn with `pipeline` (a generated pass's `fs_main` under an
@@ -744,14 +758,7 @@ impl<'a> PassContext<'a> {
         let mut pass = self.begin_covered(outputs, loads, depth, (first, last));
         let material_group = self.bind_covered(&mut pass, groups, materials);
         if let Some(background) = background {
-            pass.set_pipeline(background);
-            for rect in &rects {
-                let (x, y, width, height) = rect.scissor();
-                pass.set_scissor_rect(x, y, width, height);
-                pass.draw(0..3, 0..1);
-            }
-            let (x, y, width, height) = Region::whole(self.frame).scissor();
-            pass.set_scissor_rect(x, y, width, height);
+            self.draw_in(&mut pass, background, &rects);
         }
         pass.set_pipeline(pipeline);
         self.scene.draw(&mut pass, material_group);
@@ -774,15 +781,32 @@ impl<'a> PassContext<'a> {
         let loads = vec![wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT); outputs.len()];
         let mut pass = self.begin_covered(outputs, loads, depth, (first, false));
         self.bind_covered(&mut pass, groups, materials);
-        pass.set_pipeline(background);
         let whole = Region::whole(self.frame);
-        for rect in region.map_or(vec![whole], |r| whole.outside(r)) {
+        self.draw_in(
+            &mut pass,
+            background,
+            &region.map_or(vec![whole], |r| whole.outside(r)),
+        );
+        drop(pass);
+        *self.passes += 1;
+    }
+
+    /// Draws `pipeline`'s full-screen triangle once in each of `rects` (a scissor
+    /// each), then opens the scissor to the whole frame again.
+    fn draw_in(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        pipeline: &wgpu::RenderPipeline,
+        rects: &[Region],
+    ) {
+        pass.set_pipeline(pipeline);
+        for rect in rects {
             let (x, y, width, height) = rect.scissor();
             pass.set_scissor_rect(x, y, width, height);
             pass.draw(0..3, 0..1);
         }
-        drop(pass);
-        *self.passes += 1;
+        let (x, y, width, height) = Region::whole(self.frame).scissor();
+        pass.set_scissor_rect(x, y, width, height);
     }
 
     fn begin_covered(

@@ -34,6 +34,18 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The preset `graphs/<name>`, loaded as the CLI loads a file.
+pub fn preset(name: &str) -> Graph {
+    inkgraph::graph::load_file(&root().join("graphs").join(name), registry())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The Fox shipped in `assets/` (glTF, 576 triangles).
+pub fn fox() -> Model {
+    inkgraph::scene::load_model_with(&assets().join("Fox.glb"), &Default::default())
+        .expect("assets/Fox.glb")
+}
+
 /// The preset graphs in `graphs/`, sorted.
 pub fn preset_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("graphs"))
