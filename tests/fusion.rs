@@ -694,3 +694,37 @@ fn a_uniform_background_is_found_once_and_cleared_to() {
     }
     assert_ne!(corners[0], corners[1], "the new colour was found");
 }
+
+#[test]
+fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
+    // The shared group then draws every G-buffer value but the depth, which hatch loads
+    // with the outline's mask: lavapipe's shader compiler (Mesa 22.3) crashed the process
+    // on that pass until `surface::stored` became a select.
+    let text = std::fs::read_to_string(common::root().join("graphs/sketch.ron"))
+        .expect("sketch.ron")
+        .replace(r#"kind: "outline_tangent""#, r#"kind: "outline_depth""#)
+        .replace(
+            "\"scene.position -> outline.position\",\n        \"scene.face_normal -> outline.normal\",",
+            "\"scene.depth -> outline.depth\",",
+        );
+    let graph = common::graph(&text);
+    assert_eq!(graph.nodes["outline"].spec.kind, "outline_depth");
+    let mut renderer = common::renderer(common::fox());
+    renderer.set_fuse(false);
+    let plain = renderer.render(&graph, 96, 96).expect("unfused");
+    renderer.set_fuse(true);
+    let fused = renderer.render(&graph, 96, 96).expect("fused");
+    let group = fused.stats.nodes.iter().find(|n| n.id == "gamma").expect("gamma");
+    assert_eq!(group.state, "fused");
+    let worst = plain
+        .image
+        .pixels
+        .iter()
+        .zip(&fused.image.pixels)
+        .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(worst <= 1.0 / 255.0, "fused differs by {worst}");
+    // The outline inked the Fox's silhouette: near-black pixels on the image.
+    let dark = fused.image.pixels.iter().filter(|p| p[0] < 0.2 && p[1] < 0.2).count();
+    assert!(dark > 50, "{dark} dark pixels");
+}

@@ -48,12 +48,11 @@ fn round_half(x: f32) -> f32 {
 }
 
 // `gbuffer_precision: half` (`half` > 0.5): a value as a 16-bit float target would
-// store it.
+// store it. A select, not an early return: lavapipe's shader compiler (Mesa 22.3,
+// LLVM 15) crashed on the returning form inlined into a large fused pass (sketch.ron with
+// the outline reading depth), and a branch costs both sides there anyway.
 fn stored(v: vec3<f32>, half: f32) -> vec3<f32> {
-    if half < 0.5 {
-        return v;
-    }
-    return vec3<f32>(round_half(v.x), round_half(v.y), round_half(v.z));
+    return select(v, vec3<f32>(round_half(v.x), round_half(v.y), round_half(v.z)), half >= 0.5);
 }
 
 // The surface values of one fragment: `base_color` the material's, `texel` its colour
