@@ -4,8 +4,11 @@
 // where the normals of this pixel and a neighbour differ by more than the crease angle
 // (the distance alone leaves shallow creases dotted: across the edge, a neighbour one
 // pixel away lies less than the threshold off its plane at most positions). A pixel
-// whose coverage differs from a neighbour's (model next to background) is ink.
+// whose coverage differs from a neighbour's (model next to background) is ink. The
+// `*_from_depth` entries read the scene's linear depth in place of its positions and
+// rebuild each (`NodeKind::rebuilds_position`): the scene then stores 16 B/px less.
 #import inkgraph::frame::{frame, pixel_footprint}
+#import inkgraph::rebuild::position_from_depth
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 #import inkgraph::safe::{safe_normalize, safe_div}
 
@@ -18,6 +21,7 @@ struct Params {
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
+// View-space positions (w = coverage), or with `from_depth` the linear view depth.
 @group(1) @binding(1) var position_in: texture_2d<f32>;
 @group(1) @binding(2) var normal_in: texture_2d<f32>;
 // The first pass's ink, read by `fs_despeckle`.
@@ -30,22 +34,47 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return vec4<f32>(outline_at(pixel_of(in.clip)), 0.0, 0.0, 1.0);
+    return vec4<f32>(outline_at(pixel_of(in.clip), false), 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_main_from_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return vec4<f32>(outline_at(pixel_of(in.clip), true), 0.0, 0.0, 1.0);
 }
 
 // The same where there is ink; elsewhere discarded, so the pass leaves the clear (0) and
 // writes no depth: the pixels it marks are the only ones `fs_despeckle` runs on.
 @fragment
 fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let ink = outline_at(pixel_of(in.clip));
+    return marked(outline_at(pixel_of(in.clip), false));
+}
+
+@fragment
+fn fs_marked_from_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return marked(outline_at(pixel_of(in.clip), true));
+}
+
+fn marked(ink: f32) -> vec4<f32> {
     if ink <= 0.0 {
         discard;
     }
     return vec4<f32>(ink, 0.0, 0.0, 1.0);
 }
 
-fn outline_at(p: vec2<i32>) -> f32 {
-    let here = load_clamped(position_in, p);
+// The position at pixel `p` (clamped to the frame, like every load), stored or rebuilt
+// from the depth stored there. `from_depth` is a constant at each entry point, so the
+// compiler keeps one side.
+fn position_at(p: vec2<i32>, from_depth: bool) -> vec4<f32> {
+    let q = clamp(p, vec2<i32>(0), vec2<i32>(textureDimensions(position_in)) - 1);
+    let texel = textureLoad(position_in, q, 0);
+    if from_depth {
+        return position_from_depth(q, texel.r);
+    }
+    return texel;
+}
+
+fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
+    let here = position_at(p, from_depth);
     let covered = here.w > 0.5;
     // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
     // output pixel widths, so the line stays 2 output pixels wide.
@@ -62,7 +91,7 @@ fn outline_at(p: vec2<i32>) -> f32 {
     let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     for (var i = 0; i < 4; i++) {
         let q = p + offsets[i] * step;
-        let there = load_clamped(position_in, q);
+        let there = position_at(q, from_depth);
         if (there.w > 0.5) != covered {
             silhouette = true;
         } else if covered {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use inkgraph::graph::Graph;
+use inkgraph::graph::{Graph, SocketType};
 use inkgraph::nodes::registry;
 use inkgraph::plan::{Fusion, Plan};
 use inkgraph::runtime::{generate, storage_class, NodeKind, ShaderComposer};
@@ -21,9 +21,32 @@ fn fused(graph: &Graph) -> Plan {
 }
 
 fn fused_as(graph: &Graph, fusion: Fusion) -> Plan {
-    Plan::build(graph, 64, 64, 8192, &storage_class)
-        .expect("plan")
-        .fused(&pointwise(graph), fusion, &storage_class)
+    from_depth(
+        graph,
+        Plan::build(graph, 64, 64, 8192, &storage_class).expect("plan"),
+    )
+    .fused(&pointwise(graph), fusion, &storage_class)
+}
+
+/// [`Plan::positions_from_depth`] as the runtime calls it, before fusion.
+fn from_depth(graph: &Graph, plan: Plan) -> Plan {
+    let kind = |id: &str| {
+        registry()
+            .implementation(graph.nodes[id].spec.kind)
+            .expect("kind")
+    };
+    plan.positions_from_depth(
+        graph,
+        &|node, input| kind(node).rebuilds_position(input),
+        &|position| {
+            let socket = kind(&position.node).depth_of_position(&position.socket)?;
+            Some(inkgraph::graph::Endpoint {
+                node: position.node.clone(),
+                socket: socket.to_string(),
+            })
+        },
+        &storage_class,
+    )
 }
 
 /// [`Plan::drawn`] as the runtime calls it: the values of a surface kind (the scene)
@@ -312,9 +335,10 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
 
 #[test]
 fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
-    // sketch.ron: the tangent-plane outline loads position and face normal, and hatch
-    // the depth (not constant off the model); the albedo, normal and mask only fused
-    // passes read, so the scene writes none of them.
+    // sketch.ron: the tangent-plane outline loads the face normal and, for its
+    // positions, the depth (`positions_from_depth`), which hatch loads too (not constant
+    // off the model); the albedo, normal, position and mask only fused passes read, so
+    // the scene writes none of them.
     let sketch = sketch();
     let plan = drawn(&sketch, fused(&sketch));
     let scene = plan
@@ -330,14 +354,14 @@ fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
         .filter(|(_, rid)| rid.is_some())
         .map(|(s, _)| s.name)
         .collect();
-    assert_eq!(written, ["depth", "position", "face_normal"]);
+    assert_eq!(written, ["depth", "face_normal"]);
     let values: Vec<&str> = plan
         .resources
         .iter()
         .filter(|r| r.drawn)
         .map(|r| r.producer.socket.as_str())
         .collect();
-    assert_eq!(values, ["albedo", "normal", "mask"]);
+    assert_eq!(values, ["albedo", "normal", "position", "mask"]);
     // The frame's output is never drawn, even where only fused passes read it.
     let mut albedo = sketch.clone();
     albedo.output = inkgraph::graph::Endpoint {
@@ -714,7 +738,12 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
     let plain = renderer.render(&graph, 96, 96).expect("unfused");
     renderer.set_fuse(true);
     let fused = renderer.render(&graph, 96, 96).expect("fused");
-    let group = fused.stats.nodes.iter().find(|n| n.id == "gamma").expect("gamma");
+    let group = fused
+        .stats
+        .nodes
+        .iter()
+        .find(|n| n.id == "gamma")
+        .expect("gamma");
     assert_eq!(group.state, "fused");
     let worst = plain
         .image
@@ -725,6 +754,101 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
         .fold(0.0f32, f32::max);
     assert!(worst <= 1.0 / 255.0, "fused differs by {worst}");
     // The outline inked the Fox's silhouette: near-black pixels on the image.
-    let dark = fused.image.pixels.iter().filter(|p| p[0] < 0.2 && p[1] < 0.2).count();
+    let dark = fused
+        .image
+        .pixels
+        .iter()
+        .filter(|p| p[0] < 0.2 && p[1] < 0.2)
+        .count();
     assert!(dark > 50, "{dark} dark pixels");
+}
+
+/// The outputs the scene step writes in `plan`.
+fn scene_writes<'a>(graph: &'a Graph, plan: &Plan) -> Vec<&'a str> {
+    let scene = plan
+        .steps
+        .iter()
+        .find(|s| s.node == "scene")
+        .expect("scene");
+    graph.nodes["scene"]
+        .spec
+        .outputs
+        .iter()
+        .zip(&scene.outputs)
+        .filter(|(_, rid)| rid.is_some())
+        .map(|(s, _)| s.name)
+        .collect()
+}
+
+#[test]
+fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
+    // outline_tangent.ron: the tangent-plane outline is the only reader of the
+    // positions; it reads the scene's depth, made for it, and rebuilds them (its
+    // `*_from_depth` entries), so the scene stores 4 bytes a pixel there, not 16.
+    let graph = common::preset("outline_tangent.ron");
+    let stored = Plan::build(&graph, 64, 64, 8192, &storage_class)
+        .expect("plan")
+        .fused(&pointwise(&graph), Fusion::Shared, &storage_class);
+    assert_eq!(
+        scene_writes(&graph, &drawn(&graph, stored)),
+        ["position", "face_normal"]
+    );
+    let plan = drawn(&graph, fused_as(&graph, Fusion::Shared));
+    assert_eq!(scene_writes(&graph, &plan), ["depth", "face_normal"]);
+    let outline = plan
+        .steps
+        .iter()
+        .find(|s| s.node == "outline")
+        .expect("outline");
+    let read = &plan.resources[outline.inputs[0].expect("wired")];
+    assert_eq!(
+        (read.producer.socket.as_str(), read.ty),
+        ("depth", SocketType::Depth)
+    );
+    assert!(plan
+        .resources
+        .iter()
+        .all(|r| r.ty != SocketType::Position || r.drawn));
+    // Unfused sketch.ron: lighting and the shadow lookup load the positions, so the scene
+    // writes them for those, and the outline still reads the depth hatch reads too.
+    let sketch = sketch();
+    let plan = from_depth(
+        &sketch,
+        Plan::build(&sketch, 64, 64, 8192, &storage_class).expect("plan"),
+    );
+    assert_eq!(
+        scene_writes(&sketch, &plan),
+        [
+            "albedo",
+            "normal",
+            "depth",
+            "position",
+            "mask",
+            "face_normal"
+        ]
+    );
+    let outline = plan
+        .steps
+        .iter()
+        .find(|s| s.node == "outline")
+        .expect("outline");
+    let hatch = plan
+        .steps
+        .iter()
+        .find(|s| s.node == "hatch")
+        .expect("hatch");
+    assert_eq!(outline.inputs[0], hatch.inputs[1]);
+    // A position the frame returns (the editor's preview of it) stays a texture.
+    let mut preview = graph.clone();
+    preview.output = inkgraph::graph::Endpoint {
+        node: "scene".into(),
+        socket: "position".into(),
+    };
+    let roots = [preview.output.clone(), graph.output.clone()];
+    let plan = Plan::build_for(&preview, &roots, 64, 64, 8192, &storage_class).expect("plan");
+    let plan = from_depth(&preview, plan);
+    assert_eq!(
+        scene_writes(&preview, &plan),
+        ["albedo", "normal", "depth", "position", "face_normal"]
+    );
 }

@@ -3,12 +3,11 @@
 // adapters that cannot render to R32Float / Rgba32Float (GL). Storage writes of those
 // formats work there, so a compute pass writes them.
 //   cs_r32:      packed value → R32Float (linear depth, the raw depth buffer)
-//   cs_position: packed linear view depth → Rgba32Float view-space position, the point
-//                at that depth on the pixel centre's view ray (what the G-buffer's
-//                interpolated position is, up to rounding); background (depth = far)
-//                → 0, coverage 0, as the scene pass clears it.
-#import inkgraph::frame::frame
-#import inkgraph::pack::{unpack_bits, unpack_f32}
+//   cs_position: packed linear view depth → Rgba32Float view-space position
+//                (`frame::position_from_depth`: the point at that depth on the pixel
+//                centre's view ray; background, depth = far, → 0, coverage 0).
+#import inkgraph::rebuild::position_from_depth
+#import inkgraph::pack::unpack_f32
 
 @group(1) @binding(0) var packed: texture_2d<f32>;
 @group(1) @binding(1) var out_r32: texture_storage_2d<r32float, write>;
@@ -31,22 +30,6 @@ fn cs_position(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let p = vec2<i32>(id.xy);
-    let bits = unpack_bits(textureLoad(packed, p, 0));
-    if bits == bitcast<u32>(frame.depth_range.y) {
-        textureStore(out_position, p, vec4<f32>(0.0));
-        return;
-    }
-    let depth = bitcast<f32>(bits);
-    let ndc = vec2<f32>(
-        (f32(id.x) + 0.5) * frame.size.z * 2.0 - 1.0,
-        1.0 - (f32(id.y) + 0.5) * frame.size.w * 2.0,
-    );
-    // Two points of the pixel's view ray (clip depth 0 and 1: the near and far planes,
-    // in either order), then the one at view z = -depth.
-    let a4 = frame.view_from_clip * vec4<f32>(ndc, 0.0, 1.0);
-    let b4 = frame.view_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let a = a4.xyz / a4.w;
-    let b = b4.xyz / b4.w;
-    let t = (-depth - a.z) / (b.z - a.z);
-    textureStore(out_position, p, vec4<f32>((a + (b - a) * t).xy, -depth, 1.0));
+    let depth = unpack_f32(textureLoad(packed, p, 0));
+    textureStore(out_position, p, position_from_depth(p, depth));
 }

@@ -122,16 +122,26 @@ impl NodeKind for OutlineTangent {
         Some(factor)
     }
 
+    /// Its shader rebuilds the positions it loads from the depth (`*_from_depth`).
+    fn rebuilds_position(&self, index: usize) -> bool {
+        index == 0
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        let from_depth = ctx.input_types[0] == SocketType::Depth;
         if ctx.node.params.i32("despeckle") == 0 {
-            return ctx.fullscreen("");
+            return ctx.fullscreen(if from_depth { "fs_main_from_depth" } else { "" });
         }
         let format = format_of(SocketType::Mask);
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
         let raw = ctx.scratch(format, width, height);
         let marks = ctx.scratch(COVER_DEPTH, width, height);
         let outline = ctx.fullscreen_pipeline_over(
-            "fs_marked",
+            if from_depth {
+                "fs_marked_from_depth"
+            } else {
+                "fs_marked"
+            },
             vec![Some(format)],
             None,
             Some(depth_test(true, wgpu::CompareFunction::Always)),

@@ -170,6 +170,11 @@ impl NodeKind for Scene {
         .then_some([0.0; 4])
     }
 
+    /// The linear depth is the position's distance along its pixel's view ray.
+    fn depth_of_position(&self, socket: &str) -> Option<&'static str> {
+        (socket == "position").then_some("depth")
+    }
+
     /// Zeros off the model, or the far plane's depth.
     fn constant_off_model(&self) -> bool {
         true

@@ -175,7 +175,7 @@ impl Plan {
     /// Lifetimes and pool slots of the resources that are textures: not those kept in
     /// registers inside a group, nor drawn ones. A member's reads and writes count at
     /// its group's root, so no texture a group reads is aliased with one it writes.
-    fn allocate_textures(&mut self, storage_class: &dyn Fn(SocketType) -> u32) {
+    pub(super) fn allocate_textures(&mut self, storage_class: &dyn Fn(SocketType) -> u32) {
         let n = self.steps.len();
         // Where a step's reads and writes happen: its group's root, or itself.
         let mut effective: Vec<usize> = (0..n).collect();

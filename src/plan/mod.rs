@@ -12,6 +12,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use crate::graph::{Endpoint, Graph, Node, SocketType};
 
 mod fuse;
+mod positions;
 pub use fuse::{Fusion, Group};
 
 /// What happens to a node this frame.

@@ -63,6 +63,8 @@ struct FrameState {
     slots: Vec<Option<PooledTexture>>,
     /// The texture behind each plan resource: its slot, or a retained node output.
     textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>>,
+    /// What each plan resource holds (a position read as its depth is `Depth`).
+    types: Vec<SocketType>,
     timer: Option<Timestamps>,
     encoder: wgpu::CommandEncoder,
     /// Passes encoded, and of those, float-target conversions.
@@ -500,6 +502,18 @@ impl Renderer {
             &storage_class,
         )?;
         let kinds = resolve_kinds(graph, self.kinds)?;
+        let plan = plan.positions_from_depth(
+            graph,
+            &|node, input| kinds[node].rebuilds_position(input),
+            &|position| {
+                let socket = kinds[position.node.as_str()].depth_of_position(&position.socket)?;
+                Some(Endpoint {
+                    node: position.node.clone(),
+                    socket: socket.to_string(),
+                })
+            },
+            &storage_class,
+        );
         let float32 = self.gpu.targets.float32;
         // Outputs that need packing (GL's 32-bit floats) keep their own pass.
         let fusable = |id: &str| {
@@ -548,6 +562,7 @@ impl Renderer {
         let mut state = FrameState {
             slots: plan.slots.iter().map(|_| None).collect(),
             textures: vec![None; plan.resources.len()],
+            types: plan.resources.iter().map(|r| r.ty).collect(),
             timer: self.take_timer(plan.steps.len() as u32),
             encoder: self
                 .gpu
@@ -1017,6 +1032,12 @@ impl Renderer {
                 None => &self.neutral[&socket.ty],
             })
             .collect();
+        let input_types = step
+            .inputs
+            .iter()
+            .zip(node.spec.inputs)
+            .map(|(rid, socket)| rid.map_or(socket.ty, |rid| state.types[rid]))
+            .collect();
         let outputs = written.iter().map(Option::as_ref).collect();
         let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {
@@ -1024,6 +1045,7 @@ impl Renderer {
             encoder: &mut state.encoder,
             node,
             inputs,
+            input_types,
             outputs,
             params: &params,
             frame_bind_group: &self.frame_bind_group,
@@ -1182,6 +1204,7 @@ impl Renderer {
                     .iter()
                     .map(|s| &self.neutral[&s.ty])
                     .collect(),
+                input_types: node.spec.inputs.iter().map(|s| s.ty).collect(),
                 outputs: vec![None; node.spec.outputs.len()],
                 params: &buffers[member.expect("a member")],
                 frame_bind_group: &self.frame_bind_group,
@@ -1274,6 +1297,7 @@ impl Renderer {
             encoder: &mut state.encoder,
             node,
             inputs: Vec::new(),
+            input_types: Vec::new(),
             outputs: outputs.clone(),
             params: buffers.last().expect("a group has members"),
             frame_bind_group: &self.frame_bind_group,

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use crate::graph::{Node, NodeSpec, ParamSet};
+use crate::graph::{Node, NodeSpec, ParamSet, SocketType};
 use crate::scene::Model;
 
 use super::float_targets::{needs_packing, Unpack, PACKED_FORMAT};
@@ -95,6 +95,24 @@ pub trait NodeKind: Sync {
     /// model over that depth computes the ones it reads itself ([`Plan::drawn`](crate::plan::Plan::drawn)), and
     /// the node writes only those other passes load. Default: no (the scene says yes).
     fn surface(&self, _params: &ParamSet) -> bool {
+        false
+    }
+
+    /// For an output of view-space positions: the output of the same node with their
+    /// linear view depth (the far plane's off the model), from which
+    /// `frame::position_from_depth` rebuilds the position at each pixel. Default: none
+    /// (the scene says `depth`).
+    fn depth_of_position(&self, _socket: &str) -> Option<&'static str> {
+        None
+    }
+
+    /// Whether input `index`, a position, may be read as its producer's
+    /// [`NodeKind::depth_of_position`] instead, the shader rebuilding each position it
+    /// loads ([`PassContext::input_types`] says which it got): the producer then stores
+    /// 4 bytes a pixel it often writes anyway, not 16
+    /// ([`Plan::positions_from_depth`](crate::plan::Plan::positions_from_depth)).
+    /// Default: no.
+    fn rebuilds_position(&self, _index: usize) -> bool {
         false
     }
 
@@ -288,6 +306,9 @@ pub struct PassContext<'a> {
     pub node: &'a Node,
     /// One view per input socket (a neutral 1×1 texture where an optional input is open).
     pub inputs: Vec<&'a wgpu::TextureView>,
+    /// What each input's texture holds: its socket's type, or `Depth` for a position
+    /// read as its depth ([`NodeKind::rebuilds_position`]).
+    pub input_types: Vec<SocketType>,
     /// One view per output socket, `None` when nothing reads that output.
     pub outputs: Vec<Option<&'a wgpu::TextureView>>,
     /// The node's parameter uniform buffer.

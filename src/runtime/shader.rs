@@ -39,6 +39,10 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
         include_str!("../../shaders/shared/pack.wgsl"),
     ),
     (
+        "shaders/shared/rebuild.wgsl",
+        include_str!("../../shaders/shared/rebuild.wgsl"),
+    ),
+    (
         "shaders/shared/surface.wgsl",
         include_str!("../../shaders/shared/surface.wgsl"),
     ),
