@@ -22,7 +22,21 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 // its bound it stays a loop, and lavapipe ran the pass at twice the cost.
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let p = pixel_of(in.clip);
+    return vec4<f32>(grown(pixel_of(in.clip)), 0.0, 0.0, 1.0);
+}
+
+// The same, discarded where there is no ink: the pass's depth attachment then marks the
+// inked pixels only (`NodeKind::marks`), and the rest keep the clear (0).
+@fragment
+fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let ink = grown(pixel_of(in.clip));
+    if ink <= 0.0 {
+        discard;
+    }
+    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+}
+
+fn grown(p: vec2<i32>) -> f32 {
     var ink = load_clamped(mask_in, p).r;
     if params.settings.x > 0.5 {
         for (var dy = -1; dy <= 1; dy++) {
@@ -31,7 +45,7 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
             }
         }
     }
-    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+    return ink;
 }
 
 // Jump flooding. Texel: RG the offset from this pixel to the nearest ink pixel found so

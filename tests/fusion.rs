@@ -6,7 +6,7 @@ mod common;
 use inkgraph::graph::{Graph, SocketType};
 use inkgraph::nodes::registry;
 use inkgraph::plan::{Fusion, Plan};
-use inkgraph::runtime::{generate, storage_class, NodeKind, ShaderComposer};
+use inkgraph::runtime::{generate, storage_class, NodeKind, RenderedFrame, ShaderComposer};
 
 fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
     |id: &str| {
@@ -550,6 +550,16 @@ fn a_slider_change_after_fusion_reruns_only_its_group_and_builds_no_pipeline() {
     );
 }
 
+/// The largest difference of any channel of any pixel between two frames.
+fn worst_difference(a: &RenderedFrame, b: &RenderedFrame) -> f32 {
+    a.image
+        .pixels
+        .iter()
+        .zip(&b.image.pixels)
+        .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
+        .fold(0.0f32, f32::max)
+}
+
 #[test]
 fn fused_and_unfused_frames_agree_within_one_level_on_every_preset_and_model() {
     // And fused frames repeated agree exactly with the first.
@@ -580,13 +590,7 @@ fn fused_and_unfused_frames_agree_within_one_level_on_every_preset_and_model() {
                     file.display()
                 );
             }
-            let worst = plain
-                .image
-                .pixels
-                .iter()
-                .zip(&fused.image.pixels)
-                .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
-                .fold(0.0f32, f32::max);
+            let worst = worst_difference(&plain, &fused);
             let off = plain
                 .image
                 .pixels
@@ -745,13 +749,7 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
         .find(|n| n.id == "gamma")
         .expect("gamma");
     assert_eq!(group.state, "fused");
-    let worst = plain
-        .image
-        .pixels
-        .iter()
-        .zip(&fused.image.pixels)
-        .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
-        .fold(0.0f32, f32::max);
+    let worst = worst_difference(&plain, &fused);
     assert!(worst <= 1.0 / 255.0, "fused differs by {worst}");
     // The outline inked the Fox's silhouette: near-black pixels on the image.
     let dark = fused
@@ -851,4 +849,36 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
         scene_writes(&preview, &plan),
         ["albedo", "normal", "depth", "position", "face_normal"]
     );
+}
+
+#[test]
+fn a_kept_background_is_drawn_again_only_where_the_thickened_lines_are() {
+    // sketch.ron's last pass keeps its paper background; of the outlines' rectangle it
+    // draws again only the pixels thicken marked as inked (a pass of their own), since
+    // its background varies only with that mask: every steady frame equals the first.
+    let sketch = sketch();
+    let mut renderer = common::renderer(common::fox());
+    let first = renderer.render(&sketch, 96, 96).expect("first");
+    let kept = renderer.render(&sketch, 96, 96).expect("kept");
+    let steady = renderer.render(&sketch, 96, 96).expect("steady");
+    assert!(kept.image.pixels == first.image.pixels);
+    assert!(steady.image.pixels == first.image.pixels);
+    // The scene, the outline and its despeckle, thicken, then the last group: the
+    // background over thicken's marks, and the model (the light's map is kept); GL adds
+    // its conversions of 32-bit floats.
+    assert_eq!(steady.stats.passes - steady.stats.conversion_passes, 6);
+    // A thicker line marks more pixels: the same holds after the slider moves.
+    let mut thicker = sketch.clone();
+    thicker
+        .nodes
+        .get_mut("thicken")
+        .expect("thicken")
+        .params
+        .set("passes", inkgraph::graph::Value::Int(2));
+    let fresh = common::renderer(common::fox())
+        .render(&thicker, 96, 96)
+        .expect("fresh");
+    let moved = renderer.render(&thicker, 96, 96).expect("moved");
+    assert!(moved.image.pixels == fresh.image.pixels);
+    assert!(moved.image.pixels != steady.image.pixels);
 }

@@ -4,7 +4,7 @@
 //! writes the output. Bypassed at 0 passes.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{format_of, NodeKind, PassContext, RuntimeError};
+use crate::runtime::{depth_test, format_of, NodeKind, PassContext, RuntimeError};
 
 /// The `dilate` kind.
 pub struct Dilate;
@@ -91,6 +91,11 @@ impl NodeKind for Dilate {
         (params.choice("method") == "passes").then(|| params.i32("passes").max(1) as u32)
     }
 
+    /// The 3×3 passes: the last marks the pixels it inks (`fs_marked`).
+    fn marks(&self, params: &ParamSet) -> bool {
+        params.choice("method") == "passes"
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         if ctx.node.params.choice("method") == "jump_flood" {
             return jump_flood(ctx);
@@ -98,6 +103,15 @@ impl NodeKind for Dilate {
         let passes = ctx.node.params.i32("passes").max(1) as usize;
         let format = format_of(SocketType::Mask);
         let pipeline = ctx.fullscreen_pipeline("", vec![Some(format)])?;
+        let marked = match ctx.marks {
+            Some(_) => Some(ctx.fullscreen_pipeline_over(
+                "fs_marked",
+                vec![Some(format)],
+                None,
+                Some(depth_test(true, wgpu::CompareFunction::Always)),
+            )?),
+            None => None,
+        };
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
         let scratch: Vec<_> = (0..(passes - 1).min(2))
             .map(|_| ctx.scratch(format, width, height))
@@ -113,7 +127,16 @@ impl NodeKind for Dilate {
                 Some(scratch[pass % 2].view.clone())
             };
             let group = ctx.node_bind_group(&[&source]);
-            ctx.draw_fullscreen(&pipeline, &group, &[target.as_ref()], (pass == 0, last));
+            match (&marked, ctx.marks) {
+                (Some(marked), Some(marks)) if last => ctx.draw_fullscreen_over(
+                    marked,
+                    &[&group],
+                    &[target.as_ref()],
+                    Some((marks, true)),
+                    (pass == 0, true),
+                ),
+                _ => ctx.draw_fullscreen(&pipeline, &group, &[target.as_ref()], (pass == 0, last)),
+            }
             match target {
                 Some(view) => source = view,
                 None => break,

@@ -127,15 +127,25 @@ impl NodeKind for OutlineTangent {
         index == 0
     }
 
+    /// The first pass marks its ink, and the despeckled ink is part of it.
+    fn marks(&self, _params: &ParamSet) -> bool {
+        true
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let from_depth = ctx.input_types[0] == SocketType::Depth;
-        if ctx.node.params.i32("despeckle") == 0 {
+        let despeckle = ctx.node.params.i32("despeckle") != 0;
+        if !despeckle && ctx.marks.is_none() {
             return ctx.fullscreen(if from_depth { "fs_main_from_depth" } else { "" });
         }
         let format = format_of(SocketType::Mask);
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
-        let raw = ctx.scratch(format, width, height);
-        let marks = ctx.scratch(COVER_DEPTH, width, height);
+        // The ink is marked where a later pass can use the marks, else in a scratch.
+        let handed = ctx.marks;
+        let scratch = handed
+            .is_none()
+            .then(|| ctx.scratch(COVER_DEPTH, width, height));
+        let marks = handed.or(scratch.as_ref()).expect("one of them");
         let outline = ctx.fullscreen_pipeline_over(
             if from_depth {
                 "fs_marked_from_depth"
@@ -148,11 +158,23 @@ impl NodeKind for OutlineTangent {
         )?;
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
+        if !despeckle {
+            let outputs = ctx.outputs.clone();
+            ctx.draw_fullscreen_over(
+                &outline,
+                &[&node_group],
+                &outputs,
+                Some((marks, true)),
+                (true, true),
+            );
+            return Ok(());
+        }
+        let raw = ctx.scratch(format, width, height);
         ctx.draw_fullscreen_over(
             &outline,
             &[&node_group],
             &[Some(&raw.view)],
-            Some((&marks, true)),
+            Some((marks, true)),
             (true, false),
         );
         let layout = ctx.pipelines.extra_layout(
@@ -172,11 +194,13 @@ impl NodeKind for OutlineTangent {
             &despeckle,
             &[&node_group, &raw_group],
             &outputs,
-            Some((&marks, false)),
+            Some((marks, false)),
             (false, true),
         );
         ctx.release(raw);
-        ctx.release(marks);
+        if let Some(scratch) = scratch {
+            ctx.release(scratch);
+        }
         Ok(())
     }
 }

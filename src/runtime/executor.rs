@@ -2,7 +2,7 @@
 //! the pool, cached pipelines, GPU timestamps per pass where the adapter has them (CPU
 //! wall time otherwise), and the output read back as an [`Image`].
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::hash::{Hash, Hasher};
 use std::path::Path;
 use std::time::Instant;
@@ -77,6 +77,11 @@ struct FrameState {
     /// The outputs of uniform backgrounds ([`Generated::uniform_background`]) encoded
     /// this frame, with the value they hold off the model.
     cleared: HashMap<ResourceId, wgpu::Color>,
+    /// Where the steps that mark their ink ([`NodeKind::marks`]) marked it, by output.
+    marks: HashMap<ResourceId, PooledTexture>,
+    /// The outputs worth marking: read by a fused pass, whose kept background may vary
+    /// with them alone.
+    wants_marks: BTreeSet<ResourceId>,
 }
 
 /// A rendered frame: the output image and what it cost.
@@ -229,9 +234,15 @@ enum Background {
     Clear(Vec<wgpu::Color>),
     /// `fs_background` drawn on every pixel.
     Draw,
-    /// Copied from the last [`KeptBackground`] (drawn into it first where `fresh`),
-    /// with `fs_background` drawn again over `region`, where inputs vary this frame.
-    Kept { region: Option<Region>, fresh: bool },
+    /// Copied from the last [`KeptBackground`] (drawn into it first where `fresh`), with
+    /// `fs_background` drawn again over `region`, where the `varying` inputs can be
+    /// other than 0 this frame; only on the pixels a step marked (`FrameState::marks`)
+    /// where one input varies and its producer marked it.
+    Kept {
+        region: Option<Region>,
+        fresh: bool,
+        varying: Vec<ResourceId>,
+    },
 }
 
 /// A covered pass's background outside the region where its inputs vary, and the key
@@ -563,6 +574,14 @@ impl Renderer {
             slots: plan.slots.iter().map(|_| None).collect(),
             textures: vec![None; plan.resources.len()],
             types: plan.resources.iter().map(|r| r.ty).collect(),
+            wants_marks: (0..plan.resources.len())
+                .filter(|rid| {
+                    self.fuse
+                        && plan.steps.iter().enumerate().any(|(i, s)| {
+                            s.inputs.contains(&Some(*rid)) && plan.group_of(i).is_some()
+                        })
+                })
+                .collect(),
             timer: self.take_timer(plan.steps.len() as u32),
             encoder: self
                 .gpu
@@ -583,6 +602,7 @@ impl Renderer {
             },
             regions: Vec::new(),
             cleared: HashMap::new(),
+            marks: HashMap::new(),
         };
         let mut finite = self.check_finite.then(|| {
             let checks = plan
@@ -752,6 +772,7 @@ impl Renderer {
             .into_iter()
             .flatten()
             .chain(cover)
+            .chain(state.marks.into_values())
             .for_each(|t| self.pool.release(t));
         if let Some(message) = frame_scope.pop() {
             self.drop_cache(|_| true);
@@ -1039,6 +1060,27 @@ impl Renderer {
             .map(|(rid, socket)| rid.map_or(socket.ty, |rid| state.types[rid]))
             .collect();
         let outputs = written.iter().map(Option::as_ref).collect();
+        // A kind that marks its ink, drawn in a region, read by a fused pass.
+        let marked = match step.outputs.iter().flatten().collect::<Vec<_>>()[..] {
+            [rid]
+                if scissor.is_some()
+                    && state.wants_marks.contains(rid)
+                    && kind.marks(&node.params) =>
+            {
+                Some(*rid)
+            }
+            _ => None,
+        };
+        let marks = marked.map(|_| {
+            self.pool.acquire_scratch(
+                &self.gpu.device,
+                TextureKey {
+                    format: COVER_DEPTH,
+                    width: frame.size.x as u32,
+                    height: frame.size.y as u32,
+                },
+            )
+        });
         let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {
             gpu: &self.gpu,
@@ -1061,6 +1103,7 @@ impl Renderer {
             passes,
             conversion_passes,
             cover: &mut state.cover,
+            marks: marks.as_ref(),
             scissor,
             kind,
             images: &mut self.images,
@@ -1068,6 +1111,9 @@ impl Renderer {
         };
         let node_scope = ErrorScopes::push(&self.gpu.device);
         let encoded = kind.encode(&mut ctx);
+        if let (Some(rid), Some(marks)) = (marked, marks) {
+            state.marks.insert(rid, marks);
+        }
         match node_scope.pop() {
             Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
                 node: step.node.clone(),
@@ -1220,6 +1266,7 @@ impl Renderer {
                 passes,
                 conversion_passes,
                 cover: &mut state.cover,
+                marks: None,
                 scissor: None,
                 kind: kinds[id.as_str()],
                 images: &mut self.images,
@@ -1258,6 +1305,7 @@ impl Renderer {
             &pass.layout,
             (&buffer_refs, &views, &samplers),
         );
+        let views: Vec<wgpu::TextureView> = views.into_iter().cloned().collect();
         let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
         // A background of one value: the targets are cleared to it, found once by
         // drawing it into one pixel, instead of drawing it on every pixel each frame.
@@ -1291,6 +1339,42 @@ impl Renderer {
             }
             None => None,
         };
+        // A kept background is drawn whole, with the inputs that vary by region bound to
+        // zeros, their value off it: then a frame's own values need drawing again only
+        // where those inputs are not 0 (`Backdrop::OverMarks`), or over the region.
+        let zeros = match &background {
+            Some(Background::Kept {
+                fresh: true,
+                varying,
+                ..
+            }) => {
+                // Clears, counted as the separate clears are.
+                let zeros = self.zeros(varying, plan, frame, &mut state.encoder);
+                state.passes.0 += zeros.len() as u32;
+                state.passes.1 += zeros.len() as u32;
+                Some(zeros)
+            }
+            _ => None,
+        };
+        let zero_group = zeros.as_ref().map(|zeros| {
+            let views: Vec<&wgpu::TextureView> = generated
+                .textures
+                .iter()
+                .zip(&views)
+                .map(|(binding, view)| match binding {
+                    Binding::Resource(rid) => zeros.get(rid).map_or(view, |z| &z.view),
+                    Binding::Open(_) => view,
+                })
+                .chain(&views[generated.textures.len()..])
+                .collect();
+            self.pipelines.bind_group(
+                &self.gpu.device,
+                &root.node,
+                &pass.layout,
+                (&buffer_refs, &views, &samplers),
+            )
+        });
+        let state_marks = &state.marks;
         let (passes, conversion_passes) = &mut state.passes;
         let mut ctx = PassContext {
             gpu: &self.gpu,
@@ -1313,6 +1397,7 @@ impl Renderer {
             passes,
             conversion_passes,
             cover: &mut state.cover,
+            marks: None,
             scissor: None,
             kind: kinds[root.node.as_str()],
             images: &mut self.images,
@@ -1329,7 +1414,11 @@ impl Renderer {
         let backdrop = match &background {
             Background::Clear(clears) => Backdrop::Clear(clears),
             Background::Draw => Backdrop::Draw(fs_background),
-            Background::Kept { region, fresh } => {
+            Background::Kept {
+                region,
+                fresh,
+                varying,
+            } => {
                 let kept = self.kept_backgrounds.last().expect("just kept");
                 let textures: Vec<&PooledTexture> =
                     kept.textures.iter().flatten().flatten().collect();
@@ -1340,12 +1429,13 @@ impl Renderer {
                         .flatten()
                         .map(|t| t.as_ref().map(|t| &t.view))
                         .collect();
+                    let zero_group = zero_group.as_ref().expect("made for a fresh background");
                     ctx.draw_background_outside(
                         fs_background,
-                        groups,
+                        (&[zero_group], groups.1),
                         &views,
                         &cover,
-                        (*region, first),
+                        (None, first),
                     );
                     first = false;
                 }
@@ -1356,7 +1446,18 @@ impl Renderer {
                         from.texture.size(),
                     );
                 }
-                Backdrop::Over(fs_background, *region)
+                let marks = match varying[..] {
+                    [rid] => state_marks.get(&rid),
+                    _ => None,
+                };
+                match marks {
+                    Some(marks) => Backdrop::OverMarks(
+                        pass.cover_marked.as_ref().expect("a covered pass"),
+                        *region,
+                        &marks.view,
+                    ),
+                    None => Backdrop::Over(fs_background, *region),
+                }
             }
         };
         ctx.draw_cover(
@@ -1366,8 +1467,47 @@ impl Renderer {
             &cover,
             (first, true),
         );
+        for zero in zeros.into_iter().flat_map(HashMap::into_values) {
+            self.pool.release(zero);
+        }
         self.release_prepared(prepared);
         Ok(())
+    }
+
+    /// A texture of 0 for each of `rids`, of its format and size: what a region-drawn
+    /// step's output holds off its region.
+    fn zeros(
+        &mut self,
+        rids: &[ResourceId],
+        plan: &Plan,
+        frame: &FrameUniforms,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> HashMap<ResourceId, PooledTexture> {
+        let mut zeros = HashMap::new();
+        for rid in rids {
+            let texture = self.pool.acquire(
+                &self.gpu.device,
+                TextureKey {
+                    format: format_of(plan.resources[*rid].ty),
+                    width: frame.size.x as u32,
+                    height: frame.size.y as u32,
+                },
+            );
+            let attachments = color_attachments(
+                &[Some(&texture.view)],
+                std::iter::once(wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)),
+            );
+            drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("zeros"),
+                color_attachments: &attachments,
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            }));
+            zeros.insert(*rid, texture);
+        }
+        zeros
     }
 
     /// Returns the scratch textures of members' `prepare` to the pool.
@@ -1397,7 +1537,7 @@ impl Renderer {
             .iter()
             .flatten()
             .all(|v| v.texture().usage().contains(wgpu::TextureUsages::COPY_DST));
-        let Some((key, region)) = copyable
+        let Some((key, region, varying)) = copyable
             .then(|| self.background_key((generated, graph, plan, kinds), frame, written, state))
             .flatten()
         else {
@@ -1416,6 +1556,7 @@ impl Renderer {
             (Some(_), Some(_)) => Background::Kept {
                 region,
                 fresh: false,
+                varying,
             },
             (Some(_), None) => {
                 kept.textures = Some(
@@ -1439,6 +1580,7 @@ impl Renderer {
                 Background::Kept {
                     region,
                     fresh: true,
+                    varying,
                 }
             }
             (None, _) => Background::Draw,
@@ -1463,8 +1605,9 @@ impl Renderer {
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &FrameState,
-    ) -> Option<(u64, Option<Region>)> {
+    ) -> Option<(u64, Option<Region>, Vec<ResourceId>)> {
         let mut region: Option<Region> = None;
+        let mut varying = Vec::new();
         let mut inputs = Vec::new();
         let mut constants = Vec::new();
         for binding in &generated.textures {
@@ -1480,6 +1623,7 @@ impl Renderer {
             let step = plan.steps.iter().position(|s| &s.node == producer)?;
             if let Some(drawn) = state.regions[step] {
                 region = Some(region.map_or(drawn, |r| r.union(drawn)));
+                varying.push(*rid);
             } else if let Some(c) = state.cleared.get(rid) {
                 inputs.push([c.r, c.g, c.b, c.a].map(f64::to_bits));
             } else if runs_alone(graph, plan, producer) && kind.constant_off_model() {
@@ -1523,7 +1667,7 @@ impl Renderer {
             region,
             sizes,
         ));
-        Some((key, region))
+        Some((key, region, varying))
     }
 
     /// The values of a uniform background ([`Generated::uniform_background`]): its
@@ -1653,6 +1797,7 @@ impl Renderer {
             .into_iter()
             .flatten()
             .chain(state.cover)
+            .chain(state.marks.into_values())
             .for_each(|t| self.pool.release(t));
     }
 

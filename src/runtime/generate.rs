@@ -402,6 +402,9 @@ pub struct FusedPass {
     pub main: wgpu::RenderPipeline,
     /// With [`Generated::cover`]: the full-screen `fs_background` drawn before the model.
     pub cover: Option<wgpu::RenderPipeline>,
+    /// The same under an `Equal` test, drawn where a step marked its ink
+    /// (`Backdrop::OverMarks`).
+    pub cover_marked: Option<wgpu::RenderPipeline>,
 }
 
 impl FusedPipelines {
@@ -491,6 +494,14 @@ impl FusedPipelines {
                     &key.targets,
                     Some(depth_test(false, wgpu::CompareFunction::Always)),
                 )),
+                cover_marked: Some(fullscreen_render_pipeline_over(
+                    device,
+                    &label,
+                    Some(&pipeline_layout),
+                    (&module, "fs_background"),
+                    &key.targets,
+                    Some(depth_test(false, wgpu::CompareFunction::Equal)),
+                )),
             }
         } else {
             FusedPass {
@@ -503,6 +514,7 @@ impl FusedPipelines {
                     &key.targets,
                 ),
                 cover: None,
+                cover_marked: None,
             }
         };
         cache.built += 1;

@@ -131,6 +131,15 @@ pub trait NodeKind: Sync {
         None
     }
 
+    /// Whether, with these parameters and [`PassContext::marks`] given, its last pass
+    /// also marks there (depth 0 over the clear of 1) every pixel where its one output
+    /// can be other than 0. A covered pass whose kept background varies only with that
+    /// output then draws it again on those pixels alone, not on the whole region
+    /// (`Backdrop::OverMarks`). Default: no.
+    fn marks(&self, _params: &ParamSet) -> bool {
+        false
+    }
+
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let fragment = self.pointwise_entry(&ctx.node.params).fragment;
@@ -294,6 +303,14 @@ pub enum Backdrop<'p> {
     /// The targets as they are (a kept background copied in), with `fs_background`
     /// (this pipeline) drawn again over the region where inputs vary this frame.
     Over(&'p wgpu::RenderPipeline, Option<Region>),
+    /// The same, drawn (this pipeline: `fs_background` under an `Equal` test) only on
+    /// the pixels of the region marked in this depth ([`NodeKind::marks`]): elsewhere
+    /// the one input that varies there is 0, as off the region.
+    OverMarks(
+        &'p wgpu::RenderPipeline,
+        Option<Region>,
+        &'p wgpu::TextureView,
+    ),
 }
 
 /// Everything a node's `encode` may use.
@@ -333,6 +350,9 @@ pub struct PassContext<'a> {
     pub conversion_passes: &'a mut u32,
     /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
     pub cover: &'a mut Option<PooledTexture>,
+    /// Where a kind that [`NodeKind::marks`] marks its output's ink, when a covered
+    /// pass reading it can use that: cleared and written by its last pass.
+    pub marks: Option<&'a PooledTexture>,
     /// Where this step's outputs can be other than 0 ([`NodeKind::reach`]): its
     /// full-screen draws are cut to it; `None`: the whole frame.
     pub scissor: Option<Region>,
@@ -756,8 +776,17 @@ impl<'a> PassContext<'a> {
         (groups, materials): (&[&wgpu::BindGroup], bool),
         outputs: &[Option<&wgpu::TextureView>],
         depth: &wgpu::TextureView,
-        (first, last): (bool, bool),
+        (mut first, last): (bool, bool),
     ) {
+        if let Backdrop::OverMarks(background, region, marks) = backdrop {
+            let loads = vec![wgpu::LoadOp::Load; outputs.len()];
+            let mut pass = self.begin_covered(outputs, loads, marks, (first, false));
+            self.bind_covered(&mut pass, groups, materials);
+            self.draw_in(&mut pass, background, &Vec::from_iter(region));
+            drop(pass);
+            *self.passes += 1;
+            first = false;
+        }
         let (loads, background, rects): (Vec<wgpu::LoadOp<wgpu::Color>>, _, Vec<Region>) =
             match backdrop {
                 Backdrop::Clear(clears) => (
@@ -775,6 +804,9 @@ impl<'a> PassContext<'a> {
                     Some(background),
                     region.into_iter().collect(),
                 ),
+                Backdrop::OverMarks(..) => {
+                    (vec![wgpu::LoadOp::Load; outputs.len()], None, Vec::new())
+                }
             };
         let mut pass = self.begin_covered(outputs, loads, depth, (first, last));
         let material_group = self.bind_covered(&mut pass, groups, materials);
@@ -905,9 +937,10 @@ impl<'a> PassContext<'a> {
 
     /// [`PassContext::draw_fullscreen_with`] over a depth attachment (a pipeline from
     /// [`PassContext::fullscreen_pipeline_over`]): `depth` is the texture ([`COVER_DEPTH`])
-    /// and whether this pass clears it first (to 1, unmarked) and keeps what it writes.
+    /// and whether this pass clears it first (to 1, unmarked); it is kept either way.
     /// A pass that discards where its output is the clear and writes depth 0 elsewhere
-    /// marks the pixels a second pass testing `Equal` then shades alone.
+    /// marks the pixels a second pass testing `Equal` then shades alone (the despeckle
+    /// pass, or a covered pass's background: [`PassContext::marks`]).
     pub fn draw_fullscreen_over(
         &mut self,
         pipeline: &wgpu::RenderPipeline,
@@ -933,11 +966,7 @@ impl<'a> PassContext<'a> {
                         } else {
                             wgpu::LoadOp::Load
                         },
-                        store: if marks {
-                            wgpu::StoreOp::Store
-                        } else {
-                            wgpu::StoreOp::Discard
-                        },
+                        store: wgpu::StoreOp::Store,
                     }),
                     stencil_ops: None,
                 }
