@@ -245,9 +245,9 @@ enum Background {
     },
 }
 
-/// A covered pass's background outside the region where its inputs vary, and the key
-/// it was drawn for ([`Renderer::background_key`]); `textures` (one per written output)
-/// once that key was seen twice.
+/// A covered pass's background with the inputs that vary by region at 0, their value
+/// off it, and the key it was drawn for ([`Renderer::background_key`]); `textures` (one
+/// per written output) once that key was seen twice.
 struct KeptBackground {
     key: u64,
     textures: Option<Vec<Option<PooledTexture>>>,
@@ -1430,12 +1430,12 @@ impl Renderer {
                         .map(|t| t.as_ref().map(|t| &t.view))
                         .collect();
                     let zero_group = zero_group.as_ref().expect("made for a fresh background");
-                    ctx.draw_background_outside(
+                    ctx.draw_kept_background(
                         fs_background,
                         (&[zero_group], groups.1),
                         &views,
                         &cover,
-                        (None, first),
+                        first,
                     );
                     first = false;
                 }
@@ -1524,8 +1524,9 @@ impl Renderer {
     /// pass's code, its members' parameters, the frame's uniforms and the model, and
     /// the values its other inputs have off the model. Kept the second time a frame has
     /// the same key (so a turntable, whose camera moves every frame, draws no more than
-    /// before): that frame draws it outside the region into textures of its own, and
-    /// every frame of that key copies them in and draws only the region again.
+    /// before): that frame draws it whole into textures of its own, with the varying
+    /// inputs bound to zeros, and every frame of that key copies them in and draws
+    /// again only the region, or the pixels of it a step marked.
     fn kept_background(
         &mut self,
         (generated, graph, plan, kinds): CoveredPass<'_>,
@@ -1594,7 +1595,8 @@ impl Renderer {
 
     /// The key of a covered pass's background outside the region where its inputs
     /// vary, with that region (the union of the regions of the steps that made them,
-    /// `runtime::region`: 0 outside it; `None`, no input varies by region). `None`
+    /// `runtime::region`: 0 outside it; `None`, no input varies by region) and those
+    /// inputs. `None`
     /// unless every other input it loads is known off the model: a constant
     /// ([`NodeKind::off_model`], in the code), one value of a producer that has one off
     /// the model ([`NodeKind::constant_off_model`], from its parameters and the frame),

@@ -819,27 +819,22 @@ impl<'a> PassContext<'a> {
         *self.passes += 1;
     }
 
-    /// Records `background` (a covered pass's `fs_background`) into `outputs`, cleared
-    /// first, on every pixel outside `region`: the part of a background that stays
-    /// while the model's rectangle does (`Renderer`'s kept backgrounds); `first` opens
+    /// Records `background` (a covered pass's `fs_background`, bound with the inputs
+    /// that vary by region as zeros) into `outputs` on every pixel: the background a
+    /// frame keeps while its key stays (`Renderer`'s kept backgrounds); `first` opens
     /// the step's timing.
-    pub fn draw_background_outside(
+    pub fn draw_kept_background(
         &mut self,
         background: &wgpu::RenderPipeline,
         (groups, materials): (&[&wgpu::BindGroup], bool),
         outputs: &[Option<&wgpu::TextureView>],
         depth: &wgpu::TextureView,
-        (region, first): (Option<Region>, bool),
+        first: bool,
     ) {
         let loads = vec![wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT); outputs.len()];
         let mut pass = self.begin_covered(outputs, loads, depth, (first, false));
         self.bind_covered(&mut pass, groups, materials);
-        let whole = Region::whole(self.frame);
-        self.draw_in(
-            &mut pass,
-            background,
-            &region.map_or(vec![whole], |r| whole.outside(r)),
-        );
+        self.draw_in(&mut pass, background, &[Region::whole(self.frame)]);
         drop(pass);
         *self.passes += 1;
     }

@@ -59,42 +59,6 @@ impl Region {
         }
     }
 
-    /// The pixels of `self` outside `hole`, as at most four rectangles: the rows above
-    /// and below it, and beside it within its rows.
-    pub fn outside(self, hole: Region) -> Vec<Region> {
-        let hole = Region {
-            x0: hole.x0.clamp(self.x0, self.x1),
-            y0: hole.y0.clamp(self.y0, self.y1),
-            x1: hole.x1.clamp(self.x0, self.x1),
-            y1: hole.y1.clamp(self.y0, self.y1),
-        };
-        [
-            Region {
-                y1: hole.y0,
-                ..self
-            },
-            Region {
-                y0: hole.y1,
-                ..self
-            },
-            Region {
-                y0: hole.y0,
-                y1: hole.y1,
-                x1: hole.x0,
-                ..self
-            },
-            Region {
-                y0: hole.y0,
-                y1: hole.y1,
-                x0: hole.x1,
-                ..self
-            },
-        ]
-        .into_iter()
-        .filter(|r| r.x0 < r.x1 && r.y0 < r.y1)
-        .collect()
-    }
-
     /// `(x, y, width, height)`, as `set_scissor_rect` takes it.
     pub fn scissor(self) -> (u32, u32, u32, u32) {
         (self.x0, self.y0, self.x1 - self.x0, self.y1 - self.y0)
@@ -181,30 +145,6 @@ pub fn step_regions(
 mod tests {
     use super::*;
     use crate::scene::procedural::uv_sphere;
-
-    #[test]
-    fn the_pieces_outside_a_hole_cover_every_other_pixel_once() {
-        let r = |x0, y0, x1, y1| Region { x0, y0, x1, y1 };
-        let whole = r(0, 0, 10, 8);
-        for hole in [
-            r(2, 3, 7, 6),
-            r(0, 0, 10, 8),
-            r(0, 2, 4, 8),
-            r(8, 0, 12, 3),
-            r(3, 9, 5, 12),
-        ] {
-            let pieces = whole.outside(hole);
-            assert!(pieces.len() <= 4);
-            for y in 0..8 {
-                for x in 0..10 {
-                    let inside =
-                        |q: &Region| (q.x0..q.x1).contains(&x) && (q.y0..q.y1).contains(&y);
-                    let covered = pieces.iter().filter(|p| inside(p)).count();
-                    assert_eq!(covered, usize::from(!inside(&hole)), "{hole:?} at {x},{y}");
-                }
-            }
-        }
-    }
 
     #[test]
     fn the_model_region_bounds_its_projection_with_a_pixel_to_spare() {
