@@ -852,7 +852,7 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
 }
 
 #[test]
-fn a_kept_background_is_drawn_again_only_where_the_thickened_lines_are() {
+fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // sketch.ron's last pass keeps its paper background; of the outlines' rectangle it
     // draws again only the pixels thicken marked as inked (a pass of their own), since
     // its background varies only with that mask: every steady frame equals the first.
@@ -881,4 +881,20 @@ fn a_kept_background_is_drawn_again_only_where_the_thickened_lines_are() {
     let moved = renderer.render(&thicker, 96, 96).expect("moved");
     assert!(moved.image.pixels == fresh.image.pixels);
     assert!(moved.image.pixels != steady.image.pixels);
+    // outline_tangent.ron's outline marks its own ink, also in its one pass without
+    // the despeckle search.
+    let mut outline = common::preset("outline_tangent.ron");
+    outline
+        .nodes
+        .get_mut("outline")
+        .expect("outline")
+        .params
+        .set("despeckle", inkgraph::graph::Value::Int(0));
+    let fresh = common::renderer(common::fox())
+        .render(&outline, 96, 96)
+        .expect("fresh");
+    for _ in 0..3 {
+        let frame = renderer.render(&outline, 96, 96).expect("outline");
+        assert!(frame.image.pixels == fresh.image.pixels);
+    }
 }

@@ -134,8 +134,8 @@ impl NodeKind for OutlineTangent {
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let from_depth = ctx.input_types[0] == SocketType::Depth;
-        let despeckle = ctx.node.params.i32("despeckle") != 0;
-        if !despeckle && ctx.marks.is_none() {
+        let despeckles = ctx.node.params.i32("despeckle") != 0;
+        if !despeckles && ctx.marks.is_none() {
             return ctx.fullscreen(if from_depth { "fs_main_from_depth" } else { "" });
         }
         let format = format_of(SocketType::Mask);
@@ -158,7 +158,7 @@ impl NodeKind for OutlineTangent {
         )?;
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
-        if !despeckle {
+        if !despeckles {
             let outputs = ctx.outputs.clone();
             ctx.draw_fullscreen_over(
                 &outline,
