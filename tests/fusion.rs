@@ -869,12 +869,7 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     assert_eq!(steady.stats.passes - steady.stats.conversion_passes, 6);
     // A thicker line marks more pixels: the same holds after the slider moves.
     let mut thicker = sketch.clone();
-    thicker
-        .nodes
-        .get_mut("thicken")
-        .expect("thicken")
-        .params
-        .set("passes", inkgraph::graph::Value::Int(2));
+    thicker.set_param("thicken", "passes", "2").expect("passes");
     let fresh = common::renderer(common::fox())
         .render(&thicker, 96, 96)
         .expect("fresh");
@@ -885,11 +880,8 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // the despeckle search.
     let mut outline = common::preset("outline_tangent.ron");
     outline
-        .nodes
-        .get_mut("outline")
-        .expect("outline")
-        .params
-        .set("despeckle", inkgraph::graph::Value::Int(0));
+        .set_param("outline", "despeckle", "0")
+        .expect("despeckle");
     let fresh = common::renderer(common::fox())
         .render(&outline, 96, 96)
         .expect("fresh");

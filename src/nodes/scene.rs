@@ -288,7 +288,7 @@ impl NodeKind for Scene {
         if separate_clears {
             for (view, clear) in views.iter().zip(clears) {
                 if let Some(view) = view {
-                    clear_target(ctx, view, clear);
+                    ctx.clear_target(view, clear);
                 }
             }
         }
@@ -361,28 +361,6 @@ impl NodeKind for Scene {
 const DEPTH: usize = 2;
 const POSITION: usize = 3;
 const ZBUFFER: usize = 5;
-
-/// Clears one colour target in a pass of its own (no draw).
-fn clear_target(ctx: &mut PassContext<'_>, view: &wgpu::TextureView, clear: wgpu::Color) {
-    ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("scene.clear"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(clear),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: None,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    *ctx.passes += 1;
-    *ctx.conversion_passes += 1;
-}
 
 /// A clear colour of one value in the red channel.
 fn solid(value: f32) -> wgpu::Color {

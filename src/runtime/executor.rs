@@ -2,7 +2,7 @@
 //! the pool, cached pipelines, GPU timestamps per pass where the adapter has them (CPU
 //! wall time otherwise), and the output read back as an [`Image`].
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::path::Path;
 use std::time::Instant;
@@ -63,8 +63,6 @@ struct FrameState {
     slots: Vec<Option<PooledTexture>>,
     /// The texture behind each plan resource: its slot, or a retained node output.
     textures: Vec<Option<(wgpu::Texture, wgpu::TextureView)>>,
-    /// What each plan resource holds (a position read as its depth is `Depth`).
-    types: Vec<SocketType>,
     timer: Option<Timestamps>,
     encoder: wgpu::CommandEncoder,
     /// Passes encoded, and of those, float-target conversions.
@@ -79,9 +77,6 @@ struct FrameState {
     cleared: HashMap<ResourceId, wgpu::Color>,
     /// Where the steps that mark their ink ([`NodeKind::marks`]) marked it, by output.
     marks: HashMap<ResourceId, PooledTexture>,
-    /// The outputs worth marking: read by a fused pass, whose kept background may vary
-    /// with them alone.
-    wants_marks: BTreeSet<ResourceId>,
 }
 
 /// A rendered frame: the output image and what it cost.
@@ -573,15 +568,6 @@ impl Renderer {
         let mut state = FrameState {
             slots: plan.slots.iter().map(|_| None).collect(),
             textures: vec![None; plan.resources.len()],
-            types: plan.resources.iter().map(|r| r.ty).collect(),
-            wants_marks: (0..plan.resources.len())
-                .filter(|rid| {
-                    self.fuse
-                        && plan.steps.iter().enumerate().any(|(i, s)| {
-                            s.inputs.contains(&Some(*rid)) && plan.group_of(i).is_some()
-                        })
-                })
-                .collect(),
             timer: self.take_timer(plan.steps.len() as u32),
             encoder: self
                 .gpu
@@ -705,7 +691,7 @@ impl Renderer {
                         &mut state,
                     ),
                     None => self.encode_step(
-                        (index, step, state.regions[index]),
+                        (&plan, index, state.regions[index]),
                         (node, kind),
                         &uniform,
                         &frame,
@@ -1030,7 +1016,7 @@ impl Renderer {
     #[allow(clippy::too_many_arguments)]
     fn encode_step(
         &mut self,
-        (index, step, scissor): (usize, &Step, Option<Region>),
+        (plan, index, scissor): (&Plan, usize, Option<Region>),
         (node, kind): (&Node, &'static dyn NodeKind),
         uniform: &[u8],
         frame: &FrameUniforms,
@@ -1038,6 +1024,7 @@ impl Renderer {
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
     ) -> Result<(), RuntimeError> {
+        let step = &plan.steps[index];
         let params = params_buffer(&mut self.params_buffers, &self.gpu, &step.node, uniform);
         let inputs = step
             .inputs
@@ -1057,16 +1044,19 @@ impl Renderer {
             .inputs
             .iter()
             .zip(node.spec.inputs)
-            .map(|(rid, socket)| rid.map_or(socket.ty, |rid| state.types[rid]))
+            .map(|(rid, socket)| rid.map_or(socket.ty, |rid| plan.resources[rid].ty))
             .collect();
         let outputs = written.iter().map(Option::as_ref).collect();
-        // A kind that marks its ink, drawn in a region, read by a fused pass.
+        // A kind that marks its ink, drawn in a region, read by a fused pass (whose kept
+        // background may vary with that output alone).
+        let read_fused = |rid: ResourceId| {
+            plan.steps
+                .iter()
+                .enumerate()
+                .any(|(i, s)| s.inputs.contains(&Some(rid)) && plan.group_of(i).is_some())
+        };
         let marked = match step.outputs.iter().flatten().collect::<Vec<_>>()[..] {
-            [rid]
-                if scissor.is_some()
-                    && state.wants_marks.contains(rid)
-                    && kind.marks(&node.params) =>
-            {
+            [rid] if scissor.is_some() && kind.marks(&node.params) && read_fused(*rid) => {
                 Some(*rid)
             }
             _ => None,
@@ -1347,13 +1337,7 @@ impl Renderer {
                 fresh: true,
                 varying,
                 ..
-            }) => {
-                // Clears, counted as the separate clears are.
-                let zeros = self.zeros(varying, plan, frame, &mut state.encoder);
-                state.passes.0 += zeros.len() as u32;
-                state.passes.1 += zeros.len() as u32;
-                Some(zeros)
-            }
+            }) => Some(self.zeros(varying, plan, frame)),
             _ => None,
         };
         let zero_group = zeros.as_ref().map(|zeros| {
@@ -1429,12 +1413,17 @@ impl Renderer {
                         .flatten()
                         .map(|t| t.as_ref().map(|t| &t.view))
                         .collect();
-                    let zero_group = zero_group.as_ref().expect("made for a fresh background");
-                    ctx.draw_kept_background(
+                    let zeros = zeros.as_ref().expect("made for a fresh background");
+                    for zero in zeros.values() {
+                        ctx.clear_target(&zero.view, wgpu::Color::TRANSPARENT);
+                    }
+                    let zero_group = zero_group.as_ref().expect("made with the zeros");
+                    ctx.draw_background(
                         fs_background,
                         (&[zero_group], groups.1),
                         &views,
                         &cover,
+                        (&[Region::whole(frame)], true),
                         first,
                     );
                     first = false;
@@ -1474,40 +1463,24 @@ impl Renderer {
         Ok(())
     }
 
-    /// A texture of 0 for each of `rids`, of its format and size: what a region-drawn
-    /// step's output holds off its region.
+    /// A frame-sized texture for each of `rids`, of its format, to be cleared to 0: what
+    /// a region-drawn step's output holds off its region.
     fn zeros(
         &mut self,
         rids: &[ResourceId],
         plan: &Plan,
         frame: &FrameUniforms,
-        encoder: &mut wgpu::CommandEncoder,
     ) -> HashMap<ResourceId, PooledTexture> {
-        let mut zeros = HashMap::new();
-        for rid in rids {
-            let texture = self.pool.acquire(
-                &self.gpu.device,
-                TextureKey {
+        rids.iter()
+            .map(|rid| {
+                let key = TextureKey {
                     format: format_of(plan.resources[*rid].ty),
                     width: frame.size.x as u32,
                     height: frame.size.y as u32,
-                },
-            );
-            let attachments = color_attachments(
-                &[Some(&texture.view)],
-                std::iter::once(wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)),
-            );
-            drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("zeros"),
-                color_attachments: &attachments,
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            }));
-            zeros.insert(*rid, texture);
-        }
-        zeros
+                };
+                (*rid, self.pool.acquire(&self.gpu.device, key))
+            })
+            .collect()
     }
 
     /// Returns the scratch textures of members' `prepare` to the pool.

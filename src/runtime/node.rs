@@ -779,12 +779,15 @@ impl<'a> PassContext<'a> {
         (mut first, last): (bool, bool),
     ) {
         if let Backdrop::OverMarks(background, region, marks) = backdrop {
-            let loads = vec![wgpu::LoadOp::Load; outputs.len()];
-            let mut pass = self.begin_covered(outputs, loads, marks, (first, false));
-            self.bind_covered(&mut pass, groups, materials);
-            self.draw_in(&mut pass, background, &Vec::from_iter(region));
-            drop(pass);
-            *self.passes += 1;
+            let rects = Vec::from_iter(region);
+            self.draw_background(
+                background,
+                (groups, materials),
+                outputs,
+                marks,
+                (&rects, false),
+                first,
+            );
             first = false;
         }
         let (loads, background, rects): (Vec<wgpu::LoadOp<wgpu::Color>>, _, Vec<Region>) =
@@ -819,24 +822,54 @@ impl<'a> PassContext<'a> {
         *self.passes += 1;
     }
 
-    /// Records `background` (a covered pass's `fs_background`, bound with the inputs
-    /// that vary by region as zeros) into `outputs` on every pixel: the background a
-    /// frame keeps while its key stays (`Renderer`'s kept backgrounds); `first` opens
-    /// the step's timing.
-    pub fn draw_kept_background(
+    /// Records `background` (a covered pass's `fs_background`) into `outputs` over each
+    /// of `rects`, in a pass of its own over `depth`: the outputs cleared first where
+    /// `clear` (a kept background being drawn, its varying inputs bound as zeros, over
+    /// the whole frame), else loaded (drawn again over marked pixels); `first` opens the
+    /// step's timing.
+    pub fn draw_background(
         &mut self,
         background: &wgpu::RenderPipeline,
         (groups, materials): (&[&wgpu::BindGroup], bool),
         outputs: &[Option<&wgpu::TextureView>],
         depth: &wgpu::TextureView,
+        (rects, clear): (&[Region], bool),
         first: bool,
     ) {
-        let loads = vec![wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT); outputs.len()];
-        let mut pass = self.begin_covered(outputs, loads, depth, (first, false));
+        let load = if clear {
+            wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)
+        } else {
+            wgpu::LoadOp::Load
+        };
+        let mut pass =
+            self.begin_covered(outputs, vec![load; outputs.len()], depth, (first, false));
         self.bind_covered(&mut pass, groups, materials);
-        self.draw_in(&mut pass, background, &[Region::whole(self.frame)]);
+        self.draw_in(&mut pass, background, rects);
         drop(pass);
         *self.passes += 1;
+    }
+
+    /// Clears one colour target in a pass of its own (no draw), counted as a
+    /// conversion: GL's separate G-buffer clears, a kept background's zeros.
+    pub fn clear_target(&mut self, view: &wgpu::TextureView, clear: wgpu::Color) {
+        self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("clear"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        *self.passes += 1;
+        *self.conversion_passes += 1;
     }
 
     /// Draws `pipeline`'s full-screen triangle once in each of `rects` (a scissor
