@@ -876,6 +876,10 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     let moved = renderer.render(&thicker, 96, 96).expect("moved");
     assert!(moved.image.pixels == fresh.image.pixels);
     assert!(moved.image.pixels != steady.image.pixels);
+    // The kept background holds zeros where the lines are, so it does not depend on
+    // their reach: the moved slider draws no background again, only thicken's second
+    // pass more.
+    assert_eq!(moved.stats.passes - moved.stats.conversion_passes, 7);
     // outline_tangent.ron's outline marks its own ink, also in its one pass without
     // the despeckle search.
     let mut outline = common::preset("outline_tangent.ron");

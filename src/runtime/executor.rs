@@ -1494,8 +1494,10 @@ impl Renderer {
     /// pixel (`Background::Draw`), or, where it is known to stay, kept. Off the region
     /// where its inputs can vary this frame (`runtime::region`: outlines, thickened
     /// lines), the background depends only on what [`background_key`] hashes: the
-    /// pass's code, its members' parameters, the frame's uniforms and the model, and
-    /// the values its other inputs have off the model. Kept the second time a frame has
+    /// pass's code, its members' parameters, the frame's uniforms and the model, which
+    /// inputs vary by region (bound to zeros: not the regions themselves, so a thicker
+    /// line or an outline slider keeps it), and the values its other inputs have off
+    /// the model. Kept the second time a frame has
     /// the same key (so a turntable, whose camera moves every frame, draws no more than
     /// before): that frame draws it whole into textures of its own, with the varying
     /// inputs bound to zeros, and every frame of that key copies them in and draws
@@ -1566,8 +1568,8 @@ impl Renderer {
         background
     }
 
-    /// The key of a covered pass's background outside the region where its inputs
-    /// vary, with that region (the union of the regions of the steps that made them,
+    /// The key of a covered pass's background drawn with the inputs that vary by region
+    /// bound to zeros (which inputs they are, not their region, is part of it), with that region (the union of the regions of the steps that made them,
     /// `runtime::region`: 0 outside it; `None`, no input varies by region) and those
     /// inputs. `None`
     /// unless every other input it loads is known off the model: a constant
@@ -1639,7 +1641,7 @@ impl Renderer {
             self.model_version,
             inputs,
             constants,
-            region,
+            &varying,
             sizes,
         ));
         Some((key, region, varying))
