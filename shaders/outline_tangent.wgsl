@@ -10,7 +10,7 @@
 #import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::rebuild::position_from_depth
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
-#import inkgraph::safe::{safe_normalize, safe_div}
+#import inkgraph::safe::safe_div
 
 struct Params {
     // x: threshold in pixel widths, y: 1 = silhouette on the model side only,
@@ -79,7 +79,10 @@ fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
     // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
     // output pixel widths, so the line stays 2 output pixels wide.
     let step = i32(max(frame.supersample.x, 1.0));
-    let normal_here = safe_normalize(load_clamped(normal_in, p).xyz, vec3<f32>(0.0, 0.0, 1.0));
+    // Normals are used as stored: only the scene makes them, unit length (to half-float
+    // precision) on the model, 0 off it, where no test reads them. Normalizing the five
+    // again cost about a tenth of the pass.
+    let normal_here = load_clamped(normal_in, p).xyz;
     // Neighbouring pixels on a surface seen at a grazing angle are 1/cos apart on it, so
     // the distance test is measured against that span (else curved surfaces near the
     // silhouette fire at scattered pixels); creases are the crease-angle test's.
@@ -95,7 +98,7 @@ fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
         if (there.w > 0.5) != covered {
             silhouette = true;
         } else if covered {
-            let n = safe_normalize(load_clamped(normal_in, q).xyz, vec3<f32>(0.0, 0.0, 1.0));
+            let n = load_clamped(normal_in, q).xyz;
             distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
             creased = creased || dot(n, normal_here) < params.settings.w;
         }
