@@ -213,6 +213,42 @@ fn a_node_read_by_two_consumers_ends_its_group_of_in_trees() {
 }
 
 #[test]
+fn a_value_is_rounded_in_the_pass_only_where_a_threshold_downstream_could_tell() {
+    // sketch.ron fused whole: the light terms go on to cel's levels and hatch's tests,
+    // so they are rounded as their half-float texture would store them; cel's terms go
+    // only through tone map, ink, paper and gamma (continuous), so neither they nor the
+    // colours after them are. The 8-bit hatch ink keeps its range, unrounded.
+    let sketch = sketch();
+    let plan = fused_as(&sketch, Fusion::Shared);
+    let g = plan
+        .groups
+        .iter()
+        .position(|g| g.members.len() > 5)
+        .expect("the look in one group");
+    let code = group_pass(&sketch, &plan, g).wgsl;
+    let main = &code[code.find("fn fs_main(").expect("fs_main")..];
+    // The value a member's result is passed on as: the line after its call.
+    let passed = |kind: &str| {
+        let mut lines = main
+            .lines()
+            .skip_while(|l| !l.contains(&format!("{kind}::apply")));
+        lines.next().unwrap_or_else(|| panic!("{kind} in {main}"));
+        lines.next().expect("its value").to_string()
+    };
+    for (kind, value) in [
+        ("shadow_map", "as_r8unorm(o_0.shadow)"),
+        ("lighting", "as_rgba16f(o_1.terms)"),
+        ("cel_quantize", "= o_2.terms;"),
+        ("hatch", "as_unorm_range(o_3.ink)"),
+        ("tone_map", "= o_4.color;"),
+        ("paper", "= o_7.color;"),
+    ] {
+        let line = passed(kind);
+        assert!(line.contains(value), "{kind}: {line} in {main}");
+    }
+}
+
+#[test]
 fn members_with_resources_of_their_own_get_them_bound_in_the_fused_pass() {
     // paper takes its texture (the baked grain), the shadow lookup the light's depth
     // map and its comparison sampler: bound after the group's input textures (textures

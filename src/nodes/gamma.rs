@@ -40,6 +40,11 @@ impl NodeKind for Gamma {
         include_str!("../../shaders/gamma.wgsl")
     }
 
+    /// A power (or the sRGB curve, whose two pieces meet) of the clamped colour.
+    fn continuous_in(&self, _index: usize) -> bool {
+        true
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/gamma.wgsl"))
     }

@@ -44,6 +44,11 @@ impl NodeKind for Ink {
         include_str!("../../shaders/ink.wgsl")
     }
 
+    /// A mix of the colour toward the line's by the clamped mask.
+    fn continuous_in(&self, _index: usize) -> bool {
+        true
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/ink.wgsl"))
     }

@@ -85,6 +85,11 @@ impl NodeKind for Paper {
         true
     }
 
+    /// Mixes by opacity and the clamped coverage.
+    fn continuous_in(&self, _index: usize) -> bool {
+        true
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/paper.wgsl"))
     }

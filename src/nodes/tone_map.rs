@@ -69,6 +69,11 @@ impl NodeKind for ToneMap {
         include_str!("../../shaders/tone_map.wgsl")
     }
 
+    /// Reinhard's curve is smooth in the terms; the albedo's alpha (coverage) is a test.
+    fn continuous_in(&self, index: usize) -> bool {
+        index == 1
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/tone_map.wgsl"))
     }

@@ -12,20 +12,22 @@
 //! model's pixels, which computes the drawn G-buffer values (`Plan::drawn`) from the
 //! mesh (`inkgraph::surface`) rather than loading them.
 //!
-//! A value passed inside the pass is rounded as its texture would store it (half floats,
-//! 8-bit unorm, dropped channels), so a fused frame computes what the unfused one does:
-//! a cel level boundary must not move because a light term skipped its f16 rounding.
+//! A value passed inside the pass keeps the channels and range its texture would, and
+//! is rounded as the texture would store it (half floats, 8-bit unorm) where a later
+//! threshold could tell (`rounded_values`), so a fused frame computes what the unfused
+//! one does: a cel level boundary must not move because a light term skipped its f16
+//! rounding. A colour on its way through tone map, ink, paper and gamma is not rounded.
 //!
 //! The text depends only on the group's structure (member kinds, their wiring, which
 //! inputs are open), never on parameter values, which live in one uniform per member:
 //! generated modules and pipelines are cached by that text and the target formats, so a
 //! slider builds no pipeline.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write;
 
 use crate::graph::{Graph, SocketType};
-use crate::plan::{Group, Plan, ResourceId};
+use crate::plan::{Group, Plan, ResourceId, Step};
 
 use super::formats::{format_of, sample_type};
 use super::gpu_scene::MeshPipeline;
@@ -90,6 +92,47 @@ fn stored(format: wgpu::TextureFormat, v: &str) -> String {
     }
 }
 
+/// [`stored`] without the rounding: the channels a texture of `format` has and the
+/// range it clamps to (half floats need no clamp: values are within `HALF_MAX`).
+fn unrounded(format: wgpu::TextureFormat, v: &str) -> String {
+    use wgpu::TextureFormat::*;
+    match format {
+        R8Unorm => format!("as_unorm_range({v})"),
+        R32Float => format!("as_r32f({v})"),
+        _ => v.to_string(),
+    }
+}
+
+/// The internal values of `steps` (a group's members in order) that are rounded as
+/// their textures would store them: those a threshold downstream could tell from the
+/// unrounded value, because a member reads them (or a value made from them) through an
+/// input that is not continuous (`NodeKind::continuous_in`: cel levels, hatch and
+/// shadow tests). Elsewhere the rounding changes the pass's result by about the half
+/// float's 2^-11 at most, far under the 1/255 fused and unfused frames agree within,
+/// and costs some 30 instructions a value on every pixel.
+fn rounded_values(
+    steps: &[Step],
+    kind_of: &dyn Fn(&str) -> &'static dyn NodeKind,
+) -> HashSet<ResourceId> {
+    let mut rounded = HashSet::new();
+    for step in steps.iter().rev() {
+        let kind = kind_of(&step.node);
+        let feeds_a_threshold = step
+            .outputs
+            .iter()
+            .flatten()
+            .any(|rid| rounded.contains(rid));
+        for (index, rid) in step.inputs.iter().enumerate() {
+            if let Some(rid) = rid {
+                if feeds_a_threshold || !kind.continuous_in(index) {
+                    rounded.insert(*rid);
+                }
+            }
+        }
+    }
+    rounded
+}
+
 const STORAGE_HELPERS: &str = "
 // f32 to half float precision, rounding toward zero as lavapipe stores a render target:
 // with ties-to-even one cel level flipped at one pixel of 4096 (spot, cel.ron), with
@@ -117,6 +160,10 @@ fn as_r8unorm(v: vec4<f32>) -> vec4<f32> {
 fn as_r32f(v: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(v.x, 0.0, 0.0, 1.0);
 }
+
+fn as_unorm_range(v: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(clamp(v.x, 0.0, 1.0), 0.0, 0.0, 1.0);
+}
 ";
 
 /// Writes the pass of `group` of `plan` (a plan of `graph`); `kind_of` gives each
@@ -131,8 +178,9 @@ pub fn generate(
 ) -> Generated {
     let steps = &plan.steps[group.members.clone()];
     // The internal resources, each a value `v_<rid>` of the pass, rounded once as its
-    // texture would store it.
+    // texture would store it where a later threshold could tell.
     let mut internal: HashMap<ResourceId, String> = HashMap::new();
+    let rounded = rounded_values(steps, kind_of);
     let mut textures: Vec<Binding> = Vec::new();
     let mut imports: Vec<&'static str> = Vec::new();
     let mut body = String::new();
@@ -199,11 +247,14 @@ pub fn generate(
         if j + 1 < steps.len() {
             for (rid, socket) in step.outputs.iter().zip(spec.outputs) {
                 if let Some(rid) = rid {
-                    let rounded = stored(
-                        format_of(plan.resources[*rid].ty),
-                        &format!("o_{j}.{}", socket.name),
-                    );
-                    let _ = writeln!(body, "    let v_{rid} = {rounded};");
+                    let format = format_of(plan.resources[*rid].ty);
+                    let value = format!("o_{j}.{}", socket.name);
+                    let value = if rounded.contains(rid) {
+                        stored(format, &value)
+                    } else {
+                        unrounded(format, &value)
+                    };
+                    let _ = writeln!(body, "    let v_{rid} = {value};");
                     internal.insert(*rid, format!("v_{rid}"));
                 }
             }

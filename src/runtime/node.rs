@@ -56,6 +56,15 @@ pub trait NodeKind: Sync {
         PointwiseEntry::default()
     }
 
+    /// Whether a pointwise kind's result is a continuous function of input `index` (no
+    /// threshold, floor or branch on it), so a small change of it (the half float's
+    /// rounding) moves the result about as little: a fused pass then passes the value
+    /// to it unrounded, unless the result goes on to an input that is not
+    /// (`runtime::generate`). Default: not continuous, the safe answer.
+    fn continuous_in(&self, _index: usize) -> bool {
+        false
+    }
+
     /// Whether a pointwise kind's `apply` reads its `pixel` argument (stroke patterns,
     /// tiled paper): then its value off the model differs from pixel to pixel even where
     /// its inputs are constant there. `tests/fusion.rs` checks it against the module.
