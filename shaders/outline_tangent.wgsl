@@ -32,6 +32,16 @@ fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
     return fullscreen_vertex(index);
 }
 
+// The same triangle at depth 0.5: `fs_despeckle_near` tests it `Greater` against the
+// marks (0 at ink, 1 elsewhere), so it runs on ink pixels only, and moves each pixel it
+// decides to 0.5, off the `Equal 0` test `fs_despeckle` then runs under.
+@vertex
+fn vs_decided(@builtin(vertex_index) index: u32) -> FullscreenVertex {
+    var out = fullscreen_vertex(index);
+    out.clip.z = 0.5;
+    return out;
+}
+
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     return vec4<f32>(outline_at(pixel_of(in.clip), false), 0.0, 0.0, 1.0);
@@ -113,6 +123,33 @@ fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
     }
     let edge = select(0.0, 1.0, outline || creased);
     return max(edge, crease);
+}
+
+// `fs_despeckle` decided from the 3×3 neighbourhood where that is enough, with 9 loads
+// instead of 49: a pixel with at least `despeckle.x` inked neighbours lies in a piece
+// larger than that (the search's first step reaches them all), one with none in a piece
+// of one; either way the search's answer. The rest (1 to `despeckle.x` − 1 neighbours,
+// a few dozen pixels of a frame's thousands) are discarded, for the search. Pixels of
+// ink 0.5 or less are never searched and pass unchanged, as there.
+@fragment
+fn fs_despeckle_near(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let here = load_clamped(raw_in, p).r;
+    let n = i32(params.despeckle.x);
+    let step = i32(max(frame.supersample.x, 1.0));
+    var inked = 0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let q = p + vec2<i32>(dx, dy) * step;
+            let neighbour = (dx != 0 || dy != 0) && load_clamped(raw_in, q).r > 0.5;
+            inked += select(0, 1, neighbour);
+        }
+    }
+    if here > 0.5 && inked > 0 && inked < n {
+        discard;
+    }
+    let kept = here <= 0.5 || inked >= n;
+    return vec4<f32>(select(0.0, here, kept), 0.0, 0.0, 1.0);
 }
 
 // Specks out: an ink pixel stays unless its 8-connected piece of ink has at most

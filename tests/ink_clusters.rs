@@ -149,3 +149,50 @@ fn despeckle_leaves_a_cubes_lines_as_they_are() {
     );
     assert_eq!(raw, on, "lines are not specks");
 }
+
+#[test]
+fn despeckle_drops_exactly_the_pieces_of_at_most_its_count() {
+    // Against the 8-connected pieces of the raw outline found on the CPU, on the whole
+    // frame, for every count: most ink pixels are decided from their 3×3 neighbourhood,
+    // the rest by the search, and neither may differ from the pieces (those touching
+    // the frame's border aside: the kernels clamp there).
+    const SMALL: u32 = 256;
+    let (_, raw_graph) = presets();
+    let outline = |renderer: &mut Renderer, graph: &Graph| -> Vec<bool> {
+        let roots = [Endpoint {
+            node: "outline".into(),
+            socket: "outline".into(),
+        }];
+        let frame = renderer.frame(graph, SMALL, SMALL, &roots).expect("frame");
+        let ink = renderer.read_back(&frame.outputs[0]).expect("ink");
+        ink.pixels.iter().map(|i| i[0] > 0.5).collect()
+    };
+    for path in common::all_models("despeckle against the pieces") {
+        let model = inkgraph::scene::load_model_with(&path, &Default::default()).expect("model");
+        let mut renderer = common::renderer(model);
+        let raw = outline(&mut renderer, &raw_graph);
+        let (pieces, label) = common::labelled_pieces(&raw, SMALL as usize, SMALL as usize);
+        for count in 1..=3 {
+            let mut graph = raw_graph.clone();
+            graph
+                .set_param("outline", "despeckle", &count.to_string())
+                .expect("despeckle");
+            let despeckled = outline(&mut renderer, &graph);
+            let wrong = (0..raw.len())
+                .filter(|&i| raw[i] && !pieces[label[i]].touches_edge)
+                .filter(|&i| despeckled[i] != (pieces[label[i]].size > count))
+                .count();
+            let specks = pieces.iter().filter(|p| p.size <= count).count();
+            assert_eq!(
+                wrong,
+                0,
+                "{}: despeckle {count} ({specks} pieces to drop)",
+                path.display()
+            );
+            assert!(
+                despeckled.iter().zip(&raw).all(|(&d, &r)| !d || r),
+                "despeckle inked a pixel"
+            );
+        }
+    }
+}

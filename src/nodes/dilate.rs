@@ -129,7 +129,7 @@ impl NodeKind for Dilate {
             let group = ctx.node_bind_group(&[&source]);
             match (&marked, ctx.marks) {
                 (Some(marked), Some(marks)) if last => ctx.draw_fullscreen_over(
-                    marked,
+                    &[marked],
                     &[&group],
                     &[target.as_ref()],
                     Some((marks, true)),

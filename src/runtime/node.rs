@@ -16,7 +16,7 @@ use super::gpu::Gpu;
 use super::gpu_scene::{GpuScene, MeshPipeline};
 use super::images::{resolve, ImageCache, ImageTexture};
 use super::pipelines::{
-    check_target_limits, fullscreen_render_pipeline_over, texture_entry, PipelineCache,
+    check_target_limits, fullscreen_render_pipeline_from, texture_entry, PipelineCache,
     PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
@@ -544,6 +544,20 @@ impl<'a> PassContext<'a> {
         extra: Option<&wgpu::BindGroupLayout>,
         depth: Option<wgpu::DepthStencilState>,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        self.fullscreen_pipeline_at("vs_main", variant, targets, extra, depth)
+    }
+
+    /// [`PassContext::fullscreen_pipeline_over`] with the kind's vertex entry `vertex`
+    /// (a full-screen triangle at another depth, to test marks against), which the
+    /// variant then always has.
+    pub fn fullscreen_pipeline_at(
+        &mut self,
+        vertex: &'static str,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+        depth: Option<wgpu::DepthStencilState>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let spec = self.node.spec;
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
@@ -573,11 +587,11 @@ impl<'a> PassContext<'a> {
             } else {
                 variant
             };
-            Ok(fullscreen_render_pipeline_over(
+            Ok(fullscreen_render_pipeline_from(
                 device,
                 spec.kind,
                 Some(&layout),
-                (&module, fragment),
+                (&module, vertex, fragment),
                 &targets,
                 depth,
             ))
@@ -969,7 +983,7 @@ impl<'a> PassContext<'a> {
         outputs: &[Option<&wgpu::TextureView>],
         timing: (bool, bool),
     ) {
-        self.draw_fullscreen_over(pipeline, groups, outputs, None, timing);
+        self.draw_fullscreen_over(&[pipeline], groups, outputs, None, timing);
     }
 
     /// [`PassContext::draw_fullscreen_with`] over a depth attachment (a pipeline from
@@ -977,10 +991,11 @@ impl<'a> PassContext<'a> {
     /// and whether this pass clears it first (to 1, unmarked); it is kept either way.
     /// A pass that discards where its output is the clear and writes depth 0 elsewhere
     /// marks the pixels a second pass testing `Equal` then shades alone (the despeckle
-    /// pass, or a covered pass's background: [`PassContext::marks`]).
+    /// pass, or a covered pass's background: [`PassContext::marks`]). `pipelines` are
+    /// drawn in order in the one pass, each testing what the ones before wrote.
     pub fn draw_fullscreen_over(
         &mut self,
-        pipeline: &wgpu::RenderPipeline,
+        pipelines: &[&wgpu::RenderPipeline],
         groups: &[&wgpu::BindGroup],
         outputs: &[Option<&wgpu::TextureView>],
         depth: Option<(&PooledTexture, bool)>,
@@ -1012,7 +1027,6 @@ impl<'a> PassContext<'a> {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
         for (index, group) in groups.iter().enumerate() {
             pass.set_bind_group(index as u32 + 1, *group, &[]);
@@ -1021,7 +1035,10 @@ impl<'a> PassContext<'a> {
             let (x, y, width, height) = region.scissor();
             pass.set_scissor_rect(x, y, width, height);
         }
-        pass.draw(0..3, 0..1);
+        for pipeline in pipelines {
+            pass.set_pipeline(pipeline);
+            pass.draw(0..3, 0..1);
+        }
         drop(pass);
         *self.passes += 1;
     }

@@ -450,12 +450,32 @@ pub fn fullscreen_render_pipeline_over(
     targets: &[Option<wgpu::TextureFormat>],
     depth: Option<wgpu::DepthStencilState>,
 ) -> wgpu::RenderPipeline {
+    fullscreen_render_pipeline_from(
+        device,
+        label,
+        layout,
+        (module, "vs_main", fragment),
+        targets,
+        depth,
+    )
+}
+
+/// The same with the vertex entry `vertex` in place of `vs_main`: a full-screen
+/// triangle at another depth, tested against marks (`fs_despeckle_near`).
+pub fn fullscreen_render_pipeline_from(
+    device: &wgpu::Device,
+    label: &str,
+    layout: Option<&wgpu::PipelineLayout>,
+    (module, vertex, fragment): (&wgpu::ShaderModule, &str, &str),
+    targets: &[Option<wgpu::TextureFormat>],
+    depth: Option<wgpu::DepthStencilState>,
+) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout,
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some("vs_main"),
+            entry_point: Some(vertex),
             compilation_options: Default::default(),
             buffers: &[],
         },

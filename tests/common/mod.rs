@@ -342,14 +342,19 @@ pub struct Piece {
 /// The 8-connected pieces of the `on` pixels of a `width`×`height` image (8 neighbours:
 /// a steep stroke one pixel thick steps diagonally).
 pub fn pieces(on: &[bool], width: usize, height: usize) -> Vec<Piece> {
-    let mut seen = vec![false; on.len()];
+    labelled_pieces(on, width, height).0
+}
+
+/// [`pieces`], with the index of each pixel's piece among them (`usize::MAX` off).
+pub fn labelled_pieces(on: &[bool], width: usize, height: usize) -> (Vec<Piece>, Vec<usize>) {
+    let mut label = vec![usize::MAX; on.len()];
     let mut pieces = Vec::new();
     for start in 0..on.len() {
-        if !on[start] || seen[start] {
+        if !on[start] || label[start] != usize::MAX {
             continue;
         }
         let mut stack = vec![start];
-        seen[start] = true;
+        label[start] = pieces.len();
         let mut piece = Piece {
             size: 0,
             touches_edge: false,
@@ -364,15 +369,15 @@ pub fn pieces(on: &[bool], width: usize, height: usize) -> Vec<Piece> {
                     continue;
                 }
                 let j = ny as usize * width + nx as usize;
-                if on[j] && !seen[j] {
-                    seen[j] = true;
+                if on[j] && label[j] == usize::MAX {
+                    label[j] = pieces.len();
                     stack.push(j);
                 }
             }
         }
         pieces.push(piece);
     }
-    pieces
+    (pieces, label)
 }
 
 /// The text of `fn name(...) { ... }` in `source` (brace-matched).
