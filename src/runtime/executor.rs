@@ -30,7 +30,7 @@ use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
-use super::region::{model_region, step_regions, Region};
+use super::region::{model_region, step_regions, Rect, Region};
 use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
@@ -1423,7 +1423,7 @@ impl Renderer {
                         (&[zero_group], groups.1),
                         &views,
                         &cover,
-                        (&[Region::whole(frame)], true),
+                        (&[Rect::whole(frame)], true),
                         first,
                     );
                     first = false;

@@ -20,7 +20,7 @@ use super::pipelines::{
     PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
-use super::region::Region;
+use super::region::{Rect, Region};
 use super::RuntimeError;
 
 /// A node kind's implementation: its declaration, its WGSL, its uniform bytes and how
@@ -802,7 +802,7 @@ impl<'a> PassContext<'a> {
         (mut first, last): (bool, bool),
     ) {
         if let Backdrop::OverMarks(background, region, marks) = backdrop {
-            let rects = Vec::from_iter(region);
+            let rects = region.map(|r| r.rects()).unwrap_or_default();
             self.draw_background(
                 background,
                 (groups, materials),
@@ -813,7 +813,7 @@ impl<'a> PassContext<'a> {
             );
             first = false;
         }
-        let (loads, background, rects): (Vec<wgpu::LoadOp<wgpu::Color>>, _, Vec<Region>) =
+        let (loads, background, rects): (Vec<wgpu::LoadOp<wgpu::Color>>, _, Vec<Rect>) =
             match backdrop {
                 Backdrop::Clear(clears) => (
                     clears.iter().map(|c| wgpu::LoadOp::Clear(*c)).collect(),
@@ -823,12 +823,12 @@ impl<'a> PassContext<'a> {
                 Backdrop::Draw(background) => (
                     vec![wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT); outputs.len()],
                     Some(background),
-                    vec![Region::whole(self.frame)],
+                    vec![Rect::whole(self.frame)],
                 ),
                 Backdrop::Over(background, region) => (
                     vec![wgpu::LoadOp::Load; outputs.len()],
                     Some(background),
-                    region.into_iter().collect(),
+                    region.map(|r| r.rects()).unwrap_or_default(),
                 ),
                 Backdrop::OverMarks(..) => {
                     (vec![wgpu::LoadOp::Load; outputs.len()], None, Vec::new())
@@ -856,7 +856,7 @@ impl<'a> PassContext<'a> {
         (groups, materials): (&[&wgpu::BindGroup], bool),
         outputs: &[Option<&wgpu::TextureView>],
         depth: &wgpu::TextureView,
-        (rects, clear): (&[Region], bool),
+        (rects, clear): (&[Rect], bool),
         first: bool,
     ) {
         let load = if clear {
@@ -901,7 +901,7 @@ impl<'a> PassContext<'a> {
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         pipeline: &wgpu::RenderPipeline,
-        rects: &[Region],
+        rects: &[Rect],
     ) {
         pass.set_pipeline(pipeline);
         for rect in rects {
@@ -909,7 +909,7 @@ impl<'a> PassContext<'a> {
             pass.set_scissor_rect(x, y, width, height);
             pass.draw(0..3, 0..1);
         }
-        let (x, y, width, height) = Region::whole(self.frame).scissor();
+        let (x, y, width, height) = Rect::whole(self.frame).scissor();
         pass.set_scissor_rect(x, y, width, height);
     }
 
@@ -1031,13 +1031,21 @@ impl<'a> PassContext<'a> {
         for (index, group) in groups.iter().enumerate() {
             pass.set_bind_group(index as u32 + 1, *group, &[]);
         }
-        if let Some(region) = self.scissor {
-            let (x, y, width, height) = region.scissor();
-            pass.set_scissor_rect(x, y, width, height);
-        }
+        // Unscissored, the triangle covers the target, whatever its size (the baked
+        // paper grain's is not the frame's).
+        let rects = self.scissor.map(|region| region.rects());
         for pipeline in pipelines {
             pass.set_pipeline(pipeline);
-            pass.draw(0..3, 0..1);
+            match &rects {
+                Some(rects) => {
+                    for rect in rects {
+                        let (x, y, width, height) = rect.scissor();
+                        pass.set_scissor_rect(x, y, width, height);
+                        pass.draw(0..3, 0..1);
+                    }
+                }
+                None => pass.draw(0..3, 0..1),
+            }
         }
         drop(pass);
         *self.passes += 1;

@@ -5,7 +5,16 @@
 //! rest to its clear, 0: on lavapipe a full-screen pass costs its shader on every
 //! pixel, and the Fox's rectangle is about 40% of a 512² frame.
 
-use glam::Vec4;
+//! Where a frame's textures can differ from their value off the model: the pixels the
+//! model covers on screen, grown by the kernels that read it. A neighbourhood kind
+//! whose output is 0 wherever its inputs are constant over its kernel
+//! ([`NodeKind::reach`]) is drawn only there (a scissor per rectangle) and leaves the
+//! rest to its clear, 0: on lavapipe a full-screen pass costs its shader on every
+//! pixel. The region is kept per horizontal band of the frame, so a diagonal model is
+//! not its whole bounding rectangle: the Fox covers 15% of a 512² frame, its rectangle
+//! 37%, its bands 22%.
+
+use glam::{Vec2, Vec4};
 
 use crate::graph::Graph;
 use crate::plan::Plan;
@@ -17,7 +26,7 @@ use std::collections::HashMap;
 
 /// A pixel rectangle of the frame, `x0..x1` × `y0..y1`, never empty.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Region {
+pub struct Rect {
     /// First column.
     pub x0: u32,
     /// First row.
@@ -28,30 +37,10 @@ pub struct Region {
     pub y1: u32,
 }
 
-impl Region {
-    /// The region grown by `by` pixels on every side, within a `width`×`height` frame.
-    fn grown(self, by: u32, (width, height): (u32, u32)) -> Region {
-        Region {
-            x0: self.x0.saturating_sub(by),
-            y0: self.y0.saturating_sub(by),
-            x1: self.x1.saturating_add(by).min(width),
-            y1: self.y1.saturating_add(by).min(height),
-        }
-    }
-
-    /// The smallest region holding both.
-    pub fn union(self, other: Region) -> Region {
-        Region {
-            x0: self.x0.min(other.x0),
-            y0: self.y0.min(other.y0),
-            x1: self.x1.max(other.x1),
-            y1: self.y1.max(other.y1),
-        }
-    }
-
+impl Rect {
     /// The whole of `frame`.
-    pub fn whole(frame: &FrameUniforms) -> Region {
-        Region {
+    pub fn whole(frame: &FrameUniforms) -> Rect {
+        Rect {
             x0: 0,
             y0: 0,
             x1: frame.size.x as u32,
@@ -65,14 +54,131 @@ impl Region {
     }
 }
 
-/// The pixels the model can cover in `frame`: the bounding rectangle of its projected
-/// vertices, one pixel wider on each side for rasterization's rounding. `None` where a
-/// vertex is behind the camera's plane (its projection is no bound) or the model is
-/// empty or off screen.
+/// How many horizontal bands a region is kept in.
+const BANDS: usize = 32;
+
+/// Pixels of a frame, kept as the columns `x0..x1` they span in each of [`BANDS`]
+/// horizontal bands (`x0 == x1`: none in that band), never empty. Columns are 16-bit:
+/// no texture is wider than 16384.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Region {
+    /// The frame's width and height.
+    size: (u32, u32),
+    /// Each band's height (the last one's may be less).
+    band: u32,
+    spans: [(u16, u16); BANDS],
+}
+
+impl Region {
+    /// No pixel of a `width`×`height` frame.
+    fn empty((width, height): (u32, u32)) -> Region {
+        Region {
+            size: (width, height),
+            band: height.div_ceil(BANDS as u32).max(1),
+            spans: [(0, 0); BANDS],
+        }
+    }
+
+    /// Every pixel of `frame`.
+    pub fn whole(frame: &FrameUniforms) -> Region {
+        let size = (frame.size.x as u32, frame.size.y as u32);
+        let mut region = Region::empty(size);
+        for b in 0..BANDS {
+            if region.rows(b).is_some() {
+                region.extend(b, (0, size.0));
+            }
+        }
+        region
+    }
+
+    /// Band `b`'s rows `y0..y1`, or `None` below the frame.
+    fn rows(&self, b: usize) -> Option<(u32, u32)> {
+        let y0 = b as u32 * self.band;
+        (y0 < self.size.1).then(|| (y0, (y0 + self.band).min(self.size.1)))
+    }
+
+    /// Band `b`'s columns `x0..x1`.
+    fn columns(&self, b: usize) -> (u32, u32) {
+        let (x0, x1) = self.spans[b];
+        (u32::from(x0), u32::from(x1))
+    }
+
+    /// Adds the columns `x0..x1` to band `b` (clamped to the frame).
+    fn extend(&mut self, b: usize, (x0, x1): (u32, u32)) {
+        let column = |x: u32| x.min(self.size.0).min(u32::from(u16::MAX)) as u16;
+        let (x0, x1) = (column(x0), column(x1));
+        if x0 >= x1 {
+            return;
+        }
+        let span = &mut self.spans[b];
+        *span = if span.0 == span.1 {
+            (x0, x1)
+        } else {
+            (span.0.min(x0), span.1.max(x1))
+        };
+    }
+
+    fn is_empty(&self) -> bool {
+        self.spans.iter().all(|(x0, x1)| x0 == x1)
+    }
+
+    /// The region grown by `by` pixels on every side, within its frame: each band
+    /// spans the columns of the bands within `by` rows of it, `by` wider.
+    fn grown(self, by: u32) -> Region {
+        let mut grown = Region::empty(self.size);
+        for b in 0..BANDS {
+            let Some((y0, y1)) = grown.rows(b) else {
+                break;
+            };
+            for near in 0..BANDS {
+                let Some((n0, n1)) = self.rows(near) else {
+                    break;
+                };
+                let (x0, x1) = self.columns(near);
+                if x0 < x1 && n0 < y1.saturating_add(by) && y0 < n1.saturating_add(by) {
+                    grown.extend(b, (x0.saturating_sub(by), x1.saturating_add(by)));
+                }
+            }
+        }
+        grown
+    }
+
+    /// The pixels of both.
+    pub fn union(self, other: Region) -> Region {
+        let mut union = self;
+        for b in 0..BANDS {
+            union.extend(b, other.columns(b));
+        }
+        union
+    }
+
+    /// The region as rectangles, one per run of bands with the same columns.
+    pub fn rects(&self) -> Vec<Rect> {
+        let mut rects: Vec<Rect> = Vec::new();
+        for b in 0..BANDS {
+            let (Some((y0, y1)), (x0, x1)) = (self.rows(b), self.columns(b)) else {
+                break;
+            };
+            if x0 == x1 {
+                continue;
+            }
+            match rects.last_mut() {
+                Some(last) if last.y1 == y0 && (last.x0, last.x1) == (x0, x1) => last.y1 = y1,
+                _ => rects.push(Rect { x0, y0, x1, y1 }),
+            }
+        }
+        rects
+    }
+}
+
+/// The pixels the model can cover in `frame`: in each band, the columns its projected
+/// triangles span within the band's rows, one pixel more on every side for
+/// rasterization's rounding. `None` where a vertex is behind the camera's plane (its
+/// projection is no bound) or the model is empty or off screen.
 pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
     let (width, height) = (frame.size.x, frame.size.y);
     let clip_from_model = frame.clip_from_view * frame.view_from_world * frame.world_from_model;
-    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+    let mut pixels = Vec::with_capacity(model.vertices.len());
     for v in &model.vertices {
         let [x, y, z] = v.position;
         let clip = clip_from_model * Vec4::new(x, y, z, 1.0);
@@ -80,23 +186,60 @@ pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
             return None;
         }
         // NDC to pixels, y down.
-        let px = (clip.x / clip.w * 0.5 + 0.5) * width;
-        let py = (0.5 - clip.y / clip.w * 0.5) * height;
-        lo = [lo[0].min(px), lo[1].min(py)];
-        hi = [hi[0].max(px), hi[1].max(py)];
+        pixels.push(Vec2::new(
+            (clip.x / clip.w * 0.5 + 0.5) * width,
+            (0.5 - clip.y / clip.w * 0.5) * height,
+        ));
     }
-    if !(lo[0] <= hi[0] && lo[1] <= hi[1]) {
-        return None;
+    let mut region = Region::empty((width as u32, height as u32));
+    for triangle in model.indices.chunks_exact(3) {
+        let corners = [0, 1, 2].map(|k| pixels[triangle[k] as usize]);
+        let (top, bottom) = corners
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), c| {
+                (lo.min(c.y), hi.max(c.y))
+            });
+        if !(top.is_finite() && bottom.is_finite()) || bottom < 0.0 || top > height {
+            continue;
+        }
+        let first = (top.max(0.0) / region.band as f32) as usize;
+        for b in first..BANDS {
+            let Some((y0, y1)) = region.rows(b) else {
+                break;
+            };
+            if y0 as f32 > bottom + 1.0 {
+                break;
+            }
+            // The triangle's columns between the band's edges, a pixel beyond each.
+            if let Some((left, right)) = columns_between(&corners, y0 as f32 - 1.0, y1 as f32 + 1.0)
+            {
+                let clamp = |v: f32| v.clamp(0.0, width) as u32;
+                region.extend(b, (clamp(left.floor() - 1.0), clamp(right.ceil() + 1.0)));
+            }
+        }
     }
-    let clamp = |v: f32, max: f32| v.clamp(0.0, max) as u32;
-    let region = Region {
-        x0: clamp(lo[0].floor(), width),
-        y0: clamp(lo[1].floor(), height),
-        x1: clamp(hi[0].ceil(), width),
-        y1: clamp(hi[1].ceil(), height),
+    (!region.is_empty()).then_some(region)
+}
+
+/// The least and greatest x of the part of triangle `corners` between rows `y0` and
+/// `y1`: its corners there and where its edges cross them; `None` if it has none.
+fn columns_between(corners: &[Vec2; 3], y0: f32, y1: f32) -> Option<(f32, f32)> {
+    let mut range: Option<(f32, f32)> = None;
+    let mut add = |x: f32| {
+        range = Some(range.map_or((x, x), |(lo, hi)| (lo.min(x), hi.max(x))));
+    };
+    for (k, a) in corners.iter().enumerate() {
+        if (y0..=y1).contains(&a.y) {
+            add(a.x);
+        }
+        let b = corners[(k + 1) % 3];
+        for y in [y0, y1] {
+            if (a.y - y) * (b.y - y) < 0.0 {
+                add(a.x + (b.x - a.x) * (y - a.y) / (b.y - a.y));
+            }
+        }
     }
-    .grown(1, (width as u32, height as u32));
-    (region.x0 < region.x1 && region.y0 < region.y1).then_some(region)
+    range
 }
 
 /// The scissor of each step of `plan`: for a kind with a [`NodeKind::reach`] whose
@@ -111,7 +254,6 @@ pub fn step_regions(
     model: Option<Region>,
     frame: &FrameUniforms,
 ) -> Vec<Option<Region>> {
-    let size = (frame.size.x as u32, frame.size.y as u32);
     let factor = frame.supersample.x.max(1.0) as u32;
     let mut resources: Vec<Option<Region>> = vec![None; plan.resources.len()];
     let mut steps = Vec::with_capacity(plan.steps.len());
@@ -129,7 +271,7 @@ pub fn step_regions(
                     .map(|rid| resources[*rid])
                     .collect();
                 let union = inputs?.into_iter().reduce(Region::union)?;
-                Some(union.grown(reach, size))
+                Some(union.grown(reach))
             })
         };
         for rid in step.outputs.iter().flatten() {
@@ -146,22 +288,47 @@ mod tests {
     use super::*;
     use crate::scene::procedural::uv_sphere;
 
+    fn area(rects: &[Rect]) -> u32 {
+        rects.iter().map(|r| (r.x1 - r.x0) * (r.y1 - r.y0)).sum()
+    }
+
     #[test]
-    fn the_model_region_bounds_its_projection_with_a_pixel_to_spare() {
-        // Identity camera: the sphere of radius 0.5 covers NDC [-0.5, 0.5]², pixels
-        // 25..75 of a 100² frame.
+    fn the_model_region_holds_its_projection_band_by_band_with_a_pixel_to_spare() {
+        // Identity camera: the sphere of radius 0.5 covers the disc of radius 25 around
+        // the centre of a 100² frame, in bands of 4 rows.
         let frame = FrameUniforms::empty(100, 100);
         let region = model_region(&uv_sphere(0.5, 32, 16), &frame).expect("on screen");
-        assert_eq!(
-            region,
-            Region {
-                x0: 24,
-                y0: 24,
-                x1: 76,
-                y1: 76
+        let rects = region.rects();
+        let inside = |x: u32, y: u32| {
+            rects
+                .iter()
+                .any(|r| (r.x0..r.x1).contains(&x) && (r.y0..r.y1).contains(&y))
+        };
+        for (x, y) in (0..100).flat_map(|y| (0..100).map(move |x| (x, y))) {
+            let (dx, dy) = (x as f32 + 0.5 - 50.0, y as f32 + 0.5 - 50.0);
+            if dx * dx + dy * dy < 25.0 * 25.0 {
+                assert!(inside(x, y), "({x}, {y}) of the disc is outside {rects:?}");
             }
+        }
+        // Its rectangle, 24..76 square, is 2704 pixels; the bands follow the disc
+        // (1963 pixels) to within their rows and the pixel to spare (which takes in the
+        // band 76..80 under the disc's last row).
+        let bounds = rects.iter().fold((100, 100, 0, 0), |(x0, y0, x1, y1), r| {
+            (x0.min(r.x0), y0.min(r.y0), x1.max(r.x1), y1.max(r.y1))
+        });
+        assert_eq!(bounds, (24, 24, 76, 80));
+        assert!(area(&rects) < 2400, "{} pixels", area(&rects));
+        // Bands do not overlap: no pixel is drawn twice.
+        for (k, a) in rects.iter().enumerate() {
+            for b in &rects[k + 1..] {
+                assert!(a.y1 <= b.y0 || b.y1 <= a.y0, "{a:?} overlaps {b:?}");
+            }
+        }
+        assert_eq!(region.grown(30).rects(), [Rect::whole(&frame)]);
+        assert_eq!(
+            region.union(Region::whole(&frame)).rects(),
+            [Rect::whole(&frame)]
         );
-        assert_eq!(region.grown(30, (100, 100)).scissor(), (0, 0, 100, 100));
         // A vertex behind the camera bounds nothing.
         let mut behind = frame;
         behind.clip_from_view.w_axis.w = -1.0;
