@@ -245,8 +245,9 @@ fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_rende
 
 #[test]
 fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() {
-    // cel.ron on the Fox: the second frame reuses the first's depth map (one pass
-    // fewer); a turned model moves its shadow, so that frame draws it again, and every
+    // cel.ron on the Fox: the second frame reuses the first's depth map and the
+    // camera's depth of the model its covered pass tests (two passes fewer); a turned
+    // model moves its shadow and its pixels, so that frame draws both again, and every
     // frame matches a fresh renderer's.
     let graph = common::preset("cel.ron");
     let model = common::fox();
@@ -260,16 +261,16 @@ fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() 
     // Not counting conversions (the uniform background found on the first frame).
     let passes = |f: &inkgraph::runtime::RenderedFrame| f.stats.passes - f.stats.conversion_passes;
     assert_eq!(
-        passes(&again) + 1,
+        passes(&again) + 2,
         passes(&first),
-        "the light's pass skipped"
+        "the light's pass and the model's depth skipped"
     );
     assert_eq!(again.image.pixels, first.image.pixels);
     let moved = renderer.render(&turned, 64, 64).expect("turned");
     assert_eq!(
         passes(&moved),
         passes(&first),
-        "the light's pass drawn again"
+        "the light's pass and the model's depth drawn again"
     );
     let fresh = common::renderer(model)
         .render(&turned, 64, 64)

@@ -882,11 +882,12 @@ fn procedural_paper_is_deterministic_and_tiles_every_512_pixels() {
     let (a, b) = (first.image, second.image);
     assert!(a.pixels == b.pixels, "the same frame twice");
     assert!(a.pixels == third.image.pixels, "the same frame three times");
-    // The grain is static: rendered once, by one pass more in the first frame only.
-    // (The second frame draws the background it keeps: one pass more that frame.)
+    // The grain is static: rendered once, by one pass more in the first frame only,
+    // which also draws the camera's depth of the model that later frames keep. (The
+    // second frame draws the background it keeps: one pass more that frame.)
     assert_eq!(
         (first.stats.passes, second.stats.passes),
-        (third.stats.passes + 1, third.stats.passes + 1),
+        (third.stats.passes + 2, third.stats.passes + 1),
         "{}, {} then {} passes",
         first.stats.passes,
         second.stats.passes,

@@ -126,9 +126,10 @@ pub struct Renderer {
     /// Uniform backgrounds of covered passes ([`Generated::uniform_background`]) by the
     /// pass's cache key and targets: the colours its targets are cleared to.
     backgrounds: HashMap<(u64, Vec<Option<wgpu::TextureFormat>>), Vec<wgpu::Color>>,
-    /// Incremental mode: the last frame's cover (`PassContext::cover_depth`) with the
-    /// frame version it was drawn for; a frame of the same camera, model and size reuses
-    /// it, so a slider draws no depth pass of the model.
+    /// The last frame's cover (`PassContext::cover_depth`) with the frame version it was
+    /// drawn for; a frame of the same camera, model and size reuses it, so a slider (or
+    /// a steady frame of `render --frames`, `bench --speed`) draws no depth pass of the
+    /// model: static data, like the light's map and the kept backgrounds.
     kept_cover: Option<(u64, PooledTexture)>,
     /// Backgrounds of covered passes that vary by pixel: the part off the region where
     /// the pass's inputs vary (`KeptBackground`), the most recently used
@@ -577,9 +578,7 @@ impl Renderer {
                 }),
             passes: (0, 0),
             cover: match self.kept_cover.take() {
-                Some((version, cover)) if version == frame_version && self.incremental => {
-                    Some(cover)
-                }
+                Some((version, cover)) if version == frame_version => Some(cover),
                 Some((_, stale)) => {
                     self.pool.release(stale);
                     None
@@ -746,18 +745,11 @@ impl Renderer {
         }
         self.gpu.queue.submit([state.encoder.finish()]);
         self.pipelines.end_frame();
-        let cover = match state.cover {
-            Some(cover) if self.incremental => {
-                self.kept_cover = Some((frame_version, cover));
-                None
-            }
-            cover => cover,
-        };
+        self.kept_cover = state.cover.map(|cover| (frame_version, cover));
         state
             .slots
             .into_iter()
             .flatten()
-            .chain(cover)
             .chain(state.marks.into_values())
             .for_each(|t| self.pool.release(t));
         if let Some(message) = frame_scope.pop() {
