@@ -131,6 +131,10 @@ pub struct Renderer {
     /// a steady frame of `render --frames`, `bench --speed`) draws no depth pass of the
     /// model: static data, like the light's map and the kept backgrounds.
     kept_cover: Option<(u64, PooledTexture)>,
+    /// The model's region (`region::model_region`) with the frame version it was found
+    /// for: projecting every triangle took 7 ms a frame on a 70k-triangle model, so a
+    /// slider or a steady frame reuses it.
+    model_region: Option<(u64, Option<Region>)>,
     /// Backgrounds of covered passes that vary by pixel: the part off the region where
     /// the pass's inputs vary (`KeptBackground`), the most recently used
     /// [`KEPT_BACKGROUNDS`].
@@ -344,6 +348,7 @@ impl Renderer {
             fused: FusedPipelines::default(),
             backgrounds: HashMap::new(),
             kept_cover: None,
+            model_region: None,
             kept_backgrounds: Vec::new(),
             supersample: 1,
             downsampled: Vec::new(),
@@ -601,13 +606,15 @@ impl Renderer {
         // without fusion every pass is full-screen, the plain path fused frames are
         // tested against.
         state.regions = if self.fuse {
-            step_regions(
-                graph,
-                &plan,
-                &kinds,
-                model_region(&self.model, &frame),
-                &frame,
-            )
+            let model = match self.model_region {
+                Some((version, region)) if version == frame_version => region,
+                _ => {
+                    let region = model_region(&self.model, &frame);
+                    self.model_region = Some((frame_version, region));
+                    region
+                }
+            };
+            step_regions(graph, &plan, &kinds, model, &frame)
         } else {
             vec![None; plan.steps.len()]
         };
@@ -1561,10 +1568,10 @@ impl Renderer {
     }
 
     /// The key of a covered pass's background drawn with the inputs that vary by region
-    /// bound to zeros (which inputs they are, not their region, is part of it), with that region (the union of the regions of the steps that made them,
+    /// bound to zeros (which inputs they are is part of it, not their region), with
+    /// that region (the union of the regions of the steps that made them,
     /// `runtime::region`: 0 outside it; `None`, no input varies by region) and those
-    /// inputs. `None`
-    /// unless every other input it loads is known off the model: a constant
+    /// inputs. `None` unless every other input it loads is known off the model: a constant
     /// ([`NodeKind::off_model`], in the code), one value of a producer that has one off
     /// the model ([`NodeKind::constant_off_model`], from its parameters and the frame),
     /// or a uniform background encoded this frame (its value).

@@ -1,10 +1,3 @@
-//! Where a frame's textures can differ from their value off the model: the rectangle
-//! the model covers on screen, grown by the kernels that read it. A neighbourhood kind
-//! whose output is 0 wherever its inputs are constant over its kernel
-//! ([`NodeKind::reach`]) is drawn only over that rectangle (a scissor) and leaves the
-//! rest to its clear, 0: on lavapipe a full-screen pass costs its shader on every
-//! pixel, and the Fox's rectangle is about 40% of a 512² frame.
-
 //! Where a frame's textures can differ from their value off the model: the pixels the
 //! model covers on screen, grown by the kernels that read it. A neighbourhood kind
 //! whose output is 0 wherever its inputs are constant over its kernel
@@ -77,18 +70,6 @@ impl Region {
             band: height.div_ceil(BANDS as u32).max(1),
             spans: [(0, 0); BANDS],
         }
-    }
-
-    /// Every pixel of `frame`.
-    pub fn whole(frame: &FrameUniforms) -> Region {
-        let size = (frame.size.x as u32, frame.size.y as u32);
-        let mut region = Region::empty(size);
-        for b in 0..BANDS {
-            if region.rows(b).is_some() {
-                region.extend(b, (0, size.0));
-            }
-        }
-        region
     }
 
     /// Band `b`'s rows `y0..y1`, or `None` below the frame.
@@ -326,7 +307,7 @@ mod tests {
         }
         assert_eq!(region.grown(30).rects(), [Rect::whole(&frame)]);
         assert_eq!(
-            region.union(Region::whole(&frame)).rects(),
+            region.union(region.grown(30)).rects(),
             [Rect::whole(&frame)]
         );
         // A vertex behind the camera bounds nothing.
