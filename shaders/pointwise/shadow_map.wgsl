@@ -1,13 +1,14 @@
 // inkgraph pointwise module of `shadow_map` (its pass is shaders/shadow_map.wgsl, or a
 // fused pass): the lookup of one G-buffer pixel in the light's depth map (paper §2). The
-// pixel is taken to world space, then to the light's clip space, and shadowed where its
-// light depth minus the slope bias max(bias_scale · (1 − n·l), bias_min) exceeds the
-// stored depth. PCF: the fraction of lit tests over (2r + 1)² neighbouring map texels,
-// or the sampler's own bilinear filtering of 2×2 tests; one `apply_*` per filter, so no
-// filter runs another's code (`NodeKind::pointwise_entry`). The map is read only through
-// the comparison sampler, never `textureLoad`, which GL cannot do on depth textures.
+// pixel is taken to the light's clip space (one matrix, `frame.light_clip_from_view`)
+// and shadowed where its light depth minus the slope bias max(bias_scale · (1 − n·l),
+// bias_min) exceeds the stored depth. PCF: the fraction of lit tests over (2r + 1)²
+// neighbouring map texels, or the sampler's own bilinear filtering of 2×2 tests; one
+// `apply_*` per filter, so no filter runs another's code (`NodeKind::pointwise_entry`).
+// The map is read only through the comparison sampler, never `textureLoad`, which GL
+// cannot do on depth textures.
 #define_import_path inkgraph::pointwise::shadow_map
-#import inkgraph::frame::{frame, world_from_view_point}
+#import inkgraph::frame::frame
 #import inkgraph::safe::safe_normalize
 
 struct Params {
@@ -41,7 +42,7 @@ fn light_lookup(params: Params, position: vec4<f32>, normal: vec4<f32>, light_de
     let n = safe_normalize(normal.xyz, l);
     let bias = slope_bias(dot(n, l), params.settings.x, params.settings.y);
 
-    let clip = frame.light_clip_from_world * vec4<f32>(world_from_view_point(position.xyz), 1.0);
+    let clip = frame.light_clip_from_view * vec4<f32>(position.xyz, 1.0);
     let w = select(clip.w, 1.0, abs(clip.w) < 1e-30);
     let ndc = clip.xyz / w;
     out.inside = position.w > 0.5 && !(abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0 || ndc.z > 1.0);

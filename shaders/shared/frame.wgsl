@@ -10,6 +10,8 @@ struct Frame {
     view_from_clip: mat4x4<f32>,
     world_from_model: mat4x4<f32>,
     light_clip_from_world: mat4x4<f32>,
+    // View → light clip space (light_clip_from_world · world_from_view, composed on the CPU).
+    light_clip_from_view: mat4x4<f32>,
     // xyz: unit vector from the surface toward the light, in view space.
     light_dir_view: vec4<f32>,
     // rgb: linear light colour (intensity folded in).
@@ -56,12 +58,4 @@ fn pixel_footprint(depth: f32) -> f32 {
     let focal = abs(frame.clip_from_view[1][1]);
     let extent = select(2.0 * max(depth, 0.0), 2.0, frame.depth_range.z > 0.5);
     return safe_div(extent, focal * frame.size.y, 1e-30);
-}
-
-// View space → world space for a point. The view matrix is rigid (a rotation and a
-// translation, as every camera here builds it), so its inverse is the transposed rotation.
-fn world_from_view_point(p: vec3<f32>) -> vec3<f32> {
-    let v = frame.view_from_world;
-    let rotation = mat3x3<f32>(v[0].xyz, v[1].xyz, v[2].xyz);
-    return transpose(rotation) * (p - v[3].xyz);
 }

@@ -508,6 +508,11 @@ fn frame_uniforms(
         view_from_clip: clip_from_view.inverse(),
         world_from_model,
         light_clip_from_world: light_proj * light_view,
+        // In f64: the view's inverse composed without a second rounding of each factor.
+        light_clip_from_view: (light_proj.as_dmat4()
+            * light_view.as_dmat4()
+            * camera.view.as_dmat4().inverse())
+        .as_mat4(),
         light_dir_view: light_dir_view.extend(0.0),
         light_color: light_color.extend(1.0),
         size: size_vec(width, height),

@@ -17,6 +17,9 @@ pub struct FrameUniforms {
     pub world_from_model: Mat4,
     /// World → light clip space, for the shadow map.
     pub light_clip_from_world: Mat4,
+    /// View → light clip space: the shadow lookup's one transform per pixel, composed
+    /// here once a frame rather than as two in the shader on every pixel.
+    pub light_clip_from_view: Mat4,
     /// Unit vector toward the light, view space.
     pub light_dir_view: Vec4,
     /// Linear light colour.
@@ -41,6 +44,7 @@ impl FrameUniforms {
             view_from_clip: Mat4::IDENTITY,
             world_from_model: Mat4::IDENTITY,
             light_clip_from_world: Mat4::IDENTITY,
+            light_clip_from_view: Mat4::IDENTITY,
             light_dir_view: Vec4::Z,
             light_color: Vec4::ONE,
             size: size_vec(width, height),
