@@ -3,7 +3,6 @@
 // mix(c, paper, opacity), blended by coverage; the paper is a luminance texture (an
 // image, or the procedural grain baked once) tiled at `scale` screen pixels per texel.
 #define_import_path inkgraph::pointwise::paper
-#import inkgraph::noise::wrap
 #import inkgraph::safe::store_color
 
 struct Params {
@@ -17,9 +16,10 @@ struct Out {
 }
 
 fn paper_at(params: Params, p: vec2<i32>, paper_texture: texture_2d<f32>) -> f32 {
+    // Pixels and the scale are positive, so one remainder wraps the texel.
     let t = vec2<i32>(floor(vec2<f32>(p) / params.settings.y));
     let size = vec2<i32>(textureDimensions(paper_texture));
-    return textureLoad(paper_texture, wrap(t, size), 0).r;
+    return textureLoad(paper_texture, t % size, 0).r;
 }
 
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>, mask: vec4<f32>, paper_texture: texture_2d<f32>) -> Out {

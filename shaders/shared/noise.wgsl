@@ -25,9 +25,14 @@ fn value_noise(x: vec2<f32>, period: vec2<i32>) -> f32 {
     let cell = vec2<i32>(floor(x));
     let f = fract(x);
     let u = f * f * (3.0 - 2.0 * f);
-    let a = hash2(wrap(cell, period));
-    let b = hash2(wrap(cell + vec2<i32>(1, 0), period));
-    let c = hash2(wrap(cell + vec2<i32>(0, 1), period));
-    let d = hash2(wrap(cell + vec2<i32>(1, 1), period));
+    // One wrap, and its neighbour by a compare: an integer remainder has no vector
+    // instruction on a CPU adapter (lavapipe runs it lane by lane), and four wraps took
+    // sixteen a call.
+    let c0 = wrap(cell, period);
+    let c1 = select(c0 + 1, vec2<i32>(0), c0 + 1 >= period);
+    let a = hash2(c0);
+    let b = hash2(vec2<i32>(c1.x, c0.y));
+    let c = hash2(vec2<i32>(c0.x, c1.y));
+    let d = hash2(c1);
     return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
 }
