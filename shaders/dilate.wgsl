@@ -36,13 +36,14 @@ fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
     return vec4<f32>(ink, 0.0, 0.0, 1.0);
 }
 
+// Radius 0 or 1 scales the offsets, not a branch: lavapipe runs both sides of a branch,
+// so the copy's load came on top of the nine.
 fn grown(p: vec2<i32>) -> f32 {
-    var ink = load_clamped(mask_in, p).r;
-    if params.settings.x > 0.5 {
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                ink = max(ink, load_clamped(mask_in, p + vec2<i32>(dx, dy)).r);
-            }
+    let r = i32(params.settings.x);
+    var ink = 0.0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            ink = max(ink, load_clamped(mask_in, p + vec2<i32>(dx, dy) * r).r);
         }
     }
     return ink;
