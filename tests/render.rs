@@ -346,3 +346,52 @@ fn a_background_that_varies_by_pixel_is_kept_while_what_it_depends_on_stays() {
         assert_eq!(frame.image.pixels, once.image.pixels);
     }
 }
+
+#[test]
+fn a_steady_frame_draws_the_g_buffer_over_the_kept_depth_of_the_model_as_a_fresh_one_does() {
+    // From the second frame of a camera on, the scene draws over the depth of the model
+    // kept from the frame before, under an `Equal` test (each covered pixel shaded once,
+    // no depth cleared or written). Every target holds what a fresh renderer's first
+    // frame stores, with and without reversed-Z.
+    let mut models = common::all_models("the steady G-buffer");
+    if let Some(shared) = common::shared_assets("the steady G-buffer on ../shared") {
+        models.push(shared.join("Fox.glb"));
+    }
+    let sockets = [
+        "albedo",
+        "normal",
+        "depth",
+        "position",
+        "mask",
+        "zbuffer",
+        "face_normal",
+    ];
+    let roots: Vec<Endpoint> = sockets
+        .iter()
+        .map(|socket| Endpoint {
+            node: "scene".into(),
+            socket: socket.to_string(),
+        })
+        .collect();
+    let targets = |renderer: &mut inkgraph::runtime::Renderer, graph: &Graph| {
+        let frame = renderer.frame(graph, 48, 48, &roots).expect("frame");
+        frame
+            .outputs
+            .iter()
+            .map(|t| renderer.read_back(t).expect("read back").pixels)
+            .collect::<Vec<_>>()
+    };
+    for path in &models {
+        let model = inkgraph::scene::load_model(path).expect("model");
+        for params in ["", r#""reversed_z": true"#] {
+            let graph = common::scene_only("albedo", params);
+            let fresh = targets(&mut common::renderer(model.clone()), &graph);
+            let mut renderer = common::renderer(model.clone());
+            targets(&mut renderer, &graph);
+            let steady = targets(&mut renderer, &graph);
+            for (socket, (fresh, steady)) in sockets.iter().zip(fresh.iter().zip(&steady)) {
+                assert!(fresh == steady, "{socket} ({params}) on {}", path.display());
+            }
+        }
+    }
+}

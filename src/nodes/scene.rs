@@ -194,13 +194,25 @@ impl NodeKind for Scene {
             return Ok(());
         }
         let reversed = ctx.node.params.bool("reversed_z");
+        let depth_format = depth_format(&ctx.node.params);
+        // A cover kept from the frame before (same camera, model and size) is this
+        // pass's depth already: tested `Equal`, the pass shades each covered pixel once
+        // (no overdraw) and clears and writes no depth.
+        let kept_cover = (depth_format == COVER_DEPTH)
+            .then(|| ctx.cover.as_ref().map(|cover| cover.view.clone()))
+            .flatten();
+        let on_cover = kept_cover.is_some();
         let (compare, clear_depth) = if reversed {
             (wgpu::CompareFunction::Greater, 0.0)
         } else {
             (wgpu::CompareFunction::Less, 1.0)
         };
-        let depth_format = depth_format(&ctx.node.params);
-        let layout = GBufferLayout::new(ctx, reversed, depth_format);
+        let compare = if on_cover {
+            wgpu::CompareFunction::Equal
+        } else {
+            compare
+        };
+        let layout = GBufferLayout::new(ctx, reversed, depth_format, on_cover);
         let targets = layout.targets.clone();
         check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
         let key = PipelineKey {
@@ -245,11 +257,18 @@ impl NodeKind for Scene {
         })?;
 
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
-        let depth = ctx.scratch(depth_format, width, height);
-        // With the cover's format, this depth is the frame's cover
+        // Else, with the cover's format, this depth is the frame's cover
         // (`PassContext::cover_depth`): the same vertex transform (`inkgraph::surface`,
         // invariant), test and clear, so the covered passes after it test it and the
         // frame draws no depth pass of its own.
+        let (depth, depth_view) = match kept_cover {
+            Some(view) => (None, view),
+            None => {
+                let depth = ctx.scratch(depth_format, width, height);
+                let view = depth.view.clone();
+                (Some(depth), view)
+            }
+        };
         let cover = ctx.cover.is_none() && depth_format == COVER_DEPTH;
         // Packed float targets (adapters without 32-bit float attachments): the linear
         // depth (also the source of positions) and the raw depth, as bytes.
@@ -319,10 +338,14 @@ impl NodeKind for Scene {
             label: Some(&ctx.node.id),
             color_attachments: &attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth.view,
+                view: &depth_view,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear_depth),
-                    store: if cover {
+                    load: if on_cover {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(clear_depth)
+                    },
+                    store: if cover || on_cover {
                         wgpu::StoreOp::Store
                     } else {
                         wgpu::StoreOp::Discard
@@ -344,11 +367,12 @@ impl NodeKind for Scene {
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
             ctx.unpack(what, packed, out, i + 1 == count)?;
         }
-        let depth = if cover {
-            *ctx.cover = Some(depth);
-            None
-        } else {
-            Some(depth)
+        let depth = match depth {
+            Some(depth) if cover => {
+                *ctx.cover = Some(depth);
+                None
+            }
+            depth => depth,
         };
         for t in [depth, packed_depth, packed_zbuffer].into_iter().flatten() {
             ctx.release(t);
@@ -375,7 +399,7 @@ fn solid(value: f32) -> wgpu::Color {
 /// The G-buffer pass's targets this frame: the read outputs, with 32-bit float ones
 /// packed where the adapter cannot render them (see `runtime::float_targets`).
 struct GBufferLayout {
-    /// Pipeline variant (reversed-Z, packing, depth format).
+    /// Pipeline variant (reversed-Z, packing, depth format, over a kept cover).
     variant: &'static str,
     /// `fs_main`, or `fs_packed` which writes depth and raw depth as bytes.
     fragment_entry: &'static str,
@@ -387,7 +411,8 @@ struct GBufferLayout {
     packed_zbuffer: bool,
 }
 
-/// Pipeline variants by (packed, reversed-Z, 24-bit depth).
+/// Pipeline variants by (packed, reversed-Z, 24-bit depth); over a kept cover, by packed
+/// alone (`Equal` whatever the depth's direction).
 const VARIANTS: [[[&str; 2]; 2]; 2] = [
     [["", "depth24"], ["reversed_z", "reversed_z_depth24"]],
     [
@@ -397,14 +422,23 @@ const VARIANTS: [[[&str; 2]; 2]; 2] = [
 ];
 
 impl GBufferLayout {
-    fn new(ctx: &PassContext<'_>, reversed: bool, depth: wgpu::TextureFormat) -> Self {
+    fn new(
+        ctx: &PassContext<'_>,
+        reversed: bool,
+        depth: wgpu::TextureFormat,
+        on_cover: bool,
+    ) -> Self {
         let mut targets = ctx.output_formats();
         let pack = targets
             .iter()
             .flatten()
             .any(|f| needs_packing(ctx.gpu.targets.float32, *f));
         let depth24 = depth == wgpu::TextureFormat::Depth24Plus;
-        let variant = VARIANTS[usize::from(pack)][usize::from(reversed)][usize::from(depth24)];
+        let variant = if on_cover {
+            ["on_cover", "packed_on_cover"][usize::from(pack)]
+        } else {
+            VARIANTS[usize::from(pack)][usize::from(reversed)][usize::from(depth24)]
+        };
         if !pack {
             return GBufferLayout {
                 variant,

@@ -190,7 +190,8 @@ pub struct MeshPipeline<'a> {
     pub fragment: Option<(&'a str, &'a [Option<wgpu::ColorTargetState>])>,
     /// Depth attachment format.
     pub depth_format: wgpu::TextureFormat,
-    /// Depth test (`Less`, or `Greater` for reversed-Z).
+    /// Depth test (`Less`, or `Greater` for reversed-Z); `Equal`, against a depth made
+    /// before, leaves it as it is (no writes: they would store the value they matched).
     pub depth_compare: wgpu::CompareFunction,
 }
 
@@ -212,7 +213,7 @@ impl MeshPipeline<'_> {
             },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: self.depth_format,
-                depth_write_enabled: Some(true),
+                depth_write_enabled: Some(self.depth_compare != wgpu::CompareFunction::Equal),
                 depth_compare: Some(self.depth_compare),
                 stencil: Default::default(),
                 bias: Default::default(),
