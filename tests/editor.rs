@@ -544,7 +544,7 @@ fn an_edited_shader_reloads_into_the_preview_and_a_broken_one_shows_its_line() {
     common::edit_file(
         &shaders.join("pointwise/gamma.wgsl"),
         "    let inv = 1.0 / params.settings.x;",
-        "    out.color = vec4<f32>(1.0, 0.0, 0.0, 1.0);\n    return out;\n    let inv = 1.0 / params.settings.x;",
+        "    return Out(vec4<f32>(1.0, 0.0, 0.0, 1.0));\n    let inv = 1.0 / params.settings.x;",
     );
     harness.state_mut().check_shaders();
     settle(&mut harness);

@@ -8,7 +8,7 @@ use inkgraph::runtime::ShaderOverrides;
 
 const GAMMA_APPLY: &str = "    let inv = 1.0 / params.settings.x;";
 /// A gamma that paints everything pure red: easy to see in the image.
-const RED_GAMMA: &str = "    out.color = vec4<f32>(1.0, 0.0, 0.0, 1.0);\n    return out;";
+const RED_GAMMA: &str = "    return Out(vec4<f32>(1.0, 0.0, 0.0, 1.0));";
 
 fn red_fraction(image: &inkgraph::runtime::Image) -> f64 {
     let red = image

@@ -1456,18 +1456,6 @@ fn srgb_gamma_follows_the_srgb_formula() {
         )
         .expect("render")
         .image;
-    let out = renderer
-        .render(
-            &graph(
-                &format!(r#"{scene}, "gamma": (kind: "gamma", params: {{ "mode": "srgb" }})"#),
-                r#""scene.albedo -> gamma.color""#,
-                "gamma.color",
-            ),
-            64,
-            64,
-        )
-        .expect("render")
-        .image;
     let srgb = |c: f64| {
         let c = c.clamp(0.0, 1.0);
         if c <= 0.0031308 {
@@ -1476,27 +1464,37 @@ fn srgb_gamma_follows_the_srgb_formula() {
             1.055 * c.powf(1.0 / 2.4) - 0.055
         }
     };
-    let mut checked = 0;
-    let mut below_knee = 0;
-    for (a, g) in albedo.pixels.iter().zip(&out.pixels) {
-        if a[3] < 0.5 {
-            continue;
-        }
-        let expected = srgb(f64::from(a[0]));
-        // The output is f16: half an ulp is 2^-11 relative; 1e-3 covers it twice.
-        assert!(
-            (f64::from(g[0]) - expected).abs() <= 1e-3 * expected.max(1e-2),
-            "linear {} → {}, expected {expected}",
-            a[0],
-            g[0]
-        );
-        checked += 1;
-        if a[0] <= 0.0031308 {
-            below_knee += 1;
-        }
-    }
-    assert!(
-        checked > 1000 && below_knee > 0,
-        "{checked} px, {below_knee} on the linear segment"
+    let encode = graph(
+        &format!(r#"{scene}, "gamma": (kind: "gamma", params: {{ "mode": "srgb" }})"#),
+        r#""scene.albedo -> gamma.color""#,
+        "gamma.color",
     );
+    // Fused (the generated pass calls `apply_srgb`) and in gamma's own pass (`fs_srgb`).
+    for fuse in [true, false] {
+        renderer.set_fuse(fuse);
+        let out = renderer.render(&encode, 64, 64).expect("render").image;
+        let mut checked = 0;
+        let mut below_knee = 0;
+        for (a, g) in albedo.pixels.iter().zip(&out.pixels) {
+            if a[3] < 0.5 {
+                continue;
+            }
+            let expected = srgb(f64::from(a[0]));
+            // The output is f16: half an ulp is 2^-11 relative; 1e-3 covers it twice.
+            assert!(
+                (f64::from(g[0]) - expected).abs() <= 1e-3 * expected.max(1e-2),
+                "fuse {fuse}: linear {} → {}, expected {expected}",
+                a[0],
+                g[0]
+            );
+            checked += 1;
+            if a[0] <= 0.0031308 {
+                below_knee += 1;
+            }
+        }
+        assert!(
+            checked > 1000 && below_knee > 0,
+            "fuse {fuse}: {checked} px, {below_knee} on the linear segment"
+        );
+    }
 }

@@ -1,10 +1,11 @@
 // inkgraph pointwise module of `gamma` (the pass is shaders/gamma.wgsl, or a fused pass
-// the runtime generates): display encoding pow(c, 1/γ) (paper §2), or the sRGB curve.
+// the runtime generates): display encoding pow(c, 1/γ) (paper §2), or the sRGB curve,
+// one function each (`NodeKind::pointwise_entry`), so neither runs the other's powers.
 #define_import_path inkgraph::pointwise::gamma
 #import inkgraph::safe::{safe_pow, store_color}
 
 struct Params {
-    // x: gamma exponent, y: 1 = exact sRGB curve.
+    // x: gamma exponent (power mode); yzw: unused.
     settings: vec4<f32>,
 }
 
@@ -18,13 +19,13 @@ fn srgb_encode(c: f32) -> f32 {
     return select(1.055 * safe_pow(x, 1.0 / 2.4) - 0.055, 12.92 * x, x <= 0.0031308);
 }
 
+// `mode: power`, the default.
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>) -> Out {
-    var out: Out;
-    if params.settings.y > 0.5 {
-        out.color = store_color(vec4<f32>(srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b), c.a));
-        return out;
-    }
     let inv = 1.0 / params.settings.x;
-    out.color = store_color(vec4<f32>(safe_pow(c.r, inv), safe_pow(c.g, inv), safe_pow(c.b, inv), c.a));
-    return out;
+    return Out(store_color(vec4<f32>(safe_pow(c.r, inv), safe_pow(c.g, inv), safe_pow(c.b, inv), c.a)));
+}
+
+// `mode: srgb`.
+fn apply_srgb(params: Params, pixel: vec2<i32>, c: vec4<f32>) -> Out {
+    return Out(store_color(vec4<f32>(srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b), c.a)));
 }

@@ -3,7 +3,7 @@
 //! (power mode with γ = 1).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, PointwiseEntry};
 
 /// The `gamma` kind.
 pub struct Gamma;
@@ -49,10 +49,21 @@ impl NodeKind for Gamma {
         Some(include_str!("../../shaders/pointwise/gamma.wgsl"))
     }
 
+    /// One function per mode, so neither runs the other's three powers (a software
+    /// adapter runs both sides of a branch).
+    fn pointwise_entry(&self, p: &ParamSet) -> PointwiseEntry {
+        match p.choice("mode") {
+            "srgb" => PointwiseEntry {
+                apply: "apply_srgb",
+                fragment: "fs_srgb",
+            },
+            _ => PointwiseEntry::default(),
+        }
+    }
+
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        let srgb = if p.choice("mode") == "srgb" { 1.0 } else { 0.0 };
         bytemuck::bytes_of(&Params {
-            settings: [p.f32("gamma"), srgb, 0.0, 0.0],
+            settings: [p.f32("gamma"), 0.0, 0.0, 0.0],
         })
         .to_vec()
     }
