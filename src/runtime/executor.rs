@@ -98,11 +98,11 @@ pub struct Renderer {
     pub(super) pipelines: PipelineCache,
     pool: TexturePool,
     pub(super) frame_layout: wgpu::BindGroupLayout,
-    frame_buffer: wgpu::Buffer,
+    frame_buffer: UniformBuffer,
     pub(super) frame_bind_group: wgpu::BindGroup,
     /// Display textures of sockets (the editor's previews).
     pub(super) displays: Displays,
-    params_buffers: HashMap<String, wgpu::Buffer>,
+    params_buffers: HashMap<String, UniformBuffer>,
     neutral: HashMap<SocketType, wgpu::TextureView>,
     model: Model,
     /// Bumped on every [`Renderer::set_model`]: part of every node's cache key.
@@ -306,18 +306,17 @@ impl Renderer {
                 wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
             )],
         });
-        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("frame.uniforms"),
-            size: std::mem::size_of::<FrameUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let frame_buffer = UniformBuffer::new(
+            device,
+            "frame.uniforms",
+            std::mem::size_of::<FrameUniforms>() as u64,
+        );
         let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame.bind_group"),
             layout: &frame_layout,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
-                resource: frame_buffer.as_entire_binding(),
+                resource: frame_buffer.buffer.as_entire_binding(),
             }],
         });
         let neutral = neutral_textures(&gpu);
@@ -558,9 +557,8 @@ impl Renderer {
         self.check_memory(graph, &plan, &kinds)?;
         let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
         frame.supersample.x = factor as f32;
-        self.gpu
-            .queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        self.frame_buffer
+            .write(&self.gpu.queue, bytemuck::bytes_of(&frame));
         let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
         if let Some(reason) = self.gpu.errors.lost() {
             return Err(RuntimeError::DeviceLost(reason));
@@ -2081,34 +2079,48 @@ fn resolve_kinds<'g>(
 
 /// The node's uniform buffer, (re)created when its size changes, with `bytes` written.
 fn params_buffer(
-    buffers: &mut HashMap<String, wgpu::Buffer>,
+    buffers: &mut HashMap<String, UniformBuffer>,
     gpu: &Gpu,
     node: &str,
     bytes: &[u8],
 ) -> wgpu::Buffer {
     let size = bytes.len().max(16) as u64;
-    let buffer = buffers
+    let uniform = buffers
         .entry(node.to_string())
-        .and_modify(|b| {
-            if b.size() != size {
-                *b = new_uniform(gpu, node, size);
-            }
-        })
-        .or_insert_with(|| new_uniform(gpu, node, size))
-        .clone();
-    if !bytes.is_empty() {
-        gpu.queue.write_buffer(&buffer, 0, bytes);
+        .or_insert_with(|| UniformBuffer::new(&gpu.device, node, size));
+    if uniform.buffer.size() != size {
+        *uniform = UniformBuffer::new(&gpu.device, node, size);
     }
-    buffer
+    uniform.write(&gpu.queue, bytes);
+    uniform.buffer.clone()
 }
 
-fn new_uniform(gpu: &Gpu, node: &str, size: u64) -> wgpu::Buffer {
-    gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(node),
-        size,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
+/// A uniform buffer with the bytes last written to it: a frame whose values did not
+/// change writes nothing (each write is a staging copy the next submit carries).
+struct UniformBuffer {
+    buffer: wgpu::Buffer,
+    bytes: Vec<u8>,
+}
+
+impl UniformBuffer {
+    fn new(device: &wgpu::Device, label: &str, size: u64) -> Self {
+        UniformBuffer {
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            bytes: Vec::new(),
+        }
+    }
+
+    fn write(&mut self, queue: &wgpu::Queue, bytes: &[u8]) {
+        if !bytes.is_empty() && bytes != self.bytes.as_slice() {
+            queue.write_buffer(&self.buffer, 0, bytes);
+            self.bytes = bytes.to_vec();
+        }
+    }
 }
 
 /// 1×1 textures bound where an optional input is left open: "lit" for a shadow input,
