@@ -395,3 +395,25 @@ fn a_steady_frame_draws_the_g_buffer_over_the_kept_depth_of_the_model_as_a_fresh
         }
     }
 }
+
+#[test]
+fn a_frame_without_profiling_renders_the_same_and_times_no_pass() {
+    // `bench --speed` times frames without timestamp queries, as a peer's are, and
+    // profiles the same frame after: the image is the same, only the GPU times are gone.
+    let graph = common::preset("sketch.ron");
+    let mut renderer = common::renderer(common::fox());
+    let profiled = renderer.render(&graph, 64, 64).expect("profiled");
+    renderer.set_profile(false);
+    let plain = renderer.render(&graph, 64, 64).expect("plain");
+    renderer.set_profile(true);
+    let again = renderer.render(&graph, 64, 64).expect("profiled again");
+    assert!(plain.image.pixels == profiled.image.pixels);
+    assert!(again.image.pixels == profiled.image.pixels);
+    let timed = |f: &inkgraph::runtime::RenderedFrame| {
+        f.stats.nodes.iter().filter(|n| n.gpu_ms.is_some()).count()
+    };
+    assert_eq!(timed(&plain), 0);
+    if renderer.gpu().timestamps {
+        assert!(timed(&profiled) > 0 && timed(&again) == timed(&profiled));
+    }
+}

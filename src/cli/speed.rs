@@ -3,9 +3,11 @@
 //!
 //! Every round times, in rotating order, one trivial full-screen pass (read one RGBA16F
 //! texture, write one, at the frame size) and one frame of every graph, with `--no-fuse`'s
-//! one pass per node and fused (pointwise chains as one generated pass), side by side. A frame is timed to GPU completion (the renderer
-//! waits for its timestamps; the bench then waits for the queue, as the peer's
-//! `gl.finish()`), and reading the image back is timed apart. Frames are reported as
+//! one pass per node and fused (pointwise chains as one generated pass), side by side. A
+//! frame is timed to GPU completion (the bench waits for the queue, as the peer's
+//! `gl.finish()`) without GPU timestamp queries, as the peer's frames are; the same frame
+//! is then rendered again with them, for each pass's GPU time. Reading the image back is
+//! timed apart. Frames are reported as
 //! multiples of the trivial pass: a look that costs "6 trivial passes" costs that on any
 //! adapter. The three.js peer (`../shared/peers/threejs`) runs after, in the same process
 //! run, where Chromium and its `node_modules` are installed; otherwise the report says
@@ -114,12 +116,18 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             }
             let case = &mut cases[which];
             renderer.set_fuse(case.fuse);
+            // Timed as the peer's frames are, without timestamp queries (on lavapipe
+            // they cost a frame up to a tenth); each pass's GPU time comes from the
+            // same frame profiled right after.
+            renderer.set_profile(false);
             let (sample, stats) = time_frame(&mut renderer, &case.graph, args.size)?;
+            renderer.set_profile(true);
+            let (_, profiled) = time_frame(&mut renderer, &case.graph, args.size)?;
             case.passes = stats.passes;
             case.bytes_per_pixel = bytes_written_per_pixel(&stats);
             if round >= 2 {
                 case.samples.push(sample);
-                record_node_times(&mut case.node_gpu_ms, &stats);
+                record_node_times(&mut case.node_gpu_ms, &profiled);
             }
         }
     }
@@ -259,7 +267,7 @@ fn time_frame(
 ) -> anyhow::Result<(Sample, FrameStats)> {
     let (wall, cpu) = (Instant::now(), ProcessTime::now());
     let frame = renderer.frame(graph, width, height, std::slice::from_ref(&graph.output))?;
-    // The renderer waits for its timestamps where it has them; this covers the rest.
+    // A profiled frame waits for its timestamps; this covers the rest, or all.
     let _ = renderer
         .gpu()
         .device

@@ -121,6 +121,9 @@ pub struct Renderer {
     check_finite: bool,
     /// Whether chains of pointwise nodes run as one generated pass.
     fuse: bool,
+    /// Whether frames time their passes with GPU timestamp queries (where the adapter
+    /// has them).
+    profile: bool,
     /// The generated passes' pipelines, by structure.
     fused: FusedPipelines,
     /// Uniform backgrounds of covered passes ([`Generated::uniform_background`]) by the
@@ -344,6 +347,7 @@ impl Renderer {
             check_finite: false,
             displays: Displays::default(),
             fuse: true,
+            profile: true,
             fused: FusedPipelines::default(),
             backgrounds: HashMap::new(),
             kept_cover: None,
@@ -413,6 +417,13 @@ impl Renderer {
     /// (`--no-fuse`: to measure and compare).
     pub fn set_fuse(&mut self, fuse: bool) {
         self.fuse = fuse;
+    }
+
+    /// Chooses whether frames time each pass on the GPU (timestamp queries, resolved and
+    /// read back with the frame: the stats' `gpu_ms`; the default), or leave the queries
+    /// out, as a frame timed from outside is (`bench --speed`'s timed frames).
+    pub fn set_profile(&mut self, profile: bool) {
+        self.profile = profile;
     }
 
     /// Render and compute pipelines built since the renderer was made (a frame that
@@ -761,7 +772,8 @@ impl Renderer {
             self.drop_cache(|_| true);
             return Err(blame(message, &plan));
         }
-        // Waits for the GPU: the frame time is to completion, as a peer's gl.finish().
+        // A profiled frame waits for the GPU here: its time is to completion, as a peer's
+        // gl.finish(); one without queries returns once submitted.
         let gpu_ms = match &state.timer {
             Some(t) => t.read(&self.gpu),
             None => Ok(vec![None; plan.steps.len()]),
@@ -771,7 +783,10 @@ impl Renderer {
         if let Some(checks) = finite {
             checks.verify(&self.gpu.device, &self.gpu.queue)?;
         }
-        self.timestamps = state.timer;
+        // An unprofiled frame took none: the query set stays for the next profiled one.
+        if let Some(timer) = state.timer {
+            self.timestamps = Some(timer);
+        }
         self.evict_cache();
 
         let peak = self.pool.peak_bytes();
@@ -876,7 +891,7 @@ impl Renderer {
 
     /// Query sets are kept between frames of the same shape.
     fn take_timer(&mut self, steps: u32) -> Option<Timestamps> {
-        self.gpu.timestamps.then(|| match self.timestamps.take() {
+        (self.gpu.timestamps && self.profile).then(|| match self.timestamps.take() {
             Some(t) if t.count == Timestamps::count_for(steps) => t,
             _ => Timestamps::new(&self.gpu.device, steps),
         })
