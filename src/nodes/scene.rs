@@ -195,22 +195,26 @@ impl NodeKind for Scene {
         }
         let reversed = ctx.node.params.bool("reversed_z");
         let depth_format = depth_format(&ctx.node.params);
-        // A cover kept from the frame before (same camera, model and size) is this
-        // pass's depth already: tested `Equal`, the pass shades each covered pixel once
-        // (no overdraw) and clears and writes no depth.
-        let kept_cover = (depth_format == COVER_DEPTH)
-            .then(|| ctx.cover.as_ref().map(|cover| cover.view.clone()))
-            .flatten();
+        // With the cover's format this pass's depth is the frame's cover
+        // (`PassContext::cover_depth`: the same vertex transform, `inkgraph::surface`,
+        // invariant). One kept from the frame before (same camera, model and size) is
+        // drawn over under `Equal`: each covered pixel shaded once (no overdraw), no
+        // depth cleared or written. Else this pass makes it with the cover's test and
+        // clear, so the covered passes after it test it and the frame draws no depth
+        // pass of its own.
+        let shares_cover = depth_format == COVER_DEPTH;
+        let kept_cover = ctx
+            .cover
+            .as_ref()
+            .filter(|_| shares_cover)
+            .map(|cover| cover.view.clone());
         let on_cover = kept_cover.is_some();
-        let (compare, clear_depth) = if reversed {
-            (wgpu::CompareFunction::Greater, 0.0)
-        } else {
-            (wgpu::CompareFunction::Less, 1.0)
-        };
-        let compare = if on_cover {
-            wgpu::CompareFunction::Equal
-        } else {
-            compare
+        // The raw depth's clear follows the direction, whatever the test.
+        let clear_depth = if reversed { 0.0 } else { 1.0 };
+        let compare = match (on_cover, reversed) {
+            (true, _) => wgpu::CompareFunction::Equal,
+            (false, true) => wgpu::CompareFunction::Greater,
+            (false, false) => wgpu::CompareFunction::Less,
         };
         let layout = GBufferLayout::new(ctx, reversed, depth_format, on_cover);
         let targets = layout.targets.clone();
@@ -257,10 +261,6 @@ impl NodeKind for Scene {
         })?;
 
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
-        // Else, with the cover's format, this depth is the frame's cover
-        // (`PassContext::cover_depth`): the same vertex transform (`inkgraph::surface`,
-        // invariant), test and clear, so the covered passes after it test it and the
-        // frame draws no depth pass of its own.
         let (depth, depth_view) = match kept_cover {
             Some(view) => (None, view),
             None => {
@@ -269,7 +269,6 @@ impl NodeKind for Scene {
                 (Some(depth), view)
             }
         };
-        let cover = ctx.cover.is_none() && depth_format == COVER_DEPTH;
         // Packed float targets (adapters without 32-bit float attachments): the linear
         // depth (also the source of positions) and the raw depth, as bytes.
         let packed_depth = layout
@@ -345,7 +344,7 @@ impl NodeKind for Scene {
                     } else {
                         wgpu::LoadOp::Clear(clear_depth)
                     },
-                    store: if cover || on_cover {
+                    store: if shares_cover {
                         wgpu::StoreOp::Store
                     } else {
                         wgpu::StoreOp::Discard
@@ -368,7 +367,7 @@ impl NodeKind for Scene {
             ctx.unpack(what, packed, out, i + 1 == count)?;
         }
         let depth = match depth {
-            Some(depth) if cover => {
+            Some(depth) if shares_cover => {
                 *ctx.cover = Some(depth);
                 None
             }
