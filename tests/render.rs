@@ -226,12 +226,7 @@ fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_rende
         graph.output.clone(),
     ];
     let images = |renderer: &mut inkgraph::runtime::Renderer, g: &Graph| {
-        let frame = renderer.frame(g, 64, 64, &roots).expect("frame");
-        frame
-            .outputs
-            .iter()
-            .map(|o| renderer.read_back(o).expect("read back").pixels)
-            .collect::<Vec<_>>()
+        common::render_roots(renderer, g, 64, &roots)
     };
     for (before, after) in [(&reversed, &graph), (&graph, &reversed)] {
         let fresh = images(&mut common::renderer(model.clone()), after);
@@ -374,12 +369,7 @@ fn a_steady_frame_draws_the_g_buffer_over_the_kept_depth_of_the_model_as_a_fresh
         })
         .collect();
     let targets = |renderer: &mut inkgraph::runtime::Renderer, graph: &Graph| {
-        let frame = renderer.frame(graph, 48, 48, &roots).expect("frame");
-        frame
-            .outputs
-            .iter()
-            .map(|t| renderer.read_back(t).expect("read back").pixels)
-            .collect::<Vec<_>>()
+        common::render_roots(renderer, graph, 48, &roots)
     };
     for path in &models {
         let model = inkgraph::scene::load_model(path).expect("model");

@@ -29,6 +29,21 @@ pub fn render(graph: &Graph, model: Model, size: u32) -> RenderedFrame {
         .unwrap_or_else(|e| panic!("render failed: {e}"))
 }
 
+/// One frame of `graph` at `size`×`size` rendering `roots`, each read back: its pixels.
+pub fn render_roots(
+    renderer: &mut Renderer,
+    graph: &Graph,
+    size: u32,
+    roots: &[inkgraph::graph::Endpoint],
+) -> Vec<Vec<[f32; 4]>> {
+    let frame = renderer.frame(graph, size, size, roots).expect("frame");
+    frame
+        .outputs
+        .iter()
+        .map(|t| renderer.read_back(t).expect("read back").pixels)
+        .collect()
+}
+
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
