@@ -802,7 +802,8 @@ impl<'a> PassContext<'a> {
         (mut first, last): (bool, bool),
     ) {
         if let Backdrop::OverMarks(background, region, marks) = backdrop {
-            let rects = region.map(|r| r.rects()).unwrap_or_default();
+            // The marks confine the background to its region: one scissor of its bounds.
+            let rects: Vec<Rect> = region.and_then(|r| r.bounds()).into_iter().collect();
             self.draw_background(
                 background,
                 (groups, materials),
@@ -992,7 +993,9 @@ impl<'a> PassContext<'a> {
     /// A pass that discards where its output is the clear and writes depth 0 elsewhere
     /// marks the pixels a second pass testing `Equal` then shades alone (the despeckle
     /// pass, or a covered pass's background: [`PassContext::marks`]). `pipelines` are
-    /// drawn in order in the one pass, each testing what the ones before wrote.
+    /// drawn in order in the one pass, each testing what the ones before wrote; over
+    /// marks loaded from an earlier pass they test those, so a region step draws them
+    /// under one scissor of its region's bounds, not one per band.
     pub fn draw_fullscreen_over(
         &mut self,
         pipelines: &[&wgpu::RenderPipeline],
@@ -1032,8 +1035,12 @@ impl<'a> PassContext<'a> {
             pass.set_bind_group(index as u32 + 1, *group, &[]);
         }
         // Unscissored, the triangle covers the target, whatever its size (the baked
-        // paper grain's is not the frame's).
-        let rects = self.scissor.map(|region| region.rects());
+        // paper grain's is not the frame's). Over marks kept from an earlier pass,
+        // which lie in the region, one scissor of the region's bounds does.
+        let rects = self.scissor.map(|region| match depth {
+            Some((_, false)) => region.bounds().into_iter().collect(),
+            _ => region.rects(),
+        });
         for pipeline in pipelines {
             pass.set_pipeline(pipeline);
             match &rects {

@@ -133,6 +133,20 @@ impl Region {
         union
     }
 
+    /// The one rectangle around the region (`None` for no pixel). A draw that something else already
+    /// confines to the region's pixels (a depth test against marks made inside it) is
+    /// scissored to this rather than drawn once per band: on lavapipe each draw costs
+    /// some 40 000 instructions of setup, more than testing the marks of the pixels
+    /// between the bands.
+    pub fn bounds(&self) -> Option<Rect> {
+        self.rects().into_iter().reduce(|b, r| Rect {
+            x0: b.x0.min(r.x0),
+            y0: b.y0.min(r.y0),
+            x1: b.x1.max(r.x1),
+            y1: b.y1.max(r.y1),
+        })
+    }
+
     /// The region as rectangles, one per run of bands with the same columns.
     pub fn rects(&self) -> Vec<Rect> {
         let mut rects: Vec<Rect> = Vec::new();
@@ -294,10 +308,15 @@ mod tests {
         // Its rectangle, 24..76 square, is 2704 pixels; the bands follow the disc
         // (1963 pixels) to within their rows and the pixel to spare (which takes in the
         // band 76..80 under the disc's last row).
-        let bounds = rects.iter().fold((100, 100, 0, 0), |(x0, y0, x1, y1), r| {
-            (x0.min(r.x0), y0.min(r.y0), x1.max(r.x1), y1.max(r.y1))
-        });
-        assert_eq!(bounds, (24, 24, 76, 80));
+        assert_eq!(
+            region.bounds(),
+            Some(Rect {
+                x0: 24,
+                y0: 24,
+                x1: 76,
+                y1: 80
+            })
+        );
         assert!(area(&rects) < 2400, "{} pixels", area(&rects));
         // Bands do not overlap: no pixel is drawn twice.
         for (k, a) in rects.iter().enumerate() {
