@@ -803,7 +803,7 @@ impl<'a> PassContext<'a> {
     ) {
         if let Backdrop::OverMarks(background, region, marks) = backdrop {
             // The marks confine the background to its region: one scissor of its bounds.
-            let rects: Vec<Rect> = region.and_then(|r| r.bounds()).into_iter().collect();
+            let rects = region.map(|r| vec![r.bounds()]).unwrap_or_default();
             self.draw_background(
                 background,
                 (groups, materials),
@@ -1038,7 +1038,7 @@ impl<'a> PassContext<'a> {
         // paper grain's is not the frame's). Over marks kept from an earlier pass,
         // which lie in the region, one scissor of the region's bounds does.
         let rects = self.scissor.map(|region| match depth {
-            Some((_, false)) => region.bounds().into_iter().collect(),
+            Some((_, false)) => vec![region.bounds()],
             _ => region.rects(),
         });
         for pipeline in pipelines {

@@ -133,13 +133,14 @@ impl Region {
         union
     }
 
-    /// The one rectangle around the region (`None` for no pixel). A draw that something else already
-    /// confines to the region's pixels (a depth test against marks made inside it) is
-    /// scissored to this rather than drawn once per band: on lavapipe each draw costs
-    /// some 40 000 instructions of setup, more than testing the marks of the pixels
-    /// between the bands.
-    pub fn bounds(&self) -> Option<Rect> {
-        self.rects().into_iter().reduce(|b, r| Rect {
+    /// The one rectangle around the region (never empty, so there is one). A draw that
+    /// something else already confines to the region's pixels (a depth test against
+    /// marks made inside it) is scissored to this rather than drawn once per band: on
+    /// lavapipe each draw costs some 40 000 instructions of setup, more than testing the
+    /// marks of the pixels between the bands.
+    pub fn bounds(&self) -> Rect {
+        let rects = self.rects();
+        rects.iter().fold(rects[0], |b, r| Rect {
             x0: b.x0.min(r.x0),
             y0: b.y0.min(r.y0),
             x1: b.x1.max(r.x1),
@@ -310,12 +311,12 @@ mod tests {
         // band 76..80 under the disc's last row).
         assert_eq!(
             region.bounds(),
-            Some(Rect {
+            Rect {
                 x0: 24,
                 y0: 24,
                 x1: 76,
                 y1: 80
-            })
+            }
         );
         assert!(area(&rects) < 2400, "{} pixels", area(&rects));
         // Bands do not overlap: no pixel is drawn twice.
