@@ -1451,13 +1451,14 @@ impl Renderer {
                     [rid] => state_marks.get(&rid),
                     _ => None,
                 };
-                match marks {
-                    Some(marks) => Backdrop::OverMarks(
+                // One varying input, so a region: the marks lie in it.
+                match (marks, *region) {
+                    (Some(marks), Some(region)) => Backdrop::OverMarks(
                         pass.cover_marked.as_ref().expect("a covered pass"),
-                        *region,
+                        region,
                         &marks.view,
                     ),
-                    None => Backdrop::Over(fs_background, *region),
+                    _ => Backdrop::Over(fs_background, *region),
                 }
             }
         };

@@ -315,11 +315,7 @@ pub enum Backdrop<'p> {
     /// The same, drawn (this pipeline: `fs_background` under an `Equal` test) only on
     /// the pixels of the region marked in this depth ([`NodeKind::marks`]): elsewhere
     /// the one input that varies there is 0, as off the region.
-    OverMarks(
-        &'p wgpu::RenderPipeline,
-        Option<Region>,
-        &'p wgpu::TextureView,
-    ),
+    OverMarks(&'p wgpu::RenderPipeline, Region, &'p wgpu::TextureView),
 }
 
 /// Everything a node's `encode` may use.
@@ -803,7 +799,7 @@ impl<'a> PassContext<'a> {
     ) {
         if let Backdrop::OverMarks(background, region, marks) = backdrop {
             // The marks confine the background to its region: one scissor of its bounds.
-            let rects = region.map(|r| vec![r.bounds()]).unwrap_or_default();
+            let rects = [region.bounds()];
             self.draw_background(
                 background,
                 (groups, materials),
