@@ -131,8 +131,8 @@ pub struct Renderer {
     backgrounds: HashMap<(u64, Vec<Option<wgpu::TextureFormat>>), Vec<wgpu::Color>>,
     /// The last frame's cover (`PassContext::cover_depth`) with the frame version it was
     /// drawn for; a frame of the same camera, model and size reuses it, so a slider (or
-    /// a steady frame of `render --frames`, `bench --speed`) draws no depth pass of the
-    /// model: static data, like the light's map and the kept backgrounds.
+    /// a steady frame of `bench --speed`) draws no depth pass of the model: static
+    /// data, like the light's map and the kept backgrounds.
     kept_cover: Option<(u64, PooledTexture)>,
     /// The model's region (`region::model_region`) with the frame version it was found
     /// for: projecting every triangle took 7 ms a frame on a 70k-triangle model, so a
