@@ -578,6 +578,120 @@ fn camera_and_rotate_flags_change_the_image() {
 }
 
 #[test]
+fn frames_write_a_numbered_turntable_that_matches_single_renders_of_each_pose() {
+    // sketch.ron keeps the most across frames: the paper grain, the light's depth map,
+    // the cover and the backgrounds kept while their keys stay; none may go stale as
+    // the model turns.
+    let sketch = concat!(env!("CARGO_MANIFEST_DIR"), "/graphs/sketch.ron");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", sketch, "--size", "48x40"];
+        args.extend_from_slice(extra);
+        let out = inkgraph(dir.path(), &args);
+        assert_no_panic(&out);
+        assert!(out.status.success(), "{extra:?}: {}", stderr(&out));
+        stderr(&out)
+    };
+    let pixels = |name: &str| {
+        image::open(dir.path().join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .to_rgb8()
+            .into_raw()
+    };
+    let said = run(&[
+        "--rotate",
+        "10,30,0",
+        "--frames",
+        "3",
+        "--turn",
+        "-90",
+        "-o",
+        "turn_##.png",
+        "--stats-json",
+        "stats.json",
+    ]);
+    assert!(
+        said.contains("turn_01.png … turn_03.png (3 frames, 48x40)"),
+        "the summary names the first and last file: {said}"
+    );
+    assert_eq!(
+        files_in(dir.path()),
+        [
+            "stats_0001.json",
+            "stats_0002.json",
+            "stats_0003.json",
+            "turn_01.png",
+            "turn_02.png",
+            "turn_03.png",
+        ],
+        "one image and one stats file a frame, numbered from 1, no temporary files"
+    );
+    // Frame k turns -90·(k−1)/3 degrees from --rotate's Y (wrapped into [0, 360)),
+    // fitted by the bounding sphere.
+    for (frame, y) in [(1, "30"), (2, "0"), (3, "330")] {
+        let single = format!("single_{frame}.png");
+        let rotate = format!("10,{y},0");
+        run(&[
+            "--rotate",
+            &rotate,
+            "--set",
+            "scene.framing=sphere",
+            "-o",
+            &single,
+        ]);
+        assert!(
+            pixels(&format!("turn_0{frame}.png")) == pixels(&single),
+            "frame {frame} is the still of its pose, byte for byte"
+        );
+    }
+    assert_ne!(
+        pixels("turn_01.png"),
+        pixels("turn_02.png"),
+        "the model turns"
+    );
+    let stats: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("stats_0002.json")).expect("stats"),
+    )
+    .expect("stats JSON");
+    assert_eq!(stats["size"], serde_json::json!([48, 40]));
+
+    // The framing named by --set stays: fit refits the box each frame, so the first
+    // frame is the plain still.
+    run(&[
+        "--frames",
+        "2",
+        "--set",
+        "scene.framing=fit",
+        "-o",
+        "fit.png",
+    ]);
+    run(&["-o", "still.png"]);
+    assert!(pixels("fit_0001.png") == pixels("still.png"));
+}
+
+#[test]
+fn frames_and_turn_refuse_what_they_cannot_render() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for (args, expected) in [
+        (&["--frames", "0"][..], "--frames"),
+        (&["--frames", "2", "--turn", "nan"][..], "is not an angle"),
+        (&["--turn", "90"][..], "--frames"),
+    ] {
+        let mut argv = vec!["render", "--size", "8x8"];
+        argv.extend_from_slice(args);
+        let out = inkgraph(dir.path(), &argv);
+        assert_no_panic(&out);
+        assert!(!out.status.success(), "{args:?} is refused");
+        assert!(
+            stderr(&out).contains(expected),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+    }
+    assert!(files_in(dir.path()).is_empty(), "nothing written");
+}
+
+#[test]
 fn the_scene_crease_angle_decides_how_an_obj_without_normals_is_shaded() {
     // The cube without `vn`: at the default 30° its faces stay flat (one normal per
     // face); at 180° the normals are smoothed across its 90° edges.

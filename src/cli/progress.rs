@@ -15,8 +15,14 @@ impl Steps {
     /// A bar over `names` when `show` (the job is long enough to want one), else a
     /// hidden one; `println` still prints through either.
     pub fn new(show: bool, names: &[&'static str]) -> Steps {
+        Steps::with_len(show, names, names.len() as u64)
+    }
+
+    /// A bar of `len` steps whose names are `names`, the last one naming every step
+    /// from it on (the frames of a turntable).
+    pub fn with_len(show: bool, names: &[&'static str], len: u64) -> Steps {
         let bar = if show {
-            ProgressBar::new(names.len() as u64)
+            ProgressBar::new(len)
         } else {
             ProgressBar::hidden()
         };

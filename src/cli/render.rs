@@ -16,7 +16,7 @@ use super::progress::Steps;
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  inkgraph render\n  inkgraph render graphs/basic.ron --model assets/teapot.obj --size 256x256 -o teapot.png\n  inkgraph render --set lighting.specular_exponent=8 --camera perspective --rotate 0,30,0"
+    after_help = "Examples:\n  inkgraph render\n  inkgraph render graphs/basic.ron --model assets/teapot.obj --size 256x256 -o teapot.png\n  inkgraph render --set lighting.specular_exponent=8 --camera perspective --rotate 0,30,0\n  inkgraph render graphs/sketch.ron --model assets/Fox.glb --frames 24 -o fox_##.png"
 )]
 pub struct RenderArgs {
     /// Graph file (.ron); default: the embedded default look.
@@ -60,7 +60,25 @@ pub struct RenderArgs {
     #[arg(long, value_name = "K", default_value_t = 1,
           value_parser = clap::value_parser!(u32).range(1..=inkgraph::runtime::MAX_SUPERSAMPLE as i64))]
     supersample: u32,
+    /// Render a turntable of N frames: the model turns by --turn degrees about Y over
+    /// them, from the rotation --rotate or the file gives, fitted by its bounding sphere (scene.framing =
+    /// sphere, unless --set gives the framing) so it keeps its size. Each frame is
+    /// written as OUT with its number from 1: in place of a run of '#' in the file name
+    /// (fox_##.png → fox_01.png …), else before the extension (render_0001.png …);
+    /// --stats-json likewise. The pipelines, the paper grain and whatever does not move
+    /// with the model are made once for all the frames.
+    #[arg(long, value_name = "N", default_value_t = 1,
+          value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_FRAMES)))]
+    frames: u32,
+    /// Degrees the model turns over all the --frames; 360 makes a loop (the frame after
+    /// the last would be the first again). Negative turns the other way.
+    #[arg(long, value_name = "DEGREES", default_value_t = 360.0, allow_hyphen_values = true,
+          requires = "frames", value_parser = parse_degrees)]
+    turn: f32,
 }
+
+/// Most frames one `render --frames` writes (ten minutes of film at 24 frames a second).
+const MAX_FRAMES: u32 = 14_400;
 
 /// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
 /// their steps on a terminal.
@@ -85,6 +103,45 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok(size)
 }
 
+/// A finite angle in degrees.
+fn parse_degrees(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(degrees) if degrees.is_finite() => Ok(degrees),
+        _ => Err(format!(
+            "\"{text}\" is not an angle in degrees such as 360 or -90"
+        )),
+    }
+}
+
+/// The file frame `number` (from 1) of `frames` goes to: `out` itself for one frame;
+/// else the last run of `#` in its file name replaced by the number, zero-padded to the
+/// run's length, or, without one, `_` and the number padded to four digits before the
+/// extension (Blender's convention, with an underscore).
+pub fn frame_path(out: &Path, number: u32, frames: u32) -> PathBuf {
+    if frames == 1 {
+        return out.to_path_buf();
+    }
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match name.rfind('#') {
+        Some(last) => {
+            let first = name[..last].rfind(|c| c != '#').map_or(0, |i| i + 1);
+            let width = last + 1 - first;
+            format!("{}{number:0width$}{}", &name[..first], &name[last + 1..])
+        }
+        None => {
+            let (stem, extension) = match name.rfind('.') {
+                Some(dot) if dot > 0 => name.split_at(dot),
+                _ => (name.as_str(), ""),
+            };
+            format!("{stem}_{number:04}{extension}")
+        }
+    };
+    out.with_file_name(name)
+}
+
 /// `4G`, `512M`, `64K`, `1.5GiB` or a plain byte count → bytes.
 pub fn parse_bytes(text: &str) -> Result<u64, String> {
     let t = text.trim();
@@ -106,7 +163,7 @@ pub fn parse_bytes(text: &str) -> Result<u64, String> {
     }
 }
 
-/// Renders and writes the image (and the stats) atomically.
+/// Renders and writes the image (and the stats) atomically, once per frame.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let extension = args
         .out
@@ -129,18 +186,30 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         None => inkgraph::defaults::graph()?,
     };
     apply_overrides(&mut graph, &args)?;
+    let turntable = match args.frames {
+        1 => None,
+        _ => Some(Turntable::new(&mut graph, &args)?),
+    };
 
     let (width, height) = args.size;
-    let progress = Steps::new(
-        u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS,
-        &[
-            "loading the model",
-            "opening the GPU",
-            "rendering",
-            "encoding the PNG",
-            "writing",
-        ],
-    );
+    let large = u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS;
+    let progress = match &turntable {
+        None => Steps::new(
+            large,
+            &[
+                "loading the model",
+                "opening the GPU",
+                "rendering",
+                "encoding the PNG",
+                "writing",
+            ],
+        ),
+        Some(_) => Steps::with_len(
+            true,
+            &["loading the model", "opening the GPU", "rendering frames"],
+            2 + u64::from(args.frames),
+        ),
+    };
     let model = match &args.model {
         Some(path) => load_model_with(path, &inkgraph::nodes::load_options(&graph))?,
         None => inkgraph::defaults::model(),
@@ -163,33 +232,125 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     renderer.set_fuse(!args.no_fuse);
     renderer.set_supersample(args.supersample)?;
     progress.next();
-    let frame = renderer
-        .render(&graph, width, height)
-        .context("render failed")?;
 
-    progress.next();
-    let png = png_bytes(&frame.image.to_rgb8())?;
-    progress.next();
-    let json = match &args.stats_json {
-        Some(_) => {
-            Some(serde_json::to_string_pretty(&frame.stats.to_json()).context("stats JSON")?)
+    let mut frame_ms = Vec::with_capacity(args.frames as usize);
+    for number in 1..=args.frames {
+        let out = frame_path(&args.out, number, args.frames);
+        if let Some(turntable) = &turntable {
+            turntable.pose(&mut graph, number)?;
         }
-        None => None,
-    };
-    // The image and the stats are one result: both are written, or neither is.
-    let mut files: Vec<(&Path, &[u8])> = vec![(&args.out, &png)];
-    if let (Some(path), Some(json)) = (&args.stats_json, &json) {
-        files.push((path, json.as_bytes()));
+        let frame = renderer
+            .render(&graph, width, height)
+            .with_context(|| match &turntable {
+                None => "render failed".to_string(),
+                Some(_) => format!("{}: frame {number}: render failed", out.display()),
+            })?;
+        if turntable.is_none() {
+            progress.next();
+        }
+        let png = png_bytes(&frame.image.to_rgb8())?;
+        if turntable.is_none() {
+            progress.next();
+        }
+        let stats = args
+            .stats_json
+            .as_ref()
+            .map(|path| -> anyhow::Result<_> {
+                let json =
+                    serde_json::to_string_pretty(&frame.stats.to_json()).context("stats JSON")?;
+                Ok((frame_path(path, number, args.frames), json))
+            })
+            .transpose()?;
+        // A frame's image and stats are one result: both are written, or neither is.
+        let mut files: Vec<(&Path, &[u8])> = vec![(&out, &png)];
+        if let Some((path, json)) = &stats {
+            files.push((path, json.as_bytes()));
+        }
+        write_all_atomic(&files)?;
+        progress.next();
+        frame_ms.push(frame.stats.frame_ms);
     }
-    write_all_atomic(&files)?;
     progress.finish();
-    eprintln!(
-        "wrote {} ({width}x{height}) on {} in {:.1} ms",
-        args.out.display(),
-        renderer.gpu().describe(),
-        frame.stats.frame_ms
-    );
+    let on = renderer.gpu().describe();
+    match frame_ms.split_first() {
+        Some((only, [])) => eprintln!(
+            "wrote {} ({width}x{height}) on {on} in {only:.1} ms",
+            args.out.display()
+        ),
+        Some((first, rest)) => {
+            let mut rest = rest.to_vec();
+            rest.sort_by(f64::total_cmp);
+            eprintln!(
+                "wrote {} … {} ({} frames, {width}x{height}) on {on}: the first in {first:.1} ms, the others in {:.1} ms (median)",
+                frame_path(&args.out, 1, args.frames).display(),
+                frame_path(&args.out, args.frames, args.frames).display(),
+                args.frames,
+                rest[rest.len() / 2]
+            );
+        }
+        None => {}
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A turntable's poses: the scene node's rotation at each frame, its Y advanced by
+/// `turn`·(frame − 1)/`frames` from where `--rotate` or the file put it.
+struct Turntable {
+    scene: String,
+    start: [f32; 3],
+    turn: f32,
+    frames: u32,
+}
+
+impl Turntable {
+    /// Reads the start pose and sets the sphere framing, unless `--set` gives one.
+    fn new(graph: &mut Graph, args: &RenderArgs) -> anyhow::Result<Turntable> {
+        let scene = the_scene(graph, "--frames")?;
+        let framing_set = args
+            .sets
+            .iter()
+            .filter_map(|set| set.split_once('='))
+            .any(|(target, _)| target == format!("{scene}.framing"));
+        if !framing_set {
+            graph
+                .set_param(&scene, "framing", "sphere")
+                .map_err(|e| anyhow::anyhow!("--frames: {e}"))?;
+        }
+        Ok(Turntable {
+            start: graph.nodes[&scene].params.vec3("rotate"),
+            scene,
+            turn: args.turn,
+            frames: args.frames,
+        })
+    }
+
+    /// Turns the scene node to frame `number`'s pose (wrapped into [0, 360), the
+    /// parameter's range).
+    fn pose(&self, graph: &mut Graph, number: u32) -> anyhow::Result<()> {
+        let [x, y, z] = self.start;
+        let turned = f64::from(self.turn) * f64::from(number - 1) / f64::from(self.frames);
+        let y = (f64::from(y) + turned).rem_euclid(360.0) as f32;
+        graph
+            .set_param(&self.scene, "rotate", &format!("{x},{y},{z}"))
+            .map_err(|e| anyhow::anyhow!("--frames: frame {number}: {e}"))
+    }
+}
+
+/// The id of the graph's one scene node, which `flag` sets.
+fn the_scene(graph: &Graph, flag: &str) -> anyhow::Result<String> {
+    let scenes: Vec<&String> = graph
+        .nodes
+        .values()
+        .filter(|n| n.spec.kind == "scene")
+        .map(|n| &n.id)
+        .collect();
+    match scenes.as_slice() {
+        [scene] => Ok((*scene).clone()),
+        _ => bail!(
+            "{flag} needs exactly one scene node in the graph, found {}",
+            scenes.len()
+        ),
+    }
 }
 
 /// `--set`, `--camera` and `--rotate`, checked like values in the file.
@@ -209,24 +370,34 @@ fn apply_overrides(graph: &mut Graph, args: &RenderArgs) -> anyhow::Result<()> {
     if scene_params.iter().all(|(_, v)| v.is_none()) {
         return Ok(());
     }
-    let scenes: Vec<String> = graph
-        .nodes
-        .values()
-        .filter(|n| n.spec.kind == "scene")
-        .map(|n| n.id.clone())
-        .collect();
-    let [scene] = scenes.as_slice() else {
-        bail!(
-            "--camera/--rotate need exactly one scene node in the graph, found {}",
-            scenes.len()
-        );
-    };
+    let scene = the_scene(graph, "--camera/--rotate")?;
     for (param, value) in scene_params {
         if let Some(value) = value {
             graph
-                .set_param(scene, param, value)
+                .set_param(&scene, param, value)
                 .map_err(|e| anyhow::anyhow!("--{param} {value}: {e}"))?;
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::frame_path;
+
+    #[test]
+    fn frames_are_numbered_in_place_of_hashes_or_before_the_extension() {
+        let path = |out: &str, number, frames| frame_path(Path::new(out), number, frames);
+        assert_eq!(path("out/fox.png", 1, 1), Path::new("out/fox.png"));
+        assert_eq!(path("out/fox.png", 3, 12), Path::new("out/fox_0003.png"));
+        assert_eq!(path("out/fox_##.png", 3, 12), Path::new("out/fox_03.png"));
+        // The last run counts; a number longer than the run is written whole.
+        assert_eq!(path("a#b###.png", 7, 9), Path::new("a#b007.png"));
+        assert_eq!(path("f##.png", 120, 200), Path::new("f120.png"));
+        // A folder's dots and hashes are left alone.
+        assert_eq!(path("v1.2/##/shot", 2, 2), Path::new("v1.2/##/shot_0002"));
+        assert_eq!(path(".png", 2, 2), Path::new(".png_0002"));
+    }
 }
