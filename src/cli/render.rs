@@ -61,11 +61,11 @@ pub struct RenderArgs {
           value_parser = clap::value_parser!(u32).range(1..=inkgraph::runtime::MAX_SUPERSAMPLE as i64))]
     supersample: u32,
     /// Render a turntable of N frames: the model turns by --turn degrees about Y over
-    /// them, from the rotation --rotate or the file gives, fitted by its bounding sphere (scene.framing =
-    /// sphere, unless --set gives the framing) so it keeps its size. Each frame is
-    /// written as OUT with its number from 1: in place of a run of '#' in the file name
-    /// (fox_##.png → fox_01.png …), else before the extension (render_0001.png …);
-    /// --stats-json likewise. The pipelines, the paper grain and whatever does not move
+    /// them, from the rotation --rotate or the file gives, fitted by its bounding
+    /// sphere (scene.framing = sphere, unless --set gives the framing) so it keeps its
+    /// size. Each frame is written as OUT with its number from 1: in place of a run of
+    /// '#' in the file name (fox_##.png → fox_01.png …), else before the extension
+    /// (render_0001.png …); --stats-json likewise. The pipelines, the paper grain and whatever does not move
     /// with the model are made once for all the frames.
     #[arg(long, value_name = "N", default_value_t = 1,
           value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_FRAMES)))]
@@ -117,7 +117,7 @@ fn parse_degrees(text: &str) -> Result<f32, String> {
 /// else the last run of `#` in its file name replaced by the number, zero-padded to the
 /// run's length, or, without one, `_` and the number padded to four digits before the
 /// extension (Blender's convention, with an underscore).
-pub fn frame_path(out: &Path, number: u32, frames: u32) -> PathBuf {
+fn frame_path(out: &Path, number: u32, frames: u32) -> PathBuf {
     if frames == 1 {
         return out.to_path_buf();
     }
