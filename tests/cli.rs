@@ -670,6 +670,34 @@ fn frames_write_a_numbered_turntable_that_matches_single_renders_of_each_pose() 
 }
 
 #[test]
+fn a_frame_that_cannot_be_written_stops_the_turntable_and_keeps_the_frames_before_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A folder where frame 2's image goes: its rename fails after it is rendered.
+    std::fs::create_dir(dir.path().join("turn_2.png")).expect("mkdir");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "render",
+            "--size",
+            "16x16",
+            "--frames",
+            "4",
+            "-o",
+            "turn_#.png",
+        ],
+    );
+    assert_no_panic(&out);
+    assert!(!out.status.success(), "a failed write fails the run");
+    assert!(stderr(&out).contains("turn_2.png"), "{}", stderr(&out));
+    assert_eq!(
+        files_in(dir.path()),
+        ["turn_1.png", "turn_2.png"],
+        "frame 1 is whole, nothing after frame 2 is written, no temporary files"
+    );
+    image::open(dir.path().join("turn_1.png")).expect("frame 1 is an image");
+}
+
+#[test]
 fn frames_and_turn_refuse_what_they_cannot_render() {
     let dir = tempfile::tempdir().expect("tempdir");
     for (args, expected) in [

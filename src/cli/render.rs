@@ -7,7 +7,7 @@ use anyhow::{bail, Context};
 
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
-use inkgraph::runtime::{Gpu, Renderer};
+use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
 use inkgraph::scene::load_model_with;
 
 use super::output::{check_writable, png_bytes, write_all_atomic};
@@ -233,43 +233,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     renderer.set_supersample(args.supersample)?;
     progress.next();
 
-    let mut frame_ms = Vec::with_capacity(args.frames as usize);
-    for number in 1..=args.frames {
-        let out = frame_path(&args.out, number, args.frames);
-        if let Some(turntable) = &turntable {
-            turntable.pose(&mut graph, number)?;
-        }
-        let frame = renderer
-            .render(&graph, width, height)
-            .with_context(|| match &turntable {
-                None => "render failed".to_string(),
-                Some(_) => format!("{}: frame {number}: render failed", out.display()),
-            })?;
-        if turntable.is_none() {
-            progress.next();
-        }
-        let png = png_bytes(&frame.image.to_rgb8())?;
-        if turntable.is_none() {
-            progress.next();
-        }
-        let stats = args
-            .stats_json
-            .as_ref()
-            .map(|path| -> anyhow::Result<_> {
-                let json =
-                    serde_json::to_string_pretty(&frame.stats.to_json()).context("stats JSON")?;
-                Ok((frame_path(path, number, args.frames), json))
-            })
-            .transpose()?;
-        // A frame's image and stats are one result: both are written, or neither is.
-        let mut files: Vec<(&Path, &[u8])> = vec![(&out, &png)];
-        if let Some((path, json)) = &stats {
-            files.push((path, json.as_bytes()));
-        }
-        write_all_atomic(&files)?;
-        progress.next();
-        frame_ms.push(frame.stats.frame_ms);
-    }
+    let frame_ms = render_frames(
+        &mut renderer,
+        &mut graph,
+        &args,
+        turntable.as_ref(),
+        &progress,
+    )?;
     progress.finish();
     let on = renderer.gpu().describe();
     match frame_ms.split_first() {
@@ -291,6 +261,86 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         None => {}
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Renders every frame and writes each one's files atomically as it is done. A second
+/// thread converts, encodes and writes a frame while the next one renders: a 512² PNG
+/// takes longer to deflate than the frame took to draw. Frames finished before an
+/// error (a render's or a write's) keep their files; the error names the frame.
+fn render_frames(
+    renderer: &mut Renderer,
+    graph: &mut Graph,
+    args: &RenderArgs,
+    turntable: Option<&Turntable>,
+    progress: &Steps,
+) -> anyhow::Result<Vec<f64>> {
+    let (width, height) = args.size;
+    let one_frame = turntable.is_none();
+    std::thread::scope(|scope| {
+        // One frame waits while one is written: two read-back images in memory at most.
+        let (send, frames) = std::sync::mpsc::sync_channel::<(u32, RenderedFrame)>(0);
+        let writer = scope.spawn(move || -> anyhow::Result<Vec<f64>> {
+            let mut frame_ms = Vec::with_capacity(args.frames as usize);
+            for (number, frame) in frames {
+                let png = png_bytes(&frame.image.to_rgb8())?;
+                if one_frame {
+                    progress.next();
+                }
+                let stats = match &args.stats_json {
+                    Some(path) => Some((
+                        frame_path(path, number, args.frames),
+                        serde_json::to_string_pretty(&frame.stats.to_json())
+                            .context("stats JSON")?,
+                    )),
+                    None => None,
+                };
+                // A frame's image and stats are one result: both are written, or neither.
+                let out = frame_path(&args.out, number, args.frames);
+                let mut files: Vec<(&Path, &[u8])> = vec![(&out, &png)];
+                if let Some((path, json)) = &stats {
+                    files.push((path, json.as_bytes()));
+                }
+                write_all_atomic(&files)?;
+                progress.next();
+                frame_ms.push(frame.stats.frame_ms);
+            }
+            Ok(frame_ms)
+        });
+        let mut rendered = Ok(());
+        for number in 1..=args.frames {
+            let frame = match turntable {
+                Some(turntable) => turntable.pose(graph, number).and_then(|()| {
+                    renderer.render(graph, width, height).with_context(|| {
+                        let out = frame_path(&args.out, number, args.frames);
+                        format!("{}: frame {number}: render failed", out.display())
+                    })
+                }),
+                None => renderer
+                    .render(graph, width, height)
+                    .context("render failed"),
+            };
+            match frame {
+                Ok(frame) => {
+                    if one_frame {
+                        progress.next();
+                    }
+                    // A closed channel means the writer failed: its error is the one told.
+                    if send.send((number, frame)).is_err() {
+                        break;
+                    }
+                }
+                Err(error) => {
+                    rendered = Err(error);
+                    break;
+                }
+            }
+        }
+        drop(send);
+        let written = writer
+            .join()
+            .map_err(|_| anyhow::anyhow!("the thread writing the frames panicked"))?;
+        rendered.and(written)
+    })
 }
 
 /// A turntable's poses: the scene node's rotation at each frame, its Y advanced by
