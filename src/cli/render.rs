@@ -65,8 +65,8 @@ pub struct RenderArgs {
     /// sphere (scene.framing = sphere, unless --set gives the framing) so it keeps its
     /// size. Each frame is written as OUT with its number from 1: in place of a run of
     /// '#' in the file name (fox_##.png → fox_01.png …), else before the extension
-    /// (render_0001.png …); --stats-json likewise. The pipelines, the paper grain and whatever does not move
-    /// with the model are made once for all the frames.
+    /// (render_0001.png …); --stats-json likewise. The pipelines, the paper grain and
+    /// whatever does not move with the model are made once for all the frames.
     #[arg(long, value_name = "N", default_value_t = 1,
           value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_FRAMES)))]
     frames: u32,
@@ -185,11 +185,24 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Some(path) => load_file(path, registry())?,
         None => inkgraph::defaults::graph()?,
     };
-    apply_overrides(&mut graph, &args)?;
-    let turntable = match args.frames {
+    // A turntable keeps the model's size as it turns; set first, so `--set` may say
+    // otherwise.
+    let turning_scene = match args.frames {
         1 => None,
-        _ => Some(Turntable::new(&mut graph, &args)?),
+        _ => Some(the_scene(&graph, "--frames")?),
     };
+    if let Some(scene) = &turning_scene {
+        graph
+            .set_param(scene, "framing", "sphere")
+            .map_err(|e| anyhow::anyhow!("--frames: {e}"))?;
+    }
+    apply_overrides(&mut graph, &args)?;
+    let turntable = turning_scene.map(|scene| Turntable {
+        start: graph.nodes[&scene].params.vec3("rotate"),
+        scene,
+        turn: args.turn,
+        frames: args.frames,
+    });
 
     let (width, height) = args.size;
     let large = u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS;
@@ -248,14 +261,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             args.out.display()
         ),
         Some((first, rest)) => {
-            let mut rest = rest.to_vec();
-            rest.sort_by(f64::total_cmp);
+            let (median, _) = super::speed::quantiles(rest.to_vec());
             eprintln!(
                 "wrote {} … {} ({} frames, {width}x{height}) on {on}: the first in {first:.1} ms, the others in {:.1} ms (median)",
                 frame_path(&args.out, 1, args.frames).display(),
                 frame_path(&args.out, args.frames, args.frames).display(),
                 args.frames,
-                rest[rest.len() / 2]
+                median
             );
         }
         None => {}
@@ -308,17 +320,21 @@ fn render_frames(
         });
         let mut rendered = Ok(());
         for number in 1..=args.frames {
-            let frame = match turntable {
-                Some(turntable) => turntable.pose(graph, number).and_then(|()| {
-                    renderer.render(graph, width, height).with_context(|| {
-                        let out = frame_path(&args.out, number, args.frames);
-                        format!("{}: frame {number}: render failed", out.display())
-                    })
-                }),
-                None => renderer
-                    .render(graph, width, height)
-                    .context("render failed"),
+            let posed = match turntable {
+                Some(turntable) => turntable.pose(graph, number),
+                None => Ok(()),
             };
+            let frame = posed.and_then(|()| {
+                renderer
+                    .render(graph, width, height)
+                    .with_context(|| match turntable {
+                        None => "render failed".to_string(),
+                        Some(_) => format!(
+                            "{}: frame {number}: render failed",
+                            frame_path(&args.out, number, args.frames).display()
+                        ),
+                    })
+            });
             match frame {
                 Ok(frame) => {
                     if one_frame {
@@ -353,27 +369,6 @@ struct Turntable {
 }
 
 impl Turntable {
-    /// Reads the start pose and sets the sphere framing, unless `--set` gives one.
-    fn new(graph: &mut Graph, args: &RenderArgs) -> anyhow::Result<Turntable> {
-        let scene = the_scene(graph, "--frames")?;
-        let framing_set = args
-            .sets
-            .iter()
-            .filter_map(|set| set.split_once('='))
-            .any(|(target, _)| target == format!("{scene}.framing"));
-        if !framing_set {
-            graph
-                .set_param(&scene, "framing", "sphere")
-                .map_err(|e| anyhow::anyhow!("--frames: {e}"))?;
-        }
-        Ok(Turntable {
-            start: graph.nodes[&scene].params.vec3("rotate"),
-            scene,
-            turn: args.turn,
-            frames: args.frames,
-        })
-    }
-
     /// Turns the scene node to frame `number`'s pose (wrapped into [0, 360), the
     /// parameter's range).
     fn pose(&self, graph: &mut Graph, number: u32) -> anyhow::Result<()> {
