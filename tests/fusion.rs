@@ -316,7 +316,9 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
         code[start..end].to_string()
     };
     let code = &generated.wgsl;
-    assert!(entry(code, "vs_cover").contains("cover_vertex(position)"));
+    // Every value loaded: one full-screen triangle reaches the model's pixels.
+    assert!(entry(code, "vs_model_pixels").contains("model_pixels_vertex(index)"));
+    assert!(!code.contains("fn vs_cover("), "{code}");
     let (main, background) = (entry(code, "fs_main"), entry(code, "fs_background"));
     let loads = |body: &str| body.matches("textureLoad(").count();
     assert_eq!(loads(&main), 3, "{main}");
@@ -354,6 +356,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     assert!(generated.textures.is_empty(), "{:?}", generated.textures);
     let code = &generated.wgsl;
     assert!(entry(code, "vs_cover").contains("surface::surface_vertex(position, normal, uv)"));
+    assert!(!code.contains("fn vs_model_pixels("), "{code}");
     let (main, background) = (entry(code, "fs_main"), entry(code, "fs_background"));
     assert_eq!(loads(&main), 0, "{main}");
     assert_eq!(main.matches("surface::surface(").count(), 1, "{main}");
@@ -760,6 +763,45 @@ fn a_uniform_background_is_found_once_and_cleared_to() {
 }
 
 #[test]
+fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
+    // The Fox's 576 triangles are ~24 pixels of its region each at 256², ~6 at 128²
+    // and ~1.5 at 64². Under 16 the scene writes every value sketch.ron's last group
+    // reads, which then shades the model's pixels by one full-screen triangle instead
+    // of drawing the mesh again. cel.ron's scene runs only if it loads them (else it
+    // writes nothing), so it does only under 2. Either way the frame is the unfused one.
+    let all = ["albedo", "normal", "position", "mask"];
+    let cases: [(&str, u32, &[&str]); 5] = [
+        ("sketch.ron", 256, &["depth", "face_normal"]),
+        (
+            "sketch.ron",
+            128,
+            &[&all[..], &["depth", "face_normal"]].concat(),
+        ),
+        ("cel.ron", 256, &[]),
+        ("cel.ron", 128, &[]),
+        ("cel.ron", 64, &all[..3]),
+    ];
+    let mut renderer = common::renderer(common::fox());
+    for (preset, size, scene_writes) in cases {
+        let graph = common::preset(preset);
+        renderer.set_fuse(false);
+        let plain = renderer.render(&graph, size, size).expect("unfused");
+        renderer.set_fuse(true);
+        let fused = renderer.render(&graph, size, size).expect("fused");
+        let mut written = fused.stats.node("scene").expect("scene").outputs.clone();
+        written.sort();
+        let mut expected: Vec<&str> = scene_writes.to_vec();
+        expected.sort();
+        assert_eq!(written, expected, "{preset} at {size}²");
+        let worst = worst_difference(&plain, &fused);
+        assert!(
+            worst <= 1.0 / 255.0,
+            "{preset} at {size}²: fused differs by {worst}"
+        );
+    }
+}
+
+#[test]
 fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
     // The shared group then draws every G-buffer value but the depth, which hatch loads
     // with the outline's mask: lavapipe's shader compiler (Mesa 22.3) crashed the process
@@ -773,7 +815,8 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
         );
     let graph = common::graph(&text);
     assert_eq!(graph.nodes["outline"].spec.kind, "outline_depth");
-    let mut renderer = common::renderer(common::fox());
+    // A coarse model, so the group draws its values (on small triangles it loads them).
+    let mut renderer = common::renderer(common::coarse_model());
     renderer.set_fuse(false);
     let plain = renderer.render(&graph, 96, 96).expect("unfused");
     renderer.set_fuse(true);
@@ -787,7 +830,8 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
     assert_eq!(group.state, "fused");
     let worst = worst_difference(&plain, &fused);
     assert!(worst <= 1.0 / 255.0, "fused differs by {worst}");
-    // The outline inked the Fox's silhouette: near-black pixels on the image.
+    assert!(fused.stats.node("scene").expect("scene").outputs == ["depth"]);
+    // The outline inked the model's silhouette: near-black pixels on the image.
     let dark = fused
         .image
         .pixels

@@ -72,9 +72,18 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
             scene.outputs
         );
     }
-    // The scene writes nothing: the fused group (the shadow lookup to gamma) draws the
-    // G-buffer values it reads from the model. Its passes: the light's depth, the
-    // model's depth (the group shades the model only) and the group's pass.
+    // The default scene's 14 500 triangles are small at 64²: the scene writes the
+    // values the fused group (the shadow lookup to gamma) reads, and its depth is the
+    // one the group tests to shade the model's pixels only. Passes: the light's depth,
+    // the scene, the group.
+    let scene = stats.node("scene").expect("scene");
+    assert_eq!(scene.outputs, ["albedo", "normal", "position"]);
+    assert_eq!(stats.passes - stats.conversion_passes, 3);
+    // On a coarse model the scene writes nothing: the group draws the G-buffer values
+    // it reads from the mesh. Passes: the light's depth, the model's depth, the group.
+    let graph =
+        load_file(&common::root().join("graphs/realistic.ron"), registry()).expect("preset");
+    let stats = common::render(&graph, common::coarse_model(), 64).stats;
     let scene = stats.node("scene").expect("scene");
     assert!(scene.outputs.is_empty(), "{:?}", scene.outputs);
     assert_eq!(scene.gpu_ms, None);

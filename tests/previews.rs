@@ -70,42 +70,51 @@ fn one_frame_renders_several_sockets_and_each_matches_its_own_render() {
 #[test]
 fn switching_the_preview_between_rendered_sockets_reruns_nothing() {
     let graph = inkgraph::defaults::graph().expect("default graph");
-    let mut renderer = common::renderer(default_scene());
-    renderer.set_incremental(true);
-    let mut roots = thumbnails(&graph);
-    roots.push(graph.output.clone());
-    renderer.frame(&graph, 48, 48, &roots).expect("first frame");
-    // The thumbnails read each node's first output; the scene's normal only generated
-    // passes read, which draw it from the model (`Plan::drawn`): previewing it runs the
-    // scene's pass once, nothing else, and from then on it is held too.
-    for (preview, reruns) in [
-        ("scene.normal", vec!["scene"]),
-        ("lighting.color", vec![]),
-        ("outline.outline", vec![]),
-        ("scene.albedo", vec![]),
-        ("scene.normal", vec![]),
-    ] {
+    // The thumbnails read each node's first output. On the coarse model the scene's
+    // normal only generated passes read, which draw it from the mesh (`Plan::drawn`):
+    // previewing it runs the scene's pass once, nothing else, and from then on it is
+    // held too. The default scene's small triangles have it loaded, so it is held from
+    // the first frame.
+    let rerun_for_normal = [
+        (common::coarse_model(), vec!["scene"]),
+        (default_scene(), vec![]),
+    ];
+    for (model, first_normal) in rerun_for_normal {
+        let mut renderer = common::renderer(model);
+        renderer.set_incremental(true);
         let mut roots = thumbnails(&graph);
-        roots.push(endpoint(preview));
-        let frame = renderer.frame(&graph, 48, 48, &roots).expect("frame");
-        let ran: Vec<&str> = frame
-            .stats
-            .nodes
-            .iter()
-            .filter(|n| n.state == "ran")
-            .map(|n| n.id.as_str())
-            .collect();
-        assert_eq!(ran, reruns, "previewing {preview}");
-        // Not counting conversions (GL's clears and unpacking).
-        let passes = frame.stats.passes - frame.stats.conversion_passes;
-        assert_eq!(passes as usize, reruns.len(), "previewing {preview}");
+        roots.push(graph.output.clone());
+        renderer.frame(&graph, 48, 48, &roots).expect("first frame");
+        for (preview, reruns) in [
+            ("scene.normal", first_normal),
+            ("lighting.color", vec![]),
+            ("outline.outline", vec![]),
+            ("scene.albedo", vec![]),
+            ("scene.normal", vec![]),
+        ] {
+            let mut roots = thumbnails(&graph);
+            roots.push(endpoint(preview));
+            let frame = renderer.frame(&graph, 48, 48, &roots).expect("frame");
+            let ran: Vec<&str> = frame
+                .stats
+                .nodes
+                .iter()
+                .filter(|n| n.state == "ran")
+                .map(|n| n.id.as_str())
+                .collect();
+            assert_eq!(ran, reruns, "previewing {preview}");
+            // Not counting conversions (GL's clears and unpacking).
+            let passes = frame.stats.passes - frame.stats.conversion_passes;
+            assert_eq!(passes as usize, reruns.len(), "previewing {preview}");
+        }
     }
 }
 
 #[test]
 fn retained_outputs_survive_a_preview_switch_and_are_evicted_beyond_the_budget() {
     let graph = inkgraph::defaults::graph().expect("default graph");
-    let mut renderer = common::renderer(default_scene());
+    // A coarse model, whose albedo the look's passes draw rather than load.
+    let mut renderer = common::renderer(common::coarse_model());
     renderer.set_incremental(true);
     let whole = [graph.output.clone()];
     let early = [endpoint("scene.albedo")];

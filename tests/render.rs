@@ -128,7 +128,7 @@ fn an_unused_branch_is_culled_and_runs_no_pass() {
         ],
         output: "gamma.color",
     )"#;
-    let frame = common::render(&common::graph(text), default_scene(), 32);
+    let frame = common::render(&common::graph(text), common::coarse_model(), 32);
     // Lighting and gamma fused into one pass, which draws the G-buffer values it reads
     // from the model over the model's depth (so it shades the model's pixels only):
     // the scene itself writes nothing. The unused branch's own scene does not count.
@@ -240,12 +240,12 @@ fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_rende
 
 #[test]
 fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() {
-    // cel.ron on the Fox: the second frame reuses the first's depth map and the
+    // cel.ron on a coarse model: the second frame reuses the first's depth map and the
     // camera's depth of the model its covered pass tests (two passes fewer); a turned
     // model moves its shadow and its pixels, so that frame draws both again, and every
     // frame matches a fresh renderer's.
     let graph = common::preset("cel.ron");
-    let model = common::fox();
+    let model = common::coarse_model();
     let mut turned = graph.clone();
     turned
         .set_param("scene", "rotate", "0,40,0")

@@ -871,8 +871,10 @@ fn paper_errors_name_the_node_and_the_file_and_opacity_zero_is_the_identity() {
 #[test]
 fn procedural_paper_is_deterministic_and_tiles_every_512_pixels() {
     let g = common::graph(&paper_graph(""));
+    // A cube: its triangles are large on the 24 px high frame, so the pass counts
+    // below are those of a covered pass that draws the mesh (`Plan::drawn`).
     let mut renderer = common::renderer(common::model(
-        vec![common::sphere(Vec3::ZERO, 1.0, GREY)],
+        vec![common::cube(Vec3::ZERO, 1.0, GREY)],
         None,
     ));
     let (w, h) = (576usize, 24usize);

@@ -3,6 +3,7 @@
 #define_import_path inkgraph::frame
 
 #import inkgraph::safe::safe_div
+#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex}
 
 struct Frame {
     view_from_world: mat4x4<f32>,
@@ -47,6 +48,16 @@ struct CoverVertex {
 fn cover_vertex(p: vec3<f32>) -> CoverVertex {
     var out: CoverVertex;
     out.clip = frame.clip_from_view * view_from_model_point(p);
+    return out;
+}
+
+// The full-screen triangle at the depth the model's depth is cleared to (1, or 0 with
+// reversed z): tested `NotEqual` against that depth it reaches exactly the pixels the
+// model covers, without drawing the mesh again (a covered pass that reads every
+// G-buffer value from textures, `PassContext::draw_cover`).
+fn model_pixels_vertex(index: u32) -> FullscreenVertex {
+    var out = fullscreen_vertex(index);
+    out.clip.z = select(1.0, 0.0, frame.depth_range.w > 0.5);
     return out;
 }
 

@@ -30,7 +30,7 @@ use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
-use super::region::{model_region, step_regions, Rect, Region};
+use super::region::{model_region, small_triangles, step_regions, Rect, Region};
 use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
@@ -553,7 +553,27 @@ impl Renderer {
             } else {
                 Fusion::Shared
             };
-            let plan = plan.fused(&fusable, fusion, &storage_class);
+            plan.fused(&fusable, fusion, &storage_class)
+        } else {
+            plan
+        };
+        // The scene's frame uniforms: the drawn values below change no step.
+        let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        frame.supersample.x = factor as f32;
+        let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
+        // Where neighbourhood passes can ink (the model's rectangle, grown by kernels);
+        // without fusion every pass is full-screen, the plain path fused frames are
+        // tested against.
+        let model = match self.model_region {
+            _ if !self.fuse => None,
+            Some((version, region)) if version == frame_version => region,
+            _ => {
+                let region = model_region(&self.model, &frame);
+                self.model_region = Some((frame_version, region));
+                region
+            }
+        };
+        let plan = if self.fuse {
             let surface: Vec<bool> = (0..plan.resources.len())
                 .map(|rid| {
                     let producer = &graph.nodes[&plan.resources[rid].producer.node];
@@ -561,16 +581,25 @@ impl Renderer {
                         && off_model(graph, &plan, &kinds, rid).is_some()
                 })
                 .collect();
-            plan.drawn(&|rid| surface[rid], &fusable, &storage_class)
+            let drawn = plan
+                .clone()
+                .drawn(&|rid| surface[rid], &fusable, &storage_class);
+            // Drawing every value a producer writes skips its pass (cel.ron's scene).
+            let skips_a_pass = plan.steps.iter().zip(&drawn.steps).any(|(before, after)| {
+                before.outputs.iter().any(Option::is_some)
+                    && after.outputs.iter().all(Option::is_none)
+            });
+            if small_triangles(&self.model, model, &frame, skips_a_pass) {
+                plan
+            } else {
+                drawn
+            }
         } else {
             plan
         };
         self.check_memory(graph, &plan, &kinds)?;
-        let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
-        frame.supersample.x = factor as f32;
         self.frame_buffer
             .write(&self.gpu.queue, bytemuck::bytes_of(&frame));
-        let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
         if let Some(reason) = self.gpu.errors.lost() {
             return Err(RuntimeError::DeviceLost(reason));
         }
@@ -611,18 +640,7 @@ impl Renderer {
                 .count();
             FiniteChecks::new(&self.gpu.device, checks)
         });
-        // Where neighbourhood passes can ink (the model's rectangle, grown by kernels);
-        // without fusion every pass is full-screen, the plain path fused frames are
-        // tested against.
         state.regions = if self.fuse {
-            let model = match self.model_region {
-                Some((version, region)) if version == frame_version => region,
-                _ => {
-                    let region = model_region(&self.model, &frame);
-                    self.model_region = Some((frame_version, region));
-                    region
-                }
-            };
             step_regions(graph, &plan, &kinds, model, &frame)
         } else {
             vec![None; plan.steps.len()]

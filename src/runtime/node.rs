@@ -785,10 +785,14 @@ impl<'a> PassContext<'a> {
         *self.passes += 1;
     }
 
-    /// Records the model drawn with `pipeline` (a generated pass's `fs_main` under an
-    /// `Equal` test, `generate::FusedPass`) into `outputs` over what `backdrop` puts
-    /// under it (the pixels off the model), over `depth` (from
-    /// [`PassContext::cover_depth`]); `groups` bind from group 1 on.
+    /// Records a generated pass's `fs_main` on the model's pixels (`pipeline`,
+    /// `generate::FusedPass::main`) into `outputs` over what `backdrop` puts under it
+    /// (the pixels off the model), over `depth` (from [`PassContext::cover_depth`]);
+    /// `groups` bind from group 1 on. With `materials` (the pass computes drawn values
+    /// from the mesh) the model is drawn under an `Equal` test, else one full-screen
+    /// triangle at the cleared depth under `NotEqual`: on lavapipe, which shades each
+    /// triangle's 4×4 blocks on their own, a dense mesh's many small triangles cost a
+    /// model pixel several times over (the bunny's 70k triangles ~5×).
     pub fn draw_cover(
         &mut self,
         (pipeline, backdrop): (&wgpu::RenderPipeline, Backdrop<'_>),
@@ -837,7 +841,11 @@ impl<'a> PassContext<'a> {
             self.draw_in(&mut pass, background, &rects);
         }
         pass.set_pipeline(pipeline);
-        self.scene.draw(&mut pass, material_group);
+        if materials {
+            self.scene.draw(&mut pass, material_group);
+        } else {
+            pass.draw(0..3, 0..1);
+        }
         drop(pass);
         *self.passes += 1;
     }

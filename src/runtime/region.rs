@@ -99,6 +99,17 @@ impl Region {
         };
     }
 
+    /// How many pixels it holds.
+    pub fn area(&self) -> u64 {
+        (0..BANDS)
+            .map_while(|b| {
+                let (y0, y1) = self.rows(b)?;
+                let (x0, x1) = self.columns(b);
+                Some(u64::from(x1 - x0) * u64::from(y1 - y0))
+            })
+            .sum()
+    }
+
     fn is_empty(&self) -> bool {
         self.spans.iter().all(|(x0, x1)| x0 == x1)
     }
@@ -215,6 +226,42 @@ pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
         }
     }
     (!region.is_empty()).then_some(region)
+}
+
+/// Below this many pixels of the model's region per triangle, the G-buffer values a
+/// covered pass reads are loaded from the scene's targets rather than drawn. Drawing
+/// them draws the mesh again, and lavapipe shades each triangle's 4×4 blocks on their
+/// own: at 512² a model pixel of sketch.ron's last pass cost about the same on the Fox
+/// (95 pixels a triangle) as on a 12-triangle cube, 2.3-2.6× that on the teapot and
+/// spot (9-10) and 5× on the 70k-triangle bunny (0.9). Loading costs the scene 25-33
+/// bytes a pixel more: at 39 (the spider) it was slower, at 10 and less faster (sketch,
+/// hatch and paper 0.8-0.9× on the teapot and spot, 0.5× on the bunny).
+const DRAWN_PIXELS_PER_TRIANGLE: u64 = 16;
+
+/// The same where drawing the values saves the scene its pass (it writes nothing
+/// else: cel.ron, realistic.ron): loading them then adds that pass, which paid off
+/// only on the bunny (0.7-0.9×), not at 6-10 pixels a triangle (1.0-1.3×).
+const PASS_PIXELS_PER_TRIANGLE: u64 = 2;
+
+/// Whether `model`'s triangles are small on screen, fewer than
+/// [`DRAWN_PIXELS_PER_TRIANGLE`] (or, where drawn values would save the scene its pass,
+/// `skips_a_pass`, [`PASS_PIXELS_PER_TRIANGLE`]) pixels of its `region` each, the whole
+/// `frame` where it has none: then its covered passes should load the G-buffer, not
+/// draw it.
+pub fn small_triangles(
+    model: &Model,
+    region: Option<Region>,
+    frame: &FrameUniforms,
+    skips_a_pass: bool,
+) -> bool {
+    let pixels = region.map_or((frame.size.x * frame.size.y) as u64, |r| r.area());
+    let triangles = (model.indices.len() / 3) as u64;
+    let least = if skips_a_pass {
+        PASS_PIXELS_PER_TRIANGLE
+    } else {
+        DRAWN_PIXELS_PER_TRIANGLE
+    };
+    pixels < least * triangles
 }
 
 /// The least and greatest x of the part of triangle `corners` between rows `y0` and

@@ -19,12 +19,12 @@ pub const SHARED_MODULES: &[(&str, &str)] = &[
         include_str!("../../shaders/shared/safe.wgsl"),
     ),
     (
-        "shaders/shared/frame.wgsl",
-        include_str!("../../shaders/shared/frame.wgsl"),
-    ),
-    (
         "shaders/shared/fullscreen.wgsl",
         include_str!("../../shaders/shared/fullscreen.wgsl"),
+    ),
+    (
+        "shaders/shared/frame.wgsl",
+        include_str!("../../shaders/shared/frame.wgsl"),
     ),
     (
         "shaders/shared/shading.wgsl",

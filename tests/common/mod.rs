@@ -204,6 +204,20 @@ pub fn quad(c: [glam::Vec3; 4], normal: glam::Vec3, color: [f32; 4]) -> Part {
     }
 }
 
+/// A cube standing on a floor: 14 triangles, large on screen at any test size, so fused
+/// passes draw the G-buffer values they read from the mesh (`Plan::drawn`). The
+/// default scene's 14 500 triangles are small there, and have them loaded instead
+/// (`runtime::region::small_triangles`).
+pub fn coarse_model() -> Model {
+    model(
+        vec![
+            floor(-0.5, 1.5, [0.6, 0.6, 0.6, 1.0]),
+            cube(glam::Vec3::ZERO, 0.5, [0.8, 0.35, 0.2, 1.0]),
+        ],
+        None,
+    )
+}
+
 /// A horizontal square at height `y`, facing +Y, of half-size `half`.
 pub fn floor(y: f32, half: f32, color: [f32; 4]) -> Part {
     use glam::Vec3;
