@@ -782,8 +782,13 @@ fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
         ("cel.ron", 64, &all[..3]),
     ];
     let mut renderer = common::renderer(common::fox());
-    for (preset, size, scene_writes) in cases {
-        let graph = common::preset(preset);
+    // And with reversed-Z (the depth cleared to 0), loading.
+    let reversed = [false, false, false, false, true];
+    for ((preset, size, scene_writes), reversed) in cases.into_iter().zip(reversed) {
+        let mut graph = common::preset(preset);
+        graph
+            .set_param("scene", "reversed_z", &reversed.to_string())
+            .expect("reversed_z");
         renderer.set_fuse(false);
         let plain = renderer.render(&graph, size, size).expect("unfused");
         renderer.set_fuse(true);
@@ -796,7 +801,7 @@ fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
         let worst = worst_difference(&plain, &fused);
         assert!(
             worst <= 1.0 / 255.0,
-            "{preset} at {size}²: fused differs by {worst}"
+            "{preset} at {size}² (reversed-Z {reversed}): fused differs by {worst}"
         );
     }
 }
