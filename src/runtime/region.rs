@@ -234,8 +234,8 @@ pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
 /// own: at 512² a model pixel of sketch.ron's last pass cost about the same on the Fox
 /// (95 pixels a triangle) as on a 12-triangle cube, 2.3-2.6× that on the teapot and
 /// spot (9-10) and 5× on the 70k-triangle bunny (0.9). Loading costs the scene 25-33
-/// bytes a pixel more: at 39 (the spider) it was slower, at 10 and less faster (sketch,
-/// hatch and paper 0.8-0.9× on the teapot and spot, 0.5× on the bunny).
+/// bytes a pixel more: at 10 and less it was faster (sketch, hatch and paper 0.8-0.9×
+/// on the teapot and spot, 0.5× on the bunny), at 39 (the spider) no clear gain.
 const DRAWN_PIXELS_PER_TRIANGLE: u64 = 16;
 
 /// The same where drawing the values saves the scene its pass (it writes nothing
