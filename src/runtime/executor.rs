@@ -546,34 +546,31 @@ impl Renderer {
                     .iter()
                     .all(|o| !needs_packing(float32, format_of(o.ty)))
         };
-        let plan = if self.fuse {
+        // The scene's frame uniforms: fusion and drawn values move or empty steps, never
+        // add or remove one.
+        let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
+        frame.supersample.x = factor as f32;
+        let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
+        // With fusion, where neighbourhood passes can ink (the model's region, grown by
+        // kernels), which also says whether its triangles are small enough to load the
+        // G-buffer rather than draw it; without, every pass is full-screen, the plain
+        // path fused frames are tested against.
+        let (plan, model) = if self.fuse {
             // Incremental frames re-run a group whole: in-trees keep a late slider short.
             let fusion = if self.incremental {
                 Fusion::InTrees
             } else {
                 Fusion::Shared
             };
-            plan.fused(&fusable, fusion, &storage_class)
-        } else {
-            plan
-        };
-        // The scene's frame uniforms: the drawn values below change no step.
-        let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
-        frame.supersample.x = factor as f32;
-        let frame_version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
-        // Where neighbourhood passes can ink (the model's rectangle, grown by kernels);
-        // without fusion every pass is full-screen, the plain path fused frames are
-        // tested against.
-        let model = match self.model_region {
-            _ if !self.fuse => None,
-            Some((version, region)) if version == frame_version => region,
-            _ => {
-                let region = model_region(&self.model, &frame);
-                self.model_region = Some((frame_version, region));
-                region
-            }
-        };
-        let plan = if self.fuse {
+            let plan = plan.fused(&fusable, fusion, &storage_class);
+            let model = match self.model_region {
+                Some((version, region)) if version == frame_version => region,
+                _ => {
+                    let region = model_region(&self.model, &frame);
+                    self.model_region = Some((frame_version, region));
+                    region
+                }
+            };
             let surface: Vec<bool> = (0..plan.resources.len())
                 .map(|rid| {
                     let producer = &graph.nodes[&plan.resources[rid].producer.node];
@@ -590,12 +587,12 @@ impl Renderer {
                     && after.outputs.iter().all(Option::is_none)
             });
             if small_triangles(&self.model, model, &frame, skips_a_pass) {
-                plan
+                (plan, model)
             } else {
-                drawn
+                (drawn, model)
             }
         } else {
-            plan
+            (plan, None)
         };
         self.check_memory(graph, &plan, &kinds)?;
         self.frame_buffer
