@@ -1,7 +1,12 @@
 // inkgraph node `dilate`: line thickening (paper §3.2). `fs_main`: one pass, the most ink
-// of the (2r + 1)² neighbourhood, r = 1 (+2 px line width per pass; r = 0 copies). The
-// `fs_jfa_*` entries: the same growth by jump flooding, in log2 passes.
+// of the (2r + 1)² neighbourhood, r = 1 (+2 px line width per pass; r = 0 copies); the
+// `*_gathered` entries (composed where the adapter gathers: `GATHERS`) the same at r = 1
+// from four gathers. The `fs_jfa_*` entries: the
+// same growth by jump flooding, in log2 passes.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
+#ifdef GATHERS
+#import inkgraph::fullscreen::gather_3x3
+#endif
 
 struct Params {
     // x: neighbourhood radius in pixels (1, or 0 = copy), y: jump flooding's first step,
@@ -12,6 +17,7 @@ struct Params {
 @group(1) @binding(0) var<uniform> params: Params;
 // The mask; in jump flooding's step and ink passes, the previous pass's offsets.
 @group(1) @binding(1) var mask_in: texture_2d<f32>;
+@group(1) @binding(2) var nearest: sampler;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
@@ -29,7 +35,10 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
 // inked pixels only (`NodeKind::marks`), and the rest keep the clear (0).
 @fragment
 fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let ink = grown(pixel_of(in.clip));
+    return marked(grown(pixel_of(in.clip)));
+}
+
+fn marked(ink: f32) -> vec4<f32> {
     if ink <= 0.0 {
         discard;
     }
@@ -48,6 +57,28 @@ fn grown(p: vec2<i32>) -> f32 {
     }
     return ink;
 }
+
+#ifdef GATHERS
+@fragment
+fn fs_main_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return vec4<f32>(grown_gathered(pixel_of(in.clip)), 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_marked_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return marked(grown_gathered(pixel_of(in.clip)));
+}
+
+// `grown` at r = 1, the nine texels from four gathers.
+fn grown_gathered(p: vec2<i32>) -> f32 {
+    let texels = gather_3x3(mask_in, nearest, p);
+    var ink = 0.0;
+    for (var i = 0; i < 9; i++) {
+        ink = max(ink, texels[i]);
+    }
+    return ink;
+}
+#endif
 
 // Jump flooding. Texel: RG the offset from this pixel to the nearest ink pixel found so
 // far, B 1 once one is found, A the step of the next pass (the same in every pixel).

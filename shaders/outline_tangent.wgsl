@@ -6,10 +6,15 @@
 // pixel away lies less than the threshold off its plane at most positions). A pixel
 // whose coverage differs from a neighbour's (model next to background) is ink. The
 // `*_from_depth` entries read the scene's linear depth in place of its positions and
-// rebuild each (`NodeKind::rebuilds_position`): the scene then stores 16 B/px less.
+// rebuild each (`NodeKind::rebuilds_position`): the scene then stores 16 B/px less. The
+// `*_gathered` entries read the five depths, or the 3×3 ink, with gathers (`Gpu::gathers`;
+// neighbours one pixel apart: not supersampled).
 #import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::rebuild::position_from_depth
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
+#ifdef GATHERS
+#import inkgraph::fullscreen::{gather_3x3, gather_cross}
+#endif
 #import inkgraph::safe::safe_div
 
 struct Params {
@@ -24,6 +29,7 @@ struct Params {
 // View-space positions (w = coverage), or with `from_depth` the linear view depth.
 @group(1) @binding(1) var position_in: texture_2d<f32>;
 @group(1) @binding(2) var normal_in: texture_2d<f32>;
+@group(1) @binding(3) var nearest: sampler;
 // The first pass's ink, read by `fs_despeckle`.
 @group(2) @binding(0) var raw_in: texture_2d<f32>;
 
@@ -44,25 +50,39 @@ fn vs_decided(@builtin(vertex_index) index: u32) -> FullscreenVertex {
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return vec4<f32>(outline_at(pixel_of(in.clip), false), 0.0, 0.0, 1.0);
+    return vec4<f32>(outline_at(pixel_of(in.clip), false, false), 0.0, 0.0, 1.0);
 }
 
 @fragment
 fn fs_main_from_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return vec4<f32>(outline_at(pixel_of(in.clip), true), 0.0, 0.0, 1.0);
+    return vec4<f32>(outline_at(pixel_of(in.clip), true, false), 0.0, 0.0, 1.0);
 }
+
+#ifdef GATHERS
+@fragment
+fn fs_main_from_depth_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return vec4<f32>(outline_at(pixel_of(in.clip), true, true), 0.0, 0.0, 1.0);
+}
+#endif
 
 // The same where there is ink; elsewhere discarded, so the pass leaves the clear (0) and
 // writes no depth: the pixels it marks are the only ones `fs_despeckle` runs on.
 @fragment
 fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(outline_at(pixel_of(in.clip), false));
+    return marked(outline_at(pixel_of(in.clip), false, false));
 }
 
 @fragment
 fn fs_marked_from_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(outline_at(pixel_of(in.clip), true));
+    return marked(outline_at(pixel_of(in.clip), true, false));
 }
+
+#ifdef GATHERS
+@fragment
+fn fs_marked_from_depth_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return marked(outline_at(pixel_of(in.clip), true, true));
+}
+#endif
 
 fn marked(ink: f32) -> vec4<f32> {
     if ink <= 0.0 {
@@ -71,24 +91,42 @@ fn marked(ink: f32) -> vec4<f32> {
     return vec4<f32>(ink, 0.0, 0.0, 1.0);
 }
 
-// The position at pixel `p` (clamped to the frame, like every load), stored or rebuilt
-// from the depth stored there. `from_depth` is a constant at each entry point, so the
-// compiler keeps one side.
-fn position_at(p: vec2<i32>, from_depth: bool) -> vec4<f32> {
-    let q = clamp(p, vec2<i32>(0), vec2<i32>(textureDimensions(position_in)) - 1);
-    let texel = textureLoad(position_in, q, 0);
-    if from_depth {
-        return position_from_depth(q, texel.r);
+// The positions at pixel `p` and at its 4-neighbours `step` pixels away (+x, −x, +y,
+// −y), each clamped to the frame like every load: stored, or rebuilt from the depth
+// stored there, those five depths loaded or (`gathered`, step 1) gathered. The flags are
+// constants at each entry point, so the compiler keeps one path.
+fn cross_positions(p: vec2<i32>, step: i32, from_depth: bool, gathered: bool) -> array<vec4<f32>, 5> {
+    let last = vec2<i32>(textureDimensions(position_in)) - 1;
+    let offsets = array<vec2<i32>, 5>(vec2<i32>(0), vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
+    var positions: array<vec4<f32>, 5>;
+#ifdef GATHERS
+    if gathered {
+        let depths = gather_cross(position_in, nearest, p);
+        for (var i = 0; i < 5; i++) {
+            positions[i] = position_from_depth(clamp(p + offsets[i], vec2<i32>(0), last), depths[i]);
+        }
+        return positions;
     }
-    return texel;
+#endif
+    for (var i = 0; i < 5; i++) {
+        let q = clamp(p + offsets[i] * step, vec2<i32>(0), last);
+        let texel = textureLoad(position_in, q, 0);
+        if from_depth {
+            positions[i] = position_from_depth(q, texel.r);
+        } else {
+            positions[i] = texel;
+        }
+    }
+    return positions;
 }
 
-fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
-    let here = position_at(p, from_depth);
-    let covered = here.w > 0.5;
+fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
     // output pixel widths, so the line stays 2 output pixels wide.
     let step = i32(max(frame.supersample.x, 1.0));
+    let positions = cross_positions(p, step, from_depth, gathered);
+    let here = positions[0];
+    let covered = here.w > 0.5;
     // Normals are used as stored: only the scene makes them, unit length (to half-float
     // precision) on the model, 0 off it, where no test reads them. Normalizing the five
     // again cost about a tenth of the pass.
@@ -104,7 +142,7 @@ fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
     let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     for (var i = 0; i < 4; i++) {
         let q = p + offsets[i] * step;
-        let there = position_at(q, from_depth);
+        let there = positions[i + 1];
         if (there.w > 0.5) != covered {
             silhouette = true;
         } else if covered {
@@ -134,16 +172,30 @@ fn outline_at(p: vec2<i32>, from_depth: bool) -> f32 {
 @fragment
 fn fs_despeckle_near(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
-    let here = load_clamped(raw_in, p).r;
-    let n = i32(params.despeckle.x);
     let step = i32(max(frame.supersample.x, 1.0));
-    var inked = 0;
+    var texels: array<f32, 9>;
     for (var dy = -1; dy <= 1; dy++) {
         for (var dx = -1; dx <= 1; dx++) {
-            let q = p + vec2<i32>(dx, dy) * step;
-            let neighbour = (dx != 0 || dy != 0) && load_clamped(raw_in, q).r > 0.5;
-            inked += select(0, 1, neighbour);
+            texels[(dy + 1) * 3 + dx + 1] = load_clamped(raw_in, p + vec2<i32>(dx, dy) * step).r;
         }
+    }
+    return decided_near(texels);
+}
+
+#ifdef GATHERS
+@fragment
+fn fs_despeckle_near_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return decided_near(gather_3x3(raw_in, nearest, pixel_of(in.clip)));
+}
+#endif
+
+// The decision from the 3×3 ink around the pixel (row by row, the pixel at 4).
+fn decided_near(texels: array<f32, 9>) -> vec4<f32> {
+    let here = texels[4];
+    let n = i32(params.despeckle.x);
+    var inked = 0;
+    for (var i = 0; i < 9; i++) {
+        inked += select(0, 1, i != 4 && texels[i] > 0.5);
     }
     if here > 0.5 && inked > 0 && inked < n {
         discard;

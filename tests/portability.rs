@@ -40,30 +40,45 @@ fn glsl(module: &naga::Module, entry: &naga::EntryPoint, version: u16) -> Result
     Ok(out)
 }
 
+/// Every node shader's entry points translate to GLSL ES 3.0 and none of them gathers
+/// (ES 3.0 has no `textureGather`, and its compiler refuses a shader that calls it
+/// anywhere). Composed for an adapter that gathers (`GATHERS`), the kinds add their
+/// `*_gathered` entries: those translate to ES 3.1 and do gather.
 #[test]
 fn every_node_shader_translates_to_glsl_es_3_0() {
-    let mut composer = ShaderComposer::new().expect("shared modules");
-    let mut translated = 0;
-    for kind in registry().all() {
-        let file = format!("shaders/{}.wgsl", kind.spec().kind);
-        if let Some(source) = kind.pointwise() {
-            composer
-                .add_pointwise(kind.spec().kind, source)
-                .unwrap_or_else(|e| panic!("{e}"));
-        }
-        let module = composer
-            .compose(&file, kind.wgsl())
-            .unwrap_or_else(|e| panic!("{e}"));
-        for entry in &module.entry_points {
-            glsl(&module, entry, 300)
-                .unwrap_or_else(|e| panic!("{file} {}: not GLSL ES 3.0: {e}", entry.name));
-            translated += 1;
+    let (mut translated, mut gathered) = (0, 0);
+    for gathers in [false, true] {
+        for (file, module) in common::every_kind_shader(gathers) {
+            for entry in &module.entry_points {
+                let gathering = entry.name.ends_with("_gathered");
+                assert!(
+                    gathers || !gathering,
+                    "{file} {}: composed without GATHERS",
+                    entry.name
+                );
+                if gathers && !gathering {
+                    continue;
+                }
+                let version = if gathering { 310 } else { 300 };
+                let text = glsl(&module, entry, version).unwrap_or_else(|e| {
+                    panic!("{file} {}: not GLSL ES {version}: {e}", entry.name)
+                });
+                assert_eq!(
+                    text.contains("textureGather"),
+                    gathering,
+                    "{file} {}: only the *_gathered entries gather",
+                    entry.name
+                );
+                translated += usize::from(!gathering);
+                gathered += usize::from(gathering);
+            }
         }
     }
     assert!(
         translated >= 2 * registry().all().len(),
         "{translated} entry points"
     );
+    assert!(gathered >= 6, "{gathered} gathered entry points");
 }
 
 #[test]
@@ -125,5 +140,54 @@ fn every_preset_renders_alike_on_vulkan_and_gl() {
             path.display(),
             share * 100.0
         );
+    }
+}
+
+/// Kernels that gather their neighbours (four texels an instruction) render exactly as
+/// the ones that load them texel by texel, which adapters without gathers (GL below
+/// ES 3.1) run: every look with a neighbourhood kernel, on the Fox and on the default
+/// scene, at a size that is no power of two (gathers address texels by normalized
+/// coordinates).
+#[test]
+fn gathering_kernels_render_as_loading_ones() {
+    let open = |gathers: bool, model| {
+        let mut gpu =
+            Gpu::headless().unwrap_or_else(|e| panic!("no GPU adapter for the render tests: {e}"));
+        if gathers {
+            assert!(
+                gpu.gathers,
+                "{} ({:?}) gathers",
+                gpu.info.name, gpu.info.backend
+            );
+        }
+        gpu.gathers = gathers;
+        Renderer::new(gpu, model, registry()).expect("renderer")
+    };
+    let mut looks: Vec<_> = ["sketch.ron", "outline_tangent.ron", "outline_depth.ron"]
+        .into_iter()
+        .map(|look| (look, common::preset(look)))
+        .collect();
+    // Two dilate passes: the first writes a scratch texture, not the marks.
+    let mut wider = common::preset("sketch.ron");
+    wider.set_param("thicken", "passes", "2").expect("passes");
+    looks.push(("sketch.ron, thicken.passes 2", wider));
+    for model in [common::fox(), inkgraph::defaults::model()] {
+        let mut gathering = open(true, model.clone());
+        let mut loading = open(false, model);
+        for (look, graph) in &looks {
+            let a = gathering.render(graph, 150, 110).expect("gathering frame");
+            let b = loading.render(graph, 150, 110).expect("loading frame");
+            let differ = a
+                .image
+                .pixels
+                .iter()
+                .zip(&b.image.pixels)
+                .filter(|(p, q)| p != q)
+                .count();
+            assert_eq!(
+                differ, 0,
+                "{look}: {differ} pixels differ between gathers and loads"
+            );
+        }
     }
 }

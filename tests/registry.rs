@@ -97,19 +97,13 @@ fn committed_node_reference_is_current() {
     );
 }
 
+/// With and without the `*_gathered` entries (`GATHERS`).
 #[test]
 fn every_kind_shader_composes_and_validates() {
-    let mut composer = inkgraph::runtime::ShaderComposer::new().expect("shared modules compose");
-    for kind in registry().all() {
-        let file = format!("shaders/{}.wgsl", kind.spec().kind);
-        if let Some(source) = kind.pointwise() {
-            composer
-                .add_pointwise(kind.spec().kind, source)
-                .unwrap_or_else(|e| panic!("{e}"));
-        }
-        let module = composer
-            .compose(&file, kind.wgsl())
-            .unwrap_or_else(|e| panic!("{e}"));
+    for (file, module) in [false, true]
+        .into_iter()
+        .flat_map(common::every_kind_shader)
+    {
         let mut validator = wgpu::naga::valid::Validator::new(
             wgpu::naga::valid::ValidationFlags::all(),
             wgpu::naga::valid::Capabilities::all(),

@@ -4,7 +4,7 @@
 //! writes the output. Bypassed at 0 passes.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{depth_test, format_of, NodeKind, PassContext, RuntimeError};
+use crate::runtime::{depth_test, format_of, NodeKind, PassContext, RuntimeError, SamplerSpec};
 
 /// The `dilate` kind.
 pub struct Dilate;
@@ -42,6 +42,9 @@ struct Params {
     settings: [f32; 4],
 }
 
+/// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).
+static SAMPLERS: [SamplerSpec; 1] = [SamplerSpec::NEAREST_CLAMP];
+
 /// Jump flooding's nearest-ink offsets (RG), found flag (B) and next step (A).
 const OFFSETS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
@@ -52,6 +55,10 @@ impl NodeKind for Dilate {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/dilate.wgsl")
+    }
+
+    fn samplers(&self) -> &'static [SamplerSpec] {
+        &SAMPLERS
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
@@ -102,10 +109,17 @@ impl NodeKind for Dilate {
         }
         let passes = ctx.node.params.i32("passes").max(1) as usize;
         let format = format_of(SocketType::Mask);
-        let pipeline = ctx.fullscreen_pipeline("", vec![Some(format)])?;
+        // Four gathers read the 3×3 texels where the adapter has them (the radius is 1
+        // whenever a pass runs: 0 passes bypass the node).
+        let gathered = ctx.gpu.gathers && ctx.node.params.i32("passes") > 0;
+        let (main, marked) = match gathered {
+            true => ("fs_main_gathered", "fs_marked_gathered"),
+            false => ("", "fs_marked"),
+        };
+        let pipeline = ctx.fullscreen_pipeline(main, vec![Some(format)])?;
         let marked = match ctx.marks {
             Some(_) => Some(ctx.fullscreen_pipeline_over(
-                "fs_marked",
+                marked,
                 vec![Some(format)],
                 None,
                 Some(depth_test(true, wgpu::CompareFunction::Always)),

@@ -9,10 +9,13 @@
 //! says: there, neighbouring depths differ a lot even on a smooth surface.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, PassContext, RuntimeError, SamplerSpec};
 
 /// The `outline_depth` kind.
 pub struct OutlineDepth;
+
+/// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).
+static SAMPLERS: [SamplerSpec; 1] = [SamplerSpec::NEAREST_CLAMP];
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "outline_depth",
@@ -54,5 +57,16 @@ impl NodeKind for OutlineDepth {
     /// The Laplacian of a constant depth is 0: neighbours `factor` pixels away.
     fn reach(&self, _params: &ParamSet, factor: u32) -> Option<u32> {
         Some(factor)
+    }
+
+    fn samplers(&self) -> &'static [SamplerSpec] {
+        &SAMPLERS
+    }
+
+    fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
+        ctx.fullscreen(match ctx.gathers_neighbours() {
+            true => "fs_main_gathered",
+            false => "",
+        })
     }
 }

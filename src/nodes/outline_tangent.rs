@@ -27,7 +27,8 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    depth_test, format_of, texture_entry, NodeKind, PassContext, RuntimeError, COVER_DEPTH,
+    depth_test, format_of, texture_entry, NodeKind, PassContext, RuntimeError, SamplerSpec,
+    COVER_DEPTH,
 };
 
 /// The `outline_tangent` kind.
@@ -75,6 +76,9 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
+/// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).
+static SAMPLERS: [SamplerSpec; 1] = [SamplerSpec::NEAREST_CLAMP];
+
 /// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -92,6 +96,10 @@ impl NodeKind for OutlineTangent {
 
     fn wgsl(&self) -> &'static str {
         include_str!("../../shaders/outline_tangent.wgsl")
+    }
+
+    fn samplers(&self) -> &'static [SamplerSpec] {
+        &SAMPLERS
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
@@ -138,8 +146,17 @@ impl NodeKind for OutlineTangent {
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let from_depth = ctx.input_types[0] == SocketType::Depth;
         let despeckles = ctx.node.params.i32("despeckle") != 0;
+        let gathered = ctx.gathers_neighbours();
+        let (main, marked) = match (from_depth, gathered) {
+            (true, true) => (
+                "fs_main_from_depth_gathered",
+                "fs_marked_from_depth_gathered",
+            ),
+            (true, false) => ("fs_main_from_depth", "fs_marked_from_depth"),
+            (false, _) => ("", "fs_marked"),
+        };
         if !despeckles && ctx.marks.is_none() {
-            return ctx.fullscreen(if from_depth { "fs_main_from_depth" } else { "" });
+            return ctx.fullscreen(main);
         }
         let format = format_of(SocketType::Mask);
         let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
@@ -150,11 +167,7 @@ impl NodeKind for OutlineTangent {
             .then(|| ctx.scratch(COVER_DEPTH, width, height));
         let marks = handed.or(scratch.as_ref()).expect("one of them");
         let outline = ctx.fullscreen_pipeline_over(
-            if from_depth {
-                "fs_marked_from_depth"
-            } else {
-                "fs_marked"
-            },
+            marked,
             vec![Some(format)],
             None,
             Some(depth_test(true, wgpu::CompareFunction::Always)),
@@ -199,7 +212,11 @@ impl NodeKind for OutlineTangent {
             Some(_) => None,
             None => Some(ctx.fullscreen_pipeline_at(
                 "vs_decided",
-                "fs_despeckle_near",
+                if gathered {
+                    "fs_despeckle_near_gathered"
+                } else {
+                    "fs_despeckle_near"
+                },
                 vec![Some(format)],
                 Some(&layout),
                 Some(depth_test(true, wgpu::CompareFunction::Greater)),

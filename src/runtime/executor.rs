@@ -325,7 +325,7 @@ impl Renderer {
         let neutral = neutral_textures(&gpu);
         let scene = GpuScene::upload(device, &gpu.queue, &model);
         Ok(Renderer {
-            pipelines: PipelineCache::new()?,
+            pipelines: PipelineCache::new(gpu.gathers)?,
             pool: TexturePool::new(gpu.allowed_usages.clone()),
             frame_layout,
             frame_buffer,
@@ -385,7 +385,7 @@ impl Renderer {
         if self.pipelines.shaders() == &overrides {
             return Ok(false);
         }
-        let mut fresh = PipelineCache::with_shaders(overrides)?;
+        let mut fresh = PipelineCache::with_shaders(overrides, self.gpu.gathers)?;
         fresh.check_shaders(self.kinds)?;
         fresh.built = self.pipelines.built;
         self.pipelines = fresh;

@@ -70,6 +70,11 @@ pub struct Gpu {
     pub max_buffer_size: u64,
     /// Render-target capabilities.
     pub targets: TargetCaps,
+    /// Whether shaders may gather (`textureGather`: four texels in one instruction,
+    /// GLSL ES 3.10 / GLSL 4.00). Vulkan, Metal, DX12 and WebGPU: yes. GL: where compute
+    /// shaders are (ES 3.1, GL 4.3), which wgpu reports and GL contexts below those
+    /// versions (WebGL2 among them) lack; there kernels load texel by texel.
+    pub gathers: bool,
     /// Errors wgpu reported outside error scopes, and device loss.
     pub errors: Arc<ErrorSink>,
     /// The usages the adapter allows for each of the formats the runtime creates (`RUNTIME_FORMATS`).
@@ -176,8 +181,14 @@ impl Gpu {
             *sink.lost.lock().unwrap_or_else(|e| e.into_inner()) =
                 Some(format!("{reason:?}: {message}"));
         });
+        let gathers = adapter.get_info().backend != wgpu::Backend::Gl
+            || adapter
+                .get_downlevel_capabilities()
+                .flags
+                .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS);
         Gpu {
             timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+            gathers,
             info: adapter.get_info(),
             max_texture_side: limits.max_texture_dimension_2d,
             max_buffer_size: limits.max_buffer_size,

@@ -162,7 +162,8 @@ pub trait NodeKind: Sync {
     /// Samplers the kind's shader binds in group 1 after its input textures (binding
     /// `inputs + 1`, then on), in this order; the runtime creates, caches and binds them.
     /// Declaring any makes the kind's filterable inputs bind as filterable textures, so
-    /// the shader may `textureSample` them. Default: none (inputs are `textureLoad`ed).
+    /// the shader may `textureSample` them (and gather any input with
+    /// [`SamplerSpec::NEAREST_CLAMP`]). Default: none (inputs are `textureLoad`ed).
     fn samplers(&self) -> &'static [SamplerSpec] {
         &[]
     }
@@ -490,6 +491,13 @@ impl<'a> PassContext<'a> {
             &layout,
             (&[self.params], inputs, &samplers),
         )
+    }
+
+    /// Whether a kernel over a pixel's adjacent neighbours may gather them
+    /// (`shaders/shared/fullscreen.wgsl`): the adapter gathers ([`Gpu::gathers`]) and the
+    /// frame is not supersampled, where its neighbours lie k pixels apart.
+    pub fn gathers_neighbours(&self) -> bool {
+        self.gpu.gathers && self.frame.supersample.x <= 1.0
     }
 
     /// A bind group of the kind's own (group 2 on, `layout` from

@@ -52,15 +52,18 @@ struct BindGroupKey {
 }
 
 impl PipelineCache {
-    /// An empty cache with the shared shader modules registered.
-    pub fn new() -> Result<Self, RuntimeError> {
-        PipelineCache::with_shaders(ShaderOverrides::default())
+    /// An empty cache with the shared shader modules registered, for an adapter that
+    /// gathers or not ([`ShaderComposer::set_gathers`]).
+    pub fn new(gathers: bool) -> Result<Self, RuntimeError> {
+        PipelineCache::with_shaders(ShaderOverrides::default(), gathers)
     }
 
     /// An empty cache whose shaders are read from `overrides` where it has them.
-    pub fn with_shaders(overrides: ShaderOverrides) -> Result<Self, RuntimeError> {
+    pub fn with_shaders(overrides: ShaderOverrides, gathers: bool) -> Result<Self, RuntimeError> {
+        let mut composer = ShaderComposer::with_overrides(overrides)?;
+        composer.set_gathers(gathers);
         Ok(PipelineCache {
-            composer: ShaderComposer::with_overrides(overrides)?,
+            composer,
             modules: HashMap::new(),
             node_layouts: HashMap::new(),
             extra_layouts: HashMap::new(),
@@ -325,6 +328,15 @@ impl SamplerSpec {
     /// Bilinear filtering, clamped to the edge.
     pub const LINEAR_CLAMP: SamplerSpec = SamplerSpec {
         filter: wgpu::FilterMode::Linear,
+        address: wgpu::AddressMode::ClampToEdge,
+        compare: None,
+    };
+
+    /// The nearest texel, clamped to the edge: what the gathers of
+    /// `shaders/shared/fullscreen.wgsl` take, so they read exactly the texels clamped
+    /// loads would.
+    pub const NEAREST_CLAMP: SamplerSpec = SamplerSpec {
+        filter: wgpu::FilterMode::Nearest,
         address: wgpu::AddressMode::ClampToEdge,
         compare: None,
     };

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use naga_oil::compose::{
-    ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage,
+    ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
 };
 
 use super::node::KindCatalog;
@@ -103,6 +103,8 @@ pub struct ShaderComposer {
     overrides: ShaderOverrides,
     /// Pointwise kinds whose `apply` module is registered.
     pointwise: std::collections::HashSet<String>,
+    /// Whether shaders are composed with `GATHERS` defined ([`ShaderComposer::set_gathers`]).
+    gathers: bool,
 }
 
 impl ShaderComposer {
@@ -133,7 +135,17 @@ impl ShaderComposer {
             composer,
             overrides,
             pointwise: Default::default(),
+            gathers: false,
         })
+    }
+
+    /// Whether the shaders composed from now on define `GATHERS`, under which kinds
+    /// declare their `*_gathered` entry points and import the gathers of
+    /// `shaders/shared/fullscreen.wgsl`: for adapters that gather (`Gpu::gathers`) only,
+    /// since GLSL ES 3.0 has no `textureGather` and its compiler refuses a shader that
+    /// calls it anywhere, used or not. Default: no.
+    pub fn set_gathers(&mut self, gathers: bool) {
+        self.gathers = gathers;
     }
 
     /// Registers the `apply` module of the pointwise kind `kind`
@@ -173,7 +185,10 @@ impl ShaderComposer {
             .make_naga_module(NagaModuleDescriptor {
                 source: self.overrides.source(file, source),
                 file_path: file,
-                shader_defs: HashMap::new(),
+                shader_defs: match self.gathers {
+                    true => HashMap::from([("GATHERS".to_string(), ShaderDefValue::Bool(true))]),
+                    false => HashMap::new(),
+                },
                 ..Default::default()
             })
             .map_err(|e| RuntimeError::Shader {

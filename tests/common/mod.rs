@@ -430,3 +430,26 @@ pub fn wgsl_function(source: &str, name: &str) -> String {
     }
     panic!("fn {name}: unbalanced braces")
 }
+
+/// Every registered kind's shader, composed as a renderer composes it for an adapter
+/// that gathers or not (`ShaderComposer::set_gathers`): (file, module) pairs.
+pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
+    let mut composer = inkgraph::runtime::ShaderComposer::new().expect("shared modules compose");
+    composer.set_gathers(gathers);
+    registry()
+        .all()
+        .iter()
+        .map(|kind| {
+            let file = format!("shaders/{}.wgsl", kind.spec().kind);
+            if let Some(source) = kind.pointwise() {
+                composer
+                    .add_pointwise(kind.spec().kind, source)
+                    .unwrap_or_else(|e| panic!("{e}"));
+            }
+            let module = composer
+                .compose(&file, kind.wgsl())
+                .unwrap_or_else(|e| panic!("{e}"));
+            (file, module)
+        })
+        .collect()
+}
