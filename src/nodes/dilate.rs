@@ -112,14 +112,14 @@ impl NodeKind for Dilate {
         // Four gathers read the 3×3 texels where the adapter has them (the radius is 1
         // whenever a pass runs: 0 passes bypass the node).
         let gathered = ctx.gpu.gathers && ctx.node.params.i32("passes") > 0;
-        let (main, marked) = match gathered {
+        let (entry, marked_entry) = match gathered {
             true => ("fs_main_gathered", "fs_marked_gathered"),
             false => ("", "fs_marked"),
         };
-        let pipeline = ctx.fullscreen_pipeline(main, vec![Some(format)])?;
+        let pipeline = ctx.fullscreen_pipeline(entry, vec![Some(format)])?;
         let marked = match ctx.marks {
             Some(_) => Some(ctx.fullscreen_pipeline_over(
-                marked,
+                marked_entry,
                 vec![Some(format)],
                 None,
                 Some(depth_test(true, wgpu::CompareFunction::Always)),
