@@ -1,8 +1,8 @@
 // inkgraph node `dilate`: line thickening (paper §3.2). `fs_main`: one pass, the most ink
 // of the (2r + 1)² neighbourhood, r = 1 (+2 px line width per pass; r = 0 copies); the
 // `*_gathered` entries (composed where the adapter gathers: `GATHERS`) the same at r = 1
-// from four gathers. The `fs_jfa_*` entries: the
-// same growth by jump flooding, in log2 passes.
+// from four gathers. The `fs_jfa_*` entries: the same growth by jump flooding, in log2
+// passes.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 #ifdef GATHERS
 #import inkgraph::fullscreen::gather_3x3

@@ -7,8 +7,8 @@
 // whose coverage differs from a neighbour's (model next to background) is ink. The
 // `*_from_depth` entries read the scene's linear depth in place of its positions and
 // rebuild each (`NodeKind::rebuilds_position`): the scene then stores 16 B/px less. The
-// `*_gathered` entries read the five depths, or the 3×3 ink, with gathers (`Gpu::gathers`;
-// neighbours one pixel apart: not supersampled).
+// `*_gathered` entries (composed where the adapter gathers: `GATHERS`) read the five
+// depths, or the 3×3 ink, with gathers (neighbours one pixel apart: not supersampled).
 #import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::rebuild::position_from_depth
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
@@ -32,6 +32,9 @@ struct Params {
 @group(1) @binding(3) var nearest: sampler;
 // The first pass's ink, read by `fs_despeckle`.
 @group(2) @binding(0) var raw_in: texture_2d<f32>;
+
+// The pixel and its 4-neighbours, in the order `gather_cross` returns them.
+const CROSS = array<vec2<i32>, 5>(vec2<i32>(0), vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
@@ -97,19 +100,18 @@ fn marked(ink: f32) -> vec4<f32> {
 // constants at each entry point, so the compiler keeps one path.
 fn cross_positions(p: vec2<i32>, step: i32, from_depth: bool, gathered: bool) -> array<vec4<f32>, 5> {
     let last = vec2<i32>(textureDimensions(position_in)) - 1;
-    let offsets = array<vec2<i32>, 5>(vec2<i32>(0), vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     var positions: array<vec4<f32>, 5>;
 #ifdef GATHERS
     if gathered {
         let depths = gather_cross(position_in, nearest, p);
         for (var i = 0; i < 5; i++) {
-            positions[i] = position_from_depth(clamp(p + offsets[i], vec2<i32>(0), last), depths[i]);
+            positions[i] = position_from_depth(clamp(p + CROSS[i], vec2<i32>(0), last), depths[i]);
         }
         return positions;
     }
 #endif
     for (var i = 0; i < 5; i++) {
-        let q = clamp(p + offsets[i] * step, vec2<i32>(0), last);
+        let q = clamp(p + CROSS[i] * step, vec2<i32>(0), last);
         let texel = textureLoad(position_in, q, 0);
         if from_depth {
             positions[i] = position_from_depth(q, texel.r);
@@ -139,10 +141,9 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     var distance = 0.0;
     var silhouette = false;
     var creased = false;
-    let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
-    for (var i = 0; i < 4; i++) {
-        let q = p + offsets[i] * step;
-        let there = positions[i + 1];
+    for (var i = 1; i < 5; i++) {
+        let q = p + CROSS[i] * step;
+        let there = positions[i];
         if (there.w > 0.5) != covered {
             silhouette = true;
         } else if covered {
