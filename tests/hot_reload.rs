@@ -87,3 +87,39 @@ fn a_broken_shared_module_is_refused_too() {
         .render(&graph, 16, 16)
         .expect("the embedded shaders still render");
 }
+
+#[test]
+fn a_pass_without_an_entry_point_the_runtime_builds_from_is_refused_by_name() {
+    // A copy of shaders/ from an older version lacks the newer entry points: refused at
+    // reload, naming the file and the entry, not taken and failing at the next frame.
+    let (_guard, shaders) = common::shaders_copy();
+    let graph = inkgraph::graph::load_file(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/sketch.ron"),
+        inkgraph::nodes::registry(),
+    )
+    .expect("sketch.ron");
+    let mut renderer = common::renderer(inkgraph::defaults::model());
+    let before = renderer.render(&graph, 40, 40).expect("render").image;
+    common::edit_file(
+        &shaders.join("dilate.wgsl"),
+        "fn fs_main(",
+        "fn fs_main_renamed(",
+    );
+    let error = renderer
+        .set_shaders(ShaderOverrides::read_dir(&shaders).expect("read"))
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        error.contains("shaders/dilate.wgsl") && error.contains("`fs_main` (fragment)"),
+        "{error}"
+    );
+    assert!(
+        !error.contains("fs_marked"),
+        "only the missing entry: {error}"
+    );
+    let after = renderer.render(&graph, 40, 40).expect("render").image;
+    assert_eq!(
+        after.pixels, before.pixels,
+        "the last good shaders keep running"
+    );
+}

@@ -204,9 +204,14 @@ impl ShaderComposer {
 
     /// Composes and validates every overridden pass shader (a kind's pass, a pointwise
     /// module through its kind's pass, a runtime shader), so a broken file is refused
-    /// before any pipeline is replaced. Errors name the file and line.
+    /// before any pipeline is replaced. Errors name the file and line. A kind's pass
+    /// must also keep every entry point of the embedded one, since the kind builds its
+    /// pipelines from those names: a copy of `shaders/` from an older version lacks the
+    /// newer ones (the `*_gathered` entries), and would otherwise be taken and fail at
+    /// the first frame.
     pub fn check_overrides(&mut self, kinds: &dyn KindCatalog) -> Result<(), RuntimeError> {
         let paths: Vec<String> = self.overrides.paths().map(str::to_string).collect();
+        let mut embedded_composer: Option<ShaderComposer> = None;
         // A kind's pass and its pointwise module lead to the same composition: once.
         let mut checked = std::collections::HashSet::new();
         for path in paths {
@@ -243,6 +248,42 @@ impl ShaderComposer {
                 file: file.clone(),
                 message: e.emit_to_string(self.overrides.source(&file, embedded)),
             })?;
+            if embedded.is_empty() || !self.overrides.paths().any(|p| p == file) {
+                continue;
+            }
+            let reference = match &mut embedded_composer {
+                Some(composer) => composer,
+                None => embedded_composer.insert({
+                    let mut composer = ShaderComposer::new()?;
+                    composer.set_gathers(self.gathers);
+                    composer
+                }),
+            };
+            if let Some(apply) = kinds.implementation(name).and_then(|k| k.pointwise()) {
+                reference.add_pointwise(name, apply)?;
+            }
+            let missing: Vec<String> = reference
+                .compose(&file, embedded)?
+                .entry_points
+                .iter()
+                .filter(|e| {
+                    !module
+                        .entry_points
+                        .iter()
+                        .any(|m| m.name == e.name && m.stage == e.stage)
+                })
+                .map(|e| format!("`{}` ({})", e.name, format!("{:?}", e.stage).to_lowercase()))
+                .collect();
+            if !missing.is_empty() {
+                return Err(RuntimeError::Shader {
+                    message: format!(
+                        "has no entry point {}, which this version of inkgraph builds its pipelines from; \
+                         the file may be a copy from an older version: start again from this version's {file}",
+                        missing.join(", ")
+                    ),
+                    file,
+                });
+            }
         }
         Ok(())
     }
