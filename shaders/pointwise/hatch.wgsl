@@ -7,7 +7,7 @@
 // stroke pattern depends on the pixel's position, not on its neighbours.
 #define_import_path inkgraph::pointwise::hatch
 #import inkgraph::frame::{frame, pixel_footprint}
-#import inkgraph::noise::value_noise
+#import inkgraph::noise::row_noise
 #import inkgraph::safe::safe_div
 
 struct Params {
@@ -55,7 +55,7 @@ fn strokes(q: vec2<f32>, lines: vec4<f32>, wobble: f32) -> f32 {
 
 // Distance across the strokes from the point to stroke `k`'s wandered centre line.
 fn stroke_distance(k: f32, across: f32, along: f32, spacing: f32, wobble: f32) -> f32 {
-    let wander = value_noise(vec2<f32>(along / (24.0 * frame.supersample.x), k * 7.0), vec2<i32>(1 << 20)) - 0.5;
+    let wander = row_noise(along / (24.0 * frame.supersample.x), k * 7.0, 20u) - 0.5;
     let centre = k * spacing - 2.0 * wobble * wander;
     return abs(across - centre);
 }

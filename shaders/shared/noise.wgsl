@@ -36,3 +36,17 @@ fn value_noise(x: vec2<f32>, period: vec2<i32>) -> f32 {
     let d = hash2(c1);
     return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
 }
+
+// `value_noise(vec2<f32>(x, row), vec2<i32>(1 << period_log2))` where `row` is a whole
+// number (one noise row per pencil stroke): the same value, bit for bit (at a whole y the
+// vertical blend takes the lower row exactly), from two hashes instead of four, wrapped
+// by a mask instead of two remainders per axis.
+fn row_noise(x: f32, row: f32, period_log2: u32) -> f32 {
+    let mask = vec2<i32>((1 << period_log2) - 1);
+    let cell = vec2<i32>(floor(vec2<f32>(x, row))) & mask;
+    let f = fract(x);
+    let u = f * f * (3.0 - 2.0 * f);
+    let a = hash2(cell);
+    let b = hash2(vec2<i32>((cell.x + 1) & mask.x, cell.y));
+    return mix(a, b, u);
+}
