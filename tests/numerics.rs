@@ -1,7 +1,8 @@
 //! The WGSL helpers every node relies on, run on the GPU over edge-case inputs and
 //! compared with an f64 reference in Rust, each with its stated tolerance: the safe
 //! helpers (`shaders/shared/safe.wgsl`), cel quantization, both Reinhard forms and the
-//! linear-depth inverse for each camera convention. The node functions are taken from
+//! linear-depth inverse for each camera convention, and the noise helpers' integer-free
+//! forms against the integer ones (`shaders/shared/noise.wgsl`). The node functions are taken from
 //! the node shaders' own text (`shaders/pointwise/` for the pointwise kinds), so the code
 //! tested is the code that runs, fused or not.
 
@@ -437,6 +438,77 @@ fn the_papers_slope_bias_grows_toward_grazing_light_and_never_drops_below_its_fl
             close(o[0], want, 2.0 * f64::from(f32::EPSILON), 1e-9),
             "n·l {c}: {} vs {want}",
             o[0]
+        );
+    }
+}
+
+#[test]
+fn wrap_whole_is_the_euclidean_remainder_up_to_its_range() {
+    // Whole numbers around the multiples of each period, the negatives, and the ends of
+    // the range (|t| + period ≤ 2^24), where a float quotient rounds.
+    let mut inputs = Vec::new();
+    for period in [1.0f32, 3.0, 7.0, 512.0, 1000.0, 16384.0] {
+        let top = 16_777_216.0 - period;
+        let mut ts = vec![0.0f32, 1.0, period - 1.0, top, top - 1.0];
+        for k in [1.0f32, 2.0, 3.0, 1000.0, 4097.0, (top / period).floor()] {
+            for d in [-1.0f32, 0.0, 1.0] {
+                ts.push(k * period + d);
+            }
+        }
+        ts.extend((0..50).map(|i| ((i * 2_654_435_761u64) % 16_000_000) as f32));
+        for t in ts.into_iter().filter(|t| t.abs() + period <= 16_777_216.0) {
+            inputs.push([t, period, 0.0, 0.0]);
+            inputs.push([-t, period, 0.0, 0.0]);
+        }
+    }
+    let out = run(
+        "#import inkgraph::noise::wrap_whole
+fn eval(x: vec4<f32>) -> vec4<f32> { return vec4<f32>(wrap_whole(x.xx, x.yy), 0.0, 0.0); }",
+        &inputs,
+    );
+    for (i, o) in inputs.iter().zip(&out) {
+        let want = (i[0] as i64).rem_euclid(i[1] as i64) as f32;
+        assert_eq!(o[0], want, "{} wrapped by {}", i[0], i[1]);
+    }
+}
+
+#[test]
+fn row_noise_is_value_noise_on_whole_rows_bit_for_bit() {
+    // Pencil strokes k take row 7k: small, negative and large k (past 2^24 / 7 the row
+    // itself rounds, as it does for value_noise), at lattice points and between them.
+    let mut inputs = Vec::new();
+    for k in [0.0f32, 1.0, -1.0, 5.0, -37.0, 1e5, -2.5e6, 3e6, 1e7, -1e9] {
+        for x in [
+            0.0f32,
+            0.25,
+            0.5,
+            0.999,
+            1.0,
+            -0.5,
+            -3.75,
+            1e3 + 0.3,
+            -7e4 - 0.6,
+            1048575.5,
+            3e6 + 0.5,
+        ] {
+            inputs.push([x, k * 7.0, 0.0, 0.0]);
+        }
+    }
+    let out = run(
+        "#import inkgraph::noise::{row_noise, value_noise}
+fn eval(x: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(row_noise(x.x, x.y, 20u), value_noise(x.xy, vec2<i32>(1 << 20)), 0.0, 0.0);
+}",
+        &inputs,
+    );
+    for (i, o) in inputs.iter().zip(&out) {
+        assert!((0.0..=1.0).contains(&o[1]), "value_noise({i:?}) = {}", o[1]);
+        assert_eq!(
+            o[0].to_bits(),
+            o[1].to_bits(),
+            "at {i:?}: row {} vs value {}",
+            o[0],
+            o[1]
         );
     }
 }

@@ -3,6 +3,7 @@
 // mix(c, paper, opacity), blended by coverage; the paper is a luminance texture (an
 // image, or the procedural grain baked once) tiled at `scale` screen pixels per texel.
 #define_import_path inkgraph::pointwise::paper
+#import inkgraph::noise::wrap_whole
 #import inkgraph::safe::store_color
 
 struct Params {
@@ -16,16 +17,11 @@ struct Out {
 }
 
 fn paper_at(params: Params, p: vec2<i32>, paper_texture: texture_2d<f32>) -> f32 {
-    // The texel wrapped in floats: lavapipe divides a vector of integers lane by lane
-    // (the i32 remainder cost the fused pass about a tenth of a millisecond more). The
-    // values are whole numbers below 2^24, so every product is exact and the quotient's
-    // floor, if rounding took it one off, is corrected by one step either way.
+    // The texel wrapped in floats (an i32 remainder cost the fused pass about a tenth of
+    // a millisecond more): at most 16384 / 0.25 texels, far inside `wrap_whole`'s range.
     let t = floor(vec2<f32>(p) / params.settings.y);
     let size = vec2<f32>(textureDimensions(paper_texture));
-    var wrapped = t - size * floor(t / size);
-    wrapped = select(wrapped, wrapped - size, wrapped >= size);
-    wrapped = select(wrapped, wrapped + size, wrapped < vec2<f32>(0.0));
-    return textureLoad(paper_texture, vec2<i32>(wrapped), 0).r;
+    return textureLoad(paper_texture, vec2<i32>(wrap_whole(t, size)), 0).r;
 }
 
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>, mask: vec4<f32>, paper_texture: texture_2d<f32>) -> Out {

@@ -19,6 +19,17 @@ fn wrap(i: vec2<i32>, period: vec2<i32>) -> vec2<i32> {
     return ((i % period) + period) % period;
 }
 
+// `wrap` of whole numbers held as floats (|t| + period ≤ 2^24, period ≥ 1), exactly:
+// lavapipe divides a vector of integers lane by lane, floats in one instruction. Every
+// product and difference here is a whole number within 2^24, so exact, and the
+// quotient's floor, where rounding took it one off, is corrected by one step: up for a
+// correctly rounded division, either way for one within WGSL's 2.5 ulp.
+fn wrap_whole(t: vec2<f32>, period: vec2<f32>) -> vec2<f32> {
+    var wrapped = t - period * floor(t / period);
+    wrapped = select(wrapped, wrapped - period, wrapped >= period);
+    return select(wrapped, wrapped + period, wrapped < vec2<f32>(0.0));
+}
+
 // Smooth value noise in [0, 1] at `x` (lattice units), periodic with `period` cells on
 // each axis, so a texture built from it tiles when its size is a multiple of the period.
 fn value_noise(x: vec2<f32>, period: vec2<i32>) -> f32 {
