@@ -965,6 +965,17 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // their reach: the moved slider draws no background again, only thicken's second
     // pass more.
     assert_eq!(moved.stats.passes - moved.stats.conversion_passes, 7);
+    // The kept background holds after a frame that drew a larger region (the slider
+    // back) and after another look was lent the pool's textures in between.
+    let back = renderer.render(&sketch, 96, 96).expect("back");
+    assert!(back.image.pixels == first.image.pixels);
+    let cel = common::preset("cel.ron");
+    let other = renderer.render(&cel, 96, 96).expect("another look");
+    assert!(other.image.pixels != first.image.pixels);
+    for again in 0..2 {
+        let frame = renderer.render(&sketch, 96, 96).expect("sketch again");
+        assert!(frame.image.pixels == first.image.pixels, "frame {again}");
+    }
     // outline_tangent.ron's outline marks its own ink, also in its one pass without
     // the despeckle search.
     let mut outline = common::preset("outline_tangent.ron");
