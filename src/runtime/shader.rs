@@ -9,7 +9,7 @@ use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
 };
 
-use super::node::KindCatalog;
+use super::node::{KindCatalog, NodeKind};
 use super::RuntimeError;
 
 /// The shared modules, embedded so the binary needs no shader files at run time.
@@ -197,6 +197,21 @@ impl ShaderComposer {
             })
     }
 
+    /// `kind`'s pass shader (`shaders/<kind>.wgsl`, its override if any) composed as the
+    /// runtime builds it, the kind's pointwise module registered first: (file, module).
+    pub fn compose_kind(
+        &mut self,
+        kind: &dyn NodeKind,
+    ) -> Result<(String, wgpu::naga::Module), RuntimeError> {
+        let name = kind.spec().kind;
+        if let Some(apply) = kind.pointwise() {
+            self.add_pointwise(name, apply)?;
+        }
+        let file = format!("shaders/{name}.wgsl");
+        let module = self.compose(&file, kind.wgsl())?;
+        Ok((file, module))
+    }
+
     /// The overrides this composer reads.
     pub fn overrides(&self) -> &ShaderOverrides {
         &self.overrides
@@ -225,20 +240,21 @@ impl ShaderComposer {
             if !checked.insert(name.to_string()) {
                 continue;
             }
-            let (file, embedded) = match kinds.implementation(name) {
+            let kind = kinds.implementation(name);
+            let (file, embedded, module) = match kind {
                 Some(kind) => {
-                    if let Some(apply) = kind.pointwise() {
-                        self.add_pointwise(name, apply)?;
-                    }
-                    (format!("shaders/{name}.wgsl"), kind.wgsl())
+                    let (file, module) = self.compose_kind(kind)?;
+                    (file, kind.wgsl(), module)
                 }
                 // Runtime shaders have no embedded text here: their override is all.
-                None if name.starts_with("runtime/") => (path.clone(), ""),
+                None if name.starts_with("runtime/") => {
+                    let module = self.compose(&path, "")?;
+                    (path.clone(), "", module)
+                }
                 // Shared modules were composed by `new`; other files are not shaders
                 // the runtime builds.
                 None => continue,
             };
-            let module = self.compose(&file, embedded)?;
             wgpu::naga::valid::Validator::new(
                 wgpu::naga::valid::ValidationFlags::all(),
                 wgpu::naga::valid::Capabilities::all(),
@@ -248,9 +264,10 @@ impl ShaderComposer {
                 file: file.clone(),
                 message: e.emit_to_string(self.overrides.source(&file, embedded)),
             })?;
-            if embedded.is_empty() || !self.overrides.paths().any(|p| p == file) {
+            // The entry points a kind builds from, where its pass itself is overridden.
+            let Some(kind) = kind.filter(|_| self.overrides.paths().any(|p| p == file)) else {
                 continue;
-            }
+            };
             let reference = match &mut embedded_composer {
                 Some(composer) => composer,
                 None => embedded_composer.insert({
@@ -259,11 +276,9 @@ impl ShaderComposer {
                     composer
                 }),
             };
-            if let Some(apply) = kinds.implementation(name).and_then(|k| k.pointwise()) {
-                reference.add_pointwise(name, apply)?;
-            }
             let missing: Vec<String> = reference
-                .compose(&file, embedded)?
+                .compose_kind(kind)?
+                .1
                 .entry_points
                 .iter()
                 .filter(|e| {

@@ -440,16 +440,9 @@ pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
         .all()
         .iter()
         .map(|kind| {
-            let file = format!("shaders/{}.wgsl", kind.spec().kind);
-            if let Some(source) = kind.pointwise() {
-                composer
-                    .add_pointwise(kind.spec().kind, source)
-                    .unwrap_or_else(|e| panic!("{e}"));
-            }
-            let module = composer
-                .compose(&file, kind.wgsl())
-                .unwrap_or_else(|e| panic!("{e}"));
-            (file, module)
+            composer
+                .compose_kind(*kind)
+                .unwrap_or_else(|e| panic!("{e}"))
         })
         .collect()
 }
