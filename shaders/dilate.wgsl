@@ -3,7 +3,7 @@
 // `*_gathered` entries (composed where the adapter gathers: `GATHERS`) the same at r = 1
 // from four gathers. The `fs_jfa_*` entries: the same growth by jump flooding, in log2
 // passes.
-#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
+#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped, marked_ink}
 #ifdef GATHERS
 #import inkgraph::fullscreen::gather_3x3
 #endif
@@ -35,14 +35,7 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
 // inked pixels only (`NodeKind::marks`), and the rest keep the clear (0).
 @fragment
 fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(grown(pixel_of(in.clip)));
-}
-
-fn marked(ink: f32) -> vec4<f32> {
-    if ink <= 0.0 {
-        discard;
-    }
-    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+    return marked_ink(grown(pixel_of(in.clip)));
 }
 
 // Radius 0 or 1 scales the offsets, not a branch: lavapipe runs both sides of a branch,
@@ -66,7 +59,7 @@ fn fs_main_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
 
 @fragment
 fn fs_marked_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(grown_gathered(pixel_of(in.clip)));
+    return marked_ink(grown_gathered(pixel_of(in.clip)));
 }
 
 // `grown` at r = 1, the nine texels from four gathers.

@@ -11,7 +11,7 @@
 // depths, or the 3×3 ink, with gathers (neighbours one pixel apart: not supersampled).
 #import inkgraph::frame::{frame, pixel_footprint}
 #import inkgraph::rebuild::position_from_depth
-#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
+#import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped, marked_ink}
 #ifdef GATHERS
 #import inkgraph::fullscreen::{gather_3x3, gather_cross}
 #endif
@@ -72,27 +72,20 @@ fn fs_main_from_depth_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
 // writes no depth: the pixels it marks are the only ones `fs_despeckle` runs on.
 @fragment
 fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(outline_at(pixel_of(in.clip), false, false));
+    return marked_ink(outline_at(pixel_of(in.clip), false, false));
 }
 
 @fragment
 fn fs_marked_from_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(outline_at(pixel_of(in.clip), true, false));
+    return marked_ink(outline_at(pixel_of(in.clip), true, false));
 }
 
 #ifdef GATHERS
 @fragment
 fn fs_marked_from_depth_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    return marked(outline_at(pixel_of(in.clip), true, true));
+    return marked_ink(outline_at(pixel_of(in.clip), true, true));
 }
 #endif
-
-fn marked(ink: f32) -> vec4<f32> {
-    if ink <= 0.0 {
-        discard;
-    }
-    return vec4<f32>(ink, 0.0, 0.0, 1.0);
-}
 
 // The positions at pixel `p` and at its 4-neighbours `step` pixels away (+x, −x, +y,
 // −y), each clamped to the frame like every load: stored, or rebuilt from the depth

@@ -29,6 +29,16 @@ fn load_clamped(t: texture_2d<f32>, p: vec2<i32>) -> vec4<f32> {
     return textureLoad(t, clamp(p, vec2<i32>(0), size - 1), 0);
 }
 
+// A mask pass's output where it inks, discarded elsewhere: drawn with a depth attachment
+// written where it passes, it marks the inked pixels only (`NodeKind::marks`), which a
+// later draw can then test; the rest keep the clear (0).
+fn marked_ink(ink: f32) -> vec4<f32> {
+    if ink <= 0.0 {
+        discard;
+    }
+    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+}
+
 // Gathers read the red channel of a 2×2 quad in one instruction: on lavapipe one costs
 // less than two loads. GLSL ES 3.0 has none, so kinds import these under `#ifdef
 // GATHERS`, defined where the adapter gathers (`Gpu::gathers`).
