@@ -46,26 +46,41 @@ struct GBuffer {
     @location(6) face_normal: vec4<f32>,
 }
 
-// The G-buffer values of one fragment (`inkgraph::surface`).
-fn gbuffer(in: SurfaceVertex) -> GBuffer {
-    // Sampled either way: textureSample needs uniform control flow.
-    let texel = textureSample(base_texture, base_sampler, in.uv);
+// The G-buffer values of one fragment (`inkgraph::surface`), `texel` the colour
+// texture's there.
+fn gbuffer(in: SurfaceVertex, texel: vec4<f32>) -> GBuffer {
     let s = surface(in, material.base_color, texel, params.settings);
     return GBuffer(s.albedo, s.normal, s.depth, s.position, s.mask, s.zbuffer, s.face_normal);
 }
 
 @fragment
 fn fs_main(in: SurfaceVertex) -> GBuffer {
-    return gbuffer(in);
+    return gbuffer(in, textureSample(base_texture, base_sampler, in.uv));
+}
+
+// The same where no target takes the albedo: the colour texture is not sampled. (Its
+// sample is not left out by itself: on lavapipe it was a quarter of the Fox's pass.)
+@fragment
+fn fs_geometry(in: SurfaceVertex) -> GBuffer {
+    return gbuffer(in, vec4<f32>(1.0));
 }
 
 // For adapters that cannot render to 32-bit floats (GL): linear depth and the raw depth
 // go out as their bytes (`inkgraph::pack`); the runtime unpacks them, and rebuilds the
 // position from the depth, so location 3 has no target here.
-@fragment
-fn fs_packed(in: SurfaceVertex) -> GBuffer {
-    var out = gbuffer(in);
+fn packed(values: GBuffer) -> GBuffer {
+    var out = values;
     out.depth = pack_f32(out.depth.x);
     out.zbuffer = pack_f32(out.zbuffer.x);
     return out;
+}
+
+@fragment
+fn fs_packed(in: SurfaceVertex) -> GBuffer {
+    return packed(gbuffer(in, textureSample(base_texture, base_sampler, in.uv)));
+}
+
+@fragment
+fn fs_packed_geometry(in: SurfaceVertex) -> GBuffer {
+    return packed(gbuffer(in, vec4<f32>(1.0)));
 }

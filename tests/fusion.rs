@@ -373,6 +373,34 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
 }
 
 #[test]
+fn a_pass_drawing_values_samples_the_colour_texture_only_for_the_albedo() {
+    // cel.ron's group draws the albedo, normal and position: one sample. With the albedo
+    // left a texture (as where a neighbourhood kind reads it too), none: the shader
+    // compiler keeps an unused sample.
+    let cel = common::preset("cel.ron");
+    let fused = fused(&cel);
+    let samples = |albedo_drawn: bool| {
+        let surface: Vec<bool> = fused
+            .resources
+            .iter()
+            .map(|r| {
+                r.producer.node == "scene"
+                    && matches!(r.producer.socket.as_str(), "normal" | "position")
+                    || (albedo_drawn && r.producer.socket == "albedo")
+            })
+            .collect();
+        let plan = fused
+            .clone()
+            .drawn(&|rid| surface[rid], &pointwise(&cel), &storage_class);
+        let generated = group_pass(&cel, &plan, 0);
+        assert_eq!(generated.surface.as_deref(), Some("scene"));
+        generated.wgsl.matches("textureSample(base_texture").count()
+    };
+    assert_eq!(samples(true), 1);
+    assert_eq!(samples(false), 0);
+}
+
+#[test]
 fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
     // sketch.ron: the tangent-plane outline loads the face normal and, for its
     // positions, the depth (`positions_from_depth`), which hatch loads too (not constant

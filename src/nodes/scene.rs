@@ -380,7 +380,8 @@ impl NodeKind for Scene {
     }
 }
 
-/// Output indices of the G-buffer targets that may be packed.
+/// Output indices of the albedo and of the G-buffer targets that may be packed.
+const ALBEDO: usize = 0;
 const DEPTH: usize = 2;
 const POSITION: usize = 3;
 const ZBUFFER: usize = 5;
@@ -400,7 +401,8 @@ fn solid(value: f32) -> wgpu::Color {
 struct GBufferLayout {
     /// Pipeline variant (reversed-Z, packing, depth format, over a kept cover).
     variant: &'static str,
-    /// `fs_main`, or `fs_packed` which writes depth and raw depth as bytes.
+    /// `fs_main`, or `fs_packed` which writes depth and raw depth as bytes; each with
+    /// `_geometry` where the albedo is not written: the colour texture is not sampled.
     fragment_entry: &'static str,
     /// One format per output location (`None`: not written).
     targets: Vec<Option<wgpu::TextureFormat>>,
@@ -433,6 +435,7 @@ impl GBufferLayout {
             .flatten()
             .any(|f| needs_packing(ctx.gpu.targets.float32, *f));
         let depth24 = depth == wgpu::TextureFormat::Depth24Plus;
+        let textured = targets[ALBEDO].is_some();
         let variant = if on_cover {
             ["on_cover", "packed_on_cover"][usize::from(pack)]
         } else {
@@ -441,7 +444,7 @@ impl GBufferLayout {
         if !pack {
             return GBufferLayout {
                 variant,
-                fragment_entry: "fs_main",
+                fragment_entry: if textured { "fs_main" } else { "fs_geometry" },
                 targets,
                 packed_depth: false,
                 packed_zbuffer: false,
@@ -454,7 +457,11 @@ impl GBufferLayout {
         targets[ZBUFFER] = packed_zbuffer.then_some(PACKED_FORMAT);
         GBufferLayout {
             variant,
-            fragment_entry: "fs_packed",
+            fragment_entry: if textured {
+                "fs_packed"
+            } else {
+                "fs_packed_geometry"
+            },
             targets,
             packed_depth,
             packed_zbuffer,
