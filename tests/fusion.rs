@@ -969,7 +969,12 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // sketch.ron's last pass keeps its paper background; of the outlines' rectangle it
     // draws again only the pixels thicken marked as inked (a pass of their own), since
     // its background varies only with that mask: every steady frame equals the first.
-    let sketch = sketch();
+    // The paper at opacity 0.5, so the lines show off the model (at 1 they do not: the
+    // next test).
+    let mut sketch = sketch();
+    sketch
+        .set_param("paper", "opacity", "0.5")
+        .expect("opacity");
     let mut renderer = common::renderer(common::fox());
     let first = renderer.render(&sketch, 96, 96).expect("first");
     let kept = renderer.render(&sketch, 96, 96).expect("kept");
@@ -1017,4 +1022,54 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
         let frame = renderer.render(&outline, 96, 96).expect("outline");
         assert!(frame.image.pixels == fresh.image.pixels);
     }
+}
+
+#[test]
+fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
+    // sketch.ron as shipped: off the model the paper at opacity 1 is all that shows, so
+    // the last pass's kept background does not vary with the lines below it. A steady
+    // frame copies it in and draws the model alone; thicken marks nothing for it.
+    let sketch = sketch();
+    let mut renderer = common::renderer(common::fox());
+    let first = renderer.render(&sketch, 96, 96).expect("first");
+    for frame in 0..2 {
+        let kept = renderer.render(&sketch, 96, 96).expect("kept");
+        assert!(kept.image.pixels == first.image.pixels, "frame {frame}");
+    }
+    let steady = renderer.render(&sketch, 96, 96).expect("steady");
+    assert!(steady.image.pixels == first.image.pixels);
+    // The scene, the outline and its despeckle, thicken, and the model: no pass over
+    // the lines' marks.
+    let drawn = |frame: &RenderedFrame| frame.stats.passes - frame.stats.conversion_passes;
+    assert_eq!(drawn(&steady), 5);
+    // Below opacity 1 the lines show through the paper: drawn again over thicken's
+    // marks, as a fresh renderer draws them; and back at 1, the kept background again.
+    let mut translucent = sketch.clone();
+    translucent
+        .set_param("paper", "opacity", "0.5")
+        .expect("opacity");
+    let fresh = common::renderer(common::fox())
+        .render(&translucent, 96, 96)
+        .expect("fresh");
+    assert!(fresh.image.pixels != first.image.pixels);
+    for frame in 0..3 {
+        let moved = renderer.render(&translucent, 96, 96).expect("moved");
+        assert!(moved.image.pixels == fresh.image.pixels, "frame {frame}");
+        if frame == 2 {
+            assert_eq!(drawn(&moved), 6);
+        }
+    }
+    // Thicker lines change only thicken's output, not the background's key: what shows
+    // of them off the model is drawn again, not kept from the thinner ones.
+    translucent
+        .set_param("thicken", "passes", "2")
+        .expect("passes");
+    let fresh = common::renderer(common::fox())
+        .render(&translucent, 96, 96)
+        .expect("fresh");
+    let thicker = renderer.render(&translucent, 96, 96).expect("thicker");
+    assert!(thicker.image.pixels == fresh.image.pixels);
+    let back = renderer.render(&sketch, 96, 96).expect("back");
+    assert!(back.image.pixels == first.image.pixels);
+    assert_eq!(drawn(&back), 5);
 }

@@ -90,6 +90,12 @@ impl NodeKind for Paper {
         true
     }
 
+    /// At opacity 1, where the coverage is 0 (off the model), the colour is the paper's
+    /// alone: `mix(c, paper, 1)`, alpha `max(c.a, 1)` with c.a clamped to [0, 1].
+    fn ignores_input(&self, p: &ParamSet, index: usize, known: &[Option<[f32; 4]>]) -> bool {
+        index == 0 && p.f32("opacity") == 1.0 && known[1].is_some_and(|mask| mask[0] <= 0.0)
+    }
+
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/paper.wgsl"))
     }

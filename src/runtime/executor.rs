@@ -2,7 +2,7 @@
 //! the pool, cached pipelines, GPU timestamps per pass where the adapter has them (CPU
 //! wall time otherwise), and the output read back as an [`Image`].
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::hash::{Hash, Hasher};
 use std::path::Path;
 use std::time::Instant;
@@ -77,6 +77,9 @@ struct FrameState {
     cleared: HashMap<ResourceId, wgpu::Color>,
     /// Where the steps that mark their ink ([`NodeKind::marks`]) marked it, by output.
     marks: HashMap<ResourceId, PooledTexture>,
+    /// The resources a fused group's background varies with ([`background_reads`]):
+    /// only for those does a step that can mark its ink mark it.
+    backdrop_inputs: HashSet<ResourceId>,
 }
 
 /// A rendered frame: the output image and what it cost.
@@ -224,7 +227,7 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
 
 /// A covered pass being encoded: its code, and the graph, plan and kinds it is of.
 type CoveredPass<'a> = (
-    &'a Generated,
+    (&'a Generated, &'a Group),
     &'a Graph,
     &'a Plan,
     &'a HashMap<&'a str, &'static dyn NodeKind>,
@@ -290,6 +293,39 @@ fn runs_alone(graph: &Graph, plan: &Plan, node: &str) -> bool {
         .filter(|s| graph.nodes[&s.node].spec.kind == kind)
         .count()
         == 1
+}
+
+/// Whether what `group`'s pass writes off the model (its background) depends on
+/// resource `rid`: a member reads it, or a value made from it, through an input it does
+/// not ignore there ([`NodeKind::ignores_input`], given the inputs constant off the
+/// model), on a path to the root's outputs. Paper at opacity 1 hides the lines below it
+/// off the model, so sketch.ron's background does not vary with them.
+fn background_reads(
+    graph: &Graph,
+    plan: &Plan,
+    kinds: &HashMap<&str, &'static dyn NodeKind>,
+    group: &Group,
+    rid: ResourceId,
+) -> bool {
+    let mut depends = HashSet::from([rid]);
+    for step in &plan.steps[group.members.clone()] {
+        let kind = kinds[step.node.as_str()];
+        let params = &graph.nodes[&step.node].params;
+        let known: Vec<Option<[f32; 4]>> = step
+            .inputs
+            .iter()
+            .map(|input| input.and_then(|r| off_model(graph, plan, kinds, r)))
+            .collect();
+        let reads = step.inputs.iter().enumerate().any(|(index, input)| {
+            input.is_some_and(|r| depends.contains(&r))
+                && !kind.ignores_input(params, index, &known)
+        });
+        if reads {
+            depends.extend(step.outputs.iter().flatten());
+        }
+    }
+    let root = &plan.steps[group.members.end - 1];
+    root.outputs.iter().flatten().any(|r| depends.contains(r))
 }
 
 impl Renderer {
@@ -628,6 +664,16 @@ impl Renderer {
             regions: Vec::new(),
             cleared: HashMap::new(),
             marks: HashMap::new(),
+            backdrop_inputs: plan
+                .groups
+                .iter()
+                .flat_map(|group| {
+                    plan.steps[group.members.clone()]
+                        .iter()
+                        .flat_map(|s| s.inputs.iter().flatten().copied())
+                        .filter(|rid| background_reads(graph, &plan, &kinds, group, *rid))
+                })
+                .collect(),
         };
         let mut finite = self.check_finite.then(|| {
             let checks = plan
@@ -1074,16 +1120,14 @@ impl Renderer {
             .map(|(rid, socket)| rid.map_or(socket.ty, |rid| plan.resources[rid].ty))
             .collect();
         let outputs = written.iter().map(Option::as_ref).collect();
-        // A kind that marks its ink, drawn in a region, read by a fused pass (whose kept
-        // background may vary with that output alone).
-        let read_fused = |rid: ResourceId| {
-            plan.steps
-                .iter()
-                .enumerate()
-                .any(|(i, s)| s.inputs.contains(&Some(rid)) && plan.group_of(i).is_some())
-        };
+        // A kind that marks its ink, drawn in a region, read by a fused pass whose kept
+        // background varies with it (and may vary with that output alone).
         let marked = match step.outputs.iter().flatten().collect::<Vec<_>>()[..] {
-            [rid] if scissor.is_some() && kind.marks(&node.params) && read_fused(*rid) => {
+            [rid]
+                if scissor.is_some()
+                    && kind.marks(&node.params)
+                    && state.backdrop_inputs.contains(rid) =>
+            {
                 Some(*rid)
             }
             _ => None,
@@ -1351,9 +1395,12 @@ impl Renderer {
                 }
                 Some(Background::Clear(clears))
             }
-            Some(_) => {
-                Some(self.kept_background((&generated, graph, plan, kinds), frame, written, state))
-            }
+            Some(_) => Some(self.kept_background(
+                ((&generated, group), graph, plan, kinds),
+                frame,
+                written,
+                state,
+            )),
             None => None,
         };
         // A kept background is drawn whole, with the inputs that vary by region bound to
@@ -1532,7 +1579,7 @@ impl Renderer {
     /// again only the region, or the pixels of it a step marked.
     fn kept_background(
         &mut self,
-        (generated, graph, plan, kinds): CoveredPass<'_>,
+        ((generated, group), graph, plan, kinds): CoveredPass<'_>,
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &FrameState,
@@ -1542,7 +1589,14 @@ impl Renderer {
             .flatten()
             .all(|v| v.texture().usage().contains(wgpu::TextureUsages::COPY_DST));
         let Some((key, region, varying)) = copyable
-            .then(|| self.background_key((generated, graph, plan, kinds), frame, written, state))
+            .then(|| {
+                self.background_key(
+                    ((generated, group), graph, plan, kinds),
+                    frame,
+                    written,
+                    state,
+                )
+            })
             .flatten()
         else {
             return Background::Draw;
@@ -1606,7 +1660,7 @@ impl Renderer {
     /// or a uniform background encoded this frame (its value).
     fn background_key(
         &self,
-        (generated, graph, plan, kinds): CoveredPass<'_>,
+        ((generated, group), graph, plan, kinds): CoveredPass<'_>,
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &FrameState,
@@ -1619,7 +1673,10 @@ impl Renderer {
             let Binding::Resource(rid) = binding else {
                 continue;
             };
-            if off_model(graph, plan, kinds, *rid).is_some() {
+            // Constant off the model (folded into the code), or not read there.
+            if off_model(graph, plan, kinds, *rid).is_some()
+                || !background_reads(graph, plan, kinds, group, *rid)
+            {
                 continue;
             }
             let producer = &plan.resources[*rid].producer.node;

@@ -125,6 +125,23 @@ pub trait NodeKind: Sync {
         false
     }
 
+    /// Whether a pointwise kind's outputs, with these parameters, do not depend on input
+    /// `index` at all where its other inputs have the values `known` (`Some` where one
+    /// is a known constant: its value off the model, [`NodeKind::off_model`]): paper at
+    /// opacity 1 over no coverage shows the paper alone. A fused pass's background (its
+    /// pixels off the model) then does not vary with that input where it reaches the
+    /// root only through such inputs: its kept background is not drawn again where the
+    /// input varies, and the input's producer marks nothing for it
+    /// (`Renderer::kept_background`). Default: it depends (the safe answer).
+    fn ignores_input(
+        &self,
+        _params: &ParamSet,
+        _index: usize,
+        _known: &[Option<[f32; 4]>],
+    ) -> bool {
+        false
+    }
+
     /// Whether every output is one value on all the pixels the model does not cover (the
     /// G-buffer: zeros, or the far plane's depth), whatever the parameters.
     fn constant_off_model(&self) -> bool {
