@@ -137,10 +137,10 @@ pub struct Renderer {
     /// a steady frame of `bench --speed`) draws no depth pass of the model: static
     /// data, like the light's map and the kept backgrounds.
     kept_cover: Option<(u64, PooledTexture)>,
-    /// The model's region (`region::model_region`) with the frame version it was found
-    /// for: projecting every triangle took 7 ms a frame on a 70k-triangle model, so a
-    /// slider or a steady frame reuses it.
-    model_region: Option<(u64, Option<Region>)>,
+    /// The model's regions (`region::model_region`), by how far each is grown, with the
+    /// frame version they were found for: projecting every triangle took 7 ms a frame
+    /// on a 70k-triangle model, so a slider or a steady frame reuses them.
+    model_regions: (u64, HashMap<u32, Option<Region>>),
     /// Backgrounds of covered passes that vary by pixel: the part off the region where
     /// the pass's inputs vary (`KeptBackground`), the most recently used
     /// [`KEPT_BACKGROUNDS`].
@@ -387,7 +387,7 @@ impl Renderer {
             fused: FusedPipelines::default(),
             backgrounds: HashMap::new(),
             kept_cover: None,
-            model_region: None,
+            model_regions: (0, HashMap::new()),
             kept_backgrounds: Vec::new(),
             supersample: 1,
             downsampled: Vec::new(),
@@ -591,7 +591,7 @@ impl Renderer {
         // kernels), which also says whether its triangles are small enough to load the
         // G-buffer rather than draw it; without, every pass is full-screen, the plain
         // path fused frames are tested against.
-        let (plan, model) = if self.fuse {
+        let plan = if self.fuse {
             // Incremental frames re-run a group whole: in-trees keep a late slider short.
             let fusion = if self.incremental {
                 Fusion::InTrees
@@ -599,14 +599,10 @@ impl Renderer {
                 Fusion::Shared
             };
             let plan = plan.fused(&fusable, fusion, &storage_class);
-            let model = match self.model_region {
-                Some((version, region)) if version == frame_version => region,
-                _ => {
-                    let region = model_region(&self.model, &frame);
-                    self.model_region = Some((frame_version, region));
-                    region
-                }
-            };
+            if self.model_regions.0 != frame_version {
+                self.model_regions = (frame_version, HashMap::new());
+            }
+            let model = self.model_region(&frame, 0);
             let surface: Vec<bool> = (0..plan.resources.len())
                 .map(|rid| {
                     let producer = &graph.nodes[&plan.resources[rid].producer.node];
@@ -623,12 +619,12 @@ impl Renderer {
                     && after.outputs.iter().all(Option::is_none)
             });
             if small_triangles(&self.model, model, &frame, skips_a_pass) {
-                (plan, model)
+                plan
             } else {
-                (drawn, model)
+                drawn
             }
         } else {
-            (plan, None)
+            plan
         };
         self.check_memory(graph, &plan, &kinds)?;
         self.frame_buffer
@@ -684,7 +680,13 @@ impl Renderer {
             FiniteChecks::new(&self.gpu.device, checks)
         });
         state.regions = if self.fuse {
-            step_regions(graph, &plan, &kinds, model, &frame)
+            step_regions(
+                graph,
+                &plan,
+                &kinds,
+                &mut |grow| self.model_region(&frame, grow),
+                &frame,
+            )
         } else {
             vec![None; plan.steps.len()]
         };
@@ -951,6 +953,15 @@ impl Renderer {
     }
 
     /// Query sets are kept between frames of the same shape.
+    /// The model's region in `frame` grown by `grow` pixels, found once a frame version.
+    fn model_region(&mut self, frame: &FrameUniforms, grow: u32) -> Option<Region> {
+        *self
+            .model_regions
+            .1
+            .entry(grow)
+            .or_insert_with(|| model_region(&self.model, frame, grow))
+    }
+
     fn take_timer(&mut self, steps: u32) -> Option<Timestamps> {
         (self.gpu.timestamps && self.profile).then(|| match self.timestamps.take() {
             Some(t) if t.count == Timestamps::count_for(steps) => t,

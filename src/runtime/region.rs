@@ -114,27 +114,6 @@ impl Region {
         self.spans.iter().all(|(x0, x1)| x0 == x1)
     }
 
-    /// The region grown by `by` pixels on every side, within its frame: each band
-    /// spans the columns of the bands within `by` rows of it, `by` wider.
-    fn grown(self, by: u32) -> Region {
-        let mut grown = Region::empty(self.size);
-        for b in 0..BANDS {
-            let Some((y0, y1)) = grown.rows(b) else {
-                break;
-            };
-            for near in 0..BANDS {
-                let Some((n0, n1)) = self.rows(near) else {
-                    break;
-                };
-                let (x0, x1) = self.columns(near);
-                if x0 < x1 && n0 < y1.saturating_add(by) && y0 < n1.saturating_add(by) {
-                    grown.extend(b, (x0.saturating_sub(by), x1.saturating_add(by)));
-                }
-            }
-        }
-        grown
-    }
-
     /// The pixels of both.
     pub fn union(self, other: Region) -> Region {
         let mut union = self;
@@ -178,11 +157,15 @@ impl Region {
     }
 }
 
-/// The pixels the model can cover in `frame`: in each band, the columns its projected
-/// triangles span within the band's rows, one pixel more on every side for
-/// rasterization's rounding. `None` where a vertex is behind the camera's plane (its
-/// projection is no bound) or the model is empty or off screen.
-pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
+/// The pixels the model can cover in `frame`, grown by `grow` pixels on every side: in
+/// each band, the columns its projected triangles span within the band's rows and
+/// `grow` rows beyond, `grow` columns more on each side and one pixel more for
+/// rasterization's rounding. Grown from the triangles, not band by band (a band grown
+/// by merging its neighbours' columns takes in their whole width: sketch.ron's thicken,
+/// two pixels out, drew 80 672 pixels of the Fox at 512² that way). `None` where a
+/// vertex is behind the camera's plane (its projection is no bound) or the model is
+/// empty or off screen.
+pub fn model_region(model: &Model, frame: &FrameUniforms, grow: u32) -> Option<Region> {
     let (width, height) = (frame.size.x, frame.size.y);
     let clip_from_model = frame.clip_from_view * frame.view_from_world * frame.world_from_model;
     let mut pixels = Vec::with_capacity(model.vertices.len());
@@ -198,6 +181,7 @@ pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
             (0.5 - clip.y / clip.w * 0.5) * height,
         ));
     }
+    let margin = 1.0 + grow as f32;
     let mut region = Region::empty((width as u32, height as u32));
     for triangle in model.indices.chunks_exact(3) {
         let corners = [0, 1, 2].map(|k| pixels[triangle[k] as usize]);
@@ -206,22 +190,29 @@ pub fn model_region(model: &Model, frame: &FrameUniforms) -> Option<Region> {
             .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), c| {
                 (lo.min(c.y), hi.max(c.y))
             });
-        if !(top.is_finite() && bottom.is_finite()) || bottom < 0.0 || top > height {
+        if !(top.is_finite() && bottom.is_finite())
+            || bottom + margin < 0.0
+            || top - margin > height
+        {
             continue;
         }
-        let first = (top.max(0.0) / region.band as f32) as usize;
+        let first = ((top - margin).max(0.0) / region.band as f32) as usize;
         for b in first..BANDS {
             let Some((y0, y1)) = region.rows(b) else {
                 break;
             };
-            if y0 as f32 > bottom + 1.0 {
+            if y0 as f32 > bottom + margin {
                 break;
             }
-            // The triangle's columns between the band's edges, a pixel beyond each.
-            if let Some((left, right)) = columns_between(&corners, y0 as f32 - 1.0, y1 as f32 + 1.0)
+            // The triangle's columns between the band's edges and `margin` rows beyond.
+            if let Some((left, right)) =
+                columns_between(&corners, y0 as f32 - margin, y1 as f32 + margin)
             {
                 let clamp = |v: f32| v.clamp(0.0, width) as u32;
-                region.extend(b, (clamp(left.floor() - 1.0), clamp(right.ceil() + 1.0)));
+                region.extend(
+                    b,
+                    (clamp(left.floor() - margin), clamp(right.ceil() + margin)),
+                );
             }
         }
     }
@@ -288,40 +279,45 @@ fn columns_between(corners: &[Vec2; 3], y0: f32, y1: f32) -> Option<(f32, f32)> 
 /// The scissor of each step of `plan`: for a kind with a [`NodeKind::reach`] whose
 /// inputs all have regions (outputs of a kind constant off the model,
 /// [`NodeKind::constant_off_model`], have the model's; a reaching kind's output has
-/// its own), the union of those grown by its reach; `None` (full-screen) for every
-/// other step.
+/// its own), the model's region grown by the farthest of theirs plus its reach (every
+/// region is the model's grown by some distance), from `model_region`, which gives the
+/// model's region grown by a distance; `None` (full-screen) for every other step.
 pub fn step_regions(
     graph: &Graph,
     plan: &Plan,
     kinds: &HashMap<&str, &'static dyn NodeKind>,
-    model: Option<Region>,
+    model_region: &mut dyn FnMut(u32) -> Option<Region>,
     frame: &FrameUniforms,
 ) -> Vec<Option<Region>> {
     let factor = frame.supersample.x.max(1.0) as u32;
-    let mut resources: Vec<Option<Region>> = vec![None; plan.resources.len()];
+    // How far beyond the model's pixels each resource can differ from its value off it.
+    let mut distances: Vec<Option<u32>> = vec![None; plan.resources.len()];
     let mut steps = Vec::with_capacity(plan.steps.len());
     for step in &plan.steps {
         let node = &graph.nodes[&step.node];
         let kind = kinds[step.node.as_str()];
-        let region = if kind.constant_off_model() {
-            model
+        let reach = kind.reach(&node.params, factor);
+        let distance = if kind.constant_off_model() {
+            Some(0)
         } else {
-            kind.reach(&node.params, factor).and_then(|reach| {
-                let inputs: Option<Vec<Region>> = step
+            reach.and_then(|reach| {
+                let inputs: Option<Vec<u32>> = step
                     .inputs
                     .iter()
                     .flatten()
-                    .map(|rid| resources[*rid])
+                    .map(|rid| distances[*rid])
                     .collect();
-                let union = inputs?.into_iter().reduce(Region::union)?;
-                Some(union.grown(reach))
+                Some(inputs?.into_iter().max()? + reach)
             })
         };
         for rid in step.outputs.iter().flatten() {
-            resources[*rid] = region;
+            distances[*rid] = distance;
         }
-        let reaching = kind.reach(&node.params, factor).is_some();
-        steps.push(region.filter(|_| reaching));
+        steps.push(
+            distance
+                .filter(|_| reach.is_some())
+                .and_then(&mut *model_region),
+        );
     }
     steps
 }
@@ -340,7 +336,8 @@ mod tests {
         // Identity camera: the sphere of radius 0.5 covers the disc of radius 25 around
         // the centre of a 100² frame, in bands of 4 rows.
         let frame = FrameUniforms::empty(100, 100);
-        let region = model_region(&uv_sphere(0.5, 32, 16), &frame).expect("on screen");
+        let sphere = uv_sphere(0.5, 32, 16);
+        let region = model_region(&sphere, &frame, 0).expect("on screen");
         let rects = region.rects();
         let inside = |x: u32, y: u32| {
             rects
@@ -372,14 +369,37 @@ mod tests {
                 assert!(a.y1 <= b.y0 || b.y1 <= a.y0, "{a:?} overlaps {b:?}");
             }
         }
-        assert_eq!(region.grown(30).rects(), [Rect::whole(&frame)]);
+        // Grown by 3, it holds every pixel within 3 of the disc, and none farther than
+        // that, the pixel to spare and a band's 4 rows (with 2 more for the pixels'
+        // centres and the triangles' chords): not the neighbouring bands' whole width.
+        let grown = model_region(&sphere, &frame, 3).expect("on screen").rects();
+        let within = |x: u32, y: u32, by: f32| {
+            let (dx, dy) = (x as f32 + 0.5 - 50.0, y as f32 + 0.5 - 50.0);
+            (dx.abs() - by).max(0.0).powi(2) + (dy.abs() - by).max(0.0).powi(2) < 25.0 * 25.0
+        };
+        for (x, y) in (0..100).flat_map(|y| (0..100).map(move |x| (x, y))) {
+            let held = grown
+                .iter()
+                .any(|r| (r.x0..r.x1).contains(&x) && (r.y0..r.y1).contains(&y));
+            if within(x, y, 3.0) {
+                assert!(held, "({x}, {y}) within 3 of the disc is outside {grown:?}");
+            }
+            if held {
+                assert!(
+                    within(x, y, 3.0 + 1.0 + 4.0 + 2.0),
+                    "({x}, {y}) in {grown:?}"
+                );
+            }
+        }
         assert_eq!(
-            region.union(region.grown(30)).rects(),
+            model_region(&sphere, &frame, 30)
+                .expect("on screen")
+                .rects(),
             [Rect::whole(&frame)]
         );
         // A vertex behind the camera bounds nothing.
         let mut behind = frame;
         behind.clip_from_view.w_axis.w = -1.0;
-        assert_eq!(model_region(&uv_sphere(0.5, 32, 16), &behind), None);
+        assert_eq!(model_region(&sphere, &behind, 0), None);
     }
 }
