@@ -964,6 +964,14 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
     );
 }
 
+/// A 96² frame of `graph` on the Fox from a renderer of its own: what a kept
+/// background must reproduce.
+fn fresh_fox(graph: &Graph) -> RenderedFrame {
+    common::renderer(common::fox())
+        .render(graph, 96, 96)
+        .expect("fresh")
+}
+
 #[test]
 fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // sketch.ron's last pass keeps its paper background; of the outlines' rectangle it
@@ -988,9 +996,7 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // A thicker line marks more pixels: the same holds after the slider moves.
     let mut thicker = sketch.clone();
     thicker.set_param("thicken", "passes", "2").expect("passes");
-    let fresh = common::renderer(common::fox())
-        .render(&thicker, 96, 96)
-        .expect("fresh");
+    let fresh = fresh_fox(&thicker);
     let moved = renderer.render(&thicker, 96, 96).expect("moved");
     assert!(moved.image.pixels == fresh.image.pixels);
     assert!(moved.image.pixels != steady.image.pixels);
@@ -1015,9 +1021,7 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     outline
         .set_param("outline", "despeckle", "0")
         .expect("despeckle");
-    let fresh = common::renderer(common::fox())
-        .render(&outline, 96, 96)
-        .expect("fresh");
+    let fresh = fresh_fox(&outline);
     for _ in 0..3 {
         let frame = renderer.render(&outline, 96, 96).expect("outline");
         assert!(frame.image.pixels == fresh.image.pixels);
@@ -1048,9 +1052,7 @@ fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
     translucent
         .set_param("paper", "opacity", "0.5")
         .expect("opacity");
-    let fresh = common::renderer(common::fox())
-        .render(&translucent, 96, 96)
-        .expect("fresh");
+    let fresh = fresh_fox(&translucent);
     assert!(fresh.image.pixels != first.image.pixels);
     for frame in 0..3 {
         let moved = renderer.render(&translucent, 96, 96).expect("moved");
@@ -1064,9 +1066,7 @@ fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
     translucent
         .set_param("thicken", "passes", "2")
         .expect("passes");
-    let fresh = common::renderer(common::fox())
-        .render(&translucent, 96, 96)
-        .expect("fresh");
+    let fresh = fresh_fox(&translucent);
     let thicker = renderer.render(&translucent, 96, 96).expect("thicker");
     assert!(thicker.image.pixels == fresh.image.pixels);
     let back = renderer.render(&sketch, 96, 96).expect("back");
