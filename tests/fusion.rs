@@ -1073,3 +1073,35 @@ fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
     assert!(back.image.pixels == first.image.pixels);
     assert_eq!(drawn(&back), 5);
 }
+
+#[test]
+fn incremental_frames_keep_or_redraw_the_paper_background_as_its_opacity_moves() {
+    // The editor's frames (incremental): paper's opacity and thicken's passes moved in
+    // turn, each frame equal to a fresh renderer's.
+    let mut graph = sketch();
+    let mut renderer = common::renderer(common::fox());
+    renderer.set_incremental(true);
+    for (opacity, passes) in [
+        ("1", "1"),
+        ("0.5", "1"),
+        ("0.5", "2"),
+        ("1", "2"),
+        ("0.7", "1"),
+        ("1", "1"),
+    ] {
+        graph
+            .set_param("paper", "opacity", opacity)
+            .expect("opacity");
+        graph
+            .set_param("thicken", "passes", passes)
+            .expect("passes");
+        let fresh = fresh_fox(&graph);
+        for frame in 0..3 {
+            let got = renderer.render(&graph, 96, 96).expect("frame");
+            assert!(
+                got.image.pixels == fresh.image.pixels,
+                "opacity {opacity}, {passes} passes, frame {frame}"
+            );
+        }
+    }
+}
