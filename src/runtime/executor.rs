@@ -77,7 +77,7 @@ struct FrameState {
     cleared: HashMap<ResourceId, wgpu::Color>,
     /// Where the steps that mark their ink ([`NodeKind::marks`]) marked it, by output.
     marks: HashMap<ResourceId, PooledTexture>,
-    /// The resources a fused group's background varies with ([`background_reads`]):
+    /// The resources a fused group's background varies with ([`background_inputs`]):
     /// only for those does a step that can mark its ink mark it.
     backdrop_inputs: HashSet<ResourceId>,
 }
@@ -295,19 +295,19 @@ fn runs_alone(graph: &Graph, plan: &Plan, node: &str) -> bool {
         == 1
 }
 
-/// Whether what `group`'s pass writes off the model (its background) depends on
-/// resource `rid`: a member reads it, or a value made from it, through an input it does
-/// not ignore there ([`NodeKind::ignores_input`], given the inputs constant off the
+/// The resources what `group`'s pass writes off the model (its background) depends on:
+/// those a member reads, itself or through a value made from it, through an input it
+/// does not ignore there ([`NodeKind::ignores_input`], given the inputs constant off the
 /// model), on a path to the root's outputs. Paper at opacity 1 hides the lines below it
 /// off the model, so sketch.ron's background does not vary with them.
-fn background_reads(
+fn background_inputs(
     graph: &Graph,
     plan: &Plan,
     kinds: &HashMap<&str, &'static dyn NodeKind>,
     group: &Group,
-    rid: ResourceId,
-) -> bool {
-    let mut depends = HashSet::from([rid]);
+) -> HashSet<ResourceId> {
+    // For each value made in the pass, the resources read from outside it depends on.
+    let mut sources: HashMap<ResourceId, HashSet<ResourceId>> = HashMap::new();
     for step in &plan.steps[group.members.clone()] {
         let kind = kinds[step.node.as_str()];
         let params = &graph.nodes[&step.node].params;
@@ -316,16 +316,31 @@ fn background_reads(
             .iter()
             .map(|input| input.and_then(|r| off_model(graph, plan, kinds, r)))
             .collect();
-        let reads = step.inputs.iter().enumerate().any(|(index, input)| {
-            input.is_some_and(|r| depends.contains(&r))
-                && !kind.ignores_input(params, index, &known)
-        });
-        if reads {
-            depends.extend(step.outputs.iter().flatten());
+        let mut depends = HashSet::new();
+        for (index, input) in step.inputs.iter().enumerate() {
+            let Some(rid) = input else { continue };
+            if kind.ignores_input(params, index, &known) {
+                continue;
+            }
+            match sources.get(rid) {
+                Some(made_from) => depends.extend(made_from.iter().copied()),
+                None => {
+                    depends.insert(*rid);
+                }
+            }
+        }
+        for rid in step.outputs.iter().flatten() {
+            sources.insert(*rid, depends.clone());
         }
     }
     let root = &plan.steps[group.members.end - 1];
-    root.outputs.iter().flatten().any(|r| depends.contains(r))
+    root.outputs
+        .iter()
+        .flatten()
+        .filter_map(|rid| sources.get(rid))
+        .flatten()
+        .copied()
+        .collect()
 }
 
 impl Renderer {
@@ -663,12 +678,7 @@ impl Renderer {
             backdrop_inputs: plan
                 .groups
                 .iter()
-                .flat_map(|group| {
-                    plan.steps[group.members.clone()]
-                        .iter()
-                        .flat_map(|s| s.inputs.iter().flatten().copied())
-                        .filter(|rid| background_reads(graph, &plan, &kinds, group, *rid))
-                })
+                .flat_map(|group| background_inputs(graph, &plan, &kinds, group))
                 .collect(),
         };
         let mut finite = self.check_finite.then(|| {
@@ -1676,6 +1686,7 @@ impl Renderer {
         written: &[Option<wgpu::TextureView>],
         state: &FrameState,
     ) -> Option<(u64, Option<Region>, Vec<ResourceId>)> {
+        let reads = background_inputs(graph, plan, kinds, group);
         let mut region: Option<Region> = None;
         let mut varying = Vec::new();
         let mut inputs = Vec::new();
@@ -1685,9 +1696,7 @@ impl Renderer {
                 continue;
             };
             // Constant off the model (folded into the code), or not read there.
-            if off_model(graph, plan, kinds, *rid).is_some()
-                || !background_reads(graph, plan, kinds, group, *rid)
-            {
+            if off_model(graph, plan, kinds, *rid).is_some() || !reads.contains(rid) {
                 continue;
             }
             let producer = &plan.resources[*rid].producer.node;
