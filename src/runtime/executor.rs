@@ -225,7 +225,8 @@ fn texture_key(ty: SocketType, extent: Extent) -> TextureKey {
     }
 }
 
-/// A covered pass being encoded: its code, and the graph, plan and kinds it is of.
+/// A covered pass being encoded: its code and group, and the graph, plan and kinds it
+/// is of.
 type CoveredPass<'a> = (
     (&'a Generated, &'a Group),
     &'a Graph,
@@ -962,7 +963,6 @@ impl Renderer {
             .sum()
     }
 
-    /// Query sets are kept between frames of the same shape.
     /// The model's region in `frame` grown by `grow` pixels, found once a frame version.
     fn model_region(&mut self, frame: &FrameUniforms, grow: u32) -> Option<Region> {
         *self
@@ -972,6 +972,7 @@ impl Renderer {
             .or_insert_with(|| model_region(&self.model, frame, grow))
     }
 
+    /// Query sets are kept between frames of the same shape.
     fn take_timer(&mut self, steps: u32) -> Option<Timestamps> {
         (self.gpu.timestamps && self.profile).then(|| match self.timestamps.take() {
             Some(t) if t.count == Timestamps::count_for(steps) => t,
