@@ -1676,7 +1676,8 @@ impl Renderer {
     /// bound to zeros (which inputs they are is part of it, not their region), with
     /// that region (the union of the regions of the steps that made them,
     /// `runtime::region`: 0 outside it; `None`, no input varies by region) and those
-    /// inputs. `None` unless every other input it loads is known off the model: a constant
+    /// inputs. Inputs the background does not depend on ([`background_inputs`]) count
+    /// for nothing. `None` unless every other input it loads is known off the model: a constant
     /// ([`NodeKind::off_model`], in the code), one value of a producer that has one off
     /// the model ([`NodeKind::constant_off_model`], from its parameters and the frame),
     /// or a uniform background encoded this frame (its value).

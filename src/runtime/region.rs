@@ -280,8 +280,8 @@ fn columns_between(corners: &[Vec2; 3], y0: f32, y1: f32) -> Option<(f32, f32)> 
 /// inputs all have regions (outputs of a kind constant off the model,
 /// [`NodeKind::constant_off_model`], have the model's; a reaching kind's output has
 /// its own), the model's region grown by the farthest of theirs plus its reach (every
-/// region is the model's grown by some distance), from `model_region`, which gives the
-/// model's region grown by a distance; `None` (full-screen) for every other step.
+/// region is the model's grown by some distance; `model_region` gives it for a
+/// distance); `None` (full-screen) for every other step.
 pub fn step_regions(
     graph: &Graph,
     plan: &Plan,
