@@ -15,3 +15,4 @@ pub mod nodes;
 pub mod plan;
 pub mod runtime;
 pub mod scene;
+pub mod untrusted;

@@ -438,3 +438,170 @@ fn assert_model_usable(model: &inkgraph::scene::Model) {
         assert!((p.material as usize) < model.materials.len());
     }
 }
+
+/// Pieces the path fuzzer joins into URIs and `Path` parameters: climbs, separators,
+/// encodings, absolute and device paths, and the fixture's files (FIFO, folder,
+/// symlinks out and in a loop).
+const PATH_PIECES: &[&str] = &[
+    "..",
+    "/",
+    "./",
+    "\\",
+    "%2e%2e",
+    "%2F",
+    "%00",
+    "file://",
+    "file:",
+    "data:",
+    ":",
+    "?",
+    "#",
+    "//",
+    "inside.bin",
+    "inside.png",
+    "sub",
+    "secret.bin",
+    "secret.png",
+    "model",
+    "graph",
+    "fifo",
+    "dir",
+    "link_out",
+    "link_in",
+    "loop",
+    "/etc/passwd",
+    "/dev/zero",
+    "/dev/stdin",
+    "/proc/self/mem",
+    "\u{1F600}",
+    "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa",
+];
+
+/// A folder with a model folder and a graph folder inside (each with its own valid
+/// files, a FIFO, a folder, a symlink out, one in and a loop) and, beside them, secret
+/// files a confined path must never reach.
+struct PathFixture {
+    _dir: tempfile::TempDir,
+    top: PathBuf,
+    model: PathBuf,
+    graph: PathBuf,
+}
+
+/// Three vec3 positions and three u16 indices (44 bytes, padded): the triangle
+/// (0,0,0), (1,0,0), (0,`height`,0).
+fn triangle_buffer(height: f32) -> Vec<u8> {
+    [0f32, 0., 0., 1., 0., 0., 0., height, 0.]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .chain([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()))
+        .collect()
+}
+
+impl PathFixture {
+    fn new() -> Self {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let top = dir.path().canonicalize().expect("canonical");
+        let png = |path: &Path| {
+            image::GrayImage::from_pixel(2, 2, image::Luma([128]))
+                .save(path)
+                .expect("png")
+        };
+        std::fs::write(top.join("secret.bin"), triangle_buffer(3.0)).expect("secret");
+        png(&top.join("secret.png"));
+        let (model, graph) = (top.join("model"), top.join("graph"));
+        for folder in [&model, &graph] {
+            std::fs::create_dir_all(folder.join("sub")).expect("sub");
+            std::fs::create_dir_all(folder.join("dir")).expect("dir");
+            std::fs::write(folder.join("inside.bin"), triangle_buffer(1.0)).expect("bin");
+            std::fs::write(folder.join("sub/inside.bin"), triangle_buffer(1.0)).expect("bin");
+            png(&folder.join("inside.png"));
+            png(&folder.join("sub/inside.png"));
+            #[cfg(unix)]
+            {
+                let c = std::ffi::CString::new(folder.join("fifo").as_os_str().as_encoded_bytes())
+                    .expect("path");
+                assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo");
+                std::os::unix::fs::symlink("../secret.bin", folder.join("link_out")).expect("ln");
+                std::os::unix::fs::symlink("inside.bin", folder.join("link_in")).expect("ln");
+                std::os::unix::fs::symlink("loop", folder.join("loop")).expect("ln");
+            }
+        }
+        PathFixture {
+            _dir: dir,
+            top,
+            model,
+            graph,
+        }
+    }
+
+    /// A path of 1 to 6 pieces (the fixture's own absolute folders among them).
+    fn path(&self, u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
+        let mut path = String::new();
+        for _ in 0..u.int_in_range(1..=6)? {
+            match u.int_in_range(0..=9)? {
+                0 => path.push_str(&self.top.display().to_string()),
+                1 => path.push('/'),
+                _ => path.push_str(u.choose(PATH_PIECES)?),
+            }
+        }
+        Ok(path)
+    }
+}
+
+/// Paths from the pieces above, as glTF buffer URIs and as a graph's `paper.texture`,
+/// under the default confinement and with everything allowed. The properties: no
+/// panic and no hang (a FIFO or device is refused, never waited on), and a confined
+/// load never reads outside its folder: a model loaded from such a URI has the
+/// inside triangle's shape (1:1), never the secret one's (1:3), and a texture path
+/// `check_paths` accepts resolves inside the graph's folder.
+#[test]
+fn fuzz_paths() {
+    use inkgraph::scene::{load_model_with, LoadOptions};
+    use inkgraph::untrusted::Confinement;
+    let fixture = PathFixture::new();
+    let text = std::fs::read_to_string(common::root().join("graphs/paper.ron")).expect("preset");
+    let mut graph = load_str(&text, &fixture.graph.join("g.ron"), registry()).expect("graph");
+    graph.base_dir = Some(fixture.graph.clone());
+    let gltf = |uri: &str| {
+        let uri = serde_json::to_string(uri).expect("a JSON string");
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
+"buffers":[{{"byteLength":44,"uri":{uri}}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":6}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,3,0]}},{{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}}]}}"#
+        )
+    };
+    let model_file = fixture.model.join("fuzz.gltf");
+    let confined = LoadOptions::default();
+    let anywhere = LoadOptions {
+        confinement: Confinement::anywhere(),
+        ..LoadOptions::default()
+    };
+    fuzz("paths", |u| {
+        let path = fixture.path(u)?;
+        std::fs::write(&model_file, gltf(&path)).expect("write the model");
+        if let Ok(model) = load_model_with(&model_file, &confined) {
+            let size = model.bounds.max - model.bounds.min;
+            assert!(
+                (size.y - size.x).abs() < 1e-3 * size.x,
+                "{path:?}: a confined model read the secret buffer (size {size})"
+            );
+        }
+        let _ = load_model_with(&model_file, &anywhere);
+
+        if graph.set_param("paper", "texture", &path).is_ok() {
+            let problems = inkgraph::runtime::check_paths(&graph, &Confinement::confined());
+            if problems.is_empty() {
+                let resolved = fixture.graph.join(&path).canonicalize().expect("accepted");
+                assert!(
+                    resolved.starts_with(&fixture.graph),
+                    "{path:?}: accepted, but resolves to {}",
+                    resolved.display()
+                );
+            }
+            let _ = inkgraph::runtime::check_paths(&graph, &Confinement::anywhere());
+        }
+        Ok(())
+    });
+}

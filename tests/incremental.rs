@@ -133,16 +133,19 @@ fn dilate_passes_shadow_resolution_and_the_paper_texture_are_in_the_cache_key() 
     // Two paper images that differ: switching the path must re-run the paper node.
     let dir = tempfile::tempdir().expect("tempdir");
     let write = |name: &str, level: u8| {
-        let path = dir.path().join(name);
         image::GrayImage::from_fn(16, 16, |x, y| {
             image::Luma([level.wrapping_add((x * 7 + y * 3) as u8)])
         })
-        .save(&path)
+        .save(dir.path().join(name))
         .expect("png");
-        path.display().to_string()
     };
-    let (light, dark) = (write("light.png", 230), write("dark.png", 60));
+    write("light.png", 230);
+    write("dark.png", 60);
+    // The paths are relative to the graph's folder, where image files must be.
     let mut graph = sketch;
-    graph.set_param("paper", "texture", &light).expect("set");
-    a_change_reruns(graph, "paper", "texture", &dark);
+    graph.base_dir = Some(dir.path().to_path_buf());
+    graph
+        .set_param("paper", "texture", "light.png")
+        .expect("set");
+    a_change_reruns(graph, "paper", "texture", "dark.png");
 }

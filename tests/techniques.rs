@@ -813,11 +813,14 @@ fn at_full_opacity_the_background_is_the_paper_image() {
     // The project's reference paper (shipped in assets/): a palette PNG, converted to
     // luminance.
     {
-        let path = common::assets().join("textures/HR_SketchPaper.png");
+        // Copied beside the graph: a graph reads image files inside its own folder.
+        let path = dir.path().join("HR_SketchPaper.png");
+        std::fs::copy(common::assets().join("textures/HR_SketchPaper.png"), &path)
+            .expect("copy the reference paper");
         let decoded = image::open(&path).expect("decode").to_rgba8();
         let luminance = inkgraph::runtime::linear_luminance(&decoded);
-        let params = format!("\"texture\": \"{}\"", path.display());
-        let (out, color, mask) = render_paper(dir.path(), &params, 64).expect("render");
+        let params = "\"texture\": \"HR_SketchPaper.png\"";
+        let (out, color, mask) = render_paper(dir.path(), params, 64).expect("render");
         assert_on_paper(
             &out,
             &color,

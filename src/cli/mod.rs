@@ -1,6 +1,7 @@
 //! One file per subcommand; `anyhow` lives only here, at the binary's edge.
 
 pub mod accuracy;
+pub mod assets;
 pub mod bench;
 #[cfg(feature = "editor")]
 pub mod edit;

@@ -8,8 +8,9 @@ use anyhow::{bail, Context};
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
-use inkgraph::scene::load_model_with;
+use inkgraph::scene::{load_model_with, LoadOptions};
 
+use super::assets::AssetArgs;
 use super::output::{check_writable, png_bytes, write_all_atomic};
 use super::progress::Steps;
 
@@ -40,7 +41,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     rotate: Option<String>,
     /// Most memory a frame may take (textures + reading the image back), e.g. 512M, 8G;
-    /// a larger frame is refused up front with the estimate.
+    /// a larger frame is refused up front with the estimate. It also caps the model's
+    /// files (the model and its glTF buffers together).
     #[arg(long, value_name = "BYTES", default_value = "4G", value_parser = parse_bytes)]
     max_memory: u64,
     /// After each pass, check its float outputs for NaN/Inf on the GPU; fail naming the
@@ -75,6 +77,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DEGREES", default_value_t = 360.0, allow_hyphen_values = true,
           requires = "frames", value_parser = parse_degrees)]
     turn: f32,
+    #[command(flatten)]
+    assets: AssetArgs,
 }
 
 /// Most frames one `render --frames` writes (ten minutes of film at 24 frames a second).
@@ -223,8 +227,16 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             2 + u64::from(args.frames),
         ),
     };
+    let confinement = args.assets.confinement()?;
     let model = match &args.model {
-        Some(path) => load_model_with(path, &inkgraph::nodes::load_options(&graph))?,
+        Some(path) => {
+            let options = LoadOptions {
+                max_bytes: args.max_memory,
+                confinement: confinement.clone(),
+                ..inkgraph::nodes::load_options(&graph)
+            };
+            load_model_with(path, &options)?
+        }
         None => inkgraph::defaults::model(),
     };
     // The loader only records warnings; they are printed here, once each.
@@ -241,6 +253,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model, registry())?;
     renderer.set_memory_budget(args.max_memory);
+    renderer.set_confinement(confinement);
     renderer.set_check_finite(args.check_finite);
     renderer.set_fuse(!args.no_fuse);
     renderer.set_supersample(args.supersample)?;

@@ -5,6 +5,9 @@ use std::process::ExitCode;
 
 use inkgraph::graph::load_file;
 use inkgraph::nodes::registry;
+use inkgraph::runtime::check_paths;
+
+use super::assets::AssetArgs;
 
 /// Arguments of `inkgraph validate`.
 #[derive(clap::Args)]
@@ -12,17 +15,29 @@ pub struct ValidateArgs {
     /// Graph files to check.
     #[arg(required = true)]
     files: Vec<PathBuf>,
+    #[command(flatten)]
+    assets: AssetArgs,
 }
 
-/// Prints `FILE: ok` or the errors of each file; fails when any file fails.
+/// Prints `FILE: ok` or the errors of each file (the graph, then the image files it
+/// names, as `render` would open them); fails when any file fails.
 pub fn run(args: ValidateArgs) -> anyhow::Result<ExitCode> {
+    let confinement = args.assets.confinement()?;
     let mut failed = 0;
     for file in &args.files {
-        match load_file(file, registry()) {
-            Ok(_) => println!("{}: ok", file.display()),
-            Err(e) => {
-                failed += 1;
-                eprintln!("{e}");
+        let problems = match load_file(file, registry()) {
+            Ok(graph) => check_paths(&graph, &confinement)
+                .into_iter()
+                .map(|problem| format!("{}: {problem}", file.display()))
+                .collect(),
+            Err(e) => vec![e.to_string()],
+        };
+        if problems.is_empty() {
+            println!("{}: ok", file.display());
+        } else {
+            failed += 1;
+            for problem in problems {
+                eprintln!("{problem}");
             }
         }
     }

@@ -18,6 +18,7 @@ use std::time::Instant;
 use crate::graph::{Endpoint, Graph};
 use crate::runtime::{DisplayTexture, FrameStats, Gpu, Renderer, ShaderOverrides};
 use crate::scene::Model;
+use crate::untrusted::Confinement;
 
 /// What to render.
 #[derive(Clone)]
@@ -246,6 +247,9 @@ fn worker(
         let mut renderer = Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry())
             .map_err(|e| e.to_string())?;
         renderer.set_incremental(true);
+        // The editor's paths are the user's own picks in its file browser, stored
+        // relative to the graph wherever they lie (`render` confines them).
+        renderer.set_confinement(Confinement::anywhere());
         Ok(renderer)
     };
     let (mut main, mut thumbs) = match (open(), open()) {
@@ -363,6 +367,7 @@ fn export(
     step(0, "rendering");
     let mut renderer = Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry())
         .map_err(|e| e.to_string())?;
+    renderer.set_confinement(Confinement::anywhere());
     renderer
         .set_supersample(supersample)
         .map_err(|e| e.to_string())?;

@@ -73,16 +73,6 @@ pub enum GraphError {
     },
 }
 
-/// An I/O error as a user reads it: "No such file or directory", not "No such file or
-/// directory (os error 2)"; the code says nothing the text does not.
-pub fn io_reason(error: &std::io::Error) -> String {
-    let text = error.to_string();
-    match text.rfind(" (os error ") {
-        Some(at) if text.ends_with(')') => text[..at].to_string(),
-        _ => text,
-    }
-}
-
 fn format_invalid(path: &std::path::Path, diagnostics: &[Diagnostic]) -> String {
     let plural = if diagnostics.len() == 1 { "" } else { "s" };
     let mut out = format!(

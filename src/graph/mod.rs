@@ -244,13 +244,23 @@ pub fn load_str(text: &str, path: &Path, catalog: &dyn Catalog) -> Result<Graph,
     })
 }
 
-/// Reads, parses and checks a graph file; the graph's [`Graph::base_dir`] is the file's
-/// directory.
+/// The largest graph file read: a look is a few KiB; the cap keeps a wrong path (a
+/// disk image, a device) from being read whole, with room for generated graphs.
+pub const MAX_GRAPH_FILE_BYTES: u64 = 64 << 20;
+
+/// Reads, parses and checks a graph file (a regular file of at most
+/// [`MAX_GRAPH_FILE_BYTES`]: a FIFO or `/dev/stdin` is refused, not waited on); the
+/// graph's [`Graph::base_dir`] is the file's directory.
 pub fn load_file(path: &Path, catalog: &dyn Catalog) -> Result<Graph, GraphError> {
-    let bytes = std::fs::read(path).map_err(|error| GraphError::Read {
-        path: path.to_path_buf(),
-        reason: error::io_reason(&error),
-    })?;
+    let bytes =
+        crate::untrusted::read_file(path, MAX_GRAPH_FILE_BYTES).map_err(|e| GraphError::Read {
+            path: path.to_path_buf(),
+            // The OS's words for the common case, as every other tool says it.
+            reason: match e {
+                crate::untrusted::ReadError::NotFound => "No such file or directory".to_owned(),
+                other => other.to_string(),
+            },
+        })?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();
         let valid = std::str::from_utf8(&e.as_bytes()[..offset]).unwrap_or_default();

@@ -35,6 +35,7 @@ use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
 use super::RuntimeError;
+use crate::untrusted::Confinement;
 
 /// A socket's texture of a frame, on the GPU.
 #[derive(Clone, Debug)]
@@ -487,6 +488,12 @@ impl Renderer {
     /// Bind groups created since the renderer was made (a steady frame creates none).
     pub fn bind_groups_created(&self) -> usize {
         self.pipelines.bind_groups_created
+    }
+
+    /// Sets where the image files a graph names (`paper.texture`) may be: inside the
+    /// graph's folder by default ([`Confinement::confined`]).
+    pub fn set_confinement(&mut self, confinement: Confinement) {
+        self.images.set_confinement(confinement);
     }
 
     /// Sets the most memory a frame may need (textures and the image's readback): a

@@ -2,8 +2,11 @@
 //! luminance, uploaded as an `R16Float` texture and cached by path and modification time,
 //! so a frame after the first reads no file and an edited image is picked up.
 //!
-//! Paths are resolved against the graph file's directory (`Graph::base_dir`). Errors are
-//! plain strings naming the file; the caller wraps them with the node's id.
+//! Paths are resolved against the graph file's directory (`Graph::base_dir`) and must
+//! stay inside it, unless the cache's [`Confinement`] allows more (`--assets-root`,
+//! `--allow-outside-assets`, the editor's file browser); only a regular file of at
+//! most [`MAX_IMAGE_FILE_BYTES`] is read. Errors are plain strings naming the file; the
+//! caller wraps them with the node's id.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -13,6 +16,9 @@ use wgpu::util::DeviceExt;
 
 use super::formats::texture_2d;
 use super::gpu::Gpu;
+use crate::graph::{Graph, ParamType};
+use crate::scene::MAX_IMAGE_FILE_BYTES;
+use crate::untrusted::{open_file, read_file, Confinement};
 
 /// A luminance texture on the GPU.
 #[derive(Clone, Debug)]
@@ -37,6 +43,8 @@ pub struct ImageCache {
     /// (the light's depth map: the model, the light and the map's size), by node id,
     /// with the key of what they were made from.
     kept: HashMap<String, (u64, wgpu::TextureView)>,
+    /// Where image files may be.
+    confinement: Confinement,
 }
 
 impl ImageCache {
@@ -69,19 +77,32 @@ impl ImageCache {
         self.kept.clear();
     }
 
-    /// The luminance texture of the image at `path`, loaded on first use (or when the file
-    /// changed since).
-    pub fn luminance(&mut self, gpu: &Gpu, path: &Path) -> Result<ImageTexture, String> {
-        let modified = std::fs::metadata(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?
-            .modified()
-            .ok();
-        if let Some((stamp, texture)) = self.entries.get(path) {
+    /// Sets where image files may be (inside the graph's folder by default).
+    pub fn set_confinement(&mut self, confinement: Confinement) {
+        self.confinement = confinement;
+    }
+
+    /// The luminance texture of the image a graph names as `written` (relative to
+    /// `base_dir`), loaded on first use (or when the file changed since).
+    pub fn luminance(
+        &mut self,
+        gpu: &Gpu,
+        base_dir: Option<&Path>,
+        written: &str,
+    ) -> Result<ImageTexture, String> {
+        let path = resolve(base_dir, written, &self.confinement)?;
+        let (file, _) = open_file(&path, MAX_IMAGE_FILE_BYTES)
+            .map_err(|e| format!("{} {e}", path.display()))?;
+        let modified = file.metadata().and_then(|m| m.modified()).ok();
+        if let Some((stamp, texture)) = self.entries.get(&path) {
             if *stamp == modified {
                 return Ok(texture.clone());
             }
         }
-        let decoded = image::open(path)
+        drop(file);
+        let bytes = read_file(&path, MAX_IMAGE_FILE_BYTES)
+            .map_err(|e| format!("{} {e}", path.display()))?;
+        let decoded = image::load_from_memory(&bytes)
             .map_err(|e| format!("cannot decode {} as an image: {e}", path.display()))?
             .to_rgba8();
         let (width, height) = decoded.dimensions();
@@ -105,20 +126,50 @@ impl ImageCache {
             width,
             height,
         };
-        self.entries
-            .insert(path.to_path_buf(), (modified, entry.clone()));
+        self.entries.insert(path, (modified, entry.clone()));
         Ok(entry)
     }
 }
 
-/// `path` as written in a graph, resolved against the graph's directory (or the working
-/// directory when the graph has none). Absolute paths stay as they are.
-pub fn resolve(base_dir: Option<&Path>, path: &str) -> PathBuf {
-    let path = Path::new(path);
-    match base_dir {
-        Some(base) if path.is_relative() => base.join(path),
-        _ => path.to_path_buf(),
+/// `written` as a graph names it, resolved against the graph's directory (or the
+/// working directory when the graph has none), refused when it leaves that folder and
+/// `confinement` does not allow it (absolute paths included).
+pub fn resolve(
+    base_dir: Option<&Path>,
+    written: &str,
+    confinement: &Confinement,
+) -> Result<PathBuf, String> {
+    let folder = base_dir.unwrap_or(Path::new("."));
+    confinement.resolve(folder, Path::new(written), "the graph's folder")
+}
+
+/// Problems with the image files `graph`'s `Path` parameters name, found without a
+/// GPU (for `validate`): each non-empty path must resolve inside the graph's folder (as
+/// `confinement` allows) to a regular file of at most [`MAX_IMAGE_FILE_BYTES`]. Each
+/// problem names the node and the parameter.
+pub fn check_paths(graph: &Graph, confinement: &Confinement) -> Vec<String> {
+    let mut problems = Vec::new();
+    for node in graph.nodes.values() {
+        for param in node.spec.params {
+            if !matches!(param.ty, ParamType::Path) {
+                continue;
+            }
+            let written = node.params.path(param.name);
+            if written.is_empty() {
+                continue;
+            }
+            let checked =
+                resolve(graph.base_dir.as_deref(), written, confinement).and_then(|path| {
+                    open_file(&path, MAX_IMAGE_FILE_BYTES)
+                        .map(drop)
+                        .map_err(|e| format!("{} {e}", path.display()))
+                });
+            if let Err(e) = checked {
+                problems.push(format!("node \"{}\", {}: {e}", node.id, param.name));
+            }
+        }
     }
+    problems
 }
 
 /// Linear luminance of 8-bit sRGB pixels, row-major: each channel decoded with the exact
@@ -168,11 +219,21 @@ mod tests {
     #[test]
     fn relative_paths_resolve_against_the_graph_directory() {
         let base = Path::new("/graphs");
+        let anywhere = Confinement::anywhere();
         assert_eq!(
-            resolve(Some(base), "paper.png"),
-            Path::new("/graphs/paper.png")
+            resolve(Some(base), "paper.png", &anywhere),
+            Ok(PathBuf::from("/graphs/paper.png"))
         );
-        assert_eq!(resolve(Some(base), "/abs/p.png"), Path::new("/abs/p.png"));
-        assert_eq!(resolve(None, "p.png"), Path::new("p.png"));
+        assert_eq!(
+            resolve(Some(base), "/abs/p.png", &anywhere),
+            Ok(PathBuf::from("/abs/p.png"))
+        );
+        assert_eq!(
+            resolve(None, "p.png", &anywhere),
+            Ok(PathBuf::from("./p.png"))
+        );
+        let refused = resolve(Some(base), "/abs/p.png", &Confinement::confined())
+            .expect_err("an absolute path outside the graph's folder");
+        assert!(refused.contains("outside the graph's folder"), "{refused}");
     }
 }

@@ -36,6 +36,7 @@ pub use frame::{size_vec, FrameUniforms};
 pub use generate::{generate, Binding, Generated};
 pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
+pub use images::check_paths;
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use node::{
     color_attachments, KindCatalog, NodeKind, OwnResource, PassContext, PointwiseEntry, Prepared,

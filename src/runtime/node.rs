@@ -14,7 +14,7 @@ use super::formats::texture_2d;
 use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::{GpuScene, MeshPipeline};
-use super::images::{resolve, ImageCache, ImageTexture};
+use super::images::{ImageCache, ImageTexture};
 use super::pipelines::{
     check_target_limits, fullscreen_render_pipeline_from, texture_entry, PipelineCache,
     PipelineKey, SamplerSpec,
@@ -447,9 +447,8 @@ impl<'a> PassContext<'a> {
         if written.is_empty() {
             return Ok(None);
         }
-        let path = resolve(self.base_dir, written);
         self.images
-            .luminance(self.gpu, &path)
+            .luminance(self.gpu, self.base_dir, written)
             .map(Some)
             .map_err(|message| RuntimeError::Texture {
                 node: self.node.id.clone(),

@@ -76,6 +76,10 @@ impl ShaderOverrides {
     }
 }
 
+/// The largest shader file read from an overrides folder (the largest embedded one is
+/// a few tens of KiB).
+const MAX_SHADER_FILE_BYTES: u64 = 4 << 20;
+
 fn read_wgsl(
     dir: &Path,
     prefix: &str,
@@ -91,7 +95,16 @@ fn read_wgsl(
                 read_wgsl(&path, &format!("{prefix}/{name}"), depth - 1, files)?;
             }
         } else if name.ends_with(".wgsl") {
-            files.insert(format!("{prefix}/{name}"), std::fs::read_to_string(&path)?);
+            // A FIFO or device named *.wgsl is refused rather than waited on.
+            let bytes = crate::untrusted::read_file(&path, MAX_SHADER_FILE_BYTES)
+                .map_err(|e| std::io::Error::other(format!("{} {e}", path.display())))?;
+            let text = String::from_utf8(bytes).map_err(|_| {
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("{} is not UTF-8 text", path.display()),
+                )
+            })?;
+            files.insert(format!("{prefix}/{name}"), text);
         }
     }
     Ok(())

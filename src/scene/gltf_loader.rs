@@ -18,8 +18,10 @@
 //! Primitives without `NORMAL` get flat normals (each face its own, as the glTF spec
 //! requires). Application-specific attributes (`_NAME`) are ignored. The base colour
 //! texture's `KHR_texture_transform` (offset, rotation, scale, texCoord) is applied
-//! to the uvs. Buffers and images in external files must be regular files; only a
-//! buffer's declared `byteLength` is read, and an image file over 256 MiB is refused.
+//! to the uvs. Buffers and images in external files must be regular files inside the
+//! model's folder (unless [`LoadOptions::confinement`] allows more); the buffers'
+//! declared sizes must fit [`LoadOptions::max_bytes`], only a buffer's declared
+//! `byteLength` is read, and an image file over 256 MiB is refused.
 //!
 //! A required extension that is neither implemented nor harmless to ignore (Draco,
 //! meshopt, `KHR_mesh_quantization` — the `gltf` crate does not decode quantized
@@ -38,9 +40,11 @@ use gltf::mesh::Mode;
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
 use super::light::intensity_from_lux;
+use super::load::{LoadOptions, MAX_IMAGE_FILE_BYTES};
 use super::model::{FileProjection, Material, Model};
 use super::normals;
 use super::texture::from_gltf_image;
+use crate::untrusted::{bytes_text, read_file, read_prefix};
 
 /// Required extensions that change how geometry is stored: without them the
 /// accessors cannot be read, so such files are rejected with a clear message.
@@ -66,25 +70,35 @@ const SUPPORTED_EXTENSIONS: [&str; 8] = [
 
 /// Loads a `.gltf` (external buffers and images resolved next to it, or data:
 /// URIs) or `.glb` file.
-pub(crate) fn load_gltf_path(path: &Path) -> Result<Model, ModelError> {
+pub(crate) fn load_gltf_path(
+    bytes: &[u8],
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
     let file = file_label(path);
-    let bytes = std::fs::read(path).map_err(|e| ModelError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
     let base = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => Path::new(".").to_path_buf(),
     };
-    load(&bytes, Some(&base), &file, &model_name(path))
+    load(bytes, Some(&base), options, &file, &model_name(path))
 }
 
 /// Loads a self-contained glTF from memory: a `.glb`, or a `.gltf` whose buffers
 /// and images are data: URIs. There is no folder to resolve external files in: an
 /// external buffer is an error, an external image a warning (drawn untextured).
 /// `name_hint` names the model in messages.
-pub(crate) fn load_gltf_bytes(bytes: &[u8], name_hint: &str) -> Result<Model, ModelError> {
-    load(bytes, None, name_hint, &model_name(Path::new(name_hint)))
+pub(crate) fn load_gltf_bytes(
+    bytes: &[u8],
+    name_hint: &str,
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
+    load(
+        bytes,
+        None,
+        options,
+        name_hint,
+        &model_name(Path::new(name_hint)),
+    )
 }
 
 fn model_name(path: &Path) -> String {
@@ -102,8 +116,16 @@ fn gltf_error(file: &str, message: impl Into<String>) -> ModelError {
 
 /// Runs the loader, turning a panic inside the `gltf` crate (it slices buffers with
 /// offsets from the file) into an error, so a hostile file cannot crash the app.
-fn load(bytes: &[u8], base: Option<&Path>, file: &str, name: &str) -> Result<Model, ModelError> {
-    match catch_unwind(AssertUnwindSafe(|| load_unguarded(bytes, base, file, name))) {
+fn load(
+    bytes: &[u8],
+    base: Option<&Path>,
+    options: &LoadOptions,
+    file: &str,
+    name: &str,
+) -> Result<Model, ModelError> {
+    match catch_unwind(AssertUnwindSafe(|| {
+        load_unguarded(bytes, base, options, file, name)
+    })) {
         Ok(result) => result,
         Err(panic) => {
             let what = panic
@@ -130,38 +152,17 @@ fn describe_parse_error(e: &gltf::Error) -> String {
     }
 }
 
-/// Names the buffer that failed to load, for a useful message.
+/// Names the buffer that failed to load, for a useful message (external files are
+/// read, and explained, by [`read_buffers`] itself).
 fn describe_buffer_error(doc: &gltf::Document, base: Option<&Path>, e: &gltf::Error) -> String {
-    if let gltf::Error::BufferLength {
-        buffer,
-        expected,
-        actual,
-    } = e
-    {
-        return format!(
-            "buffer {buffer} has {actual} bytes but declares {expected} (is the file truncated?)"
-        );
-    }
     for buffer in doc.buffers() {
         match buffer.source() {
-            gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => match base {
-                None => {
-                    return format!(
-                        "buffer {} refers to the external file '{uri}', which cannot be resolved when loading from memory",
-                        buffer.index()
-                    );
-                }
-                Some(dir) => {
-                    let path = dir.join(uri);
-                    if !path.is_file() {
-                        return format!(
-                            "buffer {} refers to '{uri}', which was not found ({}): {e}",
-                            buffer.index(),
-                            path.display()
-                        );
-                    }
-                }
-            },
+            gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") && base.is_none() => {
+                return format!(
+                    "buffer {} refers to the external file '{uri}', which cannot be resolved when loading from memory",
+                    buffer.index()
+                );
+            }
             gltf::buffer::Source::Bin if e.to_string().contains("binary") => {
                 return format!(
                     "buffer {} refers to the GLB's BIN chunk, which is missing",
@@ -174,9 +175,10 @@ fn describe_buffer_error(doc: &gltf::Document, base: Option<&Path>, e: &gltf::Er
     format!("cannot load the buffers: {e}")
 }
 
-/// The file an external (not `data:`) URI names, resolved against `base`; `None`
-/// for `data:` URIs and schemes the `gltf` crate refuses itself.
-fn external_path(base: &Path, uri: &str) -> Option<PathBuf> {
+/// The file an external (not `data:`) URI names, as written (percent-decoded), for
+/// [`Confinement::resolve`](crate::untrusted::Confinement::resolve) against the model's folder: relative, or absolute for a
+/// `file:` URI; `None` for `data:` URIs and schemes the `gltf` crate refuses itself.
+fn external_path(uri: &str) -> Option<PathBuf> {
     if uri.starts_with("data:") {
         return None;
     }
@@ -189,7 +191,7 @@ fn external_path(base: &Path, uri: &str) -> Option<PathBuf> {
     if uri.contains(':') {
         return None;
     }
-    Some(base.join(percent_decode(uri)))
+    Some(PathBuf::from(percent_decode(uri)))
 }
 
 /// `%20` → ` ` (URIs in glTF are percent-encoded); malformed escapes are kept as
@@ -213,53 +215,86 @@ fn percent_decode(uri: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// Opens an external file a glTF refers to, refusing what is not a regular file (a
-/// device, a FIFO, a folder: reading one could block or never end).
-fn open_regular(path: &Path, what: &str, uri: &str) -> Result<std::fs::File, String> {
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_file() => {}
-        Ok(_) => {
-            return Err(format!(
-                "{what} refers to '{uri}' ({}), which is not a regular file",
-                path.display()
-            ));
-        }
-        Err(e) => {
-            return Err(format!(
-                "{what} refers to '{uri}', which was not found ({}): {e}",
-                path.display()
-            ));
-        }
-    }
-    std::fs::File::open(path).map_err(|e| format!("{what}: cannot open '{uri}': {e}"))
+/// The file an external URI of the model names, checked against the model's
+/// [`Confinement`](crate::untrusted::Confinement): `None` for data and other URIs the `gltf` crate reads itself.
+fn confined_path(
+    base: Option<&Path>,
+    uri: &str,
+    options: &LoadOptions,
+    what: &str,
+) -> Result<Option<PathBuf>, String> {
+    let (Some(dir), Some(written)) = (base, external_path(uri)) else {
+        return Ok(None);
+    };
+    options
+        .confinement
+        .resolve(dir, &written, "the model's folder")
+        .map(Some)
+        .map_err(|e| format!("{what} refers to {e}"))
 }
 
-/// Reads every buffer: the GLB's BIN chunk, `data:` URIs, or external files. An
-/// external file must be a regular file and only its declared `byteLength` is read,
-/// so a `uri` naming a huge file costs no more than the file says.
+/// Reads every buffer: the GLB's BIN chunk, `data:` URIs, or external files. The
+/// buffers' declared sizes and the file's own `file_bytes` together must fit the
+/// model's budget ([`LoadOptions::max_bytes`], `--max-memory`) before anything is
+/// read; an external
+/// file must be a regular file inside the model's folder (unless allowed), and only
+/// its declared `byteLength` is read: a shorter file is an error, a longer one a
+/// warning (returned with the buffers).
 fn read_buffers(
     document: &gltf::Document,
     base: Option<&Path>,
     mut blob: Option<Vec<u8>>,
+    file_bytes: u64,
+    options: &LoadOptions,
     file: &str,
-) -> Result<Vec<gltf::buffer::Data>, ModelError> {
-    use std::io::Read;
+) -> Result<(Vec<gltf::buffer::Data>, Vec<String>), ModelError> {
+    // A GLB's BIN chunk is in the file already; every other buffer comes on top.
+    let declared: u64 = document
+        .buffers()
+        .filter(|b| matches!(b.source(), gltf::buffer::Source::Uri(_)))
+        .map(|b| b.length() as u64)
+        .sum();
+    let total = declared.saturating_add(file_bytes);
+    if total > options.max_bytes {
+        return Err(gltf_error(
+            file,
+            format!(
+                "its buffers declare {} ({} with the file itself), more than the model's budget of {} (--max-memory)",
+                bytes_text(declared),
+                bytes_text(total),
+                bytes_text(options.max_bytes)
+            ),
+        ));
+    }
     let mut buffers = Vec::new();
+    let mut warnings = Vec::new();
     for buffer in document.buffers() {
         let what = format!("buffer {}", buffer.index());
-        let external = match (buffer.source(), base) {
-            (gltf::buffer::Source::Uri(uri), Some(dir)) => {
-                external_path(dir, uri).map(|p| (p, uri))
-            }
-            _ => None,
+        let length = buffer.length();
+        let external = match buffer.source() {
+            gltf::buffer::Source::Uri(uri) => confined_path(base, uri, options, &what)
+                .map_err(|m| gltf_error(file, m))?
+                .map(|path| (path, uri)),
+            gltf::buffer::Source::Bin => None,
         };
         let mut data = match external {
             Some((path, uri)) => {
-                let f = open_regular(&path, &what, uri).map_err(|m| gltf_error(file, m))?;
-                let mut data = Vec::new();
-                f.take(buffer.length() as u64)
-                    .read_to_end(&mut data)
-                    .map_err(|e| gltf_error(file, format!("{what}: cannot read '{uri}': {e}")))?;
+                let (data, size) = read_prefix(&path, length as u64).map_err(|e| {
+                    gltf_error(file, format!("{what} refers to '{uri}', which {e}"))
+                })?;
+                if size < length as u64 {
+                    return Err(gltf_error(
+                        file,
+                        format!(
+                            "{what}: '{uri}' has {size} bytes, but the buffer declares {length} (is the file truncated?)"
+                        ),
+                    ));
+                }
+                if size > length as u64 {
+                    warnings.push(format!(
+                        "{what}: '{uri}' has {size} bytes, more than the {length} the buffer declares; only the first {length} are read"
+                    ));
+                }
                 data
             }
             None => {
@@ -268,44 +303,53 @@ fn read_buffers(
                     .0
             }
         };
-        if data.len() < buffer.length() {
-            let e = gltf::Error::BufferLength {
-                buffer: buffer.index(),
-                expected: buffer.length(),
-                actual: data.len(),
-            };
-            return Err(gltf_error(file, describe_buffer_error(document, base, &e)));
+        if data.len() < length {
+            return Err(gltf_error(
+                file,
+                format!(
+                    "{what} has {} bytes but declares {length} (is the file truncated?)",
+                    data.len()
+                ),
+            ));
         }
         while data.len() % 4 != 0 {
             data.push(0);
         }
         buffers.push(gltf::buffer::Data(data));
     }
-    Ok(buffers)
+    Ok((buffers, warnings))
 }
 
-/// An image file larger than this is not read (a texture this renderer can use is
-/// far smaller; the limit keeps a wrong `uri` from reading gigabytes).
-const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
-
-/// Checks an external image before the `gltf` crate reads it whole: a regular file
-/// of at most [`MAX_IMAGE_FILE_BYTES`].
-fn check_image_source(image: &gltf::Image<'_>, base: Option<&Path>) -> Result<(), String> {
-    let (gltf::image::Source::Uri { uri, .. }, Some(dir)) = (image.source(), base) else {
-        return Ok(());
+/// Decodes an image: an external file (a regular file inside the model's folder, at
+/// most [`MAX_IMAGE_FILE_BYTES`], read and decoded here so the same guards apply as
+/// to buffers), or a `data:` URI or buffer view, which the `gltf` crate decodes.
+fn decode_image(
+    image: &gltf::Image<'_>,
+    base: Option<&Path>,
+    buffers: &[gltf::buffer::Data],
+    options: &LoadOptions,
+) -> Result<gltf::image::Data, String> {
+    let external = match image.source() {
+        gltf::image::Source::Uri { uri, .. } => {
+            confined_path(base, uri, options, &format!("image {}", image.index()))?
+                .map(|path| (path, uri))
+        }
+        gltf::image::Source::View { .. } => None,
     };
-    let Some(path) = external_path(dir, uri) else {
-        return Ok(());
+    let Some((path, uri)) = external else {
+        return gltf::image::Data::from_source(image.source(), base, buffers)
+            .map_err(|e| e.to_string());
     };
-    let f = open_regular(&path, &format!("image {}", image.index()), uri)?;
-    let len = f.metadata().map(|m| m.len()).unwrap_or(0);
-    if len > MAX_IMAGE_FILE_BYTES {
-        return Err(format!(
-            "'{uri}' has {len} bytes, more than the {} MiB an image may have",
-            MAX_IMAGE_FILE_BYTES >> 20
-        ));
-    }
-    Ok(())
+    let bytes = read_file(&path, MAX_IMAGE_FILE_BYTES).map_err(|e| format!("'{uri}' {e}"))?;
+    let rgba = image::load_from_memory(&bytes)
+        .map_err(|e| format!("'{uri}' cannot be decoded: {e}"))?
+        .to_rgba8();
+    Ok(gltf::image::Data {
+        width: rgba.width(),
+        height: rgba.height(),
+        format: gltf::image::Format::R8G8B8A8,
+        pixels: rgba.into_raw(),
+    })
 }
 
 /// `uv` moved by `KHR_texture_transform`: scale, then rotate, then offset (the
@@ -317,6 +361,41 @@ fn transform_uv(uv: [f32; 2], offset: [f32; 2], rotation: f32, scale: [f32; 2]) 
         cos * u + sin * v + offset[0],
         -sin * u + cos * v + offset[1],
     ]
+}
+
+/// A vertex attribute a primitive can do without (normals, uvs), for the warning that
+/// names it when its data cannot be read whole, and what is used instead.
+struct OptionalAttribute<'a> {
+    label: &'a str,
+    name: &'a str,
+    instead: &'a str,
+}
+
+impl OptionalAttribute<'_> {
+    /// `read` when it has one value per vertex; otherwise a warning (an accessor whose
+    /// data lies outside its buffer, or whose count is not the vertex count, would be
+    /// silently replaced or read short) and `None`.
+    fn whole<T>(
+        &self,
+        b: &mut ModelBuilder,
+        read: Option<Vec<T>>,
+        vertices: usize,
+    ) -> Option<Vec<T>> {
+        let problem = match &read {
+            None => {
+                "its data cannot be read (empty, no buffer view, or outside its buffer)".to_owned()
+            }
+            Some(values) if values.len() != vertices => {
+                format!("it has {} values for {vertices} vertices", values.len())
+            }
+            Some(_) => return read,
+        };
+        b.warn(format!(
+            "{}: {} is not used: {problem}; {}",
+            self.label, self.name, self.instead
+        ));
+        None
+    }
 }
 
 /// An accessor is safe to hand to the crate's reader when it has elements (a
@@ -377,15 +456,20 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
 fn load_unguarded(
     bytes: &[u8],
     base: Option<&Path>,
+    options: &LoadOptions,
     file: &str,
     name: &str,
 ) -> Result<Model, ModelError> {
     precheck(bytes).map_err(|m| gltf_error(file, m))?;
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
-    let buffers = read_buffers(&document, base, blob, file)?;
+    let (buffers, buffer_warnings) =
+        read_buffers(&document, base, blob, bytes.len() as u64, options, file)?;
 
     let mut b = ModelBuilder::new(name, file);
+    for warning in buffer_warnings {
+        b.warn(warning);
+    }
     for ext in document.extensions_required() {
         if GEOMETRY_EXTENSIONS.contains(&ext) {
             return Err(gltf_error(
@@ -422,11 +506,7 @@ fn load_unguarded(
                 _ => None,
             })
             .unwrap_or_else(|| format!("image {}", image.index()));
-        let decoded = check_image_source(&image, base)
-            .and_then(|()| {
-                gltf::image::Data::from_source(image.source(), base, &buffers)
-                    .map_err(|e| e.to_string())
-            })
+        let decoded = decode_image(&image, base, &buffers, options)
             .and_then(|data| from_gltf_image(&data, label.clone()));
         let t = match decoded {
             Ok(tex) => Some(b.add_texture(tex)),
@@ -650,15 +730,24 @@ fn load_unguarded(
 
             let normals: Option<Vec<Vec3>> =
                 match (prim.get(&gltf::Semantic::Normals), normal_matrix) {
-                    (Some(acc), Some((nm, _))) if accessor_readable(&acc) => {
-                        reader.read_normals().map(|it| {
-                            it.map(|n| {
-                                (nm * Vec3::from_array(n).as_dvec3())
-                                    .normalize_or_zero()
-                                    .as_vec3()
-                            })
-                            .collect()
-                        })
+                    (Some(acc), Some((nm, _))) => {
+                        let read = accessor_readable(&acc)
+                            .then(|| reader.read_normals())
+                            .flatten()
+                            .map(|it| {
+                                it.map(|n| {
+                                    (nm * Vec3::from_array(n).as_dvec3())
+                                        .normalize_or_zero()
+                                        .as_vec3()
+                                })
+                                .collect()
+                            });
+                        let attribute = OptionalAttribute {
+                            label: &label,
+                            name: "NORMAL",
+                            instead: "flat normals are computed instead",
+                        };
+                        attribute.whole(&mut b, read, positions.len())
                     }
                     _ => None,
                 };
@@ -697,14 +786,24 @@ fn load_unguarded(
                     ));
                     None
                 }
-                Some(acc) if accessor_readable(&acc) => {
-                    reader.read_tex_coords(uv_set).map(|t| match &uv_transform {
-                        Some(tt) => t
-                            .into_f32()
-                            .map(|uv| transform_uv(uv, tt.offset(), tt.rotation(), tt.scale()))
-                            .collect(),
-                        None => t.into_f32().collect(),
-                    })
+                Some(acc) => {
+                    let read = accessor_readable(&acc)
+                        .then(|| reader.read_tex_coords(uv_set))
+                        .flatten()
+                        .map(|t| match &uv_transform {
+                            Some(tt) => t
+                                .into_f32()
+                                .map(|uv| transform_uv(uv, tt.offset(), tt.rotation(), tt.scale()))
+                                .collect(),
+                            None => t.into_f32().collect(),
+                        });
+                    let name = format!("TEXCOORD_{uv_set}");
+                    let attribute = OptionalAttribute {
+                        label: &label,
+                        name: &name,
+                        instead: "uvs set to (0,0)",
+                    };
+                    attribute.whole(&mut b, read, positions.len())
                 }
                 _ => {
                     if material

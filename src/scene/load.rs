@@ -9,22 +9,42 @@ use super::gltf_loader::{load_gltf_bytes, load_gltf_path};
 use super::model::Model;
 use super::normals::DEFAULT_CREASE_DEGREES;
 use super::obj_loader::{load_obj_bytes, load_obj_path};
+use crate::untrusted::{Confinement, ReadError};
 
 /// Choices a caller can make about how a model is read; [`Default`] is what
 /// [`load_model`] uses.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LoadOptions {
     /// For meshes without normals in an OBJ file: faces meeting at a larger angle (in
     /// degrees, 0 to 180) are shaded apart, smaller ones smoothly. 30° by default, so
     /// hard edges stay hard and curved surfaces smooth. (glTF meshes without normals
     /// are always flat, as the glTF spec requires.)
     pub crease_angle_degrees: f64,
+    /// Most bytes the model's files may take: the model file itself and, for glTF,
+    /// all its buffers together (a 1 KB `.gltf` may declare a 10 GB buffer). The CLI
+    /// passes `--max-memory`; 4 GiB by default, as there.
+    pub max_bytes: u64,
+    /// Where the files a model names (glTF buffers and images, OBJ material libraries
+    /// and their textures) may be: inside the model's folder unless allowed otherwise.
+    pub confinement: Confinement,
 }
+
+/// [`LoadOptions::max_bytes`] by default.
+pub const DEFAULT_MAX_MODEL_BYTES: u64 = 4 << 30;
+
+/// An image file (a texture) larger than this is not read: a texture this renderer
+/// can use is far smaller, and the limit keeps a wrong path from reading gigabytes.
+pub const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
+
+/// An OBJ material library larger than this is not read (one is a few KiB).
+pub const MAX_MTL_FILE_BYTES: u64 = 64 << 20;
 
 impl Default for LoadOptions {
     fn default() -> Self {
         LoadOptions {
             crease_angle_degrees: DEFAULT_CREASE_DEGREES,
+            max_bytes: DEFAULT_MAX_MODEL_BYTES,
+            confinement: Confinement::confined(),
         }
     }
 }
@@ -79,27 +99,20 @@ pub fn load_model_with(path: &Path, options: &LoadOptions) -> Result<Model, Mode
         });
     }
     let format = format_of(path, &file)?;
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_file() => {}
-        Ok(_) => {
-            return Err(ModelError::Io {
-                file,
-                message: "not a regular file".to_owned(),
-            });
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(ModelError::NotFound { file });
-        }
-        Err(e) => {
-            return Err(ModelError::Io {
-                file,
-                message: e.to_string(),
-            });
-        }
-    }
+    let bytes = crate::untrusted::read_file(path, options.max_bytes).map_err(|e| match e {
+        ReadError::NotFound => ModelError::NotFound { file: file.clone() },
+        ReadError::TooLarge { .. } => ModelError::Io {
+            file: file.clone(),
+            message: format!("{e} (the model's budget: --max-memory)"),
+        },
+        _ => ModelError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        },
+    })?;
     let model = match format {
-        Format::Gltf => load_gltf_path(path),
-        Format::Obj => load_obj_path(path, options),
+        Format::Gltf => load_gltf_path(&bytes, path, options),
+        Format::Obj => load_obj_path(&bytes, path, options),
     }?;
     log::info!(
         "{file}: {} triangles, {} materials, {} textures, {} warnings",
@@ -129,7 +142,7 @@ pub fn load_model_from_bytes_with(
     options: &LoadOptions,
 ) -> Result<Model, ModelError> {
     match format_of(Path::new(name_hint), name_hint)? {
-        Format::Gltf => load_gltf_bytes(bytes, name_hint),
+        Format::Gltf => load_gltf_bytes(bytes, name_hint, options),
         Format::Obj => load_obj_bytes(bytes, name_hint, options),
     }
 }

@@ -36,6 +36,7 @@ pub use error::ModelError;
 pub use light::key_light;
 pub use load::{
     load_model, load_model_from_bytes, load_model_from_bytes_with, load_model_with, LoadOptions,
+    DEFAULT_MAX_MODEL_BYTES, MAX_IMAGE_FILE_BYTES,
 };
 pub use model::{
     Aabb, DirectionalLight, FileCamera, FileProjection, Material, Model, Primitive, Texture, Vertex,

@@ -39,23 +39,24 @@ use glam::{DVec3, Vec3};
 
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
-use super::load::LoadOptions;
+use super::load::{LoadOptions, MAX_MTL_FILE_BYTES};
 use super::model::{Material, Model};
 use super::normals;
 use super::texture::{load_image_file, srgb_to_linear};
+use crate::untrusted::{read_file, Confinement};
 
 /// Loads an OBJ file; its MTL libraries and textures are looked up next to it.
-pub(crate) fn load_obj_path(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
+pub(crate) fn load_obj_path(
+    bytes: &[u8],
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<Model, ModelError> {
     let file = file_label(path);
-    let bytes = std::fs::read(path).map_err(|e| ModelError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    load(&bytes, Some(&dir), &file, &stem(path), options)
+    load(bytes, Some(&dir), &file, &stem(path), options)
 }
 
 /// Loads an OBJ from memory. There is no folder to find MTL libraries in, so a
@@ -356,6 +357,31 @@ fn texture_file_name(spec: &str) -> Option<String> {
     (!name.is_empty()).then_some(name)
 }
 
+/// Where an OBJ's files are looked up: beside the file that names them, and admitted
+/// only inside the model's folder (unless [`LoadOptions::confinement`] allows more).
+struct Lookup<'a> {
+    model_dir: &'a Path,
+    confinement: &'a Confinement,
+}
+
+impl Lookup<'_> {
+    /// The file `name` names from `dir` ([`resolve_relative`]): `Ok(None)` when there
+    /// is none, an error when it lies outside the model's folder.
+    fn find(&self, dir: &Path, name: &str) -> Result<Option<PathBuf>, String> {
+        let Some(found) = resolve_relative(dir, name) else {
+            return Ok(None);
+        };
+        self.confinement
+            .admit(
+                self.model_dir,
+                &found,
+                Path::new(name),
+                "the model's folder",
+            )
+            .map(Some)
+    }
+}
+
 /// Finds `name` (an MTL-relative path, maybe with backslashes or a Windows drive)
 /// next to the MTL: exact path, then a case-insensitive match, then the bare file
 /// name in the MTL's folder.
@@ -394,6 +420,7 @@ fn load(
     name: &str,
     options: &LoadOptions,
 ) -> Result<Model, ModelError> {
+    let model_folder = dir;
     let src = String::from_utf8_lossy(bytes);
     let scan = prescan(&src, file)?;
     if scan.faces == 0 {
@@ -414,17 +441,30 @@ fn load(
             ));
             return Err(tobj::LoadError::OpenFileFailed);
         };
-        let Some(path) = resolve_relative(dir, &shown) else {
-            warnings.borrow_mut().push(format!(
-                "material library '{shown}' not found next to {file}; using the default material"
-            ));
-            return Err(tobj::LoadError::OpenFileFailed);
+        let lookup = Lookup {
+            model_dir: dir,
+            confinement: &options.confinement,
         };
-        let text = match std::fs::read(&path) {
+        let path = match lookup.find(dir, &shown) {
+            Ok(Some(path)) => path,
+            Ok(None) => {
+                warnings.borrow_mut().push(format!(
+                    "material library '{shown}' not found next to {file}; using the default material"
+                ));
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+            Err(outside) => {
+                warnings.borrow_mut().push(format!(
+                    "material library {outside}; using the default material"
+                ));
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+        };
+        let text = match read_file(&path, MAX_MTL_FILE_BYTES) {
             Ok(b) => String::from_utf8_lossy(&b).into_owned(),
             Err(e) => {
                 warnings.borrow_mut().push(format!(
-                    "material library {} cannot be read ({e}); using the default material",
+                    "material library {} {e}; using the default material",
                     path.display()
                 ));
                 return Err(tobj::LoadError::OpenFileFailed);
@@ -523,7 +563,16 @@ fn load(
                                     .map(|(_, v)| v.clone())
                             })
                             .and_then(|spec| {
-                                load_texture(&mut b, &mut texture_cache, &dir, &spec, &mtl.name)
+                                let lookup = Lookup {
+                                    model_dir: model_folder.unwrap_or(&dir),
+                                    confinement: &options.confinement,
+                                };
+                                let found = TextureSpec {
+                                    dir: &dir,
+                                    spec: &spec,
+                                    material: &mtl.name,
+                                };
+                                load_texture(&mut b, &mut texture_cache, &lookup, found)
                             });
                         let kd = mtl.diffuse.map(|c| c.map(|x| x as f32)).unwrap_or(
                             if texture.is_some() {
@@ -631,27 +680,50 @@ fn load(
     b.build()
 }
 
+/// A `map_Kd` value as an MTL gives it.
+struct TextureSpec<'a> {
+    /// The MTL's folder, which the value is relative to.
+    dir: &'a Path,
+    /// The value, options and all.
+    spec: &'a str,
+    /// The material it belongs to, for warnings.
+    material: &'a str,
+}
+
 /// Loads (once per file) the texture named by a `map_Kd` value, relative to the
-/// MTL's folder. Problems become warnings and `None`.
+/// MTL's folder and inside the model's. Problems become warnings and `None`.
 fn load_texture(
     b: &mut ModelBuilder,
     cache: &mut HashMap<PathBuf, Option<u32>>,
-    dir: &Path,
-    spec: &str,
-    material: &str,
+    lookup: &Lookup<'_>,
+    texture: TextureSpec<'_>,
 ) -> Option<u32> {
+    let TextureSpec {
+        dir,
+        spec,
+        material,
+    } = texture;
     let Some(name) = texture_file_name(spec) else {
         b.warn(format!(
             "material '{material}': cannot read the map_Kd value '{spec}'"
         ));
         return None;
     };
-    let Some(path) = resolve_relative(dir, &name) else {
-        b.warn(format!(
-            "texture '{name}' of material '{material}' not found in {}; drawn untextured",
-            dir.display()
-        ));
-        return None;
+    let path = match lookup.find(dir, &name) {
+        Ok(Some(path)) => path,
+        Ok(None) => {
+            b.warn(format!(
+                "texture '{name}' of material '{material}' not found in {}; drawn untextured",
+                dir.display()
+            ));
+            return None;
+        }
+        Err(outside) => {
+            b.warn(format!(
+                "material '{material}': texture {outside}; drawn untextured"
+            ));
+            return None;
+        }
     };
     if let Some(&t) = cache.get(&path) {
         return t;

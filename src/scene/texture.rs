@@ -128,15 +128,14 @@ pub(crate) fn from_gltf_image(data: &gltf::image::Data, name: String) -> Result<
     })
 }
 
-/// Decodes an image file (PNG or JPEG, recognized by content) into sRGB RGBA8.
-/// The error says why (missing file, unknown format, corrupt data).
+/// Decodes an image file (PNG or JPEG, recognized by content; a regular file of at
+/// most [`MAX_IMAGE_FILE_BYTES`](super::load::MAX_IMAGE_FILE_BYTES)) into sRGB RGBA8.
+/// The error says why (missing file, not a file, too large, unknown format, corrupt
+/// data).
 pub(crate) fn load_image_file(path: &Path) -> Result<Texture, String> {
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| format!("cannot open texture {}: {e}", path.display()))?
-        .with_guessed_format()
-        .map_err(|e| format!("cannot read texture {}: {e}", path.display()))?;
-    let img = reader
-        .decode()
+    let bytes = crate::untrusted::read_file(path, super::load::MAX_IMAGE_FILE_BYTES)
+        .map_err(|e| format!("texture {} {e}", path.display()))?;
+    let img = image::load_from_memory(&bytes)
         .map_err(|e| format!("cannot decode texture {}: {e}", path.display()))?;
     let rgba = img.to_rgba8();
     let (width, height) = rgba.dimensions();

@@ -3,7 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::scene::{load_model, load_model_from_bytes, ModelError};
+use crate::scene::{load_model, load_model_from_bytes, load_model_with, LoadOptions, ModelError};
+use crate::untrusted::Confinement;
+
+/// Load options that allow files outside the model's folder.
+pub(super) fn anywhere() -> LoadOptions {
+    LoadOptions {
+        confinement: Confinement::anywhere(),
+        ..LoadOptions::default()
+    }
+}
 
 /// `tests/data/bad_models` of the crate. It is in the repository, so a missing folder
 /// is a broken checkout: the test fails rather than passing without checking.
@@ -97,7 +106,7 @@ fn unsupported_extension_lists_the_supported_ones() {
     assert!(e.contains("no_extension") && e.contains(".obj"), "{e}");
 }
 
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+pub(super) fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, bytes).unwrap();
     p
@@ -288,7 +297,7 @@ fn obj_from_bytes_warns_about_its_mtllib() {
 }
 
 /// A minimal glTF with one triangle, whose accessor/bufferView JSON is given.
-fn gltf_with(accessors: &str, views: &str, primitive: &str, extra: &str) -> String {
+pub(super) fn gltf_with(accessors: &str, views: &str, primitive: &str, extra: &str) -> String {
     // 3 vec3 positions (36 bytes) + 3 u16 indices (6 bytes, padded to 8) = 44 bytes.
     let bytes: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.]
         .iter()
@@ -322,10 +331,10 @@ pub(super) fn base64_encode(data: &[u8]) -> String {
     s
 }
 
-const VIEWS: &str =
+pub(super) const VIEWS: &str =
     r#"{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}"#;
-const ACCESSORS: &str = r#"{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}"#;
-const PRIM: &str = r#"{"attributes":{"POSITION":0},"indices":1}"#;
+pub(super) const ACCESSORS: &str = r#"{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}"#;
+pub(super) const PRIM: &str = r#"{"attributes":{"POSITION":0},"indices":1}"#;
 
 #[test]
 fn minimal_gltf_from_bytes_loads() {
@@ -571,7 +580,7 @@ fn gltf_node_cycle_terminates_with_a_warning() {
 
 /// [`gltf_with`] with the buffer in the external file `uri` instead of a data: URI,
 /// declaring `byte_length` bytes; returns the JSON and the 44 buffer bytes.
-fn gltf_external(uri: &str) -> (String, Vec<u8>) {
+pub(super) fn gltf_external(uri: &str) -> (String, Vec<u8>) {
     let text = gltf_with(ACCESSORS, VIEWS, PRIM, "");
     let start = text.find("data:").unwrap();
     let end = text[start..].find('"').unwrap() + start;
@@ -612,9 +621,10 @@ fn gltf_buffer_that_is_not_a_regular_file_is_refused() {
     for (i, uri) in uris.iter().enumerate() {
         let (text, _) = gltf_external(uri);
         let p = write(dir.path(), &format!("dev{i}.gltf"), text.as_bytes());
-        let e = load_model(&p).unwrap_err().to_string();
+        // Allowed outside the model's folder, so the file's type is what refuses it.
+        let e = load_model_with(&p, &anywhere()).unwrap_err().to_string();
         assert!(
-            e.contains(&format!("dev{i}.gltf")) && e.contains("not a regular file"),
+            e.contains(&format!("dev{i}.gltf")) && e.contains("not a file to read"),
             "{uri}: {e}"
         );
     }
@@ -622,7 +632,7 @@ fn gltf_buffer_that_is_not_a_regular_file_is_refused() {
 
 /// Bytes this thread has read so far (Linux), to see how much a load reads.
 #[cfg(target_os = "linux")]
-fn thread_bytes_read() -> u64 {
+pub(super) fn thread_bytes_read() -> u64 {
     let io = std::fs::read_to_string("/proc/thread-self/io").unwrap_or_default();
     io.lines()
         .find_map(|l| l.strip_prefix("rchar: "))

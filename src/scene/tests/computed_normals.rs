@@ -154,6 +154,7 @@ fn the_crease_angle_is_a_load_option() {
         .join("tests/data/models/cube_no_normals.obj");
     let options = crate::scene::LoadOptions {
         crease_angle_degrees: 120.0,
+        ..Default::default()
     };
     let smooth = crate::scene::load_model_with(&path, &options).expect("cube");
     // Above 90° the cube's edges are smoothed: one normal per corner.

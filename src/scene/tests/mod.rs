@@ -12,6 +12,7 @@ mod camera_framing;
 mod computed_normals;
 mod far_obj;
 mod shared_assets;
+mod untrusted_files;
 
 /// The models shipped in the repository (`assets/`): always present.
 fn assets_dir() -> PathBuf {
