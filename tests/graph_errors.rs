@@ -118,6 +118,28 @@ const CASES: &[(&str, &[&str])] = &[
             "expected one of \"power\", \"srgb\", found 3",
         ],
     ),
+    // The parser's advice to its own callers (ron's `recursion_limit`, raw identifiers,
+    // serde's untagged enum) is replaced by what the file needs.
+    (
+        "too_deep.ron",
+        &["too_deep.ron:7:", "nested too deeply", "at most 128 levels"],
+    ),
+    (
+        "not_a_name.ron",
+        &[
+            "not_a_name.ron:6:13",
+            "`is-muted` is not a name",
+            "letters, digits and `_`",
+        ],
+    ),
+    (
+        "not_a_value.ron",
+        &[
+            "not_a_value.ron:7:",
+            "expected a parameter value",
+            "a list of numbers",
+        ],
+    ),
     (
         "bad_output.ron",
         &[
@@ -173,4 +195,64 @@ fn all_problems_are_reported_at_once() {
     ] {
         assert!(error.contains(part), "missing {part:?} in:\n{error}");
     }
+}
+
+/// Each copy of a repeated link is reported where it is written, not all at the first
+/// copy's place, and a file of many copies lists the first 50 problems and counts the
+/// rest (a million copies once printed 169 MB, every line at the same 32:9).
+#[test]
+fn repeated_links_are_each_reported_at_their_own_line_and_the_list_is_capped() {
+    let graph = |copies: usize| {
+        let link = "        \"scene.albedo -> gamma.color\",\n";
+        format!(
+            "(\n    version: 1,\n    nodes: {{\n        \"scene\": (kind: \"scene\"),\n        \
+             \"gamma\": (kind: \"gamma\"),\n    }},\n    links: [\n{}    ],\n    \
+             output: \"gamma.color\",\n)\n",
+            link.repeat(copies)
+        )
+    };
+    let error = |copies| {
+        inkgraph::graph::load_str(
+            &graph(copies),
+            std::path::Path::new("copies.ron"),
+            registry(),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    // Links from line 8: the first copy is the link, each later one a problem.
+    let three = error(3);
+    let lines: Vec<&str> = three.lines().skip(1).collect();
+    assert_eq!(lines.len(), 2, "{three}");
+    assert!(lines[0].contains("copies.ron:9:9:"), "{three}");
+    assert!(lines[1].contains("copies.ron:10:9:"), "{three}");
+
+    let many = error(201);
+    let listed: Vec<&str> = many
+        .lines()
+        .filter(|l| l.contains("driven twice"))
+        .collect();
+    assert!(many.starts_with("copies.ron: 200 problems"), "{many}");
+    assert_eq!(listed.len(), 50, "{many}");
+    assert!(listed[49].contains("copies.ron:58:9:"), "{many}");
+    assert!(
+        many.ends_with("… and 150 more problems (the first 50 are listed)"),
+        "{many}"
+    );
+}
+
+/// A light direction however short is a direction: `[1e-10, 0, 0]` was refused as
+/// "[0, 0, 0] has no direction" (its squared length is under the old test's 1e-12).
+#[test]
+fn a_short_light_direction_is_a_direction() {
+    let graph = |direction: &str| {
+        format!(
+            r#"(version: 1, nodes: {{ "scene": (kind: "scene", params: {{ "light": "custom", "light_direction": {direction} }}) }}, links: [], output: "scene.albedo")"#
+        )
+    };
+    let load =
+        |text: &str| inkgraph::graph::load_str(text, std::path::Path::new("light.ron"), registry());
+    assert!(load(&graph("[1e-10, 0.0, 0.0]")).is_ok());
+    let error = load(&graph("[0.0, 0.0, 0.0]")).unwrap_err().to_string();
+    assert!(error.contains("[0, 0, 0] has no direction"), "{error}");
 }

@@ -2,7 +2,7 @@
 //! once: unknown kinds, sockets and parameters (with the nearest known name), wrong
 //! socket types, doubly-driven or missing inputs, cycles and out-of-range values.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::document::{GraphDocument, FORMAT_VERSION, OLDEST_VERSION};
 use super::error::Diagnostic;
@@ -12,7 +12,7 @@ use super::{locate, nearest, Endpoint, Graph, Link, Node};
 
 /// Collects diagnostics with positions looked up in the source text (when there is one).
 struct Report<'a> {
-    source: Option<&'a str>,
+    source: Option<(&'a str, locate::Positions<'a>)>,
     diagnostics: Vec<Diagnostic>,
 }
 
@@ -25,8 +25,17 @@ impl Report<'_> {
         });
     }
 
-    fn at<F: Fn(&str) -> Option<(usize, usize)>>(&self, find: F) -> Option<(usize, usize)> {
-        self.source.and_then(find)
+    /// The offset `find` gives in the source.
+    fn offset<F: Fn(&str) -> Option<usize>>(&self, find: F) -> Option<usize> {
+        self.source.as_ref().and_then(|(text, _)| find(text))
+    }
+
+    /// The line:column of the offset `find` gives in the source.
+    fn at<F: Fn(&str) -> Option<usize>>(&self, find: F) -> Option<(usize, usize)> {
+        let offset = self.offset(find)?;
+        self.source
+            .as_ref()
+            .map(|(_, positions)| positions.of(offset))
     }
 }
 
@@ -38,11 +47,11 @@ pub fn check(
     source: Option<&str>,
 ) -> Result<Graph, Vec<Diagnostic>> {
     let mut report = Report {
-        source,
+        source: source.map(|text| (text, locate::Positions::new(text))),
         diagnostics: Vec::new(),
     };
     if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&doc.version) {
-        let pos = report.at(|t| t.find("version").map(|o| locate::line_column(t, o)));
+        let pos = report.at(|t| t.find("version"));
         report.push(
             None,
             pos,
@@ -191,8 +200,19 @@ fn check_links(
     report: &mut Report<'_>,
 ) -> Vec<Link> {
     let mut links: Vec<Link> = Vec::new();
+    // Where each link's text was last found: a link written twice is reported at its
+    // second place, not at the first one again.
+    let mut found: HashMap<&str, usize> = HashMap::new();
     for text in &doc.links {
-        let pos = report.at(|t| locate::literal(t, text));
+        let from = found.get(text.as_str()).map_or_else(
+            || report.offset(|t| t.find("links")).unwrap_or(0),
+            |at| at + 1,
+        );
+        let offset = report.offset(|t| locate::literal(t, text, from));
+        if let Some(offset) = offset {
+            found.insert(text, offset);
+        }
+        let pos = report.at(|_| offset);
         let Some((from, to)) = text.split_once("->") else {
             report.push(
                 None,
@@ -296,7 +316,7 @@ fn check_output(
     nodes: &BTreeMap<String, Node>,
     report: &mut Report<'_>,
 ) -> Endpoint {
-    let pos = report.at(|t| t.find("output").map(|o| locate::line_column(t, o)));
+    let pos = report.at(|t| t.find("output"));
     let end = match parse_endpoint(&doc.output) {
         Ok(end) => end,
         Err(e) => {

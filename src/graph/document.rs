@@ -156,6 +156,31 @@ fn plain_names(message: &str) -> String {
     })
 }
 
+/// The parser's error as a graph's author reads it: ron's advice to its own callers
+/// (raise `recursion_limit`, use a raw identifier) and serde's untagged-enum text say
+/// nothing to someone writing a graph, so those are replaced by what the file needs.
+fn plain_message(code: &ron::Error) -> String {
+    match code {
+        ron::Error::ExceededRecursionLimit => {
+            format!("brackets nested too deeply: a graph nests at most {RECURSION_LIMIT} levels")
+        }
+        ron::Error::SuggestRawIdentifier(name) => format!(
+            "`{name}` is not a name: names use letters, digits and `_`, and text is \
+             written in quotes (\"{name}\")"
+        ),
+        ron::Error::Message(text) if text.contains("untagged enum ParamValue") => {
+            "expected a parameter value: true or false, a number, \"text\" or a list of \
+             numbers such as [0.0, 1.0, 0.5]"
+                .to_string()
+        }
+        other => plain_names(&other.to_string()),
+    }
+}
+
+/// How deeply brackets may nest (ron's default, stated here so the message can say
+/// it): a graph needs four levels, and deeper input only costs stack.
+const RECURSION_LIMIT: usize = 128;
+
 /// A syntax error with its 1-based position.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SyntaxError {
@@ -172,11 +197,12 @@ impl GraphDocument {
     /// [`super::check`].
     pub fn from_ron(text: &str) -> Result<Self, SyntaxError> {
         ron::Options::default()
+            .with_recursion_limit(RECURSION_LIMIT)
             .from_str(text)
             .map_err(|e: ron::error::SpannedError| SyntaxError {
                 line: e.span.start.line,
                 column: e.span.start.col,
-                message: plain_names(&e.code.to_string()),
+                message: plain_message(&e.code),
             })
     }
 

@@ -90,8 +90,18 @@ fn format_invalid(path: &std::path::Path, diagnostics: &[Diagnostic]) -> String 
         path.display(),
         diagnostics.len()
     );
-    for d in diagnostics {
+    for d in diagnostics.iter().take(MAX_LISTED) {
         out.push_str(&format!("\n  {}:{d}", path.display()));
+    }
+    if let Some(more) = diagnostics.len().checked_sub(MAX_LISTED).filter(|n| *n > 0) {
+        let plural = if more == 1 { "" } else { "s" };
+        out.push_str(&format!(
+            "\n  … and {more} more problem{plural} (the first {MAX_LISTED} are listed)"
+        ));
     }
     out
 }
+
+/// Problems listed in a graph's error, in file order; the rest are counted. A file of a
+/// million copies of one link made `validate` print 169 MB.
+pub const MAX_LISTED: usize = 50;

@@ -13,7 +13,7 @@ pub fn check(kind: &str, params: &ParamSet) -> Vec<(&'static str, String)> {
     let mut problems = Vec::new();
     if kind == "scene"
         && params.choice("light") == "custom"
-        && glam::Vec3::from(params.vec3("light_direction")).length_squared() < 1e-12
+        && crate::scene::light::unit_direction(params.vec3("light_direction").into()).is_none()
     {
         problems.push((
             "light_direction",

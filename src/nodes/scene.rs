@@ -12,6 +12,7 @@ use crate::runtime::{
     uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError,
     Unpack, COVER_DEPTH, PACKED_FORMAT,
 };
+use crate::scene::light::unit_direction;
 use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
 
 /// The `scene` kind.
@@ -506,14 +507,13 @@ fn frame_uniforms(
 
     let (to_light, light_color) = match p.choice("light") {
         "custom" => {
-            let d = Vec3::from(p.vec3("light_direction"));
-            if d.length_squared() < 1e-12 {
-                return Err(RuntimeError::Graph(
+            let d = unit_direction(p.vec3("light_direction").into()).ok_or_else(|| {
+                RuntimeError::Graph(
                     "scene.light_direction must not be [0, 0, 0] with light: \"custom\""
                         .to_string(),
-                ));
-            }
-            (d.normalize(), Vec3::from(p.vec3("light_color")))
+                )
+            })?;
+            (d, Vec3::from(p.vec3("light_color")))
         }
         _ => {
             let light = key_light(model, camera.view);

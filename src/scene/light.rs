@@ -17,6 +17,15 @@ pub const DEFAULT_KEY_LIGHT_FROM_VIEW: Vec3 = Vec3::new(-0.2, 0.6, 1.0);
 /// Colour of the default key light: white, intensity 1.
 pub const DEFAULT_KEY_LIGHT_COLOR: Vec3 = Vec3::ONE;
 
+/// The unit vector along `direction`, for any non-zero finite vector however short:
+/// scaled by its largest component before it is normalized, so `[1e-10, 0, 0]` is +X
+/// (its squared length, 1e-20, is below what a length test can tell from zero). `None`
+/// for `[0, 0, 0]`, which has no direction.
+pub fn unit_direction(direction: Vec3) -> Option<Vec3> {
+    let largest = direction.abs().max_element();
+    (largest > 0.0 && largest.is_finite()).then(|| (direction / largest).normalize())
+}
+
 /// The default key light used when a file has no directional light, in world space for
 /// the camera `view_from_world` (only its rotation matters).
 pub fn default_key_light(view_from_world: Mat4) -> DirectionalLight {
@@ -65,6 +74,20 @@ pub fn intensity_from_lux(lux: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scene's custom light uses this: `[1e-10, 0, 0]` is +X (it was refused as
+    /// zero), a subnormal length too, and only `[0, 0, 0]` has no direction.
+    #[test]
+    fn any_non_zero_vector_has_a_unit_direction() {
+        assert_eq!(unit_direction(Vec3::new(1e-10, 0.0, 0.0)), Some(Vec3::X));
+        assert_eq!(
+            unit_direction(Vec3::new(0.0, -1e-40, 0.0)),
+            Some(Vec3::NEG_Y)
+        );
+        let d = unit_direction(Vec3::new(3e-20, 0.0, 4e-20)).expect("a direction");
+        assert!((d - Vec3::new(0.6, 0.0, 0.8)).length() < 1e-6, "{d}");
+        assert_eq!(unit_direction(Vec3::ZERO), None);
+    }
 
     #[test]
     fn lux_mapping_is_monotone_continuous_and_bounded() {
