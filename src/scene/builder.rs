@@ -27,6 +27,13 @@ pub const MIN_RADIUS: f64 = 1e-20;
 /// bounds).
 pub const MAX_RADIUS: f64 = 1e18;
 
+/// The largest coordinate a position may have, after its transforms: the largest
+/// `f32`, what the GPU's vertices are. Beyond it (or NaN, which a transform that
+/// overflows `f32` makes) the position is out of range: an OBJ `v 1e39 0 0` was
+/// reported as degenerate triangles, a glTF node translation of 1e308 as NaN
+/// positions. (Models smaller than that but over [`MAX_RADIUS`] are refused by size.)
+pub const MAX_COORDINATE: f64 = f32::MAX as f64;
+
 /// One mesh part to add: a triangle list with one material.
 #[derive(Clone, Copy, Debug)]
 pub struct MeshPart<'a> {
@@ -152,7 +159,7 @@ impl ModelBuilder {
 
     /// Adds one triangle-list part.
     ///
-    /// Errors when a position is not finite, an index is out of range for the
+    /// Errors when a position is not finite or beyond [`MAX_COORDINATE`], an index is out of range for the
     /// part, or the model would exceed `u32` indices. A non-indexed part whose
     /// vertex count is not a multiple of 3, or an index list whose length is not,
     /// loses the trailing partial triangle (counted with the degenerate ones).
@@ -162,13 +169,14 @@ impl ModelBuilder {
             .positions
             .iter()
             .enumerate()
-            .find(|(_, p)| !p.is_finite())
+            .find(|(_, p)| !p.is_finite() || p.abs().max_element() > MAX_COORDINATE)
         {
-            return Err(ModelError::NonFinitePosition {
+            return Err(ModelError::PositionOutOfRange {
                 file: self.file.clone(),
                 part: part.label.to_owned(),
                 vertex,
-                value: format!("({}, {}, {})", p.x, p.y, p.z),
+                value: format!("({:?}, {:?}, {:?})", p.x, p.y, p.z),
+                max: MAX_COORDINATE,
             });
         }
         let base = self.positions.len();
@@ -557,7 +565,7 @@ mod tests {
         assert!(e.contains("bad.gltf") && e.contains("index 3"), "{e}");
         let q = [DVec3::ZERO, DVec3::new(f64::NAN, 0.0, 0.0), DVec3::Y];
         let e = b.add_mesh(part(&q, None)).unwrap_err().to_string();
-        assert!(e.contains("bad.gltf") && e.contains("non-finite"), "{e}");
+        assert!(e.contains("bad.gltf") && e.contains("out of range"), "{e}");
     }
 
     #[test]

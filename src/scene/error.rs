@@ -77,9 +77,14 @@ pub enum ModelError {
         vertex_count: usize,
     },
 
-    /// A vertex position is NaN or infinite.
-    #[error("{file}: {part}: vertex {vertex} has a non-finite position {value}")]
-    NonFinitePosition {
+    /// A vertex position is NaN, infinite or beyond [`super::builder::MAX_COORDINATE`]:
+    /// a coordinate in the file, or a node transform placing it, too large to draw.
+    #[error(
+        "{file}: {part}: vertex {vertex}: coordinates out of range: its position is {value}, \
+         and inkgraph draws coordinates within ±{max:.1e}, the largest 32-bit float (the \
+         file's coordinates, or the transforms that place them, are beyond that)"
+    )]
+    PositionOutOfRange {
         /// The path or name hint as given.
         file: String,
         /// Which mesh / primitive / object of the file.
@@ -88,6 +93,8 @@ pub enum ModelError {
         vertex: usize,
         /// The position as printed.
         value: String,
+        /// The largest coordinate drawn.
+        max: f64,
     },
 
     /// After loading (and dropping degenerate triangles) nothing is left to draw.

@@ -37,7 +37,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
 
-use super::builder::{MeshPart, ModelBuilder};
+use super::builder::{MeshPart, ModelBuilder, MAX_COORDINATE};
 use super::error::{file_label, ModelError};
 use super::load::LoadOptions;
 use super::model::{Material, Model};
@@ -137,6 +137,21 @@ fn prescan(src: &str, file: &str) -> Result<Prescan, ModelError> {
                         line_no,
                         format!(
                             "vertex {} has a non-finite position ({}, {}, {})",
+                            nv + 1,
+                            p[0],
+                            p[1],
+                            p[2]
+                        ),
+                    ));
+                }
+                if p.iter().any(|c| c.abs() > MAX_COORDINATE) {
+                    return Err(obj_error(
+                        file,
+                        line_no,
+                        format!(
+                            "vertex {}: coordinates out of range: its position ({:?}, {:?}, \
+                             {:?}) has a coordinate beyond ±{MAX_COORDINATE:.1e}, the \
+                             largest 32-bit float",
                             nv + 1,
                             p[0],
                             p[1],

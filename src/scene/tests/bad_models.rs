@@ -68,6 +68,37 @@ fn obj_nan_vertex_is_a_non_finite_position_error() {
     expect_error("nan_vertex.obj", &["line 1", "non-finite position", "NaN"]);
 }
 
+/// A finite coordinate beyond `f32` is named as such, with its line, not reported as
+/// the degenerate sliver its triangle is (the file once rendered with a warning that
+/// one of its two triangles was dropped, and with one triangle failed as "all
+/// degenerate").
+#[test]
+fn obj_vertex_beyond_the_drawable_range_is_out_of_range() {
+    expect_error(
+        "huge_vertex.obj",
+        &[
+            "line 1",
+            "vertex 1: coordinates out of range",
+            "1e39",
+            "±3.4e38",
+        ],
+    );
+}
+
+/// A glTF node translation of 1e308 (infinite in the loader's `f32` matrix) is a
+/// position out of range, not "a non-finite position (NaN, NaN, NaN)" as if the file
+/// held NaN.
+#[test]
+fn gltf_node_translation_beyond_the_drawable_range_is_out_of_range() {
+    expect_error(
+        "far_node.gltf",
+        &[
+            "mesh 0 primitive 0: vertex 0: coordinates out of range",
+            "±3.4e38",
+        ],
+    );
+}
+
 #[test]
 fn obj_without_faces_says_it_has_no_faces() {
     let Some(e) = expect_error("no_faces.obj", &["no triangles", "no faces"]) else {
