@@ -890,3 +890,149 @@ fn bench_preview_times_a_late_change_below_a_full_frame_in_the_editor() {
         );
     }
 }
+
+/// In-range values that move the model out of the frame (a translation of 10 radii, a
+/// perspective camera moved 5 radii toward the viewer) render the background alone:
+/// the render still succeeds, but warns, naming the parameter; a model still in view
+/// (half a radius over) gets no warning. Both blank images are checked to be one colour.
+#[test]
+fn a_model_moved_out_of_the_frame_is_a_warning_naming_the_parameter() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // The albedo alone: its background is one value (the default look's paper is not).
+    std::fs::write(
+        dir.path().join("albedo.ron"),
+        r#"(version: 1, nodes: { "scene": (kind: "scene") }, links: [], output: "scene.albedo")"#,
+    )
+    .expect("write");
+    let render = |sets: &[&str], out: &str| {
+        let mut args = vec!["render", "albedo.ron", "--size", "24x24", "-o", out];
+        for set in sets {
+            args.extend(["--set", set]);
+        }
+        let run = inkgraph(dir.path(), &args);
+        assert!(run.status.success(), "{}", stderr(&run));
+        let image = image::open(dir.path().join(out)).expect("png").to_rgb8();
+        let colours = image
+            .pixels()
+            .map(|p| p.0)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len();
+        (stderr(&run), colours)
+    };
+    for (sets, value) in [
+        (&["scene.translate=10,0,0"][..], "[10.0, 0.0, 0.0]"),
+        (
+            &["scene.camera=perspective", "scene.translate=0,0,5"][..],
+            "[0.0, 0.0, 5.0]",
+        ),
+    ] {
+        let (err, colours) = render(sets, "blank.png");
+        assert_eq!(colours, 1, "{sets:?}: the frame is the background only");
+        assert!(
+            err.contains("warning: the model covers no pixel of the frame")
+                && err.contains(&format!("scene.translate = {value} moves it out of view")),
+            "{sets:?}: {err}"
+        );
+    }
+    let (err, colours) = render(&["scene.translate=0.5,0,0"], "shown.png");
+    assert!(colours > 1, "half a radius over, the model shows");
+    assert!(!err.contains("warning"), "{err}");
+}
+
+/// The memory refusal speaks in the unit that fits (a budget of 1 byte once read
+/// "0.00 GiB … budget of 0.00 GiB"), names the budget before the adapter's readback
+/// limit when both are passed (it is the user's own limit), and says when the frame is
+/// supersampled (a 4096² frame at 4× was reported as a 16384² image).
+#[test]
+fn memory_refusals_name_the_budget_in_a_fitting_unit_and_the_supersampling() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let refused = |args: &[&str]| {
+        let mut all = vec!["render"];
+        all.extend(args);
+        let run = inkgraph(dir.path(), &all);
+        assert!(!run.status.success(), "{args:?} rendered");
+        assert_no_panic(&run);
+        stderr(&run)
+    };
+    let err = refused(&["--size", "48x48", "--max-memory", "1"]);
+    assert!(err.contains("over the memory budget of 1 byte"), "{err}");
+    assert!(err.contains(" MiB") && !err.contains("0.00 GiB"), "{err}");
+
+    let err = refused(&["--size", "16384x16384", "--max-memory", "100000000"]);
+    assert!(err.contains("over the memory budget of 95.37 MiB"), "{err}");
+    assert!(!err.contains("readback buffer"), "{err}");
+
+    let err = refused(&["--size", "4096x4096", "--supersample", "4"]);
+    assert!(
+        err.contains("a 4096x4096 frame of this graph supersampled 4× (rendered at 16384x16384)"),
+        "{err}"
+    );
+    assert!(err.contains("--supersample"), "{err}");
+}
+
+/// A chain of `count` dilate nodes of `passes` passes each after a depth outline.
+fn dilate_chain(count: usize, passes: u32) -> String {
+    let mut nodes = String::from(
+        r#""scene": (kind: "scene"), "depth": (kind: "linear_depth"), "outline": (kind: "outline_depth"),"#,
+    );
+    let mut links = vec![
+        "\"scene.zbuffer -> depth.zbuffer\"".to_string(),
+        "\"depth.depth -> outline.depth\"".to_string(),
+    ];
+    let mut from = "outline.outline".to_string();
+    for i in 0..count {
+        nodes.push_str(&format!(
+            "\"d{i}\": (kind: \"dilate\", params: {{\"passes\": {passes}}}),"
+        ));
+        links.push(format!("\"{from} -> d{i}.mask\""));
+        from = format!("d{i}.mask");
+    }
+    format!(
+        "(version: 1, nodes: {{ {nodes} }}, links: [{}], output: \"{from}\")",
+        links.join(", ")
+    )
+}
+
+/// A graph file is untrusted input: 2,000 dilate nodes of 16 passes (24-48 s and 600 MB
+/// at 48×48) are refused with the count and the limit before anything is rendered, and
+/// so are 300 such nodes, under the node limit but over the pass limit; the flags set
+/// the limits, and a chain within them renders.
+#[test]
+fn graphs_over_the_node_or_pass_limit_are_refused_with_their_counts() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |count: usize, flags: &[&str]| {
+        std::fs::write(dir.path().join("chain.ron"), dilate_chain(count, 16)).expect("write");
+        let mut args = vec!["render", "chain.ron", "--size", "48x48"];
+        args.extend(flags);
+        let out = inkgraph(dir.path(), &args);
+        assert_no_panic(&out);
+        (out.status.success(), stderr(&out))
+    };
+    let (ok, err) = run(2000, &[]);
+    assert!(!ok, "2,000 dilate nodes rendered");
+    assert!(
+        err.contains("the graph runs 2003 nodes, over the limit of 1000")
+            && err.contains("--max-nodes"),
+        "{err}"
+    );
+    let (ok, err) = run(300, &[]);
+    assert!(!ok, "4,800 passes rendered");
+    assert!(
+        err.contains("runs 4803 passes in its 303 nodes, over the limit of 4000")
+            && err.contains("--max-passes"),
+        "{err}"
+    );
+    let (ok, err) = run(2, &["--max-nodes", "4"]);
+    assert!(
+        !ok && err.contains("runs 5 nodes, over the limit of 4"),
+        "{err}"
+    );
+    let (ok, err) = run(2, &["--max-passes", "34"]);
+    assert!(
+        !ok && err.contains("runs 35 passes in its 5 nodes, over the limit of 34"),
+        "{err}"
+    );
+    let (ok, err) = run(2, &["--max-nodes", "5", "--max-passes", "35"]);
+    assert!(ok, "a chain within both limits renders: {err}");
+    assert!(dir.path().join("render.png").is_file());
+}

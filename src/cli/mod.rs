@@ -13,3 +13,4 @@ pub mod progress;
 pub mod render;
 pub mod speed;
 pub mod validate;
+pub mod view;

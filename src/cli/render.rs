@@ -43,6 +43,14 @@ pub struct RenderArgs {
     /// a larger frame is refused up front with the estimate.
     #[arg(long, value_name = "BYTES", default_value = "4G", value_parser = parse_bytes)]
     max_memory: u64,
+    /// Most nodes a frame may run (culled and bypassed ones do not count); a longer
+    /// graph is refused before it is rendered.
+    #[arg(long, value_name = "N", default_value_t = inkgraph::plan::Limits::default().nodes)]
+    max_nodes: usize,
+    /// Most passes a frame's nodes may run (a dilate node runs one per pixel of growth);
+    /// a longer graph is refused before it is rendered.
+    #[arg(long, value_name = "N", default_value_t = inkgraph::plan::Limits::default().passes)]
+    max_passes: u64,
     /// After each pass, check its float outputs for NaN/Inf on the GPU; fail naming the
     /// node, the socket and the first bad pixel.
     #[arg(long)]
@@ -241,9 +249,17 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model, registry())?;
     renderer.set_memory_budget(args.max_memory);
+    renderer.set_limits(inkgraph::plan::Limits {
+        nodes: args.max_nodes,
+        passes: args.max_passes,
+    });
     renderer.set_check_finite(args.check_finite);
     renderer.set_fuse(!args.no_fuse);
     renderer.set_supersample(args.supersample)?;
+    // A camera error here is the render's own, and reported by it.
+    if let Ok(Some(warning)) = super::view::out_of_view(&renderer, &graph, args.size) {
+        progress.println(&format!("warning: {warning}"));
+    }
     progress.next();
 
     let frame_ms = render_frames(

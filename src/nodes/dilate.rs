@@ -80,6 +80,15 @@ impl NodeKind for Dilate {
         Some(scaled)
     }
 
+    /// `passes` 3×3 passes, or jump flooding's seed, 1 + ⌊log2 passes⌋ steps and ink.
+    fn passes(&self, p: &ParamSet) -> u64 {
+        let grow = p.i32("passes").max(1) as u32;
+        match p.choice("method") {
+            "jump_flood" => 3 + u64::from(first_step(grow).trailing_zeros()),
+            _ => u64::from(grow),
+        }
+    }
+
     fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {
         let pixels = u64::from(width) * u64::from(height);
         if p.choice("method") == "jump_flood" {

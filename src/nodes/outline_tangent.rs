@@ -143,6 +143,15 @@ impl NodeKind for OutlineTangent {
         true
     }
 
+    /// The outline, then the despeckle pass over its ink.
+    fn passes(&self, p: &ParamSet) -> u64 {
+        if p.i32("despeckle") != 0 {
+            2
+        } else {
+            1
+        }
+    }
+
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         let from_depth = ctx.input_types[0] == SocketType::Depth;
         let despeckles = ctx.node.params.i32("despeckle") != 0;

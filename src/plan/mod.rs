@@ -135,6 +135,51 @@ pub enum PlanError {
     /// A frame was asked for no socket at all.
     #[error("nothing to render: no output socket was asked for")]
     NoRoots,
+    /// More nodes would run than [`Limits::nodes`] allows.
+    #[error(
+        "the graph runs {nodes} nodes, over the limit of {limit}; a graph this long is \
+         refused before it is rendered (--max-nodes raises the limit)"
+    )]
+    TooManyNodes {
+        /// Nodes the plan runs.
+        nodes: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// Its nodes would run more passes than [`Limits::passes`] allows.
+    #[error(
+        "the graph runs {passes} passes in its {nodes} nodes, over the limit of {limit}; a \
+         graph this long is refused before it is rendered (--max-passes raises the limit)"
+    )]
+    TooManyPasses {
+        /// Passes the plan's nodes run.
+        passes: u64,
+        /// Nodes the plan runs.
+        nodes: usize,
+        /// The limit.
+        limit: u64,
+    },
+}
+
+/// The most nodes and passes one frame may run ([`Plan::check_limits`]). A graph file
+/// is untrusted input: 2,000 dilate nodes of 16 passes took 24-48 s and 600 MB at 48×48.
+/// The presets run at most 12 nodes and 13 passes; the defaults leave room for any look
+/// written by hand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Most nodes that run (culled and bypassed ones do not count).
+    pub nodes: usize,
+    /// Most passes their kinds say they run, unfused (fusion only merges passes).
+    pub passes: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            nodes: 1000,
+            passes: 4000,
+        }
+    }
 }
 
 impl Plan {
@@ -150,6 +195,31 @@ impl Plan {
     ) -> Result<Plan, PlanError> {
         let roots = [graph.output.clone()];
         Plan::build_for(graph, &roots, width, height, max_side, storage_class)
+    }
+
+    /// Refuses a plan that runs more nodes or passes than `limits` allows; `passes`
+    /// says how many passes a step's node runs. Called before anything is allocated.
+    pub fn check_limits(
+        &self,
+        limits: Limits,
+        passes: &dyn Fn(&Step) -> u64,
+    ) -> Result<(), PlanError> {
+        let nodes = self.steps.len();
+        if nodes > limits.nodes {
+            return Err(PlanError::TooManyNodes {
+                nodes,
+                limit: limits.nodes,
+            });
+        }
+        let total: u64 = self.steps.iter().map(passes).sum();
+        if total > limits.passes {
+            return Err(PlanError::TooManyPasses {
+                passes: total,
+                nodes,
+                limit: limits.passes,
+            });
+        }
+        Ok(())
     }
 
     /// Builds the plan that produces every socket of `roots` (the editor's preview and

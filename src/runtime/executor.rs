@@ -10,7 +10,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use crate::graph::{Endpoint, Graph, Node, SocketSpec, SocketType};
-use crate::plan::{Extent, Fusion, Group, NodeState, Plan, ResourceId, Step};
+use crate::plan::{Extent, Fusion, Group, Limits, NodeState, Plan, ResourceId, Step};
 use crate::scene::Model;
 
 use super::display::Displays;
@@ -30,7 +30,7 @@ use super::pipelines::PipelineCache;
 use super::pipelines::{check_target_limits, uniform_entry};
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::readback::{decode, padded_row_bytes, Image};
-use super::region::{model_region, small_triangles, step_regions, Rect, Region};
+use super::region::{in_view, model_region, small_triangles, step_regions, Rect, Region};
 use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
@@ -90,6 +90,22 @@ pub struct RenderedFrame {
     pub stats: FrameStats,
 }
 
+/// Bytes in the unit that fits, as a budget is read: `512 bytes`, `4.00 KiB`,
+/// `95.37 MiB`, `2.00 GiB` (a budget of one byte once read "0.00 GiB").
+fn byte_size(bytes: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if bytes < 1024 {
+        return format!("{bytes} byte{}", if bytes == 1 { "" } else { "s" });
+    }
+    let mut value = bytes as f64 / 1024.0;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    format!("{value:.2} {}", UNITS[unit])
+}
+
 /// The default memory budget of a frame: textures plus the readback of the image.
 pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
 
@@ -147,6 +163,8 @@ pub struct Renderer {
     kept_backgrounds: Vec<KeptBackground>,
     /// Supersampling factor: passes run at this many times the output size (1 = off).
     supersample: u32,
+    /// The most nodes and passes a frame may run.
+    limits: Limits,
     /// The filtered-down outputs of the last supersampled frame (valid until the next).
     downsampled: Vec<PooledTexture>,
 }
@@ -406,6 +424,7 @@ impl Renderer {
             model_regions: (0, HashMap::new()),
             kept_backgrounds: Vec::new(),
             supersample: 1,
+            limits: Limits::default(),
             downsampled: Vec::new(),
             gpu,
         })
@@ -509,6 +528,30 @@ impl Renderer {
         Ok(())
     }
 
+    /// Whether the model can show in a frame `scene`'s camera makes at `width`×`height`
+    /// (`region::in_view`): a model moved out of the frame by in-range values renders
+    /// the background alone. `None` where the node's kind sets up no camera.
+    pub fn model_in_view(
+        &self,
+        scene: &Node,
+        width: u32,
+        height: u32,
+    ) -> Result<Option<bool>, RuntimeError> {
+        let Some(kind) = self.kinds.implementation(scene.spec.kind) else {
+            return Ok(None);
+        };
+        match kind.frame_uniforms(&scene.params, &self.model, width, height) {
+            Some(frame) => Ok(Some(in_view(&self.model, &frame?))),
+            None => Ok(None),
+        }
+    }
+
+    /// Sets the most nodes and passes a frame may run: a longer graph is refused with
+    /// its counts before anything is allocated ([`Plan::check_limits`]).
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
+    }
+
     /// The supersampling factor in use.
     pub fn supersample(&self) -> u32 {
         self.supersample
@@ -576,6 +619,9 @@ impl Renderer {
             &storage_class,
         )?;
         let kinds = resolve_kinds(graph, self.kinds)?;
+        plan.check_limits(self.limits, &|step| {
+            kinds[step.node.as_str()].passes(&graph.nodes[&step.node].params)
+        })?;
         let plan = plan.positions_from_depth(
             graph,
             &|node, input| kinds[node].rebuilds_position(input),
@@ -1939,32 +1985,52 @@ impl Renderer {
             })
             .max()
             .unwrap_or(0);
-        let pixels = u64::from(width) * u64::from(height);
-        let buffer = u64::from(padded_row_bytes(width, output.ty)) * u64::from(height);
+        // What is read back is the image at the output size: a supersampled frame's
+        // output is filtered down first.
+        let factor = self.supersample;
+        let (out_width, out_height) = (width / factor, height / factor);
+        let pixels = u64::from(out_width) * u64::from(out_height);
+        let buffer = u64::from(padded_row_bytes(out_width, output.ty)) * u64::from(out_height);
         // The mapped buffer, its copy, and the decoded f32 RGBA image.
         let readback = 2 * buffer + pixels * 16;
         let total = textures + scratch + readback;
-        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
-        if buffer > self.gpu.max_buffer_size {
-            return Err(RuntimeError::Memory(format!(
-                "a {width}x{height} image needs a {:.2} GiB readback buffer; {} allows at most \
-                 {:.2} GiB in one buffer. Render a smaller --size.",
-                gib(buffer),
-                self.gpu.describe(),
-                gib(self.gpu.max_buffer_size)
-            )));
-        }
+        let image = match factor {
+            1 => format!("a {width}x{height} frame of this graph"),
+            k => format!(
+                "a {out_width}x{out_height} frame of this graph supersampled {k}× (rendered \
+                 at {width}x{height})"
+            ),
+        };
+        // The budget first: it is the user's own limit, and the one to raise.
         if total > self.memory_budget {
             return Err(RuntimeError::Memory(format!(
-                "a {width}x{height} frame of this graph needs about {:.2} GiB ({:.2} GiB of \
-                 textures, {:.2} GiB of scratch targets, {:.2} GiB to read the image back), \
-                 over the memory budget of {:.2} GiB. Render a smaller --size or raise \
-                 --max-memory.",
-                gib(total),
-                gib(textures),
-                gib(scratch),
-                gib(readback),
-                gib(self.memory_budget)
+                "{image} needs about {} ({} of textures, {} of scratch \
+                 targets, {} to read the image back), over the memory budget of {}. Render \
+                 a smaller --size{} or raise --max-memory.",
+                byte_size(total),
+                byte_size(textures),
+                byte_size(scratch),
+                byte_size(readback),
+                byte_size(self.memory_budget),
+                if factor > 1 {
+                    ", a lower --supersample"
+                } else {
+                    ""
+                },
+            )));
+        }
+        if buffer > self.gpu.max_buffer_size {
+            let (needed, allowed) = match (byte_size(buffer), byte_size(self.gpu.max_buffer_size)) {
+                (a, b) if a == b => (
+                    format!("{buffer} bytes"),
+                    format!("{} bytes", self.gpu.max_buffer_size),
+                ),
+                sizes => sizes,
+            };
+            return Err(RuntimeError::Memory(format!(
+                "a {out_width}x{out_height} image needs a {needed} readback buffer; {} allows \
+                 at most {allowed} in one buffer. Render a smaller --size.",
+                self.gpu.describe(),
             )));
         }
         Ok(())

@@ -193,6 +193,13 @@ pub trait NodeKind: Sync {
         None
     }
 
+    /// How many passes its [`NodeKind::encode`] runs with these parameters at most,
+    /// for the limit a frame's plan is checked against ([`crate::plan::Limits`]).
+    /// Default: one.
+    fn passes(&self, _params: &ParamSet) -> u64 {
+        1
+    }
+
     /// Bytes of the scratch textures its passes borrow at `width`×`height` (depth
     /// attachments, ping-pong targets), for the memory estimate made before a frame.
     fn scratch_bytes(&self, _params: &ParamSet, _width: u32, _height: u32) -> u64 {

@@ -219,6 +219,38 @@ pub fn model_region(model: &Model, frame: &FrameUniforms, grow: u32) -> Option<R
     (!region.is_empty()).then_some(region)
 }
 
+/// Whether some triangle of the model can show in `frame`: one not wholly beyond one
+/// plane of the view volume (left, right, top, bottom, near or far, in clip space, so a
+/// vertex behind the camera needs no projection). A model moved out of the frame by an
+/// in-range camera or translation renders the background alone, and the caller can
+/// say so. Conservative: a triangle across a corner of the volume counts as showing.
+pub fn in_view(model: &Model, frame: &FrameUniforms) -> bool {
+    let clip_from_model = frame.clip_from_view * frame.view_from_world * frame.world_from_model;
+    let clip: Vec<Vec4> = model
+        .vertices
+        .iter()
+        .map(|v| {
+            let [x, y, z] = v.position;
+            clip_from_model * Vec4::new(x, y, z, 1.0)
+        })
+        .collect();
+    // Each plane as the signed distance that is negative beyond it (depth from 0 to w).
+    let planes: [fn(Vec4) -> f32; 6] = [
+        |c| c.w + c.x,
+        |c| c.w - c.x,
+        |c| c.w + c.y,
+        |c| c.w - c.y,
+        |c| c.z,
+        |c| c.w - c.z,
+    ];
+    model.indices.chunks_exact(3).any(|triangle| {
+        let corners = [0, 1, 2].map(|k| clip[triangle[k] as usize]);
+        !planes
+            .iter()
+            .any(|plane| corners.iter().all(|&c| plane(c) < 0.0))
+    })
+}
+
 /// Below this many pixels of the model's region per triangle, the G-buffer values a
 /// covered pass reads are loaded from the scene's targets rather than drawn. Drawing
 /// them draws the mesh again, and lavapipe shades each triangle's 4×4 blocks on their
