@@ -132,7 +132,9 @@ fn a_frame_over_the_memory_budget_is_refused_with_the_estimate() {
     let text = error.to_string();
     assert!(matches!(error, RuntimeError::Memory(_)), "{error:?}");
     assert!(
-        text.contains("256x256") && text.contains("GiB") && text.contains("--max-memory"),
+        text.contains("256x256")
+            && text.contains("budget of 1.00 MiB")
+            && text.contains("--max-memory"),
         "{text}"
     );
     // Under a budget that fits, the same renderer renders.
@@ -166,7 +168,10 @@ fn an_impossible_size_is_refused_before_anything_is_allocated_and_writes_nothing
             !err.contains("panicked") && !err.contains("memory allocation"),
             "{err}"
         );
-        assert!(err.contains("GiB"), "{args:?}: {err}");
+        assert!(
+            err.contains(" GiB") || err.contains(" MiB"),
+            "{args:?}: {err}"
+        );
         assert!(!dir.path().join("big.png").exists());
     }
 }
