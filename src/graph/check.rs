@@ -2,7 +2,7 @@
 //! once: unknown kinds, sockets and parameters (with the nearest known name), wrong
 //! socket types, doubly-driven or missing inputs, cycles and out-of-range values.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::document::{GraphDocument, FORMAT_VERSION, OLDEST_VERSION};
 use super::error::Diagnostic;
@@ -30,12 +30,15 @@ impl Report<'_> {
         self.source.as_ref().and_then(|(text, _)| find(text))
     }
 
+    /// The line:column of an offset in the source.
+    fn position(&self, offset: Option<usize>) -> Option<(usize, usize)> {
+        let (_, positions) = self.source.as_ref()?;
+        offset.map(|offset| positions.of(offset))
+    }
+
     /// The line:column of the offset `find` gives in the source.
     fn at<F: Fn(&str) -> Option<usize>>(&self, find: F) -> Option<(usize, usize)> {
-        let offset = self.offset(find)?;
-        self.source
-            .as_ref()
-            .map(|(_, positions)| positions.of(offset))
+        self.position(self.offset(find))
     }
 }
 
@@ -200,19 +203,16 @@ fn check_links(
     report: &mut Report<'_>,
 ) -> Vec<Link> {
     let mut links: Vec<Link> = Vec::new();
-    // Where each link's text was last found: a link written twice is reported at its
-    // second place, not at the first one again.
-    let mut found: HashMap<&str, usize> = HashMap::new();
+    // The links are written in their order: each is looked for after the one before,
+    // so a link written twice is reported at its second place (not at the first one
+    // again), and a million links take one pass over the text.
+    let mut cursor = report.offset(|t| t.find("links")).unwrap_or(0);
     for text in &doc.links {
-        let from = found.get(text.as_str()).map_or_else(
-            || report.offset(|t| t.find("links")).unwrap_or(0),
-            |at| at + 1,
-        );
-        let offset = report.offset(|t| locate::literal(t, text, from));
+        let offset = report.offset(|t| locate::literal(t, text, cursor));
         if let Some(offset) = offset {
-            found.insert(text, offset);
+            cursor = offset + 1;
         }
-        let pos = report.at(|_| offset);
+        let pos = report.position(offset);
         let Some((from, to)) = text.split_once("->") else {
             report.push(
                 None,
