@@ -2020,6 +2020,8 @@ impl Renderer {
             )));
         }
         if buffer > self.gpu.max_buffer_size {
+            // Sizes that round alike (2147483648 bytes against at most 2147483647 read
+            // "2.00 GiB … at most 2.00 GiB") are given in bytes.
             let (needed, allowed) = match (byte_size(buffer), byte_size(self.gpu.max_buffer_size)) {
                 (a, b) if a == b => (
                     format!("{buffer} bytes"),
