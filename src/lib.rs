@@ -15,4 +15,5 @@ pub mod nodes;
 pub mod plan;
 pub mod runtime;
 pub mod scene;
+pub mod units;
 pub mod untrusted;

@@ -20,20 +20,7 @@ use std::fs::File;
 use std::io::Read;
 use std::path::{Component, Path, PathBuf};
 
-/// A byte count in the unit that reads best: "512 B", "64.0 KiB", "1.5 GiB".
-pub fn bytes_text(bytes: u64) -> String {
-    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
-    let mut value = bytes as f64;
-    let mut unit = 0;
-    while value >= 1024.0 && unit + 1 < UNITS.len() {
-        value /= 1024.0;
-        unit += 1;
-    }
-    match unit {
-        0 => format!("{bytes} B"),
-        _ => format!("{value:.1} {}", UNITS[unit]),
-    }
-}
+use crate::units::byte_size;
 
 /// What a path names when it is not a regular file, for the message.
 fn kind_of(meta: &std::fs::Metadata) -> &'static str {
@@ -69,7 +56,7 @@ pub enum ReadError {
     #[error("is {0}, not a file to read")]
     NotAFile(&'static str),
     /// Larger than the reader's cap.
-    #[error("has {}, more than the {} allowed for it", bytes_text(*size), bytes_text(*cap))]
+    #[error("has {}, more than the {} allowed for it", byte_size(*size), byte_size(*cap))]
     TooLarge {
         /// The file's size in bytes.
         size: u64,
@@ -128,7 +115,7 @@ pub fn read_file(path: &Path, cap: u64) -> Result<Vec<u8>, ReadError> {
     if bytes.len() as u64 > size {
         return Err(ReadError::Io(format!(
             "grew while it was read (from {})",
-            bytes_text(size)
+            byte_size(size)
         )));
     }
     Ok(bytes)
@@ -265,21 +252,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn byte_counts_read_in_the_unit_that_fits() {
-        assert_eq!(bytes_text(1), "1 B");
-        assert_eq!(bytes_text(1023), "1023 B");
-        assert_eq!(bytes_text(64 << 10), "64.0 KiB");
-        assert_eq!(bytes_text(3 << 29), "1.5 GiB");
-    }
-
-    #[test]
     fn only_regular_files_within_the_cap_are_read() {
         let dir = tempfile::tempdir().expect("tempdir");
         let file = dir.path().join("a.bin");
         std::fs::write(&file, [7u8; 100]).expect("write");
         assert_eq!(read_file(&file, 100).expect("read"), vec![7u8; 100]);
         let big = read_file(&file, 99).expect_err("over the cap").to_string();
-        assert!(big.contains("100 B") && big.contains("99 B"), "{big}");
+        assert!(
+            big.contains("100 bytes") && big.contains("99 bytes"),
+            "{big}"
+        );
         let folder = read_file(dir.path(), 1 << 20).expect_err("a folder");
         assert_eq!(folder, ReadError::NotAFile("a folder"));
         let missing = read_file(&dir.path().join("none"), 1).expect_err("missing");

@@ -200,7 +200,7 @@ fn a_models_files_are_confined_and_budgeted_from_the_command_line() {
     let out = render(&["--allow-outside-assets", "--max-memory", "64K"]);
     assert!(!out.status.success());
     let e = stderr(&out);
-    assert!(e.contains("--max-memory") && e.contains("64.0 KiB"), "{e}");
+    assert!(e.contains("--max-memory") && e.contains("64.00 KiB"), "{e}");
 }
 
 /// A GLB's JSON chunk (its buffer pointing at the BIN chunk) and the BIN chunk.

@@ -35,6 +35,7 @@ use super::shader::ShaderOverrides;
 use super::stats::{FrameStats, NodeStats};
 use super::supersample::{self, MAX_SUPERSAMPLE};
 use super::RuntimeError;
+use crate::units::byte_size;
 use crate::untrusted::Confinement;
 
 /// A socket's texture of a frame, on the GPU.
@@ -89,22 +90,6 @@ pub struct RenderedFrame {
     pub image: Image,
     /// Per-node states and timings.
     pub stats: FrameStats,
-}
-
-/// Bytes in the unit that fits, as a budget is read: `512 bytes`, `4.00 KiB`,
-/// `95.37 MiB`, `2.00 GiB` (a budget of one byte once read "0.00 GiB").
-fn byte_size(bytes: u64) -> String {
-    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
-    if bytes < 1024 {
-        return format!("{bytes} byte{}", if bytes == 1 { "" } else { "s" });
-    }
-    let mut value = bytes as f64 / 1024.0;
-    let mut unit = 0;
-    while value >= 1024.0 && unit + 1 < UNITS.len() {
-        value /= 1024.0;
-        unit += 1;
-    }
-    format!("{value:.2} {}", UNITS[unit])
 }
 
 /// The default memory budget of a frame: textures plus the readback of the image.

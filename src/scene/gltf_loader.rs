@@ -44,7 +44,8 @@ use super::load::{LoadOptions, MAX_IMAGE_FILE_BYTES};
 use super::model::{FileProjection, Material, Model};
 use super::normals;
 use super::texture::from_gltf_image;
-use crate::untrusted::{bytes_text, read_file, read_prefix};
+use crate::units::byte_size;
+use crate::untrusted::{read_file, read_prefix};
 
 /// Required extensions that change how geometry is stored: without them the
 /// accessors cannot be read, so such files are rejected with a clear message.
@@ -260,9 +261,9 @@ fn read_buffers(
             file,
             format!(
                 "its buffers declare {} ({} with the file itself), more than the model's budget of {} (--max-memory)",
-                bytes_text(declared),
-                bytes_text(total),
-                bytes_text(options.max_bytes)
+                byte_size(declared),
+                byte_size(total),
+                byte_size(options.max_bytes)
             ),
         ));
     }

@@ -36,7 +36,7 @@ fn a_buffer_declaring_more_than_the_budget_is_refused_before_it_is_read() {
     let e = load_model(&p).unwrap_err().to_string();
     let read = super::bad_models::thread_bytes_read() - before;
     assert!(
-        e.contains("huge.gltf") && e.contains("10.0 GiB") && e.contains("4.0 GiB"),
+        e.contains("huge.gltf") && e.contains("10.00 GiB") && e.contains("4.00 GiB"),
         "{e}"
     );
     assert!(
@@ -55,7 +55,7 @@ fn a_buffer_declaring_more_than_the_budget_is_refused_before_it_is_read() {
     };
     let e = load_model_with(&p, &tight).unwrap_err().to_string();
     assert!(
-        e.contains("declare 44 B") && e.contains(&format!("budget of {budget} B")),
+        e.contains("declare 44 bytes") && e.contains(&format!("budget of {budget} bytes")),
         "{e}"
     );
     let roomy = LoadOptions {
