@@ -792,11 +792,12 @@ fn a_uniform_background_is_found_once_and_cleared_to() {
 
 #[test]
 fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
-    // The Fox's 576 triangles are ~24 pixels of its region each at 256², ~6 at 128²
-    // and ~1.5 at 64². Under 16 the scene writes every value sketch.ron's last group
-    // reads, which then shades the model's pixels by one full-screen triangle instead
-    // of drawing the mesh again. cel.ron's scene runs only if it loads them (else it
-    // writes nothing), so it does only under 2. Either way the frame is the unfused one.
+    // The Fox's 576 triangles are over 16 pixels of its region each at 256², under 16
+    // at 128² and under 2 at 48² (framed on its vertices). Under 16 the scene writes
+    // every value sketch.ron's last group reads, which then shades the model's pixels
+    // by one full-screen triangle instead of drawing the mesh again. cel.ron's scene
+    // runs only if it loads them (else it writes nothing), so it does only under 2.
+    // Either way the frame is the unfused one.
     let all = ["albedo", "normal", "position", "mask"];
     let cases: [(&str, u32, &[&str]); 5] = [
         ("sketch.ron", 256, &["depth", "face_normal"]),
@@ -807,7 +808,7 @@ fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
         ),
         ("cel.ron", 256, &[]),
         ("cel.ron", 128, &[]),
-        ("cel.ron", 64, &all[..3]),
+        ("cel.ron", 48, &all[..3]),
     ];
     let mut renderer = common::renderer(common::fox());
     // And with reversed-Z (the depth cleared to 0), loading.

@@ -105,12 +105,15 @@ fn tangent_outlines_leave_no_isolated_ink_clusters_on_any_model_and_keep_their_l
          without, with: {counts:?}"
     );
     for (name, raw_clusters, clusters, raw_ink, ink) in &counts {
-        // The crease test alone, measured on lavapipe: faceted models (Fox 1, teapot 2,
-        // spider 5, the boxes 0) are lines; smooth scanned ones keep the ends of fading
-        // creases as dots (Spot 15-27, bunny 35). Before the crease angle and the
-        // slope-aware distance: Fox 334, Spot 131, teapot 67, spider 293, bunny 164.
+        // The crease test alone, measured on lavapipe: faceted models (Fox 2, spider 10,
+        // the boxes 0) are lines; smooth ones keep the ends of fading creases as dots
+        // (Spot 12-20, teapot 22, bunny 41), more since stills are framed on the
+        // model's vertices (larger on screen: with the box fit, Fox 1, teapot 2, spider
+        // 5, Spot 15-27, bunny 35). Before the crease angle and the slope-aware
+        // distance: Fox 334, Spot 131, teapot 67, spider 293, bunny 164.
         let bound = match name.as_str() {
             "spider.obj" => 10,
+            "teapot.obj" => 25,
             n if n.starts_with("spot") || n.starts_with("stanford") => 45,
             _ => 5,
         };

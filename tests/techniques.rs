@@ -7,7 +7,7 @@ mod common;
 
 use glam::{Vec2, Vec3};
 use inkgraph::runtime::Image;
-use inkgraph::scene::CameraMode;
+use inkgraph::scene::{CameraMode, Framing};
 
 const GREY: [f32; 4] = [0.7, 0.7, 0.7, 1.0];
 
@@ -512,8 +512,9 @@ fn depth_outlines_mark_a_grazing_plane_where_tangent_outlines_mark_only_true_edg
     };
     let size = 128usize;
     let mut renderer = common::renderer(scene());
-    let camera = common::camera(&scene(), CameraMode::Perspective);
-    let scene_params = "\"camera\": \"perspective\"";
+    // Framed on the fixed bounds alone (sphere framing), as the numbers above assume.
+    let camera = common::camera_framed(&scene(), CameraMode::Perspective, Framing::Sphere);
+    let scene_params = "\"camera\": \"perspective\", \"framing\": \"sphere\"";
     let positions = renderer
         .render(
             &common::scene_only("position", scene_params),
@@ -605,14 +606,15 @@ fn depth_outlines_mark_a_grazing_plane_where_tangent_outlines_mark_only_true_edg
 }
 
 /// A card facing the front camera covering the pixel rectangle [x0, x1] × [y0, y1] of a
-/// `size`² frame (pixel centres inside it are covered), with bounds fixed to [-1, 1]³.
+/// `size`² frame (pixel centres inside it are covered), with bounds fixed to [-1, 1]³
+/// (rendered with `"framing": "sphere"`, which frames the bounds alone).
 fn pixel_card(size: u32, (x0, x1): (f32, f32), (y0, y1): (f32, f32)) -> inkgraph::scene::Model {
     let bounds = inkgraph::scene::Aabb {
         min: Vec3::splat(-1.0),
         max: Vec3::ONE,
     };
     let probe = common::model(vec![common::floor(0.0, 1.0, GREY)], Some(bounds));
-    let camera = common::camera(&probe, CameraMode::Orthographic);
+    let camera = common::camera_framed(&probe, CameraMode::Orthographic, Framing::Sphere);
     let clip_from_world = camera.proj * camera.view;
     let world_from_clip = clip_from_world.inverse();
     let depth = clip_from_world.project_point3(Vec3::ZERO).z;
@@ -640,7 +642,7 @@ fn each_dilate_pass_widens_a_one_pixel_line_by_two_pixels() {
     for passes in 0..=4usize {
         let g = graph(
             &format!(
-                r#""scene": (kind: "scene", params: {{ "camera": "ortho" }}), "thick": (kind: "dilate", params: {{ "passes": {passes} }})"#
+                r#""scene": (kind: "scene", params: {{ "camera": "ortho", "framing": "sphere" }}), "thick": (kind: "dilate", params: {{ "passes": {passes} }})"#
             ),
             r#""scene.mask -> thick.mask""#,
             "thick.mask",
@@ -672,7 +674,7 @@ fn jump_flooding_grows_a_line_like_max_passes_in_log_passes_with_round_caps() {
     let mut grow_by = |method: &str, grow: usize| {
         let g = graph(
             &format!(
-                r#""scene": (kind: "scene", params: {{ "camera": "ortho" }}), "thick": (kind: "dilate", params: {{ "passes": {grow}, "method": "{method}" }})"#
+                r#""scene": (kind: "scene", params: {{ "camera": "ortho", "framing": "sphere" }}), "thick": (kind: "dilate", params: {{ "passes": {grow}, "method": "{method}" }})"#
             ),
             r#""scene.mask -> thick.mask""#,
             "thick.mask",

@@ -13,7 +13,7 @@ use crate::runtime::{
     Unpack, COVER_DEPTH, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
-use crate::scene::{frame, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
+use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
 
 /// The `scene` kind.
 pub struct Scene;
@@ -501,7 +501,7 @@ fn frame_uniforms(
     };
     // The camera places the offset model too (in radii along its axes), so near/far
     // follow it.
-    let camera = frame(&model.bounds, &setup, &model.cameras)?;
+    let camera = frame_model(model, &setup)?;
     let radius = model.bounds.radius().max(f32::MIN_POSITIVE);
     let world_from_model = camera.model;
 

@@ -4,9 +4,9 @@
 //! Pure `glam`, wgpu conventions: right-handed world and view space (the camera
 //! looks along -Z, +Y up), clip depth in [0, 1] (`Mat4::perspective_rh` /
 //! `Mat4::orthographic_rh`). The framing is scale- and offset-invariant, in either
-//! of two [`Framing`]s: `fit` makes the projection of the bounds' eight corners in
-//! this view span [`FRAME_FILL`] of the image (tight, so a long or flat model is not
-//! a speck: the default for stills), `sphere` makes the bounding sphere (centre and
+//! of two [`Framing`]s: `fit` makes the projection of the model's vertices in this
+//! view span [`FRAME_FILL`] of the image (tight, so a long, flat or T-posed model is
+//! not a speck: the default for stills), `sphere` makes the bounding sphere (centre and
 //! half-diagonal) span it, which does not change as the model turns (turntables).
 //! Near/far hug the model where [`CameraSetup::translate`] puts it, so a model of
 //! radius 1e-3 or 1e4 renders identically, moving it toward or away from the camera
@@ -18,7 +18,7 @@ use std::str::FromStr;
 use glam::{EulerRot, Mat4, Vec3, Vec4Swizzles};
 
 use super::error::ModelError;
-use super::model::{Aabb, FileCamera, FileProjection};
+use super::model::{Aabb, FileCamera, FileProjection, Model};
 
 /// Fraction of the image's half-extent (on its shorter axis) that the bounding
 /// sphere's silhouette spans.
@@ -35,10 +35,12 @@ pub const MIN_NEAR_FAR_RATIO: f32 = 1e-5;
 /// What the default cameras fit into [`FRAME_FILL`] of the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Framing {
-    /// The projected bounds in this view: the eight corners of the model's box, turned
-    /// by [`CameraSetup::rotate_deg`], span [`FRAME_FILL`] of the image on the axis
-    /// that limits. The bounding sphere of a long or spread-out model is loose (the
-    /// Fox covered half the area other viewers give it), so stills fit the box.
+    /// The projected model in this view: its vertices, turned by
+    /// [`CameraSetup::rotate_deg`], span [`FRAME_FILL`] of the image on the axis that
+    /// limits (orthographic views centre on them too). The bounding sphere of a long
+    /// or spread-out model is loose (the Fox covered half the area other viewers give
+    /// it), and so is its box (a T-posed robot, seen from the isometric direction,
+    /// covered 0.49× the area three.js gives it), so stills fit the vertices.
     #[default]
     Fit,
     /// The bounding sphere: the same size whatever the rotation, so a turntable does
@@ -305,40 +307,77 @@ fn fit_depth_range(nearest: f32, farthest: f32, radius: f32) -> (f32, f32) {
     (near, far)
 }
 
-/// The model's box corners, turned by `model`, in the view basis `(right, up, back)`
-/// relative to the (turned) centre: `x`, `y` on screen, `z` toward the camera.
-fn corners_in_view(bounds: &Aabb, model: Mat4, view: Mat4) -> [Vec3; 8] {
-    let center = bounds.center();
+/// The box's eight corners.
+fn box_corners(bounds: &Aabb) -> [Vec3; 8] {
     let (lo, hi) = (bounds.min, bounds.max);
     std::array::from_fn(|i| {
-        let corner = Vec3::new(
+        Vec3::new(
             if i & 1 == 0 { lo.x } else { hi.x },
             if i & 2 == 0 { lo.y } else { hi.y },
             if i & 4 == 0 { lo.z } else { hi.z },
-        );
-        view.transform_vector3(model.transform_point3(corner) - center)
+        )
     })
 }
 
-/// The largest half-extent the `fit` framing must show, on the image's limiting axis
-/// (in units of the vertical half-extent), or `radius` for `sphere`; never below a
-/// millionth of the radius, so a model seen exactly edge-on (a flat quad from the
-/// side) still gets a finite frame.
-fn ortho_half_height(framing: Framing, corners: &[Vec3; 8], radius: f32, aspect: f32) -> f32 {
+/// `points` turned by `model`, in the view basis `(right, up, back)` relative to the
+/// (turned) centre: `x`, `y` on screen, `z` toward the camera.
+fn in_view(
+    points: impl Iterator<Item = Vec3> + Clone,
+    center: Vec3,
+    model: Mat4,
+    view: Mat4,
+) -> impl Iterator<Item = Vec3> + Clone {
+    points.map(move |p| view.transform_vector3(model.transform_point3(p) - center))
+}
+
+/// The smallest box, in the view basis, holding every point: `(min, max)`.
+fn view_extent(points: impl Iterator<Item = Vec3>) -> (Vec3, Vec3) {
+    points.fold((Vec3::MAX, Vec3::MIN), |(lo, hi), c| (lo.min(c), hi.max(c)))
+}
+
+/// The orthographic window the `fit` framing shows: its centre on screen (in the view
+/// basis) and the half-extent on the image's limiting axis (in units of the vertical
+/// half-extent), or the centre and `radius` for `sphere`; never below a millionth of
+/// the radius, so a model seen exactly edge-on (a flat quad from the side) still gets
+/// a finite frame. Fitting the model's own points, not its box, and centring on them
+/// is what makes a T-posed figure fill the frame as other viewers show it (its box,
+/// seen from the isometric direction, is far larger than the figure).
+fn ortho_window(framing: Framing, extent: (Vec3, Vec3), radius: f32, aspect: f32) -> (Vec3, f32) {
     match framing {
-        Framing::Sphere => radius * (1.0f32).max(1.0 / aspect),
-        Framing::Fit => corners
-            .iter()
-            .map(|c| c.y.abs().max(c.x.abs() / aspect))
-            .fold(radius * 1e-6, f32::max),
+        Framing::Sphere => (Vec3::ZERO, radius * (1.0f32).max(1.0 / aspect)),
+        Framing::Fit => {
+            let (lo, hi) = extent;
+            let middle = Vec3::new((lo.x + hi.x) * 0.5, (lo.y + hi.y) * 0.5, 0.0);
+            let half = (hi - lo) * 0.5;
+            (middle, half.y.max(half.x / aspect).max(radius * 1e-6))
+        }
     }
 }
 
-/// Frames `bounds` (the model's recentred bounds) as `setup` asks.
+/// Frames a model as `setup` asks, fitting its own vertices ([`Framing::Fit`]): the
+/// projection of the model, not of its box.
+pub fn frame_model(model: &Model, setup: &CameraSetup) -> Result<CameraMatrices, ModelError> {
+    let positions = model.vertices.iter().map(|v| Vec3::from_array(v.position));
+    frame_points(&model.bounds, positions, setup, &model.cameras)
+}
+
+/// Frames `bounds` (the model's recentred bounds) as `setup` asks: [`frame_model`] for
+/// a model that is its box.
+pub fn frame(
+    bounds: &Aabb,
+    setup: &CameraSetup,
+    file_cameras: &[FileCamera],
+) -> Result<CameraMatrices, ModelError> {
+    frame_points(bounds, box_corners(bounds).into_iter(), setup, file_cameras)
+}
+
+/// Frames `points` (the model's, in the recentred frame; `bounds` their box) as `setup`
+/// asks.
 ///
 /// Default modes look at the bounds centre from [`isometric_direction`] (iso,
-/// perspective) or from +Z (ortho), with the turned box's projection ([`Framing::Fit`])
-/// or the bounding sphere ([`Framing::Sphere`]) covering [`FRAME_FILL`] of the image on
+/// perspective) or from +Z (ortho), with the turned points' projection
+/// ([`Framing::Fit`]: an orthographic window centred on it) or the bounding sphere
+/// ([`Framing::Sphere`]) covering [`FRAME_FILL`] of the image on
 /// the limiting axis, and near/far fitted to the box or the sphere (plus
 /// [`DEPTH_MARGIN`]) where [`CameraSetup::translate`] moved it. `File` uses `file_cameras[0]`: its pose (scale
 /// removed) and field of view / `ymag`, with the *image's* aspect (so nothing is
@@ -347,8 +386,9 @@ fn ortho_half_height(framing: Framing, corners: &[Vec3; 8], radius: f32, aspect:
 ///
 /// Errors: non-finite or non-positive aspect, field of view outside (0°, 180°),
 /// non-finite rotation, offset or bounds, `File` without a camera, an invalid file camera.
-pub fn frame(
+fn frame_points(
     bounds: &Aabb,
+    points: impl Iterator<Item = Vec3> + Clone,
     setup: &CameraSetup,
     file_cameras: &[FileCamera],
 ) -> Result<CameraMatrices, ModelError> {
@@ -399,16 +439,21 @@ pub fn frame(
             let distance = 2.0 * radius;
             let axis_view = Mat4::look_at_rh(center + dir, center, Vec3::Y);
             let model = offset(axis_view) * turn;
-            let eye = center + dir * (distance + setup.translate.z * radius);
-            let view = Mat4::look_at_rh(eye, eye - dir, Vec3::Y);
-            let corners = corners_in_view(bounds, turn, axis_view);
-            let half_h = ortho_half_height(setup.framing, &corners, radius, aspect) / FRAME_FILL;
+            let extent = match setup.framing {
+                Framing::Sphere => (Vec3::splat(-radius), Vec3::splat(radius)),
+                Framing::Fit => view_extent(in_view(points, center, turn, axis_view)),
+            };
+            let (middle, half_h) = ortho_window(setup.framing, extent, radius, aspect);
+            let half_h = half_h / FRAME_FILL;
             let half_w = half_h * aspect;
+            // The window's centre, moved onto the points' projection.
+            let across = axis_view.inverse().transform_vector3(middle);
+            let eye = center + across + dir * (distance + setup.translate.z * radius);
+            let view = Mat4::look_at_rh(eye, eye - dir, Vec3::Y);
             let (near, far) = match setup.framing {
                 Framing::Sphere => fit_depth(distance, radius),
                 Framing::Fit => {
-                    let (lo, hi) = z_range(&corners);
-                    fit_depth_range(distance - hi, distance - lo, radius)
+                    fit_depth_range(distance - extent.1.z, distance - extent.0.z, radius)
                 }
             };
             Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
@@ -418,7 +463,7 @@ pub fn frame(
             let tan_y = (fov * 0.5).tan();
             let tan_x = tan_y * aspect;
             let axis_view = Mat4::look_at_rh(center + isometric_direction(), center, Vec3::Y);
-            let corners = corners_in_view(bounds, turn, axis_view);
+            let viewed = in_view(points, center, turn, axis_view);
             let distance = match setup.framing {
                 Framing::Sphere => {
                     // The silhouette of a sphere at distance D has angular radius
@@ -427,11 +472,11 @@ pub fn frame(
                     let angular_radius = (FRAME_FILL * tan_y.min(tan_x)).atan();
                     radius / angular_radius.sin()
                 }
-                // A corner at (x, y, z) seen from distance D projects to x / (D − z):
+                // A point at (x, y, z) seen from distance D projects to x / (D − z):
                 // inside FRAME_FILL of the half-extents when D ≥ z + |x| / (FILL·tan_x)
-                // (and the same for y). The nearest such D fits every corner; it stays
+                // (and the same for y). The nearest such D fits every point; it stays
                 // a tenth of a radius in front of the nearest one.
-                Framing::Fit => corners.iter().fold(0.0f32, |d, c| {
+                Framing::Fit => viewed.clone().fold(0.0f32, |d, c| {
                     let need = (c.x.abs() / (FRAME_FILL * tan_x))
                         .max(c.y.abs() / (FRAME_FILL * tan_y))
                         .max(0.1 * radius);
@@ -446,8 +491,8 @@ pub fn frame(
             let (near, far) = match setup.framing {
                 Framing::Sphere => fit_depth(depth, radius),
                 Framing::Fit => {
-                    let (lo, hi) = z_range(&corners);
-                    fit_depth_range(depth - hi, depth - lo, radius)
+                    let (lo, hi) = view_extent(viewed);
+                    fit_depth_range(depth - hi.z, depth - lo.z, radius)
                 }
             };
             Pose { view, eye, model }.perspective(fov, aspect, near, far)
@@ -512,13 +557,6 @@ pub fn frame(
         }
     };
     Ok(matrices)
-}
-
-/// The smallest and largest `z` (toward the camera) of the corners.
-fn z_range(corners: &[Vec3; 8]) -> (f32, f32) {
-    corners.iter().fold((f32::MAX, f32::MIN), |(lo, hi), c| {
-        (lo.min(c.z), hi.max(c.z))
-    })
 }
 
 #[cfg(test)]

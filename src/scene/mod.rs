@@ -31,7 +31,7 @@ pub mod procedural;
 mod tests;
 pub mod texture;
 
-pub use camera::{frame, CameraMatrices, CameraMode, CameraSetup, Framing};
+pub use camera::{frame, frame_model, CameraMatrices, CameraMode, CameraSetup, Framing};
 pub use error::ModelError;
 pub use light::key_light;
 pub use load::{

@@ -305,14 +305,26 @@ pub fn sphere_with(
 
 /// The camera the scene node builds for `model` with `mode` at a square frame.
 pub fn camera(model: &Model, mode: inkgraph::scene::CameraMode) -> inkgraph::scene::CameraMatrices {
+    camera_framed(model, mode, inkgraph::scene::Framing::Fit)
+}
+
+/// [`camera`] with the scene's `framing`: `Sphere` depends on the model's bounds alone,
+/// so a fixture that fixes its bounds (`model(parts, Some(bounds))`) fixes its camera
+/// whatever its geometry (`"framing": "sphere"` in its graph).
+pub fn camera_framed(
+    model: &Model,
+    mode: inkgraph::scene::CameraMode,
+    framing: inkgraph::scene::Framing,
+) -> inkgraph::scene::CameraMatrices {
     let setup = inkgraph::scene::CameraSetup {
         mode,
         rotate_deg: glam::Vec3::ZERO,
         fov_y_deg: 40.0,
         aspect: 1.0,
+        framing,
         ..Default::default()
     };
-    inkgraph::scene::frame(&model.bounds, &setup, &model.cameras).expect("camera")
+    inkgraph::scene::frame_model(model, &setup).expect("camera")
 }
 
 /// World positions of a view-space position image (with no model rotation or offset the

@@ -356,3 +356,73 @@ fn near_and_far_follow_a_model_moved_along_the_view_axis() {
         }
     }
 }
+
+/// A figure in T-pose from boxes: a torso, arms out to the sides, legs, a head; 1.8
+/// tall and 1.8 across, thin everywhere (its box is mostly empty).
+fn t_pose() -> Model {
+    let unit = crate::scene::procedural::cube(1.0);
+    let part = |size: DVec3, at: DVec3| DMat4::from_translation(at) * DMat4::from_scale(size * 0.5);
+    SceneBuilder::new("T-pose")
+        .add(&unit, part(DVec3::new(0.35, 0.7, 0.2), DVec3::new(0.0, 1.15, 0.0)))
+        .add(&unit, part(DVec3::new(1.8, 0.12, 0.12), DVec3::new(0.0, 1.4, 0.0)))
+        .add(&unit, part(DVec3::new(0.12, 0.8, 0.12), DVec3::new(-0.1, 0.4, 0.0)))
+        .add(&unit, part(DVec3::new(0.12, 0.8, 0.12), DVec3::new(0.1, 0.4, 0.0)))
+        .add(&unit, part(DVec3::splat(0.2), DVec3::new(0.0, 1.7, 0.0)))
+        .build()
+}
+
+/// NDC (x, y) extents of every vertex of `model`.
+fn vertex_footprint(model: &Model, cam: &CameraMatrices) -> [f32; 4] {
+    let m = cam.clip_from_model();
+    model.vertices.iter().fold([f32::MAX, f32::MIN, f32::MAX, f32::MIN], |e, v| {
+        let clip = m * Vec3::from_array(v.position).extend(1.0);
+        let ndc = clip.xyz() / clip.w;
+        [e[0].min(ndc.x), e[1].max(ndc.x), e[2].min(ndc.y), e[3].max(ndc.y)]
+    })
+}
+
+/// A T-posed robot covered 0.49× the frame three.js gives it: the fit used its box's
+/// projected corners, and seen from the isometric direction the box of a figure with
+/// its arms out is far larger than the figure. The fit now takes the model's own
+/// vertices (the convex hull's bound): they span FRAME_FILL of the image on the
+/// limiting axis, orthographic views are centred on them, and the figure is larger
+/// than with the box fit.
+#[test]
+fn fit_framing_fits_the_models_own_vertices_not_its_box() {
+    use crate::scene::frame_model;
+    let figure = t_pose();
+    let area = |e: [f32; 4]| (e[1] - e[0]) * (e[3] - e[2]);
+    for mode in [
+        CameraMode::Isometric,
+        CameraMode::Orthographic,
+        CameraMode::Perspective,
+    ] {
+        for aspect in [1.0, 1.6, 0.5] {
+            for rotate in [Vec3::ZERO, Vec3::new(20.0, -35.0, 10.0)] {
+                let setup = CameraSetup {
+                    mode,
+                    aspect,
+                    rotate_deg: rotate,
+                    ..Default::default()
+                };
+                let what = format!("{mode} aspect {aspect} rotate {rotate}");
+                let fitted = vertex_footprint(&figure, &frame_model(&figure, &setup).unwrap());
+                let reach = fitted.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+                assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {fitted:?}");
+                if mode != CameraMode::Perspective {
+                    assert!(
+                        (fitted[0] + fitted[1]).abs() < 1e-3 && (fitted[2] + fitted[3]).abs() < 1e-3,
+                        "{what}: not centred {fitted:?}"
+                    );
+                }
+                let boxed = vertex_footprint(&figure, &frame(&figure.bounds, &setup, &[]).unwrap());
+                let gain = area(fitted) / area(boxed);
+                println!("{what}: the vertex fit shows the figure {gain:.2}x the box fit's area");
+                assert!(gain >= 1.0 - 1e-3, "{what}: {gain}");
+                if mode == CameraMode::Isometric && rotate == Vec3::ZERO && aspect == 1.0 {
+                    assert!(gain > 1.4, "the default still: {gain:.2}x");
+                }
+            }
+        }
+    }
+}
