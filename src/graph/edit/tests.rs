@@ -249,6 +249,53 @@ fn a_drag_is_one_undo_step_and_redo_replays_its_end() {
     assert!(!history.redo(&mut doc, registry()));
 }
 
+/// Guards `History::undo` ending an open drag (Ctrl+Z while a slider or the camera is
+/// still held): without it the next drag merged into the step before the undone one,
+/// here the added node's, so its undo removed the node with the drag (checked by
+/// taking `self.open = None` out of `undo`: this test then fails).
+#[test]
+fn an_undo_during_a_drag_ends_it_and_the_next_drag_is_a_step_of_its_own() {
+    let mut doc = sketch();
+    let mut history = History::default();
+    let set = |g| Edit::SetParam {
+        node: "gamma_2".into(),
+        param: "gamma".into(),
+        value: Value::Float(g),
+    };
+    let before = doc.to_ron();
+    history
+        .apply(add("gamma", "gamma_2"), false, &mut doc, registry())
+        .expect("add");
+    let added = doc.to_ron();
+    history
+        .apply(set(1.5), true, &mut doc, registry())
+        .expect("first drag");
+    // Undone while the pointer is still down: no end_drag.
+    assert!(history.undo(&mut doc, registry()));
+    assert_eq!(doc.to_ron(), added);
+    for g in [1.6, 1.7] {
+        history
+            .apply(set(g), true, &mut doc, registry())
+            .expect("second drag");
+    }
+    history.end_drag();
+    let dragged = doc.to_ron();
+    assert!(history.undo(&mut doc, registry()));
+    assert_eq!(
+        doc.to_ron(),
+        added,
+        "the node is there with its original parameter"
+    );
+    assert!(history.undo(&mut doc, registry()));
+    assert_eq!(doc.to_ron(), before, "the second undo removes the node");
+    assert!(!history.can_undo());
+    assert!(history.redo(&mut doc, registry()));
+    assert_eq!(doc.to_ron(), added);
+    assert!(history.redo(&mut doc, registry()));
+    assert_eq!(doc.to_ron(), dragged);
+    assert!(!history.can_redo());
+}
+
 #[test]
 fn separate_clicks_are_separate_steps_and_a_new_edit_clears_redo() {
     let mut doc = sketch();
