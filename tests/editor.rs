@@ -133,25 +133,34 @@ fn a_node_is_added_through_the_search_menu_and_wired() {
         .contains(&"lighting.terms -> cel_quantize.terms".to_string()));
 }
 
+/// Clicks the middle of node `id` holding `modifiers` (shift adds it to egui-snarl's
+/// selection, a plain click makes it the editor's).
+fn click_node(harness: &mut Harness<'static, EditorApp>, id: &str, modifiers: Modifiers) {
+    let rect = harness
+        .state()
+        .node_screen_rect(id)
+        .unwrap_or_else(|| panic!("the {id} node was drawn"));
+    let at = rect.center();
+    for pressed in [true, false] {
+        harness.event_modifiers(
+            egui::Event::PointerButton {
+                pos: at,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers,
+            },
+            modifiers,
+        );
+        harness.run_steps(1);
+    }
+    harness.run_steps(1);
+}
+
 #[test]
 fn a_plain_click_on_a_node_selects_it_and_shows_its_parameters() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
-    let rect = harness
-        .state()
-        .node_screen_rect("lighting")
-        .expect("the lighting node was drawn");
-    let at = rect.left_top() + egui::vec2(rect.width() * 0.5, 6.0);
-    for pressed in [true, false] {
-        harness.event(egui::Event::PointerButton {
-            pos: at,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-        harness.run_steps(1);
-    }
-    harness.run_steps(1);
+    click_node(&mut harness, "lighting", Modifiers::NONE);
     let selected: Vec<&String> = harness.state().selection().iter().collect();
     assert_eq!(selected, ["lighting"]);
     harness.get_by_label("specular_exponent");
@@ -211,6 +220,44 @@ fn mute_changes_the_preview_and_undo_redo_restore_identical_previews() {
         muted,
         "redo gives back the muted preview"
     );
+}
+
+/// Guards `toggle_mute` deciding by "all muted", not "any muted": M on a selection of
+/// a muted and an unmuted node mutes both, in one undo step, and M again unmutes both
+/// (checked with `.any(..)` in place of `.all(..)`: both came out unmuted).
+#[test]
+fn m_on_a_muted_and_an_unmuted_node_mutes_both_and_again_unmutes_both() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    assert!(harness.state_mut().apply(
+        Edit::SetMuted {
+            node: "cel".into(),
+            muted: true,
+        },
+        false,
+    ));
+    harness.run_steps(1);
+    // A plain click selects the tone map, a shift-click adds the muted cel.
+    click_node(&mut harness, "tone", Modifiers::NONE);
+    click_node(&mut harness, "cel", Modifiers::SHIFT);
+    let muted = |harness: &Harness<'static, EditorApp>| {
+        let nodes = &harness.state().document().nodes;
+        (nodes["cel"].muted, nodes["tone"].muted)
+    };
+    assert_eq!(muted(&harness), (true, false));
+    harness.key_press(Key::M);
+    harness.run_steps(1);
+    assert_eq!(muted(&harness), (true, true), "M mutes both");
+    harness.key_press(Key::M);
+    harness.run_steps(1);
+    assert_eq!(muted(&harness), (false, false), "M again unmutes both");
+    // Each press was one undo step.
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    harness.run_steps(1);
+    assert_eq!(muted(&harness), (true, true));
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    harness.run_steps(1);
+    assert_eq!(muted(&harness), (true, false));
 }
 
 #[test]
