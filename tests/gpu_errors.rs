@@ -140,6 +140,39 @@ fn a_frame_over_the_memory_budget_is_refused_with_the_estimate() {
     renderer.render(&graph, 32, 32).expect("within budget");
 }
 
+/// Guards the scratch targets' part of the memory estimate (`NodeKind::scratch_bytes`:
+/// here the light's depth map), which the budget test above cannot tell from the
+/// textures: at 64×64 the frame's textures and readback are well under 1 MiB, and a
+/// 4096² light map (the resolution's maximum) is 64 MiB by itself. Checked by leaving
+/// `scratch` out of the total in `check_memory`: the large map then rendered.
+#[test]
+fn a_light_map_over_the_memory_budget_is_refused_with_its_scratch_figure() {
+    let mut graph = inkgraph::defaults::graph().expect("default graph");
+    let mut renderer = renderer(registry());
+    renderer.set_memory_budget(64 << 20);
+    graph
+        .set_param("shadow", "resolution", "4096")
+        .expect("resolution");
+    let error = match renderer.render(&graph, 64, 64) {
+        Ok(_) => panic!("a 64 MiB light map passed a 64 MiB budget"),
+        Err(e) => e,
+    };
+    assert!(matches!(error, RuntimeError::Memory(_)), "{error:?}");
+    let text = error.to_string();
+    let scratch: f64 = text
+        .split(" GiB of scratch targets")
+        .next()
+        .and_then(|head| head.rsplit(' ').next())
+        .and_then(|figure| figure.parse().ok())
+        .unwrap_or_else(|| panic!("no scratch figure in: {text}"));
+    assert!(scratch > 0.0, "{text}");
+    // A 512² map (1 MiB) fits the same budget.
+    graph
+        .set_param("shadow", "resolution", "512")
+        .expect("resolution");
+    renderer.render(&graph, 64, 64).expect("within budget");
+}
+
 #[test]
 fn an_impossible_size_is_refused_before_anything_is_allocated_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
