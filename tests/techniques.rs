@@ -183,6 +183,109 @@ fn the_papers_bias_removes_acne_at_a_steep_light_and_no_bias_shows_it() {
     }
 }
 
+/// Guards the light-map texel a lookup tests (`floor(uv · size)` in
+/// `shaders/pointwise/shadow_map.wgsl`): a plate above a floor, its edge exactly on the
+/// boundary k between two rows of a 256² light map, casts a shadow edge the floor's
+/// pixels sample on both sides. A pixel at uv·size = k ± 0.25 or k ± 0.75 must get the
+/// test of texel floor(uv · size) with `filter: none`, and with pcf3 the lit fraction of
+/// the 3×3 texels around it: 3/9 or 6/9 (the rows across the edge; the plate is long
+/// along it). The IoU and acne tests above do not see which texel a pixel takes:
+/// checked with `round` in place of `floor`, which this test fails (a pixel at k − 0.25
+/// took the test of texel k).
+#[test]
+fn a_shadow_lookup_tests_the_texel_its_point_falls_in() {
+    use inkgraph::scene::Aabb;
+    let (resolution, size) = (256, 192);
+    let bounds = Aabb {
+        min: Vec3::new(-1.5, 0.0, -1.5),
+        max: Vec3::new(1.5, 0.5, 1.5),
+    };
+    // The light's map as `scene` fits it (orthographic along the light, around the
+    // bounding sphere), and where a world point falls in it, in texels.
+    let to_light = Vec3::new(-0.5, 1.0, 0.0).normalize();
+    let (centre, radius) = (bounds.center(), bounds.radius());
+    let light =
+        glam::Mat4::orthographic_rh(-radius, radius, -radius, radius, radius * 0.5, radius * 3.5)
+            * glam::Mat4::look_at_rh(centre + to_light * 2.0 * radius, centre, Vec3::Y);
+    let texel = |p: Vec3| {
+        let ndc = light.project_point3(p);
+        Vec2::new(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * resolution as f32
+    };
+    // The plate at height 0.4 over x < edge, the edge on row boundary k (the light's
+    // rows run across x; its columns along z).
+    let height = 0.4;
+    let row = |x: f32| f64::from(texel(Vec3::new(x, height, 0.0)).y);
+    let k = row(0.0).round();
+    let edge = (k - row(0.0)) / (row(1.0) - row(0.0));
+    let edge = edge as f32;
+    assert!(
+        (row(edge) - k).abs() < 1e-3,
+        "the edge is on row boundary {k}"
+    );
+    let plate = common::quad(
+        [
+            Vec3::new(-1.2, height, 1.2),
+            Vec3::new(edge, height, 1.2),
+            Vec3::new(edge, height, -1.2),
+            Vec3::new(-1.2, height, -1.2),
+        ],
+        Vec3::Y,
+        GREY,
+    );
+    // Rows on the plate's side of k are covered by it: their centres are 0.5 from the
+    // edge, so the raster covers exactly them.
+    let side = (row(edge - 0.5) - k).signum();
+    let occluded = |t: f64| (t + 0.5 - k) * side > 0.0;
+    let model = || {
+        common::model(
+            vec![common::floor(0.0, 1.5, GREY), plate.clone()],
+            Some(bounds),
+        )
+    };
+    let camera = common::camera(&model(), CameraMode::Isometric);
+    // No acne to blur the ninths: the plate is 0.06 deep in front of the floor in light
+    // NDC, the floor's own depth varies by under 0.003 over a 3×3 neighbourhood.
+    let bias = "\"bias_scale\": 0.0, \"bias_min\": 0.02";
+    for filter in ["none", "pcf3"] {
+        let (shadow, positions) = shadow_image(
+            model(),
+            to_light,
+            &format!("\"filter\": \"{filter}\", \"resolution\": {resolution}, {bias}"),
+            size,
+        );
+        let world = common::world_positions(&positions, &camera);
+        // Floor pixels by where they fall from k: a quarter of a texel either side of
+        // k ± 0.25 and k ± 0.75 (off the texel boundaries, by far more than the
+        // rounding of positions).
+        let mut bins = [0usize; 4];
+        for (i, w) in world.iter().enumerate() {
+            let Some(w) = w else { continue };
+            if w.y.abs() > 1e-3 || w.z.abs() > 1.0 {
+                continue; // not the floor along the plate's edge
+            }
+            let at = f64::from(texel(*w).y) - k;
+            let bin = [-0.75, -0.25, 0.25, 0.75]
+                .iter()
+                .position(|c| (at - c).abs() < 0.2);
+            let Some(bin) = bin else { continue };
+            bins[bin] += 1;
+            let t = (k + at).floor();
+            let lit = |t: f64| if occluded(t) { 0.0 } else { 1.0 };
+            let expected = match filter {
+                "none" => lit(t),
+                _ => (lit(t - 1.0) + lit(t) + lit(t + 1.0)) / 3.0,
+            };
+            let got = f64::from(shadow.pixels[i][0]);
+            assert!(
+                (got - expected).abs() < 0.5 / 255.0,
+                "{filter}: a pixel at k {at:+.3} (texel {t}, k = {k}) is {got}, not {expected}"
+            );
+        }
+        println!("{filter}: pixels at k - 0.75, k - 0.25, k + 0.25, k + 0.75: {bins:?}");
+        assert!(bins.iter().all(|&n| n >= 8), "{filter}: {bins:?}");
+    }
+}
+
 #[test]
 fn cel_with_n_diffuse_levels_gives_n_diffuse_values_on_a_sphere() {
     let mut renderer = common::renderer(common::model(
