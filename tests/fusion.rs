@@ -967,9 +967,16 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
 /// A 96² frame of `graph` on the Fox from a renderer of its own: what a kept
 /// background must reproduce.
 fn fresh_fox(graph: &Graph) -> RenderedFrame {
-    common::renderer(common::fox())
-        .render(graph, 96, 96)
-        .expect("fresh")
+    fresh_fox_as(graph, false)
+}
+
+/// [`fresh_fox`] from a renderer in incremental mode or not: where a node is read
+/// twice, an incremental frame's groups end there (`Fusion::InTrees`), and its values
+/// may be a rounding away from a one-shot frame's.
+fn fresh_fox_as(graph: &Graph, incremental: bool) -> RenderedFrame {
+    let mut renderer = common::renderer(common::fox());
+    renderer.set_incremental(incremental);
+    renderer.render(graph, 96, 96).expect("fresh")
 }
 
 #[test]
@@ -1104,4 +1111,41 @@ fn incremental_frames_keep_or_redraw_the_paper_background_as_its_opacity_moves()
             );
         }
     }
+}
+
+/// Guards the clear values of earlier uniform backgrounds in a kept background's key
+/// (`inputs` in `Renderer::background_key`): a new `lighting.background` changes only
+/// the lighting group's clear, and the last group's kept background, drawn from it,
+/// must be drawn again. Checked by leaving `inputs` out of that hash: the third frame
+/// then showed the kept background of the old colour (19 467 values off at 96²). Each
+/// frame against a fresh incremental renderer's: lighting read three times ends an
+/// incremental frame's group, not a one-shot frame's.
+#[test]
+fn a_kept_background_is_drawn_again_when_an_earlier_clear_changes() {
+    let mut graph = common::sketch_inking_the_light();
+    let mut renderer = common::renderer(common::fox());
+    renderer.set_incremental(true);
+    let first = renderer.render(&graph, 96, 96).expect("first");
+    assert!(first.image.pixels == fresh_fox_as(&graph, true).image.pixels);
+    // The model's light moves, its background does not: the last group's background
+    // key is seen a second time, and kept.
+    graph
+        .set_param("lighting", "ambient", "0.31")
+        .expect("ambient");
+    let kept = renderer.render(&graph, 96, 96).expect("kept");
+    assert!(kept.image.pixels == fresh_fox_as(&graph, true).image.pixels);
+    graph
+        .set_param("lighting", "background", "[0.9, 0.1, 0.1]")
+        .expect("background");
+    let fresh = fresh_fox_as(&graph, true);
+    let red = renderer.render(&graph, 96, 96).expect("new background");
+    assert!(fresh.image.pixels != kept.image.pixels, "the colour shows");
+    let stale = red
+        .image
+        .pixels
+        .iter()
+        .zip(&fresh.image.pixels)
+        .flat_map(|(a, b)| (0..4).filter(move |&c| a[c] != b[c]))
+        .count();
+    assert_eq!(stale, 0, "values differing from a fresh renderer's frame");
 }

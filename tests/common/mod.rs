@@ -55,6 +55,27 @@ pub fn preset(name: &str) -> Graph {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// sketch.ron with the inked colour taken from the lighting (`lighting.color ->
+/// hatch_ink.color`) and the paper at opacity 0.5: lighting, read by cel, hatch and the
+/// ink, runs as a group of its own whose background is one value, cleared to
+/// `lighting.background`, and the last group's background, drawn from that clear, is
+/// kept (and drawn again over the lines' marks, which show through the paper).
+pub fn sketch_inking_the_light() -> Graph {
+    let text = std::fs::read_to_string(root().join("graphs/sketch.ron"))
+        .expect("sketch")
+        .replace(
+            "\"tone.color -> hatch_ink.color\"",
+            "\"lighting.color -> hatch_ink.color\"",
+        );
+    let mut graph = graph(&text);
+    assert!(graph
+        .links
+        .iter()
+        .any(|l| l.from.node == "lighting" && l.to.node == "hatch_ink"));
+    graph.set_param("paper", "opacity", "0.5").expect("opacity");
+    graph
+}
+
 /// The Fox shipped in `assets/` (glTF, 576 triangles).
 pub fn fox() -> Model {
     inkgraph::scene::load_model_with(&assets().join("Fox.glb"), &Default::default())
