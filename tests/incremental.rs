@@ -306,6 +306,15 @@ impl Kept {
         }
         self.setting = setting;
     }
+
+    /// Asserts each kept renderer refuses `graph` at the current setting, as a fresh
+    /// one did.
+    fn refuses(&mut self, what: &str, graph: &Graph) {
+        let size = self.setting.size;
+        for renderer in &mut self.renderers {
+            assert!(renderer.render(graph, size, size).is_err(), "{what}");
+        }
+    }
 }
 
 /// Every input a kept thing depends on, changed one at a time, against the key it is
@@ -323,7 +332,10 @@ impl Kept {
 /// resolution (`side`) out of the light map's key (the second fails at
 /// `shadow.resolution`), `frame_version` out of `node_key`, or the model's version out
 /// of the frame version (both fail at the model changed inside its bounds: the camera
-/// is a parameter of the scene node, in its key anyway).
+/// is a parameter of the scene node, in its key anyway), and the kept cover depth or
+/// the model's regions reused whatever their frame version (both fail at
+/// `scene.camera`), and a uniform background's clear found once whatever its pass's
+/// key (the second fails at `lighting.background`).
 fn every_input_is_in_the_key_it_is_kept_under(graph: Graph) {
     let dir = tempfile::tempdir().expect("tempdir");
     let paper = paper_image(dir.path(), "paper.png", 200);
@@ -352,11 +364,12 @@ fn every_input_is_in_the_key_it_is_kept_under(graph: Graph) {
                 changed
                     .set_param(id, spec.name, &text)
                     .unwrap_or_else(|e| panic!("{what}: {e}"));
-                // A choice the model cannot take (a file camera on a model without one).
-                let Ok(frame) = kept.fresh(&changed, base) else {
-                    continue;
-                };
-                kept.check(&what, &changed, base, &frame);
+                match kept.fresh(&changed, base) {
+                    Ok(frame) => kept.check(&what, &changed, base, &frame),
+                    // A choice the model cannot take (a file camera on a model without
+                    // one): the kept renderers refuse it too.
+                    Err(_) => kept.refuses(&what, &changed),
+                }
                 kept.check(&format!("back from {what}"), &graph, base, &expected);
             }
         }
