@@ -161,13 +161,19 @@ fn a_light_map_over_the_memory_budget_is_refused_with_its_scratch_figure() {
     };
     assert!(matches!(error, RuntimeError::Memory(_)), "{error:?}");
     let text = error.to_string();
-    let scratch: f64 = text
-        .split(" GiB of scratch targets")
+    // "…, 64.02 MiB of scratch targets, …": the figure and its unit before the words.
+    let head = text
+        .split(" of scratch targets")
         .next()
-        .and_then(|head| head.rsplit(' ').next())
-        .and_then(|figure| figure.parse().ok())
+        .filter(|head| head.len() < text.len())
+        .unwrap_or_else(|| panic!("no scratch figure in: {text}"));
+    let mut words = head.rsplit(' ');
+    let (unit, figure) = (words.next(), words.next());
+    let scratch: f64 = figure
+        .and_then(|f| f.parse().ok())
         .unwrap_or_else(|| panic!("no scratch figure in: {text}"));
     assert!(scratch > 0.0, "{text}");
+    assert_eq!(unit, Some("MiB"), "64 MiB of scratch reads in MiB: {text}");
     // A 512² map (1 MiB) fits the same budget.
     graph
         .set_param("shadow", "resolution", "512")

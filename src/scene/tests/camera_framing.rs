@@ -363,10 +363,22 @@ fn t_pose() -> Model {
     let unit = crate::scene::procedural::cube(1.0);
     let part = |size: DVec3, at: DVec3| DMat4::from_translation(at) * DMat4::from_scale(size * 0.5);
     SceneBuilder::new("T-pose")
-        .add(&unit, part(DVec3::new(0.35, 0.7, 0.2), DVec3::new(0.0, 1.15, 0.0)))
-        .add(&unit, part(DVec3::new(1.8, 0.12, 0.12), DVec3::new(0.0, 1.4, 0.0)))
-        .add(&unit, part(DVec3::new(0.12, 0.8, 0.12), DVec3::new(-0.1, 0.4, 0.0)))
-        .add(&unit, part(DVec3::new(0.12, 0.8, 0.12), DVec3::new(0.1, 0.4, 0.0)))
+        .add(
+            &unit,
+            part(DVec3::new(0.35, 0.7, 0.2), DVec3::new(0.0, 1.15, 0.0)),
+        )
+        .add(
+            &unit,
+            part(DVec3::new(1.8, 0.12, 0.12), DVec3::new(0.0, 1.4, 0.0)),
+        )
+        .add(
+            &unit,
+            part(DVec3::new(0.12, 0.8, 0.12), DVec3::new(-0.1, 0.4, 0.0)),
+        )
+        .add(
+            &unit,
+            part(DVec3::new(0.12, 0.8, 0.12), DVec3::new(0.1, 0.4, 0.0)),
+        )
         .add(&unit, part(DVec3::splat(0.2), DVec3::new(0.0, 1.7, 0.0)))
         .build()
 }
@@ -374,11 +386,19 @@ fn t_pose() -> Model {
 /// NDC (x, y) extents of every vertex of `model`.
 fn vertex_footprint(model: &Model, cam: &CameraMatrices) -> [f32; 4] {
     let m = cam.clip_from_model();
-    model.vertices.iter().fold([f32::MAX, f32::MIN, f32::MAX, f32::MIN], |e, v| {
-        let clip = m * Vec3::from_array(v.position).extend(1.0);
-        let ndc = clip.xyz() / clip.w;
-        [e[0].min(ndc.x), e[1].max(ndc.x), e[2].min(ndc.y), e[3].max(ndc.y)]
-    })
+    model
+        .vertices
+        .iter()
+        .fold([f32::MAX, f32::MIN, f32::MAX, f32::MIN], |e, v| {
+            let clip = m * Vec3::from_array(v.position).extend(1.0);
+            let ndc = clip.xyz() / clip.w;
+            [
+                e[0].min(ndc.x),
+                e[1].max(ndc.x),
+                e[2].min(ndc.y),
+                e[3].max(ndc.y),
+            ]
+        })
 }
 
 /// A T-posed robot covered 0.49× the frame three.js gives it: the fit used its box's
@@ -411,7 +431,8 @@ fn fit_framing_fits_the_models_own_vertices_not_its_box() {
                 assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {fitted:?}");
                 if mode != CameraMode::Perspective {
                     assert!(
-                        (fitted[0] + fitted[1]).abs() < 1e-3 && (fitted[2] + fitted[3]).abs() < 1e-3,
+                        (fitted[0] + fitted[1]).abs() < 1e-3
+                            && (fitted[2] + fitted[3]).abs() < 1e-3,
                         "{what}: not centred {fitted:?}"
                     );
                 }
