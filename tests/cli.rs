@@ -890,3 +890,144 @@ fn bench_preview_times_a_late_change_below_a_full_frame_in_the_editor() {
         );
     }
 }
+
+/// Runs inkgraph in `dir` under `umask` (through `sh`, as a farm's job script would).
+#[cfg(unix)]
+fn inkgraph_under_umask(dir: &Path, umask: &str, args: &[&str]) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("umask {umask} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run inkgraph")
+}
+
+#[cfg(unix)]
+fn mode_of(path: &Path) -> u32 {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(path)
+        .expect("metadata")
+        .permissions()
+        .mode()
+        & 0o7777
+}
+
+/// Guards the permissions of what inkgraph writes (issue 28): new files, the image and
+/// the stats alike, get 0666 less the umask (they were 0644 whatever the umask), and a
+/// file replaced keeps its permissions only as far as the umask allows (a 0666 one
+/// stayed 0666), a narrower one keeping its own.
+#[cfg(unix)]
+#[test]
+fn files_written_are_never_more_open_than_the_umask_allows() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let set_mode = |name: &str, mode: u32| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, "old").expect("write");
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(mode)).expect("chmod");
+    };
+    set_mode("open.json", 0o666);
+    set_mode("private.png", 0o600);
+    for args in [
+        ["-o", "new.png", "--stats-json", "open.json"],
+        ["-o", "private.png", "--stats-json", "new.json"],
+    ] {
+        let mut all = vec!["render", "--size", "16x16"];
+        all.extend(args);
+        // 007: a new file is 0660, which neither a fixed 0644 nor the 0666 kept from a
+        // replaced file would give.
+        let out = inkgraph_under_umask(dir.path(), "007", &all);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    }
+    // In octal, as `ls -l` and chmod speak of them.
+    let modes: Vec<String> = files_in(dir.path())
+        .into_iter()
+        .map(|name| format!("{name} {:o}", mode_of(&dir.path().join(&name))))
+        .collect();
+    assert_eq!(
+        modes,
+        [
+            "new.json 660",
+            "new.png 660",
+            "open.json 660",
+            "private.png 600"
+        ]
+    );
+}
+
+/// Guards the refusal of outputs that are not regular files (issue 28: `-o full.png`
+/// with `full.png -> /dev/full` replaced the link with a world-writable PNG): a link to
+/// a device, a FIFO and a dangling link are refused naming the path and what it is,
+/// before the graph is read, and are left as they were.
+#[cfg(unix)]
+#[test]
+fn an_output_that_is_a_device_a_fifo_or_a_dangling_link_is_refused_before_rendering() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("broken.ron"), "(").expect("write");
+    std::os::unix::fs::symlink("/dev/full", dir.path().join("full.png")).expect("symlink");
+    std::os::unix::fs::symlink("nothing.png", dir.path().join("dangling.png")).expect("symlink");
+    let fifo = Command::new("mkfifo")
+        .arg(dir.path().join("fifo.png"))
+        .status()
+        .expect("mkfifo");
+    assert!(fifo.success());
+    for (args, says) in [
+        (
+            vec!["-o", "full.png"],
+            "full.png: is a symbolic link to /dev/full, a character device",
+        ),
+        (
+            vec!["-o", "x.png", "--stats-json", "full.png"],
+            "full.png: is a symbolic link to /dev/full, a character device",
+        ),
+        (
+            vec!["-o", "dangling.png"],
+            "dangling.png: is a symbolic link to nothing.png, which does not exist",
+        ),
+        (vec!["-o", "fifo.png"], "fifo.png: is a FIFO"),
+    ] {
+        let mut all = vec!["render", "broken.ron"];
+        all.extend(&args);
+        let out = inkgraph(dir.path(), &all);
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{args:?}");
+        assert_no_panic(&out);
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(
+            !err.contains("syntax error"),
+            "the graph was read first: {err}"
+        );
+    }
+    assert_eq!(
+        files_in(dir.path()),
+        ["broken.ron", "dangling.png", "fifo.png", "full.png"]
+    );
+    assert_eq!(
+        std::fs::read_link(dir.path().join("full.png")).expect("still a link"),
+        Path::new("/dev/full")
+    );
+}
+
+/// Guards following a link to a regular file: the file it points to is replaced (by
+/// rename, in its own folder, leaving no temporary file there) and the link stays a
+/// link; before, the link itself was replaced by a file.
+#[cfg(unix)]
+#[test]
+fn an_output_that_links_to_a_file_replaces_that_file_and_keeps_the_link() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let shots = dir.path().join("shots");
+    std::fs::create_dir(&shots).expect("mkdir");
+    std::fs::write(shots.join("real.png"), "old").expect("write");
+    std::os::unix::fs::symlink("shots/real.png", dir.path().join("link.png")).expect("symlink");
+    let out = inkgraph(dir.path(), &["render", "--size", "16x16", "-o", "link.png"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read_link(dir.path().join("link.png")).expect("still a link"),
+        Path::new("shots/real.png")
+    );
+    image::open(shots.join("real.png")).expect("the linked file is the new PNG");
+    assert_eq!(files_in(dir.path()), ["link.png", "shots"]);
+    assert_eq!(files_in(&shots), ["real.png"], "no temporary file left");
+}

@@ -1,10 +1,29 @@
 //! Atomic file output: write to a temporary file beside the target, then rename, so a
 //! failed run leaves no file and never clobbers an existing one.
+//!
+//! What inkgraph writes is a regular file, with the permissions a new file gets (0666
+//! less the umask), or, replacing a file, that file's permissions less any a new file
+//! would not get: never more open than the umask allows. A symbolic link to a regular
+//! file is followed: the file it points at is replaced (its folder holds the temporary
+//! file) and the link stays. Anything else at the path (a folder, a device such as
+//! `/dev/full`, a FIFO, a socket, a link to one of them or to nothing) is refused before
+//! anything is written. A dangling link is refused as GNU `cp` refuses it: in a shared
+//! folder it is how someone else would choose where our file is created.
+//!
+//! Temporary files are named `.inkgraph-<host>-<pid>-<random>.tmp`, so the run that
+//! finds one of them left by a killed run (SIGKILL gives no chance to remove it) knows
+//! whether its process is gone: see [`remove_stale_temps`].
 
+use std::collections::BTreeSet;
+use std::fs::{FileType, Metadata, Permissions};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+
+/// The temporary files' names: this prefix, the host, the pid, random letters, the suffix.
+const TEMP_PREFIX: &str = ".inkgraph-";
+const TEMP_SUFFIX: &str = ".tmp";
 
 /// The folder `path` goes into ("." for a bare file name).
 fn folder_of(path: &Path) -> &Path {
@@ -27,35 +46,159 @@ fn reason(error: &std::io::Error) -> String {
     text
 }
 
-/// Checks that a file can be created beside `path` (its folder exists, is a folder and
-/// is writable), so a bad `-o` fails before a long render rather than after it.
-pub fn check_writable(path: &Path) -> anyhow::Result<()> {
-    let dir = folder_of(path);
-    match std::fs::metadata(dir) {
-        Ok(meta) if meta.is_dir() => {}
-        Ok(_) => bail!(
-            "{}: cannot write there: {} is not a folder",
-            path.display(),
-            dir.display()
-        ),
-        Err(_) => bail!(
-            "{}: cannot write there: the folder {} does not exist",
-            path.display(),
-            dir.display()
-        ),
+/// This machine's name as it goes into temporary file names: a folder shared between
+/// machines (NFS on a farm) holds other machines' temporary files, whose pids mean
+/// nothing here. Characters other than letters, digits, `.`, `_` and `-` become `_`.
+fn host() -> &'static str {
+    static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HOST.get_or_init(|| {
+        #[cfg(unix)]
+        let name = rustix::system::uname()
+            .nodename()
+            .to_string_lossy()
+            .into_owned();
+        #[cfg(not(unix))]
+        let name = std::env::var("COMPUTERNAME").unwrap_or_default();
+        name.chars()
+            .map(|c| match c {
+                'a'..='z' | 'A'..='Z' | '0'..='9' | '.' | '_' | '-' => c,
+                _ => '_',
+            })
+            .collect()
+    })
+}
+
+/// A new temporary file in `dir`, named for this host and process. On Unix it is
+/// created with mode 0666, which the kernel narrows by the umask, as for any new file:
+/// that is also how the umask is read without changing it (`umask(2)` only reads by
+/// setting, which races with other threads creating files).
+fn temp_in(dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let prefix = format!("{TEMP_PREFIX}{}-{}-", host(), std::process::id());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(TEMP_SUFFIX);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(Permissions::from_mode(0o666));
     }
-    if path.is_dir() {
+    builder.tempfile_in(dir)
+}
+
+/// What kind of thing other than a regular file `kind` is, for an error message.
+fn kind_name(kind: FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_char_device() {
+            return "a character device";
+        }
+        if kind.is_block_device() {
+            return "a block device";
+        }
+        if kind.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if kind.is_socket() {
+            return "a socket";
+        }
+    }
+    if kind.is_dir() {
+        "a folder"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// The file a write to `path` replaces or creates, and its metadata when it exists:
+/// `path` itself, or the regular file a symbolic link at `path` points to. Errors name
+/// `path` and say what is there instead of a regular file.
+fn destination(path: &Path) -> anyhow::Result<(PathBuf, Option<Metadata>)> {
+    let refuse = |what: String| -> anyhow::Result<(PathBuf, Option<Metadata>)> {
+        bail!(
+            "{}: {what}; inkgraph writes only regular files (or through a link to one)",
+            path.display()
+        )
+    };
+    let here = match std::fs::symlink_metadata(path) {
+        Ok(meta) => meta,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((path.into(), None)),
+        Err(e) => bail!("{}: cannot write there: {}", path.display(), reason(&e)),
+    };
+    if here.is_file() {
+        return Ok((path.into(), Some(here)));
+    }
+    if here.is_dir() {
         bail!(
             "{}: is a folder; give a file name such as {}",
             path.display(),
             path.join("render.png").display()
         );
     }
-    tempfile::Builder::new()
-        .prefix(".inkgraph-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| {
+    if !here.file_type().is_symlink() {
+        return refuse(format!("is {}", kind_name(here.file_type())));
+    }
+    let link = std::fs::read_link(path)
+        .map(|l| l.display().to_string())
+        .unwrap_or_default();
+    let target = match std::fs::canonicalize(path) {
+        Ok(target) => target,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return refuse(format!(
+                "is a symbolic link to {link}, which does not exist"
+            ))
+        }
+        Err(e) => return refuse(format!("is a symbolic link to {link}: {}", reason(&e))),
+    };
+    match std::fs::metadata(&target) {
+        Ok(meta) if meta.is_file() => Ok((target, Some(meta))),
+        Ok(meta) => refuse(format!(
+            "is a symbolic link to {link}, {}",
+            kind_name(meta.file_type())
+        )),
+        Err(e) => refuse(format!("is a symbolic link to {link}: {}", reason(&e))),
+    }
+}
+
+/// Checks that a file can be created beside `path` (its folder exists, is a folder and
+/// is writable) and that what is at `path` is a regular file or nothing, so a bad `-o`
+/// fails before a long render rather than after it.
+pub fn check_writable(path: &Path) -> anyhow::Result<()> {
+    writable_folders(&[path]).map(drop)
+}
+
+/// [`check_writable`] for each of `paths`, and then [`remove_stale_temps`] in the
+/// folders they go into: what a render does before it starts.
+pub fn prepare_outputs(paths: &[&Path]) -> anyhow::Result<()> {
+    for folder in writable_folders(paths)? {
+        remove_stale_temps(&folder);
+    }
+    Ok(())
+}
+
+/// [`check_writable`] for each of `paths`, trying each folder once; the folders the
+/// files go into (where links point, for links).
+fn writable_folders(paths: &[&Path]) -> anyhow::Result<BTreeSet<PathBuf>> {
+    let mut folders = BTreeSet::new();
+    for path in paths {
+        let (target, _) = destination(path)?;
+        let dir = folder_of(&target);
+        if folders.contains(dir) {
+            continue;
+        }
+        match std::fs::metadata(dir) {
+            Ok(meta) if meta.is_dir() => {}
+            Ok(_) => bail!(
+                "{}: cannot write there: {} is not a folder",
+                path.display(),
+                dir.display()
+            ),
+            Err(_) => bail!(
+                "{}: cannot write there: the folder {} does not exist",
+                path.display(),
+                dir.display()
+            ),
+        }
+        temp_in(dir).map_err(|e| {
             anyhow::anyhow!(
                 "{}: cannot create a file in {}: {}",
                 path.display(),
@@ -63,7 +206,79 @@ pub fn check_writable(path: &Path) -> anyhow::Result<()> {
                 reason(&e)
             )
         })?;
-    Ok(())
+        folders.insert(dir.to_path_buf());
+    }
+    Ok(folders)
+}
+
+/// The pid in the name of a temporary file that a run on this host made, or `None`
+/// for any other name.
+fn temp_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(TEMP_PREFIX)?.strip_suffix(TEMP_SUFFIX)?;
+    let (host_and_pid, _random) = rest.rsplit_once('-')?;
+    let (host_name, pid) = host_and_pid.rsplit_once('-')?;
+    if host_name != host() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Whether process `pid` exists on this host (also when it is another user's, which
+/// `kill(pid, 0)` answers with EPERM). Where that cannot be asked, every process is
+/// taken to be alive, so nothing is removed.
+fn is_alive(pid: u32) -> bool {
+    #[cfg(unix)]
+    {
+        let Some(pid) = i32::try_from(pid)
+            .ok()
+            .and_then(rustix::process::Pid::from_raw)
+        else {
+            return true;
+        };
+        rustix::process::test_kill_process(pid) != Err(rustix::io::Errno::SRCH)
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = pid;
+        true
+    }
+}
+
+/// Whether this process's user owns the file: another user's temporary files are
+/// theirs to clean up, even where the folder would let us remove them.
+fn is_ours(meta: &Metadata) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        meta.uid() == rustix::process::geteuid().as_raw()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = meta;
+        false
+    }
+}
+
+/// Removes from `folder` the temporary files that runs on this host left when they
+/// were killed (SIGKILL, a power cut): regular files named for this host, owned by this
+/// user, whose process no longer exists. Live runs' files, other hosts' and other
+/// users' are left alone, and so is whatever cannot be read or removed: this is a
+/// courtesy, not a condition of the render.
+fn remove_stale_temps(folder: &Path) {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temp_pid) else {
+            continue;
+        };
+        let stale = std::fs::symlink_metadata(entry.path())
+            .is_ok_and(|meta| meta.is_file() && is_ours(&meta) && !is_alive(pid));
+        if stale {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Writes `bytes` to `path` atomically. Errors name `path` and its folder, never the
@@ -82,8 +297,8 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
     for (path, bytes) in files {
         staged.push((*path, stage(path, bytes)?));
     }
-    for (path, temp) in staged {
-        temp.persist(path).map_err(|e| {
+    for (path, (target, temp)) in staged {
+        temp.persist(&target).map_err(|e| {
             anyhow::anyhow!(
                 "{}: cannot replace the file: {}",
                 path.display(),
@@ -94,33 +309,48 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A temporary file beside `path` holding `bytes`, synced, with the permissions the
-/// final file should have.
-fn stage(path: &Path, bytes: &[u8]) -> anyhow::Result<tempfile::NamedTempFile> {
-    let dir = folder_of(path);
+/// A temporary file holding `bytes`, synced, with the permissions the final file
+/// should have, in the folder of the file it will replace (`path`, or the file a link
+/// at `path` points to), which is returned with it.
+fn stage(path: &Path, bytes: &[u8]) -> anyhow::Result<(PathBuf, tempfile::NamedTempFile)> {
+    let (target, existing) = destination(path)?;
+    let dir = folder_of(&target);
     let fail = |what: &str, e: &std::io::Error| {
         anyhow::anyhow!("{}: {what}: {}", path.display(), reason(e))
     };
-    let mut temp = tempfile::Builder::new()
-        .prefix(".inkgraph-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
+    let mut temp = temp_in(dir)
         .map_err(|e| fail(&format!("cannot create a file in {}", dir.display()), &e))?;
     temp.write_all(bytes)
         .map_err(|e| fail("write failed", &e))?;
-    // Temporary files are created private (0600); the result should look like any file
-    // the user writes: keep an existing file's permissions, else the usual 0644.
-    let permissions = match std::fs::metadata(path) {
-        Ok(meta) => meta.permissions(),
-        Err(_) => default_permissions(),
-    };
-    temp.as_file()
-        .set_permissions(permissions)
-        .map_err(|e| fail("cannot set permissions", &e))?;
+    // The temporary file already has a new file's permissions; a file it replaces keeps
+    // its own, as far as a new file would have them.
+    if let Some(existing) = existing {
+        let new = temp
+            .as_file()
+            .metadata()
+            .map_err(|e| fail("cannot read permissions", &e))?
+            .permissions();
+        temp.as_file()
+            .set_permissions(narrowed(existing.permissions(), new))
+            .map_err(|e| fail("cannot set permissions", &e))?;
+    }
     temp.as_file()
         .sync_all()
         .map_err(|e| fail("write failed", &e))?;
-    Ok(temp)
+    Ok((target, temp))
+}
+
+/// The permissions `existing` less any that `new` (a new file's) lacks.
+#[cfg(unix)]
+fn narrowed(existing: Permissions, new: Permissions) -> Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    Permissions::from_mode(existing.mode() & new.mode() & 0o777)
+}
+
+/// Only the read-only flag exists there: an existing file keeps it.
+#[cfg(not(unix))]
+fn narrowed(existing: Permissions, _new: Permissions) -> Permissions {
+    existing
 }
 
 /// Encodes an image as PNG in memory.
@@ -135,16 +365,34 @@ pub fn png_bytes(image: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
     Ok(bytes)
 }
 
-#[cfg(unix)]
-fn default_permissions() -> std::fs::Permissions {
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::Permissions::from_mode(0o644)
-}
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
 
-#[cfg(not(unix))]
-fn default_permissions() -> std::fs::Permissions {
-    tempfile::tempfile()
-        .and_then(|f| f.metadata())
-        .map(|m| m.permissions())
-        .expect("a temporary file has permissions")
+    use super::write_all_atomic;
+
+    fn names_in(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .expect("read the folder")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// Guards the two phases of `write_all_atomic` (issue 36): renaming each file as
+    /// soon as it is staged passes every test that fails before the first file is staged;
+    /// here the second file cannot be staged, so with that mutant `a.png` reads "new".
+    #[test]
+    fn a_file_that_cannot_be_staged_leaves_the_files_before_it_as_they_were() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let a = dir.path().join("a.png");
+        std::fs::write(&a, "old").expect("write");
+        let b = dir.path().join("missing/b.json");
+        let error = write_all_atomic(&[(&a, b"new"), (&b, b"{}")])
+            .expect_err("b.json's folder does not exist");
+        assert!(error.to_string().contains("b.json"), "{error}");
+        assert_eq!(std::fs::read_to_string(&a).expect("read"), "old");
+        assert_eq!(names_in(dir.path()), ["a.png"], "no temporary file remains");
+    }
 }

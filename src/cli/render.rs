@@ -10,7 +10,7 @@ use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
 use inkgraph::scene::load_model_with;
 
-use super::output::{check_writable, png_bytes, write_all_atomic};
+use super::output::{png_bytes, prepare_outputs, write_all_atomic};
 use super::progress::Steps;
 
 /// Arguments of `inkgraph render`.
@@ -176,11 +176,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             args.out.display()
         );
     }
-    // Where the results go is checked first: a bad folder should not cost a render.
-    check_writable(&args.out)?;
-    if let Some(path) = &args.stats_json {
-        check_writable(path)?;
-    }
+    // Where the results go is checked first: a bad folder should not cost a render. The
+    // first frame's files stand for all: a later frame's that cannot be written stops
+    // the run there, keeping the frames before it.
+    let first_files: Vec<PathBuf> = std::iter::once(&args.out)
+        .chain(&args.stats_json)
+        .map(|path| frame_path(path, 1, args.frames))
+        .collect();
+    prepare_outputs(&first_files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut graph = match &args.graph {
         Some(path) => load_file(path, registry())?,
         None => inkgraph::defaults::graph()?,
