@@ -2,6 +2,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 
 use anyhow::{bail, Context};
 
@@ -176,6 +178,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             args.out.display()
         );
     }
+    // Caught from the start, so that no signal ends the run while a file is half written.
+    let interrupt = Interrupt::catch()?;
     // Where the results go is checked first: a bad folder should not cost a render. The
     // first frame's files stand for all: a later frame's that cannot be written stops
     // the run there, keeping the frames before it.
@@ -255,8 +259,20 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         &args,
         turntable.as_ref(),
         &progress,
+        &interrupt,
     )?;
     progress.finish();
+    // A signal that came after the last frame was written cost nothing: the run is done.
+    if let Some(signal) = interrupt
+        .signal()
+        .filter(|_| frame_ms.len() < args.frames as usize)
+    {
+        eprintln!(
+            "{}",
+            interrupted_line(signal, frame_ms.len() as u32, args.frames, &args.out)
+        );
+        return Ok(ExitCode::from(128 + signal as u8));
+    }
     let on = renderer.gpu().describe();
     match frame_ms.split_first() {
         Some((only, [])) => eprintln!(
@@ -278,16 +294,79 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// SIGINT and SIGTERM, caught so that a render stops between frames and leaves no
+/// temporary file (their default action ends the process wherever it is, a write
+/// included). A second one takes the default action at once, for a frame too slow to
+/// wait for; the temporary file that may leave is named for this process, and the next
+/// run over the folder removes it (`output::prepare_outputs`).
+struct Interrupt {
+    /// Set by the first signal: arms the default action for the next one.
+    caught: Arc<AtomicBool>,
+    /// The last signal caught; 0 for none.
+    signal: Arc<AtomicUsize>,
+}
+
+impl Interrupt {
+    fn catch() -> anyhow::Result<Interrupt> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        use signal_hook::flag;
+        let interrupt = Interrupt {
+            caught: Arc::default(),
+            signal: Arc::default(),
+        };
+        for signal in [SIGINT, SIGTERM] {
+            // Actions run in the order registered: the default action looks at the flag
+            // before this signal sets it.
+            flag::register_conditional_default(signal, Arc::clone(&interrupt.caught))
+                .and_then(|_| flag::register(signal, Arc::clone(&interrupt.caught)))
+                .and_then(|_| {
+                    flag::register_usize(signal, Arc::clone(&interrupt.signal), signal as usize)
+                })
+                .context("cannot catch SIGINT and SIGTERM")?;
+        }
+        Ok(interrupt)
+    }
+
+    /// The signal caught, if any.
+    fn signal(&self) -> Option<i32> {
+        match self.signal.load(Ordering::SeqCst) {
+            0 => None,
+            signal => Some(signal as i32),
+        }
+    }
+}
+
+/// What an interrupted render says it wrote: the frames, which are always the first
+/// `written` of the `frames` (each is written whole before the next), and their files.
+fn interrupted_line(signal: i32, written: u32, frames: u32, out: &Path) -> String {
+    let name = signal_hook::low_level::signal_name(signal).unwrap_or("a signal");
+    let file = |number| frame_path(out, number, frames).display().to_string();
+    let wrote = match (written, frames) {
+        (0, 1) => format!("did not write {}", out.display()),
+        (0, _) => format!("wrote none of the {frames} frames"),
+        (1, _) => format!("wrote frame 1 of {frames} ({})", file(1)),
+        (_, _) => format!(
+            "wrote frames 1-{written} of {frames} ({} … {})",
+            file(1),
+            file(written)
+        ),
+    };
+    format!("interrupted ({name}): {wrote}")
+}
+
 /// Renders every frame and writes each one's files atomically as it is done. A second
 /// thread converts, encodes and writes a frame while the next one renders: a 512² PNG
 /// takes longer to deflate than the frame took to draw. Frames finished before an
-/// error (a render's or a write's) keep their files; the error names the frame.
+/// error (a render's or a write's) keep their files; the error names the frame. After
+/// a signal, the frame being written is finished and the rest are dropped, the one
+/// rendering too; the times returned are those of the frames written.
 fn render_frames(
     renderer: &mut Renderer,
     graph: &mut Graph,
     args: &RenderArgs,
     turntable: Option<&Turntable>,
     progress: &Steps,
+    interrupt: &Interrupt,
 ) -> anyhow::Result<Vec<f64>> {
     let (width, height) = args.size;
     let one_frame = turntable.is_none();
@@ -297,6 +376,9 @@ fn render_frames(
         let writer = scope.spawn(move || -> anyhow::Result<Vec<f64>> {
             let mut frame_ms = Vec::with_capacity(args.frames as usize);
             for (number, frame) in frames {
+                if interrupt.signal().is_some() {
+                    break;
+                }
                 let png = png_bytes(&frame.image.to_rgb8())?;
                 if one_frame {
                     progress.next();
@@ -323,6 +405,9 @@ fn render_frames(
         });
         let mut rendered = Ok(());
         for number in 1..=args.frames {
+            if interrupt.signal().is_some() {
+                break;
+            }
             let posed = match turntable {
                 Some(turntable) => turntable.pose(graph, number),
                 None => Ok(()),
@@ -339,11 +424,14 @@ fn render_frames(
                     })
             });
             match frame {
+                // A frame that finished rendering after a signal is dropped.
+                Ok(_) if interrupt.signal().is_some() => break,
                 Ok(frame) => {
                     if one_frame {
                         progress.next();
                     }
-                    // A closed channel means the writer failed: its error is the one told.
+                    // A closed channel means the writer failed (its error is the one
+                    // told) or stopped for a signal.
                     if send.send((number, frame)).is_err() {
                         break;
                     }
