@@ -960,7 +960,7 @@ fn files_written_are_never_more_open_than_the_umask_allows() {
 /// Guards the refusal of outputs that are not regular files (issue 28: `-o full.png`
 /// with `full.png -> /dev/full` replaced the link with a world-writable PNG): a link to
 /// a device, a FIFO and a dangling link are refused naming the path and what it is,
-/// before the graph is read, and are left as they were.
+/// before the graph is read, and are left as they were; so is a path through a file.
 #[cfg(unix)]
 #[test]
 fn an_output_that_is_a_device_a_fifo_or_a_dangling_link_is_refused_before_rendering() {
@@ -987,6 +987,11 @@ fn an_output_that_is_a_device_a_fifo_or_a_dangling_link_is_refused_before_render
             "dangling.png: is a symbolic link to nothing.png, which does not exist",
         ),
         (vec!["-o", "fifo.png"], "fifo.png: is a FIFO"),
+        // A file where the folder should be is named as such, not as an OS error.
+        (
+            vec!["-o", "broken.ron/x.png"],
+            "broken.ron/x.png: cannot write there: broken.ron is not a folder",
+        ),
     ] {
         let mut all = vec!["render", "broken.ron"];
         all.extend(&args);

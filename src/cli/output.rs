@@ -121,7 +121,15 @@ fn destination(path: &Path) -> anyhow::Result<(PathBuf, Option<Metadata>)> {
     };
     let here = match std::fs::symlink_metadata(path) {
         Ok(meta) => meta,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((path.into(), None)),
+        // Nothing there, or no folder to hold it: the folder check says which.
+        Err(e)
+            if matches!(
+                e.kind(),
+                std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+            ) =>
+        {
+            return Ok((path.into(), None))
+        }
         Err(e) => bail!("{}: cannot write there: {}", path.display(), reason(&e)),
     };
     if here.is_file() {
