@@ -6,6 +6,7 @@
 //! allocate) → [`runtime`] (wgpu execution) with the techniques in [`nodes`] and the
 //! models, cameras and lights in [`scene`].
 
+pub mod atomic;
 pub mod defaults;
 pub mod docs;
 #[cfg(feature = "editor")]

@@ -22,23 +22,25 @@ use std::path::{Component, Path, PathBuf};
 
 use crate::units::byte_size;
 
-/// What a path names when it is not a regular file, for the message.
-fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+/// What kind of thing other than a regular file `kind` is, for an error message.
+pub fn kind_name(kind: std::fs::FileType) -> &'static str {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;
-        let t = meta.file_type();
-        if t.is_fifo() {
+        if kind.is_char_device() {
+            return "a character device";
+        }
+        if kind.is_block_device() {
+            return "a block device";
+        }
+        if kind.is_fifo() {
             return "a FIFO (named pipe)";
         }
-        if t.is_char_device() || t.is_block_device() {
-            return "a device";
-        }
-        if t.is_socket() {
+        if kind.is_socket() {
             return "a socket";
         }
     }
-    if meta.is_dir() {
+    if kind.is_dir() {
         "a folder"
     } else {
         "not a regular file"
@@ -85,13 +87,13 @@ pub fn open_file(path: &Path, cap: u64) -> Result<(File, u64), ReadError> {
     let file = options.open(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => ReadError::NotFound,
         _ => match std::fs::metadata(path) {
-            Ok(meta) if !meta.is_file() => ReadError::NotAFile(kind_of(&meta)),
+            Ok(meta) if !meta.is_file() => ReadError::NotAFile(kind_name(meta.file_type())),
             _ => ReadError::Io(format!("cannot be opened: {}", io_reason(&e))),
         },
     })?;
     let meta = file.metadata().map_err(unreadable)?;
     if !meta.is_file() {
-        return Err(ReadError::NotAFile(kind_of(&meta)));
+        return Err(ReadError::NotAFile(kind_name(meta.file_type())));
     }
     let size = meta.len();
     if size > cap {

@@ -15,15 +15,13 @@
 //! whether its process is gone: see [`remove_stale_temps`].
 
 use std::collections::BTreeSet;
-use std::fs::{FileType, Metadata, Permissions};
+use std::fs::Metadata;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
-
-/// The temporary files' names: this prefix, the host, the pid, random letters, the suffix.
-const TEMP_PREFIX: &str = ".inkgraph-";
-const TEMP_SUFFIX: &str = ".tmp";
+use inkgraph::atomic::{host, narrowed, temp_in, TEMP_PREFIX, TEMP_SUFFIX};
+use inkgraph::untrusted::kind_name;
 
 /// The folder `path` goes into ("." for a bare file name).
 fn folder_of(path: &Path) -> &Path {
@@ -44,69 +42,6 @@ fn reason(error: &std::io::Error) -> String {
         text.truncate(at);
     }
     text
-}
-
-/// This machine's name as it goes into temporary file names: a folder shared between
-/// machines (NFS on a farm) holds other machines' temporary files, whose pids mean
-/// nothing here. Characters other than letters, digits, `.`, `_` and `-` become `_`.
-fn host() -> &'static str {
-    static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    HOST.get_or_init(|| {
-        #[cfg(unix)]
-        let name = rustix::system::uname()
-            .nodename()
-            .to_string_lossy()
-            .into_owned();
-        #[cfg(not(unix))]
-        let name = std::env::var("COMPUTERNAME").unwrap_or_default();
-        name.chars()
-            .map(|c| match c {
-                'a'..='z' | 'A'..='Z' | '0'..='9' | '.' | '_' | '-' => c,
-                _ => '_',
-            })
-            .collect()
-    })
-}
-
-/// A new temporary file in `dir`, named for this host and process. On Unix it is
-/// created with mode 0666, which the kernel narrows by the umask, as for any new file:
-/// that is also how the umask is read without changing it (`umask(2)` only reads by
-/// setting, which races with other threads creating files).
-fn temp_in(dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
-    let prefix = format!("{TEMP_PREFIX}{}-{}-", host(), std::process::id());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(TEMP_SUFFIX);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(Permissions::from_mode(0o666));
-    }
-    builder.tempfile_in(dir)
-}
-
-/// What kind of thing other than a regular file `kind` is, for an error message.
-fn kind_name(kind: FileType) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if kind.is_char_device() {
-            return "a character device";
-        }
-        if kind.is_block_device() {
-            return "a block device";
-        }
-        if kind.is_fifo() {
-            return "a FIFO (named pipe)";
-        }
-        if kind.is_socket() {
-            return "a socket";
-        }
-    }
-    if kind.is_dir() {
-        "a folder"
-    } else {
-        "not a regular file"
-    }
 }
 
 /// The file a write to `path` replaces or creates, and its metadata when it exists:
@@ -346,19 +281,6 @@ fn stage(path: &Path, bytes: &[u8]) -> anyhow::Result<(PathBuf, tempfile::NamedT
         .sync_all()
         .map_err(|e| fail("write failed", &e))?;
     Ok((target, temp))
-}
-
-/// The permissions `existing` less any that `new` (a new file's) lacks.
-#[cfg(unix)]
-fn narrowed(existing: Permissions, new: Permissions) -> Permissions {
-    use std::os::unix::fs::PermissionsExt;
-    Permissions::from_mode(existing.mode() & new.mode() & 0o777)
-}
-
-/// Only the read-only flag exists there: an existing file keeps it.
-#[cfg(not(unix))]
-fn narrowed(existing: Permissions, _new: Permissions) -> Permissions {
-    existing
 }
 
 /// Encodes an image as PNG in memory.

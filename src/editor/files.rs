@@ -37,32 +37,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut temp = tempfile::Builder::new()
-        .prefix(".inkgraph-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(write_err)?;
+    // Named and permitted as the command line's outputs are: a new file gets the
+    // umask's permissions, a replaced one keeps its own as far as a new file has them.
+    let mut temp = crate::atomic::temp_in(dir).map_err(write_err)?;
     temp.write_all(bytes).map_err(write_err)?;
     if let Ok(meta) = std::fs::metadata(path) {
+        let new = temp.as_file().metadata().map_err(write_err)?.permissions();
         temp.as_file()
-            .set_permissions(meta.permissions())
+            .set_permissions(crate::atomic::narrowed(meta.permissions(), new))
             .map_err(write_err)?;
-    } else {
-        set_default_permissions(temp.as_file()).map_err(write_err)?;
     }
     temp.as_file().sync_all().map_err(write_err)?;
     temp.persist(path).map_err(|e| write_err(e.error))?;
-    Ok(())
-}
-
-#[cfg(unix)]
-fn set_default_permissions(file: &std::fs::File) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    file.set_permissions(std::fs::Permissions::from_mode(0o644))
-}
-
-#[cfg(not(unix))]
-fn set_default_permissions(_file: &std::fs::File) -> std::io::Result<()> {
     Ok(())
 }
 
@@ -297,5 +283,31 @@ mod tests {
         let err = write_atomic(&missing, b"two").unwrap_err();
         assert!(err.to_string().contains("no/such/dir/g.ron"), "{err}");
         assert_eq!(std::fs::read(&file).unwrap(), b"one");
+    }
+
+    /// A save was set to 0644 whatever the umask, and replacing a 0666 file kept 0666:
+    /// now a saved graph is never more open than a new file under this umask.
+    #[cfg(unix)]
+    #[test]
+    fn a_saved_file_is_never_more_open_than_the_umask_allows() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        // What this process's umask leaves of 0666, as a new file shows it.
+        let probe = crate::atomic::temp_in(dir.path()).unwrap();
+        let new = mode(probe.path());
+        let fresh = dir.path().join("new.ron");
+        write_atomic(&fresh, b"one").unwrap();
+        assert_eq!(mode(&fresh), new, "a new save gets a new file's mode");
+        let open = dir.path().join("open.ron");
+        std::fs::write(&open, b"old").unwrap();
+        std::fs::set_permissions(&open, std::fs::Permissions::from_mode(0o666)).unwrap();
+        write_atomic(&open, b"two").unwrap();
+        assert_eq!(mode(&open), 0o666 & new, "a replaced 0666 file is narrowed");
+        let private = dir.path().join("private.ron");
+        std::fs::write(&private, b"old").unwrap();
+        std::fs::set_permissions(&private, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&private, b"three").unwrap();
+        assert_eq!(mode(&private), 0o600 & new, "a private file stays private");
     }
 }
