@@ -237,6 +237,30 @@ fn box_footprint(bounds: &Aabb, cam: &CameraMatrices) -> ([f32; 4], [f32; 2]) {
     (e, z)
 }
 
+/// Every default camera mode at three aspects, straight and turned, each with a label:
+/// the setups the fit framing tests sweep.
+fn swept_setups() -> Vec<(CameraSetup, String)> {
+    let mut setups = Vec::new();
+    for mode in [
+        CameraMode::Isometric,
+        CameraMode::Orthographic,
+        CameraMode::Perspective,
+    ] {
+        for aspect in [1.0, 1.6, 0.5] {
+            for rotate in [Vec3::ZERO, Vec3::new(20.0, -35.0, 10.0)] {
+                let setup = CameraSetup {
+                    mode,
+                    aspect,
+                    rotate_deg: rotate,
+                    ..Default::default()
+                };
+                setups.push((setup, format!("{mode} aspect {aspect} rotate {rotate}")));
+            }
+        }
+    }
+    setups
+}
+
 /// A box `w` × `h` × `d` centred at `at`, as a model.
 fn box_model(size: Vec3, at: DVec3) -> Model {
     let unit = crate::scene::procedural::cube(1.0);
@@ -258,35 +282,21 @@ fn fit_framing_spans_the_frame_fraction_on_the_limiting_axis_at_any_scale() {
         Vec3::new(8.0, 0.5, 3.0),
         Vec3::ONE,
     ] {
-        for mode in [
-            CameraMode::Isometric,
-            CameraMode::Orthographic,
-            CameraMode::Perspective,
-        ] {
-            for aspect in [1.0, 1.6, 0.5] {
-                for rotate in [Vec3::ZERO, Vec3::new(20.0, -35.0, 10.0)] {
-                    let setup = CameraSetup {
-                        mode,
-                        aspect,
-                        rotate_deg: rotate,
-                        ..Default::default()
-                    };
-                    let what = format!("{shape} {mode} aspect {aspect} rotate {rotate}");
-                    let unit = box_model(shape, DVec3::ZERO);
-                    let (reference, _) =
-                        box_footprint(&unit.bounds, &frame(&unit.bounds, &setup, &[]).unwrap());
-                    let reach = reference.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-                    assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {reference:?}");
-                    for (scale, at) in [(1e-3, DVec3::ZERO), (1e4, DVec3::splat(-3e4))] {
-                        let m = box_model(shape * scale, at);
-                        let cam = frame(&m.bounds, &setup, &[]).unwrap();
-                        let (f, z) = box_footprint(&m.bounds, &cam);
-                        for k in 0..4 {
-                            assert!((f[k] - reference[k]).abs() < 2e-3, "{what} ×{scale}: {f:?}");
-                        }
-                        assert!(z[0] >= 0.0 && z[1] <= 1.0, "{what} ×{scale}: depth {z:?}");
-                    }
+        for (setup, label) in swept_setups() {
+            let what = format!("{shape} {label}");
+            let unit = box_model(shape, DVec3::ZERO);
+            let (reference, _) =
+                box_footprint(&unit.bounds, &frame(&unit.bounds, &setup, &[]).unwrap());
+            let reach = reference.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+            assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {reference:?}");
+            for (scale, at) in [(1e-3, DVec3::ZERO), (1e4, DVec3::splat(-3e4))] {
+                let m = box_model(shape * scale, at);
+                let cam = frame(&m.bounds, &setup, &[]).unwrap();
+                let (f, z) = box_footprint(&m.bounds, &cam);
+                for k in 0..4 {
+                    assert!((f[k] - reference[k]).abs() < 2e-3, "{what} ×{scale}: {f:?}");
                 }
+                assert!(z[0] >= 0.0 && z[1] <= 1.0, "{what} ×{scale}: depth {z:?}");
             }
         }
     }
@@ -412,38 +422,22 @@ fn fit_framing_fits_the_models_own_vertices_not_its_box() {
     use crate::scene::frame_model;
     let figure = t_pose();
     let area = |e: [f32; 4]| (e[1] - e[0]) * (e[3] - e[2]);
-    for mode in [
-        CameraMode::Isometric,
-        CameraMode::Orthographic,
-        CameraMode::Perspective,
-    ] {
-        for aspect in [1.0, 1.6, 0.5] {
-            for rotate in [Vec3::ZERO, Vec3::new(20.0, -35.0, 10.0)] {
-                let setup = CameraSetup {
-                    mode,
-                    aspect,
-                    rotate_deg: rotate,
-                    ..Default::default()
-                };
-                let what = format!("{mode} aspect {aspect} rotate {rotate}");
-                let fitted = vertex_footprint(&figure, &frame_model(&figure, &setup).unwrap());
-                let reach = fitted.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-                assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {fitted:?}");
-                if mode != CameraMode::Perspective {
-                    assert!(
-                        (fitted[0] + fitted[1]).abs() < 1e-3
-                            && (fitted[2] + fitted[3]).abs() < 1e-3,
-                        "{what}: not centred {fitted:?}"
-                    );
-                }
-                let boxed = vertex_footprint(&figure, &frame(&figure.bounds, &setup, &[]).unwrap());
-                let gain = area(fitted) / area(boxed);
-                println!("{what}: the vertex fit shows the figure {gain:.2}x the box fit's area");
-                assert!(gain >= 1.0 - 1e-3, "{what}: {gain}");
-                if mode == CameraMode::Isometric && rotate == Vec3::ZERO && aspect == 1.0 {
-                    assert!(gain > 1.4, "the default still: {gain:.2}x");
-                }
-            }
+    for (setup, what) in swept_setups() {
+        let fitted = vertex_footprint(&figure, &frame_model(&figure, &setup).unwrap());
+        let reach = fitted.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        assert!((reach - FRAME_FILL).abs() < 1e-3, "{what}: {fitted:?}");
+        if setup.mode != CameraMode::Perspective {
+            assert!(
+                (fitted[0] + fitted[1]).abs() < 1e-3 && (fitted[2] + fitted[3]).abs() < 1e-3,
+                "{what}: not centred {fitted:?}"
+            );
+        }
+        let boxed = vertex_footprint(&figure, &frame(&figure.bounds, &setup, &[]).unwrap());
+        let gain = area(fitted) / area(boxed);
+        println!("{what}: the vertex fit shows the figure {gain:.2}x the box fit's area");
+        assert!(gain >= 1.0 - 1e-3, "{what}: {gain}");
+        if setup == CameraSetup::default() {
+            assert!(gain > 1.4, "the default still: {gain:.2}x");
         }
     }
 }
