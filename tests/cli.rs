@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::names_in;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -21,15 +23,6 @@ fn stderr(out: &Output) -> String {
 fn assert_no_panic(out: &Output) {
     let err = stderr(out);
     assert!(!err.contains("panicked"), "the binary panicked:\n{err}");
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("dir")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().to_string())
-        .collect();
-    names.sort();
-    names
 }
 
 #[test]
@@ -51,7 +44,7 @@ fn render_with_no_arguments_writes_a_shaded_512_png() {
         levels.len()
     );
     assert_eq!(
-        files_in(dir.path()),
+        names_in(dir.path()),
         vec!["render.png"],
         "no temporary files left behind"
     );
@@ -89,7 +82,7 @@ fn a_failed_render_leaves_no_file_and_keeps_the_old_one() {
     assert!(!out.status.success());
     assert!(stderr(&out).contains("missing.ron"), "{}", stderr(&out));
     assert_eq!(
-        files_in(dir.path()),
+        names_in(dir.path()),
         vec!["keep.png"],
         "no new or temporary file"
     );
@@ -108,7 +101,7 @@ fn impossible_sizes_are_rejected_with_a_clear_error() {
             "--size {size}: {err}"
         );
     }
-    assert!(files_in(dir.path()).is_empty());
+    assert!(names_in(dir.path()).is_empty());
 }
 
 #[test]
@@ -245,7 +238,7 @@ fn without_any_adapter_the_error_names_the_package_to_install() {
         err.contains("no GPU adapter found") && err.contains("mesa-vulkan-drivers"),
         "{err}"
     );
-    assert!(files_in(dir.path()).is_empty());
+    assert!(names_in(dir.path()).is_empty());
 }
 
 #[test]
@@ -340,7 +333,7 @@ fn an_output_folder_that_cannot_be_written_fails_before_the_render_and_hides_tem
             "the graph was read first: {err}"
         );
     }
-    assert_eq!(files_in(dir.path()), vec!["broken.ron".to_string()]);
+    assert_eq!(names_in(dir.path()), vec!["broken.ron".to_string()]);
 }
 
 #[test]
@@ -550,7 +543,7 @@ fn a_stats_write_failure_after_rendering_keeps_the_old_image() {
         b"previous good file"
     );
     assert_eq!(
-        files_in(dir.path()),
+        names_in(dir.path()),
         vec!["keep.png"],
         "no temporary files left"
     );
@@ -615,7 +608,7 @@ fn frames_write_a_numbered_turntable_that_matches_single_renders_of_each_pose() 
         "the summary names the first and last file: {said}"
     );
     assert_eq!(
-        files_in(dir.path()),
+        names_in(dir.path()),
         [
             "stats_0001.json",
             "stats_0002.json",
@@ -690,7 +683,7 @@ fn a_frame_that_cannot_be_written_stops_the_turntable_and_keeps_the_frames_befor
     assert!(!out.status.success(), "a failed write fails the run");
     assert!(stderr(&out).contains("turn_2.png"), "{}", stderr(&out));
     assert_eq!(
-        files_in(dir.path()),
+        names_in(dir.path()),
         ["turn_1.png", "turn_2.png"],
         "frame 1 is whole, nothing after frame 2 is written, no temporary files"
     );
@@ -716,7 +709,7 @@ fn frames_and_turn_refuse_what_they_cannot_render() {
             stderr(&out)
         );
     }
-    assert!(files_in(dir.path()).is_empty(), "nothing written");
+    assert!(names_in(dir.path()).is_empty(), "nothing written");
 }
 
 #[test]
@@ -1088,7 +1081,7 @@ fn files_written_are_never_more_open_than_the_umask_allows() {
         assert!(out.status.success(), "{args:?}: {}", stderr(&out));
     }
     // In octal, as `ls -l` and chmod speak of them.
-    let modes: Vec<String> = files_in(dir.path())
+    let modes: Vec<String> = names_in(dir.path())
         .into_iter()
         .map(|name| format!("{name} {:o}", mode_of(&dir.path().join(&name))))
         .collect();
@@ -1152,7 +1145,7 @@ fn an_output_that_is_a_device_a_fifo_or_a_dangling_link_is_refused_before_render
         );
     }
     assert_eq!(
-        files_in(dir.path()),
+        names_in(dir.path()),
         ["broken.ron", "dangling.png", "fifo.png", "full.png"]
     );
     assert_eq!(
@@ -1179,6 +1172,6 @@ fn an_output_that_links_to_a_file_replaces_that_file_and_keeps_the_link() {
         Path::new("shots/real.png")
     );
     image::open(shots.join("real.png")).expect("the linked file is the new PNG");
-    assert_eq!(files_in(dir.path()), ["link.png", "shots"]);
-    assert_eq!(files_in(&shots), ["real.png"], "no temporary file left");
+    assert_eq!(names_in(dir.path()), ["link.png", "shots"]);
+    assert_eq!(names_in(&shots), ["real.png"], "no temporary file left");
 }

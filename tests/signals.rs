@@ -4,6 +4,9 @@
 //! temporary files that killed runs left (issue 28). Unix only: signals and pids.
 #![cfg(unix)]
 
+mod common;
+
+use common::names_in;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 
@@ -24,16 +27,6 @@ fn inkgraph(dir: &Path) -> Command {
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// The names in `dir`, sorted, hidden ones (temporary files) included.
-fn names_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("read the folder")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 /// A 32² turntable of [`FRAMES`] frames with stats, writing `fox_####.png` and

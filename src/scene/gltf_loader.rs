@@ -32,20 +32,19 @@
 
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::{DMat3, DMat4, DVec3, Vec3};
 use gltf::mesh::Mode;
 
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
+use super::gltf_files::{decode_image, read_buffers};
 use super::light::intensity_from_lux;
-use super::load::{LoadOptions, MAX_IMAGE_FILE_BYTES};
+use super::load::LoadOptions;
 use super::model::{FileProjection, Material, Model};
 use super::normals;
 use super::texture::from_gltf_image;
-use crate::units::byte_size;
-use crate::untrusted::{read_file, read_prefix};
 
 /// Required extensions that change how geometry is stored: without them the
 /// accessors cannot be read, so such files are rejected with a clear message.
@@ -108,7 +107,7 @@ fn model_name(path: &Path) -> String {
         .unwrap_or_else(|| "model".to_owned())
 }
 
-fn gltf_error(file: &str, message: impl Into<String>) -> ModelError {
+pub(super) fn gltf_error(file: &str, message: impl Into<String>) -> ModelError {
     ModelError::Gltf {
         file: file.to_owned(),
         message: message.into(),
@@ -151,206 +150,6 @@ fn describe_parse_error(e: &gltf::Error) -> String {
         gltf::Error::Io(io) => format!("cannot read: {io}"),
         other => other.to_string(),
     }
-}
-
-/// Names the buffer that failed to load, for a useful message (external files are
-/// read, and explained, by [`read_buffers`] itself).
-fn describe_buffer_error(doc: &gltf::Document, base: Option<&Path>, e: &gltf::Error) -> String {
-    for buffer in doc.buffers() {
-        match buffer.source() {
-            gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") && base.is_none() => {
-                return format!(
-                    "buffer {} refers to the external file '{uri}', which cannot be resolved when loading from memory",
-                    buffer.index()
-                );
-            }
-            gltf::buffer::Source::Bin if e.to_string().contains("binary") => {
-                return format!(
-                    "buffer {} refers to the GLB's BIN chunk, which is missing",
-                    buffer.index()
-                );
-            }
-            _ => {}
-        }
-    }
-    format!("cannot load the buffers: {e}")
-}
-
-/// The file an external (not `data:`) URI names, as written (percent-decoded), for
-/// [`Confinement::resolve`](crate::untrusted::Confinement::resolve) against the model's folder: relative, or absolute for a
-/// `file:` URI; `None` for `data:` URIs and schemes the `gltf` crate refuses itself.
-fn external_path(uri: &str) -> Option<PathBuf> {
-    if uri.starts_with("data:") {
-        return None;
-    }
-    if let Some(rest) = uri
-        .strip_prefix("file://")
-        .or_else(|| uri.strip_prefix("file:"))
-    {
-        return Some(PathBuf::from(percent_decode(rest)));
-    }
-    if uri.contains(':') {
-        return None;
-    }
-    Some(PathBuf::from(percent_decode(uri)))
-}
-
-/// `%20` → ` ` (URIs in glTF are percent-encoded); malformed escapes are kept as
-/// written, and bytes that are not UTF-8 are replaced, so any URI decodes.
-fn percent_decode(uri: &str) -> String {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        let hex = |b: u8| (b as char).to_digit(16);
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let (Some(h), Some(l)) = (hex(bytes[i + 1]), hex(bytes[i + 2])) {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(bytes[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
-}
-
-/// The file an external URI of the model names, checked against the model's
-/// [`Confinement`](crate::untrusted::Confinement): `None` for data and other URIs the `gltf` crate reads itself.
-fn confined_path(
-    base: Option<&Path>,
-    uri: &str,
-    options: &LoadOptions,
-    what: &str,
-) -> Result<Option<PathBuf>, String> {
-    let (Some(dir), Some(written)) = (base, external_path(uri)) else {
-        return Ok(None);
-    };
-    options
-        .confinement
-        .resolve(dir, &written, "the model's folder")
-        .map(Some)
-        .map_err(|e| format!("{what} refers to {e}"))
-}
-
-/// Reads every buffer: the GLB's BIN chunk, `data:` URIs, or external files. The
-/// buffers' declared sizes and the file's own `file_bytes` together must fit the
-/// model's budget ([`LoadOptions::max_bytes`], `--max-memory`) before anything is
-/// read; an external
-/// file must be a regular file inside the model's folder (unless allowed), and only
-/// its declared `byteLength` is read: a shorter file is an error, a longer one a
-/// warning (returned with the buffers).
-fn read_buffers(
-    document: &gltf::Document,
-    base: Option<&Path>,
-    mut blob: Option<Vec<u8>>,
-    file_bytes: u64,
-    options: &LoadOptions,
-    file: &str,
-) -> Result<(Vec<gltf::buffer::Data>, Vec<String>), ModelError> {
-    // A GLB's BIN chunk is in the file already; every other buffer comes on top.
-    let declared: u64 = document
-        .buffers()
-        .filter(|b| matches!(b.source(), gltf::buffer::Source::Uri(_)))
-        .map(|b| b.length() as u64)
-        .sum();
-    let total = declared.saturating_add(file_bytes);
-    if total > options.max_bytes {
-        return Err(gltf_error(
-            file,
-            format!(
-                "its buffers declare {} ({} with the file itself), more than the model's budget of {} (--max-memory)",
-                byte_size(declared),
-                byte_size(total),
-                byte_size(options.max_bytes)
-            ),
-        ));
-    }
-    let mut buffers = Vec::new();
-    let mut warnings = Vec::new();
-    for buffer in document.buffers() {
-        let what = format!("buffer {}", buffer.index());
-        let length = buffer.length();
-        let external = match buffer.source() {
-            gltf::buffer::Source::Uri(uri) => confined_path(base, uri, options, &what)
-                .map_err(|m| gltf_error(file, m))?
-                .map(|path| (path, uri)),
-            gltf::buffer::Source::Bin => None,
-        };
-        let mut data = match external {
-            Some((path, uri)) => {
-                let (data, size) = read_prefix(&path, length as u64).map_err(|e| {
-                    gltf_error(file, format!("{what} refers to '{uri}', which {e}"))
-                })?;
-                if size < length as u64 {
-                    return Err(gltf_error(
-                        file,
-                        format!(
-                            "{what}: '{uri}' has {size} bytes, but the buffer declares {length} (is the file truncated?)"
-                        ),
-                    ));
-                }
-                if size > length as u64 {
-                    warnings.push(format!(
-                        "{what}: '{uri}' has {size} bytes, more than the {length} the buffer declares; only the first {length} are read"
-                    ));
-                }
-                data
-            }
-            None => {
-                gltf::buffer::Data::from_source_and_blob(buffer.source(), base, &mut blob)
-                    .map_err(|e| gltf_error(file, describe_buffer_error(document, base, &e)))?
-                    .0
-            }
-        };
-        if data.len() < length {
-            return Err(gltf_error(
-                file,
-                format!(
-                    "{what} has {} bytes but declares {length} (is the file truncated?)",
-                    data.len()
-                ),
-            ));
-        }
-        while data.len() % 4 != 0 {
-            data.push(0);
-        }
-        buffers.push(gltf::buffer::Data(data));
-    }
-    Ok((buffers, warnings))
-}
-
-/// Decodes an image: an external file (a regular file inside the model's folder, at
-/// most [`MAX_IMAGE_FILE_BYTES`], read and decoded here so the same guards apply as
-/// to buffers), or a `data:` URI or buffer view, which the `gltf` crate decodes.
-fn decode_image(
-    image: &gltf::Image<'_>,
-    base: Option<&Path>,
-    buffers: &[gltf::buffer::Data],
-    options: &LoadOptions,
-) -> Result<gltf::image::Data, String> {
-    let external = match image.source() {
-        gltf::image::Source::Uri { uri, .. } => {
-            confined_path(base, uri, options, &format!("image {}", image.index()))?
-                .map(|path| (path, uri))
-        }
-        gltf::image::Source::View { .. } => None,
-    };
-    let Some((path, uri)) = external else {
-        return gltf::image::Data::from_source(image.source(), base, buffers)
-            .map_err(|e| e.to_string());
-    };
-    let bytes = read_file(&path, MAX_IMAGE_FILE_BYTES).map_err(|e| format!("'{uri}' {e}"))?;
-    let rgba = image::load_from_memory(&bytes)
-        .map_err(|e| format!("'{uri}' cannot be decoded: {e}"))?
-        .to_rgba8();
-    Ok(gltf::image::Data {
-        width: rgba.width(),
-        height: rgba.height(),
-        format: gltf::image::Format::R8G8B8A8,
-        pixels: rgba.into_raw(),
-    })
 }
 
 /// `uv` moved by `KHR_texture_transform`: scale, then rotate, then offset (the

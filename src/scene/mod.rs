@@ -20,6 +20,7 @@
 pub mod builder;
 pub mod camera;
 mod error;
+mod gltf_files;
 mod gltf_loader;
 pub mod light;
 pub mod load;

@@ -479,3 +479,14 @@ pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
         })
         .collect()
 }
+
+/// The names in `dir`, sorted, hidden ones (temporary files) included: what a test
+/// checks a run left behind.
+pub fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("read the folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}

@@ -86,39 +86,28 @@ fn spheres() -> Vec<(String, Model)> {
 #[test]
 fn spheres_of_any_scale_and_offset_have_the_same_screen_footprint() {
     let models = spheres();
-    for mode in [
-        CameraMode::Isometric,
-        CameraMode::Orthographic,
-        CameraMode::Perspective,
-    ] {
-        for aspect in [1.0, 1.6, 0.5] {
-            for rotate in [Vec3::ZERO, Vec3::new(20.0, -35.0, 10.0)] {
-                let setup = CameraSetup {
-                    mode,
-                    aspect,
-                    rotate_deg: rotate,
-                    fov_y_deg: 45.0,
-                    framing: Framing::Sphere,
-                    ..Default::default()
-                };
-                let reference = footprint(
-                    &models[1].1.bounds,
-                    &frame(&models[1].1.bounds, &setup, &[]).unwrap(),
+    for (swept, label) in swept_setups() {
+        let setup = CameraSetup {
+            fov_y_deg: 45.0,
+            framing: Framing::Sphere,
+            ..swept
+        };
+        let reference = footprint(
+            &models[1].1.bounds,
+            &frame(&models[1].1.bounds, &setup, &[]).unwrap(),
+        );
+        for (name, m) in &models {
+            let cam = frame(&m.bounds, &setup, &[]).unwrap();
+            let what = format!("{label} {name}");
+            let f = footprint(&m.bounds, &cam);
+            for k in 0..4 {
+                assert!(
+                    (f[k] - reference[k]).abs() < 1e-3,
+                    "{what}: {f:?} vs {reference:?}"
                 );
-                for (name, m) in &models {
-                    let cam = frame(&m.bounds, &setup, &[]).unwrap();
-                    let what = format!("{mode} aspect {aspect} rotate {rotate} {name}");
-                    let f = footprint(&m.bounds, &cam);
-                    for k in 0..4 {
-                        assert!(
-                            (f[k] - reference[k]).abs() < 1e-3,
-                            "{what}: {f:?} vs {reference:?}"
-                        );
-                        assert!(f[k].abs() <= 1.0, "{what}: outside the image {f:?}");
-                    }
-                    assert_sphere_inside_depth_range(&m.bounds, &cam, &what);
-                }
+                assert!(f[k].abs() <= 1.0, "{what}: outside the image {f:?}");
             }
+            assert_sphere_inside_depth_range(&m.bounds, &cam, &what);
         }
     }
 }
@@ -238,7 +227,7 @@ fn box_footprint(bounds: &Aabb, cam: &CameraMatrices) -> ([f32; 4], [f32; 2]) {
 }
 
 /// Every default camera mode at three aspects, straight and turned, each with a label:
-/// the setups the fit framing tests sweep.
+/// the setups the framing tests sweep.
 fn swept_setups() -> Vec<(CameraSetup, String)> {
     let mut setups = Vec::new();
     for mode in [
