@@ -18,7 +18,8 @@
 #import inkgraph::safe::safe_div
 
 struct Params {
-    // x: threshold in pixel widths, y: 1 = silhouette on the model side only,
+    // x: threshold in pixel widths, y: silhouette side (0 both, 1 model, 2 inside: the
+    // two model pixels nearest the background),
     // z: softness (0 = hard), w: cos(crease angle) (-1 = off).
     settings: vec4<f32>,
     // x: despeckle's least ink count in the 7×7 window (0 = off); yzw: unused.
@@ -115,6 +116,16 @@ fn cross_positions(p: vec2<i32>, step: i32, from_depth: bool, gathered: bool) ->
     return positions;
 }
 
+// Whether the model covers pixel `q` (clamped to the frame): the position's w, or the
+// depth short of the far plane's.
+fn covered_at(q: vec2<i32>, from_depth: bool) -> bool {
+    let texel = load_clamped(position_in, q);
+    if from_depth {
+        return bitcast<u32>(texel.r) != bitcast<u32>(frame.depth_range.y);
+    }
+    return texel.w > 0.5;
+}
+
 fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     // Supersampled k×: neighbours one output pixel (k frame pixels) away, distances in
     // output pixel widths, so the line stays 2 output pixels wide.
@@ -143,6 +154,12 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
             let n = load_clamped(normal_in, q).xyz;
             distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
             creased = creased || dot(n, normal_here) < params.settings.w;
+        }
+    }
+    // `inside`: a model pixel two pixels from the background is silhouette too.
+    if covered && !silhouette && params.settings.y > 1.5 {
+        for (var i = 1; i < 5; i++) {
+            silhouette = silhouette || !covered_at(p + CROSS[i] * 2 * step, from_depth);
         }
     }
     let outline = silhouette && (covered || params.settings.y < 0.5);

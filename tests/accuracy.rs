@@ -262,6 +262,8 @@ fn bench_accuracy_quick_writes_one_finite_row_per_knob_value() {
         ("supersample", "2"),
         ("fxaa", "off"),
         ("fxaa", "on"),
+        ("antialias", "off"),
+        ("antialias", "coverage"),
         ("shadow_resolution", "256"),
         ("shadow_resolution", "1024"),
         ("shadow_filter", "none"),

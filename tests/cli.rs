@@ -865,12 +865,13 @@ fn bench_preview_times_a_late_change_below_a_full_frame_in_the_editor() {
     );
     // Not timings (they vary), but what the editor re-ran: the late change re-runs
     // one group, one pass (the model's depth it tests is kept from the frame before),
-    // the early one fewer than the full frame.
+    // and the antialias's blend (its coverage kept), the early one fewer than the full
+    // frame.
     let passes: Vec<u64> = changes
         .iter()
         .map(|c| c["preview_passes"].as_u64().expect("passes"))
         .collect();
-    assert_eq!(passes[1], 1, "{changes:?}");
+    assert_eq!(passes[1], 2, "{changes:?}");
     assert!(passes[1] < passes[2] && passes[2] < passes[0], "{passes:?}");
     for change in changes {
         assert!(

@@ -93,8 +93,13 @@ fn opening_sketch_shows_every_node_a_preview_and_thumbnails() {
     let app = harness.state();
     let image = app.preview_image().expect("preview");
     assert_eq!((image.width, image.height), (128, 128));
-    assert_eq!(app.thumbnail_ids().len(), 12, "{:?}", app.thumbnail_ids());
-    for title in ["gamma (gamma)", "cel (cel_quantize)", "scene (scene)"] {
+    assert_eq!(app.thumbnail_ids().len(), 13, "{:?}", app.thumbnail_ids());
+    for title in [
+        "antialias (antialias)",
+        "gamma (gamma)",
+        "cel (cel_quantize)",
+        "scene (scene)",
+    ] {
         harness.get_by_label(title);
     }
     assert!(!harness.state().node_problems().contains_key("gamma"));

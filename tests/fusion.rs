@@ -599,8 +599,8 @@ fn a_slider_change_after_fusion_reruns_only_its_group_and_builds_no_pipeline() {
     for node in &second.stats.nodes {
         let expected = match node.group {
             Some(g) if g == group => "fused",
-            // Downstream of the group: paper and gamma re-run.
-            _ if node.id == "paper" || node.id == "gamma" => {
+            // Downstream of the group: paper, gamma and antialias re-run.
+            _ if ["paper", "gamma", "antialias"].contains(&node.id.as_str()) => {
                 if node.group.is_some() {
                     "fused"
                 } else {
@@ -998,9 +998,10 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     assert!(kept.image.pixels == first.image.pixels);
     assert!(steady.image.pixels == first.image.pixels);
     // The scene, the outline and its despeckle, thicken, then the last group: the
-    // background over thicken's marks, and the model (the light's map is kept); GL adds
-    // its conversions of 32-bit floats.
-    assert_eq!(steady.stats.passes - steady.stats.conversion_passes, 6);
+    // background over thicken's marks, and the model (the light's map is kept), and the
+    // antialias's blend (its coverage is kept too); GL adds its conversions of 32-bit
+    // floats.
+    assert_eq!(steady.stats.passes - steady.stats.conversion_passes, 7);
     // A thicker line marks more pixels: the same holds after the slider moves.
     let mut thicker = sketch.clone();
     thicker.set_param("thicken", "passes", "2").expect("passes");
@@ -1011,7 +1012,7 @@ fn a_kept_background_is_drawn_again_only_where_the_lines_marked_their_ink() {
     // The kept background holds zeros where the lines are, so it does not depend on
     // their reach: the moved slider draws no background again, only thicken's second
     // pass more.
-    assert_eq!(moved.stats.passes - moved.stats.conversion_passes, 7);
+    assert_eq!(moved.stats.passes - moved.stats.conversion_passes, 8);
     // The kept background holds after a frame that drew a larger region (the slider
     // back) and after another look was lent the pool's textures in between.
     let back = renderer.render(&sketch, 96, 96).expect("back");
@@ -1050,10 +1051,10 @@ fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
     }
     let steady = renderer.render(&sketch, 96, 96).expect("steady");
     assert!(steady.image.pixels == first.image.pixels);
-    // The scene, the outline and its despeckle, thicken, and the model: no pass over
-    // the lines' marks.
+    // The scene, the outline and its despeckle, thicken, the model and the antialias's
+    // blend: no pass over the lines' marks.
     let drawn = |frame: &RenderedFrame| frame.stats.passes - frame.stats.conversion_passes;
-    assert_eq!(drawn(&steady), 5);
+    assert_eq!(drawn(&steady), 6);
     // Below opacity 1 the lines show through the paper: drawn again over thicken's
     // marks, as a fresh renderer draws them; and back at 1, the kept background again.
     let mut translucent = sketch.clone();
@@ -1066,7 +1067,7 @@ fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
         let moved = renderer.render(&translucent, 96, 96).expect("moved");
         assert!(moved.image.pixels == fresh.image.pixels, "frame {frame}");
         if frame == 2 {
-            assert_eq!(drawn(&moved), 6);
+            assert_eq!(drawn(&moved), 7);
         }
     }
     // Thicker lines change only thicken's output, not the background's key: what shows
@@ -1079,7 +1080,7 @@ fn a_background_the_lines_do_not_show_on_is_kept_and_never_drawn_again() {
     assert!(thicker.image.pixels == fresh.image.pixels);
     let back = renderer.render(&sketch, 96, 96).expect("back");
     assert!(back.image.pixels == first.image.pixels);
-    assert_eq!(drawn(&back), 5);
+    assert_eq!(drawn(&back), 6);
 }
 
 #[test]

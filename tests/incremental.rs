@@ -58,9 +58,11 @@ fn changing_a_late_parameter_reruns_only_that_node_and_its_downstream() {
     assert_eq!(state_of(&frame.stats, "lighting"), "cached");
     // gamma re-runs in its fused group (cel to gamma): one pass, over the depth of the
     // model the frame before drew (same camera), which lets it shade the model's
-    // pixels only.
+    // pixels only; then the antialias blends the silhouette over its kept coverage:
+    // one pass more.
     assert!(reran(state_of(&frame.stats, "gamma")));
-    assert_eq!(frame.stats.passes, 1);
+    assert_eq!(state_of(&frame.stats, "antialias"), "ran");
+    assert_eq!(frame.stats.passes, 2);
     let fresh = common::render(&graph, default_scene(), 48);
     assert_eq!(
         frame.image.pixels, fresh.image.pixels,

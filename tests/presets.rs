@@ -44,6 +44,9 @@ fn every_preset_renders_on_every_model() {
     }
 }
 
+/// Every preset's antialias node bypassed, for tests of the passes before it.
+const ANTIALIAS_OFF: (&str, &str, &str) = ("antialias", "mode", "off");
+
 fn stats_for(preset: &str, sets: &[(&str, &str, &str)]) -> inkgraph::runtime::FrameStats {
     stats_at(preset, sets, 64)
 }
@@ -59,7 +62,8 @@ fn stats_at(preset: &str, sets: &[(&str, &str, &str)], size: u32) -> inkgraph::r
 
 #[test]
 fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
-    let stats = stats_for("realistic.ron", &[]);
+    // The antialias off: its passes are counted in tests/look.rs.
+    let stats = stats_for("realistic.ron", &[ANTIALIAS_OFF]);
     assert!(stats
         .nodes
         .iter()
@@ -81,8 +85,10 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
     assert_eq!(stats.passes - stats.conversion_passes, 3);
     // On a coarse model the scene writes nothing: the group draws the G-buffer values
     // it reads from the mesh. Passes: the light's depth, the model's depth, the group.
-    let graph =
+    let mut graph =
         load_file(&common::root().join("graphs/realistic.ron"), registry()).expect("preset");
+    let (node, param, value) = ANTIALIAS_OFF;
+    graph.set_param(node, param, value).expect("antialias off");
     let stats = common::render(&graph, common::coarse_model(), 64).stats;
     let scene = stats.node("scene").expect("scene");
     assert!(scene.outputs.is_empty(), "{:?}", scene.outputs);
@@ -92,7 +98,7 @@ fn a_look_without_outlines_renders_no_depth_targets_and_no_outline_pass() {
 
 #[test]
 fn a_look_without_shadows_runs_no_shadow_pass() {
-    let stats = stats_for("basic.ron", &[]);
+    let stats = stats_for("basic.ron", &[ANTIALIAS_OFF]);
     assert!(stats.nodes.iter().all(|n| n.kind != "shadow_map"));
     // The fused group with its depth pass of the model (the scene writes nothing: the
     // group draws the values it reads).

@@ -241,7 +241,8 @@ fn a_frame_after_one_with_the_other_depth_direction_is_drawn_as_by_a_fresh_rende
 #[test]
 fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() {
     // cel.ron on a coarse model: the second frame reuses the first's depth map and the
-    // camera's depth of the model its covered pass tests (two passes fewer); a turned
+    // camera's depth of the model its covered pass tests (two passes fewer), and the
+    // antialias's coverage, centre samples and marks (three fewer); a turned
     // model moves its shadow and its pixels, so that frame draws both again, and every
     // frame matches a fresh renderer's.
     let graph = common::preset("cel.ron");
@@ -256,9 +257,9 @@ fn the_lights_depth_map_is_drawn_again_only_when_the_light_or_the_model_moves() 
     // Not counting conversions (the uniform background found on the first frame).
     let passes = |f: &inkgraph::runtime::RenderedFrame| f.stats.passes - f.stats.conversion_passes;
     assert_eq!(
-        passes(&again) + 2,
+        passes(&again) + 2 + 3,
         passes(&first),
-        "the light's pass and the model's depth skipped"
+        "the light's pass, the model's depth and the coverage skipped"
     );
     assert_eq!(again.image.pixels, first.image.pixels);
     let moved = renderer.render(&turned, 64, 64).expect("turned");

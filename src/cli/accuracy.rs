@@ -1,11 +1,12 @@
 //! `inkgraph bench --accuracy`: what accuracy costs in time. Each knob (supersampling,
-//! FXAA, shadow-map resolution and filter, outline softness, reversed-Z) is swept with
-//! everything else at the graph's own settings; for each value, the frame time (median
-//! and p90 over repeated frames) and the GPU time of the passes the knob touches, and the
-//! error of the final image against a maximum-quality reference of the same scene
-//! (supersample 4, the largest shadow map, PCF 5×5, reversed-Z): FLIP (mean and p99,
-//! `flip.rs`), PSNR, and FLIP over the region the knob affects (edges for anti-aliasing,
-//! the shadow boundary for shadows), so a local effect is not diluted by the whole image.
+//! the antialias node's coverage, FXAA, shadow-map resolution and filter, outline
+//! softness, reversed-Z) is swept with everything else at the graph's own settings; for
+//! each value, the frame time (median and p90 over repeated frames) and the GPU time of
+//! the passes the knob touches, and the error of the final image against a
+//! maximum-quality reference of the same scene (supersample 4, the largest shadow map,
+//! PCF 5×5, reversed-Z): FLIP (mean and p99, `flip.rs`), PSNR, and FLIP over the region
+//! the knob affects (edges for anti-aliasing, the shadow boundary for shadows), so a
+//! local effect is not diluted by the whole image.
 //!
 //! Written to DIR: accuracy.csv, accuracy.md (the table) and accuracy.png (error against
 //! time per knob, with the Pareto front).
@@ -104,6 +105,7 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "reversed_z" => s.params.push(("scene", "reversed_z", value.into())),
             "depth_buffer" => s.params.push(("scene", "depth_buffer", value.into())),
             "gbuffer_precision" => s.params.push(("scene", "gbuffer_precision", value.into())),
+            "antialias" => s.params.push(("antialias", "mode", value.into())),
             "outline_softness" => s.params.push(("outline_tangent", "softness", value.into())),
             "outline_despeckle" => s
                 .params
@@ -158,6 +160,15 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             name: "fxaa",
             values: pick(vec!["off", "on"], vec!["off", "on"]),
             touches: Some(&["fxaa"]),
+            region: Region::Edges,
+            own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
+        });
+    }
+    if has_kind(graph, "antialias") {
+        knobs.push(Knob {
+            name: "antialias",
+            values: pick(vec!["off", "coverage"], vec!["off", "coverage"]),
+            touches: Some(&["antialias"]),
             region: Region::Edges,
             own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
         });

@@ -364,14 +364,31 @@ pub(crate) fn scene_id(graph: &Graph) -> anyhow::Result<String> {
         .context("the graph has no scene node")
 }
 
-/// The output node and one of its float parameters, with a value other than its own.
+/// The node nearest the output (the output itself, else upstream of it, breadth
+/// first) with a float parameter, that parameter, and a value other than its own: the
+/// antialias node at the end of every preset has none.
 pub(crate) fn late_parameter(graph: &Graph) -> anyhow::Result<(String, String, String)> {
-    float_parameter(graph, &graph.output.node).with_context(|| {
-        format!(
-            "the output node \"{}\" has no float parameter to vary",
-            graph.output.node
-        )
-    })
+    let mut queue = std::collections::VecDeque::from([graph.output.node.as_str()]);
+    let mut seen = std::collections::BTreeSet::new();
+    while let Some(node) = queue.pop_front() {
+        if !seen.insert(node) {
+            continue;
+        }
+        if let Some(found) = float_parameter(graph, node) {
+            return Ok(found);
+        }
+        queue.extend(
+            graph
+                .links
+                .iter()
+                .filter(|l| l.to.node == node)
+                .map(|l| l.from.node.as_str()),
+        );
+    }
+    anyhow::bail!(
+        "no node upstream of the output \"{}\" has a float parameter to vary",
+        graph.output.node
+    )
 }
 
 /// A node the scene feeds directly, the one farthest from the output (a change there

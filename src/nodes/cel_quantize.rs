@@ -9,6 +9,12 @@
 //! so the levels are 0, 1/(N−1), …, 1: the lowest is "unlit" (ambient only, as the paper
 //! sets it) and the highest is fully lit. N = 1 is the single level 0: that term is off.
 //! The ambient factor passes through.
+//!
+//! The specular intensity has a threshold of its own: below `specular_threshold` it is 0,
+//! above it the N − 1 lit levels share [threshold, 1] equally (the paper's equal bins are
+//! threshold 1/N). At the paper's 0.5 with two levels, (n·h)^48 ≥ 0.5 made a white
+//! disc of 4% of a glossy duck's pixels, a blob where a highlight was meant; the default
+//! 0.9 keeps the brightest tenth of the lobe: a highlight of under 1%.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::NodeKind;
@@ -18,7 +24,7 @@ pub struct CelQuantize;
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "cel_quantize",
-    doc: "Cel shading (paper §3.1): the diffuse cosine, specular and rim intensities each cut into N equal bins [k/N, (k+1)/N) with values k/(N-1) (N = 1: the term is off); colours are never quantized.",
+    doc: "Cel shading (paper §3.1): the diffuse cosine, specular and rim intensities each cut into N equal bins [k/N, (k+1)/N) with values k/(N-1) (N = 1: the term is off), the specular's lit bins over [specular_threshold, 1]; colours are never quantized.",
     inputs: &[SocketSpec::required("terms", SocketType::LightTerms, "light intensities from lighting")],
     outputs: &[SocketSpec::required("terms", SocketType::LightTerms, "the same terms, quantized; ambient unchanged")],
     params: &[
@@ -33,6 +39,11 @@ static SPEC: NodeSpec = NodeSpec {
             doc: "levels of the specular intensity (2 = one hard highlight; 1 = no highlight)",
         },
         ParamSpec {
+            name: "specular_threshold",
+            ty: ParamType::float(0.9, 0.0, 1.0),
+            doc: "least specular intensity that is highlight: the lit levels share [threshold, 1]; higher = a smaller highlight (the paper's equal bins: 1/levels, 0.5 for 2)",
+        },
+        ParamSpec {
             name: "rim_levels",
             ty: ParamType::Int { default: 2, min: 1, max: 32 },
             doc: "levels of the rim intensity 1 − v·n, before it is multiplied by the diffuse term (1 = no rim)",
@@ -45,7 +56,7 @@ static SPEC: NodeSpec = NodeSpec {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// diffuse, specular, rim levels, unused.
+    /// diffuse, specular, rim levels, specular threshold.
     levels: [f32; 4],
 }
 
@@ -68,7 +79,7 @@ impl NodeKind for CelQuantize {
                 p.f32("diffuse_levels"),
                 p.f32("specular_levels"),
                 p.f32("rim_levels"),
-                0.0,
+                p.f32("specular_threshold"),
             ],
         })
         .to_vec()

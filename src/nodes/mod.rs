@@ -2,6 +2,7 @@
 //! Adding a technique means adding one file here and one line to `KINDS`; nothing else
 //! in the runtime changes.
 
+mod antialias;
 mod cel_quantize;
 mod constraints;
 mod dilate;
@@ -35,6 +36,7 @@ static KINDS: &[&dyn NodeKind] = &[
     &tone_map::ToneMap,
     &gamma::Gamma,
     &fxaa::Fxaa,
+    &antialias::Antialias,
     &linear_depth::LinearDepth,
     &outline_depth::OutlineDepth,
     &outline_tangent::OutlineTangent,

@@ -14,7 +14,9 @@
 //! size of a pixel at P's depth. The silhouette: a model pixel next to a background pixel
 //! (and that background pixel) is ink, so the outline closes around the model (2 px);
 //! `silhouette: "model"` inks the model pixel only (1 px, the line inside the shape, as a
-//! pen would trace it). `softness` turns the hard test into a ramp of ink across the
+//! pen would trace it), and `"inside"` the two model pixels next to the background (2 px,
+//! all inside): the line's outer edge is then the model's own outline, which `antialias`
+//! smooths from the geometry (ink on the background side has no such edge to blend). `softness` turns the hard test into a ramp of ink across the
 //! threshold (a smoothstep over threshold·(1 ± softness)): where a crease's distance
 //! grows gradually from pixel to pixel, the line gets partial-coverage edges without
 //! supersampling.
@@ -54,8 +56,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
         ParamSpec {
             name: "silhouette",
-            ty: ParamType::Choice { default: "both", options: &["both", "model"] },
-            doc: "which side of a model/background boundary is ink: both (2 px, closes around the model) or model (1 px, inside the shape only)",
+            ty: ParamType::Choice { default: "both", options: &["both", "model", "inside"] },
+            doc: "which side of a model/background boundary is ink: both (2 px, closes around the model), model (1 px, inside the shape only) or inside (2 px, inside the shape: the outer edge is the model's, which an antialias node smooths)",
         },
         ParamSpec {
             name: "softness",
@@ -79,11 +81,20 @@ static SPEC: NodeSpec = NodeSpec {
 /// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).
 static SAMPLERS: [SamplerSpec; 1] = [SamplerSpec::NEAREST_CLAMP];
 
+/// The uniform's silhouette side: 0 both, 1 model, 2 inside (two model pixels).
+fn silhouette_side(p: &ParamSet) -> f32 {
+    match p.choice("silhouette") {
+        "model" => 1.0,
+        "inside" => 2.0,
+        _ => 0.0,
+    }
+}
+
 /// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// threshold (pixels), 1 = silhouette on the model side only, softness, cos(crease angle).
+    /// threshold (pixels), silhouette side (0 both, 1 model, 2 inside), softness, cos(crease angle).
     settings: [f32; 4],
     /// despeckle's least ink count (0 = off), unused ×3.
     despeckle: [f32; 4],
@@ -106,11 +117,7 @@ impl NodeKind for OutlineTangent {
         bytemuck::bytes_of(&Params {
             settings: [
                 p.f32("threshold"),
-                if p.choice("silhouette") == "model" {
-                    1.0
-                } else {
-                    0.0
-                },
+                silhouette_side(p),
                 p.f32("softness"),
                 p.f32("crease_angle").to_radians().cos(),
             ],
@@ -129,8 +136,9 @@ impl NodeKind for OutlineTangent {
     /// pixels a frame (the outline 20% cheaper on sketch.ron).
     /// Both passes read neighbours `factor` pixels away (the despeckle search runs
     /// only on the first pass's ink).
-    fn reach(&self, _params: &ParamSet, factor: u32) -> Option<u32> {
-        Some(factor)
+    fn reach(&self, params: &ParamSet, factor: u32) -> Option<u32> {
+        // `inside` looks for the background two pixels away.
+        Some(factor * if silhouette_side(params) == 2.0 { 2 } else { 1 })
     }
 
     /// Its shader rebuilds the positions it loads from the depth (`*_from_depth`).

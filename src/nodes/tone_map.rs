@@ -1,7 +1,7 @@
 //! `tone_map`: HDR tone mapping (paper §2). Reinhard per channel, applied only to the
 //! diffuse + ambient light (`base_light` in `inkgraph::shading`) so it never exceeds 1;
-//! specular and rim (`highlight_light`) are added afterwards and may saturate, which the
-//! paper wants. Two curves, both sending the white point W to exactly 1 and both
+//! specular and rim (`highlight_light`) are added afterwards and may pass 1, as the paper
+//! wants its highlights to (what then happens is `saturate`, below). Two curves, both sending the white point W to exactly 1 and both
 //! increasing, so the order of intensities is kept:
 //! - `paper`: the formula as the paper prints it, C(1 + W/W²)/(1 + C) = C(1 + 1/W)/(1 + C)
 //!   (tends to 1 + 1/W for huge C);
@@ -14,6 +14,13 @@
 //! 29-43% of a yellow model's pixels clipped two channels and its hue moved by 8°. It
 //! stays selectable (`mode: "paper", white: 1.0`) to reproduce the paper's figures.
 //!
+//! Where base light and highlights together pass 1, `saturate: hue` (the default) mixes
+//! the colour with the grey of its own luminance just enough that its brightest channel
+//! is 1: a mix with grey adds the same to each channel, so the hue is exactly kept, and
+//! the highlight whitens as a film's shoulder would. Per-channel clipping (`channel`, the
+//! seed's) turned a saturated yellow's rim lemon: on a (255, 220, 0) duck 9.5% of its
+//! pixels had two channels at 255.
+//!
 //! The background (no coverage in the albedo's alpha) gets the `background` colour.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
@@ -24,7 +31,7 @@ pub struct ToneMap;
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "tone_map",
-    doc: "Reinhard tone mapping per channel (paper §2) of diffuse + ambient only; specular and rim added after and allowed to saturate. paper: C(1 + W/W²)/(1 + C) as printed; extended: C(1 + C/W²)/(1 + C). Both map W to 1.",
+    doc: "Reinhard tone mapping per channel (paper §2) of diffuse + ambient only; specular and rim added after. paper: C(1 + W/W²)/(1 + C) as printed; extended: C(1 + C/W²)/(1 + C). Both map W to 1. What passes 1 is desaturated toward its luminance (hue kept) or clipped per channel.",
     inputs: &[
         SocketSpec::required("albedo", SocketType::Color, "linear surface colour; alpha = coverage"),
         SocketSpec::required("terms", SocketType::LightTerms, "light intensities (lighting or cel_quantize)"),
@@ -42,6 +49,11 @@ static SPEC: NodeSpec = NodeSpec {
             doc: "white point W: the base-light intensity mapped to 1.0 (W > 0); 1.3 = full diffuse + the default ambient 0.3",
         },
         ParamSpec {
+            name: "saturate",
+            ty: ParamType::Choice { default: "hue", options: &["hue", "channel"] },
+            doc: "where base + highlights pass 1: hue mixes the colour toward the grey of its luminance until its brightest channel is 1 (hue kept, highlights whiten); channel lets each channel clip on its own, as the seed does (hues shift: yellow turns lemon)",
+        },
+        ParamSpec {
             name: "background",
             ty: ParamType::Vec3 { default: [0.55, 0.6, 0.66], min: 0.0, max: 1000.0 },
             doc: "linear colour where no model covers the pixel (not tone-mapped)",
@@ -54,7 +66,7 @@ static SPEC: NodeSpec = NodeSpec {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// white point, 1 = extended curve, unused, unused.
+    /// white point, 1 = extended curve, 1 = saturate keeping the hue, unused.
     curve: [f32; 4],
     /// rgb: background colour.
     background: [f32; 4],
@@ -84,9 +96,14 @@ impl NodeKind for ToneMap {
         } else {
             0.0
         };
+        let keep_hue = if p.choice("saturate") == "hue" {
+            1.0
+        } else {
+            0.0
+        };
         let [r, g, b] = p.vec3("background");
         bytemuck::bytes_of(&Params {
-            curve: [p.f32("white"), extended, 0.0, 0.0],
+            curve: [p.f32("white"), extended, keep_hue, 0.0],
             background: [r, g, b, 0.0],
         })
         .to_vec()
