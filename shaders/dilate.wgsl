@@ -1,8 +1,10 @@
 // inkgraph node `dilate`: line thickening (paper §3.2). `fs_main`: one pass, the most ink
 // of the (2r + 1)² neighbourhood, r = 1 (+2 px line width per pass; r = 0 copies); the
 // `*_gathered` entries (composed where the adapter gathers: `GATHERS`) the same at r = 1
-// from four gathers. The `fs_jfa_*` entries: the same growth by jump flooding, in log2
-// passes.
+// from four gathers; the `*_over_depth` entries grow only onto pixels not in front of the
+// ink they grow from (the `depth` input connected). The `fs_jfa_*` entries: the same
+// growth by jump flooding, in log2 passes.
+#import inkgraph::frame::pixel_footprint
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped, marked_ink}
 #ifdef GATHERS
 #import inkgraph::fullscreen::gather_3x3
@@ -17,7 +19,9 @@ struct Params {
 @group(1) @binding(0) var<uniform> params: Params;
 // The mask; in jump flooding's step and ink passes, the previous pass's offsets.
 @group(1) @binding(1) var mask_in: texture_2d<f32>;
-@group(1) @binding(2) var nearest: sampler;
+// Linear view depth (a neutral 1×1 texture when the input is open).
+@group(1) @binding(2) var depth_in: texture_2d<f32>;
+@group(1) @binding(3) var nearest: sampler;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
@@ -49,6 +53,37 @@ fn grown(p: vec2<i32>) -> f32 {
         }
     }
     return ink;
+}
+
+// Growth that respects the shape: a pixel takes a neighbour's ink only if it is not in
+// front of that neighbour by more than half a pixel width. A line drawn along a thin
+// part's outline (a ring, a limb, whose middle is nearer than its edges) then grows
+// outward, onto what lies behind it, and not across the part until it is solid; on a
+// face tilted from the view a crease grows onto its farther side only; across faces
+// seen head-on and onto the background it grows as before.
+fn grown_over_depth(p: vec2<i32>) -> f32 {
+    let r = i32(params.settings.x);
+    let here = load_clamped(depth_in, p).r;
+    let tolerance = 0.5 * pixel_footprint(here) * f32(max(r, 1));
+    var ink = load_clamped(mask_in, p).r;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let q = p + vec2<i32>(dx, dy) * r;
+            let behind = here >= load_clamped(depth_in, q).r - tolerance;
+            ink = max(ink, select(0.0, load_clamped(mask_in, q).r, behind));
+        }
+    }
+    return ink;
+}
+
+@fragment
+fn fs_main_over_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return vec4<f32>(grown_over_depth(pixel_of(in.clip)), 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_marked_over_depth(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    return marked_ink(grown_over_depth(pixel_of(in.clip)));
 }
 
 #ifdef GATHERS

@@ -1,6 +1,8 @@
 // inkgraph node `outline_depth`: depth-discontinuity outline (paper §3.2). Ink where the
 // 4-neighbour discrete Laplacian of linear depth, |4 d(p) − Σ d(q)|, exceeds `threshold`
-// pixel widths at the pixel's depth (pixel_footprint), so the threshold is scale-free.
+// pixel widths at the pixel's depth (pixel_footprint), so the threshold is scale-free:
+// `fs_main` as the paper prints it. `fs_angle` (the default `method`) inks where the
+// surface's slope turns by more than an angle instead.
 // With `silhouette: inside` the background (the far plane's depth) is never ink and the
 // model pixels up to 2 away from it always are.
 #import inkgraph::frame::{frame, pixel_footprint}
@@ -10,7 +12,8 @@
 #endif
 
 struct Params {
-    // x: threshold in pixel widths, y: 1 = silhouette inside the model, zw: unused.
+    // x: threshold in pixel widths (paper), y: 1 = silhouette inside the model, z: crease
+    // angle in radians (angle), w: unused.
     settings: vec4<f32>,
 }
 
@@ -37,6 +40,44 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     return ink_of(p, d, around, step);
 }
 
+// `method: angle`. The paper's test fires on a smooth surface wherever it turns fast in
+// screen pixels (near the silhouette of any curved surface, where depth changes by many
+// pixel widths a pixel), and dots shallow creases: a crease between two pixel centres
+// splits its Laplacian between them, so along it some pixels pass the threshold and
+// some do not. Here each axis's depth is read as chords between neighbouring pixels,
+// each chord's slope an angle (depth change per pixel width: tan of the surface's tilt
+// along that axis), and a pixel is ink where the angle turns by more than the crease
+// angle: between the chords on either side of it, or between the chords beyond the
+// chord on one side, so a crease anywhere between this pixel and the next is found
+// whole, by both. A depth jump is a chord of nearly 90°: ink on both sides, as before.
+@fragment
+fn fs_angle(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    let step = i32(max(frame.supersample.x, 1.0));
+    let d = depth_at(p, 0, 0, step);
+    let footprint = pixel_footprint(d) * f32(step);
+    let turn = max(
+        axis_turn(depth_at(p, -2, 0, step), depth_at(p, -1, 0, step), d, depth_at(p, 1, 0, step), depth_at(p, 2, 0, step), footprint),
+        axis_turn(depth_at(p, 0, -2, step), depth_at(p, 0, -1, step), d, depth_at(p, 0, 1, step), depth_at(p, 0, 2, step), footprint),
+    );
+    let ink = select(0.0, 1.0, turn > params.settings.z);
+    return vec4<f32>(silhouette_ink(p, d, ink, step), 0.0, 0.0, 1.0);
+}
+
+// The largest turn (radians) of the surface along one axis at the middle of five
+// depths `a b c e g`: across c, and across each chord next to it.
+fn axis_turn(a: f32, b: f32, c: f32, e: f32, g: f32, footprint: f32) -> f32 {
+    let s1 = atan((b - a) / footprint);
+    let s2 = atan((c - b) / footprint);
+    let s3 = atan((e - c) / footprint);
+    let s4 = atan((g - e) / footprint);
+    return max(abs(s3 - s2), max(abs(s4 - s2), abs(s3 - s1)));
+}
+
+fn depth_at(p: vec2<i32>, dx: i32, dy: i32, step: i32) -> f32 {
+    return load_clamped(depth_in, p + vec2<i32>(dx, dy) * step).r;
+}
+
 #ifdef GATHERS
 // The same, unsupersampled, the five depths from two gathers (`Gpu::gathers`).
 @fragment
@@ -55,7 +96,14 @@ fn is_background(d: f32) -> bool {
 fn ink_of(p: vec2<i32>, d: f32, around: f32, step: i32) -> vec4<f32> {
     let laplacian = abs(4.0 * d - around);
     let footprint = pixel_footprint(d) * f32(step);
-    var ink = select(0.0, 1.0, laplacian > params.settings.x * footprint);
+    let ink = select(0.0, 1.0, laplacian > params.settings.x * footprint);
+    return vec4<f32>(silhouette_ink(p, d, ink, step), 0.0, 0.0, 1.0);
+}
+
+// `ink` with `silhouette: inside` applied: none on the background, full on the model
+// pixels up to 2 from it.
+fn silhouette_ink(p: vec2<i32>, d: f32, ink_in: f32, step: i32) -> f32 {
+    var ink = ink_in;
     if params.settings.y > 0.5 {
         if is_background(d) {
             ink = 0.0;
@@ -70,5 +118,5 @@ fn ink_of(p: vec2<i32>, d: f32, around: f32, step: i32) -> vec4<f32> {
             }
         }
     }
-    return vec4<f32>(ink, 0.0, 0.0, 1.0);
+    return ink;
 }

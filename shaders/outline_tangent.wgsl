@@ -30,9 +30,15 @@ struct Params {
 // View-space positions (w = coverage), or with `from_depth` the linear view depth.
 @group(1) @binding(1) var position_in: texture_2d<f32>;
 @group(1) @binding(2) var normal_in: texture_2d<f32>;
-@group(1) @binding(3) var nearest: sampler;
+// The interpolated (shading) normals, or a neutral 1×1 texture where that input is open.
+@group(1) @binding(3) var shading_in: texture_2d<f32>;
+@group(1) @binding(4) var nearest: sampler;
 // The first pass's ink, read by `fs_despeckle`.
 @group(2) @binding(0) var raw_in: texture_2d<f32>;
+
+// Within this many thresholds of a neighbour's plane, a smoothly shaded neighbour is the
+// same surface (a facet edge), not an occlusion.
+const SAME_SURFACE: f32 = 4.0;
 
 // The pixel and its 4-neighbours, in the order `gather_cross` returns them.
 const CROSS = array<vec2<i32>, 5>(vec2<i32>(0), vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
@@ -145,6 +151,13 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     var distance = 0.0;
     var silhouette = false;
     var creased = false;
+    // With the shading normals connected, they decide what is smooth: where the model's
+    // author smoothed two facets (their shading normals agree within the crease angle),
+    // the facets' own angle is no crease, and a neighbour lying a few thresholds off the
+    // other facet's plane is the same surface, not a line; an occlusion lies farther.
+    let shaded = textureDimensions(shading_in).x > 1u;
+    let shading_here = load_clamped(shading_in, p).xyz;
+    let same_surface = SAME_SURFACE * params.settings.x * footprint;
     for (var i = 1; i < 5; i++) {
         let q = p + CROSS[i] * step;
         let there = positions[i];
@@ -152,8 +165,15 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
             silhouette = true;
         } else if covered {
             let n = load_clamped(normal_in, q).xyz;
-            distance = max(distance, abs(dot(here.xyz - there.xyz, n)));
-            creased = creased || dot(n, normal_here) < params.settings.w;
+            let off_plane = abs(dot(here.xyz - there.xyz, n));
+            var turned = dot(n, normal_here) < params.settings.w;
+            var counted = off_plane;
+            if shaded {
+                turned = dot(load_clamped(shading_in, q).xyz, shading_here) < params.settings.w;
+                counted = select(off_plane, 0.0, !turned && off_plane < same_surface);
+            }
+            distance = max(distance, counted);
+            creased = creased || turned;
         }
     }
     // `inside`: a model pixel two pixels from the background is silhouette too.

@@ -402,10 +402,10 @@ fn a_pass_drawing_values_samples_the_colour_texture_only_for_the_albedo() {
 
 #[test]
 fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
-    // sketch.ron: the tangent-plane outline loads the face normal and, for its
-    // positions, the depth (`positions_from_depth`), which hatch loads too (not constant
-    // off the model); the albedo, normal, position and mask only fused passes read, so
-    // the scene writes none of them.
+    // sketch.ron: the tangent-plane outline loads the face normal, the shading normal
+    // (for what is smooth) and, for its positions, the depth (`positions_from_depth`),
+    // which hatch and thicken load too (not constant off the model); the albedo,
+    // position and mask only fused passes read, so the scene writes none of them.
     let sketch = sketch();
     let plan = drawn(&sketch, fused(&sketch));
     let scene = plan
@@ -421,14 +421,14 @@ fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
         .filter(|(_, rid)| rid.is_some())
         .map(|(s, _)| s.name)
         .collect();
-    assert_eq!(written, ["depth", "face_normal"]);
+    assert_eq!(written, ["normal", "depth", "face_normal"]);
     let values: Vec<&str> = plan
         .resources
         .iter()
         .filter(|r| r.drawn)
         .map(|r| r.producer.socket.as_str())
         .collect();
-    assert_eq!(values, ["albedo", "normal", "position", "mask"]);
+    assert_eq!(values, ["albedo", "position", "mask"]);
     // The frame's output is never drawn, even where only fused passes read it.
     let mut albedo = sketch.clone();
     albedo.output = inkgraph::graph::Endpoint {
@@ -800,7 +800,7 @@ fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
     // Either way the frame is the unfused one.
     let all = ["albedo", "normal", "position", "mask"];
     let cases: [(&str, u32, &[&str]); 5] = [
-        ("sketch.ron", 256, &["depth", "face_normal"]),
+        ("sketch.ron", 256, &["depth", "face_normal", "normal"]),
         (
             "sketch.ron",
             128,
@@ -844,7 +844,7 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
         .expect("sketch.ron")
         .replace(r#"kind: "outline_tangent""#, r#"kind: "outline_depth""#)
         .replace(
-            "\"scene.position -> outline.position\",\n        \"scene.face_normal -> outline.normal\",",
+            "\"scene.position -> outline.position\",\n        \"scene.face_normal -> outline.normal\",\n        \"scene.normal -> outline.shading_normal\",",
             "\"scene.depth -> outline.depth\",",
         );
     let graph = common::graph(&text);
@@ -896,17 +896,21 @@ fn scene_writes<'a>(graph: &'a Graph, plan: &Plan) -> Vec<&'a str> {
 fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
     // outline_tangent.ron: the tangent-plane outline is the only reader of the
     // positions; it reads the scene's depth, made for it, and rebuilds them (its
-    // `*_from_depth` entries), so the scene stores 4 bytes a pixel there, not 16.
+    // `*_from_depth` entries), so the scene stores 4 bytes a pixel there, not 16. (It
+    // loads the shading normal too.)
     let graph = common::preset("outline_tangent.ron");
     let stored = Plan::build(&graph, 64, 64, 8192, &storage_class)
         .expect("plan")
         .fused(&pointwise(&graph), Fusion::Shared, &storage_class);
     assert_eq!(
         scene_writes(&graph, &drawn(&graph, stored)),
-        ["position", "face_normal"]
+        ["normal", "position", "face_normal"]
     );
     let plan = drawn(&graph, fused_as(&graph, Fusion::Shared));
-    assert_eq!(scene_writes(&graph, &plan), ["depth", "face_normal"]);
+    assert_eq!(
+        scene_writes(&graph, &plan),
+        ["normal", "depth", "face_normal"]
+    );
     let outline = plan
         .steps
         .iter()

@@ -354,8 +354,8 @@ fn highlight_share(image: &Picture, mask: &[bool]) -> f64 {
 #[test]
 fn the_cel_highlight_is_a_highlight_not_a_blob() {
     // cel.ron on a grey sphere (white light, exponent 48): at the paper's threshold
-    // (0.5 of two levels) the white disc was ~4% of the model's pixels; at the default
-    // 0.9 it is under 1%, and still there.
+    // (0.5 of two levels) the white disc was 2.7% of the model's pixels; at the default
+    // 0.9 it is 0.4%, and still there.
     let sphere = common::model(
         vec![common::sphere(Vec3::ZERO, 1.0, [0.3, 0.3, 0.3, 1.0])],
         None,
@@ -370,6 +370,11 @@ fn the_cel_highlight_is_a_highlight_not_a_blob() {
     };
     let default = share_at("0.9");
     let paper = share_at("0.5");
+    println!(
+        "highlight: {:.2}% of the sphere (the paper's threshold: {:.2}%)",
+        100.0 * default,
+        100.0 * paper
+    );
     assert!(
         default > 0.0 && default < 0.01,
         "default: {:.2}%",
@@ -380,5 +385,215 @@ fn the_cel_highlight_is_a_highlight_not_a_blob() {
         "paper's {:.2}% vs {:.2}%",
         100.0 * paper,
         100.0 * default
+    );
+}
+
+/// The pixels of the recoloured ink (pure magenta, anti-aliased edges aside).
+fn ink_mask(image: &Picture) -> Vec<bool> {
+    image
+        .pixels
+        .iter()
+        .map(|[r, g, b]| *r > 200 && *b > 200 && *g < 60)
+        .collect()
+}
+
+/// `graph` with every ink node's line colour pure magenta, so its lines can be told
+/// from the shading.
+fn magenta_ink(graph: &Graph) -> Graph {
+    let mut graph = graph.clone();
+    let inks: Vec<String> = graph
+        .nodes
+        .values()
+        .filter(|n| n.spec.kind == "ink")
+        .map(|n| n.id.clone())
+        .collect();
+    for ink in inks {
+        graph
+            .set_param(&ink, "line_color", "1,0,1")
+            .expect("colour");
+    }
+    graph
+}
+
+/// Pieces of ink (8-connected) of at most 3 pixels: dots where a line was meant.
+fn specks(ink: &[bool]) -> usize {
+    let n = SIZE as usize;
+    common::pieces(ink, n, n)
+        .iter()
+        .filter(|p| p.size <= 3)
+        .count()
+}
+
+#[test]
+fn the_depth_outline_draws_creases_not_dots() {
+    // outline_depth.ron on the Fox: as the paper prints the test (|Laplacian| above a
+    // threshold at each pixel) its shallow creases came out dotted, 282 pieces of at
+    // most 3 px at 512² and ~100 here; testing the turn of the surface's slope, the
+    // creases are whole lines and as much of them is inked.
+    let fox = common::fox();
+    let graph = magenta_ink(&common::preset("outline_depth.ron"));
+    let mut paper = graph.clone();
+    paper
+        .set_param("outline", "method", "paper")
+        .expect("paper");
+    let ink_of = |g: &Graph| ink_mask(&render(&mut common::renderer(fox.clone()), g));
+    let (ink, paper_ink) = (ink_of(&graph), ink_of(&paper));
+    let count = |ink: &[bool]| ink.iter().filter(|i| **i).count();
+    println!(
+        "specks: {} (paper's test: {}); ink {} px (paper's test: {})",
+        specks(&ink),
+        specks(&paper_ink),
+        count(&ink),
+        count(&paper_ink)
+    );
+    assert!(specks(&ink) <= 10, "{} specks", specks(&ink));
+    assert!(
+        specks(&paper_ink) > 40,
+        "the paper's test: {} specks",
+        specks(&paper_ink)
+    );
+    assert!(count(&ink) * 10 >= count(&paper_ink) * 9, "creases lost");
+}
+
+/// A ring of `radius` about the `axis` through `center` (a tube of `tube`, 12 sides: 30°
+/// facets, smooth-shaded).
+fn ring(center: Vec3, axis: Vec3, radius: f32, tube: f32) -> common::Part {
+    let (segments, sides) = (48u32, 12u32);
+    let u = axis.any_orthonormal_vector();
+    let v = axis.cross(u);
+    let mut vertices = Vec::new();
+    for i in 0..=segments {
+        let a = std::f32::consts::TAU * i as f32 / segments as f32;
+        let out = u * a.cos() + v * a.sin();
+        for j in 0..=sides {
+            let b = std::f32::consts::TAU * j as f32 / sides as f32;
+            let normal = out * b.cos() + axis * b.sin();
+            vertices.push(inkgraph::scene::Vertex {
+                position: (center + out * radius + normal * tube).into(),
+                normal: normal.into(),
+                uv: [i as f32 / segments as f32, j as f32 / sides as f32],
+            });
+        }
+    }
+    common::Part {
+        vertices,
+        indices: grid_indices(segments, sides),
+        color: [0.8, 0.35, 0.1, 1.0],
+    }
+}
+
+/// A closed cylinder's side along `axis` through `center`, smooth-shaded, 16 sides.
+fn limb(center: Vec3, axis: Vec3, radius: f32, half: f32) -> common::Part {
+    let sides = 16u32;
+    let u = axis.any_orthonormal_vector();
+    let v = axis.cross(u);
+    let mut vertices = Vec::new();
+    for i in 0..=1 {
+        for j in 0..=sides {
+            let b = std::f32::consts::TAU * j as f32 / sides as f32;
+            let normal = u * b.cos() + v * b.sin();
+            let along = axis * half * if i == 0 { -1.0 } else { 1.0 };
+            vertices.push(inkgraph::scene::Vertex {
+                position: (center + along + normal * radius).into(),
+                normal: normal.into(),
+                uv: [j as f32 / sides as f32, i as f32],
+            });
+        }
+    }
+    common::Part {
+        vertices,
+        indices: grid_indices(1, sides),
+        color: [0.55, 0.6, 0.7, 1.0],
+    }
+}
+
+/// Two triangles per cell of a (rows + 1) × (columns + 1) vertex grid.
+fn grid_indices(rows: u32, columns: u32) -> Vec<u32> {
+    let mut indices = Vec::new();
+    for r in 0..rows {
+        for c in 0..columns {
+            let a = r * (columns + 1) + c;
+            let b = a + columns + 1;
+            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
+        }
+    }
+    indices
+}
+
+/// A stand-in for the held-out robot: a T-posed figure of an egg of a body, a low-poly
+/// head, thin limbs and thin rings about them and its waist. Its parts are as wide on
+/// screen at 256² (the tests' size) as the robot's at the comparison's 512²: twice as
+/// thick for their length (rings' tubes 6-8 px, limbs 12-14 px).
+fn t_posed_robot() -> Model {
+    let grey = [0.55, 0.6, 0.7, 1.0];
+    let mut parts = vec![
+        scaled(
+            common::sphere(Vec3::ZERO, 1.0, grey),
+            Vec3::new(0.36, 0.5, 0.22),
+            Vec3::new(0.0, 1.3, 0.0),
+            1.0,
+        ),
+        common::sphere_with(Vec3::new(0.0, 2.0, 0.0), 0.22, (10, 6), grey),
+    ];
+    for side in [-1.0f32, 1.0] {
+        parts.push(limb(Vec3::new(side * 0.85, 1.6, 0.0), Vec3::X, 0.12, 0.5));
+        parts.push(limb(Vec3::new(side * 0.18, 0.45, 0.0), Vec3::Y, 0.14, 0.4));
+        for x in [0.6, 1.1] {
+            parts.push(ring(Vec3::new(side * x, 1.6, 0.0), Vec3::X, 0.15, 0.036));
+        }
+        parts.push(ring(Vec3::new(side * 0.18, 0.6, 0.0), Vec3::Y, 0.17, 0.036));
+    }
+    parts.push(ring(Vec3::new(0.0, 0.85, 0.0), Vec3::Y, 0.32, 0.05));
+    common::model(parts, None)
+}
+
+/// Ink pixels whose whole 5×5 neighbourhood is ink: a blob, not a line.
+fn thick_ink(ink: &[bool]) -> usize {
+    let n = SIZE as usize;
+    (2..n - 2)
+        .flat_map(|y| (2..n - 2).map(move |x| (x, y)))
+        .filter(|(x, y)| (0..25).all(|k| ink[(y + k / 5 - 2) * n + x + k % 5 - 2]))
+        .count()
+}
+
+#[test]
+fn sketch_lines_leave_the_thin_parts_of_a_figure_visible() {
+    // sketch.ron on a T-posed figure with thin rings and limbs: its lines used to grow
+    // across the thin parts (dilated on every side, and every 30° facet edge of a ring a
+    // crease), inking the rings solid. Grown only onto what lies behind them, with
+    // creases where the shading breaks, the lines stay under a quarter of the figure and
+    // make no blobs. (The lines: the outline's ink; the hatching is tone, kept dark.)
+    let robot = t_posed_robot();
+    let mut graph = magenta_ink(&common::preset("sketch.ron"));
+    graph
+        .set_param("hatch_ink", "line_color", "0.02,0.02,0.03")
+        .expect("hatch colour");
+    let measure = |g: &Graph| {
+        let (image, background) = render_with_background(g, &robot);
+
+        let model = model_mask(&image, &background);
+        let ink = ink_mask(&image);
+        let share =
+            ink.iter().filter(|i| **i).count() as f64 / model.iter().filter(|m| **m).count() as f64;
+        (share, thick_ink(&ink))
+    };
+    let (share, thick) = measure(&graph);
+
+    let mut before = graph.clone();
+    before.links.retain(|l| {
+        !((l.to.node == "thicken" && l.to.socket == "depth")
+            || (l.to.node == "outline" && l.to.socket == "shading_normal"))
+    });
+    let (share_before, thick_before) = measure(&before);
+    println!(
+        "ink {:.1}% of the figure, {thick} px in blobs (before: {:.1}%, {thick_before} px)",
+        100.0 * share,
+        100.0 * share_before
+    );
+    assert!(share <= 0.25, "ink {:.1}%", 100.0 * share);
+    assert!(thick <= 20, "{thick} px of ink blobs");
+    assert!(
+        thick_before > 10 * thick.max(10),
+        "before: {thick_before} px"
     );
 }

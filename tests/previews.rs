@@ -70,13 +70,11 @@ fn one_frame_renders_several_sockets_and_each_matches_its_own_render() {
 #[test]
 fn switching_the_preview_between_rendered_sockets_reruns_nothing() {
     let graph = inkgraph::defaults::graph().expect("default graph");
-    // The thumbnails read each node's first output. On the coarse model the scene's
-    // normal only generated passes read, which draw it from the mesh (`Plan::drawn`):
-    // previewing it runs the scene's pass once, nothing else, and from then on it is
-    // held too. The default scene's small triangles have it loaded, so it is held from
-    // the first frame.
+    // The thumbnails read each node's first output. The scene's normal is loaded by
+    // the tangent outline (its shading normals), so it is held from the first frame
+    // on any model, and previewing it runs nothing.
     let rerun_for_normal = [
-        (common::coarse_model(), vec!["scene"]),
+        (common::coarse_model(), Vec::<&str>::new()),
         (default_scene(), vec![]),
     ];
     for (model, first_normal) in rerun_for_normal {

@@ -646,11 +646,16 @@ fn depth_outlines_mark_a_grazing_plane_where_tangent_outlines_mark_only_true_edg
 
     let depth = graph(
         &format!(
-            r#""scene": (kind: "scene", params: {{ {scene_params} }}), "linear": (kind: "linear_depth"), "outline": (kind: "outline_depth", params: {{ "threshold": 0.5 }})"#
+            r#""scene": (kind: "scene", params: {{ {scene_params} }}), "linear": (kind: "linear_depth"), "outline": (kind: "outline_depth", params: {{ "threshold": 0.5, "method": "paper" }})"#
         ),
         r#""scene.zbuffer -> linear.zbuffer", "linear.depth -> outline.depth""#,
         "outline.outline",
     );
+    // The depth outline's default: the turn of the surface's slope, not its Laplacian.
+    let mut angle = depth.clone();
+    angle
+        .set_param("outline", "method", "angle")
+        .expect("method");
     let tangent = graph(
         &format!(
             r#""scene": (kind: "scene", params: {{ {scene_params} }}), "outline": (kind: "outline_tangent", params: {{ "threshold": 0.5 }})"#
@@ -659,7 +664,7 @@ fn depth_outlines_mark_a_grazing_plane_where_tangent_outlines_mark_only_true_edg
         "outline.outline",
     );
     let mut false_edges = Vec::new();
-    for (name, g) in [("depth", &depth), ("tangent", &tangent)] {
+    for (name, g) in [("depth", &depth), ("tangent", &tangent), ("angle", &angle)] {
         let ink: Vec<bool> = renderer
             .render(g, size as u32, size as u32)
             .expect("render")
@@ -706,6 +711,8 @@ fn depth_outlines_mark_a_grazing_plane_where_tangent_outlines_mark_only_true_edg
         (0, 0),
         "tangent planes: no ink away from true edges"
     );
+    // The ground turns nowhere: the angle test leaves it as blank as the tangent planes.
+    assert_eq!(false_edges[2], (0, 0), "angle: no ink away from true edges");
 }
 
 /// A card facing the front camera covering the pixel rectangle [x0, x1] × [y0, y1] of a

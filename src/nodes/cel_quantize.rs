@@ -13,8 +13,8 @@
 //! The specular intensity has a threshold of its own: below `specular_threshold` it is 0,
 //! above it the N − 1 lit levels share [threshold, 1] equally (the paper's equal bins are
 //! threshold 1/N). At the paper's 0.5 with two levels, (n·h)^48 ≥ 0.5 made a white
-//! disc of 4% of a glossy duck's pixels, a blob where a highlight was meant; the default
-//! 0.9 keeps the brightest tenth of the lobe: a highlight of under 1%.
+//! disc of 2.7% of a glossy sphere's pixels, a blob where a highlight was meant; the
+//! default 0.9 keeps the brightest tenth of the lobe: 0.4%.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::NodeKind;

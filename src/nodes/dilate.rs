@@ -2,6 +2,11 @@
 //! 3×3 neighbours, so a line grows by one pixel on each side, +2 px width per pass.
 //! Passes ping-pong between two scratch textures; the first reads the input and the last
 //! writes the output. Bypassed at 0 passes.
+//!
+//! With `depth` connected a pixel takes a neighbour's ink only where it is not in front of
+//! it (by half a pixel width): a line along a thin part's outline grows outward and not
+//! across the part. sketch.ron's 4 px lines had filled the rings, waist and feet of a
+//! T-posed robot solid (3,492 pixels inside ink ≥ 5 px thick at 512²).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
 use crate::runtime::{depth_test, format_of, NodeKind, PassContext, RuntimeError, SamplerSpec};
@@ -12,7 +17,14 @@ pub struct Dilate;
 static SPEC: NodeSpec = NodeSpec {
     kind: "dilate",
     doc: "Line thickening (paper §3.2): each pass takes the most ink of the 3×3 neighbourhood, +2 px line width per pass.",
-    inputs: &[SocketSpec::required("mask", SocketType::Mask, "lines to thicken (1 = ink)")],
+    inputs: &[
+        SocketSpec::required("mask", SocketType::Mask, "lines to thicken (1 = ink)"),
+        SocketSpec::optional(
+            "depth",
+            SocketType::Depth,
+            "linear view depth: lines grow only onto what lies behind them, so thin parts are not inked solid (passes only); open = grow everywhere",
+        ),
+    ],
     outputs: &[SocketSpec::required("mask", SocketType::Mask, "the lines, 2 px wider per pass")],
     params: &[
         ParamSpec {
@@ -121,9 +133,12 @@ impl NodeKind for Dilate {
         // Four gathers read the 3×3 texels where the adapter has them (the radius is 1
         // whenever a pass runs: 0 passes bypass the node).
         let gathered = ctx.gpu.gathers && ctx.node.params.i32("passes") > 0;
-        let (entry, marked_entry) = match gathered {
-            true => ("fs_main_gathered", "fs_marked_gathered"),
-            false => ("", "fs_marked"),
+        // An open input is bound as a neutral 1×1 texture.
+        let over_depth = ctx.inputs[1].texture().width() > 1;
+        let (entry, marked_entry) = match (over_depth, gathered) {
+            (true, _) => ("fs_main_over_depth", "fs_marked_over_depth"),
+            (false, true) => ("fs_main_gathered", "fs_marked_gathered"),
+            (false, false) => ("", "fs_marked"),
         };
         let pipeline = ctx.fullscreen_pipeline(entry, vec![Some(format)])?;
         let marked = match ctx.marks {
@@ -140,6 +155,7 @@ impl NodeKind for Dilate {
             .map(|_| ctx.scratch(format, width, height))
             .collect();
         let input = ctx.inputs[0].clone();
+        let depth = ctx.inputs[1].clone();
         let output = ctx.outputs[0].cloned();
         let mut source = input;
         for pass in 0..passes {
@@ -149,7 +165,7 @@ impl NodeKind for Dilate {
             } else {
                 Some(scratch[pass % 2].view.clone())
             };
-            let group = ctx.node_bind_group(&[&source]);
+            let group = ctx.node_bind_group(&[&source, &depth]);
             match (&marked, ctx.marks) {
                 (Some(marked), Some(marks)) if last => ctx.draw_fullscreen_over(
                     &[marked],
@@ -193,17 +209,18 @@ fn jump_flood(ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
     let step = ctx.fullscreen_pipeline("fs_jfa_step", vec![Some(OFFSETS)])?;
     let ink = ctx.fullscreen_pipeline("fs_jfa_ink", vec![Some(format_of(SocketType::Mask))])?;
     let input = ctx.inputs[0].clone();
-    let group = ctx.node_bind_group(&[&input]);
+    let depth = ctx.inputs[1].clone();
+    let group = ctx.node_bind_group(&[&input, &depth]);
     ctx.draw_fullscreen(&seed, &group, &[Some(&views[0])], (true, false));
     let mut current = 0;
     let mut size = first_step(grow);
     while size >= 1 {
-        let group = ctx.node_bind_group(&[&views[current]]);
+        let group = ctx.node_bind_group(&[&views[current], &depth]);
         ctx.draw_fullscreen(&step, &group, &[Some(&views[1 - current])], (false, false));
         current = 1 - current;
         size /= 2;
     }
-    let group = ctx.node_bind_group(&[&views[current]]);
+    let group = ctx.node_bind_group(&[&views[current], &depth]);
     let outputs = ctx.outputs.clone();
     ctx.draw_fullscreen(&ink, &group, &outputs, (false, true));
     for texture in offsets {

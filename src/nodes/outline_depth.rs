@@ -7,8 +7,15 @@
 //! model size, camera distance and projection. Both sides of a jump are marked (a 2 px
 //! line); at the model's outline, `silhouette: "inside"` marks the two model pixels next
 //! to the background instead (the background never), so the line's outer edge is the
-//! model's own, which `antialias` smooths from the geometry. Too sensitive where the surface runs nearly parallel to the view, as the paper
-//! says: there, neighbouring depths differ a lot even on a smooth surface.
+//! model's own, which `antialias` smooths from the geometry.
+//!
+//! As printed (`method: "paper"`) the test is too sensitive where the surface runs
+//! nearly parallel to the view, as the paper says, and it dots shallow creases: a
+//! crease between two pixel centres splits its Laplacian between them, so along it some
+//! pixels pass the threshold and some do not (the Fox: 282 ink pieces of at most 3 px
+//! at 512²). `angle`, the default, reads the depth as the surface's slope angle along
+//! each axis and inks where it turns by more than `crease_angle`, at the pixel or
+//! between it and a neighbour (`shaders/outline_depth.wgsl`).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{NodeKind, PassContext, RuntimeError, SamplerSpec};
@@ -29,6 +36,16 @@ static SPEC: NodeSpec = NodeSpec {
             name: "threshold",
             ty: ParamType::Float { default: 2.0, min: 0.0, max: 1000.0, min_exclusive: true },
             doc: "least |Laplacian| that is an edge, in pixel widths at the pixel's depth (scale-free): lower = more lines, more false ones at grazing angles",
+        },
+        ParamSpec {
+            name: "method",
+            ty: ParamType::Choice { default: "angle", options: &["angle", "paper"] },
+            doc: "angle: ink where the depth's slope turns by more than crease_angle at the pixel or between it and a neighbour (creases whole, no false lines where a smooth surface turns away; 9 depth loads); paper: |Laplacian| above threshold at each pixel alone, as printed (5 loads)",
+        },
+        ParamSpec {
+            name: "crease_angle",
+            ty: ParamType::float(35.0, 1.0, 89.0),
+            doc: "method angle: degrees the surface must turn (a depth jump turns it by nearly 90°); lower = more creases",
         },
         ParamSpec {
             name: "silhouette",
@@ -52,7 +69,8 @@ fn inside(p: &ParamSet) -> f32 {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    /// threshold (pixels), 1 = silhouette inside the model, unused ×2.
+    /// threshold (pixels), 1 = silhouette inside the model, crease angle (radians),
+    /// unused.
     settings: [f32; 4],
 }
 
@@ -67,15 +85,21 @@ impl NodeKind for OutlineDepth {
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
         bytemuck::bytes_of(&Params {
-            settings: [p.f32("threshold"), inside(p), 0.0, 0.0],
+            settings: [
+                p.f32("threshold"),
+                inside(p),
+                p.f32("crease_angle").to_radians(),
+                0.0,
+            ],
         })
         .to_vec()
     }
 
     /// The Laplacian of a constant depth is 0: neighbours `factor` pixels away (`inside`
-    /// looks for the background two away).
+    /// looks for the background two away, `angle` at depths two away).
     fn reach(&self, params: &ParamSet, factor: u32) -> Option<u32> {
-        Some(factor * if inside(params) > 0.0 { 2 } else { 1 })
+        let wide = inside(params) > 0.0 || params.choice("method") == "angle";
+        Some(factor * if wide { 2 } else { 1 })
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {
@@ -83,9 +107,12 @@ impl NodeKind for OutlineDepth {
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        ctx.fullscreen(match ctx.gathers_neighbours() {
-            true => "fs_main_gathered",
-            false => "",
-        })
+        ctx.fullscreen(
+            match (ctx.node.params.choice("method"), ctx.gathers_neighbours()) {
+                ("angle", _) => "fs_angle",
+                (_, true) => "fs_main_gathered",
+                (_, false) => "",
+            },
+        )
     }
 }

@@ -21,6 +21,13 @@
 //! grows gradually from pixel to pixel, the line gets partial-coverage edges without
 //! supersampling.
 //!
+//! Facets are not creases where the model's author smoothed them: with `shading_normal`
+//! connected (the interpolated normals, continuous across a smoothed edge and split
+//! across a hard one), the crease-angle test compares those, and a neighbour a few
+//! thresholds off a facet's plane whose shading is continuous is the same surface. With
+//! face normals alone, a 12-sided ring's 30° facets and the smoothed facets of a duck's
+//! back were inked as creases.
+//!
 //! Two additions make creases lines rather than dots: `crease_angle` inks where the
 //! normals of neighbouring pixels differ by more than it, and the distance is measured
 //! against the surface's span at grazing angles (1/cos). What a fading crease still
@@ -45,6 +52,11 @@ static SPEC: NodeSpec = NodeSpec {
             "normal",
             SocketType::Normal,
             "view-space normal of the tangent planes: scene.face_normal (the triangles' own planes; smooth-shaded low-poly models get lines, not inked faces) or scene.normal (the paper's interpolated normals)",
+        ),
+        SocketSpec::optional(
+            "shading_normal",
+            SocketType::Normal,
+            "scene.normal: where it is continuous (the model's author smoothed the edge) facets are not creases; open = every facet edge past crease_angle is one",
         ),
     ],
     outputs: &[SocketSpec::required("outline", SocketType::Mask, "1 = ink")],
