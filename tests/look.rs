@@ -597,3 +597,46 @@ fn sketch_lines_leave_the_thin_parts_of_a_figure_visible() {
         "before: {thick_before} px"
     );
 }
+
+#[test]
+fn two_surfaces_that_cross_are_parted_by_a_line() {
+    // Blender's Line Art draws intersections; here they are creases: where two smooth
+    // spheres cross, their shading normals break (by about 80° here), and the tangent
+    // outline inks the curve where they meet, which no triangle edge runs along.
+    let grey = [0.6, 0.6, 0.6, 1.0];
+    let model = common::model(
+        vec![
+            common::sphere(Vec3::new(-0.35, 0.0, 0.0), 0.6, grey),
+            common::sphere(Vec3::new(0.35, 0.0, 0.0), 0.6, grey),
+        ],
+        None,
+    );
+    let mut graph = magenta_ink(&common::preset("outline_tangent.ron"));
+    graph
+        .set_param("scene", "camera", "ortho")
+        .expect("front view");
+    let ink = ink_mask(&render(&mut common::renderer(model.clone()), &graph));
+    // In the front view the spheres meet along the vertical line through the middle
+    // (x = 0, |y| < 0.47): the middle column's pixels between the two outlines are inked.
+    let camera = common::camera_framed(
+        &model,
+        inkgraph::scene::CameraMode::Orthographic,
+        inkgraph::scene::Framing::Fit,
+    );
+    let n = SIZE as usize;
+    let to_pixel = |p: Vec3| {
+        let clip = (camera.proj * camera.view * camera.model).project_point3(p);
+        (
+            ((clip.x + 1.0) * 0.5 * SIZE as f32) as usize,
+            ((1.0 - clip.y) * 0.5 * SIZE as f32) as usize,
+        )
+    };
+    let (x, top) = to_pixel(Vec3::new(0.0, 0.35, 0.6));
+    let (_, bottom) = to_pixel(Vec3::new(0.0, -0.35, 0.6));
+    let inked = (top..=bottom)
+        .filter(|y| (x.saturating_sub(2)..=x + 2).any(|x| ink[y * n + x]))
+        .count();
+    let rows = bottom - top + 1;
+    println!("intersection: {inked} of {rows} rows inked within 2 px of x = {x}");
+    assert!(rows > 40 && inked == rows, "{inked} of {rows}");
+}
