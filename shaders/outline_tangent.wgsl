@@ -32,7 +32,9 @@ struct Params {
 @group(1) @binding(2) var normal_in: texture_2d<f32>;
 // The interpolated (shading) normals, or a neutral 1×1 texture where that input is open.
 @group(1) @binding(3) var shading_in: texture_2d<f32>;
-@group(1) @binding(4) var nearest: sampler;
+// The scene's material ids, or a neutral 1×1 texture where that input is open.
+@group(1) @binding(4) var material_in: texture_2d<f32>;
+@group(1) @binding(5) var nearest: sampler;
 // The first pass's ink, read by `fs_despeckle`.
 @group(2) @binding(0) var raw_in: texture_2d<f32>;
 
@@ -157,6 +159,9 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     // other facet's plane is the same surface, not a line; an occlusion lies farther.
     let shaded = textureDimensions(shading_in).x > 1u;
     let shading_here = load_clamped(shading_in, p).xyz;
+    // Where two materials meet on the model (ids differ by a step, 1/255), a line.
+    let material_here = load_clamped(material_in, p).r;
+    var border = false;
     let same_surface = SAME_SURFACE * params.settings.x * footprint;
     for (var i = 1; i < 5; i++) {
         let q = p + CROSS[i] * step;
@@ -174,6 +179,7 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
             }
             distance = max(distance, counted);
             creased = creased || turned;
+            border = border || abs(load_clamped(material_in, q).r - material_here) > 0.5 / 255.0;
         }
     }
     // `inside`: a model pixel two pixels from the background is silhouette too.
@@ -190,7 +196,7 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     if soft > 0.0 {
         crease = smoothstep(t * (1.0 - soft), t * (1.0 + soft), x);
     }
-    let edge = select(0.0, 1.0, outline || creased);
+    let edge = select(0.0, 1.0, outline || creased || border);
     return max(edge, crease);
 }
 

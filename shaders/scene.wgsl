@@ -2,8 +2,9 @@
 // G-buffer). Outputs, each only when a live node reads it: albedo (linear base colour ×
 // texture, alpha = coverage), view-space normal (interpolated vertex normals, turned to the
 // viewer's side of the face), linear view depth, view-space position, a coverage mask and
-// the raw depth-buffer value (the fragment's position.z, for `linear_depth`) and the
-// geometric (face) normal, flat per triangle (the tangent-plane outline's plane), as
+// the raw depth-buffer value (the fragment's position.z, for `linear_depth`), the
+// geometric (face) normal, flat per triangle (the tangent-plane outline's plane), and the
+// material's id (for lines where materials meet), as
 // `inkgraph::surface` computes them. `fs_packed` is the same for adapters without 32-bit
 // float targets.
 #import inkgraph::surface::{SurfaceVertex, Surface, surface, surface_vertex}
@@ -11,6 +12,8 @@
 
 struct Material {
     base_color: vec4<f32>,
+    // x: the id the `material` output stores.
+    id: vec4<f32>,
 }
 
 @group(1) @binding(0) var<uniform> material: Material;
@@ -44,13 +47,14 @@ struct GBuffer {
     @location(4) mask: vec4<f32>,
     @location(5) zbuffer: vec4<f32>,
     @location(6) face_normal: vec4<f32>,
+    @location(7) material: vec4<f32>,
 }
 
 // The G-buffer values of one fragment (`inkgraph::surface`), `texel` the colour
 // texture's there.
 fn gbuffer(in: SurfaceVertex, texel: vec4<f32>) -> GBuffer {
-    let s = surface(in, material.base_color, texel, params.settings);
-    return GBuffer(s.albedo, s.normal, s.depth, s.position, s.mask, s.zbuffer, s.face_normal);
+    let s = surface(in, material.base_color, material.id.x, texel, params.settings);
+    return GBuffer(s.albedo, s.normal, s.depth, s.position, s.mask, s.zbuffer, s.face_normal, s.material);
 }
 
 @fragment

@@ -403,9 +403,10 @@ fn a_pass_drawing_values_samples_the_colour_texture_only_for_the_albedo() {
 #[test]
 fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
     // sketch.ron: the tangent-plane outline loads the face normal, the shading normal
-    // (for what is smooth) and, for its positions, the depth (`positions_from_depth`),
-    // which hatch and thicken load too (not constant off the model); the albedo,
-    // position and mask only fused passes read, so the scene writes none of them.
+    // (for what is smooth), the material ids (for their borders) and, for its
+    // positions, the depth (`positions_from_depth`), which hatch and thicken load too
+    // (not constant off the model); the albedo, position and mask only fused passes
+    // read, so the scene writes none of them.
     let sketch = sketch();
     let plan = drawn(&sketch, fused(&sketch));
     let scene = plan
@@ -421,7 +422,7 @@ fn values_an_outline_reads_stay_textures_and_the_rest_are_drawn() {
         .filter(|(_, rid)| rid.is_some())
         .map(|(s, _)| s.name)
         .collect();
-    assert_eq!(written, ["normal", "depth", "face_normal"]);
+    assert_eq!(written, ["normal", "depth", "face_normal", "material"]);
     let values: Vec<&str> = plan
         .resources
         .iter()
@@ -522,11 +523,12 @@ fn each_kind_uniform_matches_the_wgsl_params_layout() {
             .unwrap_or_else(|e| panic!("{e}"));
         let params = inkgraph::graph::ParamSet::defaults(spec.params);
         let bytes = kind.uniform(&params);
-        let global = module.global_variables.iter().find(|(_, g)| {
-            g.binding
-                .as_ref()
-                .is_some_and(|b| b.group == 1 && b.binding == 0)
-        });
+        // The uniform named `params`: group 1's first binding in every kind but the
+        // scene, whose group 1 is the model's material (bound per draw).
+        let global = module
+            .global_variables
+            .iter()
+            .find(|(_, g)| g.name.as_deref() == Some("params") && g.binding.is_some());
         let Some((_, global)) = global else {
             assert!(
                 bytes.is_empty(),
@@ -800,11 +802,15 @@ fn a_model_of_small_triangles_has_its_g_buffer_loaded_and_renders_as_unfused() {
     // Either way the frame is the unfused one.
     let all = ["albedo", "normal", "position", "mask"];
     let cases: [(&str, u32, &[&str]); 5] = [
-        ("sketch.ron", 256, &["depth", "face_normal", "normal"]),
+        (
+            "sketch.ron",
+            256,
+            &["depth", "face_normal", "material", "normal"],
+        ),
         (
             "sketch.ron",
             128,
-            &[&all[..], &["depth", "face_normal"]].concat(),
+            &[&all[..], &["depth", "face_normal", "material"]].concat(),
         ),
         ("cel.ron", 256, &[]),
         ("cel.ron", 128, &[]),
@@ -844,7 +850,7 @@ fn sketch_with_a_depth_outline_renders_fused_as_unfused() {
         .expect("sketch.ron")
         .replace(r#"kind: "outline_tangent""#, r#"kind: "outline_depth""#)
         .replace(
-            "\"scene.position -> outline.position\",\n        \"scene.face_normal -> outline.normal\",\n        \"scene.normal -> outline.shading_normal\",",
+            "\"scene.position -> outline.position\",\n        \"scene.face_normal -> outline.normal\",\n        \"scene.normal -> outline.shading_normal\",\n        \"scene.material -> outline.material\",",
             "\"scene.depth -> outline.depth\",",
         );
     let graph = common::graph(&text);
@@ -897,19 +903,19 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
     // outline_tangent.ron: the tangent-plane outline is the only reader of the
     // positions; it reads the scene's depth, made for it, and rebuilds them (its
     // `*_from_depth` entries), so the scene stores 4 bytes a pixel there, not 16. (It
-    // loads the shading normal too.)
+    // loads the shading normal and the material ids too.)
     let graph = common::preset("outline_tangent.ron");
     let stored = Plan::build(&graph, 64, 64, 8192, &storage_class)
         .expect("plan")
         .fused(&pointwise(&graph), Fusion::Shared, &storage_class);
     assert_eq!(
         scene_writes(&graph, &drawn(&graph, stored)),
-        ["normal", "position", "face_normal"]
+        ["normal", "position", "face_normal", "material"]
     );
     let plan = drawn(&graph, fused_as(&graph, Fusion::Shared));
     assert_eq!(
         scene_writes(&graph, &plan),
-        ["normal", "depth", "face_normal"]
+        ["normal", "depth", "face_normal", "material"]
     );
     let outline = plan
         .steps
@@ -940,7 +946,8 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
             "depth",
             "position",
             "mask",
-            "face_normal"
+            "face_normal",
+            "material"
         ]
     );
     let outline = plan
@@ -965,7 +972,14 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
     let plan = from_depth(&preview, plan);
     assert_eq!(
         scene_writes(&preview, &plan),
-        ["albedo", "normal", "depth", "position", "face_normal"]
+        [
+            "albedo",
+            "normal",
+            "depth",
+            "position",
+            "face_normal",
+            "material"
+        ]
     );
 }
 

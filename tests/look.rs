@@ -640,3 +640,65 @@ fn two_surfaces_that_cross_are_parted_by_a_line() {
     println!("intersection: {inked} of {rows} rows inked within 2 px of x = {x}");
     assert!(rows > 40 && inked == rows, "{inked} of {rows}");
 }
+
+#[test]
+fn where_two_materials_meet_on_a_smooth_surface_there_is_a_line() {
+    // A sphere whose upper and lower halves are two materials of one colour: no crease,
+    // no change of depth or shading, only the material changes at the equator. The
+    // tangent outline reading scene.material inks it; without that link, nothing does.
+    let grey = [0.6, 0.6, 0.6, 1.0];
+    let whole = common::sphere(Vec3::ZERO, 1.0, grey);
+    let (mut upper, mut lower) = (Vec::new(), Vec::new());
+    for triangle in whole.indices.chunks(3) {
+        let y: f32 = triangle
+            .iter()
+            .map(|i| whole.vertices[*i as usize].position[1])
+            .sum();
+        if y > 0.0 { &mut upper } else { &mut lower }.extend_from_slice(triangle);
+    }
+    let half = |indices: Vec<u32>| common::Part {
+        vertices: whole.vertices.clone(),
+        indices,
+        color: grey,
+    };
+    let model = common::model(vec![half(upper), half(lower)], None);
+    let mut graph = magenta_ink(&common::preset("outline_tangent.ron"));
+    graph
+        .set_param("scene", "camera", "ortho")
+        .expect("front view");
+    let camera = common::camera_framed(
+        &model,
+        inkgraph::scene::CameraMode::Orthographic,
+        inkgraph::scene::Framing::Fit,
+    );
+    let n = SIZE as usize;
+    // The equator's middle third, seen from the front: a horizontal line through the
+    // centre.
+    let to_pixel = |p: Vec3| {
+        let clip = (camera.proj * camera.view * camera.model).project_point3(p);
+        (
+            ((clip.x + 1.0) * 0.5 * SIZE as f32) as usize,
+            ((1.0 - clip.y) * 0.5 * SIZE as f32) as usize,
+        )
+    };
+    let (left, y) = to_pixel(Vec3::new(-0.33, 0.0, 1.0));
+    let (right, _) = to_pixel(Vec3::new(0.33, 0.0, 1.0));
+    let columns_inked = |g: &Graph| {
+        let ink = ink_mask(&render(&mut common::renderer(model.clone()), g));
+        (left..=right)
+            .filter(|x| (y.saturating_sub(2)..=y + 2).any(|y| ink[y * n + x]))
+            .count()
+    };
+    let mut without = graph.clone();
+    without.links.retain(|l| l.to.socket != "material");
+    let (with_line, without_line) = (columns_inked(&graph), columns_inked(&without));
+    let columns = right - left + 1;
+    println!(
+        "material border: {with_line} of {columns} columns inked ({without_line} without the link)"
+    );
+    assert!(
+        columns > 40 && with_line == columns,
+        "{with_line} of {columns}"
+    );
+    assert_eq!(without_line, 0);
+}

@@ -37,6 +37,7 @@ struct Surface {
     mask: vec4<f32>,
     zbuffer: vec4<f32>,
     face_normal: vec4<f32>,
+    material: vec4<f32>,
 }
 
 // A float rounded to a half float's 11 significant bits (ties to even), clamped to its
@@ -55,10 +56,11 @@ fn stored(v: vec3<f32>, half: f32) -> vec3<f32> {
     return select(v, vec3<f32>(round_half(v.x), round_half(v.y), round_half(v.z)), half >= 0.5);
 }
 
-// The surface values of one fragment: `base_color` the material's, `texel` its colour
-// texture there (sampled by the caller: textureSample needs uniform control flow),
-// `settings` the scene's (x: use the texture, y: half-float depth and positions).
-fn surface(in: SurfaceVertex, base_color: vec4<f32>, texel: vec4<f32>, settings: vec4<f32>) -> Surface {
+// The surface values of one fragment: `base_color` and `material_id` the material's,
+// `texel` its colour texture there (sampled by the caller: textureSample needs uniform
+// control flow), `settings` the scene's (x: use the texture, y: half-float depth and
+// positions).
+fn surface(in: SurfaceVertex, base_color: vec4<f32>, material_id: f32, texel: vec4<f32>, settings: vec4<f32>) -> Surface {
     // The face's geometric normal from screen derivatives, turned toward the viewer. The
     // shading normal is flipped when it points to the other side, so back faces and
     // files with inconsistent winding shade like front faces (no reliance on winding).
@@ -77,5 +79,6 @@ fn surface(in: SurfaceVertex, base_color: vec4<f32>, texel: vec4<f32>, settings:
     out.mask = vec4<f32>(1.0);
     out.zbuffer = vec4<f32>(in.clip.z, 0.0, 0.0, 1.0);
     out.face_normal = vec4<f32>(face, 1.0);
+    out.material = vec4<f32>(material_id, 0.0, 0.0, 1.0);
     return out;
 }

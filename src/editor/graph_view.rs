@@ -263,6 +263,7 @@ pub fn socket_colour(ty: SocketType) -> Color32 {
         SocketType::Mask => Color32::from_rgb(235, 235, 235),
         SocketType::ShadowMap => Color32::from_rgb(150, 90, 200),
         SocketType::RawDepth => Color32::from_rgb(100, 100, 100),
+        SocketType::Material => Color32::from_rgb(200, 120, 200),
     }
 }
 

@@ -30,11 +30,14 @@ pub enum SocketType {
     /// wgpu's [0, 1] range, non-linear in perspective, 1 − d with reversed-Z; background =
     /// the cleared value (the far plane). `linear_depth` turns it into a [`SocketType::Depth`].
     RawDepth,
+    /// Which material covers the pixel, as an id to compare for equality only: the
+    /// material's index modulo 255, plus 1, over 255 (0 = no model).
+    Material,
 }
 
 impl SocketType {
     /// Every socket type.
-    pub const ALL: [SocketType; 8] = [
+    pub const ALL: [SocketType; 9] = [
         SocketType::Color,
         SocketType::Depth,
         SocketType::Normal,
@@ -43,6 +46,7 @@ impl SocketType {
         SocketType::Mask,
         SocketType::ShadowMap,
         SocketType::RawDepth,
+        SocketType::Material,
     ];
 
     /// Lower-case name used in messages and docs.
@@ -56,6 +60,7 @@ impl SocketType {
             SocketType::Mask => "Mask",
             SocketType::ShadowMap => "ShadowMap",
             SocketType::RawDepth => "RawDepth",
+            SocketType::Material => "Material",
         }
     }
 }

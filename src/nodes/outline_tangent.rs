@@ -28,6 +28,10 @@
 //! face normals alone, a 12-sided ring's 30° facets and the smoothed facets of a duck's
 //! back were inked as creases.
 //!
+//! With `material` connected, where two materials meet on the model is a line too,
+//! however smooth the surface there (Blender Line Art's material borders: a beak on a
+//! head, a ring on an arm).
+//!
 //! Two additions make creases lines rather than dots: `crease_angle` inks where the
 //! normals of neighbouring pixels differ by more than it, and the distance is measured
 //! against the surface's span at grazing angles (1/cos). What a fading crease still
@@ -57,6 +61,11 @@ static SPEC: NodeSpec = NodeSpec {
             "shading_normal",
             SocketType::Normal,
             "scene.normal: where it is continuous (the model's author smoothed the edge) facets are not creases; open = every facet edge past crease_angle is one",
+        ),
+        SocketSpec::optional(
+            "material",
+            SocketType::Material,
+            "scene.material: ink where two materials meet on the model, however smooth the surface (Line Art's material borders); open = none",
         ),
     ],
     outputs: &[SocketSpec::required("outline", SocketType::Mask, "1 = ink")],

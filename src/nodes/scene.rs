@@ -1,8 +1,9 @@
 //! `scene`: the G-buffer pass and the owner of the camera and light (DESIGN: Scene /
 //! G-buffer, Camera). Rasterizes the model once into albedo, normal, linear depth,
-//! position, coverage, the raw depth-buffer value and the face normal; only the targets that live nodes
-//! read are rendered. `reversed_z` flips the projection's depth (near = 1, far = 0, depth
-//! test `Greater`, cleared to 0), the usual precision trick for perspective.
+//! position, coverage, the raw depth-buffer value, the face normal and the material's id;
+//! only the targets that live nodes read are rendered. `reversed_z` flips the
+//! projection's depth (near = 1, far = 0, depth test `Greater`, cleared to 0), the usual
+//! precision trick for perspective.
 
 use glam::{Mat4, Vec3, Vec4};
 
@@ -20,7 +21,7 @@ pub struct Scene;
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "scene",
-    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage, raw depth buffer, face normal) and sets the camera and the directional light; reversed-Z optional.",
+    doc: "Rasterizes the model into the G-buffer (albedo, normal, linear depth, position, coverage, raw depth buffer, face normal, material id) and sets the camera and the directional light; reversed-Z optional.",
     inputs: &[],
     outputs: &[
         SocketSpec::required("albedo", SocketType::Color, "linear base colour × texture; alpha = coverage"),
@@ -37,6 +38,11 @@ static SPEC: NodeSpec = NodeSpec {
             "face_normal",
             SocketType::Normal,
             "view-space geometric normal of the triangle (flat, from screen derivatives of the position), turned to the viewer",
+        ),
+        SocketSpec::required(
+            "material",
+            SocketType::Material,
+            "which material covers the pixel (an id to compare: where it changes, two materials meet); background 0",
         ),
     ],
     params: &[
@@ -166,7 +172,7 @@ impl NodeKind for Scene {
     fn off_model(&self, socket: &str) -> Option<[f32; 4]> {
         matches!(
             socket,
-            "albedo" | "normal" | "position" | "mask" | "face_normal"
+            "albedo" | "normal" | "position" | "mask" | "face_normal" | "material"
         )
         .then_some([0.0; 4])
     }
@@ -286,6 +292,7 @@ impl NodeKind for Scene {
             wgpu::Color::TRANSPARENT,
             wgpu::Color::TRANSPARENT,
             solid(clear_depth),
+            wgpu::Color::TRANSPARENT,
             wgpu::Color::TRANSPARENT,
         ];
         let mut views: Vec<Option<&wgpu::TextureView>> = ctx.outputs.clone();

@@ -13,8 +13,10 @@ pub fn format_of(ty: SocketType) -> wgpu::TextureFormat {
         // or the differences drown in rounding (the paper's precision concern).
         SocketType::Depth | SocketType::RawDepth => wgpu::TextureFormat::R32Float,
         SocketType::Position => wgpu::TextureFormat::Rgba32Float,
-        // Coverage, ink and visibility are fractions in [0, 1].
-        SocketType::Mask | SocketType::ShadowMap => wgpu::TextureFormat::R8Unorm,
+        // Coverage, ink and visibility are fractions in [0, 1]; material ids 255 steps.
+        SocketType::Mask | SocketType::ShadowMap | SocketType::Material => {
+            wgpu::TextureFormat::R8Unorm
+        }
     }
 }
 

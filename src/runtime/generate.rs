@@ -363,7 +363,7 @@ pub fn generate(
             let _ = writeln!(
                 wgsl,
                 "    let texel = {texel};\n    \
-                 let front = surface::surface(in, material.base_color, texel, surface_params.settings);"
+                 let front = surface::surface(in, material.base_color, material.id.x, texel, surface_params.settings);"
             );
         }
         for rid in &drawn {
@@ -438,6 +438,7 @@ const TEXTURED_VALUE: &str = "albedo";
 const SURFACE_BINDINGS: &str = "
 struct Material {
     base_color: vec4<f32>,
+    id: vec4<f32>,
 }
 
 struct SurfaceParams {

@@ -13,6 +13,14 @@ use crate::scene::{Model, Vertex};
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct MaterialUniform {
     base_color: [f32; 4],
+    /// x: the material's id as the scene's `material` output stores it.
+    id: [f32; 4],
+}
+
+/// The `material` output's value for material `index`: (index mod 255 + 1) / 255, exact
+/// in an 8-bit target; 0 is left for no model. Two materials 255 apart share an id.
+fn material_id(index: usize) -> f32 {
+    ((index % 255) + 1) as f32 / 255.0
 }
 
 /// One draw: an index range with its material.
@@ -122,11 +130,13 @@ impl GpuScene {
         let materials = model
             .materials
             .iter()
-            .map(|m| {
+            .enumerate()
+            .map(|(index, m)| {
                 let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("scene.material"),
                     contents: bytemuck::bytes_of(&MaterialUniform {
                         base_color: m.base_color,
+                        id: [material_id(index), 0.0, 0.0, 0.0],
                     }),
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
