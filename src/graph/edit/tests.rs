@@ -372,8 +372,9 @@ fn copy_and_paste_round_trips_through_ron_text_with_fresh_ids() {
     assert!(doc
         .links
         .contains(&"outline_2.outline -> thicken_2.mask".to_string()));
+    // Pasted with their layout: thicken stands 440 right of the outline in sketch.ron.
     assert_eq!(doc.nodes["outline_2"].pos, (0.0, 900.0));
-    assert_eq!(doc.nodes["thicken_2"].pos, (220.0, 900.0));
+    assert_eq!(doc.nodes["thicken_2"].pos, (440.0, 900.0));
 }
 
 #[test]
