@@ -56,12 +56,20 @@ fn fs_angle(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let step = i32(max(frame.supersample.x, 1.0));
     let d = depth_at(p, 0, 0, step);
     let footprint = pixel_footprint(d) * f32(step);
+    // The depths 1 and 2 away along each axis: the turns', and `inside`'s look for the
+    // background (no second load of them).
+    let x = array<f32, 4>(depth_at(p, -2, 0, step), depth_at(p, -1, 0, step), depth_at(p, 1, 0, step), depth_at(p, 2, 0, step));
+    let y = array<f32, 4>(depth_at(p, 0, -2, step), depth_at(p, 0, -1, step), depth_at(p, 0, 1, step), depth_at(p, 0, 2, step));
     let turn = max(
-        axis_turn(depth_at(p, -2, 0, step), depth_at(p, -1, 0, step), d, depth_at(p, 1, 0, step), depth_at(p, 2, 0, step), footprint),
-        axis_turn(depth_at(p, 0, -2, step), depth_at(p, 0, -1, step), d, depth_at(p, 0, 1, step), depth_at(p, 0, 2, step), footprint),
+        axis_turn(x[0], x[1], d, x[2], x[3], footprint),
+        axis_turn(y[0], y[1], d, y[2], y[3], footprint),
     );
+    var near = false;
+    for (var i = 0; i < 4; i++) {
+        near = near || is_background(x[i]) || is_background(y[i]);
+    }
     let ink = select(0.0, 1.0, turn > params.settings.z);
-    return vec4<f32>(silhouette_ink(p, d, ink, step), 0.0, 0.0, 1.0);
+    return vec4<f32>(silhouette_ink(d, ink, near), 0.0, 0.0, 1.0);
 }
 
 // The largest turn (radians) of the surface along one axis at the middle of five
@@ -97,26 +105,22 @@ fn ink_of(p: vec2<i32>, d: f32, around: f32, step: i32) -> vec4<f32> {
     let laplacian = abs(4.0 * d - around);
     let footprint = pixel_footprint(d) * f32(step);
     let ink = select(0.0, 1.0, laplacian > params.settings.x * footprint);
-    return vec4<f32>(silhouette_ink(p, d, ink, step), 0.0, 0.0, 1.0);
+    var near = false;
+    for (var r = 1; r <= 2; r++) {
+        let s = r * step;
+        near = near || is_background(load_clamped(depth_in, p + vec2<i32>(s, 0)).r)
+            || is_background(load_clamped(depth_in, p - vec2<i32>(s, 0)).r)
+            || is_background(load_clamped(depth_in, p + vec2<i32>(0, s)).r)
+            || is_background(load_clamped(depth_in, p - vec2<i32>(0, s)).r);
+    }
+    return vec4<f32>(silhouette_ink(d, ink, near), 0.0, 0.0, 1.0);
 }
 
 // `ink` with `silhouette: inside` applied: none on the background, full on the model
-// pixels up to 2 from it.
-fn silhouette_ink(p: vec2<i32>, d: f32, ink_in: f32, step: i32) -> f32 {
-    var ink = ink_in;
-    if params.settings.y > 0.5 {
-        if is_background(d) {
-            ink = 0.0;
-        } else {
-            for (var r = 1; r <= 2; r++) {
-                let s = r * step;
-                let near = is_background(load_clamped(depth_in, p + vec2<i32>(s, 0)).r)
-                    || is_background(load_clamped(depth_in, p - vec2<i32>(s, 0)).r)
-                    || is_background(load_clamped(depth_in, p + vec2<i32>(0, s)).r)
-                    || is_background(load_clamped(depth_in, p - vec2<i32>(0, s)).r);
-                ink = select(ink, 1.0, near);
-            }
-        }
+// pixels with the background up to 2 away along an axis (`near`).
+fn silhouette_ink(d: f32, ink: f32, near: bool) -> f32 {
+    if params.settings.y < 0.5 {
+        return ink;
     }
-    return ink;
+    return select(select(ink, 1.0, near), 0.0, is_background(d));
 }

@@ -238,22 +238,10 @@ fn scaled(mut part: common::Part, scale: Vec3, center: Vec3, radius: f32) -> com
     part
 }
 
-/// HSV hue in degrees of a colour with some chroma, else `None`.
+/// HSV hue in degrees of a colour (0-255) with some chroma, else `None`.
 fn hue(c: [f64; 3]) -> Option<f64> {
-    let max = c[0].max(c[1]).max(c[2]);
-    let min = c[0].min(c[1]).min(c[2]);
-    let chroma = max - min;
-    if chroma < 8.0 {
-        return None;
-    }
-    let h = if max == c[0] {
-        ((c[1] - c[2]) / chroma).rem_euclid(6.0)
-    } else if max == c[1] {
-        (c[2] - c[0]) / chroma + 2.0
-    } else {
-        (c[0] - c[1]) / chroma + 4.0
-    };
-    Some(h * 60.0)
+    let chroma = c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
+    (chroma >= 8.0).then(|| common::hue(c))
 }
 
 /// Of the model's inner pixels (not on the silhouette, which blends with the
@@ -477,7 +465,7 @@ fn ring(center: Vec3, axis: Vec3, radius: f32, tube: f32) -> common::Part {
     }
     common::Part {
         vertices,
-        indices: grid_indices(segments, sides),
+        indices: common::grid_indices(segments, sides),
         color: [0.8, 0.35, 0.1, 1.0],
     }
 }
@@ -502,22 +490,9 @@ fn limb(center: Vec3, axis: Vec3, radius: f32, half: f32) -> common::Part {
     }
     common::Part {
         vertices,
-        indices: grid_indices(1, sides),
+        indices: common::grid_indices(1, sides),
         color: [0.55, 0.6, 0.7, 1.0],
     }
-}
-
-/// Two triangles per cell of a (rows + 1) × (columns + 1) vertex grid.
-fn grid_indices(rows: u32, columns: u32) -> Vec<u32> {
-    let mut indices = Vec::new();
-    for r in 0..rows {
-        for c in 0..columns {
-            let a = r * (columns + 1) + c;
-            let b = a + columns + 1;
-            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
-        }
-    }
-    indices
 }
 
 /// A stand-in for the held-out robot: a T-posed figure of an egg of a body, a low-poly

@@ -151,19 +151,8 @@ fn the_pool_holds_at_most_half_of_a_texture_per_use_on_the_sketch_look() {
 /// Hue in degrees of an RGB colour, or `None` when it is too grey to have one.
 fn hue(c: [f32; 3]) -> Option<f32> {
     let max = c[0].max(c[1]).max(c[2]);
-    let min = c[0].min(c[1]).min(c[2]);
-    let chroma = max - min;
-    if max <= 0.05 || chroma / max < 0.25 {
-        return None;
-    }
-    let h = if max == c[0] {
-        ((c[1] - c[2]) / chroma).rem_euclid(6.0)
-    } else if max == c[1] {
-        (c[2] - c[0]) / chroma + 2.0
-    } else {
-        (c[0] - c[1]) / chroma + 4.0
-    };
-    Some(h * 60.0)
+    let chroma = max - c[0].min(c[1]).min(c[2]);
+    (max > 0.05 && chroma / max >= 0.25).then(|| common::hue(c.map(f64::from)) as f32)
 }
 
 /// What a user sees of `preset` (with `sets`) on the textured Fox: the share of covered

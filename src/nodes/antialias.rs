@@ -108,34 +108,14 @@ impl NodeKind for Antialias {
             Some(depth_test(false, wgpu::CompareFunction::Greater)),
         )?;
         let first = *ctx.passes == passes_before;
-        let timestamp_writes = ctx.timestamps(first, true);
-        let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("antialias.blend"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &output,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &kept.marks,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = ctx.begin_covered(
+            &[Some(&output)],
+            vec![wgpu::LoadOp::Load],
+            &kept.marks,
+            (first, true),
+        );
+        ctx.bind_covered(&mut pass, &[&node_group, &own_group], false);
         pass.set_pipeline(&blend);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, &node_group, &[]);
-        pass.set_bind_group(2, &own_group, &[]);
         pass.draw(0..3, 0..1);
         drop(pass);
         *ctx.passes += 1;

@@ -133,8 +133,7 @@ impl NodeKind for Dilate {
         // Four gathers read the 3×3 texels where the adapter has them (the radius is 1
         // whenever a pass runs: 0 passes bypass the node).
         let gathered = ctx.gpu.gathers && ctx.node.params.i32("passes") > 0;
-        // An open input is bound as a neutral 1×1 texture.
-        let over_depth = ctx.inputs[1].texture().width() > 1;
+        let over_depth = ctx.connected[1];
         let (entry, marked_entry) = match (over_depth, gathered) {
             (true, _) => ("fs_main_over_depth", "fs_marked_over_depth"),
             (false, true) => ("fs_main_gathered", "fs_marked_gathered"),

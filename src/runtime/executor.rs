@@ -1209,6 +1209,7 @@ impl Renderer {
             node,
             inputs,
             input_types,
+            connected: step.inputs.iter().map(Option::is_some).collect(),
             outputs,
             params: &params,
             frame_bind_group: &self.frame_bind_group,
@@ -1372,6 +1373,7 @@ impl Renderer {
                     .map(|s| &self.neutral[&s.ty])
                     .collect(),
                 input_types: node.spec.inputs.iter().map(|s| s.ty).collect(),
+                connected: vec![false; node.spec.inputs.len()],
                 outputs: vec![None; node.spec.outputs.len()],
                 params: &buffers[member.expect("a member")],
                 frame_bind_group: &self.frame_bind_group,
@@ -1500,6 +1502,7 @@ impl Renderer {
             node,
             inputs: Vec::new(),
             input_types: Vec::new(),
+            connected: Vec::new(),
             outputs: outputs.clone(),
             params: buffers.last().expect("a group has members"),
             frame_bind_group: &self.frame_bind_group,

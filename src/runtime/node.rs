@@ -356,6 +356,9 @@ pub struct PassContext<'a> {
     /// What each input's texture holds: its socket's type, or `Depth` for a position
     /// read as its depth ([`NodeKind::rebuilds_position`]).
     pub input_types: Vec<SocketType>,
+    /// Whether each input is its producer's texture: false where an optional input is
+    /// open (or in the `prepare` of a fused pass's member, whose inputs are all neutral).
+    pub connected: Vec<bool>,
     /// One view per output socket, `None` when nothing reads that output.
     pub outputs: Vec<Option<&'a wgpu::TextureView>>,
     /// The node's parameter uniform buffer.
@@ -949,7 +952,11 @@ impl<'a> PassContext<'a> {
         pass.set_scissor_rect(x, y, width, height);
     }
 
-    fn begin_covered(
+    /// A pass into `outputs` (each loaded as `loads` says) over a depth made before
+    /// (`depth`, loaded and kept), `first`/`last` opening and closing the step's timing:
+    /// the covered passes' (drawn where an earlier pass left a depth to test) and any
+    /// kind's that shades only the pixels its own depth marks.
+    pub fn begin_covered(
         &mut self,
         outputs: &[Option<&wgpu::TextureView>],
         loads: Vec<wgpu::LoadOp<wgpu::Color>>,
@@ -981,7 +988,7 @@ impl<'a> PassContext<'a> {
     /// Binds the frame, `groups` from group 1 on and, with `materials`, the model's
     /// first material (the background reads none but shares the layout): returns the
     /// material group's index, bound per draw of the model.
-    fn bind_covered(
+    pub fn bind_covered(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         groups: &[&wgpu::BindGroup],

@@ -309,19 +309,40 @@ pub fn sphere_with(
             });
         }
     }
+    Part {
+        vertices,
+        indices: grid_indices(rings, segments),
+        color,
+    }
+}
+
+/// Two triangles per cell of a (rows + 1) × (columns + 1) vertex grid, row by row: the
+/// indices of a sphere, a ring or a tube swept along its rows.
+pub fn grid_indices(rows: u32, columns: u32) -> Vec<u32> {
     let mut indices = Vec::new();
-    for r in 0..rings {
-        for s in 0..segments {
-            let a = r * (segments + 1) + s;
-            let b = a + segments + 1;
+    for r in 0..rows {
+        for c in 0..columns {
+            let a = r * (columns + 1) + c;
+            let b = a + columns + 1;
             indices.extend([a, b, a + 1, a + 1, b, b + 1]);
         }
     }
-    Part {
-        vertices,
-        indices,
-        color,
-    }
+    indices
+}
+
+/// HSV hue in degrees of an RGB colour with some chroma (max − min > 0; callers decide
+/// how grey is too grey to have one).
+pub fn hue(c: [f64; 3]) -> f64 {
+    let max = c[0].max(c[1]).max(c[2]);
+    let chroma = max - c[0].min(c[1]).min(c[2]);
+    let h = if max == c[0] {
+        ((c[1] - c[2]) / chroma).rem_euclid(6.0)
+    } else if max == c[1] {
+        (c[2] - c[0]) / chroma + 2.0
+    } else {
+        (c[0] - c[1]) / chroma + 4.0
+    };
+    h * 60.0
 }
 
 /// The camera the scene node builds for `model` with `mode` at a square frame.
