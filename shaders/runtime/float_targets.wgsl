@@ -4,7 +4,7 @@
 // formats work there, so a compute pass writes them.
 //   cs_r32:      packed value → R32Float (linear depth, the raw depth buffer)
 //   cs_position: packed linear view depth → Rgba32Float view-space position
-//                (`frame::position_from_depth`: the point at that depth on the pixel
+//                (`rebuild::position_from_depth` in shaders/shared/rebuild.wgsl: the point at that depth on the pixel
 //                centre's view ray; background, depth = far, → 0, coverage 0).
 #import inkgraph::rebuild::position_from_depth
 #import inkgraph::pack::unpack_f32

@@ -8,10 +8,13 @@
 
 use crate::graph::{Endpoint, SocketType};
 
-use super::executor::{map_read, record_copy, FrameTexture, Renderer};
 use super::formats::{format_of, texture_2d};
+use super::frame::FrameTexture;
+use super::gpu::Gpu;
+use super::pipelines::PipelineCache;
 use super::pipelines::{fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineKey};
 use super::readback::Image;
+use super::readback::{map_read, record_copy};
 use super::RuntimeError;
 
 /// The format display textures have.
@@ -36,15 +39,18 @@ pub struct Displays {
     params: std::collections::HashMap<(u8, bool), wgpu::Buffer>,
 }
 
-impl Renderer {
-    /// The display form of a frame's texture (see the module doc), rendered now; the
-    /// texture is this renderer's for that socket: the next display of the socket draws
-    /// into it again (same size) or replaces it.
-    pub fn display(&mut self, shown: &FrameTexture) -> Result<DisplayTexture, RuntimeError> {
+impl Displays {
+    /// The display form of `shown` (see the module doc), rendered now into the display
+    /// texture of its socket ([`Renderer::display`](super::Renderer::display)).
+    pub(super) fn draw(
+        &mut self,
+        (gpu, pipelines): (&Gpu, &mut PipelineCache),
+        (frame_layout, frame_bind_group): (&wgpu::BindGroupLayout, &wgpu::BindGroup),
+        shown: &FrameTexture,
+    ) -> Result<DisplayTexture, RuntimeError> {
         let size = shown.texture.size();
-        let device = self.gpu.device.clone();
+        let device = gpu.device.clone();
         let entry = self
-            .displays
             .textures
             .entry(shown.socket.clone())
             .or_insert_with(|| new_display(&device, size));
@@ -63,7 +69,6 @@ impl Renderer {
             0.0
         };
         let params = self
-            .displays
             .params
             .entry((mode as u8, single > 0.5))
             .or_insert_with(|| {
@@ -77,7 +82,7 @@ impl Renderer {
                 )
             })
             .clone();
-        let layout = self.pipelines.extra_layout(
+        let layout = pipelines.extra_layout(
             &device,
             "display.layout",
             &[
@@ -85,17 +90,16 @@ impl Renderer {
                 texture_entry(1, wgpu::ShaderStages::FRAGMENT),
             ],
         );
-        let frame_layout = self.frame_layout.clone();
         let key = PipelineKey {
             kind: "runtime/display",
             variant: "",
             targets: vec![Some(DISPLAY_FORMAT)],
         };
-        let pipeline = self.pipelines.pipeline(key, |cache| {
+        let pipeline = pipelines.pipeline(key, |cache| {
             let module = cache.module(&device, "runtime/display", WGSL)?;
             let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("display.pipeline_layout"),
-                bind_group_layouts: &[Some(&frame_layout), Some(&layout)],
+                bind_group_layouts: &[Some(frame_layout), Some(&layout)],
                 immediate_size: 0,
             });
             Ok(fullscreen_render_pipeline(
@@ -107,7 +111,7 @@ impl Renderer {
             ))
         })?;
         // Cached by (layout, params, view): a preview shown again binds the same group.
-        let group = self.pipelines.bind_group(
+        let group = pipelines.bind_group(
             &device,
             "display",
             &layout,
@@ -133,11 +137,11 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &self.frame_bind_group, &[]);
+        pass.set_bind_group(0, frame_bind_group, &[]);
         pass.set_bind_group(1, &group, &[]);
         pass.draw(0..3, 0..1);
         drop(pass);
-        self.gpu.queue.submit([encoder.finish()]);
+        gpu.queue.submit([encoder.finish()]);
         Ok(target)
     }
 }

@@ -1,4 +1,8 @@
-//! Runtime errors: device, shaders, models and graphs that cannot be executed.
+//! Runtime errors: device, shaders, models and graphs that cannot be executed, and the
+//! wgpu error scopes a frame and each node's passes are recorded in, so a wgpu error
+//! names the node whose pass it came from.
+
+use crate::plan::Plan;
 
 /// Why a frame could not be rendered.
 #[derive(Debug, thiserror::Error)]
@@ -84,4 +88,59 @@ pub enum RuntimeError {
         /// What went wrong, naming the file.
         message: String,
     },
+}
+/// Error scopes for validation, out-of-memory and internal errors, popped together.
+pub(super) struct ErrorScopes {
+    scopes: Vec<wgpu::ErrorScopeGuard>,
+}
+
+impl ErrorScopes {
+    pub(super) fn push(device: &wgpu::Device) -> Self {
+        ErrorScopes {
+            scopes: [
+                wgpu::ErrorFilter::Validation,
+                wgpu::ErrorFilter::OutOfMemory,
+                wgpu::ErrorFilter::Internal,
+            ]
+            .into_iter()
+            .map(|filter| device.push_error_scope(filter))
+            .collect(),
+        }
+    }
+
+    /// The first error caught, as text. Native wgpu resolves the futures at once.
+    pub(super) fn pop(mut self) -> Option<String> {
+        let mut first = None;
+        while let Some(scope) = self.scopes.pop() {
+            if let Some(error) = pollster::block_on(scope.pop()) {
+                first.get_or_insert(error.to_string());
+            }
+        }
+        first
+    }
+}
+
+impl Drop for ErrorScopes {
+    /// Scopes must be popped in the reverse order of their pushes.
+    fn drop(&mut self) {
+        while let Some(scope) = self.scopes.pop() {
+            drop(scope);
+        }
+    }
+}
+
+/// A frame-level wgpu error, attributed to the node whose pass it names (passes are
+/// labelled with node ids) when it names one.
+pub(super) fn blame(message: String, plan: &Plan) -> RuntimeError {
+    match plan
+        .steps
+        .iter()
+        .find(|s| message.contains(&format!("'{}'", s.node)))
+    {
+        Some(step) => RuntimeError::NodeGpu {
+            node: step.node.clone(),
+            message,
+        },
+        None => RuntimeError::Gpu(message),
+    }
 }

@@ -142,7 +142,7 @@ impl FiniteChecks {
         });
         encoder.copy_buffer_to_buffer(&buffer, 0, &read, 0, size);
         queue.submit([encoder.finish()]);
-        let bytes = super::executor::map_read(device, &read)?;
+        let bytes = super::readback::map_read(device, &read)?;
         for (i, (socket, width)) in self.checked.into_iter().enumerate() {
             let at = i * STRIDE as usize;
             let word = |k: usize| {

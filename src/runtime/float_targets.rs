@@ -6,15 +6,11 @@
 //! writes the socket's real texture as a storage texture, which GL allows. Socket
 //! formats, and so every reader, stay the same on every backend.
 
-use super::node::PassContext;
-use super::pipelines::texture_entry;
-use super::RuntimeError;
-
 /// The format packed float targets are rendered in.
 pub const PACKED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
-/// The WGSL of the unpacking passes.
-const WGSL: &str = include_str!("../../shaders/runtime/float_targets.wgsl");
+/// The WGSL of the unpacking passes ([`PassContext::unpack`](super::PassContext::unpack)).
+pub const UNPACK_WGSL: &str = include_str!("../../shaders/runtime/float_targets.wgsl");
 
 /// Whether a target of `format` must be packed on this adapter.
 pub fn needs_packing(float32_renderable: bool, format: wgpu::TextureFormat) -> bool {
@@ -48,113 +44,18 @@ pub enum Unpack {
 }
 
 impl Unpack {
-    fn entry(self) -> &'static str {
+    pub(super) fn entry(self) -> &'static str {
         match self {
             Unpack::R32 => "cs_r32",
             Unpack::PositionFromDepth => "cs_position",
         }
     }
 
-    fn binding(self) -> (u32, wgpu::TextureFormat) {
+    pub(super) fn binding(self) -> (u32, wgpu::TextureFormat) {
         match self {
             Unpack::R32 => (1, wgpu::TextureFormat::R32Float),
             Unpack::PositionFromDepth => (2, wgpu::TextureFormat::Rgba32Float),
         }
-    }
-}
-
-impl PassContext<'_> {
-    /// Records the compute pass that turns `packed` into `out`; `last` says whether it
-    /// closes the step's GPU timing.
-    pub fn unpack(
-        &mut self,
-        what: Unpack,
-        packed: &wgpu::TextureView,
-        out: &wgpu::TextureView,
-        last: bool,
-    ) -> Result<(), RuntimeError> {
-        let (binding, format) = what.binding();
-        let device = &self.gpu.device;
-        let layout = self.pipelines.extra_layout(
-            device,
-            match what {
-                Unpack::R32 => "float_targets.r32_layout",
-                Unpack::PositionFromDepth => "float_targets.position_layout",
-            },
-            &[
-                texture_entry(0, wgpu::ShaderStages::COMPUTE),
-                wgpu::BindGroupLayoutEntry {
-                    binding,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
-            ],
-        );
-        let frame_layout = self.frame_layout;
-        let pipeline = self
-            .pipelines
-            .compute_pipeline("float_targets", what.entry(), |cache| {
-                let module = cache.module(device, "runtime/float_targets", WGSL)?;
-                let pipeline_layout =
-                    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some("float_targets.layout"),
-                        bind_group_layouts: &[Some(frame_layout), Some(&layout)],
-                        immediate_size: 0,
-                    });
-                Ok(
-                    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                        label: Some("float_targets.pipeline"),
-                        layout: Some(&pipeline_layout),
-                        module: &module,
-                        entry_point: Some(what.entry()),
-                        compilation_options: Default::default(),
-                        cache: None,
-                    }),
-                )
-            })?;
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("float_targets.group"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(packed),
-                },
-                wgpu::BindGroupEntry {
-                    binding,
-                    resource: wgpu::BindingResource::TextureView(out),
-                },
-            ],
-        });
-        let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
-        let timestamp_writes =
-            self.timer
-                .as_ref()
-                .filter(|_| last)
-                .map(|timer| wgpu::ComputePassTimestampWrites {
-                    query_set: timer.queries,
-                    beginning_of_pass_write_index: None,
-                    end_of_pass_write_index: Some(timer.begin + 1),
-                });
-        let mut pass = self
-            .encoder
-            .begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(&self.node.id),
-                timestamp_writes,
-            });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, self.frame_bind_group, &[]);
-        pass.set_bind_group(1, &group, &[]);
-        pass.dispatch_workgroups(width.div_ceil(8), height.div_ceil(8), 1);
-        drop(pass);
-        *self.passes += 1;
-        *self.conversion_passes += 1;
-        Ok(())
     }
 }
 

@@ -68,3 +68,6 @@ pub fn texture_2d(
         view_formats: &[],
     }
 }
+
+/// The format of [`PassContext::cover_depth`](super::PassContext::cover_depth).
+pub const COVER_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;

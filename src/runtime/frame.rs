@@ -1,7 +1,10 @@
 //! The per-frame uniforms shared by every pass (group 0), mirrored in
-//! `shaders/shared/frame.wgsl`.
+//! `shaders/shared/frame.wgsl`, and a frame's socket textures as the renderer hands them
+//! out.
 
 use glam::{Mat4, Vec4};
+
+use crate::graph::{Endpoint, SocketType};
 
 /// Uniform block of `inkgraph::frame::Frame`.
 #[repr(C)]
@@ -63,4 +66,17 @@ pub fn size_vec(width: u32, height: u32) -> Vec4 {
         1.0 / width as f32,
         1.0 / height as f32,
     )
+}
+
+/// A socket's texture of a frame, on the GPU.
+#[derive(Clone, Debug)]
+pub struct FrameTexture {
+    /// The socket it holds.
+    pub socket: Endpoint,
+    /// What it holds (decides its format and how it is shown).
+    pub ty: SocketType,
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// Its default view (for binding, e.g. as an egui native texture).
+    pub view: wgpu::TextureView,
 }

@@ -32,9 +32,11 @@ use std::fmt::Write;
 use crate::graph::{Graph, SocketType};
 use crate::plan::{Group, Plan, ResourceId, Step};
 
+use super::formats::COVER_DEPTH;
 use super::formats::{format_of, sample_type};
 use super::gpu_scene::MeshPipeline;
-use super::node::{NodeKind, OwnResource, COVER_DEPTH};
+use super::kind::NodeKind;
+use super::pipelines::OwnResource;
 use super::pipelines::{
     color_targets, depth_test, fullscreen_render_pipeline, fullscreen_render_pipeline_from,
     fullscreen_render_pipeline_over, uniform_entry, PipelineCache,

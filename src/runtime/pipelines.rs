@@ -8,8 +8,7 @@ use crate::graph::NodeSpec;
 
 use super::formats::sample_type;
 use super::gpu::Gpu;
-use super::node::KindCatalog;
-use super::shader::{ShaderComposer, ShaderOverrides};
+use super::shader::{KindShaders, ShaderComposer, ShaderOverrides};
 use super::RuntimeError;
 
 /// What makes two pipelines of one kind differ.
@@ -180,7 +179,10 @@ impl PipelineCache {
 
     /// Composes and validates every overridden shader (see
     /// [`ShaderComposer::check_overrides`]).
-    pub fn check_shaders(&mut self, kinds: &dyn KindCatalog) -> Result<(), RuntimeError> {
+    pub fn check_shaders(
+        &mut self,
+        kinds: &dyn Fn(&str) -> Option<KindShaders>,
+    ) -> Result<(), RuntimeError> {
         self.composer.check_overrides(kinds)
     }
 
@@ -445,7 +447,7 @@ pub fn fullscreen_render_pipeline(
 /// only tests `Equal` ([`PassContext::draw_fullscreen_over`](super::PassContext::draw_fullscreen_over)).
 pub fn depth_test(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
     wgpu::DepthStencilState {
-        format: super::node::COVER_DEPTH,
+        format: super::formats::COVER_DEPTH,
         depth_write_enabled: Some(write),
         depth_compare: Some(compare),
         stencil: Default::default(),
@@ -519,4 +521,52 @@ pub fn color_targets(
             })
         })
         .collect()
+}
+
+/// A texture or sampler of a pointwise kind's own ([`NodeKind::own_resources`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OwnResource {
+    /// A depth texture (`texture_depth_2d`), read only through a comparison sampler.
+    DepthTexture,
+    /// A float texture read with `textureLoad` (`texture_2d<f32>`, unfilterable).
+    Texture,
+    /// A comparison sampler (`sampler_comparison`).
+    ComparisonSampler,
+}
+
+impl OwnResource {
+    /// Its WGSL type, as a binding and as an `apply` argument.
+    pub fn wgsl_type(self) -> &'static str {
+        match self {
+            OwnResource::DepthTexture => "texture_depth_2d",
+            OwnResource::Texture => "texture_2d<f32>",
+            OwnResource::ComparisonSampler => "sampler_comparison",
+        }
+    }
+
+    /// Whether it binds as a sampler (after every texture of its group).
+    pub fn is_sampler(self) -> bool {
+        matches!(self, OwnResource::ComparisonSampler)
+    }
+
+    /// Its bind group layout entry at `binding`, for the fragment stage.
+    pub fn layout_entry(self, binding: u32) -> wgpu::BindGroupLayoutEntry {
+        let ty = match self {
+            OwnResource::DepthTexture => wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Depth,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            OwnResource::Texture => return texture_entry(binding, wgpu::ShaderStages::FRAGMENT),
+            OwnResource::ComparisonSampler => {
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)
+            }
+        };
+        wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty,
+            count: None,
+        }
+    }
 }

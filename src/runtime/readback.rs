@@ -4,6 +4,7 @@
 use crate::graph::SocketType;
 
 use super::formats::format_of;
+use super::RuntimeError;
 
 /// A texture read back: `width × height` RGBA pixels, row-major, top row first.
 #[derive(Clone, Debug)]
@@ -114,4 +115,118 @@ pub fn decode(bytes: &[u8], width: u32, height: u32, ty: SocketType) -> Option<I
         ty,
         pixels,
     })
+}
+/// A texture-to-buffer copy recorded in the frame's encoder.
+pub(super) struct Readback {
+    buffer: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    ty: SocketType,
+}
+
+impl Readback {
+    pub(super) fn record(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        ty: SocketType,
+        reuse: Option<wgpu::Buffer>,
+    ) -> Self {
+        let texel = format_of(ty)
+            .block_copy_size(None)
+            .expect("uncompressed format");
+        let (buffer, _) = record_copy(device, encoder, texture, texel, reuse);
+        Readback {
+            buffer,
+            width: texture.width(),
+            height: texture.height(),
+            ty,
+        }
+    }
+
+    /// The image, and the buffer for the next frame to reuse.
+    pub(super) fn finish(
+        self,
+        device: &wgpu::Device,
+    ) -> Result<(Image, wgpu::Buffer), RuntimeError> {
+        let bytes = map_read(device, &self.buffer)?;
+        let image = decode(&bytes, self.width, self.height, self.ty).ok_or_else(|| {
+            RuntimeError::Memory(format!(
+                "out of memory decoding the {}x{} image",
+                self.width, self.height
+            ))
+        })?;
+        Ok((image, self.buffer))
+    }
+}
+
+/// Records a copy of all of `texture` (`texel` bytes per pixel) into a mappable buffer,
+/// `reuse`d when it has the right size; returns it and its padded row length.
+pub(crate) fn record_copy(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    texel: u32,
+    reuse: Option<wgpu::Buffer>,
+) -> (wgpu::Buffer, u32) {
+    let extent = texture.size();
+    let row = (extent.width * texel).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let size = u64::from(row) * u64::from(extent.height);
+    let buffer = reuse.filter(|b| b.size() == size).unwrap_or_else(|| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame.readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(extent.height),
+            },
+        },
+        extent,
+    );
+    (buffer, row)
+}
+
+/// Maps a buffer, waits for the GPU and copies its bytes out.
+pub(crate) fn map_read(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+) -> Result<Vec<u8>, RuntimeError> {
+    let slice = buffer.slice(..);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = sender.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?;
+    receiver
+        .recv()
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?
+        .map_err(|e| RuntimeError::Gpu(format!("reading back a texture: {e}")))?;
+    let mapped = slice
+        .get_mapped_range()
+        .map_err(|e| RuntimeError::Gpu(e.to_string()))?;
+    let mut bytes = Vec::new();
+    bytes.try_reserve_exact(mapped.len()).map_err(|_| {
+        RuntimeError::Memory(format!("out of memory reading back {} bytes", mapped.len()))
+    })?;
+    bytes.extend_from_slice(&mapped);
+    drop(mapped);
+    buffer.unmap();
+    Ok(bytes)
 }

@@ -1,7 +1,7 @@
 //! Where a frame's textures can differ from their value off the model: the pixels the
 //! model covers on screen, grown by the kernels that read it. A neighbourhood kind
 //! whose output is 0 wherever its inputs are constant over its kernel
-//! ([`NodeKind::reach`]) is drawn only there (a scissor per rectangle) and leaves the
+//! ([`NodeKind::reach`](super::NodeKind::reach)) is drawn only there (a scissor per rectangle) and leaves the
 //! rest to its clear, 0: on lavapipe a full-screen pass costs its shader on every
 //! pixel. The region is kept per horizontal band of the frame, so a diagonal model is
 //! not its whole bounding rectangle: the Fox covers 15% of a 512² frame, its rectangle
@@ -9,13 +9,9 @@
 
 use glam::{Vec2, Vec4};
 
-use crate::graph::Graph;
-use crate::plan::Plan;
 use crate::scene::Model;
 
 use super::frame::FrameUniforms;
-use super::node::NodeKind;
-use std::collections::HashMap;
 
 /// A pixel rectangle of the frame, `x0..x1` × `y0..y1`, never empty.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -306,52 +302,6 @@ fn columns_between(corners: &[Vec2; 3], y0: f32, y1: f32) -> Option<(f32, f32)> 
         }
     }
     range
-}
-
-/// The scissor of each step of `plan`: for a kind with a [`NodeKind::reach`] whose
-/// inputs all have regions (outputs of a kind constant off the model,
-/// [`NodeKind::constant_off_model`], have the model's; a reaching kind's output has
-/// its own), the model's region grown by the farthest of theirs plus its reach (every
-/// region is the model's grown by some distance; `model_region` gives it for a
-/// distance); `None` (full-screen) for every other step.
-pub fn step_regions(
-    graph: &Graph,
-    plan: &Plan,
-    kinds: &HashMap<&str, &'static dyn NodeKind>,
-    model_region: &mut dyn FnMut(u32) -> Option<Region>,
-    frame: &FrameUniforms,
-) -> Vec<Option<Region>> {
-    let factor = frame.supersample.x.max(1.0) as u32;
-    // How far beyond the model's pixels each resource can differ from its value off it.
-    let mut distances: Vec<Option<u32>> = vec![None; plan.resources.len()];
-    let mut steps = Vec::with_capacity(plan.steps.len());
-    for step in &plan.steps {
-        let node = &graph.nodes[&step.node];
-        let kind = kinds[step.node.as_str()];
-        let reach = kind.reach(&node.params, factor);
-        let distance = if kind.constant_off_model() {
-            Some(0)
-        } else {
-            reach.and_then(|reach| {
-                let inputs: Option<Vec<u32>> = step
-                    .inputs
-                    .iter()
-                    .flatten()
-                    .map(|rid| distances[*rid])
-                    .collect();
-                Some(inputs?.into_iter().max()? + reach)
-            })
-        };
-        for rid in step.outputs.iter().flatten() {
-            distances[*rid] = distance;
-        }
-        steps.push(
-            distance
-                .filter(|_| reach.is_some())
-                .and_then(&mut *model_region),
-        );
-    }
-    steps
 }
 
 #[cfg(test)]

@@ -9,8 +9,20 @@ use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
 };
 
-use super::node::{KindCatalog, NodeKind};
 use super::RuntimeError;
+
+/// A node kind's shaders as the composer needs them: its name, its pass shader
+/// (`shaders/<name>.wgsl`) and its pointwise module, if it has one. Data, so the composer
+/// needs nothing of the kind trait.
+#[derive(Clone, Copy, Debug)]
+pub struct KindShaders {
+    /// The kind's name.
+    pub name: &'static str,
+    /// Its pass shader, embedded.
+    pub pass: &'static str,
+    /// Its pointwise module (`shaders/pointwise/<name>.wgsl`), if it is pointwise.
+    pub pointwise: Option<&'static str>,
+}
 
 /// The shared modules, embedded so the binary needs no shader files at run time.
 pub const SHARED_MODULES: &[(&str, &str)] = &[
@@ -214,14 +226,14 @@ impl ShaderComposer {
     /// runtime builds it, the kind's pointwise module registered first: (file, module).
     pub fn compose_kind(
         &mut self,
-        kind: &dyn NodeKind,
+        kind: &KindShaders,
     ) -> Result<(String, wgpu::naga::Module), RuntimeError> {
-        let name = kind.spec().kind;
-        if let Some(apply) = kind.pointwise() {
+        let name = kind.name;
+        if let Some(apply) = kind.pointwise {
             self.add_pointwise(name, apply)?;
         }
         let file = format!("shaders/{name}.wgsl");
-        let module = self.compose(&file, kind.wgsl())?;
+        let module = self.compose(&file, kind.pass)?;
         Ok((file, module))
     }
 
@@ -237,7 +249,10 @@ impl ShaderComposer {
     /// pipelines from those names: a copy of `shaders/` from an older version lacks the
     /// newer ones (the `*_gathered` entries), and would otherwise be taken and fail at
     /// the first frame.
-    pub fn check_overrides(&mut self, kinds: &dyn KindCatalog) -> Result<(), RuntimeError> {
+    pub fn check_overrides(
+        &mut self,
+        kinds: &dyn Fn(&str) -> Option<KindShaders>,
+    ) -> Result<(), RuntimeError> {
         let paths: Vec<String> = self.overrides.paths().map(str::to_string).collect();
         let mut embedded_composer: Option<ShaderComposer> = None;
         // A kind's pass and its pointwise module lead to the same composition: once.
@@ -253,11 +268,11 @@ impl ShaderComposer {
             if !checked.insert(name.to_string()) {
                 continue;
             }
-            let kind = kinds.implementation(name);
-            let (file, embedded, module) = match kind {
+            let kind = kinds(name);
+            let (file, embedded, module) = match &kind {
                 Some(kind) => {
                     let (file, module) = self.compose_kind(kind)?;
-                    (file, kind.wgsl(), module)
+                    (file, kind.pass, module)
                 }
                 // Runtime shaders have no embedded text here: their override is all.
                 None if name.starts_with("runtime/") => {
@@ -290,7 +305,7 @@ impl ShaderComposer {
                 }),
             };
             let missing: Vec<String> = reference
-                .compose_kind(kind)?
+                .compose_kind(&kind)?
                 .1
                 .entry_points
                 .iter()

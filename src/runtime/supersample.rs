@@ -20,7 +20,7 @@ use crate::graph::Graph;
 
 use super::float_targets::needs_packing;
 use super::gpu::Gpu;
-use super::node::NodeKind;
+use super::kind::NodeKind;
 use super::pipelines::{
     fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey,
 };

@@ -495,7 +495,7 @@ pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
         .iter()
         .map(|kind| {
             composer
-                .compose_kind(*kind)
+                .compose_kind(&inkgraph::runtime::shaders_of(*kind))
                 .unwrap_or_else(|e| panic!("{e}"))
         })
         .collect()

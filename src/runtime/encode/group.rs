@@ -1,0 +1,482 @@
+//! Encoding a fused group's one generated pass (`runtime::generate`) at its root step:
+//! its members' own resources prepared first, then the pass drawn over its background
+//! (cleared to a uniform value, drawn, or kept and drawn again only where inputs vary).
+
+use std::collections::HashMap;
+
+use crate::graph::{Graph, SocketSpec, SocketType};
+use crate::plan::{Group, Plan};
+
+use super::super::background::{background_key, off_model, Background};
+use super::super::cover::Backdrop;
+use super::super::error::ErrorScopes;
+use super::super::formats::{format_of, COVER_DEPTH};
+use super::super::frame::FrameUniforms;
+use super::super::frame_plan::Kinds;
+use super::super::generate::{generate, Binding, FusedPass};
+use super::super::kind::{kind_shape, NodeKind};
+use super::super::pass::{color_attachments, PassContext, StepTimer};
+use super::super::pipelines::check_target_limits;
+use super::super::pool::{PooledTexture, TextureKey};
+use super::super::readback::{decode, map_read, record_copy};
+use super::super::region::Rect;
+use super::super::renderer::Renderer;
+use super::super::resources::params_buffer;
+use super::super::RuntimeError;
+use super::FrameState;
+
+impl Renderer {
+    /// Encodes a fused group's one generated pass (at its root step `index`) inside its
+    /// own error scopes; an error names the root node.
+    pub(super) fn encode_group(
+        &mut self,
+        (index, group, key): (usize, &Group, u64),
+        (graph, plan, kinds): (&Graph, &Plan, &Kinds<'_>),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        let root = &plan.steps[index];
+        let node_scope = ErrorScopes::push(&self.gpu.device);
+        let encoded = self.encode_group_pass(
+            (index, group, key),
+            (graph, plan, kinds),
+            frame,
+            written,
+            state,
+        );
+        match node_scope.pop() {
+            Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
+                node: root.node.clone(),
+                message,
+            }),
+            _ => encoded,
+        }
+    }
+
+    fn encode_group_pass(
+        &mut self,
+        (index, group, key): (usize, &Group, u64),
+        (graph, plan, kinds): (&Graph, &Plan, &Kinds<'_>),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
+        let generated = generate(graph, plan, group, &|id| kinds[id], &|rid| {
+            off_model(graph, plan, kinds, rid)
+        });
+        let members: Vec<&'static dyn NodeKind> = generated
+            .members
+            .iter()
+            .map(|id| kinds[id.as_str()])
+            .collect();
+        let buffers: Vec<wgpu::Buffer> = generated
+            .members
+            .iter()
+            .zip(&members)
+            .map(|(id, kind)| {
+                let uniform = kind.uniform(&graph.nodes[id].params);
+                params_buffer(&mut self.params_buffers, &self.gpu, id, &uniform)
+            })
+            .collect();
+        let texture_types: Vec<SocketType> = generated
+            .textures
+            .iter()
+            .map(|b| match b {
+                Binding::Resource(rid) => plan.resources[*rid].ty,
+                Binding::Open(ty) => *ty,
+            })
+            .collect();
+        let root = &plan.steps[index];
+        let node = &graph.nodes[&root.node];
+        let targets: Vec<Option<wgpu::TextureFormat>> = node
+            .spec
+            .outputs
+            .iter()
+            .zip(written)
+            .map(|(socket, view)| view.as_ref().map(|_| format_of(socket.ty)))
+            .collect();
+        check_target_limits(&root.node, &targets, &self.gpu)?;
+        let uniform_key = (key, targets.clone());
+        let pass = self.fused.pipeline(
+            &mut self.pipelines,
+            &self.gpu.device,
+            (&self.frame_layout, &self.scene.material_layout),
+            &generated,
+            &members,
+            &texture_types,
+            targets,
+        )?;
+        // Members' own resources first (their passes open the group's timing).
+        let (passes, conversion_passes) = &mut state.passes;
+        let passes_before = *passes;
+        let mut prepared = Vec::with_capacity(generated.preparing.len());
+        for id in &generated.preparing {
+            let member = generated.members.iter().position(|m| m == id);
+            let node = &graph.nodes[id];
+            let begun = *passes > passes_before;
+            let mut ctx = PassContext {
+                gpu: &self.gpu,
+                encoder: &mut state.encoder,
+                node,
+                inputs: node
+                    .spec
+                    .inputs
+                    .iter()
+                    .map(|s| &self.neutral[&s.ty])
+                    .collect(),
+                input_types: node.spec.inputs.iter().map(|s| s.ty).collect(),
+                connected: vec![false; node.spec.inputs.len()],
+                outputs: vec![None; node.spec.outputs.len()],
+                params: &buffers[member.expect("a member")],
+                frame_bind_group: &self.frame_bind_group,
+                frame_layout: &self.frame_layout,
+                frame,
+                scene: &self.scene,
+                pipelines: &mut self.pipelines,
+                pool: &mut self.pool,
+                timer: state.timer.as_ref().filter(|_| !begun).map(|t| StepTimer {
+                    queries: &t.queries,
+                    begin: index as u32 * 2,
+                }),
+                passes,
+                conversion_passes,
+                cover: &mut state.cover,
+                marks: None,
+                scissor: None,
+                kind: kind_shape(kinds[id.as_str()]),
+                images: &mut self.images,
+                base_dir: graph.base_dir.as_deref(),
+            };
+            prepared.push(kinds[id.as_str()].prepare(&mut ctx)?);
+        }
+        let first = *passes == passes_before;
+        let mut views: Vec<&wgpu::TextureView> = generated
+            .textures
+            .iter()
+            .map(|binding| match binding {
+                Binding::Resource(rid) => {
+                    &state.textures[*rid]
+                        .as_ref()
+                        .expect("inputs are produced by earlier steps")
+                        .1
+                }
+                Binding::Open(ty) => &self.neutral[ty],
+            })
+            .collect();
+        views.extend(prepared.iter().flat_map(|p| &p.views));
+        let samplers: Vec<wgpu::Sampler> = prepared
+            .iter()
+            .flat_map(|p| p.samplers.iter().cloned())
+            .collect();
+        // The drawn values' producer's params follow the members' (`Generated::surface`).
+        let surface_params = generated.surface.as_ref().map(|id| {
+            let uniform = kinds[id.as_str()].uniform(&graph.nodes[id].params);
+            params_buffer(&mut self.params_buffers, &self.gpu, id, &uniform)
+        });
+        let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().chain(&surface_params).collect();
+        let bind_group = self.pipelines.bind_group(
+            &self.gpu.device,
+            &root.node,
+            &pass.layout,
+            (&buffer_refs, &views, &samplers),
+        );
+        let views: Vec<wgpu::TextureView> = views.into_iter().cloned().collect();
+        let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
+        // A background of one value: the targets are cleared to it, found once by
+        // drawing it into one pixel, instead of drawing it on every pixel each frame.
+        let background = match &pass.cover {
+            Some(_) if generated.uniform_background => {
+                let clears = match self.backgrounds.uniform.get(&uniform_key) {
+                    Some(clears) => clears.clone(),
+                    None => {
+                        let clears = self.background_values(
+                            &pass,
+                            &bind_group,
+                            (node.spec.outputs, &uniform_key.1),
+                            state,
+                        )?;
+                        self.backgrounds
+                            .remember_uniform(uniform_key, clears.clone());
+                        clears
+                    }
+                };
+                for (rid, clear) in root.outputs.iter().zip(&clears) {
+                    if let Some(rid) = rid {
+                        state.cleared.insert(*rid, *clear);
+                    }
+                }
+                Some(Background::Clear(clears))
+            }
+            Some(_) => {
+                let model_version = self.model_version;
+                Some(self.backgrounds.kept(
+                    (&mut self.pool, &self.gpu.device),
+                    || {
+                        background_key(
+                            ((&generated, group), graph, plan, kinds),
+                            (frame, model_version),
+                            (&state.regions, &state.cleared),
+                            written,
+                        )
+                    },
+                    written,
+                ))
+            }
+            None => None,
+        };
+        // A kept background is drawn whole, with the inputs that vary by region bound to
+        // zeros, their value off it: then a frame's own values need drawing again only
+        // where those inputs are not 0 (`Backdrop::OverMarks`), or over the region.
+        let zeros = match &background {
+            Some(Background::Kept {
+                fresh: true,
+                varying,
+                ..
+            }) => Some(self.zeros(varying, plan, frame)),
+            _ => None,
+        };
+        let zero_group = zeros.as_ref().map(|zeros| {
+            let views: Vec<&wgpu::TextureView> = generated
+                .textures
+                .iter()
+                .zip(&views)
+                .map(|(binding, view)| match binding {
+                    Binding::Resource(rid) => zeros.get(rid).map_or(view, |z| &z.view),
+                    Binding::Open(_) => view,
+                })
+                .chain(&views[generated.textures.len()..])
+                .collect();
+            self.pipelines.bind_group(
+                &self.gpu.device,
+                &root.node,
+                &pass.layout,
+                (&buffer_refs, &views, &samplers),
+            )
+        });
+        let state_marks = &state.marks;
+        let (passes, conversion_passes) = &mut state.passes;
+        let mut ctx = PassContext {
+            gpu: &self.gpu,
+            encoder: &mut state.encoder,
+            node,
+            inputs: Vec::new(),
+            input_types: Vec::new(),
+            connected: Vec::new(),
+            outputs: outputs.clone(),
+            params: buffers.last().expect("a group has members"),
+            frame_bind_group: &self.frame_bind_group,
+            frame_layout: &self.frame_layout,
+            frame,
+            scene: &self.scene,
+            pipelines: &mut self.pipelines,
+            pool: &mut self.pool,
+            timer: state.timer.as_ref().map(|t| StepTimer {
+                queries: &t.queries,
+                begin: index as u32 * 2,
+            }),
+            passes,
+            conversion_passes,
+            cover: &mut state.cover,
+            marks: None,
+            scissor: None,
+            kind: kind_shape(kinds[root.node.as_str()]),
+            images: &mut self.images,
+            base_dir: graph.base_dir.as_deref(),
+        };
+        let groups = (&[&bind_group][..], generated.surface.is_some());
+        let Some(background) = background else {
+            ctx.draw_fullscreen_with(&pass.main, &[&bind_group], &outputs, (first, true));
+            self.release_prepared(prepared);
+            return Ok(());
+        };
+        let (cover, mut first) = ctx.cover_depth(first)?;
+        let fs_background = pass.cover.as_ref().expect("a covered pass");
+        let backdrop = match &background {
+            Background::Clear(clears) => Backdrop::Clear(clears),
+            Background::Draw => Backdrop::Draw(fs_background),
+            Background::Kept {
+                region,
+                fresh,
+                varying,
+            } => {
+                let kept = self.backgrounds.kept.last().expect("just kept");
+                let textures: Vec<&PooledTexture> =
+                    kept.textures.iter().flatten().flatten().collect();
+                if *fresh {
+                    let views: Vec<Option<&wgpu::TextureView>> = kept
+                        .textures
+                        .iter()
+                        .flatten()
+                        .map(|t| t.as_ref().map(|t| &t.view))
+                        .collect();
+                    let zeros = zeros.as_ref().expect("made for a fresh background");
+                    for zero in zeros.values() {
+                        ctx.clear_target(&zero.view, wgpu::Color::TRANSPARENT);
+                    }
+                    let zero_group = zero_group.as_ref().expect("made with the zeros");
+                    ctx.draw_background(
+                        fs_background,
+                        (&[zero_group], groups.1),
+                        &views,
+                        &cover,
+                        (&[Rect::whole(frame)], true),
+                        first,
+                    );
+                    first = false;
+                }
+                for (from, to) in textures.iter().zip(written.iter().flatten()) {
+                    ctx.encoder.copy_texture_to_texture(
+                        from.texture.as_image_copy(),
+                        to.texture().as_image_copy(),
+                        from.texture.size(),
+                    );
+                }
+                let marks = match varying[..] {
+                    [rid] => state_marks.get(&rid),
+                    _ => None,
+                };
+                // One varying input, so a region: the marks lie in it.
+                match (marks, *region) {
+                    (Some(marks), Some(region)) => Backdrop::OverMarks(
+                        pass.cover_marked.as_ref().expect("a covered pass"),
+                        region,
+                        &marks.view,
+                    ),
+                    _ => Backdrop::Over(fs_background, *region),
+                }
+            }
+        };
+        ctx.draw_cover(
+            (&pass.main, backdrop),
+            groups,
+            &outputs,
+            &cover,
+            (first, true),
+        );
+        for zero in zeros.into_iter().flat_map(HashMap::into_values) {
+            self.pool.release(zero);
+        }
+        self.release_prepared(prepared);
+        Ok(())
+    }
+
+    /// The values of a uniform background ([`Generated::uniform_background`]): its
+    /// `fs_background` drawn into one pixel of each target (`outputs`: the root's
+    /// sockets, `targets` their formats where written), read back after submitting
+    /// the frame so far. One short wait the first time a pass's key is seen; then the
+    /// clear costs nothing, where the draw cost a full-screen pass on lavapipe.
+    fn background_values(
+        &mut self,
+        pass: &FusedPass,
+        bind_group: &wgpu::BindGroup,
+        (outputs, targets): (&[SocketSpec], &[Option<wgpu::TextureFormat>]),
+        state: &mut FrameState,
+    ) -> Result<Vec<wgpu::Color>, RuntimeError> {
+        let device = &self.gpu.device;
+        let pixels: Vec<Option<PooledTexture>> = targets
+            .iter()
+            .map(|f| {
+                f.map(|format| {
+                    self.pool.acquire(
+                        device,
+                        TextureKey {
+                            format,
+                            width: 1,
+                            height: 1,
+                        },
+                    )
+                })
+            })
+            .collect();
+        let depth = self.pool.acquire(
+            device,
+            TextureKey {
+                format: COVER_DEPTH,
+                width: 1,
+                height: 1,
+            },
+        );
+        let views: Vec<Option<&wgpu::TextureView>> =
+            pixels.iter().map(|t| t.as_ref().map(|t| &t.view)).collect();
+        let attachments = color_attachments(
+            &views,
+            views
+                .iter()
+                .map(|_| wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)),
+        );
+        let mut render = state
+            .encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("background"),
+                color_attachments: &attachments,
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth.view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+        render.set_pipeline(pass.cover.as_ref().expect("a covered pass"));
+        render.set_bind_group(0, &self.frame_bind_group, &[]);
+        render.set_bind_group(1, bind_group, &[]);
+        if let Some(material) = self.scene.materials.first() {
+            // The layout has the materials where the pass draws values (none read here).
+            render.set_bind_group(2, material, &[]);
+        }
+        render.draw(0..3, 0..1);
+        drop(render);
+        state.passes.0 += 1;
+        state.passes.1 += 1;
+        let copies: Vec<Option<(wgpu::Buffer, SocketType)>> = pixels
+            .iter()
+            .zip(outputs)
+            .map(|(t, socket)| {
+                t.as_ref().map(|t| {
+                    let texel = format_of(socket.ty)
+                        .block_copy_size(None)
+                        .expect("uncompressed format");
+                    let (buffer, _) =
+                        record_copy(device, &mut state.encoder, &t.texture, texel, None);
+                    (buffer, socket.ty)
+                })
+            })
+            .collect();
+        let encoder = std::mem::replace(
+            &mut state.encoder,
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame.encoder"),
+            }),
+        );
+        self.gpu.queue.submit([encoder.finish()]);
+        let mut clears = Vec::with_capacity(copies.len());
+        for copy in copies {
+            clears.push(match copy {
+                Some((buffer, ty)) => {
+                    let bytes = map_read(device, &buffer)?;
+                    let [r, g, b, a] = decode(&bytes, 1, 1, ty)
+                        .and_then(|image| image.pixels.first().copied())
+                        .ok_or_else(|| RuntimeError::Memory("reading a background".into()))?;
+                    wgpu::Color {
+                        r: f64::from(r),
+                        g: f64::from(g),
+                        b: f64::from(b),
+                        a: f64::from(a),
+                    }
+                }
+                None => wgpu::Color::TRANSPARENT,
+            });
+        }
+        pixels
+            .into_iter()
+            .flatten()
+            .chain([depth])
+            .for_each(|t| self.pool.release(t));
+        Ok(clears)
+    }
+}

@@ -1,0 +1,681 @@
+//! The context a node kind's passes are encoded in: [`PassContext`] hands a pass its
+//! input and output views, its parameter buffer, scratch textures from the pool and the
+//! frame's shared state, and records full-screen passes for it. The covered passes (the
+//! model's pixels only) are in `cover.rs`; float targets a GL adapter cannot render are
+//! unpacked here too (`float_targets`).
+
+use std::path::Path;
+
+use crate::graph::{Node, SocketType};
+
+use super::float_targets::{needs_packing, Unpack, PACKED_FORMAT, UNPACK_WGSL};
+use super::formats::texture_2d;
+use super::frame::FrameUniforms;
+use super::gpu::Gpu;
+use super::gpu_scene::GpuScene;
+use super::images::{ImageCache, ImageTexture};
+use super::pipelines::{
+    check_target_limits, fullscreen_render_pipeline_from, texture_entry, OwnResource,
+    PipelineCache, PipelineKey, SamplerSpec,
+};
+use super::pool::{PooledTexture, TextureKey, TexturePool};
+use super::region::Region;
+use super::shader::KindShaders;
+use super::RuntimeError;
+
+/// What the runtime builds and binds a kind's passes from: its shaders and what it binds
+/// besides its sockets (`kind::kind_shape` takes it from the kind).
+#[derive(Clone, Copy)]
+pub struct KindShape {
+    /// Its pass shader and pointwise module.
+    pub shaders: KindShaders,
+    /// Samplers bound after its inputs ([`NodeKind::samplers`](super::NodeKind::samplers)).
+    pub samplers: &'static [SamplerSpec],
+    /// Its own textures and samplers ([`NodeKind::own_resources`](super::NodeKind::own_resources)).
+    pub own_resources: &'static [OwnResource],
+}
+
+/// Timestamp slots of the current step, when the adapter can time passes.
+pub struct StepTimer<'a> {
+    /// The frame's query set.
+    pub queries: &'a wgpu::QuerySet,
+    /// Index of this step's "begin" query; "end" is the next one.
+    pub begin: u32,
+}
+
+/// Everything a node's `encode` may use.
+pub struct PassContext<'a> {
+    /// Device and queue.
+    pub gpu: &'a Gpu,
+    /// The frame's one command encoder.
+    pub encoder: &'a mut wgpu::CommandEncoder,
+    /// The node being encoded (id, spec, checked parameters).
+    pub node: &'a Node,
+    /// One view per input socket (a neutral 1×1 texture where an optional input is open).
+    pub inputs: Vec<&'a wgpu::TextureView>,
+    /// What each input's texture holds: its socket's type, or `Depth` for a position
+    /// read as its depth ([`NodeKind::rebuilds_position`]).
+    pub input_types: Vec<SocketType>,
+    /// Whether each input is its producer's texture: false where an optional input is
+    /// open (or in the `prepare` of a fused pass's member, whose inputs are all neutral).
+    pub connected: Vec<bool>,
+    /// One view per output socket, `None` when nothing reads that output.
+    pub outputs: Vec<Option<&'a wgpu::TextureView>>,
+    /// The node's parameter uniform buffer.
+    pub params: &'a wgpu::Buffer,
+    /// Group 0: the frame uniforms.
+    pub frame_bind_group: &'a wgpu::BindGroup,
+    /// Layout of group 0.
+    pub frame_layout: &'a wgpu::BindGroupLayout,
+    /// This frame's uniform values (CPU copy, for kinds that derive matrices).
+    pub frame: &'a FrameUniforms,
+    /// The model on the GPU.
+    pub scene: &'a GpuScene,
+    /// Shader, layout and pipeline caches.
+    pub pipelines: &'a mut PipelineCache,
+    /// Scratch textures.
+    pub pool: &'a mut TexturePool,
+    /// GPU timing of this step, if available.
+    pub timer: Option<StepTimer<'a>>,
+    /// Passes encoded so far this frame.
+    pub passes: &'a mut u32,
+    /// Of those, float-target conversions (unpacking, separate clears).
+    pub conversion_passes: &'a mut u32,
+    /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
+    pub cover: &'a mut Option<PooledTexture>,
+    /// Where a kind that [`NodeKind::marks`] marks its output's ink, when a covered
+    /// pass reading it can use that: cleared and written by its last pass.
+    pub marks: Option<&'a PooledTexture>,
+    /// Where this step's outputs can be other than 0 ([`NodeKind::reach`]): its
+    /// full-screen draws are cut to it; `None`: the whole frame.
+    pub scissor: Option<Region>,
+    /// What this node's kind binds and builds its pipelines from.
+    pub kind: KindShape,
+    /// Image files loaded by path (paper textures).
+    pub images: &'a mut ImageCache,
+    /// Where relative `Path` parameters resolve (the graph file's directory).
+    pub base_dir: Option<&'a Path>,
+}
+
+impl<'a> PassContext<'a> {
+    /// Timestamp writes for a pass of this step: `first` records the begin, `last` the end;
+    /// a pass in the middle of a multi-pass step records nothing.
+    pub fn timestamps(
+        &self,
+        first: bool,
+        last: bool,
+    ) -> Option<wgpu::RenderPassTimestampWrites<'a>> {
+        if !(first || last) {
+            return None;
+        }
+        let timer = self.timer.as_ref()?;
+        Some(wgpu::RenderPassTimestampWrites {
+            query_set: timer.queries,
+            beginning_of_pass_write_index: first.then_some(timer.begin),
+            end_of_pass_write_index: last.then_some(timer.begin + 1),
+        })
+    }
+
+    /// Passes encoded so far this frame: a step that encodes none recorded nothing.
+    pub fn passes_so_far(&self) -> u32 {
+        *self.passes
+    }
+
+    /// The formats of the outputs that are rendered this frame.
+    pub fn output_formats(&self) -> Vec<Option<wgpu::TextureFormat>> {
+        self.node
+            .spec
+            .outputs
+            .iter()
+            .zip(&self.outputs)
+            .map(|(socket, view)| view.map(|_| super::formats::format_of(socket.ty)))
+            .collect()
+    }
+
+    /// A scratch texture from the pool, for the duration of this step.
+    pub fn scratch(
+        &mut self,
+        format: wgpu::TextureFormat,
+        width: u32,
+        height: u32,
+    ) -> PooledTexture {
+        self.pool.acquire_scratch(
+            &self.gpu.device,
+            TextureKey {
+                format,
+                width,
+                height,
+            },
+        )
+    }
+
+    /// Returns a scratch texture to the pool.
+    pub fn release(&mut self, texture: PooledTexture) {
+        self.pool.release(texture);
+    }
+
+    /// The luminance texture named by the `Path` parameter `param`, or `None` when it is
+    /// empty (the kind's built-in). Loaded once and cached; a file that cannot be read
+    /// is an error naming the node, the parameter and the file.
+    pub fn image_texture(&mut self, param: &str) -> Result<Option<ImageTexture>, RuntimeError> {
+        let written = self.node.params.path(param);
+        if written.is_empty() {
+            return Ok(None);
+        }
+        self.images
+            .luminance(self.gpu, self.base_dir, written)
+            .map(Some)
+            .map_err(|message| RuntimeError::Texture {
+                node: self.node.id.clone(),
+                message: format!("{param}: {message}"),
+            })
+    }
+
+    /// The kind's texture `name`, rendered by its fragment entry `entry` into a
+    /// `width`×`height` `Rgba16Float` target (with `groups` bound from group 1 on, as
+    /// `extra` lays out group 2) the first time it is asked for, then kept by the
+    /// renderer across frames: static data a procedural pattern does not recompute
+    /// (the paper grain).
+    pub fn baked_texture(
+        &mut self,
+        name: &'static str,
+        entry: &'static str,
+        (width, height): (u32, u32),
+        extra: Option<&wgpu::BindGroupLayout>,
+        groups: &[&wgpu::BindGroup],
+    ) -> Result<ImageTexture, RuntimeError> {
+        if let Some(texture) = self.images.baked(name) {
+            return Ok(texture);
+        }
+        let format = wgpu::TextureFormat::Rgba16Float;
+        let texture = self.gpu.device.create_texture(&texture_2d(
+            name,
+            (width, height),
+            format,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        ));
+        let baked = ImageTexture {
+            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            width,
+            height,
+        };
+        let pipeline = self.fullscreen_pipeline_with(entry, vec![Some(format)], extra)?;
+        self.draw_fullscreen_with(&pipeline, groups, &[Some(&baked.view)], (true, false));
+        self.images.insert_baked(name, baked.clone());
+        Ok(baked)
+    }
+
+    /// The node's group-1 bind group over the given input views and the kind's samplers
+    /// after them (cached while the same resources are bound).
+    pub fn node_bind_group(&mut self, inputs: &[&wgpu::TextureView]) -> wgpu::BindGroup {
+        let samplers = self.kind.samplers;
+        let layout = self
+            .pipelines
+            .node_layout(&self.gpu.device, self.node.spec, samplers);
+        let samplers: Vec<wgpu::Sampler> = samplers
+            .iter()
+            .map(|s| self.pipelines.sampler(&self.gpu.device, *s))
+            .collect();
+        self.pipelines.bind_group(
+            &self.gpu.device,
+            self.node.spec.kind,
+            &layout,
+            (&[self.params], inputs, &samplers),
+        )
+    }
+
+    /// Whether a kernel over a pixel's adjacent neighbours may gather them
+    /// (`shaders/shared/fullscreen.wgsl`): the adapter gathers ([`Gpu::gathers`]) and the
+    /// frame is not supersampled, where its neighbours lie k pixels apart.
+    pub fn gathers_neighbours(&self) -> bool {
+        self.gpu.gathers && self.frame.supersample.x <= 1.0
+    }
+
+    /// A bind group of the kind's own (group 2 on, `layout` from
+    /// [`PipelineCache::extra_layout`]) over `buffers` at bindings 0.., then `views`, then
+    /// `samplers`; cached like the node groups, so a steady frame creates none.
+    pub fn own_bind_group(
+        &mut self,
+        layout: &wgpu::BindGroupLayout,
+        buffers: &[&wgpu::Buffer],
+        views: &[&wgpu::TextureView],
+        samplers: &[wgpu::Sampler],
+    ) -> wgpu::BindGroup {
+        self.pipelines.bind_group(
+            &self.gpu.device,
+            self.node.spec.kind,
+            layout,
+            (buffers, views, samplers),
+        )
+    }
+
+    /// The full-screen pipeline of this kind for the given target formats.
+    pub fn fullscreen_pipeline(
+        &mut self,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        self.fullscreen_pipeline_with(variant, targets, None)
+    }
+
+    /// The full-screen pipeline of this kind with a group 2 of the kind's own (`extra`,
+    /// from [`PipelineCache::extra_layout`]) after the frame and node groups.
+    pub fn fullscreen_pipeline_with(
+        &mut self,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        self.fullscreen_pipeline_over(variant, targets, extra, None)
+    }
+
+    /// [`PassContext::fullscreen_pipeline_with`] in a pass with a depth attachment used
+    /// as `depth` says ([`depth_test`](crate::runtime::depth_test); drawn by [`PassContext::draw_fullscreen_over`]).
+    /// Pipelines are cached by variant: a kind builds each variant with one `depth`.
+    pub fn fullscreen_pipeline_over(
+        &mut self,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+        depth: Option<wgpu::DepthStencilState>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        self.fullscreen_pipeline_at("vs_main", variant, targets, extra, depth)
+    }
+
+    /// [`PassContext::fullscreen_pipeline_over`] with the kind's vertex entry `vertex`
+    /// (a full-screen triangle at another depth, to test marks against), which the
+    /// variant then always has.
+    pub fn fullscreen_pipeline_at(
+        &mut self,
+        vertex: &'static str,
+        variant: &'static str,
+        targets: Vec<Option<wgpu::TextureFormat>>,
+        extra: Option<&wgpu::BindGroupLayout>,
+        depth: Option<wgpu::DepthStencilState>,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let spec = self.node.spec;
+        let device = &self.gpu.device;
+        let frame_layout = self.frame_layout;
+        let wgsl = self.kind.shaders.pass;
+        let samplers = self.kind.samplers;
+        let key = PipelineKey {
+            kind: spec.kind,
+            variant,
+            targets: targets.clone(),
+        };
+        let pointwise = self.kind.shaders.pointwise;
+        self.pipelines.pipeline(key, |cache| {
+            if let Some(source) = pointwise {
+                cache.add_pointwise(spec.kind, source)?;
+            }
+            let module = cache.module(device, spec.kind, wgsl)?;
+            let node_layout = cache.node_layout(device, spec, samplers);
+            let mut groups = vec![Some(frame_layout), Some(&node_layout)];
+            groups.extend(extra.map(Some));
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(spec.kind),
+                bind_group_layouts: &groups,
+                immediate_size: 0,
+            });
+            let fragment = if variant.is_empty() {
+                "fs_main"
+            } else {
+                variant
+            };
+            Ok(fullscreen_render_pipeline_from(
+                device,
+                spec.kind,
+                Some(&layout),
+                (&module, vertex, fragment),
+                &targets,
+                depth,
+            ))
+        })
+    }
+
+    /// One full-screen pass: all inputs bound, all read outputs written. `variant`
+    /// selects a fragment entry point other than `fs_main` when not empty. Where the
+    /// adapter cannot render an output's 32-bit float format, the kind's `fs_packed`
+    /// entry writes it as bytes and a compute pass unpacks it (`float_targets`).
+    pub fn fullscreen(&mut self, variant: &'static str) -> Result<(), RuntimeError> {
+        let targets = self.output_formats();
+        check_target_limits(&self.node.id, &targets, self.gpu)?;
+        let float32 = self.gpu.targets.float32;
+        let packed: Vec<bool> = targets
+            .iter()
+            .map(|f| f.is_some_and(|f| needs_packing(float32, f)))
+            .collect();
+        let inputs = self.inputs.clone();
+        let bind_group = self.node_bind_group(&inputs);
+        let outputs = self.outputs.clone();
+        if !packed.contains(&true) {
+            let pipeline = self.fullscreen_pipeline(variant, targets)?;
+            self.draw_fullscreen(&pipeline, &bind_group, &outputs, (true, true));
+            return Ok(());
+        }
+        let single_channel = targets
+            .iter()
+            .zip(&packed)
+            .all(|(f, p)| !p || *f == Some(wgpu::TextureFormat::R32Float));
+        if !variant.is_empty() || !single_channel {
+            return Err(RuntimeError::Limits {
+                node: self.node.id.clone(),
+                message: format!(
+                    "{} cannot render to {:?}, and this pass has no packed form",
+                    self.gpu.describe(),
+                    targets
+                ),
+            });
+        }
+        let packed_targets: Vec<Option<wgpu::TextureFormat>> = targets
+            .iter()
+            .zip(&packed)
+            .map(|(f, p)| if *p { Some(PACKED_FORMAT) } else { *f })
+            .collect();
+        let pipeline = self.fullscreen_pipeline("fs_packed", packed_targets)?;
+        let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
+        let scratch: Vec<Option<PooledTexture>> = packed
+            .iter()
+            .map(|p| p.then(|| self.scratch(PACKED_FORMAT, width, height)))
+            .collect();
+        let views: Vec<Option<&wgpu::TextureView>> = outputs
+            .iter()
+            .zip(&scratch)
+            .map(|(out, s)| s.as_ref().map(|s| &s.view).or(*out))
+            .collect();
+        self.draw_fullscreen(&pipeline, &bind_group, &views, (true, false));
+        let unpacks: Vec<(&wgpu::TextureView, &wgpu::TextureView)> = scratch
+            .iter()
+            .zip(&outputs)
+            .filter_map(|(s, out)| Some((&s.as_ref()?.view, (*out)?)))
+            .collect();
+        let count = unpacks.len();
+        for (i, (from, to)) in unpacks.into_iter().enumerate() {
+            self.unpack(Unpack::R32, from, to, i + 1 == count)?;
+        }
+        scratch.into_iter().flatten().for_each(|t| self.release(t));
+        Ok(())
+    }
+
+    /// The group-2 layout of the kind's [`NodeKind::own_resources`] (cached by kind).
+    pub fn own_resources_layout(&mut self) -> wgpu::BindGroupLayout {
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = self
+            .kind
+            .own_resources
+            .iter()
+            .enumerate()
+            .map(|(binding, r)| r.layout_entry(binding as u32))
+            .collect();
+        self.pipelines
+            .extra_layout(&self.gpu.device, self.node.spec.kind, &entries)
+    }
+
+    /// Records the model drawn with `pipeline` (depth only, the frame as group 0) into
+    /// `depth`, cleared to `clear` first and kept; `first` opens the step's timing. The
+    /// cover, the light's depth map.
+    pub fn draw_model_depth(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        depth: &wgpu::TextureView,
+        clear: f32,
+        first: bool,
+    ) {
+        let timestamp_writes = self.timestamps(first, false);
+        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(&self.node.id),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        self.scene.draw(&mut pass, None);
+        drop(pass);
+        *self.passes += 1;
+    }
+
+    /// Clears one colour target in a pass of its own (no draw), counted as a
+    /// conversion: GL's separate G-buffer clears, a kept background's zeros.
+    pub fn clear_target(&mut self, view: &wgpu::TextureView, clear: wgpu::Color) {
+        self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("clear"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        *self.passes += 1;
+        *self.conversion_passes += 1;
+    }
+
+    /// Records one full-screen triangle into `outputs` (cleared first).
+    pub fn draw_fullscreen(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        bind_group: &wgpu::BindGroup,
+        outputs: &[Option<&wgpu::TextureView>],
+        timing: (bool, bool),
+    ) {
+        self.draw_fullscreen_with(pipeline, &[bind_group], outputs, timing);
+    }
+
+    /// Records one full-screen triangle into `outputs` (cleared first) with `groups`
+    /// bound from group 1 on (the node group, then the kind's own). `first`/`last` say
+    /// whether this pass opens or closes the step's timing.
+    pub fn draw_fullscreen_with(
+        &mut self,
+        pipeline: &wgpu::RenderPipeline,
+        groups: &[&wgpu::BindGroup],
+        outputs: &[Option<&wgpu::TextureView>],
+        timing: (bool, bool),
+    ) {
+        self.draw_fullscreen_over(&[pipeline], groups, outputs, None, timing);
+    }
+
+    /// [`PassContext::draw_fullscreen_with`] over a depth attachment (a pipeline from
+    /// [`PassContext::fullscreen_pipeline_over`]): `depth` is the texture ([`COVER_DEPTH`])
+    /// and whether this pass clears it first (to 1, unmarked); it is kept either way.
+    /// A pass that discards where its output is the clear and writes depth 0 elsewhere
+    /// marks the pixels a second pass testing `Equal` then shades alone (the despeckle
+    /// pass, or a covered pass's background: [`PassContext::marks`]). `pipelines` are
+    /// drawn in order in the one pass, each testing what the ones before wrote; over
+    /// marks loaded from an earlier pass they test those, so a region step draws them
+    /// under one scissor of its region's bounds, not one per band.
+    pub fn draw_fullscreen_over(
+        &mut self,
+        pipelines: &[&wgpu::RenderPipeline],
+        groups: &[&wgpu::BindGroup],
+        outputs: &[Option<&wgpu::TextureView>],
+        depth: Option<(&PooledTexture, bool)>,
+        (first, last): (bool, bool),
+    ) {
+        let attachments = color_attachments(
+            outputs,
+            std::iter::repeat(wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)),
+        );
+        let timestamp_writes = self.timestamps(first, last);
+        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(&self.node.id),
+            color_attachments: &attachments,
+            depth_stencil_attachment: depth.map(|(depth, marks)| {
+                wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth.view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: if marks {
+                            wgpu::LoadOp::Clear(1.0)
+                        } else {
+                            wgpu::LoadOp::Load
+                        },
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        for (index, group) in groups.iter().enumerate() {
+            pass.set_bind_group(index as u32 + 1, *group, &[]);
+        }
+        // Unscissored, the triangle covers the target, whatever its size (the baked
+        // paper grain's is not the frame's). Over marks kept from an earlier pass,
+        // which lie in the region, one scissor of the region's bounds does.
+        let rects = self.scissor.map(|region| match depth {
+            Some((_, false)) => vec![region.bounds()],
+            _ => region.rects(),
+        });
+        for pipeline in pipelines {
+            pass.set_pipeline(pipeline);
+            match &rects {
+                Some(rects) => {
+                    for rect in rects {
+                        let (x, y, width, height) = rect.scissor();
+                        pass.set_scissor_rect(x, y, width, height);
+                        pass.draw(0..3, 0..1);
+                    }
+                }
+                None => pass.draw(0..3, 0..1),
+            }
+        }
+        drop(pass);
+        *self.passes += 1;
+    }
+}
+
+impl PassContext<'_> {
+    /// Records the compute pass that turns `packed` into `out`; `last` says whether it
+    /// closes the step's GPU timing.
+    pub fn unpack(
+        &mut self,
+        what: Unpack,
+        packed: &wgpu::TextureView,
+        out: &wgpu::TextureView,
+        last: bool,
+    ) -> Result<(), RuntimeError> {
+        let (binding, format) = what.binding();
+        let device = &self.gpu.device;
+        let layout = self.pipelines.extra_layout(
+            device,
+            match what {
+                Unpack::R32 => "float_targets.r32_layout",
+                Unpack::PositionFromDepth => "float_targets.position_layout",
+            },
+            &[
+                texture_entry(0, wgpu::ShaderStages::COMPUTE),
+                wgpu::BindGroupLayoutEntry {
+                    binding,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+            ],
+        );
+        let frame_layout = self.frame_layout;
+        let pipeline = self
+            .pipelines
+            .compute_pipeline("float_targets", what.entry(), |cache| {
+                let module = cache.module(device, "runtime/float_targets", UNPACK_WGSL)?;
+                let pipeline_layout =
+                    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("float_targets.layout"),
+                        bind_group_layouts: &[Some(frame_layout), Some(&layout)],
+                        immediate_size: 0,
+                    });
+                Ok(
+                    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some("float_targets.pipeline"),
+                        layout: Some(&pipeline_layout),
+                        module: &module,
+                        entry_point: Some(what.entry()),
+                        compilation_options: Default::default(),
+                        cache: None,
+                    }),
+                )
+            })?;
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("float_targets.group"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(packed),
+                },
+                wgpu::BindGroupEntry {
+                    binding,
+                    resource: wgpu::BindingResource::TextureView(out),
+                },
+            ],
+        });
+        let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
+        let timestamp_writes =
+            self.timer
+                .as_ref()
+                .filter(|_| last)
+                .map(|timer| wgpu::ComputePassTimestampWrites {
+                    query_set: timer.queries,
+                    beginning_of_pass_write_index: None,
+                    end_of_pass_write_index: Some(timer.begin + 1),
+                });
+        let mut pass = self
+            .encoder
+            .begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(&self.node.id),
+                timestamp_writes,
+            });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, self.frame_bind_group, &[]);
+        pass.set_bind_group(1, &group, &[]);
+        pass.dispatch_workgroups(width.div_ceil(8), height.div_ceil(8), 1);
+        drop(pass);
+        *self.passes += 1;
+        *self.conversion_passes += 1;
+        Ok(())
+    }
+}
+
+/// Colour attachments over `outputs`, each loaded as its op of `loads` says (cleared to a
+/// colour, or kept), and stored.
+pub fn color_attachments<'a>(
+    outputs: &[Option<&'a wgpu::TextureView>],
+    loads: impl Iterator<Item = wgpu::LoadOp<wgpu::Color>>,
+) -> Vec<Option<wgpu::RenderPassColorAttachment<'a>>> {
+    outputs
+        .iter()
+        .zip(loads)
+        .map(|(view, load)| {
+            view.map(|view| wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,412 @@
+//! The renderer: the long-lived GPU state every frame is rendered with (device,
+//! caches, pool, the uploaded model), its settings, and the public entry points
+//! ([`Renderer::render`], [`Renderer::frame`], [`Renderer::read_back`]).
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use crate::graph::{Endpoint, Graph, Node, SocketType};
+use crate::plan::Limits;
+use crate::scene::Model;
+use crate::untrusted::Confinement;
+
+use super::background::Backgrounds;
+use super::display::{DisplayTexture, Displays};
+use super::error::ErrorScopes;
+use super::frame::{FrameTexture, FrameUniforms};
+use super::generate::FusedPipelines;
+use super::gpu::Gpu;
+use super::gpu_scene::GpuScene;
+use super::images::ImageCache;
+use super::kind::{shaders_of, KindCatalog};
+use super::pipelines::{uniform_entry, PipelineCache};
+use super::pool::{PooledTexture, TexturePool};
+use super::profile::Timestamps;
+use super::readback::{Image, Readback};
+use super::region::{in_view, Region};
+use super::resources::{neutral_textures, UniformBuffer};
+use super::retained::Retained;
+use super::shader::ShaderOverrides;
+use super::stats::FrameStats;
+use super::supersample::MAX_SUPERSAMPLE;
+use super::RuntimeError;
+
+/// A frame's requested sockets as GPU textures, and what the frame cost.
+pub struct Frame {
+    /// One texture per root, in the order asked for.
+    pub outputs: Vec<FrameTexture>,
+    /// Per-node states and timings.
+    pub stats: FrameStats,
+}
+
+/// A rendered frame: the output image and what it cost.
+pub struct RenderedFrame {
+    /// The graph's output socket, read back.
+    pub image: Image,
+    /// Per-node states and timings.
+    pub stats: FrameStats,
+}
+
+/// The default memory budget of a frame: textures plus the readback of the image.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 4 << 30;
+
+/// Long-lived GPU state: device, caches, pool, the uploaded model.
+///
+/// Its parts live in the files of the jobs that use them: planning a frame
+/// (`frame_plan.rs`), encoding it (`encode/`), what incremental mode keeps
+/// (`retained.rs`), kept backgrounds (`background.rs`), timing (`profile.rs`).
+pub struct Renderer {
+    pub(super) gpu: Gpu,
+    pub(super) kinds: &'static dyn KindCatalog,
+    pub(super) memory_budget: u64,
+    pub(super) pipelines: PipelineCache,
+    pub(super) pool: TexturePool,
+    pub(super) frame_layout: wgpu::BindGroupLayout,
+    pub(super) frame_buffer: UniformBuffer,
+    pub(super) frame_bind_group: wgpu::BindGroup,
+    /// Display textures of sockets (the editor's previews).
+    pub(super) displays: Displays,
+    pub(super) params_buffers: HashMap<String, UniformBuffer>,
+    pub(super) neutral: HashMap<SocketType, wgpu::TextureView>,
+    pub(super) model: Model,
+    /// Bumped on every [`Renderer::set_model`]: part of every node's cache key.
+    pub(super) model_version: u64,
+    pub(super) scene: GpuScene,
+    pub(super) images: ImageCache,
+    pub(super) incremental: bool,
+    /// Node outputs kept between incremental frames.
+    pub(super) retained: Retained,
+    pub(super) timestamps: Option<Timestamps>,
+    pub(super) readback_buffer: Option<wgpu::Buffer>,
+    /// Check every float output for NaN/Inf after its pass (`--check-finite`).
+    pub(super) check_finite: bool,
+    /// Whether chains of pointwise nodes run as one generated pass.
+    pub(super) fuse: bool,
+    /// Whether frames time their passes with GPU timestamp queries (where the adapter
+    /// has them).
+    pub(super) profile: bool,
+    /// The generated passes' pipelines, by structure.
+    pub(super) fused: FusedPipelines,
+    /// Backgrounds of covered passes, uniform or kept by pixel.
+    pub(super) backgrounds: Backgrounds,
+    /// The last frame's cover (`PassContext::cover_depth`) with the frame version it was
+    /// drawn for; a frame of the same camera, model and size reuses it, so a slider (or
+    /// a steady frame of `bench --speed`) draws no depth pass of the model: static
+    /// data, like the light's map and the kept backgrounds.
+    pub(super) kept_cover: Option<(u64, PooledTexture)>,
+    /// The model's regions (`region::model_region`), by how far each is grown, with the
+    /// frame version they were found for: projecting every triangle took 7 ms a frame
+    /// on a 70k-triangle model, so a slider or a steady frame reuses them.
+    pub(super) model_regions: (u64, HashMap<u32, Option<Region>>),
+    /// Supersampling factor: passes run at this many times the output size (1 = off).
+    pub(super) supersample: u32,
+    /// The most nodes and passes a frame may run.
+    pub(super) limits: Limits,
+    /// The filtered-down outputs of the last supersampled frame (valid until the next).
+    pub(super) downsampled: Vec<PooledTexture>,
+}
+
+impl Renderer {
+    /// A renderer on `gpu` showing `model`, running the kinds of `kinds` (usually
+    /// `inkgraph::nodes::registry()`).
+    pub fn new(
+        gpu: Gpu,
+        model: Model,
+        kinds: &'static dyn KindCatalog,
+    ) -> Result<Renderer, RuntimeError> {
+        let device = &gpu.device;
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame.layout"),
+            // Compute too: the float-target unpacking passes read the camera.
+            entries: &[uniform_entry(
+                0,
+                wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
+            )],
+        });
+        let frame_buffer = UniformBuffer::new(
+            device,
+            "frame.uniforms",
+            std::mem::size_of::<FrameUniforms>() as u64,
+        );
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame.bind_group"),
+            layout: &frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame_buffer.buffer.as_entire_binding(),
+            }],
+        });
+        let neutral = neutral_textures(&gpu);
+        let scene = GpuScene::upload(device, &gpu.queue, &model);
+        Ok(Renderer {
+            pipelines: PipelineCache::new(gpu.gathers)?,
+            pool: TexturePool::new(gpu.allowed_usages.clone()),
+            frame_layout,
+            frame_buffer,
+            frame_bind_group,
+            params_buffers: HashMap::new(),
+            neutral,
+            model,
+            model_version: 0,
+            scene,
+            images: ImageCache::default(),
+            incremental: false,
+            retained: Retained::new(),
+            timestamps: None,
+            readback_buffer: None,
+            kinds,
+            memory_budget: DEFAULT_MEMORY_BUDGET,
+            check_finite: false,
+            displays: Displays::default(),
+            fuse: true,
+            profile: true,
+            fused: FusedPipelines::default(),
+            backgrounds: Backgrounds::default(),
+            kept_cover: None,
+            model_regions: (0, HashMap::new()),
+            supersample: 1,
+            limits: Limits::default(),
+            downsampled: Vec::new(),
+            gpu,
+        })
+    }
+
+    /// The device in use.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// The model being shown.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Replaces the model (uploads it once).
+    pub fn set_model(&mut self, model: Model) {
+        self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model);
+        self.model = model;
+        self.model_version += 1;
+    }
+
+    /// Reads shaders from `overrides` where it has them (the editor's hot reload). Every
+    /// overridden shader is composed and validated first: on an error nothing changes
+    /// (the pipelines built so far keep running) and the error names the file and line.
+    /// On success every pipeline is rebuilt on first use and every node re-runs.
+    /// Returns whether anything changed.
+    pub fn set_shaders(&mut self, overrides: ShaderOverrides) -> Result<bool, RuntimeError> {
+        if self.pipelines.shaders() == &overrides {
+            return Ok(false);
+        }
+        let mut fresh = PipelineCache::with_shaders(overrides, self.gpu.gathers)?;
+        let kinds = self.kinds;
+        fresh.check_shaders(&|name| kinds.implementation(name).map(shaders_of))?;
+        fresh.built = self.pipelines.built;
+        self.pipelines = fresh;
+        self.fused = FusedPipelines::default();
+        self.images.forget_baked();
+        self.drop_cache(|_| true);
+        // Backgrounds were drawn by the old shaders.
+        self.backgrounds.forget(&mut self.pool);
+        Ok(true)
+    }
+
+    /// Chooses how textures live between frames. Incremental: every node keeps its
+    /// outputs with the key they were made from, and a frame re-runs only the nodes whose
+    /// key changed (the editor's mode). Not incremental (the default, for one-shot
+    /// renders): outputs are aliased in the pool and nothing is kept.
+    pub fn set_incremental(&mut self, incremental: bool) {
+        self.incremental = incremental;
+        if !incremental {
+            self.drop_cache(|_| true);
+        }
+    }
+
+    /// Chooses whether chains of pointwise nodes run as one generated pass each, passes
+    /// reading the G-buffer shade the model's pixels only and neighbourhood passes
+    /// only its rectangle (the default), or every node is one full-screen pass
+    /// (`--no-fuse`: to measure and compare).
+    pub fn set_fuse(&mut self, fuse: bool) {
+        self.fuse = fuse;
+    }
+
+    /// Chooses whether frames time each pass on the GPU (timestamp queries, resolved and
+    /// read back with the frame: the stats' `gpu_ms`; the default), or leave the queries
+    /// out, as a frame timed from outside is (`bench --speed`'s timed frames).
+    pub fn set_profile(&mut self, profile: bool) {
+        self.profile = profile;
+    }
+
+    /// Render and compute pipelines built since the renderer was made (a frame that
+    /// builds none was fully warm).
+    pub fn pipelines_built(&self) -> usize {
+        self.pipelines.built
+    }
+
+    /// Bind groups created since the renderer was made (a steady frame creates none).
+    pub fn bind_groups_created(&self) -> usize {
+        self.pipelines.bind_groups_created
+    }
+
+    /// Sets where the image files a graph names (`paper.texture`) may be: inside the
+    /// graph's folder by default ([`Confinement::confined`]).
+    pub fn set_confinement(&mut self, confinement: Confinement) {
+        self.images.set_confinement(confinement);
+    }
+
+    /// Sets the most memory a frame may need (textures and the image's readback): a
+    /// larger frame is refused before anything is allocated, with the estimate.
+    pub fn set_memory_budget(&mut self, bytes: u64) {
+        self.memory_budget = bytes;
+    }
+
+    /// Sets the supersampling factor k (1 to [`MAX_SUPERSAMPLE`]): every pass of a frame
+    /// runs at k× the output size in each direction and the requested sockets are
+    /// box-filtered down to it (`supersample.rs`); pixel-unit parameters are scaled by k,
+    /// so a look changes only at its edges. 1 (the default) renders at the output size.
+    pub fn set_supersample(&mut self, factor: u32) -> Result<(), RuntimeError> {
+        if !(1..=MAX_SUPERSAMPLE).contains(&factor) {
+            return Err(RuntimeError::Setting(format!(
+                "supersample must be 1 to {MAX_SUPERSAMPLE} (samples per pixel: its square),                  not {factor}"
+            )));
+        }
+        self.supersample = factor;
+        Ok(())
+    }
+
+    /// Whether the model can show in a frame `scene`'s camera makes at `width`×`height`
+    /// (`region::in_view`): a model moved out of the frame by in-range values renders
+    /// the background alone. `None` where the node's kind sets up no camera.
+    pub fn model_in_view(
+        &self,
+        scene: &Node,
+        width: u32,
+        height: u32,
+    ) -> Result<Option<bool>, RuntimeError> {
+        let Some(kind) = self.kinds.implementation(scene.spec.kind) else {
+            return Ok(None);
+        };
+        match kind.frame_uniforms(&scene.params, &self.model, width, height) {
+            Some(frame) => Ok(Some(in_view(&self.model, &frame?))),
+            None => Ok(None),
+        }
+    }
+
+    /// Sets the most nodes and passes a frame may run: a longer graph is refused with
+    /// its counts before anything is allocated ([`Plan::check_limits`]).
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
+    }
+
+    /// The supersampling factor in use.
+    pub fn supersample(&self) -> u32 {
+        self.supersample
+    }
+
+    /// Forgets every retained output: the next incremental frame runs every node.
+    pub fn clear_cache(&mut self) {
+        self.drop_cache(|_| true);
+    }
+
+    /// Plans and renders one frame of `graph` at `width`×`height` and reads its output
+    /// socket back (the CLI's and the tests' path: [`Renderer::frame`] then
+    /// [`Renderer::read_back`]).
+    pub fn render(
+        &mut self,
+        graph: &Graph,
+        width: u32,
+        height: u32,
+    ) -> Result<RenderedFrame, RuntimeError> {
+        let frame = self.frame(graph, width, height, std::slice::from_ref(&graph.output))?;
+        let image = self.read_back(&frame.outputs[0])?;
+        Ok(RenderedFrame {
+            image,
+            stats: frame.stats,
+        })
+    }
+
+    /// Plans and renders one frame producing every socket of `roots` (the editor asks for
+    /// its preview and each thumbnail at once), and returns them as GPU textures; nothing
+    /// is read back. The textures stay valid until the next frame (one-shot mode) or
+    /// until their node re-runs or is evicted (incremental mode).
+    pub fn frame(
+        &mut self,
+        graph: &Graph,
+        width: u32,
+        height: u32,
+        roots: &[Endpoint],
+    ) -> Result<Frame, RuntimeError> {
+        let started = Instant::now();
+        self.downsampled
+            .drain(..)
+            .for_each(|t| self.pool.release(t));
+        let scaled = self.supersampled_graph(graph, roots, (width, height))?;
+        let graph = scaled.as_ref().unwrap_or(graph);
+        let factor = self.supersample;
+        let planned = self.plan_frame(graph, roots, (width * factor, height * factor))?;
+        self.encode_frame(graph, roots, planned, (width, height), started)
+    }
+
+    /// Reads a frame's texture back to the CPU: the one blocking wait of a frame's
+    /// life, made by the CLI, tests and export only (the editor shows textures as they
+    /// are).
+    pub fn read_back(&mut self, texture: &FrameTexture) -> Result<Image, RuntimeError> {
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback.encoder"),
+            });
+        let scope = ErrorScopes::push(&self.gpu.device);
+        let readback = Readback::record(
+            &self.gpu.device,
+            &mut encoder,
+            &texture.texture,
+            texture.ty,
+            self.readback_buffer.take(),
+        );
+        self.gpu.queue.submit([encoder.finish()]);
+        if let Some(message) = scope.pop() {
+            return Err(RuntimeError::Gpu(format!(
+                "reading back {}: {message}",
+                texture.socket
+            )));
+        }
+        let (image, buffer) = readback.finish(&self.gpu.device)?;
+        self.readback_buffer = Some(buffer);
+        Ok(image)
+    }
+
+    /// Checks every float texture a pass writes for NaN and Inf (a compute pass each,
+    /// eight bytes read back per texture); a frame with any fails naming the node, the
+    /// socket and the first bad pixel.
+    pub fn set_check_finite(&mut self, check: bool) {
+        self.check_finite = check;
+    }
+
+    /// Sets how many bytes of node outputs incremental mode keeps between frames; the
+    /// least recently used are released first (never those of the last frame).
+    pub fn set_cache_budget(&mut self, bytes: u64) {
+        self.retained.budget = bytes;
+    }
+
+    /// The display form of a frame's texture (`display.rs`), rendered now; the texture
+    /// is this renderer's for that socket: the next display of the socket draws into
+    /// it again (same size) or replaces it.
+    pub fn display(&mut self, shown: &FrameTexture) -> Result<DisplayTexture, RuntimeError> {
+        self.displays.draw(
+            (&self.gpu, &mut self.pipelines),
+            (&self.frame_layout, &self.frame_bind_group),
+            shown,
+        )
+    }
+
+    /// Bytes of node outputs retained for incremental frames.
+    pub fn cached_bytes(&self) -> u64 {
+        self.retained.bytes()
+    }
+
+    /// Releases the retained outputs of the nodes `which` selects.
+    pub(super) fn drop_cache(&mut self, which: impl Fn(&str) -> bool) {
+        self.retained.drop_where(&mut self.pool, which);
+    }
+}
