@@ -611,9 +611,9 @@ fn an_edited_shader_reloads_into_the_preview_and_a_broken_one_shows_its_line() {
 
     // A typo: the error names the file and line, the preview stays as it was.
     common::edit_file(
-        &shaders.join("cel_quantize.wgsl"),
-        "@fragment",
-        "@fragment oops",
+        &shaders.join("pointwise/cel_quantize.wgsl"),
+        "fn apply(params",
+        "oops fn apply(params",
     );
     harness.state_mut().check_shaders();
     settle(&mut harness);
@@ -622,15 +622,18 @@ fn an_edited_shader_reloads_into_the_preview_and_a_broken_one_shows_its_line() {
         .shader_error()
         .expect("the error is shown")
         .to_string();
-    assert!(error.contains("shaders/cel_quantize.wgsl:"), "{error}");
+    assert!(
+        error.contains("shaders/pointwise/cel_quantize.wgsl:"),
+        "{error}"
+    );
     harness.get_by_label("shader error: the last good shaders keep running");
     assert_eq!(differing(&preview(&harness), &edited), 0);
 
     // Fixed: the error goes away.
     common::edit_file(
-        &shaders.join("cel_quantize.wgsl"),
-        "@fragment oops",
-        "@fragment",
+        &shaders.join("pointwise/cel_quantize.wgsl"),
+        "oops fn apply(params",
+        "fn apply(params",
     );
     harness.state_mut().check_shaders();
     settle(&mut harness);

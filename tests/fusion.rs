@@ -515,11 +515,8 @@ fn each_kind_uniform_matches_the_wgsl_params_layout() {
     let mut checked = 0;
     for kind in registry().all() {
         let spec = kind.spec();
-        if let Some(source) = kind.pointwise() {
-            composer.add_pointwise(spec.kind, source).expect("module");
-        }
-        let module = composer
-            .compose(&format!("shaders/{}.wgsl", spec.kind), kind.wgsl())
+        let (_, module) = composer
+            .compose_kind(&inkgraph::runtime::shaders_of(*kind))
             .unwrap_or_else(|e| panic!("{e}"));
         let params = inkgraph::graph::ParamSet::defaults(spec.params);
         let bytes = kind.uniform(&params);

@@ -38,8 +38,8 @@ impl NodeKind for BrokenPipeline {
 
     // A borrowed shader with the same bindings (a uniform, one texture) and no pointwise
     // module: a pointwise kind would have to use the default pass.
-    fn wgsl(&self) -> &'static str {
-        include_str!("../shaders/dilate.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../shaders/dilate.wgsl"))
     }
 
     fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
@@ -327,8 +327,8 @@ impl NodeKind for NanAt57 {
         &NAN_SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        NAN_WGSL
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(NAN_WGSL)
     }
 
     fn uniform(&self, _params: &ParamSet) -> Vec<u8> {

@@ -45,17 +45,20 @@ fn an_edited_shader_takes_effect_and_a_broken_one_keeps_the_last_good_pipelines(
     assert!(red_fraction(&edited) > 0.99, "{}", red_fraction(&edited));
 
     // A syntax error: refused with file and line; rendering goes on as before.
-    let cel = shaders.join("cel_quantize.wgsl");
-    common::edit_file(&cel, "@fragment", "@fragment oops");
+    let cel = shaders.join("pointwise/cel_quantize.wgsl");
+    common::edit_file(&cel, "fn apply(params", "oops fn apply(params");
     let broken = ShaderOverrides::read_dir(&shaders).expect("read shaders");
     let error = renderer
         .set_shaders(broken)
         .expect_err("a broken shader is refused")
         .to_string();
-    assert!(error.contains("shaders/cel_quantize.wgsl:"), "{error}");
-    // naga_oil's report points at the line: "┌─ shaders/cel_quantize.wgsl:LINE:COLUMN".
+    assert!(
+        error.contains("shaders/pointwise/cel_quantize.wgsl:"),
+        "{error}"
+    );
+    // naga_oil's report points at the line: "┌─ shaders/pointwise/cel_quantize.wgsl:LINE:COLUMN".
     let line = error
-        .split("┌─ shaders/cel_quantize.wgsl:")
+        .split("┌─ shaders/pointwise/cel_quantize.wgsl:")
         .nth(1)
         .and_then(|rest| rest.split(':').next())
         .and_then(|n| n.trim().parse::<usize>().ok());

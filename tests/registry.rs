@@ -1,5 +1,6 @@
-//! The node registry keeps its promises: one kind = one Rust file + one WGSL file, every
-//! shader composes and validates, and the committed node reference is current.
+//! The node registry keeps its promises: one kind = one Rust file + its WGSL (its pass,
+//! its pointwise module, or both), every shader composes and validates, and the
+//! committed node reference is current.
 
 mod common;
 
@@ -11,21 +12,44 @@ use inkgraph::nodes::registry;
 #[test]
 fn every_kind_has_its_shader_and_every_shader_its_kind() {
     let root = common::root();
+    let stems = |dir: &str| -> BTreeSet<String> {
+        std::fs::read_dir(root.join(dir))
+            .unwrap_or_else(|e| panic!("{dir}: {e}"))
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "wgsl"))
+            .map(|p| p.file_stem().expect("stem").to_string_lossy().to_string())
+            .collect()
+    };
+    let passes = stems("shaders");
+    let pointwise = stems("shaders/pointwise");
     let kinds: BTreeSet<String> = registry().specs().map(|s| s.kind.to_string()).collect();
-    let shaders: BTreeSet<String> = std::fs::read_dir(root.join("shaders"))
-        .expect("shaders/")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "wgsl"))
-        .map(|p| p.file_stem().expect("stem").to_string_lossy().to_string())
-        .collect();
     assert_eq!(
-        kinds, shaders,
-        "shaders/*.wgsl and the registered kinds differ"
+        kinds,
+        passes.union(&pointwise).cloned().collect(),
+        "shaders/*.wgsl, shaders/pointwise/*.wgsl and the registered kinds differ"
     );
-    for kind in &kinds {
+    for kind in registry().all() {
+        let name = kind.spec().kind;
         assert!(
-            root.join(format!("src/nodes/{kind}.rs")).is_file(),
-            "src/nodes/{kind}.rs is missing"
+            root.join(format!("src/nodes/{name}.rs")).is_file(),
+            "src/nodes/{name}.rs is missing"
+        );
+        // The embedded text is the file's: a kind's pass is its own file or, for a
+        // pointwise kind without one, the runtime's generated pass.
+        let file = |path: String| std::fs::read_to_string(root.join(path)).ok();
+        assert_eq!(
+            kind.wgsl(),
+            file(format!("shaders/{name}.wgsl")).as_deref(),
+            "{name}"
+        );
+        assert_eq!(
+            kind.pointwise(),
+            file(format!("shaders/pointwise/{name}.wgsl")).as_deref(),
+            "{name}"
+        );
+        assert!(
+            kind.wgsl().is_some() || kind.pointwise().is_some(),
+            "{name} has no shader"
         );
     }
 }

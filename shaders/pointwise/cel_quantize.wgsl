@@ -1,5 +1,5 @@
-// inkgraph pointwise module of `cel_quantize` (the pass is shaders/cel_quantize.wgsl, or
-// a fused pass): cel shading (paper §3.1). Each light intensity (diffuse cosine,
+// inkgraph pointwise module of `cel_quantize` (its pass and fused passes are generated
+// by the runtime): cel shading (paper §3.1). Each light intensity (diffuse cosine,
 // specular, rim; clamped to [0, 1]) is cut into N equal bins, bin
 // k = min(floor(x·N), N − 1) taking the value k / (N − 1); N = 1 gives 0 (term off).
 // Intensities, not colours, are quantized, so levels do not depend on the texture. The

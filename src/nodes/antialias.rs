@@ -54,13 +54,16 @@ const SAMPLES: u32 = 4;
 /// The coverage target's format (resolvable everywhere).
 const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 
+/// Its pass shader (entries of its own besides the full-screen pass).
+const WGSL: &str = include_str!("../../shaders/antialias.wgsl");
+
 impl NodeKind for Antialias {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/antialias.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(WGSL)
     }
 
     fn uniform(&self, _p: &ParamSet) -> Vec<u8> {
@@ -286,7 +289,7 @@ fn coverage_pipeline(
 ) -> Result<wgpu::RenderPipeline, RuntimeError> {
     let device = &ctx.gpu.device;
     let frame_layout = ctx.frame_layout;
-    let wgsl = Antialias.wgsl();
+    let wgsl = WGSL;
     let key = PipelineKey {
         kind: SPEC.kind,
         variant: if samples > 1 { "coverage" } else { "centre" },

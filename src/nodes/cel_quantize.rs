@@ -65,10 +65,6 @@ impl NodeKind for CelQuantize {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/cel_quantize.wgsl")
-    }
-
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/cel_quantize.wgsl"))
     }

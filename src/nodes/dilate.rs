@@ -65,8 +65,8 @@ impl NodeKind for Dilate {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/dilate.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/dilate.wgsl"))
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {

@@ -59,8 +59,8 @@ impl NodeKind for Fxaa {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/fxaa.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/fxaa.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

@@ -36,10 +36,6 @@ impl NodeKind for Gamma {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/gamma.wgsl")
-    }
-
     /// A power (or the sRGB curve, whose two pieces meet) of the clamped colour.
     fn continuous_in(&self, _index: usize) -> bool {
         true

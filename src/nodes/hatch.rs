@@ -80,10 +80,6 @@ impl NodeKind for Hatch {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/hatch.wgsl")
-    }
-
     /// The strokes are a pattern in screen space.
     fn uses_pixel(&self) -> bool {
         true

@@ -40,10 +40,6 @@ impl NodeKind for Ink {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/ink.wgsl")
-    }
-
     /// A mix of the colour toward the line's by the clamped mask.
     fn continuous_in(&self, _index: usize) -> bool {
         true

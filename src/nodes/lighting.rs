@@ -54,10 +54,6 @@ impl NodeKind for Lighting {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/lighting.wgsl")
-    }
-
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/lighting.wgsl"))
     }

@@ -49,8 +49,8 @@ impl NodeKind for LinearDepth {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/linear_depth.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/linear_depth.wgsl"))
     }
 
     fn uniform(&self, _params: &ParamSet) -> Vec<u8> {

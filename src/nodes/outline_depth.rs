@@ -79,8 +79,8 @@ impl NodeKind for OutlineDepth {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/outline_depth.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/outline_depth.wgsl"))
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {

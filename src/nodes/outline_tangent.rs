@@ -126,8 +126,8 @@ impl NodeKind for OutlineTangent {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/outline_tangent.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/outline_tangent.wgsl"))
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {

@@ -61,8 +61,8 @@ impl NodeKind for Paper {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/paper.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/paper.wgsl"))
     }
 
     /// `scale` is screen pixels per paper texel: ×k at k× the size, so the grain stays

@@ -127,13 +127,16 @@ fn depth_format(p: &ParamSet) -> wgpu::TextureFormat {
     }
 }
 
+/// Its pass shader (entries of its own besides the full-screen pass).
+const WGSL: &str = include_str!("../../shaders/scene.wgsl");
+
 impl NodeKind for Scene {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/scene.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(WGSL)
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
@@ -241,7 +244,7 @@ impl NodeKind for Scene {
         let params_group = ctx.own_bind_group(&params_layout, &[params], &[], &[]);
         let frame_layout = ctx.frame_layout;
         let material_layout = &ctx.scene.material_layout;
-        let wgsl = self.wgsl();
+        let wgsl = WGSL;
         let fragment_entry = layout.fragment_entry;
         let pipeline = ctx.pipelines.pipeline(key, |cache| {
             let module = cache.module(device, SPEC.kind, wgsl)?;

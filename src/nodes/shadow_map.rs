@@ -62,13 +62,16 @@ struct Params {
     settings: [f32; 4],
 }
 
+/// Its pass shader (entries of its own besides the full-screen pass).
+const WGSL: &str = include_str!("../../shaders/shadow_map.wgsl");
+
 impl NodeKind for ShadowMap {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/shadow_map.wgsl")
+    fn wgsl(&self) -> Option<&'static str> {
+        Some(WGSL)
     }
 
     fn uniform(&self, p: &ParamSet) -> Vec<u8> {
@@ -169,7 +172,7 @@ fn light_depth(ctx: &mut PassContext<'_>, side: u32) -> Result<wgpu::TextureView
 fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, RuntimeError> {
     let device = &ctx.gpu.device;
     let frame_layout = ctx.frame_layout;
-    let wgsl = ShadowMap.wgsl();
+    let wgsl = WGSL;
     let key = PipelineKey {
         kind: SPEC.kind,
         variant: "depth",

@@ -77,10 +77,6 @@ impl NodeKind for ToneMap {
         &SPEC
     }
 
-    fn wgsl(&self) -> &'static str {
-        include_str!("../../shaders/tone_map.wgsl")
-    }
-
     /// Reinhard's curve is smooth in the terms; the albedo's alpha (coverage) is a test.
     fn continuous_in(&self, index: usize) -> bool {
         index == 1

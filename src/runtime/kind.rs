@@ -22,8 +22,13 @@ pub trait NodeKind: Sync {
     /// The declaration (sockets, parameters, docs).
     fn spec(&self) -> &'static NodeSpec;
 
-    /// The WGSL source of `shaders/<kind>.wgsl`, embedded at build time.
-    fn wgsl(&self) -> &'static str;
+    /// The WGSL source of its own pass shader, `shaders/<kind>.wgsl`, embedded at build
+    /// time. `None` (the default) for a pointwise kind whose pass is the one the runtime
+    /// generates from its spec and [`NodeKind::pointwise`] module (`runtime::wrapper`);
+    /// a kind with entries of its own (a depth pass, a bake) keeps a file.
+    fn wgsl(&self) -> Option<&'static str> {
+        None
+    }
 
     /// The bytes of the shader's `Params` uniform (a `#[repr(C)]` struct, a multiple of
     /// 16 bytes) for these parameter values.
@@ -293,7 +298,7 @@ pub fn kind_shape(kind: &dyn NodeKind) -> KindShape {
 /// A kind's shaders as the composer takes them (its pass shader, its pointwise module).
 pub fn shaders_of(kind: &dyn NodeKind) -> KindShaders {
     KindShaders {
-        name: kind.spec().kind,
+        spec: kind.spec(),
         pass: kind.wgsl(),
         pointwise: kind.pointwise(),
     }

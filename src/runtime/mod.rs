@@ -31,6 +31,7 @@ mod retained;
 mod shader;
 mod stats;
 mod supersample;
+mod wrapper;
 
 pub use display::{read_display, DisplayTexture, DISPLAY_FORMAT};
 pub use error::RuntimeError;

@@ -21,6 +21,7 @@ use super::pipelines::{
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::region::Region;
 use super::shader::KindShaders;
+use super::wrapper::pass_source;
 use super::RuntimeError;
 
 /// What the runtime builds and binds a kind's passes from: its shaders and what it binds
@@ -296,7 +297,7 @@ impl<'a> PassContext<'a> {
         let spec = self.node.spec;
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
-        let wgsl = self.kind.shaders.pass;
+        let shaders = self.kind.shaders;
         let samplers = self.kind.samplers;
         let key = PipelineKey {
             kind: spec.kind,
@@ -308,7 +309,7 @@ impl<'a> PassContext<'a> {
             if let Some(source) = pointwise {
                 cache.add_pointwise(spec.kind, source)?;
             }
-            let module = cache.module(device, spec.kind, wgsl)?;
+            let module = cache.module(device, spec.kind, &pass_source(&shaders))?;
             let node_layout = cache.node_layout(device, spec, samplers);
             let mut groups = vec![Some(frame_layout), Some(&node_layout)];
             groups.extend(extra.map(Some));

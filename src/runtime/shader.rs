@@ -9,18 +9,22 @@ use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
 };
 
+use crate::graph::NodeSpec;
+
+use super::wrapper::pass_source;
 use super::RuntimeError;
 
-/// A node kind's shaders as the composer needs them: its name, its pass shader
-/// (`shaders/<name>.wgsl`) and its pointwise module, if it has one. Data, so the composer
+/// A node kind's shaders as the composer needs them: its spec, its pass shader
+/// (`shaders/<kind>.wgsl`, or none: a pointwise kind's pass is generated,
+/// `runtime::wrapper`) and its pointwise module, if it has one. Data, so the composer
 /// needs nothing of the kind trait.
 #[derive(Clone, Copy, Debug)]
 pub struct KindShaders {
-    /// The kind's name.
-    pub name: &'static str,
-    /// Its pass shader, embedded.
-    pub pass: &'static str,
-    /// Its pointwise module (`shaders/pointwise/<name>.wgsl`), if it is pointwise.
+    /// The kind's declaration (its name, and the sockets a generated pass binds).
+    pub spec: &'static NodeSpec,
+    /// Its own pass shader, embedded; `None` where the runtime generates it.
+    pub pass: Option<&'static str>,
+    /// Its pointwise module (`shaders/pointwise/<kind>.wgsl`), if it is pointwise.
     pub pointwise: Option<&'static str>,
 }
 
@@ -228,12 +232,12 @@ impl ShaderComposer {
         &mut self,
         kind: &KindShaders,
     ) -> Result<(String, wgpu::naga::Module), RuntimeError> {
-        let name = kind.name;
+        let name = kind.spec.kind;
         if let Some(apply) = kind.pointwise {
             self.add_pointwise(name, apply)?;
         }
         let file = format!("shaders/{name}.wgsl");
-        let module = self.compose(&file, kind.pass)?;
+        let module = self.compose(&file, &pass_source(kind))?;
         Ok((file, module))
     }
 
@@ -272,12 +276,12 @@ impl ShaderComposer {
             let (file, embedded, module) = match &kind {
                 Some(kind) => {
                     let (file, module) = self.compose_kind(kind)?;
-                    (file, kind.pass, module)
+                    (file, pass_source(kind), module)
                 }
                 // Runtime shaders have no embedded text here: their override is all.
                 None if name.starts_with("runtime/") => {
                     let module = self.compose(&path, "")?;
-                    (path.clone(), "", module)
+                    (path.clone(), "".into(), module)
                 }
                 // Shared modules were composed by `new`; other files are not shaders
                 // the runtime builds.
@@ -290,7 +294,7 @@ impl ShaderComposer {
             .validate(&module)
             .map_err(|e| RuntimeError::Shader {
                 file: file.clone(),
-                message: e.emit_to_string(self.overrides.source(&file, embedded)),
+                message: e.emit_to_string(self.overrides.source(&file, &embedded)),
             })?;
             // The entry points a kind builds from, where its pass itself is overridden.
             let Some(kind) = kind.filter(|_| self.overrides.paths().any(|p| p == file)) else {
