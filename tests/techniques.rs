@@ -406,6 +406,61 @@ fn scene_without_textures_gives_the_base_colour() {
 }
 
 #[test]
+fn posterize_sends_each_channel_to_the_nearest_of_n_levels() {
+    let mut renderer = common::renderer(ramp_card());
+    let size = 64;
+    let albedo = renderer
+        .render(
+            &common::scene_only("albedo", "\"camera\": \"ortho\""),
+            size,
+            size,
+        )
+        .expect("render")
+        .image;
+    // Fused with the scene (the usual case) and in its own generated pass.
+    for fuse in [true, false] {
+        renderer.set_fuse(fuse);
+        let posterized = renderer
+            .render(
+                &graph(
+                    r#""scene": (kind: "scene", params: { "camera": "ortho" }),
+                       "poster": (kind: "posterize", params: { "levels": 4 })"#,
+                    r#""scene.albedo -> poster.color""#,
+                    "poster.color",
+                ),
+                size,
+                size,
+            )
+            .expect("render")
+            .image;
+        let mut levels = Vec::new();
+        for (before, after) in albedo.pixels.iter().zip(&posterized.pixels) {
+            if before[3] < 0.5 {
+                continue;
+            }
+            let nearest = (before[0].clamp(0.0, 1.0) * 3.0).round() / 3.0;
+            // Half floats hold k/3 to within 1/2048; an input at a midpoint may go either way.
+            let at_midpoint = ((before[0] * 3.0).fract() - 0.5).abs() < 0.01;
+            assert!(
+                at_midpoint || (after[0] - nearest).abs() < 1e-3,
+                "fuse {fuse}: {} went to {}, not {nearest}",
+                before[0],
+                after[0]
+            );
+            assert_eq!(after[3], before[3], "alpha passes through");
+            levels.push((after[0] * 3.0).round() as u32);
+        }
+        levels.sort_unstable();
+        levels.dedup();
+        assert_eq!(
+            levels,
+            [0, 1, 2, 3],
+            "fuse {fuse}: the ramp reaches all 4 levels"
+        );
+    }
+}
+
+#[test]
 fn tone_map_sends_the_white_point_to_one_and_keeps_order() {
     let mut renderer = common::renderer(ramp_card());
     // Light straight along the card's normal (n·l = 1), colour W: the base light C is

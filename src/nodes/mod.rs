@@ -1,6 +1,8 @@
-//! The node kinds: one file per kind, each with its WGSL under `shaders/<kind>.wgsl`.
-//! Adding a technique means adding one file here and one line to `KINDS`; nothing else
-//! in the runtime changes.
+//! The node kinds: one file per kind, each with its WGSL: its pass under
+//! `shaders/<kind>.wgsl`, or, for a pointwise kind, its `apply` functions under
+//! `shaders/pointwise/<kind>.wgsl` (the runtime generates its pass), or both. Adding a
+//! technique means adding its file here, its WGSL, and one line to `KINDS`; nothing
+//! else in the runtime changes.
 
 mod antialias;
 mod cel_quantize;
@@ -15,6 +17,7 @@ mod linear_depth;
 mod outline_depth;
 mod outline_tangent;
 mod paper;
+mod posterize;
 mod scene;
 mod shadow_map;
 mod tone_map;
@@ -26,8 +29,8 @@ use crate::graph::{Catalog, NodeSpec, ParamSet};
 use crate::runtime::{KindCatalog, NodeKind};
 
 /// Every kind this build implements, in the order `inkgraph nodes` lists them.
-/// The order follows the paper's pipeline: G-buffer, shadows, light, cel, tone, gamma,
-/// depth, outlines, paper, pencil, compositing.
+/// The order follows the paper's pipeline: G-buffer, shadows, light, cel, tone, gamma
+/// (and colour after it), depth, outlines, paper, pencil, compositing.
 static KINDS: &[&dyn NodeKind] = &[
     &scene::Scene,
     &shadow_map::ShadowMap,
@@ -35,6 +38,7 @@ static KINDS: &[&dyn NodeKind] = &[
     &cel_quantize::CelQuantize,
     &tone_map::ToneMap,
     &gamma::Gamma,
+    &posterize::Posterize,
     &fxaa::Fxaa,
     &antialias::Antialias,
     &linear_depth::LinearDepth,

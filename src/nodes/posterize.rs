@@ -1,0 +1,48 @@
+//! `posterize`: a colour cut into a few flat tones, N levels per channel, as GIMP's and
+//! Blender's Posterize. Each channel, clamped to [0, 1], goes to the nearest of
+//! 0, 1/(N−1), …, 1. Placed after `gamma` it steps evenly in display values; before
+//! it, in linear light (more steps in the highlights). Pointwise: it fuses with its
+//! neighbours, and its own pass is the runtime's generated one.
+
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
+use crate::runtime::NodeKind;
+
+/// The `posterize` kind.
+pub struct Posterize;
+
+static SPEC: NodeSpec = NodeSpec {
+    kind: "posterize",
+    doc: "Cuts a colour into N flat levels per channel: each channel, clamped to [0, 1], goes to the nearest of 0, 1/(N-1), ..., 1 (black and white stay); alpha passes through.",
+    inputs: &[SocketSpec::required("color", SocketType::Color, "colour to posterize")],
+    outputs: &[SocketSpec::required("color", SocketType::Color, "the colour in N levels per channel")],
+    params: &[ParamSpec {
+        name: "levels",
+        ty: ParamType::Int { default: 4, min: 2, max: 256 },
+        doc: "levels per channel, black and white included (2: each channel on or off)",
+    }],
+    bypass: None,
+};
+
+/// Mirrors `Params` in `shaders/pointwise/posterize.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    settings: [f32; 4],
+}
+
+impl NodeKind for Posterize {
+    fn spec(&self) -> &'static NodeSpec {
+        &SPEC
+    }
+
+    fn pointwise(&self) -> Option<&'static str> {
+        Some(include_str!("../../shaders/pointwise/posterize.wgsl"))
+    }
+
+    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+        bytemuck::bytes_of(&Params {
+            settings: [p.i32("levels") as f32, 0.0, 0.0, 0.0],
+        })
+        .to_vec()
+    }
+}
