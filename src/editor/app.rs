@@ -21,6 +21,7 @@ use eframe::egui_wgpu::RenderState;
 
 use super::files::{self, RecentFiles};
 use super::graph_view::{self, Action, GraphView, NodeCommand, Viewer};
+use super::node_search;
 use super::params;
 use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
 
@@ -1540,7 +1541,7 @@ impl EditorApp {
             return;
         };
         let id = fresh_id(&self.doc, kind);
-        let edit = graph_view::add_edit(id.clone(), kind, pos, spec, wire);
+        let edit = node_search::add_edit(id.clone(), kind, pos, spec, wire);
         if self.apply(edit, false) {
             self.select(&id);
         }
@@ -1705,7 +1706,7 @@ impl EditorApp {
             .fixed_pos(screen)
             .show(ctx, |ui| {
                 egui::Frame::popup(ui.style()).show(ui, |ui| {
-                    picked = graph_view::search_menu(ui, self.catalog, None);
+                    picked = node_search::search_menu(ui, self.catalog, None);
                 });
             });
         let escape = ctx.input(|i| i.key_pressed(Key::Escape));

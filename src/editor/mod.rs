@@ -9,5 +9,6 @@
 pub mod app;
 pub mod files;
 pub mod graph_view;
+pub mod node_search;
 pub mod params;
 pub mod preview;
