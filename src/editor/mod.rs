@@ -7,8 +7,21 @@
 //! document. Nothing outside this module imports egui.
 
 pub mod app;
+mod browser;
+mod camera;
+mod command_line;
+mod dialogs;
 pub mod files;
+mod graph_panel;
 pub mod graph_view;
+mod input;
+pub mod keys;
 pub mod node_search;
+mod panels;
 pub mod params;
 pub mod preview;
+mod preview_link;
+mod problems;
+mod session;
+mod shader_watch;
+mod window;

@@ -1,0 +1,242 @@
+//! The graph panel: the snarl view drawn from the document, and the graph commands its
+//! actions and the keys run (add, remove, duplicate, mute, paste, select). Separate from
+//! [`super::graph_view`], which knows snarl and nothing of the app: this file is where a
+//! view action becomes an edit of the document.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use egui::Pos2;
+
+use crate::graph::edit::{fragment, fresh_id, paste, Edit};
+use crate::graph::{Catalog, Endpoint, GraphDocument};
+
+use super::app::EditorApp;
+use super::graph_view::{self, Action, NodeCommand, Viewer};
+use super::node_search;
+
+/// The snarl widget's id (its selection lives in egui memory under it).
+const SNARL_ID: &str = "inkgraph.graph";
+
+impl EditorApp {
+    /// The bounds of every node (as drawn last frame, else as placed in the document)
+    /// when a fit was asked for (Home, a new graph): (viewport, node bounds).
+    fn take_fit(&mut self) -> Option<(egui::Rect, egui::Rect)> {
+        if !std::mem::take(&mut self.view.fit_requested) {
+            return None;
+        }
+        let bounds = self
+            .view
+            .rects
+            .values()
+            .copied()
+            .reduce(|a, b| a.union(b))
+            .or_else(|| {
+                self.session
+                    .doc
+                    .nodes
+                    .values()
+                    .map(|n| {
+                        egui::Rect::from_min_size(
+                            Pos2::new(n.pos.0, n.pos.1),
+                            egui::vec2(180.0, 160.0),
+                        )
+                    })
+                    .reduce(|a, b| a.union(b))
+            });
+        bounds.map(|b| (self.view.viewport, b))
+    }
+
+    /// The graph, node drags (one undo step per drag), selection by click, and the
+    /// actions of the view.
+    pub(super) fn graph_panel(&mut self, ui: &mut egui::Ui) {
+        self.view.viewport = ui.available_rect_before_wrap();
+        let fit = self.take_fit();
+        let output = graph_view::output_of(&self.session.doc);
+        // Pins are recorded as snarl draws them; nodes gone since do not linger.
+        self.view.pins.borrow_mut().clear();
+        let mut viewer = Viewer {
+            catalog: self.catalog,
+            problems: &self.problems.nodes,
+            costs: &self.link.costs,
+            timings: self.options.timings,
+            thumbnails: &self.link.thumbnails,
+            previewed: &self.previewed,
+            output,
+            selected: &self.selected,
+            actions: Vec::new(),
+            rects: BTreeMap::new(),
+            pins: self.view.pins.clone(),
+            to_global: self.view.to_global,
+            fit,
+        };
+        let mut style = egui_snarl::ui::SnarlStyle::new();
+        style.collapsible = Some(false);
+        egui_snarl::ui::SnarlWidget::new()
+            .id(egui::Id::new(SNARL_ID))
+            .style(style)
+            .show(&mut self.view.snarl, &mut viewer, ui);
+        let actions = std::mem::take(&mut viewer.actions);
+        self.view.rects = std::mem::take(&mut viewer.rects);
+        self.view.to_global = viewer.to_global;
+
+        // Node drags: one undo step per drag.
+        let pointer_down = ui.input(|i| i.pointer.primary_down());
+        let moves = self.view.moves(&self.session.doc);
+        if !moves.is_empty() {
+            for m in moves {
+                self.apply(m, pointer_down);
+            }
+        } else if !pointer_down {
+            self.session.history.end_drag();
+        }
+        let click = ui.input(|i| {
+            (i.pointer.primary_clicked() && !i.modifiers.shift)
+                .then(|| i.pointer.interact_pos())
+                .flatten()
+        });
+        if let Some(pos) = click.filter(|p| self.view.viewport.contains(*p)) {
+            if self.search.is_none() && !ui.ctx().any_popup_open() {
+                match self.view.node_at(pos) {
+                    Some(id) => self.selected = BTreeSet::from([id.to_string()]),
+                    None => self.selected.clear(),
+                }
+            }
+        }
+        for action in actions {
+            self.act(action);
+        }
+    }
+
+    /// Runs what the user did in the view.
+    fn act(&mut self, action: Action) {
+        match action {
+            Action::Edit(edit, dragging) => {
+                self.apply(edit, dragging);
+            }
+            Action::Select(id) => self.select(&id),
+            Action::Preview(socket) => self.previewed = socket,
+            Action::Add { kind, pos, wire } => self.add_node(kind, pos, wire),
+            Action::NodeCommand(id, command) => match command {
+                NodeCommand::ToggleMute => self.toggle_mute(&[id]),
+                NodeCommand::Remove => self.remove(&[id]),
+                NodeCommand::Duplicate => self.duplicate(&[id]),
+                NodeCommand::SetOutput => {
+                    let out = self
+                        .session
+                        .doc
+                        .nodes
+                        .get(&id)
+                        .and_then(|n| self.catalog.spec(&n.kind))
+                        .and_then(|s| s.outputs.first());
+                    if let Some(out) = out {
+                        self.apply(
+                            Edit::SetOutput {
+                                output: Endpoint {
+                                    node: id,
+                                    socket: out.name.to_string(),
+                                },
+                            },
+                            false,
+                        );
+                    }
+                }
+            },
+        }
+    }
+
+    /// Adds a node of `kind` at `pos` (graph space), wired to a dropped wire, selected.
+    pub fn add_node(
+        &mut self,
+        kind: &'static str,
+        pos: (f32, f32),
+        wire: Option<graph_view::WireEnd>,
+    ) {
+        let Some(spec) = self.catalog.spec(kind) else {
+            return;
+        };
+        let id = fresh_id(&self.session.doc, kind);
+        let edit = node_search::add_edit(id.clone(), kind, pos, spec, wire);
+        if self.apply(edit, false) {
+            self.select(&id);
+        }
+    }
+
+    /// The nodes a key acts on: the selection and snarl's box selection.
+    pub(super) fn targets(&self) -> Vec<String> {
+        let mut ids = self.selected.clone();
+        if let Some(ctx) = &self.window.ctx {
+            ids.extend(self.view.box_selection(ctx, egui::Id::new(SNARL_ID)));
+        }
+        ids.into_iter()
+            .filter(|id| self.session.doc.nodes.contains_key(id))
+            .collect()
+    }
+
+    /// Mutes every given node that is unmuted, or unmutes them all when all are muted.
+    pub fn toggle_mute(&mut self, ids: &[String]) {
+        let all_muted = ids
+            .iter()
+            .all(|id| self.session.doc.nodes.get(id).is_some_and(|n| n.muted));
+        let edits: Vec<Edit> = ids
+            .iter()
+            .map(|id| Edit::SetMuted {
+                node: id.clone(),
+                muted: !all_muted,
+            })
+            .collect();
+        if !edits.is_empty() {
+            self.apply(Edit::Batch(edits), false);
+        }
+    }
+
+    /// Removes the nodes, one undo step.
+    pub(super) fn remove(&mut self, ids: &[String]) {
+        let edits: Vec<Edit> = ids
+            .iter()
+            .map(|id| Edit::RemoveNode { id: id.clone() })
+            .collect();
+        if !edits.is_empty() {
+            self.apply(Edit::Batch(edits), false);
+        }
+    }
+
+    /// Copies the nodes 40 right and down of where they are, and selects the copies.
+    pub(super) fn duplicate(&mut self, ids: &[String]) {
+        let set: BTreeSet<String> = ids.iter().cloned().collect();
+        let frag = fragment(&self.session.doc, &set);
+        let Some(min) = frag
+            .nodes
+            .values()
+            .map(|n| n.pos)
+            .reduce(|a, b| (a.0.min(b.0), a.1.min(b.1)))
+        else {
+            return;
+        };
+        let (edit, new_ids) = paste(&self.session.doc, &frag, (min.0 + 40.0, min.1 + 40.0));
+        if self.apply(edit, false) {
+            self.selected = new_ids.into_iter().collect();
+        }
+    }
+
+    /// Pastes RON nodes at `at` (graph space), selected.
+    pub(super) fn paste_text(&mut self, text: &str, at: Pos2) {
+        match GraphDocument::from_ron(text) {
+            Ok(frag) if !frag.nodes.is_empty() => {
+                let (edit, new_ids) = paste(&self.session.doc, &frag, (at.x, at.y));
+                if self.apply(edit, false) {
+                    self.selected = new_ids.into_iter().collect();
+                }
+            }
+            Ok(_) => {}
+            Err(e) => {
+                self.message = Some((
+                    format!(
+                        "paste: not inkgraph nodes ({}:{}: {})",
+                        e.line, e.column, e.message
+                    ),
+                    true,
+                ))
+            }
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! The UI side of the preview worker: what was asked of it, what came back, and the
+//! egui textures its images are shown through. Separate from the worker itself
+//! ([`super::preview`], its own thread) and from the app (which only says what to show
+//! and hears back [`Notice`]s), so that request bookkeeping, generations and texture
+//! registration live in one place.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use eframe::egui_wgpu::RenderState;
+
+use crate::graph::{Diagnostic, Endpoint, Graph, GraphDocument};
+use crate::runtime::{read_display, DisplayTexture, FrameStats, Gpu, Image, ShaderOverrides};
+use crate::scene::Model;
+
+use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
+
+/// What the worker's events tell the rest of the editor.
+pub(super) enum Notice {
+    /// A status-bar message and whether it is an error.
+    Message(String, bool),
+    /// The worker's verdict on a shader reload (see [`super::shader_watch::ShaderWatch::verdict`]).
+    Shaders(Result<bool, String>),
+}
+
+/// The preview worker and what the UI keeps of its answers.
+pub(super) struct PreviewLink {
+    worker: PreviewWorker,
+    /// The generation of the last request; older answers are dropped.
+    generation: u64,
+    /// What the last preview request was made from: (the document without positions,
+    /// the socket, the model version).
+    requested: Option<(String, Endpoint, u64)>,
+    model_version: u64,
+    /// egui's renderer on the device the preview worker renders on: display textures
+    /// are registered with it as native textures.
+    render_state: RenderState,
+    /// The UI's context once it has shown a frame: the worker wakes it.
+    wake: Arc<Mutex<Option<egui::Context>>>,
+    /// The large preview.
+    pub(super) preview: Option<Shown>,
+    /// The node thumbnails, by node id.
+    pub(super) thumbnails: BTreeMap<String, Shown>,
+    /// The statistics of the last preview frame.
+    pub(super) stats: Option<FrameStats>,
+    /// From receiving the last preview request to its image, in milliseconds.
+    pub(super) latency_ms: Option<f64>,
+    /// Per node: state and GPU time of the last preview.
+    pub(super) costs: BTreeMap<String, (&'static str, Option<f64>)>,
+    /// The running export's step, step count and step name.
+    pub(super) exporting: Option<(usize, usize, &'static str)>,
+}
+
+impl PreviewLink {
+    /// Starts the worker on the device of `render_state` with `model`.
+    pub(super) fn start(render_state: RenderState, model: Model) -> PreviewLink {
+        // The worker wakes the UI once the UI has shown a frame (and so has a context).
+        let wake: Arc<Mutex<Option<egui::Context>>> = Arc::default();
+        let wake_ctx = wake.clone();
+        let gpu = Gpu::wrap(
+            &render_state.adapter,
+            render_state.device.clone(),
+            render_state.queue.clone(),
+        );
+        let worker = PreviewWorker::start(gpu, model, move || {
+            if let Some(ctx) = wake_ctx.lock().ok().and_then(|c| c.clone()) {
+                ctx.request_repaint();
+            }
+        });
+        PreviewLink {
+            worker,
+            generation: 0,
+            requested: None,
+            model_version: 0,
+            render_state,
+            wake,
+            preview: None,
+            thumbnails: BTreeMap::new(),
+            stats: None,
+            latency_ms: None,
+            costs: BTreeMap::new(),
+            exporting: None,
+        }
+    }
+
+    /// From now on the worker wakes `ctx` after each event.
+    pub(super) fn wake(&self, ctx: &egui::Context) {
+        if let Ok(mut wake) = self.wake.lock() {
+            *wake = Some(ctx.clone());
+        }
+    }
+
+    /// Whether the worker is still answering the last request.
+    pub(super) fn rendering(&self) -> bool {
+        self.worker.received < self.worker.sent
+    }
+
+    /// A shown image read back from its texture (tests).
+    pub(super) fn read(&self, shown: &Shown) -> Option<Image> {
+        let state = &self.render_state;
+        read_display(&state.device, &state.queue, &shown.display).ok()
+    }
+
+    /// Sends a preview request when the graph, the previewed socket or the model changed
+    /// and the graph checks (`checked`, called only then); a graph with problems keeps
+    /// the last good frame. `sizes`: the preview's and each thumbnail's side.
+    pub(super) fn request(
+        &mut self,
+        doc: &GraphDocument,
+        previewed: &Endpoint,
+        sizes: (u32, u32),
+        checked: impl FnOnce() -> Result<Graph, Vec<Diagnostic>>,
+    ) {
+        // Positions do not change the image: moving a node renders nothing.
+        let mut unplaced = doc.clone();
+        for node in unplaced.nodes.values_mut() {
+            node.pos = (0.0, 0.0);
+        }
+        let key = (unplaced.to_ron(), previewed.clone(), self.model_version);
+        if self.requested.as_ref() == Some(&key) {
+            return;
+        }
+        self.requested = Some(key);
+        let Ok(graph) = checked() else {
+            return;
+        };
+        let socket_ok = graph
+            .nodes
+            .get(&previewed.node)
+            .is_some_and(|n| n.spec.output(&previewed.socket).is_some());
+        let socket = if socket_ok {
+            previewed.clone()
+        } else {
+            graph.output.clone()
+        };
+        self.generation += 1;
+        let thumbnails = preview::thumbnail_sockets(&graph);
+        self.worker.request(PreviewRequest {
+            generation: self.generation,
+            graph,
+            socket,
+            size: sizes.0,
+            thumbnails,
+            thumbnail_size: sizes.1,
+        });
+    }
+
+    /// Replaces the model; the next request renders again.
+    pub(super) fn set_model(&mut self, model: Model) {
+        self.worker.set_model(model);
+        self.model_version += 1;
+    }
+
+    /// Sends reloaded shaders; the next request renders again, even though the graph is
+    /// unchanged.
+    pub(super) fn set_shaders(&mut self, overrides: ShaderOverrides) {
+        self.worker.set_shaders(overrides);
+        self.requested = None;
+    }
+
+    /// Starts exporting `graph` (see [`PreviewWorker::export`]).
+    pub(super) fn export(
+        &mut self,
+        graph: Graph,
+        size: (u32, u32),
+        supersample: u32,
+        path: PathBuf,
+    ) {
+        self.exporting = Some((0, 1, "starting"));
+        self.worker.export(graph, size, supersample, path);
+    }
+
+    /// Takes in the events that arrived since the last frame.
+    pub(super) fn poll(&mut self, doc: &GraphDocument) -> Vec<Notice> {
+        let events = self.worker.poll();
+        self.receive(events, doc)
+    }
+
+    /// Blocks until the worker answered the last request.
+    pub(super) fn wait(&mut self, doc: &GraphDocument) -> Vec<Notice> {
+        let events = self.worker.wait();
+        self.receive(events, doc)
+    }
+
+    /// Blocks until the running export is over.
+    pub(super) fn wait_export(&mut self, doc: &GraphDocument) -> Vec<Notice> {
+        let mut notices = Vec::new();
+        while self.exporting.is_some() {
+            match self.worker.wait_event() {
+                Some(event) => notices.extend(self.receive(vec![event], doc)),
+                None => break,
+            }
+        }
+        notices
+    }
+
+    /// Keeps what the current generation's events bring; frees the thumbnails of nodes
+    /// gone from `doc`.
+    fn receive(&mut self, events: Vec<PreviewEvent>, doc: &GraphDocument) -> Vec<Notice> {
+        let mut notices = Vec::new();
+        for event in events {
+            match event {
+                PreviewEvent::Main(result) => {
+                    if result.generation != self.generation {
+                        continue;
+                    }
+                    self.latency_ms = Some(result.latency_ms);
+                    match result.main {
+                        Ok(display) => {
+                            self.preview = Some(self.register(self.preview.as_ref(), display));
+                        }
+                        Err(e) => notices.push(Notice::Message(format!("preview: {e}"), true)),
+                    }
+                    if let Some(stats) = result.stats {
+                        self.costs = preview::node_costs(&stats);
+                        self.stats = Some(stats);
+                    }
+                }
+                PreviewEvent::Thumbnail(t) => {
+                    if t.generation != self.generation {
+                        continue;
+                    }
+                    let shown = self.register(self.thumbnails.get(&t.node), t.shown);
+                    self.thumbnails.insert(t.node, shown);
+                }
+                PreviewEvent::ExportStep { step, of, name } => {
+                    self.exporting = Some((step, of, name));
+                }
+                PreviewEvent::Exported(e) => {
+                    self.exporting = None;
+                    notices.push(match e.outcome {
+                        Ok(path) => Notice::Message(format!("exported {}", path.display()), false),
+                        Err(e) => Notice::Message(format!("export failed: {e}"), true),
+                    });
+                }
+                PreviewEvent::Shaders(outcome) => notices.push(Notice::Shaders(outcome)),
+                PreviewEvent::Done(_) => {}
+                PreviewEvent::Failed(e) => {
+                    notices.push(Notice::Message(format!("no preview: {e}"), true))
+                }
+            }
+        }
+        let gone: Vec<String> = self
+            .thumbnails
+            .keys()
+            .filter(|id| !doc.nodes.contains_key(*id))
+            .cloned()
+            .collect();
+        let mut renderer = self.render_state.renderer.write();
+        for id in gone {
+            if let Some(shown) = self.thumbnails.remove(&id) {
+                renderer.free_texture(&shown.id);
+            }
+        }
+        notices
+    }
+
+    /// Shows `display` where `old` was shown (registered now when there was nothing).
+    /// The worker draws into the same texture while its size stays, so egui's binding
+    /// is re-pointed only when the texture changed.
+    fn register(&self, old: Option<&Shown>, display: DisplayTexture) -> Shown {
+        let state = &self.render_state;
+        let filter = wgpu::FilterMode::Linear;
+        let id = match old {
+            Some(old) if old.display.texture == display.texture => old.id,
+            Some(old) => {
+                state
+                    .renderer
+                    .write()
+                    .update_egui_texture_from_wgpu_texture(
+                        &state.device,
+                        &display.view,
+                        filter,
+                        old.id,
+                    );
+                old.id
+            }
+            None => {
+                state
+                    .renderer
+                    .write()
+                    .register_native_texture(&state.device, &display.view, filter)
+            }
+        };
+        Shown { id, display }
+    }
+
+    /// Drops every thumbnail (another graph was opened), freeing egui's bindings.
+    pub(super) fn forget_thumbnails(&mut self) {
+        let mut renderer = self.render_state.renderer.write();
+        for (_, shown) in std::mem::take(&mut self.thumbnails) {
+            renderer.free_texture(&shown.id);
+        }
+    }
+}

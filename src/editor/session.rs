@@ -1,0 +1,284 @@
+//! The document's life as a file: the graph being edited, its undo history, the file it
+//! came from and whether it differs from it, the autosave and the recent-files list;
+//! and the editor's file commands (new, open, save, save as, autosave, recover) built on
+//! them. Separate from the app so that everything that decides "is this work saved?"
+//! sits together.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::graph::edit::{canonical_ron, History};
+use crate::graph::{check, Catalog, Diagnostic, Graph, GraphDocument};
+use crate::nodes::registry;
+
+use super::app::{EditorApp, EditorError};
+use super::browser::Browse;
+use super::dialogs::Dialog;
+use super::files::{self, FileError, RecentFiles};
+use super::graph_view;
+
+/// The document being edited and what it is compared with.
+pub(super) struct Session {
+    /// The graph document: the only source of truth.
+    pub(super) doc: GraphDocument,
+    pub(super) history: History,
+    /// The file being edited, `None` when untitled.
+    pub(super) file: Option<PathBuf>,
+    /// The canonical text of the document as last opened or saved.
+    pub(super) saved: String,
+    /// Bumped by every change of the document.
+    revision: u64,
+    dirty_cache: (u64, bool),
+    /// The model file, `None` for the embedded scene.
+    pub(super) model_path: Option<PathBuf>,
+    pub(super) recent: RecentFiles,
+    last_autosave: Instant,
+    autosaved_revision: u64,
+}
+
+impl Session {
+    /// The session of `doc` as read from `file` (`saved`: its canonical text).
+    pub(super) fn new(
+        doc: GraphDocument,
+        saved: String,
+        file: Option<PathBuf>,
+        model_path: Option<PathBuf>,
+        config_dir: &Path,
+    ) -> Session {
+        Session {
+            doc,
+            history: History::default(),
+            file,
+            saved,
+            revision: 0,
+            dirty_cache: (u64::MAX, false),
+            model_path,
+            recent: RecentFiles::load(config_dir),
+            last_autosave: Instant::now(),
+            autosaved_revision: 0,
+        }
+    }
+
+    /// Counts a change of the document.
+    pub(super) fn changed(&mut self) {
+        self.revision += 1;
+    }
+
+    /// Whether the document differs from the file.
+    pub(super) fn is_dirty(&mut self, catalog: &dyn Catalog) -> bool {
+        if self.dirty_cache.0 != self.revision {
+            self.dirty_cache = (
+                self.revision,
+                canonical_ron(&self.doc, catalog) != self.saved,
+            );
+        }
+        self.dirty_cache.1
+    }
+
+    /// `text` is what the file holds now.
+    pub(super) fn mark_saved(&mut self, text: String) {
+        self.saved = text;
+        self.dirty_cache = (u64::MAX, false);
+    }
+
+    /// The file's name, or "untitled".
+    pub(super) fn name(&self) -> String {
+        self.file
+            .as_ref()
+            .and_then(|f| f.file_name())
+            .map_or("untitled".to_string(), |n| n.to_string_lossy().into_owned())
+    }
+
+    /// The folder of the file, "." for a bare file name; `None` when untitled.
+    pub(super) fn folder(&self) -> Option<PathBuf> {
+        self.file.as_ref().and_then(|f| f.parent()).map(|p| {
+            if p.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                p
+            }
+            .to_path_buf()
+        })
+    }
+
+    /// The document checked, with `Path` parameters resolved against the graph's folder.
+    pub(super) fn checked_graph(&self, catalog: &dyn Catalog) -> Result<Graph, Vec<Diagnostic>> {
+        let mut graph = check(&self.doc, catalog, None)?;
+        graph.base_dir = self.folder();
+        Ok(graph)
+    }
+
+    /// Whether `every` has passed since the last autosave.
+    pub(super) fn autosave_due(&self, every: Duration) -> bool {
+        self.last_autosave.elapsed() >= every
+    }
+
+    /// Writes the autosave into `data_dir` now if there is unsaved work.
+    fn autosave(&mut self, data_dir: &Path, catalog: &dyn Catalog) -> Result<(), FileError> {
+        self.last_autosave = Instant::now();
+        if self.autosaved_revision == self.revision || !self.is_dirty(catalog) {
+            return Ok(());
+        }
+        let path = files::autosave_path(self.file.as_deref(), data_dir);
+        if let Some(dir) = path.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let text = canonical_ron(&self.doc, catalog);
+        files::write_atomic(&path, text.as_bytes())?;
+        self.autosaved_revision = self.revision;
+        Ok(())
+    }
+
+    /// Puts `path` first in the recent-files list kept in `config_dir`.
+    pub(super) fn remember(&mut self, path: &Path, config_dir: &Path) {
+        if let Err(e) = self.recent.push(path, config_dir) {
+            log::warn!("recent files: {e}");
+        }
+    }
+}
+
+/// Reads and parses a graph file: the document and its canonical text.
+pub(super) fn read_document(path: &Path) -> Result<(GraphDocument, String), EditorError> {
+    let text = files::read_text(path).map_err(|e| EditorError::Graph(e.to_string()))?;
+    let doc = GraphDocument::from_ron(&text)
+        .map_err(|e| {
+            EditorError::Graph(format!(
+                "{}:{}:{}: syntax error: {}",
+                path.display(),
+                e.line,
+                e.column,
+                e.message
+            ))
+        })?
+        .migrate();
+    let saved = canonical_ron(&doc, registry());
+    Ok((doc, saved))
+}
+
+impl EditorApp {
+    /// Saves to the current file (or asks for a name).
+    pub fn save(&mut self) -> bool {
+        match self.session.file.clone() {
+            Some(path) => self.save_as(&path),
+            None => {
+                self.browse(Browse::SaveAs);
+                false
+            }
+        }
+    }
+
+    /// Saves the canonical text to `path`, atomically.
+    pub fn save_as(&mut self, path: &Path) -> bool {
+        let text = canonical_ron(&self.session.doc, self.catalog);
+        match files::write_atomic(path, text.as_bytes()) {
+            Ok(()) => {
+                files::remove_autosave(self.session.file.as_deref(), &self.options.data_dir);
+                self.session.file = Some(path.to_path_buf());
+                self.session.mark_saved(text);
+                self.message = Some((format!("saved {}", path.display()), false));
+                self.remember(path);
+                true
+            }
+            Err(e) => {
+                self.message = Some((e.to_string(), true));
+                false
+            }
+        }
+    }
+
+    /// Writes the autosave now if there is unsaved work.
+    pub fn autosave(&mut self) {
+        if let Err(e) = self.session.autosave(&self.options.data_dir, self.catalog) {
+            self.message = Some((format!("autosave: {e}"), true));
+        }
+    }
+
+    /// Accepts the offered autosave: its graph becomes the (unsaved) document.
+    pub fn recover(&mut self) {
+        if let Some(Dialog::Recover { autosave, text }) = self.dialog.take() {
+            self.restore(&autosave, &text);
+        }
+    }
+
+    /// Makes the autosave `text` (read from `autosave`) the unsaved document.
+    pub(super) fn restore(&mut self, autosave: &Path, text: &str) {
+        match GraphDocument::from_ron(text) {
+            Ok(doc) => {
+                self.session.doc = doc.migrate();
+                self.session.history.clear();
+                self.changed();
+                self.message = Some((format!("restored {}", autosave.display()), false));
+            }
+            Err(e) => {
+                self.message = Some((
+                    format!(
+                        "{}:{}:{}: {}",
+                        autosave.display(),
+                        e.line,
+                        e.column,
+                        e.message
+                    ),
+                    true,
+                ))
+            }
+        }
+    }
+
+    /// Opens a graph file over the current one (no question asked: callers ask first).
+    pub fn open(&mut self, path: &Path) {
+        match read_document(path) {
+            Ok((doc, saved)) => {
+                self.session.file = Some(path.to_path_buf());
+                self.replace_document(doc);
+                self.remember(path);
+                self.changed();
+                self.session.mark_saved(saved);
+                self.view.fit_requested = true;
+            }
+            Err(e) => self.message = Some((e.to_string(), true)),
+        }
+    }
+
+    /// Starts an untitled document from a preset file, or the embedded default look.
+    pub(super) fn new_from(&mut self, preset: Option<&Path>) {
+        let text = match preset {
+            Some(p) => match files::read_text(p) {
+                Ok(t) => t,
+                Err(e) => {
+                    self.message = Some((e.to_string(), true));
+                    return;
+                }
+            },
+            None => crate::defaults::GRAPH_RON.to_string(),
+        };
+        match GraphDocument::from_ron(&text) {
+            Ok(doc) => {
+                self.session.file = None;
+                self.session.saved = String::new();
+                self.replace_document(doc.migrate());
+                self.changed();
+                self.view.fit_requested = true;
+            }
+            Err(e) => {
+                self.message = Some((format!("{}:{}: {}", e.line, e.column, e.message), true))
+            }
+        }
+    }
+
+    /// Another graph replaces the document: no history, no selection, no thumbnails of
+    /// the old one; the preview shows its output.
+    fn replace_document(&mut self, doc: GraphDocument) {
+        self.session.doc = doc;
+        self.session.history.clear();
+        self.selected.clear();
+        self.link.forget_thumbnails();
+        if let Some(out) = graph_view::output_of(&self.session.doc) {
+            self.previewed = out;
+        }
+    }
+
+    /// Puts `path` first in the recent-files list.
+    pub(super) fn remember(&mut self, path: &Path) {
+        self.session.remember(path, &self.options.config_dir);
+    }
+}

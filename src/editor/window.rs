@@ -1,0 +1,152 @@
+//! The editor's window: eframe's set-up (a wgpu device requested like the runtime's),
+//! the headless equivalent for tests, closing, and what the app knows of its window
+//! (egui's context, the title shown, whether closing is allowed). Separate because none
+//! of it is about the graph: it is where the editor meets the windowing system.
+
+use std::sync::Arc;
+
+use eframe::egui_wgpu::RenderState;
+
+use crate::runtime::{Gpu, HeadlessDevice};
+
+use super::app::{EditorApp, EditorError, EditorOptions};
+use super::files;
+
+/// What the app knows of its window.
+#[derive(Default)]
+pub(super) struct Window {
+    /// The UI's context, known after the first frame.
+    pub(super) ctx: Option<egui::Context>,
+    /// The title last sent to the window.
+    title: String,
+    /// Closing was confirmed (or there was nothing to lose).
+    pub(super) allow_close: bool,
+}
+
+impl Window {
+    /// Keeps `ctx` on the first frame; returns whether this was it.
+    pub(super) fn first_frame(&mut self, ctx: &egui::Context) -> bool {
+        if self.ctx.is_some() {
+            return false;
+        }
+        self.ctx = Some(ctx.clone());
+        true
+    }
+
+    /// Shows `title` when it differs from the one shown.
+    pub(super) fn set_title(&mut self, ctx: &egui::Context, title: String) {
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+    }
+
+    /// Closes the window, unsaved work or not.
+    pub(super) fn close(&mut self) {
+        self.allow_close = true;
+        if let Some(ctx) = &self.ctx {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+
+    fn on_exit(&mut self) {
+        // A clean exit with unsaved work the user chose to drop keeps the autosave
+        // only until it is discarded; a crash leaves it for the next start.
+        if self.window.allow_close && !self.is_dirty() {
+            files::remove_autosave(self.session.file.as_deref(), &self.options.data_dir);
+        }
+    }
+}
+
+/// Opens the editor window and runs until it closes.
+pub fn run(options: EditorOptions) -> Result<(), EditorError> {
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1400.0, 860.0])
+            .with_title("inkgraph")
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        wgpu_options: window_wgpu_options(),
+        ..Default::default()
+    };
+    let mut start_error = None;
+    let result = eframe::run_native(
+        "inkgraph",
+        native,
+        Box::new(|cc| {
+            let render_state = cc
+                .wgpu_render_state
+                .clone()
+                .ok_or("eframe started without its wgpu renderer")?;
+            match EditorApp::new(options, render_state) {
+                Ok(mut app) => {
+                    app.view.fit_requested = true;
+                    Ok(Box::new(app))
+                }
+                Err(e) => {
+                    let text = e.to_string();
+                    start_error = Some(e);
+                    Err(text.into())
+                }
+            }
+        }),
+    );
+    if let Some(e) = start_error {
+        return Err(e);
+    }
+    result.map_err(|e| EditorError::Window(e.to_string()))
+}
+
+/// The window's device: requested like the runtime's headless one
+/// ([`Gpu::device_descriptor`]: timestamps, the G-buffer's limits), on the adapter
+/// `WGPU_ADAPTER_NAME` names when it is set, so previews render on the device egui draws
+/// with.
+fn window_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
+    use eframe::egui_wgpu::{WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
+    let mut setup = WgpuSetupCreateNew::without_display_handle();
+    setup.device_descriptor = Arc::new(Gpu::device_descriptor);
+    if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
+        setup.native_adapter_selector = Some(Arc::new(move |adapters, _surface| {
+            adapters
+                .iter()
+                .find(|a| Gpu::is_named(a, &wanted))
+                .cloned()
+                .ok_or_else(|| format!("WGPU_ADAPTER_NAME={wanted} matches no adapter"))
+        }));
+    }
+    WgpuConfiguration {
+        wgpu_setup: WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
+}
+
+/// egui's renderer on a headless device opened like the CLI's (`WGPU_BACKEND`,
+/// `WGPU_ADAPTER_NAME`): what tests and offscreen tools give [`EditorApp::new`] in place
+/// of a window's.
+pub fn headless_render_state() -> Result<RenderState, EditorError> {
+    use eframe::egui_wgpu::{RendererOptions, WgpuConfiguration, WgpuSetup, WgpuSetupExisting};
+    let parts = HeadlessDevice::open_default().map_err(|e| EditorError::Gpu(e.to_string()))?;
+    let instance = parts.instance.clone();
+    let config = WgpuConfiguration {
+        wgpu_setup: WgpuSetup::Existing(WgpuSetupExisting {
+            instance: parts.instance,
+            adapter: parts.adapter,
+            device: parts.device,
+            queue: parts.queue,
+        }),
+        ..Default::default()
+    };
+    pollster::block_on(RenderState::create(
+        &config,
+        &instance,
+        None,
+        RendererOptions::PREDICTABLE,
+    ))
+    .map_err(|e| EditorError::Gpu(e.to_string()))
+}
