@@ -1,5 +1,6 @@
-//! The node reference (`inkgraph nodes`), as text or markdown. The markdown form is
-//! committed as `docs/nodes.md`; a test keeps it in sync with the registry.
+//! The node reference (`inkgraph nodes`), as text or markdown, and the editor's keys as
+//! markdown. The markdown forms are committed as `docs/nodes.md` and `docs/keys.md`;
+//! tests keep them in sync with the registry and the editor's keys table.
 
 use crate::graph::NodeSpec;
 use crate::nodes::registry;
@@ -27,6 +28,24 @@ pub fn nodes_markdown() -> String {
                 ));
             }
         }
+    }
+    out
+}
+
+/// Markdown table of the editor's keys ([`crate::editor::keys::KEYS`], the list its F1
+/// window shows).
+#[cfg(feature = "editor")]
+pub fn keys_markdown() -> String {
+    let mut out = String::from(
+        "# Editor keys\n\nGenerated from the editor's keys table (`src/editor/keys.rs`, the \
+         list its F1 window shows); do not edit by hand.\n\n| keys | what it does |\n|---|---|\n",
+    );
+    for key in crate::editor::keys::KEYS {
+        out.push_str(&format!(
+            "| {} | {} |\n",
+            key.keys.replace('|', "\\|"),
+            key.does.replace('|', "\\|")
+        ));
     }
     out
 }

@@ -1,7 +1,7 @@
 //! The editor, driven through its UI with egui_kittest (wgpu on whatever adapter exists,
 //! lavapipe in CI, no display): open, add through the search menu, refuse a wrong-typed
 //! wire, mute, parameters, undo/redo with identical previews, save, autosave recovery,
-//! problems on their node, a snapshot of the whole window.
+//! problems on their node, a snapshot of the whole window; the committed keys table.
 #![cfg(feature = "editor")]
 
 mod common;
@@ -731,4 +731,14 @@ fn a_wire_dragged_between_pins_connects_them_and_a_wrong_typed_drop_is_refused()
     drag_wire(&mut harness, ("scene", "depth"), ("gamma", "color"));
     assert_eq!(*harness.state().document(), before);
     harness.get_by_label_contains("scene.depth is Depth but gamma.color expects Color");
+}
+
+/// `docs/keys.md` is the editor's keys table (the F1 window's), generated.
+#[test]
+fn committed_keys_reference_is_current() {
+    common::assert_generated_doc_current(
+        "docs/keys.md",
+        &inkgraph::docs::keys_markdown(),
+        "run `INKGRAPH_UPDATE_DOCS=1 cargo test --test editor committed_keys_reference_is_current`",
+    );
 }

@@ -85,15 +85,10 @@ fn every_kind_documents_its_sockets_and_parameters_with_valid_defaults() {
 
 #[test]
 fn committed_node_reference_is_current() {
-    let path = common::root().join("docs/nodes.md");
-    let expected = inkgraph::docs::nodes_markdown();
-    if std::env::var_os("INKGRAPH_UPDATE_DOCS").is_some() {
-        std::fs::write(&path, &expected).expect("write docs/nodes.md");
-    }
-    let committed = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(
-        committed == expected,
-        "docs/nodes.md is stale: run `cargo run -- nodes --markdown > docs/nodes.md` (or INKGRAPH_UPDATE_DOCS=1 cargo test)"
+    common::assert_generated_doc_current(
+        "docs/nodes.md",
+        &inkgraph::docs::nodes_markdown(),
+        "run `cargo run -- nodes --markdown > docs/nodes.md` (or INKGRAPH_UPDATE_DOCS=1 cargo test)",
     );
 }
 

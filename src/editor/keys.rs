@@ -1,5 +1,7 @@
-//! The editor's keys and gestures, as one table that the F1 window draws. Separate so
-//! that the list has one home, whoever else shows it.
+//! The editor's keys and gestures, as one table: the F1 window draws it and
+//! [`crate::docs::keys_markdown`] writes it to `docs/keys.md` (a test keeps the file
+//! current). Separate so that the one list the user reads in the editor and in the docs
+//! cannot drift apart.
 
 /// One row of the keys table.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,7 +16,7 @@ const fn key(keys: &'static str, does: &'static str) -> Key {
     Key { keys, does }
 }
 
-/// Every key and gesture of the editor, as the F1 window lists them.
+/// Every key and gesture of the editor, as the F1 window and `docs/keys.md` list them.
 pub const KEYS: &[Key] = &[
     key(
         "Space / Shift+A / right click",
@@ -22,26 +24,35 @@ pub const KEYS: &[Key] = &[
     ),
     key(
         "drag from a socket",
-        "wire; drop on empty canvas to add a node wired to it",
+        "wire it; drop on empty canvas to add a node wired to it (the search lists only \
+         kinds that accept it)",
     ),
     key("click", "select a node and show its parameters"),
-    key("click an output socket", "show it in the preview"),
+    key("click an output socket", "show that socket in the preview"),
     key(
         "Shift+drag / Shift+click",
         "box-select / add to the selection",
     ),
     key("Delete / Backspace", "remove the selection"),
-    key("M", "mute / unmute the selection (bypass)"),
+    key(
+        "M",
+        "mute / unmute the selection (bypass: the first input of the output's type passes \
+         through; saved in the file)",
+    ),
     key("Ctrl+D", "duplicate the selection"),
     key("Ctrl+C / Ctrl+V", "copy / paste nodes as RON text"),
-    key("Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y", "undo / redo"),
+    key(
+        "Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y",
+        "undo / redo (a slider or node drag is one step)",
+    ),
     key("Ctrl+S", "save"),
     key("Home", "fit the graph in the view"),
     key(
         "drag / Shift+drag / scroll on the preview",
-        "orbit / pan / dolly the camera",
+        "orbit / pan / dolly the camera (the scene node's \"rotate\" and \"translate\"); \
+         the \"iso view\" button resets it",
     ),
-    key("F1", "this list"),
+    key("F1", "show / hide this list of keys"),
 ];
 
 /// The F1 window's contents: the table.

@@ -49,6 +49,18 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Fails when the committed generated file `rel` (from the repository root) differs from
+/// `expected`, saying `regenerate` (how to bring it up to date); with
+/// `INKGRAPH_UPDATE_DOCS` set, writes `expected` there first.
+pub fn assert_generated_doc_current(rel: &str, expected: &str, regenerate: &str) {
+    let path = root().join(rel);
+    if std::env::var_os("INKGRAPH_UPDATE_DOCS").is_some() {
+        std::fs::write(&path, expected).unwrap_or_else(|e| panic!("write {rel}: {e}"));
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(committed == expected, "{rel} is stale: {regenerate}");
+}
+
 /// The preset `graphs/<name>`, loaded as the CLI loads a file.
 pub fn preset(name: &str) -> Graph {
     inkgraph::graph::load_file(&root().join("graphs").join(name), registry())
