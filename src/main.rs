@@ -60,9 +60,10 @@ fn main() -> ExitCode {
 
 #[cfg(test)]
 mod tests {
-    //! The README's commands are the first thing a user runs: every `inkgraph …` or
-    //! `cargo run -- …` line in its `sh` code blocks must parse with this CLI and name
-    //! files that exist in the repository (outputs: folders that exist).
+    //! The README's and the docs' commands are the first thing a user runs: every
+    //! `inkgraph …` or `cargo run -- …` line in the `sh` code blocks of README.md and of
+    //! every docs/*.md must parse with this CLI and name files that exist in the
+    //! repository (outputs: folders that exist). A failure names the file and the line.
 
     use std::path::Path;
 
@@ -70,12 +71,14 @@ mod tests {
 
     use super::Cli;
 
-    /// The `sh` code blocks' lines, comments dropped and `\` continuations joined.
-    fn shell_lines(markdown: &str) -> Vec<String> {
+    /// The `sh` code blocks' lines with the 1-based line each starts on, comments
+    /// dropped and `\` continuations joined.
+    fn shell_lines(markdown: &str) -> Vec<(usize, String)> {
         let mut lines = Vec::new();
         let mut in_sh = false;
         let mut pending = String::new();
-        for line in markdown.lines() {
+        let mut start = 0;
+        for (index, line) in markdown.lines().enumerate() {
             let trimmed = line.trim();
             if let Some(info) = trimmed.strip_prefix("```") {
                 in_sh = !in_sh && matches!(info.trim(), "sh" | "bash" | "shell" | "console");
@@ -84,6 +87,9 @@ mod tests {
             if !in_sh || trimmed.starts_with('#') {
                 continue;
             }
+            if pending.is_empty() {
+                start = index + 1;
+            }
             match trimmed.strip_suffix('\\') {
                 Some(head) => {
                     pending.push_str(head);
@@ -91,7 +97,7 @@ mod tests {
                 }
                 None => {
                     pending.push_str(trimmed);
-                    lines.push(std::mem::take(&mut pending));
+                    lines.push((start, std::mem::take(&mut pending)));
                 }
             }
         }
@@ -114,22 +120,22 @@ mod tests {
     const OUTPUT_FLAGS: [&str; 4] = ["-o", "--out", "--stats-json", "--json"];
     const FILE_EXTENSIONS: [&str; 5] = ["ron", "gltf", "glb", "obj", "png"];
 
-    #[test]
-    fn every_readme_command_parses_and_names_existing_files() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let readme = std::fs::read_to_string(root.join("README.md")).expect("README.md");
+    /// Checks every command of one markdown file (`name`, relative to the repository,
+    /// for the messages) and returns how many it checked.
+    fn check_commands(root: &Path, name: &str, markdown: &str) -> usize {
         let mut checked = 0;
-        for line in shell_lines(&readme) {
+        for (number, line) in shell_lines(markdown) {
             let Some(args) = inkgraph_args(&line) else {
                 continue;
             };
+            let at = format!("{name}:{number}");
             assert!(
                 !line.contains(['<', '>', '"', '\'', '$', '*']),
-                "README: `{line}` has placeholders or shell syntax; write it as a user types it"
+                "{at}: `{line}` has placeholders or shell syntax; write it as a user types it"
             );
             let argv = std::iter::once("inkgraph".to_owned()).chain(args.iter().cloned());
             if let Err(e) = Cli::try_parse_from(argv) {
-                panic!("README: `{line}` does not parse:\n{e}");
+                panic!("{at}: `{line}` does not parse:\n{e}");
             }
             for (i, word) in args.iter().enumerate() {
                 // A clone has only the repository: `../shared` is not there.
@@ -137,7 +143,7 @@ mod tests {
                     !Path::new(word)
                         .components()
                         .any(|c| c == std::path::Component::ParentDir),
-                    "README: `{line}` names {word}, outside the repository"
+                    "{at}: `{line}` names {word}, outside the repository"
                 );
                 let is_output = i > 0 && OUTPUT_FLAGS.contains(&args[i - 1].as_str());
                 let is_file = Path::new(word)
@@ -147,29 +153,88 @@ mod tests {
                     let folder = Path::new(word).parent().unwrap_or(Path::new(""));
                     assert!(
                         root.join(folder).is_dir(),
-                        "README: `{line}` writes into {}, which does not exist",
+                        "{at}: `{line}` writes into {}, which does not exist",
                         folder.display()
                     );
                 } else if is_file {
                     assert!(
                         root.join(word).is_file(),
-                        "README: `{line}` names {word}, which does not exist"
+                        "{at}: `{line}` names {word}, which does not exist"
                     );
                 }
             }
             checked += 1;
         }
-        // The two opening commands, the image recipes: a README without them is broken.
-        assert!(checked >= 20, "only {checked} commands found in README.md");
+        checked
+    }
+
+    #[test]
+    fn every_readme_and_docs_command_parses_and_names_existing_files() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let readme = std::fs::read_to_string(root.join("README.md")).expect("README.md");
+        // The README opens with the two commands a newcomer runs, and CI runs that test
+        // command.
+        let opening: Vec<String> = shell_lines(&readme)
+            .into_iter()
+            .take(2)
+            .map(|(_, line)| line)
+            .collect();
+        assert_eq!(
+            opening,
+            ["cargo run -- render", "cargo test --locked"],
+            "README.md must open with the render and the test command"
+        );
+        let in_readme = check_commands(root, "README.md", &readme);
+        // The opening render, the default image's and the gallery's recipes, the
+        // editor: a README without them is broken.
+        assert!(in_readme >= 10, "only {in_readme} commands found in README.md");
+
+        let mut docs: Vec<_> = std::fs::read_dir(root.join("docs"))
+            .expect("docs/")
+            .map(|entry| entry.expect("docs/ entry").path())
+            .filter(|path| path.extension().is_some_and(|e| e == "md"))
+            .collect();
+        docs.sort();
+        let mut in_docs = 0;
+        for path in &docs {
+            let name = format!("docs/{}", path.file_name().unwrap().to_string_lossy());
+            let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{name}: {e}"));
+            in_docs += check_commands(root, &name, &text);
+        }
+        // cli.md's examples (7), models.md's and looks.md's image recipes (4 and 7),
+        // performance.md's and accuracy.md's benches: 29 when this was written.
+        assert!(
+            in_docs >= 25,
+            "only {in_docs} commands found in {} docs/*.md files",
+            docs.len()
+        );
     }
 
     #[test]
     fn the_readme_reader_joins_continued_lines_and_a_bad_flag_fails_to_parse() {
         let bad_flag = "```sh\ncargo run -- render --no-such-flag\n```\n";
-        let args = inkgraph_args(&shell_lines(bad_flag)[0]).expect("an inkgraph line");
+        let args = inkgraph_args(&shell_lines(bad_flag)[0].1).expect("an inkgraph line");
         assert!(Cli::try_parse_from(std::iter::once("inkgraph".to_owned()).chain(args)).is_err());
-        let continued = "```sh\ninkgraph render \\\n    --size 8x8\n# a comment\n```\n";
-        assert_eq!(shell_lines(continued), vec!["inkgraph render  --size 8x8"]);
+        let continued = "text\n```sh\ninkgraph render \\\n    --size 8x8\n# a comment\n```\n";
+        assert_eq!(
+            shell_lines(continued),
+            vec![(3, "inkgraph render  --size 8x8".to_owned())]
+        );
         assert_eq!(inkgraph_args("sudo apt-get install x"), None);
+    }
+
+    #[test]
+    fn a_bad_command_in_a_doc_is_reported_with_the_docs_name_and_line() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let bad = "# A doc\n\n```sh\ncargo run -- render --no-such-flag\n```\n";
+        let panic = std::panic::catch_unwind(|| check_commands(root, "docs/bad.md", bad))
+            .expect_err("an unknown flag must fail");
+        let message = panic.downcast_ref::<String>().expect("a formatted message");
+        assert!(message.starts_with("docs/bad.md:4: "), "{message}");
+        let missing = "```sh\ninkgraph render graphs/no_such_look.ron\n```\n";
+        let panic = std::panic::catch_unwind(|| check_commands(root, "docs/bad.md", missing))
+            .expect_err("a missing file must fail");
+        let message = panic.downcast_ref::<String>().expect("a formatted message");
+        assert!(message.starts_with("docs/bad.md:2: "), "{message}");
     }
 }
