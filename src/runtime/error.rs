@@ -129,6 +129,26 @@ impl Drop for ErrorScopes {
     }
 }
 
+impl ErrorScopes {
+    /// Runs `encode` (a node's passes) inside scopes of its own: a wgpu error it caused
+    /// fails it naming `node`.
+    pub(super) fn around(
+        device: &wgpu::Device,
+        node: &str,
+        encode: impl FnOnce() -> Result<(), RuntimeError>,
+    ) -> Result<(), RuntimeError> {
+        let scopes = ErrorScopes::push(device);
+        let encoded = encode();
+        match scopes.pop() {
+            Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
+                node: node.to_string(),
+                message,
+            }),
+            _ => encoded,
+        }
+    }
+}
+
 /// A frame-level wgpu error, attributed to the node whose pass it names (passes are
 /// labelled with node ids) when it names one.
 pub(super) fn blame(message: String, plan: &Plan) -> RuntimeError {

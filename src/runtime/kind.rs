@@ -10,10 +10,10 @@ use crate::graph::{NodeSpec, ParamSet};
 use crate::scene::Model;
 
 use super::frame::FrameUniforms;
+use super::kind_shaders::KindShaders;
 use super::pass::{KindShape, PassContext};
 use super::pipelines::{check_target_limits, OwnResource, SamplerSpec};
 use super::pool::PooledTexture;
-use super::shader::KindShaders;
 use super::RuntimeError;
 
 /// A node kind's implementation: its declaration, its WGSL, its uniform bytes and how
@@ -24,7 +24,7 @@ pub trait NodeKind: Sync {
 
     /// The WGSL source of its own pass shader, `shaders/<kind>.wgsl`, embedded at build
     /// time. `None` (the default) for a pointwise kind whose pass is the one the runtime
-    /// generates from its spec and [`NodeKind::pointwise`] module (`runtime::wrapper`);
+    /// generates from its spec and [`NodeKind::pointwise`] module (`runtime::kind_shaders`);
     /// a kind with entries of its own (a depth pass, a bake) keeps a file.
     fn wgsl(&self) -> Option<&'static str> {
         None

@@ -19,6 +19,7 @@ mod gpu;
 mod gpu_scene;
 mod images;
 mod kind;
+mod kind_shaders;
 mod pass;
 mod pipelines;
 mod pool;
@@ -31,7 +32,6 @@ mod retained;
 mod shader;
 mod stats;
 mod supersample;
-mod wrapper;
 
 pub use display::{read_display, DisplayTexture, DISPLAY_FORMAT};
 pub use error::RuntimeError;
@@ -45,6 +45,7 @@ pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::check_paths;
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use kind::{kind_shape, shaders_of, KindCatalog, NodeKind, PointwiseEntry, Prepared};
+pub use kind_shaders::KindShaders;
 pub use pass::{color_attachments, KindShape, PassContext};
 pub use pipelines::{
     check_target_limits, color_targets, depth_test, fullscreen_render_pipeline, texture_entry,
@@ -54,6 +55,6 @@ pub use readback::Image;
 pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
 pub(crate) use retained::hash_of;
 pub use retained::DEFAULT_CACHE_BUDGET;
-pub use shader::{KindShaders, ShaderComposer, ShaderOverrides, SHARED_MODULES};
+pub use shader::{ShaderComposer, ShaderOverrides, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats};
 pub use supersample::MAX_SUPERSAMPLE;

@@ -14,14 +14,13 @@ use super::frame::FrameUniforms;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::{ImageCache, ImageTexture};
+use super::kind_shaders::{pass_source, KindShaders};
 use super::pipelines::{
     check_target_limits, fullscreen_render_pipeline_from, texture_entry, OwnResource,
     PipelineCache, PipelineKey, SamplerSpec,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::region::Region;
-use super::shader::KindShaders;
-use super::wrapper::pass_source;
 use super::RuntimeError;
 
 /// What the runtime builds and binds a kind's passes from: its shaders and what it binds
@@ -48,7 +47,8 @@ pub struct StepTimer<'a> {
 pub struct PassContext<'a> {
     /// Device and queue.
     pub gpu: &'a Gpu,
-    /// The frame's one command encoder.
+    /// The frame's command encoder (replaced mid-frame only where a uniform background
+    /// is read back: `encode/group.rs`).
     pub encoder: &'a mut wgpu::CommandEncoder,
     /// The node being encoded (id, spec, checked parameters).
     pub node: &'a Node,
@@ -98,7 +98,68 @@ pub struct PassContext<'a> {
     pub base_dir: Option<&'a Path>,
 }
 
+/// What every pass of a frame shares, lent to each step's [`PassContext`] in turn
+/// (`Renderer::frame_parts`).
+pub(super) struct FrameParts<'a> {
+    pub(super) gpu: &'a Gpu,
+    pub(super) encoder: &'a mut wgpu::CommandEncoder,
+    pub(super) frame_bind_group: &'a wgpu::BindGroup,
+    pub(super) frame_layout: &'a wgpu::BindGroupLayout,
+    pub(super) frame: &'a FrameUniforms,
+    pub(super) scene: &'a GpuScene,
+    pub(super) pipelines: &'a mut PipelineCache,
+    pub(super) pool: &'a mut TexturePool,
+    pub(super) images: &'a mut ImageCache,
+    pub(super) passes: &'a mut u32,
+    pub(super) conversion_passes: &'a mut u32,
+    pub(super) cover: &'a mut Option<PooledTexture>,
+    pub(super) timer: Option<StepTimer<'a>>,
+}
+
+/// A step's own part of its [`PassContext`]: the fields of the same names.
+pub(super) struct NodeParts<'a> {
+    pub(super) node: &'a Node,
+    pub(super) kind: KindShape,
+    pub(super) inputs: Vec<&'a wgpu::TextureView>,
+    pub(super) input_types: Vec<SocketType>,
+    pub(super) connected: Vec<bool>,
+    pub(super) outputs: Vec<Option<&'a wgpu::TextureView>>,
+    pub(super) params: &'a wgpu::Buffer,
+    pub(super) marks: Option<&'a PooledTexture>,
+    pub(super) scissor: Option<Region>,
+    pub(super) base_dir: Option<&'a Path>,
+}
+
 impl<'a> PassContext<'a> {
+    /// The context of one step: the frame's shared parts and the node's own.
+    pub(super) fn new(frame: FrameParts<'a>, node: NodeParts<'a>) -> Self {
+        PassContext {
+            gpu: frame.gpu,
+            encoder: frame.encoder,
+            node: node.node,
+            inputs: node.inputs,
+            input_types: node.input_types,
+            connected: node.connected,
+            outputs: node.outputs,
+            params: node.params,
+            frame_bind_group: frame.frame_bind_group,
+            frame_layout: frame.frame_layout,
+            frame: frame.frame,
+            scene: frame.scene,
+            pipelines: frame.pipelines,
+            pool: frame.pool,
+            timer: frame.timer,
+            passes: frame.passes,
+            conversion_passes: frame.conversion_passes,
+            cover: frame.cover,
+            marks: node.marks,
+            scissor: node.scissor,
+            kind: node.kind,
+            images: frame.images,
+            base_dir: node.base_dir,
+        }
+    }
+
     /// Timestamp writes for a pass of this step: `first` records the begin, `last` the end;
     /// a pass in the middle of a multi-pass step records nothing.
     pub fn timestamps(

@@ -8,7 +8,8 @@ use crate::graph::NodeSpec;
 
 use super::formats::sample_type;
 use super::gpu::Gpu;
-use super::shader::{KindShaders, ShaderComposer, ShaderOverrides};
+use super::kind_shaders::KindShaders;
+use super::shader::{ShaderComposer, ShaderOverrides};
 use super::RuntimeError;
 
 /// What makes two pipelines of one kind differ.

@@ -266,7 +266,8 @@ impl Renderer {
     pub fn set_supersample(&mut self, factor: u32) -> Result<(), RuntimeError> {
         if !(1..=MAX_SUPERSAMPLE).contains(&factor) {
             return Err(RuntimeError::Setting(format!(
-                "supersample must be 1 to {MAX_SUPERSAMPLE} (samples per pixel: its square),                  not {factor}"
+                "supersample must be 1 to {MAX_SUPERSAMPLE} (samples per pixel: its square), \
+                 not {factor}"
             )));
         }
         self.supersample = factor;

@@ -9,24 +9,8 @@ use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
 };
 
-use crate::graph::NodeSpec;
-
-use super::wrapper::pass_source;
+use super::kind_shaders::{pass_source, KindShaders};
 use super::RuntimeError;
-
-/// A node kind's shaders as the composer needs them: its spec, its pass shader
-/// (`shaders/<kind>.wgsl`, or none: a pointwise kind's pass is generated,
-/// `runtime::wrapper`) and its pointwise module, if it has one. Data, so the composer
-/// needs nothing of the kind trait.
-#[derive(Clone, Copy, Debug)]
-pub struct KindShaders {
-    /// The kind's declaration (its name, and the sockets a generated pass binds).
-    pub spec: &'static NodeSpec,
-    /// Its own pass shader, embedded; `None` where the runtime generates it.
-    pub pass: Option<&'static str>,
-    /// Its pointwise module (`shaders/pointwise/<kind>.wgsl`), if it is pointwise.
-    pub pointwise: Option<&'static str>,
-}
 
 /// The shared modules, embedded so the binary needs no shader files at run time.
 pub const SHARED_MODULES: &[(&str, &str)] = &[

@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use crate::graph::{Graph, SocketSpec, SocketType};
+use crate::graph::{Graph, Node, SocketSpec, SocketType};
 use crate::plan::{Group, Plan};
 
 use super::super::background::{background_key, off_model, Background};
@@ -13,9 +13,9 @@ use super::super::error::ErrorScopes;
 use super::super::formats::{format_of, COVER_DEPTH};
 use super::super::frame::FrameUniforms;
 use super::super::frame_plan::Kinds;
-use super::super::generate::{generate, Binding, FusedPass};
-use super::super::kind::{kind_shape, NodeKind};
-use super::super::pass::{color_attachments, PassContext, StepTimer};
+use super::super::generate::{generate, Binding, FusedPass, Generated};
+use super::super::kind::{kind_shape, NodeKind, Prepared};
+use super::super::pass::{color_attachments, NodeParts, PassContext};
 use super::super::pipelines::check_target_limits;
 use super::super::pool::{PooledTexture, TextureKey};
 use super::super::readback::{decode, map_read, record_copy};
@@ -24,6 +24,22 @@ use super::super::renderer::Renderer;
 use super::super::resources::params_buffer;
 use super::super::RuntimeError;
 use super::FrameState;
+
+/// A fused group's pass as this frame draws it: its code and pipelines, the parameter
+/// buffers of its members (then of the drawn values' producer, `Generated::surface`),
+/// what group 1 binds, and the members' own resources.
+struct FusedDraw {
+    generated: Generated,
+    pass: FusedPass,
+    buffers: Vec<wgpu::Buffer>,
+    /// Group 1's textures: the pass's inputs, then the members' own.
+    views: Vec<wgpu::TextureView>,
+    samplers: Vec<wgpu::Sampler>,
+    bind_group: wgpu::BindGroup,
+    prepared: Vec<Prepared>,
+    /// Whether the pass still opens the step's timing (no member resource drew first).
+    first: bool,
+}
 
 impl Renderer {
     /// Encodes a fused group's one generated pass (at its root step `index`) inside its
@@ -36,32 +52,44 @@ impl Renderer {
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
     ) -> Result<(), RuntimeError> {
-        let root = &plan.steps[index];
-        let node_scope = ErrorScopes::push(&self.gpu.device);
-        let encoded = self.encode_group_pass(
-            (index, group, key),
-            (graph, plan, kinds),
-            frame,
-            written,
-            state,
-        );
-        match node_scope.pop() {
-            Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
-                node: root.node.clone(),
-                message,
-            }),
-            _ => encoded,
-        }
+        let device = self.gpu.device.clone();
+        ErrorScopes::around(&device, &plan.steps[index].node, || {
+            let draw =
+                self.fused_draw((index, group), (graph, plan, kinds), frame, written, state)?;
+            let background = self.fused_background(
+                &draw,
+                (index, group, key),
+                (graph, plan, kinds),
+                frame,
+                written,
+                state,
+            )?;
+            let draw_root = (&graph.nodes[&plan.steps[index].node], kinds, index);
+            self.draw_fused(
+                &draw,
+                background,
+                draw_root,
+                (graph, plan),
+                frame,
+                written,
+                state,
+            )?;
+            self.release_prepared(draw.prepared);
+            Ok(())
+        })
     }
 
-    fn encode_group_pass(
+    /// The group's generated pass, built (or found) for the targets written, with its
+    /// members' own resources prepared (their passes open the group's timing) and
+    /// group 1 bound.
+    fn fused_draw(
         &mut self,
-        (index, group, key): (usize, &Group, u64),
+        (index, group): (usize, &Group),
         (graph, plan, kinds): (&Graph, &Plan, &Kinds<'_>),
         frame: &FrameUniforms,
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<FusedDraw, RuntimeError> {
         let generated = generate(graph, plan, group, &|id| kinds[id], &|rid| {
             off_model(graph, plan, kinds, rid)
         });
@@ -70,12 +98,13 @@ impl Renderer {
             .iter()
             .map(|id| kinds[id.as_str()])
             .collect();
+        // The drawn values' producer's params follow the members' (`Generated::surface`).
         let buffers: Vec<wgpu::Buffer> = generated
             .members
             .iter()
-            .zip(&members)
-            .map(|(id, kind)| {
-                let uniform = kind.uniform(&graph.nodes[id].params);
+            .chain(&generated.surface)
+            .map(|id| {
+                let uniform = kinds[id.as_str()].uniform(&graph.nodes[id].params);
                 params_buffer(&mut self.params_buffers, &self.gpu, id, &uniform)
             })
             .collect();
@@ -88,16 +117,8 @@ impl Renderer {
             })
             .collect();
         let root = &plan.steps[index];
-        let node = &graph.nodes[&root.node];
-        let targets: Vec<Option<wgpu::TextureFormat>> = node
-            .spec
-            .outputs
-            .iter()
-            .zip(written)
-            .map(|(socket, view)| view.as_ref().map(|_| format_of(socket.ty)))
-            .collect();
+        let targets = target_formats(&graph.nodes[&root.node], written);
         check_target_limits(&root.node, &targets, &self.gpu)?;
-        let uniform_key = (key, targets.clone());
         let pass = self.fused.pipeline(
             &mut self.pipelines,
             &self.gpu.device,
@@ -107,127 +128,173 @@ impl Renderer {
             &texture_types,
             targets,
         )?;
-        // Members' own resources first (their passes open the group's timing).
-        let (passes, conversion_passes) = &mut state.passes;
-        let passes_before = *passes;
-        let mut prepared = Vec::with_capacity(generated.preparing.len());
-        for id in &generated.preparing {
-            let member = generated.members.iter().position(|m| m == id);
-            let node = &graph.nodes[id];
-            let begun = *passes > passes_before;
-            let mut ctx = PassContext {
-                gpu: &self.gpu,
-                encoder: &mut state.encoder,
-                node,
-                inputs: node
-                    .spec
-                    .inputs
-                    .iter()
-                    .map(|s| &self.neutral[&s.ty])
-                    .collect(),
-                input_types: node.spec.inputs.iter().map(|s| s.ty).collect(),
-                connected: vec![false; node.spec.inputs.len()],
-                outputs: vec![None; node.spec.outputs.len()],
-                params: &buffers[member.expect("a member")],
-                frame_bind_group: &self.frame_bind_group,
-                frame_layout: &self.frame_layout,
-                frame,
-                scene: &self.scene,
-                pipelines: &mut self.pipelines,
-                pool: &mut self.pool,
-                timer: state.timer.as_ref().filter(|_| !begun).map(|t| StepTimer {
-                    queries: &t.queries,
-                    begin: index as u32 * 2,
-                }),
-                passes,
-                conversion_passes,
-                cover: &mut state.cover,
-                marks: None,
-                scissor: None,
-                kind: kind_shape(kinds[id.as_str()]),
-                images: &mut self.images,
-                base_dir: graph.base_dir.as_deref(),
-            };
-            prepared.push(kinds[id.as_str()].prepare(&mut ctx)?);
-        }
-        let first = *passes == passes_before;
-        let mut views: Vec<&wgpu::TextureView> = generated
+        let passes_before = state.passes.0;
+        let prepared =
+            self.prepare_members(&generated, &buffers, (graph, kinds), frame, index, state)?;
+        let first = state.passes.0 == passes_before;
+        let mut views: Vec<wgpu::TextureView> = generated
             .textures
             .iter()
             .map(|binding| match binding {
-                Binding::Resource(rid) => {
-                    &state.textures[*rid]
-                        .as_ref()
-                        .expect("inputs are produced by earlier steps")
-                        .1
-                }
-                Binding::Open(ty) => &self.neutral[ty],
+                Binding::Resource(rid) => state.textures[*rid]
+                    .as_ref()
+                    .expect("inputs are produced by earlier steps")
+                    .1
+                    .clone(),
+                Binding::Open(ty) => self.neutral[ty].clone(),
             })
             .collect();
-        views.extend(prepared.iter().flat_map(|p| &p.views));
+        views.extend(prepared.iter().flat_map(|p| p.views.iter().cloned()));
         let samplers: Vec<wgpu::Sampler> = prepared
             .iter()
             .flat_map(|p| p.samplers.iter().cloned())
             .collect();
-        // The drawn values' producer's params follow the members' (`Generated::surface`).
-        let surface_params = generated.surface.as_ref().map(|id| {
-            let uniform = kinds[id.as_str()].uniform(&graph.nodes[id].params);
-            params_buffer(&mut self.params_buffers, &self.gpu, id, &uniform)
-        });
-        let buffer_refs: Vec<&wgpu::Buffer> = buffers.iter().chain(&surface_params).collect();
-        let bind_group = self.pipelines.bind_group(
+        let bind_group = self.fused_group(&root.node, &pass, (&buffers, &views, &samplers));
+        Ok(FusedDraw {
+            generated,
+            pass,
+            buffers,
+            views,
+            samplers,
+            bind_group,
+            prepared,
+            first,
+        })
+    }
+
+    /// Group 1 of a fused pass over these buffers, views and samplers (cached).
+    fn fused_group(
+        &mut self,
+        root: &str,
+        pass: &FusedPass,
+        (buffers, views, samplers): (&[wgpu::Buffer], &[wgpu::TextureView], &[wgpu::Sampler]),
+    ) -> wgpu::BindGroup {
+        let buffers: Vec<&wgpu::Buffer> = buffers.iter().collect();
+        let views: Vec<&wgpu::TextureView> = views.iter().collect();
+        self.pipelines.bind_group(
             &self.gpu.device,
-            &root.node,
+            root,
             &pass.layout,
-            (&buffer_refs, &views, &samplers),
-        );
-        let views: Vec<wgpu::TextureView> = views.into_iter().cloned().collect();
-        let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
-        // A background of one value: the targets are cleared to it, found once by
-        // drawing it into one pixel, instead of drawing it on every pixel each frame.
-        let background = match &pass.cover {
-            Some(_) if generated.uniform_background => {
-                let clears = match self.backgrounds.uniform.get(&uniform_key) {
-                    Some(clears) => clears.clone(),
-                    None => {
-                        let clears = self.background_values(
-                            &pass,
-                            &bind_group,
-                            (node.spec.outputs, &uniform_key.1),
-                            state,
-                        )?;
-                        self.backgrounds
-                            .remember_uniform(uniform_key, clears.clone());
-                        clears
-                    }
-                };
-                for (rid, clear) in root.outputs.iter().zip(&clears) {
-                    if let Some(rid) = rid {
-                        state.cleared.insert(*rid, *clear);
-                    }
-                }
-                Some(Background::Clear(clears))
+            (&buffers, &views, samplers),
+        )
+    }
+
+    /// The members' own resources ([`NodeKind::prepare`]), in the order the pass binds
+    /// them: their inputs are neutral here (the pass reads the real ones).
+    fn prepare_members(
+        &mut self,
+        generated: &Generated,
+        buffers: &[wgpu::Buffer],
+        (graph, kinds): (&Graph, &Kinds<'_>),
+        frame: &FrameUniforms,
+        index: usize,
+        state: &mut FrameState,
+    ) -> Result<Vec<Prepared>, RuntimeError> {
+        let passes_before = state.passes.0;
+        let mut prepared = Vec::with_capacity(generated.preparing.len());
+        for id in &generated.preparing {
+            let member = generated.members.iter().position(|m| m == id);
+            let node = &graph.nodes[id];
+            let begun = state.passes.0 > passes_before;
+            let (parts, lookups) = self.frame_parts(state, frame, (index, !begun));
+            let mut ctx = PassContext::new(
+                parts,
+                NodeParts {
+                    node,
+                    kind: kind_shape(kinds[id.as_str()]),
+                    inputs: node
+                        .spec
+                        .inputs
+                        .iter()
+                        .map(|s| &lookups.neutral[&s.ty])
+                        .collect(),
+                    input_types: node.spec.inputs.iter().map(|s| s.ty).collect(),
+                    connected: vec![false; node.spec.inputs.len()],
+                    outputs: vec![None; node.spec.outputs.len()],
+                    params: &buffers[member.expect("a member")],
+                    marks: None,
+                    scissor: None,
+                    base_dir: graph.base_dir.as_deref(),
+                },
+            );
+            prepared.push(kinds[id.as_str()].prepare(&mut ctx)?);
+        }
+        Ok(prepared)
+    }
+
+    /// How a covered pass's targets get the pixels off the model: a background of one
+    /// value is cleared to (found once by drawing it into one pixel, instead of drawing
+    /// it on every pixel each frame), one that varies by pixel drawn or kept
+    /// ([`Backgrounds::kept`](super::super::background::Backgrounds::kept)); `None`
+    /// for a pass that is not covered.
+    fn fused_background(
+        &mut self,
+        draw: &FusedDraw,
+        (index, group, key): (usize, &Group, u64),
+        (graph, plan, kinds): (&Graph, &Plan, &Kinds<'_>),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<Option<Background>, RuntimeError> {
+        if draw.pass.cover.is_none() {
+            return Ok(None);
+        }
+        let root = &plan.steps[index];
+        if !draw.generated.uniform_background {
+            let model_version = self.model_version;
+            return Ok(Some(self.backgrounds.kept(
+                (&mut self.pool, &self.gpu.device),
+                || {
+                    background_key(
+                        ((&draw.generated, group), graph, plan, kinds),
+                        (frame, model_version),
+                        (&state.regions, &state.cleared),
+                        written,
+                    )
+                },
+                written,
+            )));
+        }
+        let node = &graph.nodes[&root.node];
+        let uniform_key = (key, target_formats(node, written));
+        let clears = match self.backgrounds.uniform.get(&uniform_key) {
+            Some(clears) => clears.clone(),
+            None => {
+                let clears = self.background_values(
+                    &draw.pass,
+                    &draw.bind_group,
+                    (node.spec.outputs, &uniform_key.1),
+                    state,
+                )?;
+                self.backgrounds
+                    .remember_uniform(uniform_key, clears.clone());
+                clears
             }
-            Some(_) => {
-                let model_version = self.model_version;
-                Some(self.backgrounds.kept(
-                    (&mut self.pool, &self.gpu.device),
-                    || {
-                        background_key(
-                            ((&generated, group), graph, plan, kinds),
-                            (frame, model_version),
-                            (&state.regions, &state.cleared),
-                            written,
-                        )
-                    },
-                    written,
-                ))
-            }
-            None => None,
         };
-        // A kept background is drawn whole, with the inputs that vary by region bound to
-        // zeros, their value off it: then a frame's own values need drawing again only
-        // where those inputs are not 0 (`Backdrop::OverMarks`), or over the region.
+        for (rid, clear) in root.outputs.iter().zip(&clears) {
+            if let Some(rid) = rid {
+                state.cleared.insert(*rid, *clear);
+            }
+        }
+        Ok(Some(Background::Clear(clears)))
+    }
+
+    /// Records the fused pass: full-screen where it is not covered, else on the model's
+    /// pixels over its backdrop. A kept background seen for the second time is drawn
+    /// whole first, with the inputs that vary by region bound to zeros, their value off
+    /// it: then a frame's own values need drawing again only where those inputs are
+    /// not 0 (`Backdrop::OverMarks`), or over the region.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_fused(
+        &mut self,
+        draw: &FusedDraw,
+        background: Option<Background>,
+        (node, kinds, index): (&Node, &Kinds<'_>, usize),
+        (graph, plan): (&Graph, &Plan),
+        frame: &FrameUniforms,
+        written: &[Option<wgpu::TextureView>],
+        state: &mut FrameState,
+    ) -> Result<(), RuntimeError> {
         let zeros = match &background {
             Some(Background::Kept {
                 fresh: true,
@@ -237,61 +304,52 @@ impl Renderer {
             _ => None,
         };
         let zero_group = zeros.as_ref().map(|zeros| {
-            let views: Vec<&wgpu::TextureView> = generated
+            let views: Vec<wgpu::TextureView> = draw
+                .generated
                 .textures
                 .iter()
-                .zip(&views)
+                .zip(&draw.views)
                 .map(|(binding, view)| match binding {
-                    Binding::Resource(rid) => zeros.get(rid).map_or(view, |z| &z.view),
-                    Binding::Open(_) => view,
+                    Binding::Resource(rid) => zeros.get(rid).map_or(view, |z| &z.view).clone(),
+                    Binding::Open(_) => view.clone(),
                 })
-                .chain(&views[generated.textures.len()..])
+                .chain(draw.views[draw.generated.textures.len()..].iter().cloned())
                 .collect();
-            self.pipelines.bind_group(
-                &self.gpu.device,
-                &root.node,
-                &pass.layout,
-                (&buffer_refs, &views, &samplers),
+            self.fused_group(
+                &node.id,
+                &draw.pass,
+                (&draw.buffers, &views, &draw.samplers),
             )
         });
-        let state_marks = &state.marks;
-        let (passes, conversion_passes) = &mut state.passes;
-        let mut ctx = PassContext {
-            gpu: &self.gpu,
-            encoder: &mut state.encoder,
-            node,
-            inputs: Vec::new(),
-            input_types: Vec::new(),
-            connected: Vec::new(),
-            outputs: outputs.clone(),
-            params: buffers.last().expect("a group has members"),
-            frame_bind_group: &self.frame_bind_group,
-            frame_layout: &self.frame_layout,
-            frame,
-            scene: &self.scene,
-            pipelines: &mut self.pipelines,
-            pool: &mut self.pool,
-            timer: state.timer.as_ref().map(|t| StepTimer {
-                queries: &t.queries,
-                begin: index as u32 * 2,
-            }),
-            passes,
-            conversion_passes,
-            cover: &mut state.cover,
-            marks: None,
-            scissor: None,
-            kind: kind_shape(kinds[root.node.as_str()]),
-            images: &mut self.images,
-            base_dir: graph.base_dir.as_deref(),
-        };
-        let groups = (&[&bind_group][..], generated.surface.is_some());
+        let outputs: Vec<Option<&wgpu::TextureView>> = written.iter().map(Option::as_ref).collect();
+        let (parts, lookups) = self.frame_parts(state, frame, (index, true));
+        let mut ctx = PassContext::new(
+            parts,
+            NodeParts {
+                node,
+                kind: kind_shape(kinds[node.id.as_str()]),
+                inputs: Vec::new(),
+                input_types: Vec::new(),
+                connected: Vec::new(),
+                outputs: outputs.clone(),
+                params: &draw.buffers[draw.generated.members.len() - 1],
+                marks: None,
+                scissor: None,
+                base_dir: graph.base_dir.as_deref(),
+            },
+        );
+        let groups = (&[&draw.bind_group][..], draw.generated.surface.is_some());
         let Some(background) = background else {
-            ctx.draw_fullscreen_with(&pass.main, &[&bind_group], &outputs, (first, true));
-            self.release_prepared(prepared);
+            ctx.draw_fullscreen_with(
+                &draw.pass.main,
+                &[&draw.bind_group],
+                &outputs,
+                (draw.first, true),
+            );
             return Ok(());
         };
-        let (cover, mut first) = ctx.cover_depth(first)?;
-        let fs_background = pass.cover.as_ref().expect("a covered pass");
+        let (cover, mut first) = ctx.cover_depth(draw.first)?;
+        let fs_background = draw.pass.cover.as_ref().expect("a covered pass");
         let backdrop = match &background {
             Background::Clear(clears) => Backdrop::Clear(clears),
             Background::Draw => Backdrop::Draw(fs_background),
@@ -300,7 +358,7 @@ impl Renderer {
                 fresh,
                 varying,
             } => {
-                let kept = self.backgrounds.kept.last().expect("just kept");
+                let kept = lookups.backgrounds.kept.last().expect("just kept");
                 let textures: Vec<&PooledTexture> =
                     kept.textures.iter().flatten().flatten().collect();
                 if *fresh {
@@ -333,13 +391,13 @@ impl Renderer {
                     );
                 }
                 let marks = match varying[..] {
-                    [rid] => state_marks.get(&rid),
+                    [rid] => lookups.marks.get(&rid),
                     _ => None,
                 };
                 // One varying input, so a region: the marks lie in it.
                 match (marks, *region) {
                     (Some(marks), Some(region)) => Backdrop::OverMarks(
-                        pass.cover_marked.as_ref().expect("a covered pass"),
+                        draw.pass.cover_marked.as_ref().expect("a covered pass"),
                         region,
                         &marks.view,
                     ),
@@ -348,16 +406,16 @@ impl Renderer {
             }
         };
         ctx.draw_cover(
-            (&pass.main, backdrop),
+            (&draw.pass.main, backdrop),
             groups,
             &outputs,
             &cover,
             (first, true),
         );
+        drop(ctx);
         for zero in zeros.into_iter().flat_map(HashMap::into_values) {
             self.pool.release(zero);
         }
-        self.release_prepared(prepared);
         Ok(())
     }
 
@@ -479,4 +537,17 @@ impl Renderer {
             .for_each(|t| self.pool.release(t));
         Ok(clears)
     }
+}
+
+/// The formats of the root's outputs this frame writes (`None` where none is written).
+fn target_formats(
+    root: &Node,
+    written: &[Option<wgpu::TextureView>],
+) -> Vec<Option<wgpu::TextureFormat>> {
+    root.spec
+        .outputs
+        .iter()
+        .zip(written)
+        .map(|(socket, view)| view.as_ref().map(|_| format_of(socket.ty)))
+        .collect()
 }

@@ -1,4 +1,5 @@
-//! Encoding a planned frame: one command encoder, textures from the pool (one-shot
+//! Encoding a planned frame: a command encoder (submitted once at the end, and once
+//! before where a uniform background must be read back), textures from the pool (one-shot
 //! mode: the plan's aliased slots) or the retained cache (incremental mode), each step
 //! encoded inside its own error scopes (`step.rs`: a node's own passes; `group.rs`: a
 //! fused group's generated pass), then submitted, timed and checked.
@@ -9,10 +10,10 @@ mod step;
 use std::collections::{HashMap, HashSet};
 use std::time::Instant;
 
-use crate::graph::{Endpoint, Graph};
+use crate::graph::{Endpoint, Graph, SocketType};
 use crate::plan::{Group, Plan, ResourceId, Step};
 
-use super::background::{background_inputs, off_model};
+use super::background::{background_inputs, off_model, Backgrounds};
 use super::error::{blame, ErrorScopes};
 use super::finite::{can_be_non_finite, FiniteChecks};
 use super::formats::format_of;
@@ -20,6 +21,7 @@ use super::frame::FrameTexture;
 use super::frame::FrameUniforms;
 use super::frame_plan::{fusable, step_regions, FramePlan};
 use super::kind::Prepared;
+use super::pass::{FrameParts, StepTimer};
 use super::pool::{PooledTexture, TextureKey};
 use super::profile::{frame_stats, take_timer, StepOutcome, Timestamps};
 use super::region::Region;
@@ -61,7 +63,64 @@ struct StepLog<'g> {
     keys: HashMap<&'g str, u64>,
 }
 
+/// What a step's inputs and a covered pass's backdrop are looked up in while the frame
+/// lends its parts to a pass context.
+struct Lookups<'a> {
+    neutral: &'a HashMap<SocketType, wgpu::TextureView>,
+    textures: &'a [Option<(wgpu::Texture, wgpu::TextureView)>],
+    marks: &'a HashMap<ResourceId, PooledTexture>,
+    backgrounds: &'a Backgrounds,
+}
+
+impl Lookups<'_> {
+    /// The texture of plan resource `rid`, produced by an earlier step.
+    fn texture(&self, rid: ResourceId) -> &wgpu::TextureView {
+        &self.textures[rid]
+            .as_ref()
+            .expect("inputs are produced by earlier steps")
+            .1
+    }
+}
+
 impl Renderer {
+    /// The frame's share of a pass context for step `index` (`timed`: it may open or
+    /// close the step's timing, which the step's first and last passes do), and what
+    /// its inputs are looked up in.
+    fn frame_parts<'a>(
+        &'a mut self,
+        state: &'a mut FrameState,
+        frame: &'a FrameUniforms,
+        (index, timed): (usize, bool),
+    ) -> (FrameParts<'a>, Lookups<'a>) {
+        let (passes, conversion_passes) = &mut state.passes;
+        (
+            FrameParts {
+                gpu: &self.gpu,
+                encoder: &mut state.encoder,
+                frame_bind_group: &self.frame_bind_group,
+                frame_layout: &self.frame_layout,
+                frame,
+                scene: &self.scene,
+                pipelines: &mut self.pipelines,
+                pool: &mut self.pool,
+                images: &mut self.images,
+                passes,
+                conversion_passes,
+                cover: &mut state.cover,
+                timer: state.timer.as_ref().filter(|_| timed).map(|t| StepTimer {
+                    queries: &t.queries,
+                    begin: index as u32 * 2,
+                }),
+            },
+            Lookups {
+                neutral: &self.neutral,
+                textures: &state.textures,
+                marks: &state.marks,
+                backgrounds: &self.backgrounds,
+            },
+        )
+    }
+
     /// Encodes, submits and times a planned frame of `graph` producing `roots` at the
     /// output size `out` (the plan's divided by the supersampling factor), started at
     /// `started`; returns the roots' textures and the frame's statistics.

@@ -12,7 +12,7 @@ use super::super::finite::{can_be_non_finite, FiniteChecks};
 use super::super::formats::COVER_DEPTH;
 use super::super::frame::FrameUniforms;
 use super::super::kind::{kind_shape, NodeKind};
-use super::super::pass::{PassContext, StepTimer};
+use super::super::pass::{NodeParts, PassContext};
 use super::super::pool::TextureKey;
 use super::super::region::Region;
 use super::super::renderer::Renderer;
@@ -35,27 +35,12 @@ impl Renderer {
     ) -> Result<(), RuntimeError> {
         let step = &plan.steps[index];
         let params = params_buffer(&mut self.params_buffers, &self.gpu, &step.node, uniform);
-        let inputs = step
-            .inputs
-            .iter()
-            .zip(node.spec.inputs)
-            .map(|(rid, socket)| match rid {
-                Some(rid) => {
-                    &state.textures[*rid]
-                        .as_ref()
-                        .expect("inputs are produced by earlier steps")
-                        .1
-                }
-                None => &self.neutral[&socket.ty],
-            })
-            .collect();
         let input_types = step
             .inputs
             .iter()
             .zip(node.spec.inputs)
             .map(|(rid, socket)| rid.map_or(socket.ty, |rid| plan.resources[rid].ty))
             .collect();
-        let outputs = written.iter().map(Option::as_ref).collect();
         // A kind that marks its ink, drawn in a region, read by a fused pass whose kept
         // background varies with it (and may vary with that output alone).
         let marked = match step.outputs.iter().flatten().collect::<Vec<_>>()[..] {
@@ -78,47 +63,37 @@ impl Renderer {
                 },
             )
         });
-        let (passes, conversion_passes) = &mut state.passes;
-        let mut ctx = PassContext {
-            gpu: &self.gpu,
-            encoder: &mut state.encoder,
-            node,
-            inputs,
-            input_types,
-            connected: step.inputs.iter().map(Option::is_some).collect(),
-            outputs,
-            params: &params,
-            frame_bind_group: &self.frame_bind_group,
-            frame_layout: &self.frame_layout,
-            frame,
-            scene: &self.scene,
-            pipelines: &mut self.pipelines,
-            pool: &mut self.pool,
-            timer: state.timer.as_ref().map(|t| StepTimer {
-                queries: &t.queries,
-                begin: index as u32 * 2,
-            }),
-            passes,
-            conversion_passes,
-            cover: &mut state.cover,
-            marks: marks.as_ref(),
-            scissor,
-            kind: kind_shape(kind),
-            images: &mut self.images,
-            base_dir,
-        };
-        let node_scope = ErrorScopes::push(&self.gpu.device);
-        let encoded = kind.encode(&mut ctx);
+        let device = self.gpu.device.clone();
+        let (parts, lookups) = self.frame_parts(state, frame, (index, true));
+        let inputs = step
+            .inputs
+            .iter()
+            .zip(node.spec.inputs)
+            .map(|(rid, socket)| match rid {
+                Some(rid) => lookups.texture(*rid),
+                None => &lookups.neutral[&socket.ty],
+            })
+            .collect();
+        let mut ctx = PassContext::new(
+            parts,
+            NodeParts {
+                node,
+                kind: kind_shape(kind),
+                inputs,
+                input_types,
+                connected: step.inputs.iter().map(Option::is_some).collect(),
+                outputs: written.iter().map(Option::as_ref).collect(),
+                params: &params,
+                marks: marks.as_ref(),
+                scissor,
+                base_dir,
+            },
+        );
+        let encoded = ErrorScopes::around(&device, &step.node, || kind.encode(&mut ctx));
         if let (Some(rid), Some(marks)) = (marked, marks) {
             state.marks.insert(rid, marks);
         }
-        match node_scope.pop() {
-            Some(message) if encoded.is_ok() => Err(RuntimeError::NodeGpu {
-                node: step.node.clone(),
-                message,
-            }),
-            _ => encoded,
-        }
+        encoded
     }
 
     /// Records the NaN/Inf check of each float output the step wrote.
