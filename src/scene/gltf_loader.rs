@@ -34,16 +34,16 @@ use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
-use glam::{DMat3, DMat4, DVec3, Vec3};
+use glam::{DMat4, DVec3, Vec3};
 use gltf::mesh::Mode;
 
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
 use super::gltf_files::{decode_image, read_buffers};
+use super::gltf_primitive::{Placement, PrimitiveSource};
 use super::light::intensity_from_lux;
 use super::load::LoadOptions;
 use super::model::{FileProjection, Material, Model};
-use super::normals;
 use super::texture::from_gltf_image;
 
 /// Required extensions that change how geometry is stored: without them the
@@ -152,59 +152,6 @@ fn describe_parse_error(e: &gltf::Error) -> String {
     }
 }
 
-/// `uv` moved by `KHR_texture_transform`: scale, then rotate, then offset (the
-/// extension's `T * R * S`).
-fn transform_uv(uv: [f32; 2], offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [f32; 2] {
-    let (sin, cos) = rotation.sin_cos();
-    let (u, v) = (uv[0] * scale[0], uv[1] * scale[1]);
-    [
-        cos * u + sin * v + offset[0],
-        -sin * u + cos * v + offset[1],
-    ]
-}
-
-/// A vertex attribute a primitive can do without (normals, uvs), for the warning that
-/// names it when its data cannot be read whole, and what is used instead.
-struct OptionalAttribute<'a> {
-    label: &'a str,
-    name: &'a str,
-    instead: &'a str,
-}
-
-impl OptionalAttribute<'_> {
-    /// `read` when it has one value per vertex; otherwise a warning (an accessor whose
-    /// data lies outside its buffer, or whose count is not the vertex count, would be
-    /// silently replaced or read short) and `None`.
-    fn whole<T>(
-        &self,
-        b: &mut ModelBuilder,
-        read: Option<Vec<T>>,
-        vertices: usize,
-    ) -> Option<Vec<T>> {
-        let problem = match &read {
-            None => {
-                "its data cannot be read (empty, no buffer view, or outside its buffer)".to_owned()
-            }
-            Some(values) if values.len() != vertices => {
-                format!("it has {} values for {vertices} vertices", values.len())
-            }
-            Some(_) => return read,
-        };
-        b.warn(format!(
-            "{}: {} is not used: {problem}; {}",
-            self.label, self.name, self.instead
-        ));
-        None
-    }
-}
-
-/// An accessor is safe to hand to the crate's reader when it has elements (a
-/// zero count would underflow its end computation) and, if sparse, a non-empty
-/// substitution list.
-fn accessor_readable(acc: &gltf::Accessor<'_>) -> bool {
-    acc.count() > 0 && acc.sparse().is_none_or(|s| s.count() > 0)
-}
-
 /// Checks what the `gltf` crate would panic on before validating (found by
 /// `tests/fuzz.rs`): a GLB header whose length is shorter than the header itself, and
 /// a primitive attribute naming an accessor that does not exist.
@@ -253,6 +200,9 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
+/// Parses the file and reads its buffers, refuses extensions it cannot honour, then
+/// adds its materials and walks its node tree into the model. (Panics in the `gltf`
+/// crate are caught by [`load`].)
 fn load_unguarded(
     bytes: &[u8],
     base: Option<&Path>,
@@ -270,6 +220,27 @@ fn load_unguarded(
     for warning in buffer_warnings {
         b.warn(warning);
     }
+    check_required_extensions(&document, file)?;
+
+    let mut textures = ImageTextures {
+        base,
+        buffers: &buffers,
+        options,
+        of_image: HashMap::new(),
+    };
+    add_materials(&mut b, &document, &mut textures);
+
+    let roots = scene_roots(&mut b, &document);
+    let mut walk = NodeWalk::new(file, &buffers, b.material_count() as u32);
+    walk.visit(&mut b, &document, roots)?;
+    walk.report(&mut b)?;
+    b.build()
+}
+
+/// Refuses a file that requires an extension this loader cannot honour: one that
+/// changes how geometry is stored (its accessors could not be read), or one it does
+/// not know. The first such extension, in the file's order, is the one named.
+fn check_required_extensions(document: &gltf::Document, file: &str) -> Result<(), ModelError> {
     for ext in document.extensions_required() {
         if GEOMETRY_EXTENSIONS.contains(&ext) {
             return Err(gltf_error(
@@ -289,24 +260,29 @@ fn load_unguarded(
             ));
         }
     }
+    Ok(())
+}
 
-    // Images: decode each one lazily, once, when a material uses it.
-    let mut texture_of_image: HashMap<usize, Option<u32>> = HashMap::new();
-    let mut texture_for = |b: &mut ModelBuilder, image: gltf::Image<'_>| -> Option<u32> {
-        if let Some(&t) = texture_of_image.get(&image.index()) {
+/// The textures made from the file's images. Each image is decoded lazily, when a
+/// material first uses it, and once: a second material using it shares the texture,
+/// and an image that failed is not tried (nor warned about) again.
+struct ImageTextures<'a> {
+    base: Option<&'a Path>,
+    buffers: &'a [gltf::buffer::Data],
+    options: &'a LoadOptions,
+    /// Image index → its texture in the builder, `None` where it could not be loaded.
+    of_image: HashMap<usize, Option<u32>>,
+}
+
+impl ImageTextures<'_> {
+    /// The texture for `image`, or `None` (with a warning, drawn untextured) when it
+    /// cannot be loaded.
+    fn texture_for(&mut self, b: &mut ModelBuilder, image: gltf::Image<'_>) -> Option<u32> {
+        if let Some(&t) = self.of_image.get(&image.index()) {
             return t;
         }
-        let label = image
-            .name()
-            .map(str::to_owned)
-            .or_else(|| match image.source() {
-                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                    Some(uri.to_owned())
-                }
-                _ => None,
-            })
-            .unwrap_or_else(|| format!("image {}", image.index()));
-        let decoded = decode_image(&image, base, &buffers, options)
+        let label = image_label(&image);
+        let decoded = decode_image(&image, self.base, self.buffers, self.options)
             .and_then(|data| from_gltf_image(&data, label.clone()));
         let t = match decoded {
             Ok(tex) => Some(b.add_texture(tex)),
@@ -317,16 +293,38 @@ fn load_unguarded(
                 None
             }
         };
-        texture_of_image.insert(image.index(), t);
+        self.of_image.insert(image.index(), t);
         t
-    };
+    }
+}
 
-    // Materials, one per document material, same indices.
+/// Names an image in warnings: its name, else its file's URI (a data: URI says
+/// nothing), else its index.
+fn image_label(image: &gltf::Image<'_>) -> String {
+    image
+        .name()
+        .map(str::to_owned)
+        .or_else(|| match image.source() {
+            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                Some(uri.to_owned())
+            }
+            _ => None,
+        })
+        .unwrap_or_else(|| format!("image {}", image.index()))
+}
+
+/// Adds one material per document material, in the document's order, so that a
+/// primitive's material index is its index in the builder too.
+fn add_materials(
+    b: &mut ModelBuilder,
+    document: &gltf::Document,
+    textures: &mut ImageTextures<'_>,
+) {
     for mat in document.materials() {
         let pbr = mat.pbr_metallic_roughness();
         let texture = pbr
             .base_color_texture()
-            .and_then(|info| texture_for(&mut b, info.texture().source()));
+            .and_then(|info| textures.texture_for(b, info.texture().source()));
         b.add_material(Material {
             name: mat
                 .name()
@@ -336,401 +334,247 @@ fn load_unguarded(
             texture,
         });
     }
-    let doc_material_count = b.material_count() as u32;
-    let mut default_material: Option<u32> = None;
+}
 
-    // Nodes to visit.
-    let roots: Vec<gltf::Node<'_>> = match document
+/// The nodes the walk starts from: the root nodes of the default scene, or of the
+/// first scene; in a file without a scene, every node that is no node's child (with
+/// a warning, when there are any).
+fn scene_roots<'d>(b: &mut ModelBuilder, document: &'d gltf::Document) -> Vec<gltf::Node<'d>> {
+    if let Some(scene) = document
         .default_scene()
         .or_else(|| document.scenes().next())
     {
-        Some(scene) => scene.nodes().collect(),
-        None => {
-            let mut is_child = vec![false; document.nodes().count()];
-            for n in document.nodes() {
-                for c in n.children() {
-                    if let Some(slot) = is_child.get_mut(c.index()) {
-                        *slot = true;
-                    }
+        return scene.nodes().collect();
+    }
+    let mut is_child = vec![false; document.nodes().count()];
+    for n in document.nodes() {
+        for c in n.children() {
+            if let Some(slot) = is_child.get_mut(c.index()) {
+                *slot = true;
+            }
+        }
+    }
+    let roots: Vec<_> = document.nodes().filter(|n| !is_child[n.index()]).collect();
+    if !roots.is_empty() {
+        b.warn("the file has no scene; drawing all root nodes".to_owned());
+    }
+    roots
+}
+
+/// A camera's projection as the file gives it.
+fn file_projection(camera: &gltf::Camera<'_>) -> FileProjection {
+    match camera.projection() {
+        gltf::camera::Projection::Perspective(p) => FileProjection::Perspective {
+            yfov_rad: p.yfov(),
+            aspect: p.aspect_ratio(),
+            znear: p.znear(),
+            zfar: p.zfar(),
+        },
+        gltf::camera::Projection::Orthographic(o) => FileProjection::Orthographic {
+            xmag: o.xmag(),
+            ymag: o.ymag(),
+            znear: o.znear(),
+            zfar: o.zfar(),
+        },
+    }
+}
+
+/// The walk down the node tree: what it needs from the file, what it keeps between
+/// nodes, and the counts behind the warnings it gives at the end
+/// ([`NodeWalk::report`]).
+struct NodeWalk<'a> {
+    file: &'a str,
+    buffers: &'a [gltf::buffer::Data],
+    /// How many materials the document has: a primitive with no material, or an
+    /// index past them, gets the default grey one.
+    doc_material_count: u32,
+    /// The default grey material, added when a primitive first needs it.
+    default_material: Option<u32>,
+    /// Primitives not drawn for their mode (points, lines, …), by mode.
+    skipped_modes: HashMap<String, usize>,
+    /// Point and spot lights, which are not used.
+    ignored_lights: usize,
+    /// Skinned mesh instances, drawn in their bind pose.
+    skins: usize,
+    /// Primitives added to the model.
+    primitives_seen: usize,
+    /// Nodes reached again, through a cycle or a second parent.
+    revisits: usize,
+}
+
+impl<'a> NodeWalk<'a> {
+    fn new(file: &'a str, buffers: &'a [gltf::buffer::Data], doc_material_count: u32) -> Self {
+        Self {
+            file,
+            buffers,
+            doc_material_count,
+            default_material: None,
+            skipped_modes: HashMap::new(),
+            ignored_lights: 0,
+            skins: 0,
+            primitives_seen: 0,
+            revisits: 0,
+        }
+    }
+
+    /// Visits the nodes depth first from `roots`, in the file's order, composing
+    /// their transforms in `f64`, and adds each node's light, camera and mesh.
+    ///
+    /// glTF nodes form a tree (one parent each); a file that breaks this (a cycle,
+    /// or a node under two parents) must not loop or explode, so each node is
+    /// visited once.
+    fn visit(
+        &mut self,
+        b: &mut ModelBuilder,
+        document: &gltf::Document,
+        roots: Vec<gltf::Node<'_>>,
+    ) -> Result<(), ModelError> {
+        let mut stack: Vec<(gltf::Node<'_>, DMat4)> = roots
+            .into_iter()
+            .rev()
+            .map(|n| (n, DMat4::IDENTITY))
+            .collect();
+        let mut visited = vec![false; document.nodes().count()];
+        while let Some((node, parent)) = stack.pop() {
+            match visited.get_mut(node.index()) {
+                Some(seen) if !*seen => *seen = true,
+                _ => {
+                    self.revisits += 1;
+                    continue;
                 }
             }
-            let roots: Vec<_> = document.nodes().filter(|n| !is_child[n.index()]).collect();
-            if !roots.is_empty() {
-                b.warn("the file has no scene; drawing all root nodes".to_owned());
+            let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
+            let world = parent * local;
+            for child in node.children().collect::<Vec<_>>().into_iter().rev() {
+                stack.push((child, world));
             }
-            roots
-        }
-    };
 
-    let mut skipped_modes: HashMap<String, usize> = HashMap::new();
-    let mut ignored_lights = 0usize;
-    let mut skins = 0usize;
-    let mut primitives_seen = 0usize;
-    let mut stack: Vec<(gltf::Node<'_>, DMat4)> = roots
-        .into_iter()
-        .rev()
-        .map(|n| (n, DMat4::IDENTITY))
-        .collect();
-    // glTF nodes form a tree (one parent each); a file that breaks this (a cycle,
-    // or a node under two parents) must not loop or explode, so each node is
-    // visited once.
-    let mut visited = vec![false; document.nodes().count()];
-    let mut revisits = 0usize;
-    while let Some((node, parent)) = stack.pop() {
-        match visited.get_mut(node.index()) {
-            Some(seen) if !*seen => *seen = true,
-            _ => {
-                revisits += 1;
-                continue;
+            if let Some(light) = node.light() {
+                self.add_light(b, &light, world);
             }
+            if let Some(camera) = node.camera() {
+                b.add_camera(world, file_projection(&camera));
+            }
+            let Some(mesh) = node.mesh() else { continue };
+            if node.skin().is_some() {
+                self.skins += 1;
+            }
+            self.add_mesh_instance(b, &mesh, world)?;
         }
-        let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
-        let world = parent * local;
-        for child in node.children().collect::<Vec<_>>().into_iter().rev() {
-            stack.push((child, world));
-        }
+        Ok(())
+    }
 
-        if let Some(light) = node.light() {
-            match light.kind() {
-                gltf::khr_lights_punctual::Kind::Directional => {
-                    let dir = world.transform_vector3(DVec3::NEG_Z);
-                    let color =
-                        Vec3::from_array(light.color()) * intensity_from_lux(light.intensity());
-                    b.add_light(dir, color);
-                }
-                _ => ignored_lights += 1,
+    /// Adds a directional light shining down the node's −Z; counts any other kind.
+    fn add_light(
+        &mut self,
+        b: &mut ModelBuilder,
+        light: &gltf::khr_lights_punctual::Light<'_>,
+        world: DMat4,
+    ) {
+        match light.kind() {
+            gltf::khr_lights_punctual::Kind::Directional => {
+                let dir = world.transform_vector3(DVec3::NEG_Z);
+                let color = Vec3::from_array(light.color()) * intensity_from_lux(light.intensity());
+                b.add_light(dir, color);
             }
+            _ => self.ignored_lights += 1,
         }
-        if let Some(camera) = node.camera() {
-            let projection = match camera.projection() {
-                gltf::camera::Projection::Perspective(p) => FileProjection::Perspective {
-                    yfov_rad: p.yfov(),
-                    aspect: p.aspect_ratio(),
-                    znear: p.znear(),
-                    zfar: p.zfar(),
-                },
-                gltf::camera::Projection::Orthographic(o) => FileProjection::Orthographic {
-                    xmag: o.xmag(),
-                    ymag: o.ymag(),
-                    znear: o.znear(),
-                    zfar: o.zfar(),
-                },
-            };
-            b.add_camera(world, projection);
-        }
-        let Some(mesh) = node.mesh() else { continue };
-        if node.skin().is_some() {
-            skins += 1;
-        }
-        let normal_matrix = {
-            let m3 = DMat3::from_mat4(world);
-            let det = m3.determinant();
-            if det.is_finite() && det.abs() > 1e-300 {
-                Some((m3.inverse().transpose(), det < 0.0))
-            } else {
-                None
-            }
-        };
-        let flip = normal_matrix.is_some_and(|(_, f)| f);
+    }
+
+    /// Adds every triangle primitive of one instance of `mesh`, placed by `world`;
+    /// other modes are counted, unreadable primitives skipped with a warning.
+    fn add_mesh_instance(
+        &mut self,
+        b: &mut ModelBuilder,
+        mesh: &gltf::Mesh<'_>,
+        world: DMat4,
+    ) -> Result<(), ModelError> {
+        let placement = Placement::of(world);
         let mesh_name = mesh
             .name()
             .map(|n| format!("mesh '{n}'"))
             .unwrap_or_else(|| format!("mesh {}", mesh.index()));
-
         for prim in mesh.primitives() {
             let label = format!("{mesh_name} primitive {}", prim.index());
             if prim.mode() != Mode::Triangles {
-                *skipped_modes
+                *self
+                    .skipped_modes
                     .entry(format!("{:?}", prim.mode()))
                     .or_default() += 1;
                 continue;
             }
-            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
-                b.warn(format!("{label} has no POSITION attribute and was skipped"));
+            let source = PrimitiveSource {
+                prim: &prim,
+                buffers: self.buffers,
+                label: &label,
+                file: self.file,
+            };
+            let Some(part) = source.read(b, &placement)? else {
                 continue;
             };
-            if !accessor_readable(&pos_acc) {
-                b.warn(format!(
-                    "{label} has an empty POSITION accessor and was skipped"
-                ));
-                continue;
-            }
-            // A buffer view whose stride is shorter than one element would make the
-            // crate read overlapping elements (a debug assertion in it).
-            let short_stride = prim
-                .attributes()
-                .map(|(_, a)| a)
-                .chain(prim.indices())
-                .find(|a| {
-                    a.view()
-                        .and_then(|v| v.stride())
-                        .is_some_and(|stride| stride < a.size())
-                });
-            if let Some(acc) = short_stride {
-                return Err(gltf_error(
-                    file,
-                    format!(
-                        "{label}: accessor {} has {}-byte elements but its buffer view's byteStride is {}",
-                        acc.index(),
-                        acc.size(),
-                        acc.view().and_then(|v| v.stride()).unwrap_or(0)
-                    ),
-                ));
-            }
-            for (semantic, acc) in [
-                ("POSITION", Some(pos_acc.clone())),
-                ("NORMAL", prim.get(&gltf::Semantic::Normals)),
-            ] {
-                if let Some(acc) = acc
-                    .as_ref()
-                    .filter(|a| a.dimensions() != gltf::accessor::Dimensions::Vec3)
-                {
-                    return Err(gltf_error(
-                        file,
-                        format!(
-                            "{label}: {semantic} is a {:?} accessor; glTF requires VEC3",
-                            acc.dimensions()
-                        ),
-                    ));
-                }
-                if let Some(acc) = acc.filter(|a| a.data_type() != gltf::accessor::DataType::F32) {
-                    // Integer positions or normals need KHR_mesh_quantization, which
-                    // this loader does not decode: refuse rather than read garbage.
-                    return Err(gltf_error(
-                        file,
-                        format!(
-                            "{label}: {semantic} uses component type {:?}; only float is supported (KHR_mesh_quantization is not)",
-                            acc.data_type()
-                        ),
-                    ));
-                }
-            }
-            let reader = prim.reader(|buf| buffers.get(buf.index()).map(|d| d.0.as_slice()));
-            let Some(positions) = reader.read_positions() else {
-                return Err(gltf_error(
-                    file,
-                    format!(
-                        "{label}: the POSITION data cannot be read (no buffer view, or it lies outside its buffer)"
-                    ),
-                ));
-            };
-            let positions: Vec<DVec3> = positions
-                .map(|p| world.transform_point3(Vec3::from_array(p).as_dvec3()))
-                .collect();
-            if positions.len() != pos_acc.count() {
-                return Err(gltf_error(
-                    file,
-                    format!(
-                        "{label}: POSITION has {} of its {} elements",
-                        positions.len(),
-                        pos_acc.count()
-                    ),
-                ));
-            }
-
-            let normals: Option<Vec<Vec3>> =
-                match (prim.get(&gltf::Semantic::Normals), normal_matrix) {
-                    (Some(acc), Some((nm, _))) => {
-                        let read = accessor_readable(&acc)
-                            .then(|| reader.read_normals())
-                            .flatten()
-                            .map(|it| {
-                                it.map(|n| {
-                                    (nm * Vec3::from_array(n).as_dvec3())
-                                        .normalize_or_zero()
-                                        .as_vec3()
-                                })
-                                .collect()
-                            });
-                        let attribute = OptionalAttribute {
-                            label: &label,
-                            name: "NORMAL",
-                            instead: "flat normals are computed instead",
-                        };
-                        attribute.whole(&mut b, read, positions.len())
-                    }
-                    _ => None,
-                };
-
-            let material = prim.material();
-            let base_texture = material.pbr_metallic_roughness().base_color_texture();
-            let uv_transform = base_texture
-                .as_ref()
-                .and_then(|info| info.texture_transform());
-            let uv_set = uv_transform
-                .as_ref()
-                .and_then(|t| t.tex_coord())
-                .or_else(|| base_texture.as_ref().map(|info| info.tex_coord()))
-                .unwrap_or(0);
-            let uvs: Option<Vec<[f32; 2]>> = match prim.get(&gltf::Semantic::TexCoords(uv_set)) {
-                // The crate reads float and unsigned normalized uvs; the signed forms
-                // of KHR_mesh_quantization would reach an `unreachable!` in it.
-                Some(acc) if acc.dimensions() != gltf::accessor::Dimensions::Vec2 => {
-                    b.warn(format!(
-                        "{label}: TEXCOORD_{uv_set} is a {:?} accessor, not VEC2; uvs set to (0,0)",
-                        acc.dimensions()
-                    ));
-                    None
-                }
-                Some(acc)
-                    if !matches!(
-                        acc.data_type(),
-                        gltf::accessor::DataType::F32
-                            | gltf::accessor::DataType::U8
-                            | gltf::accessor::DataType::U16
-                    ) =>
-                {
-                    b.warn(format!(
-                        "{label}: TEXCOORD_{uv_set} uses component type {:?}, which is not supported; uvs set to (0,0)",
-                        acc.data_type()
-                    ));
-                    None
-                }
-                Some(acc) => {
-                    let read = accessor_readable(&acc)
-                        .then(|| reader.read_tex_coords(uv_set))
-                        .flatten()
-                        .map(|t| match &uv_transform {
-                            Some(tt) => t
-                                .into_f32()
-                                .map(|uv| transform_uv(uv, tt.offset(), tt.rotation(), tt.scale()))
-                                .collect(),
-                            None => t.into_f32().collect(),
-                        });
-                    let name = format!("TEXCOORD_{uv_set}");
-                    let attribute = OptionalAttribute {
-                        label: &label,
-                        name: &name,
-                        instead: "uvs set to (0,0)",
-                    };
-                    attribute.whole(&mut b, read, positions.len())
-                }
-                _ => {
-                    if material
-                        .pbr_metallic_roughness()
-                        .base_color_texture()
-                        .is_some()
-                    {
-                        b.warn(format!(
-                            "{label} has no TEXCOORD_{uv_set} for its base colour texture; uvs set to (0,0)"
-                        ));
-                    }
-                    None
-                }
-            };
-
-            let indices: Option<Vec<u32>> = match prim.indices() {
-                Some(acc) => {
-                    if !accessor_readable(&acc) {
-                        b.warn(format!(
-                            "{label} has an empty index accessor and was skipped"
-                        ));
-                        continue;
-                    }
-                    // glTF indices are unsigned; the crate's reader would reach an
-                    // `unreachable!` on any other component type.
-                    use gltf::accessor::DataType;
-                    if !matches!(
-                        acc.data_type(),
-                        DataType::U8 | DataType::U16 | DataType::U32
-                    ) {
-                        return Err(gltf_error(
-                            file,
-                            format!(
-                                "{label}: the indices use component type {:?}; glTF indices are unsigned bytes, shorts or ints",
-                                acc.data_type()
-                            ),
-                        ));
-                    }
-                    match reader.read_indices() {
-                        Some(it) => Some(it.into_u32().collect()),
-                        None => {
-                            return Err(gltf_error(
-                                file,
-                                format!(
-                                    "{label}: the index data cannot be read (no buffer view, or it lies outside its buffer)"
-                                ),
-                            ));
-                        }
-                    }
-                }
-                None => None,
-            };
-
-            // Without NORMAL the spec asks for flat normals: unweld every face. (With
-            // an index out of range, leave the part as it is: the builder reports it.)
-            let (positions, normals, uvs, indices) = match normals {
-                Some(n) => (positions, Some(n), uvs, indices),
-                None => {
-                    let all: Vec<u32> = match indices {
-                        Some(i) => i,
-                        None => (0..positions.len() as u32).collect(),
-                    };
-                    if all.iter().any(|&i| i as usize >= positions.len()) {
-                        (positions, None, uvs, Some(all))
-                    } else {
-                        let split = normals::flat_normals(&positions, &all, flip);
-                        let uvs = match uvs {
-                            Some(uv) if uv.len() == positions.len() => Some(split.gather(&uv)),
-                            other => other,
-                        };
-                        (
-                            split.gather(&positions),
-                            Some(split.normals),
-                            uvs,
-                            Some(split.indices),
-                        )
-                    }
-                }
-            };
-
-            let material_index = match material.index() {
-                Some(i) if (i as u32) < doc_material_count => i as u32,
-                _ => *default_material
-                    .get_or_insert_with(|| b.add_material(Material::default_grey())),
-            };
+            let material = self.material_index(b, &prim.material());
             b.add_mesh(MeshPart {
                 label: &label,
-                material: material_index,
-                positions: &positions,
-                normals: normals.as_deref(),
-                uvs: uvs.as_deref(),
-                indices: indices.as_deref(),
-                flip_winding: flip,
+                material,
+                positions: &part.positions,
+                normals: part.normals.as_deref(),
+                uvs: part.uvs.as_deref(),
+                indices: part.indices.as_deref(),
+                flip_winding: placement.mirrored,
             })?;
-            primitives_seen += 1;
+            self.primitives_seen += 1;
+        }
+        Ok(())
+    }
+
+    /// The builder's index of a primitive's material: the document's own, or the
+    /// default grey one for a primitive without a (valid) material.
+    fn material_index(&mut self, b: &mut ModelBuilder, material: &gltf::Material<'_>) -> u32 {
+        match material.index() {
+            Some(i) if (i as u32) < self.doc_material_count => i as u32,
+            _ => *self
+                .default_material
+                .get_or_insert_with(|| b.add_material(Material::default_grey())),
         }
     }
 
-    if revisits > 0 {
-        b.warn(format!(
-            "the node hierarchy is not a tree ({revisits} nodes reached more than once, or in a cycle); each node is drawn once"
-        ));
-    }
-    for (mode, n) in skipped_modes {
-        b.warn(format!(
-            "skipped {n} primitives in mode {mode} (only triangles are drawn)"
-        ));
-    }
-    if ignored_lights > 0 {
-        b.warn(format!(
-            "ignored {ignored_lights} point/spot lights (only directional lights are used)"
-        ));
-    }
-    if skins > 0 {
-        log::info!(
-            "{file}: {skins} skinned mesh instances drawn in bind pose (skins and animations are ignored)"
-        );
-    }
-    if primitives_seen == 0 {
-        let mut detail = "; the scene has no readable triangle primitives".to_owned();
-        if !b.warnings().is_empty() {
-            detail.push_str(&format!(" ({})", b.warnings().join("; ")));
+    /// Gives the warnings the walk saved for its end, and refuses a scene in which
+    /// no triangle primitive could be read (naming the warnings that say why).
+    fn report(self, b: &mut ModelBuilder) -> Result<(), ModelError> {
+        if self.revisits > 0 {
+            b.warn(format!(
+                "the node hierarchy is not a tree ({} nodes reached more than once, or in a cycle); each node is drawn once",
+                self.revisits
+            ));
         }
-        return Err(ModelError::NoTriangles {
-            file: file.to_owned(),
-            detail,
-        });
+        for (mode, n) in self.skipped_modes {
+            b.warn(format!(
+                "skipped {n} primitives in mode {mode} (only triangles are drawn)"
+            ));
+        }
+        if self.ignored_lights > 0 {
+            b.warn(format!(
+                "ignored {} point/spot lights (only directional lights are used)",
+                self.ignored_lights
+            ));
+        }
+        if self.skins > 0 {
+            log::info!(
+                "{}: {} skinned mesh instances drawn in bind pose (skins and animations are ignored)",
+                self.file,
+                self.skins
+            );
+        }
+        if self.primitives_seen == 0 {
+            let mut detail = "; the scene has no readable triangle primitives".to_owned();
+            if !b.warnings().is_empty() {
+                detail.push_str(&format!(" ({})", b.warnings().join("; ")));
+            }
+            return Err(ModelError::NoTriangles {
+                file: self.file.to_owned(),
+                detail,
+            });
+        }
+        Ok(())
     }
-    b.build()
 }

@@ -12,7 +12,8 @@
 //! Errors are [`ModelError`]s naming the file and the problem; nothing here panics
 //! on user input.
 //!
-//! Layout: `model` (types), `load` (entry points) → `gltf_loader` / `obj_loader`,
+//! Layout: `model` (types), `load` (entry points) → `gltf_loader` (its files in
+//! `gltf_files`, each primitive's vertices in `gltf_primitive`) / `obj_loader`,
 //! `builder` (the shared assembly step with its invariants), `normals` (repair),
 //! `texture` (sRGB and image conversion), `procedural`, `camera`, `light`,
 //! `error`.
@@ -22,6 +23,7 @@ pub mod camera;
 mod error;
 mod gltf_files;
 mod gltf_loader;
+mod gltf_primitive;
 pub mod light;
 pub mod load;
 pub mod model;
