@@ -13,7 +13,8 @@
 //! on user input.
 //!
 //! Layout: `model` (types), `load` (entry points) → `gltf_loader` (its files in
-//! `gltf_files`, each primitive's vertices in `gltf_primitive`) / `obj_loader`,
+//! `gltf_files`, each primitive's vertices in `gltf_primitive`) / `obj_loader` (its MTL
+//! libraries and materials in `mtl`),
 //! `builder` (the shared assembly step with its invariants), `normals` (repair),
 //! `texture` (sRGB and image conversion), `procedural`, `camera`, `light`,
 //! `error`.
@@ -27,6 +28,7 @@ mod gltf_primitive;
 pub mod light;
 pub mod load;
 pub mod model;
+mod mtl;
 pub mod normals;
 mod obj_loader;
 pub mod procedural;

@@ -20,6 +20,7 @@
 //! missing MTL or texture is a warning and the default material / no texture, never
 //! a failure. OBJ `vt` (origin bottom-left) is flipped to the top-left convention
 //! of [`crate::scene::Vertex::uv`]; without `vt`, uvs are (0,0).
+//! (The MTL side, libraries, materials and their textures, is `mtl.rs`.)
 //!
 //! Precision: coordinates are read in `f64` (the pre-scan, and `tobj` with its
 //! `use_f64` feature) and only become `f32` after recentring, so an OBJ 1e7 units
@@ -29,8 +30,7 @@
 //! [`LoadOptions::crease_angle_degrees`] (30° by default): a cube is flat-shaded, a
 //! sphere smooth, as in Blender's auto smooth.
 
-use std::cell::RefCell;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::io::Cursor;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -39,11 +39,10 @@ use glam::{DVec3, Vec3};
 
 use super::builder::{MeshPart, ModelBuilder, MAX_COORDINATE};
 use super::error::{file_label, ModelError};
-use super::load::{LoadOptions, MAX_MTL_FILE_BYTES};
-use super::model::{Material, Model};
+use super::load::LoadOptions;
+use super::model::Model;
+use super::mtl::{MtlLibraries, ObjMaterials};
 use super::normals;
-use super::texture::{load_image_file, srgb_to_linear};
-use crate::untrusted::{read_file, Confinement};
 
 /// Loads an OBJ file; its MTL libraries and textures are looked up next to it.
 pub(crate) fn load_obj_path(
@@ -91,7 +90,7 @@ struct Prescan {
     used_material_names: Vec<String>,
 }
 
-fn parse_f32(tok: &str) -> Option<f32> {
+pub(super) fn parse_f32(tok: &str) -> Option<f32> {
     tok.parse::<f32>().ok()
 }
 
@@ -300,134 +299,9 @@ fn check_face_vertex(
     Ok(())
 }
 
-/// Makes MTL text safe for `tobj`: colour lines get exactly three numbers (a
-/// single value is repeated, as the MTL spec says; `spectral`/`xyz` forms are
-/// dropped), scalar lines with no number are dropped, tabs become spaces.
-fn sanitize_mtl(src: &str, mtl: &str, warnings: &mut Vec<String>) -> String {
-    let mut out = String::with_capacity(src.len());
-    for (i, raw) in src.lines().enumerate() {
-        let line = raw.replace('\t', " ");
-        let mut words = line.split_whitespace();
-        let keyword = words.next().unwrap_or("");
-        let args: Vec<&str> = words.collect();
-        match keyword {
-            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" => {
-                let nums: Option<Vec<f32>> = args.iter().map(|t| parse_f32(t)).collect();
-                match nums.as_deref() {
-                    Some([r]) => out.push_str(&format!("{keyword} {r:?} {r:?} {r:?}\n")),
-                    Some([r, g, b, ..]) => out.push_str(&format!("{keyword} {r:?} {g:?} {b:?}\n")),
-                    _ => warnings.push(format!(
-                        "{mtl}: line {}: unsupported colour '{}' ignored",
-                        i + 1,
-                        line.trim()
-                    )),
-                }
-            }
-            "Ns" | "Ni" | "d" | "Tr" => match args.iter().rev().find_map(|t| parse_f32(t)) {
-                Some(v) => out.push_str(&format!("{keyword} {v:?}\n")),
-                None => warnings.push(format!(
-                    "{mtl}: line {}: unreadable value '{}' ignored",
-                    i + 1,
-                    line.trim()
-                )),
-            },
-            "illum" => {
-                if args.first().and_then(|t| t.parse::<u8>().ok()).is_some() {
-                    out.push_str(line.trim());
-                    out.push('\n');
-                }
-            }
-            _ => {
-                out.push_str(line.trim_end());
-                out.push('\n');
-            }
-        }
-    }
-    out
-}
-
-/// The file name in a `map_Kd` value, with `-option args` prefixes removed.
-fn texture_file_name(spec: &str) -> Option<String> {
-    let tokens: Vec<&str> = spec.split_whitespace().collect();
-    let is_num = |t: &str| t.parse::<f32>().is_ok();
-    let mut i = 0;
-    // Always leave at least one token: the file name.
-    while i + 1 < tokens.len() && tokens[i].starts_with('-') && !is_num(tokens[i]) {
-        let opt = tokens[i];
-        i += 1;
-        let (max_args, numeric_only) = match opt {
-            "-blendu" | "-blendv" | "-cc" | "-clamp" | "-imfchan" | "-type" | "-texres"
-            | "-boost" | "-bm" => (1, false),
-            "-mm" => (2, true),
-            "-o" | "-s" | "-t" => (3, true),
-            _ => (3, true),
-        };
-        let mut taken = 0;
-        while taken < max_args && i + 1 < tokens.len() && (!numeric_only || is_num(tokens[i])) {
-            i += 1;
-            taken += 1;
-        }
-    }
-    let name = tokens[i..].join(" ");
-    (!name.is_empty()).then_some(name)
-}
-
-/// Where an OBJ's files are looked up: beside the file that names them, and admitted
-/// only inside the model's folder (unless [`LoadOptions::confinement`] allows more).
-struct Lookup<'a> {
-    model_dir: &'a Path,
-    confinement: &'a Confinement,
-}
-
-impl Lookup<'_> {
-    /// The file `name` names from `dir` ([`resolve_relative`]): `Ok(None)` when there
-    /// is none, an error when it lies outside the model's folder.
-    fn find(&self, dir: &Path, name: &str) -> Result<Option<PathBuf>, String> {
-        let Some(found) = resolve_relative(dir, name) else {
-            return Ok(None);
-        };
-        self.confinement
-            .admit(
-                self.model_dir,
-                &found,
-                Path::new(name),
-                "the model's folder",
-            )
-            .map(Some)
-    }
-}
-
-/// Finds `name` (an MTL-relative path, maybe with backslashes or a Windows drive)
-/// next to the MTL: exact path, then a case-insensitive match, then the bare file
-/// name in the MTL's folder.
-fn resolve_relative(dir: &Path, name: &str) -> Option<PathBuf> {
-    let normalized = name.replace('\\', "/");
-    let rel = Path::new(&normalized);
-    let direct = dir.join(rel);
-    if direct.is_file() {
-        return Some(direct);
-    }
-    let case_insensitive = |folder: &Path, file: &str| -> Option<PathBuf> {
-        let want = file.to_lowercase();
-        std::fs::read_dir(folder).ok()?.flatten().find_map(|e| {
-            let p = e.path();
-            (p.is_file() && e.file_name().to_string_lossy().to_lowercase() == want).then_some(p)
-        })
-    };
-    let file_name = rel.file_name()?.to_string_lossy().into_owned();
-    let in_parent = direct
-        .parent()
-        .and_then(|parent| case_insensitive(parent, &file_name));
-    if in_parent.is_some() {
-        return in_parent;
-    }
-    let bare = dir.join(&file_name);
-    if bare.is_file() {
-        return Some(bare);
-    }
-    case_insensitive(dir, &file_name)
-}
-
+/// Checks the OBJ text ([`prescan`]), parses it with `tobj` (which reads the MTL
+/// libraries it names through [`MtlLibraries`]), then adds each object with its
+/// material to the model.
 fn load(
     bytes: &[u8],
     dir: Option<&Path>,
@@ -435,7 +309,6 @@ fn load(
     name: &str,
     options: &LoadOptions,
 ) -> Result<Model, ModelError> {
-    let model_folder = dir;
     let src = String::from_utf8_lossy(bytes);
     let scan = prescan(&src, file)?;
     if scan.faces == 0 {
@@ -445,99 +318,62 @@ fn load(
         });
     }
 
-    let warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
-    // Material name → folder of the MTL that defined it (for map_Kd paths).
-    let material_dirs: RefCell<HashMap<String, PathBuf>> = RefCell::new(HashMap::new());
-    let loader = |mtl: &Path| -> tobj::MTLLoadResult {
-        let shown = mtl.display().to_string();
-        let Some(dir) = dir else {
-            warnings.borrow_mut().push(format!(
-                "material library '{shown}' not loaded (the OBJ was loaded from memory); using the default material"
-            ));
-            return Err(tobj::LoadError::OpenFileFailed);
-        };
-        let lookup = Lookup {
-            model_dir: dir,
-            confinement: &options.confinement,
-        };
-        let path = match lookup.find(dir, &shown) {
-            Ok(Some(path)) => path,
-            Ok(None) => {
-                warnings.borrow_mut().push(format!(
-                    "material library '{shown}' not found next to {file}; using the default material"
-                ));
-                return Err(tobj::LoadError::OpenFileFailed);
-            }
-            Err(outside) => {
-                warnings.borrow_mut().push(format!(
-                    "material library {outside}; using the default material"
-                ));
-                return Err(tobj::LoadError::OpenFileFailed);
-            }
-        };
-        let text = match read_file(&path, MAX_MTL_FILE_BYTES) {
-            Ok(b) => String::from_utf8_lossy(&b).into_owned(),
-            Err(e) => {
-                warnings.borrow_mut().push(format!(
-                    "material library {} {e}; using the default material",
-                    path.display()
-                ));
-                return Err(tobj::LoadError::OpenFileFailed);
-            }
-        };
-        let mtl_label = path.display().to_string();
-        let clean = sanitize_mtl(&text, &mtl_label, &mut warnings.borrow_mut());
-        let parsed = catch_unwind(AssertUnwindSafe(|| {
-            tobj::load_mtl_buf(&mut Cursor::new(clean.as_bytes()))
-        }))
-        .unwrap_or(Err(tobj::LoadError::GenericFailure));
-        match parsed {
-            Ok((mats, map)) => {
-                let mtl_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-                for m in &mats {
-                    material_dirs
-                        .borrow_mut()
-                        .insert(m.name.clone(), mtl_dir.clone());
-                }
-                Ok((mats, map))
-            }
-            Err(e) => {
-                warnings.borrow_mut().push(format!(
-                    "material library {mtl_label} cannot be parsed ({e}); using the default material"
-                ));
-                Err(e)
-            }
-        }
-    };
+    let libraries = MtlLibraries::new(dir, file, &options.confinement);
+    let (objects, materials) = parse_obj(&scan.text, file, |mtl| libraries.load(mtl))?;
+    let (library_warnings, material_dirs) = libraries.finish();
+
+    let mut b = ModelBuilder::new(name, file);
+    for w in library_warnings {
+        b.warn(w);
+    }
+    warn_dropped_and_undefined(&mut b, &scan, &materials);
+
+    let mut model_materials =
+        ObjMaterials::new(&materials, material_dirs, dir, &options.confinement);
+    for obj in &objects {
+        let label = format!("object '{}'", obj.name);
+        let material = model_materials.for_object(&mut b, obj.mesh.material_id);
+        add_object(
+            &mut b,
+            &obj.mesh,
+            &label,
+            material,
+            options.crease_angle_degrees,
+        )?;
+    }
+    b.build()
+}
+
+/// Parses the checked OBJ text with `tobj` (faces triangulated, one index per
+/// corner), `load_mtl` reading the material libraries; a failure, or a panic in
+/// `tobj` all the same, is an error.
+fn parse_obj(
+    text: &str,
+    file: &str,
+    load_mtl: impl Fn(&Path) -> tobj::MTLLoadResult,
+) -> Result<(Vec<tobj::Model>, Vec<tobj::Material>), ModelError> {
     let tobj_options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..Default::default()
     };
     let loaded = catch_unwind(AssertUnwindSafe(|| {
-        tobj::load_obj_buf(
-            &mut Cursor::new(scan.text.as_bytes()),
-            &tobj_options,
-            loader,
-        )
+        tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &tobj_options, load_mtl)
     }));
-    let (objects, materials) = match loaded {
-        Ok(Ok(r)) => r,
-        Ok(Err(e)) => return Err(obj_error(file, 0, format!("the OBJ reader failed: {e}"))),
-        Err(_) => {
-            return Err(obj_error(
-                file,
-                0,
-                "the OBJ reader failed unexpectedly on this file",
-            ));
-        }
-    };
-    let materials = materials.unwrap_or_default();
-
-    let mut b = ModelBuilder::new(name, file);
-    for w in warnings.into_inner() {
-        b.warn(w);
+    match loaded {
+        Ok(Ok((objects, materials))) => Ok((objects, materials.unwrap_or_default())),
+        Ok(Err(e)) => Err(obj_error(file, 0, format!("the OBJ reader failed: {e}"))),
+        Err(_) => Err(obj_error(
+            file,
+            0,
+            "the OBJ reader failed unexpectedly on this file",
+        )),
     }
+}
+
+/// Warns about what the pre-scan dropped (points, lines, faces of one or two
+/// corners) and about materials that faces use but no library defines.
+fn warn_dropped_and_undefined(b: &mut ModelBuilder, scan: &Prescan, materials: &[tobj::Material]) {
     if scan.dropped_elements > 0 {
         b.warn(format!(
             "ignored {} point, line or one/two-corner face elements",
@@ -552,229 +388,101 @@ fn load(
             ));
         }
     }
-
-    let material_dirs = material_dirs.into_inner();
-    let mut builder_material: HashMap<Option<usize>, u32> = HashMap::new();
-    let mut texture_cache: HashMap<PathBuf, Option<u32>> = HashMap::new();
-    for obj in &objects {
-        let mesh = &obj.mesh;
-        let label = format!("object '{}'", obj.name);
-        let mat_key = mesh.material_id.filter(|&i| i < materials.len());
-        let material = match builder_material.get(&mat_key) {
-            Some(&m) => m,
-            None => {
-                let m = match mat_key {
-                    None => b.add_material(Material::default_grey()),
-                    Some(i) => {
-                        let mtl = &materials[i];
-                        let dir = material_dirs.get(&mtl.name).cloned().unwrap_or_default();
-                        let texture = mtl
-                            .diffuse_texture
-                            .clone()
-                            .or_else(|| {
-                                mtl.unknown_param
-                                    .iter()
-                                    .find(|(k, _)| k.eq_ignore_ascii_case("map_kd"))
-                                    .map(|(_, v)| v.clone())
-                            })
-                            .and_then(|spec| {
-                                let lookup = Lookup {
-                                    model_dir: model_folder.unwrap_or(&dir),
-                                    confinement: &options.confinement,
-                                };
-                                let found = TextureSpec {
-                                    dir: &dir,
-                                    spec: &spec,
-                                    material: &mtl.name,
-                                };
-                                load_texture(&mut b, &mut texture_cache, &lookup, found)
-                            });
-                        let kd = mtl.diffuse.map(|c| c.map(|x| x as f32)).unwrap_or(
-                            if texture.is_some() {
-                                [1.0; 3]
-                            } else {
-                                [0.8; 3]
-                            },
-                        );
-                        let alpha = mtl
-                            .dissolve
-                            .map(|d| d as f32)
-                            .filter(|d| d.is_finite())
-                            .unwrap_or(1.0)
-                            .clamp(0.0, 1.0);
-                        b.add_material(Material {
-                            name: mtl.name.clone(),
-                            base_color: [
-                                srgb_to_linear(kd[0]),
-                                srgb_to_linear(kd[1]),
-                                srgb_to_linear(kd[2]),
-                                alpha,
-                            ],
-                            texture,
-                        })
-                    }
-                };
-                builder_material.insert(mat_key, m);
-                m
-            }
-        };
-
-        if mesh.positions.len() % 3 != 0 {
-            return Err(obj_error(
-                file,
-                0,
-                format!("{label}: incomplete vertex data"),
-            ));
-        }
-        let n = mesh.positions.len() / 3;
-        let positions: Vec<DVec3> = mesh
-            .positions
-            .chunks_exact(3)
-            .map(|p| DVec3::new(p[0], p[1], p[2]))
-            .collect();
-        let normals: Option<Vec<Vec3>> = if mesh.normals.is_empty() {
-            None
-        } else if mesh.normals.len() == 3 * n {
-            Some(
-                mesh.normals
-                    .chunks_exact(3)
-                    .map(|c| DVec3::new(c[0], c[1], c[2]).as_vec3())
-                    .collect(),
-            )
-        } else {
-            b.warn(format!(
-                "{label}: only some corners have normals; normals computed instead"
-            ));
-            None
-        };
-        let uvs: Option<Vec<[f32; 2]>> = if mesh.texcoords.is_empty() {
-            None
-        } else if mesh.texcoords.len() == 2 * n {
-            Some(
-                mesh.texcoords
-                    .chunks_exact(2)
-                    .map(|c| [c[0] as f32, 1.0 - c[1] as f32])
-                    .collect(),
-            )
-        } else {
-            b.warn(format!(
-                "{label}: only some corners have texture coordinates; uvs set to (0,0)"
-            ));
-            None
-        };
-        // Without normals: smooth within the crease angle, split at sharper edges.
-        let (positions, normals, uvs, indices) = match normals {
-            Some(n) => (positions, Some(n), uvs, mesh.indices.clone()),
-            None if mesh.indices.iter().all(|&i| (i as usize) < n) => {
-                let split = normals::crease_normals(
-                    &positions,
-                    &mesh.indices,
-                    options.crease_angle_degrees,
-                    false,
-                );
-                let uvs = uvs.map(|uv| split.gather(&uv));
-                (
-                    split.gather(&positions),
-                    Some(split.normals),
-                    uvs,
-                    split.indices,
-                )
-            }
-            None => (positions, None, uvs, mesh.indices.clone()),
-        };
-        b.add_mesh(MeshPart {
-            label: &label,
-            material,
-            positions: &positions,
-            normals: normals.as_deref(),
-            uvs: uvs.as_deref(),
-            indices: Some(&indices),
-            flip_winding: false,
-        })?;
-    }
-    b.build()
 }
 
-/// A `map_Kd` value as an MTL gives it.
-struct TextureSpec<'a> {
-    /// The MTL's folder, which the value is relative to.
-    dir: &'a Path,
-    /// The value, options and all.
-    spec: &'a str,
-    /// The material it belongs to, for warnings.
-    material: &'a str,
-}
-
-/// Loads (once per file) the texture named by a `map_Kd` value, relative to the
-/// MTL's folder and inside the model's. Problems become warnings and `None`.
-fn load_texture(
+/// Adds one `tobj` object (its triangles share one material): its positions, its
+/// normals and uvs where every corner has them, and without normals, normals smooth
+/// within `crease_angle_degrees` (split at sharper edges).
+fn add_object(
     b: &mut ModelBuilder,
-    cache: &mut HashMap<PathBuf, Option<u32>>,
-    lookup: &Lookup<'_>,
-    texture: TextureSpec<'_>,
-) -> Option<u32> {
-    let TextureSpec {
-        dir,
-        spec,
-        material,
-    } = texture;
-    let Some(name) = texture_file_name(spec) else {
-        b.warn(format!(
-            "material '{material}': cannot read the map_Kd value '{spec}'"
+    mesh: &tobj::Mesh,
+    label: &str,
+    material: u32,
+    crease_angle_degrees: f64,
+) -> Result<(), ModelError> {
+    if !mesh.positions.len().is_multiple_of(3) {
+        return Err(obj_error(
+            b.file(),
+            0,
+            format!("{label}: incomplete vertex data"),
         ));
-        return None;
-    };
-    let path = match lookup.find(dir, &name) {
-        Ok(Some(path)) => path,
-        Ok(None) => {
-            b.warn(format!(
-                "texture '{name}' of material '{material}' not found in {}; drawn untextured",
-                dir.display()
-            ));
-            return None;
-        }
-        Err(outside) => {
-            b.warn(format!(
-                "material '{material}': texture {outside}; drawn untextured"
-            ));
-            return None;
-        }
-    };
-    if let Some(&t) = cache.get(&path) {
-        return t;
     }
-    let t = match load_image_file(&path) {
-        Ok(tex) => Some(b.add_texture(tex)),
-        Err(e) => {
-            b.warn(format!("material '{material}': {e}; drawn untextured"));
-            None
+    let n = mesh.positions.len() / 3;
+    let positions: Vec<DVec3> = mesh
+        .positions
+        .chunks_exact(3)
+        .map(|p| DVec3::new(p[0], p[1], p[2]))
+        .collect();
+    let normals: Option<Vec<Vec3>> = per_corner(
+        b,
+        label,
+        "normals; normals computed instead",
+        &mesh.normals,
+        3,
+        n,
+        |c| DVec3::new(c[0], c[1], c[2]).as_vec3(),
+    );
+    let uvs: Option<Vec<[f32; 2]>> = per_corner(
+        b,
+        label,
+        "texture coordinates; uvs set to (0,0)",
+        &mesh.texcoords,
+        2,
+        n,
+        |c| [c[0] as f32, 1.0 - c[1] as f32],
+    );
+    let (positions, normals, uvs, indices) = match normals {
+        Some(n) => (positions, Some(n), uvs, mesh.indices.clone()),
+        None if mesh.indices.iter().all(|&i| (i as usize) < n) => {
+            let split =
+                normals::crease_normals(&positions, &mesh.indices, crease_angle_degrees, false);
+            let uvs = uvs.map(|uv| split.gather(&uv));
+            (
+                split.gather(&positions),
+                Some(split.normals),
+                uvs,
+                split.indices,
+            )
         }
+        None => (positions, None, uvs, mesh.indices.clone()),
     };
-    cache.insert(path, t);
-    t
+    b.add_mesh(MeshPart {
+        label,
+        material,
+        positions: &positions,
+        normals: normals.as_deref(),
+        uvs: uvs.as_deref(),
+        indices: Some(&indices),
+        flip_winding: false,
+    })
+}
+
+/// An object's per-corner values from `tobj`'s flat list `values`, `width` numbers
+/// for each of its `corners`, each made by `make`: `None` when it has none, and
+/// (with the warning "`label`: only some corners have `missing`") when only some
+/// corners have them.
+fn per_corner<T>(
+    b: &mut ModelBuilder,
+    label: &str,
+    missing: &str,
+    values: &[f64],
+    width: usize,
+    corners: usize,
+    make: impl Fn(&[f64]) -> T,
+) -> Option<Vec<T>> {
+    if values.is_empty() {
+        None
+    } else if values.len() == width * corners {
+        Some(values.chunks_exact(width).map(make).collect())
+    } else {
+        b.warn(format!("{label}: only some corners have {missing}"));
+        None
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn map_kd_options_are_skipped_and_spaces_kept() {
-        assert_eq!(
-            texture_file_name(".\\SpiderTex.jpg").as_deref(),
-            Some(".\\SpiderTex.jpg")
-        );
-        assert_eq!(
-            texture_file_name("-s 1 1 1 -o 0.5 0.5 -bm 0.2 my tex.png").as_deref(),
-            Some("my tex.png")
-        );
-        assert_eq!(
-            texture_file_name("-clamp on a.png").as_deref(),
-            Some("a.png")
-        );
-        assert_eq!(texture_file_name("-blendu").as_deref(), Some("-blendu"));
-        assert_eq!(texture_file_name("   "), None);
-    }
 
     #[test]
     fn face_indices_are_checked_with_relative_ones() {
@@ -797,20 +505,5 @@ mod tests {
                 .to_string();
             assert!(e.starts_with("m.obj: line 7: "), "{bad}: {e}");
         }
-    }
-
-    #[test]
-    fn short_and_odd_mtl_colours_cannot_break_the_parser() {
-        let mut w = Vec::new();
-        let clean = sanitize_mtl(
-            "newmtl a\nKd 0.5\nKs spectral x.rfl\nNs\nd -halo 0.5\n",
-            "x.mtl",
-            &mut w,
-        );
-        assert!(clean.contains("Kd 0.5 0.5 0.5"));
-        assert!(clean.contains("d 0.5"));
-        assert_eq!(w.len(), 2, "{w:?}");
-        let (mats, _) = tobj::load_mtl_buf(&mut Cursor::new(clean.as_bytes())).unwrap();
-        assert_eq!(mats[0].diffuse, Some([0.5, 0.5, 0.5]));
     }
 }
