@@ -266,7 +266,20 @@ impl ModelBuilder {
     /// with the count), replaced invalid normals (when the file had some), non-finite
     /// uvs set to 0, materials or textures out of range.
     pub fn build(mut self) -> Result<Model, ModelError> {
-        // 1. Materials: never empty, every reference valid.
+        self.repair_material_refs();
+        self.repair_materials();
+        let triangles = self.drop_degenerate_triangles()?;
+        let (mut indices, primitives) = self.group_by_material(&triangles)?;
+        self.drop_unused_vertices(&mut indices);
+        let vertex_normals = self.repair_normals(&indices);
+        self.repair_uvs();
+        self.recentred(indices, primitives, vertex_normals)
+    }
+
+    /// Makes every triangle's material valid: a model without materials gets the
+    /// default grey one, and triangles referring past the materials use it (added
+    /// then, if need be), with a warning counting them.
+    fn repair_material_refs(&mut self) {
         let mut default_material: Option<u32> = None;
         if self.materials.is_empty() {
             default_material = Some(self.add_material(Material::default_grey()));
@@ -297,6 +310,11 @@ impl ModelBuilder {
                 "{bad_material_refs} triangles referred to a missing material and use the default one"
             ));
         }
+    }
+
+    /// Drops texture references past the textures (with a warning naming each such
+    /// material, drawn untextured) and sets non-finite colour components to 1.
+    fn repair_materials(&mut self) {
         let texture_count = self.textures.len() as u32;
         let mut bad_textures = Vec::new();
         for m in self.materials.iter_mut() {
@@ -315,8 +333,11 @@ impl ModelBuilder {
                 "material '{name}' referred to a missing texture; drawn untextured"
             ));
         }
+    }
 
-        // 2. Degenerate triangles.
+    /// The triangles that have an area, with one warning counting the others (and the
+    /// partial triangles `add_mesh` left out); an error when none is left.
+    fn drop_degenerate_triangles(&mut self) -> Result<Vec<(u32, [u32; 3])>, ModelError> {
         let mut dropped = self.partial_triangles;
         let mut kept_triangles = Vec::with_capacity(self.triangles.len());
         for (m, t) in std::mem::take(&mut self.triangles) {
@@ -340,11 +361,18 @@ impl ModelBuilder {
                 detail,
             });
         }
+        Ok(kept_triangles)
+    }
 
-        // 3. Group by material, in order of first use (stable within a material).
+    /// The index buffer and its draw ranges: triangles grouped by material, in order
+    /// of first use (stable within a material); an error past `u32` indices.
+    fn group_by_material(
+        &self,
+        triangles: &[(u32, [u32; 3])],
+    ) -> Result<(Vec<u32>, Vec<Primitive>), ModelError> {
         let mut bucket_of: std::collections::HashMap<u32, usize> = Default::default();
         let mut buckets: Vec<(u32, Vec<u32>)> = Vec::new();
-        for (m, t) in &kept_triangles {
+        for (m, t) in triangles {
             let b = *bucket_of.entry(*m).or_insert_with(|| {
                 buckets.push((*m, Vec::new()));
                 buckets.len() - 1
@@ -369,9 +397,13 @@ impl ModelBuilder {
             });
             indices.extend_from_slice(&b);
         }
+        Ok((indices, primitives))
+    }
 
-        // 4. Drop vertices no kept triangle uses (left by degenerate triangles,
-        //    skipped corners or pole vertices of generated meshes).
+    /// Drops the vertices no kept triangle uses (left by degenerate triangles, skipped
+    /// corners or pole vertices of generated meshes), renumbering `indices` in order
+    /// of first use.
+    fn drop_unused_vertices(&mut self, indices: &mut [u32]) {
         let mut new_index = vec![u32::MAX; self.positions.len()];
         let mut next = 0u32;
         for i in indices.iter_mut() {
@@ -391,11 +423,15 @@ impl ModelBuilder {
         self.positions = order.iter().map(|&o| self.positions[o]).collect();
         self.normals = order.iter().map(|&o| self.normals[o]).collect();
         self.uvs = order.iter().map(|&o| self.uvs[o]).collect();
+    }
 
-        // 5. Normals and uvs.
+    /// The vertex normals, missing or invalid ones computed from the triangles: a
+    /// warning when the file had usable normals (so some were wrong), a log line when
+    /// it had none.
+    fn repair_normals(&mut self, indices: &[u32]) -> Vec<Vec3> {
         let had_some_normals = self.normals.iter().any(|&n| normals::is_usable_normal(n));
         let mut vertex_normals = std::mem::take(&mut self.normals);
-        let replaced = normals::repair_normals(&self.positions, &indices, &mut vertex_normals);
+        let replaced = normals::repair_normals(&self.positions, indices, &mut vertex_normals);
         if had_some_normals && replaced > 0 {
             self.warn(format!(
                 "{replaced} missing or invalid normals were replaced by computed ones"
@@ -403,6 +439,11 @@ impl ModelBuilder {
         } else if replaced > 0 {
             log::info!("{}: computed normals for {replaced} vertices", self.file);
         }
+        vertex_normals
+    }
+
+    /// Sets non-finite uvs to (0,0), with a warning counting them.
+    fn repair_uvs(&mut self) {
         let mut bad_uvs = 0usize;
         for uv in self.uvs.iter_mut() {
             if !(uv[0].is_finite() && uv[1].is_finite()) {
@@ -415,11 +456,14 @@ impl ModelBuilder {
                 "{bad_uvs} non-finite texture coordinates set to (0,0)"
             ));
         }
+    }
 
-        // 6. Recentre on the f64 centre of the bounds.
+    /// The `f64` centre of the used vertices' bounds, which the model is recentred
+    /// on; an error when their radius is outside [`MIN_RADIUS`]..=[`MAX_RADIUS`].
+    fn centre(&self, indices: &[u32]) -> Result<DVec3, ModelError> {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for &i in &indices {
+        for &i in indices {
             let p = self.positions[i as usize];
             lo = lo.min(p);
             hi = hi.max(p);
@@ -439,7 +483,18 @@ impl ModelBuilder {
                 max: MAX_RADIUS,
             });
         }
-        let origin = (lo + hi) * 0.5;
+        Ok((lo + hi) * 0.5)
+    }
+
+    /// The model, recentred on the `f64` centre of its bounds ([`Self::centre`]):
+    /// `f32` vertices relative to it, their bounds, and the file's lights and cameras.
+    fn recentred(
+        self,
+        indices: Vec<u32>,
+        primitives: Vec<Primitive>,
+        vertex_normals: Vec<Vec3>,
+    ) -> Result<Model, ModelError> {
+        let origin = self.centre(&indices)?;
         let vertices: Vec<Vertex> = self
             .positions
             .iter()
