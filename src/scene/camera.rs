@@ -393,170 +393,241 @@ fn frame_points(
     file_cameras: &[FileCamera],
 ) -> Result<CameraMatrices, ModelError> {
     check_setup(setup)?;
-    let center = bounds.center();
-    let radius = bounds.radius();
-    if !center.is_finite() || !radius.is_finite() {
-        return Err(ModelError::InvalidCamera(format!(
-            "the model bounds are not finite ({:?} .. {:?})",
-            bounds.min, bounds.max
-        )));
+    let subject = Subject::new(bounds, setup)?;
+    match setup.mode {
+        CameraMode::Isometric | CameraMode::Orthographic => {
+            Ok(frame_orthographic(&subject, points))
+        }
+        CameraMode::Perspective => Ok(frame_perspective(&subject, points)),
+        CameraMode::File => frame_file_camera(&subject, file_cameras),
     }
-    // A point-sized model still gets a usable (tiny) frame.
-    let radius = if radius > 0.0 {
-        radius
-    } else {
-        (center.length() * 1e-6).max(1e-6)
-    };
-    let r = setup.rotate_deg;
-    let rotation = Mat4::from_euler(
-        EulerRot::XYZ,
-        r.x.to_radians(),
-        r.y.to_radians(),
-        r.z.to_radians(),
-    );
-    let turn = Mat4::from_translation(center) * rotation * Mat4::from_translation(-center);
-    let aspect = setup.aspect;
-    // The offset along the view axes, in radii; the camera basis is fixed per mode, so
-    // it is known before the camera is placed.
-    let offset = |view: Mat4| -> Mat4 {
+}
+
+/// What every camera mode frames: the model's centre and radius (checked finite), its
+/// turn about that centre, and the setup asked for.
+struct Subject<'s> {
+    center: Vec3,
+    /// The bounds' half-diagonal; a point-sized model gets a tiny positive one, so
+    /// that it still gets a usable frame.
+    radius: f32,
+    /// [`CameraSetup::rotate_deg`] about the centre.
+    turn: Mat4,
+    setup: &'s CameraSetup,
+}
+
+impl<'s> Subject<'s> {
+    fn new(bounds: &Aabb, setup: &'s CameraSetup) -> Result<Self, ModelError> {
+        let center = bounds.center();
+        let radius = bounds.radius();
+        if !center.is_finite() || !radius.is_finite() {
+            return Err(ModelError::InvalidCamera(format!(
+                "the model bounds are not finite ({:?} .. {:?})",
+                bounds.min, bounds.max
+            )));
+        }
+        let radius = if radius > 0.0 {
+            radius
+        } else {
+            (center.length() * 1e-6).max(1e-6)
+        };
+        let r = setup.rotate_deg;
+        let rotation = Mat4::from_euler(
+            EulerRot::XYZ,
+            r.x.to_radians(),
+            r.y.to_radians(),
+            r.z.to_radians(),
+        );
+        let turn = Mat4::from_translation(center) * rotation * Mat4::from_translation(-center);
+        Ok(Subject {
+            center,
+            radius,
+            turn,
+            setup,
+        })
+    }
+
+    /// [`CameraSetup::translate`] (in radii) along the axes of `view`; the camera
+    /// basis is fixed per mode, so it is known before the camera is placed.
+    fn offset(&self, view: Mat4) -> Mat4 {
         let inverse = view.inverse();
-        let t = setup.translate * radius;
+        let t = self.setup.translate * self.radius;
         Mat4::from_translation(
             inverse.x_axis.xyz() * t.x + inverse.y_axis.xyz() * t.y + inverse.z_axis.xyz() * t.z,
         )
-    };
+    }
 
-    let matrices = match setup.mode {
-        CameraMode::Isometric | CameraMode::Orthographic => {
-            let dir = if setup.mode == CameraMode::Isometric {
-                isometric_direction()
-            } else {
-                Vec3::Z
-            };
-            // Orthographic: moving along the view axis changes nothing on screen, so
-            // the eye moves with the model (by translate.z) and the depth range stays
-            // on it, however far it is moved.
-            let distance = 2.0 * radius;
-            let axis_view = Mat4::look_at_rh(center + dir, center, Vec3::Y);
-            let model = offset(axis_view) * turn;
-            let extent = match setup.framing {
-                Framing::Sphere => (Vec3::splat(-radius), Vec3::splat(radius)),
-                Framing::Fit => view_extent(in_view(points, center, turn, axis_view)),
-            };
-            let (middle, half_h) = ortho_window(setup.framing, extent, radius, aspect);
-            let half_h = half_h / FRAME_FILL;
-            let half_w = half_h * aspect;
-            // The window's centre, moved onto the points' projection.
-            let across = axis_view.inverse().transform_vector3(middle);
-            let eye = center + across + dir * (distance + setup.translate.z * radius);
-            let view = Mat4::look_at_rh(eye, eye - dir, Vec3::Y);
-            let (near, far) = match setup.framing {
-                Framing::Sphere => fit_depth(distance, radius),
-                Framing::Fit => {
-                    fit_depth_range(distance - extent.1.z, distance - extent.0.z, radius)
-                }
-            };
-            Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
+    /// [`Self::offset`] in `view`, after the turn: the model matrix.
+    fn model(&self, view: Mat4) -> Mat4 {
+        self.offset(view) * self.turn
+    }
+}
+
+/// The isometric or front orthographic view: the window [`ortho_window`] fits, centred
+/// on the points' projection.
+///
+/// Moving along the view axis changes nothing on screen, so the eye moves with the
+/// model (by `translate.z`) and the depth range stays on it, however far it is moved.
+fn frame_orthographic(
+    s: &Subject<'_>,
+    points: impl Iterator<Item = Vec3> + Clone,
+) -> CameraMatrices {
+    let (setup, center, radius) = (s.setup, s.center, s.radius);
+    let dir = if setup.mode == CameraMode::Isometric {
+        isometric_direction()
+    } else {
+        Vec3::Z
+    };
+    let distance = 2.0 * radius;
+    let axis_view = Mat4::look_at_rh(center + dir, center, Vec3::Y);
+    let model = s.model(axis_view);
+    let extent = match setup.framing {
+        Framing::Sphere => (Vec3::splat(-radius), Vec3::splat(radius)),
+        Framing::Fit => view_extent(in_view(points, center, s.turn, axis_view)),
+    };
+    let (middle, half_h) = ortho_window(setup.framing, extent, radius, setup.aspect);
+    let half_h = half_h / FRAME_FILL;
+    let half_w = half_h * setup.aspect;
+    // The window's centre, moved onto the points' projection.
+    let across = axis_view.inverse().transform_vector3(middle);
+    let eye = center + across + dir * (distance + setup.translate.z * radius);
+    let view = Mat4::look_at_rh(eye, eye - dir, Vec3::Y);
+    let (near, far) = match setup.framing {
+        Framing::Sphere => fit_depth(distance, radius),
+        Framing::Fit => fit_depth_range(distance - extent.1.z, distance - extent.0.z, radius),
+    };
+    Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
+}
+
+/// The perspective view from the isometric direction, at the nearest distance where
+/// the sphere or the points fill [`FRAME_FILL`] of the image.
+///
+/// The camera stays and the model moves (`translate`), so its depths do.
+fn frame_perspective(
+    s: &Subject<'_>,
+    points: impl Iterator<Item = Vec3> + Clone,
+) -> CameraMatrices {
+    let (setup, center, radius) = (s.setup, s.center, s.radius);
+    let fov = setup.fov_y_deg.to_radians();
+    let tan_y = (fov * 0.5).tan();
+    let tan_x = tan_y * setup.aspect;
+    let axis_view = Mat4::look_at_rh(center + isometric_direction(), center, Vec3::Y);
+    let viewed = in_view(points, center, s.turn, axis_view);
+    let distance = match setup.framing {
+        Framing::Sphere => {
+            // The silhouette of a sphere at distance D has angular radius
+            // asin(r/D); it spans FRAME_FILL of the half-extent when
+            // tan(asin(r/D)) = FILL·tan.
+            let angular_radius = (FRAME_FILL * tan_y.min(tan_x)).atan();
+            radius / angular_radius.sin()
         }
-        CameraMode::Perspective => {
-            let fov = setup.fov_y_deg.to_radians();
-            let tan_y = (fov * 0.5).tan();
-            let tan_x = tan_y * aspect;
-            let axis_view = Mat4::look_at_rh(center + isometric_direction(), center, Vec3::Y);
-            let viewed = in_view(points, center, turn, axis_view);
-            let distance = match setup.framing {
-                Framing::Sphere => {
-                    // The silhouette of a sphere at distance D has angular radius
-                    // asin(r/D); it spans FRAME_FILL of the half-extent when
-                    // tan(asin(r/D)) = FILL·tan.
-                    let angular_radius = (FRAME_FILL * tan_y.min(tan_x)).atan();
-                    radius / angular_radius.sin()
-                }
-                // A point at (x, y, z) seen from distance D projects to x / (D − z):
-                // inside FRAME_FILL of the half-extents when D ≥ z + |x| / (FILL·tan_x)
-                // (and the same for y). The nearest such D fits every point; it stays
-                // a tenth of a radius in front of the nearest one.
-                Framing::Fit => viewed.clone().fold(0.0f32, |d, c| {
-                    let need = (c.x.abs() / (FRAME_FILL * tan_x))
-                        .max(c.y.abs() / (FRAME_FILL * tan_y))
-                        .max(0.1 * radius);
-                    d.max(c.z + need)
-                }),
-            };
-            let eye = center + isometric_direction() * distance;
-            let view = Mat4::look_at_rh(eye, center, Vec3::Y);
-            let model = offset(view) * turn;
-            // Perspective: the camera stays and the model moves, so its depths do.
-            let depth = distance - setup.translate.z * radius;
-            let (near, far) = match setup.framing {
-                Framing::Sphere => fit_depth(depth, radius),
-                Framing::Fit => {
-                    let (lo, hi) = view_extent(viewed);
-                    fit_depth_range(depth - hi.z, depth - lo.z, radius)
-                }
-            };
-            Pose { view, eye, model }.perspective(fov, aspect, near, far)
-        }
-        CameraMode::File => {
-            let cam = file_cameras.first().ok_or(ModelError::NoFileCamera)?;
-            let (_scale, rot, eye) = cam.world_from_camera.to_scale_rotation_translation();
-            if !rot.is_finite() || !eye.is_finite() {
-                return Err(ModelError::InvalidCamera(
-                    "the file camera's transform is not finite".to_owned(),
-                ));
-            }
-            let rot = rot.normalize();
-            let view = Mat4::from_rotation_translation(rot, eye).inverse();
-            let model = offset(view) * turn;
-            let forward = rot * Vec3::NEG_Z;
-            let depth = forward.dot(model.transform_point3(center) - eye);
-            let (fit_near, fit_far) = fit_depth(depth, radius);
-            match cam.projection {
-                FileProjection::Perspective {
-                    yfov_rad,
-                    znear,
-                    zfar,
-                    ..
-                } => {
-                    if !(yfov_rad.is_finite() && yfov_rad > 0.0 && yfov_rad < std::f32::consts::PI)
-                    {
-                        return Err(ModelError::InvalidCamera(format!(
-                            "the file camera's yfov {yfov_rad} rad is outside (0, π)"
-                        )));
-                    }
-                    let near = if znear.is_finite() && znear > 0.0 {
-                        znear
-                    } else {
-                        fit_near
-                    };
-                    let far = match zfar {
-                        Some(f) if f.is_finite() && f > near => f,
-                        _ => fit_far.max(near * 2.0),
-                    };
-                    Pose { view, eye, model }.perspective(yfov_rad, aspect, near, far)
-                }
-                FileProjection::Orthographic {
-                    ymag, znear, zfar, ..
-                } => {
-                    let half_h = ymag.abs();
-                    if !(half_h.is_finite() && half_h > 0.0) {
-                        return Err(ModelError::InvalidCamera(format!(
-                            "the file camera's ymag {ymag} is not a positive number"
-                        )));
-                    }
-                    let (near, far) =
-                        if znear.is_finite() && zfar.is_finite() && znear >= 0.0 && zfar > znear {
-                            (znear, zfar)
-                        } else {
-                            (fit_near, fit_far)
-                        };
-                    let half_w = half_h * aspect;
-                    Pose { view, eye, model }.orthographic(half_w, half_h, near, far)
-                }
-            }
+        // A point at (x, y, z) seen from distance D projects to x / (D − z):
+        // inside FRAME_FILL of the half-extents when D ≥ z + |x| / (FILL·tan_x)
+        // (and the same for y). The nearest such D fits every point; it stays
+        // a tenth of a radius in front of the nearest one.
+        Framing::Fit => viewed.clone().fold(0.0f32, |d, c| {
+            let need = (c.x.abs() / (FRAME_FILL * tan_x))
+                .max(c.y.abs() / (FRAME_FILL * tan_y))
+                .max(0.1 * radius);
+            d.max(c.z + need)
+        }),
+    };
+    let eye = center + isometric_direction() * distance;
+    let view = Mat4::look_at_rh(eye, center, Vec3::Y);
+    let model = s.model(view);
+    let depth = distance - setup.translate.z * radius;
+    let (near, far) = match setup.framing {
+        Framing::Sphere => fit_depth(depth, radius),
+        Framing::Fit => {
+            let (lo, hi) = view_extent(viewed);
+            fit_depth_range(depth - hi.z, depth - lo.z, radius)
         }
     };
-    Ok(matrices)
+    Pose { view, eye, model }.perspective(fov, setup.aspect, near, far)
+}
+
+/// The file's first camera: its pose (scale removed) and projection, with the image's
+/// aspect, and near/far fitted to the model where the file's are not valid.
+fn frame_file_camera(
+    s: &Subject<'_>,
+    file_cameras: &[FileCamera],
+) -> Result<CameraMatrices, ModelError> {
+    let cam = file_cameras.first().ok_or(ModelError::NoFileCamera)?;
+    let (_scale, rot, eye) = cam.world_from_camera.to_scale_rotation_translation();
+    if !rot.is_finite() || !eye.is_finite() {
+        return Err(ModelError::InvalidCamera(
+            "the file camera's transform is not finite".to_owned(),
+        ));
+    }
+    let rot = rot.normalize();
+    let view = Mat4::from_rotation_translation(rot, eye).inverse();
+    let model = s.model(view);
+    let forward = rot * Vec3::NEG_Z;
+    let depth = forward.dot(model.transform_point3(s.center) - eye);
+    let fitted = fit_depth(depth, s.radius);
+    let pose = Pose { view, eye, model };
+    match cam.projection {
+        FileProjection::Perspective {
+            yfov_rad,
+            znear,
+            zfar,
+            ..
+        } => file_perspective(pose, s.setup.aspect, yfov_rad, (znear, zfar), fitted),
+        FileProjection::Orthographic {
+            ymag, znear, zfar, ..
+        } => file_orthographic(pose, s.setup.aspect, ymag, (znear, zfar), fitted),
+    }
+}
+
+/// A file's perspective projection: its field of view (an error outside (0, π)), its
+/// near plane where positive, its far plane where beyond that (glTF's infinite
+/// `zfar` is `None`); otherwise the `fitted` planes.
+fn file_perspective(
+    pose: Pose,
+    aspect: f32,
+    yfov_rad: f32,
+    (znear, zfar): (f32, Option<f32>),
+    (fit_near, fit_far): (f32, f32),
+) -> Result<CameraMatrices, ModelError> {
+    if !(yfov_rad.is_finite() && yfov_rad > 0.0 && yfov_rad < std::f32::consts::PI) {
+        return Err(ModelError::InvalidCamera(format!(
+            "the file camera's yfov {yfov_rad} rad is outside (0, π)"
+        )));
+    }
+    let near = if znear.is_finite() && znear > 0.0 {
+        znear
+    } else {
+        fit_near
+    };
+    let far = match zfar {
+        Some(f) if f.is_finite() && f > near => f,
+        _ => fit_far.max(near * 2.0),
+    };
+    Ok(pose.perspective(yfov_rad, aspect, near, far))
+}
+
+/// A file's orthographic projection: `ymag` high (an error unless positive), as wide
+/// as the image's aspect makes it, with the file's planes where they are a valid
+/// range and the `fitted` ones otherwise.
+fn file_orthographic(
+    pose: Pose,
+    aspect: f32,
+    ymag: f32,
+    (znear, zfar): (f32, f32),
+    (fit_near, fit_far): (f32, f32),
+) -> Result<CameraMatrices, ModelError> {
+    let half_h = ymag.abs();
+    if !(half_h.is_finite() && half_h > 0.0) {
+        return Err(ModelError::InvalidCamera(format!(
+            "the file camera's ymag {ymag} is not a positive number"
+        )));
+    }
+    let (near, far) = if znear.is_finite() && zfar.is_finite() && znear >= 0.0 && zfar > znear {
+        (znear, zfar)
+    } else {
+        (fit_near, fit_far)
+    };
+    let half_w = half_h * aspect;
+    Ok(pose.orthographic(half_w, half_h, near, far))
 }
 
 #[cfg(test)]
