@@ -186,202 +186,37 @@ impl Edit {
         })
     }
 
+    /// Applies the edit, returning its inverse and the notes it raises itself (the
+    /// diagnostics [`Edit::apply`] adds are the graph's); `doc` is unchanged on error.
     fn apply_inner(
         &self,
         doc: &mut GraphDocument,
         catalog: &dyn Catalog,
     ) -> Result<(Edit, Vec<Diagnostic>), EditError> {
-        let none = Vec::new();
-        match self {
-            Edit::AddNode { id, node } => {
-                if doc.nodes.contains_key(id) {
-                    return Err(EditError::BadId {
-                        id: id.clone(),
-                        why: "the id is taken".to_string(),
-                    });
-                }
-                if !valid_id(id) {
-                    return Err(EditError::BadId {
-                        id: id.clone(),
-                        why: "ids may use only letters, digits, `_` and `-`".to_string(),
-                    });
-                }
-                if catalog.spec(&node.kind).is_none() {
-                    return Err(EditError::UnknownKind(node.kind.clone()));
-                }
-                doc.nodes.insert(id.clone(), node.clone());
-                Ok((Edit::RemoveNode { id: id.clone() }, none))
-            }
-            Edit::RemoveNode { id } => {
-                let node = doc
-                    .nodes
-                    .remove(id)
-                    .ok_or_else(|| EditError::NoNode(id.clone()))?;
-                let old_links = doc.links.clone();
-                doc.links
-                    .retain(|l| parse_link(l).is_none_or(|(f, t)| f.node != *id && t.node != *id));
-                Ok((
-                    Edit::Batch(vec![
-                        Edit::AddNode {
-                            id: id.clone(),
-                            node,
-                        },
-                        Edit::RestoreLinks(old_links),
-                    ]),
-                    none,
-                ))
-            }
-            Edit::Connect { from, to } => {
-                let from_ty = socket_type(doc, catalog, from, false)?;
-                let to_ty = socket_type(doc, catalog, to, true)?;
-                if from_ty != to_ty {
-                    return Err(EditError::WrongType {
-                        from: from.clone(),
-                        from_ty,
-                        to: to.clone(),
-                        to_ty,
-                    });
-                }
-                if let Some(path) = path_between(doc, &to.node, &from.node) {
-                    let mut cycle = path;
-                    cycle.push(to.node.clone());
-                    return Err(EditError::Cycle {
-                        from: from.clone(),
-                        to: to.clone(),
-                        path: cycle,
-                    });
-                }
-                let old_links = doc.links.clone();
-                let text = format!("{from} -> {to}");
-                match doc
-                    .links
-                    .iter()
-                    .position(|l| parse_link(l).is_some_and(|(_, t)| t == *to))
-                {
-                    // Replacing keeps the wire's place in the list: a diff shows one line.
-                    Some(i) => doc.links[i] = text,
-                    None => doc.links.push(text),
-                }
-                Ok((Edit::RestoreLinks(old_links), none))
-            }
-            Edit::Disconnect { to } => {
-                let i = doc
-                    .links
-                    .iter()
-                    .position(|l| parse_link(l).is_some_and(|(_, t)| t == *to))
-                    .ok_or_else(|| EditError::NotConnected(to.clone()))?;
-                let old_links = doc.links.clone();
-                doc.links.remove(i);
-                Ok((Edit::RestoreLinks(old_links), none))
-            }
-            Edit::SetParam { node, param, value } => {
-                let spec = node_spec(doc, catalog, node)?;
-                let pspec = spec.param(param).ok_or_else(|| EditError::NoParam {
-                    kind: spec.kind.to_string(),
-                    param: param.clone(),
-                })?;
-                let written = to_document_value(value);
-                check_value(pspec, &written).map_err(|why| EditError::BadValue {
-                    node: node.clone(),
-                    param: param.clone(),
-                    why,
-                })?;
-                let params = &mut doc.nodes.get_mut(node).expect("checked above").params;
-                let old = params.get(param).cloned();
-                let old_value = old
-                    .as_ref()
-                    .and_then(|v| check_value(pspec, v).ok())
-                    .unwrap_or_else(|| default_value(&pspec.ty));
-                if *value == default_value(&pspec.ty) {
-                    params.remove(param);
-                } else {
-                    params.insert(param.clone(), written);
-                }
-                // An old value the file wrote in another form (`1` for `1.0`) is restored
-                // in canonical form; a save writes that form anyway.
-                Ok((
-                    Edit::SetParam {
-                        node: node.clone(),
-                        param: param.clone(),
-                        value: old_value,
-                    },
-                    none,
-                ))
-            }
+        let inverse = match self {
+            Edit::AddNode { id, node } => add_node(doc, catalog, id, node)?,
+            Edit::RemoveNode { id } => remove_node(doc, id)?,
+            Edit::Connect { from, to } => connect(doc, catalog, from, to)?,
+            Edit::Disconnect { to } => disconnect(doc, to)?,
+            Edit::SetParam { node, param, value } => set_param(doc, catalog, node, param, value)?,
             Edit::SetOutput { output } => {
                 socket_type(doc, catalog, output, false)?;
                 let old = std::mem::replace(&mut doc.output, output.to_string());
-                Ok((Edit::RestoreOutput(old), none))
+                Edit::RestoreOutput(old)
             }
-            Edit::Move { node, pos } => {
-                let n = doc
-                    .nodes
-                    .get_mut(node)
-                    .ok_or_else(|| EditError::NoNode(node.clone()))?;
-                let old = std::mem::replace(&mut n.pos, *pos);
-                Ok((
-                    Edit::Move {
-                        node: node.clone(),
-                        pos: old,
-                    },
-                    none,
-                ))
-            }
-            Edit::SetMuted { node, muted } => {
-                let n = doc
-                    .nodes
-                    .get_mut(node)
-                    .ok_or_else(|| EditError::NoNode(node.clone()))?;
-                let old = std::mem::replace(&mut n.muted, *muted);
-                let mut notes = Vec::new();
-                if *muted && mute_passthrough(doc, catalog, node).is_none() {
-                    notes.push(Diagnostic {
-                        position: None,
-                        node: Some(node.clone()),
-                        message: "muted, but no wired input has the type of an output: \
-                                  the node still runs"
-                            .to_string(),
-                    });
-                }
-                Ok((
-                    Edit::SetMuted {
-                        node: node.clone(),
-                        muted: old,
-                    },
-                    notes,
-                ))
-            }
-            Edit::Batch(edits) => {
-                let mut inverses = Vec::with_capacity(edits.len());
-                let mut notes = Vec::new();
-                for edit in edits {
-                    match edit.apply_inner(doc, catalog) {
-                        Ok((inverse, mut n)) => {
-                            inverses.push(inverse);
-                            notes.append(&mut n);
-                        }
-                        Err(e) => {
-                            for inverse in inverses.iter().rev() {
-                                inverse
-                                    .apply_inner(doc, catalog)
-                                    .expect("the inverse of an applied edit applies");
-                            }
-                            return Err(e);
-                        }
-                    }
-                }
-                inverses.reverse();
-                Ok((Edit::Batch(inverses), notes))
-            }
+            Edit::Move { node, pos } => move_node(doc, node, *pos)?,
+            Edit::SetMuted { node, muted } => return set_muted(doc, catalog, node, *muted),
+            Edit::Batch(edits) => return apply_batch(doc, catalog, edits),
             Edit::RestoreLinks(links) => {
                 let old = std::mem::replace(&mut doc.links, links.clone());
-                Ok((Edit::RestoreLinks(old), none))
+                Edit::RestoreLinks(old)
             }
             Edit::RestoreOutput(text) => {
                 let old = std::mem::replace(&mut doc.output, text.clone());
-                Ok((Edit::RestoreOutput(old), none))
+                Edit::RestoreOutput(old)
             }
-        }
+        };
+        Ok((inverse, Vec::new()))
     }
 
     /// For coalescing: two edits with the same key change the same value (a drag of one
@@ -393,6 +228,221 @@ impl Edit {
             _ => None,
         }
     }
+}
+
+// The edits that need more than a line, one function each: each checks everything
+// before it changes `doc`, and returns the edit that undoes it.
+
+/// [`Edit::AddNode`]: the id must be free and valid, and the kind known.
+fn add_node(
+    doc: &mut GraphDocument,
+    catalog: &dyn Catalog,
+    id: &str,
+    node: &NodeDocument,
+) -> Result<Edit, EditError> {
+    if doc.nodes.contains_key(id) {
+        return Err(EditError::BadId {
+            id: id.to_owned(),
+            why: "the id is taken".to_string(),
+        });
+    }
+    if !valid_id(id) {
+        return Err(EditError::BadId {
+            id: id.to_owned(),
+            why: "ids may use only letters, digits, `_` and `-`".to_string(),
+        });
+    }
+    if catalog.spec(&node.kind).is_none() {
+        return Err(EditError::UnknownKind(node.kind.clone()));
+    }
+    doc.nodes.insert(id.to_owned(), node.clone());
+    Ok(Edit::RemoveNode { id: id.to_owned() })
+}
+
+/// [`Edit::RemoveNode`], with every wire touching the node; the inverse puts the node
+/// back and the wire list as it was.
+fn remove_node(doc: &mut GraphDocument, id: &str) -> Result<Edit, EditError> {
+    let node = doc
+        .nodes
+        .remove(id)
+        .ok_or_else(|| EditError::NoNode(id.to_owned()))?;
+    let old_links = doc.links.clone();
+    doc.links
+        .retain(|l| parse_link(l).is_none_or(|(f, t)| f.node != id && t.node != id));
+    Ok(Edit::Batch(vec![
+        Edit::AddNode {
+            id: id.to_owned(),
+            node,
+        },
+        Edit::RestoreLinks(old_links),
+    ]))
+}
+
+/// [`Edit::Connect`]: both sockets must exist with one type, and the wire must not
+/// close a loop. It replaces the input's wire in its place in the list (a diff shows
+/// one line), or is added at the end.
+fn connect(
+    doc: &mut GraphDocument,
+    catalog: &dyn Catalog,
+    from: &Endpoint,
+    to: &Endpoint,
+) -> Result<Edit, EditError> {
+    let from_ty = socket_type(doc, catalog, from, false)?;
+    let to_ty = socket_type(doc, catalog, to, true)?;
+    if from_ty != to_ty {
+        return Err(EditError::WrongType {
+            from: from.clone(),
+            from_ty,
+            to: to.clone(),
+            to_ty,
+        });
+    }
+    if let Some(path) = path_between(doc, &to.node, &from.node) {
+        let mut cycle = path;
+        cycle.push(to.node.clone());
+        return Err(EditError::Cycle {
+            from: from.clone(),
+            to: to.clone(),
+            path: cycle,
+        });
+    }
+    let old_links = doc.links.clone();
+    let text = format!("{from} -> {to}");
+    match wire_into(doc, to) {
+        Some(i) => doc.links[i] = text,
+        None => doc.links.push(text),
+    }
+    Ok(Edit::RestoreLinks(old_links))
+}
+
+/// [`Edit::Disconnect`]: the input must have a wire.
+fn disconnect(doc: &mut GraphDocument, to: &Endpoint) -> Result<Edit, EditError> {
+    let i = wire_into(doc, to).ok_or_else(|| EditError::NotConnected(to.clone()))?;
+    let old_links = doc.links.clone();
+    doc.links.remove(i);
+    Ok(Edit::RestoreLinks(old_links))
+}
+
+/// Where in the wire list the wire into `to` is.
+fn wire_into(doc: &GraphDocument, to: &Endpoint) -> Option<usize> {
+    doc.links
+        .iter()
+        .position(|l| parse_link(l).is_some_and(|(_, t)| t == *to))
+}
+
+/// [`Edit::SetParam`]: the kind must have the parameter and the value must fit it. A
+/// value equal to the default is removed from the file, as a save would.
+fn set_param(
+    doc: &mut GraphDocument,
+    catalog: &dyn Catalog,
+    node: &str,
+    param: &str,
+    value: &Value,
+) -> Result<Edit, EditError> {
+    let spec = node_spec(doc, catalog, node)?;
+    let pspec = spec.param(param).ok_or_else(|| EditError::NoParam {
+        kind: spec.kind.to_string(),
+        param: param.to_owned(),
+    })?;
+    let written = to_document_value(value);
+    check_value(pspec, &written).map_err(|why| EditError::BadValue {
+        node: node.to_owned(),
+        param: param.to_owned(),
+        why,
+    })?;
+    let params = &mut doc.nodes.get_mut(node).expect("checked above").params;
+    let old = params.get(param).cloned();
+    let old_value = old
+        .as_ref()
+        .and_then(|v| check_value(pspec, v).ok())
+        .unwrap_or_else(|| default_value(&pspec.ty));
+    if *value == default_value(&pspec.ty) {
+        params.remove(param);
+    } else {
+        params.insert(param.to_owned(), written);
+    }
+    // An old value the file wrote in another form (`1` for `1.0`) is restored in
+    // canonical form; a save writes that form anyway.
+    Ok(Edit::SetParam {
+        node: node.to_owned(),
+        param: param.to_owned(),
+        value: old_value,
+    })
+}
+
+/// [`Edit::Move`].
+fn move_node(doc: &mut GraphDocument, node: &str, pos: (f32, f32)) -> Result<Edit, EditError> {
+    let n = doc
+        .nodes
+        .get_mut(node)
+        .ok_or_else(|| EditError::NoNode(node.to_owned()))?;
+    let old = std::mem::replace(&mut n.pos, pos);
+    Ok(Edit::Move {
+        node: node.to_owned(),
+        pos: old,
+    })
+}
+
+/// [`Edit::SetMuted`], with a note when a muted node has nothing to pass through (it
+/// then still runs).
+fn set_muted(
+    doc: &mut GraphDocument,
+    catalog: &dyn Catalog,
+    node: &str,
+    muted: bool,
+) -> Result<(Edit, Vec<Diagnostic>), EditError> {
+    let n = doc
+        .nodes
+        .get_mut(node)
+        .ok_or_else(|| EditError::NoNode(node.to_owned()))?;
+    let old = std::mem::replace(&mut n.muted, muted);
+    let mut notes = Vec::new();
+    if muted && mute_passthrough(doc, catalog, node).is_none() {
+        notes.push(Diagnostic {
+            position: None,
+            node: Some(node.to_owned()),
+            message: "muted, but no wired input has the type of an output: \
+                      the node still runs"
+                .to_string(),
+        });
+    }
+    Ok((
+        Edit::SetMuted {
+            node: node.to_owned(),
+            muted: old,
+        },
+        notes,
+    ))
+}
+
+/// [`Edit::Batch`]: the edits in order, all or none. When one is refused, the inverses
+/// of those before it are applied, last first, and its error returned; the inverse of
+/// the whole is theirs in reverse order.
+fn apply_batch(
+    doc: &mut GraphDocument,
+    catalog: &dyn Catalog,
+    edits: &[Edit],
+) -> Result<(Edit, Vec<Diagnostic>), EditError> {
+    let mut inverses = Vec::with_capacity(edits.len());
+    let mut notes = Vec::new();
+    for edit in edits {
+        match edit.apply_inner(doc, catalog) {
+            Ok((inverse, mut n)) => {
+                inverses.push(inverse);
+                notes.append(&mut n);
+            }
+            Err(e) => {
+                for inverse in inverses.iter().rev() {
+                    inverse
+                        .apply_inner(doc, catalog)
+                        .expect("the inverse of an applied edit applies");
+                }
+                return Err(e);
+            }
+        }
+    }
+    inverses.reverse();
+    Ok((Edit::Batch(inverses), notes))
 }
 
 /// Every problem of the document as `inkgraph validate` reports it (without positions:
