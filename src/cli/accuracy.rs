@@ -11,10 +11,9 @@
 //! Written to DIR: accuracy.csv, accuracy.md (the table) and accuracy.png (error against
 //! time per knob, with the Pareto front).
 
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use inkgraph::graph::{Catalog, Endpoint, Graph, Link, Node, ParamSet, SocketType};
@@ -22,7 +21,8 @@ use inkgraph::runtime::{FrameStats, Gpu, Image, Renderer, MAX_SUPERSAMPLE};
 use inkgraph::scene::Model;
 
 use super::flip::flip_map;
-use super::output::write_atomic;
+
+mod report;
 
 /// The flags of `bench --accuracy` (the graph, model and size are `bench`'s own).
 #[derive(clap::Args)]
@@ -394,6 +394,12 @@ pub fn run(
     let adapter = gpu.describe();
     let mut renderer = Renderer::new(gpu, model, inkgraph::nodes::registry())?;
     renderer.set_incremental(false);
+    let mut sweep = Sweep {
+        renderer: &mut renderer,
+        graph,
+        width,
+        height,
+    };
 
     let knobs = knobs(graph, args.quick, max_shadow);
     let total: usize = knobs.iter().map(|k| k.values.len()).sum::<usize>() + 1;
@@ -403,50 +409,8 @@ pub fn run(
             .context("progress template")?,
     );
 
-    // The reference: every knob at its most accurate.
     progress.set_message("reference");
-    let mut reference_setting = Setting {
-        supersample: MAX_SUPERSAMPLE,
-        fxaa: false,
-        params: Vec::new(),
-    };
-    if has_kind(graph, "shadow_map") {
-        reference_setting
-            .params
-            .push(("shadow_map", "resolution", max_shadow.to_string()));
-        reference_setting
-            .params
-            .push(("shadow_map", "filter", "pcf5".into()));
-    }
-    if has_kind(graph, "scene") {
-        reference_setting
-            .params
-            .push(("scene", "reversed_z", "true".into()));
-    }
-    let reference_graph = graph_for(graph, &reference_setting)?;
-    renderer.set_supersample(reference_setting.supersample)?;
-    let mut roots = vec![reference_graph.output.clone()];
-    let shadow_node = reference_graph
-        .nodes
-        .values()
-        .find(|n| n.spec.kind == "shadow_map")
-        .map(|n| n.id.clone());
-    if let Some(id) = &shadow_node {
-        roots.push(Endpoint {
-            node: id.clone(),
-            socket: "shadow".into(),
-        });
-    }
-    let frame = renderer.frame(&reference_graph, width, height, &roots)?;
-    let reference_image = renderer.read_back(&frame.outputs[0])?;
-    let shadow_image = match frame.outputs.get(1) {
-        Some(t) => Some(renderer.read_back(t)?),
-        None => None,
-    };
-    let reference = rgb(&reference_image);
-    let (w, h) = (width as usize, height as usize);
-    let edges = edge_region(&reference, w, h);
-    let shadow_boundary = shadow_image.as_ref().map(shadow_region);
+    let reference = sweep.reference(max_shadow)?;
     progress.inc(1);
 
     let base = Setting {
@@ -462,19 +426,25 @@ pub fn run(
         for value in &knob.values {
             progress.set_message(format!("{} = {value}", knob.name));
             let setting = knob.apply(&base, value);
-            let g = graph_for(graph, &setting)?;
-            renderer.set_supersample(setting.supersample)?;
-            let image = renderer.render(&g, width, height)?.image;
-            runs.push((knob, value, setting, g, image, Vec::new()));
+            let (graph, image) = sweep.render(&setting)?;
+            runs.push(Run {
+                knob,
+                value,
+                setting,
+                graph,
+                image,
+                stats: Vec::new(),
+            });
             progress.inc(1);
         }
     }
     progress.set_message("timing");
     progress.set_length((total + frames) as u64);
     for _ in 0..frames {
-        for (_, _, setting, g, _, stats) in runs.iter_mut() {
-            renderer.set_supersample(setting.supersample)?;
-            stats.push(renderer.render(g, width, height)?.stats);
+        for run in runs.iter_mut() {
+            sweep.renderer.set_supersample(run.setting.supersample)?;
+            run.stats
+                .push(sweep.renderer.render(&run.graph, width, height)?.stats);
         }
         progress.inc(1);
     }
@@ -482,58 +452,160 @@ pub fn run(
     let mut own_references = std::collections::HashMap::new();
     for knob in &knobs {
         let (name, value) = &knob.own_reference;
-        let setting = apply(name, &base, value);
-        let g = graph_for(graph, &setting)?;
-        renderer.set_supersample(setting.supersample)?;
-        own_references.insert(knob.name, rgb(&renderer.render(&g, width, height)?.image));
+        let (_, image) = sweep.render(&apply(name, &base, value))?;
+        own_references.insert(knob.name, rgb(&image));
     }
-    let mut rows = Vec::new();
-    for (knob, value, _, _, image, stats) in &runs {
-        let frame_ms: Vec<f64> = stats.iter().map(|s| s.frame_ms).collect();
-        let gpu: Option<Vec<f64>> = stats.iter().map(|s| gpu_ms_of(s, knob.touches)).collect();
+    let rows: Vec<Row> = runs
+        .iter()
+        .map(|run| run.row(&reference, &own_references[run.knob.name]))
+        .collect();
+    progress.finish_and_clear();
+
+    report::write_results(args, &rows, &adapter, &format!("{width}x{height}"), frames)?;
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// The renderer, the graph and the frame size every setting is rendered with.
+struct Sweep<'a> {
+    renderer: &'a mut Renderer,
+    graph: &'a Graph,
+    width: u32,
+    height: u32,
+}
+
+impl Sweep<'_> {
+    /// The graph with `setting`, and its image.
+    fn render(&mut self, setting: &Setting) -> anyhow::Result<(Graph, Image)> {
+        let g = graph_for(self.graph, setting)?;
+        self.renderer.set_supersample(setting.supersample)?;
+        let image = self.renderer.render(&g, self.width, self.height)?.image;
+        Ok((g, image))
+    }
+
+    /// The reference: every knob at its most accurate (supersample 4, the largest
+    /// shadow map with PCF 5×5, reversed-Z), with its edges and shadow boundary.
+    fn reference(&mut self, max_shadow: u32) -> anyhow::Result<Reference> {
+        let graph = self.graph;
+        let mut reference_setting = Setting {
+            supersample: MAX_SUPERSAMPLE,
+            fxaa: false,
+            params: Vec::new(),
+        };
+        if has_kind(graph, "shadow_map") {
+            reference_setting
+                .params
+                .push(("shadow_map", "resolution", max_shadow.to_string()));
+            reference_setting
+                .params
+                .push(("shadow_map", "filter", "pcf5".into()));
+        }
+        if has_kind(graph, "scene") {
+            reference_setting
+                .params
+                .push(("scene", "reversed_z", "true".into()));
+        }
+        let reference_graph = graph_for(graph, &reference_setting)?;
+        self.renderer
+            .set_supersample(reference_setting.supersample)?;
+        // The shadow map's own output too, for the shadow boundary.
+        let mut roots = vec![reference_graph.output.clone()];
+        let shadow_node = reference_graph
+            .nodes
+            .values()
+            .find(|n| n.spec.kind == "shadow_map")
+            .map(|n| n.id.clone());
+        if let Some(id) = &shadow_node {
+            roots.push(Endpoint {
+                node: id.clone(),
+                socket: "shadow".into(),
+            });
+        }
+        let frame = self
+            .renderer
+            .frame(&reference_graph, self.width, self.height, &roots)?;
+        let reference_image = self.renderer.read_back(&frame.outputs[0])?;
+        let shadow_image = match frame.outputs.get(1) {
+            Some(t) => Some(self.renderer.read_back(t)?),
+            None => None,
+        };
+        let image = rgb(&reference_image);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let edges = edge_region(&image, w, h);
+        let shadow_boundary = shadow_image.as_ref().map(shadow_region);
+        Ok(Reference {
+            image,
+            width: w,
+            height: h,
+            edges,
+            shadow_boundary,
+        })
+    }
+}
+
+/// The maximum-quality image the errors are measured against, and its regions.
+struct Reference {
+    image: Vec<[f32; 3]>,
+    width: usize,
+    height: usize,
+    edges: Vec<bool>,
+    /// `None` without a shadow map.
+    shadow_boundary: Option<Vec<bool>>,
+}
+
+impl Reference {
+    /// The pixels of `region`; `None`: the whole image.
+    fn mask(&self, region: Region) -> Option<&Vec<bool>> {
+        match region {
+            Region::Edges => Some(&self.edges),
+            Region::ShadowBoundary => self.shadow_boundary.as_ref(),
+            Region::Whole => None,
+        }
+    }
+}
+
+/// One knob value as swept: its setting and graph, its image, and its timed frames.
+struct Run<'k> {
+    knob: &'k Knob,
+    value: &'k String,
+    setting: Setting,
+    graph: Graph,
+    image: Image,
+    stats: Vec<FrameStats>,
+}
+
+impl Run<'_> {
+    /// The run's row: its times (the knob's passes' GPU time where every frame has
+    /// timestamps, else the frame's), and its errors against the reference and the
+    /// knob's `own_reference`, over the image and over the knob's region.
+    fn row(&self, reference: &Reference, own_reference: &[[f32; 3]]) -> Row {
+        let (w, h) = (reference.width, reference.height);
+        let frame_ms: Vec<f64> = self.stats.iter().map(|s| s.frame_ms).collect();
+        let gpu: Option<Vec<f64>> = self
+            .stats
+            .iter()
+            .map(|s| gpu_ms_of(s, self.knob.touches))
+            .collect();
         let gpu_timed = gpu.is_some();
         let knob_ms = gpu.unwrap_or_else(|| frame_ms.clone());
-        let test = rgb(image);
-        let own_map = flip_map(&own_references[knob.name], &test, w, h);
-        let map = flip_map(&reference, &test, w, h);
+        let test = rgb(&self.image);
+        let own_map = flip_map(own_reference, &test, w, h);
+        let map = flip_map(&reference.image, &test, w, h);
         let all: Vec<f64> = map.iter().map(|v| f64::from(*v)).collect();
         let mean = all.iter().sum::<f64>() / all.len() as f64;
-        let region_mask = match knob.region {
-            Region::Edges => Some(&edges),
-            Region::ShadowBoundary => shadow_boundary.as_ref(),
-            Region::Whole => None,
-        };
-        let region_values: Vec<f64> = match region_mask {
-            Some(mask) => all
-                .iter()
-                .zip(mask)
-                .filter(|(_, m)| **m)
-                .map(|(v, _)| *v)
-                .collect(),
-            None => all.clone(),
-        };
-        let mean_in = |map: &[f32]| -> f64 {
-            let values: Vec<f64> = match region_mask {
-                Some(mask) => map
-                    .iter()
-                    .zip(mask)
-                    .filter(|(_, m)| **m)
-                    .map(|(v, _)| f64::from(*v))
-                    .collect(),
-                None => map.iter().map(|v| f64::from(*v)).collect(),
-            };
-            values.iter().sum::<f64>() / values.len().max(1) as f64
-        };
+        let region_mask = reference.mask(self.knob.region);
+        let region_values = in_region(&all, region_mask);
         let region_flip = if region_values.is_empty() {
             mean
         } else {
             region_values.iter().sum::<f64>() / region_values.len() as f64
         };
-        let own_flip = own_map.iter().map(|v| f64::from(*v)).sum::<f64>() / own_map.len() as f64;
-        let own_region_flip = mean_in(&own_map);
-        rows.push(Row {
-            knob: knob.name,
-            value: (*value).clone(),
+        let own_all: Vec<f64> = own_map.iter().map(|v| f64::from(*v)).collect();
+        let own_flip = own_all.iter().sum::<f64>() / own_map.len() as f64;
+        let own_region = in_region(&own_all, region_mask);
+        let own_region_flip = own_region.iter().sum::<f64>() / own_region.len().max(1) as f64;
+        Row {
+            knob: self.knob.name,
+            value: self.value.clone(),
             frame_ms: percentile(&frame_ms, 0.5),
             frame_p90_ms: percentile(&frame_ms, 0.9),
             knob_ms: percentile(&knob_ms, 0.5),
@@ -541,241 +613,24 @@ pub fn run(
             gpu_timed,
             flip_mean: mean,
             flip_p99: percentile(&all, 0.99),
-            psnr_db: psnr(&reference, &test),
-            region: knob.region.name(),
+            psnr_db: psnr(&reference.image, &test),
+            region: self.knob.region.name(),
             region_flip,
             own_flip,
             own_region_flip,
-        });
-    }
-    progress.finish_and_clear();
-
-    let size_text = format!("{width}x{height}");
-    let csv = csv(&rows, &adapter, &size_text, frames);
-    write_atomic(&args.out.join("accuracy.csv"), csv.as_bytes())?;
-    let md = markdown(&rows, &adapter, &size_text, frames);
-    write_atomic(&args.out.join("accuracy.md"), md.as_bytes())?;
-    plot(&rows, &args.out.join("accuracy.png"))?;
-    print!("{md}");
-    if let Some(budget) = args.budget_flip {
-        println!("\n{}", cheapest_under(&rows, budget));
-    }
-    eprintln!(
-        "wrote accuracy.csv, accuracy.md and accuracy.png to {}",
-        args.out.display()
-    );
-    Ok(std::process::ExitCode::SUCCESS)
-}
-
-const COLUMNS: &str = "knob,value,frame_ms,frame_p90_ms,knob_ms,knob_p90_ms,knob_timer,flip_mean,flip_p99,psnr_db,region,region_flip,own_flip,own_region_flip,adapter,size,frames";
-
-fn csv(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
-    let mut out = format!("{COLUMNS}\n");
-    let adapter = adapter.replace('"', "'");
-    for r in rows {
-        let _ = writeln!(
-            out,
-            "{},{},{:.3},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.2},{},{:.5},{:.5},{:.5},\"{adapter}\",{size},{frames}",
-            r.knob,
-            r.value,
-            r.frame_ms,
-            r.frame_p90_ms,
-            r.knob_ms,
-            r.knob_p90_ms,
-            if r.gpu_timed { "gpu" } else { "wall" },
-            r.flip_mean,
-            r.flip_p99,
-            r.psnr_db,
-            r.region,
-            r.region_flip,
-            r.own_flip,
-            r.own_region_flip
-        );
-    }
-    out
-}
-
-/// Indices of `rows` on the Pareto front of (knob_ms, flip_mean): no other row is both
-/// faster and more accurate.
-fn pareto(rows: &[&Row]) -> Vec<usize> {
-    (0..rows.len())
-        .filter(|&i| {
-            !rows.iter().enumerate().any(|(j, o)| {
-                j != i
-                    && o.knob_ms <= rows[i].knob_ms
-                    && o.flip_mean <= rows[i].flip_mean
-                    && (o.knob_ms < rows[i].knob_ms || o.flip_mean < rows[i].flip_mean)
-            })
-        })
-        .collect()
-}
-
-fn markdown(rows: &[Row], adapter: &str, size: &str, frames: usize) -> String {
-    let mut out = format!(
-        "Accuracy against time on {adapter}, {size}, median (p90) of {frames} frames; error \
-         against the reference (supersample 4, largest shadow map, PCF 5×5, reversed-Z). \
-         `pass ms`: GPU time of the passes the knob touches (`*`: wall time, no timestamps). \
-         FLIP: the LDR port in src/cli/flip.rs. `own`: mean FLIP against the knob's own \
-         reference (only this knob at its best; FXAA's: supersample 4), whole image and in the \
-         knob's region. `front`: on the knob's Pareto front of pass time and FLIP mean.\n\n\
-         | knob | value | frame ms | pass ms | FLIP mean | FLIP p99 | PSNR dB | region | FLIP in region | own | own in region | front |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|\n"
-    );
-    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
-    knobs.dedup();
-    for knob in knobs {
-        let of: Vec<&Row> = rows.iter().filter(|r| r.knob == knob).collect();
-        let front = pareto(&of);
-        for (i, r) in of.iter().enumerate() {
-            let _ = writeln!(
-                out,
-                "| {} | {} | {:.2} ({:.2}) | {:.2}{} ({:.2}) | {:.4} | {:.4} | {:.2} | {} | {:.4} | {:.4} | {:.4} | {} |",
-                r.knob,
-                r.value,
-                r.frame_ms,
-                r.frame_p90_ms,
-                r.knob_ms,
-                if r.gpu_timed { "" } else { "*" },
-                r.knob_p90_ms,
-                r.flip_mean,
-                r.flip_p99,
-                r.psnr_db,
-                r.region,
-                r.region_flip,
-                r.own_flip,
-                r.own_region_flip,
-                if front.contains(&i) { "yes" } else { "" }
-            );
         }
     }
-    out
 }
 
-/// The cheapest value of each knob (by the time of the passes it touches: less noisy
-/// than whole frames) whose mean FLIP is at most `budget`.
-fn cheapest_under(rows: &[Row], budget: f64) -> String {
-    let mut out = format!("cheapest settings with mean FLIP <= {budget}:\n");
-    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
-    knobs.dedup();
-    for knob in knobs {
-        let best = rows
+/// The values inside `mask` (all of them without one).
+fn in_region(values: &[f64], mask: Option<&Vec<bool>>) -> Vec<f64> {
+    match mask {
+        Some(mask) => values
             .iter()
-            .filter(|r| r.knob == knob && r.flip_mean <= budget)
-            .min_by(|a, b| a.knob_ms.total_cmp(&b.knob_ms));
-        let _ = match best {
-            Some(r) => writeln!(
-                out,
-                "  {knob} = {}: {:.2} ms in its passes ({:.2} ms a frame), FLIP {:.4}",
-                r.value, r.knob_ms, r.frame_ms, r.flip_mean
-            ),
-            None => writeln!(out, "  {knob}: no value stays under {budget}"),
-        };
+            .zip(mask)
+            .filter(|(_, m)| **m)
+            .map(|(v, _)| *v)
+            .collect(),
+        None => values.to_vec(),
     }
-    out
-}
-
-/// Colours of the knobs' panels.
-const PALETTE: [(u8, u8, u8); 5] = [
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-];
-
-/// accuracy.png: one panel per knob (titled with its name), pass time (x, ms) against
-/// mean FLIP (y), each axis from 0 to the panel's largest value with labelled ticks;
-/// values joined in sweep order and labelled, the Pareto front drawn thick and black.
-/// Text is drawn with egui's Ubuntu Light through plotters' ab_glyph (no system fonts).
-fn plot(rows: &[Row], path: &Path) -> anyhow::Result<()> {
-    use plotters::prelude::*;
-    static FONT: std::sync::Once = std::sync::Once::new();
-    FONT.call_once(|| {
-        // The bytes are a valid TrueType font; a failure would only lose the labels.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            epaint_default_fonts::UBUNTU_LIGHT,
-        );
-    });
-    let mut knobs: Vec<&str> = rows.iter().map(|r| r.knob).collect();
-    knobs.dedup();
-    if knobs.is_empty() {
-        bail!("nothing was measured");
-    }
-    let (panel_w, panel_h) = (340u32, 300u32);
-    let mut buffer = vec![0u8; (panel_w * knobs.len() as u32 * panel_h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (panel_w * knobs.len() as u32, panel_h))
-            .into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-        let panels = root.split_evenly((1, knobs.len()));
-        for (i, (knob, area)) in knobs.iter().zip(panels.iter()).enumerate() {
-            let of: Vec<&Row> = rows.iter().filter(|r| r.knob == *knob).collect();
-            let x_max = of.iter().map(|r| r.knob_ms).fold(0.0, f64::max) * 1.1 + 1e-6;
-            let y_max = of.iter().map(|r| r.flip_mean).fold(0.0, f64::max) * 1.1 + 1e-6;
-            let area = area.margin(8, 8, 8, 8);
-            let mut chart = ChartBuilder::on(&area)
-                .caption(*knob, ("sans-serif", 18))
-                .x_label_area_size(34)
-                .y_label_area_size(52)
-                .build_cartesian_2d(0.0..x_max, 0.0..y_max)
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_desc("pass ms")
-                .y_desc("FLIP mean")
-                .x_labels(4)
-                .y_labels(5)
-                .y_label_formatter(&|v| format!("{v:.3}"))
-                .x_label_formatter(&|v| {
-                    if x_max < 10.0 {
-                        format!("{v:.1}")
-                    } else {
-                        format!("{v:.0}")
-                    }
-                })
-                .label_style(("sans-serif", 12))
-                .draw()
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            let (c0, c1, c2) = PALETTE[i % PALETTE.len()];
-            let color = RGBColor(c0, c1, c2);
-            chart
-                .draw_series(LineSeries::new(
-                    of.iter().map(|r| (r.knob_ms, r.flip_mean)),
-                    color.stroke_width(1),
-                ))
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            let mut front: Vec<(f64, f64)> = pareto(&of)
-                .into_iter()
-                .map(|j| (of[j].knob_ms, of[j].flip_mean))
-                .collect();
-            front.sort_by(|a, b| a.0.total_cmp(&b.0));
-            chart
-                .draw_series(LineSeries::new(front, BLACK.stroke_width(3)))
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            // Each value: a dot, its name beside it (up and right, clear of the dot).
-            chart
-                .draw_series(of.iter().map(|r| {
-                    EmptyElement::at((r.knob_ms, r.flip_mean))
-                        + Circle::new((0, 0), 5, color.filled())
-                        + Text::new(
-                            r.value.clone(),
-                            (7, -16),
-                            ("sans-serif", 12).into_font().color(&BLACK),
-                        )
-                }))
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-        }
-        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-    }
-    let width = panel_w * knobs.len() as u32;
-    let image = image::RgbImage::from_raw(width, panel_h, buffer).context("plot buffer")?;
-    let mut png = Vec::new();
-    image
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .context("encoding accuracy.png")?;
-    write_atomic(path, &png)
 }
