@@ -66,6 +66,8 @@ struct Case {
     node_gpu_ms: Vec<(String, Vec<f64>)>,
 }
 
+/// Measures every graph in both modes against the trivial pass, prints the table and
+/// the peer's results, and writes the JSON report when asked.
 pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
     let paths = if args.graphs.is_empty() {
         presets()?
@@ -82,8 +84,42 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
     renderer.set_incremental(false);
     let trivial = TrivialPass::new(renderer.gpu(), width, height);
 
+    let mut cases = cases(&paths, &args)?;
+    let trivial = time_rounds(&mut renderer, &trivial, &mut cases, &args)?;
+    let adapter = renderer.gpu().describe();
+    println!(
+        "speed benchmark on {adapter}, {width}x{height}, {} rounds; frames to GPU completion, readback apart",
+        args.frames
+    );
+    println!(
+        "trivial full-screen pass (RGBA16F -> RGBA16F): median {:.2} ms wall ({:.2} ms cpu), p90 {:.2} ms",
+        trivial.wall, trivial.cpu, trivial.wall_p90
+    );
+    let rows = print_cases(&cases, &trivial);
+    let peer = measure_peer(&args);
+    print_peer(&peer, &cases, &trivial);
+
+    if let Some(path) = &args.json {
+        let peer_json = match &peer {
+            Ok(results) => serde_json::json!({"measured": true, "results": results}),
+            Err(why) => serde_json::json!({"measured": false, "reason": why.to_string()}),
+        };
+        let json = serde_json::json!({
+            "adapter": adapter, "size": [width, height], "rounds": args.frames,
+            "trivial_pass_ms": {"wall_median": trivial.wall, "wall_p90": trivial.wall_p90, "cpu_median": trivial.cpu},
+            "graphs": rows,
+            "peer": peer_json,
+        });
+        write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One case per graph and mode: one pass per node, then fused (unless `--no-fuse`),
+/// named by the graph's file stem.
+fn cases(paths: &[PathBuf], args: &SpeedArgs) -> anyhow::Result<Vec<Case>> {
     let mut cases = Vec::new();
-    for path in &paths {
+    for path in paths {
         let graph = load_file(path, registry())?;
         let name = path
             .file_stem()
@@ -101,7 +137,24 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             });
         }
     }
+    Ok(cases)
+}
 
+/// The trivial pass's medians: what frames are reported as multiples of.
+struct TrivialTimes {
+    wall: f64,
+    wall_p90: f64,
+    cpu: f64,
+}
+
+/// Times the trivial pass and every case once a round, in rotating order, for two
+/// warm-up rounds and `args.frames` recorded ones; returns the trivial pass's times.
+fn time_rounds(
+    renderer: &mut Renderer,
+    trivial: &TrivialPass,
+    cases: &mut [Case],
+    args: &SpeedArgs,
+) -> anyhow::Result<TrivialTimes> {
     let mut trivial_samples = Vec::with_capacity(args.frames);
     let slots = cases.len() + 1;
     for round in 0..args.frames + 2 {
@@ -120,9 +173,9 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             // they cost a frame up to a tenth); each pass's GPU time comes from the
             // same frame profiled right after.
             renderer.set_profile(false);
-            let (sample, stats) = time_frame(&mut renderer, &case.graph, args.size)?;
+            let (sample, stats) = time_frame(renderer, &case.graph, args.size)?;
             renderer.set_profile(true);
-            let (_, profiled) = time_frame(&mut renderer, &case.graph, args.size)?;
+            let (_, profiled) = time_frame(renderer, &case.graph, args.size)?;
             case.passes = stats.passes;
             case.bytes_per_pixel = bytes_written_per_pixel(&stats);
             if round >= 2 {
@@ -131,18 +184,18 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
+    let (wall, wall_p90) = quantiles(trivial_samples.iter().map(|s| s.wall_ms).collect());
+    let (cpu, _) = quantiles(trivial_samples.iter().map(|s| s.cpu_ms).collect());
+    Ok(TrivialTimes {
+        wall,
+        wall_p90,
+        cpu,
+    })
+}
 
-    let (trivial_wall, trivial_wall_p90) =
-        quantiles(trivial_samples.iter().map(|s| s.wall_ms).collect());
-    let (trivial_cpu, _) = quantiles(trivial_samples.iter().map(|s| s.cpu_ms).collect());
-    let adapter = renderer.gpu().describe();
-    println!(
-        "speed benchmark on {adapter}, {width}x{height}, {} rounds; frames to GPU completion, readback apart",
-        args.frames
-    );
-    println!(
-        "trivial full-screen pass (RGBA16F -> RGBA16F): median {trivial_wall:.2} ms wall ({trivial_cpu:.2} ms cpu), p90 {trivial_wall_p90:.2} ms"
-    );
+/// Prints the table, a row per case (with its passes' GPU medians under it), and
+/// returns the rows for the JSON report.
+fn print_cases(cases: &[Case], trivial: &TrivialTimes) -> Vec<serde_json::Value> {
     println!(
         "{:<16} {:>7} {:>6} {:>5} {:>10} {:>9} {:>10} {:>9} {:>9} {:>11}",
         "graph",
@@ -157,7 +210,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
         "readback"
     );
     let mut rows = Vec::new();
-    for case in &cases {
+    for case in cases {
         let (wall, wall_p90) = quantiles(case.samples.iter().map(|s| s.wall_ms).collect());
         let (cpu, cpu_p90) = quantiles(case.samples.iter().map(|s| s.cpu_ms).collect());
         let (readback, _) = quantiles(case.samples.iter().map(|s| s.readback_wall_ms).collect());
@@ -173,7 +226,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             wall_p90,
             cpu,
             cpu_p90,
-            wall / trivial_wall,
+            wall / trivial.wall,
             readback
         );
         let per_node: Vec<String> = case
@@ -189,55 +242,50 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             "bytes_written_per_pixel": case.bytes_per_pixel,
             "wall_ms": {"median": wall, "p90": wall_p90},
             "cpu_ms": {"median": cpu, "p90": cpu_p90},
-            "trivial_passes": {"wall": wall / trivial_wall, "cpu": cpu / trivial_cpu},
+            "trivial_passes": {"wall": wall / trivial.wall, "cpu": cpu / trivial.cpu},
             "readback_ms": {"wall_median": readback, "cpu_median": readback_cpu},
             "gpu_ms_median": case.node_gpu_ms.iter()
                 .map(|(name, times)| (name.clone(), serde_json::json!(quantiles(times.clone()).0)))
                 .collect::<serde_json::Map<_, _>>(),
         }));
     }
+    rows
+}
 
-    let peer = measure_peer(&args);
-    match &peer {
-        Ok(results) => {
-            for r in results {
-                let median = r["median_ms"].as_f64().unwrap_or(f64::NAN);
-                println!(
-                    "three.js {:<8} median {median:.2} ms, p90 {:.2} ms ({:.2} trivial passes)",
-                    r["mode"].as_str().unwrap_or("?"),
-                    r["p90_ms"].as_f64().unwrap_or(f64::NAN),
-                    median / trivial_wall
-                );
-            }
-            let toon = peer_median(results, "toon");
-            let outline = peer_median(results, "outline");
-            for case in cases.iter().filter(|c| c.fuse) {
-                let (wall, _) = quantiles(case.samples.iter().map(|s| s.wall_ms).collect());
-                println!(
-                    "{:<16} fused / three.js toon {:.2}, / toon + outline {:.2}",
-                    case.name,
-                    wall / toon,
-                    wall / outline
-                );
-            }
+/// Prints the three.js peer's frames (also as trivial passes) and each fused case
+/// against them, or why the peer was not measured.
+fn print_peer(
+    peer: &Result<Vec<serde_json::Value>, String>,
+    cases: &[Case],
+    trivial: &TrivialTimes,
+) {
+    let results = match peer {
+        Ok(results) => results,
+        Err(why) => {
+            println!("three.js peer: not measured ({why})");
+            return;
         }
-        Err(why) => println!("three.js peer: not measured ({why})"),
+    };
+    for r in results {
+        let median = r["median_ms"].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "three.js {:<8} median {median:.2} ms, p90 {:.2} ms ({:.2} trivial passes)",
+            r["mode"].as_str().unwrap_or("?"),
+            r["p90_ms"].as_f64().unwrap_or(f64::NAN),
+            median / trivial.wall
+        );
     }
-
-    if let Some(path) = &args.json {
-        let peer_json = match &peer {
-            Ok(results) => serde_json::json!({"measured": true, "results": results}),
-            Err(why) => serde_json::json!({"measured": false, "reason": why.to_string()}),
-        };
-        let json = serde_json::json!({
-            "adapter": adapter, "size": [width, height], "rounds": args.frames,
-            "trivial_pass_ms": {"wall_median": trivial_wall, "wall_p90": trivial_wall_p90, "cpu_median": trivial_cpu},
-            "graphs": rows,
-            "peer": peer_json,
-        });
-        write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
+    let toon = peer_median(results, "toon");
+    let outline = peer_median(results, "outline");
+    for case in cases.iter().filter(|c| c.fuse) {
+        let (wall, _) = quantiles(case.samples.iter().map(|s| s.wall_ms).collect());
+        println!(
+            "{:<16} fused / three.js toon {:.2}, / toon + outline {:.2}",
+            case.name,
+            wall / toon,
+            wall / outline
+        );
     }
-    Ok(ExitCode::SUCCESS)
 }
 
 /// Every `graphs/*.ron` under the current directory, by name.
