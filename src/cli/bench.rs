@@ -18,6 +18,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use inkgraph::graph::{load_file, Graph, Link, ParamType};
 use inkgraph::runtime::{Gpu, Renderer};
+use inkgraph::scene::Model;
 
 use super::output::write_atomic;
 
@@ -119,19 +120,11 @@ fn timed(
     })
 }
 
-/// Runs the four measurements and prints a table.
+/// Runs the benchmark asked for: `--accuracy`, `--speed` and `--preview` in their own
+/// modules, `--runtime` here ([`run_runtime`]).
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if args.accuracy.accuracy {
-        let graph = match args.graphs.first() {
-            Some(path) => load_file(path, inkgraph::nodes::registry())?,
-            None => inkgraph::defaults::graph()?,
-        };
-        let model = match &args.model {
-            Some(path) => {
-                inkgraph::scene::load_model_with(path, &inkgraph::nodes::load_options(&graph))?
-            }
-            None => inkgraph::defaults::model(),
-        };
+        let (graph, model) = graph_and_model(&args)?;
         return super::accuracy::run(&args.accuracy, &graph, model, args.size);
     }
     if let Some(path) = &args.json {
@@ -152,12 +145,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         #[cfg(not(feature = "editor"))]
         bail!("bench --preview measures the editor: build with the `editor` feature");
     }
-    if args.graphs.len() > 1 {
-        bail!(
-            "bench --runtime measures one graph; {} were given",
-            args.graphs.len()
-        );
-    }
+    run_runtime(args)
+}
+
+/// The first graph given (default: the embedded look) and the model (default: the
+/// embedded scene), loaded with the graph's load options.
+fn graph_and_model(args: &BenchArgs) -> anyhow::Result<(Graph, Model)> {
     let graph = match args.graphs.first() {
         Some(path) => load_file(path, inkgraph::nodes::registry())?,
         None => inkgraph::defaults::graph()?,
@@ -168,6 +161,19 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         }
         None => inkgraph::defaults::model(),
     };
+    Ok((graph, model))
+}
+
+/// `--runtime`: the four measurements on one graph, printed as a table (and written as
+/// JSON when asked).
+fn run_runtime(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.graphs.len() > 1 {
+        bail!(
+            "bench --runtime measures one graph; {} were given",
+            args.graphs.len()
+        );
+    }
+    let (graph, model) = graph_and_model(&args)?;
     let size = args.size.unwrap_or((512, 512));
     let rounds = args.frames;
     let gpu = Gpu::headless()?;
@@ -184,92 +190,111 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     };
     bench.renderer.set_fuse(!args.no_fuse);
 
-    // (a) Unused heavy branch: a full copy of the graph that does not reach the output.
-    bench.progress.set_message("unused branch");
-    bench.renderer.set_incremental(false);
-    let with_branch = with_unused_copy(&graph);
-    let unused = bench.interleaved::<2>(|renderer, which| {
-        timed(
-            renderer,
-            if which == 0 { &graph } else { &with_branch },
-            size,
-        )
-    })?;
-
+    let unused = bench.unused_branch(&graph, size)?;
     // (d) Texture memory: the pool's peak against a fresh texture for every use.
     let stats = bench.renderer.render(&graph, size.0, size.1)?.stats;
     let (pooled_peak, naive) = (stats.peak_texture_bytes, stats.naive_texture_bytes);
-
-    // (b) and (c), incremental frames: a full frame (nothing kept), and a frame after one
-    // change from a warm cache of the unchanged graph.
-    bench.progress.set_message("incremental frames");
-    bench.renderer.set_incremental(true);
-    let (late_node, late_param, late_value) = late_parameter(&graph)?;
-    let mut late_graph = graph.clone();
-    late_graph
-        .set_param(&late_node, &late_param, &late_value)
-        .map_err(anyhow::Error::msg)?;
-    let mut camera_graph = graph.clone();
-    camera_graph
-        .set_param(&scene_id(&graph)?, "rotate", "0,3,0")
-        .map_err(anyhow::Error::msg)?;
-    let incremental = bench.interleaved::<3>(|renderer, which| {
-        if which == 0 {
-            renderer.clear_cache();
-            return timed(renderer, &graph, size);
-        }
-        renderer.render(&graph, size.0, size.1)?;
-        timed(
-            renderer,
-            if which == 1 {
-                &late_graph
-            } else {
-                &camera_graph
-            },
-            size,
-        )
-    })?;
+    let (late, incremental) = bench.incremental_frames(&graph, size)?;
     bench.progress.finish_and_clear();
 
-    let clock = if cpu_clock {
-        "process CPU time (software adapter)"
-    } else {
-        "wall time"
+    let results = RuntimeResults {
+        adapter: bench.renderer.gpu().describe(),
+        size,
+        rounds,
+        cpu_clock,
+        unused,
+        late,
+        incremental,
+        pooled_peak,
+        naive,
     };
-    let ratio = |r: &Rounds<3>, a: usize| r.median(a, cpu_clock) / r.median(0, cpu_clock);
-    let branch_ratio = unused.median(1, cpu_clock) / unused.median(0, cpu_clock);
-    let (late_ratio, camera_ratio) = (ratio(&incremental, 1), ratio(&incremental, 2));
-    let memory_ratio = pooled_peak as f64 / naive as f64;
-    println!("runtime benchmark on {}, {}x{}, {rounds} rounds; medians of wall (cpu) ms; ratios from {clock}", bench.renderer.gpu().describe(), size.0, size.1);
-    println!(
-        "(a) unused heavy branch:  {} vs {} without it: ratio {branch_ratio:.3}, {} vs {} passes",
-        unused.show(1),
-        unused.show(0),
-        unused.passes(1),
-        unused.passes(0)
-    );
-    println!("(b) late parameter change ({late_node}.{late_param}): {} vs full frame {}: ratio {late_ratio:.3}", incremental.show(1), incremental.show(0));
-    println!(
-        "(c) camera change:        {} vs full frame {}: ratio {camera_ratio:.3}",
-        incremental.show(2),
-        incremental.show(0)
-    );
-    println!(
-        "(d) texture memory: pool peak {:.2} MiB vs {:.2} MiB with a fresh texture per use: ratio {memory_ratio:.3}",
-        pooled_peak as f64 / 1048576.0,
-        naive as f64 / 1048576.0
-    );
+    results.print();
     if let Some(path) = &args.json {
-        let json = serde_json::json!({
-            "adapter": bench.renderer.gpu().describe(), "size": [size.0, size.1], "rounds": rounds, "ratio_clock": clock,
+        write_atomic(
+            path,
+            serde_json::to_string_pretty(&results.json())?.as_bytes(),
+        )?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What `--runtime` measured, for the table and the JSON report.
+struct RuntimeResults {
+    adapter: String,
+    size: (u32, u32),
+    rounds: usize,
+    /// Whether ratios come from process CPU time (a software adapter) or wall time.
+    cpu_clock: bool,
+    /// (a) The graph (0) and the graph with an unused copy (1).
+    unused: Rounds<2>,
+    /// The node and parameter (b) changes.
+    late: (String, String),
+    /// A full frame (0), after the late parameter change (1), after a camera change (2).
+    incremental: Rounds<3>,
+    /// (d) The pool's peak texture bytes, and a fresh texture per use.
+    pooled_peak: u64,
+    naive: u64,
+}
+
+impl RuntimeResults {
+    fn clock(&self) -> &'static str {
+        if self.cpu_clock {
+            "process CPU time (software adapter)"
+        } else {
+            "wall time"
+        }
+    }
+
+    /// (a)'s ratio, (b)'s, (c)'s and (d)'s.
+    fn ratios(&self) -> [f64; 4] {
+        let cpu_clock = self.cpu_clock;
+        let ratio = |r: &Rounds<3>, a: usize| r.median(a, cpu_clock) / r.median(0, cpu_clock);
+        let branch_ratio = self.unused.median(1, cpu_clock) / self.unused.median(0, cpu_clock);
+        let (late_ratio, camera_ratio) = (ratio(&self.incremental, 1), ratio(&self.incremental, 2));
+        let memory_ratio = self.pooled_peak as f64 / self.naive as f64;
+        [branch_ratio, late_ratio, camera_ratio, memory_ratio]
+    }
+
+    fn print(&self) {
+        let [branch_ratio, late_ratio, camera_ratio, memory_ratio] = self.ratios();
+        let (unused, incremental) = (&self.unused, &self.incremental);
+        let (late_node, late_param) = &self.late;
+        let (size, rounds, clock) = (self.size, self.rounds, self.clock());
+        println!("runtime benchmark on {}, {}x{}, {rounds} rounds; medians of wall (cpu) ms; ratios from {clock}", self.adapter, size.0, size.1);
+        println!(
+            "(a) unused heavy branch:  {} vs {} without it: ratio {branch_ratio:.3}, {} vs {} passes",
+            unused.show(1),
+            unused.show(0),
+            unused.passes(1),
+            unused.passes(0)
+        );
+        println!("(b) late parameter change ({late_node}.{late_param}): {} vs full frame {}: ratio {late_ratio:.3}", incremental.show(1), incremental.show(0));
+        println!(
+            "(c) camera change:        {} vs full frame {}: ratio {camera_ratio:.3}",
+            incremental.show(2),
+            incremental.show(0)
+        );
+        println!(
+            "(d) texture memory: pool peak {:.2} MiB vs {:.2} MiB with a fresh texture per use: ratio {memory_ratio:.3}",
+            self.pooled_peak as f64 / 1048576.0,
+            self.naive as f64 / 1048576.0
+        );
+    }
+
+    fn json(&self) -> serde_json::Value {
+        let [branch_ratio, late_ratio, camera_ratio, memory_ratio] = self.ratios();
+        let (unused, incremental) = (&self.unused, &self.incremental);
+        let (late_node, late_param) = &self.late;
+        let (size, rounds, clock) = (self.size, self.rounds, self.clock());
+        let (pooled_peak, naive) = (self.pooled_peak, self.naive);
+        serde_json::json!({
+            "adapter": self.adapter, "size": [size.0, size.1], "rounds": rounds, "ratio_clock": clock,
             "unused_branch": {"with": unused.json(1), "without": unused.json(0), "ratio": branch_ratio},
             "late_parameter": {"node": late_node, "param": late_param, "changed": incremental.json(1), "full": incremental.json(0), "ratio": late_ratio},
             "camera_change": {"changed": incremental.json(2), "full": incremental.json(0), "ratio": camera_ratio},
             "texture_memory": {"pool_peak_bytes": pooled_peak, "naive_bytes": naive, "ratio": memory_ratio},
-        });
-        write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
+        })
     }
-    Ok(ExitCode::SUCCESS)
 }
 
 /// The renderer and the settings every measurement shares.
@@ -299,6 +324,59 @@ impl Bench {
             self.progress.inc(1);
         }
         Ok(Rounds { samples })
+    }
+
+    /// (a) Unused heavy branch: the graph (0) against it with a full copy of itself
+    /// that does not reach the output (1), every frame simulated from scratch.
+    fn unused_branch(&mut self, graph: &Graph, size: (u32, u32)) -> anyhow::Result<Rounds<2>> {
+        self.progress.set_message("unused branch");
+        self.renderer.set_incremental(false);
+        let with_branch = with_unused_copy(graph);
+        self.interleaved::<2>(|renderer, which| {
+            timed(
+                renderer,
+                if which == 0 { graph } else { &with_branch },
+                size,
+            )
+        })
+    }
+
+    /// (b) and (c), incremental frames: a full frame (nothing kept, 0), and a frame
+    /// after one change from a warm cache of the unchanged graph: a late parameter
+    /// (1, whose node and parameter are returned) and the camera (2).
+    fn incremental_frames(
+        &mut self,
+        graph: &Graph,
+        size: (u32, u32),
+    ) -> anyhow::Result<((String, String), Rounds<3>)> {
+        self.progress.set_message("incremental frames");
+        self.renderer.set_incremental(true);
+        let (late_node, late_param, late_value) = late_parameter(graph)?;
+        let mut late_graph = graph.clone();
+        late_graph
+            .set_param(&late_node, &late_param, &late_value)
+            .map_err(anyhow::Error::msg)?;
+        let mut camera_graph = graph.clone();
+        camera_graph
+            .set_param(&scene_id(graph)?, "rotate", "0,3,0")
+            .map_err(anyhow::Error::msg)?;
+        let incremental = self.interleaved::<3>(|renderer, which| {
+            if which == 0 {
+                renderer.clear_cache();
+                return timed(renderer, graph, size);
+            }
+            renderer.render(graph, size.0, size.1)?;
+            timed(
+                renderer,
+                if which == 1 {
+                    &late_graph
+                } else {
+                    &camera_graph
+                },
+                size,
+            )
+        })?;
+        Ok(((late_node, late_param), incremental))
     }
 }
 
