@@ -187,7 +187,10 @@ mod tests {
         let in_readme = check_commands(root, "README.md", &readme);
         // The opening render, the default image's and the gallery's recipes, the
         // editor: a README without them is broken.
-        assert!(in_readme >= 10, "only {in_readme} commands found in README.md");
+        assert!(
+            in_readme >= 10,
+            "only {in_readme} commands found in README.md"
+        );
 
         let mut docs: Vec<_> = std::fs::read_dir(root.join("docs"))
             .expect("docs/")
