@@ -12,7 +12,7 @@ fn states(stats: &FrameStats) -> Vec<(String, &'static str)> {
     stats
         .nodes
         .iter()
-        .map(|n| (n.id.clone(), n.state))
+        .map(|n| (n.id.clone(), n.state.name()))
         .collect()
 }
 
@@ -21,6 +21,7 @@ fn state_of(stats: &FrameStats, id: &str) -> &'static str {
         .node(id)
         .unwrap_or_else(|| panic!("{id} listed"))
         .state
+        .name()
 }
 
 #[test]
@@ -90,7 +91,7 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
     graph.set_param("scene", "rotate", "0,30,0").expect("set");
     let frame = renderer.render(&graph, 48, 48).expect("rotated");
     assert!(
-        frame.stats.nodes.iter().all(|n| reran(n.state)),
+        frame.stats.nodes.iter().all(|n| reran(n.state.name())),
         "{:?}",
         states(&frame.stats)
     );
@@ -100,7 +101,7 @@ fn a_camera_or_size_change_reruns_everything_and_matches_a_fresh_render() {
         "incremental and one-shot renders agree"
     );
     let resized = renderer.render(&graph, 40, 48).expect("resized");
-    assert!(resized.stats.nodes.iter().all(|n| reran(n.state)));
+    assert!(resized.stats.nodes.iter().all(|n| reran(n.state.name())));
 }
 
 /// Renders `graph` incrementally, changes one parameter, renders again: the node must

@@ -17,7 +17,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use inkgraph::graph::{Catalog, Endpoint, Graph, Link, Node, ParamSet, SocketType};
-use inkgraph::runtime::{FrameStats, Gpu, Image, Renderer, MAX_SUPERSAMPLE};
+use inkgraph::runtime::{FrameStats, Gpu, Image, Renderer, StepState, MAX_SUPERSAMPLE};
 use inkgraph::scene::Model;
 
 use super::flip::flip_map;
@@ -371,7 +371,7 @@ fn shadow_region(shadow: &Image) -> Vec<bool> {
 fn gpu_ms_of(stats: &FrameStats, kinds: Option<&[&str]>) -> Option<f64> {
     let mut total = 0.0;
     for node in &stats.nodes {
-        if kinds.is_none_or(|k| k.contains(&node.kind.as_str())) && node.state == "ran" {
+        if kinds.is_none_or(|k| k.contains(&node.kind.as_str())) && node.state == StepState::Ran {
             total += node.gpu_ms?;
         }
     }

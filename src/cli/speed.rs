@@ -22,7 +22,7 @@ use cpu_time::ProcessTime;
 
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
-use inkgraph::runtime::{texel_bytes, FrameStats, Gpu, Renderer};
+use inkgraph::runtime::{texel_bytes, FrameStats, Gpu, Renderer, StepState};
 
 use super::output::write_atomic;
 
@@ -350,7 +350,7 @@ fn record_node_times(times: &mut Vec<(String, Vec<f64>)>, stats: &FrameStats) {
                     .collect::<Vec<_>>()
                     .join("+")
             }
-            None if node.state == "ran" => node.id.clone(),
+            None if node.state == StepState::Ran => node.id.clone(),
             None => continue,
         };
         match times.iter_mut().find(|(n, _)| *n == name) {
@@ -366,7 +366,7 @@ fn bytes_written_per_pixel(stats: &FrameStats) -> u64 {
     stats
         .nodes
         .iter()
-        .filter(|n| n.state == "ran" || n.state == "fused")
+        .filter(|n| matches!(n.state, StepState::Ran | StepState::Fused))
         .filter_map(|n| Some((registry().implementation(&n.kind)?.spec(), &n.outputs)))
         .flat_map(|(spec, outputs)| outputs.iter().filter_map(|o| spec.output(o)))
         .map(|socket| texel_bytes(socket.ty))

@@ -14,6 +14,7 @@ use egui_snarl::{InPin, InPinId, NodeId, OutPin, OutPinId, Snarl};
 
 use crate::graph::edit::{parse_endpoint, parse_link, Edit};
 use crate::graph::{Catalog, Endpoint, GraphDocument, NodeSpec, SocketType};
+use crate::runtime::StepState;
 
 /// One node as the view shows it.
 pub struct ViewNode {
@@ -271,7 +272,7 @@ pub struct Viewer<'a> {
     /// Problems per node id (the messages `inkgraph validate` prints).
     pub problems: &'a BTreeMap<String, Vec<String>>,
     /// Per node: state (ran/cached/culled/bypassed) and GPU time of the last preview.
-    pub costs: &'a BTreeMap<String, (&'static str, Option<f64>)>,
+    pub costs: &'a BTreeMap<String, (StepState, Option<f64>)>,
     /// Show each node's cost line (off in snapshot tests: GPU times vary, and whether a
     /// node ran or was cached depends on what rendered before).
     pub timings: bool,
@@ -479,7 +480,7 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             }
             if let Some((state, gpu)) = self.costs.get(&n.id).filter(|_| self.timings) {
                 let text = match gpu {
-                    Some(ms) if *state == "ran" => format!("{state} {ms:.2} ms"),
+                    Some(ms) if *state == StepState::Ran => format!("{state} {ms:.2} ms"),
                     _ => state.to_string(),
                 };
                 ui.label(egui::RichText::new(text).small().weak());

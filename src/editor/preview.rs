@@ -16,7 +16,7 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::graph::{Endpoint, Graph};
-use crate::runtime::{DisplayTexture, FrameStats, Gpu, Renderer, ShaderOverrides};
+use crate::runtime::{DisplayTexture, FrameStats, Gpu, Renderer, ShaderOverrides, StepState};
 use crate::scene::Model;
 use crate::untrusted::Confinement;
 
@@ -407,7 +407,7 @@ pub fn thumbnail_sockets(graph: &Graph) -> Vec<Endpoint> {
 }
 
 /// Per-node summaries of a frame for the node bodies: state and GPU time.
-pub fn node_costs(stats: &FrameStats) -> BTreeMap<String, (&'static str, Option<f64>)> {
+pub fn node_costs(stats: &FrameStats) -> BTreeMap<String, (StepState, Option<f64>)> {
     stats
         .nodes
         .iter()

@@ -11,7 +11,9 @@ use std::sync::{Arc, Mutex};
 use eframe::egui_wgpu::RenderState;
 
 use crate::graph::{Diagnostic, Endpoint, Graph, GraphDocument};
-use crate::runtime::{read_display, DisplayTexture, FrameStats, Gpu, Image, ShaderOverrides};
+use crate::runtime::{
+    read_display, DisplayTexture, FrameStats, Gpu, Image, ShaderOverrides, StepState,
+};
 use crate::scene::Model;
 
 use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
@@ -47,7 +49,7 @@ pub(super) struct PreviewLink {
     /// From receiving the last preview request to its image, in milliseconds.
     pub(super) latency_ms: Option<f64>,
     /// Per node: state and GPU time of the last preview.
-    pub(super) costs: BTreeMap<String, (&'static str, Option<f64>)>,
+    pub(super) costs: BTreeMap<String, (StepState, Option<f64>)>,
     /// The running export's step, step count and step name.
     pub(super) exporting: Option<(usize, usize, &'static str)>,
 }

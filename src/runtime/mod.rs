@@ -56,5 +56,5 @@ pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
 pub(crate) use retained::hash_of;
 pub use retained::DEFAULT_CACHE_BUDGET;
 pub use shader::{ShaderComposer, ShaderOverrides, SHARED_MODULES};
-pub use stats::{FrameStats, NodeStats};
+pub use stats::{FrameStats, NodeStats, StepState};
 pub use supersample::MAX_SUPERSAMPLE;

@@ -10,7 +10,7 @@ use crate::plan::{NodeState, Plan, Step};
 use super::formats::texel_bytes;
 use super::gpu::Gpu;
 use super::readback::map_read;
-use super::stats::{FrameStats, NodeStats};
+use super::stats::{FrameStats, NodeStats, StepState};
 use super::RuntimeError;
 
 /// What happened to one step this frame.
@@ -124,11 +124,11 @@ pub(super) fn frame_stats(
                 id: step.node.clone(),
                 kind: graph.nodes[&step.node].spec.kind.to_string(),
                 state: if outcomes[i].cached {
-                    "cached"
+                    StepState::Cached
                 } else if group.is_some() {
-                    "fused"
+                    StepState::Fused
                 } else {
-                    NodeState::Run.name()
+                    StepState::Ran
                 },
                 group,
                 gpu_ms: if outcomes[i].cached || !outcomes[timed].drew {
@@ -148,7 +148,7 @@ pub(super) fn frame_stats(
             .map(|(id, state)| NodeStats {
                 id: id.clone(),
                 kind: graph.nodes[id].spec.kind.to_string(),
-                state: state.name(),
+                state: (*state).into(),
                 group: None,
                 gpu_ms: None,
                 cpu_ms: 0.0,

@@ -1,6 +1,60 @@
 //! What a frame did, per node: ran, culled, bypassed or cached, with GPU and CPU time,
 //! plus the pass count and texture memory. Written by `--stats-json`.
 
+use crate::plan::NodeState;
+
+/// What a node did in a frame: the plan's [`NodeState`] (culled, bypassed, run), and
+/// for a node that runs, how: its own pass, fused with others, or not at all (cached).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepState {
+    /// Its own passes ran.
+    Ran,
+    /// It ran in one generated pass with others (see [`NodeStats::group`]).
+    Fused,
+    /// Its outputs were kept from an earlier frame (incremental mode).
+    Cached,
+    /// It does not reach the output.
+    Culled,
+    /// Its parameters make it the identity.
+    Bypassed,
+}
+
+impl StepState {
+    /// The name `--stats-json` writes.
+    pub fn name(self) -> &'static str {
+        match self {
+            StepState::Ran => NodeState::Run.name(),
+            StepState::Fused => "fused",
+            StepState::Cached => "cached",
+            StepState::Culled => NodeState::Culled.name(),
+            StepState::Bypassed => NodeState::Bypassed.name(),
+        }
+    }
+}
+
+impl From<NodeState> for StepState {
+    fn from(state: NodeState) -> Self {
+        match state {
+            NodeState::Run => StepState::Ran,
+            NodeState::Culled => StepState::Culled,
+            NodeState::Bypassed => StepState::Bypassed,
+        }
+    }
+}
+
+/// A state equals its `--stats-json` name (`state == "cached"`).
+impl PartialEq<&str> for StepState {
+    fn eq(&self, name: &&str) -> bool {
+        self.name() == *name
+    }
+}
+
+impl std::fmt::Display for StepState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One node's part of a frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NodeStats {
@@ -8,9 +62,8 @@ pub struct NodeStats {
     pub id: String,
     /// Kind name.
     pub kind: String,
-    /// `ran`, `fused` (in one generated pass with others: see `group`), `culled`,
-    /// `bypassed` or `cached`.
-    pub state: &'static str,
+    /// What it did: ran, fused, cached, culled or bypassed.
+    pub state: StepState,
     /// The fused group it ran in (an index into the frame's groups), if any; its
     /// `gpu_ms` is then the whole group's.
     pub group: Option<usize>,
@@ -58,7 +111,7 @@ impl FrameStats {
             "nodes": self.nodes.iter().map(|n| serde_json::json!({
                 "id": n.id,
                 "kind": n.kind,
-                "state": n.state,
+                "state": n.state.name(),
                 "group": n.group,
                 "gpu_ms": n.gpu_ms,
                 "cpu_ms": n.cpu_ms,
