@@ -27,8 +27,8 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    depth_test, format_of, hash_of, texture_2d, GpuScene, NodeKind, OwnResource, PassContext,
-    PipelineKey, RuntimeError, COVER_DEPTH,
+    format_of, hash_of, texture_2d, DepthTest, Fullscreen, GpuScene, NodeKind, OwnResource,
+    PassContext, PipelineKey, RuntimeError, Variant, COVER_DEPTH,
 };
 
 /// The `antialias` kind.
@@ -103,12 +103,13 @@ impl NodeKind for Antialias {
             },
         );
         let own_group = ctx.own_bind_group(&own_layout, &[], &[&kept.coverage, &kept.centre], &[]);
-        let blend = ctx.fullscreen_pipeline_at(
-            "vs_marked",
-            "fs_main",
+        let blend = ctx.fullscreen_pipeline(
+            Fullscreen::MAIN.from_vertex("vs_marked").over(DepthTest {
+                write: false,
+                compare: wgpu::CompareFunction::Greater,
+            }),
             vec![Some(format_of(SocketType::Color))],
             Some(&own_layout),
-            Some(depth_test(false, wgpu::CompareFunction::Greater)),
         )?;
         let first = *ctx.passes == passes_before;
         let mut pass = ctx.begin_covered(
@@ -179,11 +180,10 @@ fn kept_coverage(
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         ))
         .create_view(&wgpu::TextureViewDescriptor::default());
-    let mark = ctx.fullscreen_pipeline_over(
-        "fs_mark",
+    let mark = ctx.fullscreen_pipeline(
+        Fullscreen::fragment("fs_mark").over(DepthTest::MARK),
         Vec::new(),
         Some(own_layout),
-        Some(depth_test(true, wgpu::CompareFunction::Always)),
     )?;
     let own_group = ctx.own_bind_group(own_layout, &[], &[&coverage, &centre], &[]);
     let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -292,7 +292,7 @@ fn coverage_pipeline(
     let wgsl = WGSL;
     let key = PipelineKey {
         kind: SPEC.kind,
-        variant: if samples > 1 { "coverage" } else { "centre" },
+        variant: Variant::Own(if samples > 1 { "coverage" } else { "centre" }),
         targets: vec![Some(COVERAGE)],
     };
     ctx.pipelines.pipeline(key, |cache| {

@@ -9,7 +9,9 @@
 //! T-posed robot solid (3,492 pixels inside ink ≥ 5 px thick at 512²).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{depth_test, format_of, NodeKind, PassContext, RuntimeError, SamplerSpec};
+use crate::runtime::{
+    format_of, DepthTest, Fullscreen, NodeKind, PassContext, RuntimeError, SamplerSpec,
+};
 
 /// The `dilate` kind.
 pub struct Dilate;
@@ -137,15 +139,15 @@ impl NodeKind for Dilate {
         let (entry, marked_entry) = match (over_depth, gathered) {
             (true, _) => ("fs_main_over_depth", "fs_marked_over_depth"),
             (false, true) => ("fs_main_gathered", "fs_marked_gathered"),
-            (false, false) => ("", "fs_marked"),
+            (false, false) => ("fs_main", "fs_marked"),
         };
-        let pipeline = ctx.fullscreen_pipeline(entry, vec![Some(format)])?;
+        let pipeline =
+            ctx.fullscreen_pipeline(Fullscreen::fragment(entry), vec![Some(format)], None)?;
         let marked = match ctx.marks {
-            Some(_) => Some(ctx.fullscreen_pipeline_over(
-                marked_entry,
+            Some(_) => Some(ctx.fullscreen_pipeline(
+                Fullscreen::fragment(marked_entry).over(DepthTest::MARK),
                 vec![Some(format)],
                 None,
-                Some(depth_test(true, wgpu::CompareFunction::Always)),
             )?),
             None => None,
         };
@@ -204,9 +206,21 @@ fn jump_flood(ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         ctx.scratch(OFFSETS, width, height),
     ];
     let views = [offsets[0].view.clone(), offsets[1].view.clone()];
-    let seed = ctx.fullscreen_pipeline("fs_jfa_seed", vec![Some(OFFSETS)])?;
-    let step = ctx.fullscreen_pipeline("fs_jfa_step", vec![Some(OFFSETS)])?;
-    let ink = ctx.fullscreen_pipeline("fs_jfa_ink", vec![Some(format_of(SocketType::Mask))])?;
+    let seed = ctx.fullscreen_pipeline(
+        Fullscreen::fragment("fs_jfa_seed"),
+        vec![Some(OFFSETS)],
+        None,
+    )?;
+    let step = ctx.fullscreen_pipeline(
+        Fullscreen::fragment("fs_jfa_step"),
+        vec![Some(OFFSETS)],
+        None,
+    )?;
+    let ink = ctx.fullscreen_pipeline(
+        Fullscreen::fragment("fs_jfa_ink"),
+        vec![Some(format_of(SocketType::Mask))],
+        None,
+    )?;
     let input = ctx.inputs[0].clone();
     let depth = ctx.inputs[1].clone();
     let group = ctx.node_bind_group(&[&input, &depth]);

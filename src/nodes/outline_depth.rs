@@ -111,7 +111,7 @@ impl NodeKind for OutlineDepth {
             match (ctx.node.params.choice("method"), ctx.gathers_neighbours()) {
                 ("angle", _) => "fs_angle",
                 (_, true) => "fs_main_gathered",
-                (_, false) => "",
+                (_, false) => "fs_main",
             },
         )
     }

@@ -40,8 +40,8 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    depth_test, format_of, texture_entry, NodeKind, PassContext, RuntimeError, SamplerSpec,
-    COVER_DEPTH,
+    format_of, texture_entry, DepthTest, Fullscreen, NodeKind, PassContext, RuntimeError,
+    SamplerSpec, COVER_DEPTH,
 };
 
 /// The `outline_tangent` kind.
@@ -191,7 +191,7 @@ impl NodeKind for OutlineTangent {
                 "fs_marked_from_depth_gathered",
             ),
             (true, false) => ("fs_main_from_depth", "fs_marked_from_depth"),
-            (false, _) => ("", "fs_marked"),
+            (false, _) => ("fs_main", "fs_marked"),
         };
         if !despeckles && ctx.marks.is_none() {
             return ctx.fullscreen(main);
@@ -204,11 +204,10 @@ impl NodeKind for OutlineTangent {
             .is_none()
             .then(|| ctx.scratch(COVER_DEPTH, width, height));
         let marks = handed.or(scratch.as_ref()).expect("one of them");
-        let outline = ctx.fullscreen_pipeline_over(
-            marked,
+        let outline = ctx.fullscreen_pipeline(
+            Fullscreen::fragment(marked).over(DepthTest::MARK),
             vec![Some(format)],
             None,
-            Some(depth_test(true, wgpu::CompareFunction::Always)),
         )?;
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
@@ -237,28 +236,32 @@ impl NodeKind for OutlineTangent {
             &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
         let raw_group = ctx.own_bind_group(&layout, &[], &[&raw.view], &[]);
-        let despeckle = ctx.fullscreen_pipeline_over(
-            "fs_despeckle",
+        let despeckle = ctx.fullscreen_pipeline(
+            Fullscreen::fragment("fs_despeckle").over(DepthTest::MARKED),
             vec![Some(format)],
             Some(&layout),
-            Some(depth_test(false, wgpu::CompareFunction::Equal)),
         )?;
         // Where the marks stay this node's, most ink pixels are decided from their 3×3
         // neighbourhood first and lifted off the marks (to 0.5), leaving the search to
         // the few it cannot decide; marks handed on must stay 0 on every ink pixel.
         let near = match handed {
             Some(_) => None,
-            None => Some(ctx.fullscreen_pipeline_at(
-                "vs_decided",
-                if gathered {
-                    "fs_despeckle_near_gathered"
-                } else {
-                    "fs_despeckle_near"
-                },
-                vec![Some(format)],
-                Some(&layout),
-                Some(depth_test(true, wgpu::CompareFunction::Greater)),
-            )?),
+            None => Some(
+                ctx.fullscreen_pipeline(
+                    Fullscreen::fragment(if gathered {
+                        "fs_despeckle_near_gathered"
+                    } else {
+                        "fs_despeckle_near"
+                    })
+                    .from_vertex("vs_decided")
+                    .over(DepthTest {
+                        write: true,
+                        compare: wgpu::CompareFunction::Greater,
+                    }),
+                    vec![Some(format)],
+                    Some(&layout),
+                )?,
+            ),
         };
         let pipelines: Vec<&wgpu::RenderPipeline> = near.iter().chain([&despeckle]).collect();
         let outputs = ctx.outputs.clone();

@@ -11,7 +11,7 @@ use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketT
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
     uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError,
-    Unpack, COVER_DEPTH, PACKED_FORMAT,
+    Unpack, Variant, COVER_DEPTH, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
 use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
@@ -231,7 +231,7 @@ impl NodeKind for Scene {
         check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
         let key = PipelineKey {
             kind: SPEC.kind,
-            variant: layout.variant,
+            variant: Variant::Own(layout.variant),
             targets: targets.clone(),
         };
         let device = &ctx.gpu.device;

@@ -12,7 +12,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     hash_of, texture_2d, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey,
-    PointwiseEntry, Prepared, RuntimeError, SamplerSpec,
+    PointwiseEntry, Prepared, RuntimeError, SamplerSpec, Variant,
 };
 
 /// The `shadow_map` kind.
@@ -101,7 +101,7 @@ impl NodeKind for ShadowMap {
             "pcf5" => ("apply_pcf5", "fs_pcf5"),
             "none" => ("apply_hard", "fs_hard"),
             "bilinear" => ("apply_bilinear", "fs_bilinear"),
-            _ => ("apply", ""),
+            _ => ("apply", "fs_main"),
         };
         PointwiseEntry { apply, fragment }
     }
@@ -175,7 +175,7 @@ fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, Run
     let wgsl = WGSL;
     let key = PipelineKey {
         kind: SPEC.kind,
-        variant: "depth",
+        variant: Variant::Own("depth"),
         targets: Vec::new(),
     };
     let pointwise = ShadowMap.pointwise().expect("shadow_map is pointwise");

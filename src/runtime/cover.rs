@@ -8,7 +8,7 @@ use super::formats::COVER_DEPTH;
 use super::frame::FrameUniforms;
 use super::gpu_scene::MeshPipeline;
 use super::pass::{color_attachments, PassContext};
-use super::pipelines::PipelineKey;
+use super::pipelines::{PipelineKey, Variant};
 use super::region::{Rect, Region};
 use super::RuntimeError;
 
@@ -57,11 +57,11 @@ impl PassContext<'_> {
         let key = PipelineKey {
             kind: "runtime/cover",
             // The depth test is part of the pipeline: one variant per direction.
-            variant: if compare == wgpu::CompareFunction::Greater {
-                "reversed"
+            variant: Variant::Own(if compare == wgpu::CompareFunction::Greater {
+                "reversed-z"
             } else {
-                ""
-            },
+                "z"
+            }),
             targets: Vec::new(),
         };
         let device = &self.gpu.device;

@@ -11,8 +11,9 @@ use crate::graph::{Endpoint, SocketType};
 use super::formats::{format_of, texture_2d};
 use super::frame::FrameTexture;
 use super::gpu::Gpu;
-use super::pipelines::PipelineCache;
-use super::pipelines::{fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineKey};
+use super::pipelines::{
+    fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey, Variant,
+};
 use super::readback::Image;
 use super::readback::{map_read, record_copy};
 use super::RuntimeError;
@@ -92,7 +93,7 @@ impl Displays {
         );
         let key = PipelineKey {
             kind: "runtime/display",
-            variant: "",
+            variant: Variant::Own("display"),
             targets: vec![Some(DISPLAY_FORMAT)],
         };
         let pipeline = pipelines.pipeline(key, |cache| {

@@ -12,7 +12,7 @@ use crate::scene::Model;
 use super::frame::FrameUniforms;
 use super::kind_shaders::KindShaders;
 use super::pass::{KindShape, PassContext};
-use super::pipelines::{check_target_limits, OwnResource, SamplerSpec};
+use super::pipelines::{check_target_limits, Fullscreen, OwnResource, SamplerSpec};
 use super::pool::PooledTexture;
 use super::RuntimeError;
 
@@ -234,7 +234,7 @@ pub struct Prepared {
 pub struct PointwiseEntry {
     /// The function of its pointwise module a fused pass calls.
     pub apply: &'static str,
-    /// The fragment entry of its own pass (`""`: `fs_main`).
+    /// The fragment entry of its own pass.
     pub fragment: &'static str,
 }
 
@@ -242,7 +242,7 @@ impl Default for PointwiseEntry {
     fn default() -> Self {
         PointwiseEntry {
             apply: "apply",
-            fragment: "",
+            fragment: "fs_main",
         }
     }
 }
@@ -255,12 +255,12 @@ pub trait KindCatalog: Sync {
 }
 
 /// A pointwise kind's own pass with resources of its own: [`NodeKind::prepare`], then
-/// one full-screen pass of fragment entry `variant` (`""`: `fs_main`) with them bound
+/// one full-screen pass of fragment entry `fragment` with them bound
 /// as group 2. Here, not on [`PassContext`], because it calls back into the kind.
 fn fullscreen_with_own_resources<K: NodeKind + ?Sized>(
     kind: &K,
     ctx: &mut PassContext<'_>,
-    variant: &'static str,
+    fragment: &'static str,
 ) -> Result<(), RuntimeError> {
     let passes_before = ctx.passes_so_far();
     let prepared = kind.prepare(ctx)?;
@@ -269,7 +269,8 @@ fn fullscreen_with_own_resources<K: NodeKind + ?Sized>(
     let own_group = ctx.own_bind_group(&layout, &[], &views, &prepared.samplers);
     let targets = ctx.output_formats();
     check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
-    let pipeline = ctx.fullscreen_pipeline_with(variant, targets, Some(&layout))?;
+    let pipeline =
+        ctx.fullscreen_pipeline(Fullscreen::fragment(fragment), targets, Some(&layout))?;
     let inputs = ctx.inputs.clone();
     let node_group = ctx.node_bind_group(&inputs);
     let outputs = ctx.outputs.clone();

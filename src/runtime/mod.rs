@@ -49,7 +49,8 @@ pub use kind_shaders::KindShaders;
 pub use pass::{color_attachments, KindShape, PassContext};
 pub use pipelines::{
     check_target_limits, color_targets, depth_test, fullscreen_render_pipeline, texture_entry,
-    uniform_entry, OwnResource, PipelineCache, PipelineKey, SamplerSpec,
+    uniform_entry, DepthTest, Fullscreen, OwnResource, PipelineCache, PipelineKey, SamplerSpec,
+    Variant,
 };
 pub use readback::Image;
 pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};

@@ -16,8 +16,8 @@ use super::gpu_scene::GpuScene;
 use super::images::{ImageCache, ImageTexture};
 use super::kind_shaders::{pass_source, KindShaders};
 use super::pipelines::{
-    check_target_limits, fullscreen_render_pipeline_from, texture_entry, OwnResource,
-    PipelineCache, PipelineKey, SamplerSpec,
+    check_target_limits, fullscreen_render_pipeline_from, texture_entry, DepthTest, Fullscreen,
+    OwnResource, PipelineCache, PipelineKey, SamplerSpec, Variant,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::region::Region;
@@ -261,7 +261,8 @@ impl<'a> PassContext<'a> {
             width,
             height,
         };
-        let pipeline = self.fullscreen_pipeline_with(entry, vec![Some(format)], extra)?;
+        let pipeline =
+            self.fullscreen_pipeline(Fullscreen::fragment(entry), vec![Some(format)], extra)?;
         self.draw_fullscreen_with(&pipeline, groups, &[Some(&baked.view)], (true, false));
         self.images.insert_baked(name, baked.clone());
         Ok(baked)
@@ -311,49 +312,17 @@ impl<'a> PassContext<'a> {
         )
     }
 
-    /// The full-screen pipeline of this kind for the given target formats.
+    /// The full-screen pipeline of this kind with these entry points and depth use, for
+    /// the given target formats, with a group 2 of the kind's own (`extra`, from
+    /// [`PipelineCache::extra_layout`]) after the frame and node groups where given.
+    /// Drawn by [`PassContext::draw_fullscreen_with`], or over a depth attachment by
+    /// [`PassContext::draw_fullscreen_over`]. Cached by the typed key: a kind uses one
+    /// `extra` layout per entry.
     pub fn fullscreen_pipeline(
         &mut self,
-        variant: &'static str,
-        targets: Vec<Option<wgpu::TextureFormat>>,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
-        self.fullscreen_pipeline_with(variant, targets, None)
-    }
-
-    /// The full-screen pipeline of this kind with a group 2 of the kind's own (`extra`,
-    /// from [`PipelineCache::extra_layout`]) after the frame and node groups.
-    pub fn fullscreen_pipeline_with(
-        &mut self,
-        variant: &'static str,
+        entries: Fullscreen,
         targets: Vec<Option<wgpu::TextureFormat>>,
         extra: Option<&wgpu::BindGroupLayout>,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
-        self.fullscreen_pipeline_over(variant, targets, extra, None)
-    }
-
-    /// [`PassContext::fullscreen_pipeline_with`] in a pass with a depth attachment used
-    /// as `depth` says ([`depth_test`](crate::runtime::depth_test); drawn by [`PassContext::draw_fullscreen_over`]).
-    /// Pipelines are cached by variant: a kind builds each variant with one `depth`.
-    pub fn fullscreen_pipeline_over(
-        &mut self,
-        variant: &'static str,
-        targets: Vec<Option<wgpu::TextureFormat>>,
-        extra: Option<&wgpu::BindGroupLayout>,
-        depth: Option<wgpu::DepthStencilState>,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
-        self.fullscreen_pipeline_at("vs_main", variant, targets, extra, depth)
-    }
-
-    /// [`PassContext::fullscreen_pipeline_over`] with the kind's vertex entry `vertex`
-    /// (a full-screen triangle at another depth, to test marks against), which the
-    /// variant then always has.
-    pub fn fullscreen_pipeline_at(
-        &mut self,
-        vertex: &'static str,
-        variant: &'static str,
-        targets: Vec<Option<wgpu::TextureFormat>>,
-        extra: Option<&wgpu::BindGroupLayout>,
-        depth: Option<wgpu::DepthStencilState>,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let spec = self.node.spec;
         let device = &self.gpu.device;
@@ -362,7 +331,7 @@ impl<'a> PassContext<'a> {
         let samplers = self.kind.samplers;
         let key = PipelineKey {
             kind: spec.kind,
-            variant,
+            variant: Variant::Fullscreen(entries),
             targets: targets.clone(),
         };
         let pointwise = self.kind.shaders.pointwise;
@@ -379,27 +348,22 @@ impl<'a> PassContext<'a> {
                 bind_group_layouts: &groups,
                 immediate_size: 0,
             });
-            let fragment = if variant.is_empty() {
-                "fs_main"
-            } else {
-                variant
-            };
             Ok(fullscreen_render_pipeline_from(
                 device,
                 spec.kind,
                 Some(&layout),
-                (&module, vertex, fragment),
+                (&module, entries.vertex, entries.fragment),
                 &targets,
-                depth,
+                entries.depth.map(DepthTest::state),
             ))
         })
     }
 
-    /// One full-screen pass: all inputs bound, all read outputs written. `variant`
-    /// selects a fragment entry point other than `fs_main` when not empty. Where the
+    /// One full-screen pass of fragment entry `fragment`: all inputs bound, all read
+    /// outputs written. Where `fragment` is `fs_main` and the
     /// adapter cannot render an output's 32-bit float format, the kind's `fs_packed`
     /// entry writes it as bytes and a compute pass unpacks it (`float_targets`).
-    pub fn fullscreen(&mut self, variant: &'static str) -> Result<(), RuntimeError> {
+    pub fn fullscreen(&mut self, fragment: &'static str) -> Result<(), RuntimeError> {
         let targets = self.output_formats();
         check_target_limits(&self.node.id, &targets, self.gpu)?;
         let float32 = self.gpu.targets.float32;
@@ -411,7 +375,8 @@ impl<'a> PassContext<'a> {
         let bind_group = self.node_bind_group(&inputs);
         let outputs = self.outputs.clone();
         if !packed.contains(&true) {
-            let pipeline = self.fullscreen_pipeline(variant, targets)?;
+            let pipeline =
+                self.fullscreen_pipeline(Fullscreen::fragment(fragment), targets, None)?;
             self.draw_fullscreen(&pipeline, &bind_group, &outputs, (true, true));
             return Ok(());
         }
@@ -419,7 +384,7 @@ impl<'a> PassContext<'a> {
             .iter()
             .zip(&packed)
             .all(|(f, p)| !p || *f == Some(wgpu::TextureFormat::R32Float));
-        if !variant.is_empty() || !single_channel {
+        if fragment != "fs_main" || !single_channel {
             return Err(RuntimeError::Limits {
                 node: self.node.id.clone(),
                 message: format!(
@@ -434,7 +399,8 @@ impl<'a> PassContext<'a> {
             .zip(&packed)
             .map(|(f, p)| if *p { Some(PACKED_FORMAT) } else { *f })
             .collect();
-        let pipeline = self.fullscreen_pipeline("fs_packed", packed_targets)?;
+        let pipeline =
+            self.fullscreen_pipeline(Fullscreen::fragment("fs_packed"), packed_targets, None)?;
         let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
         let scratch: Vec<Option<PooledTexture>> = packed
             .iter()
@@ -553,7 +519,7 @@ impl<'a> PassContext<'a> {
     }
 
     /// [`PassContext::draw_fullscreen_with`] over a depth attachment (a pipeline from
-    /// [`PassContext::fullscreen_pipeline_over`]): `depth` is the texture ([`COVER_DEPTH`])
+    /// [`PassContext::fullscreen_pipeline`] with a [`DepthTest`]): `depth` is the texture ([`COVER_DEPTH`])
     /// and whether this pass clears it first (to 1, unmarked); it is kept either way.
     /// A pass that discards where its output is the clear and writes depth 0 elsewhere
     /// marks the pixels a second pass testing `Equal` then shades alone (the despeckle

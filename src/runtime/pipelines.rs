@@ -12,15 +12,97 @@ use super::kind_shaders::KindShaders;
 use super::shader::{ShaderComposer, ShaderOverrides};
 use super::RuntimeError;
 
-/// What makes two pipelines of one kind differ.
+/// What makes two pipelines of one kind (or of one runtime shader) differ: typed, so the
+/// key says what the pipeline is built from and two callers cannot mean different
+/// pipelines by one name.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {
-    /// Node kind.
+    /// Node kind (or `runtime/<shader>`).
     pub kind: &'static str,
-    /// A kind-defined variant (e.g. `"depth_only"`), `""` for the main one.
-    pub variant: &'static str,
+    /// Which pipeline of it.
+    pub variant: Variant,
     /// Colour target formats; `None` where the output is not read this frame.
     pub targets: Vec<Option<wgpu::TextureFormat>>,
+}
+
+/// Which pipeline of a kind a [`PipelineKey`] names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variant {
+    /// A full-screen pass of the kind's shader (`PassContext::fullscreen_pipeline`).
+    Fullscreen(Fullscreen),
+    /// A pipeline a kind or the runtime builds itself (a depth pass of the model, a
+    /// multisampled draw, the display pass), by what sets it apart from its others.
+    Own(&'static str),
+}
+
+/// A full-screen pass's entry points and how it uses a depth attachment: what its
+/// pipeline is built from besides the targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Fullscreen {
+    /// The vertex entry: `vs_main`, the full-screen triangle, or one at another depth
+    /// (a kind's, to test marks against).
+    pub vertex: &'static str,
+    /// The fragment entry.
+    pub fragment: &'static str,
+    /// The depth attachment's test, where the pass has one.
+    pub depth: Option<DepthTest>,
+}
+
+impl Fullscreen {
+    /// `vs_main` and `fs_main`, no depth attachment.
+    pub const MAIN: Fullscreen = Fullscreen::fragment("fs_main");
+
+    /// `vs_main` and `fragment`, no depth attachment.
+    pub const fn fragment(fragment: &'static str) -> Self {
+        Fullscreen {
+            vertex: "vs_main",
+            fragment,
+            depth: None,
+        }
+    }
+
+    /// The same over a depth attachment used as `depth` says.
+    pub const fn over(self, depth: DepthTest) -> Self {
+        Fullscreen {
+            depth: Some(depth),
+            ..self
+        }
+    }
+
+    /// The same with the vertex entry `vertex`.
+    pub const fn from_vertex(self, vertex: &'static str) -> Self {
+        Fullscreen { vertex, ..self }
+    }
+}
+
+/// How a full-screen pass uses a depth attachment ([`COVER_DEPTH`](super::COVER_DEPTH);
+/// the triangle's depth is 0): a pass that marks the pixels it did not discard writes
+/// it; a pass over marked pixels only tests `Equal`
+/// ([`PassContext::draw_fullscreen_over`](super::PassContext::draw_fullscreen_over)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DepthTest {
+    /// Whether passing fragments write their depth.
+    pub write: bool,
+    /// The comparison.
+    pub compare: wgpu::CompareFunction,
+}
+
+impl DepthTest {
+    /// Marks every pixel it draws (writes depth 0 over the clear of 1).
+    pub const MARK: DepthTest = DepthTest {
+        write: true,
+        compare: wgpu::CompareFunction::Always,
+    };
+    /// Draws only where an earlier pass marked.
+    pub const MARKED: DepthTest = DepthTest {
+        write: false,
+        compare: wgpu::CompareFunction::Equal,
+    };
+
+    /// The pipeline's depth state.
+    pub fn state(self) -> wgpu::DepthStencilState {
+        depth_test(self.write, self.compare)
+    }
 }
 
 /// Caches shared by all passes.

@@ -22,7 +22,7 @@ use super::float_targets::needs_packing;
 use super::gpu::Gpu;
 use super::kind::NodeKind;
 use super::pipelines::{
-    fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey,
+    fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey, Variant,
 };
 use super::RuntimeError;
 
@@ -103,7 +103,7 @@ pub(super) fn downsample(
     );
     let key = PipelineKey {
         kind: MODULE,
-        variant: "",
+        variant: Variant::Own("box filter"),
         targets: vec![Some(format)],
     };
     let pipeline = pipelines.pipeline(key, |cache| {
