@@ -37,9 +37,11 @@ fn from_depth(graph: &Graph, plan: Plan) -> Plan {
     };
     plan.positions_from_depth(
         graph,
-        &|node, input| kind(node).rebuilds_position(input),
+        &|node, input| kind(node).hints().rebuilds_position(input),
         &|position| {
-            let socket = kind(&position.node).depth_of_position(&position.socket)?;
+            let socket = kind(&position.node)
+                .hints()
+                .depth_of_position(&position.socket)?;
             Some(inkgraph::graph::Endpoint {
                 node: position.node.clone(),
                 socket: socket.to_string(),
@@ -57,8 +59,11 @@ fn drawn(graph: &Graph, plan: Plan) -> Plan {
         .iter()
         .map(|r| {
             let node = &graph.nodes[&r.producer.node];
-            let kind = registry().implementation(node.spec.kind).expect("kind");
-            kind.surface(&node.params) && kind.off_model(&r.producer.socket).is_some()
+            let hints = registry()
+                .implementation(node.spec.kind)
+                .expect("kind")
+                .hints();
+            hints.surface(&node.params) && hints.off_model(&r.producer.socket).is_some()
         })
         .collect();
     plan.drawn(&|rid| surface[rid], &pointwise(graph), &storage_class)
@@ -137,6 +142,7 @@ fn off_model<'a>(graph: &'a Graph, plan: &'a Plan) -> impl Fn(usize) -> Option<[
         registry()
             .implementation(graph.nodes[&producer.node].spec.kind)
             .expect("kind")
+            .hints()
             .off_model(&producer.socket)
     }
 }
@@ -744,7 +750,7 @@ fn only_the_kinds_that_read_the_pixel_position_say_so() {
             applies += 1;
         }
         assert!(applies > 0, "{}", kind.spec().kind);
-        assert_eq!(kind.uses_pixel(), reads, "{}", kind.spec().kind);
+        assert_eq!(kind.hints().uses_pixel, reads, "{}", kind.spec().kind);
     }
 }
 

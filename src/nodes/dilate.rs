@@ -9,7 +9,9 @@
 //! T-posed robot solid (3,492 pixels inside ink ≥ 5 px thick at 512²).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{depth_test, format_of, NodeKind, PassContext, RuntimeError, SamplerSpec};
+use crate::runtime::{
+    depth_test, format_of, KindHints, NodeKind, PassContext, RuntimeError, SamplerSpec,
+};
 
 /// The `dilate` kind.
 pub struct Dilate;
@@ -41,6 +43,24 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.i32("passes") == 0).then_some(("mask", "mask"))),
 };
 
+static HINTS: KindHints = KindHints {
+    reach,
+    marks,
+    ..KindHints::NONE
+};
+
+/// Each 3×3 max pass grows the ink by a pixel (`passes` is already scaled by
+/// supersampling). Jump flooding carries seeds across the whole frame: drawn
+/// full-screen ([`KindHints::reach`]).
+fn reach(params: &ParamSet, _factor: u32) -> Option<u32> {
+    (params.choice("method") == "passes").then(|| params.i32("passes").max(1) as u32)
+}
+
+/// The 3×3 passes: the last marks the pixels it inks (`fs_marked`; [`KindHints::marks`]).
+fn marks(params: &ParamSet) -> bool {
+    params.choice("method") == "passes"
+}
+
 /// The most passes a node runs (the parameter's maximum; a supersampled frame's scaled
 /// count is clamped to it too).
 const MAX_PASSES: i32 = 16;
@@ -63,6 +83,10 @@ const OFFSETS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 impl NodeKind for Dilate {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
+    }
+
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn wgsl(&self) -> Option<&'static str> {
@@ -110,18 +134,6 @@ impl NodeKind for Dilate {
         // Up to two ping-pong masks of one byte per pixel.
         let textures = (p.i32("passes").max(1) as u64 - 1).min(2);
         textures * pixels
-    }
-
-    /// Each 3×3 max pass grows the ink by a pixel (`passes` is already scaled by
-    /// supersampling). Jump flooding carries seeds across the whole frame: drawn
-    /// full-screen.
-    fn reach(&self, params: &ParamSet, _factor: u32) -> Option<u32> {
-        (params.choice("method") == "passes").then(|| params.i32("passes").max(1) as u32)
-    }
-
-    /// The 3×3 passes: the last marks the pixels it inks (`fs_marked`).
-    fn marks(&self, params: &ParamSet) -> bool {
-        params.choice("method") == "passes"
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {

@@ -3,7 +3,7 @@
 //! (power mode with γ = 1).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{NodeKind, PointwiseEntry};
+use crate::runtime::{Inputs, KindHints, NodeKind, PointwiseEntry};
 
 /// The `gamma` kind.
 pub struct Gamma;
@@ -24,6 +24,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.choice("mode") == "power" && p.f32("gamma") == 1.0).then_some(("color", "color"))),
 };
 
+static HINTS: KindHints = KindHints {
+    // A power (or the sRGB curve, whose two pieces meet) of the clamped colour.
+    continuous_inputs: Inputs::All,
+    ..KindHints::NONE
+};
+
 /// Mirrors `Params` in `shaders/pointwise/gamma.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -36,9 +42,8 @@ impl NodeKind for Gamma {
         &SPEC
     }
 
-    /// A power (or the sRGB curve, whose two pieces meet) of the clamped colour.
-    fn continuous_in(&self, _index: usize) -> bool {
-        true
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn pointwise(&self) -> Option<&'static str> {

@@ -14,7 +14,7 @@
 //! with the model). Rotations are not compensated, as in the paper.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::NodeKind;
+use crate::runtime::{KindHints, NodeKind};
 
 /// The `hatch` kind.
 pub struct Hatch;
@@ -63,6 +63,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
+static HINTS: KindHints = KindHints {
+    // The strokes are a pattern in screen space.
+    uses_pixel: true,
+    ..KindHints::NONE
+};
+
 /// Mirrors `Params` in `shaders/pointwise/hatch.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -80,9 +86,8 @@ impl NodeKind for Hatch {
         &SPEC
     }
 
-    /// The strokes are a pattern in screen space.
-    fn uses_pixel(&self) -> bool {
-        true
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn pointwise(&self) -> Option<&'static str> {

@@ -3,7 +3,7 @@
 //! outline (§3.2) and pencil (§3.4) looks. Bypassed at opacity 0.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{Inputs, KindHints, NodeKind};
 
 /// The `ink` kind.
 pub struct Ink;
@@ -27,6 +27,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
 };
 
+static HINTS: KindHints = KindHints {
+    // A mix of the colour toward the line's by the clamped mask.
+    continuous_inputs: Inputs::All,
+    ..KindHints::NONE
+};
+
 /// Mirrors `Params` in `shaders/pointwise/ink.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -40,9 +46,8 @@ impl NodeKind for Ink {
         &SPEC
     }
 
-    /// A mix of the colour toward the line's by the clamped mask.
-    fn continuous_in(&self, _index: usize) -> bool {
-        true
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn pointwise(&self) -> Option<&'static str> {

@@ -18,7 +18,7 @@
 //! between it and a neighbour (`shaders/outline_depth.wgsl`).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{NodeKind, PassContext, RuntimeError, SamplerSpec};
+use crate::runtime::{KindHints, NodeKind, PassContext, RuntimeError, SamplerSpec};
 
 /// The `outline_depth` kind.
 pub struct OutlineDepth;
@@ -56,6 +56,19 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
+static HINTS: KindHints = KindHints {
+    reach,
+    ..KindHints::NONE
+};
+
+/// The Laplacian of a constant depth is 0: neighbours `factor` pixels away (`inside`
+/// looks for the background two away, `angle` at depths two away;
+/// [`KindHints::reach`]).
+fn reach(params: &ParamSet, factor: u32) -> Option<u32> {
+    let wide = inside(params) > 0.0 || params.choice("method") == "angle";
+    Some(factor * if wide { 2 } else { 1 })
+}
+
 /// 1 where the silhouette is drawn inside the model, else 0.
 fn inside(p: &ParamSet) -> f32 {
     if p.choice("silhouette") == "inside" {
@@ -79,6 +92,10 @@ impl NodeKind for OutlineDepth {
         &SPEC
     }
 
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
+    }
+
     fn wgsl(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/outline_depth.wgsl"))
     }
@@ -93,13 +110,6 @@ impl NodeKind for OutlineDepth {
             ],
         })
         .to_vec()
-    }
-
-    /// The Laplacian of a constant depth is 0: neighbours `factor` pixels away (`inside`
-    /// looks for the background two away, `angle` at depths two away).
-    fn reach(&self, params: &ParamSet, factor: u32) -> Option<u32> {
-        let wide = inside(params) > 0.0 || params.choice("method") == "angle";
-        Some(factor * if wide { 2 } else { 1 })
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {

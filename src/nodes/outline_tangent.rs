@@ -40,8 +40,8 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    depth_test, format_of, texture_entry, NodeKind, PassContext, RuntimeError, SamplerSpec,
-    COVER_DEPTH,
+    depth_test, format_of, texture_entry, KindHints, NodeKind, PassContext, RuntimeError,
+    SamplerSpec, COVER_DEPTH,
 };
 
 /// The `outline_tangent` kind.
@@ -102,6 +102,30 @@ static SPEC: NodeSpec = NodeSpec {
 /// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).
 static SAMPLERS: [SamplerSpec; 1] = [SamplerSpec::NEAREST_CLAMP];
 
+/// The outline pass, then (unless `despeckle` is 0) a pass that drops isolated
+/// specks from it. The first marks its ink pixels in a depth attachment and the
+/// second tests it, so the 7×7 search runs on ink pixels only, not on the whole frame
+/// (on lavapipe a shader costs its every instruction on every pixel it runs on, an
+/// early return included: the search was half the node's time). Where the marks are
+/// its own, a first draw of that pass decides most ink pixels from their 3×3
+/// neighbourhood and lifts them off the marks, so the search runs on a few dozen
+/// pixels a frame (the outline 20% cheaper on sketch.ron).
+static HINTS: KindHints = KindHints {
+    reach,
+    // Its shader rebuilds the positions it loads from the depth (`*_from_depth`).
+    rebuilds_position: &[0],
+    // The first pass marks its ink, and the despeckled ink is part of it.
+    marks: |_| true,
+    ..KindHints::NONE
+};
+
+/// Both passes read neighbours `factor` pixels away (the despeckle search runs only on
+/// the first pass's ink; [`KindHints::reach`]).
+fn reach(params: &ParamSet, factor: u32) -> Option<u32> {
+    // `inside` looks for the background two pixels away.
+    Some(factor * if silhouette_side(params) == 2.0 { 2 } else { 1 })
+}
+
 /// The uniform's silhouette side: 0 both, 1 model, 2 inside (two model pixels).
 fn silhouette_side(p: &ParamSet) -> f32 {
     match p.choice("silhouette") {
@@ -126,6 +150,10 @@ impl NodeKind for OutlineTangent {
         &SPEC
     }
 
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
+    }
+
     fn wgsl(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/outline_tangent.wgsl"))
     }
@@ -145,31 +173,6 @@ impl NodeKind for OutlineTangent {
             despeckle: [p.i32("despeckle") as f32, 0.0, 0.0, 0.0],
         })
         .to_vec()
-    }
-
-    /// The outline pass, then (unless `despeckle` is 0) a pass that drops isolated
-    /// specks from it. The first marks its ink pixels in a depth attachment and the
-    /// second tests it, so the 7×7 search runs on ink pixels only, not on the whole frame
-    /// (on lavapipe a shader costs its every instruction on every pixel it runs on, an
-    /// early return included: the search was half the node's time). Where the marks are
-    /// its own, a first draw of that pass decides most ink pixels from their 3×3
-    /// neighbourhood and lifts them off the marks, so the search runs on a few dozen
-    /// pixels a frame (the outline 20% cheaper on sketch.ron).
-    /// Both passes read neighbours `factor` pixels away (the despeckle search runs
-    /// only on the first pass's ink).
-    fn reach(&self, params: &ParamSet, factor: u32) -> Option<u32> {
-        // `inside` looks for the background two pixels away.
-        Some(factor * if silhouette_side(params) == 2.0 { 2 } else { 1 })
-    }
-
-    /// Its shader rebuilds the positions it loads from the depth (`*_from_depth`).
-    fn rebuilds_position(&self, index: usize) -> bool {
-        index == 0
-    }
-
-    /// The first pass marks its ink, and the despeckled ink is part of it.
-    fn marks(&self, _params: &ParamSet) -> bool {
-        true
     }
 
     /// The outline, then the despeckle pass over its ink.

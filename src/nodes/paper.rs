@@ -11,7 +11,9 @@
 //! (integer hashing), so the default look needs no image file at all.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{NodeKind, OwnResource, PassContext, Prepared, RuntimeError};
+use crate::runtime::{
+    Inputs, KindHints, NodeKind, OwnResource, PassContext, Prepared, RuntimeError,
+};
 
 /// The `paper` kind.
 pub struct Paper;
@@ -44,6 +46,22 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
 };
 
+static HINTS: KindHints = KindHints {
+    // The paper is tiled over the screen, on the background too.
+    uses_pixel: true,
+    // Mixes by opacity and the clamped coverage.
+    continuous_inputs: Inputs::All,
+    ignores_input,
+    ..KindHints::NONE
+};
+
+/// At opacity 1, where the coverage is 0 (off the model), the colour is the paper's
+/// alone: `mix(c, paper, 1)`, alpha `max(c.a, 1)` with c.a clamped to [0, 1]
+/// ([`KindHints::ignores_input`]).
+fn ignores_input(p: &ParamSet, index: usize, known: &[Option<[f32; 4]>]) -> bool {
+    index == 0 && p.f32("opacity") == 1.0 && known[1].is_some_and(|mask| mask[0] <= 0.0)
+}
+
 /// Mirrors `Params` in `shaders/pointwise/paper.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -59,6 +77,10 @@ const GRAIN_PERIOD: u32 = 512;
 impl NodeKind for Paper {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
+    }
+
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn wgsl(&self) -> Option<&'static str> {
@@ -78,22 +100,6 @@ impl NodeKind for Paper {
             settings: [p.f32("opacity"), p.f32("scale"), 0.0, 0.0],
         })
         .to_vec()
-    }
-
-    /// The paper is tiled over the screen, on the background too.
-    fn uses_pixel(&self) -> bool {
-        true
-    }
-
-    /// Mixes by opacity and the clamped coverage.
-    fn continuous_in(&self, _index: usize) -> bool {
-        true
-    }
-
-    /// At opacity 1, where the coverage is 0 (off the model), the colour is the paper's
-    /// alone: `mix(c, paper, 1)`, alpha `max(c.a, 1)` with c.a clamped to [0, 1].
-    fn ignores_input(&self, p: &ParamSet, index: usize, known: &[Option<[f32; 4]>]) -> bool {
-        index == 0 && p.f32("opacity") == 1.0 && known[1].is_some_and(|mask| mask[0] <= 0.0)
     }
 
     fn pointwise(&self) -> Option<&'static str> {

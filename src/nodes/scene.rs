@@ -10,8 +10,8 @@ use glam::{Mat4, Vec3, Vec4};
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
-    uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError,
-    Unpack, COVER_DEPTH, PACKED_FORMAT,
+    uniform_entry, FrameUniforms, KindHints, MeshPipeline, NodeKind, PassContext, PipelineKey,
+    RuntimeError, Unpack, COVER_DEPTH, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
 use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
@@ -111,6 +111,34 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
+static HINTS: KindHints = KindHints {
+    // Cleared to 0 where no triangle lands, on every backend (where positions are
+    // rebuilt from the depth, GL, the far plane's depth gives 0 too:
+    // `shaders/runtime/float_targets.wgsl`). Depth and the raw depth are not: the far
+    // plane's values, which change with the camera.
+    off_model: &[
+        ("albedo", [0.0; 4]),
+        ("normal", [0.0; 4]),
+        ("position", [0.0; 4]),
+        ("mask", [0.0; 4]),
+        ("face_normal", [0.0; 4]),
+        ("material", [0.0; 4]),
+    ],
+    // The linear depth is the position's distance along its pixel's view ray.
+    depth_of_position: &[("position", "depth")],
+    // Zeros off the model, or the far plane's depth.
+    constant_off_model: true,
+    surface,
+    ..KindHints::NONE
+};
+
+/// With a 32-bit float depth buffer, the cover's format: both then find the same front
+/// surface. With `fixed24` its own depth test decides, so every value is stored (that
+/// test is what the option shows; [`KindHints::surface`]).
+fn surface(p: &ParamSet) -> bool {
+    depth_format(p) == wgpu::TextureFormat::Depth32Float
+}
+
 /// Mirrors `Params` in `shaders/scene.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -133,6 +161,10 @@ const WGSL: &str = include_str!("../../shaders/scene.wgsl");
 impl NodeKind for Scene {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
+    }
+
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn wgsl(&self) -> Option<&'static str> {
@@ -166,35 +198,6 @@ impl NodeKind for Scene {
         height: u32,
     ) -> Option<Result<FrameUniforms, RuntimeError>> {
         Some(frame_uniforms(p, model, width, height))
-    }
-
-    /// Cleared to 0 where no triangle lands, on every backend (where positions are
-    /// rebuilt from the depth, GL, the far plane's depth gives 0 too:
-    /// `shaders/runtime/float_targets.wgsl`). Depth and the raw depth are not: the far
-    /// plane's values, which change with the camera.
-    fn off_model(&self, socket: &str) -> Option<[f32; 4]> {
-        matches!(
-            socket,
-            "albedo" | "normal" | "position" | "mask" | "face_normal" | "material"
-        )
-        .then_some([0.0; 4])
-    }
-
-    /// The linear depth is the position's distance along its pixel's view ray.
-    fn depth_of_position(&self, socket: &str) -> Option<&'static str> {
-        (socket == "position").then_some("depth")
-    }
-
-    /// Zeros off the model, or the far plane's depth.
-    fn constant_off_model(&self) -> bool {
-        true
-    }
-
-    /// With a 32-bit float depth buffer, the cover's format: both then find the same
-    /// front surface. With `fixed24` its own depth test decides, so every value is
-    /// stored (that test is what the option shows).
-    fn surface(&self, p: &ParamSet) -> bool {
-        depth_format(p) == wgpu::TextureFormat::Depth32Float
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {

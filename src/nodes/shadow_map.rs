@@ -11,7 +11,7 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
-    hash_of, texture_2d, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey,
+    hash_of, texture_2d, KindHints, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey,
     PointwiseEntry, Prepared, RuntimeError, SamplerSpec,
 };
 
@@ -51,6 +51,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
+static HINTS: KindHints = KindHints {
+    // The lookup returns 1 (lit) off the model: nothing is behind the background.
+    off_model: &[("shadow", [1.0; 4])],
+    ..KindHints::NONE
+};
+
 /// Depth format of the light's map.
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -70,6 +76,10 @@ impl NodeKind for ShadowMap {
         &SPEC
     }
 
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
+    }
+
     fn wgsl(&self) -> Option<&'static str> {
         Some(WGSL)
     }
@@ -85,11 +95,6 @@ impl NodeKind for ShadowMap {
         // The light's Depth32Float map, and the camera's (the pixels the lookup covers).
         let side = u64::from(p.i32("resolution").max(0) as u32);
         side * side * 4 + u64::from(width) * u64::from(height) * 4
-    }
-
-    /// The lookup returns 1 (lit) off the model: nothing is behind the background.
-    fn off_model(&self, _socket: &str) -> Option<[f32; 4]> {
-        Some([1.0; 4])
     }
 
     fn pointwise(&self) -> Option<&'static str> {

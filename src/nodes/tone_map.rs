@@ -24,7 +24,7 @@
 //! The background (no coverage in the albedo's alpha) gets the `background` colour.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{Inputs, KindHints, NodeKind};
 
 /// The `tone_map` kind.
 pub struct ToneMap;
@@ -62,6 +62,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
+static HINTS: KindHints = KindHints {
+    // Reinhard's curve is smooth in the terms; the albedo's alpha (coverage) is a test.
+    continuous_inputs: Inputs::These(&[1]),
+    ..KindHints::NONE
+};
+
 /// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -77,9 +83,8 @@ impl NodeKind for ToneMap {
         &SPEC
     }
 
-    /// Reinhard's curve is smooth in the terms; the albedo's alpha (coverage) is a test.
-    fn continuous_in(&self, index: usize) -> bool {
-        index == 1
+    fn hints(&self) -> &'static KindHints {
+        &HINTS
     }
 
     fn pointwise(&self) -> Option<&'static str> {

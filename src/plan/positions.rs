@@ -1,5 +1,5 @@
 //! Positions read as their depth: a pass that rebuilds each position it loads from the
-//! linear view depth at that pixel (`NodeKind::rebuilds_position`: the tangent-plane
+//! linear view depth at that pixel (`KindHints::rebuilds_position`: the tangent-plane
 //! outline) reads the producer's depth output instead of its positions. The producer
 //! then stores 4 bytes a pixel, often ones it writes anyway, not 16: on lavapipe the
 //! scene pass's cost is mostly clearing and storing its targets.

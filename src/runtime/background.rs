@@ -61,7 +61,7 @@ impl KeptBackground {
 }
 
 /// The value of resource `rid` off the model, where its kind declares one constant there
-/// ([`NodeKind::off_model`]) and the frame runs one node of that kind (so its model is
+/// ([`KindHints::off_model`](crate::runtime::KindHints::off_model)) and the frame runs one node of that kind (so its model is
 /// the one a cover draws).
 pub(super) fn off_model(
     graph: &Graph,
@@ -71,6 +71,7 @@ pub(super) fn off_model(
 ) -> Option<[f32; 4]> {
     let producer = &plan.resources[rid].producer;
     kinds[producer.node.as_str()]
+        .hints()
         .off_model(&producer.socket)
         .filter(|_| runs_alone(graph, plan, &producer.node))
 }
@@ -89,7 +90,7 @@ pub(super) fn runs_alone(graph: &Graph, plan: &Plan, node: &str) -> bool {
 
 /// The resources what `group`'s pass writes off the model (its background) depends on:
 /// those a member reads, itself or through a value made from it, through an input it
-/// does not ignore there ([`NodeKind::ignores_input`], given the inputs constant off the
+/// does not ignore there ([`KindHints::ignores_input`](crate::runtime::KindHints::ignores_input), given the inputs constant off the
 /// model), on a path to the root's outputs. Paper at opacity 1 hides the lines below it
 /// off the model, so sketch.ron's background does not vary with them.
 pub(super) fn background_inputs(
@@ -111,7 +112,7 @@ pub(super) fn background_inputs(
         let mut depends = HashSet::new();
         for (index, input) in step.inputs.iter().enumerate() {
             let Some(rid) = input else { continue };
-            if kind.ignores_input(params, index, &known) {
+            if kind.hints().ignores_input(params, index, &known) {
                 continue;
             }
             match sources.get(rid) {
@@ -258,8 +259,8 @@ impl Backgrounds {
 /// `runtime::region`: 0 outside it; `None`, no input varies by region) and those
 /// inputs. Inputs the background does not depend on ([`background_inputs`]) count
 /// for nothing. `None` unless every other input it loads is known off the model: a constant
-/// ([`NodeKind::off_model`], in the code), one value of a producer that has one off
-/// the model ([`NodeKind::constant_off_model`], from its parameters and the frame),
+/// ([`KindHints::off_model`](crate::runtime::KindHints::off_model), in the code), one value of a producer that has one off
+/// the model ([`KindHints::constant_off_model`](crate::runtime::KindHints::constant_off_model), from its parameters and the frame),
 /// or a uniform background encoded this frame (its value).
 pub(super) fn background_key(
     ((generated, group), graph, plan, kinds): CoveredPass<'_>,
@@ -289,7 +290,7 @@ pub(super) fn background_key(
             varying.push(*rid);
         } else if let Some(c) = cleared.get(rid) {
             inputs.push([c.r, c.g, c.b, c.a].map(f64::to_bits));
-        } else if runs_alone(graph, plan, producer) && kind.constant_off_model() {
+        } else if runs_alone(graph, plan, producer) && kind.hints().constant_off_model {
             constants.push((format!("{params:?}"), kind.uniform(params)));
         } else {
             return None;

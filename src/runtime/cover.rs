@@ -35,7 +35,7 @@ pub enum Backdrop<'p> {
     /// (this pipeline) drawn again over the region where inputs vary this frame.
     Over(&'p wgpu::RenderPipeline, Option<Region>),
     /// The same, drawn (this pipeline: `fs_background` under an `Equal` test) only on
-    /// the pixels of the region marked in this depth ([`NodeKind::marks`](super::NodeKind::marks)): elsewhere
+    /// the pixels of the region marked in this depth ([`KindHints::marks`](crate::runtime::KindHints::marks)): elsewhere
     /// the one input that varies there is 0, as off the region.
     OverMarks(&'p wgpu::RenderPipeline, Region, &'p wgpu::TextureView),
 }

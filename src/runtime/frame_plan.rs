@@ -84,9 +84,11 @@ impl Renderer {
         })?;
         let plan = plan.positions_from_depth(
             graph,
-            &|node, input| kinds[node].rebuilds_position(input),
+            &|node, input| kinds[node].hints().rebuilds_position(input),
             &|position| {
-                let socket = kinds[position.node.as_str()].depth_of_position(&position.socket)?;
+                let socket = kinds[position.node.as_str()]
+                    .hints()
+                    .depth_of_position(&position.socket)?;
                 Some(Endpoint {
                     node: position.node.clone(),
                     socket: socket.to_string(),
@@ -139,7 +141,9 @@ impl Renderer {
         let surface: Vec<bool> = (0..plan.resources.len())
             .map(|rid| {
                 let producer = &graph.nodes[&plan.resources[rid].producer.node];
-                kinds[producer.id.as_str()].surface(&producer.params)
+                kinds[producer.id.as_str()]
+                    .hints()
+                    .surface(&producer.params)
                     && off_model(graph, &plan, kinds, rid).is_some()
             })
             .collect();
@@ -288,9 +292,9 @@ pub(super) fn fusable(graph: &Graph, kinds: &Kinds<'_>, float32: bool, id: &str)
             .all(|o| !needs_packing(float32, format_of(o.ty)))
 }
 
-/// The scissor of each step of `plan`: for a kind with a [`NodeKind::reach`] whose
+/// The scissor of each step of `plan`: for a kind with a [`KindHints::reach`](crate::runtime::KindHints::reach) whose
 /// inputs all have regions (outputs of a kind constant off the model,
-/// [`NodeKind::constant_off_model`], have the model's; a reaching kind's output has
+/// [`KindHints::constant_off_model`](crate::runtime::KindHints::constant_off_model), have the model's; a reaching kind's output has
 /// its own), the model's region grown by the farthest of theirs plus its reach (every
 /// region is the model's grown by some distance; `model_region` gives it for a
 /// distance); `None` (full-screen) for every other step.
@@ -308,8 +312,9 @@ pub(super) fn step_regions(
     for step in &plan.steps {
         let node = &graph.nodes[&step.node];
         let kind = kinds[step.node.as_str()];
-        let reach = kind.reach(&node.params, factor);
-        let distance = if kind.constant_off_model() {
+        let hints = kind.hints();
+        let reach = hints.reach(&node.params, factor);
+        let distance = if hints.constant_off_model {
             Some(0)
         } else {
             reach.and_then(|reach| {

@@ -77,7 +77,7 @@ pub struct Generated {
     /// and the model's materials are group 2, bound per draw.
     pub surface: Option<String>,
     /// With `cover`: whether `fs_background` is one value on every pixel (it reads only
-    /// constants and no member uses the pixel's position, [`NodeKind::uses_pixel`]), so
+    /// constants and no member uses the pixel's position, [`KindHints::uses_pixel`](crate::runtime::KindHints::uses_pixel)), so
     /// the runtime may clear the targets to it instead of drawing it.
     pub uniform_background: bool,
 }
@@ -112,7 +112,7 @@ fn unrounded(format: wgpu::TextureFormat, v: &str) -> String {
 /// The internal values of `steps` (a group's members in order) that are rounded as
 /// their textures would store them: those a threshold downstream could tell from the
 /// unrounded value, because a member reads them (or a value made from them) through an
-/// input that is not continuous (`NodeKind::continuous_in`: cel levels, hatch and
+/// input that is not continuous (`KindHints::continuous_inputs`: cel levels, hatch and
 /// shadow tests). Elsewhere the rounding changes the pass's result by about the half
 /// float's 2^-11 at most, far under the 1/255 fused and unfused frames agree within,
 /// and costs some 30 instructions a value on every pixel.
@@ -130,7 +130,7 @@ fn rounded_values(
             .any(|rid| rounded.contains(rid));
         for (index, rid) in step.inputs.iter().enumerate() {
             if let Some(rid) = rid {
-                if feeds_a_threshold || !kind.continuous_in(index) {
+                if feeds_a_threshold || !kind.hints().continuous_in(index) {
                     rounded.insert(*rid);
                 }
             }
@@ -174,7 +174,7 @@ fn as_unorm_range(v: vec4<f32>) -> vec4<f32> {
 
 /// Writes the pass of `group` of `plan` (a plan of `graph`); `kind_of` gives each
 /// member's implementation by node id (its own resources, its `apply` entry), `off_model` the value of a resource on every pixel
-/// the model does not cover, where it is one constant there ([`NodeKind::off_model`]).
+/// the model does not cover, where it is one constant there ([`KindHints::off_model`](crate::runtime::KindHints::off_model)).
 pub fn generate(
     graph: &Graph,
     plan: &Plan,
@@ -229,7 +229,7 @@ pub fn generate(
             args.push(arg);
         }
         let kind = kind_of(&step.node);
-        uses_pixel |= kind.uses_pixel();
+        uses_pixel |= kind.hints().uses_pixel;
         let resources = kind.own_resources();
         if !resources.is_empty() {
             preparing.push(step.node.clone());

@@ -54,20 +54,11 @@ pub trait NodeKind: Sync {
         PointwiseEntry::default()
     }
 
-    /// Whether a pointwise kind's result is a continuous function of input `index` (no
-    /// threshold, floor or branch on it), so a small change of it (the half float's
-    /// rounding) moves the result about as little: a fused pass then passes the value
-    /// to it unrounded, unless the result goes on to an input that is not
-    /// (`runtime::generate`). Default: not continuous, the safe answer.
-    fn continuous_in(&self, _index: usize) -> bool {
-        false
-    }
-
-    /// Whether a pointwise kind's `apply` reads its `pixel` argument (stroke patterns,
-    /// tiled paper): then its value off the model differs from pixel to pixel even where
-    /// its inputs are constant there. `tests/fusion.rs` checks it against the module.
-    fn uses_pixel(&self) -> bool {
-        false
+    /// What the optimiser may assume of the kind ([`KindHints`]): which inputs it is
+    /// continuous in, what it is off the model, how far its kernel reaches. Default:
+    /// [`KindHints::NONE`], the safe answers.
+    fn hints(&self) -> &'static KindHints {
+        &KindHints::NONE
     }
 
     /// Textures and samplers of its own that a pointwise kind's `apply` takes after its
@@ -85,83 +76,6 @@ pub trait NodeKind: Sync {
     /// ones): only the resources may depend on the parameters and the frame.
     fn prepare(&self, _ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
         Ok(Prepared::default())
-    }
-
-    /// The value of output `socket` on every pixel the model does not cover, where it
-    /// is one constant there (the G-buffer's cleared targets; a lookup that shades only
-    /// the model's pixels over a clear), so a fused pass can draw those pixels with it
-    /// as a constant, which the shader compiler folds, and shade the model's alone
-    /// (`Generated::cover`). Default: none.
-    fn off_model(&self, _socket: &str) -> Option<[f32; 4]> {
-        None
-    }
-
-    /// Whether its outputs, with these parameters, are the model's front surface as
-    /// `shaders/shared/surface.wgsl` computes it, where the frame's depth of the model
-    /// ([`PassContext::cover_depth`]) finds it: then a generated pass that draws the
-    /// model over that depth computes the ones it reads itself ([`Plan::drawn`](crate::plan::Plan::drawn)), and
-    /// the node writes only those other passes load. Default: no (the scene says yes).
-    fn surface(&self, _params: &ParamSet) -> bool {
-        false
-    }
-
-    /// For an output of view-space positions: the output of the same node with their
-    /// linear view depth (the far plane's off the model), from which
-    /// `rebuild::position_from_depth` in shaders/shared/rebuild.wgsl rebuilds the position at each pixel. Default: none
-    /// (the scene says `depth`).
-    fn depth_of_position(&self, _socket: &str) -> Option<&'static str> {
-        None
-    }
-
-    /// Whether input `index`, a position, may be read as its producer's
-    /// [`NodeKind::depth_of_position`] instead, the shader rebuilding each position it
-    /// loads ([`PassContext::input_types`] says which it got): the producer then stores
-    /// 4 bytes a pixel it often writes anyway, not 16
-    /// ([`Plan::positions_from_depth`](crate::plan::Plan::positions_from_depth)).
-    /// Default: no.
-    fn rebuilds_position(&self, _index: usize) -> bool {
-        false
-    }
-
-    /// Whether a pointwise kind's outputs, with these parameters, do not depend on input
-    /// `index` at all where its other inputs have the values `known` (`Some` where one
-    /// is a known constant: its value off the model, [`NodeKind::off_model`]): paper at
-    /// opacity 1 over no coverage shows the paper alone. A fused pass's background (its
-    /// pixels off the model) then does not vary with that input where it reaches the
-    /// root only through such inputs: its kept background is not drawn again where the
-    /// input varies, and the input's producer marks nothing for it
-    /// (`Renderer::kept_background`). Default: it depends (the safe answer).
-    fn ignores_input(
-        &self,
-        _params: &ParamSet,
-        _index: usize,
-        _known: &[Option<[f32; 4]>],
-    ) -> bool {
-        false
-    }
-
-    /// Whether every output is one value on all the pixels the model does not cover (the
-    /// G-buffer: zeros, or the far plane's depth), whatever the parameters.
-    fn constant_off_model(&self) -> bool {
-        false
-    }
-
-    /// For a neighbourhood kind whose outputs are 0 wherever its inputs are constant
-    /// over its whole kernel: how far (frame pixels, at supersampling `factor`) the
-    /// kernel reaches. The runtime then draws its passes only over the pixels where
-    /// the inputs can vary, grown by that (`runtime::region`), and leaves the rest to
-    /// the clear, 0. `None` (the default): drawn full-screen.
-    fn reach(&self, _params: &ParamSet, _factor: u32) -> Option<u32> {
-        None
-    }
-
-    /// Whether, with these parameters and [`PassContext::marks`] given, its last pass
-    /// also marks there (depth 0 over the clear of 1) every pixel where its one output
-    /// can be other than 0. A covered pass whose kept background varies only with that
-    /// output then draws it again on those pixels alone, not on the whole region
-    /// (`Backdrop::OverMarks`). Default: no.
-    fn marks(&self, _params: &ParamSet) -> bool {
-        false
     }
 
     /// Encodes the node's passes.
@@ -244,6 +158,182 @@ impl Default for PointwiseEntry {
             apply: "apply",
             fragment: "",
         }
+    }
+}
+
+/// Inputs of a kind, by index ([`KindHints::continuous_inputs`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Inputs {
+    /// None of them.
+    None,
+    /// Every one.
+    All,
+    /// These indices.
+    These(&'static [usize]),
+}
+
+impl Inputs {
+    /// Whether input `index` is one of them.
+    pub fn contains(&self, index: usize) -> bool {
+        match self {
+            Inputs::None => false,
+            Inputs::All => true,
+            Inputs::These(indices) => indices.contains(&index),
+        }
+    }
+}
+
+/// [`KindHints::ignores_input`]: whether, with these parameters, the outputs do not
+/// depend on input `index` where the inputs have the values `known`.
+pub type IgnoresInput = fn(params: &ParamSet, index: usize, known: &[Option<[f32; 4]>]) -> bool;
+
+/// What the optimiser may assume of a node kind ([`NodeKind::hints`]): plain data, the
+/// kind's declaration of how it treats its inputs and what it makes off the model. A
+/// kind declares only what is true of it ([`KindHints::NONE`] for the rest: the safe
+/// answers, which make nothing faster and nothing wrong); the parameter-dependent ones
+/// are functions of the kind's file.
+#[derive(Clone, Copy, Debug)]
+pub struct KindHints {
+    /// The inputs a pointwise kind's result is a continuous function of (no threshold,
+    /// floor or branch on them), so a small change of one (the half float's rounding)
+    /// moves the result about as little: a fused pass then passes the value to it
+    /// unrounded, unless the result goes on to an input that is not
+    /// (`runtime::generate`). Default: none, the safe answer.
+    pub continuous_inputs: Inputs,
+
+    /// Whether a pointwise kind's `apply` reads its `pixel` argument (stroke patterns,
+    /// tiled paper): then its value off the model differs from pixel to pixel even where
+    /// its inputs are constant there. `tests/fusion.rs` checks it against the module.
+    /// Default: no.
+    pub uses_pixel: bool,
+
+    /// Output sockets with their value on every pixel the model does not cover, where it
+    /// is one constant there (the G-buffer's cleared targets; a lookup that shades only
+    /// the model's pixels over a clear), so a fused pass can draw those pixels with it
+    /// as a constant, which the shader compiler folds, and shade the model's alone
+    /// (`Generated::cover`). Default: none.
+    pub off_model: &'static [(&'static str, [f32; 4])],
+
+    /// Whether its outputs, with these parameters, are the model's front surface as
+    /// `shaders/shared/surface.wgsl` computes it, where the frame's depth of the model
+    /// ([`PassContext::cover_depth`]) finds it: then a generated pass that draws the
+    /// model over that depth computes the ones it reads itself
+    /// ([`Plan::drawn`](crate::plan::Plan::drawn)), and the node writes only those other
+    /// passes load. Default: no (the scene says yes).
+    pub surface: fn(&ParamSet) -> bool,
+
+    /// Output sockets of view-space positions, each with the output of the same node
+    /// with their linear view depth (the far plane's off the model), from which
+    /// `rebuild::position_from_depth` in shaders/shared/rebuild.wgsl rebuilds the
+    /// position at each pixel. Default: none (the scene says `position` → `depth`).
+    pub depth_of_position: &'static [(&'static str, &'static str)],
+
+    /// The inputs, positions, that may be read as their producer's
+    /// [`KindHints::depth_of_position`] instead, the shader rebuilding each position it
+    /// loads ([`PassContext::input_types`] says which it got): the producer then stores
+    /// 4 bytes a pixel it often writes anyway, not 16
+    /// ([`Plan::positions_from_depth`](crate::plan::Plan::positions_from_depth)).
+    /// Default: none.
+    pub rebuilds_position: &'static [usize],
+
+    /// Whether a pointwise kind's outputs, with these parameters, do not depend on input
+    /// `index` at all where its other inputs have the values `known` (`Some` where one
+    /// is a known constant: its value off the model, [`KindHints::off_model`]): paper at
+    /// opacity 1 over no coverage shows the paper alone. A fused pass's background (its
+    /// pixels off the model) then does not vary with that input where it reaches the
+    /// root only through such inputs: its kept background is not drawn again where the
+    /// input varies, and the input's producer marks nothing for it
+    /// (`Renderer::kept_background`). Default: it depends (the safe answer).
+    pub ignores_input: IgnoresInput,
+
+    /// Whether every output is one value on all the pixels the model does not cover (the
+    /// G-buffer: zeros, or the far plane's depth), whatever the parameters. Default: no.
+    pub constant_off_model: bool,
+
+    /// For a neighbourhood kind whose outputs are 0 wherever its inputs are constant
+    /// over its whole kernel: how far (frame pixels, at supersampling `factor`, the
+    /// second argument) the kernel reaches with these parameters. The runtime then draws
+    /// its passes only over the pixels where the inputs can vary, grown by that
+    /// (`runtime::region`), and leaves the rest to the clear, 0. `None` (the default):
+    /// drawn full-screen.
+    pub reach: fn(&ParamSet, u32) -> Option<u32>,
+
+    /// Whether, with these parameters and [`PassContext::marks`] given, its last pass
+    /// also marks there (depth 0 over the clear of 1) every pixel where its one output
+    /// can be other than 0. A covered pass whose kept background varies only with that
+    /// output then draws it again on those pixels alone, not on the whole region
+    /// (`Backdrop::OverMarks`). Default: no.
+    pub marks: fn(&ParamSet) -> bool,
+}
+
+impl KindHints {
+    /// The safe answers: nothing continuous, nothing constant off the model, nothing
+    /// rebuilt, every input read, drawn full-screen, nothing marked.
+    pub const NONE: KindHints = KindHints {
+        continuous_inputs: Inputs::None,
+        uses_pixel: false,
+        off_model: &[],
+        surface: |_| false,
+        depth_of_position: &[],
+        rebuilds_position: &[],
+        ignores_input: |_, _, _| false,
+        constant_off_model: false,
+        reach: |_, _| None,
+        marks: |_| false,
+    };
+
+    /// Whether the result is continuous in input `index` ([`KindHints::continuous_inputs`]).
+    pub fn continuous_in(&self, index: usize) -> bool {
+        self.continuous_inputs.contains(index)
+    }
+
+    /// The value of output `socket` off the model, where it is one constant there
+    /// ([`KindHints::off_model`]).
+    pub fn off_model(&self, socket: &str) -> Option<[f32; 4]> {
+        self.off_model
+            .iter()
+            .find(|(s, _)| *s == socket)
+            .map(|(_, value)| *value)
+    }
+
+    /// The output with the linear depth of position output `socket`
+    /// ([`KindHints::depth_of_position`]).
+    pub fn depth_of_position(&self, socket: &str) -> Option<&'static str> {
+        self.depth_of_position
+            .iter()
+            .find(|(s, _)| *s == socket)
+            .map(|(_, depth)| *depth)
+    }
+
+    /// Whether input `index` may be read as its producer's depth
+    /// ([`KindHints::rebuilds_position`]).
+    pub fn rebuilds_position(&self, index: usize) -> bool {
+        self.rebuilds_position.contains(&index)
+    }
+
+    /// [`KindHints::surface`] for these parameters.
+    pub fn surface(&self, params: &ParamSet) -> bool {
+        (self.surface)(params)
+    }
+
+    /// [`KindHints::ignores_input`] for these parameters, input and known inputs.
+    pub fn ignores_input(
+        &self,
+        params: &ParamSet,
+        index: usize,
+        known: &[Option<[f32; 4]>],
+    ) -> bool {
+        (self.ignores_input)(params, index, known)
+    }
+
+    /// [`KindHints::reach`] for these parameters at supersampling `factor`.
+    pub fn reach(&self, params: &ParamSet, factor: u32) -> Option<u32> {
+        (self.reach)(params, factor)
+    }
+
+    /// [`KindHints::marks`] for these parameters.
+    pub fn marks(&self, params: &ParamSet) -> bool {
+        (self.marks)(params)
     }
 }
 

@@ -44,7 +44,10 @@ pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::check_paths;
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
-pub use kind::{kind_shape, shaders_of, KindCatalog, NodeKind, PointwiseEntry, Prepared};
+pub use kind::{
+    kind_shape, shaders_of, IgnoresInput, Inputs, KindCatalog, KindHints, NodeKind, PointwiseEntry,
+    Prepared,
+};
 pub use kind_shaders::KindShaders;
 pub use pass::{color_attachments, KindShape, PassContext};
 pub use pipelines::{

@@ -55,7 +55,7 @@ pub struct PassContext<'a> {
     /// One view per input socket (a neutral 1×1 texture where an optional input is open).
     pub inputs: Vec<&'a wgpu::TextureView>,
     /// What each input's texture holds: its socket's type, or `Depth` for a position
-    /// read as its depth ([`NodeKind::rebuilds_position`]).
+    /// read as its depth ([`KindHints::rebuilds_position`](crate::runtime::KindHints::rebuilds_position)).
     pub input_types: Vec<SocketType>,
     /// Whether each input is its producer's texture: false where an optional input is
     /// open (or in the `prepare` of a fused pass's member, whose inputs are all neutral).
@@ -84,10 +84,10 @@ pub struct PassContext<'a> {
     pub conversion_passes: &'a mut u32,
     /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
     pub cover: &'a mut Option<PooledTexture>,
-    /// Where a kind that [`NodeKind::marks`] marks its output's ink, when a covered
+    /// Where a kind that [`KindHints::marks`](crate::runtime::KindHints::marks) marks its output's ink, when a covered
     /// pass reading it can use that: cleared and written by its last pass.
     pub marks: Option<&'a PooledTexture>,
-    /// Where this step's outputs can be other than 0 ([`NodeKind::reach`]): its
+    /// Where this step's outputs can be other than 0 ([`KindHints::reach`](crate::runtime::KindHints::reach)): its
     /// full-screen draws are cut to it; `None`: the whole frame.
     pub scissor: Option<Region>,
     /// What this node's kind binds and builds its pipelines from.

@@ -1,7 +1,7 @@
 //! Where a frame's textures can differ from their value off the model: the pixels the
 //! model covers on screen, grown by the kernels that read it. A neighbourhood kind
 //! whose output is 0 wherever its inputs are constant over its kernel
-//! ([`NodeKind::reach`](super::NodeKind::reach)) is drawn only there (a scissor per rectangle) and leaves the
+//! ([`KindHints::reach`](crate::runtime::KindHints::reach)) is drawn only there (a scissor per rectangle) and leaves the
 //! rest to its clear, 0: on lavapipe a full-screen pass costs its shader on every
 //! pixel. The region is kept per horizontal band of the frame, so a diagonal model is
 //! not its whole bounding rectangle: the Fox covers 15% of a 512² frame, its rectangle

@@ -48,7 +48,7 @@ pub(super) struct FrameState {
     /// The outputs of uniform backgrounds ([`Generated::uniform_background`]) encoded
     /// this frame, with the value they hold off the model.
     pub(super) cleared: HashMap<ResourceId, wgpu::Color>,
-    /// Where the steps that mark their ink ([`NodeKind::marks`]) marked it, by output.
+    /// Where the steps that mark their ink ([`KindHints::marks`](crate::runtime::KindHints::marks)) marked it, by output.
     pub(super) marks: HashMap<ResourceId, PooledTexture>,
     /// The resources a fused group's background varies with ([`background_inputs`]):
     /// only for those does a step that can mark its ink mark it.

@@ -46,7 +46,7 @@ impl Renderer {
         let marked = match step.outputs.iter().flatten().collect::<Vec<_>>()[..] {
             [rid]
                 if scissor.is_some()
-                    && kind.marks(&node.params)
+                    && kind.hints().marks(&node.params)
                     && state.backdrop_inputs.contains(rid) =>
             {
                 Some(*rid)
