@@ -36,7 +36,7 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
 }
 
 // The same, discarded where there is no ink: the pass's depth attachment then marks the
-// inked pixels only (`NodeKind::marks`), and the rest keep the clear (0).
+// inked pixels only (`KindHints::marks`), and the rest keep the clear (0).
 @fragment
 fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
     return marked_ink(grown(pixel_of(in.clip)));

@@ -6,7 +6,7 @@
 // pixel away lies less than the threshold off its plane at most positions). A pixel
 // whose coverage differs from a neighbour's (model next to background) is ink. The
 // `*_from_depth` entries read the scene's linear depth in place of its positions and
-// rebuild each (`NodeKind::rebuilds_position`): the scene then stores 16 B/px less. The
+// rebuild each (`KindHints::rebuilds_position`): the scene then stores 16 B/px less. The
 // `*_gathered` entries (composed where the adapter gathers: `GATHERS`) read the five
 // depths, or the 3×3 ink, with gathers (neighbours one pixel apart: not supersampled).
 #import inkgraph::frame::{frame, pixel_footprint}

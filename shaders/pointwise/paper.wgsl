@@ -33,6 +33,6 @@ fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>, mask: vec4<f32>, paper_
     // not exactly the paper, and the background would depend on `c` in its last bit.
     let on_background = select(mix(c.rgb, vec3<f32>(paper), opacity), vec3<f32>(paper), opacity >= 1.0);
     // Alpha is coverage, in [0, 1]; clamped so that at opacity 1 it is 1 whatever `c`
-    // (`NodeKind::ignores_input`).
+    // (`KindHints::ignores_input`).
     return Out(store_color(vec4<f32>(mix(on_background, on_model, coverage), max(clamp(c.a, 0.0, 1.0), opacity))));
 }

@@ -30,7 +30,7 @@ fn load_clamped(t: texture_2d<f32>, p: vec2<i32>) -> vec4<f32> {
 }
 
 // A mask pass's output where it inks, discarded elsewhere: drawn with a depth attachment
-// written where it passes, it marks the inked pixels only (`NodeKind::marks`), which a
+// written where it passes, it marks the inked pixels only (`KindHints::marks`), which a
 // later draw can then test; the rest keep the clear (0).
 fn marked_ink(ink: f32) -> vec4<f32> {
     if ink <= 0.0 {

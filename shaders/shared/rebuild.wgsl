@@ -1,6 +1,6 @@
 // inkgraph shared module: view-space positions rebuilt from the linear view depth at a
 // pixel, for passes that read the scene's depth in place of its positions
-// (`NodeKind::rebuilds_position`: 4 bytes a pixel stored, not 16) and for GL, where the
+// (`KindHints::rebuilds_position`: 4 bytes a pixel stored, not 16) and for GL, where the
 // scene cannot render 32-bit float positions (`shaders/runtime/float_targets.wgsl`).
 #define_import_path inkgraph::rebuild
 
