@@ -183,170 +183,315 @@ pub fn generate(
     off_model: &dyn Fn(ResourceId) -> Option<[f32; 4]>,
 ) -> Generated {
     let steps = &plan.steps[group.members.clone()];
-    // The internal resources, each a value `v_<rid>` of the pass, rounded once as its
-    // texture would store it where a later threshold could tell.
-    let mut internal: HashMap<ResourceId, String> = HashMap::new();
-    let rounded = rounded_values(steps, kind_of);
-    let mut textures: Vec<Binding> = Vec::new();
-    let mut imports: Vec<&'static str> = Vec::new();
-    let mut body = String::new();
-    // Drawn values, computed in `fs_main` from the model's surface at the fragment.
-    let mut drawn: Vec<ResourceId> = Vec::new();
-    let mut preparing = Vec::new();
-    let mut uses_pixel = false;
-    let (mut own_textures, mut own_samplers) = (Vec::new(), Vec::new());
-    for (j, step) in steps.iter().enumerate() {
-        let spec = graph.nodes[&step.node].spec;
-        if !imports.contains(&spec.kind) {
-            imports.push(spec.kind);
-        }
-        let mut args = vec![format!("params_{j}"), "p".to_string()];
-        for (rid, socket) in step.inputs.iter().zip(spec.inputs) {
-            let arg = match rid.and_then(|rid| internal.get(&rid)) {
-                Some(value) => value.clone(),
-                None if rid.is_some_and(|rid| plan.resources[rid].drawn) => {
-                    let rid = rid.expect("drawn");
-                    if !drawn.contains(&rid) {
-                        drawn.push(rid);
+    let members = Members::collect(graph, plan, steps, kind_of);
+    let pass = Pass {
+        graph,
+        plan,
+        steps,
+        members: &members,
+        off_model,
+        surface: members
+            .drawn
+            .first()
+            .map(|rid| plan.resources[*rid].producer.node.clone()),
+    };
+    let mut wgsl = String::new();
+    pass.write_header(&mut wgsl);
+    pass.write_bindings(&mut wgsl);
+    pass.write_targets(&mut wgsl);
+    pass.write_fragment(&mut wgsl, "fs_main", false);
+    let cover = pass.cover();
+    if cover {
+        pass.write_fragment(&mut wgsl, "fs_background", true);
+        pass.write_cover_vertex(&mut wgsl);
+    }
+    let uniform_background = cover && pass.background_is_uniform();
+    let Pass { surface, .. } = pass;
+    Generated {
+        wgsl,
+        members: steps.iter().map(|s| s.node.clone()).collect(),
+        textures: members.textures,
+        preparing: members.preparing,
+        own: members
+            .own_textures
+            .into_iter()
+            .chain(members.own_samplers)
+            .collect(),
+        cover,
+        surface,
+        uniform_background,
+    }
+}
+
+/// What the walk over a group's members gathers: the calls of the fragment entries, and
+/// what those calls read, which the pass then declares and loads.
+#[derive(Default)]
+struct Members {
+    /// Each member's `apply` call (`o_<j>`), then its outputs a later member reads, as
+    /// values `v_<rid>`: the part `fs_main` and `fs_background` share.
+    body: String,
+    /// The textures read from outside the group, each bound once (`t_<k>`, `in_<k>`).
+    textures: Vec<Binding>,
+    /// The members' kinds, each once, in order: their pointwise modules.
+    imports: Vec<&'static str>,
+    /// Drawn values, computed in `fs_main` from the model's surface at the fragment.
+    drawn: Vec<ResourceId>,
+    /// The members with resources of their own ([`Generated::preparing`]).
+    preparing: Vec<String>,
+    /// Whether a member uses the pixel's position ([`NodeKind::uses_pixel`]).
+    uses_pixel: bool,
+    /// The members' own textures, then their own samplers, in binding order.
+    own_textures: Vec<OwnResource>,
+    own_samplers: Vec<OwnResource>,
+}
+
+impl Members {
+    /// Walks `steps` (a group's members in order), writing each member's call.
+    fn collect(
+        graph: &Graph,
+        plan: &Plan,
+        steps: &[Step],
+        kind_of: &dyn Fn(&str) -> &'static dyn NodeKind,
+    ) -> Members {
+        // The internal resources, each a value `v_<rid>` of the pass, rounded once as its
+        // texture would store it where a later threshold could tell.
+        let mut internal: HashMap<ResourceId, String> = HashMap::new();
+        let rounded = rounded_values(steps, kind_of);
+        let mut members = Members::default();
+        for (j, step) in steps.iter().enumerate() {
+            let spec = graph.nodes[&step.node].spec;
+            if !members.imports.contains(&spec.kind) {
+                members.imports.push(spec.kind);
+            }
+            let mut args = vec![format!("params_{j}"), "p".to_string()];
+            for (rid, socket) in step.inputs.iter().zip(spec.inputs) {
+                args.push(members.input(plan, &internal, *rid, socket.ty));
+            }
+            let kind = kind_of(&step.node);
+            members.uses_pixel |= kind.uses_pixel();
+            members.own_resources(&step.node, kind, &mut args);
+            let _ = writeln!(
+                members.body,
+                "    let o_{j} = {}::{}({});",
+                spec.kind,
+                kind.pointwise_entry(&graph.nodes[&step.node].params).apply,
+                args.join(", ")
+            );
+            if j + 1 < steps.len() {
+                for (rid, socket) in step.outputs.iter().zip(spec.outputs) {
+                    if let Some(rid) = rid {
+                        let value =
+                            passed_on(plan, &rounded, *rid, &format!("o_{j}.{}", socket.name));
+                        let _ = writeln!(members.body, "    let v_{rid} = {value};");
+                        internal.insert(*rid, format!("v_{rid}"));
                     }
-                    format!("s_{rid}")
                 }
-                None => {
-                    let binding = match rid {
-                        Some(rid) => Binding::Resource(*rid),
-                        None => Binding::Open(socket.ty),
-                    };
-                    let k = match textures.iter().position(|b| *b == binding) {
-                        Some(k) if matches!(binding, Binding::Resource(_)) => k,
-                        _ => {
-                            textures.push(binding);
-                            textures.len() - 1
-                        }
-                    };
-                    format!("t_{k}")
-                }
-            };
-            args.push(arg);
+            }
         }
-        let kind = kind_of(&step.node);
-        uses_pixel |= kind.uses_pixel();
+        members
+    }
+
+    /// The argument for an input reading `rid` (`None`: open, of type `ty`): a value of
+    /// an earlier member, a drawn value (`s_<rid>`), or a loaded texture (`t_<k>`). A
+    /// resource is bound once however many members read it; each open input gets its
+    /// own neutral texture.
+    fn input(
+        &mut self,
+        plan: &Plan,
+        internal: &HashMap<ResourceId, String>,
+        rid: Option<ResourceId>,
+        ty: SocketType,
+    ) -> String {
+        match rid.and_then(|rid| internal.get(&rid)) {
+            Some(value) => value.clone(),
+            None if rid.is_some_and(|rid| plan.resources[rid].drawn) => {
+                let rid = rid.expect("drawn");
+                if !self.drawn.contains(&rid) {
+                    self.drawn.push(rid);
+                }
+                format!("s_{rid}")
+            }
+            None => {
+                let binding = match rid {
+                    Some(rid) => Binding::Resource(rid),
+                    None => Binding::Open(ty),
+                };
+                let k = match self.textures.iter().position(|b| *b == binding) {
+                    Some(k) if matches!(binding, Binding::Resource(_)) => k,
+                    _ => {
+                        self.textures.push(binding);
+                        self.textures.len() - 1
+                    }
+                };
+                format!("t_{k}")
+            }
+        }
+    }
+
+    /// Adds the own resources of member `node` (of `kind`) to its call's `args`, and to
+    /// the pass's own bindings.
+    fn own_resources(&mut self, node: &str, kind: &dyn NodeKind, args: &mut Vec<String>) {
         let resources = kind.own_resources();
         if !resources.is_empty() {
-            preparing.push(step.node.clone());
+            self.preparing.push(node.to_string());
         }
         for resource in resources {
             if resource.is_sampler() {
-                args.push(format!("own_sampler_{}", own_samplers.len()));
-                own_samplers.push(*resource);
+                args.push(format!("own_sampler_{}", self.own_samplers.len()));
+                self.own_samplers.push(*resource);
             } else {
-                args.push(format!("own_{}", own_textures.len()));
-                own_textures.push(*resource);
-            }
-        }
-        let _ = writeln!(
-            body,
-            "    let o_{j} = {}::{}({});",
-            spec.kind,
-            kind.pointwise_entry(&graph.nodes[&step.node].params).apply,
-            args.join(", ")
-        );
-        if j + 1 < steps.len() {
-            for (rid, socket) in step.outputs.iter().zip(spec.outputs) {
-                if let Some(rid) = rid {
-                    let format = format_of(plan.resources[*rid].ty);
-                    let value = format!("o_{j}.{}", socket.name);
-                    let value = if rounded.contains(rid) {
-                        stored(format, &value)
-                    } else {
-                        unrounded(format, &value)
-                    };
-                    let _ = writeln!(body, "    let v_{rid} = {value};");
-                    internal.insert(*rid, format!("v_{rid}"));
-                }
+                args.push(format!("own_{}", self.own_textures.len()));
+                self.own_textures.push(*resource);
             }
         }
     }
-    let root = steps.last().expect("a group has members");
-    let root_spec = graph.nodes[&root.node].spec;
-    let surface = drawn
-        .first()
-        .map(|rid| plan.resources[*rid].producer.node.clone());
-    let uniforms = steps.len() + usize::from(surface.is_some());
-    let drawn_albedo = drawn
-        .iter()
-        .any(|rid| plan.resources[*rid].producer.socket == TEXTURED_VALUE);
+}
 
-    let mut wgsl = String::from(
-        "// Generated by inkgraph (runtime::generate): one fused pass of pointwise nodes.\n\
-         #import inkgraph::frame::model_pixels_vertex\n\
-         #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}\n",
-    );
-    if surface.is_some() {
-        wgsl.push_str("#import inkgraph::surface\n");
+/// The WGSL of a member's output `value` (of resource `rid`) passed to a later member:
+/// rounded as its texture would store it where a threshold could tell (`rounded`),
+/// else only cut to its channels and range.
+fn passed_on(plan: &Plan, rounded: &HashSet<ResourceId>, rid: ResourceId, value: &str) -> String {
+    let format = format_of(plan.resources[rid].ty);
+    if rounded.contains(&rid) {
+        stored(format, value)
+    } else {
+        unrounded(format, value)
     }
-    for kind in &imports {
-        let _ = writeln!(wgsl, "#import inkgraph::pointwise::{kind}");
+}
+
+/// A group's pass being written, from what [`Members::collect`] gathered.
+struct Pass<'a> {
+    graph: &'a Graph,
+    plan: &'a Plan,
+    steps: &'a [Step],
+    members: &'a Members,
+    off_model: &'a dyn Fn(ResourceId) -> Option<[f32; 4]>,
+    /// [`Generated::surface`].
+    surface: Option<String>,
+}
+
+impl Pass<'_> {
+    /// The root: the last member, whose read outputs are the pass's targets.
+    fn root(&self) -> &Step {
+        self.steps.last().expect("a group has members")
     }
-    wgsl.push_str(STORAGE_HELPERS);
-    wgsl.push('\n');
-    for (j, step) in steps.iter().enumerate() {
-        let kind = graph.nodes[&step.node].spec.kind;
-        let _ = writeln!(
-            wgsl,
-            "@group(1) @binding({j}) var<uniform> params_{j}: {kind}::Params;"
-        );
+
+    /// The group 1 uniforms: each member's params, then the surface's.
+    fn uniforms(&self) -> usize {
+        self.steps.len() + usize::from(self.surface.is_some())
     }
-    if surface.is_some() {
-        let _ = writeln!(
-            wgsl,
-            "{SURFACE_BINDINGS}@group(1) @binding({}) var<uniform> surface_params: SurfaceParams;",
-            steps.len()
-        );
-    }
-    for (k, _) in textures.iter().enumerate() {
-        let _ = writeln!(
-            wgsl,
-            "@group(1) @binding({}) var in_{k}: texture_2d<f32>;",
-            uniforms + k
-        );
-    }
-    let first_own = uniforms + textures.len();
-    for (i, resource) in own_textures.iter().enumerate() {
-        let _ = writeln!(
-            wgsl,
-            "@group(1) @binding({}) var own_{i}: {};",
-            first_own + i,
-            resource.wgsl_type()
-        );
-    }
-    for (i, resource) in own_samplers.iter().enumerate() {
-        let _ = writeln!(
-            wgsl,
-            "@group(1) @binding({}) var own_sampler_{i}: {};",
-            first_own + own_textures.len() + i,
-            resource.wgsl_type()
-        );
-    }
-    wgsl.push_str(
-        "\n@vertex\nfn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {\n    \
-         return fullscreen_vertex(index);\n}\n\nstruct Targets {\n",
-    );
-    for (n, (rid, socket)) in root.outputs.iter().zip(root_spec.outputs).enumerate() {
-        if rid.is_some() {
-            let _ = writeln!(wgsl, "    @location({n}) {}: vec4<f32>,", socket.name);
+
+    /// The value of a bound texture on every pixel off the model, where it is a
+    /// constant there (the G-buffer's zeros): a pass reading one draws the model over a
+    /// background entry that has it as a constant, which the shader compiler folds.
+    fn constant(&self, binding: &Binding) -> Option<[f32; 4]> {
+        match binding {
+            Binding::Resource(rid) => (self.off_model)(*rid),
+            Binding::Open(_) => None,
         }
     }
-    // Off the model some inputs are constants (the G-buffer's zeros): a pass reading
-    // them draws the model over a background entry that has them as constants, which
-    // the shader compiler folds.
-    let constant = |b: &Binding| match b {
-        Binding::Resource(rid) => off_model(*rid),
-        Binding::Open(_) => None,
-    };
-    let cover = textures.iter().any(|b| constant(b).is_some()) || !drawn.is_empty();
-    let last = steps.len() - 1;
-    let fragment = |wgsl: &mut String, entry: &str, off_model_pass: bool| {
-        let vertex = if surface.is_some() && !off_model_pass {
+
+    /// [`Generated::cover`].
+    fn cover(&self) -> bool {
+        let textures = &self.members.textures;
+        textures.iter().any(|b| self.constant(b).is_some()) || !self.members.drawn.is_empty()
+    }
+
+    /// [`Generated::uniform_background`], given `cover`.
+    fn background_is_uniform(&self) -> bool {
+        !self.members.uses_pixel
+            && self
+                .members
+                .textures
+                .iter()
+                .all(|b| matches!(b, Binding::Open(_)) || self.constant(b).is_some())
+    }
+
+    /// The imports (the members' modules) and the storage helpers.
+    fn write_header(&self, wgsl: &mut String) {
+        wgsl.push_str(
+            "// Generated by inkgraph (runtime::generate): one fused pass of pointwise nodes.\n\
+             #import inkgraph::frame::model_pixels_vertex\n\
+             #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}\n",
+        );
+        if self.surface.is_some() {
+            wgsl.push_str("#import inkgraph::surface\n");
+        }
+        for kind in &self.members.imports {
+            let _ = writeln!(wgsl, "#import inkgraph::pointwise::{kind}");
+        }
+        wgsl.push_str(STORAGE_HELPERS);
+        wgsl.push('\n');
+    }
+
+    /// Group 1, in the order [`Generated`] documents: the members' params, the
+    /// surface's, the textures read from outside, the own textures, the own samplers.
+    fn write_bindings(&self, wgsl: &mut String) {
+        for (j, step) in self.steps.iter().enumerate() {
+            let kind = self.graph.nodes[&step.node].spec.kind;
+            let _ = writeln!(
+                wgsl,
+                "@group(1) @binding({j}) var<uniform> params_{j}: {kind}::Params;"
+            );
+        }
+        if self.surface.is_some() {
+            let _ = writeln!(
+                wgsl,
+                "{SURFACE_BINDINGS}@group(1) @binding({}) var<uniform> surface_params: SurfaceParams;",
+                self.steps.len()
+            );
+        }
+        let uniforms = self.uniforms();
+        for (k, _) in self.members.textures.iter().enumerate() {
+            let _ = writeln!(
+                wgsl,
+                "@group(1) @binding({}) var in_{k}: texture_2d<f32>;",
+                uniforms + k
+            );
+        }
+        let first_own = uniforms + self.members.textures.len();
+        let own_textures = &self.members.own_textures;
+        for (i, resource) in own_textures.iter().enumerate() {
+            let _ = writeln!(
+                wgsl,
+                "@group(1) @binding({}) var own_{i}: {};",
+                first_own + i,
+                resource.wgsl_type()
+            );
+        }
+        for (i, resource) in self.members.own_samplers.iter().enumerate() {
+            let _ = writeln!(
+                wgsl,
+                "@group(1) @binding({}) var own_sampler_{i}: {};",
+                first_own + own_textures.len() + i,
+                resource.wgsl_type()
+            );
+        }
+    }
+
+    /// The full-screen vertex entry and `Targets`, a field for each read output of the
+    /// root at its location.
+    fn write_targets(&self, wgsl: &mut String) {
+        wgsl.push_str(
+            "\n@vertex\nfn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {\n    \
+             return fullscreen_vertex(index);\n}\n\nstruct Targets {\n",
+        );
+        let root = self.root();
+        let root_spec = self.graph.nodes[&root.node].spec;
+        for (n, (rid, socket)) in root.outputs.iter().zip(root_spec.outputs).enumerate() {
+            if rid.is_some() {
+                let _ = writeln!(wgsl, "    @location({n}) {}: vec4<f32>,", socket.name);
+            }
+        }
+        wgsl.push('}');
+        wgsl.push('\n');
+    }
+
+    /// The fragment entry `entry`: the model's pixels (`fs_main`), or with
+    /// `off_model_pass` the background (`fs_background`), where the drawn values and the
+    /// textures constant off the model are those constants.
+    fn write_fragment(&self, wgsl: &mut String, entry: &str, off_model_pass: bool) {
+        let vertex = if self.surface.is_some() && !off_model_pass {
             "surface::SurfaceVertex"
         } else {
             "FullscreenVertex"
@@ -355,7 +500,37 @@ pub fn generate(
             wgsl,
             "\n@fragment\nfn {entry}(in: {vertex}) -> Targets {{\n    let p = pixel_of(in.clip);"
         );
+        self.write_drawn_values(wgsl, off_model_pass);
+        for (k, binding) in self.members.textures.iter().enumerate() {
+            // An open input is a 1×1 texture: the clamped load reads its one texel.
+            let load = match (binding, self.constant(binding)) {
+                (_, Some(value)) if off_model_pass => vec4(value),
+                (Binding::Resource(_), _) => format!("textureLoad(in_{k}, p, 0)"),
+                (Binding::Open(_), _) => format!("load_clamped(in_{k}, p)"),
+            };
+            let _ = writeln!(wgsl, "    let t_{k} = {load};");
+        }
+        wgsl.push_str(&self.members.body);
+        wgsl.push_str("    var targets: Targets;\n");
+        let root = self.root();
+        let root_spec = self.graph.nodes[&root.node].spec;
+        let last = self.steps.len() - 1;
+        for (rid, socket) in root.outputs.iter().zip(root_spec.outputs) {
+            if rid.is_some() {
+                let _ = writeln!(wgsl, "    targets.{0} = o_{last}.{0};", socket.name);
+            }
+        }
+        wgsl.push_str("    return targets;\n}\n");
+    }
+
+    /// The drawn values `s_<rid>`: computed from the model's surface at the fragment,
+    /// stored as their textures would be, or off the model their constants.
+    fn write_drawn_values(&self, wgsl: &mut String, off_model_pass: bool) {
+        let drawn = &self.members.drawn;
         if !drawn.is_empty() && !off_model_pass {
+            let drawn_albedo = drawn
+                .iter()
+                .any(|rid| self.plan.resources[*rid].producer.socket == TEXTURED_VALUE);
             // Sampled before any branch (textureSample needs uniform control flow), and
             // only for the albedo: the shader compiler keeps an unused sample.
             let texel = match drawn_albedo {
@@ -368,11 +543,11 @@ pub fn generate(
                  let front = surface::surface(in, material.base_color, material.id.x, texel, surface_params.settings);"
             );
         }
-        for rid in &drawn {
+        for rid in drawn {
             let value = if off_model_pass {
-                vec4(off_model(*rid).expect("a drawn value has one off the model"))
+                vec4((self.off_model)(*rid).expect("a drawn value has one off the model"))
             } else {
-                let resource = &plan.resources[*rid];
+                let resource = &self.plan.resources[*rid];
                 stored(
                     format_of(resource.ty),
                     &format!("front.{}", resource.producer.socket),
@@ -380,30 +555,13 @@ pub fn generate(
             };
             let _ = writeln!(wgsl, "    let s_{rid} = {value};");
         }
-        for (k, binding) in textures.iter().enumerate() {
-            // An open input is a 1×1 texture: the clamped load reads its one texel.
-            let load = match (binding, constant(binding)) {
-                (_, Some(value)) if off_model_pass => vec4(value),
-                (Binding::Resource(_), _) => format!("textureLoad(in_{k}, p, 0)"),
-                (Binding::Open(_), _) => format!("load_clamped(in_{k}, p)"),
-            };
-            let _ = writeln!(wgsl, "    let t_{k} = {load};");
-        }
-        wgsl.push_str(&body);
-        wgsl.push_str("    var targets: Targets;\n");
-        for (rid, socket) in root.outputs.iter().zip(root_spec.outputs) {
-            if rid.is_some() {
-                let _ = writeln!(wgsl, "    targets.{0} = o_{last}.{0};", socket.name);
-            }
-        }
-        wgsl.push_str("    return targets;\n}\n");
-    };
-    wgsl.push('}');
-    wgsl.push('\n');
-    fragment(&mut wgsl, "fs_main", false);
-    if cover {
-        fragment(&mut wgsl, "fs_background", true);
-        wgsl.push_str(if surface.is_some() {
+    }
+
+    /// The vertex entry of the model's pixels in a covered pass: the mesh again where
+    /// the pass computes drawn values, else one full-screen triangle tested against the
+    /// frame's depth of the model.
+    fn write_cover_vertex(&self, wgsl: &mut String) {
+        wgsl.push_str(if self.surface.is_some() {
             "\n@vertex\nfn vs_cover(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, \
              @location(2) uv: vec2<f32>) -> surface::SurfaceVertex {\n    \
              return surface::surface_vertex(position, normal, uv);\n}\n"
@@ -411,21 +569,6 @@ pub fn generate(
             "\n@vertex\nfn vs_model_pixels(@builtin(vertex_index) index: u32) -> FullscreenVertex {\n    \
              return model_pixels_vertex(index);\n}\n"
         });
-    }
-    let uniform_background = cover
-        && !uses_pixel
-        && textures
-            .iter()
-            .all(|b| matches!(b, Binding::Open(_)) || constant(b).is_some());
-    Generated {
-        wgsl,
-        members: steps.iter().map(|s| s.node.clone()).collect(),
-        textures,
-        preparing,
-        own: own_textures.into_iter().chain(own_samplers).collect(),
-        cover,
-        surface,
-        uniform_background,
     }
 }
 
