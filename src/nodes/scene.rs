@@ -10,8 +10,8 @@ use glam::{Mat4, Vec3, Vec4};
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
-    uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, RuntimeError,
-    Unpack, COVER_DEPTH, PACKED_FORMAT,
+    uniform_entry, FrameUniforms, MeshPipeline, NodeKind, PassContext, PipelineKey, PooledTexture,
+    RuntimeError, Unpack, COVER_DEPTH, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
 use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
@@ -203,164 +203,22 @@ impl NodeKind for Scene {
         if ctx.outputs.iter().all(Option::is_none) {
             return Ok(());
         }
-        let reversed = ctx.node.params.bool("reversed_z");
-        let depth_format = depth_format(&ctx.node.params);
-        // With the cover's format this pass's depth is the frame's cover
-        // (`PassContext::cover_depth`: the same vertex transform, `inkgraph::surface`,
-        // invariant). One kept from the frame before (same camera, model and size) is
-        // drawn over under `Equal`: each covered pixel shaded once (no overdraw), no
-        // depth cleared or written. Else this pass makes it with the cover's test and
-        // clear, so the covered passes after it test it and the frame draws no depth
-        // pass of its own.
-        let shares_cover = depth_format == COVER_DEPTH;
-        let kept_cover = ctx
-            .cover
-            .as_ref()
-            .filter(|_| shares_cover)
-            .map(|cover| cover.view.clone());
-        let on_cover = kept_cover.is_some();
-        // The raw depth's clear follows the direction, whatever the test.
-        let clear_depth = if reversed { 0.0 } else { 1.0 };
-        let compare = match (on_cover, reversed) {
-            (true, _) => wgpu::CompareFunction::Equal,
-            (false, true) => wgpu::CompareFunction::Greater,
-            (false, false) => wgpu::CompareFunction::Less,
-        };
-        let layout = GBufferLayout::new(ctx, reversed, depth_format, on_cover);
-        let targets = layout.targets.clone();
-        check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
-        let key = PipelineKey {
-            kind: SPEC.kind,
-            variant: layout.variant,
-            targets: targets.clone(),
-        };
-        let device = &ctx.gpu.device;
-        let params_layout = ctx.pipelines.extra_layout(
-            device,
-            "scene.params_layout",
-            &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
-        );
-        let params = ctx.params;
-        let params_group = ctx.own_bind_group(&params_layout, &[params], &[], &[]);
-        let frame_layout = ctx.frame_layout;
-        let material_layout = &ctx.scene.material_layout;
-        let wgsl = WGSL;
-        let fragment_entry = layout.fragment_entry;
-        let pipeline = ctx.pipelines.pipeline(key, |cache| {
-            let module = cache.module(device, SPEC.kind, wgsl)?;
-            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("scene.layout"),
-                bind_group_layouts: &[
-                    Some(frame_layout),
-                    Some(material_layout),
-                    Some(&params_layout),
-                ],
-                immediate_size: 0,
-            });
-            let color = color_targets(&targets);
-            Ok(MeshPipeline {
-                label: "scene.pipeline",
-                layout: &layout,
-                module: &module,
-                vertex_entry: "vs_main",
-                fragment: Some((fragment_entry, &color)),
-                depth_format,
-                depth_compare: compare,
-            }
-            .build(device))
-        })?;
-
-        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
-        let (depth, depth_view) = match kept_cover {
-            Some(view) => (None, view),
-            None => {
-                let depth = ctx.scratch(depth_format, width, height);
-                let view = depth.view.clone();
-                (Some(depth), view)
-            }
-        };
-        // Packed float targets (adapters without 32-bit float attachments): the linear
-        // depth (also the source of positions) and the raw depth, as bytes.
-        let packed_depth = layout
-            .packed_depth
-            .then(|| ctx.scratch(PACKED_FORMAT, width, height));
-        let packed_zbuffer = layout
-            .packed_zbuffer
-            .then(|| ctx.scratch(PACKED_FORMAT, width, height));
-        let far = ctx.frame.depth_range.y;
-        let mut clears = [
-            wgpu::Color::TRANSPARENT,
-            wgpu::Color::TRANSPARENT,
-            solid(far),
-            wgpu::Color::TRANSPARENT,
-            wgpu::Color::TRANSPARENT,
-            solid(clear_depth),
-            wgpu::Color::TRANSPARENT,
-            wgpu::Color::TRANSPARENT,
-        ];
-        let mut views: Vec<Option<&wgpu::TextureView>> = ctx.outputs.clone();
-        if let Some(t) = &packed_depth {
-            views[DEPTH] = Some(&t.view);
-            views[POSITION] = None;
-            clears[DEPTH] = packed_clear(far);
-        }
-        if let Some(t) = &packed_zbuffer {
-            views[ZBUFFER] = Some(&t.view);
-            clears[ZBUFFER] = packed_clear(clear_depth);
-        }
-        // wgpu 30's GL backend sends each clear to the wrong draw buffer when the
-        // attachment list has holes (it counts only the present ones), so there the
-        // targets are cleared one pass each and the G-buffer pass loads them.
-        let last = views.iter().rposition(Option::is_some).unwrap_or(0);
-        let holes = views[..last].iter().any(Option::is_none);
-        let separate_clears = holes && ctx.gpu.info.backend == wgpu::Backend::Gl;
-        if separate_clears {
-            for (view, clear) in views.iter().zip(clears) {
-                if let Some(view) = view {
-                    ctx.clear_target(view, clear);
-                }
-            }
-        }
-        let attachments = color_attachments(
-            &views,
-            clears.iter().map(|clear| {
-                if separate_clears {
-                    wgpu::LoadOp::Load
-                } else {
-                    wgpu::LoadOp::Clear(*clear)
-                }
-            }),
-        );
-        let mut unpacks: Vec<(Unpack, &wgpu::TextureView, &wgpu::TextureView)> = Vec::new();
-        if let Some(t) = &packed_depth {
-            if let Some(out) = ctx.outputs[DEPTH] {
-                unpacks.push((Unpack::R32, &t.view, out));
-            }
-            if let Some(out) = ctx.outputs[POSITION] {
-                unpacks.push((Unpack::PositionFromDepth, &t.view, out));
-            }
-        }
-        if let (Some(t), Some(out)) = (&packed_zbuffer, ctx.outputs[ZBUFFER]) {
-            unpacks.push((Unpack::R32, &t.view, out));
-        }
+        let depth = DepthUse::new(ctx);
+        let layout = GBufferLayout::new(ctx, depth.reversed, depth.format, depth.on_cover());
+        check_target_limits(&ctx.node.id, &layout.targets, ctx.gpu)?;
+        let (pipeline, params_group) = gbuffer_pipeline(ctx, &layout, &depth)?;
+        let scratch = Scratch::acquire(ctx, &layout, &depth);
+        let (views, clears) =
+            target_views(&ctx.outputs, &scratch, ctx.frame.depth_range.y, depth.clear);
+        let attachments = load_or_clear(ctx, &views, clears);
+        let unpacks = unpacks(&ctx.outputs, &scratch);
         let timestamp_writes = ctx.timestamps(true, unpacks.is_empty());
         let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(&ctx.node.id),
             color_attachments: &attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: if on_cover {
-                        wgpu::LoadOp::Load
-                    } else {
-                        wgpu::LoadOp::Clear(clear_depth)
-                    },
-                    store: if shares_cover {
-                        wgpu::StoreOp::Store
-                    } else {
-                        wgpu::StoreOp::Discard
-                    },
-                }),
+                view: &scratch.depth_view,
+                depth_ops: Some(depth.operations()),
                 stencil_ops: None,
             }),
             timestamp_writes,
@@ -377,18 +235,273 @@ impl NodeKind for Scene {
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
             ctx.unpack(what, packed, out, i + 1 == count)?;
         }
-        let depth = match depth {
+        scratch.release(ctx, depth.shares_cover);
+        Ok(())
+    }
+}
+
+/// How the G-buffer pass uses its depth attachment this frame.
+struct DepthUse {
+    /// `reversed_z`.
+    reversed: bool,
+    /// `depth_buffer`'s format.
+    format: wgpu::TextureFormat,
+    /// With the cover's format this pass's depth is the frame's cover
+    /// (`PassContext::cover_depth`: the same vertex transform, `inkgraph::surface`,
+    /// invariant). One kept from the frame before (same camera, model and size) is
+    /// drawn over under `Equal`: each covered pixel shaded once (no overdraw), no
+    /// depth cleared or written. Else this pass makes it with the cover's test and
+    /// clear, so the covered passes after it test it and the frame draws no depth
+    /// pass of its own.
+    shares_cover: bool,
+    /// The cover kept from the frame before, where this pass draws over it.
+    kept_cover: Option<wgpu::TextureView>,
+    /// The depth's clear, and the raw depth's: it follows the direction, whatever the
+    /// test.
+    clear: f32,
+    /// The depth test.
+    compare: wgpu::CompareFunction,
+}
+
+impl DepthUse {
+    fn new(ctx: &PassContext<'_>) -> Self {
+        let reversed = ctx.node.params.bool("reversed_z");
+        let format = depth_format(&ctx.node.params);
+        let shares_cover = format == COVER_DEPTH;
+        let kept_cover = ctx
+            .cover
+            .as_ref()
+            .filter(|_| shares_cover)
+            .map(|cover| cover.view.clone());
+        let compare = match (kept_cover.is_some(), reversed) {
+            (true, _) => wgpu::CompareFunction::Equal,
+            (false, true) => wgpu::CompareFunction::Greater,
+            (false, false) => wgpu::CompareFunction::Less,
+        };
+        DepthUse {
+            reversed,
+            format,
+            shares_cover,
+            kept_cover,
+            clear: if reversed { 0.0 } else { 1.0 },
+            compare,
+        }
+    }
+
+    /// Whether the pass draws over a kept cover.
+    fn on_cover(&self) -> bool {
+        self.kept_cover.is_some()
+    }
+
+    /// A kept cover is loaded, else the depth cleared; stored only as the cover.
+    fn operations(&self) -> wgpu::Operations<f32> {
+        wgpu::Operations {
+            load: if self.on_cover() {
+                wgpu::LoadOp::Load
+            } else {
+                wgpu::LoadOp::Clear(self.clear)
+            },
+            store: if self.shares_cover {
+                wgpu::StoreOp::Store
+            } else {
+                wgpu::StoreOp::Discard
+            },
+        }
+    }
+}
+
+/// The G-buffer pass's pipeline for `layout` and `depth` (built once per variant), and
+/// its params group (group 2).
+fn gbuffer_pipeline(
+    ctx: &mut PassContext<'_>,
+    layout: &GBufferLayout,
+    depth: &DepthUse,
+) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup), RuntimeError> {
+    let targets = layout.targets.clone();
+    let key = PipelineKey {
+        kind: SPEC.kind,
+        variant: layout.variant,
+        targets: targets.clone(),
+    };
+    let device = &ctx.gpu.device;
+    let params_layout = ctx.pipelines.extra_layout(
+        device,
+        "scene.params_layout",
+        &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
+    );
+    let params = ctx.params;
+    let params_group = ctx.own_bind_group(&params_layout, &[params], &[], &[]);
+    let frame_layout = ctx.frame_layout;
+    let material_layout = &ctx.scene.material_layout;
+    let wgsl = WGSL;
+    let fragment_entry = layout.fragment_entry;
+    let (depth_format, compare) = (depth.format, depth.compare);
+    let pipeline = ctx.pipelines.pipeline(key, |cache| {
+        let module = cache.module(device, SPEC.kind, wgsl)?;
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene.layout"),
+            bind_group_layouts: &[
+                Some(frame_layout),
+                Some(material_layout),
+                Some(&params_layout),
+            ],
+            immediate_size: 0,
+        });
+        let color = color_targets(&targets);
+        Ok(MeshPipeline {
+            label: "scene.pipeline",
+            layout: &layout,
+            module: &module,
+            vertex_entry: "vs_main",
+            fragment: Some((fragment_entry, &color)),
+            depth_format,
+            depth_compare: compare,
+        }
+        .build(device))
+    })?;
+    Ok((pipeline, params_group))
+}
+
+/// The textures the G-buffer pass borrows from the pool.
+struct Scratch {
+    /// Its depth attachment, unless it draws over a kept cover.
+    depth: Option<PooledTexture>,
+    /// The depth attachment's view: `depth`'s or the kept cover's.
+    depth_view: wgpu::TextureView,
+    /// Packed float targets (adapters without 32-bit float attachments): the linear
+    /// depth (also the source of positions) and the raw depth, as bytes.
+    packed_depth: Option<PooledTexture>,
+    packed_zbuffer: Option<PooledTexture>,
+}
+
+impl Scratch {
+    fn acquire(ctx: &mut PassContext<'_>, layout: &GBufferLayout, depth: &DepthUse) -> Self {
+        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let (texture, depth_view) = match depth.kept_cover.clone() {
+            Some(view) => (None, view),
+            None => {
+                let texture = ctx.scratch(depth.format, width, height);
+                let view = texture.view.clone();
+                (Some(texture), view)
+            }
+        };
+        let packed_depth = layout
+            .packed_depth
+            .then(|| ctx.scratch(PACKED_FORMAT, width, height));
+        let packed_zbuffer = layout
+            .packed_zbuffer
+            .then(|| ctx.scratch(PACKED_FORMAT, width, height));
+        Scratch {
+            depth: texture,
+            depth_view,
+            packed_depth,
+            packed_zbuffer,
+        }
+    }
+
+    /// Gives the depth to the frame as its cover where it `shares_cover`, and the rest
+    /// back to the pool.
+    fn release(self, ctx: &mut PassContext<'_>, shares_cover: bool) {
+        let depth = match self.depth {
             Some(depth) if shares_cover => {
                 *ctx.cover = Some(depth);
                 None
             }
             depth => depth,
         };
-        for t in [depth, packed_depth, packed_zbuffer].into_iter().flatten() {
+        for t in [depth, self.packed_depth, self.packed_zbuffer]
+            .into_iter()
+            .flatten()
+        {
             ctx.release(t);
         }
-        Ok(())
     }
+}
+
+/// The pass's colour targets, one per output (the packed textures in place of the
+/// depth and raw depth where they are packed; positions are then unpacked from the
+/// depth), and each one's clear: 0, or the far plane's depth and the raw depth's clear
+/// `clear_depth`.
+fn target_views<'v>(
+    outputs: &[Option<&'v wgpu::TextureView>],
+    scratch: &'v Scratch,
+    far: f32,
+    clear_depth: f32,
+) -> (Vec<Option<&'v wgpu::TextureView>>, [wgpu::Color; 8]) {
+    let mut clears = [
+        wgpu::Color::TRANSPARENT,
+        wgpu::Color::TRANSPARENT,
+        solid(far),
+        wgpu::Color::TRANSPARENT,
+        wgpu::Color::TRANSPARENT,
+        solid(clear_depth),
+        wgpu::Color::TRANSPARENT,
+        wgpu::Color::TRANSPARENT,
+    ];
+    let mut views = outputs.to_vec();
+    if let Some(t) = &scratch.packed_depth {
+        views[DEPTH] = Some(&t.view);
+        views[POSITION] = None;
+        clears[DEPTH] = packed_clear(far);
+    }
+    if let Some(t) = &scratch.packed_zbuffer {
+        views[ZBUFFER] = Some(&t.view);
+        clears[ZBUFFER] = packed_clear(clear_depth);
+    }
+    (views, clears)
+}
+
+/// The colour attachments of `views`, cleared to `clears` by the pass, or loaded where
+/// they are cleared before it.
+fn load_or_clear<'v>(
+    ctx: &mut PassContext<'_>,
+    views: &[Option<&'v wgpu::TextureView>],
+    clears: [wgpu::Color; 8],
+) -> Vec<Option<wgpu::RenderPassColorAttachment<'v>>> {
+    // wgpu 30's GL backend sends each clear to the wrong draw buffer when the
+    // attachment list has holes (it counts only the present ones), so there the
+    // targets are cleared one pass each and the G-buffer pass loads them.
+    let last = views.iter().rposition(Option::is_some).unwrap_or(0);
+    let holes = views[..last].iter().any(Option::is_none);
+    let separate_clears = holes && ctx.gpu.info.backend == wgpu::Backend::Gl;
+    if separate_clears {
+        for (view, clear) in views.iter().zip(clears) {
+            if let Some(view) = view {
+                ctx.clear_target(view, clear);
+            }
+        }
+    }
+    color_attachments(
+        views,
+        clears.iter().map(|clear| {
+            if separate_clears {
+                wgpu::LoadOp::Load
+            } else {
+                wgpu::LoadOp::Clear(*clear)
+            }
+        }),
+    )
+}
+
+/// The conversions after the pass from its packed targets to the read outputs (the
+/// linear depth, positions rebuilt from it, the raw depth), in order.
+fn unpacks<'v>(
+    outputs: &[Option<&'v wgpu::TextureView>],
+    scratch: &'v Scratch,
+) -> Vec<(Unpack, &'v wgpu::TextureView, &'v wgpu::TextureView)> {
+    let mut unpacks = Vec::new();
+    if let Some(t) = &scratch.packed_depth {
+        if let Some(out) = outputs[DEPTH] {
+            unpacks.push((Unpack::R32, &t.view, out));
+        }
+        if let Some(out) = outputs[POSITION] {
+            unpacks.push((Unpack::PositionFromDepth, &t.view, out));
+        }
+    }
+    if let (Some(t), Some(out)) = (&scratch.packed_zbuffer, outputs[ZBUFFER]) {
+        unpacks.push((Unpack::R32, &t.view, out));
+    }
+    unpacks
 }
 
 /// Output indices of the albedo and of the G-buffer targets that may be packed.

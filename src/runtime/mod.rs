@@ -51,6 +51,7 @@ pub use pipelines::{
     check_target_limits, color_targets, depth_test, fullscreen_render_pipeline, texture_entry,
     uniform_entry, OwnResource, PipelineCache, PipelineKey, SamplerSpec,
 };
+pub(crate) use pool::PooledTexture;
 pub use readback::Image;
 pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
 pub(crate) use retained::hash_of;
