@@ -55,6 +55,7 @@ pub use pipelines::{
     uniform_entry, DepthTest, Fullscreen, OwnResource, PipelineCache, PipelineKey, SamplerSpec,
     Variant,
 };
+pub(crate) use pool::PooledTexture;
 pub use readback::Image;
 pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
 pub(crate) use retained::hash_of;
