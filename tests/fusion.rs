@@ -6,14 +6,19 @@ mod common;
 use inkgraph::graph::{Graph, SocketType};
 use inkgraph::nodes::registry;
 use inkgraph::plan::{Fusion, Plan};
-use inkgraph::runtime::{generate, storage_class, NodeKind, RenderedFrame, ShaderComposer};
+use inkgraph::runtime::{
+    fusable, generate, positions_read_as_depth, resolve_kinds, storage_class, values_drawn, Kinds,
+    NodeKind, RenderedFrame, ShaderComposer,
+};
 
+/// Which nodes may fuse, as the runtime decides on an adapter that renders 32-bit floats.
 fn pointwise(graph: &Graph) -> impl Fn(&str) -> bool + '_ {
-    |id: &str| {
-        registry()
-            .implementation(graph.nodes[id].spec.kind)
-            .is_some_and(|k| k.pointwise().is_some())
-    }
+    let kinds = kinds(graph);
+    move |id: &str| fusable(graph, &kinds, true, id)
+}
+
+fn kinds(graph: &Graph) -> Kinds<'_> {
+    resolve_kinds(graph, registry()).expect("kinds")
 }
 
 fn fused(graph: &Graph) -> Plan {
@@ -30,43 +35,13 @@ fn fused_as(graph: &Graph, fusion: Fusion) -> Plan {
 
 /// [`Plan::positions_from_depth`] as the runtime calls it, before fusion.
 fn from_depth(graph: &Graph, plan: Plan) -> Plan {
-    let kind = |id: &str| {
-        registry()
-            .implementation(graph.nodes[id].spec.kind)
-            .expect("kind")
-    };
-    plan.positions_from_depth(
-        graph,
-        &|node, input| kind(node).hints().rebuilds_position(input),
-        &|position| {
-            let socket = kind(&position.node)
-                .hints()
-                .depth_of_position(&position.socket)?;
-            Some(inkgraph::graph::Endpoint {
-                node: position.node.clone(),
-                socket: socket.to_string(),
-            })
-        },
-        &storage_class,
-    )
+    positions_read_as_depth(graph, plan, &kinds(graph))
 }
 
 /// [`Plan::drawn`] as the runtime calls it: the values of a surface kind (the scene)
 /// with one value off the model.
 fn drawn(graph: &Graph, plan: Plan) -> Plan {
-    let surface: Vec<bool> = plan
-        .resources
-        .iter()
-        .map(|r| {
-            let node = &graph.nodes[&r.producer.node];
-            let hints = registry()
-                .implementation(node.spec.kind)
-                .expect("kind")
-                .hints();
-            hints.surface(&node.params) && hints.off_model(&r.producer.socket).is_some()
-        })
-        .collect();
-    plan.drawn(&|rid| surface[rid], &pointwise(graph), &storage_class)
+    values_drawn(graph, plan, &kinds(graph), true)
 }
 
 /// Node ids of each group, in order.

@@ -22,7 +22,9 @@ use cpu_time::ProcessTime;
 
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
-use inkgraph::runtime::{texel_bytes, FrameStats, Gpu, Renderer, StepState};
+use inkgraph::runtime::{
+    draw_fullscreen_triangle, texel_bytes, FrameStats, Gpu, Renderer, StepState,
+};
 
 use super::output::write_atomic;
 
@@ -447,27 +449,13 @@ impl TrivialPass {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("bench.trivial"),
             });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("bench.trivial"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        draw_fullscreen_triangle(
+            &mut encoder,
+            "bench.trivial",
+            (&self.target, wgpu::Color::TRANSPARENT),
+            &self.pipeline,
+            &[&self.bind_group],
+        );
         gpu.queue.submit([encoder.finish()]);
         let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
         Sample {

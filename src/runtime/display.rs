@@ -12,7 +12,8 @@ use super::formats::{format_of, texture_2d};
 use super::frame::FrameTexture;
 use super::gpu::Gpu;
 use super::pipelines::{
-    fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey, Variant,
+    draw_fullscreen_triangle, fullscreen_render_pipeline, texture_entry, uniform_entry,
+    PipelineCache, PipelineKey, Variant,
 };
 use super::readback::Image;
 use super::readback::{map_read, record_copy};
@@ -121,27 +122,13 @@ impl Displays {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("display.encoder"),
         });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("display.pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target.view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, frame_bind_group, &[]);
-        pass.set_bind_group(1, &group, &[]);
-        pass.draw(0..3, 0..1);
-        drop(pass);
+        draw_fullscreen_triangle(
+            &mut encoder,
+            "display.pass",
+            (&target.view, wgpu::Color::BLACK),
+            &pipeline,
+            &[frame_bind_group, &group],
+        );
         gpu.queue.submit([encoder.finish()]);
         Ok(target)
     }

@@ -23,7 +23,7 @@ use super::supersample;
 use super::RuntimeError;
 
 /// The implementation of each node of a graph, by id.
-pub(super) type Kinds<'g> = HashMap<&'g str, &'static dyn NodeKind>;
+pub type Kinds<'g> = HashMap<&'g str, &'static dyn NodeKind>;
 
 /// A frame ready to encode: its plan, the kinds that run it, its uniforms, and the
 /// version (camera, light, size, model) everything kept across frames is keyed by.
@@ -82,20 +82,7 @@ impl Renderer {
         plan.check_limits(self.limits, &|step| {
             kinds[step.node.as_str()].passes(&graph.nodes[&step.node].params)
         })?;
-        let plan = plan.positions_from_depth(
-            graph,
-            &|node, input| kinds[node].hints().rebuilds_position(input),
-            &|position| {
-                let socket = kinds[position.node.as_str()]
-                    .hints()
-                    .depth_of_position(&position.socket)?;
-                Some(Endpoint {
-                    node: position.node.clone(),
-                    socket: socket.to_string(),
-                })
-            },
-            &storage_class,
-        );
+        let plan = positions_read_as_depth(graph, plan, &kinds);
         let mut frame = self.frame_uniforms(graph, &plan, &kinds, width, height)?;
         frame.supersample.x = self.supersample as f32;
         let version = hash_of(&(bytemuck::bytes_of(&frame), self.model_version));
@@ -138,18 +125,7 @@ impl Renderer {
             self.model_regions = (version, HashMap::new());
         }
         let model = self.model_region(frame, 0);
-        let surface: Vec<bool> = (0..plan.resources.len())
-            .map(|rid| {
-                let producer = &graph.nodes[&plan.resources[rid].producer.node];
-                kinds[producer.id.as_str()]
-                    .hints()
-                    .surface(&producer.params)
-                    && off_model(graph, &plan, kinds, rid).is_some()
-            })
-            .collect();
-        let drawn = plan
-            .clone()
-            .drawn(&|rid| surface[rid], &fusable, &storage_class);
+        let drawn = values_drawn(graph, plan.clone(), kinds, float32);
         // Drawing every value a producer writes skips its pass (cel.ron's scene).
         let skips_a_pass = plan.steps.iter().zip(&drawn.steps).any(|(before, after)| {
             before.outputs.iter().any(Option::is_some) && after.outputs.iter().all(Option::is_none)
@@ -281,9 +257,52 @@ impl Renderer {
     }
 }
 
+/// The plan with each position input a kind rebuilds
+/// ([`KindHints::rebuilds_position`](super::KindHints::rebuilds_position)) reading its
+/// producer's depth instead ([`Plan::positions_from_depth`]), as every frame plans it
+/// before fusion. Public so tests plan as the runtime does.
+pub fn positions_read_as_depth(graph: &Graph, plan: Plan, kinds: &Kinds<'_>) -> Plan {
+    plan.positions_from_depth(
+        graph,
+        &|node, input| kinds[node].hints().rebuilds_position(input),
+        &|position| {
+            let socket = kinds[position.node.as_str()]
+                .hints()
+                .depth_of_position(&position.socket)?;
+            Some(Endpoint {
+                node: position.node.clone(),
+                socket: socket.to_string(),
+            })
+        },
+        &storage_class,
+    )
+}
+
+/// The (fused) plan with the values a surface kind's producer has on the model, and one
+/// value off it, drawn from the mesh by the generated passes that read them instead of
+/// stored ([`Plan::drawn`]); the runtime takes it unless the model's triangles are small.
+/// `float32`: the adapter renders 32-bit floats (else outputs that need packing stay
+/// out of fused passes). Public so tests plan as the runtime does.
+pub fn values_drawn(graph: &Graph, plan: Plan, kinds: &Kinds<'_>, float32: bool) -> Plan {
+    let surface: Vec<bool> = (0..plan.resources.len())
+        .map(|rid| {
+            let producer = &graph.nodes[&plan.resources[rid].producer.node];
+            kinds[producer.id.as_str()]
+                .hints()
+                .surface(&producer.params)
+                && off_model(graph, &plan, kinds, rid).is_some()
+        })
+        .collect();
+    plan.drawn(
+        &|rid| surface[rid],
+        &|id| fusable(graph, kinds, float32, id),
+        &storage_class,
+    )
+}
+
 /// Whether node `id` may run in a fused pass: a pointwise kind whose outputs need no
 /// packing (GL's 32-bit floats keep their own pass).
-pub(super) fn fusable(graph: &Graph, kinds: &Kinds<'_>, float32: bool, id: &str) -> bool {
+pub fn fusable(graph: &Graph, kinds: &Kinds<'_>, float32: bool, id: &str) -> bool {
     kinds[id].pointwise().is_some()
         && graph.nodes[id]
             .spec
@@ -340,7 +359,7 @@ pub(super) fn step_regions(
 }
 
 /// The implementation of every node kind in the graph.
-pub(super) fn resolve_kinds<'g>(
+pub fn resolve_kinds<'g>(
     graph: &'g Graph,
     catalog: &dyn KindCatalog,
 ) -> Result<HashMap<&'g str, &'static dyn NodeKind>, RuntimeError> {

@@ -39,6 +39,7 @@ pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
 pub use formats::COVER_DEPTH;
 pub use formats::{format_of, storage_class, texel_bytes, texture_2d};
 pub use frame::{size_vec, FrameTexture, FrameUniforms};
+pub use frame_plan::{fusable, positions_read_as_depth, resolve_kinds, values_drawn, Kinds};
 pub use generate::{generate, Binding, Generated};
 pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
@@ -51,9 +52,9 @@ pub use kind::{
 pub use kind_shaders::KindShaders;
 pub use pass::{color_attachments, KindShape, PassContext};
 pub use pipelines::{
-    check_target_limits, color_targets, depth_test, fullscreen_render_pipeline, texture_entry,
-    uniform_entry, DepthTest, Fullscreen, OwnResource, PipelineCache, PipelineKey, SamplerSpec,
-    Variant,
+    check_target_limits, color_targets, depth_test, draw_fullscreen_triangle,
+    fullscreen_render_pipeline, texture_entry, uniform_entry, DepthTest, Fullscreen, OwnResource,
+    PipelineCache, PipelineKey, SamplerSpec, Variant,
 };
 pub(crate) use pool::PooledTexture;
 pub use readback::Image;

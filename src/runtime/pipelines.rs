@@ -653,3 +653,36 @@ impl OwnResource {
         }
     }
 }
+
+/// Records one pass that clears `target` to `clear` and draws `pipeline`'s full-screen
+/// triangle over it with `groups` bound from group 0: the runtime's one-target passes
+/// (supersampling's filter, the display pass) and the benchmark's trivial pass.
+pub fn draw_fullscreen_triangle(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    (target, clear): (&wgpu::TextureView, wgpu::Color),
+    pipeline: &wgpu::RenderPipeline,
+    groups: &[&wgpu::BindGroup],
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    for (index, group) in groups.iter().enumerate() {
+        pass.set_bind_group(index as u32, *group, &[]);
+    }
+    pass.draw(0..3, 0..1);
+}

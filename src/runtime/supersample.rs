@@ -22,7 +22,8 @@ use super::float_targets::needs_packing;
 use super::gpu::Gpu;
 use super::kind::NodeKind;
 use super::pipelines::{
-    fullscreen_render_pipeline, texture_entry, uniform_entry, PipelineCache, PipelineKey, Variant,
+    draw_fullscreen_triangle, fullscreen_render_pipeline, texture_entry, uniform_entry,
+    PipelineCache, PipelineKey, Variant,
 };
 use super::RuntimeError;
 
@@ -140,24 +141,12 @@ pub(super) fn downsample(
             },
         ],
     });
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("supersample"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: target,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: None,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(&pipeline);
-    pass.set_bind_group(0, &group, &[]);
-    pass.draw(0..3, 0..1);
+    draw_fullscreen_triangle(
+        encoder,
+        "supersample",
+        (target, wgpu::Color::TRANSPARENT),
+        &pipeline,
+        &[&group],
+    );
     Ok(())
 }
