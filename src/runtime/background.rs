@@ -25,8 +25,8 @@ pub(super) type CoveredPass<'a> = (
     &'a HashMap<&'a str, &'static dyn NodeKind>,
 );
 
-/// How a covered pass's targets get the pixels off the model
-/// ([`Backgrounds::kept`]).
+/// How a covered pass's targets get the pixels off the model, as the renderer decides it
+/// ([`Backgrounds::kept`]); `cover::Backdrop` is how the pass then draws it.
 pub(super) enum Background {
     /// Cleared to one value each (a uniform background).
     Clear(Vec<wgpu::Color>),

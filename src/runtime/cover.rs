@@ -25,7 +25,10 @@ fn cover_compare(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
 /// The runtime's depth-only pass of the model ([`PassContext::cover_depth`]).
 const COVER_WGSL: &str = include_str!("../../shaders/runtime/cover.wgsl");
 
-/// What a covered pass ([`PassContext::draw_cover`]) puts under the model.
+/// What a covered pass ([`PassContext::draw_cover`]) puts under the model, as the pass
+/// draws it: the encoder's side of the renderer's decision, `background::Background`
+/// (cleared, drawn, or kept and drawn again over a region or marks), with the pipelines
+/// and textures that decision needs.
 pub enum Backdrop<'p> {
     /// The targets cleared to one value each: a uniform background.
     Clear(&'p [wgpu::Color]),
