@@ -91,7 +91,7 @@ impl NodeKind for Antialias {
         let own_layout = ctx.own_resources_layout();
         let inputs = ctx.inputs.clone();
         let node_group = ctx.node_bind_group(&inputs);
-        let passes_before = *ctx.passes;
+        let passes_before = ctx.passes_so_far();
         let kept = kept_coverage(ctx, (width, height), &own_layout, &node_group)?;
         ctx.encoder.copy_texture_to_texture(
             inputs[0].texture().as_image_copy(),
@@ -111,7 +111,7 @@ impl NodeKind for Antialias {
             vec![Some(format_of(SocketType::Color))],
             Some(&own_layout),
         )?;
-        let first = *ctx.passes == passes_before;
+        let first = ctx.passes_so_far() == passes_before;
         let mut pass = ctx.begin_covered(
             &[Some(&output)],
             vec![wgpu::LoadOp::Load],
@@ -122,7 +122,7 @@ impl NodeKind for Antialias {
         pass.set_pipeline(&blend);
         pass.draw(0..3, 0..1);
         drop(pass);
-        *ctx.passes += 1;
+        ctx.count_pass();
         Ok(())
     }
 
@@ -160,7 +160,7 @@ fn kept_coverage(
     ));
     let names = ["coverage", "centre", "marks"].map(|what| format!("{}/{what}", ctx.node.id));
     if let [Some(coverage), Some(centre), Some(marks)] =
-        names.each_ref().map(|name| ctx.images.kept(name, key))
+        names.each_ref().map(|name| ctx.kept_texture(name, key))
     {
         return Ok(Kept {
             coverage,
@@ -207,7 +207,7 @@ fn kept_coverage(
     pass.set_bind_group(2, &own_group, &[]);
     pass.draw(0..3, 0..1);
     drop(pass);
-    *ctx.passes += 1;
+    ctx.count_pass();
     let kept = Kept {
         coverage,
         centre,
@@ -217,7 +217,7 @@ fn kept_coverage(
         .iter()
         .zip([&kept.coverage, &kept.centre, &kept.marks])
     {
-        ctx.images.keep(name, key, view.clone());
+        ctx.keep_texture(name, key, view.clone());
     }
     Ok(kept)
 }
@@ -277,7 +277,7 @@ fn draw_coverage(
     pass.set_bind_group(0, ctx.frame_bind_group, &[]);
     ctx.scene.draw(&mut pass, None);
     drop(pass);
-    *ctx.passes += 1;
+    ctx.count_pass();
     Ok(resolved.unwrap_or(drawn))
 }
 

@@ -233,7 +233,7 @@ impl NodeKind for Scene {
         pass.set_bind_group(2, &params_group, &[]);
         ctx.scene.draw(&mut pass, Some(1));
         drop(pass);
-        *ctx.passes += 1;
+        ctx.count_pass();
         let count = unpacks.len();
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
             ctx.unpack(what, packed, out, i + 1 == count)?;
@@ -271,11 +271,7 @@ impl DepthUse {
         let reversed = ctx.node.params.bool("reversed_z");
         let format = depth_format(&ctx.node.params);
         let shares_cover = format == COVER_DEPTH;
-        let kept_cover = ctx
-            .cover
-            .as_ref()
-            .filter(|_| shares_cover)
-            .map(|cover| cover.view.clone());
+        let kept_cover = ctx.cover().filter(|_| shares_cover);
         let compare = match (kept_cover.is_some(), reversed) {
             (true, _) => wgpu::CompareFunction::Equal,
             (false, true) => wgpu::CompareFunction::Greater,
@@ -407,7 +403,7 @@ impl Scratch {
     fn release(self, ctx: &mut PassContext<'_>, shares_cover: bool) {
         let depth = match self.depth {
             Some(depth) if shares_cover => {
-                *ctx.cover = Some(depth);
+                ctx.set_cover(depth);
                 None
             }
             depth => depth,

@@ -128,11 +128,11 @@ impl NodeKind for ShadowMap {
             &ctx.scene.vertices,
             &ctx.scene.indices,
         ));
-        let depth = match ctx.images.kept(&ctx.node.id, key) {
+        let depth = match ctx.kept_texture(&ctx.node.id, key) {
             Some(view) => view,
             None => {
                 let view = light_depth(ctx, side)?;
-                ctx.images.keep(&ctx.node.id, key, view.clone());
+                ctx.keep_texture(&ctx.node.id, key, view.clone());
                 view
             }
         };

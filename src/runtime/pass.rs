@@ -75,27 +75,27 @@ pub struct PassContext<'a> {
     /// Shader, layout and pipeline caches.
     pub pipelines: &'a mut PipelineCache,
     /// Scratch textures.
-    pub pool: &'a mut TexturePool,
+    pub(super) pool: &'a mut TexturePool,
     /// GPU timing of this step, if available.
-    pub timer: Option<StepTimer<'a>>,
+    pub(super) timer: Option<StepTimer<'a>>,
     /// Passes encoded so far this frame.
-    pub passes: &'a mut u32,
+    pub(super) passes: &'a mut u32,
     /// Of those, float-target conversions (unpacking, separate clears).
-    pub conversion_passes: &'a mut u32,
+    pub(super) conversion_passes: &'a mut u32,
     /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
-    pub cover: &'a mut Option<PooledTexture>,
+    pub(super) cover: &'a mut Option<PooledTexture>,
     /// Where a kind that [`KindHints::marks`](crate::runtime::KindHints::marks) marks its output's ink, when a covered
     /// pass reading it can use that: cleared and written by its last pass.
     pub marks: Option<&'a PooledTexture>,
     /// Where this step's outputs can be other than 0 ([`KindHints::reach`](crate::runtime::KindHints::reach)): its
     /// full-screen draws are cut to it; `None`: the whole frame.
-    pub scissor: Option<Region>,
+    pub(super) scissor: Option<Region>,
     /// What this node's kind binds and builds its pipelines from.
-    pub kind: KindShape,
+    pub(super) kind: KindShape,
     /// Image files loaded by path (paper textures).
-    pub images: &'a mut ImageCache,
+    pub(super) images: &'a mut ImageCache,
     /// Where relative `Path` parameters resolve (the graph file's directory).
-    pub base_dir: Option<&'a Path>,
+    pub(super) base_dir: Option<&'a Path>,
 }
 
 /// What every pass of a frame shares, lent to each step's [`PassContext`] in turn
@@ -181,6 +181,36 @@ impl<'a> PassContext<'a> {
     /// Passes encoded so far this frame: a step that encodes none recorded nothing.
     pub fn passes_so_far(&self) -> u32 {
         *self.passes
+    }
+
+    /// Counts a pass the kind recorded itself (on `encoder`, not through a `draw_*`).
+    pub fn count_pass(&mut self) {
+        *self.passes += 1;
+    }
+
+    /// The texture this node kept across frames under `key` (the light's depth map, the
+    /// antialias coverage: static data of the camera, model and size), if the key is
+    /// the same.
+    pub fn kept_texture(&self, name: &str, key: u64) -> Option<wgpu::TextureView> {
+        self.images.kept(name, key)
+    }
+
+    /// Keeps a texture of this node's across frames under `key` ([`PassContext::kept_texture`]).
+    pub fn keep_texture(&mut self, name: &str, key: u64, view: wgpu::TextureView) {
+        self.images.keep(name, key, view);
+    }
+
+    /// The frame's cover ([`PassContext::cover_depth`]), where a step drew one already
+    /// (this frame, or the last of the same camera, model and size).
+    pub fn cover(&self) -> Option<wgpu::TextureView> {
+        self.cover.as_ref().map(|cover| cover.view.clone())
+    }
+
+    /// Makes `depth` the frame's cover ([`PassContext::cover_depth`]): the scene's own
+    /// depth, drawn with the cover's format and transform, which later covered passes
+    /// test instead of drawing one.
+    pub fn set_cover(&mut self, depth: PooledTexture) {
+        *self.cover = Some(depth);
     }
 
     /// The formats of the outputs that are rendered this frame.
