@@ -155,6 +155,15 @@ fn two_channel_share(image: &Picture, mask: &[bool]) -> f64 {
     clipped as f64 / mask.iter().filter(|m| **m).count() as f64
 }
 
+/// The pixel of the `SIZE`² frame that `camera` projects world point `p` into.
+fn front_pixel(camera: &inkgraph::scene::CameraMatrices, p: Vec3) -> (usize, usize) {
+    let clip = (camera.proj * camera.view * camera.model).project_point3(p);
+    (
+        ((clip.x + 1.0) * 0.5 * SIZE as f32) as usize,
+        ((1.0 - clip.y) * 0.5 * SIZE as f32) as usize,
+    )
+}
+
 #[test]
 fn every_preset_blends_its_silhouette_at_the_defaults() {
     // Before the antialias node every preset measured 0.00-0.02 on both models (each
@@ -599,13 +608,7 @@ fn two_surfaces_that_cross_are_parted_by_a_line() {
         inkgraph::scene::Framing::Fit,
     );
     let n = SIZE as usize;
-    let to_pixel = |p: Vec3| {
-        let clip = (camera.proj * camera.view * camera.model).project_point3(p);
-        (
-            ((clip.x + 1.0) * 0.5 * SIZE as f32) as usize,
-            ((1.0 - clip.y) * 0.5 * SIZE as f32) as usize,
-        )
-    };
+    let to_pixel = |p: Vec3| front_pixel(&camera, p);
     let (x, top) = to_pixel(Vec3::new(0.0, 0.35, 0.6));
     let (_, bottom) = to_pixel(Vec3::new(0.0, -0.35, 0.6));
     let inked = (top..=bottom)
@@ -649,13 +652,7 @@ fn where_two_materials_meet_on_a_smooth_surface_there_is_a_line() {
     let n = SIZE as usize;
     // The equator's middle third, seen from the front: a horizontal line through the
     // centre.
-    let to_pixel = |p: Vec3| {
-        let clip = (camera.proj * camera.view * camera.model).project_point3(p);
-        (
-            ((clip.x + 1.0) * 0.5 * SIZE as f32) as usize,
-            ((1.0 - clip.y) * 0.5 * SIZE as f32) as usize,
-        )
-    };
+    let to_pixel = |p: Vec3| front_pixel(&camera, p);
     let (left, y) = to_pixel(Vec3::new(-0.33, 0.0, 1.0));
     let (right, _) = to_pixel(Vec3::new(0.33, 0.0, 1.0));
     let columns_inked = |g: &Graph| {

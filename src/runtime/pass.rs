@@ -16,8 +16,8 @@ use super::gpu_scene::GpuScene;
 use super::images::{ImageCache, ImageTexture};
 use super::kind_shaders::{pass_source, KindShaders};
 use super::pipelines::{
-    check_target_limits, fullscreen_render_pipeline_from, texture_entry, DepthTest, Fullscreen,
-    OwnResource, PipelineCache, PipelineKey, SamplerSpec, Variant,
+    check_target_limits, fullscreen_render_pipeline_from, one_target_pass, texture_entry,
+    DepthTest, Fullscreen, OwnResource, PipelineCache, PipelineKey, SamplerSpec, Variant,
 };
 use super::pool::{PooledTexture, TextureKey, TexturePool};
 use super::region::Region;
@@ -504,22 +504,7 @@ impl<'a> PassContext<'a> {
     /// Clears one colour target in a pass of its own (no draw), counted as a
     /// conversion: GL's separate G-buffer clears, a kept background's zeros.
     pub fn clear_target(&mut self, view: &wgpu::TextureView, clear: wgpu::Color) {
-        self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("clear"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        one_target_pass(self.encoder, "clear", (view, clear));
         *self.passes += 1;
         *self.conversion_passes += 1;
     }

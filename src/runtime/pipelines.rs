@@ -654,17 +654,14 @@ impl OwnResource {
     }
 }
 
-/// Records one pass that clears `target` to `clear` and draws `pipeline`'s full-screen
-/// triangle over it with `groups` bound from group 0: the runtime's one-target passes
-/// (supersampling's filter, the display pass) and the benchmark's trivial pass.
-pub fn draw_fullscreen_triangle(
-    encoder: &mut wgpu::CommandEncoder,
+/// Begins a pass with one colour target, cleared to `clear` and stored, and no depth:
+/// the runtime's one-target passes start here.
+pub fn one_target_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
     label: &str,
     (target, clear): (&wgpu::TextureView, wgpu::Color),
-    pipeline: &wgpu::RenderPipeline,
-    groups: &[&wgpu::BindGroup],
-) {
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some(label),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
             view: target,
@@ -679,7 +676,20 @@ pub fn draw_fullscreen_triangle(
         timestamp_writes: None,
         occlusion_query_set: None,
         multiview_mask: None,
-    });
+    })
+}
+
+/// Records one pass that clears `target` to `clear` and draws `pipeline`'s full-screen
+/// triangle over it with `groups` bound from group 0: the runtime's one-target passes
+/// (supersampling's filter, the display pass) and the benchmark's trivial pass.
+pub fn draw_fullscreen_triangle(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    target: (&wgpu::TextureView, wgpu::Color),
+    pipeline: &wgpu::RenderPipeline,
+    groups: &[&wgpu::BindGroup],
+) {
+    let mut pass = one_target_pass(encoder, label, target);
     pass.set_pipeline(pipeline);
     for (index, group) in groups.iter().enumerate() {
         pass.set_bind_group(index as u32, *group, &[]);

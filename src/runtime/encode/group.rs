@@ -23,7 +23,7 @@ use super::super::region::Rect;
 use super::super::renderer::Renderer;
 use super::super::resources::params_buffer;
 use super::super::RuntimeError;
-use super::FrameState;
+use super::{produced, FrameState};
 
 /// A fused group's pass as this frame draws it: its code and pipelines, the parameter
 /// buffers of its members (then of the drawn values' producer, `Generated::surface`),
@@ -37,6 +37,8 @@ struct FusedDraw {
     samplers: Vec<wgpu::Sampler>,
     bind_group: wgpu::BindGroup,
     prepared: Vec<Prepared>,
+    /// The formats of the root's outputs written this frame.
+    targets: Vec<Option<wgpu::TextureFormat>>,
     /// Whether the pass still opens the step's timing (no member resource drew first).
     first: bool,
 }
@@ -126,7 +128,7 @@ impl Renderer {
             &generated,
             &members,
             &texture_types,
-            targets,
+            targets.clone(),
         )?;
         let passes_before = state.passes.0;
         let prepared =
@@ -136,11 +138,7 @@ impl Renderer {
             .textures
             .iter()
             .map(|binding| match binding {
-                Binding::Resource(rid) => state.textures[*rid]
-                    .as_ref()
-                    .expect("inputs are produced by earlier steps")
-                    .1
-                    .clone(),
+                Binding::Resource(rid) => produced(&state.textures, *rid).clone(),
                 Binding::Open(ty) => self.neutral[ty].clone(),
             })
             .collect();
@@ -158,6 +156,7 @@ impl Renderer {
             samplers,
             bind_group,
             prepared,
+            targets,
             first,
         })
     }
@@ -256,7 +255,7 @@ impl Renderer {
             )));
         }
         let node = &graph.nodes[&root.node];
-        let uniform_key = (key, target_formats(node, written));
+        let uniform_key = (key, draw.targets.clone());
         let clears = match self.backgrounds.uniform.get(&uniform_key) {
             Some(clears) => clears.clone(),
             None => {

@@ -75,11 +75,19 @@ struct Lookups<'a> {
 impl Lookups<'_> {
     /// The texture of plan resource `rid`, produced by an earlier step.
     fn texture(&self, rid: ResourceId) -> &wgpu::TextureView {
-        &self.textures[rid]
-            .as_ref()
-            .expect("inputs are produced by earlier steps")
-            .1
+        produced(self.textures, rid)
     }
+}
+
+/// The view of plan resource `rid` in a frame's textures, produced by an earlier step.
+fn produced(
+    textures: &[Option<(wgpu::Texture, wgpu::TextureView)>],
+    rid: ResourceId,
+) -> &wgpu::TextureView {
+    &textures[rid]
+        .as_ref()
+        .expect("inputs are produced by earlier steps")
+        .1
 }
 
 impl Renderer {
