@@ -84,16 +84,16 @@ impl NodeKind for Antialias {
     /// The kept coverage and marks (drawn first where stale), the colour copied through,
     /// then the marked pixels shaded over it.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        let Some(output) = ctx.outputs[0].cloned() else {
+        let Some(output) = ctx.outputs()[0].cloned() else {
             return Ok(());
         };
-        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let (width, height) = ctx.size();
         let own_layout = ctx.own_resources_layout();
-        let inputs = ctx.inputs.clone();
+        let inputs = ctx.inputs().to_vec();
         let node_group = ctx.node_bind_group(&inputs);
         let passes_before = ctx.passes_so_far();
         let kept = kept_coverage(ctx, (width, height), &own_layout, &node_group)?;
-        ctx.encoder.copy_texture_to_texture(
+        ctx.encoder().copy_texture_to_texture(
             inputs[0].texture().as_image_copy(),
             output.texture().as_image_copy(),
             wgpu::Extent3d {
@@ -151,14 +151,14 @@ fn kept_coverage(
     node_group: &wgpu::BindGroup,
 ) -> Result<Kept, RuntimeError> {
     let key = hash_of(&(
-        bytemuck::bytes_of(&ctx.frame.clip_from_view),
-        bytemuck::bytes_of(&ctx.frame.view_from_world),
-        bytemuck::bytes_of(&ctx.frame.world_from_model),
+        bytemuck::bytes_of(&ctx.frame().clip_from_view),
+        bytemuck::bytes_of(&ctx.frame().view_from_world),
+        bytemuck::bytes_of(&ctx.frame().world_from_model),
         (width, height),
-        &ctx.scene.vertices,
-        &ctx.scene.indices,
+        &ctx.scene().vertices,
+        &ctx.scene().indices,
     ));
-    let names = ["coverage", "centre", "marks"].map(|what| format!("{}/{what}", ctx.node.id));
+    let names = ["coverage", "centre", "marks"].map(|what| format!("{}/{what}", ctx.node().id));
     if let [Some(coverage), Some(centre), Some(marks)] =
         names.each_ref().map(|name| ctx.kept_texture(name, key))
     {
@@ -171,7 +171,7 @@ fn kept_coverage(
     let coverage = draw_coverage(ctx, (width, height), SAMPLES, true)?;
     let centre = draw_coverage(ctx, (width, height), 1, false)?;
     let marks = ctx
-        .gpu
+        .gpu()
         .device
         .create_texture(&texture_2d(
             "antialias.marks",
@@ -186,7 +186,8 @@ fn kept_coverage(
         Some(own_layout),
     )?;
     let own_group = ctx.own_bind_group(own_layout, &[], &[&coverage, &centre], &[]);
-    let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+    let (frame_group, _) = ctx.frame_group();
+    let mut pass = ctx.encoder().begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("antialias.marks"),
         color_attachments: &[],
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
@@ -202,7 +203,7 @@ fn kept_coverage(
         multiview_mask: None,
     });
     pass.set_pipeline(&mark);
-    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+    pass.set_bind_group(0, frame_group, &[]);
     pass.set_bind_group(1, node_group, &[]);
     pass.set_bind_group(2, &own_group, &[]);
     pass.draw(0..3, 0..1);
@@ -232,7 +233,7 @@ fn draw_coverage(
     first: bool,
 ) -> Result<wgpu::TextureView, RuntimeError> {
     let pipeline = coverage_pipeline(ctx, samples)?;
-    let device = &ctx.gpu.device;
+    let device = &ctx.gpu().device;
     let target = |label, samples, usage| {
         device
             .create_texture(&wgpu::TextureDescriptor {
@@ -252,32 +253,26 @@ fn draw_coverage(
     } else {
         (target("antialias.centre", 1, readable), None)
     };
-    let timestamp_writes = ctx.timestamps(first, false);
-    let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("antialias.coverage"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &drawn,
-            depth_slice: None,
-            resolve_target: resolved.as_ref(),
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                store: if resolved.is_some() {
-                    wgpu::StoreOp::Discard
-                } else {
-                    wgpu::StoreOp::Store
-                },
+    let color = [Some(wgpu::RenderPassColorAttachment {
+        view: &drawn,
+        depth_slice: None,
+        resolve_target: resolved.as_ref(),
+        ops: wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: if resolved.is_some() {
+                wgpu::StoreOp::Discard
+            } else {
+                wgpu::StoreOp::Store
             },
-        })],
-        depth_stencil_attachment: None,
-        timestamp_writes,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(&pipeline);
-    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-    ctx.scene.draw(&mut pass, None);
-    drop(pass);
-    ctx.count_pass();
+        },
+    })];
+    ctx.draw_model(
+        "antialias.coverage",
+        &pipeline,
+        (&color, None),
+        (&[], None),
+        (first, false),
+    );
     Ok(resolved.unwrap_or(drawn))
 }
 
@@ -287,15 +282,15 @@ fn coverage_pipeline(
     ctx: &mut PassContext<'_>,
     samples: u32,
 ) -> Result<wgpu::RenderPipeline, RuntimeError> {
-    let device = &ctx.gpu.device;
-    let frame_layout = ctx.frame_layout;
+    let device = &ctx.gpu().device;
+    let frame_layout = ctx.frame_group().1;
     let wgsl = WGSL;
     let key = PipelineKey {
         kind: SPEC.kind,
         variant: Variant::Own(if samples > 1 { "coverage" } else { "centre" }),
         targets: vec![Some(COVERAGE)],
     };
-    ctx.pipelines.pipeline(key, |cache| {
+    ctx.pipelines().pipeline(key, |cache| {
         let module = cache.module(device, SPEC.kind, wgsl)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("antialias.coverage_layout"),

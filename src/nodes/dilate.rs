@@ -137,15 +137,15 @@ impl NodeKind for Dilate {
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        if ctx.node.params.choice("method") == "jump_flood" {
+        if ctx.node().params.choice("method") == "jump_flood" {
             return jump_flood(ctx);
         }
-        let passes = ctx.node.params.i32("passes").max(1) as usize;
+        let passes = ctx.node().params.i32("passes").max(1) as usize;
         let format = format_of(SocketType::Mask);
         // Four gathers read the 3×3 texels where the adapter has them (the radius is 1
         // whenever a pass runs: 0 passes bypass the node).
-        let gathered = ctx.gpu.gathers && ctx.node.params.i32("passes") > 0;
-        let over_depth = ctx.connected[1];
+        let gathered = ctx.gpu().gathers && ctx.node().params.i32("passes") > 0;
+        let over_depth = ctx.is_connected(1);
         let (entry, marked_entry) = match (over_depth, gathered) {
             (true, _) => ("fs_main_over_depth", "fs_marked_over_depth"),
             (false, true) => ("fs_main_gathered", "fs_marked_gathered"),
@@ -153,7 +153,7 @@ impl NodeKind for Dilate {
         };
         let pipeline =
             ctx.fullscreen_pipeline(Fullscreen::fragment(entry), vec![Some(format)], None)?;
-        let marked = match ctx.marks {
+        let marked = match ctx.marks() {
             Some(_) => Some(ctx.fullscreen_pipeline(
                 Fullscreen::fragment(marked_entry).over(DepthTest::MARK),
                 vec![Some(format)],
@@ -161,13 +161,13 @@ impl NodeKind for Dilate {
             )?),
             None => None,
         };
-        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let (width, height) = ctx.size();
         let scratch: Vec<_> = (0..(passes - 1).min(2))
             .map(|_| ctx.scratch(format, width, height))
             .collect();
-        let input = ctx.inputs[0].clone();
-        let depth = ctx.inputs[1].clone();
-        let output = ctx.outputs[0].cloned();
+        let input = ctx.inputs()[0].clone();
+        let depth = ctx.inputs()[1].clone();
+        let output = ctx.outputs()[0].cloned();
         let mut source = input;
         for pass in 0..passes {
             let last = pass + 1 == passes;
@@ -177,7 +177,7 @@ impl NodeKind for Dilate {
                 Some(scratch[pass % 2].view.clone())
             };
             let group = ctx.node_bind_group(&[&source, &depth]);
-            match (&marked, ctx.marks) {
+            match (&marked, ctx.marks()) {
                 (Some(marked), Some(marks)) if last => ctx.draw_fullscreen_over(
                     &[marked],
                     &[&group],
@@ -209,8 +209,8 @@ fn first_step(grow: u32) -> u32 {
 /// nearest ink any of them knows of; a last pass inks by that distance. Each pass reads
 /// the step from the texture itself (alpha), so one params buffer serves them all.
 fn jump_flood(ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-    let grow = ctx.node.params.i32("passes").max(1) as u32;
-    let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+    let grow = ctx.node().params.i32("passes").max(1) as u32;
+    let (width, height) = ctx.size();
     let offsets = [
         ctx.scratch(OFFSETS, width, height),
         ctx.scratch(OFFSETS, width, height),
@@ -231,8 +231,8 @@ fn jump_flood(ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         vec![Some(format_of(SocketType::Mask))],
         None,
     )?;
-    let input = ctx.inputs[0].clone();
-    let depth = ctx.inputs[1].clone();
+    let input = ctx.inputs()[0].clone();
+    let depth = ctx.inputs()[1].clone();
     let group = ctx.node_bind_group(&[&input, &depth]);
     ctx.draw_fullscreen(&seed, &group, &[Some(&views[0])], (true, false));
     let mut current = 0;
@@ -244,7 +244,7 @@ fn jump_flood(ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         size /= 2;
     }
     let group = ctx.node_bind_group(&[&views[current], &depth]);
-    let outputs = ctx.outputs.clone();
+    let outputs = ctx.outputs().to_vec();
     ctx.draw_fullscreen(&ink, &group, &outputs, (false, true));
     for texture in offsets {
         ctx.release(texture);

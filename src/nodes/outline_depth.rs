@@ -118,7 +118,7 @@ impl NodeKind for OutlineDepth {
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         ctx.fullscreen(
-            match (ctx.node.params.choice("method"), ctx.gathers_neighbours()) {
+            match (ctx.node().params.choice("method"), ctx.gathers_neighbours()) {
                 ("angle", _) => "fs_angle",
                 (_, true) => "fs_main_gathered",
                 (_, false) => "fs_main",

@@ -185,8 +185,8 @@ impl NodeKind for OutlineTangent {
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        let from_depth = ctx.input_types[0] == SocketType::Depth;
-        let despeckles = ctx.node.params.i32("despeckle") != 0;
+        let from_depth = ctx.input_type(0) == SocketType::Depth;
+        let despeckles = ctx.node().params.i32("despeckle") != 0;
         let gathered = ctx.gathers_neighbours();
         let (main, marked) = match (from_depth, gathered) {
             (true, true) => (
@@ -196,13 +196,13 @@ impl NodeKind for OutlineTangent {
             (true, false) => ("fs_main_from_depth", "fs_marked_from_depth"),
             (false, _) => ("fs_main", "fs_marked"),
         };
-        if !despeckles && ctx.marks.is_none() {
+        if !despeckles && ctx.marks().is_none() {
             return ctx.fullscreen(main);
         }
         let format = format_of(SocketType::Mask);
-        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let (width, height) = ctx.size();
         // The ink is marked where a later pass can use the marks, else in a scratch.
-        let handed = ctx.marks;
+        let handed = ctx.marks();
         let scratch = handed
             .is_none()
             .then(|| ctx.scratch(COVER_DEPTH, width, height));
@@ -212,10 +212,10 @@ impl NodeKind for OutlineTangent {
             vec![Some(format)],
             None,
         )?;
-        let inputs = ctx.inputs.clone();
+        let inputs = ctx.inputs().to_vec();
         let node_group = ctx.node_bind_group(&inputs);
         if !despeckles {
-            let outputs = ctx.outputs.clone();
+            let outputs = ctx.outputs().to_vec();
             ctx.draw_fullscreen_over(
                 &[&outline],
                 &[&node_group],
@@ -233,8 +233,9 @@ impl NodeKind for OutlineTangent {
             Some((marks, true)),
             (true, false),
         );
-        let layout = ctx.pipelines.extra_layout(
-            &ctx.gpu.device,
+        let device = &ctx.gpu().device;
+        let layout = ctx.pipelines().extra_layout(
+            device,
             "outline_tangent.raw_layout",
             &[texture_entry(0, wgpu::ShaderStages::FRAGMENT)],
         );
@@ -267,7 +268,7 @@ impl NodeKind for OutlineTangent {
             ),
         };
         let pipelines: Vec<&wgpu::RenderPipeline> = near.iter().chain([&despeckle]).collect();
-        let outputs = ctx.outputs.clone();
+        let outputs = ctx.outputs().to_vec();
         ctx.draw_fullscreen_over(
             &pipelines,
             &[&node_group, &raw_group],

@@ -120,7 +120,7 @@ impl NodeKind for Paper {
             });
         }
         let layout = ctx.own_resources_layout();
-        let inputs = ctx.inputs.clone();
+        let inputs = ctx.inputs().to_vec();
         let node_group = ctx.node_bind_group(&inputs);
         // The grain pass reads no texture, but its layout has the group.
         let placeholder = ctx.scratch(wgpu::TextureFormat::R16Float, 1, 1);

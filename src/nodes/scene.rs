@@ -203,37 +203,31 @@ impl NodeKind for Scene {
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         // Every value read is drawn by the passes that read it (`Plan::drawn`): the
         // camera and light are this frame's uniforms already, so no pass is needed.
-        if ctx.outputs.iter().all(Option::is_none) {
+        if ctx.outputs().iter().all(Option::is_none) {
             return Ok(());
         }
         let depth = DepthUse::new(ctx);
         let layout = GBufferLayout::new(ctx, depth.reversed, depth.format, depth.on_cover());
-        check_target_limits(&ctx.node.id, &layout.targets, ctx.gpu)?;
+        check_target_limits(&ctx.node().id, &layout.targets, ctx.gpu())?;
         let (pipeline, params_group) = gbuffer_pipeline(ctx, &layout, &depth)?;
         let scratch = Scratch::acquire(ctx, &layout, &depth);
         let (views, clears) =
-            target_views(&ctx.outputs, &scratch, ctx.frame.depth_range.y, depth.clear);
+            target_views(ctx.outputs(), &scratch, ctx.frame().depth_range.y, depth.clear);
         let attachments = load_or_clear(ctx, &views, clears);
-        let unpacks = unpacks(&ctx.outputs, &scratch);
-        let timestamp_writes = ctx.timestamps(true, unpacks.is_empty());
-        let mut pass = ctx.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(&ctx.node.id),
-            color_attachments: &attachments,
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &scratch.depth_view,
-                depth_ops: Some(depth.operations()),
-                stencil_ops: None,
-            }),
-            timestamp_writes,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(2, &params_group, &[]);
-        ctx.scene.draw(&mut pass, Some(1));
-        drop(pass);
-        ctx.count_pass();
+        let unpacks = unpacks(ctx.outputs(), &scratch);
+        let depth_target = wgpu::RenderPassDepthStencilAttachment {
+            view: &scratch.depth_view,
+            depth_ops: Some(depth.operations()),
+            stencil_ops: None,
+        };
+        let label = ctx.node().id.as_str();
+        ctx.draw_model(
+            label,
+            &pipeline,
+            (&attachments, Some(depth_target)),
+            (&[(2, &params_group)], Some(1)),
+            (true, unpacks.is_empty()),
+        );
         let count = unpacks.len();
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
             ctx.unpack(what, packed, out, i + 1 == count)?;
@@ -268,8 +262,8 @@ struct DepthUse {
 
 impl DepthUse {
     fn new(ctx: &PassContext<'_>) -> Self {
-        let reversed = ctx.node.params.bool("reversed_z");
-        let format = depth_format(&ctx.node.params);
+        let reversed = ctx.node().params.bool("reversed_z");
+        let format = depth_format(&ctx.node().params);
         let shares_cover = format == COVER_DEPTH;
         let kept_cover = ctx.cover().filter(|_| shares_cover);
         let compare = match (kept_cover.is_some(), reversed) {
@@ -322,20 +316,20 @@ fn gbuffer_pipeline(
         variant: Variant::Own(layout.variant),
         targets: targets.clone(),
     };
-    let device = &ctx.gpu.device;
-    let params_layout = ctx.pipelines.extra_layout(
+    let device = &ctx.gpu().device;
+    let params_layout = ctx.pipelines().extra_layout(
         device,
         "scene.params_layout",
         &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
     );
-    let params = ctx.params;
+    let params = ctx.params_buffer();
     let params_group = ctx.own_bind_group(&params_layout, &[params], &[], &[]);
-    let frame_layout = ctx.frame_layout;
-    let material_layout = &ctx.scene.material_layout;
+    let frame_layout = ctx.frame_group().1;
+    let material_layout = &ctx.scene().material_layout;
     let wgsl = WGSL;
     let fragment_entry = layout.fragment_entry;
     let (depth_format, compare) = (depth.format, depth.compare);
-    let pipeline = ctx.pipelines.pipeline(key, |cache| {
+    let pipeline = ctx.pipelines().pipeline(key, |cache| {
         let module = cache.module(device, SPEC.kind, wgsl)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("scene.layout"),
@@ -375,7 +369,7 @@ struct Scratch {
 
 impl Scratch {
     fn acquire(ctx: &mut PassContext<'_>, layout: &GBufferLayout, depth: &DepthUse) -> Self {
-        let (width, height) = (ctx.frame.size.x as u32, ctx.frame.size.y as u32);
+        let (width, height) = ctx.size();
         let (texture, depth_view) = match depth.kept_cover.clone() {
             Some(view) => (None, view),
             None => {
@@ -462,7 +456,7 @@ fn load_or_clear<'v>(
     // targets are cleared one pass each and the G-buffer pass loads them.
     let last = views.iter().rposition(Option::is_some).unwrap_or(0);
     let holes = views[..last].iter().any(Option::is_none);
-    let separate_clears = holes && ctx.gpu.info.backend == wgpu::Backend::Gl;
+    let separate_clears = holes && ctx.gpu().info.backend == wgpu::Backend::Gl;
     if separate_clears {
         for (view, clear) in views.iter().zip(clears) {
             if let Some(view) = view {
@@ -556,7 +550,7 @@ impl GBufferLayout {
         let pack = targets
             .iter()
             .flatten()
-            .any(|f| needs_packing(ctx.gpu.targets.float32, *f));
+            .any(|f| needs_packing(ctx.gpu().targets.float32, *f));
         let depth24 = depth == wgpu::TextureFormat::Depth24Plus;
         let textured = targets[ALBEDO].is_some();
         let variant = if on_cover {

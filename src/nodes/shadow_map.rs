@@ -120,30 +120,31 @@ impl NodeKind for ShadowMap {
     /// only when one of those changed (a key light that turns with the camera does, a
     /// custom light under a turning camera does not), else the last one is reused.
     fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
-        let side = (ctx.node.params.i32("resolution") as u32).min(ctx.gpu.max_texture_side);
+        let side = (ctx.node().params.i32("resolution") as u32).min(ctx.gpu().max_texture_side);
         let key = hash_of(&(
-            bytemuck::bytes_of(&ctx.frame.light_clip_from_world),
-            bytemuck::bytes_of(&ctx.frame.world_from_model),
+            bytemuck::bytes_of(&ctx.frame().light_clip_from_world),
+            bytemuck::bytes_of(&ctx.frame().world_from_model),
             side,
-            &ctx.scene.vertices,
-            &ctx.scene.indices,
+            &ctx.scene().vertices,
+            &ctx.scene().indices,
         ));
-        let depth = match ctx.kept_texture(&ctx.node.id, key) {
+        let depth = match ctx.kept_texture(&ctx.node().id, key) {
             Some(view) => view,
             None => {
                 let view = light_depth(ctx, side)?;
-                ctx.keep_texture(&ctx.node.id, key, view.clone());
+                ctx.keep_texture(&ctx.node().id, key, view.clone());
                 view
             }
         };
-        let filter = if ctx.node.params.choice("filter") == "bilinear" {
+        let filter = if ctx.node().params.choice("filter") == "bilinear" {
             wgpu::FilterMode::Linear
         } else {
             wgpu::FilterMode::Nearest
         };
         // Cached by the pipeline cache: one per filter mode, not one per frame.
-        let sampler = ctx.pipelines.sampler(
-            &ctx.gpu.device,
+        let device = &ctx.gpu().device;
+        let sampler = ctx.pipelines().sampler(
+            device,
             SamplerSpec {
                 filter,
                 address: wgpu::AddressMode::ClampToEdge,
@@ -161,7 +162,7 @@ impl NodeKind for ShadowMap {
 /// The model drawn from the light into a new `side`² depth map (the step's first pass).
 fn light_depth(ctx: &mut PassContext<'_>, side: u32) -> Result<wgpu::TextureView, RuntimeError> {
     let depth_pipeline = depth_pipeline(ctx)?;
-    let texture = ctx.gpu.device.create_texture(&texture_2d(
+    let texture = ctx.gpu().device.create_texture(&texture_2d(
         "shadow_map.light_depth",
         (side, side),
         DEPTH_FORMAT,
@@ -175,8 +176,8 @@ fn light_depth(ctx: &mut PassContext<'_>, side: u32) -> Result<wgpu::TextureView
 /// The light-view depth-only pipeline (`vs_depth`, no fragment stage), drawn two-sided
 /// like the G-buffer so open meshes cast shadows from both sides.
 fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, RuntimeError> {
-    let device = &ctx.gpu.device;
-    let frame_layout = ctx.frame_layout;
+    let device = &ctx.gpu().device;
+    let frame_layout = ctx.frame_group().1;
     let wgsl = WGSL;
     let key = PipelineKey {
         kind: SPEC.kind,
@@ -184,7 +185,7 @@ fn depth_pipeline(ctx: &mut PassContext<'_>) -> Result<wgpu::RenderPipeline, Run
         targets: Vec::new(),
     };
     let pointwise = ShadowMap.pointwise().expect("shadow_map is pointwise");
-    ctx.pipelines.pipeline(key, |cache| {
+    ctx.pipelines().pipeline(key, |cache| {
         cache.add_pointwise(SPEC.kind, pointwise)?;
         let module = cache.module(device, SPEC.kind, wgsl)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

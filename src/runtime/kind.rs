@@ -72,7 +72,7 @@ pub trait NodeKind: Sync {
     /// Makes this frame's [`NodeKind::own_resources`], encoding whatever passes they
     /// need first (the depth pass from the light, a one-time bake); the first such pass
     /// opens the step's timing (`ctx.timestamps(true, false)`), the pass that reads them
-    /// closes it. `ctx.inputs` may be neutral textures here (a fused pass reads the real
+    /// closes it. `ctx.inputs()` may be neutral textures here (a fused pass reads the real
     /// ones): only the resources may depend on the parameters and the frame.
     fn prepare(&self, _ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
         Ok(Prepared::default())
@@ -80,7 +80,7 @@ pub trait NodeKind: Sync {
 
     /// Encodes the node's passes.
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
-        let fragment = self.pointwise_entry(&ctx.node.params).fragment;
+        let fragment = self.pointwise_entry(&ctx.node().params).fragment;
         if self.own_resources().is_empty() {
             ctx.fullscreen(fragment)
         } else {
@@ -358,12 +358,12 @@ fn fullscreen_with_own_resources<K: NodeKind + ?Sized>(
     let views: Vec<&wgpu::TextureView> = prepared.views.iter().collect();
     let own_group = ctx.own_bind_group(&layout, &[], &views, &prepared.samplers);
     let targets = ctx.output_formats();
-    check_target_limits(&ctx.node.id, &targets, ctx.gpu)?;
+    check_target_limits(&ctx.node().id, &targets, ctx.gpu())?;
     let pipeline =
         ctx.fullscreen_pipeline(Fullscreen::fragment(fragment), targets, Some(&layout))?;
-    let inputs = ctx.inputs.clone();
+    let inputs = ctx.inputs().to_vec();
     let node_group = ctx.node_bind_group(&inputs);
-    let outputs = ctx.outputs.clone();
+    let outputs = ctx.outputs().to_vec();
     let first = ctx.passes_so_far() == passes_before;
     ctx.draw_fullscreen_with(
         &pipeline,

@@ -43,37 +43,29 @@ pub struct StepTimer<'a> {
     pub begin: u32,
 }
 
-/// Everything a node's `encode` may use.
+/// Everything a node's `encode` may use. Its fields are the runtime's: a kind reads
+/// them through the methods below (which lend the frame's references for the whole
+/// step, so a kind can hold the device while it borrows the pipeline cache), and records
+/// passes through the `draw_*`/`fullscreen*` methods, which keep the frame's pass counts,
+/// timing and scissor right.
 pub struct PassContext<'a> {
-    /// Device and queue.
-    pub gpu: &'a Gpu,
-    /// The frame's command encoder (replaced mid-frame only where a uniform background
-    /// is read back: `encode/group.rs`).
-    pub encoder: &'a mut wgpu::CommandEncoder,
-    /// The node being encoded (id, spec, checked parameters).
-    pub node: &'a Node,
-    /// One view per input socket (a neutral 1×1 texture where an optional input is open).
-    pub inputs: Vec<&'a wgpu::TextureView>,
-    /// What each input's texture holds: its socket's type, or `Depth` for a position
-    /// read as its depth ([`KindHints::rebuilds_position`](crate::runtime::KindHints::rebuilds_position)).
-    pub input_types: Vec<SocketType>,
-    /// Whether each input is its producer's texture: false where an optional input is
-    /// open (or in the `prepare` of a fused pass's member, whose inputs are all neutral).
-    pub connected: Vec<bool>,
-    /// One view per output socket, `None` when nothing reads that output.
-    pub outputs: Vec<Option<&'a wgpu::TextureView>>,
-    /// The node's parameter uniform buffer.
-    pub params: &'a wgpu::Buffer,
-    /// Group 0: the frame uniforms.
-    pub frame_bind_group: &'a wgpu::BindGroup,
-    /// Layout of group 0.
-    pub frame_layout: &'a wgpu::BindGroupLayout,
-    /// This frame's uniform values (CPU copy, for kinds that derive matrices).
-    pub frame: &'a FrameUniforms,
-    /// The model on the GPU.
-    pub scene: &'a GpuScene,
-    /// Shader, layout and pipeline caches.
-    pub pipelines: &'a mut PipelineCache,
+    // Read by the kinds through the methods of the same names.
+    pub(super) gpu: &'a Gpu,
+    /// Replaced mid-frame only where a uniform background is read back (`encode/group.rs`).
+    pub(super) encoder: &'a mut wgpu::CommandEncoder,
+    pub(super) node: &'a Node,
+    pub(super) inputs: Vec<&'a wgpu::TextureView>,
+    pub(super) input_types: Vec<SocketType>,
+    pub(super) connected: Vec<bool>,
+    pub(super) outputs: Vec<Option<&'a wgpu::TextureView>>,
+    pub(super) params: &'a wgpu::Buffer,
+    pub(super) frame_bind_group: &'a wgpu::BindGroup,
+    pub(super) frame_layout: &'a wgpu::BindGroupLayout,
+    pub(super) frame: &'a FrameUniforms,
+    pub(super) scene: &'a GpuScene,
+    pub(super) pipelines: &'a mut PipelineCache,
+    pub(super) marks: Option<&'a PooledTexture>,
+    // The frame's bookkeeping, the runtime's alone.
     /// Scratch textures.
     pub(super) pool: &'a mut TexturePool,
     /// GPU timing of this step, if available.
@@ -84,9 +76,6 @@ pub struct PassContext<'a> {
     pub(super) conversion_passes: &'a mut u32,
     /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
     pub(super) cover: &'a mut Option<PooledTexture>,
-    /// Where a kind that [`KindHints::marks`](crate::runtime::KindHints::marks) marks its output's ink, when a covered
-    /// pass reading it can use that: cleared and written by its last pass.
-    pub marks: Option<&'a PooledTexture>,
     /// Where this step's outputs can be other than 0 ([`KindHints::reach`](crate::runtime::KindHints::reach)): its
     /// full-screen draws are cut to it; `None`: the whole frame.
     pub(super) scissor: Option<Region>,
@@ -97,6 +86,13 @@ pub struct PassContext<'a> {
     /// Where relative `Path` parameters resolve (the graph file's directory).
     pub(super) base_dir: Option<&'a Path>,
 }
+
+/// The colour and depth attachments of a pass that draws the model
+/// ([`PassContext::draw_model`]).
+pub type ModelAttachments<'p> = (
+    &'p [Option<wgpu::RenderPassColorAttachment<'p>>],
+    Option<wgpu::RenderPassDepthStencilAttachment<'p>>,
+);
 
 /// What every pass of a frame shares, lent to each step's [`PassContext`] in turn
 /// (`Renderer::frame_parts`).
@@ -158,6 +154,81 @@ impl<'a> PassContext<'a> {
             images: frame.images,
             base_dir: node.base_dir,
         }
+    }
+
+    /// The node being encoded: its id, spec and checked parameters.
+    pub fn node(&self) -> &'a Node {
+        self.node
+    }
+
+    /// Device, queue and what the adapter can do.
+    pub fn gpu(&self) -> &'a Gpu {
+        self.gpu
+    }
+
+    /// This frame's uniform values (the CPU copy, for kinds that derive matrices).
+    pub fn frame(&self) -> &'a FrameUniforms {
+        self.frame
+    }
+
+    /// The frame's size in pixels (the supersampled size where the frame is).
+    pub fn size(&self) -> (u32, u32) {
+        (self.frame.size.x as u32, self.frame.size.y as u32)
+    }
+
+    /// The model on the GPU.
+    pub fn scene(&self) -> &'a GpuScene {
+        self.scene
+    }
+
+    /// One view per input socket (a neutral 1×1 texture where an optional input is open).
+    pub fn inputs(&self) -> &[&'a wgpu::TextureView] {
+        &self.inputs
+    }
+
+    /// What input `index`'s texture holds: its socket's type, or `Depth` for a position
+    /// read as its depth ([`KindHints::rebuilds_position`](crate::runtime::KindHints::rebuilds_position)).
+    pub fn input_type(&self, index: usize) -> SocketType {
+        self.input_types[index]
+    }
+
+    /// Whether input `index` is its producer's texture: false where an optional input is
+    /// open (or in the `prepare` of a fused pass's member, whose inputs are all neutral).
+    pub fn is_connected(&self, index: usize) -> bool {
+        self.connected[index]
+    }
+
+    /// One view per output socket, `None` when nothing reads that output.
+    pub fn outputs(&self) -> &[Option<&'a wgpu::TextureView>] {
+        &self.outputs
+    }
+
+    /// The node's parameter uniform buffer ([`NodeKind::uniform`](super::NodeKind::uniform)'s bytes).
+    pub fn params_buffer(&self) -> &'a wgpu::Buffer {
+        self.params
+    }
+
+    /// Group 0, the frame uniforms, and its layout: for a kind that builds its own
+    /// pipelines (the model's draws).
+    pub fn frame_group(&self) -> (&'a wgpu::BindGroup, &'a wgpu::BindGroupLayout) {
+        (self.frame_bind_group, self.frame_layout)
+    }
+
+    /// Where this kind marks its output's ink, when it [`KindHints::marks`](crate::runtime::KindHints::marks) and a
+    /// covered pass reading it can use that: cleared and written by its last pass.
+    pub fn marks(&self) -> Option<&'a PooledTexture> {
+        self.marks
+    }
+
+    /// The frame's command encoder, for a pass the kind records itself (then
+    /// [`PassContext::count_pass`] it).
+    pub fn encoder(&mut self) -> &mut wgpu::CommandEncoder {
+        self.encoder
+    }
+
+    /// Shader, layout and pipeline caches, for a kind's own pipelines.
+    pub fn pipelines(&mut self) -> &mut PipelineCache {
+        self.pipelines
     }
 
     /// Timestamp writes for a pass of this step: `first` records the begin, `last` the end;
@@ -478,25 +549,45 @@ impl<'a> PassContext<'a> {
         clear: f32,
         first: bool,
     ) {
-        let timestamp_writes = self.timestamps(first, false);
-        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(&self.node.id),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
+        let depth = wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                store: wgpu::StoreOp::Store,
             }),
+            stencil_ops: None,
+        };
+        let label = self.node.id.clone();
+        self.draw_model(&label, pipeline, (&[], Some(depth)), (&[], None), (first, false));
+    }
+
+    /// Records one pass that draws the model with `pipeline` into `attachments` (colour,
+    /// depth): the frame as group 0, `groups` at their indices, each primitive's material
+    /// at group `materials` where `pipeline` binds one (the G-buffer), `timing` as in
+    /// [`PassContext::draw_fullscreen_with`]. A kind's draws of the model go through here.
+    pub fn draw_model(
+        &mut self,
+        label: &str,
+        pipeline: &wgpu::RenderPipeline,
+        (color, depth): ModelAttachments<'_>,
+        (groups, materials): (&[(u32, &wgpu::BindGroup)], Option<u32>),
+        (first, last): (bool, bool),
+    ) {
+        let timestamp_writes = self.timestamps(first, last);
+        let mut pass = self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: color,
+            depth_stencil_attachment: depth,
             timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: None,
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, self.frame_bind_group, &[]);
-        self.scene.draw(&mut pass, None);
+        for (index, group) in groups {
+            pass.set_bind_group(*index, *group, &[]);
+        }
+        self.scene.draw(&mut pass, materials);
         drop(pass);
         *self.passes += 1;
     }
