@@ -4,7 +4,7 @@
 // the pixels where it is neither 0 nor 1; `fs_main`, drawn at depth 0.5 under a `Greater`
 // test, runs on those alone and mixes each with its neighbour across the silhouette by
 // that fraction.
-#import inkgraph::frame::{CoverVertex, cover_vertex}
+#import inkgraph::frame::{ModelVertex, model_vertex}
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 
 struct Params {
@@ -20,8 +20,8 @@ struct Params {
 @group(2) @binding(1) var centre: texture_2d<f32>;
 
 @vertex
-fn vs_coverage(@location(0) position: vec3<f32>) -> CoverVertex {
-    return cover_vertex(position);
+fn vs_coverage(@location(0) position: vec3<f32>) -> ModelVertex {
+    return model_vertex(position);
 }
 
 @fragment

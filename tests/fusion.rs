@@ -287,7 +287,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     let cel = common::preset("cel.ron");
     let plan = fused(&cel);
     let generated = group_pass(&cel, &plan, 0);
-    assert!(generated.cover);
+    assert!(generated.covered);
     assert_eq!(generated.surface, None, "nothing drawn in this plan");
     let entry = |code: &str, name: &str| {
         let start = code
@@ -299,7 +299,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     let code = &generated.wgsl;
     // Every value loaded: one full-screen triangle reaches the model's pixels.
     assert!(entry(code, "vs_model_pixels").contains("model_pixels_vertex(index)"));
-    assert!(!code.contains("fn vs_cover("), "{code}");
+    assert!(!code.contains("fn vs_model_depth("), "{code}");
     let (main, background) = (entry(code, "fs_main"), entry(code, "fs_background"));
     let loads = |body: &str| body.matches("textureLoad(").count();
     assert_eq!(loads(&main), 3, "{main}");
@@ -336,7 +336,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     assert_eq!(generated.surface.as_deref(), Some("scene"));
     assert!(generated.textures.is_empty(), "{:?}", generated.textures);
     let code = &generated.wgsl;
-    assert!(entry(code, "vs_cover").contains("surface::surface_vertex(position, normal, uv)"));
+    assert!(entry(code, "vs_model_depth").contains("surface::surface_vertex(position, normal, uv)"));
     assert!(!code.contains("fn vs_model_pixels("), "{code}");
     let (main, background) = (entry(code, "fs_main"), entry(code, "fs_background"));
     assert_eq!(loads(&main), 0, "{main}");
@@ -347,7 +347,7 @@ fn a_pass_reading_the_g_buffer_draws_the_background_with_its_constants_and_cover
     // A group reading nothing constant off the model stays one full-screen pass.
     let plain = generate(&cel, &plan, &plan.groups[0], &kind_of(&cel), &|_| None);
     assert!(
-        !plain.cover && !plain.wgsl.contains("fs_background"),
+        !plain.covered && !plain.wgsl.contains("fs_background"),
         "{}",
         plain.wgsl
     );
@@ -744,7 +744,7 @@ fn a_uniform_background_is_found_once_and_cleared_to() {
     let plan = fused(&sketch);
     let look = group_pass(&sketch, &plan, 1);
     assert!(
-        look.cover && !look.uniform_background,
+        look.covered && !look.uniform_background,
         "hatch and paper read the pixel"
     );
 

@@ -30,7 +30,7 @@ struct Frame {
 @group(0) @binding(0) var<uniform> frame: Frame;
 
 // A model-space point in view space: the G-buffer's vertex transform. Passes that draw
-// the model again to cover exactly the G-buffer's pixels (`vs_cover`) use the same
+// the model again to cover exactly the G-buffer's pixels (`vs_model_depth`) use the same
 // function, so they rasterize the same pixels.
 fn view_from_model_point(p: vec3<f32>) -> vec4<f32> {
     let view_from_model = frame.view_from_world * frame.world_from_model;
@@ -38,15 +38,15 @@ fn view_from_model_point(p: vec3<f32>) -> vec4<f32> {
 }
 
 // The vertex stage of a pass that draws the model to shade only its pixels
-// (`PassContext::cover_depth`): the layout of `fullscreen::FullscreenVertex`, with an
+// (`PassContext::model_depth`): the layout of `fullscreen::FullscreenVertex`, with an
 // invariant position, since its depth pass and its `Equal`-tested draw must agree.
-struct CoverVertex {
+struct ModelVertex {
     @invariant @builtin(position) clip: vec4<f32>,
     @location(0) uv: vec2<f32>,
 }
 
-fn cover_vertex(p: vec3<f32>) -> CoverVertex {
-    var out: CoverVertex;
+fn model_vertex(p: vec3<f32>) -> ModelVertex {
+    var out: ModelVertex;
     out.clip = frame.clip_from_view * view_from_model_point(p);
     return out;
 }

@@ -1,6 +1,6 @@
 // inkgraph shared module: the model's front surface at a fragment, the values the
 // G-buffer stores (`scene`). The scene pass writes them to its targets; a pass that
-// draws the model over the frame's depth of it (`PassContext::cover_depth`, an `Equal`
+// draws the model over the frame's depth of it (`PassContext::model_depth`, an `Equal`
 // test) computes the ones it reads itself, from the same vertex stage and the same
 // function, instead of loading textures nobody else needs (`plan::fuse`, drawn values).
 #define_import_path inkgraph::surface
@@ -9,7 +9,7 @@
 #import inkgraph::safe::{safe_normalize, store_color}
 
 struct SurfaceVertex {
-    // Invariant: a covered pass tests `Equal` against the cover's depth of this position.
+    // Invariant: a covered pass tests `Equal` against the model depth at this position.
     @invariant @builtin(position) clip: vec4<f32>,
     @location(0) view_position: vec3<f32>,
     @location(1) view_normal: vec3<f32>,

@@ -28,7 +28,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     format_of, hash_of, texture_2d, DepthTest, Fullscreen, GpuScene, NodeKind, OwnResource,
-    PassContext, PipelineKey, RuntimeError, Variant, COVER_DEPTH,
+    PassContext, PipelineKey, RuntimeError, Variant, MODEL_DEPTH_FORMAT,
 };
 
 /// The `antialias` kind.
@@ -176,7 +176,7 @@ fn kept_coverage(
         .create_texture(&texture_2d(
             "antialias.marks",
             (width, height),
-            COVER_DEPTH,
+            MODEL_DEPTH_FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         ))
         .create_view(&wgpu::TextureViewDescriptor::default());
@@ -276,7 +276,7 @@ fn draw_coverage(
     Ok(resolved.unwrap_or(drawn))
 }
 
-/// The coverage draw's pipeline at `samples` a pixel: the cover's vertex transform (the
+/// The coverage draw's pipeline at `samples` a pixel: the model depth's vertex transform (the
 /// G-buffer's, invariant), a fragment that writes 1, two-sided like the G-buffer.
 fn coverage_pipeline(
     ctx: &mut PassContext<'_>,

@@ -41,7 +41,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     format_of, texture_entry, DepthTest, Fullscreen, KindHints, NodeKind, PassContext,
-    RuntimeError, SamplerSpec, COVER_DEPTH,
+    RuntimeError, SamplerSpec, MODEL_DEPTH_FORMAT,
 };
 
 /// The `outline_tangent` kind.
@@ -205,7 +205,7 @@ impl NodeKind for OutlineTangent {
         let handed = ctx.marks();
         let scratch = handed
             .is_none()
-            .then(|| ctx.scratch(COVER_DEPTH, width, height));
+            .then(|| ctx.scratch(MODEL_DEPTH_FORMAT, width, height));
         let marks = handed.or(scratch.as_ref()).expect("one of them");
         let outline = ctx.fullscreen_pipeline(
             Fullscreen::fragment(marked).over(DepthTest::MARK),

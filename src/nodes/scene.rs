@@ -11,7 +11,7 @@ use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketT
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
     uniform_entry, FrameUniforms, KindHints, MeshPipeline, NodeKind, PassContext, PipelineKey,
-    PooledTexture, RuntimeError, Unpack, Variant, COVER_DEPTH, PACKED_FORMAT,
+    PooledTexture, RuntimeError, Unpack, Variant, MODEL_DEPTH_FORMAT, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
 use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
@@ -132,7 +132,7 @@ static HINTS: KindHints = KindHints {
     ..KindHints::NONE
 };
 
-/// With a 32-bit float depth buffer, the cover's format: both then find the same front
+/// With a 32-bit float depth buffer, the model depth's format: both then find the same front
 /// surface. With `fixed24` its own depth test decides, so every value is stored (that
 /// test is what the option shows; [`KindHints::surface`]).
 fn surface(p: &ParamSet) -> bool {
@@ -207,7 +207,7 @@ impl NodeKind for Scene {
             return Ok(());
         }
         let depth = DepthUse::new(ctx);
-        let layout = GBufferLayout::new(ctx, depth.reversed, depth.format, depth.on_cover());
+        let layout = GBufferLayout::new(ctx, depth.reversed, depth.format, depth.on_model_depth());
         check_target_limits(&ctx.node().id, &layout.targets, ctx.gpu())?;
         let (pipeline, params_group) = gbuffer_pipeline(ctx, &layout, &depth)?;
         let scratch = Scratch::acquire(ctx, &layout, &depth);
@@ -232,7 +232,7 @@ impl NodeKind for Scene {
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
             ctx.unpack(what, packed, out, i + 1 == count)?;
         }
-        scratch.release(ctx, depth.shares_cover);
+        scratch.release(ctx, depth.shares_model_depth);
         Ok(())
     }
 }
@@ -243,16 +243,16 @@ struct DepthUse {
     reversed: bool,
     /// `depth_buffer`'s format.
     format: wgpu::TextureFormat,
-    /// With the cover's format this pass's depth is the frame's cover
-    /// (`PassContext::cover_depth`: the same vertex transform, `inkgraph::surface`,
+    /// With the model depth's format this pass's depth is the frame's model depth
+    /// (`PassContext::model_depth`: the same vertex transform, `inkgraph::surface`,
     /// invariant). One kept from the frame before (same camera, model and size) is
     /// drawn over under `Equal`: each covered pixel shaded once (no overdraw), no
-    /// depth cleared or written. Else this pass makes it with the cover's test and
+    /// depth cleared or written. Else this pass makes it with the model depth's test and
     /// clear, so the covered passes after it test it and the frame draws no depth
     /// pass of its own.
-    shares_cover: bool,
-    /// The cover kept from the frame before, where this pass draws over it.
-    kept_cover: Option<wgpu::TextureView>,
+    shares_model_depth: bool,
+    /// The model depth kept from the frame before, where this pass draws over it.
+    kept_model_depth: Option<wgpu::TextureView>,
     /// The depth's clear, and the raw depth's: it follows the direction, whatever the
     /// test.
     clear: f32,
@@ -264,9 +264,9 @@ impl DepthUse {
     fn new(ctx: &PassContext<'_>) -> Self {
         let reversed = ctx.node().params.bool("reversed_z");
         let format = depth_format(&ctx.node().params);
-        let shares_cover = format == COVER_DEPTH;
-        let kept_cover = ctx.cover().filter(|_| shares_cover);
-        let compare = match (kept_cover.is_some(), reversed) {
+        let shares_model_depth = format == MODEL_DEPTH_FORMAT;
+        let kept_model_depth = ctx.drawn_model_depth().filter(|_| shares_model_depth);
+        let compare = match (kept_model_depth.is_some(), reversed) {
             (true, _) => wgpu::CompareFunction::Equal,
             (false, true) => wgpu::CompareFunction::Greater,
             (false, false) => wgpu::CompareFunction::Less,
@@ -274,27 +274,27 @@ impl DepthUse {
         DepthUse {
             reversed,
             format,
-            shares_cover,
-            kept_cover,
+            shares_model_depth,
+            kept_model_depth,
             clear: if reversed { 0.0 } else { 1.0 },
             compare,
         }
     }
 
-    /// Whether the pass draws over a kept cover.
-    fn on_cover(&self) -> bool {
-        self.kept_cover.is_some()
+    /// Whether the pass draws over a kept model depth.
+    fn on_model_depth(&self) -> bool {
+        self.kept_model_depth.is_some()
     }
 
-    /// A kept cover is loaded, else the depth cleared; stored only as the cover.
+    /// A kept model depth is loaded, else the depth cleared; stored only as the model depth.
     fn operations(&self) -> wgpu::Operations<f32> {
         wgpu::Operations {
-            load: if self.on_cover() {
+            load: if self.on_model_depth() {
                 wgpu::LoadOp::Load
             } else {
                 wgpu::LoadOp::Clear(self.clear)
             },
-            store: if self.shares_cover {
+            store: if self.shares_model_depth {
                 wgpu::StoreOp::Store
             } else {
                 wgpu::StoreOp::Discard
@@ -357,9 +357,9 @@ fn gbuffer_pipeline(
 
 /// The textures the G-buffer pass borrows from the pool.
 struct Scratch {
-    /// Its depth attachment, unless it draws over a kept cover.
+    /// Its depth attachment, unless it draws over a kept model depth.
     depth: Option<PooledTexture>,
-    /// The depth attachment's view: `depth`'s or the kept cover's.
+    /// The depth attachment's view: `depth`'s or the kept model depth's.
     depth_view: wgpu::TextureView,
     /// Packed float targets (adapters without 32-bit float attachments): the linear
     /// depth (also the source of positions) and the raw depth, as bytes.
@@ -370,7 +370,7 @@ struct Scratch {
 impl Scratch {
     fn acquire(ctx: &mut PassContext<'_>, layout: &GBufferLayout, depth: &DepthUse) -> Self {
         let (width, height) = ctx.size();
-        let (texture, depth_view) = match depth.kept_cover.clone() {
+        let (texture, depth_view) = match depth.kept_model_depth.clone() {
             Some(view) => (None, view),
             None => {
                 let texture = ctx.scratch(depth.format, width, height);
@@ -392,12 +392,12 @@ impl Scratch {
         }
     }
 
-    /// Gives the depth to the frame as its cover where it `shares_cover`, and the rest
+    /// Gives the depth to the frame as its model depth where it `shares_model_depth`, and the rest
     /// back to the pool.
-    fn release(self, ctx: &mut PassContext<'_>, shares_cover: bool) {
+    fn release(self, ctx: &mut PassContext<'_>, shares_model_depth: bool) {
         let depth = match self.depth {
-            Some(depth) if shares_cover => {
-                ctx.set_cover(depth);
+            Some(depth) if shares_model_depth => {
+                ctx.set_model_depth(depth);
                 None
             }
             depth => depth,
@@ -516,7 +516,7 @@ fn solid(value: f32) -> wgpu::Color {
 /// The G-buffer pass's targets this frame: the read outputs, with 32-bit float ones
 /// packed where the adapter cannot render them (see `runtime::float_targets`).
 struct GBufferLayout {
-    /// Pipeline variant (reversed-Z, packing, depth format, over a kept cover).
+    /// Pipeline variant (reversed-Z, packing, depth format, over a kept model depth).
     variant: &'static str,
     /// `fs_main`, or `fs_packed` which writes depth and raw depth as bytes; each with
     /// `_geometry` where the albedo is not written: the colour texture is not sampled.
@@ -529,7 +529,7 @@ struct GBufferLayout {
     packed_zbuffer: bool,
 }
 
-/// Pipeline variants by (packed, reversed-Z, 24-bit depth); over a kept cover, by packed
+/// Pipeline variants by (packed, reversed-Z, 24-bit depth); over a kept model depth, by packed
 /// alone (`Equal` whatever the depth's direction).
 const VARIANTS: [[[&str; 2]; 2]; 2] = [
     [["", "depth24"], ["reversed_z", "reversed_z_depth24"]],
@@ -544,7 +544,7 @@ impl GBufferLayout {
         ctx: &PassContext<'_>,
         reversed: bool,
         depth: wgpu::TextureFormat,
-        on_cover: bool,
+        on_model_depth: bool,
     ) -> Self {
         let mut targets = ctx.output_formats();
         let pack = targets
@@ -553,8 +553,8 @@ impl GBufferLayout {
             .any(|f| needs_packing(ctx.gpu().targets.float32, *f));
         let depth24 = depth == wgpu::TextureFormat::Depth24Plus;
         let textured = targets[ALBEDO].is_some();
-        let variant = if on_cover {
-            ["on_cover", "packed_on_cover"][usize::from(pack)]
+        let variant = if on_model_depth {
+            ["on_model_depth", "packed_on_model_depth"][usize::from(pack)]
         } else {
             VARIANTS[usize::from(pack)][usize::from(reversed)][usize::from(depth24)]
         };

@@ -26,7 +26,7 @@ pub(super) type CoveredPass<'a> = (
 );
 
 /// How a covered pass's targets get the pixels off the model, as the renderer decides it
-/// ([`Backgrounds::kept`]); `cover::Backdrop` is how the pass then draws it.
+/// ([`Backgrounds::kept`]); `covered::Backdrop` is how the pass then draws it.
 pub(super) enum Background {
     /// Cleared to one value each (a uniform background).
     Clear(Vec<wgpu::Color>),
@@ -62,7 +62,7 @@ impl KeptBackground {
 
 /// The value of resource `rid` off the model, where its kind declares one constant there
 /// ([`KindHints::off_model`](crate::runtime::KindHints::off_model)) and the frame runs one node of that kind (so its model is
-/// the one a cover draws).
+/// the one a covered pass draws).
 pub(super) fn off_model(
     graph: &Graph,
     plan: &Plan,
@@ -78,7 +78,7 @@ pub(super) fn off_model(
 
 /// Whether the frame runs no other node of `node`'s kind (a culled copy elsewhere in
 /// the graph draws nothing): then a value it has off the model is that of the model
-/// the frame's cover draws.
+/// the frame's covered pass draws.
 pub(super) fn runs_alone(graph: &Graph, plan: &Plan, node: &str) -> bool {
     let kind = graph.nodes[node].spec.kind;
     plan.steps

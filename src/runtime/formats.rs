@@ -69,5 +69,5 @@ pub fn texture_2d(
     }
 }
 
-/// The format of [`PassContext::cover_depth`](super::PassContext::cover_depth).
-pub const COVER_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The format of [`PassContext::model_depth`](super::PassContext::model_depth).
+pub const MODEL_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;

@@ -6,7 +6,7 @@
 //! `prepare` before the pass.
 //!
 //! A pass that reads the G-buffer draws the model over the frame's depth of it
-//! (`Generated::cover`): `fs_background` is drawn first on every pixel, with the inputs
+//! (`Generated::covered`): `fs_background` is drawn first on every pixel, with the inputs
 //! constant off the model folded in (or, where it is one value everywhere, the runtime
 //! clears to it instead: `Generated::uniform_background`), then `fs_main` on the
 //! model's pixels. Where the plan has drawn G-buffer values (`Plan::drawn`), the pass
@@ -32,7 +32,7 @@ use std::fmt::Write;
 use crate::graph::{Graph, SocketType};
 use crate::plan::{Group, Plan, ResourceId, Step};
 
-use super::formats::COVER_DEPTH;
+use super::formats::MODEL_DEPTH_FORMAT;
 use super::formats::{format_of, sample_type};
 use super::gpu_scene::MeshPipeline;
 use super::kind::NodeKind;
@@ -68,15 +68,15 @@ pub struct Generated {
     /// The types of those textures, then of those samplers, in binding order.
     pub own: Vec<OwnResource>,
     /// Whether the pass reads inputs constant off the model, and so has `fs_background`
-    /// besides `fs_main`, and `vs_cover` (with `surface`) or `vs_model_pixels`: the
+    /// besides `fs_main`, and `vs_model_depth` (with `surface`) or `vs_model_pixels`: the
     /// runtime draws the background full-screen with the constants, then the model's
     /// pixels over it ([`PassContext::draw_cover`](super::PassContext::draw_cover)).
-    pub cover: bool,
+    pub covered: bool,
     /// The node whose drawn values ([`Plan::drawn`]) the pass computes from the mesh:
     /// its params uniform is group 1 binding `members.len()` (the textures follow it),
     /// and the model's materials are group 2, bound per draw.
     pub surface: Option<String>,
-    /// With `cover`: whether `fs_background` is one value on every pixel (it reads only
+    /// With `covered`: whether `fs_background` is one value on every pixel (it reads only
     /// constants and no member uses the pixel's position, [`KindHints::uses_pixel`](crate::runtime::KindHints::uses_pixel)), so
     /// the runtime may clear the targets to it instead of drawing it.
     pub uniform_background: bool,
@@ -200,12 +200,12 @@ pub fn generate(
     pass.write_bindings(&mut wgsl);
     pass.write_targets(&mut wgsl);
     pass.write_fragment(&mut wgsl, "fs_main", false);
-    let cover = pass.cover();
-    if cover {
+    let covered = pass.covered();
+    if covered {
         pass.write_fragment(&mut wgsl, "fs_background", true);
-        pass.write_cover_vertex(&mut wgsl);
+        pass.write_model_vertex(&mut wgsl);
     }
-    let uniform_background = cover && pass.background_is_uniform();
+    let uniform_background = covered && pass.background_is_uniform();
     let Pass { surface, .. } = pass;
     Generated {
         wgsl,
@@ -217,7 +217,7 @@ pub fn generate(
             .into_iter()
             .chain(members.own_samplers)
             .collect(),
-        cover,
+        covered,
         surface,
         uniform_background,
     }
@@ -391,13 +391,13 @@ impl Pass<'_> {
         }
     }
 
-    /// [`Generated::cover`].
-    fn cover(&self) -> bool {
+    /// [`Generated::covered`].
+    fn covered(&self) -> bool {
         let textures = &self.members.textures;
         textures.iter().any(|b| self.constant(b).is_some()) || !self.members.drawn.is_empty()
     }
 
-    /// [`Generated::uniform_background`], given `cover`.
+    /// [`Generated::uniform_background`], given `covered`.
     fn background_is_uniform(&self) -> bool {
         !self.members.uses_pixel
             && self
@@ -560,9 +560,9 @@ impl Pass<'_> {
     /// The vertex entry of the model's pixels in a covered pass: the mesh again where
     /// the pass computes drawn values, else one full-screen triangle tested against the
     /// frame's depth of the model.
-    fn write_cover_vertex(&self, wgsl: &mut String) {
+    fn write_model_vertex(&self, wgsl: &mut String) {
         wgsl.push_str(if self.surface.is_some() {
-            "\n@vertex\nfn vs_cover(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, \
+            "\n@vertex\nfn vs_model_depth(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, \
              @location(2) uv: vec2<f32>) -> surface::SurfaceVertex {\n    \
              return surface::surface_vertex(position, normal, uv);\n}\n"
         } else {
@@ -613,15 +613,15 @@ struct FusedKey {
 pub struct FusedPass {
     /// Its group 1.
     pub layout: wgpu::BindGroupLayout,
-    /// `fs_main`: full-screen, or, with `cover`, on the model's pixels only: the model
+    /// `fs_main`: full-screen, or, with `covered`, on the model's pixels only: the model
     /// drawn under an `Equal` test where the pass computes drawn values from the mesh,
     /// else one full-screen triangle at the cleared depth under a `NotEqual` test.
     pub main: wgpu::RenderPipeline,
-    /// With [`Generated::cover`]: the full-screen `fs_background` drawn before the model.
-    pub cover: Option<wgpu::RenderPipeline>,
+    /// With [`Generated::covered`]: the full-screen `fs_background` drawn before the model.
+    pub background: Option<wgpu::RenderPipeline>,
     /// The same under an `Equal` test, drawn where a step marked its ink
     /// (`Backdrop::OverMarks`).
-    pub cover_marked: Option<wgpu::RenderPipeline>,
+    pub background_marked: Option<wgpu::RenderPipeline>,
 }
 
 impl FusedPipelines {
@@ -689,7 +689,7 @@ impl FusedPipelines {
             bind_group_layouts: &groups,
             immediate_size: 0,
         });
-        let pass = if generated.cover {
+        let pass = if generated.covered {
             let color = color_targets(&key.targets);
             // Drawn values need the mesh's interpolants; a pass loading every value
             // reaches the model's pixels with one triangle (`model_pixels_vertex`).
@@ -698,9 +698,9 @@ impl FusedPipelines {
                     label: &label,
                     layout: &pipeline_layout,
                     module: &module,
-                    vertex_entry: "vs_cover",
+                    vertex_entry: "vs_model_depth",
                     fragment: Some(("fs_main", &color)),
-                    depth_format: COVER_DEPTH,
+                    depth_format: MODEL_DEPTH_FORMAT,
                     depth_compare: wgpu::CompareFunction::Equal,
                 }
                 .build(device)
@@ -717,7 +717,7 @@ impl FusedPipelines {
             FusedPass {
                 layout,
                 main,
-                cover: Some(fullscreen_render_pipeline_over(
+                background: Some(fullscreen_render_pipeline_over(
                     device,
                     &label,
                     Some(&pipeline_layout),
@@ -725,7 +725,7 @@ impl FusedPipelines {
                     &key.targets,
                     Some(depth_test(false, wgpu::CompareFunction::Always)),
                 )),
-                cover_marked: Some(fullscreen_render_pipeline_over(
+                background_marked: Some(fullscreen_render_pipeline_over(
                     device,
                     &label,
                     Some(&pipeline_layout),
@@ -744,8 +744,8 @@ impl FusedPipelines {
                     (&module, "fs_main"),
                     &key.targets,
                 ),
-                cover: None,
-                cover_marked: None,
+                background: None,
+                background_marked: None,
             }
         };
         cache.built += 1;

@@ -211,12 +211,12 @@ pub struct KindHints {
     /// is one constant there (the G-buffer's cleared targets; a lookup that shades only
     /// the model's pixels over a clear), so a fused pass can draw those pixels with it
     /// as a constant, which the shader compiler folds, and shade the model's alone
-    /// (`Generated::cover`). Default: none.
+    /// (`Generated::covered`). Default: none.
     pub off_model: &'static [(&'static str, [f32; 4])],
 
     /// Whether its outputs, with these parameters, are the model's front surface as
     /// `shaders/shared/surface.wgsl` computes it, where the frame's depth of the model
-    /// ([`PassContext::cover_depth`]) finds it: then a generated pass that draws the
+    /// ([`PassContext::model_depth`]) finds it: then a generated pass that draws the
     /// model over that depth computes the ones it reads itself
     /// ([`Plan::drawn`](crate::plan::Plan::drawn)), and the node writes only those other
     /// passes load. Default: no (the scene says yes).

@@ -5,7 +5,7 @@
 //! [`NodeKind`] trait.
 
 mod background;
-mod cover;
+mod covered;
 mod display;
 mod encode;
 mod error;
@@ -36,7 +36,7 @@ mod supersample;
 pub use display::{read_display, DisplayTexture, DISPLAY_FORMAT};
 pub use error::RuntimeError;
 pub use float_targets::{needs_packing, packed_clear, Unpack, PACKED_FORMAT};
-pub use formats::COVER_DEPTH;
+pub use formats::MODEL_DEPTH_FORMAT;
 pub use formats::{format_of, storage_class, texel_bytes, texture_2d};
 pub use frame::{size_vec, FrameTexture, FrameUniforms};
 pub use frame_plan::{fusable, positions_read_as_depth, resolve_kinds, values_drawn, Kinds};

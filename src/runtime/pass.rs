@@ -1,7 +1,7 @@
 //! The context a node kind's passes are encoded in: [`PassContext`] hands a pass its
 //! input and output views, its parameter buffer, scratch textures from the pool and the
 //! frame's shared state, and records full-screen passes for it. The covered passes (the
-//! model's pixels only) are in `cover.rs`; float targets a GL adapter cannot render are
+//! model's pixels only) are in `covered.rs`; float targets a GL adapter cannot render are
 //! unpacked here too (`float_targets`).
 
 use std::path::Path;
@@ -74,8 +74,8 @@ pub struct PassContext<'a> {
     pub(super) passes: &'a mut u32,
     /// Of those, float-target conversions (unpacking, separate clears).
     pub(super) conversion_passes: &'a mut u32,
-    /// The frame's [`PassContext::cover_depth`], once a step has drawn it.
-    pub(super) cover: &'a mut Option<PooledTexture>,
+    /// The frame's [`PassContext::model_depth`], once a step has drawn it.
+    pub(super) model_depth: &'a mut Option<PooledTexture>,
     /// Where this step's outputs can be other than 0 ([`KindHints::reach`](crate::runtime::KindHints::reach)): its
     /// full-screen draws are cut to it; `None`: the whole frame.
     pub(super) scissor: Option<Region>,
@@ -108,7 +108,7 @@ pub(super) struct FrameParts<'a> {
     pub(super) images: &'a mut ImageCache,
     pub(super) passes: &'a mut u32,
     pub(super) conversion_passes: &'a mut u32,
-    pub(super) cover: &'a mut Option<PooledTexture>,
+    pub(super) model_depth: &'a mut Option<PooledTexture>,
     pub(super) timer: Option<StepTimer<'a>>,
 }
 
@@ -147,7 +147,7 @@ impl<'a> PassContext<'a> {
             timer: frame.timer,
             passes: frame.passes,
             conversion_passes: frame.conversion_passes,
-            cover: frame.cover,
+            model_depth: frame.model_depth,
             marks: node.marks,
             scissor: node.scissor,
             kind: node.kind,
@@ -271,17 +271,17 @@ impl<'a> PassContext<'a> {
         self.images.keep(name, key, view);
     }
 
-    /// The frame's cover ([`PassContext::cover_depth`]), where a step drew one already
+    /// The frame's model depth ([`PassContext::model_depth`]), where a step drew one already
     /// (this frame, or the last of the same camera, model and size).
-    pub fn cover(&self) -> Option<wgpu::TextureView> {
-        self.cover.as_ref().map(|cover| cover.view.clone())
+    pub fn drawn_model_depth(&self) -> Option<wgpu::TextureView> {
+        self.model_depth.as_ref().map(|depth| depth.view.clone())
     }
 
-    /// Makes `depth` the frame's cover ([`PassContext::cover_depth`]): the scene's own
-    /// depth, drawn with the cover's format and transform, which later covered passes
+    /// Makes `depth` the frame's model depth ([`PassContext::model_depth`]): the scene's own
+    /// depth, drawn with the model depth's format and transform, which later covered passes
     /// test instead of drawing one.
-    pub fn set_cover(&mut self, depth: PooledTexture) {
-        *self.cover = Some(depth);
+    pub fn set_model_depth(&mut self, depth: PooledTexture) {
+        *self.model_depth = Some(depth);
     }
 
     /// The formats of the outputs that are rendered this frame.
@@ -541,7 +541,7 @@ impl<'a> PassContext<'a> {
 
     /// Records the model drawn with `pipeline` (depth only, the frame as group 0) into
     /// `depth`, cleared to `clear` first and kept; `first` opens the step's timing. The
-    /// cover, the light's depth map.
+    /// model depth, the light's depth map.
     pub fn draw_model_depth(
         &mut self,
         pipeline: &wgpu::RenderPipeline,
@@ -625,7 +625,7 @@ impl<'a> PassContext<'a> {
     }
 
     /// [`PassContext::draw_fullscreen_with`] over a depth attachment (a pipeline from
-    /// [`PassContext::fullscreen_pipeline`] with a [`DepthTest`]): `depth` is the texture ([`COVER_DEPTH`])
+    /// [`PassContext::fullscreen_pipeline`] with a [`DepthTest`]): `depth` is the texture ([`MODEL_DEPTH_FORMAT`])
     /// and whether this pass clears it first (to 1, unmarked); it is kept either way.
     /// A pass that discards where its output is the clear and writes depth 0 elsewhere
     /// marks the pixels a second pass testing `Equal` then shades alone (the despeckle

@@ -75,7 +75,7 @@ impl Fullscreen {
     }
 }
 
-/// How a full-screen pass uses a depth attachment ([`COVER_DEPTH`](super::COVER_DEPTH);
+/// How a full-screen pass uses a depth attachment ([`MODEL_DEPTH_FORMAT`](super::MODEL_DEPTH_FORMAT);
 /// the triangle's depth is 0): a pass that marks the pixels it did not discard writes
 /// it; a pass over marked pixels only tests `Equal`
 /// ([`PassContext::draw_fullscreen_over`](super::PassContext::draw_fullscreen_over)).
@@ -525,12 +525,12 @@ pub fn fullscreen_render_pipeline(
 }
 
 /// How a full-screen pass uses a depth attachment (the triangle's depth is 0): a
-/// background drawn under a cover neither tests nor writes it (`PassContext::draw_cover`);
+/// background drawn under the model depth neither tests nor writes it (`PassContext::draw_cover`);
 /// a pass that marks the pixels it did not discard writes it; a pass over marked pixels
 /// only tests `Equal` ([`PassContext::draw_fullscreen_over`](super::PassContext::draw_fullscreen_over)).
 pub fn depth_test(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
     wgpu::DepthStencilState {
-        format: super::formats::COVER_DEPTH,
+        format: super::formats::MODEL_DEPTH_FORMAT,
         depth_write_enabled: Some(write),
         depth_compare: Some(compare),
         stencil: Default::default(),

@@ -89,11 +89,11 @@ pub struct Renderer {
     pub(super) fused: FusedPipelines,
     /// Backgrounds of covered passes, uniform or kept by pixel.
     pub(super) backgrounds: Backgrounds,
-    /// The last frame's cover (`PassContext::cover_depth`) with the frame version it was
+    /// The last frame's model depth (`PassContext::model_depth`) with the frame version it was
     /// drawn for; a frame of the same camera, model and size reuses it, so a slider (or
     /// a steady frame of `bench --speed`) draws no depth pass of the model: static
     /// data, like the light's map and the kept backgrounds.
-    pub(super) kept_cover: Option<(u64, PooledTexture)>,
+    pub(super) kept_model_depth: Option<(u64, PooledTexture)>,
     /// The model's regions (`region::model_region`), by how far each is grown, with the
     /// frame version they were found for: projecting every triangle took 7 ms a frame
     /// on a 70k-triangle model, so a slider or a steady frame reuses them.
@@ -162,7 +162,7 @@ impl Renderer {
             profile: true,
             fused: FusedPipelines::default(),
             backgrounds: Backgrounds::default(),
-            kept_cover: None,
+            kept_model_depth: None,
             model_regions: (0, HashMap::new()),
             supersample: 1,
             limits: Limits::default(),

@@ -8,9 +8,9 @@ use crate::graph::{Graph, Node, SocketSpec, SocketType};
 use crate::plan::{Group, Plan};
 
 use super::super::background::{background_key, off_model, Background};
-use super::super::cover::Backdrop;
+use super::super::covered::Backdrop;
 use super::super::error::ErrorScopes;
-use super::super::formats::{format_of, COVER_DEPTH};
+use super::super::formats::{format_of, MODEL_DEPTH_FORMAT};
 use super::super::frame::FrameUniforms;
 use super::super::frame_plan::Kinds;
 use super::super::generate::{generate, Binding, FusedPass, Generated};
@@ -235,7 +235,7 @@ impl Renderer {
         written: &[Option<wgpu::TextureView>],
         state: &mut FrameState,
     ) -> Result<Option<Background>, RuntimeError> {
-        if draw.pass.cover.is_none() {
+        if draw.pass.background.is_none() {
             return Ok(None);
         }
         let root = &plan.steps[index];
@@ -347,8 +347,8 @@ impl Renderer {
             );
             return Ok(());
         };
-        let (cover, mut first) = ctx.cover_depth(draw.first)?;
-        let fs_background = draw.pass.cover.as_ref().expect("a covered pass");
+        let (model_depth, mut first) = ctx.model_depth(draw.first)?;
+        let fs_background = draw.pass.background.as_ref().expect("a covered pass");
         let backdrop = match &background {
             Background::Clear(clears) => Backdrop::Clear(clears),
             Background::Draw => Backdrop::Draw(fs_background),
@@ -376,7 +376,7 @@ impl Renderer {
                         fs_background,
                         (&[zero_group], groups.1),
                         &views,
-                        &cover,
+                        &model_depth,
                         (&[Rect::whole(frame)], true),
                         first,
                     );
@@ -396,7 +396,7 @@ impl Renderer {
                 // One varying input, so a region: the marks lie in it.
                 match (marks, *region) {
                     (Some(marks), Some(region)) => Backdrop::OverMarks(
-                        draw.pass.cover_marked.as_ref().expect("a covered pass"),
+                        draw.pass.background_marked.as_ref().expect("a covered pass"),
                         region,
                         &marks.view,
                     ),
@@ -408,7 +408,7 @@ impl Renderer {
             (&draw.pass.main, backdrop),
             groups,
             &outputs,
-            &cover,
+            &model_depth,
             (first, true),
         );
         drop(ctx);
@@ -449,7 +449,7 @@ impl Renderer {
         let depth = self.pool.acquire(
             device,
             TextureKey {
-                format: COVER_DEPTH,
+                format: MODEL_DEPTH_FORMAT,
                 width: 1,
                 height: 1,
             },
@@ -479,7 +479,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-        render.set_pipeline(pass.cover.as_ref().expect("a covered pass"));
+        render.set_pipeline(pass.background.as_ref().expect("a covered pass"));
         render.set_bind_group(0, &self.frame_bind_group, &[]);
         render.set_bind_group(1, bind_group, &[]);
         if let Some(material) = self.scene.materials.first() {

@@ -41,8 +41,8 @@ pub(super) struct FrameState {
     /// Passes encoded, and of those, float-target conversions.
     pub(super) passes: (u32, u32),
     /// The camera's depth of the model, drawn by the first covered pass that needs it
-    /// (`PassContext::cover_depth`) and tested by every later one.
-    pub(super) cover: Option<PooledTexture>,
+    /// (`PassContext::model_depth`) and tested by every later one.
+    pub(super) model_depth: Option<PooledTexture>,
     /// Where each step draws (`runtime::region`); `None`: the whole frame.
     pub(super) regions: Vec<Option<Region>>,
     /// The outputs of uniform backgrounds ([`Generated::uniform_background`]) encoded
@@ -114,7 +114,7 @@ impl Renderer {
                 images: &mut self.images,
                 passes,
                 conversion_passes,
-                cover: &mut state.cover,
+                model_depth: &mut state.model_depth,
                 timer: state.timer.as_ref().filter(|_| timed).map(|t| StepTimer {
                     queries: &t.queries,
                     begin: index as u32 * 2,
@@ -199,7 +199,7 @@ impl Renderer {
     }
 
     /// A frame's state before its first step: fresh slots, the query set, the encoder,
-    /// the cover kept from the last frame where camera, model and size are the same,
+    /// the model depth kept from the last frame where camera, model and size are the same,
     /// and where each step draws.
     fn begin_frame(&mut self, graph: &Graph, planned: &FramePlan<'_>) -> FrameState {
         let (plan, kinds) = (&planned.plan, &planned.kinds);
@@ -219,8 +219,8 @@ impl Renderer {
                     label: Some("frame.encoder"),
                 }),
             passes: (0, 0),
-            cover: match self.kept_cover.take() {
-                Some((version, cover)) if version == planned.version => Some(cover),
+            model_depth: match self.kept_model_depth.take() {
+                Some((version, depth)) if version == planned.version => Some(depth),
                 Some((_, stale)) => {
                     self.pool.release(stale);
                     None
@@ -372,7 +372,7 @@ impl Renderer {
         Ok(())
     }
 
-    /// Submits the frame, keeps its cover, gives its slots back, and waits for its
+    /// Submits the frame, keeps its model depth, gives its slots back, and waits for its
     /// timings (a profiled frame waits for the GPU here: its time is to completion, as
     /// a peer's gl.finish(); one without queries returns once submitted); then the
     /// float checks, eviction and the statistics.
@@ -390,7 +390,7 @@ impl Renderer {
         }
         self.gpu.queue.submit([state.encoder.finish()]);
         self.pipelines.end_frame();
-        self.kept_cover = state.cover.map(|cover| (planned.version, cover));
+        self.kept_model_depth = state.model_depth.map(|depth| (planned.version, depth));
         state
             .slots
             .into_iter()
@@ -545,7 +545,7 @@ impl Renderer {
             .slots
             .into_iter()
             .flatten()
-            .chain(state.cover)
+            .chain(state.model_depth)
             .chain(state.marks.into_values())
             .for_each(|t| self.pool.release(t));
     }

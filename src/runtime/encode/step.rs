@@ -9,7 +9,7 @@ use crate::plan::{Plan, Step};
 
 use super::super::error::ErrorScopes;
 use super::super::finite::{can_be_non_finite, FiniteChecks};
-use super::super::formats::COVER_DEPTH;
+use super::super::formats::MODEL_DEPTH_FORMAT;
 use super::super::frame::FrameUniforms;
 use super::super::kind::{kind_shape, NodeKind};
 use super::super::pass::{NodeParts, PassContext};
@@ -57,7 +57,7 @@ impl Renderer {
             self.pool.acquire_scratch(
                 &self.gpu.device,
                 TextureKey {
-                    format: COVER_DEPTH,
+                    format: MODEL_DEPTH_FORMAT,
                     width: frame.size.x as u32,
                     height: frame.size.y as u32,
                 },

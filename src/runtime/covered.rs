@@ -1,10 +1,10 @@
-//! Covered passes: the camera's depth of the model ("the cover", drawn once a frame and
+//! Covered passes: the camera's depth of the model ("the model depth", drawn once a frame and
 //! kept while camera, model and size stay), and the passes that shade only the pixels it
 //! covers, over a backdrop for the rest. On a software adapter a shader costs every
 //! instruction on every pixel of a full-screen pass, so leaving the background to a
 //! clear, a kept copy or a draw over a region is where the fused frames' time goes.
 
-use super::formats::COVER_DEPTH;
+use super::formats::MODEL_DEPTH_FORMAT;
 use super::frame::FrameUniforms;
 use super::gpu_scene::MeshPipeline;
 use super::pass::{color_attachments, PassContext};
@@ -12,9 +12,9 @@ use super::pipelines::{PipelineKey, Variant};
 use super::region::{Rect, Region};
 use super::RuntimeError;
 
-/// The depth test and clear of [`PassContext::cover_depth`] for a frame: the G-buffer's
+/// The depth test and clear of [`PassContext::model_depth`] for a frame: the G-buffer's
 /// (`Greater` and 0 for reversed-Z).
-fn cover_compare(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
+fn model_depth_test(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
     if frame.depth_range.w > 0.5 {
         (wgpu::CompareFunction::Greater, 0.0)
     } else {
@@ -22,8 +22,8 @@ fn cover_compare(frame: &FrameUniforms) -> (wgpu::CompareFunction, f32) {
     }
 }
 
-/// The runtime's depth-only pass of the model ([`PassContext::cover_depth`]).
-const COVER_WGSL: &str = include_str!("../../shaders/runtime/cover.wgsl");
+/// The runtime's depth-only pass of the model ([`PassContext::model_depth`]).
+const MODEL_DEPTH_WGSL: &str = include_str!("../../shaders/runtime/model_depth.wgsl");
 
 /// What a covered pass ([`PassContext::draw_cover`]) puts under the model, as the pass
 /// draws it: the encoder's side of the renderer's decision, `background::Background`
@@ -44,7 +44,7 @@ pub enum Backdrop<'p> {
 }
 
 impl PassContext<'_> {
-    /// The camera's depth of the model (the runtime's `shaders/runtime/cover.wgsl`, the
+    /// The camera's depth of the model (the runtime's `shaders/runtime/model_depth.wgsl`, the
     /// G-buffer's transform) in one depth-only pass. A pass that then draws the model
     /// again under an `Equal` test against it ([`PassContext::draw_cover`]) shades each pixel the G-buffer covers once, and no
     /// other: on a software adapter, where a shader costs its every instruction on every
@@ -52,13 +52,13 @@ impl PassContext<'_> {
     /// clear. One per frame: the first step that asks draws it (each draw cost about
     /// 0.65 ms on lavapipe at 512²), the later ones reuse it. `first`: this step's timing
     /// is still to be opened; returned with whether it still is (nothing drawn).
-    pub fn cover_depth(&mut self, first: bool) -> Result<(wgpu::TextureView, bool), RuntimeError> {
-        if let Some(cover) = &self.cover {
-            return Ok((cover.view.clone(), first));
+    pub fn model_depth(&mut self, first: bool) -> Result<(wgpu::TextureView, bool), RuntimeError> {
+        if let Some(depth) = &self.model_depth {
+            return Ok((depth.view.clone(), first));
         }
-        let (compare, clear) = cover_compare(self.frame);
+        let (compare, clear) = model_depth_test(self.frame);
         let key = PipelineKey {
-            kind: "runtime/cover",
+            kind: "runtime/model_depth",
             // The depth test is part of the pipeline: one variant per direction.
             variant: Variant::Own(if compare == wgpu::CompareFunction::Greater {
                 "reversed-z"
@@ -70,34 +70,34 @@ impl PassContext<'_> {
         let device = &self.gpu.device;
         let frame_layout = self.frame_layout;
         let pipeline = self.pipelines.pipeline(key, |cache| {
-            let module = cache.module(device, "runtime/cover", COVER_WGSL)?;
+            let module = cache.module(device, "runtime/model_depth", MODEL_DEPTH_WGSL)?;
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("cover"),
+                label: Some("model_depth"),
                 bind_group_layouts: &[Some(frame_layout)],
                 immediate_size: 0,
             });
             Ok(MeshPipeline {
-                label: "cover",
+                label: "model_depth",
                 layout: &layout,
                 module: &module,
-                vertex_entry: "vs_cover",
+                vertex_entry: "vs_model_depth",
                 fragment: None,
-                depth_format: COVER_DEPTH,
+                depth_format: MODEL_DEPTH_FORMAT,
                 depth_compare: compare,
             }
             .build(device))
         })?;
         let (width, height) = (self.frame.size.x as u32, self.frame.size.y as u32);
-        let depth = self.scratch(COVER_DEPTH, width, height);
+        let depth = self.scratch(MODEL_DEPTH_FORMAT, width, height);
         self.draw_model_depth(&pipeline, &depth.view, clear, first);
         let view = depth.view.clone();
-        *self.cover = Some(depth);
+        *self.model_depth = Some(depth);
         Ok((view, false))
     }
 
     /// Records a generated pass's `fs_main` on the model's pixels (`pipeline`,
     /// `generate::FusedPass::main`) into `outputs` over what `backdrop` puts under it
-    /// (the pixels off the model), over `depth` (from [`PassContext::cover_depth`]);
+    /// (the pixels off the model), over `depth` (from [`PassContext::model_depth`]);
     /// `groups` bind from group 1 on. With `materials` (the pass computes drawn values
     /// from the mesh) the model is drawn under an `Equal` test, else one full-screen
     /// triangle at the cleared depth under `NotEqual`: on lavapipe, which shades each
