@@ -136,7 +136,7 @@ fn paper_at_opacity_zero_and_dilate_at_zero_passes_are_bypassed() {
 #[test]
 fn the_pool_holds_at_most_half_of_a_texture_per_use_on_the_sketch_look() {
     // A 256² frame with a 256² shadow map: the frame-sized textures dominate, as they do
-    // at the benchmark's 512² with the default 1024² map (README: 0.47). At this test
+    // at the benchmark's 512² with the default 1024² map (docs/performance.md, table (d)). At this test
     // size the default 1024² map alone would be 4 MiB of a ~10 MiB total.
     let stats = stats_at("sketch.ron", &[("shadow", "resolution", "256")], 256);
     let ratio = stats.peak_texture_bytes as f64 / stats.naive_texture_bytes as f64;

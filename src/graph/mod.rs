@@ -223,7 +223,7 @@ pub fn load_str(text: &str, path: &Path, catalog: &dyn Catalog) -> Result<Graph,
             path: path.to_path_buf(),
             line: 1,
             column: 1,
-            message: "the file is empty: expected a graph `(version: 1, nodes: { ... }, links: [ ... ], output: \"node.socket\")`".to_string(),
+            message: format!("the file is empty: expected a graph `(version: {FORMAT_VERSION}, nodes: {{ ... }}, links: [ ... ], output: \"node.socket\")`"),
         });
     }
     let doc = GraphDocument::from_ron(text).map_err(|e| GraphError::Syntax {

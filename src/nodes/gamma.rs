@@ -54,10 +54,7 @@ impl NodeKind for Gamma {
     /// adapter runs both sides of a branch).
     fn pointwise_entry(&self, p: &ParamSet) -> PointwiseEntry {
         match p.choice("mode") {
-            "srgb" => PointwiseEntry {
-                apply: "apply_srgb",
-                fragment: "fs_srgb",
-            },
+            "srgb" => crate::pointwise_entry!("srgb"),
             _ => PointwiseEntry::default(),
         }
     }

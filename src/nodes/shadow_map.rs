@@ -102,13 +102,12 @@ impl NodeKind for ShadowMap {
     }
 
     fn pointwise_entry(&self, p: &ParamSet) -> PointwiseEntry {
-        let (apply, fragment) = match p.choice("filter") {
-            "pcf5" => ("apply_pcf5", "fs_pcf5"),
-            "none" => ("apply_hard", "fs_hard"),
-            "bilinear" => ("apply_bilinear", "fs_bilinear"),
-            _ => ("apply", "fs_main"),
-        };
-        PointwiseEntry { apply, fragment }
+        match p.choice("filter") {
+            "pcf5" => crate::pointwise_entry!("pcf5"),
+            "none" => crate::pointwise_entry!("hard"),
+            "bilinear" => crate::pointwise_entry!("bilinear"),
+            _ => PointwiseEntry::default(),
+        }
     }
 
     fn own_resources(&self) -> &'static [OwnResource] {

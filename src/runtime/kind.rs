@@ -152,6 +152,19 @@ pub struct PointwiseEntry {
     pub fragment: &'static str,
 }
 
+/// The [`PointwiseEntry`] of the module's `apply_<name>` function: its fragment entry is
+/// `fs_<name>`, the generated pass's rule (`kind_shaders.rs`), written out at compile time
+/// so the two names cannot disagree.
+#[macro_export]
+macro_rules! pointwise_entry {
+    ($name:literal) => {
+        $crate::runtime::PointwiseEntry {
+            apply: concat!("apply_", $name),
+            fragment: concat!("fs_", $name),
+        }
+    };
+}
+
 impl Default for PointwiseEntry {
     fn default() -> Self {
         PointwiseEntry {

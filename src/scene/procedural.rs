@@ -134,7 +134,6 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Model {
     let segments = sane_count(segments, 3, "sphere segments", &mut w);
     let rings = sane_count(rings, 2, "sphere rings", &mut w);
     let mut m = Mesh::default();
-    let row = segments + 1;
     for i in 0..=rings {
         let theta = PI * i as f64 / rings as f64;
         // Exact poles, so the pole vertices share one position bit for bit.
@@ -153,21 +152,28 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Model {
             );
         }
     }
-    for i in 0..rings {
-        for j in 0..segments {
-            let a = i * row + j;
-            let b = a + row;
-            let c = b + 1;
-            let d = a + 1;
-            if i != 0 {
-                m.triangle(a, d, c);
-            }
-            if i != rings - 1 {
-                m.triangle(a, c, b);
-            }
+    for (i, [a, b, c, d]) in grid_cells(rings, segments) {
+        if i != 0 {
+            m.triangle(a, d, c);
+        }
+        if i != rings - 1 {
+            m.triangle(a, c, b);
         }
     }
     m.into_model("uv_sphere", w)
+}
+
+/// The cells of a grid of `rows` × `cols` quads whose `(rows + 1) × (cols + 1)` vertices
+/// were emitted row by row: each cell's row and its corners `[a, b, c, d]` (`a` the
+/// cell's first vertex, `b` below it in the next row, `c` beside `b`, `d` beside `a`).
+fn grid_cells(rows: u32, cols: u32) -> impl Iterator<Item = (u32, [u32; 4])> {
+    let row = cols + 1;
+    (0..rows).flat_map(move |i| {
+        (0..cols).map(move |j| {
+            let a = i * row + j;
+            (i, [a, a + row, a + row + 1, a + 1])
+        })
+    })
 }
 
 /// A square of side `size` in the XZ plane, centred on the origin, normal +Y.
@@ -242,7 +248,6 @@ pub fn torus_knot(p: u32, q: u32, radius: f32, tube: f32, segments: u32, sides: 
         )
     };
     let mut m = Mesh::default();
-    let row = sides + 1;
     for i in 0..=segments {
         let u = i as f64 / segments as f64 * p * TAU;
         let p1 = curve(u);
@@ -260,15 +265,9 @@ pub fn torus_knot(p: u32, q: u32, radius: f32, tube: f32, segments: u32, sides: 
             );
         }
     }
-    for i in 0..segments {
-        for j in 0..sides {
-            let a = i * row + j;
-            let b = a + row;
-            let c = b + 1;
-            let d = a + 1;
-            m.triangle(a, b, d);
-            m.triangle(b, c, d);
-        }
+    for (_, [a, b, c, d]) in grid_cells(segments, sides) {
+        m.triangle(a, b, d);
+        m.triangle(b, c, d);
     }
     m.into_model("torus_knot", w)
 }
