@@ -663,6 +663,52 @@ fn frames_write_a_numbered_turntable_that_matches_single_renders_of_each_pose() 
 }
 
 #[test]
+fn a_chunk_of_a_frame_range_renders_the_same_images_as_the_whole_range() {
+    // A farm splits `1-6` anywhere: frames 3-4 rendered alone, with the job's turntable
+    // length, are the bytes of frames 3-4 of the whole job; a stepped range and a list
+    // name frames by number too.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--size", "32x24", "--turn", "120"];
+        args.extend_from_slice(extra);
+        let out = inkgraph(dir.path(), &args);
+        assert_no_panic(&out);
+        assert!(out.status.success(), "{extra:?}: {}", stderr(&out));
+        stderr(&out)
+    };
+    let bytes =
+        |name: &str| std::fs::read(dir.path().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    run(&["--frames", "1-6", "-o", "whole_#.png"]);
+    run(&["--frames", "3-4", "--turn-frames", "6", "-o", "chunk_#.png"]);
+    let said = run(&[
+        "--frames",
+        "1-5x2,6",
+        "--turn-frames",
+        "6",
+        "-o",
+        "list_#.png",
+    ]);
+    assert!(said.contains("list_1.png … list_6.png (4 frames"), "{said}");
+    for frame in [3, 4] {
+        assert!(
+            bytes(&format!("whole_{frame}.png")) == bytes(&format!("chunk_{frame}.png")),
+            "frame {frame}: the chunk's image is the whole job's"
+        );
+    }
+    for frame in [1, 3, 5, 6] {
+        assert!(bytes(&format!("whole_{frame}.png")) == bytes(&format!("list_{frame}.png")));
+    }
+    assert!(
+        !dir.path().join("list_2.png").exists(),
+        "1-5x2 skips frame 2"
+    );
+    assert!(
+        bytes("whole_3.png") != bytes("whole_4.png"),
+        "the model turns"
+    );
+}
+
+#[test]
 fn a_frame_that_cannot_be_written_stops_the_turntable_and_keeps_the_frames_before_it() {
     let dir = tempfile::tempdir().expect("tempdir");
     // A folder where frame 2's image goes: its rename fails after it is rendered.
@@ -695,6 +741,8 @@ fn frames_and_turn_refuse_what_they_cannot_render() {
     let dir = tempfile::tempdir().expect("tempdir");
     for (args, expected) in [
         (&["--frames", "0"][..], "--frames"),
+        (&["--frames", "6-2"][..], "runs backwards"),
+        (&["--frames", "1-3,2"][..], "named twice"),
         (&["--frames", "2", "--turn", "nan"][..], "is not an angle"),
         (&["--turn", "90"][..], "--frames"),
     ] {

@@ -187,21 +187,23 @@ fn kept_coverage(
     )?;
     let own_group = ctx.own_bind_group(own_layout, &[], &[&coverage, &centre], &[]);
     let (frame_group, _) = ctx.frame_group();
-    let mut pass = ctx.encoder().begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("antialias.marks"),
-        color_attachments: &[],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &marks,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Store,
+    let mut pass = ctx
+        .encoder()
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("antialias.marks"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &marks,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
             }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
     pass.set_pipeline(&mark);
     pass.set_bind_group(0, frame_group, &[]);
     pass.set_bind_group(1, node_group, &[]);

@@ -211,8 +211,12 @@ impl NodeKind for Scene {
         check_target_limits(&ctx.node().id, &layout.targets, ctx.gpu())?;
         let (pipeline, params_group) = gbuffer_pipeline(ctx, &layout, &depth)?;
         let scratch = Scratch::acquire(ctx, &layout, &depth);
-        let (views, clears) =
-            target_views(ctx.outputs(), &scratch, ctx.frame().depth_range.y, depth.clear);
+        let (views, clears) = target_views(
+            ctx.outputs(),
+            &scratch,
+            ctx.frame().depth_range.y,
+            depth.clear,
+        );
         let attachments = load_or_clear(ctx, &views, clears);
         let unpacks = unpacks(ctx.outputs(), &scratch);
         let depth_target = wgpu::RenderPassDepthStencilAttachment {

@@ -558,7 +558,13 @@ impl<'a> PassContext<'a> {
             stencil_ops: None,
         };
         let label = self.node.id.clone();
-        self.draw_model(&label, pipeline, (&[], Some(depth)), (&[], None), (first, false));
+        self.draw_model(
+            &label,
+            pipeline,
+            (&[], Some(depth)),
+            (&[], None),
+            (first, false),
+        );
     }
 
     /// Records one pass that draws the model with `pipeline` into `attachments` (colour,

@@ -396,7 +396,10 @@ impl Renderer {
                 // One varying input, so a region: the marks lie in it.
                 match (marks, *region) {
                     (Some(marks), Some(region)) => Backdrop::OverMarks(
-                        draw.pass.background_marked.as_ref().expect("a covered pass"),
+                        draw.pass
+                            .background_marked
+                            .as_ref()
+                            .expect("a covered pass"),
                         region,
                         &marks.view,
                     ),

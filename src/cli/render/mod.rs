@@ -16,6 +16,9 @@ use super::assets::AssetArgs;
 use super::output::{png_bytes, prepare_outputs, write_all_atomic};
 use super::progress::Steps;
 
+mod frames;
+use frames::{FrameRange, Turntable};
+
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
 #[command(
@@ -72,21 +75,30 @@ pub struct RenderArgs {
     #[arg(long, value_name = "K", default_value_t = 1,
           value_parser = clap::value_parser!(u32).range(1..=inkgraph::runtime::MAX_SUPERSAMPLE as i64))]
     supersample: u32,
-    /// Render a turntable of N frames: the model turns by --turn degrees about Y over
-    /// them, from the rotation --rotate or the file gives, fitted by its bounding
-    /// sphere (scene.framing = sphere, unless --set gives the framing) so it keeps its
-    /// size. Each frame is written as OUT with its number from 1: in place of a run of
-    /// '#' in the file name (fox_##.png → fox_01.png …), else before the extension
-    /// (render_0001.png …); --stats-json likewise. The pipelines, the paper grain and
-    /// whatever does not move with the model are made once for all the frames.
-    #[arg(long, value_name = "N", default_value_t = 1,
-          value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_FRAMES)))]
-    frames: u32,
-    /// Degrees the model turns over all the --frames; 360 makes a loop (the frame after
-    /// the last would be the first again). Negative turns the other way.
+    /// Render a turntable: N frames (1-N), or the frames a render farm sends (1-48,
+    /// every second one 1-48x2, a list 3-8,13,15-16). The model turns by --turn degrees
+    /// about Y over --turn-frames frames, from the rotation --rotate or the file gives,
+    /// fitted by its bounding sphere (scene.framing = sphere, unless --set gives the
+    /// framing) so it keeps its size. A frame's number alone decides its pose, so a
+    /// chunk of a job renders the same images as the whole. Each frame is written as
+    /// OUT with its number: in place of a run of '#' in the file name (fox_##.png →
+    /// fox_01.png …), else before the extension (render_0001.png …); --stats-json
+    /// likewise. The pipelines, the paper grain and whatever does not move with the
+    /// model are made once for all the frames.
+    #[arg(long, value_name = "N|RANGE", default_value = "1",
+          value_parser = |text: &str| FrameRange::parse(text, MAX_FRAMES))]
+    frames: FrameRange,
+    /// Degrees the model turns over --turn-frames frames; 360 makes a loop (the frame
+    /// after the last would be the first again). Negative turns the other way.
     #[arg(long, value_name = "DEGREES", default_value_t = 360.0, allow_hyphen_values = true,
           requires = "frames", value_parser = parse_degrees)]
     turn: f32,
+    /// The turntable's length in frames: frame F is turned by --turn × (F − 1) / N.
+    /// Default: the highest frame of --frames. A farm that splits a job passes the
+    /// job's length to every chunk.
+    #[arg(long, value_name = "N", requires = "frames",
+          value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_FRAMES)))]
+    turn_frames: Option<u32>,
     #[command(flatten)]
     assets: AssetArgs,
 }
@@ -125,35 +137,6 @@ fn parse_degrees(text: &str) -> Result<f32, String> {
             "\"{text}\" is not an angle in degrees such as 360 or -90"
         )),
     }
-}
-
-/// The file frame `number` (from 1) of `frames` goes to: `out` itself for one frame;
-/// else the last run of `#` in its file name replaced by the number, zero-padded to the
-/// run's length, or, without one, `_` and the number padded to four digits before the
-/// extension (Blender's convention, with an underscore).
-fn frame_path(out: &Path, number: u32, frames: u32) -> PathBuf {
-    if frames == 1 {
-        return out.to_path_buf();
-    }
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let name = match name.rfind('#') {
-        Some(last) => {
-            let first = name[..last].rfind(|c| c != '#').map_or(0, |i| i + 1);
-            let width = last + 1 - first;
-            format!("{}{number:0width$}{}", &name[..first], &name[last + 1..])
-        }
-        None => {
-            let (stem, extension) = match name.rfind('.') {
-                Some(dot) if dot > 0 => name.split_at(dot),
-                _ => (name.as_str(), ""),
-            };
-            format!("{stem}_{number:04}{extension}")
-        }
-    };
-    out.with_file_name(name)
 }
 
 /// `4G`, `512M`, `64K`, `1.5GiB` or a plain byte count → bytes.
@@ -197,7 +180,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // the run there, keeping the frames before it.
     let first_files: Vec<PathBuf> = std::iter::once(&args.out)
         .chain(&args.stats_json)
-        .map(|path| frame_path(path, 1, args.frames))
+        .map(|path| args.frames.path(path, args.frames.numbers()[0]))
         .collect();
     prepare_outputs(&first_files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut graph = match &args.graph {
@@ -206,9 +189,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     // A turntable keeps the model's size as it turns; set first, so `--set` may say
     // otherwise.
-    let turning_scene = match args.frames {
-        1 => None,
-        _ => Some(the_scene(&graph, "--frames")?),
+    let turning_scene = match args.frames.is_single() {
+        true => None,
+        false => Some(the_scene(&graph, "--frames")?),
     };
     if let Some(scene) = &turning_scene {
         graph
@@ -220,7 +203,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         start: graph.nodes[&scene].params.vec3("rotate"),
         scene,
         turn: args.turn,
-        frames: args.frames,
+        period: args.turn_frames.unwrap_or(args.frames.last()),
     });
 
     let (width, height) = args.size;
@@ -239,7 +222,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Some(_) => Steps::with_len(
             true,
             &["loading the model", "opening the GPU", "rendering frames"],
-            2 + u64::from(args.frames),
+            2 + u64::from(args.frames.len()),
         ),
     };
     let confinement = args.assets.confinement()?;
@@ -294,11 +277,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // A signal that came after the last frame was written cost nothing: the run is done.
     if let Some(signal) = interrupt
         .signal()
-        .filter(|_| frame_ms.len() < args.frames as usize)
+        .filter(|_| frame_ms.len() < args.frames.len() as usize)
     {
         eprintln!(
             "{}",
-            interrupted_line(signal, frame_ms.len() as u32, args.frames, &args.out)
+            args.frames
+                .interrupted_line(signal, frame_ms.len(), &args.out)
         );
         return Ok(ExitCode::from(128 + signal as u8));
     }
@@ -309,12 +293,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             args.out.display()
         ),
         Some((first, rest)) => {
+            let numbers = args.frames.numbers();
             let (median, _) = super::speed::quantiles(rest.to_vec());
             eprintln!(
                 "wrote {} … {} ({} frames, {width}x{height}) on {on}: the first in {first:.1} ms, the others in {:.1} ms (median)",
-                frame_path(&args.out, 1, args.frames).display(),
-                frame_path(&args.out, args.frames, args.frames).display(),
-                args.frames,
+                args.frames.path(&args.out, numbers[0]).display(),
+                args.frames.path(&args.out, numbers[numbers.len() - 1]).display(),
+                numbers.len(),
                 median
             );
         }
@@ -365,24 +350,6 @@ impl Interrupt {
     }
 }
 
-/// What an interrupted render says it wrote: the frames, which are always the first
-/// `written` of the `frames` (each is written whole before the next), and their files.
-fn interrupted_line(signal: i32, written: u32, frames: u32, out: &Path) -> String {
-    let name = signal_hook::low_level::signal_name(signal).unwrap_or("a signal");
-    let file = |number| frame_path(out, number, frames).display().to_string();
-    let wrote = match (written, frames) {
-        (0, 1) => format!("did not write {}", out.display()),
-        (0, _) => format!("wrote none of the {frames} frames"),
-        (1, _) => format!("wrote frame 1 of {frames} ({})", file(1)),
-        (_, _) => format!(
-            "wrote frames 1-{written} of {frames} ({} … {})",
-            file(1),
-            file(written)
-        ),
-    };
-    format!("interrupted ({name}): {wrote}")
-}
-
 /// Renders every frame and writes each one's files atomically as it is done. A second
 /// thread converts, encodes and writes a frame while the next one renders: a 512² PNG
 /// takes longer to deflate than the frame took to draw. Frames finished before an
@@ -403,7 +370,7 @@ fn render_frames(
         // One frame waits while one is written: two read-back images in memory at most.
         let (send, frames) = std::sync::mpsc::sync_channel::<(u32, RenderedFrame)>(0);
         let writer = scope.spawn(move || -> anyhow::Result<Vec<f64>> {
-            let mut frame_ms = Vec::with_capacity(args.frames as usize);
+            let mut frame_ms = Vec::with_capacity(args.frames.len() as usize);
             for (number, frame) in frames {
                 if interrupt.signal().is_some() {
                     break;
@@ -414,14 +381,14 @@ fn render_frames(
                 }
                 let stats = match &args.stats_json {
                     Some(path) => Some((
-                        frame_path(path, number, args.frames),
+                        args.frames.path(path, number),
                         serde_json::to_string_pretty(&frame.stats.to_json())
                             .context("stats JSON")?,
                     )),
                     None => None,
                 };
                 // A frame's image and stats are one result: both are written, or neither.
-                let out = frame_path(&args.out, number, args.frames);
+                let out = args.frames.path(&args.out, number);
                 let mut files: Vec<(&Path, &[u8])> = vec![(&out, &png)];
                 if let Some((path, json)) = &stats {
                     files.push((path, json.as_bytes()));
@@ -433,7 +400,7 @@ fn render_frames(
             Ok(frame_ms)
         });
         let mut rendered = Ok(());
-        for number in 1..=args.frames {
+        for &number in args.frames.numbers() {
             if interrupt.signal().is_some() {
                 break;
             }
@@ -448,7 +415,7 @@ fn render_frames(
                         None => "render failed".to_string(),
                         Some(_) => format!(
                             "{}: frame {number}: render failed",
-                            frame_path(&args.out, number, args.frames).display()
+                            args.frames.path(&args.out, number).display()
                         ),
                     })
             });
@@ -477,28 +444,6 @@ fn render_frames(
             .map_err(|_| anyhow::anyhow!("the thread writing the frames panicked"))?;
         rendered.and(written)
     })
-}
-
-/// A turntable's poses: the scene node's rotation at each frame, its Y advanced by
-/// `turn`·(frame − 1)/`frames` from where `--rotate` or the file put it.
-struct Turntable {
-    scene: String,
-    start: [f32; 3],
-    turn: f32,
-    frames: u32,
-}
-
-impl Turntable {
-    /// Turns the scene node to frame `number`'s pose (wrapped into [0, 360), the
-    /// parameter's range).
-    fn pose(&self, graph: &mut Graph, number: u32) -> anyhow::Result<()> {
-        let [x, y, z] = self.start;
-        let turned = f64::from(self.turn) * f64::from(number - 1) / f64::from(self.frames);
-        let y = (f64::from(y) + turned).rem_euclid(360.0) as f32;
-        graph
-            .set_param(&self.scene, "rotate", &format!("{x},{y},{z}"))
-            .map_err(|e| anyhow::anyhow!("--frames: frame {number}: {e}"))
-    }
 }
 
 /// The id of the graph's one scene node, which `flag` sets.
@@ -544,25 +489,4 @@ fn apply_overrides(graph: &mut Graph, args: &RenderArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use std::path::Path;
-
-    use super::frame_path;
-
-    #[test]
-    fn frames_are_numbered_in_place_of_hashes_or_before_the_extension() {
-        let path = |out: &str, number, frames| frame_path(Path::new(out), number, frames);
-        assert_eq!(path("out/fox.png", 1, 1), Path::new("out/fox.png"));
-        assert_eq!(path("out/fox.png", 3, 12), Path::new("out/fox_0003.png"));
-        assert_eq!(path("out/fox_##.png", 3, 12), Path::new("out/fox_03.png"));
-        // The last run counts; a number longer than the run is written whole.
-        assert_eq!(path("a#b###.png", 7, 9), Path::new("a#b007.png"));
-        assert_eq!(path("f##.png", 120, 200), Path::new("f120.png"));
-        // A folder's dots and hashes are left alone.
-        assert_eq!(path("v1.2/##/shot", 2, 2), Path::new("v1.2/##/shot_0002"));
-        assert_eq!(path(".png", 2, 2), Path::new(".png_0002"));
-    }
 }
