@@ -8,7 +8,16 @@ use std::process::Command;
 
 use inkgraph::graph::{load_str, Catalog, NodeSpec, ParamSet, SocketSpec, SocketType};
 use inkgraph::nodes::registry;
-use inkgraph::runtime::{Gpu, KindCatalog, NodeKind, PassContext, Renderer, RuntimeError};
+use inkgraph::runtime::{
+    Gpu, KindCatalog, NodeKind, PassContext, Renderer, RuntimeError, UniformBytes,
+};
+
+inkgraph::uniform_struct! {
+    /// The test kinds' uniform: `Params` in `NAN_WGSL`, and 16 bytes as dilate's.
+    struct Settings {
+        settings: [f32; 4],
+    }
+}
 
 /// A kind whose pipeline names a fragment entry point its shader does not have: wgpu
 /// rejects the pipeline with a validation error, which by default panics.
@@ -42,8 +51,8 @@ impl NodeKind for BrokenPipeline {
         Some(include_str!("../shaders/dilate.wgsl"))
     }
 
-    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
-        vec![0; 16]
+    fn uniform(&self, _params: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Settings { settings: [0.0; 4] })
     }
 
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
@@ -331,8 +340,10 @@ impl NodeKind for NanAt57 {
         Some(NAN_WGSL)
     }
 
-    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
-        bytemuck::cast_slice(&[f32::NAN, 0.0, 0.0, 0.0]).to_vec()
+    fn uniform(&self, _params: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Settings {
+            settings: [f32::NAN, 0.0, 0.0, 0.0],
+        })
     }
 }
 

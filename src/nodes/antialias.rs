@@ -28,7 +28,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     format_of, hash_of, texture_2d, DepthTest, Fullscreen, GpuScene, NodeKind, OwnResource,
-    PassContext, PipelineKey, RuntimeError, Variant, COVER_DEPTH,
+    PassContext, PipelineKey, RuntimeError, UniformBytes, Variant, COVER_DEPTH,
 };
 
 /// The `antialias` kind.
@@ -57,6 +57,14 @@ const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// Its pass shader (entries of its own besides the full-screen pass).
 const WGSL: &str = include_str!("../../shaders/antialias.wgsl");
 
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/antialias.wgsl`: nothing to set (the mode bypasses
+    /// the node), but a uniform binding is 16 bytes at least.
+    struct Params {
+        unused: [f32; 4],
+    }
+}
+
 impl NodeKind for Antialias {
     fn spec(&self) -> &'static NodeSpec {
         &SPEC
@@ -66,9 +74,8 @@ impl NodeKind for Antialias {
         Some(WGSL)
     }
 
-    fn uniform(&self, _p: &ParamSet) -> Vec<u8> {
-        // Nothing to set (the mode bypasses the node); uniforms are 16-byte aligned.
-        vec![0; 16]
+    fn uniform(&self, _p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params { unused: [0.0; 4] })
     }
 
     fn own_resources(&self) -> &'static [OwnResource] {

@@ -17,7 +17,7 @@
 //! default 0.9 keeps the brightest tenth of the lobe: 0.4%.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, UniformBytes};
 
 /// The `cel_quantize` kind.
 pub struct CelQuantize;
@@ -52,12 +52,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/pointwise/cel_quantize.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// diffuse, specular, rim levels, specular threshold.
-    levels: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/cel_quantize.wgsl`.
+    struct Params {
+        /// diffuse, specular, rim levels, specular threshold.
+        levels: [f32; 4],
+    }
 }
 
 impl NodeKind for CelQuantize {
@@ -69,8 +69,8 @@ impl NodeKind for CelQuantize {
         Some(include_str!("../../shaders/pointwise/cel_quantize.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             levels: [
                 p.f32("diffuse_levels"),
                 p.f32("specular_levels"),
@@ -78,6 +78,5 @@ impl NodeKind for CelQuantize {
                 p.f32("specular_threshold"),
             ],
         })
-        .to_vec()
     }
 }

@@ -11,6 +11,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
 use crate::runtime::{
     format_of, DepthTest, Fullscreen, KindHints, NodeKind, PassContext, RuntimeError, SamplerSpec,
+    UniformBytes,
 };
 
 /// The `dilate` kind.
@@ -65,13 +66,13 @@ fn marks(params: &ParamSet) -> bool {
 /// count is clamped to it too).
 const MAX_PASSES: i32 = 16;
 
-/// Mirrors `Params` in `shaders/dilate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// Neighbourhood radius (1; 0 copies), jump flooding's first step, its growth in
-    /// pixels, unused.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/dilate.wgsl`.
+    struct Params {
+        /// Neighbourhood radius (1; 0 copies), jump flooding's first step, its growth in
+        /// pixels, unused.
+        settings: [f32; 4],
+    }
 }
 
 /// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).
@@ -97,14 +98,13 @@ impl NodeKind for Dilate {
         &SAMPLERS
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         // Radius 0 makes the one pass a copy, should the planner ever run 0 passes.
         let radius = if p.i32("passes") > 0 { 1.0 } else { 0.0 };
         let grow = p.i32("passes").max(1) as u32;
-        bytemuck::bytes_of(&Params {
+        UniformBytes::of(&Params {
             settings: [radius, first_step(grow) as f32, grow as f32, 0.0],
         })
-        .to_vec()
     }
 
     /// At k× the size each pass must add 2k frame pixels: k·p passes (the outline kinds

@@ -13,7 +13,7 @@
 //! ([`NodeKind::samplers`]): the search reads between texels to average two rows at once.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{NodeKind, SamplerSpec};
+use crate::runtime::{NodeKind, SamplerSpec, UniformBytes};
 
 /// The `fxaa` kind.
 pub struct Fxaa;
@@ -43,12 +43,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/fxaa.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// subpix, edge_threshold, edge_threshold_min, unused.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/fxaa.wgsl`.
+    struct Params {
+        /// subpix, edge_threshold, edge_threshold_min, unused.
+        settings: [f32; 4],
+    }
 }
 
 /// The search reads between texels: bilinear, clamped at the frame's border.
@@ -63,8 +63,8 @@ impl NodeKind for Fxaa {
         Some(include_str!("../../shaders/fxaa.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [
                 p.f32("subpix"),
                 p.f32("edge_threshold"),
@@ -72,7 +72,6 @@ impl NodeKind for Fxaa {
                 0.0,
             ],
         })
-        .to_vec()
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {

@@ -3,7 +3,7 @@
 //! (power mode with γ = 1).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{Inputs, KindHints, NodeKind, PointwiseEntry};
+use crate::runtime::{Inputs, KindHints, NodeKind, PointwiseEntry, UniformBytes};
 
 /// The `gamma` kind.
 pub struct Gamma;
@@ -30,11 +30,11 @@ static HINTS: KindHints = KindHints {
     ..KindHints::NONE
 };
 
-/// Mirrors `Params` in `shaders/pointwise/gamma.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/gamma.wgsl`.
+    struct Params {
+        settings: [f32; 4],
+    }
 }
 
 impl NodeKind for Gamma {
@@ -62,10 +62,9 @@ impl NodeKind for Gamma {
         }
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [p.f32("gamma"), 0.0, 0.0, 0.0],
         })
-        .to_vec()
     }
 }

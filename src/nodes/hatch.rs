@@ -14,7 +14,7 @@
 //! with the model). Rotations are not compensated, as in the paper.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
-use crate::runtime::{KindHints, NodeKind};
+use crate::runtime::{KindHints, NodeKind, UniformBytes};
 
 /// The `hatch` kind.
 pub struct Hatch;
@@ -69,16 +69,16 @@ static HINTS: KindHints = KindHints {
     ..KindHints::NONE
 };
 
-/// Mirrors `Params` in `shaders/pointwise/hatch.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// angle (radians), spacing, width, threshold of the shadow strokes.
-    shadow: [f32; 4],
-    /// angle (radians), spacing, width, threshold of the sketch strokes.
-    sketch: [f32; 4],
-    /// sketch ink, wobble, unused ×2.
-    look: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/hatch.wgsl`.
+    struct Params {
+        /// angle (radians), spacing, width, threshold of the shadow strokes.
+        shadow: [f32; 4],
+        /// angle (radians), spacing, width, threshold of the sketch strokes.
+        sketch: [f32; 4],
+        /// sketch ink, wobble, unused ×2.
+        look: [f32; 4],
+    }
 }
 
 impl NodeKind for Hatch {
@@ -110,8 +110,8 @@ impl NodeKind for Hatch {
         Some(scaled)
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             shadow: [
                 p.f32("shadow_angle").to_radians(),
                 p.f32("shadow_spacing"),
@@ -126,6 +126,5 @@ impl NodeKind for Hatch {
             ],
             look: [p.f32("sketch_ink"), p.f32("wobble"), 0.0, 0.0],
         })
-        .to_vec()
     }
 }

@@ -3,7 +3,7 @@
 //! outline (§3.2) and pencil (§3.4) looks. Bypassed at opacity 0.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{Inputs, KindHints, NodeKind};
+use crate::runtime::{Inputs, KindHints, NodeKind, UniformBytes};
 
 /// The `ink` kind.
 pub struct Ink;
@@ -33,12 +33,12 @@ static HINTS: KindHints = KindHints {
     ..KindHints::NONE
 };
 
-/// Mirrors `Params` in `shaders/pointwise/ink.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// rgb: line colour, a: opacity.
-    line: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/ink.wgsl`.
+    struct Params {
+        /// rgb: line colour, a: opacity.
+        line: [f32; 4],
+    }
 }
 
 impl NodeKind for Ink {
@@ -54,11 +54,10 @@ impl NodeKind for Ink {
         Some(include_str!("../../shaders/pointwise/ink.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         let [r, g, b] = p.vec3("line_color");
-        bytemuck::bytes_of(&Params {
+        UniformBytes::of(&Params {
             line: [r, g, b, p.f32("opacity")],
         })
-        .to_vec()
     }
 }

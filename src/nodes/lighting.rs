@@ -5,7 +5,7 @@
 //! parts.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, UniformBytes};
 
 /// The `lighting` kind.
 pub struct Lighting;
@@ -41,12 +41,12 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/pointwise/lighting.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    light: [f32; 4],
-    background: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/lighting.wgsl`.
+    struct Params {
+        light: [f32; 4],
+        background: [f32; 4],
+    }
 }
 
 impl NodeKind for Lighting {
@@ -58,9 +58,9 @@ impl NodeKind for Lighting {
         Some(include_str!("../../shaders/pointwise/lighting.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         let [r, g, b] = p.vec3("background");
-        bytemuck::bytes_of(&Params {
+        UniformBytes::of(&Params {
             light: [
                 p.f32("ambient"),
                 p.f32("specular_exponent"),
@@ -69,6 +69,5 @@ impl NodeKind for Lighting {
             ],
             background: [r, g, b, 0.0],
         })
-        .to_vec()
     }
 }

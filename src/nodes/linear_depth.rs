@@ -22,7 +22,7 @@
 //! tests below check it against the paper's formula on the same points.
 
 use crate::graph::{NodeSpec, ParamSet, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, UniformBytes};
 
 /// The `linear_depth` kind.
 pub struct LinearDepth;
@@ -53,9 +53,9 @@ impl NodeKind for LinearDepth {
         Some(include_str!("../../shaders/linear_depth.wgsl"))
     }
 
-    fn uniform(&self, _params: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, _params: &ParamSet) -> UniformBytes {
         // The camera convention comes from the frame uniforms (`depth_range`).
-        Vec::new()
+        UniformBytes::none()
     }
 }
 

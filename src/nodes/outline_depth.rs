@@ -18,7 +18,7 @@
 //! between it and a neighbour (`shaders/outline_depth.wgsl`).
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{KindHints, NodeKind, PassContext, RuntimeError, SamplerSpec};
+use crate::runtime::{KindHints, NodeKind, PassContext, RuntimeError, SamplerSpec, UniformBytes};
 
 /// The `outline_depth` kind.
 pub struct OutlineDepth;
@@ -78,13 +78,13 @@ fn inside(p: &ParamSet) -> f32 {
     }
 }
 
-/// Mirrors `Params` in `shaders/outline_depth.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// threshold (pixels), 1 = silhouette inside the model, crease angle (radians),
-    /// unused.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/outline_depth.wgsl`.
+    struct Params {
+        /// threshold (pixels), 1 = silhouette inside the model, crease angle (radians),
+        /// unused.
+        settings: [f32; 4],
+    }
 }
 
 impl NodeKind for OutlineDepth {
@@ -100,8 +100,8 @@ impl NodeKind for OutlineDepth {
         Some(include_str!("../../shaders/outline_depth.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [
                 p.f32("threshold"),
                 inside(p),
@@ -109,7 +109,6 @@ impl NodeKind for OutlineDepth {
                 0.0,
             ],
         })
-        .to_vec()
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {

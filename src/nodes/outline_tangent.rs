@@ -41,7 +41,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     format_of, texture_entry, DepthTest, Fullscreen, KindHints, NodeKind, PassContext,
-    RuntimeError, SamplerSpec, COVER_DEPTH,
+    RuntimeError, SamplerSpec, UniformBytes, COVER_DEPTH,
 };
 
 /// The `outline_tangent` kind.
@@ -135,14 +135,14 @@ fn silhouette_side(p: &ParamSet) -> f32 {
     }
 }
 
-/// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// threshold (pixels), silhouette side (0 both, 1 model, 2 inside), softness, cos(crease angle).
-    settings: [f32; 4],
-    /// despeckle's least ink count (0 = off), unused ×3.
-    despeckle: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
+    struct Params {
+        /// threshold (pixels), silhouette side (0 both, 1 model, 2 inside), softness, cos(crease angle).
+        settings: [f32; 4],
+        /// despeckle's least ink count (0 = off), unused ×3.
+        despeckle: [f32; 4],
+    }
 }
 
 impl NodeKind for OutlineTangent {
@@ -162,8 +162,8 @@ impl NodeKind for OutlineTangent {
         &SAMPLERS
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [
                 p.f32("threshold"),
                 silhouette_side(p),
@@ -172,7 +172,6 @@ impl NodeKind for OutlineTangent {
             ],
             despeckle: [p.i32("despeckle") as f32, 0.0, 0.0, 0.0],
         })
-        .to_vec()
     }
 
     /// The outline, then the despeckle pass over its ink.

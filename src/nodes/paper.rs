@@ -12,7 +12,7 @@
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
 use crate::runtime::{
-    Inputs, KindHints, NodeKind, OwnResource, PassContext, Prepared, RuntimeError,
+    Inputs, KindHints, NodeKind, OwnResource, PassContext, Prepared, RuntimeError, UniformBytes,
 };
 
 /// The `paper` kind.
@@ -62,12 +62,12 @@ fn ignores_input(p: &ParamSet, index: usize, known: &[Option<[f32; 4]>]) -> bool
     index == 0 && p.f32("opacity") == 1.0 && known[1].is_some_and(|mask| mask[0] <= 0.0)
 }
 
-/// Mirrors `Params` in `shaders/pointwise/paper.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// opacity, scale, unused ×2.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/paper.wgsl`.
+    struct Params {
+        /// opacity, scale, unused ×2.
+        settings: [f32; 4],
+    }
 }
 
 /// The procedural grain: one period (512² texels, `fs_grain`), baked once per renderer.
@@ -95,11 +95,10 @@ impl NodeKind for Paper {
         Some(scaled)
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [p.f32("opacity"), p.f32("scale"), 0.0, 0.0],
         })
-        .to_vec()
     }
 
     fn pointwise(&self) -> Option<&'static str> {

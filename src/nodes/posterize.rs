@@ -5,7 +5,7 @@
 //! neighbours, and its own pass is the runtime's generated one.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, UniformBytes};
 
 /// The `posterize` kind.
 pub struct Posterize;
@@ -23,11 +23,11 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/pointwise/posterize.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/posterize.wgsl`.
+    struct Params {
+        settings: [f32; 4],
+    }
 }
 
 impl NodeKind for Posterize {
@@ -39,10 +39,9 @@ impl NodeKind for Posterize {
         Some(include_str!("../../shaders/pointwise/posterize.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [p.i32("levels") as f32, 0.0, 0.0, 0.0],
         })
-        .to_vec()
     }
 }

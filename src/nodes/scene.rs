@@ -11,7 +11,7 @@ use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketT
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
     uniform_entry, FrameUniforms, KindHints, MeshPipeline, NodeKind, PassContext, PipelineKey,
-    PooledTexture, RuntimeError, Unpack, Variant, COVER_DEPTH, PACKED_FORMAT,
+    PooledTexture, RuntimeError, UniformBytes, Unpack, Variant, COVER_DEPTH, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
 use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
@@ -139,12 +139,12 @@ fn surface(p: &ParamSet) -> bool {
     depth_format(p) == wgpu::TextureFormat::Depth32Float
 }
 
-/// Mirrors `Params` in `shaders/scene.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// 1 = sample colour textures, 1 = half-float depth and positions, unused ×2.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/scene.wgsl`.
+    struct Params {
+        /// 1 = sample colour textures, 1 = half-float depth and positions, unused ×2.
+        settings: [f32; 4],
+    }
 }
 
 /// The depth attachment format of the G-buffer pass (`depth_buffer`).
@@ -171,7 +171,7 @@ impl NodeKind for Scene {
         Some(WGSL)
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         // The camera and light are in the frame uniforms, materials in their groups.
         let textures = if p.bool("textures") { 1.0 } else { 0.0 };
         let half = if p.choice("gbuffer_precision") == "half" {
@@ -179,10 +179,9 @@ impl NodeKind for Scene {
         } else {
             0.0
         };
-        bytemuck::bytes_of(&Params {
+        UniformBytes::of(&Params {
             settings: [textures, half, 0.0, 0.0],
         })
-        .to_vec()
     }
 
     fn scratch_bytes(&self, _p: &ParamSet, width: u32, height: u32) -> u64 {

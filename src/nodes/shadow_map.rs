@@ -12,7 +12,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     hash_of, texture_2d, KindHints, MeshPipeline, NodeKind, OwnResource, PassContext, PipelineKey,
-    PointwiseEntry, Prepared, RuntimeError, SamplerSpec, Variant,
+    PointwiseEntry, Prepared, RuntimeError, SamplerSpec, UniformBytes, Variant,
 };
 
 /// The `shadow_map` kind.
@@ -60,12 +60,12 @@ static HINTS: KindHints = KindHints {
 /// Depth format of the light's map.
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// Mirrors `Params` in `shaders/shadow_map.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// bias_scale, bias_min, unused (the filter picks the fragment entry point).
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/shadow_map.wgsl`.
+    struct Params {
+        /// bias_scale, bias_min, unused (the filter picks the fragment entry point).
+        settings: [f32; 4],
+    }
 }
 
 /// Its pass shader (entries of its own besides the full-screen pass).
@@ -84,11 +84,10 @@ impl NodeKind for ShadowMap {
         Some(WGSL)
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
             settings: [p.f32("bias_scale"), p.f32("bias_min"), 0.0, 0.0],
         })
-        .to_vec()
     }
 
     fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {

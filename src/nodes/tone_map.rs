@@ -24,7 +24,7 @@
 //! The background (no coverage in the albedo's alpha) gets the `background` colour.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{Inputs, KindHints, NodeKind};
+use crate::runtime::{Inputs, KindHints, NodeKind, UniformBytes};
 
 /// The `tone_map` kind.
 pub struct ToneMap;
@@ -68,14 +68,14 @@ static HINTS: KindHints = KindHints {
     ..KindHints::NONE
 };
 
-/// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// white point, 1 = extended curve, 1 = saturate keeping the hue, unused.
-    curve: [f32; 4],
-    /// rgb: background colour.
-    background: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
+    struct Params {
+        /// white point, 1 = extended curve, 1 = saturate keeping the hue, unused.
+        curve: [f32; 4],
+        /// rgb: background colour.
+        background: [f32; 4],
+    }
 }
 
 impl NodeKind for ToneMap {
@@ -91,7 +91,7 @@ impl NodeKind for ToneMap {
         Some(include_str!("../../shaders/pointwise/tone_map.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         let extended = if p.choice("mode") == "extended" {
             1.0
         } else {
@@ -103,10 +103,9 @@ impl NodeKind for ToneMap {
             0.0
         };
         let [r, g, b] = p.vec3("background");
-        bytemuck::bytes_of(&Params {
+        UniformBytes::of(&Params {
             curve: [p.f32("white"), extended, keep_hue, 0.0],
             background: [r, g, b, 0.0],
         })
-        .to_vec()
     }
 }

@@ -291,7 +291,7 @@ pub(super) fn background_key(
         } else if let Some(c) = cleared.get(rid) {
             inputs.push([c.r, c.g, c.b, c.a].map(f64::to_bits));
         } else if runs_alone(graph, plan, producer) && kind.hints().constant_off_model {
-            constants.push((format!("{params:?}"), kind.uniform(params)));
+            constants.push((format!("{params:?}"), kind.uniform(params).into_bytes()));
         } else {
             return None;
         }
@@ -304,7 +304,7 @@ pub(super) fn background_key(
             let node = &graph.nodes[id];
             (
                 format!("{:?}", node.params),
-                kinds[id.as_str()].uniform(&node.params),
+                kinds[id.as_str()].uniform(&node.params).into_bytes(),
             )
         })
         .collect();

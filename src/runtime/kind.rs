@@ -14,6 +14,7 @@ use super::kind_shaders::KindShaders;
 use super::pass::{KindShape, PassContext};
 use super::pipelines::{check_target_limits, Fullscreen, OwnResource, SamplerSpec};
 use super::pool::PooledTexture;
+use super::uniform::UniformBytes;
 use super::RuntimeError;
 
 /// A node kind's implementation: its declaration, its WGSL, its uniform bytes and how
@@ -30,9 +31,12 @@ pub trait NodeKind: Sync {
         None
     }
 
-    /// The bytes of the shader's `Params` uniform (a `#[repr(C)]` struct, a multiple of
-    /// 16 bytes) for these parameter values.
-    fn uniform(&self, params: &ParamSet) -> Vec<u8>;
+    /// The shader's `Params` uniform for these parameter values: a struct defined with
+    /// [`uniform_struct!`](crate::uniform_struct) (named fields, the WGSL members' names
+    /// at their offsets, a multiple of 16 bytes), as [`UniformBytes::of`], which carries
+    /// its layout for `tests/fusion.rs` to check against the WGSL; [`UniformBytes::none`]
+    /// where the shader binds no `params`.
+    fn uniform(&self, params: &ParamSet) -> UniformBytes;
 
     /// A pointwise kind (its output pixel depends only on the same pixel of its inputs)
     /// returns the WGSL of `shaders/pointwise/<kind>.wgsl`: its `Params`, an `Out` struct

@@ -32,6 +32,7 @@ mod retained;
 mod shader;
 mod stats;
 mod supersample;
+mod uniform;
 
 pub use display::{read_display, DisplayTexture, DISPLAY_FORMAT};
 pub use error::RuntimeError;
@@ -64,3 +65,4 @@ pub use retained::DEFAULT_CACHE_BUDGET;
 pub use shader::{ShaderComposer, ShaderOverrides, SHARED_MODULES};
 pub use stats::{FrameStats, NodeStats, StepState};
 pub use supersample::MAX_SUPERSAMPLE;
+pub use uniform::{Uniform, UniformBytes, UniformField};
