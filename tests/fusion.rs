@@ -490,6 +490,8 @@ fn a_bypassed_node_inside_a_chain_vanishes_from_the_generated_code() {
     assert!(code.contains("tone_map::apply"), "{code}");
 }
 
+/// Every kind's uniform, as `uniform_struct!` laid it out, is its shader's `Params` as
+/// naga lays it out: the same size, each field a member of the same name, offset and size.
 #[test]
 fn each_kind_uniform_matches_the_wgsl_params_layout() {
     let mut composer = ShaderComposer::new().expect("shared modules");
@@ -500,7 +502,7 @@ fn each_kind_uniform_matches_the_wgsl_params_layout() {
             .compose_kind(&inkgraph::runtime::shaders_of(*kind))
             .unwrap_or_else(|e| panic!("{e}"));
         let params = inkgraph::graph::ParamSet::defaults(spec.params);
-        let bytes = kind.uniform(&params);
+        let uniform = kind.uniform(&params);
         // The uniform named `params`: group 1's first binding in every kind but the
         // scene, whose group 1 is the model's material (bound per draw).
         let global = module
@@ -509,47 +511,109 @@ fn each_kind_uniform_matches_the_wgsl_params_layout() {
             .find(|(_, g)| g.name.as_deref() == Some("params") && g.binding.is_some());
         let Some((_, global)) = global else {
             assert!(
-                bytes.is_empty(),
+                uniform.is_empty(),
                 "{}: bytes but no Params binding",
                 spec.kind
             );
             continue;
         };
-        let ty = &module.types[global.ty];
-        let wgpu::naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{}: Params is not a struct", spec.kind);
-        };
+        let wgsl = wgsl_members(&module, global.ty);
+        let rust: Vec<(&str, u32, u32)> = uniform
+            .fields()
+            .iter()
+            .map(|f| (f.name, f.offset as u32, f.size as u32))
+            .collect();
         assert_eq!(
-            bytes.len() as u32,
-            *span,
-            "{}: Rust bytes vs WGSL Params",
+            uniform.len() as u32,
+            wgsl.span,
+            "{}: the Rust struct's size vs the WGSL Params' span ({rust:?})",
             spec.kind
         );
-        // The Rust side writes vec4<f32> rows: every member is one, 16 bytes apart.
-        for (i, member) in members.iter().enumerate() {
-            assert_eq!(
-                member.offset,
-                16 * i as u32,
-                "{}.{:?}",
-                spec.kind,
-                member.name
-            );
-            assert!(
-                matches!(
-                    module.types[member.ty].inner,
-                    wgpu::naga::TypeInner::Vector {
-                        size: wgpu::naga::VectorSize::Quad,
-                        ..
-                    }
-                ),
-                "{}.{:?} is not a vec4",
-                spec.kind,
-                member.name
-            );
-        }
+        assert_uniform_layouts_match(spec.kind, &rust, &wgsl.members);
         checked += 1;
     }
     assert!(checked >= 10, "{checked} kinds checked");
+}
+
+/// The span of the WGSL struct `ty` and its members' names, offsets and sizes.
+struct WgslStruct {
+    span: u32,
+    members: Vec<(String, u32, u32)>,
+}
+
+fn wgsl_members(
+    module: &wgpu::naga::Module,
+    ty: wgpu::naga::Handle<wgpu::naga::Type>,
+) -> WgslStruct {
+    let wgpu::naga::TypeInner::Struct { members, span } = &module.types[ty].inner else {
+        panic!("Params is not a struct");
+    };
+    let members = members
+        .iter()
+        .map(|m| {
+            (
+                m.name.clone().unwrap_or_default(),
+                m.offset,
+                module.types[m.ty].inner.size(module.to_ctx()),
+            )
+        })
+        .collect();
+    WgslStruct {
+        span: *span,
+        members,
+    }
+}
+
+/// Every field of the Rust uniform (name, offset, size) but padding (`_pad…`) is a WGSL
+/// member of the same name at the same offset and of the same size, and every member but
+/// padding is a field.
+fn assert_uniform_layouts_match(
+    kind: &str,
+    rust: &[(&str, u32, u32)],
+    wgsl: &[(String, u32, u32)],
+) {
+    let padding = |name: &str| name.starts_with("_pad");
+    let rust: Vec<(&str, u32, u32)> = rust.iter().copied().filter(|f| !padding(f.0)).collect();
+    let wgsl: Vec<(&str, u32, u32)> = wgsl
+        .iter()
+        .map(|(name, offset, size)| (name.as_str(), *offset, *size))
+        .filter(|m| !padding(m.0))
+        .collect();
+    assert_eq!(
+        rust, wgsl,
+        "{kind}: Rust uniform fields vs WGSL Params members (name, offset, size)"
+    );
+}
+
+#[test]
+fn the_uniform_layout_check_refuses_a_wrong_name_offset_or_size() {
+    let wgsl = vec![
+        ("white".to_string(), 0, 4),
+        ("_pad_a".to_string(), 4, 12),
+        ("background".to_string(), 16, 12),
+    ];
+    let good = [
+        ("white", 0, 4),
+        ("_pad", 4, 12),
+        ("background", 16, 12),
+        ("_pad_b", 28, 4),
+    ];
+    assert_uniform_layouts_match("good", &good, &wgsl);
+    let wrong = [
+        [("whit", 0, 4), ("background", 16, 12)],
+        [("white", 4, 4), ("background", 16, 12)],
+        [("white", 0, 4), ("background", 16, 16)],
+    ];
+    for fields in wrong {
+        let refused =
+            std::panic::catch_unwind(|| assert_uniform_layouts_match("wrong", &fields, &wgsl));
+        assert!(refused.is_err(), "{fields:?} passed");
+    }
+    let missing = [("white", 0, 4)];
+    assert!(
+        std::panic::catch_unwind(|| assert_uniform_layouts_match("missing", &missing, &wgsl))
+            .is_err()
+    );
 }
 
 #[test]
