@@ -8,8 +8,8 @@
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of, load_clamped}
 
 struct Params {
-    // Unused: the mode bypasses the node.
-    unused: vec4<f32>,
+    // Nothing to set: the mode bypasses the node.
+    _pad: vec4<f32>,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;

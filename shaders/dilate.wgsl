@@ -11,9 +11,12 @@
 #endif
 
 struct Params {
-    // x: neighbourhood radius in pixels (1, or 0 = copy), y: jump flooding's first step,
-    // z: its growth in pixels, w: unused.
-    settings: vec4<f32>,
+    // The neighbourhood's radius in pixels: 1, or 0, which copies.
+    radius: f32,
+    // Jump flooding's first step, and its growth in pixels.
+    first_step: f32,
+    grow: f32,
+    _pad: f32,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
@@ -45,7 +48,7 @@ fn fs_marked(in: FullscreenVertex) -> @location(0) vec4<f32> {
 // Radius 0 or 1 scales the offsets, not a branch: lavapipe runs both sides of a branch,
 // so the copy's load came on top of the nine.
 fn grown(p: vec2<i32>) -> f32 {
-    let r = i32(params.settings.x);
+    let r = i32(params.radius);
     var ink = 0.0;
     for (var dy = -1; dy <= 1; dy++) {
         for (var dx = -1; dx <= 1; dx++) {
@@ -62,7 +65,7 @@ fn grown(p: vec2<i32>) -> f32 {
 // face tilted from the view a crease grows onto its farther side only; across faces
 // seen head-on and onto the background it grows as before.
 fn grown_over_depth(p: vec2<i32>) -> f32 {
-    let r = i32(params.settings.x);
+    let r = i32(params.radius);
     let here = load_clamped(depth_in, p).r;
     let tolerance = 0.5 * pixel_footprint(here) * f32(max(r, 1));
     var ink = load_clamped(mask_in, p).r;
@@ -113,7 +116,7 @@ fn grown_gathered(p: vec2<i32>) -> f32 {
 @fragment
 fn fs_jfa_seed(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let ink = load_clamped(mask_in, pixel_of(in.clip)).r > 0.5;
-    return vec4<f32>(0.0, 0.0, select(0.0, 1.0, ink), params.settings.y);
+    return vec4<f32>(0.0, 0.0, select(0.0, 1.0, ink), params.first_step);
 }
 
 @fragment
@@ -154,5 +157,5 @@ fn fs_jfa_step(in: FullscreenVertex) -> @location(0) vec4<f32> {
 fn fs_jfa_ink(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let here = textureLoad(mask_in, pixel_of(in.clip), 0);
     let d = select(1e30, length(here.rg), here.b > 0.5);
-    return vec4<f32>(clamp(params.settings.z + 1.0 - d, 0.0, 1.0), 0.0, 0.0, 1.0);
+    return vec4<f32>(clamp(params.grow + 1.0 - d, 0.0, 1.0), 0.0, 0.0, 1.0);
 }

@@ -4,8 +4,10 @@
 #import inkgraph::safe::store_color
 
 struct Params {
-    // x: subpix, y: edge_threshold, z: edge_threshold_min.
-    settings: vec4<f32>,
+    subpix: f32,
+    edge_threshold: f32,
+    edge_threshold_min: f32,
+    _pad: f32,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
@@ -34,9 +36,9 @@ fn luma_at(uv: vec2<f32>, offset: vec2<f32>, rcp_frame: vec2<f32>) -> f32 {
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let rcp_frame = 1.0 / vec2<f32>(textureDimensions(color_in));
     var pos_m = in.clip.xy * rcp_frame;
-    let subpix = params.settings.x;
-    let edge_threshold = params.settings.y;
-    let edge_threshold_min = params.settings.z;
+    let subpix = params.subpix;
+    let edge_threshold = params.edge_threshold;
+    let edge_threshold_min = params.edge_threshold_min;
 
     let rgby_m = tap(pos_m);
     let luma_m = luma(rgby_m);

@@ -12,9 +12,13 @@
 #endif
 
 struct Params {
-    // x: threshold in pixel widths (paper), y: 1 = silhouette inside the model, z: crease
-    // angle in radians (angle), w: unused.
-    settings: vec4<f32>,
+    // In pixel widths at the pixel's depth (`method: paper`).
+    threshold: f32,
+    // 1: the silhouette's line lies inside the model.
+    inside: f32,
+    // Radians (`method: angle`).
+    crease_angle: f32,
+    _pad: f32,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
@@ -68,7 +72,7 @@ fn fs_angle(in: FullscreenVertex) -> @location(0) vec4<f32> {
     for (var i = 0; i < 4; i++) {
         near = near || is_background(x[i]) || is_background(y[i]);
     }
-    let ink = select(0.0, 1.0, turn > params.settings.z);
+    let ink = select(0.0, 1.0, turn > params.crease_angle);
     return vec4<f32>(silhouette_ink(d, ink, near), 0.0, 0.0, 1.0);
 }
 
@@ -104,7 +108,7 @@ fn is_background(d: f32) -> bool {
 fn ink_of(p: vec2<i32>, d: f32, around: f32, step: i32) -> vec4<f32> {
     let laplacian = abs(4.0 * d - around);
     let footprint = pixel_footprint(d) * f32(step);
-    let ink = select(0.0, 1.0, laplacian > params.settings.x * footprint);
+    let ink = select(0.0, 1.0, laplacian > params.threshold * footprint);
     var near = false;
     for (var r = 1; r <= 2; r++) {
         let s = r * step;
@@ -119,7 +123,7 @@ fn ink_of(p: vec2<i32>, d: f32, around: f32, step: i32) -> vec4<f32> {
 // `ink` with `silhouette: inside` applied: none on the background, full on the model
 // pixels with the background up to 2 away along an axis (`near`).
 fn silhouette_ink(d: f32, ink: f32, near: bool) -> f32 {
-    if params.settings.y < 0.5 {
+    if params.inside < 0.5 {
         return ink;
     }
     return select(select(ink, 1.0, near), 0.0, is_background(d));

@@ -18,12 +18,19 @@
 #import inkgraph::safe::safe_div
 
 struct Params {
-    // x: threshold in pixel widths, y: silhouette side (0 both, 1 model, 2 inside: the
-    // two model pixels nearest the background),
-    // z: softness (0 = hard), w: cos(crease angle) (-1 = off).
-    settings: vec4<f32>,
-    // x: despeckle's least ink count in the 7×7 window (0 = off); yzw: unused.
-    despeckle: vec4<f32>,
+    // In pixel widths.
+    threshold: f32,
+    // 0 both sides, 1 the model's, 2 inside: the two model pixels nearest the background.
+    silhouette_side: f32,
+    // 0: hard.
+    softness: f32,
+    // -1: off.
+    cos_crease_angle: f32,
+    // The least ink count in the 7×7 window of the despeckle pass, 0 off.
+    despeckle: f32,
+    _pad_a: f32,
+    _pad_b: f32,
+    _pad_c: f32,
 }
 
 @group(1) @binding(0) var<uniform> params: Params;
@@ -162,7 +169,7 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
     // Where two materials meet on the model (ids differ by a step, 1/255), a line.
     let material_here = load_clamped(material_in, p).r;
     var border = false;
-    let same_surface = SAME_SURFACE * params.settings.x * footprint;
+    let same_surface = SAME_SURFACE * params.threshold * footprint;
     for (var i = 1; i < 5; i++) {
         let q = p + CROSS[i] * step;
         let there = positions[i];
@@ -171,10 +178,10 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
         } else if covered {
             let n = load_clamped(normal_in, q).xyz;
             let off_plane = abs(dot(here.xyz - there.xyz, n));
-            var turned = dot(n, normal_here) < params.settings.w;
+            var turned = dot(n, normal_here) < params.cos_crease_angle;
             var counted = off_plane;
             if shaded {
-                turned = dot(load_clamped(shading_in, q).xyz, shading_here) < params.settings.w;
+                turned = dot(load_clamped(shading_in, q).xyz, shading_here) < params.cos_crease_angle;
                 counted = select(off_plane, 0.0, !turned && off_plane < same_surface);
             }
             distance = max(distance, counted);
@@ -183,15 +190,15 @@ fn outline_at(p: vec2<i32>, from_depth: bool, gathered: bool) -> f32 {
         }
     }
     // `inside`: a model pixel two pixels from the background is silhouette too.
-    if covered && !silhouette && params.settings.y > 1.5 {
+    if covered && !silhouette && params.silhouette_side > 1.5 {
         for (var i = 1; i < 5; i++) {
             silhouette = silhouette || !covered_at(p + CROSS[i] * 2 * step, from_depth);
         }
     }
-    let outline = silhouette && (covered || params.settings.y < 0.5);
+    let outline = silhouette && (covered || params.silhouette_side < 0.5);
     let x = safe_div(distance, footprint, 1e-30);
-    let t = params.settings.x;
-    let soft = params.settings.z;
+    let t = params.threshold;
+    let soft = params.softness;
     var crease = select(0.0, 1.0, x > t);
     if soft > 0.0 {
         crease = smoothstep(t * (1.0 - soft), t * (1.0 + soft), x);
@@ -229,7 +236,7 @@ fn fs_despeckle_near_gathered(in: FullscreenVertex) -> @location(0) vec4<f32> {
 // The decision from the 3×3 ink around the pixel (row by row, the pixel at 4).
 fn decided_near(texels: array<f32, 9>) -> vec4<f32> {
     let here = texels[4];
-    let n = i32(params.despeckle.x);
+    let n = i32(params.despeckle);
     var inked = 0;
     for (var i = 0; i < 9; i++) {
         inked += select(0, 1, i != 4 && texels[i] > 0.5);
@@ -251,7 +258,7 @@ fn decided_near(texels: array<f32, 9>) -> vec4<f32> {
 fn fs_despeckle(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
     let here = load_clamped(raw_in, p).r;
-    let n = i32(params.despeckle.x);
+    let n = i32(params.despeckle);
     if here <= 0.5 || n <= 0 {
         return vec4<f32>(here, 0.0, 0.0, 1.0);
     }

@@ -7,7 +7,7 @@
 // material's id (for lines where materials meet), as
 // `inkgraph::surface` computes them. `fs_packed` is the same for adapters without 32-bit
 // float targets.
-#import inkgraph::surface::{SurfaceVertex, Surface, surface, surface_vertex}
+#import inkgraph::surface::{SurfaceVertex, Surface, SurfaceParams, surface, surface_vertex}
 #import inkgraph::pack::pack_f32
 
 struct Material {
@@ -20,13 +20,7 @@ struct Material {
 @group(1) @binding(1) var base_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
 
-struct Params {
-    // x: 1 = sample the colour texture, 0 = base colour only; y: 1 = depth and positions
-    // rounded to half floats; zw: unused.
-    settings: vec4<f32>,
-}
-
-@group(2) @binding(0) var<uniform> params: Params;
+@group(2) @binding(0) var<uniform> params: SurfaceParams;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -53,7 +47,7 @@ struct GBuffer {
 // The G-buffer values of one fragment (`inkgraph::surface`), `texel` the colour
 // texture's there.
 fn gbuffer(in: SurfaceVertex, texel: vec4<f32>) -> GBuffer {
-    let s = surface(in, material.base_color, material.id.x, texel, params.settings);
+    let s = surface(in, material.base_color, material.id.x, texel, params);
     return GBuffer(s.albedo, s.normal, s.depth, s.position, s.mask, s.zbuffer, s.face_normal, s.material);
 }
 

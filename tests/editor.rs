@@ -595,8 +595,8 @@ fn an_edited_shader_reloads_into_the_preview_and_a_broken_one_shows_its_line() {
     // sketch.ron ends in gamma: a gamma that paints red turns the whole preview red.
     common::edit_file(
         &shaders.join("pointwise/gamma.wgsl"),
-        "    let inv = 1.0 / params.settings.x;",
-        "    return Out(vec4<f32>(1.0, 0.0, 0.0, 1.0));\n    let inv = 1.0 / params.settings.x;",
+        "    let inv = 1.0 / params.gamma;",
+        "    return Out(vec4<f32>(1.0, 0.0, 0.0, 1.0));\n    let inv = 1.0 / params.gamma;",
     );
     harness.state_mut().check_shaders();
     settle(&mut harness);

@@ -6,7 +6,7 @@ mod common;
 
 use inkgraph::runtime::ShaderOverrides;
 
-const GAMMA_APPLY: &str = "    let inv = 1.0 / params.settings.x;";
+const GAMMA_APPLY: &str = "    let inv = 1.0 / params.gamma;";
 /// A gamma that paints everything pure red: easy to see in the image.
 const RED_GAMMA: &str = "    return Out(vec4<f32>(1.0, 0.0, 0.0, 1.0));";
 

@@ -8,9 +8,12 @@
 #import inkgraph::safe::store_color
 
 struct Params {
-    // x: diffuse levels, y: specular levels, z: rim levels (each >= 1), w: specular
-    // threshold in [0, 1].
-    levels: vec4<f32>,
+    // Each >= 1.
+    diffuse_levels: f32,
+    specular_levels: f32,
+    rim_levels: f32,
+    // In [0, 1].
+    specular_threshold: f32,
 }
 
 // One field per output socket.
@@ -40,9 +43,9 @@ fn quantize_above(x: f32, n: f32, t: f32) -> f32 {
 fn apply(params: Params, pixel: vec2<i32>, t: vec4<f32>) -> Out {
     var out: Out;
     out.terms = store_color(vec4<f32>(
-        quantize(t.x, params.levels.x),
-        quantize_above(t.y, params.levels.y, params.levels.w),
-        quantize(t.z, params.levels.z),
+        quantize(t.x, params.diffuse_levels),
+        quantize_above(t.y, params.specular_levels, params.specular_threshold),
+        quantize(t.z, params.rim_levels),
         t.w,
     ));
     return out;

@@ -5,8 +5,11 @@
 #import inkgraph::safe::{safe_pow, store_color}
 
 struct Params {
-    // x: gamma exponent (power mode); yzw: unused.
-    settings: vec4<f32>,
+    // The power mode's exponent.
+    gamma: f32,
+    _pad_a: f32,
+    _pad_b: f32,
+    _pad_c: f32,
 }
 
 // One field per output socket.
@@ -21,7 +24,7 @@ fn srgb_encode(c: f32) -> f32 {
 
 // `mode: power`, the default.
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>) -> Out {
-    let inv = 1.0 / params.settings.x;
+    let inv = 1.0 / params.gamma;
     return Out(store_color(vec4<f32>(safe_pow(c.r, inv), safe_pow(c.g, inv), safe_pow(c.b, inv), c.a)));
 }
 

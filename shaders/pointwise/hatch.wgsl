@@ -10,12 +10,26 @@
 #import inkgraph::noise::row_noise
 #import inkgraph::safe::safe_div
 
+// Angles in radians, spacings, widths and the wobble in pixels.
 struct Params {
-    // angle (radians), spacing (px), width (px), threshold: shadow strokes, then sketch.
-    shadow: vec4<f32>,
-    sketch: vec4<f32>,
-    // x: sketch ink, y: wobble (px), zw: unused.
-    look: vec4<f32>,
+    shadow_angle: f32,
+    shadow_spacing: f32,
+    shadow_width: f32,
+    shadow_threshold: f32,
+    sketch_angle: f32,
+    sketch_spacing: f32,
+    sketch_width: f32,
+    sketch_threshold: f32,
+    sketch_ink: f32,
+    wobble: f32,
+    _pad: vec2<f32>,
+}
+
+// One set of parallel strokes, the shadow's or the sketch's.
+struct Strokes {
+    angle: f32,
+    spacing: f32,
+    width: f32,
 }
 
 // One field per output socket.
@@ -24,10 +38,10 @@ struct Out {
 }
 
 // Coverage of a set of parallel strokes at pattern point `q` (pixels, y up).
-fn strokes(q: vec2<f32>, lines: vec4<f32>, wobble: f32) -> f32 {
-    let along_dir = vec2<f32>(cos(lines.x), sin(lines.x));
+fn strokes(q: vec2<f32>, lines: Strokes, wobble: f32) -> f32 {
+    let along_dir = vec2<f32>(cos(lines.angle), sin(lines.angle));
     let across_dir = vec2<f32>(-along_dir.y, along_dir.x);
-    let spacing = max(lines.y, 1e-3);
+    let spacing = max(lines.spacing, 1e-3);
     let across = dot(q, across_dir);
     let along = dot(q, along_dir);
     // Each stroke wanders on its own (noise along the stroke, one noise row per stroke),
@@ -50,7 +64,7 @@ fn strokes(q: vec2<f32>, lines: vec4<f32>, wobble: f32) -> f32 {
         distance = min(distance, stroke_distance(nearest - j, across, along, spacing, wobble));
         distance = min(distance, stroke_distance(nearest + j, across, along, spacing, wobble));
     }
-    return clamp(lines.z * 0.5 + 0.5 - distance, 0.0, 1.0);
+    return clamp(lines.width * 0.5 + 0.5 - distance, 0.0, 1.0);
 }
 
 // Distance across the strokes from the point to stroke `k`'s wandered centre line.
@@ -77,10 +91,14 @@ fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>,
     let q = vec2<f32>(centre.x, -centre.y) - shift;
     // One set of strokes per pixel, its parameters chosen first: a branch per set would
     // cost both on lavapipe, which runs every side of a branch.
-    let in_shadow = diffuse < params.shadow.w;
-    let lines = select(params.sketch, params.shadow, in_shadow);
-    let weight = select(select(0.0, params.look.x, diffuse <= params.sketch.w), 1.0, in_shadow);
-    let ink = strokes(q, lines, params.look.y) * weight;
+    let in_shadow = diffuse < params.shadow_threshold;
+    let lines = Strokes(
+        select(params.sketch_angle, params.shadow_angle, in_shadow),
+        select(params.sketch_spacing, params.shadow_spacing, in_shadow),
+        select(params.sketch_width, params.shadow_width, in_shadow),
+    );
+    let weight = select(select(0.0, params.sketch_ink, diffuse <= params.sketch_threshold), 1.0, in_shadow);
+    let ink = strokes(q, lines, params.wobble) * weight;
     out.ink = vec4<f32>(ink, 0.0, 0.0, 1.0);
     return out;
 }

@@ -5,8 +5,9 @@
 #import inkgraph::safe::store_color
 
 struct Params {
-    // rgb: line colour (linear), a: opacity.
-    line: vec4<f32>,
+    // Linear RGB.
+    line_color: vec3<f32>,
+    opacity: f32,
 }
 
 // One field per output socket.
@@ -16,7 +17,7 @@ struct Out {
 
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>, mask: vec4<f32>) -> Out {
     var out: Out;
-    let k = clamp(mask.r, 0.0, 1.0) * params.line.a;
-    out.color = store_color(vec4<f32>(mix(c.rgb, params.line.rgb, k), max(c.a, k)));
+    let k = clamp(mask.r, 0.0, 1.0) * params.opacity;
+    out.color = store_color(vec4<f32>(mix(c.rgb, params.line_color, k), max(c.a, k)));
     return out;
 }

@@ -9,10 +9,13 @@
 #import inkgraph::shading::{base_light, blinn_phong, highlight_light}
 
 struct Params {
-    // x: ambient factor, y: specular exponent, z: specular strength, w: rim strength.
-    light: vec4<f32>,
-    // rgb: background colour (linear).
-    background: vec4<f32>,
+    ambient: f32,
+    specular_exponent: f32,
+    specular_strength: f32,
+    rim_strength: f32,
+    // Linear RGB.
+    background: vec3<f32>,
+    _pad: f32,
 }
 
 // One field per output socket.
@@ -25,7 +28,7 @@ struct Out {
 fn apply(params: Params, pixel: vec2<i32>, albedo: vec4<f32>, normal: vec4<f32>, position_texel: vec4<f32>, shadow_texel: vec4<f32>) -> Out {
     var out: Out;
     if normal.w < 0.5 {
-        out.color = vec4<f32>(params.background.rgb, 0.0);
+        out.color = vec4<f32>(params.background, 0.0);
         out.terms = vec4<f32>(0.0);
         return out;
     }
@@ -36,9 +39,9 @@ fn apply(params: Params, pixel: vec2<i32>, albedo: vec4<f32>, normal: vec4<f32>,
     // Orthographic: the view direction is the same everywhere; perspective: toward the eye.
     let v = select(safe_normalize(-position, vec3<f32>(0.0, 0.0, 1.0)), vec3<f32>(0.0, 0.0, 1.0), frame.depth_range.z > 0.5);
     let n_dot_l = max(dot(n, l), 0.0);
-    let specular = blinn_phong(n, l, v, params.light.y) * params.light.z * shadow;
-    let rim = (1.0 - clamp(dot(v, n), 0.0, 1.0)) * params.light.w;
-    let terms = vec4<f32>(n_dot_l * shadow, specular, rim, params.light.x);
+    let specular = blinn_phong(n, l, v, params.specular_exponent) * params.specular_strength * shadow;
+    let rim = (1.0 - clamp(dot(v, n), 0.0, 1.0)) * params.rim_strength;
+    let terms = vec4<f32>(n_dot_l * shadow, specular, rim, params.ambient);
     let light = frame.light_color.rgb;
     let color = base_light(albedo.rgb, terms, light) + highlight_light(albedo.rgb, terms, light);
     out.color = store_color(vec4<f32>(color, 1.0));

@@ -7,8 +7,10 @@
 #import inkgraph::safe::store_color
 
 struct Params {
-    // x: opacity, y: screen pixels per texel, zw: unused.
-    settings: vec4<f32>,
+    opacity: f32,
+    // Screen pixels per paper texel.
+    scale: f32,
+    _pad: vec2<f32>,
 }
 
 // One field per output socket.
@@ -19,7 +21,7 @@ struct Out {
 fn paper_at(params: Params, p: vec2<i32>, paper_texture: texture_2d<f32>) -> f32 {
     // The texel wrapped in floats (an i32 remainder cost the fused pass about a tenth of
     // a millisecond more): at most 16384 / 0.25 texels, far inside `wrap_whole`'s range.
-    let t = floor(vec2<f32>(p) / params.settings.y);
+    let t = floor(vec2<f32>(p) / params.scale);
     let size = vec2<f32>(textureDimensions(paper_texture));
     return textureLoad(paper_texture, vec2<i32>(wrap_whole(t, size)), 0).r;
 }
@@ -27,7 +29,7 @@ fn paper_at(params: Params, p: vec2<i32>, paper_texture: texture_2d<f32>) -> f32
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>, mask: vec4<f32>, paper_texture: texture_2d<f32>) -> Out {
     let coverage = clamp(mask.r, 0.0, 1.0);
     let paper = paper_at(params, pixel, paper_texture);
-    let opacity = params.settings.x;
+    let opacity = params.opacity;
     let on_model = mix(c.rgb, c.rgb * paper, opacity);
     // At opacity 1 the paper itself: mix may be lowered to c + t·(paper − c), which is
     // not exactly the paper, and the background would depend on `c` in its last bit.

@@ -6,8 +6,11 @@
 #import inkgraph::safe::store_color
 
 struct Params {
-    // x: levels per channel (N >= 2); yzw: unused.
-    settings: vec4<f32>,
+    // Per channel, N >= 2.
+    levels: f32,
+    _pad_a: f32,
+    _pad_b: f32,
+    _pad_c: f32,
 }
 
 // One field per output socket.
@@ -16,7 +19,7 @@ struct Out {
 }
 
 fn apply(params: Params, pixel: vec2<i32>, c: vec4<f32>) -> Out {
-    let steps = params.settings.x - 1.0;
+    let steps = params.levels - 1.0;
     let rgb = round(clamp(c.rgb, vec3<f32>(0.0), vec3<f32>(1.0)) * steps) / steps;
     return Out(store_color(vec4<f32>(rgb, c.a)));
 }

@@ -11,9 +11,11 @@
 #import inkgraph::frame::frame
 #import inkgraph::safe::safe_normalize
 
+// The filter is the entry point.
 struct Params {
-    // x: bias scale, y: least bias; zw: unused (the filter is the entry point).
-    settings: vec4<f32>,
+    bias_scale: f32,
+    bias_min: f32,
+    _pad: vec2<f32>,
 }
 
 // One field per output socket.
@@ -40,7 +42,7 @@ fn light_lookup(params: Params, position: vec4<f32>, normal: vec4<f32>, light_de
     var out: LightLookup;
     let l = safe_normalize(frame.light_dir_view.xyz, vec3<f32>(0.0, 0.0, 1.0));
     let n = safe_normalize(normal.xyz, l);
-    let bias = slope_bias(dot(n, l), params.settings.x, params.settings.y);
+    let bias = slope_bias(dot(n, l), params.bias_scale, params.bias_min);
 
     let clip = frame.light_clip_from_view * vec4<f32>(position.xyz, 1.0);
     let w = select(clip.w, 1.0, abs(clip.w) < 1e-30);

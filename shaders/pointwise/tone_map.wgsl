@@ -17,11 +17,16 @@
 #import inkgraph::shading::{base_light, highlight_light}
 
 struct Params {
-    // x: white point W (> 0), y: 1 = extended curve, z: 1 = saturate keeping the hue,
-    // w: unused.
-    curve: vec4<f32>,
-    // rgb: background colour (linear).
-    background: vec4<f32>,
+    // The white point W, > 0.
+    white: f32,
+    // 1: the extended curve.
+    extended: f32,
+    // 1: saturate keeping the hue.
+    keep_hue: f32,
+    _pad_a: f32,
+    // Linear RGB.
+    background: vec3<f32>,
+    _pad_b: f32,
 }
 
 // One field per output socket.
@@ -31,14 +36,14 @@ struct Out {
 
 fn reinhard(params: Params, hdr: f32) -> f32 {
     let c = clamp(hdr, 0.0, HALF_MAX);
-    let w = params.curve.x;
+    let w = params.white;
     let t = c / (1.0 + c);
     // paper: 1 + W/W² = 1 + 1/W; extended: 1 + C/W² = 1 + (C/W)/W. Never W²: it
     // underflows for W < 1e-19, and a floor on it made every tiny W render alike (not
     // monotonic). W > 0 (the parameter's range is checked in f32); 1/W may overflow to
     // +Inf, which the min() against HALF_MAX absorbs (C/W is 0 when C is 0, never NaN).
     let w_pos = max(w, 1e-45);
-    let factor = 1.0 + select(1.0 / w_pos, (c / w_pos) / w_pos, params.curve.y > 0.5);
+    let factor = 1.0 + select(1.0 / w_pos, (c / w_pos) / w_pos, params.extended > 0.5);
     return min(t * min(factor, HALF_MAX), HALF_MAX);
 }
 
@@ -60,14 +65,14 @@ fn keep_hue(c: vec3<f32>) -> vec3<f32> {
 fn apply(params: Params, pixel: vec2<i32>, albedo: vec4<f32>, terms: vec4<f32>) -> Out {
     var out: Out;
     if albedo.a < 0.5 {
-        out.color = vec4<f32>(params.background.rgb, 0.0);
+        out.color = vec4<f32>(params.background, 0.0);
         return out;
     }
     let light = frame.light_color.rgb;
     let base = base_light(albedo.rgb, terms, light);
     let mapped = vec3<f32>(reinhard(params, base.r), reinhard(params, base.g), reinhard(params, base.b));
     var lit = mapped + highlight_light(albedo.rgb, terms, light);
-    if params.curve.z > 0.5 {
+    if params.keep_hue > 0.5 {
         lit = keep_hue(lit);
     }
     out.color = store_color(vec4<f32>(lit, 1.0));

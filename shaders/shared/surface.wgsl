@@ -56,11 +56,20 @@ fn stored(v: vec3<f32>, half: f32) -> vec3<f32> {
     return select(v, vec3<f32>(round_half(v.x), round_half(v.y), round_half(v.z)), half >= 0.5);
 }
 
+// The scene's parameters (`Params` in src/nodes/scene.rs): the scene pass's `params`,
+// and a fused pass's that computes the values itself.
+struct SurfaceParams {
+    // 1: sample the colour texture, 0: the base colour only.
+    textured: f32,
+    // 1: depth and positions rounded to half floats.
+    half_precision: f32,
+    _pad: vec2<f32>,
+}
+
 // The surface values of one fragment: `base_color` and `material_id` the material's,
 // `texel` its colour texture there (sampled by the caller: textureSample needs uniform
-// control flow), `settings` the scene's (x: use the texture, y: half-float depth and
-// positions).
-fn surface(in: SurfaceVertex, base_color: vec4<f32>, material_id: f32, texel: vec4<f32>, settings: vec4<f32>) -> Surface {
+// control flow), `settings` the scene's.
+fn surface(in: SurfaceVertex, base_color: vec4<f32>, material_id: f32, texel: vec4<f32>, settings: SurfaceParams) -> Surface {
     // The face's geometric normal from screen derivatives, turned toward the viewer. The
     // shading normal is flipped when it points to the other side, so back faces and
     // files with inconsistent winding shade like front faces (no reliance on winding).
@@ -69,11 +78,11 @@ fn surface(in: SurfaceVertex, base_color: vec4<f32>, material_id: f32, texel: ve
     face = select(face, -face, dot(face, toward_viewer) < 0.0);
     var n = safe_normalize(in.view_normal, face);
     n = select(n, -n, dot(n, face) < 0.0);
-    let albedo = base_color * select(vec4<f32>(1.0), texel, settings.x > 0.5);
+    let albedo = base_color * select(vec4<f32>(1.0), texel, settings.textured > 0.5);
     var out: Surface;
     out.albedo = store_color(vec4<f32>(albedo.rgb, 1.0));
     out.normal = vec4<f32>(n, 1.0);
-    let position = stored(in.view_position, settings.y);
+    let position = stored(in.view_position, settings.half_precision);
     out.depth = vec4<f32>(-position.z, 0.0, 0.0, 1.0);
     out.position = vec4<f32>(position, 1.0);
     out.mask = vec4<f32>(1.0);

@@ -61,7 +61,7 @@ crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/antialias.wgsl`: nothing to set (the mode bypasses
     /// the node), but a uniform binding is 16 bytes at least.
     struct Params {
-        unused: [f32; 4],
+        _pad: [f32; 4],
     }
 }
 
@@ -75,7 +75,7 @@ impl NodeKind for Antialias {
     }
 
     fn uniform(&self, _p: &ParamSet) -> UniformBytes {
-        UniformBytes::of(&Params { unused: [0.0; 4] })
+        UniformBytes::of(&Params { _pad: [0.0; 4] })
     }
 
     fn own_resources(&self) -> &'static [OwnResource] {

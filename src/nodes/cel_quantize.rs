@@ -55,8 +55,10 @@ static SPEC: NodeSpec = NodeSpec {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/cel_quantize.wgsl`.
     struct Params {
-        /// diffuse, specular, rim levels, specular threshold.
-        levels: [f32; 4],
+        diffuse_levels: f32,
+        specular_levels: f32,
+        rim_levels: f32,
+        specular_threshold: f32,
     }
 }
 
@@ -71,12 +73,10 @@ impl NodeKind for CelQuantize {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            levels: [
-                p.f32("diffuse_levels"),
-                p.f32("specular_levels"),
-                p.f32("rim_levels"),
-                p.f32("specular_threshold"),
-            ],
+            diffuse_levels: p.f32("diffuse_levels"),
+            specular_levels: p.f32("specular_levels"),
+            rim_levels: p.f32("rim_levels"),
+            specular_threshold: p.f32("specular_threshold"),
         })
     }
 }

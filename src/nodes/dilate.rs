@@ -69,9 +69,13 @@ const MAX_PASSES: i32 = 16;
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/dilate.wgsl`.
     struct Params {
-        /// Neighbourhood radius (1; 0 copies), jump flooding's first step, its growth in
-        /// pixels, unused.
-        settings: [f32; 4],
+        /// The neighbourhood's radius in pixels: 1, or 0, which copies.
+        radius: f32,
+        /// Jump flooding's first step.
+        first_step: f32,
+        /// Jump flooding's growth in pixels.
+        grow: f32,
+        _pad: f32,
     }
 }
 
@@ -103,7 +107,10 @@ impl NodeKind for Dilate {
         let radius = if p.i32("passes") > 0 { 1.0 } else { 0.0 };
         let grow = p.i32("passes").max(1) as u32;
         UniformBytes::of(&Params {
-            settings: [radius, first_step(grow) as f32, grow as f32, 0.0],
+            radius,
+            first_step: first_step(grow) as f32,
+            grow: grow as f32,
+            _pad: 0.0,
         })
     }
 

@@ -46,8 +46,10 @@ static SPEC: NodeSpec = NodeSpec {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/fxaa.wgsl`.
     struct Params {
-        /// subpix, edge_threshold, edge_threshold_min, unused.
-        settings: [f32; 4],
+        subpix: f32,
+        edge_threshold: f32,
+        edge_threshold_min: f32,
+        _pad: f32,
     }
 }
 
@@ -65,12 +67,10 @@ impl NodeKind for Fxaa {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [
-                p.f32("subpix"),
-                p.f32("edge_threshold"),
-                p.f32("edge_threshold_min"),
-                0.0,
-            ],
+            subpix: p.f32("subpix"),
+            edge_threshold: p.f32("edge_threshold"),
+            edge_threshold_min: p.f32("edge_threshold_min"),
+            _pad: 0.0,
         })
     }
 

@@ -33,7 +33,9 @@ static HINTS: KindHints = KindHints {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/gamma.wgsl`.
     struct Params {
-        settings: [f32; 4],
+        /// The power mode's exponent (the sRGB mode reads none).
+        gamma: f32,
+        _pad: [f32; 3],
     }
 }
 
@@ -64,7 +66,8 @@ impl NodeKind for Gamma {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [p.f32("gamma"), 0.0, 0.0, 0.0],
+            gamma: p.f32("gamma"),
+            _pad: [0.0; 3],
         })
     }
 }

@@ -70,14 +70,20 @@ static HINTS: KindHints = KindHints {
 };
 
 crate::uniform_struct! {
-    /// Mirrors `Params` in `shaders/pointwise/hatch.wgsl`.
+    /// Mirrors `Params` in `shaders/pointwise/hatch.wgsl`: the parameters, angles in
+    /// radians.
     struct Params {
-        /// angle (radians), spacing, width, threshold of the shadow strokes.
-        shadow: [f32; 4],
-        /// angle (radians), spacing, width, threshold of the sketch strokes.
-        sketch: [f32; 4],
-        /// sketch ink, wobble, unused ×2.
-        look: [f32; 4],
+        shadow_angle: f32,
+        shadow_spacing: f32,
+        shadow_width: f32,
+        shadow_threshold: f32,
+        sketch_angle: f32,
+        sketch_spacing: f32,
+        sketch_width: f32,
+        sketch_threshold: f32,
+        sketch_ink: f32,
+        wobble: f32,
+        _pad: [f32; 2],
     }
 }
 
@@ -112,19 +118,17 @@ impl NodeKind for Hatch {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            shadow: [
-                p.f32("shadow_angle").to_radians(),
-                p.f32("shadow_spacing"),
-                p.f32("shadow_width"),
-                p.f32("shadow_threshold"),
-            ],
-            sketch: [
-                p.f32("sketch_angle").to_radians(),
-                p.f32("sketch_spacing"),
-                p.f32("sketch_width"),
-                p.f32("sketch_threshold"),
-            ],
-            look: [p.f32("sketch_ink"), p.f32("wobble"), 0.0, 0.0],
+            shadow_angle: p.f32("shadow_angle").to_radians(),
+            shadow_spacing: p.f32("shadow_spacing"),
+            shadow_width: p.f32("shadow_width"),
+            shadow_threshold: p.f32("shadow_threshold"),
+            sketch_angle: p.f32("sketch_angle").to_radians(),
+            sketch_spacing: p.f32("sketch_spacing"),
+            sketch_width: p.f32("sketch_width"),
+            sketch_threshold: p.f32("sketch_threshold"),
+            sketch_ink: p.f32("sketch_ink"),
+            wobble: p.f32("wobble"),
+            _pad: [0.0; 2],
         })
     }
 }

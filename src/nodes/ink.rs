@@ -36,8 +36,9 @@ static HINTS: KindHints = KindHints {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/ink.wgsl`.
     struct Params {
-        /// rgb: line colour, a: opacity.
-        line: [f32; 4],
+        /// Linear RGB.
+        line_color: [f32; 3],
+        opacity: f32,
     }
 }
 
@@ -55,9 +56,9 @@ impl NodeKind for Ink {
     }
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
-        let [r, g, b] = p.vec3("line_color");
         UniformBytes::of(&Params {
-            line: [r, g, b, p.f32("opacity")],
+            line_color: p.vec3("line_color"),
+            opacity: p.f32("opacity"),
         })
     }
 }

@@ -44,8 +44,13 @@ static SPEC: NodeSpec = NodeSpec {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/lighting.wgsl`.
     struct Params {
-        light: [f32; 4],
-        background: [f32; 4],
+        ambient: f32,
+        specular_exponent: f32,
+        specular_strength: f32,
+        rim_strength: f32,
+        /// Linear RGB.
+        background: [f32; 3],
+        _pad: f32,
     }
 }
 
@@ -59,15 +64,13 @@ impl NodeKind for Lighting {
     }
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
-        let [r, g, b] = p.vec3("background");
         UniformBytes::of(&Params {
-            light: [
-                p.f32("ambient"),
-                p.f32("specular_exponent"),
-                p.f32("specular_strength"),
-                p.f32("rim_strength"),
-            ],
-            background: [r, g, b, 0.0],
+            ambient: p.f32("ambient"),
+            specular_exponent: p.f32("specular_exponent"),
+            specular_strength: p.f32("specular_strength"),
+            rim_strength: p.f32("rim_strength"),
+            background: p.vec3("background"),
+            _pad: 0.0,
         })
     }
 }

@@ -81,9 +81,13 @@ fn inside(p: &ParamSet) -> f32 {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/outline_depth.wgsl`.
     struct Params {
-        /// threshold (pixels), 1 = silhouette inside the model, crease angle (radians),
-        /// unused.
-        settings: [f32; 4],
+        /// In pixel widths at the pixel's depth (`method: paper`).
+        threshold: f32,
+        /// 1: the silhouette's line lies inside the model.
+        inside: f32,
+        /// Radians (`method: angle`).
+        crease_angle: f32,
+        _pad: f32,
     }
 }
 
@@ -102,12 +106,10 @@ impl NodeKind for OutlineDepth {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [
-                p.f32("threshold"),
-                inside(p),
-                p.f32("crease_angle").to_radians(),
-                0.0,
-            ],
+            threshold: p.f32("threshold"),
+            inside: inside(p),
+            crease_angle: p.f32("crease_angle").to_radians(),
+            _pad: 0.0,
         })
     }
 

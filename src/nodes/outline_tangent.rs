@@ -138,10 +138,16 @@ fn silhouette_side(p: &ParamSet) -> f32 {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
     struct Params {
-        /// threshold (pixels), silhouette side (0 both, 1 model, 2 inside), softness, cos(crease angle).
-        settings: [f32; 4],
-        /// despeckle's least ink count (0 = off), unused ×3.
-        despeckle: [f32; 4],
+        /// In pixel widths.
+        threshold: f32,
+        /// 0 both sides, 1 the model's, 2 inside (`silhouette_side`).
+        silhouette_side: f32,
+        softness: f32,
+        /// cos(crease angle), -1 off.
+        cos_crease_angle: f32,
+        /// The least ink count of the despeckle pass, 0 off.
+        despeckle: f32,
+        _pad: [f32; 3],
     }
 }
 
@@ -164,13 +170,12 @@ impl NodeKind for OutlineTangent {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [
-                p.f32("threshold"),
-                silhouette_side(p),
-                p.f32("softness"),
-                p.f32("crease_angle").to_radians().cos(),
-            ],
-            despeckle: [p.i32("despeckle") as f32, 0.0, 0.0, 0.0],
+            threshold: p.f32("threshold"),
+            silhouette_side: silhouette_side(p),
+            softness: p.f32("softness"),
+            cos_crease_angle: p.f32("crease_angle").to_radians().cos(),
+            despeckle: p.i32("despeckle") as f32,
+            _pad: [0.0; 3],
         })
     }
 

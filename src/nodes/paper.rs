@@ -65,8 +65,10 @@ fn ignores_input(p: &ParamSet, index: usize, known: &[Option<[f32; 4]>]) -> bool
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/paper.wgsl`.
     struct Params {
-        /// opacity, scale, unused ×2.
-        settings: [f32; 4],
+        opacity: f32,
+        /// Screen pixels per paper texel.
+        scale: f32,
+        _pad: [f32; 2],
     }
 }
 
@@ -97,7 +99,9 @@ impl NodeKind for Paper {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [p.f32("opacity"), p.f32("scale"), 0.0, 0.0],
+            opacity: p.f32("opacity"),
+            scale: p.f32("scale"),
+            _pad: [0.0; 2],
         })
     }
 

@@ -26,7 +26,9 @@ static SPEC: NodeSpec = NodeSpec {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/posterize.wgsl`.
     struct Params {
-        settings: [f32; 4],
+        /// Levels per channel (N >= 2), as a float.
+        levels: f32,
+        _pad: [f32; 3],
     }
 }
 
@@ -41,7 +43,8 @@ impl NodeKind for Posterize {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [p.i32("levels") as f32, 0.0, 0.0, 0.0],
+            levels: p.i32("levels") as f32,
+            _pad: [0.0; 3],
         })
     }
 }

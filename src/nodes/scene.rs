@@ -140,10 +140,14 @@ fn surface(p: &ParamSet) -> bool {
 }
 
 crate::uniform_struct! {
-    /// Mirrors `Params` in `shaders/scene.wgsl`.
+    /// Mirrors `SurfaceParams` in `shaders/shared/surface.wgsl`, the scene pass's
+    /// `params` and a fused pass's that computes G-buffer values from the mesh.
     struct Params {
-        /// 1 = sample colour textures, 1 = half-float depth and positions, unused ×2.
-        settings: [f32; 4],
+        /// 1: sample the colour textures.
+        textured: f32,
+        /// 1: depth and positions rounded to half floats.
+        half_precision: f32,
+        _pad: [f32; 2],
     }
 }
 
@@ -173,14 +177,16 @@ impl NodeKind for Scene {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         // The camera and light are in the frame uniforms, materials in their groups.
-        let textures = if p.bool("textures") { 1.0 } else { 0.0 };
-        let half = if p.choice("gbuffer_precision") == "half" {
+        let textured = if p.bool("textures") { 1.0 } else { 0.0 };
+        let half_precision = if p.choice("gbuffer_precision") == "half" {
             1.0
         } else {
             0.0
         };
         UniformBytes::of(&Params {
-            settings: [textures, half, 0.0, 0.0],
+            textured,
+            half_precision,
+            _pad: [0.0; 2],
         })
     }
 

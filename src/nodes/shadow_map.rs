@@ -61,10 +61,12 @@ static HINTS: KindHints = KindHints {
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 crate::uniform_struct! {
-    /// Mirrors `Params` in `shaders/shadow_map.wgsl`.
+    /// Mirrors `Params` in `shaders/pointwise/shadow_map.wgsl` (the filter picks the
+    /// entry point: `pointwise_entry`).
     struct Params {
-        /// bias_scale, bias_min, unused (the filter picks the fragment entry point).
-        settings: [f32; 4],
+        bias_scale: f32,
+        bias_min: f32,
+        _pad: [f32; 2],
     }
 }
 
@@ -86,7 +88,9 @@ impl NodeKind for ShadowMap {
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
         UniformBytes::of(&Params {
-            settings: [p.f32("bias_scale"), p.f32("bias_min"), 0.0, 0.0],
+            bias_scale: p.f32("bias_scale"),
+            bias_min: p.f32("bias_min"),
+            _pad: [0.0; 2],
         })
     }
 

@@ -71,10 +71,16 @@ static HINTS: KindHints = KindHints {
 crate::uniform_struct! {
     /// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
     struct Params {
-        /// white point, 1 = extended curve, 1 = saturate keeping the hue, unused.
-        curve: [f32; 4],
-        /// rgb: background colour.
-        background: [f32; 4],
+        /// The white point W.
+        white: f32,
+        /// 1: the extended curve.
+        extended: f32,
+        /// 1: saturate keeping the hue.
+        keep_hue: f32,
+        _pad_a: f32,
+        /// Linear RGB.
+        background: [f32; 3],
+        _pad_b: f32,
     }
 }
 
@@ -102,10 +108,13 @@ impl NodeKind for ToneMap {
         } else {
             0.0
         };
-        let [r, g, b] = p.vec3("background");
         UniformBytes::of(&Params {
-            curve: [p.f32("white"), extended, keep_hue, 0.0],
-            background: [r, g, b, 0.0],
+            white: p.f32("white"),
+            extended,
+            keep_hue,
+            _pad_a: 0.0,
+            background: p.vec3("background"),
+            _pad_b: 0.0,
         })
     }
 }

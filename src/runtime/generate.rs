@@ -437,7 +437,7 @@ impl Pass<'_> {
         if self.surface.is_some() {
             let _ = writeln!(
                 wgsl,
-                "{SURFACE_BINDINGS}@group(1) @binding({}) var<uniform> surface_params: SurfaceParams;",
+                "{SURFACE_BINDINGS}@group(1) @binding({}) var<uniform> surface_params: surface::SurfaceParams;",
                 self.steps.len()
             );
         }
@@ -540,7 +540,7 @@ impl Pass<'_> {
             let _ = writeln!(
                 wgsl,
                 "    let texel = {texel};\n    \
-                 let front = surface::surface(in, material.base_color, material.id.x, texel, surface_params.settings);"
+                 let front = surface::surface(in, material.base_color, material.id.x, texel, surface_params);"
             );
         }
         for rid in drawn {
@@ -578,17 +578,12 @@ impl Pass<'_> {
 const TEXTURED_VALUE: &str = "albedo";
 
 /// The declarations a pass computing drawn values needs: the model's material (group 2,
-/// `GpuScene::material_layout`, as the scene pass binds it per draw) and the scene's
-/// settings (`shaders/scene.wgsl`'s `Params`).
+/// `GpuScene::material_layout`, as the scene pass binds it per draw); the scene's
+/// params are `inkgraph::surface`'s `SurfaceParams`, as the scene pass binds them.
 const SURFACE_BINDINGS: &str = "
 struct Material {
     base_color: vec4<f32>,
     id: vec4<f32>,
-}
-
-struct SurfaceParams {
-    // x: 1 = sample the colour texture; y: 1 = half-float depth and positions.
-    settings: vec4<f32>,
 }
 
 @group(2) @binding(0) var<uniform> material: Material;
