@@ -13,7 +13,7 @@
 //! ([`NodeKind::samplers`]): the search reads between texels to average two rows at once.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{NodeKind, SamplerSpec};
+use crate::runtime::{NodeKind, SamplerSpec, UniformBytes};
 
 /// The `fxaa` kind.
 pub struct Fxaa;
@@ -43,12 +43,14 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/fxaa.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// subpix, edge_threshold, edge_threshold_min, unused.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/fxaa.wgsl`.
+    struct Params {
+        subpix: f32,
+        edge_threshold: f32,
+        edge_threshold_min: f32,
+        _pad: f32,
+    }
 }
 
 /// The search reads between texels: bilinear, clamped at the frame's border.
@@ -63,16 +65,13 @@ impl NodeKind for Fxaa {
         Some(include_str!("../../shaders/fxaa.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
-            settings: [
-                p.f32("subpix"),
-                p.f32("edge_threshold"),
-                p.f32("edge_threshold_min"),
-                0.0,
-            ],
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
+            subpix: p.f32("subpix"),
+            edge_threshold: p.f32("edge_threshold"),
+            edge_threshold_min: p.f32("edge_threshold_min"),
+            _pad: 0.0,
         })
-        .to_vec()
     }
 
     fn samplers(&self) -> &'static [SamplerSpec] {

@@ -5,7 +5,7 @@
 //! parts.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::NodeKind;
+use crate::runtime::{NodeKind, UniformBytes};
 
 /// The `lighting` kind.
 pub struct Lighting;
@@ -41,12 +41,17 @@ static SPEC: NodeSpec = NodeSpec {
     bypass: None,
 };
 
-/// Mirrors `Params` in `shaders/pointwise/lighting.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    light: [f32; 4],
-    background: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/lighting.wgsl`.
+    struct Params {
+        ambient: f32,
+        specular_exponent: f32,
+        specular_strength: f32,
+        rim_strength: f32,
+        /// Linear RGB.
+        background: [f32; 3],
+        _pad: f32,
+    }
 }
 
 impl NodeKind for Lighting {
@@ -58,17 +63,14 @@ impl NodeKind for Lighting {
         Some(include_str!("../../shaders/pointwise/lighting.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        let [r, g, b] = p.vec3("background");
-        bytemuck::bytes_of(&Params {
-            light: [
-                p.f32("ambient"),
-                p.f32("specular_exponent"),
-                p.f32("specular_strength"),
-                p.f32("rim_strength"),
-            ],
-            background: [r, g, b, 0.0],
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
+            ambient: p.f32("ambient"),
+            specular_exponent: p.f32("specular_exponent"),
+            specular_strength: p.f32("specular_strength"),
+            rim_strength: p.f32("rim_strength"),
+            background: p.vec3("background"),
+            _pad: 0.0,
         })
-        .to_vec()
     }
 }

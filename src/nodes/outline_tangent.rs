@@ -41,7 +41,7 @@
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     format_of, texture_entry, DepthTest, Fullscreen, KindHints, NodeKind, PassContext,
-    RuntimeError, SamplerSpec, MODEL_DEPTH_FORMAT,
+    RuntimeError, SamplerSpec, UniformBytes, MODEL_DEPTH_FORMAT,
 };
 
 /// The `outline_tangent` kind.
@@ -135,14 +135,20 @@ fn silhouette_side(p: &ParamSet) -> f32 {
     }
 }
 
-/// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// threshold (pixels), silhouette side (0 both, 1 model, 2 inside), softness, cos(crease angle).
-    settings: [f32; 4],
-    /// despeckle's least ink count (0 = off), unused ×3.
-    despeckle: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/outline_tangent.wgsl`.
+    struct Params {
+        /// In pixel widths.
+        threshold: f32,
+        /// 0 both sides, 1 the model's, 2 inside (`silhouette_side`).
+        silhouette_side: f32,
+        softness: f32,
+        /// cos(crease angle), -1 off.
+        cos_crease_angle: f32,
+        /// The least ink count of the despeckle pass, 0 off.
+        despeckle: f32,
+        _pad: [f32; 3],
+    }
 }
 
 impl NodeKind for OutlineTangent {
@@ -162,17 +168,15 @@ impl NodeKind for OutlineTangent {
         &SAMPLERS
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
-        bytemuck::bytes_of(&Params {
-            settings: [
-                p.f32("threshold"),
-                silhouette_side(p),
-                p.f32("softness"),
-                p.f32("crease_angle").to_radians().cos(),
-            ],
-            despeckle: [p.i32("despeckle") as f32, 0.0, 0.0, 0.0],
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
+        UniformBytes::of(&Params {
+            threshold: p.f32("threshold"),
+            silhouette_side: silhouette_side(p),
+            softness: p.f32("softness"),
+            cos_crease_angle: p.f32("crease_angle").to_radians().cos(),
+            despeckle: p.i32("despeckle") as f32,
+            _pad: [0.0; 3],
         })
-        .to_vec()
     }
 
     /// The outline, then the despeckle pass over its ink.

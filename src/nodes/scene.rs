@@ -11,7 +11,7 @@ use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketT
 use crate::runtime::{
     check_target_limits, color_attachments, color_targets, needs_packing, packed_clear, size_vec,
     uniform_entry, FrameUniforms, KindHints, MeshPipeline, NodeKind, PassContext, PipelineKey,
-    PooledTexture, RuntimeError, Unpack, Variant, MODEL_DEPTH_FORMAT, PACKED_FORMAT,
+    PooledTexture, RuntimeError, UniformBytes, Unpack, Variant, MODEL_DEPTH_FORMAT, PACKED_FORMAT,
 };
 use crate::scene::light::unit_direction;
 use crate::scene::{frame_model, key_light, CameraMode, CameraSetup, Framing, LoadOptions, Model};
@@ -139,12 +139,16 @@ fn surface(p: &ParamSet) -> bool {
     depth_format(p) == wgpu::TextureFormat::Depth32Float
 }
 
-/// Mirrors `Params` in `shaders/scene.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// 1 = sample colour textures, 1 = half-float depth and positions, unused ×2.
-    settings: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `SurfaceParams` in `shaders/shared/surface.wgsl`, the scene pass's
+    /// `params` and a fused pass's that computes G-buffer values from the mesh.
+    struct Params {
+        /// 1: sample the colour textures.
+        textured: f32,
+        /// 1: depth and positions rounded to half floats.
+        half_precision: f32,
+        _pad: [f32; 2],
+    }
 }
 
 /// The depth attachment format of the G-buffer pass (`depth_buffer`).
@@ -171,18 +175,19 @@ impl NodeKind for Scene {
         Some(WGSL)
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         // The camera and light are in the frame uniforms, materials in their groups.
-        let textures = if p.bool("textures") { 1.0 } else { 0.0 };
-        let half = if p.choice("gbuffer_precision") == "half" {
+        let textured = if p.bool("textures") { 1.0 } else { 0.0 };
+        let half_precision = if p.choice("gbuffer_precision") == "half" {
             1.0
         } else {
             0.0
         };
-        bytemuck::bytes_of(&Params {
-            settings: [textures, half, 0.0, 0.0],
+        UniformBytes::of(&Params {
+            textured,
+            half_precision,
+            _pad: [0.0; 2],
         })
-        .to_vec()
     }
 
     fn scratch_bytes(&self, _p: &ParamSet, width: u32, height: u32) -> u64 {

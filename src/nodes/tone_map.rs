@@ -24,7 +24,7 @@
 //! The background (no coverage in the albedo's alpha) gets the `background` colour.
 
 use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
-use crate::runtime::{Inputs, KindHints, NodeKind};
+use crate::runtime::{Inputs, KindHints, NodeKind, UniformBytes};
 
 /// The `tone_map` kind.
 pub struct ToneMap;
@@ -68,14 +68,20 @@ static HINTS: KindHints = KindHints {
     ..KindHints::NONE
 };
 
-/// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    /// white point, 1 = extended curve, 1 = saturate keeping the hue, unused.
-    curve: [f32; 4],
-    /// rgb: background colour.
-    background: [f32; 4],
+crate::uniform_struct! {
+    /// Mirrors `Params` in `shaders/pointwise/tone_map.wgsl`.
+    struct Params {
+        /// The white point W.
+        white: f32,
+        /// 1: the extended curve.
+        extended: f32,
+        /// 1: saturate keeping the hue.
+        keep_hue: f32,
+        _pad_a: f32,
+        /// Linear RGB.
+        background: [f32; 3],
+        _pad_b: f32,
+    }
 }
 
 impl NodeKind for ToneMap {
@@ -91,7 +97,7 @@ impl NodeKind for ToneMap {
         Some(include_str!("../../shaders/pointwise/tone_map.wgsl"))
     }
 
-    fn uniform(&self, p: &ParamSet) -> Vec<u8> {
+    fn uniform(&self, p: &ParamSet) -> UniformBytes {
         let extended = if p.choice("mode") == "extended" {
             1.0
         } else {
@@ -102,11 +108,13 @@ impl NodeKind for ToneMap {
         } else {
             0.0
         };
-        let [r, g, b] = p.vec3("background");
-        bytemuck::bytes_of(&Params {
-            curve: [p.f32("white"), extended, keep_hue, 0.0],
-            background: [r, g, b, 0.0],
+        UniformBytes::of(&Params {
+            white: p.f32("white"),
+            extended,
+            keep_hue,
+            _pad_a: 0.0,
+            background: p.vec3("background"),
+            _pad_b: 0.0,
         })
-        .to_vec()
     }
 }
