@@ -295,20 +295,18 @@ pub fn png_bytes(image: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// The integration tests' folder helpers, included by path so the two cannot drift.
+#[cfg(test)]
+#[path = "../../tests/common/files.rs"]
+#[allow(dead_code)]
+mod test_files;
+
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
 
     use super::write_all_atomic;
 
-    fn names_in(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(dir)
-            .expect("read the folder")
-            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
+    use super::test_files::names_in;
 
     /// Guards the two phases of `write_all_atomic` (issue 36): renaming each file as
     /// soon as it is staged passes every test that fails before the first file is staged;

@@ -9,6 +9,10 @@ use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
 use inkgraph::scene::Model;
 
+mod files;
+#[allow(unused_imports)] // each test crate uses some of the helpers
+pub use files::{names_in, shared_assets};
+
 /// A renderer showing `model`. Panics with the adapter error when there is no GPU
 /// adapter at all: tests must not pass silently without one.
 pub fn renderer(model: Model) -> Renderer {
@@ -123,28 +127,6 @@ pub const SHIPPED_MODELS: [&str; 9] = [
     "teapot.obj",
     "spider/spider.obj",
 ];
-
-/// `../shared/assets` (the larger set beside the repository: the Stanford bunny), or
-/// `None` when it is absent, as in a user's fresh clone. A skip must not look like a
-/// pass, so the line naming `what` was not checked goes to the real stderr, which
-/// libtest does not capture: plain `cargo test` shows it. With
-/// `INKGRAPH_REQUIRE_SHARED=1` (set in CI) a missing folder fails the test instead.
-pub fn shared_assets(what: &str) -> Option<PathBuf> {
-    let dir = root().join("../shared/assets");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var_os("INKGRAPH_REQUIRE_SHARED").is_none(),
-        "{what} needs ../shared/assets, which is absent (INKGRAPH_REQUIRE_SHARED is set)"
-    );
-    use std::io::Write;
-    let _ = writeln!(
-        std::io::stderr(),
-        "SKIPPED (not checked): {what}: ../shared/assets is absent"
-    );
-    None
-}
 
 /// The shipped models, then the shared-only bunny where `../shared` is present (`what`
 /// names the test for the skip line), as absolute paths.
@@ -511,15 +493,4 @@ pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
                 .unwrap_or_else(|e| panic!("{e}"))
         })
         .collect()
-}
-
-/// The names in `dir`, sorted, hidden ones (temporary files) included: what a test
-/// checks a run left behind.
-pub fn names_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("read the folder")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
