@@ -84,11 +84,15 @@ impl FrameRange {
             0 if self.is_single() => format!("did not write {}", out.display()),
             0 => format!("wrote none of the {frames} frames"),
             1 => format!("wrote frame {} of {frames} ({})", self.numbers[0], file(0)),
-            _ => format!(
-                "wrote {written} of the {frames} frames ({} … {})",
-                file(0),
-                file(written - 1)
-            ),
+            _ => {
+                let done = &self.numbers[..written];
+                let consecutive = done.windows(2).all(|pair| pair[1] == pair[0] + 1);
+                let which = match consecutive {
+                    true => format!("frames {}-{} of {frames}", done[0], done[written - 1]),
+                    false => format!("{written} of the {frames} frames"),
+                };
+                format!("wrote {which} ({} … {})", file(0), file(written - 1))
+            }
         };
         format!("interrupted ({name}): {wrote}")
     }
