@@ -265,15 +265,23 @@ impl ModelBuilder {
     /// reported in `Model::warnings`: dropped degenerate triangles (one warning
     /// with the count), replaced invalid normals (when the file had some), non-finite
     /// uvs set to 0, materials or textures out of range.
-    pub fn build(mut self) -> Result<Model, ModelError> {
+    pub fn build(self) -> Result<Model, ModelError> {
+        self.build_with_order().map(|(model, _)| model)
+    }
+
+    /// [`ModelBuilder::build`], with where each vertex came from: vertex `i` of the
+    /// model is vertex `order[i]` as it was added (the loader renumbers what it keeps
+    /// per vertex, such as a skinned mesh's joints, the same way).
+    pub(crate) fn build_with_order(mut self) -> Result<(Model, Vec<u32>), ModelError> {
         self.repair_material_refs();
         self.repair_materials();
         let triangles = self.drop_degenerate_triangles()?;
         let (mut indices, primitives) = self.group_by_material(&triangles)?;
-        self.drop_unused_vertices(&mut indices);
+        let order = self.drop_unused_vertices(&mut indices);
         let vertex_normals = self.repair_normals(&indices);
         self.repair_uvs();
-        self.recentred(indices, primitives, vertex_normals)
+        let model = self.recentred(indices, primitives, vertex_normals)?;
+        Ok((model, order))
     }
 
     /// Makes every triangle's material valid: a model without materials gets the
@@ -402,8 +410,8 @@ impl ModelBuilder {
 
     /// Drops the vertices no kept triangle uses (left by degenerate triangles, skipped
     /// corners or pole vertices of generated meshes), renumbering `indices` in order
-    /// of first use.
-    fn drop_unused_vertices(&mut self, indices: &mut [u32]) {
+    /// of first use; for each vertex kept, the index it had.
+    fn drop_unused_vertices(&mut self, indices: &mut [u32]) -> Vec<u32> {
         let mut new_index = vec![u32::MAX; self.positions.len()];
         let mut next = 0u32;
         for i in indices.iter_mut() {
@@ -423,6 +431,7 @@ impl ModelBuilder {
         self.positions = order.iter().map(|&o| self.positions[o]).collect();
         self.normals = order.iter().map(|&o| self.normals[o]).collect();
         self.uvs = order.iter().map(|&o| self.uvs[o]).collect();
+        order.into_iter().map(|o| o as u32).collect()
     }
 
     /// The vertex normals, missing or invalid ones computed from the triangles: a

@@ -434,7 +434,7 @@ fn with_flat_normals_if_missing(part: PrimitiveGeometry, mirrored: bool) -> Prim
             indices: Some(all),
         };
     }
-    let split = normals::flat_normals(&positions, &all, mirrored);
+    let split = normals::flat_normals(&positions, &all, mirrored, true);
     let uvs = match uvs {
         Some(uv) if uv.len() == positions.len() => Some(split.gather(&uv)),
         other => other,

@@ -203,6 +203,21 @@ fn face_normals(positions: &[DVec3], indices: &[u32]) -> Vec<Option<DVec3>> {
         .collect()
 }
 
+/// The unit normal of the triangle `a b c` (counter-clockwise front), the same value
+/// [`flat_normals`] gives its corners; zero when it is degenerate. A posed flat-shaded
+/// mesh recomputes its faces with it, so its rest pose equals the loaded one bit for bit.
+pub fn face_unit_normal(a: DVec3, b: DVec3, c: DVec3) -> Vec3 {
+    if is_degenerate(a, b, c) {
+        return Vec3::ZERO;
+    }
+    let face = (b - a).cross(c - a);
+    if face.is_finite() {
+        unit(face)
+    } else {
+        Vec3::ZERO
+    }
+}
+
 /// Unit-length `f32` form of `n`, or zero when it has no direction.
 fn unit(n: DVec3) -> Vec3 {
     let len = n.length();
@@ -215,9 +230,11 @@ fn unit(n: DVec3) -> Vec3 {
     Vec3::ZERO
 }
 
-/// Collects per-corner normals into a [`SplitMesh`], sharing an output vertex between
-/// corners of the same input vertex whose normals are bit-identical.
-fn split(indices: &[u32], corner_normal: impl Fn(usize) -> Vec3) -> SplitMesh {
+/// Collects per-corner normals into a [`SplitMesh`]; with `share_equal`, corners of the
+/// same input vertex whose normals are bit-identical share an output vertex (coplanar
+/// neighbours), without it every corner has its own (a mesh that moves: its faces are
+/// coplanar only at rest).
+fn split(indices: &[u32], share_equal: bool, corner_normal: impl Fn(usize) -> Vec3) -> SplitMesh {
     let mut slot: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
     let mut out = SplitMesh {
         source: Vec::new(),
@@ -226,9 +243,14 @@ fn split(indices: &[u32], corner_normal: impl Fn(usize) -> Vec3) -> SplitMesh {
     };
     for (corner, &v) in indices.iter().enumerate().take(indices.len() / 3 * 3) {
         let n = corner_normal(corner);
-        let key = (v, n.to_array().map(f32::to_bits));
         let next = out.source.len() as u32;
-        let i = *slot.entry(key).or_insert(next);
+        let i = if share_equal {
+            *slot
+                .entry((v, n.to_array().map(f32::to_bits)))
+                .or_insert(next)
+        } else {
+            next
+        };
         if i == next {
             out.source.push(v);
             out.normals.push(n);
@@ -243,10 +265,17 @@ fn split(indices: &[u32], corner_normal: impl Fn(usize) -> Vec3) -> SplitMesh {
 /// without `NORMAL` ("client implementations MUST calculate flat normals").
 /// `flip_winding` negates the normals, for triangles whose winding the builder will
 /// reverse (mirroring transforms), so the normal still points out of the front face.
-pub fn flat_normals(positions: &[DVec3], indices: &[u32], flip_winding: bool) -> SplitMesh {
+/// `share_equal`: see [`split`] (false for a mesh that moves, whose faces are
+/// recomputed per pose by [`face_unit_normal`]).
+pub fn flat_normals(
+    positions: &[DVec3],
+    indices: &[u32],
+    flip_winding: bool,
+    share_equal: bool,
+) -> SplitMesh {
     let faces = face_normals(positions, indices);
     let sign = if flip_winding { -1.0 } else { 1.0 };
-    split(indices, |corner| {
+    split(indices, share_equal, |corner| {
         faces[corner / 3].map_or(Vec3::ZERO, |f| unit(f * sign))
     })
 }
@@ -288,7 +317,7 @@ pub fn crease_normals(
     // A small tolerance so that exactly coplanar faces count as within 0°.
     let cos_limit = crease_degrees.clamp(0.0, 180.0).to_radians().cos() - 1e-9;
     let sign = if flip_winding { -1.0 } else { 1.0 };
-    split(indices, |corner| {
+    split(indices, true, |corner| {
         let t = corner / 3;
         let (Some(own), Some(v)) = (units[t], indices.get(corner)) else {
             return Vec3::ZERO;
@@ -453,14 +482,14 @@ mod tests {
     #[test]
     fn flat_normals_unweld_every_face_and_follow_the_winding() {
         let (p, idx) = cube();
-        let m = flat_normals(&p, &idx, false);
+        let m = flat_normals(&p, &idx, false, true);
         for t in 0..12 {
             let face = face_normal_of(&p, &m, t).as_vec3();
             for k in 0..3 {
                 assert!(m.normals[m.indices[3 * t + k] as usize].abs_diff_eq(face, 1e-6));
             }
         }
-        let flipped = flat_normals(&p, &idx, true);
+        let flipped = flat_normals(&p, &idx, true, true);
         assert!(flipped.normals[0].abs_diff_eq(-m.normals[0], 1e-6));
     }
 }
