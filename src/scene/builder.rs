@@ -553,6 +553,7 @@ impl ModelBuilder {
             lights,
             cameras,
             warnings: self.warnings,
+            motion: None,
         })
     }
 }

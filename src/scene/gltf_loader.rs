@@ -9,11 +9,13 @@
 //! reader); images in any decoded format, expanded to sRGB RGBA8;
 //! `KHR_lights_punctual` directional lights; and cameras.
 //!
-//! What is not: skins and animations. A skinned mesh (the Fox) is drawn in its
-//! bind pose, placed by its node transform alone; morph targets are ignored too.
-//! Other primitive modes (points, lines, strips, fans) are skipped with a warning,
-//! as are point and spot lights. An image that cannot be loaded is a warning (the
-//! material is drawn untextured), not an error.
+//! Skins, morph targets and animations are read by [`super::motion`]: the vertices
+//! are the rest pose (a skinned mesh as its joints place it, morph targets at their
+//! default weights), and a file with clips gets a [`super::motion::Motion`] that poses
+//! the model in time. What stays ignored: animated cameras and lights (only geometry
+//! moves), tangent morph displacements, and the other primitive modes (points, lines,
+//! strips, fans), skipped with a warning as are point and spot lights. An image that
+//! cannot be loaded is a warning (the material is drawn untextured), not an error.
 //!
 //! Primitives without `NORMAL` get flat normals (each face its own, as the glTF spec
 //! requires). Application-specific attributes (`_NAME`) are ignored. The base colour
@@ -40,10 +42,12 @@ use gltf::mesh::Mode;
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
 use super::gltf_files::{decode_image, read_buffers};
-use super::gltf_primitive::{Placement, PrimitiveSource};
+use super::gltf_primitive::PrimitiveSource;
 use super::light::intensity_from_lux;
 use super::load::LoadOptions;
 use super::model::{FileProjection, Material, Model};
+use super::motion::load::{Instance, RigBuilder};
+use super::motion::repair;
 use super::texture::from_gltf_image;
 
 /// Required extensions that change how geometry is stored: without them the
@@ -211,13 +215,17 @@ fn load_unguarded(
     name: &str,
 ) -> Result<Model, ModelError> {
     precheck(bytes).map_err(|m| gltf_error(file, m))?;
-    let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
+    let repair::Parsed {
+        document,
+        blob,
+        warnings: repair_warnings,
+        original_channels,
+    } = repair::parse(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
     let (buffers, buffer_warnings) =
         read_buffers(&document, base, blob, bytes.len() as u64, options, file)?;
 
     let mut b = ModelBuilder::new(name, file);
-    for warning in buffer_warnings {
+    for warning in buffer_warnings.into_iter().chain(repair_warnings) {
         b.warn(warning);
     }
     check_required_extensions(&document, file)?;
@@ -230,11 +238,26 @@ fn load_unguarded(
     };
     add_materials(&mut b, &document, &mut textures);
 
-    let roots = scene_roots(&mut b, &document);
+    let roots: Vec<usize> = scene_roots(&mut b, &document)
+        .iter()
+        .map(|n| n.index())
+        .collect();
+    let input_bytes = buffers.iter().map(|d| d.0.len() as u64).sum::<u64>() + bytes.len() as u64;
+    let mut rig = RigBuilder::new(
+        &document,
+        &roots,
+        &buffers,
+        file,
+        input_bytes,
+        options.max_bytes,
+    );
+    rig.read_clips(&mut b, &document, &original_channels)?;
     let mut walk = NodeWalk::new(file, &buffers, b.material_count() as u32);
-    walk.visit(&mut b, &document, roots)?;
-    walk.report(&mut b)?;
-    b.build()
+    walk.visit(&mut b, &document, &mut rig)?;
+    walk.report(&mut b, rig.tree().revisits())?;
+    let (mut model, order) = b.build_with_order()?;
+    rig.finish(&mut model, &order);
+    Ok(model)
 }
 
 /// Refuses a file that requires an extension this loader cannot honour: one that
@@ -394,12 +417,8 @@ struct NodeWalk<'a> {
     skipped_modes: HashMap<String, usize>,
     /// Point and spot lights, which are not used.
     ignored_lights: usize,
-    /// Skinned mesh instances, drawn in their bind pose.
-    skins: usize,
     /// Primitives added to the model.
     primitives_seen: usize,
-    /// Nodes reached again, through a cycle or a second parent.
-    revisits: usize,
 }
 
 impl<'a> NodeWalk<'a> {
@@ -411,44 +430,26 @@ impl<'a> NodeWalk<'a> {
             default_material: None,
             skipped_modes: HashMap::new(),
             ignored_lights: 0,
-            skins: 0,
             primitives_seen: 0,
-            revisits: 0,
         }
     }
 
-    /// Visits the nodes depth first from `roots`, in the file's order, composing
-    /// their transforms in `f64`, and adds each node's light, camera and mesh.
-    ///
-    /// glTF nodes form a tree (one parent each); a file that breaks this (a cycle,
-    /// or a node under two parents) must not loop or explode, so each node is
-    /// visited once.
+    /// Visits the scene's nodes in the order of `rig`'s tree (depth first from the
+    /// roots, in the file's order; glTF nodes form a tree, and a file that breaks this,
+    /// with a cycle or a node under two parents, has each node visited once), and adds
+    /// each node's light, camera and mesh, placed by its rest world transform.
     fn visit(
         &mut self,
         b: &mut ModelBuilder,
         document: &gltf::Document,
-        roots: Vec<gltf::Node<'_>>,
+        rig: &mut RigBuilder<'_>,
     ) -> Result<(), ModelError> {
-        let mut stack: Vec<(gltf::Node<'_>, DMat4)> = roots
-            .into_iter()
-            .rev()
-            .map(|n| (n, DMat4::IDENTITY))
-            .collect();
-        let mut visited = vec![false; document.nodes().count()];
-        while let Some((node, parent)) = stack.pop() {
-            match visited.get_mut(node.index()) {
-                Some(seen) if !*seen => *seen = true,
-                _ => {
-                    self.revisits += 1;
-                    continue;
-                }
-            }
-            let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
-            let world = parent * local;
-            for child in node.children().collect::<Vec<_>>().into_iter().rev() {
-                stack.push((child, world));
-            }
-
+        let order = rig.tree().scene_order().to_vec();
+        for index in order {
+            let Some(node) = document.nodes().nth(index as usize) else {
+                continue;
+            };
+            let world = rig.tree().rest_world(node.index());
             if let Some(light) = node.light() {
                 self.add_light(b, &light, world);
             }
@@ -456,10 +457,8 @@ impl<'a> NodeWalk<'a> {
                 b.add_camera(world, file_projection(&camera));
             }
             let Some(mesh) = node.mesh() else { continue };
-            if node.skin().is_some() {
-                self.skins += 1;
-            }
-            self.add_mesh_instance(b, &mesh, world)?;
+            let instance = rig.instance(b, &node, &mesh)?;
+            self.add_mesh_instance(b, &mesh, rig, &instance)?;
         }
         Ok(())
     }
@@ -481,15 +480,16 @@ impl<'a> NodeWalk<'a> {
         }
     }
 
-    /// Adds every triangle primitive of one instance of `mesh`, placed by `world`;
-    /// other modes are counted, unreadable primitives skipped with a warning.
+    /// Adds every triangle primitive of one instance of `mesh`, placed by `rig`
+    /// (its node, or its skin's joints); other modes are counted, unreadable
+    /// primitives skipped with a warning.
     fn add_mesh_instance(
         &mut self,
         b: &mut ModelBuilder,
         mesh: &gltf::Mesh<'_>,
-        world: DMat4,
+        rig: &mut RigBuilder<'_>,
+        instance: &Instance,
     ) -> Result<(), ModelError> {
-        let placement = Placement::of(world);
         let mesh_name = mesh
             .name()
             .map(|n| format!("mesh '{n}'"))
@@ -509,9 +509,10 @@ impl<'a> NodeWalk<'a> {
                 label: &label,
                 file: self.file,
             };
-            let Some(part) = source.read(b, &placement)? else {
+            let Some(local) = source.read(b)? else {
                 continue;
             };
+            let part = rig.place(b, instance, &prim, local, &label)?;
             let material = self.material_index(b, &prim.material());
             b.add_mesh(MeshPart {
                 label: &label,
@@ -520,7 +521,7 @@ impl<'a> NodeWalk<'a> {
                 normals: part.normals.as_deref(),
                 uvs: part.uvs.as_deref(),
                 indices: part.indices.as_deref(),
-                flip_winding: placement.mirrored,
+                flip_winding: instance.mirrored(),
             })?;
             self.primitives_seen += 1;
         }
@@ -538,13 +539,13 @@ impl<'a> NodeWalk<'a> {
         }
     }
 
-    /// Gives the warnings the walk saved for its end, and refuses a scene in which
+    /// Gives the warnings the walk saved for its end (`revisits`: the nodes the walk
+    /// reached again), and refuses a scene in which
     /// no triangle primitive could be read (naming the warnings that say why).
-    fn report(self, b: &mut ModelBuilder) -> Result<(), ModelError> {
-        if self.revisits > 0 {
+    fn report(self, b: &mut ModelBuilder, revisits: usize) -> Result<(), ModelError> {
+        if revisits > 0 {
             b.warn(format!(
-                "the node hierarchy is not a tree ({} nodes reached more than once, or in a cycle); each node is drawn once",
-                self.revisits
+                "the node hierarchy is not a tree ({revisits} nodes reached more than once, or in a cycle); each node is drawn once"
             ));
         }
         for (mode, n) in self.skipped_modes {
@@ -557,13 +558,6 @@ impl<'a> NodeWalk<'a> {
                 "ignored {} point/spot lights (only directional lights are used)",
                 self.ignored_lights
             ));
-        }
-        if self.skins > 0 {
-            log::info!(
-                "{}: {} skinned mesh instances drawn in bind pose (skins and animations are ignored)",
-                self.file,
-                self.skins
-            );
         }
         if self.primitives_seen == 0 {
             let mut detail = "; the scene has no readable triangle primitives".to_owned();

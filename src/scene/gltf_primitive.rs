@@ -1,12 +1,13 @@
-//! One glTF triangle primitive read into world-space vertex data, for
+//! One glTF triangle primitive read as the file has it, in its mesh's space, for
 //! [`super::gltf_loader`]: positions (which it cannot do without), normals and uvs
-//! (which it can: an unreadable one is a warning), and indices, with flat normals made
-//! where the file has none. Kept apart from `gltf_loader.rs`, which walks the document
+//! (which it can: an unreadable one is a warning), and indices; once
+//! [`super::motion`] has placed it, flat normals are made where the file has none
+//! ([`with_flat_normals_if_missing`]). Kept apart from `gltf_loader.rs`, which walks the document
 //! and its node tree. Whatever the `gltf` crate's reader would panic on or misread
 //! (short strides, integer positions, signed uvs, zero-count accessors) is refused or
 //! skipped before it is read.
 
-use glam::{DMat3, DMat4, DVec3, Vec3};
+use glam::{DVec3, Vec3};
 
 use super::builder::ModelBuilder;
 use super::error::ModelError;
@@ -62,37 +63,19 @@ impl OptionalAttribute<'_> {
 /// An accessor is safe to hand to the crate's reader when it has elements (a
 /// zero count would underflow its end computation) and, if sparse, a non-empty
 /// substitution list.
-fn accessor_readable(acc: &gltf::Accessor<'_>) -> bool {
+pub(super) fn accessor_readable(acc: &gltf::Accessor<'_>) -> bool {
     acc.count() > 0 && acc.sparse().is_none_or(|s| s.count() > 0)
 }
 
-/// Where a node puts a mesh instance: its world transform; the inverse transpose
-/// that carries its normals, `None` for a singular transform (whose normals are
-/// then computed); and whether it mirrors (det < 0), which reverses the windings.
-pub(super) struct Placement {
-    world: DMat4,
-    normal_matrix: Option<DMat3>,
-    pub(super) mirrored: bool,
-}
-
-impl Placement {
-    pub(super) fn of(world: DMat4) -> Self {
-        let m3 = DMat3::from_mat4(world);
-        let det = m3.determinant();
-        if det.is_finite() && det.abs() > 1e-300 {
-            Self {
-                world,
-                normal_matrix: Some(m3.inverse().transpose()),
-                mirrored: det < 0.0,
-            }
-        } else {
-            Self {
-                world,
-                normal_matrix: None,
-                mirrored: false,
-            }
-        }
-    }
+/// One triangle primitive's vertex data as the file has it, in its mesh's own space:
+/// what [`super::motion`] places (by the node, or by the skin's joints) and keeps to pose.
+pub(super) struct LocalGeometry {
+    pub(super) positions: Vec<Vec3>,
+    /// `None` without NORMAL (or with one that cannot be read): flat normals are made
+    /// once the primitive is placed.
+    pub(super) normals: Option<Vec<Vec3>>,
+    pub(super) uvs: Option<Vec<[f32; 2]>>,
+    pub(super) indices: Option<Vec<u32>>,
 }
 
 /// One triangle primitive's vertex data in world space, ready for the builder.
@@ -101,6 +84,9 @@ pub(super) struct PrimitiveGeometry {
     pub(super) normals: Option<Vec<Vec3>>,
     pub(super) uvs: Option<Vec<[f32; 2]>>,
     pub(super) indices: Option<Vec<u32>>,
+    /// When flat normals split the vertices: for each vertex, the placed vertex it
+    /// copies (so whatever else is kept per vertex can be split the same way).
+    pub(super) source: Option<Vec<u32>>,
 }
 
 /// One triangle primitive being read: the primitive, the buffers its accessors
@@ -113,37 +99,28 @@ pub(super) struct PrimitiveSource<'p, 'd> {
 }
 
 impl<'p> PrimitiveSource<'p, '_> {
-    /// Reads the primitive's vertices: its positions (which it cannot do without),
-    /// normals and uvs (which it can), and its indices; `Ok(None)` when it is skipped,
-    /// with a warning. What the crate's reader would panic on or misread is refused
-    /// before it is read.
-    pub(super) fn read(
-        &self,
-        b: &mut ModelBuilder,
-        placement: &Placement,
-    ) -> Result<Option<PrimitiveGeometry>, ModelError> {
+    /// Reads the primitive's vertices in its mesh's space: its positions (which it
+    /// cannot do without), normals and uvs (which it can), and its indices; `Ok(None)`
+    /// when it is skipped, with a warning. What the crate's reader would panic on or
+    /// misread is refused before it is read.
+    pub(super) fn read(&self, b: &mut ModelBuilder) -> Result<Option<LocalGeometry>, ModelError> {
         let Some(pos_acc) = self.position_accessor(b) else {
             return Ok(None);
         };
         self.check_vertex_layout(&pos_acc)?;
-        let positions = self.read_positions(&pos_acc, placement.world)?;
-        let normals = placement
-            .normal_matrix
-            .and_then(|nm| self.read_normals(b, nm, positions.len()));
+        let positions = self.read_positions(&pos_acc)?;
+        let normals = self.read_normals(b, positions.len());
         let uvs = self.read_uvs(b, positions.len());
         if self.has_empty_indices(b) {
             return Ok(None);
         }
         let indices = self.read_indices()?;
-        Ok(Some(with_flat_normals_if_missing(
-            PrimitiveGeometry {
-                positions,
-                normals,
-                uvs,
-                indices,
-            },
-            placement.mirrored,
-        )))
+        Ok(Some(LocalGeometry {
+            positions,
+            normals,
+            uvs,
+            indices,
+        }))
     }
 
     /// The crate's reader of this primitive's accessors, looking buffers up by index.
@@ -228,12 +205,8 @@ impl<'p> PrimitiveSource<'p, '_> {
         Ok(())
     }
 
-    /// The positions in world space; an error when they cannot be read whole.
-    fn read_positions(
-        &self,
-        pos_acc: &gltf::Accessor<'_>,
-        world: DMat4,
-    ) -> Result<Vec<DVec3>, ModelError> {
+    /// The positions as the file has them; an error when they cannot be read whole.
+    fn read_positions(&self, pos_acc: &gltf::Accessor<'_>) -> Result<Vec<Vec3>, ModelError> {
         let (label, file) = (self.label, self.file);
         let Some(positions) = self.reader().read_positions() else {
             return Err(gltf_error(
@@ -243,9 +216,7 @@ impl<'p> PrimitiveSource<'p, '_> {
                 ),
             ));
         };
-        let positions: Vec<DVec3> = positions
-            .map(|p| world.transform_point3(Vec3::from_array(p).as_dvec3()))
-            .collect();
+        let positions: Vec<Vec3> = positions.map(Vec3::from_array).collect();
         if positions.len() != pos_acc.count() {
             return Err(gltf_error(
                 file,
@@ -259,26 +230,14 @@ impl<'p> PrimitiveSource<'p, '_> {
         Ok(positions)
     }
 
-    /// The normals carried to world space by `normal_matrix`; `None` without them,
-    /// or (with a warning) when they cannot be read whole: then flat normals are made.
-    fn read_normals(
-        &self,
-        b: &mut ModelBuilder,
-        normal_matrix: DMat3,
-        vertices: usize,
-    ) -> Option<Vec<Vec3>> {
+    /// The normals as the file has them; `None` without them, or (with a warning)
+    /// when they cannot be read whole: then flat normals are made.
+    fn read_normals(&self, b: &mut ModelBuilder, vertices: usize) -> Option<Vec<Vec3>> {
         let acc = self.prim.get(&gltf::Semantic::Normals)?;
         let read = accessor_readable(&acc)
             .then(|| self.reader().read_normals())
             .flatten()
-            .map(|it| {
-                it.map(|n| {
-                    (normal_matrix * Vec3::from_array(n).as_dvec3())
-                        .normalize_or_zero()
-                        .as_vec3()
-                })
-                .collect()
-            });
+            .map(|it| it.map(Vec3::from_array).collect());
         let attribute = OptionalAttribute {
             label: self.label,
             name: "NORMAL",
@@ -410,9 +369,14 @@ impl<'p> PrimitiveSource<'p, '_> {
     }
 }
 
-/// Without NORMAL the spec asks for flat normals: unweld every face. (With an index
-/// out of range, leave the part as it is: the builder reports it.)
-fn with_flat_normals_if_missing(part: PrimitiveGeometry, mirrored: bool) -> PrimitiveGeometry {
+/// Without NORMAL the spec asks for flat normals: unweld every face (`share_equal`:
+/// see [`normals::flat_normals`]). (With an index out of range, leave the part as it
+/// is: the builder reports it.)
+pub(super) fn with_flat_normals_if_missing(
+    part: PrimitiveGeometry,
+    mirrored: bool,
+    share_equal: bool,
+) -> PrimitiveGeometry {
     if part.normals.is_some() {
         return part;
     }
@@ -432,9 +396,10 @@ fn with_flat_normals_if_missing(part: PrimitiveGeometry, mirrored: bool) -> Prim
             normals: None,
             uvs,
             indices: Some(all),
+            source: None,
         };
     }
-    let split = normals::flat_normals(&positions, &all, mirrored, true);
+    let split = normals::flat_normals(&positions, &all, mirrored, share_equal);
     let uvs = match uvs {
         Some(uv) if uv.len() == positions.len() => Some(split.gather(&uv)),
         other => other,
@@ -444,5 +409,6 @@ fn with_flat_normals_if_missing(part: PrimitiveGeometry, mirrored: bool) -> Prim
         normals: Some(split.normals),
         uvs,
         indices: Some(split.indices),
+        source: Some(split.source),
     }
 }

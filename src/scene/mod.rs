@@ -14,7 +14,7 @@
 //!
 //! Layout: `model` (types), `load` (entry points) → `gltf_loader` (its files in
 //! `gltf_files`, each primitive's vertices in `gltf_primitive`) / `obj_loader` (its MTL
-//! libraries and materials in `mtl`),
+//! libraries and materials in `mtl`; skins, morph targets and animations in `motion`),
 //! `builder` (the shared assembly step with its invariants), `normals` (repair),
 //! `texture` (sRGB and image conversion), `procedural`, `camera`, `light`,
 //! `error`.
@@ -28,6 +28,7 @@ mod gltf_primitive;
 pub mod light;
 pub mod load;
 pub mod model;
+pub mod motion;
 mod mtl;
 pub mod normals;
 mod obj_loader;
@@ -46,3 +47,4 @@ pub use load::{
 pub use model::{
     Aabb, DirectionalLight, FileCamera, FileProjection, Material, Model, Primitive, Texture, Vertex,
 };
+pub use motion::{ClipInfo, Motion, Posed};

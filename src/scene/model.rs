@@ -8,6 +8,8 @@
 
 use glam::{DVec3, Mat4, Vec3};
 
+use super::motion::Motion;
+
 /// One vertex as uploaded to the GPU: 32 bytes, no padding.
 ///
 /// Layout (for a `wgpu::VertexBufferLayout`): `position` at byte 0 (`Float32x3`),
@@ -265,6 +267,10 @@ pub struct Model {
     /// Problems that did not stop loading (missing MTL or texture, skipped
     /// primitives, dropped degenerate triangles, …), one sentence each.
     pub warnings: Vec<String>,
+    /// The file's clips, with what poses the vertices in them (skins, morph
+    /// targets, the node hierarchy); `None` for a model that does not move (no clip
+    /// that can be played). `vertices` are its rest pose.
+    pub motion: Option<Motion>,
 }
 
 impl Model {

@@ -120,6 +120,7 @@ fn finish(result: Result<Model, super::ModelError>, name: &str) -> Model {
                 lights: Vec::new(),
                 cameras: Vec::new(),
                 warnings: vec![format!("procedural scene could not be built: {e}")],
+                motion: None,
             }
         }
     }

@@ -193,6 +193,7 @@ pub fn model(parts: Vec<Part>, bounds: Option<inkgraph::scene::Aabb>) -> Model {
         lights: Vec::new(),
         cameras: Vec::new(),
         warnings: Vec::new(),
+        motion: None,
     };
     for (i, part) in parts.into_iter().enumerate() {
         let base = m.vertices.len() as u32;
