@@ -1,6 +1,7 @@
 //! Cross-file tests of the scene module: the shipped test models, bad files,
-//! camera framing and computed normals. They live inside `scene/` so they travel
-//! with it; data outside the module is found relative to `CARGO_MANIFEST_DIR`
+//! camera framing, computed normals and motion (skins, morph targets, clips). They
+//! live inside `scene/` so they travel with it; data outside the module is found
+//! relative to `CARGO_MANIFEST_DIR`
 //! (`assets/`, `tests/data/bad_models`, and `../shared/assets` for the few files too
 //! big or too restricted to ship: see [`shared_dir`]).
 
@@ -11,6 +12,9 @@ mod bad_models;
 mod camera_framing;
 mod computed_normals;
 mod far_obj;
+mod motion;
+mod motion_broken;
+mod motion_fixture;
 mod shared_assets;
 mod untrusted_files;
 
