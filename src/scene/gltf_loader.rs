@@ -444,9 +444,10 @@ impl<'a> NodeWalk<'a> {
         document: &gltf::Document,
         rig: &mut RigBuilder<'_>,
     ) -> Result<(), ModelError> {
+        let nodes: Vec<gltf::Node<'_>> = document.nodes().collect();
         let order = rig.tree().scene_order().to_vec();
         for index in order {
-            let Some(node) = document.nodes().nth(index as usize) else {
+            let Some(node) = nodes.get(index as usize) else {
                 continue;
             };
             let world = rig.tree().rest_world(node.index());

@@ -144,11 +144,8 @@ impl<'a> RigBuilder<'a> {
     fn extend_rest_palette(&mut self) {
         let from = self.rest_palette.len();
         if from < self.palette.len() {
-            let world: Vec<DMat4> = (0..self.tree.len())
-                .map(|n| self.tree.rest_world(n))
-                .collect();
-            self.rest_palette
-                .extend(self.palette.matrices(&world, from));
+            let rest = self.palette.matrices(self.tree.rest_worlds(), from);
+            self.rest_palette.extend(rest);
         }
     }
 

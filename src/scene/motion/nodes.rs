@@ -146,6 +146,11 @@ impl NodeTree {
         self.rest_world[node]
     }
 
+    /// Every node's rest world transform.
+    pub(crate) fn rest_worlds(&self) -> &[DMat4] {
+        &self.rest_world
+    }
+
     /// Every node's rest local transform, the start of every pose.
     pub(crate) fn rest_local(&self) -> &[DMat4] {
         &self.rest_local
