@@ -12,9 +12,10 @@
 //! Skins, morph targets and animations are read by [`super::motion`]: the vertices
 //! are the rest pose (a skinned mesh as its joints place it, morph targets at their
 //! default weights), and a file with clips gets a [`super::motion::Motion`] that poses
-//! the model in time. What stays ignored: animated cameras and lights (only geometry
-//! moves), tangent morph displacements, and the other primitive modes (points, lines,
-//! strips, fans), skipped with a warning as are point and spot lights. An image that
+//! the model in time. What stays ignored: animated cameras and lights (they stay at
+//! rest, with a warning: only geometry moves), tangent morph displacements, and the
+//! other primitive modes (points, lines, strips, fans), skipped with a warning as are
+//! point and spot lights. An image that
 //! cannot be loaded is a warning (the material is drawn untextured), not an error.
 //!
 //! Primitives without `NORMAL` get flat normals (each face its own, as the glTF spec

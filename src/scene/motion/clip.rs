@@ -231,6 +231,13 @@ impl Clip {
             .fold(0.0, f32::max)
     }
 
+    /// Whether the clip moves `node` (animates its translation, rotation or scale).
+    pub(crate) fn moves(&self, node: usize) -> bool {
+        self.channels
+            .iter()
+            .any(|c| c.node as usize == node && c.property != Property::Weights)
+    }
+
     /// Sets the animated nodes' local transforms and morph weights in `state` to their
     /// values at time `t`; what the clip does not animate keeps its value.
     pub(crate) fn apply(&self, t: f64, tree: &NodeTree, slots: &MorphSlots, state: &mut PoseState) {

@@ -124,7 +124,34 @@ impl<'a> RigBuilder<'a> {
             &mut warn,
         )
         .map_err(|why| gltf_error(self.file, why))?;
+        self.warn_about_cameras_and_lights(b, document);
         Ok(())
+    }
+
+    /// Cameras and lights are placed once, at rest: a warning for each clip that
+    /// would move some (their node, or a node above it).
+    fn warn_about_cameras_and_lights(&self, b: &mut ModelBuilder, document: &gltf::Document) {
+        let holders: Vec<usize> = document
+            .nodes()
+            .filter(|n| n.camera().is_some() || n.light().is_some())
+            .map(|n| n.index())
+            .collect();
+        for (info, clip) in &self.clips {
+            let moved = holders
+                .iter()
+                .filter(|&&h| {
+                    std::iter::once(h)
+                        .chain(self.tree.ancestors(h))
+                        .any(|n| clip.moves(n))
+                })
+                .count();
+            if moved > 0 {
+                b.warn(format!(
+                    "animation \"{}\" moves {moved} cameras or lights; they stay where they are at rest (only the model's geometry is posed)",
+                    info.name
+                ));
+            }
+        }
     }
 
     fn over_budget(&self, problem: Problem, what: &str) -> Result<String, ModelError> {

@@ -151,6 +151,11 @@ impl NodeTree {
         &self.rest_world
     }
 
+    /// `node`'s parent, its parent's, and so on up to its root.
+    pub(crate) fn ancestors(&self, node: usize) -> impl Iterator<Item = usize> + '_ {
+        std::iter::successors(self.parent[node], |&p| self.parent[p as usize]).map(|p| p as usize)
+    }
+
     /// Every node's rest local transform, the start of every pose.
     pub(crate) fn rest_local(&self) -> &[DMat4] {
         &self.rest_local

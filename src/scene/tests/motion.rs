@@ -346,6 +346,27 @@ fn an_animated_node_without_a_mesh_moves_its_child_mesh() {
     }
 }
 
+#[test]
+fn cameras_and_lights_a_clip_would_move_stay_at_rest_with_a_warning() {
+    let (doc, mut root) = triangle_under_pivot(|doc| {
+        let t = doc.floats(&[0.0, 1.0], "SCALAR");
+        let v = doc.floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0], "VEC3");
+        one_channel("Slide", 0, "translation", t, v, "LINEAR")
+    });
+    root["cameras"] = json!([{"type": "perspective", "perspective": {"yfov": 1.0, "znear": 0.1}}]);
+    root["nodes"][0]["children"] = json!([1, 2]);
+    root["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"name": "eye", "camera": 0}));
+    let model = doc.load(root).unwrap();
+    assert_eq!(
+        model.warnings,
+        ["animation \"Slide\" moves 1 cameras or lights; they stay where they are at rest (only the model's geometry is posed)"]
+    );
+    assert_eq!(model.cameras.len(), 1);
+}
+
 fn fox() -> Model {
     load_model(&super::assets_dir().join("Fox.glb")).expect("assets/Fox.glb")
 }
