@@ -459,7 +459,7 @@ impl<'a> NodeWalk<'a> {
                 b.add_camera(world, file_projection(&camera));
             }
             let Some(mesh) = node.mesh() else { continue };
-            let instance = rig.instance(b, &node, &mesh)?;
+            let instance = rig.instance(b, node, &mesh)?;
             self.add_mesh_instance(b, &mesh, rig, &instance)?;
         }
         Ok(())

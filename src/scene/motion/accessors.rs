@@ -5,6 +5,9 @@
 //! Each read is charged to the [`Budget`] first, so what a file can make the loader
 //! allocate is bounded however its accessors are shared.
 
+use std::collections::HashMap;
+use std::hash::Hash;
+
 use gltf::accessor::{DataType, Dimensions};
 
 use super::super::gltf_primitive::accessor_readable;
@@ -25,6 +28,26 @@ impl From<String> for Problem {
     fn from(reason: String) -> Self {
         Problem::Bad(reason)
     }
+}
+
+/// What `read` gives for `key`, read once: a value or why there is none is kept in
+/// `cache` (so data shared by many channels or meshes is read, and warned about,
+/// once), while exceeding the budget is never kept: it ends the load.
+pub(crate) fn cached<K: Hash + Eq, T: Clone>(
+    cache: &mut HashMap<K, Result<T, String>>,
+    key: K,
+    read: impl FnOnce() -> Result<T, Problem>,
+) -> Result<T, Problem> {
+    if let Some(known) = cache.get(&key) {
+        return known.clone().map_err(Problem::Bad);
+    }
+    let result = match read() {
+        Ok(value) => Ok(value),
+        Err(Problem::Bad(why)) => Err(why),
+        Err(over) => return Err(over),
+    };
+    cache.insert(key, result.clone());
+    result.map_err(Problem::Bad)
 }
 
 /// How many bytes the motion data of one file may take: [`BUDGET_FLOOR`] plus

@@ -20,7 +20,7 @@ use std::sync::Arc;
 
 use gltf::accessor::{DataType, Dimensions};
 
-use super::accessors::{components, Budget, Expect, Problem};
+use super::accessors::{cached, components, Budget, Expect, Problem};
 use super::clip::{Channel, Clip, Interpolation, Property, Track};
 use super::morph::target_count;
 use super::nodes::NodeTree;
@@ -55,34 +55,28 @@ impl KeyCache<'_> {
         acc: &gltf::Accessor<'_>,
         budget: &mut Budget,
     ) -> Result<Arc<[f32]>, Problem> {
-        if let Some(known) = self.inputs.get(&acc.index()) {
-            return known.clone().map_err(Problem::Bad);
-        }
         let expect = Expect {
             what: "the sampler input",
             dimensions: Dimensions::Scalar,
             types: &[DataType::F32],
             count: None,
         };
-        let checked = match components(acc, &expect, self.buffers, budget) {
-            Ok(times) => check_times(&times).map(|()| Arc::from(times)),
-            Err(Problem::Bad(why)) => Err(why),
-            Err(over) => return Err(over),
-        };
-        self.inputs.insert(acc.index(), checked.clone());
-        checked.map_err(Problem::Bad)
+        let buffers = self.buffers;
+        cached(&mut self.inputs, acc.index(), || {
+            let times = components(acc, &expect, buffers, budget)?;
+            check_times(&times)?;
+            Ok(Arc::from(times))
+        })
     }
 
-    /// The sampler output's components, read as `property` needs them.
+    /// The sampler output's components, read as `property` needs them, with the
+    /// first that is not finite.
     fn output(
         &mut self,
         acc: &gltf::Accessor<'_>,
         property: Property,
         budget: &mut Budget,
     ) -> Result<(Arc<[f32]>, Option<usize>), Problem> {
-        if let Some(known) = self.outputs.get(&(acc.index(), property)) {
-            return known.clone().map_err(Problem::Bad);
-        }
         let (dimensions, types): (Dimensions, &[DataType]) = match property {
             Property::Translation | Property::Scale => (Dimensions::Vec3, &[DataType::F32]),
             Property::Rotation => (Dimensions::Vec4, &NORMALIZED_OR_FLOAT),
@@ -94,16 +88,12 @@ impl KeyCache<'_> {
             types,
             count: None,
         };
-        let read = match components(acc, &expect, self.buffers, budget) {
-            Ok(values) => {
-                let bad = values.iter().position(|v| !v.is_finite());
-                Ok((Arc::from(values), bad))
-            }
-            Err(Problem::Bad(why)) => Err(why),
-            Err(over) => return Err(over),
-        };
-        self.outputs.insert((acc.index(), property), read.clone());
-        read.map_err(Problem::Bad)
+        let buffers = self.buffers;
+        cached(&mut self.outputs, (acc.index(), property), || {
+            let values = components(acc, &expect, buffers, budget)?;
+            let bad = values.iter().position(|v| !v.is_finite());
+            Ok((Arc::from(values), bad))
+        })
     }
 }
 

@@ -15,7 +15,7 @@ use glam::{DMat4, Mat4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::Semantic;
 
-use super::accessors::{read, Budget, Expect, Problem};
+use super::accessors::{cached, read, Budget, Expect, Problem};
 use super::lists::Lists;
 
 /// One matrix a vertex follows: palette entry `matrix` with `weight` (a vertex's
@@ -76,70 +76,16 @@ impl Palette {
         buffers: &[gltf::buffer::Data],
         budget: &mut Budget,
     ) -> Result<SkinSlot, Problem> {
-        if let Some(known) = self.of_skin.get(&skin.index()) {
-            return known.clone().map_err(Problem::Bad);
-        }
-        let slot = match self.read_skin(skin, buffers, budget) {
-            Ok(slot) => Ok(slot),
-            Err(Problem::Bad(why)) => Err(why),
-            Err(over) => return Err(over),
-        };
-        self.of_skin.insert(skin.index(), slot.clone());
-        slot.map_err(Problem::Bad)
-    }
-
-    fn read_skin(
-        &mut self,
-        skin: &gltf::Skin<'_>,
-        buffers: &[gltf::buffer::Data],
-        budget: &mut Budget,
-    ) -> Result<SkinSlot, Problem> {
-        let joints: Vec<u32> = skin.joints().map(|j| j.index() as u32).collect();
-        if joints.is_empty() {
-            return Err(Problem::Bad("it has no joints".to_owned()));
-        }
-        let inverse_bind: Vec<DMat4> = match skin.inverse_bind_matrices() {
-            None => vec![DMat4::IDENTITY; joints.len()],
-            Some(acc) => {
-                let expect = Expect {
-                    what: "its inverseBindMatrices",
-                    dimensions: Dimensions::Mat4,
-                    types: &[DataType::F32],
-                    count: None,
-                };
-                let m: Vec<[[f32; 4]; 4]> = read(&acc, &expect, buffers, budget)?;
-                if m.len() < joints.len() {
-                    return Err(Problem::Bad(format!(
-                        "it has {} inverse bind matrices for {} joints",
-                        m.len(),
-                        joints.len()
-                    )));
-                }
-                let m: Vec<DMat4> = m[..joints.len()]
-                    .iter()
-                    .map(|c| Mat4::from_cols_array_2d(c).as_dmat4())
-                    .collect();
-                if let Some(j) = m.iter().position(|m| !m.is_finite()) {
-                    return Err(Problem::Bad(format!(
-                        "its inverse bind matrix {j} is not finite"
-                    )));
-                }
-                m
-            }
-        };
-        let slot = SkinSlot {
-            base: self.entries.len() as u32,
-            joints: joints.len(),
-        };
-        budget.take((joints.len() * std::mem::size_of::<Entry>()) as u64, || {
-            format!("the skin's {} joints", joints.len())
-        })?;
-        self.entries
-            .extend(joints.iter().zip(inverse_bind).map(|(&node, m)| Entry {
-                node,
-                inverse_bind: Some(m),
-            }));
-        Ok(slot)
+        let entries = &mut self.entries;
+        cached(&mut self.of_skin, skin.index(), || {
+            let joints = read_skin(skin, buffers, budget)?;
+            let slot = SkinSlot {
+                base: entries.len() as u32,
+                joints: joints.len(),
+            };
+            entries.extend(joints);
+            Ok(slot)
+        })
     }
 
     /// The number of entries.
@@ -157,6 +103,60 @@ impl Palette {
             })
             .collect()
     }
+}
+
+/// A skin's palette entries: its joints with their inverse bind matrices (identity
+/// where the skin has none); [`Problem::Bad`] when it has no joints, or its matrices
+/// are too few or not finite.
+fn read_skin(
+    skin: &gltf::Skin<'_>,
+    buffers: &[gltf::buffer::Data],
+    budget: &mut Budget,
+) -> Result<Vec<Entry>, Problem> {
+    let joints: Vec<u32> = skin.joints().map(|j| j.index() as u32).collect();
+    if joints.is_empty() {
+        return Err(Problem::Bad("it has no joints".to_owned()));
+    }
+    let inverse_bind: Vec<DMat4> = match skin.inverse_bind_matrices() {
+        None => vec![DMat4::IDENTITY; joints.len()],
+        Some(acc) => {
+            let expect = Expect {
+                what: "its inverseBindMatrices",
+                dimensions: Dimensions::Mat4,
+                types: &[DataType::F32],
+                count: None,
+            };
+            let m: Vec<[[f32; 4]; 4]> = read(&acc, &expect, buffers, budget)?;
+            if m.len() < joints.len() {
+                return Err(Problem::Bad(format!(
+                    "it has {} inverse bind matrices for {} joints",
+                    m.len(),
+                    joints.len()
+                )));
+            }
+            let m: Vec<DMat4> = m[..joints.len()]
+                .iter()
+                .map(|c| Mat4::from_cols_array_2d(c).as_dmat4())
+                .collect();
+            if let Some(j) = m.iter().position(|m| !m.is_finite()) {
+                return Err(Problem::Bad(format!(
+                    "its inverse bind matrix {j} is not finite"
+                )));
+            }
+            m
+        }
+    };
+    budget.take((joints.len() * std::mem::size_of::<Entry>()) as u64, || {
+        format!("the skin's {} joints", joints.len())
+    })?;
+    Ok(joints
+        .iter()
+        .zip(inverse_bind)
+        .map(|(&node, m)| Entry {
+            node,
+            inverse_bind: Some(m),
+        })
+        .collect())
 }
 
 /// One `JOINTS_n`/`WEIGHTS_n` pair as read: four joints and four weights a vertex.
