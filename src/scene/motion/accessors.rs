@@ -90,7 +90,7 @@ impl Budget {
         let used = self.used.saturating_add(bytes);
         if used > self.limit {
             return Err(Problem::OverBudget(format!(
-                "{} would bring its motion data (skins, morph targets, animations) to {}, more than the {} allowed ({BUDGET_PER_FILE_BYTE} bytes per byte of the file and its buffers plus {}, at most the model's budget, --max-memory)",
+                "{} would bring the file's motion data (skins, morph targets, animations) to {}, more than the {} allowed ({BUDGET_PER_FILE_BYTE} bytes per byte of the file and its buffers plus {}, at most the model's budget, --max-memory)",
                 what(),
                 byte_size(used),
                 byte_size(self.limit),

@@ -25,6 +25,17 @@ pub(crate) enum Interpolation {
     CubicSpline,
 }
 
+impl Interpolation {
+    /// The glTF name, for messages.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Interpolation::Step => "STEP",
+            Interpolation::Linear => "LINEAR",
+            Interpolation::CubicSpline => "CUBICSPLINE",
+        }
+    }
+}
+
 /// What a channel animates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum Property {

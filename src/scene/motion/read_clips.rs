@@ -242,10 +242,10 @@ fn read_channel(
     let expected = times.len() * per_key;
     if values.len() != expected {
         return Err(Problem::Bad(format!(
-            "the sampler output has {} elements for {} keys; {:?} interpolation needs {} ({} per key)",
+            "the sampler output has {} elements for {} keys; {} interpolation needs {} ({} per key)",
             values.len() / element,
             times.len(),
-            interpolation,
+            interpolation.name(),
             expected / element,
             per_key / element
         )));

@@ -102,7 +102,7 @@ fn output_counts_that_do_not_match_the_keys_drop_the_channel() {
     let (doc, root) = bar_keyed(&[0.0, 1.0], &TWO_TURNS[..8], "CUBICSPLINE");
     assert_warned(
         &loads(&doc, root),
-        &["the sampler output has 2 elements for 2 keys; CubicSpline interpolation needs 6 (3 per key)"],
+        &["the sampler output has 2 elements for 2 keys; CUBICSPLINE interpolation needs 6 (3 per key)"],
     );
 }
 
@@ -251,60 +251,43 @@ fn morph_weight_counts_that_do_not_match_the_targets_are_warnings() {
     );
 }
 
-/// Data a tiny file declares but the loader must not allocate: a key count of a
-/// billion in a sparse accessor with no data, and a thousand morph targets sharing one
-/// accessor. Both are refused by the motion budget (an error naming it), fast.
+/// A key count of a billion declared by a sparse accessor without data: a few bytes
+/// of file that would have the loader read 4 GB of times. The motion budget refuses
+/// it before a key is read (an error naming the animation and the flag), fast.
 #[test]
-fn motion_data_beyond_its_budget_is_an_error_not_an_allocation() {
+fn a_billion_keys_are_refused_by_the_budget_not_allocated() {
     let (mut doc, mut root) = two_bone_bar(bend);
-    let index = doc.shorts(&[0, 0], "SCALAR", false);
-    let value = doc.floats(&[0.0], "SCALAR");
-    let view_of = |doc: &Doc, root: &Value, acc: usize| {
-        let text = doc.gltf(root.clone());
-        let v: Value = serde_json::from_str(&text).unwrap();
-        v["accessors"][acc]["bufferView"].clone()
-    };
-    let (iv, vv) = (view_of(&doc, &root, index), view_of(&doc, &root, value));
-    let huge = json!({
-        "componentType": 5126, "count": 1_000_000_000u64, "type": "SCALAR",
-        "sparse": {"count": 1, "indices": {"bufferView": iv, "componentType": 5123},
-                   "values": {"bufferView": vv}}
-    });
-    let text = doc.gltf(root.clone());
-    let mut parsed: Value = serde_json::from_str(&text).unwrap();
-    parsed["accessors"].as_array_mut().unwrap().push(huge);
-    let n = parsed["accessors"].as_array().unwrap().len() - 1;
-    parsed["animations"][0]["samplers"][0]["input"] = json!(n);
+    let huge = doc.sparse_scalars(1_000_000_000);
+    root["animations"][0]["samplers"][0]["input"] = json!(huge);
     let start = std::time::Instant::now();
-    let e = crate::scene::load_model_from_bytes(parsed.to_string().as_bytes(), "huge.gltf")
-        .unwrap_err()
-        .to_string();
+    let e = doc.load(root).unwrap_err().to_string();
     assert!(start.elapsed().as_secs() < 5, "{:?}", start.elapsed());
     assert!(
-        e.contains("huge.gltf") && e.contains("animation \"Bend\"") && e.contains("motion data"),
+        e.starts_with("rig.gltf: ")
+            && e.contains("animation \"Bend\"")
+            && e.contains("motion data")
+            && e.contains("--max-memory"),
         "{e}"
     );
-    assert!(e.contains("--max-memory"), "{e}");
+}
 
-    let (doc, _) = triangle_under_pivot(|_| json!([]));
-    let text = doc.gltf(json!({}));
-    let base: Value = serde_json::from_str(&text).unwrap();
-    let delta = 2; // the triangle's morph target accessor
-    root = json!({
-        "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0},
-            "targets": vec![json!({"POSITION": delta}); 1000]}]}],
-        "animations": []
-    });
-    let bytes = doc.gltf(root.clone()).len() as u64;
+/// A thousand morph targets sharing one accessor: each is read (and kept) for every
+/// vertex, so the budget, here the model's own (`--max-memory`, twice the file),
+/// refuses the file rather than letting a shared accessor multiply without bound.
+#[test]
+fn morph_targets_sharing_an_accessor_count_against_the_budget() {
+    let (doc, mut root) = triangle_under_pivot(|_| json!([]));
+    let delta = root["meshes"][0]["primitives"][0]["targets"][0].clone();
+    root["meshes"][0]["primitives"][0]["targets"] = json!(vec![delta; 1000]);
+    root["meshes"][0]["weights"] = json!(vec![0.0; 1000]);
+    assert!(doc.load(root.clone()).is_ok(), "within the default budget");
     let tight = LoadOptions {
-        max_bytes: 2 * bytes,
+        max_bytes: 2 * doc.gltf(root.clone()).len() as u64,
         ..LoadOptions::default()
     };
     let e = doc.load_with(root, &tight).unwrap_err().to_string();
     assert!(
-        e.contains("rig.gltf") && e.contains("morph target") && e.contains("motion data"),
+        e.starts_with("rig.gltf: ") && e.contains("morph target") && e.contains("motion data"),
         "{e}"
     );
-    drop(base);
 }

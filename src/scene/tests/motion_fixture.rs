@@ -90,6 +90,22 @@ impl Doc {
         self.accessor(&bytes, 5123, ty, count, json!({"normalized": normalized}))
     }
 
+    /// A float SCALAR accessor of `count` zeros but one, all from a sparse
+    /// substitution (a few bytes of file, whatever the count).
+    pub(super) fn sparse_scalars(&mut self, count: u64) -> usize {
+        let indices = self.view(&0u32.to_le_bytes());
+        let values = self.view(&1f32.to_le_bytes());
+        self.accessors.push(json!({
+            "componentType": 5126, "count": count, "type": "SCALAR",
+            "sparse": {
+                "count": 1,
+                "indices": {"bufferView": indices, "componentType": 5125},
+                "values": {"bufferView": values}
+            }
+        }));
+        self.accessors.len() - 1
+    }
+
     /// The file: `root` (nodes, meshes, scenes, …) with the asset, buffer, views and
     /// accessors added.
     pub(super) fn gltf(&self, mut root: Value) -> String {
