@@ -162,8 +162,7 @@ fn kept_coverage(
         bytemuck::bytes_of(&ctx.frame().view_from_world),
         bytemuck::bytes_of(&ctx.frame().world_from_model),
         (width, height),
-        &ctx.scene().vertices,
-        &ctx.scene().indices,
+        ctx.scene().version,
     ));
     let names = ["coverage", "centre", "marks"].map(|what| format!("{}/{what}", ctx.node().id));
     if let [Some(coverage), Some(centre), Some(marks)] =

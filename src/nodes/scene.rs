@@ -627,7 +627,7 @@ fn frame_uniforms(
     // The camera places the offset model too (in radii along its axes), so near/far
     // follow it.
     let camera = frame_model(model, &setup)?;
-    let radius = model.bounds.radius().max(f32::MIN_POSITIVE);
+    let radius = model.framed_bounds().radius().max(f32::MIN_POSITIVE);
     let world_from_model = camera.model;
 
     let (to_light, light_color) = match p.choice("light") {
@@ -647,7 +647,7 @@ fn frame_uniforms(
     };
 
     // Shadow camera: orthographic along the light, fitted to the bounding sphere.
-    let centre = world_from_model.transform_point3(model.bounds.center());
+    let centre = world_from_model.transform_point3(model.framed_bounds().center());
     let up = if to_light.y.abs() > 0.99 {
         Vec3::Z
     } else {

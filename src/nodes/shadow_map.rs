@@ -127,8 +127,7 @@ impl NodeKind for ShadowMap {
             bytemuck::bytes_of(&ctx.frame().light_clip_from_world),
             bytemuck::bytes_of(&ctx.frame().world_from_model),
             side,
-            &ctx.scene().vertices,
-            &ctx.scene().indices,
+            ctx.scene().version,
         ));
         let depth = match ctx.kept_texture(&ctx.node().id, key) {
             Some(view) => view,

@@ -23,6 +23,12 @@ fn material_id(index: usize) -> f32 {
     ((index % 255) + 1) as f32 / 255.0
 }
 
+/// A process-wide counter for [`GpuScene::version`].
+fn next_version() -> u64 {
+    static VERSIONS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    VERSIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// One draw: an index range with its material.
 pub struct Draw {
     /// First index.
@@ -35,6 +41,10 @@ pub struct Draw {
 
 /// GPU copy of a [`Model`].
 pub struct GpuScene {
+    /// Which geometry the buffers hold: new for every upload and every pose written,
+    /// unique in the process, so a kept texture drawn from the model (the light's map,
+    /// the silhouette coverage) is keyed by it.
+    pub version: u64,
     /// Interleaved [`Vertex`] data.
     pub vertices: wgpu::Buffer,
     /// u32 indices.
@@ -79,12 +89,19 @@ impl GpuScene {
         }
     }
 
+    /// Writes a pose's vertices (the model's count and order) over the vertex buffer.
+    pub fn write_vertices(&mut self, queue: &wgpu::Queue, vertices: &[Vertex]) {
+        queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(vertices));
+        self.version = next_version();
+    }
+
     /// Uploads the model.
     pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, model: &Model) -> GpuScene {
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene.vertices"),
             contents: bytemuck::cast_slice(&model.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
+            // Written over by each pose of a model that moves (`playback.rs`).
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
         });
         let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene.indices"),
@@ -174,6 +191,7 @@ impl GpuScene {
             })
             .collect();
         GpuScene {
+            version: next_version(),
             vertices,
             indices,
             draws,

@@ -22,6 +22,7 @@ mod kind;
 mod kind_shaders;
 mod pass;
 mod pipelines;
+mod playback;
 mod pool;
 mod profile;
 mod readback;
@@ -57,6 +58,7 @@ pub use pipelines::{
     fullscreen_render_pipeline, texture_entry, uniform_entry, DepthTest, Fullscreen, OwnResource,
     PipelineCache, PipelineKey, SamplerSpec, Variant,
 };
+pub use playback::{no_such_clip, Playback};
 pub(crate) use pool::PooledTexture;
 pub use readback::Image;
 pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};

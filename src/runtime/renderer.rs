@@ -20,6 +20,7 @@ use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
 use super::kind::{shaders_of, KindCatalog};
 use super::pipelines::{uniform_entry, PipelineCache};
+use super::playback::Playback;
 use super::pool::{PooledTexture, TexturePool};
 use super::profile::Timestamps;
 use super::readback::{Image, Readback};
@@ -69,7 +70,10 @@ pub struct Renderer {
     pub(super) params_buffers: HashMap<String, UniformBuffer>,
     pub(super) neutral: HashMap<SocketType, wgpu::TextureView>,
     pub(super) model: Model,
-    /// Bumped on every [`Renderer::set_model`]: part of every node's cache key.
+    /// The clip playing and the time shown (`playback.rs`).
+    pub(super) playback: Playback,
+    /// Bumped on every [`Renderer::set_model`] and every new pose: part of every node's
+    /// cache key.
     pub(super) model_version: u64,
     pub(super) scene: GpuScene,
     pub(super) images: ImageCache,
@@ -147,6 +151,7 @@ impl Renderer {
             params_buffers: HashMap::new(),
             neutral,
             model,
+            playback: Playback::default(),
             model_version: 0,
             scene,
             images: ImageCache::default(),
@@ -185,6 +190,7 @@ impl Renderer {
     pub fn set_model(&mut self, model: Model) {
         self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model);
         self.model = model;
+        self.playback = Playback::default();
         self.model_version += 1;
     }
 

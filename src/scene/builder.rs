@@ -554,6 +554,7 @@ impl ModelBuilder {
             cameras,
             warnings: self.warnings,
             motion: None,
+            moving_extent: None,
         })
     }
 }

@@ -357,8 +357,18 @@ fn ortho_window(framing: Framing, extent: (Vec3, Vec3), radius: f32, aspect: f32
 /// Frames a model as `setup` asks, fitting its own vertices ([`Framing::Fit`]): the
 /// projection of the model, not of its box.
 pub fn frame_model(model: &Model, setup: &CameraSetup) -> Result<CameraMatrices, ModelError> {
-    let positions = model.vertices.iter().map(|v| Vec3::from_array(v.position));
-    frame_points(&model.bounds, positions, setup, &model.cameras)
+    match &model.moving_extent {
+        Some(extent) => frame_points(
+            &extent.bounds,
+            extent.points.iter().copied(),
+            setup,
+            &model.cameras,
+        ),
+        None => {
+            let positions = model.vertices.iter().map(|v| Vec3::from_array(v.position));
+            frame_points(&model.bounds, positions, setup, &model.cameras)
+        }
+    }
 }
 
 /// Frames `bounds` (the model's recentred bounds) as `setup` asks: [`frame_model`] for

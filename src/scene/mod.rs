@@ -45,6 +45,7 @@ pub use load::{
     DEFAULT_MAX_MODEL_BYTES, MAX_IMAGE_FILE_BYTES,
 };
 pub use model::{
-    Aabb, DirectionalLight, FileCamera, FileProjection, Material, Model, Primitive, Texture, Vertex,
+    Aabb, DirectionalLight, Extent, FileCamera, FileProjection, Material, Model, Primitive,
+    Texture, Vertex,
 };
 pub use motion::{ClipInfo, Motion, Posed};

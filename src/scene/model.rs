@@ -269,13 +269,35 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// The file's clips, with what poses the vertices in them (skins, morph
     /// targets, the node hierarchy); `None` for a model that does not move (no clip
-    /// that can be played). `vertices` are its rest pose.
+    /// that can be played). `vertices` are its rest pose, or the pose being shown.
     pub motion: Option<Motion>,
+    /// While a clip plays, what the camera frames in place of the vertices: every pose
+    /// of the clip ([`Motion::clip_extent`]), so a moving character does not make the
+    /// camera breathe. `None` for a still model.
+    pub moving_extent: Option<Extent>,
+}
+
+/// The extent of a model over a clip: its bounds, and the posed vertex positions a
+/// `fit` framing projects (recentred frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Extent {
+    /// The box holding every pose.
+    pub bounds: Aabb,
+    /// Positions of the sampled poses (at most [`crate::scene::motion::MAX_EXTENT_POINTS`]).
+    pub points: Vec<Vec3>,
 }
 
 impl Model {
     /// Number of triangles drawn.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
+    }
+
+    /// The bounds the camera and the light frame: the clip's extent while one plays,
+    /// else the vertices' bounds.
+    pub fn framed_bounds(&self) -> &Aabb {
+        self.moving_extent
+            .as_ref()
+            .map_or(&self.bounds, |extent| &extent.bounds)
     }
 }

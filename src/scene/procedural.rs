@@ -121,6 +121,7 @@ fn finish(result: Result<Model, super::ModelError>, name: &str) -> Model {
                 cameras: Vec::new(),
                 warnings: vec![format!("procedural scene could not be built: {e}")],
                 motion: None,
+                moving_extent: None,
             }
         }
     }

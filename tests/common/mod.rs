@@ -176,6 +176,7 @@ pub fn model(parts: Vec<Part>, bounds: Option<inkgraph::scene::Aabb>) -> Model {
         cameras: Vec::new(),
         warnings: Vec::new(),
         motion: None,
+        moving_extent: None,
     };
     for (i, part) in parts.into_iter().enumerate() {
         let base = m.vertices.len() as u32;

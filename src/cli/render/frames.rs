@@ -7,6 +7,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use inkgraph::graph::Graph;
+use inkgraph::runtime::Renderer;
 
 /// The frames of one run, in the order written, each once, numbered from 1.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -180,6 +181,49 @@ impl Turntable {
         graph
             .set_param(&self.scene, "rotate", &format!("{x},{y},{z}"))
             .map_err(|e| anyhow::anyhow!("--frames: frame {number}: {e}"))
+    }
+}
+
+/// Where a clip's frames are in time: frame F at `start + (F − 1) / fps` seconds, so
+/// frame 1 is the `--time` asked (a still's pose, or the first frame's).
+pub struct ClipTime {
+    /// Seconds of frame 1.
+    pub start: f32,
+    /// Frames a second.
+    pub fps: f32,
+}
+
+impl ClipTime {
+    /// The time of frame `number`, in `f64` so a long range does not drift.
+    pub fn of(&self, number: u32) -> f32 {
+        (f64::from(self.start) + f64::from(number - 1) / f64::from(self.fps)) as f32
+    }
+}
+
+/// What changes from frame to frame: the turntable's angle, the clip's time, both or
+/// neither (a still).
+pub struct Timeline {
+    /// The scene node's turn, where the model turns.
+    pub turntable: Option<Turntable>,
+    /// The clip's time, where one plays (set on the renderer first: `set_clip`).
+    pub clip: Option<ClipTime>,
+}
+
+impl Timeline {
+    /// Poses frame `number`: turns the scene node and sets the clip's time.
+    pub fn pose(
+        &self,
+        graph: &mut Graph,
+        renderer: &mut Renderer,
+        number: u32,
+    ) -> anyhow::Result<()> {
+        if let Some(turntable) = &self.turntable {
+            turntable.pose(graph, number)?;
+        }
+        if let Some(clip) = &self.clip {
+            renderer.set_time(clip.of(number));
+        }
+        Ok(())
     }
 }
 

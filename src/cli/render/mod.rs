@@ -17,7 +17,7 @@ use super::output::{png_bytes, prepare_outputs, write_all_atomic};
 use super::progress::Steps;
 
 mod frames;
-use frames::{FrameRange, Turntable};
+use frames::{ClipTime, FrameRange, Timeline, Turntable};
 
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
@@ -75,12 +75,14 @@ pub struct RenderArgs {
     #[arg(long, value_name = "K", default_value_t = 1,
           value_parser = clap::value_parser!(u32).range(1..=inkgraph::runtime::MAX_SUPERSAMPLE as i64))]
     supersample: u32,
-    /// Render a turntable: N frames (1-N), or the frames a render farm sends (1-48,
-    /// every second one 1-48x2, a list 3-8,13,15-16). The model turns by --turn degrees
-    /// about Y over --turn-frames frames, from the rotation --rotate or the file gives,
-    /// fitted by its bounding sphere (scene.framing = sphere, unless --set gives the
-    /// framing) so it keeps its size. A frame's number alone decides its pose, so a
-    /// chunk of a job renders the same images as the whole. Each frame is written as
+    /// Render frames: N frames (1-N), or the frames a render farm sends (1-48, every
+    /// second one 1-48x2, a list 3-8,13,15-16). With --animation, frame F shows the
+    /// clip at --time + (F − 1) / --fps seconds; without it (or with --turn) the
+    /// model also turns by --turn degrees about Y over --turn-frames frames, from the
+    /// rotation --rotate or the file gives, fitted by its bounding sphere
+    /// (scene.framing = sphere, unless --set gives the framing) so it keeps its size.
+    /// A frame's number alone decides its pose, so a chunk of a job renders the same
+    /// images as the whole. Each frame is written as
     /// OUT with its number: in place of a run of '#' in the file name (fox_##.png →
     /// fox_01.png …), else before the extension (render_0001.png …); --stats-json
     /// likewise. The pipelines, the paper grain and whatever does not move with the
@@ -90,21 +92,54 @@ pub struct RenderArgs {
     frames: FrameRange,
     /// Degrees the model turns over --turn-frames frames; 360 makes a loop (the frame
     /// after the last would be the first again). Negative turns the other way.
-    #[arg(long, value_name = "DEGREES", default_value_t = 360.0, allow_hyphen_values = true,
+    /// Default 360 without --animation; with it, the model turns only when --turn says.
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true,
           requires = "frames", value_parser = parse_degrees)]
-    turn: f32,
+    turn: Option<f32>,
     /// The turntable's length in frames: frame F is turned by --turn × (F − 1) / N.
     /// Default: the highest frame of --frames. A farm that splits a job passes the
     /// job's length to every chunk.
     #[arg(long, value_name = "N", requires = "frames",
           value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_FRAMES)))]
     turn_frames: Option<u32>,
+    /// Play a clip of the model (glTF animations: skins, morph targets, node motion),
+    /// by name or index (`inkgraph info MODEL` lists them). The camera frames every pose
+    /// of the clip, so a moving character does not make it breathe.
+    #[arg(long, value_name = "NAME|INDEX")]
+    animation: Option<String>,
+    /// Seconds into the clip: the still's pose, or the first frame's. Times before the
+    /// start or past the end hold the clip's first or last pose.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_hyphen_values = true,
+          requires = "animation", value_parser = parse_seconds)]
+    time: f32,
+    /// Frames a second of the clip: frame F is at --time + (F − 1) / FPS.
+    #[arg(long, value_name = "FPS", default_value_t = 24.0, requires = "animation",
+          value_parser = parse_fps)]
+    fps: f32,
     #[command(flatten)]
     assets: AssetArgs,
 }
 
 /// Most frames one `render --frames` writes (ten minutes of film at 24 frames a second).
 const MAX_FRAMES: u32 = 14_400;
+
+/// A finite time in seconds.
+fn parse_seconds(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(seconds) if seconds.is_finite() => Ok(seconds),
+        _ => Err(format!("\"{text}\" is not a time in seconds such as 0.4")),
+    }
+}
+
+/// A frame rate in (0, 1000].
+fn parse_fps(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(fps) if fps > 0.0 && fps <= 1000.0 => Ok(fps),
+        _ => Err(format!(
+            "\"{text}\" is not a frame rate: a number of frames a second above 0 and at most 1000, such as 24"
+        )),
+    }
+}
 
 /// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
 /// their steps on a terminal.
@@ -189,9 +224,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     // A turntable keeps the model's size as it turns; set first, so `--set` may say
     // otherwise.
-    let turning_scene = match args.frames.is_single() {
-        true => None,
-        false => Some(the_scene(&graph, "--frames")?),
+    let turns = !args.frames.is_single() && (args.turn.is_some() || args.animation.is_none());
+    let turning_scene = match turns {
+        false => None,
+        true => Some(the_scene(&graph, "--frames")?),
     };
     if let Some(scene) = &turning_scene {
         graph
@@ -202,14 +238,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let turntable = turning_scene.map(|scene| Turntable {
         start: graph.nodes[&scene].params.vec3("rotate"),
         scene,
-        turn: args.turn,
+        turn: args.turn.unwrap_or(360.0),
         period: args.turn_frames.unwrap_or(args.frames.last()),
     });
 
     let (width, height) = args.size;
     let large = u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS;
-    let progress = match &turntable {
-        None => Steps::new(
+    let progress = match args.frames.is_single() {
+        true => Steps::new(
             large,
             &[
                 "loading the model",
@@ -219,7 +255,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                 "writing",
             ],
         ),
-        Some(_) => Steps::with_len(
+        false => Steps::with_len(
             true,
             &["loading the model", "opening the GPU", "rendering frames"],
             2 + u64::from(args.frames.len()),
@@ -259,6 +295,18 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     renderer.set_check_finite(args.check_finite);
     renderer.set_fuse(!args.no_fuse);
     renderer.set_supersample(args.supersample)?;
+    let clip = match &args.animation {
+        Some(asked) => {
+            let clip = clip_index(renderer.model(), asked)?;
+            renderer.set_clip(Some(clip), args.fps)?;
+            Some(ClipTime {
+                start: args.time,
+                fps: args.fps,
+            })
+        }
+        None => None,
+    };
+    let timeline = Timeline { turntable, clip };
     // A camera error here is the render's own, and reported by it.
     if let Ok(Some(warning)) = super::view::out_of_view(&renderer, &graph, args.size) {
         progress.println(&format!("warning: {warning}"));
@@ -269,7 +317,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         &mut renderer,
         &mut graph,
         &args,
-        turntable.as_ref(),
+        &timeline,
         &progress,
         &interrupt,
     )?;
@@ -360,12 +408,12 @@ fn render_frames(
     renderer: &mut Renderer,
     graph: &mut Graph,
     args: &RenderArgs,
-    turntable: Option<&Turntable>,
+    timeline: &Timeline,
     progress: &Steps,
     interrupt: &Interrupt,
 ) -> anyhow::Result<Vec<f64>> {
     let (width, height) = args.size;
-    let one_frame = turntable.is_none();
+    let one_frame = args.frames.is_single();
     std::thread::scope(|scope| {
         // One frame waits while one is written: two read-back images in memory at most.
         let (send, frames) = std::sync::mpsc::sync_channel::<(u32, RenderedFrame)>(0);
@@ -404,16 +452,13 @@ fn render_frames(
             if interrupt.signal().is_some() {
                 break;
             }
-            let posed = match turntable {
-                Some(turntable) => turntable.pose(graph, number),
-                None => Ok(()),
-            };
+            let posed = timeline.pose(graph, renderer, number);
             let frame = posed.and_then(|()| {
                 renderer
                     .render(graph, width, height)
-                    .with_context(|| match turntable {
-                        None => "render failed".to_string(),
-                        Some(_) => format!(
+                    .with_context(|| match one_frame {
+                        true => "render failed".to_string(),
+                        false => format!(
                             "{}: frame {number}: render failed",
                             args.frames.path(&args.out, number).display()
                         ),
@@ -444,6 +489,27 @@ fn render_frames(
             .map_err(|_| anyhow::anyhow!("the thread writing the frames panicked"))?;
         rendered.and(written)
     })
+}
+
+/// The clip `asked` names: a clip of that name, else its index.
+fn clip_index(model: &inkgraph::scene::Model, asked: &str) -> anyhow::Result<usize> {
+    let clips = model.motion.as_ref().map(|m| m.clips()).unwrap_or_default();
+    clips
+        .iter()
+        .position(|c| c.name == asked)
+        .or_else(|| {
+            asked
+                .trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|&i| i < clips.len())
+        })
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "--animation {asked}: {}",
+                inkgraph::runtime::no_such_clip(&model.name, &format!("\"{asked}\""), clips)
+            )
+        })
 }
 
 /// The id of the graph's one scene node, which `flag` sets.

@@ -48,14 +48,14 @@ mod read_clips;
 pub(crate) mod repair;
 mod skin;
 
-use glam::{DMat4, DVec3, Mat4};
+use glam::{DMat4, DVec3, Mat4, Vec3};
 
 pub use lists::Lists;
 pub use morph::MorphDelta;
 pub use pose::Bindings;
 pub use skin::Influence;
 
-use super::model::{Aabb, Vertex};
+use super::model::{Aabb, Extent, Vertex};
 use clip::Clip;
 use morph::MorphSlots;
 use nodes::NodeTree;
@@ -66,6 +66,9 @@ use skin::Palette;
 /// rate) is sampled at this many evenly spaced times, so a clip of absurd length
 /// costs a bounded time.
 pub const MAX_BOUNDS_FRAMES: usize = 10_000;
+
+/// The most posed positions [`Motion::clip_extent`] keeps for framing (16 MiB).
+pub const MAX_EXTENT_POINTS: usize = 1 << 20;
 
 /// One clip (a glTF animation) as a caller lists it.
 #[derive(Clone, Debug, PartialEq)]
@@ -194,8 +197,19 @@ impl Motion {
     /// is not a positive number samples only the start and the end. `None` (or an
     /// index past the clips) gives the rest pose's bounds.
     pub fn clip_bounds(&self, clip: Option<usize>, fps: f32) -> Aabb {
+        self.clip_extent(clip, fps).bounds
+    }
+
+    /// [`Motion::clip_bounds`] with the posed positions a `fit` framing projects: every
+    /// sampled pose's vertices while they number at most [`MAX_EXTENT_POINTS`] in all,
+    /// else those of evenly spaced poses (the bounds still hold every pose).
+    pub fn clip_extent(&self, clip: Option<usize>, fps: f32) -> Extent {
+        let rest_points = || self.rest.iter().map(|v| Vec3::from_array(v.position));
         let Some(info) = clip.and_then(|c| self.infos.get(c)) else {
-            return bounds_of(&self.rest);
+            return Extent {
+                bounds: bounds_of(&self.rest),
+                points: rest_points().collect(),
+            };
         };
         let duration = f64::from(info.duration);
         let fps = f64::from(fps);
@@ -208,8 +222,12 @@ impl Motion {
             1
         };
         let exact = fps > 0.0 && fps.is_finite() && (duration * fps).ceil() <= steps as f64;
+        let kept_every = ((steps + 1) * self.rest.len())
+            .div_ceil(MAX_EXTENT_POINTS)
+            .max(1);
         let mut vertices = Vec::with_capacity(self.rest.len());
         let mut bounds: Option<Aabb> = None;
+        let mut points = Vec::new();
         for i in 0..=steps {
             let t = if exact {
                 (i as f64 / fps).min(duration)
@@ -219,8 +237,14 @@ impl Motion {
             self.pose_into(clip, t as f32, &mut vertices);
             let b = bounds_of(&vertices);
             bounds = Some(bounds.map_or(b, |a| a.union(&b)));
+            if i % kept_every == 0 || i == steps {
+                points.extend(vertices.iter().map(|v| Vec3::from_array(v.position)));
+            }
         }
-        bounds.unwrap_or_else(|| bounds_of(&self.rest))
+        Extent {
+            bounds: bounds.unwrap_or_else(|| bounds_of(&self.rest)),
+            points,
+        }
     }
 }
 

@@ -1,0 +1,105 @@
+//! A model that moves: which clip plays and at what time. Posing is done on the CPU, in
+//! `f64`, by the model's [`Motion`](crate::scene::Motion) (the formula its tests check
+//! in closed form), and the posed vertices are written over the model's vertex buffer:
+//! the frame's culling (the model's screen region, whether it is in view, whether its
+//! triangles are small) projects the posed triangles on the CPU every frame anyway, so
+//! a GPU skinning pass would be a second copy of the same formula whose result the CPU
+//! still needs. A pose costs one evaluation of the node tree and one pass over the
+//! vertices (the Fox: 1 728 vertices, 24 joints).
+//!
+//! What time changes and nothing else re-runs: a new pose bumps the model's version,
+//! which is in every node's cache key and in the keys of the kept light map, model
+//! depth and silhouette coverage, so the geometry, the shadow map and what depends on
+//! them redraw; the paper grain and the pipelines stay. The same time twice is no
+//! change.
+
+use super::renderer::Renderer;
+use super::RuntimeError;
+
+/// The clip being played and the time shown.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Playback {
+    /// The clip (an index into the model's [`Motion::clips`](crate::scene::Motion::clips)),
+    /// `None`: the rest pose.
+    pub clip: Option<usize>,
+    /// Seconds from the clip's start.
+    pub time: f32,
+}
+
+impl Renderer {
+    /// Plays `clip` of the model's motion (`None`: the rest pose) from time 0. The camera
+    /// then frames every pose of the clip sampled at `fps`, computed once here, so a
+    /// moving character does not make the camera breathe. A model without motion, or
+    /// a clip past its clips, is an error naming the clips there are.
+    pub fn set_clip(&mut self, clip: Option<usize>, fps: f32) -> Result<(), RuntimeError> {
+        if let Some(index) = clip {
+            let clips = self
+                .model
+                .motion
+                .as_ref()
+                .map(|m| m.clips())
+                .unwrap_or_default();
+            if index >= clips.len() {
+                return Err(RuntimeError::Setting(no_such_clip(
+                    &self.model.name,
+                    &index.to_string(),
+                    clips,
+                )));
+            }
+        }
+        self.model.moving_extent = match (&self.model.motion, clip) {
+            (Some(motion), Some(_)) => Some(motion.clip_extent(clip, fps)),
+            _ => None,
+        };
+        self.playback = Playback { clip, time: 0.0 };
+        self.pose();
+        Ok(())
+    }
+
+    /// Shows the time `seconds` of the clip playing (clamped to the clip, as the glTF
+    /// spec holds a channel's first and last values); nothing without a clip.
+    pub fn set_time(&mut self, seconds: f32) {
+        if self.playback.time == seconds || self.playback.clip.is_none() {
+            return;
+        }
+        self.playback.time = seconds;
+        self.pose();
+    }
+
+    /// The clip playing and the time shown.
+    pub fn playback(&self) -> Playback {
+        self.playback
+    }
+
+    /// Poses the model as `playback` says and uploads the vertices where they changed.
+    fn pose(&mut self) {
+        let Some(motion) = &self.model.motion else {
+            return;
+        };
+        let mut posed = Vec::with_capacity(self.model.vertices.len());
+        motion.pose_into(self.playback.clip, self.playback.time, &mut posed);
+        if posed == self.model.vertices {
+            return;
+        }
+        self.model.vertices = posed;
+        self.scene
+            .write_vertices(&self.gpu.queue, &self.model.vertices);
+        self.model_version += 1;
+    }
+}
+
+/// The error for a clip `asked` that `model` does not have, listing those it has.
+pub fn no_such_clip(model: &str, asked: &str, clips: &[crate::scene::ClipInfo]) -> String {
+    if clips.is_empty() {
+        return format!("{model} has no animation clips, so there is no clip {asked} to play");
+    }
+    let names: Vec<String> = clips
+        .iter()
+        .enumerate()
+        .map(|(i, c)| format!("{i}: \"{}\" ({:.2} s)", c.name, c.duration))
+        .collect();
+    format!(
+        "{model} has no clip {asked}; its clips are {}",
+        names.join(", ")
+    )
+}
