@@ -7,7 +7,7 @@ mod common;
 
 use std::process::Command;
 
-use inkgraph::runtime::{KindCatalog, Renderer};
+use inkgraph::runtime::Renderer;
 use inkgraph::scene::Model;
 
 /// The Fox's clip called `name`.
