@@ -26,6 +26,9 @@ enum Command {
     Validate(cli::validate::ValidateArgs),
     /// List every node kind with its sockets and parameters.
     Nodes(cli::nodes::NodesArgs),
+    /// What a model file holds: meshes, triangles, materials, skins, clips, cameras,
+    /// extensions (and which are ignored).
+    Info(cli::info::InfoArgs),
     /// Measure the runtime: culling, incremental frames, texture memory.
     Bench(cli::bench::BenchArgs),
 }
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
         Command::Edit(args) => cli::edit::run_edit(args),
         Command::Validate(args) => cli::validate::run(args),
         Command::Nodes(args) => cli::nodes::run(args),
+        Command::Info(args) => cli::info::run(args),
         Command::Bench(args) => cli::bench::run(args),
     };
     match result {

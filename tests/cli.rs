@@ -1224,3 +1224,42 @@ fn an_output_that_links_to_a_file_replaces_that_file_and_keeps_the_link() {
     assert_eq!(names_in(dir.path()), ["link.png", "shots"]);
     assert_eq!(names_in(&shots), ["real.png"], "no temporary file left");
 }
+
+#[test]
+fn info_lists_what_a_model_holds_and_which_extensions_are_ignored() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fox = common::assets().join("Fox.glb");
+    let out = inkgraph(dir.path(), &["info", fox.to_str().expect("path")]);
+    assert_no_panic(&out);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = String::from_utf8_lossy(&out.stdout).into_owned();
+    for fact in [
+        "576 drawn, 1728 vertices",
+        "with 24 joints",
+        "3: 0: \"Survey\" 3.42 s, 1: \"Walk\" 0.71 s, 2: \"Run\" 1.16 s",
+        "ignored     none",
+    ] {
+        assert!(said.contains(fact), "{fact}: {said}");
+    }
+    // A used extension the loader does not read is named as ignored.
+    let triangle = std::fs::read_to_string(common::assets().join("TriangleWithoutIndices.gltf"))
+        .expect("triangle");
+    let with_extension = triangle.replacen(
+        "\"scene\" : 0,",
+        "\"scene\" : 0, \"extensionsUsed\": [\"KHR_materials_clearcoat\", \"KHR_texture_transform\"],",
+        1,
+    );
+    std::fs::write(dir.path().join("clearcoat.gltf"), with_extension).expect("write");
+    let out = inkgraph(dir.path(), &["info", "clearcoat.gltf"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        said.contains("ignored     KHR_materials_clearcoat\n"),
+        "{said}"
+    );
+    assert!(said.contains("clips       none"), "{said}");
+    // A missing file is an error naming it.
+    let out = inkgraph(dir.path(), &["info", "missing.glb"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("missing.glb"), "{}", stderr(&out));
+}

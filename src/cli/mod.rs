@@ -6,6 +6,7 @@ pub mod bench;
 #[cfg(feature = "editor")]
 pub mod edit;
 pub mod flip;
+pub mod info;
 pub mod nodes;
 pub mod output;
 #[cfg(feature = "editor")]

@@ -22,6 +22,7 @@
 pub mod builder;
 pub mod camera;
 mod error;
+mod facts;
 mod gltf_files;
 mod gltf_loader;
 mod gltf_primitive;
@@ -39,6 +40,7 @@ pub mod texture;
 
 pub use camera::{frame, frame_model, CameraMatrices, CameraMode, CameraSetup, Framing};
 pub use error::ModelError;
+pub use facts::{gltf_facts, GltfFacts};
 pub use light::key_light;
 pub use load::{
     load_model, load_model_from_bytes, load_model_from_bytes_with, load_model_with, LoadOptions,
