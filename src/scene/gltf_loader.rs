@@ -85,7 +85,13 @@ pub(crate) fn load_gltf_path(
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => Path::new(".").to_path_buf(),
     };
-    load(bytes, Some(&base), options, &file, &model_name(path))
+    let source = Source {
+        bytes,
+        base: Some(&base),
+        file: &file,
+        name: &model_name(path),
+    };
+    load(&source, options)
 }
 
 /// Loads a self-contained glTF from memory: a `.glb`, or a `.gltf` whose buffers
@@ -97,13 +103,22 @@ pub(crate) fn load_gltf_bytes(
     name_hint: &str,
     options: &LoadOptions,
 ) -> Result<Model, ModelError> {
-    load(
+    let source = Source {
         bytes,
-        None,
-        options,
-        name_hint,
-        &model_name(Path::new(name_hint)),
-    )
+        base: None,
+        file: name_hint,
+        name: &model_name(Path::new(name_hint)),
+    };
+    load(&source, options)
+}
+
+/// A glTF file to load: its bytes, the folder its relative URIs resolve in (none for
+/// one from memory), how messages name it, and the model's name.
+struct Source<'a> {
+    bytes: &'a [u8],
+    base: Option<&'a Path>,
+    file: &'a str,
+    name: &'a str,
 }
 
 fn model_name(path: &Path) -> String {
@@ -121,16 +136,9 @@ pub(super) fn gltf_error(file: &str, message: impl Into<String>) -> ModelError {
 
 /// Runs the loader, turning a panic inside the `gltf` crate (it slices buffers with
 /// offsets from the file) into an error, so a hostile file cannot crash the app.
-fn load(
-    bytes: &[u8],
-    base: Option<&Path>,
-    options: &LoadOptions,
-    file: &str,
-    name: &str,
-) -> Result<Model, ModelError> {
-    match catch_unwind(AssertUnwindSafe(|| {
-        load_unguarded(bytes, base, options, file, name)
-    })) {
+fn load(source: &Source<'_>, options: &LoadOptions) -> Result<Model, ModelError> {
+    let file = source.file;
+    match catch_unwind(AssertUnwindSafe(|| load_unguarded(source, options))) {
         Ok(result) => result,
         Err(panic) => {
             let what = panic
@@ -208,13 +216,13 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
 /// Parses the file and reads its buffers, refuses extensions it cannot honour, then
 /// adds its materials and walks its node tree into the model. (Panics in the `gltf`
 /// crate are caught by [`load`].)
-fn load_unguarded(
-    bytes: &[u8],
-    base: Option<&Path>,
-    options: &LoadOptions,
-    file: &str,
-    name: &str,
-) -> Result<Model, ModelError> {
+fn load_unguarded(source: &Source<'_>, options: &LoadOptions) -> Result<Model, ModelError> {
+    let Source {
+        bytes,
+        base,
+        file,
+        name,
+    } = *source;
     precheck(bytes).map_err(|m| gltf_error(file, m))?;
     let repair::Parsed {
         document,
