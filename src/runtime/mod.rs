@@ -14,6 +14,7 @@ mod float_targets;
 mod formats;
 mod frame;
 mod frame_plan;
+mod fullscreen;
 mod generate;
 mod gpu;
 mod gpu_scene;

@@ -13,7 +13,8 @@
 //! them redraw; the paper grain and the pipelines stay. The same time twice is no
 //! change.
 
-use super::renderer::Renderer;
+use crate::scene::Model;
+
 use super::RuntimeError;
 
 /// The clip being played and the time shown.
@@ -26,65 +27,57 @@ pub struct Playback {
     pub time: f32,
 }
 
-impl Renderer {
-    /// Plays `clip` of the model's motion (`None`: the rest pose) from time 0. The camera
-    /// then frames every pose of the clip sampled at `fps`, computed once here, so a
-    /// moving character does not make the camera breathe. A model without motion, or
-    /// a clip past its clips, is an error naming the clips there are.
-    pub fn set_clip(&mut self, clip: Option<usize>, fps: f32) -> Result<(), RuntimeError> {
+impl Playback {
+    /// Plays `clip` of `model`'s motion (`None`: the rest pose) from time 0, framing
+    /// every pose of it sampled at `fps` (`Model::moving_extent`, computed once here).
+    /// A model without motion, or a clip past its clips, is an error naming the clips
+    /// there are. Returns whether the vertices changed.
+    pub(super) fn play(
+        &mut self,
+        model: &mut Model,
+        clip: Option<usize>,
+        fps: f32,
+    ) -> Result<bool, RuntimeError> {
         if let Some(index) = clip {
-            let clips = self
-                .model
-                .motion
-                .as_ref()
-                .map(|m| m.clips())
-                .unwrap_or_default();
+            let clips = model.motion.as_ref().map(|m| m.clips()).unwrap_or_default();
             if index >= clips.len() {
                 return Err(RuntimeError::Setting(no_such_clip(
-                    &self.model.name,
+                    &model.name,
                     &index.to_string(),
                     clips,
                 )));
             }
         }
-        self.model.moving_extent = match (&self.model.motion, clip) {
+        model.moving_extent = match (&model.motion, clip) {
             (Some(motion), Some(_)) => Some(motion.clip_extent(clip, fps)),
             _ => None,
         };
-        self.playback = Playback { clip, time: 0.0 };
-        self.pose();
-        Ok(())
+        *self = Playback { clip, time: 0.0 };
+        Ok(self.pose(model))
     }
 
-    /// Shows the time `seconds` of the clip playing (clamped to the clip, as the glTF
-    /// spec holds a channel's first and last values); nothing without a clip.
-    pub fn set_time(&mut self, seconds: f32) {
-        if self.playback.time == seconds || self.playback.clip.is_none() {
-            return;
+    /// Shows time `seconds` of the clip playing; nothing without one. Returns whether
+    /// the vertices changed.
+    pub(super) fn seek(&mut self, model: &mut Model, seconds: f32) -> bool {
+        if self.time == seconds || self.clip.is_none() {
+            return false;
         }
-        self.playback.time = seconds;
-        self.pose();
+        self.time = seconds;
+        self.pose(model)
     }
 
-    /// The clip playing and the time shown.
-    pub fn playback(&self) -> Playback {
-        self.playback
-    }
-
-    /// Poses the model as `playback` says and uploads the vertices where they changed.
-    fn pose(&mut self) {
-        let Some(motion) = &self.model.motion else {
-            return;
+    /// Poses `model`'s vertices as this playback says; whether they changed.
+    fn pose(&self, model: &mut Model) -> bool {
+        let Some(motion) = &model.motion else {
+            return false;
         };
-        let mut posed = Vec::with_capacity(self.model.vertices.len());
-        motion.pose_into(self.playback.clip, self.playback.time, &mut posed);
-        if posed == self.model.vertices {
-            return;
+        let mut posed = Vec::with_capacity(model.vertices.len());
+        motion.pose_into(self.clip, self.time, &mut posed);
+        if posed == model.vertices {
+            return false;
         }
-        self.model.vertices = posed;
-        self.scene
-            .write_vertices(&self.gpu.queue, &self.model.vertices);
-        self.model_version += 1;
+        model.vertices = posed;
+        true
     }
 }
 

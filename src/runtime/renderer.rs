@@ -194,6 +194,41 @@ impl Renderer {
         self.model_version += 1;
     }
 
+    /// Plays `clip` of the model's motion (`None`: the rest pose) from time 0. The camera
+    /// then frames every pose of the clip sampled at `fps`, computed once here, so a
+    /// moving character does not make the camera breathe. A model without motion, or a
+    /// clip past its clips, is an error naming the clips there are.
+    pub fn set_clip(&mut self, clip: Option<usize>, fps: f32) -> Result<(), RuntimeError> {
+        let moved = self.playback.play(&mut self.model, clip, fps)?;
+        // The framing changed even where the first pose is the rest pose.
+        self.model_version += 1;
+        self.upload_pose(moved);
+        Ok(())
+    }
+
+    /// Shows the time `seconds` of the clip playing (clamped to the clip, as the glTF
+    /// spec holds a channel's first and last values); nothing without a clip. The same
+    /// time twice is no change.
+    pub fn set_time(&mut self, seconds: f32) {
+        let moved = self.playback.seek(&mut self.model, seconds);
+        self.upload_pose(moved);
+    }
+
+    /// The clip playing and the time shown.
+    pub fn playback(&self) -> Playback {
+        self.playback
+    }
+
+    /// Writes a new pose over the vertex buffer: the model's version moves on, so what
+    /// depends on the geometry redraws (`playback.rs`).
+    fn upload_pose(&mut self, moved: bool) {
+        if moved {
+            self.scene
+                .write_vertices(&self.gpu.queue, &self.model.vertices);
+            self.model_version += 1;
+        }
+    }
+
     /// Reads shaders from `overrides` where it has them (the editor's hot reload). Every
     /// overridden shader is composed and validated first: on an error nothing changes
     /// (the pipelines built so far keep running) and the error names the file and line.
