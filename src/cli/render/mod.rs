@@ -243,24 +243,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     });
 
     let (width, height) = args.size;
-    let large = u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS;
-    let progress = match args.frames.is_single() {
-        true => Steps::new(
-            large,
-            &[
-                "loading the model",
-                "opening the GPU",
-                "rendering",
-                "encoding the PNG",
-                "writing",
-            ],
-        ),
-        false => Steps::with_len(
-            true,
-            &["loading the model", "opening the GPU", "rendering frames"],
-            2 + u64::from(args.frames.len()),
-        ),
-    };
+    let progress = progress_for(&args);
     let confinement = args.assets.confinement()?;
     let model = match &args.model {
         Some(path) => {
@@ -489,6 +472,29 @@ fn render_frames(
             .map_err(|_| anyhow::anyhow!("the thread writing the frames panicked"))?;
         rendered.and(written)
     })
+}
+
+/// The steps a run shows: a large still's, or one a frame.
+fn progress_for(args: &RenderArgs) -> Steps {
+    let (width, height) = args.size;
+    let large = u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS;
+    match args.frames.is_single() {
+        true => Steps::new(
+            large,
+            &[
+                "loading the model",
+                "opening the GPU",
+                "rendering",
+                "encoding the PNG",
+                "writing",
+            ],
+        ),
+        false => Steps::with_len(
+            true,
+            &["loading the model", "opening the GPU", "rendering frames"],
+            2 + u64::from(args.frames.len()),
+        ),
+    }
 }
 
 /// The clip `asked` names: a clip of that name, else its index.
