@@ -247,6 +247,7 @@ fn both_reinhard_forms_match_f64_map_the_white_point_to_one_and_stay_finite() {
     let source = std::fs::read_to_string(common::root().join("shaders/pointwise/tone_map.wgsl"))
         .expect("shader");
     let reinhard = common::wgsl_function(&source, "reinhard");
+    let params = common::wgsl_struct(&source, "Params");
     let mut inputs = Vec::new();
     for white in [1e-30f32, 1e-6, 0.5, 1.0, 1.3, 4.0, 1e6] {
         for extended in [0.0f32, 1.0] {
@@ -258,10 +259,12 @@ fn both_reinhard_forms_match_f64_map_the_white_point_to_one_and_stay_finite() {
     let out = run(
         &format!(
             "#import inkgraph::safe::HALF_MAX
-struct Params {{ curve: vec4<f32>, background: vec4<f32> }}
+{params}
 {reinhard}
 fn eval(x: vec4<f32>) -> vec4<f32> {{
-    let params = Params(vec4<f32>(x.y, x.z, 0.0, 0.0), vec4<f32>(0.0));
+    var params: Params;
+    params.white = x.y;
+    params.extended = x.z;
     return vec4<f32>(reinhard(params, x.x));
 }}"
         ),

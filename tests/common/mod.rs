@@ -461,9 +461,20 @@ pub fn labelled_pieces(on: &[bool], width: usize, height: usize) -> (Vec<Piece>,
 
 /// The text of `fn name(...) { ... }` in `source` (brace-matched).
 pub fn wgsl_function(source: &str, name: &str) -> String {
+    wgsl_item(source, &format!("fn {name}("))
+}
+
+/// The text of `struct name { … }` in WGSL `source` (a node's `Params`, so a test
+/// builds the very struct the shader reads).
+pub fn wgsl_struct(source: &str, name: &str) -> String {
+    wgsl_item(source, &format!("struct {name} {{"))
+}
+
+/// The item of `source` that starts with `head`, through its closing brace.
+fn wgsl_item(source: &str, head: &str) -> String {
     let start = source
-        .find(&format!("fn {name}("))
-        .unwrap_or_else(|| panic!("fn {name} not found"));
+        .find(head)
+        .unwrap_or_else(|| panic!("{head} not found"));
     let open = start + source[start..].find('{').expect("body");
     let mut depth = 0;
     for (i, c) in source[open..].char_indices() {
@@ -478,7 +489,7 @@ pub fn wgsl_function(source: &str, name: &str) -> String {
             _ => {}
         }
     }
-    panic!("fn {name}: unbalanced braces")
+    panic!("{head}: unbalanced braces")
 }
 
 /// Every registered kind's shader, composed as a renderer composes it for an adapter
