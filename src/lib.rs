@@ -11,6 +11,7 @@ pub mod defaults;
 pub mod docs;
 #[cfg(feature = "editor")]
 pub mod editor;
+pub mod frames;
 pub mod graph;
 pub mod nodes;
 pub mod plan;

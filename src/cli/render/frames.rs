@@ -6,6 +6,7 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use inkgraph::frames::{numbered, ClipTime};
 use inkgraph::graph::Graph;
 use inkgraph::runtime::Renderer;
 
@@ -46,33 +47,14 @@ impl FrameRange {
         self.count && self.numbers.len() == 1
     }
 
-    /// The file frame `number` goes to: `out` itself for a single frame; else the last
-    /// run of `#` in its file name replaced by the number, zero-padded to the run's
-    /// length, or, without one, `_` and the number padded to four digits before the
-    /// extension (Blender's convention, with an underscore).
+    /// The file frame `number` goes to: `out` itself for a single frame, else `out`
+    /// numbered as [`inkgraph::frames::numbered`] says (the last run of `#`, or `_0001`
+    /// before the extension).
     pub fn path(&self, out: &Path, number: u32) -> PathBuf {
         if self.is_single() {
             return out.to_path_buf();
         }
-        let name = out
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let name = match name.rfind('#') {
-            Some(last) => {
-                let first = name[..last].rfind(|c| c != '#').map_or(0, |i| i + 1);
-                let width = last + 1 - first;
-                format!("{}{number:0width$}{}", &name[..first], &name[last + 1..])
-            }
-            None => {
-                let (stem, extension) = match name.rfind('.') {
-                    Some(dot) if dot > 0 => name.split_at(dot),
-                    _ => (name.as_str(), ""),
-                };
-                format!("{stem}_{number:04}{extension}")
-            }
-        };
-        out.with_file_name(name)
+        numbered(out, number)
     }
 
     /// What an interrupted render says it wrote: the first `written` frames of the
@@ -184,22 +166,6 @@ impl Turntable {
     }
 }
 
-/// Where a clip's frames are in time: frame F at `start + (F − 1) / fps` seconds, so
-/// frame 1 is the `--time` asked (a still's pose, or the first frame's).
-pub struct ClipTime {
-    /// Seconds of frame 1.
-    pub start: f32,
-    /// Frames a second.
-    pub fps: f32,
-}
-
-impl ClipTime {
-    /// The time of frame `number`, in `f64` so a long range does not drift.
-    pub fn of(&self, number: u32) -> f32 {
-        (f64::from(self.start) + f64::from(number - 1) / f64::from(self.fps)) as f32
-    }
-}
-
 /// What changes from frame to frame: the turntable's angle, the clip's time, both or
 /// neither (a still).
 pub struct Timeline {
@@ -267,22 +233,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn frames_are_numbered_in_place_of_hashes_or_before_the_extension() {
+    fn a_single_frame_keeps_its_name_and_a_range_is_numbered() {
         let range = FrameRange::parse("1-200", 1000).unwrap();
-        let path = |out: &str, number| range.path(Path::new(out), number);
+        assert_eq!(
+            range.path(Path::new("out/fox_##.png"), 3),
+            Path::new("out/fox_03.png")
+        );
         let single = FrameRange::count(1);
         assert_eq!(
             single.path(Path::new("out/fox.png"), 1),
             Path::new("out/fox.png")
         );
-        assert_eq!(path("out/fox.png", 3), Path::new("out/fox_0003.png"));
-        assert_eq!(path("out/fox_##.png", 3), Path::new("out/fox_03.png"));
-        // The last run counts; a number longer than the run is written whole.
-        assert_eq!(path("a#b###.png", 7), Path::new("a#b007.png"));
-        assert_eq!(path("f##.png", 120), Path::new("f120.png"));
-        // A folder's dots and hashes are left alone.
-        assert_eq!(path("v1.2/##/shot", 2), Path::new("v1.2/##/shot_0002"));
-        assert_eq!(path(".png", 2), Path::new(".png_0002"));
         // A one-frame chunk of a job is numbered like the job's frames.
         let chunk = FrameRange::parse("5-5", 10).unwrap();
         assert_eq!(chunk.path(Path::new("f_##.png"), 5), Path::new("f_05.png"));

@@ -17,7 +17,8 @@ use super::output::{png_bytes, prepare_outputs, write_all_atomic};
 use super::progress::Steps;
 
 mod frames;
-use frames::{ClipTime, FrameRange, Timeline, Turntable};
+use frames::{FrameRange, Timeline, Turntable};
+use inkgraph::frames::ClipTime;
 
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
