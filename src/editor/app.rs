@@ -1,6 +1,7 @@
 //! The editor's state and its frame: [`EditorApp`] is a composition of the session (the
-//! document as a file), the preview link (the worker and its answers), the shader watch,
-//! the graph view and the window, and [`EditorApp::show`] draws one frame from them.
+//! document as a file), the preview link (the worker and its answers), the timeline
+//! (the model's clip and time), the shader watch, the graph view and the window, and
+//! [`EditorApp::show`] draws one frame from them.
 //! The graph document is the only source of truth; every change goes through
 //! [`History::apply`](crate::graph::edit::History::apply) as an [`Edit`], and the graph
 //! view and the previews are rebuilt from the document. The panels, dialogs, keys and
@@ -30,6 +31,8 @@ use super::preview_link::{Notice, PreviewLink};
 use super::problems::Problems;
 use super::session::{read_document, Session};
 use super::shader_watch::ShaderWatch;
+use super::timeline::Timeline;
+pub use super::timeline::TimelineState;
 use super::window::Window;
 
 /// How the editor starts.
@@ -101,6 +104,8 @@ pub struct EditorApp {
     pub(super) session: Session,
     /// The preview worker and what it sent back.
     pub(super) link: PreviewLink,
+    /// The model's clip and time.
+    pub(super) timeline: Timeline,
     /// Shader hot reload.
     pub(super) shaders: ShaderWatch,
     /// The snarl view of the document.
@@ -152,6 +157,7 @@ impl EditorApp {
             }
         };
         let model = load(options.model.as_deref())?;
+        let timeline = Timeline::new(clips_of(&model));
         let link = PreviewLink::start(render_state, model);
         let recovered = files::recoverable_autosave(options.graph.as_deref(), &options.data_dir);
         let previewed = graph_view::output_of(&doc).unwrap_or(Endpoint {
@@ -168,6 +174,7 @@ impl EditorApp {
                 &options.config_dir,
             ),
             link,
+            timeline,
             shaders: ShaderWatch::new(options.shaders.clone()),
             view: GraphView::default(),
             selected: BTreeSet::new(),
@@ -361,14 +368,17 @@ impl EditorApp {
         self.selected.retain(|id| doc.nodes.contains_key(id));
     }
 
-    /// Sends a preview request when the graph, the previewed socket or the model changed
-    /// and the graph checks; a graph with problems keeps the last good frame.
+    /// Sends a preview request when the graph, the previewed socket, the model or its
+    /// pose changed and the graph checks; a graph with problems keeps the last good
+    /// frame.
     fn request_preview(&mut self) {
         let sizes = (self.options.preview_size, self.options.thumbnail_size);
+        let pose = (self.timeline.pose(), self.timeline.playing());
         let (session, catalog) = (&self.session, self.catalog);
-        self.link.request(&session.doc, &self.previewed, sizes, || {
-            session.checked_graph(catalog)
-        });
+        self.link
+            .request(&session.doc, &self.previewed, sizes, pose, || {
+                session.checked_graph(catalog)
+            });
     }
 
     /// Acts on what the worker's events tell: messages, shader verdicts.
@@ -397,6 +407,7 @@ impl EditorApp {
     pub fn load_model(&mut self, path: &Path) {
         match load_model(path) {
             Ok(model) => {
+                self.timeline.set_clips(clips_of(&model));
                 self.link.set_model(model);
                 self.session.model_path = Some(path.to_path_buf());
                 self.message = Some((format!("model {}", path.display()), false));
@@ -406,9 +417,52 @@ impl EditorApp {
     }
 
     /// The `inkgraph render` command line that reproduces the current view: the saved
-    /// file plus a `--set` for each parameter changed since.
+    /// file plus a `--set` for each parameter changed since, and the clip and time shown.
     pub fn command_line(&self) -> String {
-        self.session.command_line(self.catalog)
+        let state = self.timeline.state();
+        let clip = state
+            .clip
+            .as_deref()
+            .map(|name| (name, state.time, state.fps));
+        self.session.command_line(self.catalog, clip)
+    }
+
+    /// What the timeline shows; `None` for a model without clips (no timeline).
+    pub fn timeline(&self) -> Option<TimelineState> {
+        (!self.timeline.clips.is_empty()).then(|| self.timeline.state())
+    }
+
+    /// Shows the clip called `name` (`None`: the rest pose) from frame 1, as the clip
+    /// box does; whether the model has it.
+    pub fn choose_clip(&mut self, name: Option<&str>) -> bool {
+        let clip = name.map(|n| self.timeline.clips.iter().position(|c| c.name == n));
+        match clip {
+            Some(None) => false,
+            Some(Some(index)) => {
+                self.timeline.choose(Some(index));
+                true
+            }
+            None => {
+                self.timeline.choose(None);
+                true
+            }
+        }
+    }
+
+    /// Shows frame `frame` of the clip (kept within it), as a scrub does.
+    pub fn seek(&mut self, frame: u32) {
+        self.timeline.seek(frame);
+    }
+
+    /// Sets the timeline's rate, as its fps field does (the time shown stays).
+    pub fn set_fps(&mut self, fps: f32) {
+        self.timeline.set_fps(fps);
+    }
+
+    /// How many preview requests went out while the worker still rendered the last
+    /// one, with a clip playing (playing waits for each frame: none).
+    pub fn queued_while_playing(&self) -> u64 {
+        self.link.queued_while_playing
     }
 
     /// Draws one frame.
@@ -446,6 +500,7 @@ impl EditorApp {
                 .show(&ctx, keys::help);
         }
         self.keyboard(&ctx);
+        self.play(&ctx);
 
         let title = self.title();
         self.window.set_title(&ctx, title);
@@ -484,6 +539,14 @@ impl EditorApp {
         let notices = self.link.wait_export(&self.session.doc);
         self.hear(notices);
     }
+}
+
+/// The model's clips (none for a model that does not move).
+fn clips_of(model: &Model) -> Vec<crate::scene::ClipInfo> {
+    model
+        .motion
+        .as_ref()
+        .map_or(Vec::new(), |m| m.clips().to_vec())
 }
 
 /// The model file, or the embedded procedural scene.

@@ -1,5 +1,6 @@
 //! `File → Copy the command line`: the `inkgraph render` command that reproduces the
-//! current view, the saved file plus a `--set` for each parameter changed since.
+//! current view, the saved file plus a `--set` for each parameter changed since, and
+//! the clip shown with its time.
 //! Separate because it speaks the CLI's language (its quoting, its value syntax), not
 //! the editor's.
 
@@ -8,8 +9,13 @@ use crate::graph::{check, Catalog, GraphDocument, Value};
 use super::session::Session;
 
 impl Session {
-    /// The `inkgraph render` command line that reproduces the document.
-    pub(super) fn command_line(&self, catalog: &dyn Catalog) -> String {
+    /// The `inkgraph render` command line that reproduces the document, with the model
+    /// posed at `clip` (name, seconds, the rate its camera frames it at).
+    pub(super) fn command_line(
+        &self,
+        catalog: &dyn Catalog,
+        clip: Option<(&str, f32, f32)>,
+    ) -> String {
         let mut parts = vec!["inkgraph".to_string(), "render".to_string()];
         match &self.file {
             Some(f) => parts.push(shell_quote(&f.display().to_string())),
@@ -18,6 +24,13 @@ impl Session {
         if let Some(m) = &self.model_path {
             parts.push("--model".to_string());
             parts.push(shell_quote(&m.display().to_string()));
+        }
+        if let Some((name, time, fps)) = clip {
+            parts.extend(["--animation".to_string(), shell_quote(name)]);
+            parts.extend(["--time".to_string(), time.to_string()]);
+            if fps != super::timeline::DEFAULT_FPS {
+                parts.extend(["--fps".to_string(), fps.to_string()]);
+            }
         }
         let saved = if self.file.is_some() {
             GraphDocument::from_ron(&self.saved).ok()

@@ -74,6 +74,7 @@ impl EditorApp {
             .input(|i| i.pointer.latest_pos())
             .unwrap_or(self.view.viewport.center());
         let in_graph = self.view.viewport.contains(pointer);
+        self.timeline_keys(ctx, in_graph);
         let pressed = |key| ctx.input(|i| i.key_pressed(key) && !i.modifiers.command);
         if pressed(Key::F1) {
             self.show_keys = !self.show_keys;

@@ -46,6 +46,14 @@ pub const KEYS: &[Key] = &[
         "undo / redo (a slider or node drag is one step)",
     ),
     key("Ctrl+S", "save"),
+    key(
+        "Space (pointer off the graph)",
+        "play / pause the clip shown in the timeline (a model with clips)",
+    ),
+    key(
+        "Left / Right, Shift+Left / Shift+Right",
+        "the clip's previous / next frame, its first / last frame",
+    ),
     key("Home", "fit the graph in the view"),
     key(
         "drag / Shift+drag / scroll on the preview",

@@ -24,4 +24,5 @@ mod preview_link;
 mod problems;
 mod session;
 mod shader_watch;
+mod timeline;
 mod window;

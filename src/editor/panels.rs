@@ -1,5 +1,5 @@
-//! The panels around the graph: the menu bar, the status bar, the large preview and the
-//! selected node's parameters. Separate from the graph panel and the dialogs: each of
+//! The panels around the graph: the menu bar, the status bar, the large preview (with
+//! the timeline under it, [`super::timeline`]) and the selected node's parameters. Separate from the graph panel and the dialogs: each of
 //! these only draws what the app holds and turns a click into a call of the app's
 //! commands; none keeps state of its own.
 
@@ -184,6 +184,7 @@ impl EditorApp {
             );
         }
         self.camera_gestures(ui, &response);
+        self.timeline_panel(ui);
         for p in &self.problems.graph {
             ui.colored_label(ERROR, p);
         }

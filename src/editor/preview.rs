@@ -7,7 +7,9 @@
 //!
 //! Two renderers: one for the large preview and one for the thumbnails, so the
 //! thumbnails' small frames never evict the preview's cached nodes (the cache is per node
-//! and per frame size).
+//! and per frame size). A request carries the pose (a clip, its rate and a time): each
+//! renderer is set to it before its frame, so a new time re-runs only what depends on
+//! the geometry.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -16,9 +18,24 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::graph::{Endpoint, Graph};
-use crate::runtime::{DisplayTexture, FrameStats, Gpu, Renderer, ShaderOverrides, StepState};
+use crate::runtime::{
+    DisplayTexture, FrameStats, Gpu, Renderer, RuntimeError, ShaderOverrides, StepState,
+};
 use crate::scene::Model;
 use crate::untrusted::Confinement;
+
+/// A pose of the model: `time` seconds into clip `clip` (an index into the model's
+/// clips), the camera framing every pose of the clip sampled at `fps`
+/// ([`Renderer::set_clip`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipPose {
+    /// The clip.
+    pub clip: usize,
+    /// The frame rate the clip is framed at.
+    pub fps: f32,
+    /// Seconds from the clip's start.
+    pub time: f32,
+}
 
 /// What to render.
 #[derive(Clone)]
@@ -35,6 +52,8 @@ pub struct PreviewRequest {
     pub thumbnails: Vec<Endpoint>,
     /// Thumbnail size (square).
     pub thumbnail_size: u32,
+    /// The model's pose; `None`: the rest pose.
+    pub pose: Option<ClipPose>,
 }
 
 /// A finished render.
@@ -252,6 +271,8 @@ fn worker(
         renderer.set_confinement(Confinement::anywhere());
         Ok(renderer)
     };
+    // The clip (and rate) each renderer frames, as last set.
+    let (mut main_clip, mut thumbs_clip) = (None, None);
     let (mut main, mut thumbs) = match (open(), open()) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
@@ -272,6 +293,7 @@ fn worker(
             Job::Model(new) => {
                 main.set_model((*new).clone());
                 thumbs.set_model((*new).clone());
+                (main_clip, thumbs_clip) = (None, None);
                 model = *new;
             }
             Job::Shaders(overrides) => {
@@ -309,11 +331,12 @@ fn worker(
                 }
                 let started = Instant::now();
                 let socket = std::slice::from_ref(&request.socket);
-                let (shown, stats) =
-                    match main.frame(&request.graph, request.size, request.size, socket) {
-                        Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
-                        Err(e) => (Err(e), None),
-                    };
+                let (shown, stats) = match pose(&mut main, &mut main_clip, request.pose)
+                    .and_then(|()| main.frame(&request.graph, request.size, request.size, socket))
+                {
+                    Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
+                    Err(e) => (Err(e), None),
+                };
                 // Latency is to the finished image: wait for the GPU (this thread
                 // only; it also keeps the worker from queueing frames ahead of it).
                 let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
@@ -325,9 +348,16 @@ fn worker(
                 }));
                 // Every thumbnail in one frame: one plan, each node once; each
                 // displayed and sent, unless a newer request makes them stale.
+                // (None asked, while a clip plays: none rendered.)
                 let size = request.thumbnail_size;
-                let frame = thumbs.frame(&request.graph, size, size, &request.thumbnails);
-                for texture in frame.map(|f| f.outputs).unwrap_or_default() {
+                let frame = match request.thumbnails.is_empty() {
+                    true => Ok(Vec::new()),
+                    false => pose(&mut thumbs, &mut thumbs_clip, request.pose).and_then(|()| {
+                        let sockets = &request.thumbnails;
+                        Ok(thumbs.frame(&request.graph, size, size, sockets)?.outputs)
+                    }),
+                };
+                for texture in frame.unwrap_or_default() {
                     if pending.is_some() {
                         break;
                     }
@@ -351,6 +381,24 @@ fn worker(
             }
         }
     }
+}
+
+/// Sets `renderer` to `pose`: a clip (framed at its rate) set when it differs from
+/// `framed`, the one set last, then the time.
+fn pose(
+    renderer: &mut Renderer,
+    framed: &mut Option<(usize, f32)>,
+    pose: Option<ClipPose>,
+) -> Result<(), RuntimeError> {
+    let clip = pose.map(|p| (p.clip, p.fps));
+    if *framed != clip {
+        renderer.set_clip(pose.map(|p| p.clip), pose.map_or(1.0, |p| p.fps))?;
+        *framed = clip;
+    }
+    if let Some(pose) = pose {
+        renderer.set_time(pose.time);
+    }
+    Ok(())
 }
 
 /// The same steps as `inkgraph render`: a one-shot renderer (the previews' caches stay

@@ -16,7 +16,7 @@ use crate::runtime::{
 };
 use crate::scene::Model;
 
-use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
+use super::preview::{self, ClipPose, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
 
 /// What the worker's events tell the rest of the editor.
 pub(super) enum Notice {
@@ -31,9 +31,8 @@ pub(super) struct PreviewLink {
     worker: PreviewWorker,
     /// The generation of the last request; older answers are dropped.
     generation: u64,
-    /// What the last preview request was made from: (the document without positions,
-    /// the socket, the model version).
-    requested: Option<(String, Endpoint, u64)>,
+    /// What the last preview request was made from.
+    requested: Option<Requested>,
     model_version: u64,
     /// egui's renderer on the device the preview worker renders on: display textures
     /// are registered with it as native textures.
@@ -52,6 +51,22 @@ pub(super) struct PreviewLink {
     pub(super) costs: BTreeMap<String, (StepState, Option<f64>)>,
     /// The running export's step, step count and step name.
     pub(super) exporting: Option<(usize, usize, &'static str)>,
+    /// How many large previews have come back (the timeline counts those it played).
+    pub(super) delivered: u64,
+    /// Poses asked while a clip played and the worker still rendered the last request
+    /// (none: playing waits for each frame).
+    pub(super) queued_while_playing: u64,
+}
+
+/// What a preview request was made from: the document without positions, the socket,
+/// the model version, the pose, and whether it asked for the thumbnails (not while a
+/// clip plays).
+struct Requested {
+    document: String,
+    socket: Endpoint,
+    model_version: u64,
+    pose: Option<ClipPose>,
+    thumbnails: bool,
 }
 
 impl PreviewLink {
@@ -83,6 +98,8 @@ impl PreviewLink {
             latency_ms: None,
             costs: BTreeMap::new(),
             exporting: None,
+            delivered: 0,
+            queued_while_playing: 0,
         }
     }
 
@@ -104,14 +121,17 @@ impl PreviewLink {
         read_display(&state.device, &state.queue, &shown.display).ok()
     }
 
-    /// Sends a preview request when the graph, the previewed socket or the model changed
-    /// and the graph checks (`checked`, called only then); a graph with problems keeps
-    /// the last good frame. `sizes`: the preview's and each thumbnail's side.
+    /// Sends a preview request when the graph, the previewed socket, the model or its
+    /// pose changed and the graph checks (`checked`, called only then); a graph with
+    /// problems keeps the last good frame. `sizes`: the preview's and each thumbnail's
+    /// side; while a clip is `playing` only the preview is rendered, the thumbnails
+    /// once it stops.
     pub(super) fn request(
         &mut self,
         doc: &GraphDocument,
         previewed: &Endpoint,
         sizes: (u32, u32),
+        (pose, playing): (Option<ClipPose>, bool),
         checked: impl FnOnce() -> Result<Graph, Vec<Diagnostic>>,
     ) {
         // Positions do not change the image: moving a node renders nothing.
@@ -119,9 +139,25 @@ impl PreviewLink {
         for node in unplaced.nodes.values_mut() {
             node.pos = (0.0, 0.0);
         }
-        let key = (unplaced.to_ron(), previewed.clone(), self.model_version);
-        if self.requested.as_ref() == Some(&key) {
+        let key = Requested {
+            document: unplaced.to_ron(),
+            socket: previewed.clone(),
+            model_version: self.model_version,
+            pose,
+            thumbnails: !playing,
+        };
+        // The same image asked again only for the thumbnails it went without.
+        let same = self.requested.as_ref().is_some_and(|r| {
+            (&r.document, &r.socket, r.model_version, r.pose)
+                == (&key.document, &key.socket, key.model_version, key.pose)
+                && (r.thumbnails || playing)
+        });
+        if same {
             return;
+        }
+        let new_pose = self.requested.as_ref().is_none_or(|r| r.pose != pose);
+        if playing && new_pose && self.rendering() {
+            self.queued_while_playing += 1;
         }
         self.requested = Some(key);
         let Ok(graph) = checked() else {
@@ -137,7 +173,10 @@ impl PreviewLink {
             graph.output.clone()
         };
         self.generation += 1;
-        let thumbnails = preview::thumbnail_sockets(&graph);
+        let thumbnails = match playing {
+            true => Vec::new(),
+            false => preview::thumbnail_sockets(&graph),
+        };
         self.worker.request(PreviewRequest {
             generation: self.generation,
             graph,
@@ -145,6 +184,7 @@ impl PreviewLink {
             size: sizes.0,
             thumbnails,
             thumbnail_size: sizes.1,
+            pose,
         });
     }
 
@@ -208,6 +248,7 @@ impl PreviewLink {
                         continue;
                     }
                     self.latency_ms = Some(result.latency_ms);
+                    self.delivered += 1;
                     match result.main {
                         Ok(display) => {
                             self.preview = Some(self.register(self.preview.as_ref(), display));
