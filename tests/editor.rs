@@ -944,6 +944,45 @@ fn the_timeline_keys_act_off_the_graph_and_space_on_the_graph_still_searches() {
 }
 
 #[test]
+fn the_clip_and_time_are_saved_beside_the_look_not_in_it() {
+    let (dir, file, options) = setup_fox();
+    let (shown, posed) = {
+        let mut harness = harness(options.clone());
+        pick_clip(&mut harness, "Walk (0.71 s)");
+        harness.get_by_label("loop").click();
+        harness.state_mut().set_fps(30.0);
+        harness.state_mut().seek(7);
+        harness.run_steps(1);
+        assert!(
+            !harness.state_mut().title().contains('*'),
+            "the timeline is not the look"
+        );
+        let shown = harness.state().timeline().unwrap();
+        assert_eq!(
+            (shown.clip.as_deref(), shown.frame, shown.fps, shown.looping),
+            (Some("Walk"), 7, 30.0, false)
+        );
+        settle(&mut harness);
+        let posed = preview(&harness);
+        harness.key_press_modifiers(Modifiers::COMMAND, Key::S);
+        harness.run_steps(2);
+        (shown, posed)
+    };
+
+    let look = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(look, SKETCH.replace("version: 1,", "version: 2,"));
+    assert!(!look.contains("Walk"));
+    let state = std::fs::read_to_string(dir.path().join(".sketch.ron.editor"))
+        .expect("the editor's state beside the look");
+    assert!(state.contains("\"Walk\""), "{state}");
+
+    let harness = harness(options);
+    assert_eq!(harness.state().timeline(), Some(shown));
+    assert_eq!(preview(&harness), posed, "the same pose comes back");
+    harness.get_by_label("frame 7 / 22 · 0.200 s");
+}
+
+#[test]
 fn snapshot_of_the_timeline_under_the_preview() {
     let (_dir, _file, mut options) = setup_fox();
     options.preview_size = 256;

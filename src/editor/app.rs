@@ -194,6 +194,7 @@ impl EditorApp {
         }
         app.check_shaders();
         app.refresh();
+        app.restore_state();
         Ok(app)
     }
 

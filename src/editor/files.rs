@@ -55,15 +55,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
 /// Where the autosave of `file` lives: beside it, hidden, `.<name>.autosave`; for an
 /// untitled graph, `untitled.ron.autosave` in the editor's data directory.
 pub fn autosave_path(file: Option<&Path>, data_dir: &Path) -> PathBuf {
+    beside(file, data_dir, "autosave")
+}
+
+/// Where the editor's state for `file` lives (what is not the look's: the model's clip
+/// and time): beside it, hidden, `.<name>.editor`; for an untitled graph,
+/// `untitled.ron.editor` in the editor's data directory.
+pub fn state_path(file: Option<&Path>, data_dir: &Path) -> PathBuf {
+    beside(file, data_dir, "editor")
+}
+
+/// `.<name>.<suffix>` beside `file`, or `untitled.ron.<suffix>` in `data_dir`.
+fn beside(file: Option<&Path>, data_dir: &Path, suffix: &str) -> PathBuf {
     match file {
         Some(file) => {
             let name = file
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "graph.ron".to_string());
-            file.with_file_name(format!(".{name}.autosave"))
+            file.with_file_name(format!(".{name}.{suffix}"))
         }
-        None => data_dir.join("untitled.ron.autosave"),
+        None => data_dir.join(format!("untitled.ron.{suffix}")),
     }
 }
 

@@ -3,9 +3,17 @@
 //! and the editor's file commands (new, open, save, save as, autosave, recover) built on
 //! them. Separate from the app so that everything that decides "is this work saved?"
 //! sits together.
+//!
+//! Beside the look the editor keeps its own state ([`EditorState`], `.NAME.ron.editor`,
+//! RON): what it shows that is not the look's, the model's clip, time, rate and loop
+//! (a look is independent of a model). It is written with every save and autosave and
+//! on exit when it changed, read back when the look is opened; it never marks the look
+//! unsaved.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
 
 use crate::graph::edit::{canonical_ron, History};
 use crate::graph::{check, Catalog, Diagnostic, Graph, GraphDocument};
@@ -16,6 +24,42 @@ use super::browser::Browse;
 use super::dialogs::Dialog;
 use super::files::{self, FileError, RecentFiles};
 use super::graph_view;
+use super::timeline::DEFAULT_FPS;
+
+/// The editor's state beside a look: what it shows that is not the look's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub(super) struct EditorState {
+    /// The timeline, once a model with clips was shown.
+    pub(super) timeline: Option<SavedTimeline>,
+}
+
+/// What is kept of the timeline: the clip by name (the model's clips are matched by
+/// name when it is read back), the time shown, the rate and loop.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub(super) struct SavedTimeline {
+    /// The clip's name; `None`: the rest pose.
+    pub(super) clip: Option<String>,
+    /// Seconds into the clip.
+    pub(super) time: f32,
+    /// Frames a second.
+    pub(super) fps: f32,
+    /// Whether playing wraps around.
+    pub(super) looping: bool,
+}
+
+impl Default for SavedTimeline {
+    /// A fresh timeline's: the rest pose at the command line's rate, looping.
+    fn default() -> Self {
+        SavedTimeline {
+            clip: None,
+            time: 0.0,
+            fps: DEFAULT_FPS,
+            looping: true,
+        }
+    }
+}
 
 /// The document being edited and what it is compared with.
 pub(super) struct Session {
@@ -34,6 +78,8 @@ pub(super) struct Session {
     pub(super) recent: RecentFiles,
     last_autosave: Instant,
     autosaved_revision: u64,
+    /// The editor's state file and what it holds (as read or last written).
+    state: Option<(PathBuf, EditorState)>,
 }
 
 impl Session {
@@ -56,6 +102,7 @@ impl Session {
             recent: RecentFiles::load(config_dir),
             last_autosave: Instant::now(),
             autosaved_revision: 0,
+            state: None,
         }
     }
 
@@ -177,6 +224,7 @@ impl EditorApp {
                 self.session.mark_saved(text);
                 self.message = Some((format!("saved {}", path.display()), false));
                 self.remember(path);
+                self.save_state();
                 true
             }
             Err(e) => {
@@ -190,6 +238,61 @@ impl EditorApp {
     pub fn autosave(&mut self) {
         if let Err(e) = self.session.autosave(&self.options.data_dir, self.catalog) {
             self.message = Some((format!("autosave: {e}"), true));
+        }
+        self.save_state();
+    }
+
+    /// Writes the editor's state beside the look when it differs from what the file
+    /// holds. A fresh timeline is not written where there is no file yet, and a model
+    /// without clips keeps the timeline the file has.
+    pub(super) fn save_state(&mut self) {
+        let path = files::state_path(self.session.file.as_deref(), &self.options.data_dir);
+        let held = self.session.state.as_ref().filter(|(p, _)| *p == path);
+        let held = held.map(|(_, state)| state.clone());
+        let timeline = match self.timeline.clips.is_empty() {
+            true => held.as_ref().and_then(|s| s.timeline.clone()),
+            false => Some(self.timeline.saved()),
+        };
+        let state = EditorState { timeline };
+        let fresh = [
+            EditorState::default(),
+            EditorState {
+                timeline: Some(SavedTimeline::default()),
+            },
+        ];
+        if held.as_ref() == Some(&state) || (held.is_none() && fresh.contains(&state)) {
+            return;
+        }
+        let text = ron::ser::to_string_pretty(&state, ron::ser::PrettyConfig::new())
+            .expect("the editor's state serialises");
+        match files::write_atomic(&path, text.as_bytes()) {
+            Ok(()) => self.session.state = Some((path, state)),
+            Err(e) => self.message = Some((format!("editor state: {e}"), true)),
+        }
+    }
+
+    /// Reads the editor's state beside the look, if there is one, and shows it; a file
+    /// that does not parse is left alone, with a message.
+    pub(super) fn restore_state(&mut self) {
+        let path = files::state_path(self.session.file.as_deref(), &self.options.data_dir);
+        self.session.state = None;
+        if !path.exists() {
+            return;
+        }
+        let read = files::read_text(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|text| {
+                ron::from_str::<EditorState>(&text)
+                    .map_err(|e| format!("{}: {e} (ignored)", path.display()))
+            });
+        match read {
+            Ok(state) => {
+                if let Some(timeline) = &state.timeline {
+                    self.timeline.restore(timeline);
+                }
+                self.session.state = Some((path, state));
+            }
+            Err(e) => self.message = Some((e, true)),
         }
     }
 
@@ -234,6 +337,7 @@ impl EditorApp {
                 self.changed();
                 self.session.mark_saved(saved);
                 self.view.fit_requested = true;
+                self.restore_state();
             }
             Err(e) => self.message = Some((e.to_string(), true)),
         }

@@ -5,7 +5,8 @@
 //! worker has delivered the last frame asked (a frame is never queued behind another):
 //! a slow machine drops frames and the achieved rate is shown. The pose reaches the
 //! worker inside the preview request ([`super::preview::ClipPose`]); the UI thread never
-//! renders.
+//! renders. What is saved of it is in the editor's state beside the look
+//! ([`super::session`]), never in the look.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -15,6 +16,7 @@ use crate::scene::ClipInfo;
 
 use super::app::EditorApp;
 use super::preview::ClipPose;
+use super::session::SavedTimeline;
 
 /// The frame rate a timeline starts at (the command line's default).
 pub(super) const DEFAULT_FPS: f32 = 24.0;
@@ -218,6 +220,36 @@ impl Timeline {
             playing: self.playing(),
             achieved_fps: self.achieved_fps(),
         }
+    }
+
+    /// What the editor's state keeps of it.
+    pub(super) fn saved(&self) -> SavedTimeline {
+        SavedTimeline {
+            clip: self.clip_name(),
+            time: self.time(),
+            fps: self.fps,
+            looping: self.looping,
+        }
+    }
+
+    /// Shows what was saved: the clip of that name if the model has one (else the rest
+    /// pose), the frame nearest the time, the rate and loop.
+    pub(super) fn restore(&mut self, saved: &SavedTimeline) {
+        self.clock = None;
+        self.fps = if FPS_RANGE.contains(&saved.fps) {
+            saved.fps
+        } else {
+            DEFAULT_FPS
+        };
+        self.looping = saved.looping;
+        let clip = saved.clip.as_ref();
+        self.clip = clip.and_then(|n| self.clips.iter().position(|c| &c.name == n));
+        let time = if saved.time.is_finite() {
+            saved.time
+        } else {
+            0.0
+        };
+        self.frame = self.times().frame_at(time).clamp(1, self.frames());
     }
 
     /// The clip box: the rest pose or a clip, as wide as the room left.
@@ -430,17 +462,21 @@ mod tests {
     }
 
     #[test]
-    fn a_new_rate_keeps_the_time() {
+    fn a_new_rate_keeps_the_time_and_a_saved_state_comes_back() {
         let mut timeline = walk();
         timeline.seek(13);
         assert_eq!(timeline.time(), 0.5);
         timeline.set_fps(30.0);
         assert_eq!((timeline.frame, timeline.frames()), (16, 22));
+        let saved = timeline.saved();
+        let mut other = Timeline::new(timeline.clips.clone());
+        other.restore(&saved);
+        assert_eq!(other.state(), timeline.state());
         // Another model without that clip: the rest pose.
-        timeline.set_clips(vec![ClipInfo {
+        other.set_clips(vec![ClipInfo {
             name: "Run".into(),
             duration: 1.16,
         }]);
-        assert_eq!((timeline.clip, timeline.frame), (None, 1));
+        assert_eq!((other.clip, other.frame), (None, 1));
     }
 }

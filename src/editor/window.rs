@@ -56,6 +56,7 @@ impl eframe::App for EditorApp {
     }
 
     fn on_exit(&mut self) {
+        self.save_state();
         // A clean exit with unsaved work the user chose to drop keeps the autosave
         // only until it is discarded; a crash leaves it for the next start.
         if self.window.allow_close && !self.is_dirty() {
