@@ -983,6 +983,50 @@ fn the_clip_and_time_are_saved_beside_the_look_not_in_it() {
 }
 
 #[test]
+fn export_writes_the_clips_frames_numbered_and_can_be_cancelled() {
+    let (dir, _file, options) = setup_fox();
+    let mut harness = harness(options);
+    pick_clip(&mut harness, "Walk (0.71 s)");
+    // The export dialog offers the clip's frames and says which files it writes.
+    harness.state_mut().open_export_dialog();
+    harness.run_steps(2);
+    harness
+        .get_by_label("every frame of Walk: 1–18 at 24 fps")
+        .click();
+    harness.run_steps(2);
+    harness.get_by_label("writes render_0001.png … render_0018.png");
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+
+    let out = dir.path().join("fox_##.png");
+    harness.state_mut().export_frames(out.clone(), (32, 32), 1);
+    harness.state_mut().wait_export();
+    let (message, error) = harness.state().message().unwrap();
+    assert!(!error && message.ends_with("(18 frames)"), "{message}");
+    let names = common::names_in(dir.path());
+    let frames: Vec<&String> = names.iter().filter(|n| n.starts_with("fox_")).collect();
+    let expected: Vec<String> = (1..=18).map(|f| format!("fox_{f:02}.png")).collect();
+    assert_eq!(frames, expected.iter().collect::<Vec<_>>());
+    let png = |f: u32| image::open(dir.path().join(format!("fox_{f:02}.png"))).unwrap();
+    assert_eq!((png(1).width(), png(1).height()), (32, 32));
+    assert_ne!(png(1).to_rgb8(), png(9).to_rgb8(), "the fox walks");
+    // Frame F is the clip at (F − 1) / fps, as `render --frames` renders it.
+    let reference = fox_render("Walk", 24.0, 8.0 / 24.0, 32);
+    assert_eq!(png(9).to_rgb8(), reference.to_rgb8());
+
+    let cancelled = dir.path().join("cancelled");
+    std::fs::create_dir(&cancelled).unwrap();
+    harness
+        .state_mut()
+        .export_frames(cancelled.join("f.png"), (32, 32), 1);
+    harness.state_mut().cancel_export();
+    harness.state_mut().wait_export();
+    let (message, _) = harness.state().message().unwrap();
+    assert!(message.starts_with("export cancelled: wrote "), "{message}");
+    assert!(common::names_in(&cancelled).len() < 18);
+}
+
+#[test]
 fn snapshot_of_the_timeline_under_the_preview() {
     let (_dir, _file, mut options) = setup_fox();
     options.preview_size = 256;

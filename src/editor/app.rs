@@ -9,6 +9,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 use egui::Pos2;
@@ -20,13 +21,14 @@ use crate::runtime::{FrameStats, Image};
 use crate::scene::{load_model, Model};
 use eframe::egui_wgpu::RenderState;
 
-pub use super::browser::Browse;
+pub use super::browser::{Browse, ExportSettings};
 pub use super::window::{headless_render_state, run};
 
 use super::dialogs::Dialog;
 use super::files;
 use super::graph_view::{self, GraphView};
 use super::keys;
+use super::preview::{Export, Shot};
 use super::preview_link::{Notice, PreviewLink};
 use super::problems::Problems;
 use super::session::{read_document, Session};
@@ -519,10 +521,43 @@ impl EditorApp {
     }
 
     /// Renders the graph at `size`, supersampled `supersample`×, to `path` through the
-    /// same steps as `inkgraph render`.
+    /// same steps as `inkgraph render`, the model posed as the preview shows it.
     pub fn export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
+        let shot = Shot::Still(self.timeline.pose());
+        self.start_export(path, size, supersample, shot);
+    }
+
+    /// Renders every frame of the clip shown (1 to N at the timeline's rate) to `path`
+    /// numbered as `inkgraph render --frames` numbers it (the last run of `#`, or
+    /// `_0001` before the extension), as [`EditorApp::export`] renders a still.
+    pub fn export_frames(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
+        let Some(pose) = self.timeline.pose() else {
+            self.message = Some(("cannot export frames: choose a clip".to_string(), true));
+            return;
+        };
+        let shot = Shot::Frames {
+            clip: pose.clip,
+            fps: pose.fps,
+            count: self.timeline.frames(),
+        };
+        self.start_export(path, size, supersample, shot);
+    }
+
+    /// Stops the running export before its next frame; the frames written stay.
+    pub fn cancel_export(&mut self) {
+        self.link.cancel_export();
+    }
+
+    fn start_export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32, shot: Shot) {
         match self.session.checked_graph(self.catalog) {
-            Ok(graph) => self.link.export(graph, size, supersample, path),
+            Ok(graph) => self.link.export(Export {
+                graph,
+                size,
+                supersample,
+                path,
+                shot,
+                cancel: Arc::default(),
+            }),
             Err(d) => {
                 self.message = Some((
                     format!(

@@ -21,14 +21,7 @@ pub enum Browse {
     /// Load a model.
     Model,
     /// Choose the export's file; the export dialog comes back with these settings.
-    ExportTo {
-        /// Width to export at.
-        width: u32,
-        /// Height.
-        height: u32,
-        /// Supersampling factor.
-        supersample: u32,
-    },
+    ExportTo(ExportSettings),
     /// Set a `Path` parameter.
     Param {
         /// The node.
@@ -36,6 +29,19 @@ pub enum Browse {
         /// The parameter.
         param: &'static str,
     },
+}
+
+/// The export dialog's settings besides the file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExportSettings {
+    /// Width to export at.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Supersampling factor.
+    pub supersample: u32,
+    /// Every frame of the clip shown, numbered, in place of one still.
+    pub frames: bool,
 }
 
 /// The file browser's filters.
@@ -71,7 +77,7 @@ impl EditorApp {
                 .map_or("graph.ron".to_string(), |n| {
                     n.to_string_lossy().into_owned()
                 }),
-            Browse::ExportTo { .. } => "render.png".to_string(),
+            Browse::ExportTo(_) => "render.png".to_string(),
             _ => String::new(),
         };
         let config = self.browser.config_mut();
@@ -81,12 +87,12 @@ impl EditorApp {
             match &purpose {
                 Browse::Open | Browse::SaveAs => GRAPH_FILES,
                 Browse::Model => MODEL_FILES,
-                Browse::ExportTo { .. } | Browse::Param { .. } => IMAGE_FILES,
+                Browse::ExportTo(_) | Browse::Param { .. } => IMAGE_FILES,
             }
             .to_string(),
         );
         match purpose {
-            Browse::SaveAs | Browse::ExportTo { .. } => self.browser.save_file(),
+            Browse::SaveAs | Browse::ExportTo(_) => self.browser.save_file(),
             _ => self.browser.pick_file(),
         }
         self.browser.set_user_data(purpose);
@@ -112,16 +118,10 @@ impl EditorApp {
                 self.save_as(&path);
             }
             Browse::Model => self.load_model(&path),
-            Browse::ExportTo {
-                width,
-                height,
-                supersample,
-            } => {
+            Browse::ExportTo(settings) => {
                 self.dialog = Some(Dialog::Export {
                     path: path.display().to_string(),
-                    width,
-                    height,
-                    supersample,
+                    settings,
                 })
             }
             Browse::Param { node, param } => {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::graph::edit::canonical_ron;
 
 use super::app::EditorApp;
-use super::browser::Browse;
+use super::browser::{Browse, ExportSettings};
 use super::files;
 
 /// What a confirmation dialog does when the user agrees to drop unsaved work.
@@ -25,9 +25,7 @@ pub(super) enum Dialog {
     Discard(Then),
     Export {
         path: String,
-        width: u32,
-        height: u32,
-        supersample: u32,
+        settings: ExportSettings,
     },
     Recover {
         autosave: PathBuf,
@@ -40,9 +38,12 @@ impl Dialog {
     pub(super) fn export() -> Dialog {
         Dialog::Export {
             path: "render.png".to_string(),
-            width: 1024,
-            height: 1024,
-            supersample: 1,
+            settings: ExportSettings {
+                width: 1024,
+                height: 1024,
+                supersample: 1,
+                frames: false,
+            },
         }
     }
 }
@@ -55,6 +56,11 @@ struct Answer {
 }
 
 impl EditorApp {
+    /// Opens the export dialog (File → Export PNG…).
+    pub fn open_export_dialog(&mut self) {
+        self.dialog = Some(Dialog::export());
+    }
+
     /// Runs `then` now, or asks first when there is unsaved work.
     pub(super) fn guarded(&mut self, then: Then) {
         if self.is_dirty() {
@@ -98,12 +104,9 @@ impl EditorApp {
             ui.set_min_width(360.0);
             match dialog {
                 Dialog::Discard(then) => answer.close = self.discard_dialog(ui, &then),
-                Dialog::Export {
-                    path,
-                    width,
-                    height,
-                    supersample,
-                } => answer = self.export_dialog(ui, path, (width, height), supersample),
+                Dialog::Export { path, settings } => {
+                    answer = self.export_dialog(ui, path, settings)
+                }
                 Dialog::Recover { autosave, text } => {
                     answer.close = self.recover_dialog(ui, &autosave, &text)
                 }
@@ -140,13 +143,13 @@ impl EditorApp {
         close
     }
 
-    /// The export settings: file, size, supersampling.
+    /// The export settings: file, size, supersampling, and (a clip shown) a still or
+    /// every frame of the clip, numbered as `inkgraph render --frames` numbers them.
     fn export_dialog(
         &mut self,
         ui: &mut egui::Ui,
         mut path: String,
-        (mut width, mut height): (u32, u32),
-        mut supersample: u32,
+        mut settings: ExportSettings,
     ) -> Answer {
         let mut close = false;
         ui.label("Export PNG (the same render as `inkgraph render`):");
@@ -154,36 +157,58 @@ impl EditorApp {
             ui.text_edit_singleline(&mut path);
             if ui.button("…").on_hover_text("choose the file").clicked() {
                 close = true;
-                self.browse(Browse::ExportTo {
-                    width,
-                    height,
-                    supersample,
-                });
+                self.browse(Browse::ExportTo(settings));
             }
         });
         ui.horizontal(|ui| {
             ui.add(
-                egui::DragValue::new(&mut width)
+                egui::DragValue::new(&mut settings.width)
                     .range(1..=8192)
                     .prefix("w "),
             );
             ui.add(
-                egui::DragValue::new(&mut height)
+                egui::DragValue::new(&mut settings.height)
                     .range(1..=8192)
                     .prefix("h "),
             );
             ui.add(
-                egui::DragValue::new(&mut supersample)
+                egui::DragValue::new(&mut settings.supersample)
                     .range(1..=crate::runtime::MAX_SUPERSAMPLE)
                     .prefix("supersample ")
                     .suffix("×"),
             )
             .on_hover_text("render at k× the size and filter down (anti-aliasing)");
         });
+        let clip = self.timeline.state();
+        let frames = match clip.clip {
+            Some(name) => {
+                let label = format!(
+                    "every frame of {name}: 1–{} at {} fps",
+                    clip.frames, clip.fps
+                );
+                ui.checkbox(&mut settings.frames, label)
+                    .on_hover_text("frame F at (F − 1) / fps seconds, into the file numbered F");
+                settings.frames.then_some(clip.frames)
+            }
+            None => None,
+        };
+        let out = PathBuf::from(path.trim());
+        match frames {
+            Some(count) => ui.label(format!(
+                "writes {} … {}",
+                crate::frames::numbered(&out, 1).display(),
+                crate::frames::numbered(&out, count).display()
+            )),
+            None => ui.label(format!("writes {}", out.display())),
+        };
         ui.horizontal(|ui| {
             if ui.button("Export").clicked() {
                 close = true;
-                self.export(PathBuf::from(path.trim()), (width, height), supersample);
+                let size = (settings.width, settings.height);
+                match frames {
+                    Some(_) => self.export_frames(out.clone(), size, settings.supersample),
+                    None => self.export(out.clone(), size, settings.supersample),
+                }
             }
             if ui.button("Cancel").clicked() {
                 close = true;
@@ -191,12 +216,7 @@ impl EditorApp {
         });
         Answer {
             close,
-            keep: Dialog::Export {
-                path,
-                width,
-                height,
-                supersample,
-            },
+            keep: Dialog::Export { path, settings },
         }
     }
 

@@ -10,7 +10,7 @@ use crate::graph::{Catalog, Endpoint};
 
 use super::app::{set_param, EditorApp};
 use super::browser::Browse;
-use super::dialogs::{Dialog, Then};
+use super::dialogs::Then;
 use super::files;
 use super::params;
 
@@ -66,7 +66,7 @@ impl EditorApp {
                 }
                 ui.separator();
                 if ui.button("Export PNG…").clicked() {
-                    self.dialog = Some(Dialog::export());
+                    self.open_export_dialog();
                     ui.close();
                 }
                 if ui.button("Copy the command line").clicked() {
@@ -120,12 +120,19 @@ impl EditorApp {
             if let Some(ms) = self.link.latency_ms.filter(|_| self.options.timings) {
                 ui.label(format!("· change to preview {ms:.0} ms"));
             }
-            if let Some((step, of, name)) = self.link.exporting {
+            if let Some((step, of, name)) = &self.link.exporting {
                 ui.add(
-                    egui::ProgressBar::new(step as f32 / of as f32)
+                    egui::ProgressBar::new(*step as f32 / *of as f32)
                         .desired_width(160.0)
                         .text(format!("exporting: {name}")),
                 );
+                if ui
+                    .button("cancel")
+                    .on_hover_text("stop before the next frame (the frames written stay)")
+                    .clicked()
+                {
+                    self.cancel_export();
+                }
             }
             if let Some((text, error)) = &self.message {
                 let colour = if *error {

@@ -9,14 +9,17 @@
 //! thumbnails' small frames never evict the preview's cached nodes (the cache is per node
 //! and per frame size). A request carries the pose (a clip, its rate and a time): each
 //! renderer is set to it before its frame, so a new time re-runs only what depends on
-//! the geometry.
+//! the geometry. Exports run here too, between requests, on a renderer of their own.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
+use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Instant;
 
+use crate::frames::{numbered, ClipTime};
 use crate::graph::{Endpoint, Graph};
 use crate::runtime::{
     DisplayTexture, FrameStats, Gpu, Renderer, RuntimeError, ShaderOverrides, StepState,
@@ -87,10 +90,44 @@ pub struct ThumbnailResult {
     pub shown: DisplayTexture,
 }
 
+/// What an export renders.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shot {
+    /// One PNG of the model in this pose (`None`: the rest pose).
+    Still(Option<ClipPose>),
+    /// Frames 1 to `count` of clip `clip` at `fps`, frame F at (F − 1) / `fps` seconds
+    /// and written to the path numbered F ([`crate::frames`]), as `inkgraph render
+    /// --animation --frames 1-COUNT --fps FPS` writes them.
+    Frames {
+        /// The clip.
+        clip: usize,
+        /// Frames a second.
+        fps: f32,
+        /// How many frames.
+        count: u32,
+    },
+}
+
+/// An export to PNG: what the export dialog asks the worker for.
+pub struct Export {
+    /// The checked graph.
+    pub graph: Graph,
+    /// The image's size.
+    pub size: (u32, u32),
+    /// Supersampling factor.
+    pub supersample: u32,
+    /// The file (for frames: numbered).
+    pub path: PathBuf,
+    /// A still or a clip's frames.
+    pub shot: Shot,
+    /// Set to stop the export before its next frame (the frames written stay).
+    pub cancel: Arc<AtomicBool>,
+}
+
 /// A finished PNG export.
 pub struct ExportResult {
-    /// The file written, or why not.
-    pub outcome: Result<PathBuf, String>,
+    /// What was written (or, cancelled, what was written before), or why nothing was.
+    pub outcome: Result<String, String>,
 }
 
 /// Something the worker reports.
@@ -108,7 +145,7 @@ pub enum PreviewEvent {
         /// How many there are.
         of: usize,
         /// What it does.
-        name: &'static str,
+        name: String,
     },
     /// A shader reload: whether anything changed, or why nothing did (file:line).
     Shaders(Result<bool, String>),
@@ -123,12 +160,7 @@ enum Job {
     Render(Box<PreviewRequest>),
     Model(Box<Model>),
     Shaders(Box<ShaderOverrides>),
-    Export {
-        graph: Box<Graph>,
-        size: (u32, u32),
-        supersample: u32,
-        path: PathBuf,
-    },
+    Export(Box<Export>),
 }
 
 /// The handle the editor holds: send requests, poll results.
@@ -177,15 +209,10 @@ impl PreviewWorker {
         self.send(Job::Shaders(Box::new(overrides)));
     }
 
-    /// Renders `graph` at `size` (supersampled `supersample`×) to a PNG at `path`, as
-    /// `inkgraph render` does, reporting each step.
-    pub fn export(&mut self, graph: Graph, size: (u32, u32), supersample: u32, path: PathBuf) {
-        self.send(Job::Export {
-            graph: Box::new(graph),
-            size,
-            supersample,
-            path,
-        });
+    /// Renders `export` to PNG as `inkgraph render` does, reporting each step (each
+    /// frame).
+    pub fn export(&mut self, export: Export) {
+        self.send(Job::Export(Box::new(export)));
     }
 
     fn send(&self, job: Job) {
@@ -304,15 +331,9 @@ fn worker(
                     .map_err(|e| e.to_string());
                 send(PreviewEvent::Shaders(outcome));
             }
-            Job::Export {
-                graph,
-                size,
-                supersample,
-                path,
-            } => {
-                let step = |step, name| send(PreviewEvent::ExportStep { step, of: 4, name });
-                let outcome =
-                    export(&gpu, &model, &graph, size, supersample, &path, step).map(|()| path);
+            Job::Export(job) => {
+                let step = |step, of, name| send(PreviewEvent::ExportStep { step, of, name });
+                let outcome = export(&gpu, &model, &job, step);
                 send(PreviewEvent::Exported(ExportResult { outcome }));
             }
             Job::Render(request) => {
@@ -402,31 +423,76 @@ fn pose(
 }
 
 /// The same steps as `inkgraph render`: a one-shot renderer (the previews' caches stay
-/// as they are), render, read back, 8-bit RGB PNG, atomic write; `step` is told each.
+/// as they are), posed, render, read back, 8-bit RGB PNG, atomic write; `step` is told
+/// each (step, of, name), each frame for a clip's frames. Returns what was written.
 fn export(
     gpu: &Gpu,
     model: &Model,
+    job: &Export,
+    step: impl Fn(usize, usize, String),
+) -> Result<String, String> {
+    let failed = |e: RuntimeError| e.to_string();
+    let mut renderer =
+        Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry()).map_err(failed)?;
+    renderer.set_confinement(Confinement::anywhere());
+    renderer.set_supersample(job.supersample).map_err(failed)?;
+    match job.shot {
+        Shot::Still(still) => {
+            pose(&mut renderer, &mut None, still).map_err(failed)?;
+            let steps = |n, name: &str| step(n, 4, name.to_string());
+            let bytes = png(&mut renderer, &job.graph, job.size, steps)?;
+            steps(3, "writing");
+            write(&job.path, &bytes)?;
+            Ok(format!("exported {}", job.path.display()))
+        }
+        Shot::Frames { clip, fps, count } => {
+            renderer.set_clip(Some(clip), fps).map_err(failed)?;
+            let times = ClipTime { start: 0.0, fps };
+            let written = |n: u32| match n {
+                0 => "no frame".to_string(),
+                1 => numbered(&job.path, 1).display().to_string(),
+                _ => format!(
+                    "{} … {}",
+                    numbered(&job.path, 1).display(),
+                    numbered(&job.path, n).display()
+                ),
+            };
+            for number in 1..=count {
+                if job.cancel.load(Ordering::Relaxed) {
+                    let done = number - 1;
+                    return Ok(format!(
+                        "export cancelled: wrote {done} of {count} frames ({})",
+                        written(done)
+                    ));
+                }
+                let at = (number - 1) as usize;
+                step(at, count as usize, format!("frame {number} of {count}"));
+                renderer.set_time(times.of(number));
+                let bytes = png(&mut renderer, &job.graph, job.size, |_, _| {})?;
+                write(&numbered(&job.path, number), &bytes)?;
+            }
+            Ok(format!("exported {} ({count} frames)", written(count)))
+        }
+    }
+}
+
+/// Renders `graph`'s output at `size` with `renderer` as it is posed, read back and
+/// encoded as an 8-bit RGB PNG; `step` is told each step from 0 (3 is the caller's:
+/// writing).
+fn png(
+    renderer: &mut Renderer,
     graph: &Graph,
     (width, height): (u32, u32),
-    supersample: u32,
-    path: &std::path::Path,
-    step: impl Fn(usize, &'static str),
-) -> Result<(), String> {
+    step: impl Fn(usize, &str),
+) -> Result<Vec<u8>, String> {
     step(0, "rendering");
-    let mut renderer = Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry())
-        .map_err(|e| e.to_string())?;
-    renderer.set_confinement(Confinement::anywhere());
-    renderer
-        .set_supersample(supersample)
-        .map_err(|e| e.to_string())?;
+    let failed = |e: RuntimeError| format!("render failed: {e}");
     let output = std::slice::from_ref(&graph.output);
     let frame = renderer
         .frame(graph, width, height, output)
-        .map_err(|e| format!("render failed: {e}"))?;
+        .map_err(failed)?;
     step(1, "reading back");
-    let image = renderer
-        .read_back(&frame.outputs[0])
-        .map_err(|e| format!("render failed: {e}"))?;
+    let image = renderer.read_back(&frame.outputs[0]).map_err(failed)?;
     step(2, "encoding the PNG");
     let mut bytes = Vec::new();
     image
@@ -436,8 +502,12 @@ fn export(
             image::ImageFormat::Png,
         )
         .map_err(|e| format!("PNG encoding failed: {e}"))?;
-    step(3, "writing");
-    super::files::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    Ok(bytes)
+}
+
+/// Writes `bytes` to `path` atomically.
+fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    super::files::write_atomic(path, bytes).map_err(|e| e.to_string())
 }
 
 /// Thumbnail sockets: each live-able node's first output, keyed by node.

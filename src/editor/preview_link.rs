@@ -5,7 +5,7 @@
 //! registration live in one place.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use eframe::egui_wgpu::RenderState;
@@ -16,7 +16,7 @@ use crate::runtime::{
 };
 use crate::scene::Model;
 
-use super::preview::{self, ClipPose, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
+use super::preview::{self, ClipPose, Export, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
 
 /// What the worker's events tell the rest of the editor.
 pub(super) enum Notice {
@@ -50,7 +50,9 @@ pub(super) struct PreviewLink {
     /// Per node: state and GPU time of the last preview.
     pub(super) costs: BTreeMap<String, (StepState, Option<f64>)>,
     /// The running export's step, step count and step name.
-    pub(super) exporting: Option<(usize, usize, &'static str)>,
+    pub(super) exporting: Option<(usize, usize, String)>,
+    /// Set to cancel the running export.
+    cancel: Arc<AtomicBool>,
     /// How many large previews have come back (the timeline counts those it played).
     pub(super) delivered: u64,
     /// Poses asked while a clip played and the worker still rendered the last request
@@ -98,6 +100,7 @@ impl PreviewLink {
             latency_ms: None,
             costs: BTreeMap::new(),
             exporting: None,
+            cancel: Arc::default(),
             delivered: 0,
             queued_while_playing: 0,
         }
@@ -201,16 +204,18 @@ impl PreviewLink {
         self.requested = None;
     }
 
-    /// Starts exporting `graph` (see [`PreviewWorker::export`]).
-    pub(super) fn export(
-        &mut self,
-        graph: Graph,
-        size: (u32, u32),
-        supersample: u32,
-        path: PathBuf,
-    ) {
-        self.exporting = Some((0, 1, "starting"));
-        self.worker.export(graph, size, supersample, path);
+    /// Starts an export (see [`PreviewWorker::export`]); `export`'s cancel flag is
+    /// replaced by the one [`PreviewLink::cancel_export`] sets.
+    pub(super) fn export(&mut self, mut export: Export) {
+        self.exporting = Some((0, 1, "starting".to_string()));
+        self.cancel = Arc::default();
+        export.cancel = self.cancel.clone();
+        self.worker.export(export);
+    }
+
+    /// Stops the running export before its next frame.
+    pub(super) fn cancel_export(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
     }
 
     /// Takes in the events that arrived since the last frame.
@@ -273,7 +278,7 @@ impl PreviewLink {
                 PreviewEvent::Exported(e) => {
                     self.exporting = None;
                     notices.push(match e.outcome {
-                        Ok(path) => Notice::Message(format!("exported {}", path.display()), false),
+                        Ok(written) => Notice::Message(written, false),
                         Err(e) => Notice::Message(format!("export failed: {e}"), true),
                     });
                 }
