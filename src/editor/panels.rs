@@ -1,5 +1,5 @@
-//! The panels around the graph: the menu bar, the status bar, the large preview and the
-//! selected node's parameters. Separate from the graph panel and the dialogs: each of
+//! The panels around the graph: the menu bar, the status bar, the large preview (with
+//! the timeline under it, [`super::timeline`]) and the selected node's parameters. Separate from the graph panel and the dialogs: each of
 //! these only draws what the app holds and turns a click into a call of the app's
 //! commands; none keeps state of its own.
 
@@ -10,7 +10,7 @@ use crate::graph::{Catalog, Endpoint};
 
 use super::app::{set_param, EditorApp};
 use super::browser::Browse;
-use super::dialogs::{Dialog, Then};
+use super::dialogs::Then;
 use super::files;
 use super::params;
 
@@ -66,7 +66,7 @@ impl EditorApp {
                 }
                 ui.separator();
                 if ui.button("Export PNG…").clicked() {
-                    self.dialog = Some(Dialog::export());
+                    self.open_export_dialog();
                     ui.close();
                 }
                 if ui.button("Copy the command line").clicked() {
@@ -120,12 +120,19 @@ impl EditorApp {
             if let Some(ms) = self.link.latency_ms.filter(|_| self.options.timings) {
                 ui.label(format!("· change to preview {ms:.0} ms"));
             }
-            if let Some((step, of, name)) = self.link.exporting {
+            if let Some((step, of, name)) = &self.link.exporting {
                 ui.add(
-                    egui::ProgressBar::new(step as f32 / of as f32)
+                    egui::ProgressBar::new(*step as f32 / *of as f32)
                         .desired_width(160.0)
                         .text(format!("exporting: {name}")),
                 );
+                if ui
+                    .button("cancel")
+                    .on_hover_text("stop before the next frame (the frames written stay)")
+                    .clicked()
+                {
+                    self.cancel_export();
+                }
             }
             if let Some((text, error)) = &self.message {
                 let colour = if *error {
@@ -184,6 +191,7 @@ impl EditorApp {
             );
         }
         self.camera_gestures(ui, &response);
+        self.timeline_panel(ui);
         for p in &self.problems.graph {
             ui.colored_label(ERROR, p);
         }

@@ -7,18 +7,38 @@
 //!
 //! Two renderers: one for the large preview and one for the thumbnails, so the
 //! thumbnails' small frames never evict the preview's cached nodes (the cache is per node
-//! and per frame size).
+//! and per frame size). A request carries the pose (a clip, its rate and a time): each
+//! renderer is set to it before its frame, so a new time re-runs only what depends on
+//! the geometry. Exports run here too, between requests, on a renderer of their own.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
+use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Instant;
 
+use crate::frames::{numbered, ClipTime};
 use crate::graph::{Endpoint, Graph};
-use crate::runtime::{DisplayTexture, FrameStats, Gpu, Renderer, ShaderOverrides, StepState};
+use crate::runtime::{
+    DisplayTexture, FrameStats, Gpu, Renderer, RuntimeError, ShaderOverrides, StepState,
+};
 use crate::scene::Model;
 use crate::untrusted::Confinement;
+
+/// A pose of the model: `time` seconds into clip `clip` (an index into the model's
+/// clips), the camera framing every pose of the clip sampled at `fps`
+/// ([`Renderer::set_clip`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipPose {
+    /// The clip.
+    pub clip: usize,
+    /// The frame rate the clip is framed at.
+    pub fps: f32,
+    /// Seconds from the clip's start.
+    pub time: f32,
+}
 
 /// What to render.
 #[derive(Clone)]
@@ -35,6 +55,8 @@ pub struct PreviewRequest {
     pub thumbnails: Vec<Endpoint>,
     /// Thumbnail size (square).
     pub thumbnail_size: u32,
+    /// The model's pose; `None`: the rest pose.
+    pub pose: Option<ClipPose>,
 }
 
 /// A finished render.
@@ -68,10 +90,44 @@ pub struct ThumbnailResult {
     pub shown: DisplayTexture,
 }
 
+/// What an export renders.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shot {
+    /// One PNG of the model in this pose (`None`: the rest pose).
+    Still(Option<ClipPose>),
+    /// Frames 1 to `count` of clip `clip` at `fps`, frame F at (F − 1) / `fps` seconds
+    /// and written to the path numbered F ([`crate::frames`]), as `inkgraph render
+    /// --animation --frames 1-COUNT --fps FPS` writes them.
+    Frames {
+        /// The clip.
+        clip: usize,
+        /// Frames a second.
+        fps: f32,
+        /// How many frames.
+        count: u32,
+    },
+}
+
+/// An export to PNG: what the export dialog asks the worker for.
+pub struct Export {
+    /// The checked graph.
+    pub graph: Graph,
+    /// The image's size.
+    pub size: (u32, u32),
+    /// Supersampling factor.
+    pub supersample: u32,
+    /// The file (for frames: numbered).
+    pub path: PathBuf,
+    /// A still or a clip's frames.
+    pub shot: Shot,
+    /// Set to stop the export before its next frame (the frames written stay).
+    pub cancel: Arc<AtomicBool>,
+}
+
 /// A finished PNG export.
 pub struct ExportResult {
-    /// The file written, or why not.
-    pub outcome: Result<PathBuf, String>,
+    /// What was written (or, cancelled, what was written before), or why nothing was.
+    pub outcome: Result<String, String>,
 }
 
 /// Something the worker reports.
@@ -89,7 +145,7 @@ pub enum PreviewEvent {
         /// How many there are.
         of: usize,
         /// What it does.
-        name: &'static str,
+        name: String,
     },
     /// A shader reload: whether anything changed, or why nothing did (file:line).
     Shaders(Result<bool, String>),
@@ -104,12 +160,7 @@ enum Job {
     Render(Box<PreviewRequest>),
     Model(Box<Model>),
     Shaders(Box<ShaderOverrides>),
-    Export {
-        graph: Box<Graph>,
-        size: (u32, u32),
-        supersample: u32,
-        path: PathBuf,
-    },
+    Export(Box<Export>),
 }
 
 /// The handle the editor holds: send requests, poll results.
@@ -158,15 +209,10 @@ impl PreviewWorker {
         self.send(Job::Shaders(Box::new(overrides)));
     }
 
-    /// Renders `graph` at `size` (supersampled `supersample`×) to a PNG at `path`, as
-    /// `inkgraph render` does, reporting each step.
-    pub fn export(&mut self, graph: Graph, size: (u32, u32), supersample: u32, path: PathBuf) {
-        self.send(Job::Export {
-            graph: Box::new(graph),
-            size,
-            supersample,
-            path,
-        });
+    /// Renders `export` to PNG as `inkgraph render` does, reporting each step (each
+    /// frame).
+    pub fn export(&mut self, export: Export) {
+        self.send(Job::Export(Box::new(export)));
     }
 
     fn send(&self, job: Job) {
@@ -252,6 +298,8 @@ fn worker(
         renderer.set_confinement(Confinement::anywhere());
         Ok(renderer)
     };
+    // The clip (and rate) each renderer frames, as last set.
+    let (mut main_clip, mut thumbs_clip) = (None, None);
     let (mut main, mut thumbs) = match (open(), open()) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
@@ -272,6 +320,7 @@ fn worker(
             Job::Model(new) => {
                 main.set_model((*new).clone());
                 thumbs.set_model((*new).clone());
+                (main_clip, thumbs_clip) = (None, None);
                 model = *new;
             }
             Job::Shaders(overrides) => {
@@ -282,15 +331,9 @@ fn worker(
                     .map_err(|e| e.to_string());
                 send(PreviewEvent::Shaders(outcome));
             }
-            Job::Export {
-                graph,
-                size,
-                supersample,
-                path,
-            } => {
-                let step = |step, name| send(PreviewEvent::ExportStep { step, of: 4, name });
-                let outcome =
-                    export(&gpu, &model, &graph, size, supersample, &path, step).map(|()| path);
+            Job::Export(job) => {
+                let step = |step, of, name| send(PreviewEvent::ExportStep { step, of, name });
+                let outcome = export(&gpu, &model, &job, step);
                 send(PreviewEvent::Exported(ExportResult { outcome }));
             }
             Job::Render(request) => {
@@ -309,11 +352,12 @@ fn worker(
                 }
                 let started = Instant::now();
                 let socket = std::slice::from_ref(&request.socket);
-                let (shown, stats) =
-                    match main.frame(&request.graph, request.size, request.size, socket) {
-                        Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
-                        Err(e) => (Err(e), None),
-                    };
+                let (shown, stats) = match pose(&mut main, &mut main_clip, request.pose)
+                    .and_then(|()| main.frame(&request.graph, request.size, request.size, socket))
+                {
+                    Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
+                    Err(e) => (Err(e), None),
+                };
                 // Latency is to the finished image: wait for the GPU (this thread
                 // only; it also keeps the worker from queueing frames ahead of it).
                 let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
@@ -325,9 +369,16 @@ fn worker(
                 }));
                 // Every thumbnail in one frame: one plan, each node once; each
                 // displayed and sent, unless a newer request makes them stale.
+                // (None asked, while a clip plays: none rendered.)
                 let size = request.thumbnail_size;
-                let frame = thumbs.frame(&request.graph, size, size, &request.thumbnails);
-                for texture in frame.map(|f| f.outputs).unwrap_or_default() {
+                let frame = match request.thumbnails.is_empty() {
+                    true => Ok(Vec::new()),
+                    false => pose(&mut thumbs, &mut thumbs_clip, request.pose).and_then(|()| {
+                        let sockets = &request.thumbnails;
+                        Ok(thumbs.frame(&request.graph, size, size, sockets)?.outputs)
+                    }),
+                };
+                for texture in frame.unwrap_or_default() {
                     if pending.is_some() {
                         break;
                     }
@@ -353,32 +404,95 @@ fn worker(
     }
 }
 
+/// Sets `renderer` to `pose`: a clip (framed at its rate) set when it differs from
+/// `framed`, the one set last, then the time.
+fn pose(
+    renderer: &mut Renderer,
+    framed: &mut Option<(usize, f32)>,
+    pose: Option<ClipPose>,
+) -> Result<(), RuntimeError> {
+    let clip = pose.map(|p| (p.clip, p.fps));
+    if *framed != clip {
+        renderer.set_clip(pose.map(|p| p.clip), pose.map_or(1.0, |p| p.fps))?;
+        *framed = clip;
+    }
+    if let Some(pose) = pose {
+        renderer.set_time(pose.time);
+    }
+    Ok(())
+}
+
 /// The same steps as `inkgraph render`: a one-shot renderer (the previews' caches stay
-/// as they are), render, read back, 8-bit RGB PNG, atomic write; `step` is told each.
+/// as they are), posed, render, read back, 8-bit RGB PNG, atomic write; `step` is told
+/// each (step, of, name), each frame for a clip's frames. Returns what was written.
 fn export(
     gpu: &Gpu,
     model: &Model,
+    job: &Export,
+    step: impl Fn(usize, usize, String),
+) -> Result<String, String> {
+    let failed = |e: RuntimeError| e.to_string();
+    let mut renderer =
+        Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry()).map_err(failed)?;
+    renderer.set_confinement(Confinement::anywhere());
+    renderer.set_supersample(job.supersample).map_err(failed)?;
+    match job.shot {
+        Shot::Still(still) => {
+            pose(&mut renderer, &mut None, still).map_err(failed)?;
+            let steps = |n, name: &str| step(n, 4, name.to_string());
+            let bytes = png(&mut renderer, &job.graph, job.size, steps)?;
+            steps(3, "writing");
+            write(&job.path, &bytes)?;
+            Ok(format!("exported {}", job.path.display()))
+        }
+        Shot::Frames { clip, fps, count } => {
+            renderer.set_clip(Some(clip), fps).map_err(failed)?;
+            let times = ClipTime { start: 0.0, fps };
+            let written = |n: u32| match n {
+                0 => "no frame".to_string(),
+                1 => numbered(&job.path, 1).display().to_string(),
+                _ => format!(
+                    "{} … {}",
+                    numbered(&job.path, 1).display(),
+                    numbered(&job.path, n).display()
+                ),
+            };
+            for number in 1..=count {
+                if job.cancel.load(Ordering::Relaxed) {
+                    let done = number - 1;
+                    return Ok(format!(
+                        "export cancelled: wrote {done} of {count} frames ({})",
+                        written(done)
+                    ));
+                }
+                let at = (number - 1) as usize;
+                step(at, count as usize, format!("frame {number} of {count}"));
+                renderer.set_time(times.of(number));
+                let bytes = png(&mut renderer, &job.graph, job.size, |_, _| {})?;
+                write(&numbered(&job.path, number), &bytes)?;
+            }
+            Ok(format!("exported {} ({count} frames)", written(count)))
+        }
+    }
+}
+
+/// Renders `graph`'s output at `size` with `renderer` as it is posed, read back and
+/// encoded as an 8-bit RGB PNG; `step` is told each step from 0 (3 is the caller's:
+/// writing).
+fn png(
+    renderer: &mut Renderer,
     graph: &Graph,
     (width, height): (u32, u32),
-    supersample: u32,
-    path: &std::path::Path,
-    step: impl Fn(usize, &'static str),
-) -> Result<(), String> {
+    step: impl Fn(usize, &str),
+) -> Result<Vec<u8>, String> {
     step(0, "rendering");
-    let mut renderer = Renderer::new(gpu.clone(), model.clone(), crate::nodes::registry())
-        .map_err(|e| e.to_string())?;
-    renderer.set_confinement(Confinement::anywhere());
-    renderer
-        .set_supersample(supersample)
-        .map_err(|e| e.to_string())?;
+    let failed = |e: RuntimeError| format!("render failed: {e}");
     let output = std::slice::from_ref(&graph.output);
     let frame = renderer
         .frame(graph, width, height, output)
-        .map_err(|e| format!("render failed: {e}"))?;
+        .map_err(failed)?;
     step(1, "reading back");
-    let image = renderer
-        .read_back(&frame.outputs[0])
-        .map_err(|e| format!("render failed: {e}"))?;
+    let image = renderer.read_back(&frame.outputs[0]).map_err(failed)?;
     step(2, "encoding the PNG");
     let mut bytes = Vec::new();
     image
@@ -388,8 +502,12 @@ fn export(
             image::ImageFormat::Png,
         )
         .map_err(|e| format!("PNG encoding failed: {e}"))?;
-    step(3, "writing");
-    super::files::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    Ok(bytes)
+}
+
+/// Writes `bytes` to `path` atomically.
+fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    super::files::write_atomic(path, bytes).map_err(|e| e.to_string())
 }
 
 /// Thumbnail sockets: each live-able node's first output, keyed by node.

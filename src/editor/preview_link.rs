@@ -5,7 +5,7 @@
 //! registration live in one place.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use eframe::egui_wgpu::RenderState;
@@ -16,7 +16,7 @@ use crate::runtime::{
 };
 use crate::scene::Model;
 
-use super::preview::{self, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
+use super::preview::{self, ClipPose, Export, PreviewEvent, PreviewRequest, PreviewWorker, Shown};
 
 /// What the worker's events tell the rest of the editor.
 pub(super) enum Notice {
@@ -31,9 +31,8 @@ pub(super) struct PreviewLink {
     worker: PreviewWorker,
     /// The generation of the last request; older answers are dropped.
     generation: u64,
-    /// What the last preview request was made from: (the document without positions,
-    /// the socket, the model version).
-    requested: Option<(String, Endpoint, u64)>,
+    /// What the last preview request was made from.
+    requested: Option<Requested>,
     model_version: u64,
     /// egui's renderer on the device the preview worker renders on: display textures
     /// are registered with it as native textures.
@@ -51,7 +50,25 @@ pub(super) struct PreviewLink {
     /// Per node: state and GPU time of the last preview.
     pub(super) costs: BTreeMap<String, (StepState, Option<f64>)>,
     /// The running export's step, step count and step name.
-    pub(super) exporting: Option<(usize, usize, &'static str)>,
+    pub(super) exporting: Option<(usize, usize, String)>,
+    /// Set to cancel the running export.
+    cancel: Arc<AtomicBool>,
+    /// How many large previews have come back (the timeline counts those it played).
+    pub(super) delivered: u64,
+    /// Poses asked while a clip played and the worker still rendered the last request
+    /// (none: playing waits for each frame).
+    pub(super) queued_while_playing: u64,
+}
+
+/// What a preview request was made from: the document without positions, the socket,
+/// the model version, the pose, and whether it asked for the thumbnails (not while a
+/// clip plays).
+struct Requested {
+    document: String,
+    socket: Endpoint,
+    model_version: u64,
+    pose: Option<ClipPose>,
+    thumbnails: bool,
 }
 
 impl PreviewLink {
@@ -83,6 +100,9 @@ impl PreviewLink {
             latency_ms: None,
             costs: BTreeMap::new(),
             exporting: None,
+            cancel: Arc::default(),
+            delivered: 0,
+            queued_while_playing: 0,
         }
     }
 
@@ -104,14 +124,17 @@ impl PreviewLink {
         read_display(&state.device, &state.queue, &shown.display).ok()
     }
 
-    /// Sends a preview request when the graph, the previewed socket or the model changed
-    /// and the graph checks (`checked`, called only then); a graph with problems keeps
-    /// the last good frame. `sizes`: the preview's and each thumbnail's side.
+    /// Sends a preview request when the graph, the previewed socket, the model or its
+    /// pose changed and the graph checks (`checked`, called only then); a graph with
+    /// problems keeps the last good frame. `sizes`: the preview's and each thumbnail's
+    /// side; while a clip is `playing` only the preview is rendered, the thumbnails
+    /// once it stops.
     pub(super) fn request(
         &mut self,
         doc: &GraphDocument,
         previewed: &Endpoint,
         sizes: (u32, u32),
+        (pose, playing): (Option<ClipPose>, bool),
         checked: impl FnOnce() -> Result<Graph, Vec<Diagnostic>>,
     ) {
         // Positions do not change the image: moving a node renders nothing.
@@ -119,9 +142,25 @@ impl PreviewLink {
         for node in unplaced.nodes.values_mut() {
             node.pos = (0.0, 0.0);
         }
-        let key = (unplaced.to_ron(), previewed.clone(), self.model_version);
-        if self.requested.as_ref() == Some(&key) {
+        let key = Requested {
+            document: unplaced.to_ron(),
+            socket: previewed.clone(),
+            model_version: self.model_version,
+            pose,
+            thumbnails: !playing,
+        };
+        // The same image asked again only for the thumbnails it went without.
+        let same = self.requested.as_ref().is_some_and(|r| {
+            (&r.document, &r.socket, r.model_version, r.pose)
+                == (&key.document, &key.socket, key.model_version, key.pose)
+                && (r.thumbnails || playing)
+        });
+        if same {
             return;
+        }
+        let new_pose = self.requested.as_ref().is_none_or(|r| r.pose != pose);
+        if playing && new_pose && self.rendering() {
+            self.queued_while_playing += 1;
         }
         self.requested = Some(key);
         let Ok(graph) = checked() else {
@@ -137,7 +176,10 @@ impl PreviewLink {
             graph.output.clone()
         };
         self.generation += 1;
-        let thumbnails = preview::thumbnail_sockets(&graph);
+        let thumbnails = match playing {
+            true => Vec::new(),
+            false => preview::thumbnail_sockets(&graph),
+        };
         self.worker.request(PreviewRequest {
             generation: self.generation,
             graph,
@@ -145,6 +187,7 @@ impl PreviewLink {
             size: sizes.0,
             thumbnails,
             thumbnail_size: sizes.1,
+            pose,
         });
     }
 
@@ -161,16 +204,18 @@ impl PreviewLink {
         self.requested = None;
     }
 
-    /// Starts exporting `graph` (see [`PreviewWorker::export`]).
-    pub(super) fn export(
-        &mut self,
-        graph: Graph,
-        size: (u32, u32),
-        supersample: u32,
-        path: PathBuf,
-    ) {
-        self.exporting = Some((0, 1, "starting"));
-        self.worker.export(graph, size, supersample, path);
+    /// Starts an export (see [`PreviewWorker::export`]); `export`'s cancel flag is
+    /// replaced by the one [`PreviewLink::cancel_export`] sets.
+    pub(super) fn export(&mut self, mut export: Export) {
+        self.exporting = Some((0, 1, "starting".to_string()));
+        self.cancel = Arc::default();
+        export.cancel = self.cancel.clone();
+        self.worker.export(export);
+    }
+
+    /// Stops the running export before its next frame.
+    pub(super) fn cancel_export(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
     }
 
     /// Takes in the events that arrived since the last frame.
@@ -208,6 +253,7 @@ impl PreviewLink {
                         continue;
                     }
                     self.latency_ms = Some(result.latency_ms);
+                    self.delivered += 1;
                     match result.main {
                         Ok(display) => {
                             self.preview = Some(self.register(self.preview.as_ref(), display));
@@ -232,7 +278,7 @@ impl PreviewLink {
                 PreviewEvent::Exported(e) => {
                     self.exporting = None;
                     notices.push(match e.outcome {
-                        Ok(path) => Notice::Message(format!("exported {}", path.display()), false),
+                        Ok(written) => Notice::Message(written, false),
                         Err(e) => Notice::Message(format!("export failed: {e}"), true),
                     });
                 }
