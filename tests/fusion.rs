@@ -5,7 +5,7 @@ mod common;
 
 use inkgraph::graph::{Graph, SocketType};
 use inkgraph::nodes::registry;
-use inkgraph::plan::{Fusion, Plan};
+use inkgraph::plan::{Fusion, GroupLimits, Plan};
 use inkgraph::runtime::{
     fusable, generate, positions_read_as_depth, resolve_kinds, storage_class, values_drawn, Kinds,
     NodeKind, RenderedFrame, ShaderComposer,
@@ -30,7 +30,11 @@ fn fused_as(graph: &Graph, fusion: Fusion) -> Plan {
         graph,
         Plan::build(graph, 64, 64, 8192, &storage_class).expect("plan"),
     )
-    .fused(&pointwise(graph), fusion, &storage_class)
+    .fused(
+        &pointwise(graph),
+        (fusion, GroupLimits::webgpu_default()),
+        &storage_class,
+    )
 }
 
 /// [`Plan::positions_from_depth`] as the runtime calls it, before fusion.
@@ -466,7 +470,11 @@ fn a_node_read_outside_its_group_or_by_a_neighbourhood_kind_ends_a_chain() {
     ];
     let plan = Plan::build_for(&two_readers, &roots, 64, 64, 8192, &storage_class)
         .expect("plan")
-        .fused(&pointwise(&two_readers), Fusion::InTrees, &storage_class);
+        .fused(
+            &pointwise(&two_readers),
+            (Fusion::InTrees, GroupLimits::webgpu_default()),
+            &storage_class,
+        );
     assert_eq!(groups(&plan), [["lighting", "cel", "tone"]]);
     assert!(plan.groups.iter().all(|g| {
         let root = &plan.steps[g.root()].node;
@@ -949,7 +957,11 @@ fn an_outline_reads_positions_as_the_depth_and_the_scene_stores_none() {
     let graph = common::preset("outline_tangent.ron");
     let stored = Plan::build(&graph, 64, 64, 8192, &storage_class)
         .expect("plan")
-        .fused(&pointwise(&graph), Fusion::Shared, &storage_class);
+        .fused(
+            &pointwise(&graph),
+            (Fusion::Shared, GroupLimits::webgpu_default()),
+            &storage_class,
+        );
     assert_eq!(
         scene_writes(&graph, &drawn(&graph, stored)),
         ["normal", "position", "face_normal", "material"]
@@ -1210,4 +1222,38 @@ fn a_kept_background_is_drawn_again_when_an_earlier_clear_changes() {
         .flat_map(|(a, b)| (0..4).filter(move |&c| a[c] != b[c]))
         .count();
     assert_eq!(stale, 0, "values differing from a fresh renderer's frame");
+}
+
+#[test]
+fn a_group_never_binds_more_than_the_stage_allows() {
+    // A 200-node chain of gamma nodes would be one group of 200 uniforms: it is split
+    // into groups within the limits, covering every step, each read from the last.
+    let mut nodes = String::from(r#""scene": (kind: "scene"),"#);
+    let mut links = Vec::new();
+    let mut from = "scene.albedo".to_string();
+    for i in 0..200 {
+        nodes.push_str(&format!("\"g{i}\": (kind: \"gamma\"),"));
+        links.push(format!("\"{from} -> g{i}.color\""));
+        from = format!("g{i}.color");
+    }
+    let graph = common::graph(&format!(
+        "(version: 1, nodes: {{ {nodes} }}, links: [{}], output: \"{from}\")",
+        links.join(", ")
+    ));
+    for limits in [GroupLimits::webgpu_default(), GroupLimits::of_stage(5, 6)] {
+        let plan = Plan::build(&graph, 64, 64, 8192, &storage_class)
+            .expect("plan")
+            .fused(&pointwise(&graph), (Fusion::Shared, limits), &storage_class);
+        assert!(plan
+            .groups
+            .iter()
+            .all(|g| g.members.len() <= limits.members));
+        let grouped: usize = plan.groups.iter().map(|g| g.members.len()).sum();
+        let alone = plan.steps.len() - grouped;
+        assert!(
+            plan.groups.len() >= 200 / limits.members && alone <= 1 + plan.groups.len(),
+            "{limits:?}: {} groups, {alone} steps alone",
+            plan.groups.len()
+        );
+    }
 }

@@ -45,6 +45,38 @@ pub enum Fusion {
     Shared,
 }
 
+/// How large a group may grow: its generated pass binds one uniform per member and one
+/// texture per resource it reads from outside (or open input), and an adapter allows
+/// only so many of each in one shader stage (a 200-node chain of `gamma` nodes would
+/// bind 200 uniforms). A step that would take its readers' group past either starts a
+/// group of its own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GroupLimits {
+    /// Most members.
+    pub members: usize,
+    /// Most textures bound for the members' inputs.
+    pub textures: usize,
+}
+
+impl GroupLimits {
+    /// The limits of a stage that allows `uniform_buffers` uniform buffers and
+    /// `sampled_textures` textures, less what a generated pass binds besides its members'
+    /// parameters and inputs: the frame's uniforms, the surface's parameters and the
+    /// model's material (one uniform each), and the material's texture and up to three
+    /// textures of the members' own (the light's depth map).
+    pub fn of_stage(uniform_buffers: u32, sampled_textures: u32) -> GroupLimits {
+        GroupLimits {
+            members: (uniform_buffers as usize).saturating_sub(3).max(1),
+            textures: (sampled_textures as usize).saturating_sub(4).max(1),
+        }
+    }
+
+    /// WebGPU's default limits (12 uniform buffers and 16 sampled textures a stage).
+    pub fn webgpu_default() -> GroupLimits {
+        GroupLimits::of_stage(12, 16)
+    }
+}
+
 /// Steps of a plan that run as one pass.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Group {
@@ -62,11 +94,12 @@ impl Group {
 
 impl Plan {
     /// The plan with its fusable pointwise steps grouped ([`Plan::groups`]); `pointwise`
-    /// says, by node id, which nodes may be fused. Groups of one node are not groups.
+    /// says, by node id, which nodes may be fused, and no group passes `limits`. Groups
+    /// of one node are not groups.
     pub fn fused(
         mut self,
         pointwise: &dyn Fn(&str) -> bool,
-        fusion: Fusion,
+        (fusion, limits): (Fusion, GroupLimits),
         storage_class: &dyn Fn(SocketType) -> u32,
     ) -> Plan {
         let n = self.steps.len();
@@ -84,6 +117,18 @@ impl Plan {
         // theirs is known), where every read output is read by pointwise steps of one
         // group only, and by one step where `fusion` asks for in-trees.
         let mut roots: Vec<usize> = (0..n).collect();
+        // Each root's members so far and the textures its pass reads: resources from
+        // outside the group (a member's output read by a later member is in registers)
+        // and open inputs.
+        let mut members = vec![1usize; n];
+        let mut textures: Vec<(BTreeSet<ResourceId>, usize)> = self
+            .steps
+            .iter()
+            .map(|s| {
+                let open = s.inputs.iter().filter(|i| i.is_none()).count();
+                (s.inputs.iter().flatten().copied().collect(), open)
+            })
+            .collect();
         for i in (0..n).rev() {
             let step = &self.steps[i];
             if !pointwise(&step.node) {
@@ -101,8 +146,19 @@ impl Plan {
                 continue;
             }
             let targets: BTreeSet<usize> = all.iter().map(|r| roots[*r]).collect();
-            if let (1, Some(root)) = (targets.len(), targets.first()) {
-                roots[i] = *root;
+            let (1, Some(&root)) = (targets.len(), targets.first()) else {
+                continue;
+            };
+            let mut read = textures[root].0.clone();
+            for rid in step.outputs.iter().flatten() {
+                read.remove(rid);
+            }
+            read.extend(textures[i].0.iter().copied());
+            let open = textures[root].1 + textures[i].1;
+            if members[root] < limits.members && read.len() + open <= limits.textures {
+                roots[i] = root;
+                members[root] += 1;
+                textures[root] = (read, open);
             }
         }
         let size = |r: usize| roots.iter().filter(|x| **x == r).count();

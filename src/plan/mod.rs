@@ -13,7 +13,7 @@ use crate::graph::{Endpoint, Graph, Node, SocketType};
 
 mod fuse;
 mod positions;
-pub use fuse::{Fusion, Group};
+pub use fuse::{Fusion, Group, GroupLimits};
 
 /// What happens to a node this frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

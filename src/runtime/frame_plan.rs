@@ -7,7 +7,7 @@
 use std::collections::HashMap;
 
 use crate::graph::{Endpoint, Graph};
-use crate::plan::{Fusion, Plan};
+use crate::plan::{Fusion, GroupLimits, Plan};
 use crate::units::byte_size;
 
 use super::background::off_model;
@@ -120,7 +120,12 @@ impl Renderer {
         } else {
             Fusion::Shared
         };
-        let plan = plan.fused(&fusable, fusion, &storage_class);
+        let stage = self.gpu.device.limits();
+        let limits = GroupLimits::of_stage(
+            stage.max_uniform_buffers_per_shader_stage,
+            stage.max_sampled_textures_per_shader_stage,
+        );
+        let plan = plan.fused(&fusable, (fusion, limits), &storage_class);
         if self.model_regions.0 != version {
             self.model_regions = (version, HashMap::new());
         }
