@@ -1052,3 +1052,42 @@ fn snapshot_of_the_timeline_under_the_preview() {
         &SnapshotOptions::new().threshold(2.0).max_failed_pixels(200),
     );
 }
+
+#[test]
+fn a_file_of_a_newer_format_version_is_never_saved_over() {
+    // Saving a version-3 file as version 2 would drop whatever version 3 holds: the
+    // title says it is read-only, Ctrl+S writes nothing and asks for another file, and
+    // Save As writes a version-2 copy elsewhere, which is then saved as usual.
+    let (dir, file, options) = setup();
+    let newer = SKETCH.replace("version: 1,", "version: 3,");
+    std::fs::write(&file, &newer).expect("write");
+    let mut harness = harness(options);
+    assert!(
+        harness
+            .state_mut()
+            .title()
+            .contains("(read-only: format version 3)"),
+        "{}",
+        harness.state_mut().title()
+    );
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    harness.run_steps(2);
+    assert_eq!(
+        std::fs::read_to_string(&file).expect("read"),
+        newer,
+        "not saved over"
+    );
+    assert!(!harness.state_mut().save(), "save refuses");
+    assert!(
+        !harness.state_mut().save_as(&file),
+        "save as over it refuses too"
+    );
+    assert_eq!(std::fs::read_to_string(&file).expect("read"), newer);
+    let copy = dir.path().join("copy.ron");
+    assert!(harness.state_mut().save_as(&copy));
+    assert!(std::fs::read_to_string(&copy)
+        .expect("copy")
+        .contains("version: 2,"));
+    assert!(!harness.state_mut().title().contains("read-only"));
+    assert!(harness.state_mut().save(), "the copy saves as usual");
+}

@@ -283,11 +283,16 @@ impl EditorApp {
         self.session.is_dirty(self.catalog)
     }
 
-    /// The window title: the file name, `*` when there are unsaved changes.
+    /// The window title: the file name, `*` when there are unsaved changes, and why it is
+    /// read-only where it is (a newer format version).
     pub fn title(&mut self) -> String {
         let name = self.session.name();
         let star = if self.is_dirty() { "*" } else { "" };
-        format!("{name}{star} — inkgraph")
+        let read_only = match self.session.newer_version {
+            Some(version) => format!(" (read-only: format version {version})"),
+            None => String::new(),
+        };
+        format!("{name}{star}{read_only} — inkgraph")
     }
 
     /// Applies an edit through the history; a refused edit shows its reason.

@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use crate::graph::edit::{canonical_ron, History};
-use crate::graph::{check, Catalog, Diagnostic, Graph, GraphDocument};
+use crate::graph::{check, Catalog, Diagnostic, Graph, GraphDocument, FORMAT_VERSION};
 use crate::nodes::registry;
 
 use super::app::{EditorApp, EditorError};
@@ -80,6 +80,10 @@ pub(super) struct Session {
     autosaved_revision: u64,
     /// The editor's state file and what it holds (as read or last written).
     state: Option<(PathBuf, EditorState)>,
+    /// The file's format version where it is newer than this build writes: saving over
+    /// it would drop what that version holds, so the file is read-only (Save asks for
+    /// Save As to another file).
+    pub(super) newer_version: Option<u32>,
 }
 
 impl Session {
@@ -92,6 +96,7 @@ impl Session {
         config_dir: &Path,
     ) -> Session {
         Session {
+            newer_version: newer_version(&doc),
             doc,
             history: History::default(),
             file,
@@ -185,6 +190,11 @@ impl Session {
 }
 
 /// Reads and parses a graph file: the document and its canonical text.
+/// `doc`'s format version where it is newer than this build writes.
+pub(super) fn newer_version(doc: &GraphDocument) -> Option<u32> {
+    (doc.version > FORMAT_VERSION).then_some(doc.version)
+}
+
 pub(super) fn read_document(path: &Path) -> Result<(GraphDocument, String), EditorError> {
     let text = files::read_text(path).map_err(|e| EditorError::Graph(e.to_string()))?;
     let doc = GraphDocument::from_ron(&text)
@@ -203,8 +213,14 @@ pub(super) fn read_document(path: &Path) -> Result<(GraphDocument, String), Edit
 }
 
 impl EditorApp {
-    /// Saves to the current file (or asks for a name).
+    /// Saves to the current file (or asks for a name, as for a file of a newer format
+    /// version, which is never overwritten).
     pub fn save(&mut self) -> bool {
+        if let Some(message) = self.read_only_reason() {
+            self.message = Some((format!("{message}: choose another file"), true));
+            self.browse(Browse::SaveAs);
+            return false;
+        }
         match self.session.file.clone() {
             Some(path) => self.save_as(&path),
             None => {
@@ -214,13 +230,30 @@ impl EditorApp {
         }
     }
 
-    /// Saves the canonical text to `path`, atomically.
+    /// Why the current file cannot be saved over: it is of a newer format version.
+    pub fn read_only_reason(&self) -> Option<String> {
+        let version = self.session.newer_version?;
+        let name = self.session.name();
+        Some(format!(
+            "{name} is format version {version}, newer than this inkgraph writes ({FORMAT_VERSION}); saving over it would drop what version {version} holds"
+        ))
+    }
+
+    /// Saves the canonical text to `path`, atomically; never over a file of a newer
+    /// format version (a copy elsewhere is written in the current one).
     pub fn save_as(&mut self, path: &Path) -> bool {
+        if self.session.file.as_deref() == Some(path) {
+            if let Some(message) = self.read_only_reason() {
+                self.message = Some((message, true));
+                return false;
+            }
+        }
         let text = canonical_ron(&self.session.doc, self.catalog);
         match files::write_atomic(path, text.as_bytes()) {
             Ok(()) => {
                 files::remove_autosave(self.session.file.as_deref(), &self.options.data_dir);
                 self.session.file = Some(path.to_path_buf());
+                self.session.newer_version = None;
                 self.session.mark_saved(text);
                 self.message = Some((format!("saved {}", path.display()), false));
                 self.remember(path);
@@ -332,6 +365,7 @@ impl EditorApp {
         match read_document(path) {
             Ok((doc, saved)) => {
                 self.session.file = Some(path.to_path_buf());
+                self.session.newer_version = newer_version(&doc);
                 self.replace_document(doc);
                 self.remember(path);
                 self.changed();
@@ -358,6 +392,7 @@ impl EditorApp {
         match GraphDocument::from_ron(&text) {
             Ok(doc) => {
                 self.session.file = None;
+                self.session.newer_version = None;
                 self.session.saved = String::new();
                 self.replace_document(doc.migrate());
                 self.changed();
