@@ -18,7 +18,7 @@ use crate::graph::edit::{canonical_ron, Edit};
 use crate::graph::{Endpoint, GraphDocument, Value};
 use crate::nodes::registry;
 use crate::runtime::{FrameStats, Image};
-use crate::scene::{load_model, Model};
+use crate::scene::{load_model, ClipInfo, Model};
 use eframe::egui_wgpu::RenderState;
 
 pub use super::browser::{Browse, ExportSettings};
@@ -443,7 +443,7 @@ impl EditorApp {
     /// Shows the clip called `name` (`None`: the rest pose) from frame 1, as the clip
     /// box does; whether the model has it.
     pub fn choose_clip(&mut self, name: Option<&str>) -> bool {
-        let clip = name.map(|n| self.timeline.clips.iter().position(|c| c.name == n));
+        let clip = name.map(|n| ClipInfo::index_in(&self.timeline.clips, n));
         match clip {
             Some(None) => false,
             Some(Some(index)) => {

@@ -298,8 +298,6 @@ fn worker(
         renderer.set_confinement(Confinement::anywhere());
         Ok(renderer)
     };
-    // The clip (and rate) each renderer frames, as last set.
-    let (mut main_clip, mut thumbs_clip) = (None, None);
     let (mut main, mut thumbs) = match (open(), open()) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
@@ -320,7 +318,6 @@ fn worker(
             Job::Model(new) => {
                 main.set_model((*new).clone());
                 thumbs.set_model((*new).clone());
-                (main_clip, thumbs_clip) = (None, None);
                 model = *new;
             }
             Job::Shaders(overrides) => {
@@ -352,7 +349,7 @@ fn worker(
                 }
                 let started = Instant::now();
                 let socket = std::slice::from_ref(&request.socket);
-                let (shown, stats) = match pose(&mut main, &mut main_clip, request.pose)
+                let (shown, stats) = match pose(&mut main, request.pose)
                     .and_then(|()| main.frame(&request.graph, request.size, request.size, socket))
                 {
                     Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
@@ -373,7 +370,7 @@ fn worker(
                 let size = request.thumbnail_size;
                 let frame = match request.thumbnails.is_empty() {
                     true => Ok(Vec::new()),
-                    false => pose(&mut thumbs, &mut thumbs_clip, request.pose).and_then(|()| {
+                    false => pose(&mut thumbs, request.pose).and_then(|()| {
                         let sockets = &request.thumbnails;
                         Ok(thumbs.frame(&request.graph, size, size, sockets)?.outputs)
                     }),
@@ -404,18 +401,10 @@ fn worker(
     }
 }
 
-/// Sets `renderer` to `pose`: a clip (framed at its rate) set when it differs from
-/// `framed`, the one set last, then the time.
-fn pose(
-    renderer: &mut Renderer,
-    framed: &mut Option<(usize, f32)>,
-    pose: Option<ClipPose>,
-) -> Result<(), RuntimeError> {
-    let clip = pose.map(|p| (p.clip, p.fps));
-    if *framed != clip {
-        renderer.set_clip(pose.map(|p| p.clip), pose.map_or(1.0, |p| p.fps))?;
-        *framed = clip;
-    }
+/// Sets `renderer` to `pose`: the clip at its rate (framed anew only when either
+/// changed, `Renderer::set_clip`), then the time.
+fn pose(renderer: &mut Renderer, pose: Option<ClipPose>) -> Result<(), RuntimeError> {
+    renderer.set_clip(pose.map(|p| p.clip), pose.map_or(1.0, |p| p.fps))?;
     if let Some(pose) = pose {
         renderer.set_time(pose.time);
     }
@@ -438,7 +427,7 @@ fn export(
     renderer.set_supersample(job.supersample).map_err(failed)?;
     match job.shot {
         Shot::Still(still) => {
-            pose(&mut renderer, &mut None, still).map_err(failed)?;
+            pose(&mut renderer, still).map_err(failed)?;
             let steps = |n, name: &str| step(n, 4, name.to_string());
             let bytes = png(&mut renderer, &job.graph, job.size, steps)?;
             steps(3, "writing");

@@ -114,7 +114,7 @@ impl Timeline {
     pub(super) fn set_clips(&mut self, clips: Vec<ClipInfo>) {
         let name = self.clip_name();
         self.clips = clips;
-        self.clip = name.and_then(|n| self.clips.iter().position(|c| c.name == n));
+        self.clip = name.and_then(|n| ClipInfo::index_in(&self.clips, &n));
         self.clock = None;
         self.frame = self.frame.clamp(1, self.frames());
     }
@@ -243,7 +243,7 @@ impl Timeline {
         };
         self.looping = saved.looping;
         let clip = saved.clip.as_ref();
-        self.clip = clip.and_then(|n| self.clips.iter().position(|c| &c.name == n));
+        self.clip = clip.and_then(|n| ClipInfo::index_in(&self.clips, n));
         let time = if saved.time.is_finite() {
             saved.time
         } else {

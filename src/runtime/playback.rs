@@ -13,31 +13,50 @@
 //! them redraw; the paper grain and the pipelines stay. The same time twice is no
 //! change.
 
-use crate::scene::Model;
+use crate::scene::{Model, Vertex};
 
 use super::RuntimeError;
 
 /// The clip being played and the time shown.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Playback {
     /// The clip (an index into the model's [`Motion::clips`](crate::scene::Motion::clips)),
     /// `None`: the rest pose.
     pub clip: Option<usize>,
+    /// The rate the clip is framed at (`Model::moving_extent`).
+    pub fps: f32,
     /// Seconds from the clip's start.
     pub time: f32,
+    /// The last pose's vertices before they replace the model's (kept, so a pose a frame
+    /// allocates nothing).
+    posed: Vec<Vertex>,
+}
+
+/// What [`Playback::play`] changed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Change {
+    /// Nothing: the clip and rate were playing already.
+    None,
+    /// The framing, not the vertices (the first pose is the one shown).
+    Framing,
+    /// The framing and the vertices.
+    Pose,
 }
 
 impl Playback {
     /// Plays `clip` of `model`'s motion (`None`: the rest pose) from time 0, framing
-    /// every pose of it sampled at `fps` (`Model::moving_extent`, computed once here).
-    /// A model without motion, or a clip past its clips, is an error naming the clips
-    /// there are. Returns whether the vertices changed.
+    /// every pose of it sampled at `fps` (`Model::moving_extent`, computed once here);
+    /// the clip and rate already playing keep their time. A model without motion, or a
+    /// clip past its clips, is an error naming the clips there are.
     pub(super) fn play(
         &mut self,
         model: &mut Model,
         clip: Option<usize>,
         fps: f32,
-    ) -> Result<bool, RuntimeError> {
+    ) -> Result<Change, RuntimeError> {
+        if clip == self.clip && (clip.is_none() || fps == self.fps) {
+            return Ok(Change::None);
+        }
         if let Some(index) = clip {
             let clips = model.motion.as_ref().map(|m| m.clips()).unwrap_or_default();
             if index >= clips.len() {
@@ -52,8 +71,11 @@ impl Playback {
             (Some(motion), Some(_)) => Some(motion.clip_extent(clip, fps)),
             _ => None,
         };
-        *self = Playback { clip, time: 0.0 };
-        Ok(self.pose(model))
+        (self.clip, self.fps, self.time) = (clip, fps, 0.0);
+        Ok(match self.pose(model) {
+            true => Change::Pose,
+            false => Change::Framing,
+        })
     }
 
     /// Shows time `seconds` of the clip playing; nothing without one. Returns whether
@@ -67,16 +89,15 @@ impl Playback {
     }
 
     /// Poses `model`'s vertices as this playback says; whether they changed.
-    fn pose(&self, model: &mut Model) -> bool {
+    fn pose(&mut self, model: &mut Model) -> bool {
         let Some(motion) = &model.motion else {
             return false;
         };
-        let mut posed = Vec::with_capacity(model.vertices.len());
-        motion.pose_into(self.clip, self.time, &mut posed);
-        if posed == model.vertices {
+        motion.pose_into(self.clip, self.time, &mut self.posed);
+        if self.posed == model.vertices {
             return false;
         }
-        model.vertices = posed;
+        std::mem::swap(&mut self.posed, &mut model.vertices);
         true
     }
 }

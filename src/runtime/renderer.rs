@@ -20,7 +20,7 @@ use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
 use super::kind::{shaders_of, KindCatalog};
 use super::pipelines::{uniform_entry, PipelineCache};
-use super::playback::Playback;
+use super::playback::{Change, Playback};
 use super::pool::{PooledTexture, TexturePool};
 use super::profile::Timestamps;
 use super::readback::{Image, Readback};
@@ -197,12 +197,15 @@ impl Renderer {
     /// Plays `clip` of the model's motion (`None`: the rest pose) from time 0. The camera
     /// then frames every pose of the clip sampled at `fps`, computed once here, so a
     /// moving character does not make the camera breathe. A model without motion, or a
-    /// clip past its clips, is an error naming the clips there are.
+    /// clip past its clips, is an error naming the clips there are; the clip and rate
+    /// already playing keep their time.
     pub fn set_clip(&mut self, clip: Option<usize>, fps: f32) -> Result<(), RuntimeError> {
-        let moved = self.playback.play(&mut self.model, clip, fps)?;
-        // The framing changed even where the first pose is the rest pose.
-        self.model_version += 1;
-        self.upload_pose(moved);
+        match self.playback.play(&mut self.model, clip, fps)? {
+            Change::None => {}
+            // The framing changed even where the first pose is the one shown.
+            Change::Framing => self.model_version += 1,
+            Change::Pose => self.upload_pose(true),
+        }
         Ok(())
     }
 
@@ -215,8 +218,8 @@ impl Renderer {
     }
 
     /// The clip playing and the time shown.
-    pub fn playback(&self) -> Playback {
-        self.playback
+    pub fn playback(&self) -> &Playback {
+        &self.playback
     }
 
     /// Writes a new pose over the vertex buffer: the model's version moves on, so what

@@ -3,7 +3,6 @@
 //! angle), never its place in the range, so a farm can split a job anywhere and each
 //! chunk renders the same images as the whole.
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use inkgraph::frames::{numbered, ClipTime};
@@ -123,18 +122,6 @@ impl FrameRange {
             numbers,
             count: false,
         })
-    }
-}
-
-impl fmt::Display for FrameRange {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match (self.numbers.first(), self.numbers.last()) {
-            (Some(first), Some(last)) if self.numbers.len() > 1 => {
-                write!(f, "frames {first} … {last} ({})", self.numbers.len())
-            }
-            (Some(first), _) => write!(f, "frame {first}"),
-            _ => write!(f, "no frames"),
-        }
     }
 }
 

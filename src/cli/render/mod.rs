@@ -10,7 +10,7 @@ use anyhow::{bail, Context};
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
-use inkgraph::scene::{load_model_with, LoadOptions};
+use inkgraph::scene::{load_model_with, ClipInfo, LoadOptions};
 
 use super::assets::AssetArgs;
 use super::output::{png_bytes, prepare_outputs, write_all_atomic};
@@ -501,9 +501,7 @@ fn progress_for(args: &RenderArgs) -> Steps {
 /// The clip `asked` names: a clip of that name, else its index.
 fn clip_index(model: &inkgraph::scene::Model, asked: &str) -> anyhow::Result<usize> {
     let clips = model.motion.as_ref().map(|m| m.clips()).unwrap_or_default();
-    clips
-        .iter()
-        .position(|c| c.name == asked)
+    ClipInfo::index_in(clips, asked)
         .or_else(|| {
             asked
                 .trim()

@@ -80,6 +80,14 @@ pub struct ClipInfo {
     pub duration: f32,
 }
 
+impl ClipInfo {
+    /// The index of the first of `clips` called `name`: how a clip chosen by name (the
+    /// command line's `--animation`, the editor's saved clip) is found.
+    pub fn index_in(clips: &[ClipInfo], name: &str) -> Option<usize> {
+        clips.iter().position(|c| c.name == name)
+    }
+}
+
 /// The vertices of one pose.
 #[derive(Clone, Debug)]
 pub struct Posed {
@@ -116,7 +124,7 @@ impl Motion {
 
     /// The index of the first clip called `name`.
     pub fn clip_named(&self, name: &str) -> Option<usize> {
-        self.infos.iter().position(|c| c.name == name)
+        ClipInfo::index_in(&self.infos, name)
     }
 
     /// The local transforms and morph weights at time `t` (seconds) of `clip`; the
