@@ -1,4 +1,4 @@
-//! A model that moves, rendered: a pose on the GPU is the CPU's pose of the clip, the
+//! A model that moves, rendered: the pose drawn is the CPU's pose of the clip, the
 //! camera frames the whole clip once, time re-runs what it changes and nothing else,
 //! and the command line's clip frames are chunkable, clamped and turnable. The posing
 //! maths itself is tested in closed form in `src/scene/tests/motion.rs`.
@@ -51,10 +51,17 @@ fn a_posed_frame_draws_the_clip_pose_and_the_kept_maps_follow_it() {
     renderer.set_time(0.4);
     let posed = image(&mut renderer, &graph);
     assert_ne!(at_start, posed, "the Fox walks");
+    // The GPU's pose is the CPU's to f32 rounding (src/scene/tests/motion_gpu.rs):
+    // drawn, it may move an edge pixel, no more.
     let still = image(&mut common::renderer(baked("Walk", 0.4, 24.0)), &graph);
+    let differ = posed
+        .iter()
+        .zip(&still)
+        .filter(|(a, b)| a.iter().zip(*b).any(|(x, y)| (x - y).abs() > 1.5 / 255.0))
+        .count();
     assert!(
-        posed == still,
-        "the uploaded pose is the CPU's pose, byte for byte"
+        differ <= 4,
+        "{differ} pixels differ from the CPU's pose drawn still"
     );
     // Back to the start: the kept maps of t = 0 are not those of t = 0.4.
     renderer.set_time(0.0);

@@ -144,11 +144,12 @@ impl Renderer {
 
     /// The model's region in `frame` grown by `grow` pixels, found once a frame version.
     pub(super) fn model_region(&mut self, frame: &FrameUniforms, grow: u32) -> Option<Region> {
-        *self
-            .model_regions
-            .1
-            .entry(grow)
-            .or_insert_with(|| model_region(&self.model, frame, grow))
+        if let Some(&region) = self.model_regions.1.get(&grow) {
+            return region;
+        }
+        let region = model_region(self.culled_shape(), frame, grow);
+        self.model_regions.1.insert(grow, region);
+        region
     }
 
     /// Refuses a frame whose textures and readback would exceed the memory budget or

@@ -75,6 +75,10 @@ pub struct Gpu {
     /// shaders are (ES 3.1, GL 4.3), which wgpu reports and GL contexts below those
     /// versions (WebGL2 among them) lack; there kernels load texel by texel.
     pub gathers: bool,
+    /// Whether compute passes with three storage buffers can run (every backend but GL
+    /// below ES 3.1 / GL 4.3): what posing a model that moves on the GPU needs
+    /// (`runtime::skinning`); without it poses are written from the CPU.
+    pub computes: bool,
     /// Errors wgpu reported outside error scopes, and device loss.
     pub errors: Arc<ErrorSink>,
     /// The usages the adapter allows for each of the formats the runtime creates (`RUNTIME_FORMATS`).
@@ -181,6 +185,11 @@ impl Gpu {
             *sink.lost.lock().unwrap_or_else(|e| e.into_inner()) =
                 Some(format!("{reason:?}: {message}"));
         });
+        let computes = adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+            && limits.max_storage_buffers_per_shader_stage >= 3;
         let gathers = adapter.get_info().backend != wgpu::Backend::Gl
             || adapter
                 .get_downlevel_capabilities()
@@ -189,6 +198,7 @@ impl Gpu {
         Gpu {
             timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
             gathers,
+            computes,
             info: adapter.get_info(),
             max_texture_side: limits.max_texture_dimension_2d,
             max_buffer_size: limits.max_buffer_size,

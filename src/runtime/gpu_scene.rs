@@ -92,16 +92,35 @@ impl GpuScene {
     /// Writes a pose's vertices (the model's count and order) over the vertex buffer.
     pub fn write_vertices(&mut self, queue: &wgpu::Queue, vertices: &[Vertex]) {
         queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(vertices));
+        self.posed();
+    }
+
+    /// Records that a pose was written over the vertex buffer (here, or by the GPU's
+    /// skinning pass).
+    pub fn posed(&mut self) {
         self.version = next_version();
     }
 
-    /// Uploads the model.
-    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, model: &Model) -> GpuScene {
+    /// Uploads the model; `skinned`: its vertex buffer is also a storage buffer, which
+    /// the GPU's skinning pass writes poses into (`runtime::skinning`).
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        model: &Model,
+        skinned: bool,
+    ) -> GpuScene {
+        // Written over by each pose of a model that moves (`playback.rs`), and read
+        // back to check one (`Renderer::drawn_vertices`).
+        let mut usage = wgpu::BufferUsages::VERTEX
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
+        if skinned {
+            usage |= wgpu::BufferUsages::STORAGE;
+        }
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene.vertices"),
             contents: bytemuck::cast_slice(&model.vertices),
-            // Written over by each pose of a model that moves (`playback.rs`).
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            usage,
         });
         let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene.indices"),

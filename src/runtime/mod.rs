@@ -32,6 +32,7 @@ mod renderer;
 mod resources;
 mod retained;
 mod shader;
+mod skinning;
 mod stats;
 mod supersample;
 mod uniform;
@@ -59,7 +60,7 @@ pub use pipelines::{
     fullscreen_render_pipeline, texture_entry, uniform_entry, DepthTest, Fullscreen, OwnResource,
     PipelineCache, PipelineKey, SamplerSpec, Variant,
 };
-pub use playback::{no_such_clip, Playback};
+pub use playback::{no_such_clip, Playback, PosedOn};
 pub(crate) use pool::PooledTexture;
 pub use readback::Image;
 pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};

@@ -1,11 +1,10 @@
-//! A model that moves: which clip plays and at what time. Posing is done on the CPU, in
-//! `f64`, by the model's [`Motion`](crate::scene::Motion) (the formula its tests check
-//! in closed form), and the posed vertices are written over the model's vertex buffer:
-//! the frame's culling (the model's screen region, whether it is in view, whether its
-//! triangles are small) projects the posed triangles on the CPU every frame anyway, so
-//! a GPU skinning pass would be a second copy of the same formula whose result the CPU
-//! still needs. A pose costs one evaluation of the node tree and one pass over the
-//! vertices (the Fox: 1 728 vertices, 24 joints).
+//! A model that moves: which clip plays and at what time, and who poses it. Poses are
+//! skinned on the GPU (`skinning.rs`: a compute pass writes the vertex buffer) where
+//! the adapter runs compute passes, else on the CPU, in `f64`, by the model's
+//! [`Motion`](crate::scene::Motion) (the formula its tests check in closed form), the
+//! posed vertices written over the vertex buffer. The GPU pose agrees with the CPU's to
+//! `f32` rounding (tests/motion.rs reads it back). A pose the GPU wrote is never on the
+//! CPU: the frame's culling then projects a box that holds it ([`Playback::pose_bounds`]).
 //!
 //! What time changes and nothing else re-runs: a new pose bumps the model's version,
 //! which is in every node's cache key and in the keys of the kept light map, model
@@ -13,12 +12,15 @@
 //! them redraw; the paper grain and the pipelines stay. The same time twice is no
 //! change.
 
-use crate::scene::{Model, Vertex};
+use crate::scene::{Aabb, Model, Vertex};
 
-use super::RuntimeError;
+use super::gpu_scene::GpuScene;
+use super::pipelines::PipelineCache;
+use super::skinning::GpuSkin;
+use super::{Gpu, RuntimeError};
 
 /// The clip being played and the time shown.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct Playback {
     /// The clip (an index into the model's [`Motion::clips`](crate::scene::Motion::clips)),
     /// `None`: the rest pose.
@@ -27,9 +29,44 @@ pub struct Playback {
     pub fps: f32,
     /// Seconds from the clip's start.
     pub time: f32,
-    /// The last pose's vertices before they replace the model's (kept, so a pose a frame
-    /// allocates nothing).
-    posed: Vec<Vertex>,
+    /// Who poses the model, chosen at the first pose.
+    poser: Option<Poser>,
+}
+
+/// Who poses the model.
+enum Poser {
+    /// The GPU's skinning pass.
+    Gpu(Box<GpuSkin>),
+    /// The CPU, because the GPU cannot (why), with the last pose's vertices before they
+    /// replace the model's (kept, so a pose a frame allocates nothing).
+    Cpu(String, Vec<Vertex>),
+}
+
+impl std::fmt::Debug for Poser {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Poser::Gpu(_) => "Gpu",
+            Poser::Cpu(..) => "Cpu",
+        })
+    }
+}
+
+/// Where a model's poses are computed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PosedOn {
+    /// Nothing posed yet (no clip chosen, or a model without motion).
+    Nothing,
+    /// The GPU's skinning pass.
+    Gpu,
+    /// The CPU, and why the GPU does not.
+    Cpu(String),
+}
+
+/// What posing writes to: the device, its pipelines and the model's buffers.
+pub(super) struct PoseTarget<'a> {
+    pub(super) gpu: &'a Gpu,
+    pub(super) pipelines: &'a mut PipelineCache,
+    pub(super) scene: &'a mut GpuScene,
 }
 
 /// What [`Playback::play`] changed.
@@ -50,6 +87,7 @@ impl Playback {
     /// clip past its clips, is an error naming the clips there are.
     pub(super) fn play(
         &mut self,
+        target: PoseTarget<'_>,
         model: &mut Model,
         clip: Option<usize>,
         fps: f32,
@@ -72,7 +110,14 @@ impl Playback {
             _ => None,
         };
         (self.clip, self.fps, self.time) = (clip, fps, 0.0);
-        Ok(match self.pose(model) {
+        if let (None, Some(motion)) = (&self.poser, &model.motion) {
+            let skin = GpuSkin::new(target.gpu, target.pipelines, target.scene, model, motion)?;
+            self.poser = Some(match skin {
+                Ok(skin) => Poser::Gpu(Box::new(skin)),
+                Err(why) => Poser::Cpu(why, Vec::new()),
+            });
+        }
+        Ok(match self.pose(target, model) {
             true => Change::Pose,
             false => Change::Framing,
         })
@@ -80,25 +125,59 @@ impl Playback {
 
     /// Shows time `seconds` of the clip playing; nothing without one. Returns whether
     /// the vertices changed.
-    pub(super) fn seek(&mut self, model: &mut Model, seconds: f32) -> bool {
+    pub(super) fn seek(&mut self, target: PoseTarget<'_>, model: &mut Model, seconds: f32) -> bool {
         if self.time == seconds || self.clip.is_none() {
             return false;
         }
         self.time = seconds;
-        self.pose(model)
+        self.pose(target, model)
     }
 
-    /// Poses `model`'s vertices as this playback says; whether they changed.
-    fn pose(&mut self, model: &mut Model) -> bool {
+    /// Where the poses are computed.
+    pub fn posed_on(&self) -> PosedOn {
+        match &self.poser {
+            None => PosedOn::Nothing,
+            Some(Poser::Gpu(_)) => PosedOn::Gpu,
+            Some(Poser::Cpu(why, _)) => PosedOn::Cpu(why.clone()),
+        }
+    }
+
+    /// A box holding the pose the GPU last wrote, which the model's vertices are not;
+    /// `None` where they are the pose drawn.
+    pub(super) fn pose_bounds(&self) -> Option<Aabb> {
+        match &self.poser {
+            Some(Poser::Gpu(skin)) => skin.bounds(),
+            _ => None,
+        }
+    }
+
+    /// Poses the vertex buffer as this playback says, with the poser [`Playback::play`]
+    /// chose; whether the pose changed.
+    fn pose(&mut self, target: PoseTarget<'_>, model: &mut Model) -> bool {
         let Some(motion) = &model.motion else {
             return false;
         };
-        motion.pose_into(self.clip, self.time, &mut self.posed);
-        if self.posed == model.vertices {
-            return false;
+        match &mut self.poser {
+            Some(Poser::Gpu(skin)) => {
+                let moved = skin.pose(target.gpu, motion, self.clip, self.time);
+                if moved {
+                    target.scene.posed();
+                }
+                moved
+            }
+            Some(Poser::Cpu(_, posed)) => {
+                motion.pose_into(self.clip, self.time, posed);
+                let moved = *posed != model.vertices;
+                if moved {
+                    std::mem::swap(posed, &mut model.vertices);
+                    target
+                        .scene
+                        .write_vertices(&target.gpu.queue, &model.vertices);
+                }
+                moved
+            }
+            None => false,
         }
-        std::mem::swap(&mut self.posed, &mut model.vertices);
-        true
     }
 }
 

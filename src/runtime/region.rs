@@ -7,9 +7,9 @@
 //! not its whole bounding rectangle: the Fox covers 15% of a 512² frame, its rectangle
 //! 37%, its bands 22%.
 
-use glam::{Vec2, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
-use crate::scene::Model;
+use crate::scene::{Aabb, Model};
 
 use super::frame::FrameUniforms;
 
@@ -153,6 +153,51 @@ impl Region {
     }
 }
 
+/// What the frame's culling projects: the model's own triangles, or, for a pose the
+/// GPU skinned (which the CPU never holds), the twelve triangles of a box that holds it
+/// (`runtime::skinning`).
+#[derive(Clone, Copy, Debug)]
+pub enum Shape<'a> {
+    /// The model's vertices and triangles.
+    Mesh(&'a Model),
+    /// A box in the model's frame.
+    Box(Aabb),
+}
+
+/// A box's faces as triangles over [`Aabb::corners`]' numbering.
+const BOX_TRIANGLES: [u32; 36] = [
+    0, 2, 1, 1, 2, 3, // -z
+    4, 5, 6, 5, 7, 6, // +z
+    0, 1, 4, 1, 5, 4, // -y
+    2, 6, 3, 3, 6, 7, // +y
+    0, 4, 2, 2, 4, 6, // -x
+    1, 3, 5, 3, 7, 5, // +x
+];
+
+impl Shape<'_> {
+    /// Each vertex in clip space, as `to` makes it.
+    fn project<T>(&self, frame: &FrameUniforms, mut to: impl FnMut(Vec4) -> T) -> Vec<T> {
+        let clip_from_model = frame.clip_from_view * frame.view_from_world * frame.world_from_model;
+        let mut clip = |p: Vec3| to(clip_from_model * p.extend(1.0));
+        match self {
+            Shape::Mesh(model) => model
+                .vertices
+                .iter()
+                .map(|v| clip(Vec3::from_array(v.position)))
+                .collect(),
+            Shape::Box(b) => b.corners().into_iter().map(clip).collect(),
+        }
+    }
+
+    /// The triangles, three vertex indices each.
+    fn indices(&self) -> &[u32] {
+        match self {
+            Shape::Mesh(model) => &model.indices,
+            Shape::Box(_) => &BOX_TRIANGLES,
+        }
+    }
+}
+
 /// The pixels the model can cover in `frame`, grown by `grow` pixels on every side: in
 /// each band, the columns its projected triangles span within the band's rows and
 /// `grow` rows beyond, `grow` columns more on each side and one pixel more for
@@ -161,25 +206,23 @@ impl Region {
 /// two pixels out, drew 80 672 pixels of the Fox at 512² that way). `None` where a
 /// vertex is behind the camera's plane (its projection is no bound) or the model is
 /// empty or off screen.
-pub fn model_region(model: &Model, frame: &FrameUniforms, grow: u32) -> Option<Region> {
+pub fn model_region(shape: Shape<'_>, frame: &FrameUniforms, grow: u32) -> Option<Region> {
     let (width, height) = (frame.size.x, frame.size.y);
-    let clip_from_model = frame.clip_from_view * frame.view_from_world * frame.world_from_model;
-    let mut pixels = Vec::with_capacity(model.vertices.len());
-    for v in &model.vertices {
-        let [x, y, z] = v.position;
-        let clip = clip_from_model * Vec4::new(x, y, z, 1.0);
-        if clip.w <= 1e-6 {
-            return None;
-        }
+    let mut behind = false;
+    let pixels = shape.project(frame, |clip| {
+        behind |= clip.w <= 1e-6;
         // NDC to pixels, y down.
-        pixels.push(Vec2::new(
+        Vec2::new(
             (clip.x / clip.w * 0.5 + 0.5) * width,
             (0.5 - clip.y / clip.w * 0.5) * height,
-        ));
+        )
+    });
+    if behind {
+        return None;
     }
     let margin = 1.0 + grow as f32;
     let mut region = Region::empty((width as u32, height as u32));
-    for triangle in model.indices.chunks_exact(3) {
+    for triangle in shape.indices().chunks_exact(3) {
         let corners = [0, 1, 2].map(|k| pixels[triangle[k] as usize]);
         let (top, bottom) = corners
             .iter()
@@ -220,16 +263,8 @@ pub fn model_region(model: &Model, frame: &FrameUniforms, grow: u32) -> Option<R
 /// vertex behind the camera needs no projection). A model moved out of the frame by an
 /// in-range camera or translation renders the background alone, and the caller can
 /// say so. Conservative: a triangle across a corner of the volume counts as showing.
-pub fn in_view(model: &Model, frame: &FrameUniforms) -> bool {
-    let clip_from_model = frame.clip_from_view * frame.view_from_world * frame.world_from_model;
-    let clip: Vec<Vec4> = model
-        .vertices
-        .iter()
-        .map(|v| {
-            let [x, y, z] = v.position;
-            clip_from_model * Vec4::new(x, y, z, 1.0)
-        })
-        .collect();
+pub fn in_view(shape: Shape<'_>, frame: &FrameUniforms) -> bool {
+    let clip = shape.project(frame, |c| c);
     // Each plane as the signed distance that is negative beyond it (depth from 0 to w).
     let planes: [fn(Vec4) -> f32; 6] = [
         |c| c.w + c.x,
@@ -239,7 +274,7 @@ pub fn in_view(model: &Model, frame: &FrameUniforms) -> bool {
         |c| c.z,
         |c| c.w - c.z,
     ];
-    model.indices.chunks_exact(3).any(|triangle| {
+    shape.indices().chunks_exact(3).any(|triangle| {
         let corners = [0, 1, 2].map(|k| clip[triangle[k] as usize]);
         !planes
             .iter()
@@ -319,7 +354,7 @@ mod tests {
         // the centre of a 100² frame, in bands of 4 rows.
         let frame = FrameUniforms::empty(100, 100);
         let sphere = uv_sphere(0.5, 32, 16);
-        let region = model_region(&sphere, &frame, 0).expect("on screen");
+        let region = model_region(Shape::Mesh(&sphere), &frame, 0).expect("on screen");
         let rects = region.rects();
         let inside = |x: u32, y: u32| {
             rects
@@ -354,7 +389,9 @@ mod tests {
         // Grown by 3, it holds every pixel within 3 of the disc, and none farther than
         // that, the pixel to spare and a band's 4 rows (with 2 more for the pixels'
         // centres and the triangles' chords): not the neighbouring bands' whole width.
-        let grown = model_region(&sphere, &frame, 3).expect("on screen").rects();
+        let grown = model_region(Shape::Mesh(&sphere), &frame, 3)
+            .expect("on screen")
+            .rects();
         let within = |x: u32, y: u32, by: f32| {
             let (dx, dy) = (x as f32 + 0.5 - 50.0, y as f32 + 0.5 - 50.0);
             (dx.abs() - by).max(0.0).powi(2) + (dy.abs() - by).max(0.0).powi(2) < 25.0 * 25.0
@@ -374,7 +411,7 @@ mod tests {
             }
         }
         assert_eq!(
-            model_region(&sphere, &frame, 30)
+            model_region(Shape::Mesh(&sphere), &frame, 30)
                 .expect("on screen")
                 .rects(),
             [Rect::whole(&frame)]
@@ -382,6 +419,41 @@ mod tests {
         // A vertex behind the camera bounds nothing.
         let mut behind = frame;
         behind.clip_from_view.w_axis.w = -1.0;
-        assert_eq!(model_region(&sphere, &behind, 0), None);
+        assert_eq!(model_region(Shape::Mesh(&sphere), &behind, 0), None);
+    }
+
+    #[test]
+    fn a_box_covers_what_it_holds_and_no_more_than_its_square() {
+        // The sphere's box, seen head-on: its region holds the sphere's, and is the
+        // box's 50² square (24..76 with the pixel to spare), not the whole frame.
+        let frame = FrameUniforms::empty(100, 100);
+        let sphere = uv_sphere(0.5, 32, 16);
+        let held = Shape::Box(sphere.bounds);
+        let boxed = model_region(held, &frame, 0).expect("on screen");
+        let mesh = model_region(Shape::Mesh(&sphere), &frame, 0).expect("on screen");
+        for r in mesh.rects() {
+            for (x, y) in (r.y0..r.y1).flat_map(|y| (r.x0..r.x1).map(move |x| (x, y))) {
+                let inside = boxed
+                    .rects()
+                    .iter()
+                    .any(|b| (b.x0..b.x1).contains(&x) && (b.y0..b.y1).contains(&y));
+                assert!(inside, "({x}, {y}) of the sphere is outside its box");
+            }
+        }
+        assert_eq!(
+            boxed.bounds(),
+            Rect {
+                x0: 24,
+                y0: 24,
+                x1: 76,
+                y1: 80
+            }
+        );
+        assert!(in_view(held, &frame));
+        // Moved out of the frame, neither is in view.
+        let mut away = frame;
+        away.world_from_model.w_axis.x = 5.0;
+        assert!(!in_view(held, &away));
+        assert!(!in_view(Shape::Mesh(&sphere), &away));
     }
 }

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use crate::graph::{Endpoint, Graph, Node, SocketType};
 use crate::plan::Limits;
-use crate::scene::Model;
+use crate::scene::{Model, Vertex};
 use crate::untrusted::Confinement;
 
 use super::background::Backgrounds;
@@ -20,11 +20,11 @@ use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
 use super::kind::{shaders_of, KindCatalog};
 use super::pipelines::{uniform_entry, PipelineCache};
-use super::playback::{Change, Playback};
+use super::playback::{Change, Playback, PoseTarget};
 use super::pool::{PooledTexture, TexturePool};
 use super::profile::Timestamps;
-use super::readback::{Image, Readback};
-use super::region::{in_view, Region};
+use super::readback::{map_read, Image, Readback};
+use super::region::{in_view, Region, Shape};
 use super::resources::{neutral_textures, UniformBuffer};
 use super::retained::Retained;
 use super::shader::ShaderOverrides;
@@ -141,7 +141,7 @@ impl Renderer {
             }],
         });
         let neutral = neutral_textures(&gpu);
-        let scene = GpuScene::upload(device, &gpu.queue, &model);
+        let scene = GpuScene::upload(device, &gpu.queue, &model, skinned(&gpu, &model));
         Ok(Renderer {
             pipelines: PipelineCache::new(gpu.gathers)?,
             pool: TexturePool::new(gpu.allowed_usages.clone()),
@@ -188,7 +188,8 @@ impl Renderer {
 
     /// Replaces the model (uploads it once).
     pub fn set_model(&mut self, model: Model) {
-        self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model);
+        let skinned = skinned(&self.gpu, &model);
+        self.scene = GpuScene::upload(&self.gpu.device, &self.gpu.queue, &model, skinned);
         self.model = model;
         self.playback = Playback::default();
         self.model_version += 1;
@@ -200,21 +201,41 @@ impl Renderer {
     /// clip past its clips, is an error naming the clips there are; the clip and rate
     /// already playing keep their time.
     pub fn set_clip(&mut self, clip: Option<usize>, fps: f32) -> Result<(), RuntimeError> {
-        match self.playback.play(&mut self.model, clip, fps)? {
+        let target = PoseTarget {
+            gpu: &self.gpu,
+            pipelines: &mut self.pipelines,
+            scene: &mut self.scene,
+        };
+        match self.playback.play(target, &mut self.model, clip, fps)? {
             Change::None => {}
             // The framing changed even where the first pose is the one shown.
-            Change::Framing => self.model_version += 1,
-            Change::Pose => self.upload_pose(true),
+            Change::Framing | Change::Pose => self.model_version += 1,
         }
         Ok(())
     }
 
     /// Shows the time `seconds` of the clip playing (clamped to the clip, as the glTF
     /// spec holds a channel's first and last values); nothing without a clip. The same
-    /// time twice is no change.
+    /// time twice is no change. A new pose moves the model's version on, so what
+    /// depends on the geometry redraws (`playback.rs`).
     pub fn set_time(&mut self, seconds: f32) {
-        let moved = self.playback.seek(&mut self.model, seconds);
-        self.upload_pose(moved);
+        let target = PoseTarget {
+            gpu: &self.gpu,
+            pipelines: &mut self.pipelines,
+            scene: &mut self.scene,
+        };
+        if self.playback.seek(target, &mut self.model, seconds) {
+            self.model_version += 1;
+        }
+    }
+
+    /// What the frame's culling projects: the model's triangles, or a box holding the
+    /// pose the GPU drew.
+    pub(super) fn culled_shape(&self) -> Shape<'_> {
+        match self.playback.pose_bounds() {
+            Some(bounds) => Shape::Box(bounds),
+            None => Shape::Mesh(&self.model),
+        }
     }
 
     /// The clip playing and the time shown.
@@ -222,14 +243,24 @@ impl Renderer {
         &self.playback
     }
 
-    /// Writes a new pose over the vertex buffer: the model's version moves on, so what
-    /// depends on the geometry redraws (`playback.rs`).
-    fn upload_pose(&mut self, moved: bool) {
-        if moved {
-            self.scene
-                .write_vertices(&self.gpu.queue, &self.model.vertices);
-            self.model_version += 1;
-        }
+    /// The vertices the model is drawn with, read back from the GPU: the pose shown
+    /// (which, skinned on the GPU, the CPU never holds). For checking a pose.
+    pub fn drawn_vertices(&self) -> Result<Vec<Vertex>, RuntimeError> {
+        let bytes = self.scene.vertices.size();
+        let copy = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("scene.vertices.read"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        encoder.copy_buffer_to_buffer(&self.scene.vertices, 0, &copy, 0, bytes);
+        self.gpu.queue.submit([encoder.finish()]);
+        let bytes = map_read(&self.gpu.device, &copy)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// Reads shaders from `overrides` where it has them (the editor's hot reload). Every
@@ -331,7 +362,7 @@ impl Renderer {
             return Ok(None);
         };
         match kind.frame_uniforms(&scene.params, &self.model, width, height) {
-            Some(frame) => Ok(Some(in_view(&self.model, &frame?))),
+            Some(frame) => Ok(Some(in_view(self.culled_shape(), &frame?))),
             None => Ok(None),
         }
     }
@@ -454,4 +485,9 @@ impl Renderer {
     pub(super) fn drop_cache(&mut self, which: impl Fn(&str) -> bool) {
         self.retained.drop_where(&mut self.pool, which);
     }
+}
+
+/// Whether `model`'s vertex buffer should take poses from the GPU's skinning pass.
+fn skinned(gpu: &Gpu, model: &Model) -> bool {
+    gpu.computes && model.motion.is_some()
 }

@@ -50,4 +50,4 @@ pub use model::{
     Aabb, DirectionalLight, Extent, FileCamera, FileProjection, Material, Model, Primitive,
     Texture, Vertex,
 };
-pub use motion::{ClipInfo, Motion, Posed};
+pub use motion::{ClipInfo, Motion, Posed, Reach};

@@ -180,6 +180,17 @@ impl Aabb {
         }
     }
 
+    /// The eight corners (bit 0 of the index picks max x, bit 1 max y, bit 2 max z).
+    pub fn corners(&self) -> [Vec3; 8] {
+        std::array::from_fn(|i| {
+            Vec3::new(
+                if i & 1 == 0 { self.min.x } else { self.max.x },
+                if i & 2 == 0 { self.min.y } else { self.max.y },
+                if i & 4 == 0 { self.min.z } else { self.max.z },
+            )
+        })
+    }
+
     /// The smallest box holding all `points`; `None` when there are none (an empty
     /// box has no centre or radius to frame). Non-finite points are skipped.
     pub fn from_points<I: IntoIterator<Item = Vec3>>(points: I) -> Option<Aabb> {

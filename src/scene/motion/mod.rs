@@ -1,6 +1,7 @@
-//! The model in time (issue #31, stage 1: the CPU side): glTF skins, morph targets
-//! and animations, kept with the [`Model`](crate::scene::Model) as a [`Motion`] that
-//! poses it at any time of any clip.
+//! The model in time: glTF skins, morph targets and animations, kept with the
+//! [`Model`](crate::scene::Model) as a [`Motion`] that poses it at any time of any
+//! clip, in `f64` (the reference the GPU's skinning pass, `runtime/skinning.rs`, is
+//! tested against, and what it falls back to), and gives that pass its palette.
 //!
 //! What a pose is (glTF 2.0 §3.7, §3.11, Appendix C):
 //! - every node's local transform is its rest TRS with the clip's animated
@@ -33,7 +34,8 @@
 //! and everything read is bounded by a budget (`accessors::Budget`).
 //!
 //! Layout: `nodes` (the hierarchy, rest and posed), `clip` (sampling), `skin`
-//! (palette and influences), `morph` (targets and weights), `pose` (evaluation), `load`
+//! (palette and influences), `morph` (targets and weights), `pose` (evaluation), `reach`
+//! (the box a pose can reach, for culling a pose the GPU drew), `load`
 //! (the loader's side: [`RigBuilder`](load::RigBuilder)), `read_clips` and `repair`
 //! (animations from the file), `accessors` (checked reads and the budget), `lists`.
 
@@ -44,6 +46,7 @@ pub(crate) mod load;
 mod morph;
 pub(crate) mod nodes;
 mod pose;
+mod reach;
 mod read_clips;
 pub(crate) mod repair;
 mod skin;
@@ -53,6 +56,7 @@ use glam::{DMat4, DVec3, Mat4, Vec3};
 pub use lists::Lists;
 pub use morph::MorphDelta;
 pub use pose::Bindings;
+pub use reach::Reach;
 pub use skin::Influence;
 
 use super::model::{Aabb, Extent, Vertex};
@@ -171,7 +175,7 @@ impl Motion {
         );
     }
 
-    /// The palette a GPU skinning pass would upload for this pose: one matrix per
+    /// The palette the GPU's skinning pass uploads for this pose: one matrix per
     /// palette entry ([`Influence::matrix`]), already carrying the recentring, so a
     /// vertex's position is `Σ wᵢ · M[mᵢ] · (local + Σ morph weight · delta)` in the
     /// model's recentred frame.
@@ -197,6 +201,24 @@ impl Motion {
     /// Each vertex's mesh-space data, influences and morph displacements.
     pub fn bindings(&self) -> &Bindings {
         &self.bindings
+    }
+
+    /// The flat-shaded triangles (final numbering): a posed one takes its face's
+    /// normal, at each of its three vertices (which no other triangle shares).
+    pub fn flat_triangles(&self) -> &[[u32; 3]] {
+        &self.flat_triangles
+    }
+
+    /// The recentring of the model's frame ([`crate::scene::Model::origin`]), which the
+    /// palette carries: where a vertex that follows no palette entry is drawn.
+    pub fn recentre(&self) -> Mat4 {
+        DMat4::from_translation(-self.origin).as_mat4()
+    }
+
+    /// Where each palette entry's vertices and each morph weight can reach: boxes that
+    /// hold a pose without posing it ([`Reach::bounds`]).
+    pub fn reach(&self) -> Reach {
+        Reach::of(&self.bindings, self.palette.len(), self.slots.rest().len())
     }
 
     /// The box holding every pose of `clip` sampled at `fps` frames a second, from 0

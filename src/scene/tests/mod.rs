@@ -1,5 +1,6 @@
 //! Cross-file tests of the scene module: the shipped test models, bad files,
-//! camera framing, computed normals and motion (skins, morph targets, clips). They
+//! camera framing, computed normals and motion (skins, morph targets, clips, and
+//! the GPU's poses against the CPU's). They
 //! live inside `scene/` so they travel with it; data outside the module is found
 //! relative to `CARGO_MANIFEST_DIR`
 //! (`assets/`, `tests/data/bad_models`, and `../shared/assets` for the few files too
@@ -14,6 +15,7 @@ mod far_obj;
 mod motion;
 mod motion_broken;
 mod motion_fixture;
+mod motion_gpu;
 mod shared_assets;
 mod untrusted_files;
 
