@@ -4,7 +4,7 @@
 //! [`Motion`](crate::scene::Motion) (the formula its tests check in closed form), the
 //! posed vertices written over the vertex buffer. The GPU pose agrees with the CPU's to
 //! `f32` rounding (tests/motion.rs reads it back). A pose the GPU wrote is never on the
-//! CPU: the frame's culling then projects a box that holds it ([`Playback::pose_bounds`]).
+//! CPU: the frame's culling then projects boxes that hold it ([`Playback::pose_boxes`]).
 //!
 //! What time changes and nothing else re-runs: a new pose bumps the model's version,
 //! which is in every node's cache key and in the keys of the kept light map, model
@@ -142,11 +142,11 @@ impl Playback {
         }
     }
 
-    /// A box holding the pose the GPU last wrote, which the model's vertices are not;
-    /// `None` where they are the pose drawn.
-    pub(super) fn pose_bounds(&self) -> Option<Aabb> {
+    /// Boxes whose union holds the pose the GPU last wrote, which the model's vertices
+    /// are not; `None` where they are the pose drawn.
+    pub(super) fn pose_boxes(&self) -> Option<&[Aabb]> {
         match &self.poser {
-            Some(Poser::Gpu(skin)) => skin.bounds(),
+            Some(Poser::Gpu(skin)) if !skin.boxes().is_empty() => Some(skin.boxes()),
             _ => None,
         }
     }

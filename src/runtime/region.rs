@@ -154,14 +154,14 @@ impl Region {
 }
 
 /// What the frame's culling projects: the model's own triangles, or, for a pose the
-/// GPU skinned (which the CPU never holds), the twelve triangles of a box that holds it
-/// (`runtime::skinning`).
+/// GPU skinned (which the CPU never holds), the twelve triangles of each of the boxes
+/// whose union holds it (`runtime::skinning`).
 #[derive(Clone, Copy, Debug)]
 pub enum Shape<'a> {
     /// The model's vertices and triangles.
     Mesh(&'a Model),
-    /// A box in the model's frame.
-    Box(Aabb),
+    /// Boxes in the model's frame.
+    Boxes(&'a [Aabb]),
 }
 
 /// A box's faces as triangles over [`Aabb::corners`]' numbering.
@@ -185,15 +185,18 @@ impl Shape<'_> {
                 .iter()
                 .map(|v| clip(Vec3::from_array(v.position)))
                 .collect(),
-            Shape::Box(b) => b.corners().into_iter().map(clip).collect(),
+            Shape::Boxes(boxes) => boxes.iter().flat_map(|b| b.corners()).map(clip).collect(),
         }
     }
 
     /// The triangles, three vertex indices each.
-    fn indices(&self) -> &[u32] {
+    fn indices(&self) -> std::borrow::Cow<'_, [u32]> {
         match self {
-            Shape::Mesh(model) => &model.indices,
-            Shape::Box(_) => &BOX_TRIANGLES,
+            Shape::Mesh(model) => (&model.indices[..]).into(),
+            Shape::Boxes(boxes) => (0..boxes.len() as u32)
+                .flat_map(|k| BOX_TRIANGLES.map(|i| 8 * k + i))
+                .collect::<Vec<u32>>()
+                .into(),
         }
     }
 }
@@ -428,7 +431,7 @@ mod tests {
         // box's 50² square (24..76 with the pixel to spare), not the whole frame.
         let frame = FrameUniforms::empty(100, 100);
         let sphere = uv_sphere(0.5, 32, 16);
-        let held = Shape::Box(sphere.bounds);
+        let held = Shape::Boxes(std::slice::from_ref(&sphere.bounds));
         let boxed = model_region(held, &frame, 0).expect("on screen");
         let mesh = model_region(Shape::Mesh(&sphere), &frame, 0).expect("on screen");
         for r in mesh.rects() {
@@ -455,5 +458,51 @@ mod tests {
         away.world_from_model.w_axis.x = 5.0;
         assert!(!in_view(held, &away));
         assert!(!in_view(Shape::Mesh(&sphere), &away));
+    }
+
+    #[test]
+    fn a_walking_fox_is_culled_by_its_body_parts_not_one_box() {
+        // The Fox at Walk 0.4 s seen from the side: the region of the boxes that hold
+        // the pose (what a GPU pose is culled by) holds the posed mesh's and stays
+        // within 1.6 times its pixels; one box round the pose took more than twice.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/Fox.glb");
+        let fox = crate::scene::load_model(&path).expect("assets/Fox.glb");
+        let motion = fox.motion.as_ref().expect("the Fox moves");
+        let walk = motion.clip_named("Walk").expect("Walk");
+        let mut posed = fox.clone();
+        posed.vertices = motion.pose(Some(walk), 0.4).vertices;
+        let mut frame = FrameUniforms::empty(200, 200);
+        frame.world_from_model =
+            glam::Mat4::from_rotation_y(1.2) * glam::Mat4::from_scale(Vec3::splat(1.0 / 170.0));
+        let boxes = motion.reach(&fox.indices).boxes(
+            &motion.joint_matrices(Some(walk), 0.4),
+            &motion.morph_weights(Some(walk), 0.4),
+            motion.recentre(),
+        );
+        let mesh = model_region(Shape::Mesh(&posed), &frame, 0).expect("on screen");
+        let parts = model_region(Shape::Boxes(&boxes), &frame, 0).expect("on screen");
+        let pose = [
+            Aabb::from_points(posed.vertices.iter().map(|v| Vec3::from_array(v.position)))
+                .expect("vertices"),
+        ];
+        let one = model_region(Shape::Boxes(&pose), &frame, 0).expect("on screen");
+        for r in mesh.rects() {
+            for (x, y) in (r.y0..r.y1).flat_map(|y| (r.x0..r.x1).map(move |x| (x, y))) {
+                let inside = parts
+                    .rects()
+                    .iter()
+                    .any(|b| (b.x0..b.x1).contains(&x) && (b.y0..b.y1).contains(&y));
+                assert!(
+                    inside,
+                    "({x}, {y}) of the posed Fox is outside its parts' region"
+                );
+            }
+        }
+        let (m, p, o) = (mesh.area() as f64, parts.area() as f64, one.area() as f64);
+        assert!(
+            p <= 1.6 * m,
+            "the parts' region is {p} pixels for a mesh of {m}"
+        );
+        assert!(o > p, "one box ({o}) is no larger than the parts ({p})");
     }
 }

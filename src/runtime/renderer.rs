@@ -229,11 +229,11 @@ impl Renderer {
         }
     }
 
-    /// What the frame's culling projects: the model's triangles, or a box holding the
+    /// What the frame's culling projects: the model's triangles, or boxes holding the
     /// pose the GPU drew.
     pub(super) fn culled_shape(&self) -> Shape<'_> {
-        match self.playback.pose_bounds() {
-            Some(bounds) => Shape::Box(bounds),
+        match self.playback.pose_boxes() {
+            Some(boxes) => Shape::Boxes(boxes),
             None => Shape::Mesh(&self.model),
         }
     }

@@ -14,8 +14,8 @@
 //! (`playback.rs`), which is the same formula in `f64`.
 //!
 //! The CPU never sees a GPU pose, so the frame's culling (the model's screen region,
-//! whether it is in view) uses a box that holds it, found from the palette alone
-//! ([`Reach`]).
+//! whether it is in view) uses boxes that hold it, one a body part, found from the
+//! palette alone ([`Reach`]).
 
 use glam::Mat4;
 use wgpu::util::DeviceExt;
@@ -59,8 +59,8 @@ pub(super) struct GpuSkin {
     recentre: Mat4,
     /// The palette and weights last written (the same pose twice is no change).
     last: Option<(Vec<Mat4>, Vec<f32>)>,
-    /// A box holding the last pose written.
-    bounds: Option<Aabb>,
+    /// Boxes whose union holds the last pose written.
+    boxes: Vec<Aabb>,
 }
 
 impl GpuSkin {
@@ -174,10 +174,10 @@ impl GpuSkin {
             flat,
             vertices: layout.vertices,
             flat_triangles: layout.flat_triangles,
-            reach: motion.reach(),
+            reach: motion.reach(&model.indices),
             recentre: motion.recentre(),
             last: None,
-            bounds: None,
+            boxes: Vec::new(),
         }))
     }
 
@@ -192,7 +192,7 @@ impl GpuSkin {
             return false;
         }
         let (palette, weights) = &pose;
-        self.bounds = self.reach.bounds(palette, weights, self.recentre);
+        self.boxes = self.reach.boxes(palette, weights, self.recentre);
         let mut floats: Vec<f32> = palette.iter().flat_map(|m| m.to_cols_array()).collect();
         floats.extend_from_slice(weights);
         floats.resize(pose_floats(palette.len(), weights.len()), 0.0);
@@ -225,9 +225,10 @@ impl GpuSkin {
         true
     }
 
-    /// A box holding the pose last written, for culling (`None` before the first).
-    pub(super) fn bounds(&self) -> Option<Aabb> {
-        self.bounds
+    /// Boxes whose union holds the pose last written, for culling (none before the
+    /// first).
+    pub(super) fn boxes(&self) -> &[Aabb] {
+        &self.boxes
     }
 }
 

@@ -215,10 +215,10 @@ impl Motion {
         DMat4::from_translation(-self.origin).as_mat4()
     }
 
-    /// Where each palette entry's vertices and each morph weight can reach: boxes that
-    /// hold a pose without posing it ([`Reach::bounds`]).
-    pub fn reach(&self) -> Reach {
-        Reach::of(&self.bindings, self.palette.len(), self.slots.rest().len())
+    /// Where the triangles `indices` (the model's) and each morph weight can reach:
+    /// boxes that hold a pose without posing it ([`Reach::boxes`]).
+    pub fn reach(&self, indices: &[u32]) -> Reach {
+        Reach::of(&self.bindings, indices, self.slots.rest().len())
     }
 
     /// The box holding every pose of `clip` sampled at `fps` frames a second, from 0

@@ -2,8 +2,8 @@
 //! buffer the runtime's skinning pass writes, read back, against [`Motion::pose`] in
 //! `f64` (whose closed forms `motion.rs` checks), on a bent bar, a morphed triangle
 //! under a moving pivot and the Fox's three clips (flat-shaded: its face normals are
-//! computed on the GPU too). And the box the frame's culling projects for a GPU pose
-//! holds every vertex of it.
+//! computed on the GPU too). And the boxes the frame's culling projects for a GPU pose
+//! hold every triangle of it.
 
 use super::motion_fixture::{bend, one_channel, triangle_under_pivot, two_bone_bar};
 use crate::nodes::registry;
@@ -108,43 +108,47 @@ fn the_fox_walks_runs_and_surveys_on_the_gpu_as_on_the_cpu() {
     }
 }
 
+/// Whether each triangle of `posed` lies whole in one of `boxes` (its three corners
+/// in the same box: boxes are convex).
+fn held(model: &Model, posed: &[Vertex], boxes: &[Aabb]) -> usize {
+    let inside = |b: &Aabb, v: u32| {
+        let p = Vec3::from_array(posed[v as usize].position);
+        p.cmpge(b.min).all() && p.cmple(b.max).all()
+    };
+    model
+        .indices
+        .chunks_exact(3)
+        .filter(|t| !boxes.iter().any(|b| t.iter().all(|&v| inside(b, v))))
+        .count()
+}
+
 #[test]
-fn the_box_culling_projects_holds_every_vertex_of_the_pose() {
+fn the_boxes_culling_projects_hold_every_triangle_of_the_pose() {
     let fox = fox();
     let m = motion(&fox);
-    let reach = m.reach();
-    let within = |b: &Aabb, p: [f32; 3]| {
-        let p = Vec3::from_array(p);
-        p.cmpge(b.min).all() && p.cmple(b.max).all()
+    let reach = m.reach(&fox.indices);
+    let boxes = |clip: Option<usize>, t: f32| {
+        reach.boxes(
+            &m.joint_matrices(clip, t),
+            &m.morph_weights(clip, t),
+            m.recentre(),
+        )
     };
     for clip in 0..m.clips().len() {
         for step in 0..=20 {
             let t = m.clips()[clip].duration * step as f32 / 20.0;
-            let b = reach
-                .bounds(
-                    &m.joint_matrices(Some(clip), t),
-                    &m.morph_weights(Some(clip), t),
-                    m.recentre(),
-                )
-                .expect("bound");
-            let outside = m
-                .pose(Some(clip), t)
-                .vertices
-                .iter()
-                .filter(|v| !within(&b, v.position))
-                .count();
+            let b = boxes(Some(clip), t);
+            let outside = held(&fox, &m.pose(Some(clip), t).vertices, &b);
             assert_eq!(
                 outside, 0,
-                "clip {clip} t {t}: {outside} vertices outside {b:?}"
+                "clip {clip} t {t}: {outside} triangles outside the boxes"
             );
-            // And it is a box of this pose, not of everything: at most 1.5 times the
-            // pose's own box on every axis (the Fox: 1.03-1.3).
-            let tight = m.pose(Some(clip), t).bounds.size();
-            let slack = tight.max_element() * 0.01;
+            // A box a body part, not one round everything: each smaller than the pose.
+            let pose = m.pose(Some(clip), t).bounds.size();
+            let largest = b.iter().map(|b| b.size().length()).fold(0.0, f32::max);
             assert!(
-                b.size().cmple(tight * 1.5 + slack).all(),
-                "clip {clip} t {t}: {:?} for a pose of {tight:?}",
-                b.size()
+                largest < pose.length(),
+                "clip {clip} t {t}: a box of {largest}"
             );
         }
     }
@@ -156,17 +160,10 @@ fn the_box_culling_projects_holds_every_vertex_of_the_pose() {
     });
     let triangle = doc.load(root).unwrap_or_else(|e| panic!("{e}"));
     let m = motion(&triangle);
-    let b = m
-        .reach()
-        .bounds(
-            &m.joint_matrices(Some(0), 1.0),
-            &m.morph_weights(Some(0), 1.0),
-            m.recentre(),
-        )
-        .expect("bound");
-    assert!(m
-        .pose(Some(0), 1.0)
-        .vertices
-        .iter()
-        .all(|v| within(&b, v.position)));
+    let b = m.reach(&triangle.indices).boxes(
+        &m.joint_matrices(Some(0), 1.0),
+        &m.morph_weights(Some(0), 1.0),
+        m.recentre(),
+    );
+    assert_eq!(held(&triangle, &m.pose(Some(0), 1.0).vertices, &b), 0);
 }
