@@ -1,7 +1,7 @@
 //! A clip's frames as `render --frames` and the editor's timeline count them: frame F
 //! (from 1) shows the clip at `start + (F − 1) / fps` seconds, a clip played from its
 //! start has the frames whose time lies within it, and frame F of a sequence goes to
-//! the file whose last run of `#` is F. One place, so that the editor's export writes
+//! the file whose `{frame}` or last run of `#` is F. One place, so that the editor's export writes
 //! the files the command line writes, with the poses it renders.
 
 use std::path::{Path, PathBuf};
@@ -39,15 +39,23 @@ impl ClipTime {
     }
 }
 
-/// The file frame `number` of a sequence goes to: the last run of `#` in `out`'s file
-/// name replaced by the number, zero-padded to the run's length, or, without one, `_`
-/// and the number padded to four digits before the extension (Blender's convention,
-/// with an underscore). The folders' `#` and dots are left alone.
+/// The frame field of an output name: the frame number, padded to four digits.
+pub const FRAME_FIELD: &str = "{frame}";
+
+/// The file frame `number` of a sequence goes to: every `{frame}` in `out`'s file name
+/// replaced by the number padded to four digits; else the last run of `#` replaced by
+/// the number, zero-padded to the run's length (a longer number is written whole:
+/// `f_####.png` holds frame 12345 as `f_12345.png`); else `_` and the number padded to
+/// four digits before the extension (Blender's convention, with an underscore). The
+/// folders' `#` and dots are left alone.
 pub fn numbered(out: &Path, number: u32) -> PathBuf {
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
+    if name.contains(FRAME_FIELD) {
+        return out.with_file_name(name.replace(FRAME_FIELD, &format!("{number:04}")));
+    }
     let name = match name.rfind('#') {
         Some(last) => {
             let first = name[..last].rfind(|c| c != '#').map_or(0, |i| i + 1);
@@ -63,6 +71,14 @@ pub fn numbered(out: &Path, number: u32) -> PathBuf {
         }
     };
     out.with_file_name(name)
+}
+
+/// Whether `out`'s file name says where the frame number goes (`{frame}` or a run of
+/// `#`): such a name is numbered even for a single frame.
+pub fn names_the_frame(out: &Path) -> bool {
+    out.file_name()
+        .map(|n| n.to_string_lossy())
+        .is_some_and(|name| name.contains(FRAME_FIELD) || name.contains('#'))
 }
 
 #[cfg(test)]
@@ -117,5 +133,16 @@ mod tests {
         assert_eq!(path("f##.png", 120), Path::new("f120.png"));
         assert_eq!(path("v1.2/##/shot", 2), Path::new("v1.2/##/shot_0002"));
         assert_eq!(path(".png", 2), Path::new(".png_0002"));
+        // Padding is a minimum: a longer number is written whole.
+        assert_eq!(path("f_####.png", 7), Path::new("f_0007.png"));
+        assert_eq!(path("f_####.png", 12345), Path::new("f_12345.png"));
+        assert_eq!(path("f_{frame}.png", 7), Path::new("f_0007.png"));
+        assert_eq!(
+            path("{frame}/f_{frame}#.png", 12),
+            Path::new("{frame}/f_0012#.png")
+        );
+        assert!(names_the_frame(Path::new("out/f_{frame}.png")));
+        assert!(names_the_frame(Path::new("f_#.png")));
+        assert!(!names_the_frame(Path::new("f#/f.png")));
     }
 }

@@ -31,6 +31,8 @@ enum Command {
     Info(cli::info::InfoArgs),
     /// Measure the runtime: culling, incremental frames, texture memory.
     Bench(cli::bench::BenchArgs),
+    /// Render manifests (`render --manifest`): merge a job's chunks, verify the files.
+    Manifest(cli::manifest::ManifestArgs),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
         Command::Nodes(args) => cli::nodes::run(args),
         Command::Info(args) => cli::info::run(args),
         Command::Bench(args) => cli::bench::run(args),
+        Command::Manifest(args) => cli::manifest::run(args),
     };
     match result {
         Ok(code) => code,

@@ -3,18 +3,10 @@
 
 mod common;
 
-use common::names_in;
+use common::{inkgraph, names_in};
 
 use std::path::Path;
 use std::process::{Command, Output};
-
-fn inkgraph(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_inkgraph"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run inkgraph")
-}
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).to_string()

@@ -60,7 +60,7 @@ pub struct BenchArgs {
     #[arg(long)]
     model: Option<PathBuf>,
     /// Frame size as WIDTHxHEIGHT (default 512x512; --accuracy: 256x256, --quick 128x128).
-    #[arg(long, value_parser = super::render::parse_size)]
+    #[arg(long, value_parser = super::render::parse::parse_size)]
     size: Option<(u32, u32)>,
     /// Timed rounds (after 2 warm-up rounds); each round times every scenario once.
     #[arg(long, default_value_t = 21, value_parser = parse_rounds)]

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod edit;
 pub mod flip;
 pub mod info;
+pub mod manifest;
 pub mod nodes;
 pub mod output;
 #[cfg(feature = "editor")]

@@ -507,3 +507,29 @@ pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
         })
         .collect()
 }
+
+/// Runs the inkgraph binary with `args` in `dir`.
+pub fn inkgraph(dir: &Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_inkgraph"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run inkgraph")
+}
+
+/// A JSON file (a manifest), parsed.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The frame numbers whose entry in a render manifest has `status`, in its order.
+pub fn frames_with(manifest: &serde_json::Value, status: &str) -> Vec<u64> {
+    manifest["frames"]
+        .as_array()
+        .expect("a manifest's frames")
+        .iter()
+        .filter(|f| f["status"] == status)
+        .map(|f| f["frame"].as_u64().expect("a frame number"))
+        .collect()
+}

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use inkgraph::frames::{numbered, ClipTime};
+use inkgraph::frames::{names_the_frame, numbered, ClipTime};
 use inkgraph::graph::Graph;
 use inkgraph::runtime::Renderer;
 
@@ -46,34 +46,34 @@ impl FrameRange {
         self.count && self.numbers.len() == 1
     }
 
-    /// The file frame `number` goes to: `out` itself for a single frame, else `out`
-    /// numbered as [`inkgraph::frames::numbered`] says (the last run of `#`, or `_0001`
-    /// before the extension).
+    /// The file frame `number` goes to: `out` itself for a single frame whose name has
+    /// no place for the number, else `out` numbered as [`inkgraph::frames::numbered`]
+    /// says (`{frame}`, the last run of `#`, or `_0001` before the extension).
     pub fn path(&self, out: &Path, number: u32) -> PathBuf {
-        if self.is_single() {
+        if self.is_single() && !names_the_frame(out) {
             return out.to_path_buf();
         }
         numbered(out, number)
     }
 
-    /// What an interrupted render says it wrote: the first `written` frames of the
-    /// range (each is written whole before the next), and their files.
-    pub fn interrupted_line(&self, signal: i32, written: usize, out: &Path) -> String {
+    /// What an interrupted render says it wrote: the frames `done` (in the range's
+    /// order; each is written whole before the next), and their files.
+    pub fn interrupted_line(&self, signal: i32, done: &[u32], out: &Path) -> String {
         let name = signal_hook::low_level::signal_name(signal).unwrap_or("a signal");
-        let file = |index: usize| self.path(out, self.numbers[index]).display().to_string();
+        let file = |number: u32| self.path(out, number).display().to_string();
         let frames = self.numbers.len();
-        let wrote = match written {
-            0 if self.is_single() => format!("did not write {}", out.display()),
-            0 => format!("wrote none of the {frames} frames"),
-            1 => format!("wrote frame {} of {frames} ({})", self.numbers[0], file(0)),
-            _ => {
-                let done = &self.numbers[..written];
+        let written = done.len();
+        let wrote = match done {
+            [] if self.is_single() => format!("did not write {}", out.display()),
+            [] => format!("wrote none of the {frames} frames"),
+            [only] => format!("wrote frame {only} of {frames} ({})", file(*only)),
+            [first, .., last] => {
                 let consecutive = done.windows(2).all(|pair| pair[1] == pair[0] + 1);
                 let which = match consecutive {
-                    true => format!("frames {}-{} of {frames}", done[0], done[written - 1]),
+                    true => format!("frames {first}-{last} of {frames}"),
                     false => format!("{written} of the {frames} frames"),
                 };
-                format!("wrote {which} ({} … {})", file(0), file(written - 1))
+                format!("wrote {which} ({} … {})", file(*first), file(*last))
             }
         };
         format!("interrupted ({name}): {wrote}")
@@ -85,6 +85,11 @@ impl FrameRange {
     /// that quotes the part.
     pub fn parse(text: &str, max: u32) -> Result<FrameRange, String> {
         let text = text.trim();
+        if let Some(token) = UNSUBSTITUTED.iter().find(|token| text.contains(*token)) {
+            return Err(format!(
+                "--frames \"{text}\": {token} is a render farm's placeholder that was not replaced; OpenCue replaces #FRAME_START# and #FRAME_END# in a layer's command (Deadline <STARTFRAME> and <ENDFRAME>, Flamenco {{frames}}), so run the command through the farm, or write the frames, e.g. 1-48"
+            ));
+        }
         if let Ok(count) = text.parse::<u32>() {
             return match count {
                 0 => Err("--frames 0: a run renders at least one frame".to_string()),
@@ -180,6 +185,17 @@ impl Timeline {
     }
 }
 
+/// Placeholders that render farms replace in a command before they run it: one left in
+/// means the command ran outside the farm, or the farm did not know it.
+const UNSUBSTITUTED: [&str; 6] = [
+    "#FRAME_START#",
+    "#FRAME_END#",
+    "#IFRAME#",
+    "<STARTFRAME>",
+    "<ENDFRAME>",
+    "{frames}",
+];
+
 /// One comma-separated part: `A`, `A-B` or `A-BxS`, as (first, last, step).
 fn parse_part(part: &str) -> Result<(u32, u32, u32), String> {
     let bad = |why: &str| {
@@ -253,6 +269,46 @@ mod tests {
         assert_eq!(FrameRange::parse("3-8,13", 10).unwrap().last(), 13);
     }
 
+    /// Each scheduler's command template with its placeholders as the scheduler fills
+    /// them for a chunk, and the frames that chunk renders.
+    #[test]
+    fn reads_each_schedulers_chunk_as_it_fills_it_in() {
+        let fill = |template: &str, first: u32, last: u32| {
+            template
+                .replace("#FRAME_START#", &first.to_string())
+                .replace("#FRAME_END#", &last.to_string())
+                .replace("<STARTFRAME>", &first.to_string())
+                .replace("<ENDFRAME>", &last.to_string())
+                .replace("${first}", &first.to_string())
+                .replace("${last}", &last.to_string())
+        };
+        // Left unfilled, a farm's own placeholder is named as one.
+        for (scheduler, template, unfilled) in [
+            ("OpenCue", "#FRAME_START#-#FRAME_END#", "not replaced"),
+            ("Deadline", "<STARTFRAME>-<ENDFRAME>", "not replaced"),
+            (
+                "Slurm, Flamenco (contrib/)",
+                "${first}-${last}",
+                "two whole",
+            ),
+        ] {
+            assert_eq!(
+                frames(&fill(template, 13, 16)),
+                [13, 14, 15, 16],
+                "{scheduler}"
+            );
+            // A chunk of one frame is that frame, not a count from 1.
+            assert_eq!(frames(&fill(template, 7, 7)), [7], "{scheduler}");
+            let error = FrameRange::parse(template, 1000).unwrap_err();
+            assert!(error.contains(unfilled), "{scheduler}: {error}");
+        }
+        // Flamenco's and Blender's frame lists, Blender's stepped ranges.
+        assert_eq!(frames("1-3,5,8-9"), [1, 2, 3, 5, 8, 9]);
+        assert_eq!(frames("1-48x12"), [1, 13, 25, 37]);
+        let error = FrameRange::parse("{frames}", 1000).unwrap_err();
+        assert!(error.contains("Flamenco"), "{error}");
+    }
+
     #[test]
     fn refuses_what_is_not_a_range_with_the_part_named() {
         for (text, says) in [
@@ -267,6 +323,10 @@ mod tests {
             ("", "not a frame number"),
             ("1-2000", "more than 1000"),
             ("2000", "at most 1000"),
+            ("1-4;6", "two whole"),
+            ("-5", "two whole"),
+            ("1:10", "not a frame number"),
+            ("1-10y2", "two whole"),
         ] {
             let error = FrameRange::parse(text, 1000).unwrap_err();
             assert!(error.contains(says), "{text}: {error}");

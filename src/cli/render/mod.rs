@@ -2,38 +2,51 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Arc;
 
 use anyhow::{bail, Context};
 
 use inkgraph::graph::{load_file, Graph};
 use inkgraph::nodes::registry;
-use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
-use inkgraph::scene::{load_model_with, ClipInfo, LoadOptions};
+use inkgraph::runtime::{Gpu, Renderer};
+use inkgraph::scene::{load_model_with, ClipInfo, LoadOptions, Model};
 
 use super::assets::AssetArgs;
-use super::output::{png_bytes, prepare_outputs, write_all_atomic};
+use super::manifest::{Manifest, ManifestLog, Source};
+use super::output::prepare_outputs;
 use super::progress::Steps;
 
+mod catalogue;
+mod claim;
 mod frames;
+mod interrupt;
+mod job;
+pub mod parse;
+mod template;
 use frames::{FrameRange, Timeline, Turntable};
 use inkgraph::frames::ClipTime;
+use interrupt::Interrupt;
+use job::{render_frames, Job, ModelFiles, Outcome};
+use parse::{parse_bytes, parse_degrees, parse_fps, parse_seconds, parse_size};
+use template::{field_name, OutputTemplate};
 
 /// Arguments of `inkgraph render`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  inkgraph render\n  inkgraph render graphs/basic.ron --model assets/teapot.obj --size 256x256 -o teapot.png\n  inkgraph render --set lighting.specular_exponent=8 --camera perspective --rotate 0,30,0\n  inkgraph render graphs/sketch.ron --model assets/Fox.glb --frames 24 -o fox_##.png"
+    after_help = "Examples:\n  inkgraph render\n  inkgraph render graphs/basic.ron --model assets/teapot.obj --size 256x256 -o teapot.png\n  inkgraph render --set lighting.specular_exponent=8 --camera perspective --rotate 0,30,0\n  inkgraph render graphs/sketch.ron --model assets/Fox.glb --frames 24 -o fox_##.png\n  inkgraph render graphs/sketch.ron --frames 13-24 --turn-frames 48 --no-overwrite -o job/f_####.png --manifest job/manifest_2.json\n\nExit status: 0 when every frame is on disk (rendered now or before) or another worker's; 1 on an error (the frames written before it stay); 2 for a bad command line; 128 + N after signal N (SIGINT, SIGTERM) between frames."
 )]
 pub struct RenderArgs {
     /// Graph file (.ron); default: the embedded default look.
     graph: Option<PathBuf>,
-    /// Model file (.gltf, .glb, .obj); default: the embedded procedural scene.
-    #[arg(long)]
-    model: Option<PathBuf>,
-    /// Output image (.png).
-    #[arg(short, long, default_value = "render.png")]
-    out: PathBuf,
+    /// Model file (.gltf, .glb, .obj); default: the embedded procedural scene. Give it
+    /// several times, or @LIST (a file of paths, one a line), to render a catalogue
+    /// with one look in one process: the device and the pipelines are made once.
+    #[arg(long, value_name = "PATH|@LIST")]
+    model: Vec<PathBuf>,
+    /// Output image (.png), a template: {model} and {look} are the model's and the
+    /// graph's file names without extension; the frame number goes where {frame} (four
+    /// digits) or a run of # (as many digits, more if the number needs them) says.
+    #[arg(short, long, default_value = "render.png", value_parser = OutputTemplate::parse)]
+    out: OutputTemplate,
     /// Image size as WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512", value_parser = parse_size)]
     size: (u32, u32),
@@ -63,9 +76,30 @@ pub struct RenderArgs {
     /// node, the socket and the first bad pixel.
     #[arg(long)]
     check_finite: bool,
-    /// Write per-node states and timings as JSON.
+    /// Write per-node states and timings as JSON (a template, as -o).
+    #[arg(long, value_name = "PATH", value_parser = OutputTemplate::parse)]
+    stats_json: Option<OutputTemplate>,
+    /// Keep every frame whose file exists and decodes as a PNG (a re-run after a
+    /// failure, a kill or a requeue renders only what is missing; an empty or cut-off
+    /// file is rendered again).
+    #[arg(long)]
+    no_overwrite: bool,
+    /// Claim each frame with an empty placeholder file before rendering it, as Blender
+    /// does, so several workers on one shared folder never render the same frame
+    /// twice; implies --no-overwrite. A worker holds its placeholders locked (flock):
+    /// one a killed worker left is taken over by the next run.
+    #[arg(long)]
+    placeholders: bool,
+    /// Go on past a frame that fails to render or to be written (it is told and
+    /// recorded); the exit status is still 1. Without it the first failure ends the run.
+    #[arg(long)]
+    keep_going: bool,
+    /// Keep a JSON record of the run, rewritten after each frame: the inkgraph version,
+    /// the look's and the models' SHA-256, size, fps, settings and, per frame, {frame,
+    /// t, path, sha256, ms, status}. `inkgraph manifest merge` joins chunks' records,
+    /// `inkgraph manifest verify` checks the files.
     #[arg(long, value_name = "PATH")]
-    stats_json: Option<PathBuf>,
+    manifest: Option<PathBuf>,
     /// Run one full-screen pass per node instead of fusing chains of pointwise nodes
     /// into one generated pass, shading the model's pixels only and cutting outlines to
     /// the model's rectangle (to compare; the image is the same within 1/255).
@@ -84,9 +118,9 @@ pub struct RenderArgs {
     /// (scene.framing = sphere, unless --set gives the framing) so it keeps its size.
     /// A frame's number alone decides its pose, so a chunk of a job renders the same
     /// images as the whole. Each frame is written as
-    /// OUT with its number: in place of a run of '#' in the file name (fox_##.png →
-    /// fox_01.png …), else before the extension (render_0001.png …); --stats-json
-    /// likewise. The pipelines, the paper grain and whatever does not move with the
+    /// OUT with its number: in place of {frame} or a run of '#' in the file name
+    /// (fox_##.png → fox_01.png …), else before the extension (render_0001.png …);
+    /// --stats-json likewise. A one-frame chunk is A-A (7-7): a plain 7 is a count. The pipelines, the paper grain and whatever does not move with the
     /// model are made once for all the frames.
     #[arg(long, value_name = "N|RANGE", default_value = "1",
           value_parser = |text: &str| FrameRange::parse(text, MAX_FRAMES))]
@@ -124,99 +158,49 @@ pub struct RenderArgs {
 /// Most frames one `render --frames` writes (ten minutes of film at 24 frames a second).
 const MAX_FRAMES: u32 = 14_400;
 
-/// A finite time in seconds.
-fn parse_seconds(text: &str) -> Result<f32, String> {
-    match text.trim().parse::<f32>() {
-        Ok(seconds) if seconds.is_finite() => Ok(seconds),
-        _ => Err(format!("\"{text}\" is not a time in seconds such as 0.4")),
-    }
-}
-
-/// A frame rate in (0, 1000].
-fn parse_fps(text: &str) -> Result<f32, String> {
-    match text.trim().parse::<f32>() {
-        Ok(fps) if fps > 0.0 && fps <= 1000.0 => Ok(fps),
-        _ => Err(format!(
-            "\"{text}\" is not a frame rate: a number of frames a second above 0 and at most 1000, such as 24"
-        )),
-    }
-}
-
 /// Frames from this many pixels up (2048², several seconds on a CPU adapter) show
 /// their steps on a terminal.
 const LARGE_FRAME_PIXELS: u64 = 2048 * 2048;
 
-/// `WIDTHxHEIGHT` → (width, height); the planner checks the device's limits.
-pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("\"{text}\" is not WIDTHxHEIGHT, e.g. 512x512"))?;
-    let parse = |s: &str| {
-        s.trim().parse::<u32>().map_err(|_| {
-            format!("\"{text}\" is not WIDTHxHEIGHT with whole positive numbers, e.g. 512x512")
-        })
-    };
-    let size = (parse(w)?, parse(h)?);
-    if size.0 == 0 || size.1 == 0 {
-        return Err(format!(
-            "impossible image size \"{text}\": width and height must be at least 1"
-        ));
-    }
-    Ok(size)
-}
-
-/// A finite angle in degrees.
-fn parse_degrees(text: &str) -> Result<f32, String> {
-    match text.trim().parse::<f32>() {
-        Ok(degrees) if degrees.is_finite() => Ok(degrees),
-        _ => Err(format!(
-            "\"{text}\" is not an angle in degrees such as 360 or -90"
-        )),
-    }
-}
-
-/// `4G`, `512M`, `64K`, `1.5GiB` or a plain byte count → bytes.
-pub fn parse_bytes(text: &str) -> Result<u64, String> {
-    let t = text.trim();
-    let digits = t
-        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
-        .unwrap_or(t.len());
-    let (number, unit) = t.split_at(digits);
-    let scale: u64 = match unit.trim().to_ascii_lowercase().as_str() {
-        "" | "b" => 1,
-        "k" | "kb" | "kib" => 1 << 10,
-        "m" | "mb" | "mib" => 1 << 20,
-        "g" | "gb" | "gib" => 1 << 30,
-        "t" | "tb" | "tib" => 1 << 40,
-        _ => return Err(format!("\"{text}\" is not a size such as 512M or 4G")),
-    };
-    match number.parse::<f64>() {
-        Ok(n) if n.is_finite() && n > 0.0 => Ok((n * scale as f64) as u64),
-        _ => Err(format!("\"{text}\" is not a size such as 512M or 4G")),
-    }
-}
-
-/// Renders and writes the image (and the stats) atomically, once per frame.
+/// Renders and writes the image (and the stats) atomically, once per frame and model.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let extension = args
         .out
+        .raw()
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     if extension.as_deref() != Some("png") {
         bail!(
             "{}: unsupported output format; use a .png file name",
-            args.out.display()
+            args.out.raw().display()
         );
     }
     // Caught from the start, so that no signal ends the run while a file is half written.
     let interrupt = Interrupt::catch()?;
+    let models = catalogue::expand(&args.model)?;
+    catalogue::check_distinct(&models, &args.out)?;
+    let look = field_name(args.graph.as_deref());
+    let outputs: Vec<ModelFiles> = models
+        .iter()
+        .map(|model| {
+            let name = field_name(model.as_deref());
+            ModelFiles {
+                model: catalogue::label(model.as_deref()),
+                out: args.out.fill(&name, &look),
+                stats: args.stats_json.as_ref().map(|s| s.fill(&name, &look)),
+            }
+        })
+        .collect();
     // Where the results go is checked first: a bad folder should not cost a render. The
     // first frame's files stand for all: a later frame's that cannot be written stops
     // the run there, keeping the frames before it.
-    let first_files: Vec<PathBuf> = std::iter::once(&args.out)
-        .chain(&args.stats_json)
-        .map(|path| args.frames.path(path, args.frames.numbers()[0]))
+    let first = args.frames.numbers()[0];
+    let first_files: Vec<PathBuf> = outputs
+        .iter()
+        .flat_map(|files| std::iter::once(&files.out).chain(&files.stats))
+        .map(|path| args.frames.path(path, first))
+        .chain(args.manifest.clone())
         .collect();
     prepare_outputs(&first_files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut graph = match &args.graph {
@@ -242,32 +226,130 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         turn: args.turn.unwrap_or(360.0),
         period: args.turn_frames.unwrap_or(args.frames.last()),
     });
+    let manifest = match &args.manifest {
+        Some(path) => Some(ManifestLog::create(
+            path,
+            manifest_header(&args, &models, turntable.as_ref())?,
+        )?),
+        None => None,
+    };
+    let clip = args.animation.as_ref().map(|_| ClipTime {
+        start: args.time,
+        fps: args.fps,
+    });
+    let timeline = Timeline { turntable, clip };
+    let progress = progress_for(&args, models.len());
+    let job = Job {
+        frames: &args.frames,
+        size: args.size,
+        policy: claim::Policy {
+            no_overwrite: args.no_overwrite || args.placeholders,
+            placeholders: args.placeholders,
+        },
+        keep_going: args.keep_going,
+        manifest: manifest.as_ref(),
+        clip_time: ClipTime {
+            start: args.time,
+            fps: args.fps,
+        },
+        progress: &progress,
+        interrupt: &interrupt,
+    };
+    let mut renderer: Option<Renderer> = None;
+    let mut failed = Vec::new();
+    for (index, (model, files)) in models.iter().zip(&outputs).enumerate() {
+        let renderer = show_model(&mut renderer, model.as_deref(), &args, &graph, &progress)?;
+        if index == 0 {
+            progress.next();
+        }
+        // A camera error here is the render's own, and reported by it.
+        if let Ok(Some(warning)) = super::view::out_of_view(renderer, &graph, args.size) {
+            match models.len() {
+                1 => progress.println(&format!("warning: {warning}")),
+                _ => progress.println(&format!("warning: {}: {warning}", files.model)),
+            }
+        }
+        let outcome = render_frames(renderer, &mut graph, &timeline, &job, files)?;
+        let processed = outcome.written.len()
+            + outcome.kept.len()
+            + outcome.claimed.len()
+            + outcome.failed.len();
+        // A signal that came after the last frame was written cost nothing: the run is
+        // done.
+        let unfinished = processed < args.frames.len() as usize || index + 1 < models.len();
+        if let Some(signal) = interrupt.signal().filter(|_| unfinished) {
+            progress.finish();
+            eprintln!(
+                "{}",
+                args.frames
+                    .interrupted_line(signal, &outcome.written, &files.out)
+            );
+            return Ok(ExitCode::from(128 + signal as u8));
+        }
+        report(&outcome, &args, files, &renderer.gpu().describe());
+        failed.extend(
+            outcome
+                .failed
+                .iter()
+                .map(|f| format!("{} frame {f}", files.model)),
+        );
+    }
+    progress.finish();
+    if !failed.is_empty() {
+        bail!("{} frames failed: {}", failed.len(), failed.join(", "));
+    }
+    Ok(ExitCode::SUCCESS)
+}
 
-    let (width, height) = args.size;
-    let progress = progress_for(&args);
+/// Loads `path` (the embedded scene for none) and shows it: on a new renderer for the
+/// run's first model, else on the one made for the first, whose device, pipelines and
+/// paper grain carry over. The clip asked for is played on it.
+fn show_model<'r>(
+    renderer: &'r mut Option<Renderer>,
+    path: Option<&Path>,
+    args: &RenderArgs,
+    graph: &Graph,
+    progress: &Steps,
+) -> anyhow::Result<&'r mut Renderer> {
     let confinement = args.assets.confinement()?;
-    let model = match &args.model {
+    let model = match path {
         Some(path) => {
             let options = LoadOptions {
                 max_bytes: args.max_memory,
                 confinement: confinement.clone(),
-                ..inkgraph::nodes::load_options(&graph)
+                ..inkgraph::nodes::load_options(graph)
             };
             load_model_with(path, &options)?
         }
         None => inkgraph::defaults::model(),
     };
     // The loader only records warnings; they are printed here, once each.
-    let source = args
-        .model
-        .as_deref()
-        .unwrap_or(Path::new("<default scene>"))
-        .display();
     for warning in &model.warnings {
-        progress.println(&format!("warning: {source}: {warning}"));
+        progress.println(&format!("warning: {}: {warning}", catalogue::label(path)));
     }
+    let renderer = match renderer {
+        Some(renderer) => {
+            renderer.set_model(model);
+            renderer
+        }
+        None => {
+            progress.next();
+            renderer.insert(new_renderer(model, args, confinement)?)
+        }
+    };
+    if let Some(asked) = &args.animation {
+        let clip = clip_index(renderer.model(), asked)?;
+        renderer.set_clip(Some(clip), args.fps)?;
+    }
+    Ok(renderer)
+}
 
-    progress.next();
+/// A renderer on the headless device with the run's limits and options.
+fn new_renderer(
+    model: Model,
+    args: &RenderArgs,
+    confinement: inkgraph::untrusted::Confinement,
+) -> anyhow::Result<Renderer> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(gpu, model, registry())?;
     renderer.set_memory_budget(args.max_memory);
@@ -279,204 +361,110 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     renderer.set_check_finite(args.check_finite);
     renderer.set_fuse(!args.no_fuse);
     renderer.set_supersample(args.supersample)?;
-    let clip = match &args.animation {
-        Some(asked) => {
-            let clip = clip_index(renderer.model(), asked)?;
-            renderer.set_clip(Some(clip), args.fps)?;
-            Some(ClipTime {
-                start: args.time,
-                fps: args.fps,
-            })
-        }
-        None => None,
-    };
-    let timeline = Timeline { turntable, clip };
-    // A camera error here is the render's own, and reported by it.
-    if let Ok(Some(warning)) = super::view::out_of_view(&renderer, &graph, args.size) {
-        progress.println(&format!("warning: {warning}"));
-    }
-    progress.next();
-
-    let frame_ms = render_frames(
-        &mut renderer,
-        &mut graph,
-        &args,
-        &timeline,
-        &progress,
-        &interrupt,
-    )?;
-    progress.finish();
-    // A signal that came after the last frame was written cost nothing: the run is done.
-    if let Some(signal) = interrupt
-        .signal()
-        .filter(|_| frame_ms.len() < args.frames.len() as usize)
-    {
-        eprintln!(
-            "{}",
-            args.frames
-                .interrupted_line(signal, frame_ms.len(), &args.out)
-        );
-        return Ok(ExitCode::from(128 + signal as u8));
-    }
-    let on = renderer.gpu().describe();
-    match frame_ms.split_first() {
-        Some((only, [])) => eprintln!(
-            "wrote {} ({width}x{height}) on {on} in {only:.1} ms",
-            args.out.display()
-        ),
-        Some((first, rest)) => {
-            let numbers = args.frames.numbers();
-            let (median, _) = super::speed::quantiles(rest.to_vec());
-            eprintln!(
-                "wrote {} … {} ({} frames, {width}x{height}) on {on}: the first in {first:.1} ms, the others in {:.1} ms (median)",
-                args.frames.path(&args.out, numbers[0]).display(),
-                args.frames.path(&args.out, numbers[numbers.len() - 1]).display(),
-                numbers.len(),
-                median
-            );
-        }
-        None => {}
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(renderer)
 }
 
-/// SIGINT and SIGTERM, caught so that a render stops between frames and leaves no
-/// temporary file (their default action ends the process wherever it is, a write
-/// included). A second one takes the default action at once, for a frame too slow to
-/// wait for; the temporary file that may leave is named for this process, and the next
-/// run over the folder removes it (`output::prepare_outputs`).
-struct Interrupt {
-    /// Set by the first signal: arms the default action for the next one.
-    caught: Arc<AtomicBool>,
-    /// The last signal caught; 0 for none.
-    signal: Arc<AtomicUsize>,
-}
-
-impl Interrupt {
-    fn catch() -> anyhow::Result<Interrupt> {
-        use signal_hook::consts::{SIGINT, SIGTERM};
-        use signal_hook::flag;
-        let interrupt = Interrupt {
-            caught: Arc::default(),
-            signal: Arc::default(),
-        };
-        for signal in [SIGINT, SIGTERM] {
-            // Actions run in the order registered: the default action looks at the flag
-            // before this signal sets it.
-            flag::register_conditional_default(signal, Arc::clone(&interrupt.caught))
-                .and_then(|_| flag::register(signal, Arc::clone(&interrupt.caught)))
-                .and_then(|_| {
-                    flag::register_usize(signal, Arc::clone(&interrupt.signal), signal as usize)
-                })
-                .context("cannot catch SIGINT and SIGTERM")?;
-        }
-        Ok(interrupt)
-    }
-
-    /// The signal caught, if any.
-    fn signal(&self) -> Option<i32> {
-        match self.signal.load(Ordering::SeqCst) {
-            0 => None,
-            signal => Some(signal as i32),
-        }
-    }
-}
-
-/// Renders every frame and writes each one's files atomically as it is done. A second
-/// thread converts, encodes and writes a frame while the next one renders: a 512² PNG
-/// takes longer to deflate than the frame took to draw. Frames finished before an
-/// error (a render's or a write's) keep their files; the error names the frame. After
-/// a signal, the frame being written is finished and the rest are dropped, the one
-/// rendering too; the times returned are those of the frames written.
-fn render_frames(
-    renderer: &mut Renderer,
-    graph: &mut Graph,
+/// The manifest's header: what made the images. The settings are those that decide a
+/// frame's pixels, the turntable's period as resolved (a chunk that left it to its own
+/// last frame turns differently from the job, and merging says so).
+fn manifest_header(
     args: &RenderArgs,
-    timeline: &Timeline,
-    progress: &Steps,
-    interrupt: &Interrupt,
-) -> anyhow::Result<Vec<f64>> {
-    let (width, height) = args.size;
-    let one_frame = args.frames.is_single();
-    std::thread::scope(|scope| {
-        // One frame waits while one is written: two read-back images in memory at most.
-        let (send, frames) = std::sync::mpsc::sync_channel::<(u32, RenderedFrame)>(0);
-        let writer = scope.spawn(move || -> anyhow::Result<Vec<f64>> {
-            let mut frame_ms = Vec::with_capacity(args.frames.len() as usize);
-            for (number, frame) in frames {
-                if interrupt.signal().is_some() {
-                    break;
-                }
-                let png = png_bytes(&frame.image.to_rgb8())?;
-                if one_frame {
-                    progress.next();
-                }
-                let stats = match &args.stats_json {
-                    Some(path) => Some((
-                        args.frames.path(path, number),
-                        serde_json::to_string_pretty(&frame.stats.to_json())
-                            .context("stats JSON")?,
-                    )),
-                    None => None,
-                };
-                // A frame's image and stats are one result: both are written, or neither.
-                let out = args.frames.path(&args.out, number);
-                let mut files: Vec<(&Path, &[u8])> = vec![(&out, &png)];
-                if let Some((path, json)) = &stats {
-                    files.push((path, json.as_bytes()));
-                }
-                write_all_atomic(&files)?;
-                progress.next();
-                frame_ms.push(frame.stats.frame_ms);
-            }
-            Ok(frame_ms)
-        });
-        let mut rendered = Ok(());
-        for &number in args.frames.numbers() {
-            if interrupt.signal().is_some() {
-                break;
-            }
-            let posed = timeline.pose(graph, renderer, number);
-            let frame = posed.and_then(|()| {
-                renderer
-                    .render(graph, width, height)
-                    .with_context(|| match one_frame {
-                        true => "render failed".to_string(),
-                        false => format!(
-                            "{}: frame {number}: render failed",
-                            args.frames.path(&args.out, number).display()
-                        ),
-                    })
-            });
-            match frame {
-                // A frame that finished rendering after a signal is dropped.
-                Ok(_) if interrupt.signal().is_some() => break,
-                Ok(frame) => {
-                    if one_frame {
-                        progress.next();
-                    }
-                    // A closed channel means the writer failed (its error is the one
-                    // told) or stopped for a signal.
-                    if send.send((number, frame)).is_err() {
-                        break;
-                    }
-                }
-                Err(error) => {
-                    rendered = Err(error);
-                    break;
-                }
-            }
-        }
-        drop(send);
-        let written = writer
-            .join()
-            .map_err(|_| anyhow::anyhow!("the thread writing the frames panicked"))?;
-        rendered.and(written)
+    models: &[Option<PathBuf>],
+    turntable: Option<&Turntable>,
+) -> anyhow::Result<Manifest> {
+    let look = Source {
+        path: args
+            .graph
+            .as_deref()
+            .map_or(inkgraph::defaults::GRAPH_NAME.to_string(), |p| {
+                p.display().to_string()
+            }),
+        sha256: Some(match &args.graph {
+            Some(path) => catalogue::file_sha256(Some(path))?.unwrap_or_default(),
+            None => super::manifest::sha256(inkgraph::defaults::GRAPH_RON.as_bytes()),
+        }),
+    };
+    let models = models
+        .iter()
+        .map(|model| {
+            Ok(Source {
+                path: catalogue::label(model.as_deref()),
+                sha256: catalogue::file_sha256(model.as_deref())?,
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut settings: Vec<String> = args.sets.iter().map(|s| format!("--set {s}")).collect();
+    let optional = [
+        ("--camera", args.camera.clone()),
+        ("--rotate", args.rotate.clone()),
+        ("--animation", args.animation.clone()),
+    ];
+    settings.extend(
+        optional
+            .into_iter()
+            .filter_map(|(flag, value)| value.map(|v| format!("{flag} {v}"))),
+    );
+    if let Some(turntable) = turntable {
+        settings.push(format!("--turn {}", turntable.turn));
+        settings.push(format!("--turn-frames {}", turntable.period));
+    }
+    if args.animation.is_some() {
+        settings.push(format!("--time {}", args.time));
+    }
+    settings.push(format!("--supersample {}", args.supersample));
+    if args.no_fuse {
+        settings.push("--no-fuse".to_string());
+    }
+    Ok(Manifest {
+        format: 1,
+        inkgraph: env!("CARGO_PKG_VERSION").to_string(),
+        look,
+        models,
+        width: args.size.0,
+        height: args.size.1,
+        fps: args.fps,
+        settings,
+        frames: Vec::new(),
     })
 }
 
+/// One model's line on stderr: what it wrote, how fast, and what it left.
+fn report(outcome: &Outcome, args: &RenderArgs, files: &ModelFiles, on: &str) {
+    let (width, height) = args.size;
+    let path = |number: u32| args.frames.path(&files.out, number).display().to_string();
+    let mut line = match (outcome.frame_ms.split_first(), outcome.written.as_slice()) {
+        (Some((only, [])), [number]) => {
+            format!(
+                "wrote {} ({width}x{height}) on {on} in {only:.1} ms",
+                path(*number)
+            )
+        }
+        (Some((first_ms, rest)), [first, .., last]) => {
+            let (median, _) = super::speed::quantiles(rest.to_vec());
+            format!(
+                "wrote {} … {} ({} frames, {width}x{height}) on {on}: the first in {first_ms:.1} ms, the others in {median:.1} ms (median)",
+                path(*first),
+                path(*last),
+                outcome.written.len(),
+            )
+        }
+        _ => format!(
+            "wrote none of the {} frames of {}",
+            args.frames.len(),
+            files.model
+        ),
+    };
+    if !outcome.kept.is_empty() {
+        line += &format!("; kept {} already rendered", outcome.kept.len());
+    }
+    if !outcome.claimed.is_empty() {
+        line += &format!("; left {} to other workers", outcome.claimed.len());
+    }
+    eprintln!("{line}");
+}
+
 /// The steps a run shows: a large still's, or one a frame.
-fn progress_for(args: &RenderArgs) -> Steps {
+fn progress_for(args: &RenderArgs, models: usize) -> Steps {
     let (width, height) = args.size;
     let large = u64::from(width) * u64::from(height) >= LARGE_FRAME_PIXELS;
     match args.frames.is_single() {
@@ -493,7 +481,7 @@ fn progress_for(args: &RenderArgs) -> Steps {
         false => Steps::with_len(
             true,
             &["loading the model", "opening the GPU", "rendering frames"],
-            2 + u64::from(args.frames.len()),
+            2 + u64::from(args.frames.len()) * models as u64,
         ),
     }
 }
