@@ -33,6 +33,8 @@ enum Command {
     Bench(cli::bench::BenchArgs),
     /// Render manifests (`render --manifest`): merge a job's chunks, verify the files.
     Manifest(cli::manifest::ManifestArgs),
+    /// Hand a frame job to a render farm's scheduler (Slurm: a job array).
+    Farm(cli::farm::FarmArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
         Command::Info(args) => cli::info::run(args),
         Command::Bench(args) => cli::bench::run(args),
         Command::Manifest(args) => cli::manifest::run(args),
+        Command::Farm(args) => cli::farm::run(args),
     };
     match result {
         Ok(code) => code,

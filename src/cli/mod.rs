@@ -5,6 +5,7 @@ pub mod assets;
 pub mod bench;
 #[cfg(feature = "editor")]
 pub mod edit;
+pub mod farm;
 pub mod flip;
 pub mod info;
 pub mod manifest;
