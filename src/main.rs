@@ -250,4 +250,80 @@ mod tests {
         let message = panic.downcast_ref::<String>().expect("a formatted message");
         assert!(message.starts_with("docs/bad.md:2: "), "{message}");
     }
+
+    /// The `COMMAND = [...]` word list of a contrib script (JavaScript or Python: a
+    /// list of double-quoted strings), each of `fields` replaced by its value, as the
+    /// script and the farm fill them in.
+    fn farm_command(path: &str, fields: &[(&str, &str)]) -> Vec<String> {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(root.join(path)).expect(path);
+        let start = text.find("COMMAND = [").expect("a COMMAND list") + "COMMAND = ".len();
+        let end = start + text[start..].find(']').expect("the list's end");
+        // Both languages allow a comma after the last word; JSON does not.
+        let list = format!("{}]", text[start..end].trim_end().trim_end_matches(','));
+        let words: Vec<String> =
+            serde_json::from_str(&list).unwrap_or_else(|e| panic!("{path}: {e}"));
+        words
+            .into_iter()
+            .map(|mut word| {
+                for (field, value) in fields {
+                    word = word.replace(field, value);
+                }
+                word
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_flamenco_and_opencue_scripts_commands_parse_as_inkgraph_commands() {
+        // Frames 13-24 of a 48-frame job, as each script and its farm fill them in.
+        let common = [
+            ("{graph}", "graphs/sketch.ron"),
+            ("{model}", "assets/Fox.glb"),
+            ("{size}", "64x64"),
+            ("{job_dir}", "shot"),
+        ];
+        let flamenco = [
+            ("{frames}", "13-24"),
+            ("{turn_frames}", "48"),
+            ("{output}", "f_####.png"),
+        ];
+        let flamenco = farm_command(
+            "contrib/flamenco/inkgraph.js",
+            &[&common[..], &flamenco].concat(),
+        );
+        let opencue = [
+            ("#FRAME_START#", "13"),
+            ("#FRAME_END#", "24"),
+            ("{frames}", "48"),
+            ("{out}", "f_####.png"),
+        ];
+        let opencue = farm_command(
+            "contrib/opencue/inkgraph_outline.py",
+            &[&common[..], &opencue].concat(),
+        );
+        assert_eq!(opencue[0], "inkgraph");
+        for (script, args) in [("flamenco", &flamenco[..]), ("opencue", &opencue[1..])] {
+            let argv = std::iter::once("inkgraph").chain(args.iter().map(String::as_str));
+            if let Err(e) = Cli::try_parse_from(argv) {
+                panic!("contrib/{script}: {args:?} does not parse:\n{e}");
+            }
+            let frames = args.iter().position(|w| w == "--frames").expect("--frames");
+            assert_eq!(args[frames + 1], "13-24", "{script}");
+            assert!(
+                args.iter().any(|w| w == "--no-overwrite"),
+                "{script}: requeue-safe"
+            );
+            assert!(
+                !args
+                    .iter()
+                    .any(|w| w.contains(['{', '#'].as_slice()) && !w.contains("####")),
+                "{script}: a field left unfilled in {args:?}"
+            );
+        }
+        // The check can fail: a word the parser does not know is refused.
+        let mut wrong = flamenco.clone();
+        wrong[0] = "rendr".to_string();
+        assert!(Cli::try_parse_from(std::iter::once("inkgraph".to_string()).chain(wrong)).is_err());
+    }
 }
