@@ -153,7 +153,12 @@ fn a_job_array_renders_what_one_process_renders_and_a_killed_task_resumes() {
                 .count()
         })
     };
-    while written() < 8 {
+    // Eight frames on disk and some in the task's record (saved once a second).
+    let recorded = || {
+        std::fs::read_to_string(job.join("manifest_1.json"))
+            .is_ok_and(|text| text.contains("\"rendered\""))
+    };
+    while written() < 8 || !recorded() {
         assert!(
             start.elapsed() < Duration::from_secs(120),
             "no frames written"

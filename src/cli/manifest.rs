@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
@@ -128,12 +129,19 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
-/// A manifest a render keeps on disk as it goes: rewritten atomically after each frame,
-/// so a killed run leaves the record of the frames it finished.
+/// A manifest a render keeps on disk as it goes: rewritten atomically at most once a
+/// second (a 14,400-frame job would otherwise write its growing record 14,400 times)
+/// and when the run ends, however it ends. A killed run leaves the record of what it
+/// had finished a second before; the frames it wrote after are on disk, and a re-run
+/// with `--no-overwrite` records them as kept.
 pub struct ManifestLog {
     path: PathBuf,
-    manifest: Mutex<Manifest>,
+    /// The record, and when it was last written (`None`: a save is due).
+    state: Mutex<(Manifest, Option<Instant>)>,
 }
+
+/// How often a run's manifest is rewritten at most.
+const SAVE_EVERY: Duration = Duration::from_secs(1);
 
 impl ManifestLog {
     /// A manifest with no frames yet, written at once (a bad path fails before any
@@ -141,31 +149,51 @@ impl ManifestLog {
     pub fn create(path: &Path, manifest: Manifest) -> anyhow::Result<ManifestLog> {
         let log = ManifestLog {
             path: path.to_path_buf(),
-            manifest: Mutex::new(manifest),
+            state: Mutex::new((manifest, None)),
         };
-        log.save()?;
+        log.save(true)?;
         Ok(log)
     }
 
-    /// Records frame `frame` of `model` (its image at `image`) and saves.
+    /// Records a frame (its image at `image`), saving when a second has passed.
     pub fn record(&self, mut entry: FrameEntry, image: &Path) -> anyhow::Result<()> {
         entry.path = relative(image, &folder_of(&self.path));
         {
-            let mut manifest = self.manifest.lock().expect("no writer panics holding it");
-            manifest.frames.push(entry);
+            let mut state = self.state.lock().expect("no writer panics holding it");
+            state.0.frames.push(entry);
+            state.1 = state.1.filter(|saved| saved.elapsed() < SAVE_EVERY);
         }
-        self.save()
+        self.save(false)
     }
 
-    fn save(&self) -> anyhow::Result<()> {
-        let json = {
-            let mut manifest = self.manifest.lock().expect("no writer panics holding it");
-            manifest
-                .frames
-                .sort_by(|a, b| (&a.model, a.frame).cmp(&(&b.model, b.frame)));
-            serde_json::to_string_pretty(&*manifest).context("manifest JSON")?
-        };
-        write_atomic(&self.path, json.as_bytes())
+    /// Writes what was recorded since the last save.
+    pub fn flush(&self) -> anyhow::Result<()> {
+        self.save(true)
+    }
+
+    /// Writes the record if it changed (`force`) or a second has passed; under the
+    /// lock, so that two threads' saves cannot land out of order.
+    fn save(&self, force: bool) -> anyhow::Result<()> {
+        let mut state = self.state.lock().expect("no writer panics holding it");
+        let (manifest, saved) = &mut *state;
+        if saved.is_some() && !force {
+            return Ok(());
+        }
+        manifest
+            .frames
+            .sort_by(|a, b| (&a.model, a.frame).cmp(&(&b.model, b.frame)));
+        let json = serde_json::to_string_pretty(&*manifest).context("manifest JSON")?;
+        write_atomic(&self.path, json.as_bytes())?;
+        *saved = Some(Instant::now());
+        Ok(())
+    }
+}
+
+impl Drop for ManifestLog {
+    /// A run that ends on an error still leaves its record; an error writing it then is
+    /// not worth a second message over the first.
+    fn drop(&mut self) {
+        let _ = self.save(true);
     }
 }
 

@@ -94,7 +94,8 @@ pub struct RenderArgs {
     /// recorded); the exit status is still 1. Without it the first failure ends the run.
     #[arg(long)]
     keep_going: bool,
-    /// Keep a JSON record of the run, rewritten after each frame: the inkgraph version,
+    /// Keep a JSON record of the run, rewritten as it goes (at most once a second) and
+    /// at its end: the inkgraph version,
     /// the look's and the models' SHA-256, size, fps, settings and, per frame, {frame,
     /// t, path, sha256, ms, status}. `inkgraph manifest merge` joins chunks' records,
     /// `inkgraph manifest verify` checks the files.
@@ -279,6 +280,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         let unfinished = processed < args.frames.len() as usize || index + 1 < models.len();
         if let Some(signal) = interrupt.signal().filter(|_| unfinished) {
             progress.finish();
+            if let Some(log) = &manifest {
+                log.flush()?;
+            }
             eprintln!(
                 "{}",
                 args.frames
@@ -295,6 +299,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         );
     }
     progress.finish();
+    if let Some(log) = &manifest {
+        log.flush()?;
+    }
     if !failed.is_empty() {
         bail!("{} frames failed: {}", failed.len(), failed.join(", "));
     }
