@@ -203,6 +203,8 @@ mod tests {
         rustix::fs::flock(file, rustix::fs::FlockOperation::Unlock).unwrap();
         let second = decide(&path, CLAIM).unwrap().unwrap().expect("taken over");
         assert!(second.taken_over);
+        // A dead worker's claim never drops: its Drop would remove the placeholder that
+        // is now the second claim's.
         std::mem::forget(first);
         // Dropped unwritten (a failed render), the claim removes its placeholder.
         drop(second);
