@@ -5,8 +5,10 @@ pub mod assets;
 pub mod bench;
 #[cfg(feature = "editor")]
 pub mod edit;
+pub mod farm;
 pub mod flip;
 pub mod info;
+pub mod manifest;
 pub mod nodes;
 pub mod output;
 #[cfg(feature = "editor")]
