@@ -20,6 +20,7 @@ mod paper;
 mod posterize;
 mod scene;
 mod shadow_map;
+pub mod tonal_art_map;
 mod tone_map;
 
 pub use linear_depth::{linearize, DepthConvention};
