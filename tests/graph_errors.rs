@@ -112,6 +112,14 @@ const CASES: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "tam_size.ron",
+        &[
+            "tam_size.ron:9:17",
+            "node \"tam\"",
+            "size 200 is not a power of two",
+        ],
+    ),
+    (
         "wrong_value_type.ron",
         &[
             "wrong_value_type.ron:8:17",

@@ -20,6 +20,7 @@ mod paper;
 mod posterize;
 mod scene;
 mod shadow_map;
+mod tam_hatch;
 pub mod tonal_art_map;
 mod tone_map;
 
@@ -48,6 +49,7 @@ static KINDS: &[&dyn NodeKind] = &[
     &dilate::Dilate,
     &paper::Paper,
     &hatch::Hatch,
+    &tam_hatch::TamHatch,
     &ink::Ink,
 ];
 

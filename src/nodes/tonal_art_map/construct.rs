@@ -88,6 +88,17 @@ pub enum TamError {
     },
 }
 
+impl TamError {
+    /// The parameter to blame, by its name in `TamParams` (and in the `tam_hatch` node).
+    pub fn parameter(&self) -> &'static str {
+        match self {
+            TamError::Size(_) => "size",
+            TamError::Levels { .. } => "levels",
+            TamError::Range { name, .. } => name,
+        }
+    }
+}
+
 impl TamParams {
     /// Every parameter in range, or the first that is not.
     pub fn check(&self) -> Result<(), TamError> {

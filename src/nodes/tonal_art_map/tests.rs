@@ -211,3 +211,44 @@ fn parameters_no_map_can_have_are_errors_that_say_why() {
     .unwrap_err();
     assert!(length.to_string().starts_with("length is 0"), "{length}");
 }
+
+#[test]
+fn the_atlas_holds_every_image_where_the_shader_reads_it() {
+    let map = generate(&TamParams {
+        size: 64,
+        levels: 3,
+        ..TamParams::default()
+    })
+    .expect("valid");
+    let atlas = map.atlas();
+    let size = map.side(map.levels() - 1);
+    assert!(
+        atlas.width <= 4 * size && atlas.height <= 4 * size,
+        "{}×{} for 7 blocks of {size}×{}",
+        atlas.width,
+        atlas.height,
+        2 * size
+    );
+    for block in 0..=map.tones() {
+        let (column, row) = (block % atlas.columns, block / atlas.columns);
+        for m in 0..map.levels() {
+            // The shader's rule: level m at y = 2·size·(1 − 2^−m) within its block.
+            let y0 = row * 2 * size + 2 * size - ((2 * size) >> m);
+            let level = map.levels() - 1 - m;
+            let side = map.side(level);
+            let image = if block < map.tones() {
+                map.ink(block, level)
+            } else {
+                map.threshold(level)
+            };
+            for y in 0..side {
+                let start = ((y0 + y) * atlas.width + column * size) as usize;
+                assert_eq!(
+                    &atlas.bytes[start..start + side as usize],
+                    &image[(y * side) as usize..((y + 1) * side) as usize],
+                    "block {block} level {level} row {y}"
+                );
+            }
+        }
+    }
+}

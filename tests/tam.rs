@@ -1,0 +1,196 @@
+//! `tam_hatch` (issue #33) on the GPU: the ink a tonal art map renders follows the
+//! darkness on a flat surface, Webb's thresholds leave far fewer grey pixels than
+//! Praun's blend, strokes are only added as the light dims, and the map is generated
+//! once for a renderer while its parameters stay the same.
+
+mod common;
+
+use glam::Vec3;
+
+const SIZE: u32 = 160;
+
+/// A square facing the front camera, filling most of the frame.
+fn card() -> inkgraph::scene::Model {
+    let corners = [
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(-1.0, 1.0, 0.0),
+    ];
+    common::model(
+        vec![common::quad(corners, Vec3::Z, [0.7, 0.7, 0.7, 1.0])],
+        None,
+    )
+}
+
+/// The card lit from `angle` degrees off its normal, so n·l = cos(angle), through
+/// `tam_hatch` with `params`, output `output`.
+fn lit_card(angle: f32, params: &str, output: &str) -> inkgraph::graph::Graph {
+    let (sin, cos) = angle.to_radians().sin_cos();
+    common::graph(&format!(
+        r#"(version: 1, nodes: {{
+            "scene": (kind: "scene", params: {{ "camera": "ortho", "light": "custom", "light_direction": [{sin}, 0.0, {cos}] }}),
+            "lighting": (kind: "lighting"),
+            "tam": (kind: "tam_hatch", params: {{ {params} }}),
+        }}, links: [
+            "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
+            "lighting.terms -> tam.terms", "scene.depth -> tam.depth", "scene.normal -> tam.normal", "scene.mask -> tam.mask",
+        ], output: "{output}")"#
+    ))
+}
+
+/// The red channel of `output` at each pixel of the card's interior (4 px in from its
+/// edge, where the mask is exactly 1).
+fn interior(
+    renderer: &mut inkgraph::runtime::Renderer,
+    graph: &inkgraph::graph::Graph,
+    mask: &[bool],
+) -> Vec<f32> {
+    let image = renderer.render(graph, SIZE, SIZE).expect("render").image;
+    image
+        .pixels
+        .iter()
+        .zip(mask)
+        .filter(|(_, &inside)| inside)
+        .map(|(p, _)| p[0])
+        .collect()
+}
+
+fn card_interior(renderer: &mut inkgraph::runtime::Renderer) -> Vec<bool> {
+    let mask = renderer
+        .render(
+            &common::scene_only("mask", r#""camera": "ortho""#),
+            SIZE,
+            SIZE,
+        )
+        .expect("render")
+        .image;
+    let s = SIZE as i32;
+    let on = |x: i32, y: i32| {
+        x >= 0 && y >= 0 && x < s && y < s && mask.pixels[(y * s + x) as usize][0] >= 1.0
+    };
+    (0..s * s)
+        .map(|i| (-4..=4).all(|d| on(i % s + d, i / s) && on(i % s, i / s + d)))
+        .collect()
+}
+
+fn mean(values: &[f32]) -> f32 {
+    values.iter().sum::<f32>() / values.len() as f32
+}
+
+/// The card at 11 steps of diffuse, 1 down to 0: for each, the darkness 1 − n·l the
+/// lighting measured and the ink of every interior pixel.
+fn diffuse_steps(renderer: &mut inkgraph::runtime::Renderer, params: &str) -> Vec<(f32, Vec<f32>)> {
+    let mask = card_interior(renderer);
+    assert!(
+        mask.iter().filter(|&&m| m).count() > (SIZE * SIZE / 2) as usize,
+        "the card fills the frame"
+    );
+    (0..=10)
+        .map(|step| {
+            let angle = (1.0 - step as f32 / 10.0).acos().to_degrees();
+            let diffuse = mean(&interior(
+                renderer,
+                &lit_card(angle, params, "lighting.terms"),
+                &mask,
+            ));
+            (
+                1.0 - diffuse,
+                interior(renderer, &lit_card(angle, params, "tam.ink"), &mask),
+            )
+        })
+        .collect()
+}
+
+// At 0.5 pixels a texel the card (≈ 150 px) shows about 1.2 tiles of level 1 (128²):
+// the mean over a part of a tile is the tile's tone within about a hundredth.
+const MODES: [(&str, &str); 2] = [
+    ("blend", r#""mode": "blend", "scale": 0.5"#),
+    ("threshold", r#""mode": "threshold", "scale": 0.5"#),
+];
+
+#[test]
+fn rendered_ink_follows_the_darkness_in_both_modes_and_thresholds_leave_few_greys() {
+    let mut renderer = common::renderer(card());
+    let mut greys = Vec::new();
+    for (mode, params) in MODES {
+        let steps = diffuse_steps(&mut renderer, params);
+        let mut previous = -1.0;
+        for (darkness, ink) in &steps {
+            let ink_mean = mean(ink);
+            println!("{mode}: darkness {darkness:.3} ink {ink_mean:.4}");
+            // The map's tones are within 0.02 of their targets; the rest is the part of a
+            // tile the card shows.
+            assert!(
+                (ink_mean - darkness).abs() <= 0.03,
+                "{mode}: darkness {darkness:.3} renders ink {ink_mean:.4}"
+            );
+            assert!(
+                ink_mean > previous,
+                "{mode}: ink {ink_mean:.4} at darkness {darkness:.3} is not above {previous:.4}"
+            );
+            previous = ink_mean;
+        }
+        let grey = steps
+            .iter()
+            .flat_map(|(_, ink)| ink)
+            .filter(|&&v| v > 0.1 && v < 0.9)
+            .count() as f32;
+        let all = steps.iter().map(|(_, ink)| ink.len()).sum::<usize>() as f32;
+        greys.push(grey / all);
+    }
+    println!(
+        "grey pixels: blend {:.4}, threshold {:.4}",
+        greys[0], greys[1]
+    );
+    // Webb et al.'s point: thresholds keep strokes at full contrast.
+    assert!(
+        greys[1] <= greys[0] / 4.0,
+        "grey share: threshold {:.4}, blend {:.4}",
+        greys[1],
+        greys[0]
+    );
+}
+
+#[test]
+fn as_the_light_dims_strokes_are_only_added() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    for (mode, params) in MODES {
+        // Ten frames, n·l from 0.95 down to 0.05.
+        let frames: Vec<Vec<f32>> = (0..10)
+            .map(|k| {
+                let diffuse = 0.95 - 0.1 * k as f32;
+                interior(
+                    &mut renderer,
+                    &lit_card(diffuse.acos().to_degrees(), params, "tam.ink"),
+                    &mask,
+                )
+            })
+            .collect();
+        for (k, pair) in frames.windows(2).enumerate() {
+            let blanked = pair[0]
+                .iter()
+                .zip(&pair[1])
+                .filter(|(&a, &b)| a >= 0.5 && b < 0.5)
+                .count();
+            let lighter = pair[0]
+                .iter()
+                .zip(&pair[1])
+                .filter(|(&a, &b)| b < a - 1.0 / 255.0)
+                .count();
+            assert_eq!(
+                blanked,
+                0,
+                "{mode}: {blanked} inked pixels turn blank from frame {k} to {}",
+                k + 1
+            );
+            assert_eq!(
+                lighter,
+                0,
+                "{mode}: {lighter} pixels lose ink from frame {k} to {}",
+                k + 1
+            );
+        }
+    }
+}
