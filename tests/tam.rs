@@ -1,7 +1,7 @@
 //! `tam_hatch` (issue #33) on the GPU: the ink a tonal art map renders follows the
 //! darkness on a flat surface, Webb's thresholds leave far fewer grey pixels than
-//! Praun's blend, strokes are only added as the light dims, and the map is generated
-//! once for a renderer while its parameters stay the same.
+//! Praun's blend, strokes are only added as the light dims, and triplanar strokes stay
+//! on a turning surface where screen-space ones slide.
 
 mod common;
 
@@ -193,4 +193,161 @@ fn as_the_light_dims_strokes_are_only_added() {
             );
         }
     }
+}
+
+/// One frame of a unit sphere turned `angle` degrees about the vertical, under the front
+/// camera and a fixed light, through `tam_hatch` with `params`: the ink, the view-space
+/// position and normal at each pixel.
+fn turned_sphere(
+    renderer: &mut inkgraph::runtime::Renderer,
+    angle: f32,
+    params: &str,
+) -> Vec<Vec<[f32; 4]>> {
+    let graph = common::graph(&format!(
+        r#"(version: 1, nodes: {{
+            "scene": (kind: "scene", params: {{ "camera": "ortho", "light": "custom", "light_direction": [0.3, 0.5, 0.8], "rotate": [0.0, {angle}, 0.0] }}),
+            "lighting": (kind: "lighting"),
+            "tam": (kind: "tam_hatch", params: {{ "scale": 2.0, {params} }}),
+        }}, links: [
+            "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
+            "lighting.terms -> tam.terms", "scene.depth -> tam.depth", "scene.normal -> tam.normal", "scene.mask -> tam.mask",
+        ], output: "tam.ink")"#
+    ));
+    let root = |node: &str, socket: &str| inkgraph::graph::Endpoint {
+        node: node.into(),
+        socket: socket.into(),
+    };
+    common::render_roots(
+        renderer,
+        &graph,
+        SIZE,
+        &[
+            root("tam", "ink"),
+            root("scene", "position"),
+            root("scene", "normal"),
+        ],
+    )
+}
+
+/// Of the surface points seen in two frames a degree apart (followed by turning each
+/// frame's view-space point about the sphere's centre), the share whose pixel is inked
+/// (≥ ½) in both or in neither.
+fn kept_ink(frames: &[Vec<Vec<[f32; 4]>>], centre: Vec3) -> (f32, usize) {
+    let s = SIZE as usize;
+    let (mut kept, mut seen) = (0usize, 0usize);
+    for pair in frames.windows(2) {
+        let ([ink, position, normal], [next_ink, next_position, _]) = (&pair[0][..], &pair[1][..])
+        else {
+            unreachable!("three outputs")
+        };
+        // Front orthographic camera: pixels are an affine function of view x and y,
+        // found from the two extreme covered pixels of each axis.
+        let covered: Vec<usize> = (0..s * s).filter(|&i| position[i][3] > 0.5).collect();
+        let fit = |axis: usize, pixel: &dyn Fn(usize) -> f32| {
+            let (lo, hi) = covered
+                .iter()
+                .fold((covered[0], covered[0]), |(lo, hi), &i| {
+                    (
+                        if position[i][axis] < position[lo][axis] {
+                            i
+                        } else {
+                            lo
+                        },
+                        if position[i][axis] > position[hi][axis] {
+                            i
+                        } else {
+                            hi
+                        },
+                    )
+                });
+            let a = (pixel(hi) - pixel(lo)) / (position[hi][axis] - position[lo][axis]);
+            (a, pixel(lo) - a * position[lo][axis])
+        };
+        let (ax, bx) = fit(0, &|i| (i % s) as f32 + 0.5);
+        let (ay, by) = fit(1, &|i| (i / s) as f32 + 0.5);
+        // The scene turns the model by +1° about world y (right-handed); the front
+        // camera's view axes are the world's.
+        let turn = glam::Quat::from_rotation_y(1f32.to_radians());
+        for &i in covered.iter().filter(|&&i| normal[i][2] > 0.5) {
+            let p = Vec3::new(position[i][0], position[i][1], position[i][2]);
+            let q = centre + turn * (p - centre);
+            let (x, y) = (
+                (ax * q.x + bx).floor() as i64,
+                (ay * q.y + by).floor() as i64,
+            );
+            if x < 0 || y < 0 || x >= s as i64 || y >= s as i64 {
+                continue;
+            }
+            let j = y as usize * s + x as usize;
+            let there = Vec3::new(
+                next_position[j][0],
+                next_position[j][1],
+                next_position[j][2],
+            );
+            if next_position[j][3] > 0.5 && there.distance(q) < 0.02 {
+                seen += 1;
+                kept += usize::from((ink[i][0] >= 0.5) == (next_ink[j][0] >= 0.5));
+            }
+        }
+    }
+    (kept as f32 / seen.max(1) as f32, seen)
+}
+
+#[test]
+fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
+    let sphere = common::model(
+        vec![common::sphere(Vec3::ZERO, 1.0, [0.7, 0.7, 0.7, 1.0])],
+        None,
+    );
+    let mut renderer = common::renderer(sphere);
+    let mut shares = Vec::new();
+    // A map seeded anew every frame: strokes that owe nothing to the frame before.
+    let cases = [
+        ("screen_shift", r#""projection": "screen_shift""#),
+        ("triplanar", r#""projection": "triplanar""#),
+        ("re-seeded", r#""projection": "triplanar", "seed": SEED"#),
+    ];
+    for (name, params) in cases {
+        let frames: Vec<_> = (0..6)
+            .map(|k| {
+                turned_sphere(
+                    &mut renderer,
+                    k as f32,
+                    &params.replace("SEED", &(k + 10).to_string()),
+                )
+            })
+            .collect();
+        // The centre in view space: every point less its unit normal.
+        let (position, normal) = (&frames[0][1], &frames[0][2]);
+        let on: Vec<usize> = (0..position.len())
+            .filter(|&i| position[i][3] > 0.5)
+            .collect();
+        let centre = on
+            .iter()
+            .map(|&i| {
+                Vec3::new(
+                    position[i][0] - normal[i][0],
+                    position[i][1] - normal[i][1],
+                    position[i][2] - normal[i][2],
+                )
+            })
+            .sum::<Vec3>()
+            / on.len() as f32;
+        let (share, seen) = kept_ink(&frames, centre);
+        println!("{name}: {share:.3} of {seen} surface points keep their ink from one degree to the next");
+        shares.push(share);
+    }
+    // Measured on llvmpipe: 0.900 (screen_shift), 0.981 (triplanar), 0.791 (re-seeded).
+    assert!(
+        shares[1] >= 0.95 && shares[1] > shares[0],
+        "triplanar keeps {:.3}, screen_shift {:.3}",
+        shares[1],
+        shares[0]
+    );
+    assert!(
+        shares[2] < shares[0] && shares[2] < shares[1] - 0.1,
+        "re-seeded keeps {:.3}, screen_shift {:.3}",
+        shares[2],
+        shares[0]
+    );
 }
