@@ -337,7 +337,7 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         println!("{name}: {share:.3} of {seen} surface points keep their ink from one degree to the next");
         shares.push(share);
     }
-    // Measured on llvmpipe: 0.900 (screen_shift), 0.981 (triplanar), 0.791 (re-seeded).
+    // Measured on llvmpipe: 0.867 (screen_shift), 0.977 (triplanar), 0.723 (re-seeded).
     assert!(
         shares[1] >= 0.95 && shares[1] > shares[0],
         "triplanar keeps {:.3}, screen_shift {:.3}",
@@ -350,4 +350,35 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         shares[2],
         shares[0]
     );
+}
+
+#[test]
+fn zooming_keeps_the_tone_through_and_between_the_levels() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    // Pixels a finest texel from 1 (level 0) to 0.25 (level 2), with the cross-fades
+    // between levels at 0.7 and 0.35.
+    for mode in ["blend", "threshold"] {
+        for diffuse in [0.7f32, 0.4] {
+            let darkness = 1.0 - diffuse;
+            let means: Vec<f32> = [1.0f32, 0.7, 0.5, 0.35, 0.25]
+                .iter()
+                .map(|scale| {
+                    let params = format!(r#""mode": "{mode}", "scale": {scale}"#);
+                    mean(&interior(
+                        &mut renderer,
+                        &lit_card(diffuse.acos().to_degrees(), &params, "tam.ink"),
+                        &mask,
+                    ))
+                })
+                .collect();
+            println!("{mode} at darkness {darkness:.1}: mean ink {means:?} at 1, 0.7, 0.5, 0.35, 0.25 px a texel");
+            let spread = means.iter().cloned().fold(f32::MIN, f32::max)
+                - means.iter().cloned().fold(f32::MAX, f32::min);
+            assert!(
+                spread <= 0.03,
+                "{mode} at darkness {darkness:.1}: mean ink {means:?} over the zoom"
+            );
+        }
+    }
 }

@@ -40,29 +40,61 @@ fn map_texel(params: Params, map: texture_2d<f32>, block: f32, m: f32, t: vec2<f
     return textureLoad(map, vec2<i32>(origin + wrapped), 0).r;
 }
 
-// Bilinear within level `m` at `uv` (tile units; the tile repeats).
-fn map_bilinear(params: Params, map: texture_2d<f32>, block: f32, m: f32, uv: vec2<f32>) -> f32 {
-    let t = uv * params.size * exp2(-m) - 0.5;
-    let i = floor(t);
-    let f = t - i;
-    let top = mix(map_texel(params, map, block, m, i), map_texel(params, map, block, m, i + vec2<f32>(1.0, 0.0)), f.x);
-    let bottom = mix(map_texel(params, map, block, m, i + vec2<f32>(0.0, 1.0)), map_texel(params, map, block, m, i + vec2<f32>(1.0, 1.0)), f.x);
-    return mix(top, bottom, f.y);
+// The four texels around `uv` (tile units; the tile repeats) in level `m`, and the
+// bilinear weights between them.
+struct Corners {
+    texels: vec4<f32>,
+    f: vec2<f32>,
 }
 
-// Trilinear: the two levels around `lod` (log2 of finest texels a pixel), clamped to
-// the map's levels.
-fn map_sample(params: Params, map: texture_2d<f32>, block: f32, lod: f32, uv: vec2<f32>) -> f32 {
+fn corners(params: Params, map: texture_2d<f32>, block: f32, m: f32, uv: vec2<f32>) -> Corners {
+    let t = uv * params.size * exp2(-m) - 0.5;
+    let i = floor(t);
+    let texels = vec4<f32>(
+        map_texel(params, map, block, m, i),
+        map_texel(params, map, block, m, i + vec2<f32>(1.0, 0.0)),
+        map_texel(params, map, block, m, i + vec2<f32>(0.0, 1.0)),
+        map_texel(params, map, block, m, i + vec2<f32>(1.0, 1.0)),
+    );
+    return Corners(texels, t - i);
+}
+
+fn bilinear(c: Corners, values: vec4<f32>) -> f32 {
+    return mix(mix(values.x, values.y, c.f.x), mix(values.z, values.w, c.f.x), c.f.y);
+}
+
+fn map_bilinear(params: Params, map: texture_2d<f32>, block: f32, m: f32, uv: vec2<f32>) -> f32 {
+    let c = corners(params, map, block, m, uv);
+    return bilinear(c, c.texels);
+}
+
+// The two levels around `lod` (log2 of finest texels a pixel), clamped to the map's
+// levels, and the weight of the coarser.
+fn levels_at(params: Params, lod: f32) -> vec3<f32> {
     let finer = clamp(floor(lod), 0.0, params.levels - 1.0);
-    let coarser = min(finer + 1.0, params.levels - 1.0);
-    let f = clamp(lod - finer, 0.0, 1.0);
-    return mix(map_bilinear(params, map, block, finer, uv), map_bilinear(params, map, block, coarser, uv), f);
+    return vec3<f32>(finer, min(finer + 1.0, params.levels - 1.0), clamp(lod - finer, 0.0, 1.0));
+}
+
+// Trilinear: the two levels around `lod`, mixed.
+fn map_sample(params: Params, map: texture_2d<f32>, block: f32, lod: f32, uv: vec2<f32>) -> f32 {
+    let l = levels_at(params, lod);
+    return mix(map_bilinear(params, map, block, l.x, uv), map_bilinear(params, map, block, l.y, uv), l.z);
+}
+
+// Webb's ink at level `m`: a smoothstep of `softness` around each texel's threshold,
+// then filtered. Filtering the thresholds instead would ink fewer pixels than the tone
+// (the mean of two texels' thresholds is passed later than the lower one).
+fn webb(params: Params, map: texture_2d<f32>, m: f32, uv: vec2<f32>, darkness: f32) -> f32 {
+    let c = corners(params, map, params.tones, m, uv);
+    let s = vec4<f32>(params.softness);
+    return bilinear(c, smoothstep(c.texels - s, c.texels + s, vec4<f32>(darkness)));
 }
 
 // The ink at `uv` for `darkness` in [0, 1]. Blend: tone t's image stands at darkness
 // (t + 1) / (tones + 1), paper at 0 and full ink at 1, and the two images around the
 // darkness mix linearly, so the mean ink follows the darkness and strokes are only added
-// as it grows. Threshold: a texel inks as the darkness passes its threshold.
+// as it grows. Threshold: a texel inks as the darkness passes its threshold; between two
+// levels their inks mix, not their thresholds (two levels' thresholds are unrelated).
 fn ink_at(params: Params, map: texture_2d<f32>, uv: vec2<f32>, lod: f32, darkness: f32) -> f32 {
     let last = params.tones - 1.0;
     let x = darkness * (params.tones + 1.0) - 1.0;
@@ -71,10 +103,10 @@ fn ink_at(params: Params, map: texture_2d<f32>, uv: vec2<f32>, lod: f32, darknes
     let a = select(select(map_sample(params, map, clamp(lighter, 0.0, last), lod, uv), 1.0, lighter > last), 0.0, lighter < 0.0);
     let b = select(select(map_sample(params, map, clamp(darker, 0.0, last), lod, uv), 1.0, darker > last), 0.0, darker < 0.0);
     let blend = mix(a, b, x - lighter);
-    let threshold = map_sample(params, map, params.tones, lod, uv);
-    let webb = smoothstep(threshold - params.softness, threshold + params.softness, darkness);
-    let thresholded = select(select(webb, 1.0, darkness >= 1.0), 0.0, darkness <= 0.0);
-    return select(blend, thresholded, params.threshold > 0.5);
+    let l = levels_at(params, lod);
+    let thresholded = mix(webb(params, map, l.x, uv, darkness), webb(params, map, l.y, uv, darkness), l.z);
+    let clamped = select(select(thresholded, 1.0, darkness >= 1.0), 0.0, darkness <= 0.0);
+    return select(blend, clamped, params.threshold > 0.5);
 }
 
 fn darkness_of(terms: vec4<f32>) -> f32 {
