@@ -1,0 +1,384 @@
+//! `tam_hatch` (issue #33) on the GPU: the ink a tonal art map renders follows the
+//! darkness on a flat surface, Webb's thresholds leave far fewer grey pixels than
+//! Praun's blend, strokes are only added as the light dims, and triplanar strokes stay
+//! on a turning surface where screen-space ones slide.
+
+mod common;
+
+use glam::Vec3;
+
+const SIZE: u32 = 160;
+
+/// A square facing the front camera, filling most of the frame.
+fn card() -> inkgraph::scene::Model {
+    let corners = [
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(-1.0, 1.0, 0.0),
+    ];
+    common::model(
+        vec![common::quad(corners, Vec3::Z, [0.7, 0.7, 0.7, 1.0])],
+        None,
+    )
+}
+
+/// The card lit from `angle` degrees off its normal, so n·l = cos(angle), through
+/// `tam_hatch` with `params`, output `output`.
+fn lit_card(angle: f32, params: &str, output: &str) -> inkgraph::graph::Graph {
+    let (sin, cos) = angle.to_radians().sin_cos();
+    common::graph(&format!(
+        r#"(version: 1, nodes: {{
+            "scene": (kind: "scene", params: {{ "camera": "ortho", "light": "custom", "light_direction": [{sin}, 0.0, {cos}] }}),
+            "lighting": (kind: "lighting"),
+            "tam": (kind: "tam_hatch", params: {{ {params} }}),
+        }}, links: [
+            "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
+            "lighting.terms -> tam.terms", "scene.depth -> tam.depth", "scene.normal -> tam.normal", "scene.mask -> tam.mask",
+        ], output: "{output}")"#
+    ))
+}
+
+/// The red channel of `output` at each pixel of the card's interior (4 px in from its
+/// edge, where the mask is exactly 1).
+fn interior(
+    renderer: &mut inkgraph::runtime::Renderer,
+    graph: &inkgraph::graph::Graph,
+    mask: &[bool],
+) -> Vec<f32> {
+    let image = renderer.render(graph, SIZE, SIZE).expect("render").image;
+    image
+        .pixels
+        .iter()
+        .zip(mask)
+        .filter(|(_, &inside)| inside)
+        .map(|(p, _)| p[0])
+        .collect()
+}
+
+fn card_interior(renderer: &mut inkgraph::runtime::Renderer) -> Vec<bool> {
+    let mask = renderer
+        .render(
+            &common::scene_only("mask", r#""camera": "ortho""#),
+            SIZE,
+            SIZE,
+        )
+        .expect("render")
+        .image;
+    let s = SIZE as i32;
+    let on = |x: i32, y: i32| {
+        x >= 0 && y >= 0 && x < s && y < s && mask.pixels[(y * s + x) as usize][0] >= 1.0
+    };
+    (0..s * s)
+        .map(|i| (-4..=4).all(|d| on(i % s + d, i / s) && on(i % s, i / s + d)))
+        .collect()
+}
+
+fn mean(values: &[f32]) -> f32 {
+    values.iter().sum::<f32>() / values.len() as f32
+}
+
+/// The card at 11 steps of diffuse, 1 down to 0: for each, the darkness 1 − n·l the
+/// lighting measured and the ink of every interior pixel.
+fn diffuse_steps(renderer: &mut inkgraph::runtime::Renderer, params: &str) -> Vec<(f32, Vec<f32>)> {
+    let mask = card_interior(renderer);
+    assert!(
+        mask.iter().filter(|&&m| m).count() > (SIZE * SIZE / 2) as usize,
+        "the card fills the frame"
+    );
+    (0..=10)
+        .map(|step| {
+            let angle = (1.0 - step as f32 / 10.0).acos().to_degrees();
+            let diffuse = mean(&interior(
+                renderer,
+                &lit_card(angle, params, "lighting.terms"),
+                &mask,
+            ));
+            (
+                1.0 - diffuse,
+                interior(renderer, &lit_card(angle, params, "tam.ink"), &mask),
+            )
+        })
+        .collect()
+}
+
+// At 0.5 pixels a texel the card (≈ 150 px) shows about 1.2 tiles of level 1 (128²):
+// the mean over a part of a tile is the tile's tone within about a hundredth.
+const MODES: [(&str, &str); 2] = [
+    ("blend", r#""mode": "blend", "scale": 0.5"#),
+    ("threshold", r#""mode": "threshold", "scale": 0.5"#),
+];
+
+#[test]
+fn rendered_ink_follows_the_darkness_in_both_modes_and_thresholds_leave_few_greys() {
+    let mut renderer = common::renderer(card());
+    let mut greys = Vec::new();
+    for (mode, params) in MODES {
+        let steps = diffuse_steps(&mut renderer, params);
+        let mut previous = -1.0;
+        for (darkness, ink) in &steps {
+            let ink_mean = mean(ink);
+            println!("{mode}: darkness {darkness:.3} ink {ink_mean:.4}");
+            // The map's tones are within 0.02 of their targets; the rest is the part of a
+            // tile the card shows.
+            assert!(
+                (ink_mean - darkness).abs() <= 0.03,
+                "{mode}: darkness {darkness:.3} renders ink {ink_mean:.4}"
+            );
+            assert!(
+                ink_mean > previous,
+                "{mode}: ink {ink_mean:.4} at darkness {darkness:.3} is not above {previous:.4}"
+            );
+            previous = ink_mean;
+        }
+        let grey = steps
+            .iter()
+            .flat_map(|(_, ink)| ink)
+            .filter(|&&v| v > 0.1 && v < 0.9)
+            .count() as f32;
+        let all = steps.iter().map(|(_, ink)| ink.len()).sum::<usize>() as f32;
+        greys.push(grey / all);
+    }
+    println!(
+        "grey pixels: blend {:.4}, threshold {:.4}",
+        greys[0], greys[1]
+    );
+    // Webb et al.'s point: thresholds keep strokes at full contrast.
+    assert!(
+        greys[1] <= greys[0] / 4.0,
+        "grey share: threshold {:.4}, blend {:.4}",
+        greys[1],
+        greys[0]
+    );
+}
+
+#[test]
+fn as_the_light_dims_strokes_are_only_added() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    for (mode, params) in MODES {
+        // Ten frames, n·l from 0.95 down to 0.05.
+        let frames: Vec<Vec<f32>> = (0..10)
+            .map(|k| {
+                let diffuse = 0.95 - 0.1 * k as f32;
+                interior(
+                    &mut renderer,
+                    &lit_card(diffuse.acos().to_degrees(), params, "tam.ink"),
+                    &mask,
+                )
+            })
+            .collect();
+        for (k, pair) in frames.windows(2).enumerate() {
+            let blanked = pair[0]
+                .iter()
+                .zip(&pair[1])
+                .filter(|(&a, &b)| a >= 0.5 && b < 0.5)
+                .count();
+            let lighter = pair[0]
+                .iter()
+                .zip(&pair[1])
+                .filter(|(&a, &b)| b < a - 1.0 / 255.0)
+                .count();
+            assert_eq!(
+                blanked,
+                0,
+                "{mode}: {blanked} inked pixels turn blank from frame {k} to {}",
+                k + 1
+            );
+            assert_eq!(
+                lighter,
+                0,
+                "{mode}: {lighter} pixels lose ink from frame {k} to {}",
+                k + 1
+            );
+        }
+    }
+}
+
+/// One frame of a unit sphere turned `angle` degrees about the vertical, under the front
+/// camera and a fixed light, through `tam_hatch` with `params`: the ink, the view-space
+/// position and normal at each pixel.
+fn turned_sphere(
+    renderer: &mut inkgraph::runtime::Renderer,
+    angle: f32,
+    params: &str,
+) -> Vec<Vec<[f32; 4]>> {
+    let graph = common::graph(&format!(
+        r#"(version: 1, nodes: {{
+            "scene": (kind: "scene", params: {{ "camera": "ortho", "light": "custom", "light_direction": [0.3, 0.5, 0.8], "rotate": [0.0, {angle}, 0.0] }}),
+            "lighting": (kind: "lighting"),
+            "tam": (kind: "tam_hatch", params: {{ "scale": 2.0, {params} }}),
+        }}, links: [
+            "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
+            "lighting.terms -> tam.terms", "scene.depth -> tam.depth", "scene.normal -> tam.normal", "scene.mask -> tam.mask",
+        ], output: "tam.ink")"#
+    ));
+    let root = |node: &str, socket: &str| inkgraph::graph::Endpoint {
+        node: node.into(),
+        socket: socket.into(),
+    };
+    common::render_roots(
+        renderer,
+        &graph,
+        SIZE,
+        &[
+            root("tam", "ink"),
+            root("scene", "position"),
+            root("scene", "normal"),
+        ],
+    )
+}
+
+/// Of the surface points seen in two frames a degree apart (followed by turning each
+/// frame's view-space point about the sphere's centre), the share whose pixel is inked
+/// (≥ ½) in both or in neither.
+fn kept_ink(frames: &[Vec<Vec<[f32; 4]>>], centre: Vec3) -> (f32, usize) {
+    let s = SIZE as usize;
+    let (mut kept, mut seen) = (0usize, 0usize);
+    for pair in frames.windows(2) {
+        let ([ink, position, normal], [next_ink, next_position, _]) = (&pair[0][..], &pair[1][..])
+        else {
+            unreachable!("three outputs")
+        };
+        // Front orthographic camera: pixels are an affine function of view x and y,
+        // found from the two extreme covered pixels of each axis.
+        let covered: Vec<usize> = (0..s * s).filter(|&i| position[i][3] > 0.5).collect();
+        let fit = |axis: usize, pixel: &dyn Fn(usize) -> f32| {
+            let (lo, hi) = covered
+                .iter()
+                .fold((covered[0], covered[0]), |(lo, hi), &i| {
+                    (
+                        if position[i][axis] < position[lo][axis] {
+                            i
+                        } else {
+                            lo
+                        },
+                        if position[i][axis] > position[hi][axis] {
+                            i
+                        } else {
+                            hi
+                        },
+                    )
+                });
+            let a = (pixel(hi) - pixel(lo)) / (position[hi][axis] - position[lo][axis]);
+            (a, pixel(lo) - a * position[lo][axis])
+        };
+        let (ax, bx) = fit(0, &|i| (i % s) as f32 + 0.5);
+        let (ay, by) = fit(1, &|i| (i / s) as f32 + 0.5);
+        // The scene turns the model by +1° about world y (right-handed); the front
+        // camera's view axes are the world's.
+        let turn = glam::Quat::from_rotation_y(1f32.to_radians());
+        for &i in covered.iter().filter(|&&i| normal[i][2] > 0.5) {
+            let p = Vec3::new(position[i][0], position[i][1], position[i][2]);
+            let q = centre + turn * (p - centre);
+            let (x, y) = (
+                (ax * q.x + bx).floor() as i64,
+                (ay * q.y + by).floor() as i64,
+            );
+            if x < 0 || y < 0 || x >= s as i64 || y >= s as i64 {
+                continue;
+            }
+            let j = y as usize * s + x as usize;
+            let there = Vec3::new(
+                next_position[j][0],
+                next_position[j][1],
+                next_position[j][2],
+            );
+            if next_position[j][3] > 0.5 && there.distance(q) < 0.02 {
+                seen += 1;
+                kept += usize::from((ink[i][0] >= 0.5) == (next_ink[j][0] >= 0.5));
+            }
+        }
+    }
+    (kept as f32 / seen.max(1) as f32, seen)
+}
+
+#[test]
+fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
+    let sphere = common::model(
+        vec![common::sphere(Vec3::ZERO, 1.0, [0.7, 0.7, 0.7, 1.0])],
+        None,
+    );
+    let mut renderer = common::renderer(sphere);
+    let mut shares = Vec::new();
+    // A map seeded anew every frame: strokes that owe nothing to the frame before.
+    let cases = [
+        ("screen_shift", r#""projection": "screen_shift""#),
+        ("triplanar", r#""projection": "triplanar""#),
+        ("re-seeded", r#""projection": "triplanar", "seed": SEED"#),
+    ];
+    for (name, params) in cases {
+        let frames: Vec<_> = (0..6)
+            .map(|k| {
+                turned_sphere(
+                    &mut renderer,
+                    k as f32,
+                    &params.replace("SEED", &(k + 10).to_string()),
+                )
+            })
+            .collect();
+        // The centre in view space: every point less its unit normal.
+        let (position, normal) = (&frames[0][1], &frames[0][2]);
+        let on: Vec<usize> = (0..position.len())
+            .filter(|&i| position[i][3] > 0.5)
+            .collect();
+        let centre = on
+            .iter()
+            .map(|&i| {
+                Vec3::new(
+                    position[i][0] - normal[i][0],
+                    position[i][1] - normal[i][1],
+                    position[i][2] - normal[i][2],
+                )
+            })
+            .sum::<Vec3>()
+            / on.len() as f32;
+        let (share, seen) = kept_ink(&frames, centre);
+        println!("{name}: {share:.3} of {seen} surface points keep their ink from one degree to the next");
+        shares.push(share);
+    }
+    // Measured on llvmpipe: 0.867 (screen_shift), 0.977 (triplanar), 0.723 (re-seeded).
+    assert!(
+        shares[1] >= 0.95 && shares[1] > shares[0],
+        "triplanar keeps {:.3}, screen_shift {:.3}",
+        shares[1],
+        shares[0]
+    );
+    assert!(
+        shares[2] < shares[0] && shares[2] < shares[1] - 0.1,
+        "re-seeded keeps {:.3}, screen_shift {:.3}",
+        shares[2],
+        shares[0]
+    );
+}
+
+#[test]
+fn zooming_keeps_the_tone_through_and_between_the_levels() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    // Pixels a finest texel from 1 (level 0) to 0.25 (level 2), with the cross-fades
+    // between levels at 0.7 and 0.35.
+    for mode in ["blend", "threshold"] {
+        for diffuse in [0.7f32, 0.4] {
+            let darkness = 1.0 - diffuse;
+            let means: Vec<f32> = [1.0f32, 0.7, 0.5, 0.35, 0.25]
+                .iter()
+                .map(|scale| {
+                    let params = format!(r#""mode": "{mode}", "scale": {scale}"#);
+                    mean(&interior(
+                        &mut renderer,
+                        &lit_card(diffuse.acos().to_degrees(), &params, "tam.ink"),
+                        &mask,
+                    ))
+                })
+                .collect();
+            println!("{mode} at darkness {darkness:.1}: mean ink {means:?} at 1, 0.7, 0.5, 0.35, 0.25 px a texel");
+            let spread = means.iter().cloned().fold(f32::MIN, f32::max)
+                - means.iter().cloned().fold(f32::MAX, f32::min);
+            assert!(
+                spread <= 0.03,
+                "{mode} at darkness {darkness:.1}: mean ink {means:?} over the zoom"
+            );
+        }
+    }
+}
