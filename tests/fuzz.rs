@@ -1,6 +1,7 @@
 //! Fuzzing in the test suite (`arbtest`): the RON graph (parse, check, plan), the OBJ
 //! loader and the glTF loader get mutated copies of the files in `tests/fuzz_corpus/`
-//! (plus, for graphs, graphs generated from the node catalog). The property is that no
+//! (plus, for graphs, graphs generated from the node catalog; for glTF, the
+//! compressed and quantized fixtures of `tests/data/gltf_transform/`). The property is that no
 //! input panics, and that a graph the checker accepts gets a plan the runtime can run
 //! (every pass writes something, every required input has a texture): `validate` and
 //! `render` agree.
@@ -392,6 +393,21 @@ const GLTF_TOKENS: &[&str] = &[
     "\"uri\":\".\",",
     "\"uri\":\"%ff%fe\",",
     "\"sparse\":{\"count\":1},",
+    "\"EXT_meshopt_compression\"",
+    "\"mode\":\"TRIANGLES\",",
+    "\"mode\":\"INDICES\",",
+    "\"filter\":\"OCTAHEDRAL\",",
+    "\"filter\":\"QUATERNION\",",
+    "\"filter\":\"EXPONENTIAL\",",
+    "\"byteStride\":256,",
+    "\"count\":4294967295,",
+    "\"fallback\":true",
+    "\"normalized\":true,",
+    "\"componentType\":5120,",
+    "\"componentType\":5123,",
+    "\"EXT_texture_webp\":{\"source\":0}",
+    "\"KHR_texture_basisu\":{\"source\":0}",
+    "\"mimeType\":\"image/ktx2\",",
     "\"NORMAL\"",
     "\"TEXCOORD_0\"",
     "\"POSITION\"",
@@ -399,7 +415,25 @@ const GLTF_TOKENS: &[&str] = &[
 
 #[test]
 fn fuzz_gltf_loader() {
-    let seeds = corpus("gltf");
+    let mut seeds = corpus("gltf");
+    // The decoders' inputs (#35): glTF-Transform's meshopt (octahedral normals),
+    // quantized and WebP boxes and the meshopt Fox (quaternion and exponential
+    // filters), as GLBs (mutations reach their binary data) and as .gltf text with a
+    // data: URI (mutations of the JSON keep the container whole).
+    for name in [
+        "box_meshopt.glb",
+        "box_quantize.glb",
+        "box_webp.glb",
+        "fox_meshopt.glb",
+    ] {
+        let glb = std::fs::read(common::root().join("tests/data/gltf_transform").join(name))
+            .expect("fixture");
+        seeds.push((
+            name.replace(".glb", ".gltf"),
+            common::glb::embedded_gltf(&glb),
+        ));
+        seeds.push((name.to_owned(), glb));
+    }
     fuzz("gltf", |u| {
         let (name, bytes) = mutate(u, &seeds, GLTF_TOKENS)?;
         let hint = if name.ends_with(".glb") {

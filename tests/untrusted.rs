@@ -171,9 +171,11 @@ fn a_models_files_are_confined_and_budgeted_from_the_command_line() {
     let model_dir = dir.path().join("model");
     std::fs::create_dir(&model_dir).expect("model folder");
     let fox = std::fs::read(common::root().join("assets/Fox.glb")).expect("Fox.glb");
-    let (gltf, bin) = split_glb(&fox);
+    let (gltf, bin) = common::glb::split_glb(&fox);
     std::fs::write(dir.path().join("fox.bin"), bin).expect("bin");
-    let gltf = gltf.replacen("\"buffers\":[{", "\"buffers\":[{\"uri\":\"../fox.bin\",", 1);
+    let gltf =
+        gltf.to_string()
+            .replacen("\"buffers\":[{", "\"buffers\":[{\"uri\":\"../fox.bin\",", 1);
     std::fs::write(model_dir.join("fox.gltf"), gltf).expect("gltf");
     let render = |extra: &[&str]| {
         let mut args = vec![
@@ -203,13 +205,34 @@ fn a_models_files_are_confined_and_budgeted_from_the_command_line() {
     assert!(e.contains("--max-memory") && e.contains("64.00 KiB"), "{e}");
 }
 
-/// A GLB's JSON chunk (its buffer pointing at the BIN chunk) and the BIN chunk.
-fn split_glb(glb: &[u8]) -> (String, Vec<u8>) {
-    let word =
-        |at: usize| u32::from_le_bytes(glb[at..at + 4].try_into().expect("4 bytes")) as usize;
-    let json_len = word(12);
-    let json = String::from_utf8(glb[20..20 + json_len].to_vec()).expect("JSON");
-    let bin_at = 20 + json_len;
-    let bin_len = word(bin_at);
-    (json, glb[bin_at + 8..bin_at + 8 + bin_len].to_vec())
+/// What a compressed or quantized model decodes to counts against `--max-memory` too:
+/// the 81 KB quantized Fox widens to more than 100 KiB.
+#[test]
+fn decoding_a_quantized_model_is_held_to_max_memory_from_the_command_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fox = common::root().join("tests/data/gltf_transform/fox_quantize.glb");
+    std::fs::copy(&fox, dir.path().join("fox.glb")).expect("copy");
+    let render = |memory: &str| {
+        let args = [
+            "render",
+            "--model",
+            "fox.glb",
+            "--size",
+            "32x32",
+            "-o",
+            "out.png",
+            "--max-memory",
+            memory,
+        ];
+        inkgraph(dir.path(), &args)
+    };
+    let out = render("100K");
+    assert!(!out.status.success());
+    let e = stderr(&out);
+    assert!(
+        e.contains("fox.glb") && e.contains("KHR_mesh_quantization") && e.contains("--max-memory"),
+        "{e}"
+    );
+    let out = render("64M");
+    assert!(out.status.success(), "{}", stderr(&out));
 }

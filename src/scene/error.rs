@@ -51,6 +51,18 @@ pub enum ModelError {
         message: String,
     },
 
+    /// The glTF requires an extension inkgraph cannot honour (see README's table of
+    /// extensions): the file says it cannot be drawn without it.
+    #[error("{file}: the file requires the glTF extension {extension}, and {reason}")]
+    UnsupportedExtension {
+        /// The path or name hint as given.
+        file: String,
+        /// The extension's name.
+        extension: String,
+        /// Why it cannot be honoured and what to do, in words.
+        reason: String,
+    },
+
     /// The OBJ could not be parsed.
     #[error("{file}: line {line}: {message}")]
     Obj {

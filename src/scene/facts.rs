@@ -1,12 +1,9 @@
 //! What a glTF file holds beyond what is drawn, for `inkgraph info`: its meshes, skins
-//! and their joints, and the extensions it uses, with those the loader does not read.
+//! and their joints, and the extensions it uses, with those the loader does not read
+//! (as `gltf_extensions` lists them: a fallback or an ignored one).
 //! Read from the JSON alone (no buffers), after the same parse the loader runs.
 
-use super::motion::repair;
-
-/// The extensions the loader reads: directional lights and uv transforms. Any other a
-/// file uses is ignored (a required geometry extension is refused when loading).
-const READ_EXTENSIONS: [&str; 2] = ["KHR_lights_punctual", "KHR_texture_transform"];
+use super::gltf_extensions::{self, extension, ParseFailure, Support};
 
 /// A glTF file's structure.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,9 +28,14 @@ pub struct GltfFacts {
 
 /// The facts of the glTF file in `bytes` (`.gltf` or `.glb`), or the parser's message.
 pub fn gltf_facts(bytes: &[u8]) -> Result<GltfFacts, String> {
-    let parsed = repair::parse(bytes).map_err(|e| e.to_string())?;
-    let document = parsed.document;
-    let used: Vec<String> = document.extensions_used().map(str::to_owned).collect();
+    let prepared = gltf_extensions::parse(bytes).map_err(|e| match e {
+        ParseFailure::Gltf(e) => e.to_string(),
+        ParseFailure::Required { extension, reason } => {
+            format!("the file requires the glTF extension {extension}, and {reason}")
+        }
+    })?;
+    let document = prepared.parsed.document;
+    let used = prepared.used;
     Ok(GltfFacts {
         meshes: document.meshes().count(),
         primitives: document.meshes().map(|m| m.primitives().count()).sum(),
@@ -50,10 +52,10 @@ pub fn gltf_facts(bytes: &[u8]) -> Result<GltfFacts, String> {
         cameras: document.cameras().count(),
         extensions_ignored: used
             .iter()
-            .filter(|e| !READ_EXTENSIONS.contains(&e.as_str()))
+            .filter(|e| extension(e).is_none_or(|e| e.support != Support::Read))
             .cloned()
             .collect(),
-        extensions_required: document.extensions_required().map(str::to_owned).collect(),
+        extensions_required: prepared.required,
         extensions_used: used,
     })
 }

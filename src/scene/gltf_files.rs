@@ -8,7 +8,9 @@
 use std::path::{Path, PathBuf};
 
 use super::error::ModelError;
+use super::gltf_extensions::is_ktx2;
 use super::gltf_loader::gltf_error;
+use super::gltf_meshopt::is_unread_fallback;
 use super::load::{LoadOptions, MAX_IMAGE_FILE_BYTES};
 use crate::units::byte_size;
 use crate::untrusted::{read_file, read_prefix};
@@ -130,6 +132,11 @@ pub(super) fn read_buffers(
     let mut buffers = Vec::new();
     let mut warnings = Vec::new();
     for buffer in document.buffers() {
+        if is_unread_fallback(&buffer) {
+            // Its views are decoded from compressed data (`gltf_meshopt`).
+            buffers.push(gltf::buffer::Data(Vec::new()));
+            continue;
+        }
         let what = format!("buffer {}", buffer.index());
         let length = buffer.length();
         let external = match buffer.source() {
@@ -181,29 +188,54 @@ pub(super) fn read_buffers(
     Ok((buffers, warnings))
 }
 
-/// Decodes an image: an external file (a regular file inside the model's folder, at
-/// most [`MAX_IMAGE_FILE_BYTES`], read and decoded here so the same guards apply as
-/// to buffers), or a `data:` URI or buffer view, which the `gltf` crate decodes.
+/// Decodes an image to RGBA8 with the `image` crate (PNG, JPEG, WebP): an external
+/// file (a regular file inside the model's folder, at most [`MAX_IMAGE_FILE_BYTES`],
+/// read here so the same guards apply as to buffers), a `data:` URI or a buffer view.
+/// A KTX2 image (`KHR_texture_basisu`) is not decoded: the message says so.
 pub(super) fn decode_image(
     image: &gltf::Image<'_>,
     base: Option<&Path>,
     buffers: &[gltf::buffer::Data],
     options: &LoadOptions,
 ) -> Result<gltf::image::Data, String> {
-    let external = match image.source() {
+    if is_ktx2(image) {
+        return Err(
+            "it is a KTX2 image (KHR_texture_basisu), which inkgraph does not decode, and the texture gives no PNG, JPEG or WebP fallback"
+                .to_owned(),
+        );
+    }
+    let (bytes, what) = match image.source() {
         gltf::image::Source::Uri { uri, .. } => {
-            confined_path(base, uri, options, &format!("image {}", image.index()))?
-                .map(|path| (path, uri))
+            match confined_path(base, uri, options, &format!("image {}", image.index()))? {
+                Some(path) => (
+                    read_file(&path, MAX_IMAGE_FILE_BYTES).map_err(|e| format!("'{uri}' {e}"))?,
+                    format!("'{uri}'"),
+                ),
+                None if uri.starts_with("data:") => {
+                    (data_uri_bytes(uri)?, "its data: URI".to_owned())
+                }
+                // What the crate reads itself: it explains an external file it cannot
+                // resolve (from memory).
+                None => {
+                    return gltf::image::Data::from_source(image.source(), base, buffers)
+                        .map_err(|e| e.to_string())
+                }
+            }
         }
-        gltf::image::Source::View { .. } => None,
+        gltf::image::Source::View { view, .. } => {
+            let bytes = buffers
+                .get(view.buffer().index())
+                .and_then(|d| {
+                    d.0.get(view.offset()..view.offset().checked_add(view.length())?)
+                })
+                .ok_or_else(|| {
+                    format!("its bufferView {} lies outside its buffer", view.index())
+                })?;
+            (bytes.to_vec(), format!("bufferView {}", view.index()))
+        }
     };
-    let Some((path, uri)) = external else {
-        return gltf::image::Data::from_source(image.source(), base, buffers)
-            .map_err(|e| e.to_string());
-    };
-    let bytes = read_file(&path, MAX_IMAGE_FILE_BYTES).map_err(|e| format!("'{uri}' {e}"))?;
     let rgba = image::load_from_memory(&bytes)
-        .map_err(|e| format!("'{uri}' cannot be decoded: {e}"))?
+        .map_err(|e| format!("{what} cannot be decoded: {e}"))?
         .to_rgba8();
     Ok(gltf::image::Data {
         width: rgba.width(),
@@ -211,4 +243,15 @@ pub(super) fn decode_image(
         format: gltf::image::Format::R8G8B8A8,
         pixels: rgba.into_raw(),
     })
+}
+
+/// The bytes of a base64 `data:` URI (`data:[type];base64,…`).
+fn data_uri_bytes(uri: &str) -> Result<Vec<u8>, String> {
+    let (head, payload) = uri
+        .split_once(',')
+        .ok_or("its data: URI has no ',' before the data")?;
+    if !head.ends_with(";base64") {
+        return Err("its data: URI is not base64".to_owned());
+    }
+    base64::decode(payload).map_err(|e| format!("its data: URI is not valid base64: {e}"))
 }

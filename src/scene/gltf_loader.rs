@@ -26,9 +26,10 @@
 //! declared sizes must fit [`LoadOptions::max_bytes`], only a buffer's declared
 //! `byteLength` is read, and an image file over 256 MiB is refused.
 //!
-//! A required extension that is neither implemented nor harmless to ignore (Draco,
-//! meshopt, `KHR_mesh_quantization` — the `gltf` crate does not decode quantized
-//! accessors — or any unknown one) is an error naming it. The `gltf` crate indexes
+//! Extensions are handled as `gltf_extensions` lists them (README's table): a required
+//! one that cannot be honoured is a [`ModelError::UnsupportedExtension`], one used and
+//! ignored a warning; meshopt-compressed views and quantized accessors are decoded
+//! (`gltf_decode`) before anything reads them. The `gltf` crate indexes
 //! buffers with offsets from the file; it validates most of them, zero-count
 //! accessors are skipped before they reach it, and any reading failure it still does
 //! not catch is turned into a [`ModelError::Gltf`] instead of a panic.
@@ -42,6 +43,8 @@ use gltf::mesh::Mode;
 
 use super::builder::{MeshPart, ModelBuilder};
 use super::error::{file_label, ModelError};
+use super::gltf_decode::{decode, Decoded};
+use super::gltf_extensions::{self, ParseFailure};
 use super::gltf_files::{decode_image, read_buffers};
 use super::gltf_primitive::PrimitiveSource;
 use super::light::intensity_from_lux;
@@ -50,28 +53,6 @@ use super::model::{FileProjection, Material, Model};
 use super::motion::load::{Instance, RigBuilder};
 use super::motion::repair;
 use super::texture::from_gltf_image;
-
-/// Required extensions that change how geometry is stored: without them the
-/// accessors cannot be read, so such files are rejected with a clear message.
-const GEOMETRY_EXTENSIONS: [&str; 3] = [
-    "KHR_draco_mesh_compression",
-    "EXT_meshopt_compression",
-    "KHR_mesh_quantization",
-];
-
-/// Required extensions this loader implements (lights, uv transforms) or whose
-/// absence only changes shading details this renderer does not use anyway. Any other
-/// required extension is refused: the file says it cannot be drawn without it.
-const SUPPORTED_EXTENSIONS: [&str; 8] = [
-    "KHR_lights_punctual",
-    "KHR_texture_transform",
-    "KHR_materials_unlit",
-    "KHR_materials_emissive_strength",
-    "KHR_materials_ior",
-    "KHR_materials_specular",
-    "KHR_materials_transmission",
-    "KHR_materials_volume",
-];
 
 /// Loads a `.gltf` (external buffers and images resolved next to it, or data:
 /// URIs) or `.glb` file.
@@ -224,20 +205,39 @@ fn load_unguarded(source: &Source<'_>, options: &LoadOptions) -> Result<Model, M
         name,
     } = *source;
     precheck(bytes).map_err(|m| gltf_error(file, m))?;
+    let prepared = gltf_extensions::parse(bytes).map_err(|e| match e {
+        ParseFailure::Gltf(e) => gltf_error(file, describe_parse_error(&e)),
+        ParseFailure::Required { extension, reason } => ModelError::UnsupportedExtension {
+            file: file.to_owned(),
+            extension,
+            reason,
+        },
+    })?;
     let repair::Parsed {
         document,
         blob,
         warnings: repair_warnings,
         original_channels,
-    } = repair::parse(bytes).map_err(|e| gltf_error(file, describe_parse_error(&e)))?;
+    } = prepared.parsed;
     let (buffers, buffer_warnings) =
         read_buffers(&document, base, blob, bytes.len() as u64, options, file)?;
+    let Decoded {
+        document,
+        buffers,
+        warnings: decode_warnings,
+    } = decode(document, buffers, bytes.len() as u64, options.max_bytes)
+        .map_err(|m| gltf_error(file, m))?;
 
     let mut b = ModelBuilder::new(name, file);
-    for warning in buffer_warnings.into_iter().chain(repair_warnings) {
+    for warning in prepared
+        .warnings
+        .into_iter()
+        .chain(buffer_warnings)
+        .chain(decode_warnings)
+        .chain(repair_warnings)
+    {
         b.warn(warning);
     }
-    check_required_extensions(&document, file)?;
 
     let mut textures = ImageTextures {
         base,
@@ -267,32 +267,6 @@ fn load_unguarded(source: &Source<'_>, options: &LoadOptions) -> Result<Model, M
     let (mut model, order) = b.build_with_order()?;
     rig.finish(&mut model, &order);
     Ok(model)
-}
-
-/// Refuses a file that requires an extension this loader cannot honour: one that
-/// changes how geometry is stored (its accessors could not be read), or one it does
-/// not know. The first such extension, in the file's order, is the one named.
-fn check_required_extensions(document: &gltf::Document, file: &str) -> Result<(), ModelError> {
-    for ext in document.extensions_required() {
-        if GEOMETRY_EXTENSIONS.contains(&ext) {
-            return Err(gltf_error(
-                file,
-                format!(
-                    "the file requires the extension {ext}, which is not supported (re-export it without mesh compression or quantization)"
-                ),
-            ));
-        }
-        if !SUPPORTED_EXTENSIONS.contains(&ext) {
-            return Err(gltf_error(
-                file,
-                format!(
-                    "the file requires the extension {ext}, which is not supported (supported: {})",
-                    SUPPORTED_EXTENSIONS.join(", ")
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// The textures made from the file's images. Each image is decoded lazily, when a

@@ -4,8 +4,8 @@
 //! [`super::motion`] has placed it, flat normals are made where the file has none
 //! ([`with_flat_normals_if_missing`]). Kept apart from `gltf_loader.rs`, which walks the document
 //! and its node tree. Whatever the `gltf` crate's reader would panic on or misread
-//! (short strides, integer positions, signed uvs, zero-count accessors) is refused or
-//! skipped before it is read.
+//! (short strides, zero-count accessors) is refused or skipped before it is read;
+//! integer (quantized) attributes were widened to float before (`gltf_decode`).
 
 use glam::{DVec3, Vec3};
 
@@ -151,7 +151,8 @@ impl<'p> PrimitiveSource<'p, '_> {
 
     /// Refuses accessors the crate's reader would misread or panic on: a buffer view
     /// whose stride is shorter than one element (it would read overlapping elements:
-    /// a debug assertion in it), and positions or normals that are not float VEC3.
+    /// a debug assertion in it), and positions or normals that are not VEC3 (integer
+    /// ones arrive dequantised to float: `gltf_decode`).
     fn check_vertex_layout(&self, pos_acc: &gltf::Accessor<'_>) -> Result<(), ModelError> {
         let (prim, label, file) = (self.prim, self.label, self.file);
         let short_stride = prim
@@ -178,26 +179,12 @@ impl<'p> PrimitiveSource<'p, '_> {
             ("POSITION", Some(pos_acc.clone())),
             ("NORMAL", prim.get(&gltf::Semantic::Normals)),
         ] {
-            if let Some(acc) = acc
-                .as_ref()
-                .filter(|a| a.dimensions() != gltf::accessor::Dimensions::Vec3)
-            {
+            if let Some(acc) = acc.filter(|a| a.dimensions() != gltf::accessor::Dimensions::Vec3) {
                 return Err(gltf_error(
                     file,
                     format!(
                         "{label}: {semantic} is a {:?} accessor; glTF requires VEC3",
                         acc.dimensions()
-                    ),
-                ));
-            }
-            if let Some(acc) = acc.filter(|a| a.data_type() != gltf::accessor::DataType::F32) {
-                // Integer positions or normals need KHR_mesh_quantization, which
-                // this loader does not decode: refuse rather than read garbage.
-                return Err(gltf_error(
-                    file,
-                    format!(
-                        "{label}: {semantic} uses component type {:?}; only float is supported (KHR_mesh_quantization is not)",
-                        acc.data_type()
                     ),
                 ));
             }
@@ -262,26 +249,11 @@ impl<'p> PrimitiveSource<'p, '_> {
             .or_else(|| base_texture.as_ref().map(|info| info.tex_coord()))
             .unwrap_or(0);
         match self.prim.get(&gltf::Semantic::TexCoords(uv_set)) {
-            // The crate reads float and unsigned normalized uvs; the signed forms
-            // of KHR_mesh_quantization would reach an `unreachable!` in it.
+            // Integer uvs (KHR_mesh_quantization) arrive as float: `gltf_decode`.
             Some(acc) if acc.dimensions() != gltf::accessor::Dimensions::Vec2 => {
                 b.warn(format!(
                     "{label}: TEXCOORD_{uv_set} is a {:?} accessor, not VEC2; uvs set to (0,0)",
                     acc.dimensions()
-                ));
-                None
-            }
-            Some(acc)
-                if !matches!(
-                    acc.data_type(),
-                    gltf::accessor::DataType::F32
-                        | gltf::accessor::DataType::U8
-                        | gltf::accessor::DataType::U16
-                ) =>
-            {
-                b.warn(format!(
-                    "{label}: TEXCOORD_{uv_set} uses component type {:?}, which is not supported; uvs set to (0,0)",
-                    acc.data_type()
                 ));
                 None
             }

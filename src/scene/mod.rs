@@ -13,7 +13,9 @@
 //! on user input.
 //!
 //! Layout: `model` (types), `load` (entry points) → `gltf_loader` (its files in
-//! `gltf_files`, each primitive's vertices in `gltf_primitive`) / `obj_loader` (its MTL
+//! `gltf_files`, each primitive's vertices in `gltf_primitive`, the extensions it knows
+//! in `gltf_extensions`, meshopt and quantized data decoded by `gltf_decode` with
+//! `gltf_meshopt` and `gltf_dequantize`) / `obj_loader` (its MTL
 //! libraries and materials in `mtl`; skins, morph targets and animations in `motion`),
 //! `builder` (the shared assembly step with its invariants), `normals` (repair),
 //! `texture` (sRGB and image conversion), `procedural`, `camera`, `light`,
@@ -23,8 +25,12 @@ pub mod builder;
 pub mod camera;
 mod error;
 mod facts;
+mod gltf_decode;
+mod gltf_dequantize;
+pub mod gltf_extensions;
 mod gltf_files;
 mod gltf_loader;
+mod gltf_meshopt;
 mod gltf_primitive;
 pub mod light;
 pub mod load;

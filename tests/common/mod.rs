@@ -10,6 +10,7 @@ use inkgraph::runtime::{Gpu, RenderedFrame, Renderer};
 use inkgraph::scene::Model;
 
 mod files;
+pub mod glb;
 #[allow(unused_imports)] // each test crate uses some of the helpers
 pub use files::{names_in, shared_assets};
 

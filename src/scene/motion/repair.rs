@@ -28,11 +28,10 @@ pub(crate) struct Parsed {
     pub(crate) original_channels: Vec<Vec<usize>>,
 }
 
-/// Parses `bytes` (a `.gltf` or `.glb`); the crate's error for anything it cannot
-/// parse or that is invalid outside the animations.
-pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, gltf::Error> {
-    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes)?;
-    let mut root = document.into_json();
+/// Validates a document parsed without validation (by the caller, who may have
+/// rewritten what it decodes itself: `gltf_extensions`), with its GLB's BIN chunk; the
+/// crate's error for what is invalid outside the animations.
+pub(crate) fn parse(mut root: json::Root, blob: Option<Vec<u8>>) -> Result<Parsed, gltf::Error> {
     let errors = validation_errors(&root);
     if errors
         .iter()

@@ -711,14 +711,18 @@ fn requiring(ext: &str) -> String {
 
 #[test]
 fn gltf_requiring_an_unsupported_extension_is_refused_by_name() {
-    for ext in ["KHR_mesh_quantization", "EXT_made_up_for_this_test"] {
+    for ext in ["KHR_draco_mesh_compression", "EXT_made_up_for_this_test"] {
         let e = load_model_from_bytes(requiring(ext).as_bytes(), "req.gltf")
             .unwrap_err()
             .to_string();
         assert!(e.contains("req.gltf") && e.contains(ext), "{ext}: {e}");
     }
     // Extensions that only change shading this renderer does not do load.
-    for ext in ["KHR_materials_emissive_strength", "KHR_texture_transform"] {
+    for ext in [
+        "KHR_materials_emissive_strength",
+        "KHR_texture_transform",
+        "KHR_mesh_quantization",
+    ] {
         load_model_from_bytes(requiring(ext).as_bytes(), "req.gltf")
             .unwrap_or_else(|e| panic!("{ext}: {e}"));
     }
