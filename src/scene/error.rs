@@ -53,14 +53,14 @@ pub enum ModelError {
 
     /// The glTF requires an extension inkgraph cannot honour (see README's table of
     /// extensions): the file says it cannot be drawn without it.
-    #[error("{file}: the file requires the glTF extension {extension}, and {reason}")]
+    #[error("{file}: {message}")]
     UnsupportedExtension {
         /// The path or name hint as given.
         file: String,
         /// The extension's name.
         extension: String,
-        /// Why it cannot be honoured and what to do, in words.
-        reason: String,
+        /// That the file requires it, why it cannot be honoured and what to do.
+        message: String,
     },
 
     /// The OBJ could not be parsed.

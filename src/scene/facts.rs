@@ -3,7 +3,7 @@
 //! (as `gltf_extensions` lists them: a fallback or an ignored one).
 //! Read from the JSON alone (no buffers), after the same parse the loader runs.
 
-use super::gltf_extensions::{self, extension, ParseFailure, Support};
+use super::gltf_extensions::{self, extension, Support};
 
 /// A glTF file's structure.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,12 +28,7 @@ pub struct GltfFacts {
 
 /// The facts of the glTF file in `bytes` (`.gltf` or `.glb`), or the parser's message.
 pub fn gltf_facts(bytes: &[u8]) -> Result<GltfFacts, String> {
-    let prepared = gltf_extensions::parse(bytes).map_err(|e| match e {
-        ParseFailure::Gltf(e) => e.to_string(),
-        ParseFailure::Required { extension, reason } => {
-            format!("the file requires the glTF extension {extension}, and {reason}")
-        }
-    })?;
+    let prepared = gltf_extensions::parse(bytes).map_err(|e| e.to_string())?;
     let document = prepared.parsed.document;
     let used = prepared.used;
     Ok(GltfFacts {

@@ -79,6 +79,11 @@ fn elements<'b>(
         .get(view)
         .ok_or_else(|| format!("its bufferView {view} does not exist"))?;
     let stride = stride.or(v.byte_stride.map(|s| s.0 as u64)).unwrap_or(size);
+    if stride < size {
+        return Err(format!(
+            "its {size}-byte elements are {stride} bytes apart in bufferView {view}"
+        ));
+    }
     let span = count
         .checked_sub(1)
         .and_then(|n| n.checked_mul(stride))

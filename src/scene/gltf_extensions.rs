@@ -134,6 +134,20 @@ pub(crate) enum ParseFailure {
     },
 }
 
+impl std::fmt::Display for ParseFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParseFailure::Gltf(e) => e.fmt(f),
+            ParseFailure::Required { extension, reason } => {
+                write!(
+                    f,
+                    "the file requires the glTF extension {extension}, and {reason}"
+                )
+            }
+        }
+    }
+}
+
 /// A parsed, valid document with the extensions as the file declared them (the
 /// document itself no longer requires the ones handled here) and one warning per
 /// extension it uses that is not read.

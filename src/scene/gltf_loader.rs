@@ -207,10 +207,10 @@ fn load_unguarded(source: &Source<'_>, options: &LoadOptions) -> Result<Model, M
     precheck(bytes).map_err(|m| gltf_error(file, m))?;
     let prepared = gltf_extensions::parse(bytes).map_err(|e| match e {
         ParseFailure::Gltf(e) => gltf_error(file, describe_parse_error(&e)),
-        ParseFailure::Required { extension, reason } => ModelError::UnsupportedExtension {
+        ParseFailure::Required { ref extension, .. } => ModelError::UnsupportedExtension {
             file: file.to_owned(),
-            extension,
-            reason,
+            extension: extension.clone(),
+            message: e.to_string(),
         },
     })?;
     let repair::Parsed {

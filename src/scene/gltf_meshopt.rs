@@ -107,12 +107,11 @@ fn compressed(object: &Value) -> Result<Compressed, String> {
         filter,
     };
     let stride_ok = match (c.mode, c.filter) {
-        (Mode::Attributes, Filter::None) => c.stride % 4 == 0 && (4..=256).contains(&c.stride),
+        (Mode::Attributes, Filter::None | Filter::Exponential) => {
+            c.stride.is_multiple_of(4) && (4..=256).contains(&c.stride)
+        }
         (Mode::Attributes, Filter::Octahedral) => c.stride == 4 || c.stride == 8,
         (Mode::Attributes, Filter::Quaternion) => c.stride == 8,
-        (Mode::Attributes, Filter::Exponential) => {
-            c.stride % 4 == 0 && (4..=256).contains(&c.stride)
-        }
         (_, Filter::None) => c.stride == 2 || c.stride == 4,
         (_, _) => false,
     };
@@ -122,7 +121,7 @@ fn compressed(object: &Value) -> Result<Compressed, String> {
             c.stride, c.mode, c.filter
         ));
     }
-    if c.mode == Mode::Triangles && c.count % 3 != 0 {
+    if c.mode == Mode::Triangles && !c.count.is_multiple_of(3) {
         return Err(format!(
             "its {NAME} TRIANGLES count {} is not a multiple of 3",
             c.count
