@@ -368,3 +368,27 @@ fn readme_lists_every_known_extension_with_what_inkgraph_does() {
         assert!(row.contains(&format!(" | {word} | ")), "{}: {row}", e.name);
     }
 }
+
+#[test]
+fn draco_that_is_only_used_draws_the_uncompressed_copy_with_a_warning() {
+    let optional = |json: &mut Value, _: &mut Vec<u8>| {
+        json["extensionsUsed"] = json!(["KHR_draco_mesh_compression", "EXT_texture_webp"]);
+        json["meshes"][0]["primitives"][0]["extensions"] = json!({"KHR_draco_mesh_compression": {
+            "bufferView": 0, "attributes": {"POSITION": 0}
+        }});
+    };
+    let model = load_edited("box_webp_lossless.glb", optional).unwrap();
+    let original = load_model(&data("box_webp_lossless.glb")).unwrap();
+    assert_eq!(points(&model), points(&original));
+    let named: Vec<_> = model
+        .warnings
+        .iter()
+        .filter(|w| w.contains("KHR_draco_mesh_compression"))
+        .collect();
+    assert_eq!(named.len(), 1, "{:?}", model.warnings);
+    assert!(
+        named[0].contains("uncompressed copy is drawn"),
+        "{}",
+        named[0]
+    );
+}

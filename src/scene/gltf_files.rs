@@ -1,8 +1,10 @@
 //! The files a glTF names (external buffers and images), read under the guards every
 //! untrusted file gets (`crate::untrusted`): inside the model's folder unless the
 //! [`LoadOptions::confinement`] allows more, regular files only, the buffers' declared
-//! sizes within [`LoadOptions::max_bytes`] before a byte is read, images within
-//! [`MAX_IMAGE_FILE_BYTES`]. Kept apart from `gltf_loader.rs`, which turns the document
+//! sizes within [`LoadOptions::max_bytes`] before a byte is read (a meshopt fallback
+//! placeholder, which has no data, is not read), images within
+//! [`MAX_IMAGE_FILE_BYTES`] and decoded here (PNG, JPEG, WebP; KTX2 is refused with
+//! the reason). Kept apart from `gltf_loader.rs`, which turns the document
 //! into a model.
 
 use std::path::{Path, PathBuf};

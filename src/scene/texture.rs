@@ -1,8 +1,9 @@
 //! Colour-space helpers and image decoding into [`Texture`] (sRGB RGBA8).
 //!
-//! Both loaders end here: glTF images arrive decoded by the `gltf` crate in one of
-//! its [`gltf::image::Format`]s and are expanded to RGBA8; OBJ `map_Kd` files are
-//! decoded with the `image` crate (PNG and JPEG). Colour images are treated as
+//! Both loaders end here: glTF images arrive decoded (PNG, JPEG or WebP, by
+//! `gltf_files` with the `image` crate) in one of the `gltf` crate's
+//! [`gltf::image::Format`]s and are expanded to RGBA8; OBJ `map_Kd` files are decoded
+//! with the `image` crate (PNG and JPEG). Colour images are treated as
 //! sRGB-encoded (glTF requires it for base colour; it is the norm for OBJ), so
 //! 8-bit values are kept as they are and the GPU linearizes them on sampling.
 
