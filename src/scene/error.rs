@@ -51,6 +51,18 @@ pub enum ModelError {
         message: String,
     },
 
+    /// The glTF requires an extension inkgraph cannot honour (see README's table of
+    /// extensions): the file says it cannot be drawn without it.
+    #[error("{file}: {message}")]
+    UnsupportedExtension {
+        /// The path or name hint as given.
+        file: String,
+        /// The extension's name.
+        extension: String,
+        /// That the file requires it, why it cannot be honoured and what to do.
+        message: String,
+    },
+
     /// The OBJ could not be parsed.
     #[error("{file}: line {line}: {message}")]
     Obj {
