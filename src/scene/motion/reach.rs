@@ -8,11 +8,11 @@
 //! the points `Mᵢ · p`. A triangle's points are convex combinations of its corners, so
 //! the whole triangle lies in the hull of `Mᵢ · B` over the palette entries `i` any of
 //! its corners follows, where `B` holds its corners' mesh-space positions. Triangles
-//! that follow the same entries form a group with one box `B` (a body part: a leg's
-//! lower bone and the knee between it and the upper one), and the pose is held by the
-//! boxes of `Mᵢ · B` for every group: a union that follows the limbs, where one box
-//! round the whole pose took in twice the pixels of a walking Fox (the outline passes
-//! are cut to it). A morphed position `p + Σ wₖ · Δₖ` lies within `Σ |wₖ| · |Δₖ|max` of
+//! that follow the same entries and lie in the same cell of a grid over the mesh form a
+//! group with one box `B` (a part of a limb), and the pose is held by the boxes of
+//! `Mᵢ · B` for every group: a union that follows the body, where one box round the
+//! whole pose took in twice the pixels of a walking Fox (the outline passes are cut to
+//! it). A morphed position `p + Σ wₖ · Δₖ` lies within `Σ |wₖ| · |Δₖ|max` of
 //! `p`, so each `B` is grown by that for the pose's weights. A pose costs eight
 //! corners per entry of a group, not a pass over the vertices.
 
@@ -23,8 +23,9 @@ use glam::{Mat4, Vec3};
 use super::pose::Bindings;
 use crate::scene::model::Aabb;
 
-/// The most groups kept: a model whose triangles follow more distinct sets of palette
-/// entries is held by one group of them all (one box round the pose).
+/// The most groups kept: past it the grid is coarsened, and a model whose triangles
+/// follow more distinct sets of palette entries than this is held by one group of them
+/// all (one box round the pose).
 const MAX_GROUPS: usize = 4096;
 
 /// Triangles that follow the same palette entries, and the box of their corners.
@@ -50,54 +51,37 @@ impl Reach {
     /// The reach of the triangles `indices` (three a triangle, into `bindings`' vertices)
     /// over `weight_len` morph weights.
     pub fn of(bindings: &Bindings, indices: &[u32], weight_len: usize) -> Reach {
-        let mut by_entries: BTreeMap<Vec<u32>, Aabb> = BTreeMap::new();
-        for triangle in indices.chunks_exact(3) {
-            let corners: Vec<usize> = triangle
-                .iter()
-                .map(|&v| v as usize)
-                .filter(|&v| v < bindings.len())
-                .collect();
-            let mut entries: Vec<u32> = corners
-                .iter()
-                .flat_map(|&v| bindings.influences(v).iter().map(|i| i.matrix))
-                .collect();
-            entries.sort_unstable();
-            entries.dedup();
-            // A corner that follows nothing is placed by the recentring alone.
-            if corners.iter().any(|&v| bindings.influences(v).is_empty()) {
-                entries.push(u32::MAX);
-            }
-            let Some(local) =
-                Aabb::from_points(corners.iter().map(|&v| bindings.local_position(v)))
-            else {
-                continue;
-            };
-            by_entries
-                .entry(entries)
-                .and_modify(|b| *b = b.union(&local))
-                .or_insert(local);
-        }
-        let mut groups: Vec<Group> = by_entries
-            .into_iter()
-            .map(|(entries, local)| Group { entries, local })
+        // Each triangle: the entries its corners follow and its corners' box.
+        let triangles: Vec<(Vec<u32>, Aabb)> = indices
+            .chunks_exact(3)
+            .filter_map(|triangle| {
+                let corners: Vec<usize> = triangle
+                    .iter()
+                    .map(|&v| v as usize)
+                    .filter(|&v| v < bindings.len())
+                    .collect();
+                let mut entries: Vec<u32> = corners
+                    .iter()
+                    .flat_map(|&v| bindings.influences(v).iter().map(|i| i.matrix))
+                    .collect();
+                entries.sort_unstable();
+                entries.dedup();
+                // A corner that follows nothing is placed by the recentring alone.
+                if corners.iter().any(|&v| bindings.influences(v).is_empty()) {
+                    entries.push(u32::MAX);
+                }
+                let local = Aabb::from_points(corners.iter().map(|&v| bindings.local_position(v)))?;
+                Some((entries, local))
+            })
             .collect();
-        if groups.len() > MAX_GROUPS {
-            let mut all = groups
-                .iter()
-                .flat_map(|g| g.entries.clone())
-                .collect::<Vec<_>>();
-            all.sort_unstable();
-            all.dedup();
-            let local = groups
-                .iter()
-                .map(|g| g.local)
-                .reduce(|a, b| a.union(&b))
-                .expect("more than MAX_GROUPS groups");
-            groups = vec![Group {
-                entries: all,
-                local,
-            }];
-        }
+        // Finest grid first: a group is also split by where its triangles lie in the
+        // mesh (cells of an eighth of the model), so a bone that carries a whole body
+        // gives a box per part of it, not one round it.
+        let groups = [8u32, 4, 2, 1]
+            .into_iter()
+            .map(|cells| grouped(&triangles, cells))
+            .find(|g| g.len() <= MAX_GROUPS)
+            .unwrap_or_else(|| vec![one_group(&triangles)]);
         let mut morph_lengths = vec![0.0f32; weight_len];
         for v in 0..bindings.len() {
             for d in bindings.morph_deltas(v) {
@@ -154,4 +138,43 @@ impl Reach {
             .map(|b| Aabb::new(b.min - slack, b.max + slack))
             .collect()
     }
+}
+
+/// `triangles` grouped by the entries they follow and the cell of a `cells`³ grid over
+/// their box that their centre lies in.
+fn grouped(triangles: &[(Vec<u32>, Aabb)], cells: u32) -> Vec<Group> {
+    let Some(all) = triangles.iter().map(|(_, b)| *b).reduce(|a, b| a.union(&b)) else {
+        return Vec::new();
+    };
+    let cell = (all.size() / cells as f32).max(Vec3::splat(f32::MIN_POSITIVE));
+    let mut by_key: BTreeMap<(Vec<u32>, [u32; 3]), Aabb> = BTreeMap::new();
+    for (entries, local) in triangles {
+        let centre = (local.min + local.max) * 0.5;
+        let at = ((centre - all.min) / cell)
+            .floor()
+            .clamp(Vec3::ZERO, Vec3::splat(cells as f32 - 1.0))
+            .to_array()
+            .map(|c| c as u32);
+        by_key
+            .entry((entries.clone(), at))
+            .and_modify(|b| *b = b.union(local))
+            .or_insert(*local);
+    }
+    by_key
+        .into_iter()
+        .map(|((entries, _), local)| Group { entries, local })
+        .collect()
+}
+
+/// One group of every triangle: the box round the whole pose.
+fn one_group(triangles: &[(Vec<u32>, Aabb)]) -> Group {
+    let mut entries: Vec<u32> = triangles.iter().flat_map(|(e, _)| e.clone()).collect();
+    entries.sort_unstable();
+    entries.dedup();
+    let local = triangles
+        .iter()
+        .map(|(_, b)| *b)
+        .reduce(|a, b| a.union(&b))
+        .unwrap_or(Aabb::new(Vec3::ZERO, Vec3::ZERO));
+    Group { entries, local }
 }
