@@ -112,7 +112,10 @@ pub struct EditorApp {
     pub(super) shaders: ShaderWatch,
     /// The snarl view of the document.
     pub(super) view: GraphView,
+    /// The selected nodes: the only selection (see [`super::selection`]).
     pub(super) selected: BTreeSet<String>,
+    /// Where a Shift+drag box selection started (screen), while it is dragged.
+    pub(super) box_origin: Option<Pos2>,
     /// The socket shown in the large preview.
     pub(super) previewed: Endpoint,
     /// The document's problems, recomputed after every change.
@@ -180,6 +183,7 @@ impl EditorApp {
             shaders: ShaderWatch::new(options.shaders.clone()),
             view: GraphView::default(),
             selected: BTreeSet::new(),
+            box_origin: None,
             previewed,
             problems: Problems::default(),
             message: None,

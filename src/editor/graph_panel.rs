@@ -13,8 +13,9 @@ use crate::graph::{Catalog, Endpoint, GraphDocument};
 use super::app::EditorApp;
 use super::graph_view::{self, Action, NodeCommand, Viewer};
 use super::node_search;
+use super::selection;
 
-/// The snarl widget's id (its selection lives in egui memory under it).
+/// The snarl widget's id (its transform and node sizes live in egui memory under it).
 const SNARL_ID: &str = "inkgraph.graph";
 
 impl EditorApp {
@@ -46,8 +47,8 @@ impl EditorApp {
         bounds.map(|b| (self.view.viewport, b))
     }
 
-    /// The graph, node drags (one undo step per drag), selection by click, and the
-    /// actions of the view.
+    /// The graph, node drags (one undo step per drag), the selection, and the actions
+    /// of the view.
     pub(super) fn graph_panel(&mut self, ui: &mut egui::Ui) {
         self.view.viewport = ui.available_rect_before_wrap();
         let fit = self.take_fit();
@@ -68,40 +69,24 @@ impl EditorApp {
             pins: self.view.pins.clone(),
             to_global: self.view.to_global,
             fit,
+            hold_transform: self.boxing(),
         };
         let mut style = egui_snarl::ui::SnarlStyle::new();
         style.collapsible = Some(false);
-        egui_snarl::ui::SnarlWidget::new()
-            .id(egui::Id::new(SNARL_ID))
-            .style(style)
-            .show(&mut self.view.snarl, &mut viewer, ui);
+        let snarl = &mut self.view.snarl;
+        selection::without_shift(ui, |ui| {
+            egui_snarl::ui::SnarlWidget::new()
+                .id(egui::Id::new(SNARL_ID))
+                .style(style)
+                .show(snarl, &mut viewer, ui)
+        });
         let actions = std::mem::take(&mut viewer.actions);
         self.view.rects = std::mem::take(&mut viewer.rects);
         self.view.to_global = viewer.to_global;
 
-        // Node drags: one undo step per drag.
         let pointer_down = ui.input(|i| i.pointer.primary_down());
-        let moves = self.view.moves(&self.session.doc);
-        if !moves.is_empty() {
-            for m in moves {
-                self.apply(m, pointer_down);
-            }
-        } else if !pointer_down {
-            self.session.history.end_drag();
-        }
-        let click = ui.input(|i| {
-            (i.pointer.primary_clicked() && !i.modifiers.shift)
-                .then(|| i.pointer.interact_pos())
-                .flatten()
-        });
-        if let Some(pos) = click.filter(|p| self.view.viewport.contains(*p)) {
-            if self.search.is_none() && !ui.ctx().any_popup_open() {
-                match self.view.node_at(pos) {
-                    Some(id) => self.selected = BTreeSet::from([id.to_string()]),
-                    None => self.selected.clear(),
-                }
-            }
-        }
+        self.drag_nodes(pointer_down);
+        self.pointer_selection(ui);
         for action in actions {
             self.act(action);
         }
@@ -161,14 +146,12 @@ impl EditorApp {
         }
     }
 
-    /// The nodes a key acts on: the selection and snarl's box selection.
+    /// The nodes a key acts on: the selection.
     pub(super) fn targets(&self) -> Vec<String> {
-        let mut ids = self.selected.clone();
-        if let Some(ctx) = &self.window.ctx {
-            ids.extend(self.view.box_selection(ctx, egui::Id::new(SNARL_ID)));
-        }
-        ids.into_iter()
-            .filter(|id| self.session.doc.nodes.contains_key(id))
+        self.selected
+            .iter()
+            .filter(|id| self.session.doc.nodes.contains_key(*id))
+            .cloned()
             .collect()
     }
 

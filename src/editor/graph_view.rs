@@ -171,26 +171,27 @@ impl GraphView {
         Some(InPinId { node, input })
     }
 
-    /// Moves made by dragging nodes this frame, as edits against `doc`.
-    pub fn moves(&self, doc: &GraphDocument) -> Vec<Edit> {
+    /// Nodes dragged this frame: each node whose view position left its document
+    /// position, and by how much (graph space).
+    pub fn dragged(&self, doc: &GraphDocument) -> Vec<(String, egui::Vec2)> {
         self.snarl
             .nodes_pos_ids()
-            .filter_map(|(nid, pos, node)| {
-                let _ = nid;
+            .filter_map(|(_, pos, node)| {
                 let old = doc.nodes.get(&node.id)?.pos;
-                ((old.0 - pos.x).abs() > 0.01 || (old.1 - pos.y).abs() > 0.01).then(|| Edit::Move {
-                    node: node.id.clone(),
-                    pos: (pos.x, pos.y),
-                })
+                let delta = pos - Pos2::new(old.0, old.1);
+                (delta.x.abs() > 0.01 || delta.y.abs() > 0.01).then(|| (node.id.clone(), delta))
             })
             .collect()
     }
 
-    /// Ids of the nodes selected with snarl's box or shift-click selection.
-    pub fn box_selection(&self, ctx: &egui::Context, widget_id: egui::Id) -> BTreeSet<String> {
-        egui_snarl::ui::get_selected_nodes(widget_id, ctx)
-            .into_iter()
-            .filter_map(|nid| self.snarl.get_node(nid).map(|n| n.id.clone()))
+    /// Ids of the nodes whose rectangle in the last frame meets `screen` (a box
+    /// selection).
+    pub fn nodes_in(&self, screen: Rect) -> BTreeSet<String> {
+        let at = Rect::from_two_pos(self.to_graph(screen.min), self.to_graph(screen.max));
+        self.rects
+            .iter()
+            .filter(|(_, r)| r.intersects(at))
+            .map(|(id, _)| id.clone())
             .collect()
     }
 
@@ -294,6 +295,9 @@ pub struct Viewer<'a> {
     pub to_global: TSTransform,
     /// A fit to compute this frame: (viewport, node bounds).
     pub fit: Option<(Rect, Rect)>,
+    /// Keep last frame's transform (a box selection is being dragged, which would
+    /// otherwise pan the canvas).
+    pub hold_transform: bool,
 }
 
 impl Viewer<'_> {
@@ -626,6 +630,9 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
     }
 
     fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<ViewNode>) {
+        if self.hold_transform {
+            *to_global = self.to_global;
+        }
         if let Some((viewport, bounds)) = self.fit.take() {
             let bounds = bounds.expand(40.0);
             let scale = (viewport.width() / bounds.width())

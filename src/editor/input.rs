@@ -86,6 +86,9 @@ impl EditorApp {
         if in_graph && (pressed(Key::Space) || shift_a) && self.search.is_none() {
             self.search = Some((pointer, self.view.to_graph(pointer)));
         }
+        if pressed(Key::Escape) {
+            self.selected.clear();
+        }
         let targets = self.targets();
         if !targets.is_empty() {
             if pressed(Key::Delete) || pressed(Key::Backspace) {
@@ -146,7 +149,10 @@ impl EditorApp {
             self.search = None;
             self.add_node(kind, (graph.x, graph.y), None);
         } else if escape || clicked_outside {
+            // A cancelled search starts empty next time, and its Esc clears nothing else.
             self.search = None;
+            node_search::forget_query(ctx);
+            ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, Key::Escape));
         }
     }
 }

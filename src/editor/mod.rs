@@ -22,6 +22,7 @@ pub mod params;
 pub mod preview;
 mod preview_link;
 mod problems;
+mod selection;
 mod session;
 mod shader_watch;
 mod timeline;

@@ -84,6 +84,11 @@ pub fn search_menu(
     picked
 }
 
+/// Forgets the typed text (a search cancelled with Esc or a click outside).
+pub fn forget_query(ctx: &egui::Context) {
+    ctx.data_mut(|d| d.remove::<String>(egui::Id::new(SEARCH_ID)));
+}
+
 /// The edit that adds a node of `kind` at `pos` with id `id`, wired to `wire`.
 pub fn add_edit(
     id: String,

@@ -220,11 +220,16 @@ impl Edit {
     }
 
     /// For coalescing: two edits with the same key change the same value (a drag of one
-    /// slider, a drag of one node), so consecutive ones merge into one undo step.
+    /// slider, a drag of one node or of the same selected nodes together), so consecutive
+    /// ones merge into one undo step.
     pub fn coalesce_key(&self) -> Option<String> {
         match self {
             Edit::SetParam { node, param, .. } => Some(format!("param {node}.{param}")),
             Edit::Move { node, .. } => Some(format!("move {node}")),
+            Edit::Batch(edits) if edits.iter().all(|e| matches!(e, Edit::Move { .. })) => {
+                let keys: Option<Vec<String>> = edits.iter().map(Edit::coalesce_key).collect();
+                keys.map(|k| k.join(" "))
+            }
             _ => None,
         }
     }
