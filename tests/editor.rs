@@ -1277,3 +1277,93 @@ fn a_shift_drag_on_the_canvas_selects_the_nodes_in_its_box_and_they_move_togethe
     let after: Vec<(f32, f32)> = picked.iter().map(|id| doc.nodes[id].pos).collect();
     assert_eq!(after, before, "the drag is one undo step");
 }
+
+/// The value the gamma node's `gamma` slider shows (the default where unset).
+fn gamma_of(harness: &Harness<'static, EditorApp>) -> f32 {
+    match harness.state().document().nodes["gamma"]
+        .params
+        .get("gamma")
+    {
+        Some(inkgraph::graph::ParamValue::Float(x)) => *x as f32,
+        Some(other) => panic!("gamma.gamma is {other:?}"),
+        None => 2.2,
+    }
+}
+
+#[test]
+fn right_click_or_backspace_on_a_slider_resets_it_and_a_typed_value_is_one_undo_step() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let set = |harness: &mut Harness<'static, EditorApp>, x: f32| {
+        harness.state_mut().apply(
+            Edit::SetParam {
+                node: "gamma".into(),
+                param: "gamma".into(),
+                value: Value::Float(x),
+            },
+            false,
+        );
+    };
+    set(&mut harness, 2.9);
+    harness.state_mut().select("gamma");
+    harness.run_steps(2);
+    // Near the slider's left end, where a left click would set about 1.1.
+    let rect = harness.get_by_role(Role::Slider).rect();
+    let at = egui::pos2(rect.left() + 0.05 * rect.width(), rect.center().y);
+    harness.hover_at(at);
+    harness.run_steps(1);
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        harness.run_steps(1);
+    }
+    assert!(
+        (gamma_of(&harness) - 2.2).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+    harness.state_mut().undo();
+    harness.run_steps(1);
+    assert!(
+        (gamma_of(&harness) - 2.9).abs() < 1e-6,
+        "the reset is one step"
+    );
+
+    // Backspace with the pointer over the slider: reset, and the node stays.
+    harness.hover_at(at);
+    harness.run_steps(1);
+    harness.key_press(Key::Backspace);
+    harness.run_steps(2);
+    assert!(
+        (gamma_of(&harness) - 2.2).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+    assert!(harness.state().document().nodes.contains_key("gamma"));
+
+    // Typing 1.75 into the slider's field: one step.
+    set(&mut harness, 2.9);
+    harness.run_steps(1);
+    harness.get_by_role(Role::SpinButton).click();
+    harness.run_steps(2);
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    harness.get_by_role(Role::SpinButton).type_text("1.75");
+    harness.run_steps(1);
+    harness.key_press(Key::Enter);
+    harness.run_steps(2);
+    assert!(
+        (gamma_of(&harness) - 1.75).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+    harness.state_mut().undo();
+    assert!(
+        (gamma_of(&harness) - 2.9).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+}

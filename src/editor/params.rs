@@ -1,8 +1,13 @@
 //! Parameter widgets built from a kind's [`ParamSpec`]s: sliders over the declared range
 //! (so out-of-range values cannot be entered), combo boxes for choices, checkboxes,
-//! colour pickers for colours, the parameter's doc as a tooltip.
+//! colour pickers for colours, the parameter's doc as a tooltip. Right-click on a
+//! widget, or Backspace with the pointer over it (Blender's habits), resets the
+//! parameter to its default; a value typed into a slider's field applies once, on
+//! Enter or when the field is left (one undo step, not one per keystroke).
 
-use crate::graph::{ParamSpec, ParamType, Value};
+use egui::PointerButton;
+
+use crate::graph::{default_value, ParamSpec, ParamType, Value};
 
 /// A change made through a widget.
 pub struct ParamChange {
@@ -52,14 +57,17 @@ pub fn show(
                 if response.drag_stopped() {
                     out.drag_ended = true;
                 }
-                if let Some(new) = new {
-                    if new != value {
-                        out.change = Some(ParamChange {
-                            param: spec.name,
-                            value: new,
-                            dragging: response.dragged(),
-                        });
-                    }
+                let reset = reset_asked(ui, &response);
+                let (new, dragging) = match reset {
+                    true => (Some(default_value(&spec.ty)), false),
+                    false => (new, response.dragged()),
+                };
+                if let Some(new) = new.filter(|new| *new != value) {
+                    out.change = Some(ParamChange {
+                        param: spec.name,
+                        value: new,
+                        dragging,
+                    });
                 }
                 if matches!(spec.ty, ParamType::Path)
                     && ui
@@ -75,6 +83,23 @@ pub fn show(
     out
 }
 
+/// Whether the user asks to reset the widget of `response` to the default: the right
+/// button is on it (egui's slider would otherwise jump to where it was pressed, so every
+/// frame of the press resets), or Backspace is pressed with the pointer over it and no
+/// text field being typed in (the key is consumed: it does not also delete the node).
+fn reset_asked(ui: &egui::Ui, response: &egui::Response) -> bool {
+    let right = ui.input(|i| {
+        i.pointer.button_down(PointerButton::Secondary)
+            || i.pointer.button_released(PointerButton::Secondary)
+    });
+    if right && (response.contains_pointer() || response.is_pointer_button_down_on()) {
+        return true;
+    }
+    response.hovered()
+        && !ui.ctx().egui_wants_keyboard_input()
+        && ui.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Backspace))
+}
+
 fn widget(ui: &mut egui::Ui, spec: &ParamSpec, value: &Value) -> (Option<Value>, egui::Response) {
     match (&spec.ty, value) {
         (
@@ -88,14 +113,12 @@ fn widget(ui: &mut egui::Ui, spec: &ParamSpec, value: &Value) -> (Option<Value>,
         ) => {
             let mut x = *x;
             let low = if *min_exclusive { next_up(*min) } else { *min };
-            let r = ui
-                .add(egui::Slider::new(&mut x, low..=*max).clamping(egui::SliderClamping::Always));
+            let r = ui.add(slider(egui::Slider::new(&mut x, low..=*max)));
             (r.changed().then_some(Value::Float(x)), r)
         }
         (ParamType::Int { min, max, .. }, Value::Int(i)) => {
             let mut i = *i;
-            let r = ui
-                .add(egui::Slider::new(&mut i, *min..=*max).clamping(egui::SliderClamping::Always));
+            let r = ui.add(slider(egui::Slider::new(&mut i, *min..=*max)));
             (r.changed().then_some(Value::Int(i)), r)
         }
         (ParamType::Bool { .. }, Value::Bool(b)) => {
@@ -169,6 +192,13 @@ fn widget(ui: &mut egui::Ui, spec: &ParamSpec, value: &Value) -> (Option<Value>,
         }
         _ => (None, ui.label(format!("{value:?}"))),
     }
+}
+
+/// A slider kept in its range whose typed value applies once, when the field is left.
+fn slider(slider: egui::Slider<'_>) -> egui::Slider<'_> {
+    slider
+        .clamping(egui::SliderClamping::Always)
+        .update_while_editing(false)
 }
 
 /// The smallest f32 above `x` (for ranges open at the bottom).
