@@ -1367,3 +1367,27 @@ fn right_click_or_backspace_on_a_slider_resets_it_and_a_typed_value_is_one_undo_
         gamma_of(&harness)
     );
 }
+
+#[test]
+fn a_file_with_a_missing_field_opens_the_editor_with_the_reason_and_is_not_saved_over() {
+    let (dir, _file, mut options) = setup();
+    let broken = dir.path().join("no_kind.ron");
+    let text = SKETCH.replacen("kind: \"gamma\",", "", 1);
+    std::fs::write(&broken, &text).expect("write");
+    options.graph = Some(broken.clone());
+    let mut harness = harness(options);
+    let (message, error) = harness.state().message().expect("the reason is shown");
+    assert!(error);
+    assert!(message.contains("no_kind.ron:"), "{message}");
+    assert!(message.contains("missing field named `kind`"), "{message}");
+    harness.get_by_label_contains("missing field named `kind`");
+    assert_eq!(
+        harness.state().file(),
+        None,
+        "untitled: Save asks for a name"
+    );
+    assert!(harness.state().document().nodes.contains_key("scene"));
+    harness.state_mut().save();
+    harness.run_steps(1);
+    assert_eq!(std::fs::read_to_string(&broken).unwrap(), text);
+}

@@ -82,8 +82,8 @@ impl Default for EditorOptions {
 /// Why the editor could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum EditorError {
-    /// The graph file cannot be read or parsed at all (a file with validation problems
-    /// opens, with the problems shown on their nodes).
+    /// The graph file cannot be read or parsed at all (File → Open shows it; a file
+    /// with validation problems opens, with the problems shown on their nodes).
     #[error("{0}")]
     Graph(String),
     /// The model file cannot be loaded.
@@ -151,16 +151,16 @@ impl EditorApp {
         options: EditorOptions,
         render_state: RenderState,
     ) -> Result<EditorApp, EditorError> {
-        let (doc, saved) = match &options.graph {
-            Some(path) => read_document(path)?,
-            None => {
-                let doc = GraphDocument::from_ron(crate::defaults::GRAPH_RON)
-                    .expect("the embedded graph parses")
-                    .migrate();
-                let saved = canonical_ron(&doc, registry());
-                (doc, saved)
-            }
+        // A file that cannot be read or parsed does not stop the editor: it opens on the
+        // default look, untitled (so nothing is saved over the file), with the reason
+        // shown, as File → Open shows it.
+        let (opened, unopened) = match options.graph.as_deref().map(read_document) {
+            Some(Ok(read)) => (Some(read), None),
+            Some(Err(e)) => (None, Some(e)),
+            None => (None, None),
         };
+        let file = opened.as_ref().and(options.graph.clone());
+        let (doc, saved) = opened.unwrap_or_else(default_document);
         let model = load(options.model.as_deref())?;
         let timeline = Timeline::new(clips_of(&model));
         let link = PreviewLink::start(render_state, model);
@@ -171,13 +171,7 @@ impl EditorApp {
         });
         let mut app = EditorApp {
             catalog: registry(),
-            session: Session::new(
-                doc,
-                saved,
-                options.graph.clone(),
-                options.model.clone(),
-                &options.config_dir,
-            ),
+            session: Session::new(doc, saved, file, options.model.clone(), &options.config_dir),
             link,
             timeline,
             shaders: ShaderWatch::new(options.shaders.clone()),
@@ -201,6 +195,12 @@ impl EditorApp {
         app.check_shaders();
         app.refresh();
         app.restore_state();
+        if let Some(e) = unopened {
+            app.message = Some((
+                format!("{e} (not opened: this is the default look, untitled)"),
+                true,
+            ));
+        }
         Ok(app)
     }
 
@@ -584,6 +584,15 @@ impl EditorApp {
         let notices = self.link.wait_export(&self.session.doc);
         self.hear(notices);
     }
+}
+
+/// The embedded default look and its canonical text.
+fn default_document() -> (GraphDocument, String) {
+    let doc = GraphDocument::from_ron(crate::defaults::GRAPH_RON)
+        .expect("the embedded graph parses")
+        .migrate();
+    let saved = canonical_ron(&doc, registry());
+    (doc, saved)
 }
 
 /// The model's clips (none for a model that does not move).

@@ -189,12 +189,12 @@ impl Session {
     }
 }
 
-/// Reads and parses a graph file: the document and its canonical text.
 /// `doc`'s format version where it is newer than this build writes.
 pub(super) fn newer_version(doc: &GraphDocument) -> Option<u32> {
     (doc.version > FORMAT_VERSION).then_some(doc.version)
 }
 
+/// Reads and parses a graph file: the document and its canonical text.
 pub(super) fn read_document(path: &Path) -> Result<(GraphDocument, String), EditorError> {
     let text = files::read_text(path).map_err(|e| EditorError::Graph(e.to_string()))?;
     let doc = GraphDocument::from_ron(&text)
