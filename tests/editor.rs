@@ -483,8 +483,38 @@ fn a_file_with_an_unknown_kind_opens_with_the_node_marked() {
     harness.get_by_label("hatch (missing kind \"hatchh\")");
     assert!(
         harness.state().preview_image().is_none(),
-        "an invalid graph is not rendered"
+        "the output is cut off by the broken node: no image"
     );
+    // The nodes upstream of it keep their thumbnails; it and those it feeds have none.
+    let thumbnails = harness.state().thumbnail_ids();
+    for upstream in ["scene", "lighting", "shadow", "cel", "tone"] {
+        assert!(thumbnails.contains(&upstream.to_string()), "{thumbnails:?}");
+    }
+    for cut in ["hatch", "hatch_ink", "gamma", "antialias"] {
+        assert!(!thumbnails.contains(&cut.to_string()), "{thumbnails:?}");
+    }
+}
+
+#[test]
+fn a_broken_node_that_does_not_reach_the_output_does_not_hold_up_the_preview() {
+    let (dir, _file, mut options) = setup();
+    let stray = dir.path().join("stray.ron");
+    let text = SKETCH.replacen(
+        "nodes: {",
+        "nodes: {\n        \"stray\": (kind: \"no_such_kind\", pos: (0.0, 700.0)),",
+        1,
+    );
+    std::fs::write(&stray, text).unwrap();
+    options.graph = Some(stray);
+    let harness = harness(options);
+    let app = harness.state();
+    assert!(app.node_problems().contains_key("stray"));
+    assert!(
+        app.preview_image().is_some(),
+        "the preview renders without them"
+    );
+    let thumbnails = app.thumbnail_ids();
+    assert_eq!(thumbnails.len(), 13, "{thumbnails:?}");
 }
 
 #[test]

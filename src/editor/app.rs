@@ -389,7 +389,7 @@ impl EditorApp {
         let (session, catalog) = (&self.session, self.catalog);
         self.link
             .request(&session.doc, &self.previewed, sizes, pose, || {
-                session.checked_graph(catalog)
+                session.preview_graph(catalog)
             });
     }
 

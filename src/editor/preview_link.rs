@@ -33,6 +33,9 @@ pub(super) struct PreviewLink {
     generation: u64,
     /// What the last preview request was made from.
     requested: Option<Requested>,
+    /// Whether the last request's large image is shown: not where a broken node cut
+    /// the output off and only the thumbnails upstream of it were rendered.
+    main_wanted: bool,
     model_version: u64,
     /// egui's renderer on the device the preview worker renders on: display textures
     /// are registered with it as native textures.
@@ -91,6 +94,7 @@ impl PreviewLink {
             worker,
             generation: 0,
             requested: None,
+            main_wanted: true,
             model_version: 0,
             render_state,
             wake,
@@ -125,8 +129,9 @@ impl PreviewLink {
     }
 
     /// Sends a preview request when the graph, the previewed socket, the model or its
-    /// pose changed and the graph checks (`checked`, called only then); a graph with
-    /// problems keeps the last good frame. `sizes`: the preview's and each thumbnail's
+    /// pose changed and the graph checks (`checked`, called only then: the graph to
+    /// render and whether it holds the output); a graph with problems keeps the last
+    /// good frame, and where the output is cut off only thumbnails are shown. `sizes`: the preview's and each thumbnail's
     /// side; while a clip is `playing` only the preview is rendered, the thumbnails
     /// once it stops.
     pub(super) fn request(
@@ -135,7 +140,7 @@ impl PreviewLink {
         previewed: &Endpoint,
         sizes: (u32, u32),
         (pose, playing): (Option<ClipPose>, bool),
-        checked: impl FnOnce() -> Result<Graph, Vec<Diagnostic>>,
+        checked: impl FnOnce() -> Result<(Graph, bool), Vec<Diagnostic>>,
     ) {
         // Positions do not change the image: moving a node renders nothing.
         let mut unplaced = doc.clone();
@@ -163,9 +168,10 @@ impl PreviewLink {
             self.queued_while_playing += 1;
         }
         self.requested = Some(key);
-        let Ok(graph) = checked() else {
+        let Ok((graph, whole)) = checked() else {
             return;
         };
+        self.main_wanted = whole;
         let socket_ok = graph
             .nodes
             .get(&previewed.node)
@@ -252,8 +258,11 @@ impl PreviewLink {
                     if result.generation != self.generation {
                         continue;
                     }
-                    self.latency_ms = Some(result.latency_ms);
                     self.delivered += 1;
+                    if !self.main_wanted {
+                        continue;
+                    }
+                    self.latency_ms = Some(result.latency_ms);
                     match result.main {
                         Ok(display) => {
                             self.preview = Some(self.register(self.preview.as_ref(), display));

@@ -24,6 +24,7 @@ use super::browser::Browse;
 use super::dialogs::Dialog;
 use super::files::{self, FileError, RecentFiles};
 use super::graph_view;
+use super::problems::without_broken;
 use super::timeline::DEFAULT_FPS;
 
 /// The editor's state beside a look: what it shows that is not the look's.
@@ -153,11 +154,51 @@ impl Session {
         })
     }
 
-    /// The document checked, with `Path` parameters resolved against the graph's folder.
+    /// The document checked, with `Path` parameters resolved against the graph's folder;
+    /// where nodes have problems that do not reach the output, the rest of the document
+    /// ([`without_broken`]). The diagnostics are the whole document's.
     pub(super) fn checked_graph(&self, catalog: &dyn Catalog) -> Result<Graph, Vec<Diagnostic>> {
-        let mut graph = check(&self.doc, catalog, None)?;
-        graph.base_dir = self.folder();
-        Ok(graph)
+        match self.preview_graph(catalog)? {
+            (graph, true) => Ok(graph),
+            (_, false) => Err(check(&self.doc, catalog, None).err().unwrap_or_default()),
+        }
+    }
+
+    /// What of the document can be previewed, and whether it holds the output: the
+    /// document checked; else the document less its broken nodes and all they feed,
+    /// `true` where the output is still in it; else, where a broken node reaches the
+    /// output, the same less the output (its output a surviving node's), `false`: the
+    /// nodes upstream of the broken one keep their thumbnails, the preview its last
+    /// good frame.
+    pub(super) fn preview_graph(
+        &self,
+        catalog: &dyn Catalog,
+    ) -> Result<(Graph, bool), Vec<Diagnostic>> {
+        let located = |mut graph: Graph| {
+            graph.base_dir = self.folder();
+            graph
+        };
+        let diagnostics = match check(&self.doc, catalog, None) {
+            Ok(graph) => return Ok((located(graph), true)),
+            Err(diagnostics) => diagnostics,
+        };
+        let broken = diagnostics.iter().filter_map(|d| d.node.clone());
+        let mut kept = without_broken(&self.doc, broken);
+        let output = graph_view::output_of(&self.doc).map(|o| o.node);
+        let whole = output.is_some_and(|node| kept.nodes.contains_key(&node));
+        if !whole {
+            let first = kept.nodes.iter().find_map(|(id, node)| {
+                let socket = catalog.spec(&node.kind)?.outputs.first()?;
+                Some(format!("{id}.{}", socket.name))
+            });
+            match first {
+                Some(output) => kept.output = output,
+                None => return Err(diagnostics),
+            }
+        }
+        check(&kept, catalog, None)
+            .map(|graph| (located(graph), whole))
+            .map_err(|_| diagnostics)
     }
 
     /// Whether `every` has passed since the last autosave.
