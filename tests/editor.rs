@@ -94,12 +94,7 @@ fn opening_sketch_shows_every_node_a_preview_and_thumbnails() {
     let image = app.preview_image().expect("preview");
     assert_eq!((image.width, image.height), (128, 128));
     assert_eq!(app.thumbnail_ids().len(), 13, "{:?}", app.thumbnail_ids());
-    for title in [
-        "antialias (antialias)",
-        "gamma (gamma)",
-        "cel (cel_quantize)",
-        "scene (scene)",
-    ] {
+    for title in ["antialias", "gamma", "cel (cel_quantize)", "scene"] {
         harness.get_by_label(title);
     }
     assert!(!harness.state().node_problems().contains_key("gamma"));
@@ -242,6 +237,7 @@ fn m_on_a_muted_and_an_unmuted_node_mutes_both_and_again_unmutes_both() {
         false,
     ));
     harness.run_steps(1);
+    fit_view(&mut harness);
     // A plain click selects the tone map, a shift-click adds the muted cel.
     click_node(&mut harness, "tone", Modifiers::NONE);
     click_node(&mut harness, "cel", Modifiers::SHIFT);
@@ -408,6 +404,8 @@ fn export_writes_a_png_and_the_command_line_reproduces_the_view() {
 fn snapshot_of_the_editor_with_sketch() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
+    // Node sizes settle over a few frames (egui-snarl sizes a node from the last one).
+    harness.run_steps(8);
     // The status bar holds timings, which vary from run to run.
     harness.mask(egui::Rect::from_min_max(
         egui::pos2(0.0, 600.0),
@@ -1420,4 +1418,57 @@ fn a_file_with_a_missing_field_opens_the_editor_with_the_reason_and_is_not_saved
     harness.state_mut().save();
     harness.run_steps(1);
     assert_eq!(std::fs::read_to_string(&broken).unwrap(), text);
+}
+
+// Titles and Blender's gestures (#32).
+
+#[test]
+fn titles_show_the_id_once_and_a_graph_opens_at_a_legible_zoom() {
+    let (_dir, _file, options) = setup();
+    let harness = harness(options);
+    harness.get_by_label("hatch_ink (ink)");
+    harness.get_by_label("tone (tone_map)");
+    harness.get_by_label("gamma");
+    assert!(harness.query_by_label("gamma (gamma)").is_none());
+    let zoom = harness.state().graph_zoom();
+    assert!(
+        zoom >= 0.8,
+        "opened at zoom {zoom}: glyphs lose their thin strokes"
+    );
+    // The graph opens from its left end: the scene node is in the view.
+    let scene = harness.state().node_screen_rect("scene").unwrap();
+    assert!(scene.left() >= 0.0 && scene.top() >= 30.0, "{scene:?}");
+}
+
+#[test]
+fn dragging_a_node_by_its_title_moves_it_in_one_undo_step() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let before = harness.state().document().nodes["lighting"].pos;
+    let zoom = harness.state().graph_zoom();
+    // On the title's text ("lighting"), not beside it.
+    let title = harness
+        .state()
+        .node_screen_rect("lighting")
+        .unwrap()
+        .left_top()
+        + egui::vec2(40.0, 14.0) * zoom;
+    harness.hover_at(title);
+    harness.run_steps(1);
+    harness.drag_at(title);
+    harness.run_steps(1);
+    for i in 1..=4 {
+        harness.hover_at(title + egui::vec2(15.0, 10.0) * i as f32);
+        harness.run_steps(1);
+    }
+    harness.drop_at(title + egui::vec2(60.0, 40.0));
+    harness.run_steps(2);
+    let after = harness.state().document().nodes["lighting"].pos;
+    let moved = ((after.0 - before.0) * zoom, (after.1 - before.1) * zoom);
+    assert!(
+        (moved.0 - 60.0).abs() < 8.0 && (moved.1 - 40.0).abs() < 8.0,
+        "moved {moved:?} on screen"
+    );
+    harness.state_mut().undo();
+    assert_eq!(harness.state().document().nodes["lighting"].pos, before);
 }

@@ -192,6 +192,7 @@ impl EditorApp {
         if let Some(file) = app.session.file.clone() {
             app.remember(&file);
         }
+        app.view.fit_requested = Some(graph_view::Fit::Legible);
         app.check_shaders();
         app.refresh();
         app.restore_state();
@@ -342,6 +343,11 @@ impl EditorApp {
     /// The large preview's rectangle on screen in the last frame (tests drag on it).
     pub fn preview_rect(&self) -> egui::Rect {
         self.preview_rect
+    }
+
+    /// The graph view's zoom in the last frame (1: a graph point is a screen point).
+    pub fn graph_zoom(&self) -> f32 {
+        self.view.to_global.scaling
     }
 
     /// A node's rectangle on screen in the last frame (tests click it).

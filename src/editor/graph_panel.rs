@@ -20,11 +20,9 @@ const SNARL_ID: &str = "inkgraph.graph";
 
 impl EditorApp {
     /// The bounds of every node (as drawn last frame, else as placed in the document)
-    /// when a fit was asked for (Home, a new graph): (viewport, node bounds).
-    fn take_fit(&mut self) -> Option<(egui::Rect, egui::Rect)> {
-        if !std::mem::take(&mut self.view.fit_requested) {
-            return None;
-        }
+    /// when a fit was asked for (Home, a graph opened): (viewport, node bounds, how).
+    fn take_fit(&mut self) -> Option<(egui::Rect, egui::Rect, graph_view::Fit)> {
+        let fit = self.view.fit_requested.take()?;
         let bounds = self
             .view
             .rects
@@ -44,7 +42,7 @@ impl EditorApp {
                     })
                     .reduce(|a, b| a.union(b))
             });
-        bounds.map(|b| (self.view.viewport, b))
+        bounds.map(|b| (self.view.viewport, b, fit))
     }
 
     /// The graph, node drags (one undo step per drag), the selection, and the actions
@@ -73,6 +71,9 @@ impl EditorApp {
         };
         let mut style = egui_snarl::ui::SnarlStyle::new();
         style.collapsible = Some(false);
+        // Pins on the node's edge: egui-snarl 0.12 reserves an inside output pin's room
+        // outside the node, so a label ran under its pin ("color" read "colo").
+        style.pin_placement = Some(egui_snarl::ui::PinPlacement::Edge);
         let snarl = &mut self.view.snarl;
         selection::without_shift(ui, |ui| {
             egui_snarl::ui::SnarlWidget::new()

@@ -91,9 +91,25 @@ pub struct GraphView {
     pub to_global: TSTransform,
     /// The screen rectangle of the graph widget.
     pub viewport: Rect,
-    /// Fit every node into the view on the next frame (Home).
-    pub fit_requested: bool,
+    /// Fit the nodes into the view on the next frame: all of them (Home), or as many
+    /// as fit at a legible zoom (a graph just opened).
+    pub fit_requested: Option<Fit>,
 }
+
+/// How the view is fitted to the nodes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fit {
+    /// Every node in the view, at whatever zoom that takes (Home).
+    All,
+    /// At a zoom where titles and socket names are whole ([`LEGIBLE_SCALE`] to 1):
+    /// all the nodes when they fit, else the graph from its left end (its inputs), the
+    /// rest a pan away. Below that zoom egui's glyphs lose their thin strokes (the
+    /// underscores of `hatch_ink` vanished), so a graph never opens there.
+    Legible,
+}
+
+/// The smallest zoom a graph opens at (see [`Fit::Legible`]).
+pub const LEGIBLE_SCALE: f32 = 0.8;
 
 impl Default for GraphView {
     fn default() -> Self {
@@ -105,7 +121,7 @@ impl Default for GraphView {
             pins: PinRects::default(),
             to_global: TSTransform::IDENTITY,
             viewport: Rect::NOTHING,
-            fit_requested: false,
+            fit_requested: None,
         }
     }
 }
@@ -293,8 +309,8 @@ pub struct Viewer<'a> {
     pub pins: PinRects,
     /// The current transform, reported by snarl (and overridden by a fit).
     pub to_global: TSTransform,
-    /// A fit to compute this frame: (viewport, node bounds).
-    pub fit: Option<(Rect, Rect)>,
+    /// A fit to compute this frame: (viewport, node bounds, how).
+    pub fit: Option<(Rect, Rect, Fit)>,
     /// Keep last frame's transform (a box selection is being dragged, which would
     /// otherwise pan the canvas).
     pub hold_transform: bool,
@@ -339,11 +355,12 @@ impl Viewer<'_> {
 }
 
 impl SnarlViewer<ViewNode> for Viewer<'_> {
+    /// The id once, and the kind only where it differs (`hatch_ink (ink)`, `gamma`).
     fn title(&mut self, node: &ViewNode) -> String {
-        if node.spec.is_some() {
-            format!("{} ({})", node.id, node.kind)
-        } else {
-            format!("{} (missing kind \"{}\")", node.id, node.kind)
+        match node.spec {
+            Some(_) if node.kind == node.id => node.id.clone(),
+            Some(_) => format!("{} ({})", node.id, node.kind),
+            None => format!("{} (missing kind \"{}\")", node.id, node.kind),
         }
     }
 
@@ -388,7 +405,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         if self.problems.contains_key(&n.id) {
             title = title.color(Color32::from_rgb(230, 80, 80));
         }
-        ui.label(title);
+        // Not selectable: a drag on the title moves the node instead of selecting text.
+        ui.add(egui::Label::new(title).selectable(false));
         if n.muted {
             ui.label(egui::RichText::new("muted").small().weak());
         }
@@ -420,7 +438,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
                 } else {
                     s.name.to_string()
                 };
-                ui.label(text).on_hover_text(format!("{}: {}", s.ty, s.doc));
+                ui.add(egui::Label::new(text).selectable(false))
+                    .on_hover_text(format!("{}: {}", s.ty, s.doc));
                 let info = PinInfo::circle().with_fill(socket_colour(s.ty));
                 self.tracked(info, key)
             }
@@ -451,7 +470,11 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             text = text.color(Color32::from_rgb(120, 220, 120));
         }
         let r = ui
-            .add(egui::Label::new(text).sense(egui::Sense::click()))
+            .add(
+                egui::Label::new(text)
+                    .sense(egui::Sense::click())
+                    .selectable(false),
+            )
             .on_hover_text(format!("{ty}: {doc}\nclick: show in the preview"));
         let info = PinInfo::circle().with_fill(socket_colour(ty));
         let tracked = self.tracked(info, key);
@@ -633,15 +656,22 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         if self.hold_transform {
             *to_global = self.to_global;
         }
-        if let Some((viewport, bounds)) = self.fit.take() {
+        if let Some((viewport, bounds, fit)) = self.fit.take() {
             let bounds = bounds.expand(40.0);
-            let scale = (viewport.width() / bounds.width())
-                .min(viewport.height() / bounds.height())
-                .clamp(0.1, 2.0);
-            *to_global = TSTransform::new(
-                viewport.center().to_vec2() - bounds.center().to_vec2() * scale,
-                scale,
-            );
+            let whole =
+                (viewport.width() / bounds.width()).min(viewport.height() / bounds.height());
+            let scale = match fit {
+                Fit::All => whole.clamp(0.1, 2.0),
+                Fit::Legible => whole.clamp(LEGIBLE_SCALE, 1.0),
+            };
+            let mut offset = viewport.center().to_vec2() - bounds.center().to_vec2() * scale;
+            if bounds.width() * scale > viewport.width() {
+                offset.x = viewport.left() - bounds.left() * scale;
+            }
+            if bounds.height() * scale > viewport.height() {
+                offset.y = viewport.top() - bounds.top() * scale;
+            }
+            *to_global = TSTransform::new(offset, scale);
         }
         self.to_global = *to_global;
     }

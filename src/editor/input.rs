@@ -12,6 +12,7 @@ use crate::graph::edit::fragment;
 
 use super::app::EditorApp;
 use super::dialogs::Then;
+use super::graph_view::Fit;
 use super::node_search;
 
 impl EditorApp {
@@ -80,7 +81,7 @@ impl EditorApp {
             self.show_keys = !self.show_keys;
         }
         if pressed(Key::Home) {
-            self.view.fit_requested = true;
+            self.view.fit_requested = Some(Fit::All);
         }
         let shift_a = ctx.input(|i| i.modifiers.shift && i.key_pressed(Key::A));
         if in_graph && (pressed(Key::Space) || shift_a) && self.search.is_none() {

@@ -411,7 +411,7 @@ impl EditorApp {
                 self.remember(path);
                 self.changed();
                 self.session.mark_saved(saved);
-                self.view.fit_requested = true;
+                self.view.fit_requested = Some(graph_view::Fit::Legible);
                 self.restore_state();
             }
             Err(e) => self.message = Some((e.to_string(), true)),
@@ -437,7 +437,7 @@ impl EditorApp {
                 self.session.saved = String::new();
                 self.replace_document(doc.migrate());
                 self.changed();
-                self.view.fit_requested = true;
+                self.view.fit_requested = Some(graph_view::Fit::Legible);
             }
             Err(e) => {
                 self.message = Some((format!("{}:{}: {}", e.line, e.column, e.message), true))

@@ -86,10 +86,7 @@ pub fn run(options: EditorOptions) -> Result<(), EditorError> {
                 .clone()
                 .ok_or("eframe started without its wgpu renderer")?;
             match EditorApp::new(options, render_state) {
-                Ok(mut app) => {
-                    app.view.fit_requested = true;
-                    Ok(Box::new(app))
-                }
+                Ok(app) => Ok(Box::new(app)),
                 Err(e) => {
                     let text = e.to_string();
                     start_error = Some(e);
