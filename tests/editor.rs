@@ -140,20 +140,7 @@ fn click_node(harness: &mut Harness<'static, EditorApp>, id: &str, modifiers: Mo
         .state()
         .node_screen_rect(id)
         .unwrap_or_else(|| panic!("the {id} node was drawn"));
-    let at = rect.center();
-    for pressed in [true, false] {
-        harness.event_modifiers(
-            egui::Event::PointerButton {
-                pos: at,
-                button: egui::PointerButton::Primary,
-                pressed,
-                modifiers,
-            },
-            modifiers,
-        );
-        harness.run_steps(1);
-    }
-    harness.run_steps(1);
+    click_at(harness, rect.center(), modifiers);
 }
 
 #[test]
@@ -1471,4 +1458,34 @@ fn dragging_a_node_by_its_title_moves_it_in_one_undo_step() {
     );
     harness.state_mut().undo();
     assert_eq!(harness.state().document().nodes["lighting"].pos, before);
+}
+
+#[test]
+fn the_wheel_zooms_about_the_pointer() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let zoom = harness.state().graph_zoom();
+    let at = harness
+        .state()
+        .node_screen_rect("lighting")
+        .unwrap()
+        .center();
+    let before = harness.state().node_screen_rect("lighting").unwrap();
+    harness.hover_at(at);
+    harness.run_steps(1);
+    harness.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, -100.0),
+        phase: egui::TouchPhase::Move,
+        modifiers: Modifiers::NONE,
+    });
+    harness.run_steps(12);
+    let after = harness.state().node_screen_rect("lighting").unwrap();
+    let zoomed = harness.state().graph_zoom();
+    assert!(zoomed < zoom * 0.95, "zoom {zoom} → {zoomed}");
+    // The graph point under the pointer stays under it: the node's centre, here.
+    assert!(
+        (after.center() - at).length() < 2.0,
+        "{before:?} → {after:?}"
+    );
 }

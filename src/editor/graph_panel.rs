@@ -45,6 +45,21 @@ impl EditorApp {
         bounds.map(|b| (self.view.viewport, b, fit))
     }
 
+    /// The wheel over the graph, unless Shift is held (Shift+wheel pans) or a popup is
+    /// open: (pointer, scroll delta) for [`Viewer::wheel_zoom`].
+    fn wheel_zoom(&self, ui: &egui::Ui) -> Option<(Pos2, egui::Vec2)> {
+        let (pointer, delta, shift) = ui.input(|i| {
+            (
+                i.pointer.latest_pos(),
+                i.smooth_scroll_delta(),
+                i.modifiers.shift,
+            )
+        });
+        let pointer = pointer.filter(|p| self.view.viewport.contains(*p))?;
+        let over_popup = ui.ctx().any_popup_open() || self.search.is_some();
+        (delta != egui::Vec2::ZERO && !shift && !over_popup).then_some((pointer, delta))
+    }
+
     /// The graph, node drags (one undo step per drag), the selection, and the actions
     /// of the view.
     pub(super) fn graph_panel(&mut self, ui: &mut egui::Ui) {
@@ -68,6 +83,7 @@ impl EditorApp {
             to_global: self.view.to_global,
             fit,
             hold_transform: self.boxing(),
+            wheel_zoom: self.wheel_zoom(ui),
         };
         let mut style = egui_snarl::ui::SnarlStyle::new();
         style.collapsible = Some(false);

@@ -314,7 +314,13 @@ pub struct Viewer<'a> {
     /// Keep last frame's transform (a box selection is being dragged, which would
     /// otherwise pan the canvas).
     pub hold_transform: bool,
+    /// The wheel turned over the graph this frame: (pointer on screen, scroll delta).
+    /// The wheel zooms about the pointer, as in Blender; egui's scene would pan.
+    pub wheel_zoom: Option<(Pos2, egui::Vec2)>,
 }
+
+/// Zoom per scrolled point: one wheel notch (about 50 points) zooms by about 1.1.
+const WHEEL_ZOOM: f32 = 0.002;
 
 impl Viewer<'_> {
     fn tracked(&self, info: PinInfo, key: (NodeId, usize, bool)) -> TrackedPin {
@@ -655,6 +661,17 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
     fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<ViewNode>) {
         if self.hold_transform {
             *to_global = self.to_global;
+        }
+        if let Some((pointer, delta)) = self.wheel_zoom.take() {
+            // Undo egui's pan by the same delta, then zoom about the pointer.
+            let unpanned = TSTransform::from_translation(-delta) * *to_global;
+            let factor = (delta.x + delta.y) * WHEEL_ZOOM;
+            let scale = (unpanned.scaling * factor.exp()).clamp(0.1, 2.0);
+            let zoom = scale / unpanned.scaling;
+            *to_global = TSTransform::from_translation(pointer.to_vec2())
+                * TSTransform::from_scaling(zoom)
+                * TSTransform::from_translation(-pointer.to_vec2())
+                * unpanned;
         }
         if let Some((viewport, bounds, fit)) = self.fit.take() {
             let bounds = bounds.expand(40.0);

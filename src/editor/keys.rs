@@ -27,13 +27,42 @@ pub const KEYS: &[Key] = &[
         "wire it; drop on empty canvas to add a node wired to it (the search lists only \
          kinds that accept it)",
     ),
-    key("click", "select a node and show its parameters"),
-    key("click an output socket", "show that socket in the preview"),
     key(
-        "Shift+drag / Shift+click",
-        "box-select / add to the selection",
+        "click / Shift+click",
+        "select a node and show its parameters / add it to the selection or take it out",
     ),
-    key("Delete / Backspace", "remove the selection"),
+    key(
+        "Shift+drag on the canvas",
+        "add the nodes the box meets to the selection",
+    ),
+    key("click on the canvas / Esc", "clear the selection"),
+    key(
+        "drag a node (by its title or body)",
+        "move it, and every selected node with it when it is selected (one undo step)",
+    ),
+    key(
+        "click an output socket's label",
+        "show that socket in the preview",
+    ),
+    key(
+        "Ctrl+drag from an input",
+        "move its wire to another input (egui-snarl's gesture)",
+    ),
+    key("right click on a wire", "disconnect it"),
+    key(
+        "wheel / Ctrl+wheel / Shift+wheel",
+        "zoom about the pointer / zoom / pan",
+    ),
+    key("drag the canvas", "pan"),
+    key(
+        "right click / Backspace over a parameter",
+        "reset it to the kind's default (one undo step); a value typed into a slider \
+         applies on Enter",
+    ),
+    key(
+        "Delete / Backspace (pointer off a parameter)",
+        "remove the selection",
+    ),
     key(
         "M",
         "mute / unmute the selection (bypass: the first input of the output's type passes \
@@ -54,7 +83,10 @@ pub const KEYS: &[Key] = &[
         "Left / Right, Shift+Left / Shift+Right",
         "the clip's previous / next frame, its first / last frame",
     ),
-    key("Home", "fit the graph in the view"),
+    key(
+        "Home",
+        "fit every node in the view (a graph opens at a zoom where its labels read whole)",
+    ),
     key(
         "drag / Shift+drag / scroll on the preview",
         "orbit / pan / dolly the camera (the scene node's \"rotate\" and \"translate\"); \

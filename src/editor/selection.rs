@@ -80,11 +80,11 @@ impl EditorApp {
         }
         if clicked {
             match on {
-                Some(id) if shift => {
-                    if !self.selected.remove(&id) {
-                        self.selected.insert(id);
-                    }
+                // Shift+click toggles: taken out if it was in, else added.
+                Some(id) if shift && !self.selected.remove(&id) => {
+                    self.selected.insert(id);
                 }
+                Some(_) if shift => {}
                 Some(id) => self.select(&id),
                 None if !shift => self.selected.clear(),
                 None => {}
