@@ -1489,3 +1489,38 @@ fn the_wheel_zooms_about_the_pointer() {
         "{before:?} → {after:?}"
     );
 }
+
+#[test]
+fn no_preset_lays_a_node_over_another() {
+    let mut overlaps = Vec::new();
+    for entry in std::fs::read_dir(common::root().join("graphs")).expect("graphs/") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "ron") {
+            continue;
+        }
+        let (_dir, _file, mut options) = setup();
+        options.graph = Some(path.clone());
+        let mut harness = harness(options);
+        harness.run_steps(4);
+        let app = harness.state();
+        let rects: Vec<(String, egui::Rect)> = app
+            .document()
+            .nodes
+            .keys()
+            .filter_map(|id| Some((id.clone(), app.node_screen_rect(id)?)))
+            .collect();
+        assert_eq!(
+            rects.len(),
+            app.document().nodes.len(),
+            "{path:?}: every node drawn"
+        );
+        for (i, (a, ra)) in rects.iter().enumerate() {
+            for (b, rb) in &rects[i + 1..] {
+                if ra.intersects(*rb) {
+                    overlaps.push(format!("{}: {a} and {b}", path.display()));
+                }
+            }
+        }
+    }
+    assert!(overlaps.is_empty(), "{overlaps:#?}");
+}
