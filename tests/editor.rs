@@ -1524,3 +1524,26 @@ fn no_preset_lays_a_node_over_another() {
     }
     assert!(overlaps.is_empty(), "{overlaps:#?}");
 }
+
+#[test]
+fn thumbnails_can_be_turned_off_and_on_again() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let height =
+        |h: &Harness<'static, EditorApp>| h.state().node_screen_rect("lighting").unwrap().height();
+    let with = height(&harness);
+    harness.state_mut().set_thumbnails(false);
+    settle(&mut harness);
+    harness.run_steps(4);
+    let without = height(&harness);
+    let zoom = harness.state().graph_zoom();
+    assert!(
+        with - without >= 60.0 * zoom,
+        "{with} → {without}: the 64-point thumbnail went"
+    );
+    harness.state_mut().set_thumbnails(true);
+    settle(&mut harness);
+    harness.run_steps(4);
+    assert!((height(&harness) - with).abs() < 1.0);
+    assert_eq!(harness.state().thumbnail_ids().len(), 13);
+}

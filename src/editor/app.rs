@@ -126,6 +126,8 @@ pub struct EditorApp {
     pub(super) search: Option<(Pos2, Pos2)>,
     /// The keys window (F1) is open.
     pub(super) show_keys: bool,
+    /// Node thumbnails are rendered and shown (View → Thumbnails).
+    pub(super) show_thumbnails: bool,
     pub(super) dialog: Option<Dialog>,
     /// The file browser (open, save as, model, export, `Path` parameters).
     pub(super) browser: egui_file_dialog::FileDialog,
@@ -183,6 +185,7 @@ impl EditorApp {
             message: None,
             search: None,
             show_keys: false,
+            show_thumbnails: true,
             dialog: recovered.map(|(autosave, text)| Dialog::Recover { autosave, text }),
             browser: super::browser::file_browser(),
             window: Window::default(),
@@ -345,6 +348,11 @@ impl EditorApp {
         self.preview_rect
     }
 
+    /// Turns the node thumbnails on or off, as View → Thumbnails does.
+    pub fn set_thumbnails(&mut self, on: bool) {
+        self.show_thumbnails = on;
+    }
+
     /// The graph view's zoom in the last frame (1: a graph point is a screen point).
     pub fn graph_zoom(&self) -> f32 {
         self.view.to_global.scaling
@@ -391,7 +399,11 @@ impl EditorApp {
     /// frame.
     fn request_preview(&mut self) {
         let sizes = (self.options.preview_size, self.options.thumbnail_size);
-        let pose = (self.timeline.pose(), self.timeline.playing());
+        // Without thumbnails the request is the one a playing clip makes: the preview only.
+        let pose = (
+            self.timeline.pose(),
+            self.timeline.playing() || !self.show_thumbnails,
+        );
         let (session, catalog) = (&self.session, self.catalog);
         self.link
             .request(&session.doc, &self.previewed, sizes, pose, || {

@@ -66,6 +66,7 @@ impl EditorApp {
         self.view.viewport = ui.available_rect_before_wrap();
         let fit = self.take_fit();
         let output = graph_view::output_of(&self.session.doc);
+        let no_thumbnails = BTreeMap::new();
         // Pins are recorded as snarl draws them; nodes gone since do not linger.
         self.view.pins.borrow_mut().clear();
         let mut viewer = Viewer {
@@ -73,7 +74,10 @@ impl EditorApp {
             problems: &self.problems.nodes,
             costs: &self.link.costs,
             timings: self.options.timings,
-            thumbnails: &self.link.thumbnails,
+            thumbnails: match self.show_thumbnails {
+                true => &self.link.thumbnails,
+                false => &no_thumbnails,
+            },
             previewed: &self.previewed,
             output,
             selected: &self.selected,

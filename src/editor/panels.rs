@@ -99,6 +99,10 @@ impl EditorApp {
                     ui.close();
                 }
             });
+            ui.menu_button("View", |ui| {
+                ui.checkbox(&mut self.show_thumbnails, "Thumbnails")
+                    .on_hover_text("a thumbnail under every node (off: none are rendered)");
+            });
             if ui.button("Keys (F1)").clicked() {
                 self.show_keys = !self.show_keys;
             }
