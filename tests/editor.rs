@@ -94,12 +94,7 @@ fn opening_sketch_shows_every_node_a_preview_and_thumbnails() {
     let image = app.preview_image().expect("preview");
     assert_eq!((image.width, image.height), (128, 128));
     assert_eq!(app.thumbnail_ids().len(), 13, "{:?}", app.thumbnail_ids());
-    for title in [
-        "antialias (antialias)",
-        "gamma (gamma)",
-        "cel (cel_quantize)",
-        "scene (scene)",
-    ] {
+    for title in ["antialias", "gamma", "cel (cel_quantize)", "scene"] {
         harness.get_by_label(title);
     }
     assert!(!harness.state().node_problems().contains_key("gamma"));
@@ -145,20 +140,7 @@ fn click_node(harness: &mut Harness<'static, EditorApp>, id: &str, modifiers: Mo
         .state()
         .node_screen_rect(id)
         .unwrap_or_else(|| panic!("the {id} node was drawn"));
-    let at = rect.center();
-    for pressed in [true, false] {
-        harness.event_modifiers(
-            egui::Event::PointerButton {
-                pos: at,
-                button: egui::PointerButton::Primary,
-                pressed,
-                modifiers,
-            },
-            modifiers,
-        );
-        harness.run_steps(1);
-    }
-    harness.run_steps(1);
+    click_at(harness, rect.center(), modifiers);
 }
 
 #[test]
@@ -242,6 +224,7 @@ fn m_on_a_muted_and_an_unmuted_node_mutes_both_and_again_unmutes_both() {
         false,
     ));
     harness.run_steps(1);
+    fit_view(&mut harness);
     // A plain click selects the tone map, a shift-click adds the muted cel.
     click_node(&mut harness, "tone", Modifiers::NONE);
     click_node(&mut harness, "cel", Modifiers::SHIFT);
@@ -408,6 +391,8 @@ fn export_writes_a_png_and_the_command_line_reproduces_the_view() {
 fn snapshot_of_the_editor_with_sketch() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
+    // Node sizes settle over a few frames (egui-snarl sizes a node from the last one).
+    harness.run_steps(8);
     // The status bar holds timings, which vary from run to run.
     harness.mask(egui::Rect::from_min_max(
         egui::pos2(0.0, 600.0),
@@ -483,8 +468,38 @@ fn a_file_with_an_unknown_kind_opens_with_the_node_marked() {
     harness.get_by_label("hatch (missing kind \"hatchh\")");
     assert!(
         harness.state().preview_image().is_none(),
-        "an invalid graph is not rendered"
+        "the output is cut off by the broken node: no image"
     );
+    // The nodes upstream of it keep their thumbnails; it and those it feeds have none.
+    let thumbnails = harness.state().thumbnail_ids();
+    for upstream in ["scene", "lighting", "shadow", "cel", "tone"] {
+        assert!(thumbnails.contains(&upstream.to_string()), "{thumbnails:?}");
+    }
+    for cut in ["hatch", "hatch_ink", "gamma", "antialias"] {
+        assert!(!thumbnails.contains(&cut.to_string()), "{thumbnails:?}");
+    }
+}
+
+#[test]
+fn a_broken_node_that_does_not_reach_the_output_does_not_hold_up_the_preview() {
+    let (dir, _file, mut options) = setup();
+    let stray = dir.path().join("stray.ron");
+    let text = SKETCH.replacen(
+        "nodes: {",
+        "nodes: {\n        \"stray\": (kind: \"no_such_kind\", pos: (0.0, 700.0)),",
+        1,
+    );
+    std::fs::write(&stray, text).unwrap();
+    options.graph = Some(stray);
+    let harness = harness(options);
+    let app = harness.state();
+    assert!(app.node_problems().contains_key("stray"));
+    assert!(
+        app.preview_image().is_some(),
+        "the preview renders without them"
+    );
+    let thumbnails = app.thumbnail_ids();
+    assert_eq!(thumbnails.len(), 13, "{thumbnails:?}");
 }
 
 #[test]
@@ -1090,4 +1105,445 @@ fn a_file_of_a_newer_format_version_is_never_saved_over() {
         .contains("version: 2,"));
     assert!(!harness.state_mut().title().contains("read-only"));
     assert!(harness.state_mut().save(), "the copy saves as usual");
+}
+
+// The one selection (#32): visible, owned by the editor, never stale.
+
+/// Fits every node into the view (Home), as a user does before working on the graph.
+fn fit_view(harness: &mut Harness<'static, EditorApp>) {
+    harness.hover_at(egui::pos2(300.0, 300.0));
+    harness.run_steps(1);
+    harness.key_press(Key::Home);
+    harness.run_steps(3);
+}
+
+/// A point of the graph canvas on no node, left of the side panel.
+fn empty_canvas(harness: &Harness<'static, EditorApp>) -> egui::Pos2 {
+    let app = harness.state();
+    let rects: Vec<egui::Rect> = app
+        .document()
+        .nodes
+        .keys()
+        .filter_map(|id| app.node_screen_rect(id))
+        .map(|r| r.expand(12.0))
+        .collect();
+    (0..40)
+        .flat_map(|y| {
+            (0..30).map(move |x| egui::pos2(30.0 + x as f32 * 20.0, 60.0 + y as f32 * 12.0))
+        })
+        .find(|p| rects.iter().all(|r| !r.contains(*p)))
+        .expect("some empty canvas")
+}
+
+/// Presses and releases the primary button at `at` holding `modifiers`.
+fn click_at(harness: &mut Harness<'static, EditorApp>, at: egui::Pos2, modifiers: Modifiers) {
+    harness.hover_at(at);
+    harness.run_steps(1);
+    for pressed in [true, false] {
+        harness.event_modifiers(
+            egui::Event::PointerButton {
+                pos: at,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers,
+            },
+            modifiers,
+        );
+        harness.run_steps(1);
+    }
+    harness.run_steps(1);
+}
+
+fn selection_of(harness: &Harness<'static, EditorApp>) -> Vec<String> {
+    harness.state().selection().iter().cloned().collect()
+}
+
+#[test]
+fn delete_acts_only_on_the_visible_selection_after_a_background_click() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    fit_view(&mut harness);
+    click_node(&mut harness, "tone", Modifiers::SHIFT);
+    click_node(&mut harness, "hatch_ink", Modifiers::SHIFT);
+    assert_eq!(selection_of(&harness), ["hatch_ink", "tone"]);
+    let empty = empty_canvas(&harness);
+    click_at(&mut harness, empty, Modifiers::NONE);
+    assert!(selection_of(&harness).is_empty());
+    click_node(&mut harness, "shadow", Modifiers::NONE);
+    assert_eq!(selection_of(&harness), ["shadow"]);
+    harness.key_press(Key::Delete);
+    harness.run_steps(2);
+    let doc = harness.state().document();
+    assert!(!doc.nodes.contains_key("shadow"));
+    for kept in ["tone", "hatch_ink", "outline", "antialias"] {
+        assert!(doc.nodes.contains_key(kept), "{kept} was deleted");
+    }
+    // Nothing is selected now, so a second Delete and Ctrl+D do nothing.
+    let count = doc.nodes.len();
+    assert!(selection_of(&harness).is_empty());
+    harness.key_press(Key::Delete);
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::D);
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().nodes.len(), count);
+}
+
+#[test]
+fn shift_click_toggles_esc_clears_and_a_paste_selects_only_what_it_pasted() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    fit_view(&mut harness);
+    click_node(&mut harness, "tone", Modifiers::SHIFT);
+    click_node(&mut harness, "cel", Modifiers::SHIFT);
+    click_node(&mut harness, "tone", Modifiers::SHIFT);
+    assert_eq!(selection_of(&harness), ["cel"]);
+    harness.key_press(Key::Escape);
+    harness.run_steps(1);
+    assert!(selection_of(&harness).is_empty());
+
+    // Paste two nodes: they are the selection, and Ctrl+D copies exactly them.
+    click_node(&mut harness, "gamma", Modifiers::SHIFT);
+    let fragment = {
+        let doc = harness.state().document();
+        let ids = ["gamma", "paper"].map(String::from).into_iter().collect();
+        inkgraph::graph::edit::fragment(doc, &ids).to_ron()
+    };
+    let empty = empty_canvas(&harness);
+    harness.hover_at(empty);
+    harness.run_steps(1);
+    harness.event(egui::Event::Paste(fragment));
+    harness.run_steps(2);
+    assert_eq!(selection_of(&harness), ["gamma_2", "paper_2"]);
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::D);
+    harness.run_steps(2);
+    assert_eq!(selection_of(&harness), ["gamma_3", "paper_3"]);
+    let doc = harness.state().document();
+    assert!(!doc.nodes.contains_key("gamma_4") && !doc.nodes.contains_key("cel_2"));
+}
+
+#[test]
+fn a_shift_drag_on_the_canvas_selects_the_nodes_in_its_box_and_they_move_together() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    fit_view(&mut harness);
+    let rect = |h: &Harness<'static, EditorApp>, id: &str| h.state().node_screen_rect(id).unwrap();
+    let (tone, ink) = (rect(&harness, "tone"), rect(&harness, "hatch_ink"));
+    let from = egui::pos2(tone.left() - 6.0, tone.top() - 6.0);
+    let to = egui::pos2(ink.right() - 4.0, ink.top() + 4.0);
+    harness.hover_at(from);
+    harness.run_steps(1);
+    let shift = Modifiers::SHIFT;
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: shift,
+    };
+    harness.event_modifiers(button(from, true), shift);
+    harness.run_steps(1);
+    for i in 1..=4 {
+        harness.event_modifiers(
+            egui::Event::PointerMoved(from + (to - from) * (i as f32 / 4.0)),
+            shift,
+        );
+        harness.run_steps(1);
+    }
+    harness.event_modifiers(button(to, false), shift);
+    harness.run_steps(2);
+    let picked = selection_of(&harness);
+    assert!(
+        picked.contains(&"tone".to_string()) && picked.contains(&"hatch_ink".to_string()),
+        "{picked:?}"
+    );
+    assert_eq!(
+        harness.state().document().nodes["scene"].pos,
+        (0.0, 0.0),
+        "the canvas under the box did not move a node"
+    );
+
+    // Dragging one of them by its title moves every selected node by the same amount.
+    let before: Vec<(f32, f32)> = picked
+        .iter()
+        .map(|id| harness.state().document().nodes[id].pos)
+        .collect();
+    let title = rect(&harness, "tone").left_top() + egui::vec2(30.0, 10.0);
+    harness.hover_at(title);
+    harness.run_steps(1);
+    harness.drag_at(title);
+    harness.run_steps(1);
+    for i in 1..=4 {
+        harness.hover_at(title + egui::vec2(10.0 * i as f32, 8.0 * i as f32));
+        harness.run_steps(1);
+    }
+    harness.drop_at(title + egui::vec2(40.0, 32.0));
+    harness.run_steps(2);
+    let doc = harness.state().document();
+    let deltas: Vec<(f32, f32)> = picked
+        .iter()
+        .zip(&before)
+        .map(|(id, b)| (doc.nodes[id].pos.0 - b.0, doc.nodes[id].pos.1 - b.1))
+        .collect();
+    assert!(deltas[0].0 > 1.0 && deltas[0].1 > 1.0, "{deltas:?}");
+    assert!(
+        deltas.iter().all(|d| (d.0 - deltas[0].0).abs() < 0.01),
+        "{deltas:?}"
+    );
+    harness.state_mut().undo();
+    let doc = harness.state().document();
+    let after: Vec<(f32, f32)> = picked.iter().map(|id| doc.nodes[id].pos).collect();
+    assert_eq!(after, before, "the drag is one undo step");
+}
+
+/// The value the gamma node's `gamma` slider shows (the default where unset).
+fn gamma_of(harness: &Harness<'static, EditorApp>) -> f32 {
+    match harness.state().document().nodes["gamma"]
+        .params
+        .get("gamma")
+    {
+        Some(inkgraph::graph::ParamValue::Float(x)) => *x as f32,
+        Some(other) => panic!("gamma.gamma is {other:?}"),
+        None => 2.2,
+    }
+}
+
+#[test]
+fn right_click_or_backspace_on_a_slider_resets_it_and_a_typed_value_is_one_undo_step() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let set = |harness: &mut Harness<'static, EditorApp>, x: f32| {
+        harness.state_mut().apply(
+            Edit::SetParam {
+                node: "gamma".into(),
+                param: "gamma".into(),
+                value: Value::Float(x),
+            },
+            false,
+        );
+    };
+    set(&mut harness, 2.9);
+    harness.state_mut().select("gamma");
+    harness.run_steps(2);
+    // Near the slider's left end, where a left click would set about 1.1.
+    let rect = harness.get_by_role(Role::Slider).rect();
+    let at = egui::pos2(rect.left() + 0.05 * rect.width(), rect.center().y);
+    harness.hover_at(at);
+    harness.run_steps(1);
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        harness.run_steps(1);
+    }
+    assert!(
+        (gamma_of(&harness) - 2.2).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+    harness.state_mut().undo();
+    harness.run_steps(1);
+    assert!(
+        (gamma_of(&harness) - 2.9).abs() < 1e-6,
+        "the reset is one step"
+    );
+
+    // Backspace with the pointer over the slider: reset, and the node stays.
+    harness.hover_at(at);
+    harness.run_steps(1);
+    harness.key_press(Key::Backspace);
+    harness.run_steps(2);
+    assert!(
+        (gamma_of(&harness) - 2.2).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+    assert!(harness.state().document().nodes.contains_key("gamma"));
+
+    // Typing 1.75 into the slider's field: one step.
+    set(&mut harness, 2.9);
+    harness.run_steps(1);
+    harness.get_by_role(Role::SpinButton).click();
+    harness.run_steps(2);
+    harness.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    harness.get_by_role(Role::SpinButton).type_text("1.75");
+    harness.run_steps(1);
+    harness.key_press(Key::Enter);
+    harness.run_steps(2);
+    assert!(
+        (gamma_of(&harness) - 1.75).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+    harness.state_mut().undo();
+    assert!(
+        (gamma_of(&harness) - 2.9).abs() < 1e-6,
+        "{}",
+        gamma_of(&harness)
+    );
+}
+
+#[test]
+fn a_file_with_a_missing_field_opens_the_editor_with_the_reason_and_is_not_saved_over() {
+    let (dir, _file, mut options) = setup();
+    let broken = dir.path().join("no_kind.ron");
+    let text = SKETCH.replacen("kind: \"gamma\",", "", 1);
+    std::fs::write(&broken, &text).expect("write");
+    options.graph = Some(broken.clone());
+    let mut harness = harness(options);
+    let (message, error) = harness.state().message().expect("the reason is shown");
+    assert!(error);
+    assert!(message.contains("no_kind.ron:"), "{message}");
+    assert!(message.contains("missing field named `kind`"), "{message}");
+    harness.get_by_label_contains("missing field named `kind`");
+    assert_eq!(
+        harness.state().file(),
+        None,
+        "untitled: Save asks for a name"
+    );
+    assert!(harness.state().document().nodes.contains_key("scene"));
+    harness.state_mut().save();
+    harness.run_steps(1);
+    assert_eq!(std::fs::read_to_string(&broken).unwrap(), text);
+}
+
+// Titles and Blender's gestures (#32).
+
+#[test]
+fn titles_show_the_id_once_and_a_graph_opens_at_a_legible_zoom() {
+    let (_dir, _file, options) = setup();
+    let harness = harness(options);
+    harness.get_by_label("hatch_ink (ink)");
+    harness.get_by_label("tone (tone_map)");
+    harness.get_by_label("gamma");
+    assert!(harness.query_by_label("gamma (gamma)").is_none());
+    let zoom = harness.state().graph_zoom();
+    assert!(
+        zoom >= 0.8,
+        "opened at zoom {zoom}: glyphs lose their thin strokes"
+    );
+    // The graph opens from its left end: the scene node is in the view.
+    let scene = harness.state().node_screen_rect("scene").unwrap();
+    assert!(scene.left() >= 0.0 && scene.top() >= 30.0, "{scene:?}");
+}
+
+#[test]
+fn dragging_a_node_by_its_title_moves_it_in_one_undo_step() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let before = harness.state().document().nodes["lighting"].pos;
+    let zoom = harness.state().graph_zoom();
+    // On the title's text ("lighting"), not beside it.
+    let title = harness
+        .state()
+        .node_screen_rect("lighting")
+        .unwrap()
+        .left_top()
+        + egui::vec2(40.0, 14.0) * zoom;
+    harness.hover_at(title);
+    harness.run_steps(1);
+    harness.drag_at(title);
+    harness.run_steps(1);
+    for i in 1..=4 {
+        harness.hover_at(title + egui::vec2(15.0, 10.0) * i as f32);
+        harness.run_steps(1);
+    }
+    harness.drop_at(title + egui::vec2(60.0, 40.0));
+    harness.run_steps(2);
+    let after = harness.state().document().nodes["lighting"].pos;
+    let moved = ((after.0 - before.0) * zoom, (after.1 - before.1) * zoom);
+    assert!(
+        (moved.0 - 60.0).abs() < 8.0 && (moved.1 - 40.0).abs() < 8.0,
+        "moved {moved:?} on screen"
+    );
+    harness.state_mut().undo();
+    assert_eq!(harness.state().document().nodes["lighting"].pos, before);
+}
+
+#[test]
+fn the_wheel_zooms_about_the_pointer() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let zoom = harness.state().graph_zoom();
+    let at = harness
+        .state()
+        .node_screen_rect("lighting")
+        .unwrap()
+        .center();
+    let before = harness.state().node_screen_rect("lighting").unwrap();
+    harness.hover_at(at);
+    harness.run_steps(1);
+    harness.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, -100.0),
+        phase: egui::TouchPhase::Move,
+        modifiers: Modifiers::NONE,
+    });
+    harness.run_steps(12);
+    let after = harness.state().node_screen_rect("lighting").unwrap();
+    let zoomed = harness.state().graph_zoom();
+    assert!(zoomed < zoom * 0.95, "zoom {zoom} → {zoomed}");
+    // The graph point under the pointer stays under it: the node's centre, here.
+    assert!(
+        (after.center() - at).length() < 2.0,
+        "{before:?} → {after:?}"
+    );
+}
+
+#[test]
+fn no_preset_lays_a_node_over_another() {
+    let mut overlaps = Vec::new();
+    for entry in std::fs::read_dir(common::root().join("graphs")).expect("graphs/") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "ron") {
+            continue;
+        }
+        let (_dir, _file, mut options) = setup();
+        options.graph = Some(path.clone());
+        let mut harness = harness(options);
+        harness.run_steps(4);
+        let app = harness.state();
+        let rects: Vec<(String, egui::Rect)> = app
+            .document()
+            .nodes
+            .keys()
+            .filter_map(|id| Some((id.clone(), app.node_screen_rect(id)?)))
+            .collect();
+        assert_eq!(
+            rects.len(),
+            app.document().nodes.len(),
+            "{path:?}: every node drawn"
+        );
+        for (i, (a, ra)) in rects.iter().enumerate() {
+            for (b, rb) in &rects[i + 1..] {
+                if ra.intersects(*rb) {
+                    overlaps.push(format!("{}: {a} and {b}", path.display()));
+                }
+            }
+        }
+    }
+    assert!(overlaps.is_empty(), "{overlaps:#?}");
+}
+
+#[test]
+fn thumbnails_can_be_turned_off_and_on_again() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let height =
+        |h: &Harness<'static, EditorApp>| h.state().node_screen_rect("lighting").unwrap().height();
+    let with = height(&harness);
+    harness.state_mut().set_thumbnails(false);
+    settle(&mut harness);
+    harness.run_steps(4);
+    let without = height(&harness);
+    let zoom = harness.state().graph_zoom();
+    assert!(
+        with - without >= 60.0 * zoom,
+        "{with} → {without}: the 64-point thumbnail went"
+    );
+    harness.state_mut().set_thumbnails(true);
+    settle(&mut harness);
+    harness.run_steps(4);
+    assert!((height(&harness) - with).abs() < 1.0);
+    assert_eq!(harness.state().thumbnail_ids().len(), 13);
 }

@@ -82,8 +82,8 @@ impl Default for EditorOptions {
 /// Why the editor could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum EditorError {
-    /// The graph file cannot be read or parsed at all (a file with validation problems
-    /// opens, with the problems shown on their nodes).
+    /// The graph file cannot be read or parsed at all (File → Open shows it; a file
+    /// with validation problems opens, with the problems shown on their nodes).
     #[error("{0}")]
     Graph(String),
     /// The model file cannot be loaded.
@@ -112,7 +112,10 @@ pub struct EditorApp {
     pub(super) shaders: ShaderWatch,
     /// The snarl view of the document.
     pub(super) view: GraphView,
+    /// The selected nodes: the only selection (see [`super::selection`]).
     pub(super) selected: BTreeSet<String>,
+    /// Where a Shift+drag box selection started (screen), while it is dragged.
+    pub(super) box_origin: Option<Pos2>,
     /// The socket shown in the large preview.
     pub(super) previewed: Endpoint,
     /// The document's problems, recomputed after every change.
@@ -123,6 +126,8 @@ pub struct EditorApp {
     pub(super) search: Option<(Pos2, Pos2)>,
     /// The keys window (F1) is open.
     pub(super) show_keys: bool,
+    /// Node thumbnails are rendered and shown (View → Thumbnails).
+    pub(super) show_thumbnails: bool,
     pub(super) dialog: Option<Dialog>,
     /// The file browser (open, save as, model, export, `Path` parameters).
     pub(super) browser: egui_file_dialog::FileDialog,
@@ -148,16 +153,16 @@ impl EditorApp {
         options: EditorOptions,
         render_state: RenderState,
     ) -> Result<EditorApp, EditorError> {
-        let (doc, saved) = match &options.graph {
-            Some(path) => read_document(path)?,
-            None => {
-                let doc = GraphDocument::from_ron(crate::defaults::GRAPH_RON)
-                    .expect("the embedded graph parses")
-                    .migrate();
-                let saved = canonical_ron(&doc, registry());
-                (doc, saved)
-            }
+        // A file that cannot be read or parsed does not stop the editor: it opens on the
+        // default look, untitled (so nothing is saved over the file), with the reason
+        // shown, as File → Open shows it.
+        let (opened, unopened) = match options.graph.as_deref().map(read_document) {
+            Some(Ok(read)) => (Some(read), None),
+            Some(Err(e)) => (None, Some(e)),
+            None => (None, None),
         };
+        let file = opened.as_ref().and(options.graph.clone());
+        let (doc, saved) = opened.unwrap_or_else(default_document);
         let model = load(options.model.as_deref())?;
         let timeline = Timeline::new(clips_of(&model));
         let link = PreviewLink::start(render_state, model);
@@ -168,23 +173,19 @@ impl EditorApp {
         });
         let mut app = EditorApp {
             catalog: registry(),
-            session: Session::new(
-                doc,
-                saved,
-                options.graph.clone(),
-                options.model.clone(),
-                &options.config_dir,
-            ),
+            session: Session::new(doc, saved, file, options.model.clone(), &options.config_dir),
             link,
             timeline,
             shaders: ShaderWatch::new(options.shaders.clone()),
             view: GraphView::default(),
             selected: BTreeSet::new(),
+            box_origin: None,
             previewed,
             problems: Problems::default(),
             message: None,
             search: None,
             show_keys: false,
+            show_thumbnails: true,
             dialog: recovered.map(|(autosave, text)| Dialog::Recover { autosave, text }),
             browser: super::browser::file_browser(),
             window: Window::default(),
@@ -194,9 +195,16 @@ impl EditorApp {
         if let Some(file) = app.session.file.clone() {
             app.remember(&file);
         }
+        app.view.fit_requested = Some(graph_view::Fit::Legible);
         app.check_shaders();
         app.refresh();
         app.restore_state();
+        if let Some(e) = unopened {
+            app.message = Some((
+                format!("{e} (not opened: this is the default look, untitled)"),
+                true,
+            ));
+        }
         Ok(app)
     }
 
@@ -340,6 +348,16 @@ impl EditorApp {
         self.preview_rect
     }
 
+    /// Turns the node thumbnails on or off, as View → Thumbnails does.
+    pub fn set_thumbnails(&mut self, on: bool) {
+        self.show_thumbnails = on;
+    }
+
+    /// The graph view's zoom in the last frame (1: a graph point is a screen point).
+    pub fn graph_zoom(&self) -> f32 {
+        self.view.to_global.scaling
+    }
+
     /// A node's rectangle on screen in the last frame (tests click it).
     pub fn node_screen_rect(&self, id: &str) -> Option<egui::Rect> {
         self.view.screen_rect(id)
@@ -381,11 +399,15 @@ impl EditorApp {
     /// frame.
     fn request_preview(&mut self) {
         let sizes = (self.options.preview_size, self.options.thumbnail_size);
-        let pose = (self.timeline.pose(), self.timeline.playing());
+        // Without thumbnails the request is the one a playing clip makes: the preview only.
+        let pose = (
+            self.timeline.pose(),
+            self.timeline.playing() || !self.show_thumbnails,
+        );
         let (session, catalog) = (&self.session, self.catalog);
         self.link
             .request(&session.doc, &self.previewed, sizes, pose, || {
-                session.checked_graph(catalog)
+                session.preview_graph(catalog)
             });
     }
 
@@ -580,6 +602,15 @@ impl EditorApp {
         let notices = self.link.wait_export(&self.session.doc);
         self.hear(notices);
     }
+}
+
+/// The embedded default look and its canonical text.
+fn default_document() -> (GraphDocument, String) {
+    let doc = GraphDocument::from_ron(crate::defaults::GRAPH_RON)
+        .expect("the embedded graph parses")
+        .migrate();
+    let saved = canonical_ron(&doc, registry());
+    (doc, saved)
 }
 
 /// The model's clips (none for a model that does not move).

@@ -13,17 +13,16 @@ use crate::graph::{Catalog, Endpoint, GraphDocument};
 use super::app::EditorApp;
 use super::graph_view::{self, Action, NodeCommand, Viewer};
 use super::node_search;
+use super::selection;
 
-/// The snarl widget's id (its selection lives in egui memory under it).
+/// The snarl widget's id (its transform and node sizes live in egui memory under it).
 const SNARL_ID: &str = "inkgraph.graph";
 
 impl EditorApp {
     /// The bounds of every node (as drawn last frame, else as placed in the document)
-    /// when a fit was asked for (Home, a new graph): (viewport, node bounds).
-    fn take_fit(&mut self) -> Option<(egui::Rect, egui::Rect)> {
-        if !std::mem::take(&mut self.view.fit_requested) {
-            return None;
-        }
+    /// when a fit was asked for (Home, a graph opened): (viewport, node bounds, how).
+    fn take_fit(&mut self) -> Option<(egui::Rect, egui::Rect, graph_view::Fit)> {
+        let fit = self.view.fit_requested.take()?;
         let bounds = self
             .view
             .rects
@@ -43,15 +42,31 @@ impl EditorApp {
                     })
                     .reduce(|a, b| a.union(b))
             });
-        bounds.map(|b| (self.view.viewport, b))
+        bounds.map(|b| (self.view.viewport, b, fit))
     }
 
-    /// The graph, node drags (one undo step per drag), selection by click, and the
-    /// actions of the view.
+    /// The wheel over the graph, unless Shift is held (Shift+wheel pans) or a popup is
+    /// open: (pointer, scroll delta) for [`Viewer::wheel_zoom`].
+    fn wheel_zoom(&self, ui: &egui::Ui) -> Option<(Pos2, egui::Vec2)> {
+        let (pointer, delta, shift) = ui.input(|i| {
+            (
+                i.pointer.latest_pos(),
+                i.smooth_scroll_delta(),
+                i.modifiers.shift,
+            )
+        });
+        let pointer = pointer.filter(|p| self.view.viewport.contains(*p))?;
+        let over_popup = ui.ctx().any_popup_open() || self.search.is_some();
+        (delta != egui::Vec2::ZERO && !shift && !over_popup).then_some((pointer, delta))
+    }
+
+    /// The graph, node drags (one undo step per drag), the selection, and the actions
+    /// of the view.
     pub(super) fn graph_panel(&mut self, ui: &mut egui::Ui) {
         self.view.viewport = ui.available_rect_before_wrap();
         let fit = self.take_fit();
         let output = graph_view::output_of(&self.session.doc);
+        let no_thumbnails = BTreeMap::new();
         // Pins are recorded as snarl draws them; nodes gone since do not linger.
         self.view.pins.borrow_mut().clear();
         let mut viewer = Viewer {
@@ -59,7 +74,10 @@ impl EditorApp {
             problems: &self.problems.nodes,
             costs: &self.link.costs,
             timings: self.options.timings,
-            thumbnails: &self.link.thumbnails,
+            thumbnails: match self.show_thumbnails {
+                true => &self.link.thumbnails,
+                false => &no_thumbnails,
+            },
             previewed: &self.previewed,
             output,
             selected: &self.selected,
@@ -68,40 +86,28 @@ impl EditorApp {
             pins: self.view.pins.clone(),
             to_global: self.view.to_global,
             fit,
+            hold_transform: self.boxing(),
+            wheel_zoom: self.wheel_zoom(ui),
         };
         let mut style = egui_snarl::ui::SnarlStyle::new();
         style.collapsible = Some(false);
-        egui_snarl::ui::SnarlWidget::new()
-            .id(egui::Id::new(SNARL_ID))
-            .style(style)
-            .show(&mut self.view.snarl, &mut viewer, ui);
+        // Pins on the node's edge: egui-snarl 0.12 reserves an inside output pin's room
+        // outside the node, so a label ran under its pin ("color" read "colo").
+        style.pin_placement = Some(egui_snarl::ui::PinPlacement::Edge);
+        let snarl = &mut self.view.snarl;
+        selection::without_shift(ui, |ui| {
+            egui_snarl::ui::SnarlWidget::new()
+                .id(egui::Id::new(SNARL_ID))
+                .style(style)
+                .show(snarl, &mut viewer, ui)
+        });
         let actions = std::mem::take(&mut viewer.actions);
         self.view.rects = std::mem::take(&mut viewer.rects);
         self.view.to_global = viewer.to_global;
 
-        // Node drags: one undo step per drag.
         let pointer_down = ui.input(|i| i.pointer.primary_down());
-        let moves = self.view.moves(&self.session.doc);
-        if !moves.is_empty() {
-            for m in moves {
-                self.apply(m, pointer_down);
-            }
-        } else if !pointer_down {
-            self.session.history.end_drag();
-        }
-        let click = ui.input(|i| {
-            (i.pointer.primary_clicked() && !i.modifiers.shift)
-                .then(|| i.pointer.interact_pos())
-                .flatten()
-        });
-        if let Some(pos) = click.filter(|p| self.view.viewport.contains(*p)) {
-            if self.search.is_none() && !ui.ctx().any_popup_open() {
-                match self.view.node_at(pos) {
-                    Some(id) => self.selected = BTreeSet::from([id.to_string()]),
-                    None => self.selected.clear(),
-                }
-            }
-        }
+        self.drag_nodes(pointer_down);
+        self.pointer_selection(ui);
         for action in actions {
             self.act(action);
         }
@@ -161,14 +167,12 @@ impl EditorApp {
         }
     }
 
-    /// The nodes a key acts on: the selection and snarl's box selection.
+    /// The nodes a key acts on: the selection.
     pub(super) fn targets(&self) -> Vec<String> {
-        let mut ids = self.selected.clone();
-        if let Some(ctx) = &self.window.ctx {
-            ids.extend(self.view.box_selection(ctx, egui::Id::new(SNARL_ID)));
-        }
-        ids.into_iter()
-            .filter(|id| self.session.doc.nodes.contains_key(id))
+        self.selected
+            .iter()
+            .filter(|id| self.session.doc.nodes.contains_key(*id))
+            .cloned()
             .collect()
     }
 

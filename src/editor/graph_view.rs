@@ -91,9 +91,25 @@ pub struct GraphView {
     pub to_global: TSTransform,
     /// The screen rectangle of the graph widget.
     pub viewport: Rect,
-    /// Fit every node into the view on the next frame (Home).
-    pub fit_requested: bool,
+    /// Fit the nodes into the view on the next frame: all of them (Home), or as many
+    /// as fit at a legible zoom (a graph just opened).
+    pub fit_requested: Option<Fit>,
 }
+
+/// How the view is fitted to the nodes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fit {
+    /// Every node in the view, at whatever zoom that takes (Home).
+    All,
+    /// At a zoom where titles and socket names are whole ([`LEGIBLE_SCALE`] to 1):
+    /// all the nodes when they fit, else the graph from its left end (its inputs), the
+    /// rest a pan away. Below that zoom egui's glyphs lose their thin strokes (the
+    /// underscores of `hatch_ink` vanished), so a graph never opens there.
+    Legible,
+}
+
+/// The smallest zoom a graph opens at (see [`Fit::Legible`]).
+pub const LEGIBLE_SCALE: f32 = 0.8;
 
 impl Default for GraphView {
     fn default() -> Self {
@@ -105,7 +121,7 @@ impl Default for GraphView {
             pins: PinRects::default(),
             to_global: TSTransform::IDENTITY,
             viewport: Rect::NOTHING,
-            fit_requested: false,
+            fit_requested: None,
         }
     }
 }
@@ -171,26 +187,27 @@ impl GraphView {
         Some(InPinId { node, input })
     }
 
-    /// Moves made by dragging nodes this frame, as edits against `doc`.
-    pub fn moves(&self, doc: &GraphDocument) -> Vec<Edit> {
+    /// Nodes dragged this frame: each node whose view position left its document
+    /// position, and by how much (graph space).
+    pub fn dragged(&self, doc: &GraphDocument) -> Vec<(String, egui::Vec2)> {
         self.snarl
             .nodes_pos_ids()
-            .filter_map(|(nid, pos, node)| {
-                let _ = nid;
+            .filter_map(|(_, pos, node)| {
                 let old = doc.nodes.get(&node.id)?.pos;
-                ((old.0 - pos.x).abs() > 0.01 || (old.1 - pos.y).abs() > 0.01).then(|| Edit::Move {
-                    node: node.id.clone(),
-                    pos: (pos.x, pos.y),
-                })
+                let delta = pos - Pos2::new(old.0, old.1);
+                (delta.x.abs() > 0.01 || delta.y.abs() > 0.01).then(|| (node.id.clone(), delta))
             })
             .collect()
     }
 
-    /// Ids of the nodes selected with snarl's box or shift-click selection.
-    pub fn box_selection(&self, ctx: &egui::Context, widget_id: egui::Id) -> BTreeSet<String> {
-        egui_snarl::ui::get_selected_nodes(widget_id, ctx)
-            .into_iter()
-            .filter_map(|nid| self.snarl.get_node(nid).map(|n| n.id.clone()))
+    /// Ids of the nodes whose rectangle in the last frame meets `screen` (a box
+    /// selection).
+    pub fn nodes_in(&self, screen: Rect) -> BTreeSet<String> {
+        let at = Rect::from_two_pos(self.to_graph(screen.min), self.to_graph(screen.max));
+        self.rects
+            .iter()
+            .filter(|(_, r)| r.intersects(at))
+            .map(|(id, _)| id.clone())
             .collect()
     }
 
@@ -292,9 +309,18 @@ pub struct Viewer<'a> {
     pub pins: PinRects,
     /// The current transform, reported by snarl (and overridden by a fit).
     pub to_global: TSTransform,
-    /// A fit to compute this frame: (viewport, node bounds).
-    pub fit: Option<(Rect, Rect)>,
+    /// A fit to compute this frame: (viewport, node bounds, how).
+    pub fit: Option<(Rect, Rect, Fit)>,
+    /// Keep last frame's transform (a box selection is being dragged, which would
+    /// otherwise pan the canvas).
+    pub hold_transform: bool,
+    /// The wheel turned over the graph this frame: (pointer on screen, scroll delta).
+    /// The wheel zooms about the pointer, as in Blender; egui's scene would pan.
+    pub wheel_zoom: Option<(Pos2, egui::Vec2)>,
 }
+
+/// Zoom per scrolled point: one wheel notch (about 50 points) zooms by about 1.1.
+const WHEEL_ZOOM: f32 = 0.002;
 
 impl Viewer<'_> {
     fn tracked(&self, info: PinInfo, key: (NodeId, usize, bool)) -> TrackedPin {
@@ -335,11 +361,12 @@ impl Viewer<'_> {
 }
 
 impl SnarlViewer<ViewNode> for Viewer<'_> {
+    /// The id once, and the kind only where it differs (`hatch_ink (ink)`, `gamma`).
     fn title(&mut self, node: &ViewNode) -> String {
-        if node.spec.is_some() {
-            format!("{} ({})", node.id, node.kind)
-        } else {
-            format!("{} (missing kind \"{}\")", node.id, node.kind)
+        match node.spec {
+            Some(_) if node.kind == node.id => node.id.clone(),
+            Some(_) => format!("{} ({})", node.id, node.kind),
+            None => format!("{} (missing kind \"{}\")", node.id, node.kind),
         }
     }
 
@@ -384,7 +411,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         if self.problems.contains_key(&n.id) {
             title = title.color(Color32::from_rgb(230, 80, 80));
         }
-        ui.label(title);
+        // Not selectable: a drag on the title moves the node instead of selecting text.
+        ui.add(egui::Label::new(title).selectable(false));
         if n.muted {
             ui.label(egui::RichText::new("muted").small().weak());
         }
@@ -416,7 +444,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
                 } else {
                     s.name.to_string()
                 };
-                ui.label(text).on_hover_text(format!("{}: {}", s.ty, s.doc));
+                ui.add(egui::Label::new(text).selectable(false))
+                    .on_hover_text(format!("{}: {}", s.ty, s.doc));
                 let info = PinInfo::circle().with_fill(socket_colour(s.ty));
                 self.tracked(info, key)
             }
@@ -447,7 +476,11 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             text = text.color(Color32::from_rgb(120, 220, 120));
         }
         let r = ui
-            .add(egui::Label::new(text).sense(egui::Sense::click()))
+            .add(
+                egui::Label::new(text)
+                    .sense(egui::Sense::click())
+                    .selectable(false),
+            )
             .on_hover_text(format!("{ty}: {doc}\nclick: show in the preview"));
         let info = PinInfo::circle().with_fill(socket_colour(ty));
         let tracked = self.tracked(info, key);
@@ -626,15 +659,36 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
     }
 
     fn current_transform(&mut self, to_global: &mut TSTransform, _snarl: &mut Snarl<ViewNode>) {
-        if let Some((viewport, bounds)) = self.fit.take() {
+        if self.hold_transform {
+            *to_global = self.to_global;
+        }
+        if let Some((pointer, delta)) = self.wheel_zoom.take() {
+            // Undo egui's pan by the same delta, then zoom about the pointer.
+            let unpanned = TSTransform::from_translation(-delta) * *to_global;
+            let factor = (delta.x + delta.y) * WHEEL_ZOOM;
+            let scale = (unpanned.scaling * factor.exp()).clamp(0.1, 2.0);
+            let zoom = scale / unpanned.scaling;
+            *to_global = TSTransform::from_translation(pointer.to_vec2())
+                * TSTransform::from_scaling(zoom)
+                * TSTransform::from_translation(-pointer.to_vec2())
+                * unpanned;
+        }
+        if let Some((viewport, bounds, fit)) = self.fit.take() {
             let bounds = bounds.expand(40.0);
-            let scale = (viewport.width() / bounds.width())
-                .min(viewport.height() / bounds.height())
-                .clamp(0.1, 2.0);
-            *to_global = TSTransform::new(
-                viewport.center().to_vec2() - bounds.center().to_vec2() * scale,
-                scale,
-            );
+            let whole =
+                (viewport.width() / bounds.width()).min(viewport.height() / bounds.height());
+            let scale = match fit {
+                Fit::All => whole.clamp(0.1, 2.0),
+                Fit::Legible => whole.clamp(LEGIBLE_SCALE, 1.0),
+            };
+            let mut offset = viewport.center().to_vec2() - bounds.center().to_vec2() * scale;
+            if bounds.width() * scale > viewport.width() {
+                offset.x = viewport.left() - bounds.left() * scale;
+            }
+            if bounds.height() * scale > viewport.height() {
+                offset.y = viewport.top() - bounds.top() * scale;
+            }
+            *to_global = TSTransform::new(offset, scale);
         }
         self.to_global = *to_global;
     }

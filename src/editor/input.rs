@@ -12,6 +12,7 @@ use crate::graph::edit::fragment;
 
 use super::app::EditorApp;
 use super::dialogs::Then;
+use super::graph_view::Fit;
 use super::node_search;
 
 impl EditorApp {
@@ -80,11 +81,14 @@ impl EditorApp {
             self.show_keys = !self.show_keys;
         }
         if pressed(Key::Home) {
-            self.view.fit_requested = true;
+            self.view.fit_requested = Some(Fit::All);
         }
         let shift_a = ctx.input(|i| i.modifiers.shift && i.key_pressed(Key::A));
         if in_graph && (pressed(Key::Space) || shift_a) && self.search.is_none() {
             self.search = Some((pointer, self.view.to_graph(pointer)));
+        }
+        if pressed(Key::Escape) {
+            self.selected.clear();
         }
         let targets = self.targets();
         if !targets.is_empty() {
@@ -146,7 +150,10 @@ impl EditorApp {
             self.search = None;
             self.add_node(kind, (graph.x, graph.y), None);
         } else if escape || clicked_outside {
+            // A cancelled search starts empty next time, and its Esc clears nothing else.
             self.search = None;
+            node_search::forget_query(ctx);
+            ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, Key::Escape));
         }
     }
 }
