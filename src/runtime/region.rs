@@ -464,7 +464,7 @@ mod tests {
     fn a_walking_fox_is_culled_by_its_body_parts_not_one_box() {
         // The Fox at Walk 0.4 s seen from the side: the region of the boxes that hold
         // the pose (what a GPU pose is culled by) holds the posed mesh's and stays
-        // within 1.6 times its pixels; one box round the pose took more than twice.
+        // within 1.35 times its pixels (1.26); one box round the pose took 1.58.
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/Fox.glb");
         let fox = crate::scene::load_model(&path).expect("assets/Fox.glb");
         let motion = fox.motion.as_ref().expect("the Fox moves");
