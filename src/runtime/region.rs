@@ -500,7 +500,7 @@ mod tests {
         }
         let (m, p, o) = (mesh.area() as f64, parts.area() as f64, one.area() as f64);
         assert!(
-            p <= 1.6 * m,
+            p <= 1.35 * m,
             "the parts' region is {p} pixels for a mesh of {m}"
         );
         assert!(o > p, "one box ({o}) is no larger than the parts ({p})");
