@@ -425,6 +425,19 @@ mod tests {
         assert_eq!(model_region(Shape::Mesh(&sphere), &behind, 0), None);
     }
 
+    /// Fails unless every pixel of `inner` is in `outer`.
+    fn assert_holds(outer: &Region, inner: &Region, what: &str) {
+        for r in inner.rects() {
+            for (x, y) in (r.y0..r.y1).flat_map(|y| (r.x0..r.x1).map(move |x| (x, y))) {
+                let inside = outer
+                    .rects()
+                    .iter()
+                    .any(|b| (b.x0..b.x1).contains(&x) && (b.y0..b.y1).contains(&y));
+                assert!(inside, "({x}, {y}) is outside the region of {what}");
+            }
+        }
+    }
+
     #[test]
     fn a_box_covers_what_it_holds_and_no_more_than_its_square() {
         // The sphere's box, seen head-on: its region holds the sphere's, and is the
@@ -434,15 +447,7 @@ mod tests {
         let held = Shape::Boxes(std::slice::from_ref(&sphere.bounds));
         let boxed = model_region(held, &frame, 0).expect("on screen");
         let mesh = model_region(Shape::Mesh(&sphere), &frame, 0).expect("on screen");
-        for r in mesh.rects() {
-            for (x, y) in (r.y0..r.y1).flat_map(|y| (r.x0..r.x1).map(move |x| (x, y))) {
-                let inside = boxed
-                    .rects()
-                    .iter()
-                    .any(|b| (b.x0..b.x1).contains(&x) && (b.y0..b.y1).contains(&y));
-                assert!(inside, "({x}, {y}) of the sphere is outside its box");
-            }
-        }
+        assert_holds(&boxed, &mesh, "the sphere's box");
         assert_eq!(
             boxed.bounds(),
             Rect {
@@ -486,18 +491,7 @@ mod tests {
                 .expect("vertices"),
         ];
         let one = model_region(Shape::Boxes(&pose), &frame, 0).expect("on screen");
-        for r in mesh.rects() {
-            for (x, y) in (r.y0..r.y1).flat_map(|y| (r.x0..r.x1).map(move |x| (x, y))) {
-                let inside = parts
-                    .rects()
-                    .iter()
-                    .any(|b| (b.x0..b.x1).contains(&x) && (b.y0..b.y1).contains(&y));
-                assert!(
-                    inside,
-                    "({x}, {y}) of the posed Fox is outside its parts' region"
-                );
-            }
-        }
+        assert_holds(&parts, &mesh, "the posed Fox's parts");
         let (m, p, o) = (mesh.area() as f64, parts.area() as f64, one.area() as f64);
         assert!(
             p <= 1.35 * m,
