@@ -352,8 +352,8 @@ fn info_lists_what_a_compressed_file_uses_and_what_is_ignored() {
 }
 
 #[test]
-fn readme_lists_every_known_extension_with_what_inkgraph_does() {
-    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+fn the_models_doc_lists_every_known_extension_with_what_inkgraph_does() {
+    let doc = std::fs::read_to_string(common::root().join("docs/models.md")).unwrap();
     for e in EXTENSIONS {
         let word = match e.support {
             Support::Read => "supported",
@@ -361,10 +361,12 @@ fn readme_lists_every_known_extension_with_what_inkgraph_does() {
             Support::Ignored => "ignored",
             Support::Refused => "refused",
         };
-        let row = readme
+        let row = doc
             .lines()
             .find(|l| l.starts_with("| ") && l.contains(&format!("`{}`", e.name)))
-            .unwrap_or_else(|| panic!("README's extension table has no row for {}", e.name));
+            .unwrap_or_else(|| {
+                panic!("docs/models.md's extension table has no row for {}", e.name)
+            });
         assert!(row.contains(&format!(" | {word} | ")), "{}: {row}", e.name);
     }
 }

@@ -1,5 +1,5 @@
 //! The glTF extensions inkgraph knows and what it does with each ([`EXTENSIONS`], the
-//! table README's Models section shows), and the parse that applies it before the
+//! table docs/models.md shows), and the parse that applies it before the
 //! `gltf` crate validates the document ([`parse`]).
 //!
 //! The crate refuses every required extension it does not implement itself (its
