@@ -6,9 +6,8 @@
 // trans / linearDepth · 0.5, made exact in pixels for either projection. Pointwise: the
 // stroke pattern depends on the pixel's position, not on its neighbours.
 #define_import_path inkgraph::pointwise::hatch
-#import inkgraph::frame::{frame, pixel_footprint}
+#import inkgraph::frame::{frame, shifted_pattern_point}
 #import inkgraph::noise::row_noise
-#import inkgraph::safe::safe_div
 
 // Angles in radians, spacings, widths and the wobble in pixels.
 struct Params {
@@ -81,14 +80,8 @@ fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>,
         return out;
     }
     let diffuse = terms.x;
-    let depth = depth_texel.r;
-    // The model's view-space translation in pixels at this depth; the footprint is
-    // proportional to depth in perspective, so safe_div guards depth → 0.
-    let footprint = pixel_footprint(depth);
-    let shift = vec2<f32>(safe_div(frame.translation.x, footprint, 1e-30), safe_div(frame.translation.y, footprint, 1e-30));
-    // Pattern coordinates: pixels with y up, like the view, moved back by the shift.
-    let centre = vec2<f32>(p) + 0.5;
-    let q = vec2<f32>(centre.x, -centre.y) - shift;
+    // Pattern coordinates: pixels with y up, moved back by the model's translation.
+    let q = shifted_pattern_point(p, depth_texel.r);
     // One set of strokes per pixel, its parameters chosen first: a branch per set would
     // cost both on lavapipe, which runs every side of a branch.
     let in_shadow = diffuse < params.shadow_threshold;

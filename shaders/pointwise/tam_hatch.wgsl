@@ -6,7 +6,7 @@
 // allows for an `R8Unorm` texture. Pointwise: the map is placed by the pixel's position
 // or the surface point rebuilt from its depth, never by its neighbours.
 #define_import_path inkgraph::pointwise::tam_hatch
-#import inkgraph::frame::{frame, pixel_footprint}
+#import inkgraph::frame::{frame, pixel_footprint, shifted_pattern_point}
 #import inkgraph::rebuild::view_point_at
 #import inkgraph::safe::safe_div
 
@@ -120,10 +120,7 @@ fn inked(ink: f32) -> Out {
 // screen_shift: screen pixels (y up) shifted by the model's view-space translation at the pixel's
 // depth, as `hatch` shifts its lines; the finest level at `scale` pixels a texel.
 fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, map: texture_2d<f32>) -> Out {
-    let footprint = pixel_footprint(depth_texel.r);
-    let shift = vec2<f32>(safe_div(frame.translation.x, footprint, 1e-30), safe_div(frame.translation.y, footprint, 1e-30));
-    let centre = vec2<f32>(p) + 0.5;
-    let q = vec2<f32>(centre.x, -centre.y) - shift;
+    let q = shifted_pattern_point(p, depth_texel.r);
     let uv = q / (params.size * params.scale);
     let lod = max(-log2(params.scale), 0.0);
     let ink = ink_at(params, map, uv, lod, darkness_of(terms));

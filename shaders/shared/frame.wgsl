@@ -70,3 +70,15 @@ fn pixel_footprint(depth: f32) -> f32 {
     let extent = select(2.0 * max(depth, 0.0), 2.0, frame.depth_range.z > 0.5);
     return safe_div(extent, focal * frame.size.y, 1e-30);
 }
+
+// Where pixel `p` at linear view depth `depth` is in a screen-space pattern that follows
+// the model: the pixel's centre in pixels with y up (like the view), moved back by the
+// model's view-space translation in pixels at that depth, the paper's trans / depth
+// made exact for either projection (`hatch`, `tam_hatch`'s screen_shift). The footprint
+// is proportional to depth in perspective, so safe_div guards depth → 0.
+fn shifted_pattern_point(p: vec2<i32>, depth: f32) -> vec2<f32> {
+    let footprint = pixel_footprint(depth);
+    let shift = vec2<f32>(safe_div(frame.translation.x, footprint, 1e-30), safe_div(frame.translation.y, footprint, 1e-30));
+    let centre = vec2<f32>(p) + 0.5;
+    return vec2<f32>(centre.x, -centre.y) - shift;
+}

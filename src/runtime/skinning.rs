@@ -79,17 +79,16 @@ impl GpuSkin {
                 gpu.info.name, gpu.info.backend
             )));
         }
-        let (words, layout) = bound_words(model, motion);
         let device = &gpu.device;
         let largest = device.limits().max_storage_buffer_binding_size;
+        let (palette, weights) = motion.palette_and_weights(None, 0.0);
+        let (words, layout) = bound_words(model, motion, palette.len());
         let bytes = 4 * words.len() as u64;
         if bytes > largest {
             return Ok(Err(format!(
                 "its bindings take {bytes} bytes, over the adapter's largest storage binding ({largest})"
             )));
         }
-        let palette = motion.joint_matrices(None, 0.0);
-        let weights = motion.morph_weights(None, 0.0);
         let pose_len = pose_floats(palette.len(), weights.len());
         if 4 * pose_len as u64 > largest {
             return Ok(Err(format!(
@@ -184,10 +183,7 @@ impl GpuSkin {
     /// Poses the vertex buffer at time `t` of `clip` (`None`: the rest pose): one
     /// submission of the two passes. Returns whether the pose changed.
     pub(super) fn pose(&mut self, gpu: &Gpu, motion: &Motion, clip: Option<usize>, t: f32) -> bool {
-        let pose = (
-            motion.joint_matrices(clip, t),
-            motion.morph_weights(clip, t),
-        );
+        let pose = motion.palette_and_weights(clip, t);
         if self.last.as_ref() == Some(&pose) {
             return false;
         }
@@ -249,8 +245,9 @@ fn pose_floats(matrices: usize, weights: usize) -> usize {
     (16 * matrices + weights).div_ceil(4).max(1) * 4
 }
 
-/// `skin.wgsl`'s `bound` array and layout for `model`'s vertices as `motion` binds them.
-fn bound_words(model: &Model, motion: &Motion) -> (Vec<u32>, Layout) {
+/// `skin.wgsl`'s `bound` array and layout for `model`'s vertices as `motion` binds them,
+/// over a palette of `palette_len` matrices.
+fn bound_words(model: &Model, motion: &Motion, palette_len: usize) -> (Vec<u32>, Layout) {
     let bindings = motion.bindings();
     let n = bindings.len();
     let bits = |v: glam::Vec3| v.to_array().map(f32::to_bits);
@@ -297,7 +294,7 @@ fn bound_words(model: &Model, motion: &Motion) -> (Vec<u32>, Layout) {
         influences_at,
         morphs_at,
         flat_at,
-        weights_at: 16 * motion.joint_matrices(None, 0.0).len() as u32,
+        weights_at: 16 * palette_len as u32,
         row: ROW_GROUPS * WORKGROUP,
         _pad: 0,
         recentre,

@@ -175,27 +175,31 @@ impl Motion {
         );
     }
 
-    /// The palette the GPU's skinning pass uploads for this pose: one matrix per
-    /// palette entry ([`Influence::matrix`]), already carrying the recentring, so a
-    /// vertex's position is `Σ wᵢ · M[mᵢ] · (local + Σ morph weight · delta)` in the
-    /// model's recentred frame.
-    pub fn joint_matrices(&self, clip: Option<usize>, t: f32) -> Vec<Mat4> {
+    /// What the GPU's skinning pass uploads for this pose, from one evaluation of the
+    /// node tree: the palette, one matrix per palette entry ([`Influence::matrix`])
+    /// already carrying the recentring, so a vertex's position is
+    /// `Σ wᵢ · M[mᵢ] · (local + Σ morph weight · delta)` in the model's recentred frame;
+    /// and every morphed mesh instance's weights ([`MorphDelta::weight`] indexes them).
+    pub fn palette_and_weights(&self, clip: Option<usize>, t: f32) -> (Vec<Mat4>, Vec<f32>) {
         let state = self.state(clip, t);
         let recentre = DMat4::from_translation(-self.origin);
-        self.palette_of(&state)
+        let palette = self
+            .palette_of(&state)
             .into_iter()
             .map(|m| (recentre * m).as_mat4())
-            .collect()
+            .collect();
+        let weights = state.weights.iter().map(|&w| w as f32).collect();
+        (palette, weights)
     }
 
-    /// Every morphed mesh instance's weights for this pose ([`MorphDelta::weight`]
-    /// indexes them).
+    /// The palette of [`Motion::palette_and_weights`].
+    pub fn joint_matrices(&self, clip: Option<usize>, t: f32) -> Vec<Mat4> {
+        self.palette_and_weights(clip, t).0
+    }
+
+    /// The morph weights of [`Motion::palette_and_weights`].
     pub fn morph_weights(&self, clip: Option<usize>, t: f32) -> Vec<f32> {
-        self.state(clip, t)
-            .weights
-            .iter()
-            .map(|&w| w as f32)
-            .collect()
+        self.palette_and_weights(clip, t).1
     }
 
     /// Each vertex's mesh-space data, influences and morph displacements.
