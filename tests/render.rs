@@ -408,3 +408,54 @@ fn a_frame_without_profiling_renders_the_same_and_times_no_pass() {
         assert!(timed(&profiled) > 0 && timed(&again) == timed(&profiled));
     }
 }
+
+/// `render --frames` submits the next frame before the last one is read (its readback
+/// and PNG overlap the GPU's work): a frame finished late, on another thread, after
+/// later frames were submitted into the same pooled textures, still holds its own
+/// image, not theirs. Three turntable poses of the sketch look on the Fox, at 200²
+/// (not a multiple of 64 pixels: the copy's padded rows are decoded too).
+#[test]
+fn a_frame_read_after_later_ones_were_submitted_keeps_its_own_image() {
+    let mut graph = common::preset("sketch.ron");
+    let mut renderer = common::renderer(common::fox());
+    let pose = |graph: &mut Graph, degrees: u32| {
+        graph
+            .set_param("scene", "rotate", &format!("0,{degrees},0"))
+            .expect("rotate");
+    };
+    let angles = [0, 40, 80];
+    let alone: Vec<_> = angles
+        .iter()
+        .map(|&degrees| {
+            pose(&mut graph, degrees);
+            renderer.render(&graph, 200, 200).expect("render").image
+        })
+        .collect();
+    assert_ne!(alone[0].pixels, alone[1].pixels, "the poses differ");
+    let pending: Vec<_> = angles
+        .iter()
+        .map(|&degrees| {
+            pose(&mut graph, degrees);
+            renderer.submit(&graph, 200, 200).expect("submit")
+        })
+        .collect();
+    // The last first, the first last, each on a thread of its own.
+    let mut read: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = pending
+            .into_iter()
+            .rev()
+            .map(|frame| scope.spawn(move || frame.finish().expect("finish").image))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("join"))
+            .collect()
+    });
+    read.reverse();
+    for ((degrees, alone), read) in angles.iter().zip(&alone).zip(&read) {
+        assert!(
+            alone.pixels == read.pixels,
+            "the frame at {degrees}° read after later ones differs from it rendered alone"
+        );
+    }
+}

@@ -19,6 +19,7 @@ mod generate;
 mod gpu;
 mod gpu_scene;
 mod images;
+mod in_flight;
 mod kind;
 mod kind_shaders;
 mod pass;
@@ -49,6 +50,7 @@ pub use gpu::{ErrorSink, Gpu, HeadlessDevice, TargetCaps};
 pub use gpu_scene::{GpuScene, MeshPipeline};
 pub use images::check_paths;
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
+pub use in_flight::{PendingFrame, RenderedFrame};
 pub use kind::{
     kind_shape, shaders_of, IgnoresInput, Inputs, KindCatalog, KindHints, NodeKind, PointwiseEntry,
     Prepared,
@@ -63,7 +65,7 @@ pub use pipelines::{
 pub use playback::{no_such_clip, Playback, PosedOn};
 pub(crate) use pool::PooledTexture;
 pub use readback::Image;
-pub use renderer::{Frame, RenderedFrame, Renderer, DEFAULT_MEMORY_BUDGET};
+pub use renderer::{Frame, Renderer, DEFAULT_MEMORY_BUDGET};
 pub(crate) use retained::hash_of;
 pub use retained::DEFAULT_CACHE_BUDGET;
 pub use shader::{ShaderComposer, ShaderOverrides, SHARED_MODULES};

@@ -1,6 +1,8 @@
 //! Copying a texture back to the CPU as f32 RGBA, whatever its format, so the CLI can
 //! write images and tests can inspect exact values (NaN checks, level counts).
 
+use half::slice::HalfFloatSliceExt;
+
 use crate::graph::SocketType;
 
 use super::formats::format_of;
@@ -44,18 +46,21 @@ impl Image {
             }
             _ => 1.0,
         };
-        let encode = |v: f32| -> u8 {
-            let v = match self.ty {
-                SocketType::Normal => v * 0.5 + 0.5,
-                SocketType::Position => v.abs() * scale,
-                _ => v * scale,
-            };
-            (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+        // Each channel is v·mul + add (of |v| for positions), clamped and rounded.
+        let (mul, add, abs) = match self.ty {
+            SocketType::Normal => (0.5, 0.5, false),
+            SocketType::Position => (scale, 0.0, true),
+            _ => (scale, 0.0, false),
         };
-        image::RgbImage::from_fn(self.width, self.height, |x, y| {
-            let p = self.at(x, y);
-            image::Rgb([encode(p[0]), encode(p[1]), encode(p[2])])
-        })
+        let encode = |v: f32| -> u8 {
+            let v = if abs { v.abs() } else { v };
+            ((v * mul + add).clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+        };
+        let mut bytes = Vec::with_capacity(self.pixels.len() * 3);
+        for p in &self.pixels {
+            bytes.extend_from_slice(&[encode(p[0]), encode(p[1]), encode(p[2])]);
+        }
+        image::RgbImage::from_raw(self.width, self.height, bytes).expect("three bytes a pixel")
     }
 }
 
@@ -69,44 +74,45 @@ pub fn padded_row_bytes(width: u32, ty: SocketType) -> u32 {
 }
 
 /// Decodes a mapped copy buffer into an [`Image`]; `None` when the pixels do not fit in
-/// memory (an allocation failure must not abort the process).
+/// memory (an allocation failure must not abort the process). The format is matched
+/// once a row, not once a pixel: a 2048² frame has four million pixels.
 pub fn decode(bytes: &[u8], width: u32, height: u32, ty: SocketType) -> Option<Image> {
     let row = padded_row_bytes(width, ty) as usize;
+    let format = format_of(ty);
+    let texel = format.block_copy_size(None).expect("uncompressed format") as usize;
     let mut pixels = Vec::new();
     pixels
         .try_reserve_exact(width as usize * height as usize)
         .ok()?;
+    let mut halves = Vec::new();
+    let f32_at = |t: &[u8], i: usize| f32::from_le_bytes([t[i], t[i + 1], t[i + 2], t[i + 3]]);
     for y in 0..height as usize {
-        let line = &bytes[y * row..];
-        for x in 0..width as usize {
-            pixels.push(match format_of(ty) {
-                wgpu::TextureFormat::Rgba16Float => {
-                    let h = |i: usize| {
-                        half::f16::from_le_bytes([line[x * 8 + i * 2], line[x * 8 + i * 2 + 1]])
-                            .to_f32()
-                    };
-                    [h(0), h(1), h(2), h(3)]
-                }
-                wgpu::TextureFormat::Rgba32Float => {
-                    let f = |i: usize| {
-                        f32::from_le_bytes(
-                            line[x * 16 + i * 4..x * 16 + i * 4 + 4]
-                                .try_into()
-                                .expect("4 bytes"),
-                        )
-                    };
-                    [f(0), f(1), f(2), f(3)]
-                }
-                wgpu::TextureFormat::R32Float => {
-                    let v = f32::from_le_bytes(line[x * 4..x * 4 + 4].try_into().expect("4 bytes"));
-                    [v, v, v, 1.0]
-                }
-                wgpu::TextureFormat::R8Unorm => {
-                    let v = f32::from(line[x]) / 255.0;
-                    [v, v, v, 1.0]
-                }
-                other => unreachable!("socket textures never use {other:?}"),
-            });
+        let line = bytes[y * row..].chunks_exact(texel).take(width as usize);
+        match format {
+            wgpu::TextureFormat::Rgba16Float => {
+                // A row at a time through `half`'s slice conversion (F16C where the CPU
+                // has it): a value at a time, this was most of a 2048² readback.
+                halves.clear();
+                halves.extend(
+                    bytes[y * row..y * row + width as usize * texel]
+                        .chunks_exact(2)
+                        .map(|b| half::f16::from_le_bytes([b[0], b[1]])),
+                );
+                let start = pixels.len();
+                pixels.resize(start + width as usize, [0.0; 4]);
+                halves.convert_to_f32_slice(bytemuck::cast_slice_mut(&mut pixels[start..]));
+            }
+            wgpu::TextureFormat::Rgba32Float => pixels
+                .extend(line.map(|t| [f32_at(t, 0), f32_at(t, 4), f32_at(t, 8), f32_at(t, 12)])),
+            wgpu::TextureFormat::R32Float => pixels.extend(line.map(|t| {
+                let v = f32_at(t, 0);
+                [v, v, v, 1.0]
+            })),
+            wgpu::TextureFormat::R8Unorm => pixels.extend(line.map(|t| {
+                let v = f32::from(t[0]) / 255.0;
+                [v, v, v, 1.0]
+            })),
+            other => unreachable!("socket textures never use {other:?}"),
         }
     }
     Some(Image {
@@ -144,13 +150,18 @@ impl Readback {
         }
     }
 
-    /// The image, and the buffer for the next frame to reuse.
+    /// The image, and the buffer for the next frame to reuse; waits for `submitted`
+    /// (the submission holding the copy), or for all submitted work.
     pub(super) fn finish(
         self,
         device: &wgpu::Device,
+        submitted: Option<wgpu::SubmissionIndex>,
     ) -> Result<(Image, wgpu::Buffer), RuntimeError> {
-        let bytes = map_read(device, &self.buffer)?;
-        let image = decode(&bytes, self.width, self.height, self.ty).ok_or_else(|| {
+        let (width, height, ty) = (self.width, self.height, self.ty);
+        let image = map_then(device, &self.buffer, submitted, |bytes| {
+            decode(bytes, width, height, ty)
+        })?
+        .ok_or_else(|| {
             RuntimeError::Memory(format!(
                 "out of memory decoding the {}x{} image",
                 self.width, self.height
@@ -206,13 +217,36 @@ pub(crate) fn map_read(
     device: &wgpu::Device,
     buffer: &wgpu::Buffer,
 ) -> Result<Vec<u8>, RuntimeError> {
+    map_then(device, buffer, None, |mapped| {
+        let mut bytes = Vec::new();
+        bytes.try_reserve_exact(mapped.len()).map_err(|_| {
+            RuntimeError::Memory(format!("out of memory reading back {} bytes", mapped.len()))
+        })?;
+        bytes.extend_from_slice(mapped);
+        Ok(bytes)
+    })?
+}
+
+/// Maps a buffer, waits for the GPU (only up to `submitted`, the submission that wrote
+/// the buffer, where given: work submitted after it runs on meanwhile), and hands the
+/// mapped bytes to `read`, unmapping after: a frame's image is decoded straight from
+/// the mapping, not from a copy of it.
+fn map_then<T>(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    submitted: Option<wgpu::SubmissionIndex>,
+    read: impl FnOnce(&[u8]) -> T,
+) -> Result<T, RuntimeError> {
     let slice = buffer.slice(..);
     let (sender, receiver) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = sender.send(r);
     });
     device
-        .poll(wgpu::PollType::wait_indefinitely())
+        .poll(wgpu::PollType::Wait {
+            submission_index: submitted,
+            timeout: None,
+        })
         .map_err(|e| RuntimeError::Gpu(e.to_string()))?;
     receiver
         .recv()
@@ -221,12 +255,8 @@ pub(crate) fn map_read(
     let mapped = slice
         .get_mapped_range()
         .map_err(|e| RuntimeError::Gpu(e.to_string()))?;
-    let mut bytes = Vec::new();
-    bytes.try_reserve_exact(mapped.len()).map_err(|_| {
-        RuntimeError::Memory(format!("out of memory reading back {} bytes", mapped.len()))
-    })?;
-    bytes.extend_from_slice(&mapped);
+    let result = read(&mapped);
     drop(mapped);
     buffer.unmap();
-    Ok(bytes)
+    Ok(result)
 }

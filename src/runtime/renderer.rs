@@ -18,6 +18,7 @@ use super::generate::FusedPipelines;
 use super::gpu::Gpu;
 use super::gpu_scene::GpuScene;
 use super::images::ImageCache;
+use super::in_flight::{PendingFrame, RenderedFrame, SpareBuffers};
 use super::kind::{shaders_of, KindCatalog};
 use super::pipelines::{uniform_entry, PipelineCache};
 use super::playback::{Change, Playback, PoseTarget};
@@ -36,14 +37,6 @@ use super::RuntimeError;
 pub struct Frame {
     /// One texture per root, in the order asked for.
     pub outputs: Vec<FrameTexture>,
-    /// Per-node states and timings.
-    pub stats: FrameStats,
-}
-
-/// A rendered frame: the output image and what it cost.
-pub struct RenderedFrame {
-    /// The graph's output socket, read back.
-    pub image: Image,
     /// Per-node states and timings.
     pub stats: FrameStats,
 }
@@ -81,7 +74,8 @@ pub struct Renderer {
     /// Node outputs kept between incremental frames.
     pub(super) retained: Retained,
     pub(super) timestamps: Option<Timestamps>,
-    pub(super) readback_buffer: Option<wgpu::Buffer>,
+    /// Copy buffers of frames already read, for the next readbacks.
+    pub(super) spare_readbacks: SpareBuffers,
     /// Check every float output for NaN/Inf after its pass (`--check-finite`).
     pub(super) check_finite: bool,
     /// Whether chains of pointwise nodes run as one generated pass.
@@ -158,7 +152,7 @@ impl Renderer {
             incremental: false,
             retained: Retained::new(),
             timestamps: None,
-            readback_buffer: None,
+            spare_readbacks: SpareBuffers::default(),
             kinds,
             memory_budget: DEFAULT_MEMORY_BUDGET,
             check_finite: false,
@@ -392,12 +386,28 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<RenderedFrame, RuntimeError> {
+        self.submit(graph, width, height)?.finish()
+    }
+
+    /// Renders one frame and submits the copy of its image without waiting for either:
+    /// the frame is read by [`PendingFrame::finish`], on this thread or another, while
+    /// this renderer goes on to the next frame (`render --frames` overlaps a frame's
+    /// readback and PNG encoding with the next one's GPU work so).
+    pub fn submit(
+        &mut self,
+        graph: &Graph,
+        width: u32,
+        height: u32,
+    ) -> Result<PendingFrame, RuntimeError> {
         let frame = self.frame(graph, width, height, std::slice::from_ref(&graph.output))?;
-        let image = self.read_back(&frame.outputs[0])?;
-        Ok(RenderedFrame {
-            image,
-            stats: frame.stats,
-        })
+        let (readback, submitted) = self.record_readback(&frame.outputs[0])?;
+        Ok(PendingFrame::new(
+            readback,
+            submitted,
+            self.gpu.device.clone(),
+            self.spare_readbacks.clone(),
+            frame.stats,
+        ))
     }
 
     /// Plans and renders one frame producing every socket of `roots` (the editor asks for
@@ -426,6 +436,18 @@ impl Renderer {
     /// life, made by the CLI, tests and export only (the editor shows textures as they
     /// are).
     pub fn read_back(&mut self, texture: &FrameTexture) -> Result<Image, RuntimeError> {
+        let (readback, _) = self.record_readback(texture)?;
+        let (image, buffer) = readback.finish(&self.gpu.device, None)?;
+        self.spare_readbacks.give(buffer);
+        Ok(image)
+    }
+
+    /// Submits the copy of `texture` into a mappable buffer; returns it with the
+    /// submission to wait for.
+    fn record_readback(
+        &mut self,
+        texture: &FrameTexture,
+    ) -> Result<(Readback, wgpu::SubmissionIndex), RuntimeError> {
         let mut encoder = self
             .gpu
             .device
@@ -438,18 +460,16 @@ impl Renderer {
             &mut encoder,
             &texture.texture,
             texture.ty,
-            self.readback_buffer.take(),
+            self.spare_readbacks.take(),
         );
-        self.gpu.queue.submit([encoder.finish()]);
+        let submitted = self.gpu.queue.submit([encoder.finish()]);
         if let Some(message) = scope.pop() {
             return Err(RuntimeError::Gpu(format!(
                 "reading back {}: {message}",
                 texture.socket
             )));
         }
-        let (image, buffer) = readback.finish(&self.gpu.device)?;
-        self.readback_buffer = Some(buffer);
-        Ok(image)
+        Ok((readback, submitted))
     }
 
     /// Checks every float texture a pass writes for NaN and Inf (a compute pass each,
