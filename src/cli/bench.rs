@@ -24,7 +24,7 @@ use super::output::write_atomic;
 
 /// Arguments of `inkgraph bench`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy", "preview"])))]
+#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy", "preview", "throughput"])))]
 pub struct BenchArgs {
     /// Measure the runtime's savings: unused branch, late-parameter and camera changes
     /// under incremental frames, pooled texture memory.
@@ -42,6 +42,12 @@ pub struct BenchArgs {
     /// frame times while a preview renders.
     #[arg(long)]
     preview: bool,
+    /// Measure `render --frames`' output: a 48-frame turntable written as PNGs, in
+    /// frames a second, against its GPU frames alone (the share of wall time outside
+    /// them is what the readback and PNG encoding did not hide), at 512², 1024² and
+    /// 2048² (or --size).
+    #[arg(long)]
+    throughput: bool,
     /// Graphs to measure. --runtime: one, default the embedded default look; --speed:
     /// any number, default every preset in graphs/.
     graphs: Vec<PathBuf>,
@@ -62,9 +68,10 @@ pub struct BenchArgs {
     /// Frame size as WIDTHxHEIGHT (default 512x512; --accuracy: 256x256, --quick 128x128).
     #[arg(long, value_parser = super::render::parse::parse_size)]
     size: Option<(u32, u32)>,
-    /// Timed rounds (after 2 warm-up rounds); each round times every scenario once.
-    #[arg(long, default_value_t = 21, value_parser = parse_rounds)]
-    frames: usize,
+    /// Timed rounds (after 2 warm-up rounds); each round times every scenario once
+    /// (default 21; --throughput: 3, each a whole turntable).
+    #[arg(long, value_parser = parse_rounds)]
+    frames: Option<usize>,
     /// Also write the results as JSON.
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
@@ -77,13 +84,16 @@ impl BenchArgs {
             graphs: self.graphs,
             model: self.model,
             size: self.size.unwrap_or((512, 512)),
-            frames: self.frames,
+            frames: self.frames.unwrap_or(ROUNDS),
             json: self.json,
             peer: self.peer,
             no_fuse: self.no_fuse,
         }
     }
 }
+
+/// Timed rounds where `--frames` does not say.
+const ROUNDS: usize = 21;
 
 /// `--frames`: a whole number of at least 1 (0 rounds measure nothing; it used to run
 /// one round silently).
@@ -133,13 +143,28 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if args.speed {
         return super::speed::run(args.speed_args());
     }
+    if args.throughput {
+        let (graph, model) = graph_and_model(&args)?;
+        let renderer = Renderer::new(Gpu::headless()?, model, inkgraph::nodes::registry())?;
+        let sizes = match args.size {
+            Some(size) => vec![size],
+            None => vec![(512, 512), (1024, 1024), (2048, 2048)],
+        };
+        return super::render::throughput::run(super::render::throughput::ThroughputArgs {
+            graph,
+            renderer,
+            sizes,
+            rounds: args.frames.unwrap_or(3),
+            json: args.json,
+        });
+    }
     if args.preview {
         #[cfg(feature = "editor")]
         return super::preview_bench::run(super::preview_bench::PreviewBenchArgs {
             graph: args.graphs.first().cloned(),
             model: args.model,
             size: args.size.unwrap_or((384, 384)).0,
-            rounds: args.frames,
+            rounds: args.frames.unwrap_or(ROUNDS),
             json: args.json,
         });
         #[cfg(not(feature = "editor"))]
@@ -175,7 +200,7 @@ fn run_runtime(args: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let (graph, model) = graph_and_model(&args)?;
     let size = args.size.unwrap_or((512, 512));
-    let rounds = args.frames;
+    let rounds = args.frames.unwrap_or(ROUNDS);
     let gpu = Gpu::headless()?;
     let cpu_clock = gpu.info.device_type == wgpu::DeviceType::Cpu;
     let progress = ProgressBar::new(2 * (rounds as u64 + 2));

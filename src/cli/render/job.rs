@@ -9,7 +9,7 @@ use anyhow::Context;
 
 use inkgraph::frames::ClipTime;
 use inkgraph::graph::Graph;
-use inkgraph::runtime::{RenderedFrame, Renderer};
+use inkgraph::runtime::{PendingFrame, RenderedFrame, Renderer};
 
 use super::claim::{self, Claim, Policy, Skip};
 use super::frames::{FrameRange, Timeline};
@@ -36,6 +36,9 @@ pub struct Job<'a> {
     pub progress: &'a Steps,
     /// Signals caught.
     pub interrupt: &'a Interrupt,
+    /// Print a `Saved:` line a file (off in `bench --throughput`, whose output is its
+    /// table).
+    pub saved_lines: bool,
 }
 
 /// One model's outputs.
@@ -107,11 +110,13 @@ impl Job<'_> {
 }
 
 /// Renders the frames of the model `renderer` shows and writes each one's files
-/// atomically as it is done. A second thread converts, encodes and writes a frame while
-/// the next one renders: a 512² PNG takes longer to deflate than the frame took to
-/// draw. Frames finished before an error (a render's or a write's) keep their files;
-/// the error names the frame. After a signal, the frame being written is finished and
-/// the rest are dropped, the one rendering too, and their claims with them.
+/// atomically as it is done. This thread poses and submits frames; a second one waits
+/// for each frame's GPU work, reads its image back, converts, encodes and writes it,
+/// while the next frame is on the GPU: a 2048² frame's readback and PNG cost about as
+/// much CPU as the frame itself on a software adapter. Frames finished before an error
+/// (a render's or a write's) keep their files; the error names the frame. After a
+/// signal, the frame being written is finished and the rest are dropped, the one
+/// rendering too, and their claims with them.
 pub fn render_frames(
     renderer: &mut Renderer,
     graph: &mut Graph,
@@ -120,20 +125,29 @@ pub fn render_frames(
     files: &ModelFiles,
 ) -> anyhow::Result<Outcome> {
     let (width, height) = job.size;
-    let one_frame = job.frames.is_single();
     std::thread::scope(|scope| {
-        // One frame waits while one is written: two read-back images in memory at most.
-        let (send, frames) =
-            std::sync::mpsc::sync_channel::<(u32, RenderedFrame, Option<Claim>)>(0);
+        // One frame is submitted while one is read and written: two copy buffers and
+        // one read-back image in memory at most.
+        let (send, frames) = std::sync::mpsc::sync_channel::<(u32, PendingFrame, Option<Claim>)>(0);
         let writer = scope.spawn(move || -> anyhow::Result<Outcome> {
             let mut outcome = Outcome::default();
-            for (number, frame, claim) in frames {
+            for (number, pending, claim) in frames {
                 if job.interrupt.signal().is_some() {
                     break;
                 }
                 let out = job.frames.path(&files.out, number);
-                match write_frame(job, files, number, &frame, &out) {
-                    Ok(()) => {
+                let written = pending
+                    .finish()
+                    .map_err(anyhow::Error::from)
+                    .with_context(|| render_failed(job, &out, number))
+                    .and_then(|frame| {
+                        if job.frames.is_single() {
+                            job.progress.next();
+                        }
+                        write_frame(job, files, number, &frame, &out).map(|()| frame)
+                    });
+                match written {
+                    Ok(frame) => {
                         if let Some(claim) = claim {
                             claim.written();
                         }
@@ -164,19 +178,13 @@ pub fn render_frames(
             let posed = timeline.pose(graph, renderer, number);
             let frame = posed.and_then(|()| {
                 renderer
-                    .render(graph, width, height)
-                    .with_context(|| match one_frame {
-                        true => format!("{}: render failed", out.display()),
-                        false => format!("{}: frame {number}: render failed", out.display()),
-                    })
+                    .submit(graph, width, height)
+                    .with_context(|| render_failed(job, &out, number))
             });
             match frame {
                 // A frame that finished rendering after a signal is dropped.
                 Ok(_) if job.interrupt.signal().is_some() => break,
                 Ok(frame) => {
-                    if one_frame {
-                        job.progress.next();
-                    }
                     // A closed channel means the writer failed (its error is the one
                     // told) or stopped for a signal.
                     if send.send((number, frame, claim)).is_err() {
@@ -203,6 +211,14 @@ pub fn render_frames(
         outcome.failed.extend(written.failed);
         Ok(outcome)
     })
+}
+
+/// What a frame's render error says: the file and, in a run of several, the frame.
+fn render_failed(job: &Job, out: &Path, number: u32) -> String {
+    match job.frames.is_single() {
+        true => format!("{}: render failed", out.display()),
+        false => format!("{}: frame {number}: render failed", out.display()),
+    }
 }
 
 /// Whether frame `number` is rendered (`Some`, with its claim where placeholders are
@@ -272,8 +288,10 @@ fn write_frame(
         written.push((path, json.as_bytes()));
     }
     write_all_atomic(&written)?;
-    for (path, _) in &written {
-        println!("Saved: '{}'", path.display());
+    if job.saved_lines {
+        for (path, _) in &written {
+            println!("Saved: '{}'", path.display());
+        }
     }
     let mut entry = job.entry(files, number, Status::Rendered);
     entry.sha256 = Some(sha256(&png));

@@ -22,6 +22,7 @@ mod interrupt;
 mod job;
 pub mod parse;
 mod template;
+pub mod throughput;
 use frames::{FrameRange, Timeline, Turntable};
 use inkgraph::frames::ClipTime;
 use interrupt::Interrupt;
@@ -255,6 +256,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         },
         progress: &progress,
         interrupt: &interrupt,
+        saved_lines: true,
     };
     let mut renderer: Option<Renderer> = None;
     let mut failed = Vec::new();
