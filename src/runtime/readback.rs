@@ -56,9 +56,9 @@ impl Image {
             let v = if abs { v.abs() } else { v };
             ((v * mul + add).clamp(0.0, 1.0) * 255.0 + 0.5) as u8
         };
-        let mut bytes = Vec::with_capacity(self.pixels.len() * 3);
-        for p in &self.pixels {
-            bytes.extend_from_slice(&[encode(p[0]), encode(p[1]), encode(p[2])]);
+        let mut bytes = vec![0; self.pixels.len() * 3];
+        for (rgb, p) in bytes.chunks_exact_mut(3).zip(&self.pixels) {
+            rgb.copy_from_slice(&[encode(p[0]), encode(p[1]), encode(p[2])]);
         }
         image::RgbImage::from_raw(self.width, self.height, bytes).expect("three bytes a pixel")
     }
