@@ -338,3 +338,43 @@ fn several_models_in_one_process_write_what_separate_runs_write() {
         }
     }
 }
+
+/// `bench --throughput` runs the frame job itself and reports, per size, frames a
+/// second of the job and of its GPU frames alone; the job cannot outrun its own GPU
+/// frames by much (both render the same 48 poses), and the share outside is a share.
+#[test]
+fn the_throughput_bench_reports_the_jobs_frames_a_second_against_its_gpu_frames() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--throughput",
+            "--size",
+            "32x24",
+            "--frames",
+            "1",
+            "--json",
+            "throughput.json",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("32x24"), "{stdout}");
+    let report = read_json(&dir.path().join("throughput.json"));
+    assert_eq!(report["frames"], 48);
+    let size = &report["sizes"][0];
+    assert_eq!(size["size"], serde_json::json!([32, 24]));
+    let (job, gpu) = (
+        size["job_fps"].as_f64().expect("job_fps"),
+        size["gpu_fps"].as_f64().expect("gpu_fps"),
+    );
+    assert!(job > 0.0 && gpu > 0.0, "{size}");
+    let outside = size["outside_share"].as_f64().expect("outside_share");
+    assert!((0.0..1.0).contains(&outside), "{size}");
+    // The job waited for 48 frames too: it is not several times faster than them.
+    assert!(job < gpu * 2.0, "{size}");
+    // The frames went to a folder of the bench's own, not here.
+    assert_eq!(common::names_in(dir.path()), ["throughput.json"]);
+}
