@@ -4,12 +4,13 @@
 //! stdout (Blender's form, which Flamenco reads), and recorded in the manifest.
 
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::sync_channel;
 
 use anyhow::Context;
 
 use inkgraph::frames::ClipTime;
 use inkgraph::graph::Graph;
-use inkgraph::runtime::{PendingFrame, RenderedFrame, Renderer};
+use inkgraph::runtime::{FrameStats, PendingFrame, Renderer};
 
 use super::claim::{self, Claim, Policy, Skip};
 use super::frames::{FrameRange, Timeline};
@@ -110,13 +111,15 @@ impl Job<'_> {
 }
 
 /// Renders the frames of the model `renderer` shows and writes each one's files
-/// atomically as it is done. This thread poses and submits frames; a second one waits
-/// for each frame's GPU work, reads its image back, converts, encodes and writes it,
-/// while the next frame is on the GPU: a 2048² frame's readback and PNG cost about as
-/// much CPU as the frame itself on a software adapter. Frames finished before an error
-/// (a render's or a write's) keep their files; the error names the frame. After a
-/// signal, the frame being written is finished and the rest are dropped, the one
-/// rendering too, and their claims with them.
+/// atomically as it is done, in three stages on three threads, each handing a frame to
+/// the next while it takes up the following one: this thread poses and submits
+/// frames; a reader waits for each frame's GPU work, reads it back and converts it to
+/// 8 bits; a writer encodes the PNG and writes it. So the readback and the PNG overlap
+/// the next frame's GPU work and each other, on two cores: at 2048² each stage costs
+/// tens of milliseconds of CPU. Frames finished before an error (a render's or a
+/// write's) keep their files; the error names the frame. After a signal, the frame
+/// being written is finished and the rest are dropped, those being rendered and read
+/// too, and their claims with them.
 pub fn render_frames(
     renderer: &mut Renderer,
     graph: &mut Graph,
@@ -126,33 +129,49 @@ pub fn render_frames(
 ) -> anyhow::Result<Outcome> {
     let (width, height) = job.size;
     std::thread::scope(|scope| {
-        // One frame is submitted while one is read and written: two copy buffers and
-        // one read-back image in memory at most.
-        let (send, frames) = std::sync::mpsc::sync_channel::<(u32, PendingFrame, Option<Claim>)>(0);
-        let writer = scope.spawn(move || -> anyhow::Result<Outcome> {
-            let mut outcome = Outcome::default();
-            for (number, pending, claim) in frames {
+        // One frame in each stage: two copy buffers and two images in memory at most.
+        let (send, submitted) = sync_channel::<(u32, PendingFrame, Option<Claim>)>(0);
+        let (send_read, read) = sync_channel::<(u32, anyhow::Result<ReadFrame>, Option<Claim>)>(0);
+        let reader = scope.spawn(move || {
+            for (number, pending, claim) in submitted {
                 if job.interrupt.signal().is_some() {
                     break;
                 }
                 let out = job.frames.path(&files.out, number);
-                let written = pending
+                let frame = pending
                     .finish()
                     .map_err(anyhow::Error::from)
                     .with_context(|| render_failed(job, &out, number))
-                    .and_then(|frame| {
-                        if job.frames.is_single() {
-                            job.progress.next();
-                        }
-                        write_frame(job, files, number, &frame, &out).map(|()| frame)
+                    .map(|frame| ReadFrame {
+                        rgb: frame.image.to_rgb8(),
+                        stats: frame.stats,
                     });
+                if job.frames.is_single() {
+                    job.progress.next();
+                }
+                // A closed channel: the writer failed or stopped for a signal.
+                if send_read.send((number, frame, claim)).is_err() {
+                    break;
+                }
+            }
+        });
+        let writer = scope.spawn(move || -> anyhow::Result<Outcome> {
+            let mut outcome = Outcome::default();
+            for (number, frame, claim) in read {
+                if job.interrupt.signal().is_some() {
+                    break;
+                }
+                let out = job.frames.path(&files.out, number);
+                let written = frame.and_then(|frame| {
+                    write_frame(job, files, number, &frame, &out).map(|()| frame.stats.frame_ms)
+                });
                 match written {
-                    Ok(frame) => {
+                    Ok(frame_ms) => {
                         if let Some(claim) = claim {
                             claim.written();
                         }
                         job.progress.next();
-                        outcome.frame_ms.push(frame.stats.frame_ms);
+                        outcome.frame_ms.push(frame_ms);
                         outcome.written.push(number);
                     }
                     Err(error) => job.failed(files, number, &out, error, &mut outcome.failed)?,
@@ -201,6 +220,9 @@ pub fn render_frames(
             }
         }
         drop(send);
+        reader
+            .join()
+            .map_err(|_| anyhow::anyhow!("the thread reading the frames back panicked"))?;
         let written = writer
             .join()
             .map_err(|_| anyhow::anyhow!("the thread writing the frames panicked"))?;
@@ -262,16 +284,22 @@ fn decide(
     Ok(None)
 }
 
+/// A frame read back and converted, for the writer to encode.
+struct ReadFrame {
+    rgb: image::RgbImage,
+    stats: FrameStats,
+}
+
 /// Encodes frame `number` and writes its image (and stats) as one unit, then says so
 /// and records it.
 fn write_frame(
     job: &Job,
     files: &ModelFiles,
     number: u32,
-    frame: &RenderedFrame,
+    frame: &ReadFrame,
     out: &Path,
 ) -> anyhow::Result<()> {
-    let png = png_bytes(&frame.image.to_rgb8())?;
+    let png = png_bytes(&frame.rgb)?;
     if job.frames.is_single() {
         job.progress.next();
     }
