@@ -182,8 +182,10 @@ impl Renderer {
         let (out_width, out_height) = (width / factor, height / factor);
         let pixels = u64::from(out_width) * u64::from(out_height);
         let buffer = u64::from(padded_row_bytes(out_width, output.ty)) * u64::from(out_height);
-        // The mapped buffer, its copy, and the decoded f32 RGBA image.
-        let readback = 2 * buffer + pixels * 16;
+        // A frame job has two frames on their way back (`in_flight.rs`): two copy
+        // buffers, the f32 RGBA image decoded from one and its 8-bit copy, and the
+        // 8-bit image of the frame before with its PNG (at most about as large).
+        let readback = 2 * buffer + pixels * (16 + 3 + 3 + 3);
         let total = textures + scratch + readback;
         let image = match factor {
             1 => format!("a {width}x{height} frame of this graph"),
