@@ -9,7 +9,6 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Duration;
 
 use egui::Pos2;
@@ -18,7 +17,7 @@ use crate::graph::edit::{canonical_ron, Edit};
 use crate::graph::{Endpoint, GraphDocument, Value};
 use crate::nodes::registry;
 use crate::runtime::{FrameStats, Image};
-use crate::scene::{load_model, ClipInfo, Model};
+use crate::scene::{load_model, Model};
 use eframe::egui_wgpu::RenderState;
 
 pub use super::browser::{Browse, ExportSettings};
@@ -28,7 +27,6 @@ use super::dialogs::Dialog;
 use super::files;
 use super::graph_view::{self, GraphView};
 use super::keys;
-use super::preview::{Export, Shot};
 use super::preview_link::{Notice, PreviewLink};
 use super::problems::Problems;
 use super::session::{read_document, Session};
@@ -412,7 +410,7 @@ impl EditorApp {
     }
 
     /// Acts on what the worker's events tell: messages, shader verdicts.
-    fn hear(&mut self, notices: Vec<Notice>) {
+    pub(super) fn hear(&mut self, notices: Vec<Notice>) {
         for notice in notices {
             match notice {
                 Notice::Message(text, error) => self.message = Some((text, error)),
@@ -444,55 +442,6 @@ impl EditorApp {
             }
             Err(e) => self.message = Some((e.to_string(), true)),
         }
-    }
-
-    /// The `inkgraph render` command line that reproduces the current view: the saved
-    /// file plus a `--set` for each parameter changed since, and the clip and time shown.
-    pub fn command_line(&self) -> String {
-        let state = self.timeline.state();
-        let clip = state
-            .clip
-            .as_deref()
-            .map(|name| (name, state.time, state.fps));
-        self.session.command_line(self.catalog, clip)
-    }
-
-    /// What the timeline shows; `None` for a model without clips (no timeline).
-    pub fn timeline(&self) -> Option<TimelineState> {
-        (!self.timeline.clips.is_empty()).then(|| self.timeline.state())
-    }
-
-    /// Shows the clip called `name` (`None`: the rest pose) from frame 1, as the clip
-    /// box does; whether the model has it.
-    pub fn choose_clip(&mut self, name: Option<&str>) -> bool {
-        let clip = name.map(|n| ClipInfo::index_in(&self.timeline.clips, n));
-        match clip {
-            Some(None) => false,
-            Some(Some(index)) => {
-                self.timeline.choose(Some(index));
-                true
-            }
-            None => {
-                self.timeline.choose(None);
-                true
-            }
-        }
-    }
-
-    /// Shows frame `frame` of the clip (kept within it), as a scrub does.
-    pub fn seek(&mut self, frame: u32) {
-        self.timeline.seek(frame);
-    }
-
-    /// Sets the timeline's rate, as its fps field does (the time shown stays).
-    pub fn set_fps(&mut self, fps: f32) {
-        self.timeline.set_fps(fps);
-    }
-
-    /// How many preview requests went out while the worker still rendered the last
-    /// one, with a clip playing (playing waits for each frame: none).
-    pub fn queued_while_playing(&self) -> u64 {
-        self.link.queued_while_playing
     }
 
     /// Draws one frame.
@@ -545,62 +494,6 @@ impl EditorApp {
             ctx.request_repaint_after(Duration::from_millis(30));
         }
         ctx.request_repaint_after(self.options.autosave_every);
-    }
-
-    /// Renders the graph at `size`, supersampled `supersample`×, to `path` through the
-    /// same steps as `inkgraph render`, the model posed as the preview shows it.
-    pub fn export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
-        let shot = Shot::Still(self.timeline.pose());
-        self.start_export(path, size, supersample, shot);
-    }
-
-    /// Renders every frame of the clip shown (1 to N at the timeline's rate) to `path`
-    /// numbered as `inkgraph render --frames` numbers it (the last run of `#`, or
-    /// `_0001` before the extension), as [`EditorApp::export`] renders a still.
-    pub fn export_frames(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
-        let Some(pose) = self.timeline.pose() else {
-            self.message = Some(("cannot export frames: choose a clip".to_string(), true));
-            return;
-        };
-        let shot = Shot::Frames {
-            clip: pose.clip,
-            fps: pose.fps,
-            count: self.timeline.frames(),
-        };
-        self.start_export(path, size, supersample, shot);
-    }
-
-    /// Stops the running export before its next frame; the frames written stay.
-    pub fn cancel_export(&mut self) {
-        self.link.cancel_export();
-    }
-
-    fn start_export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32, shot: Shot) {
-        match self.session.checked_graph(self.catalog) {
-            Ok(graph) => self.link.export(Export {
-                graph,
-                size,
-                supersample,
-                path,
-                shot,
-                cancel: Arc::default(),
-            }),
-            Err(d) => {
-                self.message = Some((
-                    format!(
-                        "cannot export: {}",
-                        d.first().map(|d| d.to_string()).unwrap_or_default()
-                    ),
-                    true,
-                ))
-            }
-        }
-    }
-
-    /// Waits for an export to finish (tests).
-    pub fn wait_export(&mut self) {
-        let notices = self.link.wait_export(&self.session.doc);
-        self.hear(notices);
     }
 }
 

@@ -11,9 +11,10 @@ use crate::graph::edit::{fragment, fresh_id, paste, Edit};
 use crate::graph::{Catalog, Endpoint, GraphDocument};
 
 use super::app::EditorApp;
-use super::graph_view::{self, Action, NodeCommand, Viewer};
+use super::graph_view::{self, Action, NodeCommand};
 use super::node_search;
 use super::selection;
+use super::viewer::Viewer;
 
 /// The snarl widget's id (its transform and node sizes live in egui memory under it).
 const SNARL_ID: &str = "inkgraph.graph";

@@ -278,6 +278,44 @@ impl Timeline {
 }
 
 impl EditorApp {
+    /// What the timeline shows; `None` for a model without clips (no timeline).
+    pub fn timeline(&self) -> Option<TimelineState> {
+        (!self.timeline.clips.is_empty()).then(|| self.timeline.state())
+    }
+
+    /// Shows the clip called `name` (`None`: the rest pose) from frame 1, as the clip
+    /// box does; whether the model has it.
+    pub fn choose_clip(&mut self, name: Option<&str>) -> bool {
+        let clip = name.map(|n| ClipInfo::index_in(&self.timeline.clips, n));
+        match clip {
+            Some(None) => false,
+            Some(Some(index)) => {
+                self.timeline.choose(Some(index));
+                true
+            }
+            None => {
+                self.timeline.choose(None);
+                true
+            }
+        }
+    }
+
+    /// Shows frame `frame` of the clip (kept within it), as a scrub does.
+    pub fn seek(&mut self, frame: u32) {
+        self.timeline.seek(frame);
+    }
+
+    /// Sets the timeline's rate, as its fps field does (the time shown stays).
+    pub fn set_fps(&mut self, fps: f32) {
+        self.timeline.set_fps(fps);
+    }
+
+    /// How many preview requests went out while the worker still rendered the last
+    /// one, with a clip playing (playing waits for each frame: none).
+    pub fn queued_while_playing(&self) -> u64 {
+        self.link.queued_while_playing
+    }
+
     /// The timeline under the preview (nothing for a model without clips).
     pub(super) fn timeline_panel(&mut self, ui: &mut egui::Ui) {
         if self.timeline.clips.is_empty() {
