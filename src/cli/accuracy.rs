@@ -280,6 +280,7 @@ fn graph_for(base: &Graph, setting: &Setting) -> anyhow::Result<Graph> {
                 params: ParamSet::defaults(spec.params),
                 pos: (0.0, 0.0),
                 muted: false,
+                collapsed: false,
             },
         );
         let input = Endpoint {

@@ -104,6 +104,7 @@ pub fn add_edit(
             pos,
             params: Default::default(),
             muted: false,
+            collapsed: false,
         },
     };
     let connect = match wire {

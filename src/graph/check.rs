@@ -4,7 +4,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::document::{GraphDocument, FORMAT_VERSION, OLDEST_VERSION};
+use super::document::{GraphDocument, NodeDocument, FORMAT_VERSION, OLDEST_VERSION};
 use super::error::Diagnostic;
 use super::params::{check_value, ParamSet};
 use super::spec::Catalog;
@@ -63,14 +63,20 @@ pub fn check(
                 doc.version
             ),
         );
-    } else if doc.version < 2 {
-        for (id, _) in doc.nodes.iter().filter(|(_, n)| n.muted) {
-            let pos = report.at(|t| locate::node_field(t, id, "muted"));
-            report.push(
-                Some(id),
-                pos,
-                "`muted` needs format version 2: write `version: 2`".to_string(),
-            );
+    } else {
+        // A flag newer than the file's version: the file was hand-edited, or written by
+        // a build that disagrees about the version.
+        let flags: [(&str, u32, fn(&NodeDocument) -> bool); 2] =
+            [("muted", 2, |n| n.muted), ("collapsed", 3, |n| n.collapsed)];
+        for (flag, version, set) in flags.into_iter().filter(|f| doc.version < f.1) {
+            for (id, _) in doc.nodes.iter().filter(|(_, n)| set(n)) {
+                let pos = report.at(|t| locate::node_field(t, id, flag));
+                report.push(
+                    Some(id),
+                    pos,
+                    format!("`{flag}` needs format version {version}: write `version: {FORMAT_VERSION}`"),
+                );
+            }
         }
     }
 
@@ -175,6 +181,7 @@ fn check_nodes(
                 params,
                 pos: node_doc.pos,
                 muted: node_doc.muted,
+                collapsed: node_doc.collapsed,
             },
         );
     }

@@ -8,10 +8,11 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-/// The format version this build writes. Version 2 added the per-node `muted` flag;
-/// version 1 files are read as they are (no node muted): [`super::check`] accepts both,
-/// and a checked graph is always saved as this version.
-pub const FORMAT_VERSION: u32 = 2;
+/// The format version this build writes. Version 2 added the per-node `muted` flag,
+/// version 3 the editor's `collapsed` flag; older files are read as they are (no node
+/// muted or collapsed): [`super::check`] accepts them all, and a checked graph is always
+/// saved as this version.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The oldest format version this build still reads.
 pub const OLDEST_VERSION: u32 = 1;
@@ -100,6 +101,10 @@ pub struct NodeDocument {
     /// through (version 2). Written only when set, so unmuted nodes look as in version 1.
     #[serde(default, skip_serializing_if = "is_false")]
     pub muted: bool,
+    /// Collapsed in the editor: drawn as its title alone, its wires kept (version 3).
+    /// Only the editor reads it; written only when set, as `muted` is.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub collapsed: bool,
 }
 
 fn is_false(b: &bool) -> bool {
@@ -207,9 +212,9 @@ impl GraphDocument {
     }
 
     /// Brings a document of an older version up to [`FORMAT_VERSION`], as the editor
-    /// does on open. Version 1 → 2 only adds the `muted` flag (absent = not muted), so a
-    /// v1 file means the same in v2; an unknown version is left for [`super::check`] to
-    /// report.
+    /// does on open. Versions 2 and 3 only add the `muted` and `collapsed` flags (absent =
+    /// not set), so an older file means the same in version 3; an unknown version is left
+    /// for [`super::check`] to report.
     pub fn migrate(mut self) -> Self {
         if (OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {
             self.version = FORMAT_VERSION;

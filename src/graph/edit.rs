@@ -74,6 +74,13 @@ pub enum Edit {
         /// The new flag.
         muted: bool,
     },
+    /// Collapses a node to its title in the editor, or opens it; its wires stay.
+    SetCollapsed {
+        /// The node.
+        node: String,
+        /// The new flag.
+        collapsed: bool,
+    },
     /// Several edits as one step (paste, duplicate, remove a selection). All or none:
     /// when one is refused, those before it are undone.
     Batch(Vec<Edit>),
@@ -206,6 +213,16 @@ impl Edit {
             }
             Edit::Move { node, pos } => move_node(doc, node, *pos)?,
             Edit::SetMuted { node, muted } => return set_muted(doc, catalog, node, *muted),
+            Edit::SetCollapsed { node, collapsed } => {
+                let n = doc
+                    .nodes
+                    .get_mut(node)
+                    .ok_or_else(|| EditError::NoNode(node.to_owned()))?;
+                Edit::SetCollapsed {
+                    node: node.to_owned(),
+                    collapsed: std::mem::replace(&mut n.collapsed, *collapsed),
+                }
+            }
             Edit::Batch(edits) => return apply_batch(doc, catalog, edits),
             Edit::RestoreLinks(links) => {
                 let old = std::mem::replace(&mut doc.links, links.clone());

@@ -62,6 +62,9 @@ pub struct Node {
     /// Muted: the planner bypasses it, passing its first input of the output's type
     /// through (see [`Node::mute_passthrough`]).
     pub muted: bool,
+    /// Collapsed in the editor (drawn as its title); nothing else reads it, it is
+    /// carried so that a save keeps it.
+    pub collapsed: bool,
 }
 
 impl Node {
@@ -183,6 +186,7 @@ impl Graph {
                         pos: n.pos,
                         params,
                         muted: n.muted,
+                        collapsed: n.collapsed,
                     },
                 )
             })

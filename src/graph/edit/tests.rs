@@ -325,7 +325,7 @@ fn canonical_save_is_the_cli_round_trip_in_the_current_version() {
     let text = canonical_ron(&doc, registry());
     let graph = crate::defaults::graph().expect("embedded graph");
     assert_eq!(text, graph.to_document().to_ron());
-    assert!(text.contains("version: 2"), "{text}");
+    assert!(text.contains("version: 3"), "{text}");
     // Same wire order as the file: an unchanged graph saves with a one-line diff.
     let original: Vec<&str> = crate::defaults::GRAPH_RON.lines().collect();
     let saved: Vec<&str> = text.lines().collect();
@@ -334,11 +334,11 @@ fn canonical_save_is_the_cli_round_trip_in_the_current_version() {
         .zip(&saved)
         .filter(|(a, b)| a != b)
         .collect();
-    assert_eq!(differing, [(&"    version: 1,", &"    version: 2,")]);
+    assert_eq!(differing, [(&"    version: 1,", &"    version: 3,")]);
 }
 
 #[test]
-fn a_muted_node_saves_and_loads_in_version_2_and_a_v1_file_cannot_mute() {
+fn a_muted_node_saves_and_loads_and_a_v1_file_cannot_mute() {
     let mut doc = sketch();
     Edit::SetMuted {
         node: "paper".into(),
@@ -349,14 +349,51 @@ fn a_muted_node_saves_and_loads_in_version_2_and_a_v1_file_cannot_mute() {
     let text = canonical_ron(&doc, registry());
     assert!(text.contains("muted: true"), "{text}");
     let graph =
-        crate::graph::load_str(&text, std::path::Path::new("t.ron"), registry()).expect("v2 loads");
+        crate::graph::load_str(&text, std::path::Path::new("t.ron"), registry()).expect("loads");
     assert!(graph.nodes["paper"].muted);
-    let v1 = text.replace("version: 2", "version: 1");
+    let v1 = text.replace("version: 3", "version: 1");
     let err = crate::graph::load_str(&v1, std::path::Path::new("t.ron"), registry())
         .expect_err("muted in v1");
     assert!(
         err.to_string().contains("`muted` needs format version 2"),
         "{err}"
+    );
+}
+
+#[test]
+fn a_collapsed_node_saves_canonically_undoes_and_a_v2_file_cannot_collapse() {
+    let mut doc = sketch();
+    let collapse = Edit::SetCollapsed {
+        node: "paper".into(),
+        collapsed: true,
+    };
+    let applied = collapse.apply(&mut doc, registry()).unwrap();
+    let text = canonical_ron(&doc, registry());
+    assert!(text.contains("collapsed: true"), "{text}");
+    assert_eq!(
+        text.matches("collapsed").count(),
+        1,
+        "only where set: {text}"
+    );
+    let reloaded = GraphDocument::from_ron(&text).expect("parses");
+    assert_eq!(
+        canonical_ron(&reloaded, registry()),
+        text,
+        "save → load → save"
+    );
+    assert_eq!(reloaded.links, doc.links, "its wires kept");
+    let v2 = text.replace("version: 3", "version: 2");
+    let err = crate::graph::load_str(&v2, std::path::Path::new("t.ron"), registry())
+        .expect_err("collapsed in v2");
+    assert!(
+        err.to_string()
+            .contains("`collapsed` needs format version 3"),
+        "{err}"
+    );
+    applied.inverse.apply(&mut doc, registry()).unwrap();
+    assert_eq!(
+        canonical_ron(&doc, registry()),
+        canonical_ron(&sketch(), registry())
     );
 }
 
