@@ -32,14 +32,21 @@ pub fn nodes_markdown() -> String {
     out
 }
 
-/// Markdown table of the editor's keys ([`crate::editor::keys::KEYS`], the list its F1
-/// window shows).
+/// `docs/keys.md`: the editor's keys table ([`keys_table`]) under a title.
 #[cfg(feature = "editor")]
 pub fn keys_markdown() -> String {
-    let mut out = String::from(
+    format!(
         "# Editor keys\n\nGenerated from the editor's keys table (`src/editor/keys.rs`, the \
-         list its F1 window shows); do not edit by hand.\n\n| keys | what it does |\n|---|---|\n",
-    );
+         list its F1 window shows); do not edit by hand.\n\n{}",
+        keys_table()
+    )
+}
+
+/// Markdown table of the editor's keys ([`crate::editor::keys::KEYS`], the list its F1
+/// window shows), as `docs/keys.md` and the README's editor section show it.
+#[cfg(feature = "editor")]
+pub fn keys_table() -> String {
+    let mut out = String::from("| keys | what it does |\n|---|---|\n");
     for key in crate::editor::keys::KEYS {
         out.push_str(&format!(
             "| {} | {} |\n",

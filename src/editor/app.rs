@@ -120,18 +120,36 @@ pub struct EditorApp {
     pub(super) problems: Problems,
     /// The status bar's message and whether it is an error.
     pub(super) message: Option<(String, bool)>,
+    /// What the message reports, where that can go away: it is cleared when the cause
+    /// is fixed (while the message is still the one shown).
+    pub(super) message_cause: Option<(Cause, String)>,
     /// The search popup (Space / Shift+A): its screen and graph positions.
     pub(super) search: Option<(Pos2, Pos2)>,
     /// The keys window (F1) is open.
     pub(super) show_keys: bool,
     /// Node thumbnails are rendered and shown (View → Thumbnails).
     pub(super) show_thumbnails: bool,
+    /// Nodes whose thumbnail is turned off from their menu.
+    pub(super) hidden_thumbnails: BTreeSet<String>,
+    /// The Ctrl+right-drag stroke that cuts wires (screen), while it is drawn.
+    pub(super) cut: Option<Vec<Pos2>>,
+    /// The node being dragged alone, to insert into the wire it is dropped on.
+    pub(super) dragged_node: Option<String>,
     pub(super) dialog: Option<Dialog>,
     /// The file browser (open, save as, model, export, `Path` parameters).
     pub(super) browser: egui_file_dialog::FileDialog,
     pub(super) window: Window,
     /// Where the large preview was drawn in the last frame.
     pub(super) preview_rect: egui::Rect,
+}
+
+/// What a status-bar message reports, where its cause can be fixed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Cause {
+    /// A problem of the document: cleared when the document no longer has it.
+    Problem,
+    /// The preview failed to render: cleared when a preview renders.
+    Preview,
 }
 
 /// The edit that sets `node.param` to `value`.
@@ -181,9 +199,13 @@ impl EditorApp {
             previewed,
             problems: Problems::default(),
             message: None,
+            message_cause: None,
             search: None,
             show_keys: false,
             show_thumbnails: true,
+            hidden_thumbnails: BTreeSet::new(),
+            cut: None,
+            dragged_node: None,
             dialog: recovered.map(|(autosave, text)| Dialog::Recover { autosave, text }),
             browser: super::browser::file_browser(),
             window: Window::default(),
@@ -309,8 +331,13 @@ impl EditorApp {
             .apply(edit, dragging, &mut session.doc, self.catalog)
         {
             Ok(diagnostics) => {
-                self.message = diagnostics.first().map(|d| (d.to_string(), false));
                 self.changed();
+                self.message = diagnostics.first().map(|d| (d.to_string(), false));
+                self.message_cause = self
+                    .message
+                    .as_ref()
+                    .filter(|(text, _)| self.problems.texts.contains(text))
+                    .map(|(text, _)| (Cause::Problem, text.clone()));
                 true
             }
             Err(e) => {
@@ -367,6 +394,20 @@ impl EditorApp {
         self.view.pin_screen_pos(node, socket, output)
     }
 
+    /// The socket shown in the large preview.
+    pub fn previewed(&self) -> &Endpoint {
+        &self.previewed
+    }
+
+    /// How the socket `node.socket` showed the wire being dragged in the last frame:
+    /// `Some(true)` lit (the wire fits it), `Some(false)` dimmed, `None` when no wire
+    /// is dragged towards it.
+    pub fn wire_hint(&self, node: &str, socket: &str) -> Option<bool> {
+        let key = (node.to_string(), socket.to_string());
+        let hint = self.view.hints.get(&key)?;
+        Some(*hint == graph_view::WireHint::Fits)
+    }
+
     /// Selects exactly this node.
     pub fn select(&mut self, id: &str) {
         self.selected = BTreeSet::from([id.to_string()]);
@@ -390,6 +431,29 @@ impl EditorApp {
             }
         }
         self.selected.retain(|id| doc.nodes.contains_key(id));
+        self.hidden_thumbnails
+            .retain(|id| doc.nodes.contains_key(id));
+        if let Some((Cause::Problem, text)) = &self.message_cause {
+            if !self.problems.texts.contains(text) {
+                self.clear_message(Cause::Problem);
+            }
+        }
+    }
+
+    /// Clears the message when it is still the one that reported `cause`.
+    fn clear_message(&mut self, cause: Cause) {
+        let Some((reported, text)) = self.message_cause.take() else {
+            return;
+        };
+        if reported != cause {
+            self.message_cause = Some((reported, text));
+        } else if self
+            .message
+            .as_ref()
+            .is_some_and(|(shown, _)| *shown == text)
+        {
+            self.message = None;
+        }
     }
 
     /// Sends a preview request when the graph, the previewed socket, the model or its
@@ -414,6 +478,11 @@ impl EditorApp {
         for notice in notices {
             match notice {
                 Notice::Message(text, error) => self.message = Some((text, error)),
+                Notice::PreviewFailed(text) => {
+                    self.message = Some((text.clone(), true));
+                    self.message_cause = Some((Cause::Preview, text));
+                }
+                Notice::Rendered => self.clear_message(Cause::Preview),
                 Notice::Shaders(outcome) => {
                     if self.shaders.verdict(outcome) {
                         self.message = Some(("shaders reloaded".to_string(), false));

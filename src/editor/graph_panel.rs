@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use egui::Pos2;
 
 use crate::graph::edit::{fragment, fresh_id, paste, Edit};
-use crate::graph::{Catalog, Endpoint, GraphDocument};
+use crate::graph::{Catalog, Endpoint, GraphDocument, NodeDocument};
 
 use super::app::EditorApp;
 use super::graph_view::{self, Action, NodeCommand};
@@ -68,6 +68,8 @@ impl EditorApp {
         let fit = self.take_fit();
         let output = graph_view::output_of(&self.session.doc);
         let no_thumbnails = BTreeMap::new();
+        // From last frame's pins, before they are drawn again.
+        let dragged_wire = self.dragged_wire(ui);
         // Pins are recorded as snarl draws them; nodes gone since do not linger.
         self.view.pins.borrow_mut().clear();
         let mut viewer = Viewer {
@@ -79,6 +81,7 @@ impl EditorApp {
                 true => &self.link.thumbnails,
                 false => &no_thumbnails,
             },
+            hidden_thumbnails: &self.hidden_thumbnails,
             previewed: &self.previewed,
             output,
             selected: &self.selected,
@@ -87,8 +90,10 @@ impl EditorApp {
             pins: self.view.pins.clone(),
             to_global: self.view.to_global,
             fit,
-            hold_transform: self.boxing(),
+            hold_transform: self.boxing() || self.cutting(),
             wheel_zoom: self.wheel_zoom(ui),
+            dragged_wire,
+            hints: BTreeMap::new(),
         };
         let mut style = egui_snarl::ui::SnarlStyle::new();
         style.collapsible = Some(false);
@@ -105,12 +110,41 @@ impl EditorApp {
         let actions = std::mem::take(&mut viewer.actions);
         self.view.rects = std::mem::take(&mut viewer.rects);
         self.view.to_global = viewer.to_global;
+        self.view.hints = std::mem::take(&mut viewer.hints);
 
-        let pointer_down = ui.input(|i| i.pointer.primary_down());
-        self.drag_nodes(pointer_down);
+        self.drag_nodes(ui);
         self.pointer_selection(ui);
+        self.cut_wires(ui);
+        self.click_output_pin(ui);
         for action in actions {
             self.act(action);
+        }
+    }
+
+    /// The wire being dragged from a pin (the press began on one and the pointer has
+    /// moved since), by last frame's pins.
+    fn dragged_wire(&self, ui: &egui::Ui) -> Option<graph_view::DraggedWire> {
+        let (down, origin, dragging) = ui.input(|i| {
+            (
+                i.pointer.primary_down(),
+                i.pointer.press_origin(),
+                i.pointer.is_decidedly_dragging(),
+            )
+        });
+        let (_, ty, output) = self.view.pin_at(origin.filter(|_| down && dragging)?)?;
+        Some((ty, output))
+    }
+
+    /// A click on an output's pin shows that output in the preview, as a click on its
+    /// name does.
+    fn click_output_pin(&mut self, ui: &egui::Ui) {
+        let clicked = ui.input(|i| {
+            i.pointer
+                .interact_pos()
+                .filter(|_| i.pointer.primary_clicked())
+        });
+        if let Some((end, _, true)) = clicked.and_then(|at| self.view.pin_at(at)) {
+            self.previewed = end;
         }
     }
 
@@ -127,6 +161,12 @@ impl EditorApp {
                 NodeCommand::ToggleMute => self.toggle_mute(&[id]),
                 NodeCommand::Remove => self.remove(&[id]),
                 NodeCommand::Duplicate => self.duplicate(&[id]),
+                NodeCommand::ToggleCollapse => self.toggle_collapse(&[id]),
+                NodeCommand::ToggleThumbnail => {
+                    if !self.hidden_thumbnails.remove(&id) {
+                        self.hidden_thumbnails.insert(id);
+                    }
+                }
                 NodeCommand::SetOutput => {
                     let out = self
                         .session
@@ -179,16 +219,35 @@ impl EditorApp {
 
     /// Mutes every given node that is unmuted, or unmutes them all when all are muted.
     pub fn toggle_mute(&mut self, ids: &[String]) {
-        let all_muted = ids
+        self.toggle_flag(
+            ids,
+            |n| n.muted,
+            |node, muted| Edit::SetMuted { node, muted },
+        );
+    }
+
+    /// Collapses every given node that is open, or opens them all when all are
+    /// collapsed.
+    pub fn toggle_collapse(&mut self, ids: &[String]) {
+        self.toggle_flag(
+            ids,
+            |n| n.collapsed,
+            |node, collapsed| Edit::SetCollapsed { node, collapsed },
+        );
+    }
+
+    /// Sets a node flag on every given node where it is unset, or unsets it on all when
+    /// all have it ("all", not "any": a mixed selection gets the flag), one undo step.
+    fn toggle_flag(
+        &mut self,
+        ids: &[String],
+        flag: fn(&NodeDocument) -> bool,
+        set: fn(String, bool) -> Edit,
+    ) {
+        let all = ids
             .iter()
-            .all(|id| self.session.doc.nodes.get(id).is_some_and(|n| n.muted));
-        let edits: Vec<Edit> = ids
-            .iter()
-            .map(|id| Edit::SetMuted {
-                node: id.clone(),
-                muted: !all_muted,
-            })
-            .collect();
+            .all(|id| self.session.doc.nodes.get(id).is_some_and(flag));
+        let edits: Vec<Edit> = ids.iter().map(|id| set(id.clone(), !all)).collect();
         if !edits.is_empty() {
             self.apply(Edit::Batch(edits), false);
         }

@@ -26,6 +26,8 @@ pub struct ViewNode {
     pub spec: Option<&'static NodeSpec>,
     /// Muted in the document.
     pub muted: bool,
+    /// Collapsed in the document (drawn as its title, wires kept).
+    pub collapsed: bool,
 }
 
 /// What the user did in the graph this frame.
@@ -72,7 +74,25 @@ pub enum NodeCommand {
     Duplicate,
     /// Make its first output the graph's output.
     SetOutput,
+    /// Collapse it to its title, or open it.
+    ToggleCollapse,
+    /// Hide its thumbnail, or show it again.
+    ToggleThumbnail,
 }
+
+/// How a socket is drawn while a wire is dragged: one the wire can connect to lights
+/// up, any other of the opposite direction dims.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WireHint {
+    /// Of the dragged wire's type.
+    Fits,
+    /// Of another type: a drop there is refused.
+    Refused,
+}
+
+/// The wire being dragged from a socket: its type, and whether it comes from an output
+/// (it then ends on an input).
+pub type DraggedWire = (SocketType, bool);
 
 /// The snarl view and its mapping to document ids.
 pub struct GraphView {
@@ -80,7 +100,7 @@ pub struct GraphView {
     pub snarl: Snarl<ViewNode>,
     /// Document id → snarl node.
     pub ids: BTreeMap<String, NodeId>,
-    /// What the view was built from (nodes, kinds, wires, mute flags).
+    /// What the view was built from (nodes, kinds, wires, mute and collapse flags).
     structure: String,
     /// Node rectangles of the last frame (graph space), for clicks and fitting the view.
     pub rects: BTreeMap<String, Rect>,
@@ -93,6 +113,9 @@ pub struct GraphView {
     /// Fit the nodes into the view on the next frame: all of them (Home), or as many
     /// as fit at a legible zoom (a graph just opened).
     pub fit_requested: Option<Fit>,
+    /// The sockets lit or dimmed in the last frame for the dragged wire, by (node,
+    /// socket); empty when no wire is dragged.
+    pub hints: BTreeMap<(String, String), WireHint>,
 }
 
 /// How the view is fitted to the nodes.
@@ -121,6 +144,7 @@ impl Default for GraphView {
             to_global: TSTransform::IDENTITY,
             viewport: Rect::NOTHING,
             fit_requested: None,
+            hints: BTreeMap::new(),
         }
     }
 }
@@ -133,7 +157,7 @@ impl GraphView {
             "{:?}|{:?}",
             doc.nodes
                 .iter()
-                .map(|(id, n)| (id, &n.kind, n.muted))
+                .map(|(id, n)| (id, &n.kind, n.muted, n.collapsed))
                 .collect::<Vec<_>>(),
             doc.links
         );
@@ -147,10 +171,13 @@ impl GraphView {
                     kind: node.kind.clone(),
                     spec: catalog.spec(&node.kind),
                     muted: node.muted,
+                    collapsed: node.collapsed,
                 };
-                let nid = self
-                    .snarl
-                    .insert_node(Pos2::new(node.pos.0, node.pos.1), view);
+                let pos = Pos2::new(node.pos.0, node.pos.1);
+                let nid = match node.collapsed {
+                    true => self.snarl.insert_node_collapsed(pos, view),
+                    false => self.snarl.insert_node(pos, view),
+                };
                 self.ids.insert(id.clone(), nid);
             }
             for (from, to) in doc.links.iter().filter_map(|l| parse_link(l)) {
@@ -228,12 +255,56 @@ impl GraphView {
     /// Where a pin was drawn on screen in the last frame: `node.socket`, an output or an
     /// input (tests drag wires between pins).
     pub fn pin_screen_pos(&self, node: &str, socket: &str, output: bool) -> Option<Pos2> {
-        let id = *self.ids.get(node)?;
+        let end = Endpoint {
+            node: node.to_string(),
+            socket: socket.to_string(),
+        };
+        Some(self.to_global * self.pin_rect(&end, output)?.center())
+    }
+
+    /// A pin's rectangle in the last frame (graph space).
+    fn pin_rect(&self, end: &Endpoint, output: bool) -> Option<Rect> {
+        let id = *self.ids.get(&end.node)?;
         let spec = self.snarl.get_node(id)?.spec?;
         let sockets = if output { spec.outputs } else { spec.inputs };
-        let index = sockets.iter().position(|s| s.name == socket)?;
-        let rect = *self.pins.borrow().get(&(id, index, output))?;
-        Some(self.to_global * rect.center())
+        let index = sockets.iter().position(|s| s.name == end.socket)?;
+        self.pins.borrow().get(&(id, index, output)).copied()
+    }
+
+    /// The socket whose pin is under a screen position in the last frame: its end and
+    /// type, and whether it is an output.
+    pub fn pin_at(&self, screen: Pos2) -> Option<(Endpoint, SocketType, bool)> {
+        let at = self.to_graph(screen);
+        let pins = self.pins.borrow();
+        let (node, index, output) = *pins
+            .iter()
+            .find(|(_, rect)| rect.expand(1.0).contains(at))?
+            .0;
+        let view = self.snarl.get_node(node)?;
+        let sockets = match output {
+            true => view.spec?.outputs,
+            false => view.spec?.inputs,
+        };
+        let socket = sockets.get(index)?;
+        let end = Endpoint {
+            node: view.id.clone(),
+            socket: socket.name.to_string(),
+        };
+        Some((end, socket.ty, output))
+    }
+
+    /// Every wire of `doc` whose two pins were drawn in the last frame: its ends, and
+    /// where its pins are (graph space).
+    pub fn wires(&self, doc: &GraphDocument) -> Vec<(Endpoint, Endpoint, Pos2, Pos2)> {
+        doc.links
+            .iter()
+            .filter_map(|l| parse_link(l))
+            .filter_map(|(from, to)| {
+                let a = self.pin_rect(&from, true)?.center();
+                let b = self.pin_rect(&to, false)?.center();
+                Some((from, to, a, b))
+            })
+            .collect()
     }
 
     /// Graph-space position of a screen position.

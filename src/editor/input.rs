@@ -98,6 +98,9 @@ impl EditorApp {
             if ctx.input(|i| i.key_pressed(Key::M) && !i.modifiers.any()) {
                 self.toggle_mute(&targets);
             }
+            if ctx.input(|i| i.key_pressed(Key::H) && !i.modifiers.any()) {
+                self.toggle_collapse(&targets);
+            }
             if ctx.input(|i| command(i, Key::D)) {
                 self.duplicate(&targets);
             }

@@ -24,11 +24,12 @@ pub const KEYS: &[Key] = &[
     ),
     key(
         "drag from a socket",
-        "wire it; drop on empty canvas to add a node wired to it (the search lists only \
-         kinds that accept it)",
+        "wire it (while dragging, the sockets it fits light up and the others dim); drop \
+         on empty canvas to add a node wired to it (the search lists only kinds that \
+         accept it)",
     ),
     key(
-        "click / Shift+click",
+        "click / Shift+click or Ctrl+click",
         "select a node and show its parameters / add it to the selection or take it out",
     ),
     key(
@@ -41,14 +42,31 @@ pub const KEYS: &[Key] = &[
         "move it, and every selected node with it when it is selected (one undo step)",
     ),
     key(
-        "click an output socket's label",
+        "drop a node on a wire",
+        "insert it: a node with no wires, into a wire whose type it takes and gives \
+         (one undo step)",
+    ),
+    key(
+        "click an output socket's label or dot",
         "show that socket in the preview",
     ),
     key(
-        "Ctrl+drag from an input",
-        "move its wire to another input (egui-snarl's gesture)",
+        "Ctrl+drag from an input / an output",
+        "move its wire / its wires to another socket (egui-snarl's gesture)",
     ),
-    key("right click on a wire", "disconnect it"),
+    key(
+        "right click on a wire / on a socket",
+        "disconnect it / every wire of the socket",
+    ),
+    key(
+        "Ctrl+right drag",
+        "cut the wires the stroke crosses (one undo step)",
+    ),
+    key(
+        "right click on a node",
+        "its menu: mute, collapse, hide / show its thumbnail, duplicate, use as the \
+         output, remove",
+    ),
     key(
         "wheel / Ctrl+wheel / Shift+wheel",
         "zoom about the pointer / zoom / pan",
@@ -67,6 +85,10 @@ pub const KEYS: &[Key] = &[
         "M",
         "mute / unmute the selection (bypass: the first input of the output's type passes \
          through; saved in the file)",
+    ),
+    key(
+        "H",
+        "collapse / expand the selection (its wires stay; saved in the file)",
     ),
     key("Ctrl+D", "duplicate the selection"),
     key("Ctrl+C / Ctrl+V", "copy / paste nodes as RON text"),
@@ -92,6 +114,7 @@ pub const KEYS: &[Key] = &[
         "orbit / pan / dolly the camera (the scene node's \"rotate\" and \"translate\"); \
          the \"iso view\" button resets it",
     ),
+    key("View → Thumbnails", "every node's thumbnail off / on"),
     key("F1", "show / hide this list of keys"),
 ];
 

@@ -30,3 +30,4 @@ mod sockets;
 mod timeline;
 mod viewer;
 mod window;
+mod wires;

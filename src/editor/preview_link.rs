@@ -22,6 +22,10 @@ use super::preview::{self, ClipPose, Export, PreviewEvent, PreviewRequest, Previ
 pub(super) enum Notice {
     /// A status-bar message and whether it is an error.
     Message(String, bool),
+    /// The preview failed to render, and why (an error until a preview renders).
+    PreviewFailed(String),
+    /// A preview rendered.
+    Rendered,
     /// The worker's verdict on a shader reload (see [`super::shader_watch::ShaderWatch::verdict`]).
     Shaders(Result<bool, String>),
 }
@@ -266,8 +270,9 @@ impl PreviewLink {
                     match result.main {
                         Ok(display) => {
                             self.preview = Some(self.register(self.preview.as_ref(), display));
+                            notices.push(Notice::Rendered);
                         }
-                        Err(e) => notices.push(Notice::Message(format!("preview: {e}"), true)),
+                        Err(e) => notices.push(Notice::PreviewFailed(format!("preview: {e}"))),
                     }
                     if let Some(stats) = result.stats {
                         self.costs = preview::node_costs(&stats);
@@ -294,7 +299,7 @@ impl PreviewLink {
                 PreviewEvent::Shaders(outcome) => notices.push(Notice::Shaders(outcome)),
                 PreviewEvent::Done(_) => {}
                 PreviewEvent::Failed(e) => {
-                    notices.push(Notice::Message(format!("no preview: {e}"), true))
+                    notices.push(Notice::PreviewFailed(format!("no preview: {e}")))
                 }
             }
         }

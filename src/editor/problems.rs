@@ -15,6 +15,8 @@ pub(super) struct Problems {
     pub(super) nodes: BTreeMap<String, Vec<String>>,
     /// Not about one node of the document.
     pub(super) graph: Vec<String>,
+    /// Every problem as a line of `inkgraph validate` (and of the status bar).
+    pub(super) texts: BTreeSet<String>,
 }
 
 impl Problems {
@@ -22,6 +24,7 @@ impl Problems {
     pub(super) fn of(doc: &GraphDocument, catalog: &dyn Catalog) -> Problems {
         let mut out = Problems::default();
         for d in problems(doc, catalog) {
+            out.texts.insert(d.to_string());
             match &d.node {
                 Some(node) if doc.nodes.contains_key(node) => out
                     .nodes

@@ -35,9 +35,10 @@ impl EditorApp {
     /// Clicks and Shift+drags on the graph: select, toggle, clear, box.
     pub(super) fn pointer_selection(&mut self, ui: &egui::Ui) {
         let busy = self.search.is_some() || ui.ctx().any_popup_open();
-        let (shift, pressed, down, clicked, at) = ui.input(|i| {
+        let (shift, toggle, pressed, down, clicked, at) = ui.input(|i| {
             (
                 i.modifiers.shift,
+                i.modifiers.shift || i.modifiers.command,
                 i.pointer.primary_pressed(),
                 i.pointer.primary_down(),
                 i.pointer.primary_clicked(),
@@ -80,13 +81,13 @@ impl EditorApp {
         }
         if clicked {
             match on {
-                // Shift+click toggles: taken out if it was in, else added.
-                Some(id) if shift && !self.selected.remove(&id) => {
+                // Shift+click and Ctrl+click toggle: taken out if it was in, else added.
+                Some(id) if toggle && !self.selected.remove(&id) => {
                     self.selected.insert(id);
                 }
-                Some(_) if shift => {}
+                Some(_) if toggle => {}
                 Some(id) => self.select(&id),
-                None if !shift => self.selected.clear(),
+                None if !toggle => self.selected.clear(),
                 None => {}
             }
         }
@@ -94,12 +95,18 @@ impl EditorApp {
 
     /// Node drags: the dragged node moves, and with it every selected node when it is
     /// one of them; one undo step per drag (the moves of a frame are one edit, which
-    /// the next frame's of the same nodes merges into).
-    pub(super) fn drag_nodes(&mut self, pointer_down: bool) {
+    /// the next frame's of the same nodes merges into). A node dragged alone and
+    /// dropped on a wire is inserted into it, a step of its own.
+    pub(super) fn drag_nodes(&mut self, ui: &egui::Ui) {
+        let (pointer_down, pointer) =
+            ui.input(|i| (i.pointer.primary_down(), i.pointer.latest_pos()));
         let dragged = self.view.dragged(&self.session.doc);
         if dragged.is_empty() {
             if !pointer_down {
                 self.session.history.end_drag();
+                if let (Some(id), Some(at)) = (self.dragged_node.take(), pointer) {
+                    self.insert_on_wire(ui, &id, at);
+                }
             }
             return;
         }
@@ -112,6 +119,10 @@ impl EditorApp {
             moved.retain(|(id, _)| !self.selected.contains(id));
             moved.extend(self.selected.iter().map(|id| (id.clone(), delta)));
         }
+        self.dragged_node = match moved.as_slice() {
+            [(id, _)] => Some(id.clone()),
+            _ => None,
+        };
         let edits: Vec<Edit> = moved
             .into_iter()
             .filter_map(|(node, delta)| {

@@ -9,7 +9,7 @@ use egui_snarl::{InPin, InPinId, NodeId, OutPin, OutPinId, Snarl};
 
 use crate::graph::{Endpoint, SocketType};
 
-use super::graph_view::{Action, PinRects, ViewNode};
+use super::graph_view::{Action, PinRects, ViewNode, WireHint};
 use super::viewer::Viewer;
 
 /// A pin that records where snarl draws it (egui-snarl keeps pin positions to itself).
@@ -88,32 +88,30 @@ impl Viewer<'_> {
         ))
     }
 
-    /// An input's row: its name ("(optional)" where it is), its type on hover.
+    /// An input's row: its name ("(optional)" where it is), its type on hover, lit or
+    /// dimmed while a wire is dragged from an output.
     pub(super) fn input_row(
         &mut self,
         pin: &InPin,
         ui: &mut Ui,
         snarl: &mut Snarl<ViewNode>,
     ) -> TrackedPin {
-        let spec = snarl
+        let key = (pin.id.node, pin.id.input, false);
+        let Some((end, ty)) = self.endpoint_in(snarl, pin.id) else {
+            return self.tracked(PinInfo::circle(), key);
+        };
+        let doc = snarl
             .get_node(pin.id.node)
             .and_then(|n| n.spec)
             .and_then(|s| s.inputs.get(pin.id.input));
-        let key = (pin.id.node, pin.id.input, false);
-        match spec {
-            Some(s) => {
-                let text = if s.optional {
-                    format!("{} (optional)", s.name)
-                } else {
-                    s.name.to_string()
-                };
-                ui.add(egui::Label::new(text).selectable(false))
-                    .on_hover_text(format!("{}: {}", s.ty, s.doc));
-                let info = PinInfo::circle().with_fill(socket_colour(s.ty));
-                self.tracked(info, key)
-            }
-            None => self.tracked(PinInfo::circle(), key),
-        }
+        let text = match doc {
+            Some(s) if s.optional => format!("{} (optional)", s.name),
+            _ => end.socket.clone(),
+        };
+        let hint = self.hint(&end, ty, false);
+        ui.add(egui::Label::new(hinted(text.into(), hint)).selectable(false))
+            .on_hover_text(format!("{ty}: {}", doc.map_or("", |s| s.doc)));
+        self.tracked(pin_info(ty, hint), key)
     }
 
     /// An output's row: its name, a click shows it in the preview.
@@ -132,7 +130,8 @@ impl Viewer<'_> {
             .and_then(|n| n.spec)
             .and_then(|s| s.outputs.get(pin.id.output))
             .map_or("", |s| s.doc);
-        let mut text = egui::RichText::new(&end.socket);
+        let hint = self.hint(&end, ty, true);
+        let mut text = hinted(egui::RichText::new(&end.socket), hint);
         if *self.previewed == end {
             text = text.strong().underline();
         }
@@ -146,11 +145,49 @@ impl Viewer<'_> {
                     .selectable(false),
             )
             .on_hover_text(format!("{ty}: {doc}\nclick: show in the preview"));
-        let info = PinInfo::circle().with_fill(socket_colour(ty));
-        let tracked = self.tracked(info, key);
+        let hint = self.hint(&end, ty, true);
+        let tracked = self.tracked(pin_info(ty, hint), key);
         if r.clicked() {
             self.actions.push(Action::Preview(end));
         }
         tracked
+    }
+
+    /// How the socket `end` of type `ty` (an output or an input) shows the dragged
+    /// wire, if one is dragged towards its direction; recorded for [`Viewer::hints`].
+    fn hint(&mut self, end: &Endpoint, ty: SocketType, output: bool) -> Option<WireHint> {
+        let (wire, from_output) = self.dragged_wire?;
+        if from_output == output {
+            return None;
+        }
+        let hint = match wire == ty {
+            true => WireHint::Fits,
+            false => WireHint::Refused,
+        };
+        self.hints
+            .insert((end.node.clone(), end.socket.clone()), hint);
+        Some(hint)
+    }
+}
+
+/// A socket's pin: its type's colour, ringed while it fits the dragged wire, faded
+/// while it does not.
+fn pin_info(ty: SocketType, hint: Option<WireHint>) -> PinInfo {
+    let colour = socket_colour(ty);
+    match hint {
+        None => PinInfo::circle().with_fill(colour),
+        Some(WireHint::Fits) => PinInfo::circle()
+            .with_fill(colour)
+            .with_stroke(egui::Stroke::new(2.0, Color32::WHITE)),
+        Some(WireHint::Refused) => PinInfo::circle().with_fill(colour.gamma_multiply(0.25)),
+    }
+}
+
+/// A socket's name as [`pin_info`] draws its pin.
+fn hinted(text: egui::RichText, hint: Option<WireHint>) -> egui::RichText {
+    match hint {
+        None => text,
+        Some(WireHint::Fits) => text.strong(),
+        Some(WireHint::Refused) => text.weak(),
     }
 }

@@ -14,7 +14,9 @@ use crate::graph::edit::Edit;
 use crate::graph::{Catalog, Endpoint};
 use crate::runtime::StepState;
 
-use super::graph_view::{Action, Fit, NodeCommand, PinRects, ViewNode, WireEnd, LEGIBLE_SCALE};
+use super::graph_view::{
+    Action, DraggedWire, Fit, NodeCommand, PinRects, ViewNode, WireEnd, WireHint, LEGIBLE_SCALE,
+};
 
 /// What the viewer shows besides the view itself, and where it puts the user's actions.
 pub struct Viewer<'a> {
@@ -29,6 +31,8 @@ pub struct Viewer<'a> {
     pub timings: bool,
     /// Per node: its thumbnail texture.
     pub thumbnails: &'a BTreeMap<String, super::preview::Shown>,
+    /// Nodes whose thumbnail the user turned off (their menu's "Hide thumbnail").
+    pub hidden_thumbnails: &'a BTreeSet<String>,
     /// The socket shown in the large preview.
     pub previewed: &'a Endpoint,
     /// The graph's output socket.
@@ -39,7 +43,7 @@ pub struct Viewer<'a> {
     pub actions: Vec<Action>,
     /// Node rectangles reported this frame.
     pub rects: BTreeMap<String, Rect>,
-    /// Where pins are drawn (shared with the [`GraphView`]).
+    /// Where pins are drawn (shared with the [`GraphView`](super::graph_view::GraphView)).
     pub pins: PinRects,
     /// The current transform, reported by snarl (and overridden by a fit).
     pub to_global: TSTransform,
@@ -51,6 +55,11 @@ pub struct Viewer<'a> {
     /// The wheel turned over the graph this frame: (pointer on screen, scroll delta).
     /// The wheel zooms about the pointer, as in Blender; egui's scene would pan.
     pub wheel_zoom: Option<(Pos2, egui::Vec2)>,
+    /// The wire being dragged from a socket, if one is: the sockets it fits light up.
+    pub dragged_wire: Option<DraggedWire>,
+    /// How each socket showed the dragged wire this frame (kept as
+    /// [`GraphView::hints`](super::graph_view::GraphView::hints)).
+    pub hints: BTreeMap<(String, String), WireHint>,
 }
 
 /// Zoom per scrolled point: one wheel notch (about 50 points) zooms by about 1.1.
@@ -157,7 +166,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             return;
         };
         ui.vertical(|ui| {
-            if let Some(shown) = self.thumbnails.get(&n.id) {
+            let hidden = self.hidden_thumbnails.contains(&n.id);
+            if let Some(shown) = self.thumbnails.get(&n.id).filter(|_| !hidden) {
                 ui.add(egui::Image::new((shown.id, egui::vec2(64.0, 64.0))));
             }
             if let Some((state, gpu)) = self.costs.get(&n.id).filter(|_| self.timings) {
@@ -294,8 +304,20 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         };
         let id = n.id.clone();
         let mute = if n.muted { "Unmute (M)" } else { "Mute (M)" };
+        let collapse = if n.collapsed {
+            "Expand (H)"
+        } else {
+            "Collapse (H)"
+        };
+        let thumbnail = if self.hidden_thumbnails.contains(&id) {
+            "Show thumbnail"
+        } else {
+            "Hide thumbnail"
+        };
         for (label, command) in [
             (mute, NodeCommand::ToggleMute),
+            (collapse, NodeCommand::ToggleCollapse),
+            (thumbnail, NodeCommand::ToggleThumbnail),
             ("Duplicate (Ctrl+D)", NodeCommand::Duplicate),
             ("Use as the graph's output", NodeCommand::SetOutput),
             ("Remove (Delete)", NodeCommand::Remove),

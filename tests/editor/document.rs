@@ -43,7 +43,7 @@ fn save_writes_the_canonical_ron_and_clears_the_unsaved_mark() {
     harness.run_steps(2);
     assert!(!harness.state_mut().title().contains('*'));
     let expected = SKETCH
-        .replace("version: 1,", "version: 2,")
+        .replace("version: 1,", "version: 3,")
         .replace(
             "            kind: \"gamma\",\n            pos: (1760.0, 0.0),\n            params: {},",
             "            kind: \"gamma\",\n            pos: (1760.0, 0.0),\n            params: {\n                \"gamma\": 1.8,\n            },",
@@ -173,18 +173,18 @@ fn a_file_with_an_unknown_kind_opens_with_the_node_marked() {
 
 #[test]
 fn a_file_of_a_newer_format_version_is_never_saved_over() {
-    // Saving a version-3 file as version 2 would drop whatever version 3 holds: the
+    // Saving a version-4 file as version 3 would drop whatever version 4 holds: the
     // title says it is read-only, Ctrl+S writes nothing and asks for another file, and
-    // Save As writes a version-2 copy elsewhere, which is then saved as usual.
+    // Save As writes a version-3 copy elsewhere, which is then saved as usual.
     let (dir, file, options) = setup();
-    let newer = SKETCH.replace("version: 1,", "version: 3,");
+    let newer = SKETCH.replace("version: 1,", "version: 4,");
     std::fs::write(&file, &newer).expect("write");
     let mut harness = harness(options);
     assert!(
         harness
             .state_mut()
             .title()
-            .contains("(read-only: format version 3)"),
+            .contains("(read-only: format version 4)"),
         "{}",
         harness.state_mut().title()
     );
@@ -205,7 +205,7 @@ fn a_file_of_a_newer_format_version_is_never_saved_over() {
     assert!(harness.state_mut().save_as(&copy));
     assert!(std::fs::read_to_string(&copy)
         .expect("copy")
-        .contains("version: 2,"));
+        .contains("version: 3,"));
     assert!(!harness.state_mut().title().contains("read-only"));
     assert!(harness.state_mut().save(), "the copy saves as usual");
 }
@@ -234,12 +234,30 @@ fn a_file_with_a_missing_field_opens_the_editor_with_the_reason_and_is_not_saved
     assert_eq!(std::fs::read_to_string(&broken).unwrap(), text);
 }
 
-/// `docs/keys.md` is the editor's keys table (the F1 window's), generated.
+/// `docs/keys.md` and the README's keys table are the editor's keys table (the F1
+/// window's), generated.
 #[test]
 fn committed_keys_reference_is_current() {
+    let regenerate =
+        "run `INKGRAPH_UPDATE_DOCS=1 cargo test --test editor committed_keys_reference_is_current`";
     common::assert_generated_doc_current(
         "docs/keys.md",
         &inkgraph::docs::keys_markdown(),
-        "run `INKGRAPH_UPDATE_DOCS=1 cargo test --test editor committed_keys_reference_is_current`",
+        regenerate,
     );
+    // The README's editor section shows the same table between its two marker lines.
+    let readme = std::fs::read_to_string(common::root().join("README.md")).expect("README.md");
+    let (begin, end) = (
+        "<!-- keys: generated from src/editor/keys.rs by INKGRAPH_UPDATE_DOCS=1 -->\n",
+        "<!-- end of keys -->",
+    );
+    let (before, rest) = readme.split_once(begin).expect("the README's keys marker");
+    let (_, after) = rest
+        .split_once(end)
+        .expect("the README's end-of-keys marker");
+    let expected = format!(
+        "{before}{begin}{}{end}{after}",
+        inkgraph::docs::keys_table()
+    );
+    common::assert_generated_doc_current("README.md", &expected, regenerate);
 }
