@@ -10,7 +10,7 @@ use std::sync::{Arc, Mutex};
 
 use eframe::egui_wgpu::RenderState;
 
-use crate::graph::{Diagnostic, Endpoint, Graph, GraphDocument};
+use crate::graph::{Diagnostic, Endpoint, Graph, GraphDocument, NodeDocument};
 use crate::runtime::{
     read_display, DisplayTexture, FrameStats, Gpu, Image, ShaderOverrides, StepState,
 };
@@ -71,7 +71,7 @@ pub(super) struct PreviewLink {
 /// the model version, the pose, and whether it asked for the thumbnails (not while a
 /// clip plays).
 struct Requested {
-    document: String,
+    document: GraphDocument,
     socket: Endpoint,
     model_version: u64,
     pose: Option<ClipPose>,
@@ -146,27 +146,24 @@ impl PreviewLink {
         (pose, playing): (Option<ClipPose>, bool),
         checked: impl FnOnce() -> Result<(Graph, bool), Vec<Diagnostic>>,
     ) {
-        // Positions do not change the image: moving a node renders nothing.
-        let mut unplaced = doc.clone();
-        for node in unplaced.nodes.values_mut() {
-            node.pos = (0.0, 0.0);
-        }
-        let key = Requested {
-            document: unplaced.to_ron(),
-            socket: previewed.clone(),
-            model_version: self.model_version,
-            pose,
-            thumbnails: !playing,
-        };
-        // The same image asked again only for the thumbnails it went without.
+        // The same image asked again only for the thumbnails it went without. Compared
+        // in place every frame (a copy or a RON text of a 200-node graph per frame cost
+        // the UI milliseconds); copied only when it changed.
         let same = self.requested.as_ref().is_some_and(|r| {
-            (&r.document, &r.socket, r.model_version, r.pose)
-                == (&key.document, &key.socket, key.model_version, key.pose)
+            same_image(&r.document, doc)
+                && (&r.socket, r.model_version, r.pose) == (previewed, self.model_version, pose)
                 && (r.thumbnails || playing)
         });
         if same {
             return;
         }
+        let key = Requested {
+            document: doc.clone(),
+            socket: previewed.clone(),
+            model_version: self.model_version,
+            pose,
+            thumbnails: !playing,
+        };
         let new_pose = self.requested.as_ref().is_none_or(|r| r.pose != pose);
         if playing && new_pose && self.rendering() {
             self.queued_while_playing += 1;
@@ -355,4 +352,29 @@ impl PreviewLink {
             renderer.free_texture(&shown.id);
         }
     }
+}
+
+/// Whether two documents render the same image: equal but for what only the editor
+/// reads (positions, collapse), so that moving or collapsing a node renders nothing.
+/// Destructured whole, so that a new field must be placed on one side or the other.
+fn same_image(a: &GraphDocument, b: &GraphDocument) -> bool {
+    let GraphDocument {
+        version,
+        meta,
+        nodes,
+        links,
+        output,
+    } = a;
+    (version, meta, links, output) == (&b.version, &b.meta, &b.links, &b.output)
+        && nodes.len() == b.nodes.len()
+        && nodes.iter().zip(&b.nodes).all(|((id, x), (other, y))| {
+            let NodeDocument {
+                kind,
+                pos: _,
+                params,
+                muted,
+                collapsed: _,
+            } = x;
+            id == other && (kind, params, muted) == (&y.kind, &y.params, &y.muted)
+        })
 }
