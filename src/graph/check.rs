@@ -66,8 +66,7 @@ pub fn check(
     } else {
         // A flag newer than the file's version: the file was hand-edited, or written by
         // a build that disagrees about the version.
-        let flags: [(&str, u32, fn(&NodeDocument) -> bool); 2] =
-            [("muted", 2, |n| n.muted), ("collapsed", 3, |n| n.collapsed)];
+        let flags: [Flag; 2] = [("muted", 2, |n| n.muted), ("collapsed", 3, |n| n.collapsed)];
         for (flag, version, set) in flags.into_iter().filter(|f| doc.version < f.1) {
             for (id, _) in doc.nodes.iter().filter(|(_, n)| set(n)) {
                 let pos = report.at(|t| locate::node_field(t, id, flag));
@@ -427,3 +426,7 @@ fn check_required_inputs(graph: &Graph, report: &mut Report<'_>) {
         }
     }
 }
+
+/// A node flag newer than version 1: its name, the version that added it, and whether a
+/// node has it set.
+type Flag = (&'static str, u32, fn(&NodeDocument) -> bool);

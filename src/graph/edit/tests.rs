@@ -28,6 +28,7 @@ fn add(kind: &str, id: &str) -> Edit {
             pos: (10.0, 20.0),
             params: Default::default(),
             muted: false,
+            collapsed: false,
         },
     }
 }
