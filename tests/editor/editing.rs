@@ -313,17 +313,12 @@ fn right_click_or_backspace_on_a_slider_resets_it_and_a_typed_value_is_one_undo_
     // Near the slider's left end, where a left click would set about 1.1.
     let rect = harness.get_by_role(Role::Slider).rect();
     let at = egui::pos2(rect.left() + 0.05 * rect.width(), rect.center().y);
-    harness.hover_at(at);
-    harness.run_steps(1);
-    for pressed in [true, false] {
-        harness.event(egui::Event::PointerButton {
-            pos: at,
-            button: egui::PointerButton::Secondary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-        harness.run_steps(1);
-    }
+    click_button_at(
+        &mut harness,
+        at,
+        egui::PointerButton::Secondary,
+        Modifiers::NONE,
+    );
     assert!(
         (gamma_of(&harness) - 2.2).abs() < 1e-6,
         "{}",

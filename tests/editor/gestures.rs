@@ -34,16 +34,7 @@ fn dragging_a_node_by_its_title_moves_it_in_one_undo_step() {
         .unwrap()
         .left_top()
         + egui::vec2(40.0, 14.0) * zoom;
-    harness.hover_at(title);
-    harness.run_steps(1);
-    harness.drag_at(title);
-    harness.run_steps(1);
-    for i in 1..=4 {
-        harness.hover_at(title + egui::vec2(15.0, 10.0) * i as f32);
-        harness.run_steps(1);
-    }
-    harness.drop_at(title + egui::vec2(60.0, 40.0));
-    harness.run_steps(2);
+    drag_along(&mut harness, title, title + egui::vec2(60.0, 40.0), 4);
     let after = harness.state().document().nodes["lighting"].pos;
     let moved = ((after.0 - before.0) * zoom, (after.1 - before.1) * zoom);
     assert!(

@@ -7,26 +7,15 @@ fn height(harness: &Harness<'static, EditorApp>, id: &str) -> f32 {
     harness.state().node_screen_rect(id).unwrap().height()
 }
 
-/// Right-clicks at `at` (a node's menu opens there).
-fn right_click_at(harness: &mut Harness<'static, EditorApp>, at: egui::Pos2) {
-    harness.hover_at(at);
-    harness.run_steps(1);
-    for pressed in [true, false] {
-        harness.event(egui::Event::PointerButton {
-            pos: at,
-            button: egui::PointerButton::Secondary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-        harness.run_steps(1);
-    }
-    harness.run_steps(1);
-}
-
 /// Picks `label` from node `id`'s menu.
 fn node_menu(harness: &mut Harness<'static, EditorApp>, id: &str, label: &str) {
     let centre = harness.state().node_screen_rect(id).unwrap().center();
-    right_click_at(harness, centre);
+    click_button_at(
+        harness,
+        centre,
+        egui::PointerButton::Secondary,
+        Modifiers::NONE,
+    );
     harness.get_by_label(label).click();
     harness.run_steps(3);
 }

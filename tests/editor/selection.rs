@@ -65,6 +65,24 @@ fn shift_click_toggles_esc_clears_and_a_paste_selects_only_what_it_pasted() {
 }
 
 #[test]
+fn ctrl_click_toggles_a_node_as_shift_click_does() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    click_node(&mut harness, "lighting", Modifiers::NONE);
+    click_node(&mut harness, "cel", Modifiers::COMMAND);
+    assert_eq!(selection_of(&harness), ["cel", "lighting"]);
+    click_node(&mut harness, "lighting", Modifiers::COMMAND);
+    assert_eq!(selection_of(&harness), ["cel"]);
+    let empty = empty_canvas(&harness);
+    click_at(&mut harness, empty, Modifiers::COMMAND);
+    assert_eq!(
+        selection_of(&harness),
+        ["cel"],
+        "a Ctrl+click on the canvas keeps it"
+    );
+}
+
+#[test]
 fn a_shift_drag_on_the_canvas_selects_the_nodes_in_its_box_and_they_move_together() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);

@@ -113,16 +113,7 @@ pub(crate) fn drag_wire(
         .state()
         .pin_screen_pos(to.0, to.1, false)
         .unwrap_or_else(|| panic!("input pin {to:?} drawn"));
-    harness.hover_at(start);
-    harness.run_steps(1);
-    harness.drag_at(start);
-    harness.run_steps(1);
-    for i in 1..=5 {
-        harness.hover_at(start + (target - start) * (i as f32 / 5.0));
-        harness.run_steps(1);
-    }
-    harness.drop_at(target);
-    harness.run_steps(2);
+    drag_along(harness, start, target, 5);
 }
 
 /// `setup()` with the Fox (clips Survey 3.42 s, Walk 0.71 s, Run 1.16 s).
@@ -197,13 +188,23 @@ pub(crate) fn click_at(
     at: egui::Pos2,
     modifiers: Modifiers,
 ) {
+    click_button_at(harness, at, egui::PointerButton::Primary, modifiers);
+}
+
+/// Presses and releases `button` at `at` holding `modifiers`.
+pub(crate) fn click_button_at(
+    harness: &mut Harness<'static, EditorApp>,
+    at: egui::Pos2,
+    button: egui::PointerButton,
+    modifiers: Modifiers,
+) {
     harness.hover_at(at);
     harness.run_steps(1);
     for pressed in [true, false] {
         harness.event_modifiers(
             egui::Event::PointerButton {
                 pos: at,
-                button: egui::PointerButton::Primary,
+                button,
                 pressed,
                 modifiers,
             },
@@ -212,6 +213,25 @@ pub(crate) fn click_at(
         harness.run_steps(1);
     }
     harness.run_steps(1);
+}
+
+/// Drags with the primary button from `from` to `to` in `steps` moves, as a hand does.
+pub(crate) fn drag_along(
+    harness: &mut Harness<'static, EditorApp>,
+    from: egui::Pos2,
+    to: egui::Pos2,
+    steps: usize,
+) {
+    harness.hover_at(from);
+    harness.run_steps(1);
+    harness.drag_at(from);
+    harness.run_steps(1);
+    for i in 1..=steps {
+        harness.hover_at(from + (to - from) * (i as f32 / steps as f32));
+        harness.run_steps(1);
+    }
+    harness.drop_at(to);
+    harness.run_steps(2);
 }
 
 pub(crate) fn selection_of(harness: &Harness<'static, EditorApp>) -> Vec<String> {

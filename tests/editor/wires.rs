@@ -40,16 +40,8 @@ fn drag_node_to(harness: &mut Harness<'static, EditorApp>, id: &str, to: egui::P
     let zoom = harness.state().graph_zoom();
     let grip =
         harness.state().node_screen_rect(id).unwrap().left_top() + egui::vec2(30.0, 12.0) * zoom;
-    harness.hover_at(grip);
+    drag_along(harness, grip, to, 6);
     harness.run_steps(1);
-    harness.drag_at(grip);
-    harness.run_steps(1);
-    for i in 1..=6 {
-        harness.hover_at(grip + (to - grip) * (i as f32 / 6.0));
-        harness.run_steps(1);
-    }
-    harness.drop_at(to);
-    harness.run_steps(3);
 }
 
 /// A right-button stroke from `from` to `to`, Ctrl held when `ctrl`.
