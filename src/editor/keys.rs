@@ -19,7 +19,7 @@ const fn key(keys: &'static str, does: &'static str) -> Key {
 /// Every key and gesture of the editor, as the F1 window and `docs/keys.md` list them.
 pub const KEYS: &[Key] = &[
     key(
-        "Space / Shift+A / right click",
+        "Space / Shift+A / right click on the canvas",
         "add a node: type to search (\"cel\"), Enter picks the first",
     ),
     key(

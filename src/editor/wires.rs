@@ -47,11 +47,14 @@ fn crosses(a: &[Pos2], b: &[Pos2]) -> bool {
         .any(|s| b.windows(2).any(|t| segments_cross(s[0], s[1], t[0], t[1])))
 }
 
-/// Whether segment `p`–`q` crosses segment `r`–`s` (each one's ends on either side of
-/// the other's line).
+/// Whether segment `p`–`q` crosses or touches segment `r`–`s` (each one's ends on
+/// either side of the other's line, or on it: a stroke through a sampled point of a
+/// wire cuts it). Two segments on one line never cross.
 fn segments_cross(p: Pos2, q: Pos2, r: Pos2, s: Pos2) -> bool {
     let side = |a: Pos2, b: Pos2, c: Pos2| (b - a).x * (c - a).y - (b - a).y * (c - a).x;
-    side(p, q, r) * side(p, q, s) < 0.0 && side(r, s, p) * side(r, s, q) < 0.0
+    let (r_side, s_side) = (side(p, q, r), side(p, q, s));
+    let collinear = r_side == 0.0 && s_side == 0.0;
+    !collinear && r_side * s_side <= 0.0 && side(r, s, p) * side(r, s, q) <= 0.0
 }
 
 impl EditorApp {
@@ -204,5 +207,7 @@ mod tests {
         assert!(crosses(&across, &points));
         let beside = [Pos2::new(150.0, 90.0), Pos2::new(150.0, 130.0)];
         assert!(!crosses(&beside, &points));
+        let along = [Pos2::new(-40.0, 0.0), Pos2::new(-10.0, 0.0)];
+        assert!(!crosses(&along, &points), "on the wire's line, before it");
     }
 }

@@ -83,12 +83,7 @@ fn a_validation_problem_is_shown_on_its_node_and_the_preview_keeps_the_last_fram
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
     let good = preview(&harness);
-    harness.state_mut().apply(
-        Edit::Disconnect {
-            to: end("gamma", "color"),
-        },
-        false,
-    );
+    unwire(&mut harness, "gamma", "color");
     settle(&mut harness);
     let problems = harness.state().node_problems();
     let text =

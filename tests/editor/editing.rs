@@ -264,12 +264,7 @@ fn a_path_parameter_is_picked_with_the_file_browser_and_stored_relative_to_the_g
 fn a_wire_dragged_between_pins_connects_them_and_a_wrong_typed_drop_is_refused() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
-    assert!(harness.state_mut().apply(
-        Edit::Disconnect {
-            to: end("gamma", "color")
-        },
-        false
-    ));
+    unwire(&mut harness, "gamma", "color");
     // Fit every node into the view (gamma starts under the side panel).
     harness.hover_at(egui::pos2(300.0, 300.0));
     harness.key_press(Key::Home);

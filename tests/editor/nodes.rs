@@ -84,12 +84,7 @@ fn a_nodes_thumbnail_is_turned_off_and_on_from_its_menu() {
 fn a_problem_in_the_status_bar_clears_when_it_is_fixed() {
     let (_dir, _file, options) = setup();
     let mut harness = harness(options);
-    assert!(harness.state_mut().apply(
-        Edit::Disconnect {
-            to: end("gamma", "color")
-        },
-        false
-    ));
+    unwire(&mut harness, "gamma", "color");
     harness.run_steps(2);
     let (shown, _) = harness.state().message().expect("the problem is shown");
     assert!(shown.contains("gamma"), "{shown}");
@@ -99,12 +94,7 @@ fn a_problem_in_the_status_bar_clears_when_it_is_fixed() {
     harness.run_steps(2);
     assert_eq!(harness.state().message(), None);
     // Fixed by wiring it again: likewise.
-    assert!(harness.state_mut().apply(
-        Edit::Disconnect {
-            to: end("gamma", "color")
-        },
-        false
-    ));
+    unwire(&mut harness, "gamma", "color");
     assert!(harness.state().message().is_some());
     assert!(harness.state_mut().apply(
         Edit::Connect {

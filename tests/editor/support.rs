@@ -27,6 +27,12 @@ pub(crate) fn end(node: &str, socket: &str) -> Endpoint {
     }
 }
 
+/// Removes the wire into `node.socket` through the edit the view emits.
+pub(crate) fn unwire(harness: &mut Harness<'static, EditorApp>, node: &str, socket: &str) {
+    let to = end(node, socket);
+    assert!(harness.state_mut().apply(Edit::Disconnect { to }, false));
+}
+
 /// A copy of sketch.ron in a fresh directory, with the editor's user directories there
 /// too (tests never touch the real home).
 pub(crate) fn setup() -> (tempfile::TempDir, PathBuf, EditorOptions) {
