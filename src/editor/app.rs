@@ -9,7 +9,6 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Duration;
 
 use egui::Pos2;
@@ -18,7 +17,7 @@ use crate::graph::edit::{canonical_ron, Edit};
 use crate::graph::{Endpoint, GraphDocument, Value};
 use crate::nodes::registry;
 use crate::runtime::{FrameStats, Image};
-use crate::scene::{load_model, ClipInfo, Model};
+use crate::scene::{load_model, Model};
 use eframe::egui_wgpu::RenderState;
 
 pub use super::browser::{Browse, ExportSettings};
@@ -28,7 +27,6 @@ use super::dialogs::Dialog;
 use super::files;
 use super::graph_view::{self, GraphView};
 use super::keys;
-use super::preview::{Export, Shot};
 use super::preview_link::{Notice, PreviewLink};
 use super::problems::Problems;
 use super::session::{read_document, Session};
@@ -122,18 +120,36 @@ pub struct EditorApp {
     pub(super) problems: Problems,
     /// The status bar's message and whether it is an error.
     pub(super) message: Option<(String, bool)>,
+    /// What the message reports, where that can go away: it is cleared when the cause
+    /// is fixed (while the message is still the one shown).
+    pub(super) message_cause: Option<(Cause, String)>,
     /// The search popup (Space / Shift+A): its screen and graph positions.
     pub(super) search: Option<(Pos2, Pos2)>,
     /// The keys window (F1) is open.
     pub(super) show_keys: bool,
     /// Node thumbnails are rendered and shown (View → Thumbnails).
     pub(super) show_thumbnails: bool,
+    /// Nodes whose thumbnail is turned off from their menu.
+    pub(super) hidden_thumbnails: BTreeSet<String>,
+    /// The Ctrl+right-drag stroke that cuts wires (screen), while it is drawn.
+    pub(super) cut: Option<Vec<Pos2>>,
+    /// The node being dragged alone, to insert into the wire it is dropped on.
+    pub(super) dragged_node: Option<String>,
     pub(super) dialog: Option<Dialog>,
     /// The file browser (open, save as, model, export, `Path` parameters).
     pub(super) browser: egui_file_dialog::FileDialog,
     pub(super) window: Window,
     /// Where the large preview was drawn in the last frame.
     pub(super) preview_rect: egui::Rect,
+}
+
+/// What a status-bar message reports, where its cause can be fixed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Cause {
+    /// A problem of the document: cleared when the document no longer has it.
+    Problem,
+    /// The preview failed to render: cleared when a preview renders.
+    Preview,
 }
 
 /// The edit that sets `node.param` to `value`.
@@ -183,9 +199,13 @@ impl EditorApp {
             previewed,
             problems: Problems::default(),
             message: None,
+            message_cause: None,
             search: None,
             show_keys: false,
             show_thumbnails: true,
+            hidden_thumbnails: BTreeSet::new(),
+            cut: None,
+            dragged_node: None,
             dialog: recovered.map(|(autosave, text)| Dialog::Recover { autosave, text }),
             browser: super::browser::file_browser(),
             window: Window::default(),
@@ -311,8 +331,13 @@ impl EditorApp {
             .apply(edit, dragging, &mut session.doc, self.catalog)
         {
             Ok(diagnostics) => {
-                self.message = diagnostics.first().map(|d| (d.to_string(), false));
                 self.changed();
+                self.message = diagnostics.first().map(|d| (d.to_string(), false));
+                self.message_cause = self
+                    .message
+                    .as_ref()
+                    .filter(|(text, _)| self.problems.texts.contains(text))
+                    .map(|(text, _)| (Cause::Problem, text.clone()));
                 true
             }
             Err(e) => {
@@ -369,6 +394,20 @@ impl EditorApp {
         self.view.pin_screen_pos(node, socket, output)
     }
 
+    /// The socket shown in the large preview.
+    pub fn previewed(&self) -> &Endpoint {
+        &self.previewed
+    }
+
+    /// How the socket `node.socket` showed the wire being dragged in the last frame:
+    /// `Some(true)` lit (the wire fits it), `Some(false)` dimmed, `None` when no wire
+    /// is dragged towards it.
+    pub fn wire_hint(&self, node: &str, socket: &str) -> Option<bool> {
+        let key = (node.to_string(), socket.to_string());
+        let hint = self.view.hints.get(&key)?;
+        Some(*hint == graph_view::WireHint::Fits)
+    }
+
     /// Selects exactly this node.
     pub fn select(&mut self, id: &str) {
         self.selected = BTreeSet::from([id.to_string()]);
@@ -392,6 +431,29 @@ impl EditorApp {
             }
         }
         self.selected.retain(|id| doc.nodes.contains_key(id));
+        self.hidden_thumbnails
+            .retain(|id| doc.nodes.contains_key(id));
+        if let Some((Cause::Problem, text)) = &self.message_cause {
+            if !self.problems.texts.contains(text) {
+                self.clear_message(Cause::Problem);
+            }
+        }
+    }
+
+    /// Clears the message when it is still the one that reported `cause`.
+    fn clear_message(&mut self, cause: Cause) {
+        let Some((reported, text)) = self.message_cause.take() else {
+            return;
+        };
+        if reported != cause {
+            self.message_cause = Some((reported, text));
+        } else if self
+            .message
+            .as_ref()
+            .is_some_and(|(shown, _)| *shown == text)
+        {
+            self.message = None;
+        }
     }
 
     /// Sends a preview request when the graph, the previewed socket, the model or its
@@ -412,10 +474,15 @@ impl EditorApp {
     }
 
     /// Acts on what the worker's events tell: messages, shader verdicts.
-    fn hear(&mut self, notices: Vec<Notice>) {
+    pub(super) fn hear(&mut self, notices: Vec<Notice>) {
         for notice in notices {
             match notice {
                 Notice::Message(text, error) => self.message = Some((text, error)),
+                Notice::PreviewFailed(text) => {
+                    self.message = Some((text.clone(), true));
+                    self.message_cause = Some((Cause::Preview, text));
+                }
+                Notice::Rendered => self.clear_message(Cause::Preview),
                 Notice::Shaders(outcome) => {
                     if self.shaders.verdict(outcome) {
                         self.message = Some(("shaders reloaded".to_string(), false));
@@ -444,55 +511,6 @@ impl EditorApp {
             }
             Err(e) => self.message = Some((e.to_string(), true)),
         }
-    }
-
-    /// The `inkgraph render` command line that reproduces the current view: the saved
-    /// file plus a `--set` for each parameter changed since, and the clip and time shown.
-    pub fn command_line(&self) -> String {
-        let state = self.timeline.state();
-        let clip = state
-            .clip
-            .as_deref()
-            .map(|name| (name, state.time, state.fps));
-        self.session.command_line(self.catalog, clip)
-    }
-
-    /// What the timeline shows; `None` for a model without clips (no timeline).
-    pub fn timeline(&self) -> Option<TimelineState> {
-        (!self.timeline.clips.is_empty()).then(|| self.timeline.state())
-    }
-
-    /// Shows the clip called `name` (`None`: the rest pose) from frame 1, as the clip
-    /// box does; whether the model has it.
-    pub fn choose_clip(&mut self, name: Option<&str>) -> bool {
-        let clip = name.map(|n| ClipInfo::index_in(&self.timeline.clips, n));
-        match clip {
-            Some(None) => false,
-            Some(Some(index)) => {
-                self.timeline.choose(Some(index));
-                true
-            }
-            None => {
-                self.timeline.choose(None);
-                true
-            }
-        }
-    }
-
-    /// Shows frame `frame` of the clip (kept within it), as a scrub does.
-    pub fn seek(&mut self, frame: u32) {
-        self.timeline.seek(frame);
-    }
-
-    /// Sets the timeline's rate, as its fps field does (the time shown stays).
-    pub fn set_fps(&mut self, fps: f32) {
-        self.timeline.set_fps(fps);
-    }
-
-    /// How many preview requests went out while the worker still rendered the last
-    /// one, with a clip playing (playing waits for each frame: none).
-    pub fn queued_while_playing(&self) -> u64 {
-        self.link.queued_while_playing
     }
 
     /// Draws one frame.
@@ -545,62 +563,6 @@ impl EditorApp {
             ctx.request_repaint_after(Duration::from_millis(30));
         }
         ctx.request_repaint_after(self.options.autosave_every);
-    }
-
-    /// Renders the graph at `size`, supersampled `supersample`×, to `path` through the
-    /// same steps as `inkgraph render`, the model posed as the preview shows it.
-    pub fn export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
-        let shot = Shot::Still(self.timeline.pose());
-        self.start_export(path, size, supersample, shot);
-    }
-
-    /// Renders every frame of the clip shown (1 to N at the timeline's rate) to `path`
-    /// numbered as `inkgraph render --frames` numbers it (the last run of `#`, or
-    /// `_0001` before the extension), as [`EditorApp::export`] renders a still.
-    pub fn export_frames(&mut self, path: PathBuf, size: (u32, u32), supersample: u32) {
-        let Some(pose) = self.timeline.pose() else {
-            self.message = Some(("cannot export frames: choose a clip".to_string(), true));
-            return;
-        };
-        let shot = Shot::Frames {
-            clip: pose.clip,
-            fps: pose.fps,
-            count: self.timeline.frames(),
-        };
-        self.start_export(path, size, supersample, shot);
-    }
-
-    /// Stops the running export before its next frame; the frames written stay.
-    pub fn cancel_export(&mut self) {
-        self.link.cancel_export();
-    }
-
-    fn start_export(&mut self, path: PathBuf, size: (u32, u32), supersample: u32, shot: Shot) {
-        match self.session.checked_graph(self.catalog) {
-            Ok(graph) => self.link.export(Export {
-                graph,
-                size,
-                supersample,
-                path,
-                shot,
-                cancel: Arc::default(),
-            }),
-            Err(d) => {
-                self.message = Some((
-                    format!(
-                        "cannot export: {}",
-                        d.first().map(|d| d.to_string()).unwrap_or_default()
-                    ),
-                    true,
-                ))
-            }
-        }
-    }
-
-    /// Waits for an export to finish (tests).
-    pub fn wait_export(&mut self) {
-        let notices = self.link.wait_export(&self.session.doc);
-        self.hear(notices);
     }
 }
 
