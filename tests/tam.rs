@@ -1,7 +1,8 @@
 //! `tam_hatch` (issue #33) on the GPU: the ink a tonal art map renders follows the
-//! darkness on a flat surface, Webb's thresholds leave far fewer grey pixels than
-//! Praun's blend, strokes are only added as the light dims, and triplanar strokes stay
-//! on a turning surface where screen-space ones slide.
+//! tone curve on a flat surface, Webb's thresholds leave far fewer grey pixels than
+//! Praun's blend, strokes are only added as the light dims, zooming keeps the tone and
+//! the strokes' width in pixels, and triplanar strokes stay on a turning surface where
+//! screen-space ones slide.
 
 mod common;
 
@@ -78,8 +79,8 @@ fn mean(values: &[f32]) -> f32 {
     values.iter().sum::<f32>() / values.len() as f32
 }
 
-/// The card at 11 steps of diffuse, 1 down to 0: for each, the darkness 1 − n·l the
-/// lighting measured and the ink of every interior pixel.
+/// The card at 11 steps of diffuse, 1 down to 0: for each, 1 − n·l as the lighting
+/// measured it and the ink of every interior pixel.
 fn diffuse_steps(renderer: &mut inkgraph::runtime::Renderer, params: &str) -> Vec<(f32, Vec<f32>)> {
     let mask = card_interior(renderer);
     assert!(
@@ -110,34 +111,41 @@ const MODES: [(&str, &str); 2] = [
 ];
 
 #[test]
-fn rendered_ink_follows_the_darkness_in_both_modes_and_thresholds_leave_few_greys() {
+fn rendered_ink_follows_the_tone_curve_in_both_modes_and_thresholds_leave_few_greys() {
     let mut renderer = common::renderer(card());
     let mut greys = Vec::new();
-    for (mode, params) in MODES {
-        let steps = diffuse_steps(&mut renderer, params);
-        let mut previous = -1.0;
-        for (darkness, ink) in &steps {
-            let ink_mean = mean(ink);
-            println!("{mode}: darkness {darkness:.3} ink {ink_mean:.4}");
-            // The map's tones are within 0.02 of their targets; the rest is the part of a
-            // tile the card shows.
-            assert!(
-                (ink_mean - darkness).abs() <= 0.03,
-                "{mode}: darkness {darkness:.3} renders ink {ink_mean:.4}"
-            );
-            assert!(
-                ink_mean > previous,
-                "{mode}: ink {ink_mean:.4} at darkness {darkness:.3} is not above {previous:.4}"
-            );
-            previous = ink_mean;
+    // The map's whole range, then the default curve (0.6 where n·l = 0).
+    for darkest in [1.0f32, 0.6] {
+        for (mode, params) in MODES {
+            let params = format!(r#"{params}, "darkest": {darkest}"#);
+            let steps = diffuse_steps(&mut renderer, &params);
+            let mut previous = -1.0;
+            for (unlit, ink) in &steps {
+                let darkness = darkest * unlit;
+                let ink_mean = mean(ink);
+                println!("{mode}, darkest {darkest}: darkness {darkness:.3} ink {ink_mean:.4}");
+                // The map's tones are within 0.02 of their targets; the rest is the part
+                // of a tile the card shows.
+                assert!(
+                    (ink_mean - darkness).abs() <= 0.03,
+                    "{mode}, darkest {darkest}: darkness {darkness:.3} renders ink {ink_mean:.4}"
+                );
+                assert!(
+                    ink_mean > previous,
+                    "{mode}, darkest {darkest}: ink {ink_mean:.4} at darkness {darkness:.3} is not above {previous:.4}"
+                );
+                previous = ink_mean;
+            }
+            if darkest == 1.0 {
+                let grey = steps
+                    .iter()
+                    .flat_map(|(_, ink)| ink)
+                    .filter(|&&v| v > 0.1 && v < 0.9)
+                    .count() as f32;
+                let all = steps.iter().map(|(_, ink)| ink.len()).sum::<usize>() as f32;
+                greys.push(grey / all);
+            }
         }
-        let grey = steps
-            .iter()
-            .flat_map(|(_, ink)| ink)
-            .filter(|&&v| v > 0.1 && v < 0.9)
-            .count() as f32;
-        let all = steps.iter().map(|(_, ink)| ink.len()).sum::<usize>() as f32;
-        greys.push(grey / all);
     }
     println!(
         "grey pixels: blend {:.4}, threshold {:.4}",
@@ -337,7 +345,8 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         println!("{name}: {share:.3} of {seen} surface points keep their ink from one degree to the next");
         shares.push(share);
     }
-    // Measured on llvmpipe: 0.867 (screen_shift), 0.977 (triplanar), 0.723 (re-seeded).
+    // Measured on lavapipe and llvmpipe GL alike: 0.888 (screen_shift), 0.978 (triplanar),
+    // 0.742 (re-seeded).
     assert!(
         shares[1] >= 0.95 && shares[1] > shares[0],
         "triplanar keeps {:.3}, screen_shift {:.3}",
@@ -364,7 +373,7 @@ fn zooming_keeps_the_tone_through_and_between_the_levels() {
             let means: Vec<f32> = [1.0f32, 0.7, 0.5, 0.35, 0.25]
                 .iter()
                 .map(|scale| {
-                    let params = format!(r#""mode": "{mode}", "scale": {scale}"#);
+                    let params = format!(r#""mode": "{mode}", "scale": {scale}, "darkest": 1.0"#);
                     mean(&interior(
                         &mut renderer,
                         &lit_card(diffuse.acos().to_degrees(), &params, "tam.ink"),
@@ -378,6 +387,69 @@ fn zooming_keeps_the_tone_through_and_between_the_levels() {
             assert!(
                 spread <= 0.03,
                 "{mode} at darkness {darkness:.1}: mean ink {means:?} over the zoom"
+            );
+        }
+    }
+}
+
+/// The mean width, in pixels, of the strokes in `ink` (the card's interior pixels of a
+/// `SIZE`² frame, `mask`): twice the inked area over the length of the strokes' edges,
+/// which is the perimeter of a long thin stroke, about twice its length. The edge
+/// length is the ink's total variation, the sum of its gradient's length between
+/// interior pixels, so an edge counts the same at any angle and however it is filtered.
+fn stroke_width(ink: &[f32], mask: &[bool]) -> f32 {
+    let s = SIZE as usize;
+    let mut full = vec![None; s * s];
+    let mut k = 0;
+    for (i, inside) in mask.iter().enumerate() {
+        if *inside {
+            full[i] = Some(ink[k]);
+            k += 1;
+        }
+    }
+    let (mut area, mut edges) = (0.0f32, 0.0f32);
+    for y in 0..s - 1 {
+        for x in 0..s - 1 {
+            let i = y * s + x;
+            if let (Some(v), Some(right), Some(down)) = (full[i], full[i + 1], full[i + s]) {
+                area += v;
+                edges += ((right - v).powi(2) + (down - v).powi(2)).sqrt();
+            }
+        }
+    }
+    2.0 * area / edges
+}
+
+#[test]
+fn zooming_keeps_the_strokes_width_in_pixels() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    // A light tone (darkness 0.2, before the cross-hatching): strokes seldom meet, so
+    // their edges are their outlines. Scales s and 2s on a level each (0.5 and 1 px a
+    // finest texel) and in the cross-fade between two (0.35 and 0.7).
+    for mode in ["blend", "threshold"] {
+        for (s, double) in [(0.5f32, 1.0f32), (0.35, 0.7)] {
+            let widths: Vec<f32> = [s, double]
+                .iter()
+                .map(|scale| {
+                    let params = format!(r#""mode": "{mode}", "scale": {scale}, "darkest": 1.0"#);
+                    let ink = interior(
+                        &mut renderer,
+                        &lit_card(0.8f32.acos().to_degrees(), &params, "tam.ink"),
+                        &mask,
+                    );
+                    stroke_width(&ink, &mask)
+                })
+                .collect();
+            println!(
+                "{mode}: stroke width {:.2} px at {s} px a texel, {:.2} px at {double}",
+                widths[0], widths[1]
+            );
+            assert!(
+                (widths[0] - widths[1]).abs() <= 0.5,
+                "{mode}: strokes {:.2} px wide at {s} px a texel, {:.2} px at {double}",
+                widths[0],
+                widths[1]
             );
         }
     }

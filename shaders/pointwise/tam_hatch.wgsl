@@ -22,7 +22,8 @@ struct Params {
     softness: f32,
     // 1: Webb's thresholds; 0: Praun's blend of two tones.
     threshold: f32,
-    _pad: f32,
+    // The darkness where the diffuse term is 0 (the tone curve's dark end).
+    darkest: f32,
 }
 
 // One field per output socket.
@@ -109,8 +110,10 @@ fn ink_at(params: Params, map: texture_2d<f32>, uv: vec2<f32>, lod: f32, darknes
     return select(blend, clamped, params.threshold > 0.5);
 }
 
-fn darkness_of(terms: vec4<f32>) -> f32 {
-    return clamp(1.0 - terms.x, 0.0, 1.0);
+// The tone curve: darkness `darkest` × (1 − n·l), so a side turned from the light is
+// inked to `darkest`, not to solid black.
+fn darkness_of(params: Params, terms: vec4<f32>) -> f32 {
+    return params.darkest * clamp(1.0 - terms.x, 0.0, 1.0);
 }
 
 fn inked(ink: f32) -> Out {
@@ -123,7 +126,7 @@ fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>,
     let q = shifted_pattern_point(p, depth_texel.r);
     let uv = q / (params.size * params.scale);
     let lod = max(-log2(params.scale), 0.0);
-    let ink = ink_at(params, map, uv, lod, darkness_of(terms));
+    let ink = ink_at(params, map, uv, lod, darkness_of(params, terms));
     return inked(select(ink, 0.0, mask.r < 0.5));
 }
 
@@ -153,7 +156,7 @@ fn apply_triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: 
     let lod = max(log2(safe_div(safe_div(pixel_footprint(depth), model_scale, 1e-30), texel, 1e-30)), 0.0);
     var w = pow(abs(n), vec3<f32>(4.0));
     w = w / max(w.x + w.y + w.z, 1e-6);
-    let darkness = darkness_of(terms);
+    let darkness = darkness_of(params, terms);
     let ink = w.x * ink_at(params, map, point.yz / tile, lod, darkness)
         + w.y * ink_at(params, map, point.zx / tile, lod, darkness)
         + w.z * ink_at(params, map, point.xy / tile, lod, darkness);

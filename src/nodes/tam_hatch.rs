@@ -1,7 +1,10 @@
 //! `tam_hatch`: hatching from a tonal art map (Praun et al., *Real-Time Hatching*, 2001),
 //! the paper's future work (§5). The map is generated on the CPU from the node's
 //! parameters (`nodes::tonal_art_map`), uploaded once as an atlas and kept while they
-//! stay the same. The ink at a pixel comes from its darkness, 1 − the diffuse term:
+//! stay the same. The ink at a pixel comes from its darkness, `darkest` × (1 − the
+//! diffuse term): the default 0.6 stops a side turned from the light at a cross-hatched
+//! mid tone (with 1, the map's whole range, `tam.ron` inked the Fox's shaded side
+//! nearly solid, a black blob beside `hatch`'s strokes):
 //! - `blend`: Praun's blend of the two tone images whose tones bracket the darkness
 //!   (paper below the lightest, full ink above the darkest), so strokes are only added
 //!   as it darkens;
@@ -35,7 +38,7 @@ static SPEC: NodeSpec = NodeSpec {
     kind: "tam_hatch",
     doc: "Hatching from a tonal art map (Praun et al. 2001), generated from a seed: Praun's blend of two tones or Webb's thresholds (2002); in screen space shifted with the model, or triplanar on the model's surface.",
     inputs: &[
-        SocketSpec::required("terms", SocketType::LightTerms, "light intensities: x = diffuse n·l × shadow; darkness = 1 − x"),
+        SocketSpec::required("terms", SocketType::LightTerms, "light intensities: x = diffuse n·l × shadow; darkness = darkest × (1 − x)"),
         SocketSpec::required("depth", SocketType::Depth, "linear view depth: the shift, the rebuilt position and the mip level"),
         SocketSpec::required("normal", SocketType::Normal, "view-space normal, for the triplanar weights"),
         SocketSpec::required("mask", SocketType::Mask, "model coverage: strokes only on the model"),
@@ -53,6 +56,7 @@ static SPEC: NodeSpec = NodeSpec {
             doc: "screen_shift: screen pixels, shifted with the model's translation (like hatch); triplanar: on the model's surface, in model space",
         },
         ParamSpec { name: "scale", ty: ParamType::float(1.0, 0.25, 16.0), doc: "screen pixels per texel of the finest level (triplanar: at the depth of the model's origin)" },
+        ParamSpec { name: "darkest", ty: ParamType::float(0.6, 0.05, 1.0), doc: "the tone curve: darkness (the mean ink) where the diffuse term is 0; darkness = darkest × (1 − n·l), 1 = the map's whole range (solid ink in shadow)" },
         ParamSpec { name: "softness", ty: ParamType::float(0.04, 0.001, 0.5), doc: "threshold mode: half-width of the smoothstep around a texel's threshold, in darkness" },
         ParamSpec { name: "tones", ty: ParamType::Int { default: 6, min: 1, max: 16 }, doc: "tone images; tone t has mean ink (t + 1) / (tones + 1)" },
         ParamSpec { name: "size", ty: ParamType::Int { default: 256, min: 64, max: 512 }, doc: "side of the finest level, texels (a power of two)" },
@@ -88,7 +92,7 @@ crate::uniform_struct! {
         softness: f32,
         /// 1 in threshold mode, 0 in blend mode.
         threshold: f32,
-        _pad: f32,
+        darkest: f32,
     }
 }
 
@@ -153,7 +157,7 @@ impl NodeKind for TamHatch {
             } else {
                 0.0
             },
-            _pad: 0.0,
+            darkest: p.f32("darkest"),
         })
     }
 
