@@ -82,3 +82,29 @@ fn fs_packed(in: SurfaceVertex) -> GBuffer {
 fn fs_packed_geometry(in: SurfaceVertex) -> GBuffer {
     return packed(gbuffer(in, vec4<f32>(1.0)));
 }
+
+// The `rest_position` output, a pass of its own (the eight above fill every colour target
+// an adapter must give): the model-space position of the rest pose (vertex buffer slot 1,
+// which no pose writes) at the front surface, found by the same vertex transform and
+// depth test as the G-buffer's; w = coverage. `fs_rest_bits` writes its bits, for adapters
+// that render no 32-bit float (the runtime unpacks them).
+struct RestVertex {
+    @invariant @builtin(position) clip: vec4<f32>,
+    @location(0) rest: vec3<f32>,
+}
+
+@vertex
+fn vs_rest(@location(0) position: vec3<f32>, @location(3) rest: vec3<f32>) -> RestVertex {
+    let s = surface_vertex(position, vec3<f32>(0.0), vec2<f32>(0.0));
+    return RestVertex(s.clip, rest);
+}
+
+@fragment
+fn fs_rest(in: RestVertex) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.rest, 1.0);
+}
+
+@fragment
+fn fs_rest_bits(in: RestVertex) -> @location(0) vec4<u32> {
+    return vec4<u32>(bitcast<vec3<u32>>(in.rest), 1u);
+}

@@ -40,12 +40,13 @@ fn culls_nodes_unreachable_from_output() {
 fn only_outputs_somebody_reads_get_a_texture() {
     let plan = Plan::build(&common::graph(BRANCHED), 64, 64, 8192, &storage_class).expect("plan");
     let scene = &plan.steps[0];
-    // albedo, normal, depth, position, mask, zbuffer, face_normal, material: depth, mask,
-    // zbuffer, face_normal and material are read by nobody.
+    // albedo, normal, depth, position, mask, zbuffer, face_normal, material,
+    // rest_position: depth, mask, zbuffer, face_normal, material and rest_position are
+    // read by nobody.
     let written: Vec<bool> = scene.outputs.iter().map(Option::is_some).collect();
     assert_eq!(
         written,
-        [true, true, false, true, false, false, false, false]
+        [true, true, false, true, false, false, false, false, false]
     );
     // lighting.terms is not read either.
     assert_eq!(

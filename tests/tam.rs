@@ -219,6 +219,7 @@ fn turned_sphere(
         }}, links: [
             "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
             "lighting.terms -> tam.terms", "scene.depth -> tam.depth", "scene.normal -> tam.normal", "scene.mask -> tam.mask",
+            "scene.rest_position -> tam.rest",
         ], output: "tam.ink")"#
     ));
     let root = |node: &str, socket: &str| inkgraph::graph::Endpoint {
@@ -302,7 +303,7 @@ fn kept_ink(frames: &[Vec<Vec<[f32; 4]>>], centre: Vec3) -> (f32, usize) {
 }
 
 #[test]
-fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
+fn on_a_turning_sphere_triplanar_and_object_strokes_stay_on_the_surface() {
     let sphere = common::model(
         vec![common::sphere(Vec3::ZERO, 1.0, [0.7, 0.7, 0.7, 1.0])],
         None,
@@ -314,6 +315,7 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         ("screen_shift", r#""projection": "screen_shift""#),
         ("triplanar", r#""projection": "triplanar""#),
         ("re-seeded", r#""projection": "triplanar", "seed": SEED"#),
+        ("object", r#""projection": "object""#),
     ];
     for (name, params) in cases {
         let frames: Vec<_> = (0..6)
@@ -357,6 +359,12 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         shares[2] < shares[0] && shares[2] < shares[1] - 0.1,
         "re-seeded keeps {:.3}, screen_shift {:.3}",
         shares[2],
+        shares[0]
+    );
+    assert!(
+        shares[3] >= 0.95 && shares[3] > shares[0],
+        "object keeps {:.3}, screen_shift {:.3}",
+        shares[3],
         shares[0]
     );
 }

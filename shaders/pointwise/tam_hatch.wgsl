@@ -3,8 +3,8 @@
 // thresholds (2002). The map is one atlas (`nodes::tonal_art_map::Atlas`): a block per
 // tone and one of thresholds, levels stacked finest first; it is read with textureLoad
 // and filtered here (bilinear within a level, linear between two), which every backend
-// allows for an `R8Unorm` texture. Pointwise: the map is placed by the pixel's position
-// or the surface point rebuilt from its depth, never by its neighbours.
+// allows for an `R8Unorm` texture. Pointwise: the map is placed by the pixel's position,
+// the surface point rebuilt from its depth or the rest position, never by its neighbours.
 #define_import_path inkgraph::pointwise::tam_hatch
 #import inkgraph::frame::{frame, pixel_footprint, shifted_pattern_point}
 #import inkgraph::rebuild::view_point_at
@@ -122,7 +122,7 @@ fn inked(ink: f32) -> Out {
 
 // screen_shift: screen pixels (y up) shifted by the model's view-space translation at the pixel's
 // depth, as `hatch` shifts its lines; the finest level at `scale` pixels a texel.
-fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, map: texture_2d<f32>) -> Out {
+fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
     let q = shifted_pattern_point(p, depth_texel.r);
     let uv = q / (params.size * params.scale);
     let lod = max(-log2(params.scale), 0.0);
@@ -138,27 +138,73 @@ fn inverse3(m: mat3x3<f32>) -> mat3x3<f32> {
     return transpose(mat3x3<f32>(r0, r1, r2)) * (1.0 / dot(m[0], r0));
 }
 
-// triplanar: the surface point rebuilt from depth, taken back through the model's
-// transform, projected on the three axis planes and weighed by the model-space normal
-// (to the fourth power, so each face shows one projection). The tile is `size · scale`
-// pixels at the depth of the model's origin; the level follows each pixel's footprint.
-fn apply_triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, map: texture_2d<f32>) -> Out {
+// The model's transform into view space: its 3×3 part and its origin.
+struct ModelView {
+    m: mat3x3<f32>,
+    origin: vec3<f32>,
+}
+
+fn model_view() -> ModelView {
     let view_from_model = frame.view_from_world * frame.world_from_model;
-    let m = mat3x3<f32>(view_from_model[0].xyz, view_from_model[1].xyz, view_from_model[2].xyz);
-    let origin = view_from_model[3].xyz;
-    let depth = depth_texel.r;
-    let point = inverse3(m) * (view_point_at(p, depth) - origin);
-    // Normals map by the inverse transpose: model space is the transpose's image.
-    let n = normalize(transpose(m) * normal.xyz + vec3<f32>(0.0, 0.0, 1e-12));
-    let model_scale = length(m[0]);
-    let tile = params.size * params.scale * safe_div(pixel_footprint(max(-origin.z, 0.0)), model_scale, 1e-30);
-    let texel = tile / params.size;
-    let lod = max(log2(safe_div(safe_div(pixel_footprint(depth), model_scale, 1e-30), texel, 1e-30)), 0.0);
-    var w = pow(abs(n), vec3<f32>(4.0));
-    w = w / max(w.x + w.y + w.z, 1e-6);
-    let darkness = darkness_of(params, terms);
-    let ink = w.x * ink_at(params, map, point.yz / tile, lod, darkness)
+    return ModelView(mat3x3<f32>(view_from_model[0].xyz, view_from_model[1].xyz, view_from_model[2].xyz), view_from_model[3].xyz);
+}
+
+// The pixel's surface point in model space, rebuilt from its depth.
+fn model_point(mv: ModelView, p: vec2<i32>, depth: f32) -> vec3<f32> {
+    return inverse3(mv.m) * (view_point_at(p, depth) - mv.origin);
+}
+
+// The weights of the three axis planes: the model-space normal (normals map by the
+// inverse transpose: model space is the transpose's image) to the fourth power, so each
+// face shows one projection.
+fn plane_weights(mv: ModelView, normal: vec4<f32>) -> vec3<f32> {
+    let n = normalize(transpose(mv.m) * normal.xyz + vec3<f32>(0.0, 0.0, 1e-12));
+    let w = pow(abs(n), vec3<f32>(4.0));
+    return w / max(w.x + w.y + w.z, 1e-6);
+}
+
+// The ink of model-space `point` projected on the three axis planes, a tile `tile`
+// model units a side, at `lod`.
+fn planes_ink(params: Params, map: texture_2d<f32>, point: vec3<f32>, w: vec3<f32>, tile: f32, lod: f32, darkness: f32) -> f32 {
+    return w.x * ink_at(params, map, point.yz / tile, lod, darkness)
         + w.y * ink_at(params, map, point.zx / tile, lod, darkness)
         + w.z * ink_at(params, map, point.xy / tile, lod, darkness);
+}
+
+// triplanar: the surface point rebuilt from depth, taken back through the model's
+// transform, on the three axis planes. The tile is `size · scale` pixels at the depth
+// of the model's origin; the level follows each pixel's footprint.
+fn apply_triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    let mv = model_view();
+    let depth = depth_texel.r;
+    let model_scale = length(mv.m[0]);
+    let tile = params.size * params.scale * safe_div(pixel_footprint(max(-mv.origin.z, 0.0)), model_scale, 1e-30);
+    let texel = tile / params.size;
+    let lod = max(log2(safe_div(safe_div(pixel_footprint(depth), model_scale, 1e-30), texel, 1e-30)), 0.0);
+    let ink = planes_ink(params, map, model_point(mv, p, depth), plane_weights(mv, normal), tile, lod, darkness_of(params, terms));
+    return inked(select(ink, 0.0, mask.r < 0.5));
+}
+
+// object: the rest pose's model-space position (the scene's `rest_position`; where it
+// is not given, w = 0, the point rebuilt from depth, which is the rest position of a
+// model that does not deform), on the three axis planes, at a constant screen scale:
+// the finest texel wants `scale` pixels, i.e. 2^x model units, and the map is laid at
+// the two power-of-two texel sizes around it, 2^k and 2^(k+1) (k = ⌊x⌋), mixed by
+// x − k. A surface point keeps its place in the map as the model turns, moves and
+// deforms; only a change of its distance to the camera slides the mix.
+fn apply_object(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    let mv = model_view();
+    let depth = depth_texel.r;
+    let point = select(model_point(mv, p, depth), rest.xyz, rest.w > 0.5);
+    // Model units a pixel spans here.
+    let per_pixel = safe_div(pixel_footprint(depth), length(mv.m[0]), 1e-30);
+    let x = log2(max(params.scale * per_pixel, 1e-30));
+    let k = floor(x);
+    // Finest texels a pixel at octave k (2^k model units a texel); one less at k + 1.
+    let lod = log2(max(per_pixel, 1e-30)) - k;
+    let w = plane_weights(mv, normal);
+    let darkness = darkness_of(params, terms);
+    let tile = params.size * exp2(k);
+    let ink = mix(planes_ink(params, map, point, w, tile, lod, darkness), planes_ink(params, map, point, w, 2.0 * tile, lod - 1.0, darkness), x - k);
     return inked(select(ink, 0.0, mask.r < 0.5));
 }

@@ -19,6 +19,7 @@ mod outline_tangent;
 mod paper;
 mod posterize;
 mod scene;
+mod scene_rest;
 mod shadow_map;
 mod tam_hatch;
 pub mod tonal_art_map;
@@ -26,6 +27,7 @@ mod tone_map;
 
 pub use linear_depth::{linearize, DepthConvention};
 pub use scene::load_options;
+pub use tam_hatch::tam_params;
 
 use crate::graph::{Catalog, NodeSpec, ParamSet};
 use crate::runtime::{KindCatalog, NodeKind};

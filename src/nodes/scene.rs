@@ -1,7 +1,8 @@
 //! `scene`: the G-buffer pass and the owner of the camera and light (DESIGN: Scene /
 //! G-buffer, Camera). Rasterizes the model once into albedo, normal, linear depth,
-//! position, coverage, the raw depth-buffer value, the face normal and the material's id;
-//! only the targets that live nodes read are rendered. `reversed_z` flips the
+//! position, coverage, the raw depth-buffer value, the face normal and the material's id,
+//! and in a pass of its own the rest pose's model-space position (`scene_rest`); only
+//! the targets that live nodes read are rendered. `reversed_z` flips the
 //! projection's depth (near = 1, far = 0, depth test `Greater`, cleared to 0), the usual
 //! precision trick for perspective.
 
@@ -43,6 +44,11 @@ static SPEC: NodeSpec = NodeSpec {
             "material",
             SocketType::Material,
             "which material covers the pixel (an id to compare: where it changes, two materials meet); background 0",
+        ),
+        SocketSpec::required(
+            "rest_position",
+            SocketType::Position,
+            "model-space position in the rest pose (a moving model's points keep theirs as it deforms); w = coverage, background 0; a pass of its own, drawn only when read",
         ),
     ],
     params: &[
@@ -160,7 +166,7 @@ fn depth_format(p: &ParamSet) -> wgpu::TextureFormat {
 }
 
 /// Its pass shader (entries of its own besides the full-screen pass).
-const WGSL: &str = include_str!("../../shaders/scene.wgsl");
+pub(super) const WGSL: &str = include_str!("../../shaders/scene.wgsl");
 
 impl NodeKind for Scene {
     fn spec(&self) -> &'static NodeSpec {
@@ -208,8 +214,16 @@ impl NodeKind for Scene {
     fn encode(&self, ctx: &mut PassContext<'_>) -> Result<(), RuntimeError> {
         // Every value read is drawn by the passes that read it (`Plan::drawn`): the
         // camera and light are this frame's uniforms already, so no pass is needed.
-        if ctx.outputs().iter().all(Option::is_none) {
-            return Ok(());
+        let rest = ctx.outputs()[REST];
+        let rest_depth = (
+            depth_format(&ctx.node().params),
+            ctx.node().params.bool("reversed_z"),
+        );
+        if ctx.outputs()[..REST].iter().all(Option::is_none) {
+            return match rest {
+                Some(out) => super::scene_rest::encode(ctx, out, rest_depth, (true, true)),
+                None => Ok(()),
+            };
         }
         let depth = DepthUse::new(ctx);
         let layout = GBufferLayout::new(ctx, depth.reversed, depth.format, depth.on_model_depth());
@@ -217,13 +231,13 @@ impl NodeKind for Scene {
         let (pipeline, params_group) = gbuffer_pipeline(ctx, &layout, &depth)?;
         let scratch = Scratch::acquire(ctx, &layout, &depth);
         let (views, clears) = target_views(
-            ctx.outputs(),
+            &ctx.outputs()[..REST],
             &scratch,
             ctx.frame().depth_range.y,
             depth.clear,
         );
         let attachments = load_or_clear(ctx, &views, clears);
-        let unpacks = unpacks(ctx.outputs(), &scratch);
+        let unpacks = unpacks(&ctx.outputs()[..REST], &scratch);
         let depth_target = wgpu::RenderPassDepthStencilAttachment {
             view: &scratch.depth_view,
             depth_ops: Some(depth.operations()),
@@ -235,14 +249,17 @@ impl NodeKind for Scene {
             &pipeline,
             (&attachments, Some(depth_target)),
             (&[(2, &params_group)], Some(1)),
-            (true, unpacks.is_empty()),
+            (true, unpacks.is_empty() && rest.is_none()),
         );
         let count = unpacks.len();
         for (i, (what, packed, out)) in unpacks.into_iter().enumerate() {
-            ctx.unpack(what, packed, out, i + 1 == count)?;
+            ctx.unpack(what, packed, out, i + 1 == count && rest.is_none())?;
         }
         scratch.release(ctx, depth.shares_model_depth);
-        Ok(())
+        match rest {
+            Some(out) => super::scene_rest::encode(ctx, out, rest_depth, (false, true)),
+            None => Ok(()),
+        }
     }
 }
 
@@ -511,6 +528,9 @@ const ALBEDO: usize = 0;
 const DEPTH: usize = 2;
 const POSITION: usize = 3;
 const ZBUFFER: usize = 5;
+/// The rest position, drawn apart (`scene_rest`): the outputs before it are the
+/// G-buffer pass's targets.
+const REST: usize = 8;
 
 /// A clear colour of one value in the red channel.
 fn solid(value: f32) -> wgpu::Color {
@@ -556,6 +576,7 @@ impl GBufferLayout {
         on_model_depth: bool,
     ) -> Self {
         let mut targets = ctx.output_formats();
+        targets.truncate(REST);
         let pack = targets
             .iter()
             .flatten()

@@ -14,8 +14,11 @@
 //! `projection` places the map: `screen_shift`, in screen pixels shifted by the model's
 //! translation over depth like `hatch`; `triplanar`, on the model's own surface (its
 //! model-space position, three planar projections weighed by the normal), so strokes
-//! stay on the model as it turns. The mip level follows the texels a pixel covers, so
-//! strokes keep their width in pixels (the map's width is constant in texels).
+//! stay on the model as it turns; `object`, the same planes over the rest pose's
+//! position (the scene's `rest_position`, linked to `rest`), at a constant screen scale
+//! (two power-of-two tile sizes cross-faded), so strokes stay on a deforming surface
+//! too. The mip level follows the texels a pixel covers, so strokes keep their width in
+//! pixels (the map's width is constant in texels).
 //!
 //! It writes the channel `hatch` writes, an ink mask, so a preset swaps one node.
 //!
@@ -29,19 +32,20 @@ use crate::runtime::{
     UniformBytes,
 };
 
-use super::tonal_art_map::{atlas_columns, generate, Atlas, TamParams};
+use super::tonal_art_map::{atlas_columns, generate, Atlas, TamError, TamParams};
 
 /// The `tam_hatch` kind.
 pub struct TamHatch;
 
 static SPEC: NodeSpec = NodeSpec {
     kind: "tam_hatch",
-    doc: "Hatching from a tonal art map (Praun et al. 2001), generated from a seed: Praun's blend of two tones or Webb's thresholds (2002); in screen space shifted with the model, or triplanar on the model's surface.",
+    doc: "Hatching from a tonal art map (Praun et al. 2001), generated from a seed: Praun's blend of two tones or Webb's thresholds (2002); in screen space shifted with the model, triplanar on the model's surface, or on the rest pose's surface at a constant screen scale (object).",
     inputs: &[
         SocketSpec::required("terms", SocketType::LightTerms, "light intensities: x = diffuse n·l × shadow; darkness = darkest × (1 − x)"),
         SocketSpec::required("depth", SocketType::Depth, "linear view depth: the shift, the rebuilt position and the mip level"),
         SocketSpec::required("normal", SocketType::Normal, "view-space normal, for the triplanar weights"),
         SocketSpec::required("mask", SocketType::Mask, "model coverage: strokes only on the model"),
+        SocketSpec::optional("rest", SocketType::Position, "object projection: the rest pose's model-space position (scene.rest_position); unconnected = the point rebuilt from depth (right for a model that does not deform)"),
     ],
     outputs: &[SocketSpec::required("ink", SocketType::Mask, "stroke ink (1 = full pencil)")],
     params: &[
@@ -52,10 +56,10 @@ static SPEC: NodeSpec = NodeSpec {
         },
         ParamSpec {
             name: "projection",
-            ty: ParamType::Choice { default: "screen_shift", options: &["screen_shift", "triplanar"] },
-            doc: "screen_shift: screen pixels, shifted with the model's translation (like hatch); triplanar: on the model's surface, in model space",
+            ty: ParamType::Choice { default: "screen_shift", options: &["screen_shift", "triplanar", "object"] },
+            doc: "screen_shift: screen pixels, shifted with the model's translation (like hatch); triplanar: on the model's surface, in model space; object: on the rest pose's surface (link scene.rest_position to rest), at a constant screen scale",
         },
-        ParamSpec { name: "scale", ty: ParamType::float(1.0, 0.25, 16.0), doc: "screen pixels per texel of the finest level (triplanar: at the depth of the model's origin)" },
+        ParamSpec { name: "scale", ty: ParamType::float(1.0, 0.25, 16.0), doc: "screen pixels per texel of the finest level (triplanar: at the depth of the model's origin; object: at every depth, two power-of-two tile sizes mixed)" },
         ParamSpec { name: "darkest", ty: ParamType::float(0.6, 0.05, 1.0), doc: "the tone curve: darkness (the mean ink) where the diffuse term is 0; darkness = darkest × (1 − n·l), 1 = the map's whole range (solid ink in shadow)" },
         ParamSpec { name: "softness", ty: ParamType::float(0.04, 0.001, 0.5), doc: "threshold mode: half-width of the smoothstep around a texel's threshold, in darkness" },
         ParamSpec { name: "tones", ty: ParamType::Int { default: 6, min: 1, max: 16 }, doc: "tone images; tone t has mean ink (t + 1) / (tones + 1)" },
@@ -75,7 +79,7 @@ static SPEC: NodeSpec = NodeSpec {
 
 static HINTS: KindHints = KindHints {
     // The map is placed by the pixel's position (screen_shift) or the rebuilt surface
-    // point (triplanar).
+    // point (triplanar, object without a rest position).
     uses_pixel: true,
     ..KindHints::NONE
 };
@@ -97,7 +101,7 @@ crate::uniform_struct! {
 }
 
 /// The generator's parameters of a node's.
-pub(super) fn tam_params(p: &ParamSet) -> TamParams {
+pub fn tam_params(p: &ParamSet) -> TamParams {
     TamParams {
         tones: p.i32("tones") as u32,
         size: p.i32("size") as u32,
@@ -133,6 +137,7 @@ impl NodeKind for TamHatch {
     fn pointwise_entry(&self, p: &ParamSet) -> PointwiseEntry {
         match p.choice("projection") {
             "triplanar" => crate::pointwise_entry!("triplanar"),
+            "object" => crate::pointwise_entry!("object"),
             _ => PointwiseEntry::default(),
         }
     }
@@ -165,15 +170,16 @@ impl NodeKind for TamHatch {
         &[OwnResource::Texture]
     }
 
-    /// The map's atlas, generated and uploaded the first frame and kept while the
-    /// generator's parameters stay the same.
+    /// The map's atlas, generated (or taken from the last few generated, [`GENERATED`])
+    /// and uploaded the first frame, and kept while the generator's parameters stay the
+    /// same.
     fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
         let params = tam_params(&ctx.node().params);
         let key = hash_of(&format!("{params:?}"));
         let view = match ctx.kept_texture(&ctx.node().id, key) {
             Some(view) => view,
             None => {
-                let view = upload(ctx, &params)?;
+                let view = upload(ctx, &params, key)?;
                 ctx.keep_texture(&ctx.node().id, key, view.clone());
                 view
             }
@@ -185,19 +191,51 @@ impl NodeKind for TamHatch {
     }
 }
 
-/// Generates the map and uploads its atlas as an `R8Unorm` texture.
-fn upload(ctx: &PassContext<'_>, params: &TamParams) -> Result<wgpu::TextureView, RuntimeError> {
+/// The last few maps generated in this process, newest last, by their parameters: a
+/// renderer keeps one texture a node, so going back to parameters seen a moment ago (an
+/// undo in the editor, `bench --accuracy` alternating the map's size) uploads the map
+/// again instead of generating it (a tenth of a second or more).
+static GENERATED: std::sync::Mutex<Vec<(u64, std::sync::Arc<Atlas>)>> =
+    std::sync::Mutex::new(Vec::new());
+
+/// Maps [`GENERATED`] holds (a 512² map of 6 tones is about 3.5 MiB).
+const GENERATED_KEPT: usize = 4;
+
+/// The atlas of the map of `params` (hashed as `key`): kept, or generated.
+fn atlas_of(params: &TamParams, key: u64) -> Result<std::sync::Arc<Atlas>, TamError> {
+    let lock = || {
+        GENERATED
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    };
+    if let Some((_, atlas)) = lock().iter().find(|(k, _)| *k == key) {
+        return Ok(atlas.clone());
+    }
+    let atlas = std::sync::Arc::new(generate(params)?.atlas());
+    let mut kept = lock();
+    kept.push((key, atlas.clone()));
+    let over = kept.len().saturating_sub(GENERATED_KEPT);
+    kept.drain(..over);
+    Ok(atlas)
+}
+
+/// The map's atlas as an `R8Unorm` texture.
+fn upload(
+    ctx: &PassContext<'_>,
+    params: &TamParams,
+    key: u64,
+) -> Result<wgpu::TextureView, RuntimeError> {
     let failed = |message: String| RuntimeError::Texture {
         node: ctx.node().id.clone(),
         message,
     };
-    let map = generate(params).map_err(|e| failed(format!("tonal art map: {e}")))?;
+    let atlas = atlas_of(params, key).map_err(|e| failed(format!("tonal art map: {e}")))?;
     let Atlas {
         width,
         height,
-        bytes,
+        ref bytes,
         ..
-    } = map.atlas();
+    } = *atlas;
     let gpu = ctx.gpu();
     if width.max(height) > gpu.max_texture_side {
         return Err(failed(format!(
@@ -222,7 +260,7 @@ fn upload(ctx: &PassContext<'_>, params: &TamParams) -> Result<wgpu::TextureView
     });
     gpu.queue.write_texture(
         texture.as_image_copy(),
-        &bytes,
+        bytes,
         wgpu::TexelCopyBufferLayout {
             offset: 0,
             bytes_per_row: Some(width),

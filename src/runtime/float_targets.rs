@@ -41,6 +41,10 @@ pub enum Unpack {
     R32,
     /// The view-space position at the packed linear depth, into an `Rgba32Float` texture.
     PositionFromDepth,
+    /// Three floats' bits from an `Rgba32Uint` target (the scene's `rest_position`, which
+    /// nothing rebuilds), into an `Rgba32Float` texture: exact, and an integer target
+    /// GL renders where it renders no 32-bit float.
+    Bits,
 }
 
 impl Unpack {
@@ -48,13 +52,22 @@ impl Unpack {
         match self {
             Unpack::R32 => "cs_r32",
             Unpack::PositionFromDepth => "cs_position",
+            Unpack::Bits => "cs_bits",
+        }
+    }
+
+    /// The binding and sample type of the packed texture the pass reads.
+    pub(super) fn source(self) -> (u32, wgpu::TextureSampleType) {
+        match self {
+            Unpack::Bits => (3, wgpu::TextureSampleType::Uint),
+            _ => (0, wgpu::TextureSampleType::Float { filterable: false }),
         }
     }
 
     pub(super) fn binding(self) -> (u32, wgpu::TextureFormat) {
         match self {
             Unpack::R32 => (1, wgpu::TextureFormat::R32Float),
-            Unpack::PositionFromDepth => (2, wgpu::TextureFormat::Rgba32Float),
+            Unpack::PositionFromDepth | Unpack::Bits => (2, wgpu::TextureFormat::Rgba32Float),
         }
     }
 }

@@ -7,8 +7,8 @@ use super::float_targets::{needs_packing, Unpack, PACKED_FORMAT, UNPACK_WGSL};
 use super::kind_shaders::pass_source;
 use super::pass::{color_attachments, PassContext};
 use super::pipelines::{
-    check_target_limits, fullscreen_render_pipeline_from, one_target_pass, texture_entry,
-    DepthTest, Fullscreen, PipelineKey, Variant,
+    check_target_limits, fullscreen_render_pipeline_from, one_target_pass, DepthTest, Fullscreen,
+    PipelineKey, Variant,
 };
 use super::pool::PooledTexture;
 use super::RuntimeError;
@@ -239,15 +239,26 @@ impl PassContext<'_> {
         last: bool,
     ) -> Result<(), RuntimeError> {
         let (binding, format) = what.binding();
+        let (source, sample_type) = what.source();
         let device = &self.gpu.device;
         let layout = self.pipelines.extra_layout(
             device,
             match what {
                 Unpack::R32 => "float_targets.r32_layout",
                 Unpack::PositionFromDepth => "float_targets.position_layout",
+                Unpack::Bits => "float_targets.bits_layout",
             },
             &[
-                texture_entry(0, wgpu::ShaderStages::COMPUTE),
+                wgpu::BindGroupLayoutEntry {
+                    binding: source,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
                 wgpu::BindGroupLayoutEntry {
                     binding,
                     visibility: wgpu::ShaderStages::COMPUTE,
@@ -287,7 +298,7 @@ impl PassContext<'_> {
             layout: &layout,
             entries: &[
                 wgpu::BindGroupEntry {
-                    binding: 0,
+                    binding: source,
                     resource: wgpu::BindingResource::TextureView(packed),
                 },
                 wgpu::BindGroupEntry {

@@ -1,6 +1,7 @@
-//! The model on the GPU: one vertex and one index buffer, and one bind group per
-//! material (base colour + base colour texture, sRGB-decoded by the sampler's format).
-//! Uploaded once per model; frames only bind it.
+//! The model on the GPU: one vertex and one index buffer, the rest pose's positions as a
+//! second vertex buffer, and one bind group per material (base colour + base colour
+//! texture, sRGB-decoded by the sampler's format). Uploaded once per model; frames only
+//! bind it.
 
 use wgpu::util::DeviceExt;
 
@@ -47,6 +48,12 @@ pub struct GpuScene {
     pub version: u64,
     /// Interleaved [`Vertex`] data.
     pub vertices: wgpu::Buffer,
+    /// The rest pose's positions, `[f32; 3]` a vertex (vertex buffer slot 1, location
+    /// 3): a pose, from the CPU or the GPU's skinning pass, is written over
+    /// [`GpuScene::vertices`] only, so a pass that reads these
+    /// ([`MeshPipeline::build_reading_rest`]) places each point where it is at rest,
+    /// on a deforming surface as on a rigid one (the scene's `rest_position`).
+    pub rest: wgpu::Buffer,
     /// u32 indices.
     pub indices: wgpu::Buffer,
     /// Draw calls, one per primitive.
@@ -63,6 +70,8 @@ impl GpuScene {
     /// G-buffer) or no material at all (depth-only passes such as the shadow map).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, material_group: Option<u32>) {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
+        // Bound for every pipeline, read only by those built to.
+        pass.set_vertex_buffer(1, self.rest.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         for draw in &self.draws {
             if let Some(group) = material_group {
@@ -86,6 +95,19 @@ impl GpuScene {
             array_stride: std::mem::size_of::<Vertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &Self::VERTEX_ATTRIBUTES,
+        }
+    }
+
+    /// The rest positions' layout (slot 1): location 3.
+    pub const REST_ATTRIBUTES: [wgpu::VertexAttribute; 1] =
+        wgpu::vertex_attr_array![3 => Float32x3];
+
+    /// The vertex buffer layout of [`GpuScene::rest`].
+    pub fn rest_layout() -> wgpu::VertexBufferLayout<'static> {
+        wgpu::VertexBufferLayout {
+            array_stride: 12,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &Self::REST_ATTRIBUTES,
         }
     }
 
@@ -121,6 +143,12 @@ impl GpuScene {
             label: Some("scene.vertices"),
             contents: bytemuck::cast_slice(&model.vertices),
             usage,
+        });
+        let rest: Vec<[f32; 3]> = model.vertices.iter().map(|v| v.position).collect();
+        let rest = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene.rest"),
+            contents: bytemuck::cast_slice(&rest),
+            usage: wgpu::BufferUsages::VERTEX,
         });
         let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene.indices"),
@@ -212,6 +240,7 @@ impl GpuScene {
         GpuScene {
             version: next_version(),
             vertices,
+            rest,
             indices,
             draws,
             materials,
@@ -245,6 +274,25 @@ pub struct MeshPipeline<'a> {
 impl MeshPipeline<'_> {
     /// Builds the pipeline.
     pub fn build(&self, device: &wgpu::Device) -> wgpu::RenderPipeline {
+        self.build_with(device, &[Some(GpuScene::vertex_layout())])
+    }
+
+    /// Builds the pipeline with the rest positions ([`GpuScene::rest`]) at location 3.
+    pub fn build_reading_rest(&self, device: &wgpu::Device) -> wgpu::RenderPipeline {
+        self.build_with(
+            device,
+            &[
+                Some(GpuScene::vertex_layout()),
+                Some(GpuScene::rest_layout()),
+            ],
+        )
+    }
+
+    fn build_with(
+        &self,
+        device: &wgpu::Device,
+        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    ) -> wgpu::RenderPipeline {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(self.label),
             layout: Some(self.layout),
@@ -252,7 +300,7 @@ impl MeshPipeline<'_> {
                 module: self.module,
                 entry_point: Some(self.vertex_entry),
                 compilation_options: Default::default(),
-                buffers: &[Some(GpuScene::vertex_layout())],
+                buffers,
             },
             primitive: wgpu::PrimitiveState {
                 cull_mode: None,
