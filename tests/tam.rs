@@ -1,8 +1,9 @@
 //! `tam_hatch` (issue #33) on the GPU: the ink a tonal art map renders follows the
 //! tone curve on a flat surface, Webb's thresholds leave far fewer grey pixels than
 //! Praun's blend, strokes are only added as the light dims, zooming keeps the tone and
-//! the strokes' width in pixels, and triplanar strokes stay on a turning surface where
-//! screen-space ones slide.
+//! the strokes' width in pixels, triplanar and object strokes stay on a turning surface
+//! where screen-space ones slide, and `bench --speed` times the map's generation and
+//! `tam_hatch` against `hatch`.
 
 mod common;
 
@@ -461,4 +462,64 @@ fn zooming_keeps_the_strokes_width_in_pixels() {
             );
         }
     }
+}
+
+#[test]
+fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let json = dir.path().join("speed.json");
+    let graph = |name: &str| common::root().join("graphs").join(name);
+    let (sketch, tam) = (graph("sketch.ron"), graph("tam.ron"));
+    let out = common::inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--speed",
+            sketch.to_str().expect("utf-8 path"),
+            tam.to_str().expect("utf-8 path"),
+            "--frames",
+            "1",
+            "--size",
+            "32x32",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = common::read_json(&json);
+    // tam.ron's one map, the default: 6 tones of 256² × 4 levels.
+    let generated = report["tam_generation"].as_array().expect("tam_generation");
+    assert_eq!(generated.len(), 1, "{generated:?}");
+    assert_eq!(generated[0]["graph"], "tam");
+    assert_eq!(
+        (
+            generated[0]["size"].as_u64(),
+            generated[0]["levels"].as_u64()
+        ),
+        (Some(256), Some(4))
+    );
+    assert!(generated[0]["ms"].as_f64().expect("ms") > 0.0);
+    // sketch.ron is tam.ron with hatch in tam_hatch's place; nothing else pairs.
+    let against = report["tam_hatch_against_hatch"]
+        .as_array()
+        .expect("against");
+    assert_eq!(against.len(), 1, "{against:?}");
+    assert_eq!(
+        (&against[0]["graph"], &against[0]["against"]),
+        (&"tam".into(), &"sketch".into())
+    );
+    assert!(
+        against[0]["fused_frame_extra_trivial_passes"].is_f64(),
+        "{}",
+        against[0]
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("tam against sketch: one pass each"),
+        "{stdout}"
+    );
 }

@@ -1,6 +1,6 @@
 //! `inkgraph bench --accuracy`: what accuracy costs in time. Each knob (supersampling,
 //! the antialias node's coverage, FXAA, shadow-map resolution and filter, outline
-//! softness, reversed-Z) is swept with everything else at the graph's own settings; for
+//! softness, reversed-Z, the tonal art map's size and levels) is swept with everything else at the graph's own settings; for
 //! each value, the frame time (median and p90 over repeated frames) and the GPU time of
 //! the passes the knob touches, and the error of the final image against a
 //! maximum-quality reference of the same scene (supersample 4, the largest shadow map,
@@ -110,6 +110,8 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "outline_despeckle" => s
                 .params
                 .push(("outline_tangent", "despeckle", value.into())),
+            "tam_size" => s.params.push(("tam_hatch", "size", value.into())),
+            "tam_levels" => s.params.push(("tam_hatch", "levels", value.into())),
             other => unreachable!("unknown knob {other}"),
         }
         s
@@ -215,6 +217,25 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             touches: Some(&["outline_tangent"]),
             region: Region::Edges,
             own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
+        });
+    }
+    if has_kind(graph, "tam_hatch") {
+        // The map's side and mip levels (every value within the coarsest level's
+        // 8-texel floor at the default stroke width). A map of another size is other
+        // strokes: the error says how far the look moves, not only how much is lost.
+        knobs.push(Knob {
+            name: "tam_size",
+            values: pick(vec!["64", "128", "256", "512"], vec!["128", "256"]),
+            touches: Some(&["tam_hatch"]),
+            region: Region::Whole,
+            own_reference: ("tam_size", "512".into()),
+        });
+        knobs.push(Knob {
+            name: "tam_levels",
+            values: pick(vec!["1", "2", "4", "6"], vec!["2", "4"]),
+            touches: Some(&["tam_hatch"]),
+            region: Region::Whole,
+            own_reference: ("tam_levels", "6".into()),
         });
     }
     if has_kind(graph, "scene") {

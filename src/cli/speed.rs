@@ -28,6 +28,8 @@ use inkgraph::runtime::{
 
 use super::output::write_atomic;
 
+mod hatching;
+
 /// What `bench --speed` was asked for.
 pub struct SpeedArgs {
     pub graphs: Vec<PathBuf>,
@@ -98,6 +100,8 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
         trivial.wall, trivial.cpu, trivial.wall_p90
     );
     let rows = print_cases(&cases, &trivial);
+    let tam_generation = hatching::generation(&cases)?;
+    let tam_against_hatch = hatching::against_hatch(&cases, &trivial);
     let peer = measure_peer(&args);
     print_peer(&peer, &cases, &trivial);
 
@@ -110,6 +114,7 @@ pub fn run(args: SpeedArgs) -> anyhow::Result<ExitCode> {
             "adapter": adapter, "size": [width, height], "rounds": args.frames,
             "trivial_pass_ms": {"wall_median": trivial.wall, "wall_p90": trivial.wall_p90, "cpu_median": trivial.cpu},
             "graphs": rows,
+            "tam_generation": tam_generation, "tam_hatch_against_hatch": tam_against_hatch,
             "peer": peer_json,
         });
         write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
