@@ -92,7 +92,7 @@ fn the_runtime_float_target_shader_translates_to_glsl_es_3_1() {
     let module = composer
         .compose(file, &source)
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(module.entry_points.len(), 2);
+    assert_eq!(module.entry_points.len(), 3);
     for entry in &module.entry_points {
         glsl(&module, entry, 310).unwrap_or_else(|e| panic!("{file} {}: {e}", entry.name));
     }
