@@ -523,3 +523,70 @@ fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
         "{stdout}"
     );
 }
+
+#[test]
+fn a_stroke_image_draws_the_map_and_a_missing_corrupt_or_blank_one_is_an_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A black bar on transparency, fading in and out along its length.
+    image::RgbaImage::from_fn(32, 8, |x, _| {
+        let end = (2.0 * x as f32 / 31.0 - 1.0).abs();
+        image::Rgba([0, 0, 0, (255.0 * (1.0 - end * end)) as u8])
+    })
+    .save(dir.path().join("bar.png"))
+    .expect("write bar.png");
+    image::RgbaImage::from_pixel(16, 4, image::Rgba([255, 255, 255, 255]))
+        .save(dir.path().join("white.png"))
+        .expect("write white.png");
+    std::fs::write(dir.path().join("broken.png"), b"not a PNG").expect("write broken.png");
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    let card_with = |stroke: &str, angle: f32| {
+        let mut graph = lit_card(
+            angle,
+            &format!(r#""scale": 0.5, "darkest": 1.0, "stroke": "{stroke}""#),
+            "tam.ink",
+        );
+        graph.base_dir = Some(dir.path().to_path_buf());
+        graph
+    };
+    for (file, says) in [
+        ("missing.png", "missing.png"),
+        ("broken.png", "cannot decode"),
+        ("white.png", "no ink"),
+    ] {
+        let error = renderer
+            .render(&card_with(file, 60.0), SIZE, SIZE)
+            .err()
+            .unwrap_or_else(|| panic!("{file} renders"))
+            .to_string();
+        assert!(
+            error.contains(r#"node "tam""#) && error.contains("stroke") && error.contains(says),
+            "{file}: {error}"
+        );
+    }
+    // The bar's map keeps the tone (n·l = 0.5 and 0.2) and is not the built-in stroke's.
+    for diffuse in [0.5f32, 0.2] {
+        let angle = diffuse.acos().to_degrees();
+        let ink = interior(&mut renderer, &card_with("bar.png", angle), &mask);
+        let builtin = interior(
+            &mut renderer,
+            &lit_card(angle, r#""scale": 0.5, "darkest": 1.0"#, "tam.ink"),
+            &mask,
+        );
+        let (m, darkness) = (mean(&ink), 1.0 - diffuse);
+        let differ = ink
+            .iter()
+            .zip(&builtin)
+            .filter(|(a, b)| (*a - *b).abs() > 0.5)
+            .count();
+        println!("bar.png at darkness {darkness:.1}: mean ink {m:.4}; {differ} pixels differ from the built-in stroke's");
+        assert!(
+            (m - darkness).abs() <= 0.03,
+            "bar.png: darkness {darkness:.1} renders {m:.4}"
+        );
+        assert!(
+            differ > ink.len() / 10,
+            "bar.png draws the built-in stroke ({differ} pixels differ)"
+        );
+    }
+}

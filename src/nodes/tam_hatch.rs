@@ -20,6 +20,8 @@
 //! too. The mip level follows the texels a pixel covers, so strokes keep their width in
 //! pixels (the map's width is constant in texels).
 //!
+//! `stroke` names a user's stroke image to draw in place of the built-in tapered line.
+//!
 //! It writes the channel `hatch` writes, an ink mask, so a preset swaps one node.
 //!
 //! The map's parameters are this node's rather than a separate `tam` source node's: a
@@ -32,7 +34,7 @@ use crate::runtime::{
     UniformBytes,
 };
 
-use super::tonal_art_map::{atlas_columns, generate, Atlas, TamError, TamParams};
+use super::tonal_art_map::{atlas_columns, generate, Atlas, StrokeImage, TamError, TamParams};
 
 /// The `tam_hatch` kind.
 pub struct TamHatch;
@@ -73,6 +75,11 @@ static SPEC: NodeSpec = NodeSpec {
         ParamSpec { name: "candidates", ty: ParamType::Int { default: 12, min: 1, max: 64 }, doc: "random candidates per stroke, the best of which is drawn (tone gained less overlap)" },
         ParamSpec { name: "jitter", ty: ParamType::float(5.0, 0.0, 90.0), doc: "largest random turn of a stroke from its direction, degrees" },
         ParamSpec { name: "seed", ty: ParamType::Int { default: 1, min: 0, max: i32::MAX }, doc: "seed of the strokes: the same seed, the same map" },
+        ParamSpec {
+            name: "stroke",
+            ty: ParamType::Path,
+            doc: "stroke image (PNG/JPEG), relative to the graph file: its darkness (1 − linear luminance, × alpha) stretched along each stroke's length and across `width` texels, the stroke's start at the image's left; \"\" = the built-in tapered line",
+        },
     ],
     bypass: None,
 };
@@ -100,7 +107,8 @@ crate::uniform_struct! {
     }
 }
 
-/// The generator's parameters of a node's.
+/// The generator's parameters of a node's, with the built-in stroke (the `stroke` image
+/// is read by [`TamHatch::prepare`], which has the files).
 pub fn tam_params(p: &ParamSet) -> TamParams {
     TamParams {
         tones: p.i32("tones") as u32,
@@ -114,7 +122,19 @@ pub fn tam_params(p: &ParamSet) -> TamParams {
         candidates: p.i32("candidates") as u32,
         jitter: p.f32("jitter"),
         seed: p.i32("seed") as u64,
+        stroke: None,
     }
+}
+
+/// The stroke of a user's image: darkness 1 − linear luminance, times alpha (a stroke
+/// drawn on transparency or on white paper alike).
+fn stroke_image(image: &image::RgbaImage) -> Result<StrokeImage, String> {
+    let darkness = crate::runtime::linear_luminance(image)
+        .into_iter()
+        .zip(image.pixels())
+        .map(|(l, p)| (1.0 - l) * f32::from(p[3]) / 255.0)
+        .collect();
+    StrokeImage::new(image.width(), image.height(), darkness)
 }
 
 impl NodeKind for TamHatch {
@@ -174,7 +194,14 @@ impl NodeKind for TamHatch {
     /// and uploaded the first frame, and kept while the generator's parameters stay the
     /// same.
     fn prepare(&self, ctx: &mut PassContext<'_>) -> Result<Prepared, RuntimeError> {
-        let params = tam_params(&ctx.node().params);
+        let mut params = tam_params(&ctx.node().params);
+        if let Some(image) = ctx.decoded_image("stroke")? {
+            let stroke = stroke_image(&image).map_err(|message| RuntimeError::Texture {
+                node: ctx.node().id.clone(),
+                message: format!("stroke: {}: {message}", ctx.node().params.path("stroke")),
+            })?;
+            params.stroke = Some(std::sync::Arc::new(stroke));
+        }
         let key = hash_of(&format!("{params:?}"));
         let view = match ctx.kept_texture(&ctx.node().id, key) {
             Some(view) => view,

@@ -1,6 +1,8 @@
 //! Image files that nodes read by path (a paper texture): decoded once, turned into linear
 //! luminance, uploaded as an `R16Float` texture and cached by path and modification time,
-//! so a frame after the first reads no file and an edited image is picked up.
+//! so a frame after the first reads no file and an edited image is picked up. A kind that
+//! builds its own data from an image (`tam_hatch`'s stroke) gets the decoded pixels,
+//! cached the same way.
 //!
 //! Paths are resolved against the graph file's directory (`Graph::base_dir`) and must
 //! stay inside it, unless the cache's [`Confinement`] allows more (`--assets-root`,
@@ -35,6 +37,8 @@ pub struct ImageTexture {
 #[derive(Default)]
 pub struct ImageCache {
     entries: HashMap<PathBuf, (Option<SystemTime>, ImageTexture)>,
+    /// Decoded images, for kinds that read the pixels on the CPU.
+    decoded: HashMap<PathBuf, (Option<SystemTime>, std::sync::Arc<image::RgbaImage>)>,
     /// Textures a kind renders once from its own shader code (a procedural pattern),
     /// by name: they depend on nothing else, so they live as long as the renderer
     /// (until a shader reload).
@@ -90,21 +94,13 @@ impl ImageCache {
         base_dir: Option<&Path>,
         written: &str,
     ) -> Result<ImageTexture, String> {
-        let path = resolve(base_dir, written, &self.confinement)?;
-        let (file, _) = open_file(&path, MAX_IMAGE_FILE_BYTES)
-            .map_err(|e| format!("{} {e}", path.display()))?;
-        let modified = file.metadata().and_then(|m| m.modified()).ok();
+        let (path, modified) = self.stamped(base_dir, written)?;
         if let Some((stamp, texture)) = self.entries.get(&path) {
             if *stamp == modified {
                 return Ok(texture.clone());
             }
         }
-        drop(file);
-        let bytes = read_file(&path, MAX_IMAGE_FILE_BYTES)
-            .map_err(|e| format!("{} {e}", path.display()))?;
-        let decoded = image::load_from_memory(&bytes)
-            .map_err(|e| format!("cannot decode {} as an image: {e}", path.display()))?
-            .to_rgba8();
+        let decoded = decode(&path)?;
         let (width, height) = decoded.dimensions();
         let texels: Vec<u8> = linear_luminance(&decoded)
             .into_iter()
@@ -129,6 +125,47 @@ impl ImageCache {
         self.entries.insert(path, (modified, entry.clone()));
         Ok(entry)
     }
+
+    /// The pixels of the image a graph names as `written` (relative to `base_dir`),
+    /// decoded on first use (or when the file changed since).
+    pub fn decoded(
+        &mut self,
+        base_dir: Option<&Path>,
+        written: &str,
+    ) -> Result<std::sync::Arc<image::RgbaImage>, String> {
+        let (path, modified) = self.stamped(base_dir, written)?;
+        if let Some((stamp, image)) = self.decoded.get(&path) {
+            if *stamp == modified {
+                return Ok(image.clone());
+            }
+        }
+        let image = std::sync::Arc::new(decode(&path)?);
+        self.decoded.insert(path, (modified, image.clone()));
+        Ok(image)
+    }
+
+    /// The file `written` names (resolved and confined), opened to check it may be
+    /// read, and its modification time: what a cached image is kept by.
+    fn stamped(
+        &self,
+        base_dir: Option<&Path>,
+        written: &str,
+    ) -> Result<(PathBuf, Option<SystemTime>), String> {
+        let path = resolve(base_dir, written, &self.confinement)?;
+        let (file, _) = open_file(&path, MAX_IMAGE_FILE_BYTES)
+            .map_err(|e| format!("{} {e}", path.display()))?;
+        let modified = file.metadata().and_then(|m| m.modified()).ok();
+        Ok((path, modified))
+    }
+}
+
+/// The image file at `path`, read and decoded to 8-bit RGBA.
+fn decode(path: &Path) -> Result<image::RgbaImage, String> {
+    let bytes =
+        read_file(path, MAX_IMAGE_FILE_BYTES).map_err(|e| format!("{} {e}", path.display()))?;
+    Ok(image::load_from_memory(&bytes)
+        .map_err(|e| format!("cannot decode {} as an image: {e}", path.display()))?
+        .to_rgba8())
 }
 
 /// `written` as a graph names it, resolved against the graph's directory (or the

@@ -317,12 +317,34 @@ impl<'a> PassContext<'a> {
     /// empty (the kind's built-in). Loaded once and cached; a file that cannot be read
     /// is an error naming the node, the parameter and the file.
     pub fn image_texture(&mut self, param: &str) -> Result<Option<ImageTexture>, RuntimeError> {
+        self.image_of(param, |images, base_dir, written, gpu| {
+            images.luminance(gpu, base_dir, written)
+        })
+    }
+
+    /// The pixels of the image file the `Path` parameter `param` names, decoded on the
+    /// CPU (`ImageCache::decoded`); `None` where it is empty.
+    pub fn decoded_image(
+        &mut self,
+        param: &str,
+    ) -> Result<Option<std::sync::Arc<image::RgbaImage>>, RuntimeError> {
+        self.image_of(param, |images, base_dir, written, _| {
+            images.decoded(base_dir, written)
+        })
+    }
+
+    /// What `read` makes of the image `param` names, its error named by the node and
+    /// the parameter; `None` where the path is empty.
+    fn image_of<T>(
+        &mut self,
+        param: &str,
+        read: impl FnOnce(&mut ImageCache, Option<&Path>, &str, &Gpu) -> Result<T, String>,
+    ) -> Result<Option<T>, RuntimeError> {
         let written = self.node.params.path(param);
         if written.is_empty() {
             return Ok(None);
         }
-        self.images
-            .luminance(self.gpu, self.base_dir, written)
+        read(&mut *self.images, self.base_dir, written, self.gpu)
             .map(Some)
             .map_err(|message| RuntimeError::Texture {
                 node: self.node.id.clone(),

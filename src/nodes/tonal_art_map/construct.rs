@@ -10,7 +10,9 @@
 //! in place when the tone or the mip level changes under them.
 
 use super::random::SplitMix64;
-use super::stroke::{Footprint, Stroke};
+use std::sync::Arc;
+
+use super::stroke::{Footprint, Stroke, StrokeImage};
 
 /// What shapes a tonal art map; the same value and seed give the same bytes.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,6 +40,8 @@ pub struct TamParams {
     pub jitter: f32,
     /// Seed of the random candidates.
     pub seed: u64,
+    /// The stroke drawn: a user's image, or `None` for the built-in tapered line.
+    pub stroke: Option<Arc<StrokeImage>>,
 }
 
 impl Default for TamParams {
@@ -54,6 +58,7 @@ impl Default for TamParams {
             candidates: 12,
             jitter: 5.0,
             seed: 1,
+            stroke: None,
         }
     }
 }
@@ -182,6 +187,7 @@ pub struct TonalArtMap {
     levels: u32,
     size: u32,
     width: f32,
+    stroke: Option<Arc<StrokeImage>>,
     ink: Vec<Vec<u8>>,
     thresholds: Vec<Vec<u8>>,
     strokes: Vec<PlacedStroke>,
@@ -232,6 +238,11 @@ impl TonalArtMap {
     /// Stroke width, texels on every level.
     pub fn width(&self) -> f32 {
         self.width
+    }
+
+    /// The stroke image drawn, where not the built-in stroke.
+    pub fn stroke_image(&self) -> Option<&StrokeImage> {
+        self.stroke.as_deref()
     }
 }
 
@@ -350,7 +361,12 @@ impl<'a> Builder<'a> {
             for l in level..self.params.levels {
                 let side = self.side(l);
                 let footprint = &mut self.candidate[l as usize];
-                stroke.footprint(side, self.params.width, footprint);
+                stroke.footprint(
+                    side,
+                    self.params.width,
+                    self.params.stroke.as_deref(),
+                    footprint,
+                );
                 let ink = &self.ink[l as usize];
                 let (mut gain, mut overlap) = (0.0f64, 0.0f64);
                 for &(index, coverage) in footprint.iter() {
@@ -436,6 +452,7 @@ impl<'a> Builder<'a> {
             levels: p.levels,
             size: p.size,
             width: p.width,
+            stroke: p.stroke.clone(),
             ink: self.done.into_iter().flatten().collect(),
             thresholds: self.thresholds,
             strokes: self.strokes,

@@ -12,4 +12,4 @@ mod tests;
 
 pub use atlas::{atlas_columns, Atlas};
 pub use construct::{generate, PlacedStroke, TamError, TamParams, TonalArtMap};
-pub use stroke::Stroke;
+pub use stroke::{Stroke, StrokeImage};

@@ -1,5 +1,6 @@
 //! The tonal art map's properties from issue #33, on the CPU: nesting, tone, Webb's
-//! thresholds and determinism, at the defaults the `tam` node ships with.
+//! thresholds and determinism, at the defaults the `tam` node ships with (nesting and
+//! tone also with a stroke image).
 
 use std::sync::OnceLock;
 
@@ -48,9 +49,38 @@ fn darker_tones_keep_every_texel_of_lighter_ones() {
     }
 }
 
+/// The default map, and one drawn with a stroke image, built once: the properties hold
+/// for either stroke.
+fn maps() -> [&'static TonalArtMap; 2] {
+    static MAP: OnceLock<TonalArtMap> = OnceLock::new();
+    let imaged = MAP.get_or_init(|| {
+        // 16 × 4: dark along the middle rows, lighter at the edges, fading at both ends.
+        let darkness = (0..4)
+            .flat_map(|y| {
+                (0..16).map(move |x| {
+                    let end = (2.0 * x as f32 / 15.0 - 1.0).abs().powi(4);
+                    (1.0 - end) * if y == 1 || y == 2 { 1.0 } else { 0.5 }
+                })
+            })
+            .collect();
+        let stroke = StrokeImage::new(16, 4, darkness).expect("the image has ink");
+        let params = TamParams {
+            stroke: Some(std::sync::Arc::new(stroke)),
+            ..TamParams::default()
+        };
+        generate(&params).expect("a stroke image's map")
+    });
+    [default_map(), imaged]
+}
+
 #[test]
 fn every_stroke_is_in_every_darker_tone_and_finer_level() {
-    let map = default_map();
+    for map in maps() {
+        nested(map);
+    }
+}
+
+fn nested(map: &TonalArtMap) {
     let mut footprint = Vec::new();
     let mut strokes_per_level = vec![0usize; map.levels() as usize];
     for placed in map.strokes() {
@@ -58,7 +88,7 @@ fn every_stroke_is_in_every_darker_tone_and_finer_level() {
             strokes_per_level[l as usize] += 1;
             placed
                 .stroke
-                .footprint(map.side(l), map.width(), &mut footprint);
+                .footprint(map.side(l), map.width(), map.stroke_image(), &mut footprint);
             for t in placed.tone..map.tones() {
                 let ink = map.ink(t, l);
                 let missing = footprint
@@ -82,7 +112,12 @@ fn every_stroke_is_in_every_darker_tone_and_finer_level() {
 
 #[test]
 fn each_tone_is_its_target_on_every_level() {
-    let map = default_map();
+    for map in maps() {
+        on_target(map);
+    }
+}
+
+fn on_target(map: &TonalArtMap) {
     for t in 0..map.tones() {
         let means: Vec<f64> = (0..map.levels()).map(|l| mean(map.ink(t, l))).collect();
         let target = map.target(t) as f64;
@@ -251,4 +286,20 @@ fn the_atlas_holds_every_image_where_the_shader_reads_it() {
             }
         }
     }
+}
+
+#[test]
+fn a_stroke_image_without_ink_or_pixels_is_refused() {
+    let blank = StrokeImage::new(8, 2, vec![0.0; 16]).expect_err("no ink");
+    assert!(blank.contains("no ink"), "{blank}");
+    let empty = StrokeImage::new(0, 2, Vec::new()).expect_err("no pixels");
+    assert!(empty.contains("no pixels"), "{empty}");
+    let map = generate(&TamParams {
+        stroke: Some(std::sync::Arc::new(
+            StrokeImage::new(1, 1, vec![1.0]).expect("ink"),
+        )),
+        ..TamParams::default()
+    })
+    .expect("a one-pixel stroke is a solid bar");
+    assert_ne!(fingerprint(&map), fingerprint(default_map()));
 }
