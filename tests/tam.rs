@@ -1,7 +1,9 @@
 //! `tam_hatch` (issue #33) on the GPU: the ink a tonal art map renders follows the
-//! darkness on a flat surface, Webb's thresholds leave far fewer grey pixels than
-//! Praun's blend, strokes are only added as the light dims, and triplanar strokes stay
-//! on a turning surface where screen-space ones slide.
+//! tone curve on a flat surface, Webb's thresholds leave far fewer grey pixels than
+//! Praun's blend, strokes are only added as the light dims, zooming keeps the tone and
+//! the strokes' width in pixels, triplanar and object strokes stay on a turning surface
+//! where screen-space ones slide, and `bench --speed` times the map's generation and
+//! `tam_hatch` against `hatch`.
 
 mod common;
 
@@ -78,8 +80,8 @@ fn mean(values: &[f32]) -> f32 {
     values.iter().sum::<f32>() / values.len() as f32
 }
 
-/// The card at 11 steps of diffuse, 1 down to 0: for each, the darkness 1 − n·l the
-/// lighting measured and the ink of every interior pixel.
+/// The card at 11 steps of diffuse, 1 down to 0: for each, 1 − n·l as the lighting
+/// measured it and the ink of every interior pixel.
 fn diffuse_steps(renderer: &mut inkgraph::runtime::Renderer, params: &str) -> Vec<(f32, Vec<f32>)> {
     let mask = card_interior(renderer);
     assert!(
@@ -110,34 +112,41 @@ const MODES: [(&str, &str); 2] = [
 ];
 
 #[test]
-fn rendered_ink_follows_the_darkness_in_both_modes_and_thresholds_leave_few_greys() {
+fn rendered_ink_follows_the_tone_curve_in_both_modes_and_thresholds_leave_few_greys() {
     let mut renderer = common::renderer(card());
     let mut greys = Vec::new();
-    for (mode, params) in MODES {
-        let steps = diffuse_steps(&mut renderer, params);
-        let mut previous = -1.0;
-        for (darkness, ink) in &steps {
-            let ink_mean = mean(ink);
-            println!("{mode}: darkness {darkness:.3} ink {ink_mean:.4}");
-            // The map's tones are within 0.02 of their targets; the rest is the part of a
-            // tile the card shows.
-            assert!(
-                (ink_mean - darkness).abs() <= 0.03,
-                "{mode}: darkness {darkness:.3} renders ink {ink_mean:.4}"
-            );
-            assert!(
-                ink_mean > previous,
-                "{mode}: ink {ink_mean:.4} at darkness {darkness:.3} is not above {previous:.4}"
-            );
-            previous = ink_mean;
+    // The map's whole range, then the default curve (0.6 where n·l = 0).
+    for darkest in [1.0f32, 0.6] {
+        for (mode, params) in MODES {
+            let params = format!(r#"{params}, "darkest": {darkest}"#);
+            let steps = diffuse_steps(&mut renderer, &params);
+            let mut previous = -1.0;
+            for (unlit, ink) in &steps {
+                let darkness = darkest * unlit;
+                let ink_mean = mean(ink);
+                println!("{mode}, darkest {darkest}: darkness {darkness:.3} ink {ink_mean:.4}");
+                // The map's tones are within 0.02 of their targets; the rest is the part
+                // of a tile the card shows.
+                assert!(
+                    (ink_mean - darkness).abs() <= 0.03,
+                    "{mode}, darkest {darkest}: darkness {darkness:.3} renders ink {ink_mean:.4}"
+                );
+                assert!(
+                    ink_mean > previous,
+                    "{mode}, darkest {darkest}: ink {ink_mean:.4} at darkness {darkness:.3} is not above {previous:.4}"
+                );
+                previous = ink_mean;
+            }
+            if darkest == 1.0 {
+                let grey = steps
+                    .iter()
+                    .flat_map(|(_, ink)| ink)
+                    .filter(|&&v| v > 0.1 && v < 0.9)
+                    .count() as f32;
+                let all = steps.iter().map(|(_, ink)| ink.len()).sum::<usize>() as f32;
+                greys.push(grey / all);
+            }
         }
-        let grey = steps
-            .iter()
-            .flat_map(|(_, ink)| ink)
-            .filter(|&&v| v > 0.1 && v < 0.9)
-            .count() as f32;
-        let all = steps.iter().map(|(_, ink)| ink.len()).sum::<usize>() as f32;
-        greys.push(grey / all);
     }
     println!(
         "grey pixels: blend {:.4}, threshold {:.4}",
@@ -211,6 +220,7 @@ fn turned_sphere(
         }}, links: [
             "scene.albedo -> lighting.albedo", "scene.normal -> lighting.normal", "scene.position -> lighting.position",
             "lighting.terms -> tam.terms", "scene.depth -> tam.depth", "scene.normal -> tam.normal", "scene.mask -> tam.mask",
+            "scene.rest_position -> tam.rest",
         ], output: "tam.ink")"#
     ));
     let root = |node: &str, socket: &str| inkgraph::graph::Endpoint {
@@ -294,7 +304,7 @@ fn kept_ink(frames: &[Vec<Vec<[f32; 4]>>], centre: Vec3) -> (f32, usize) {
 }
 
 #[test]
-fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
+fn on_a_turning_sphere_triplanar_and_object_strokes_stay_on_the_surface() {
     let sphere = common::model(
         vec![common::sphere(Vec3::ZERO, 1.0, [0.7, 0.7, 0.7, 1.0])],
         None,
@@ -306,6 +316,7 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         ("screen_shift", r#""projection": "screen_shift""#),
         ("triplanar", r#""projection": "triplanar""#),
         ("re-seeded", r#""projection": "triplanar", "seed": SEED"#),
+        ("object", r#""projection": "object""#),
     ];
     for (name, params) in cases {
         let frames: Vec<_> = (0..6)
@@ -337,7 +348,8 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         println!("{name}: {share:.3} of {seen} surface points keep their ink from one degree to the next");
         shares.push(share);
     }
-    // Measured on llvmpipe: 0.867 (screen_shift), 0.977 (triplanar), 0.723 (re-seeded).
+    // Measured on lavapipe and llvmpipe GL alike: 0.888 (screen_shift), 0.978 (triplanar),
+    // 0.742 (re-seeded).
     assert!(
         shares[1] >= 0.95 && shares[1] > shares[0],
         "triplanar keeps {:.3}, screen_shift {:.3}",
@@ -348,6 +360,12 @@ fn on_a_turning_sphere_triplanar_strokes_stay_on_the_surface() {
         shares[2] < shares[0] && shares[2] < shares[1] - 0.1,
         "re-seeded keeps {:.3}, screen_shift {:.3}",
         shares[2],
+        shares[0]
+    );
+    assert!(
+        shares[3] >= 0.95 && shares[3] > shares[0],
+        "object keeps {:.3}, screen_shift {:.3}",
+        shares[3],
         shares[0]
     );
 }
@@ -364,7 +382,7 @@ fn zooming_keeps_the_tone_through_and_between_the_levels() {
             let means: Vec<f32> = [1.0f32, 0.7, 0.5, 0.35, 0.25]
                 .iter()
                 .map(|scale| {
-                    let params = format!(r#""mode": "{mode}", "scale": {scale}"#);
+                    let params = format!(r#""mode": "{mode}", "scale": {scale}, "darkest": 1.0"#);
                     mean(&interior(
                         &mut renderer,
                         &lit_card(diffuse.acos().to_degrees(), &params, "tam.ink"),
@@ -380,5 +398,195 @@ fn zooming_keeps_the_tone_through_and_between_the_levels() {
                 "{mode} at darkness {darkness:.1}: mean ink {means:?} over the zoom"
             );
         }
+    }
+}
+
+/// The mean width, in pixels, of the strokes in `ink` (the card's interior pixels of a
+/// `SIZE`² frame, `mask`): twice the inked area over the length of the strokes' edges,
+/// which is the perimeter of a long thin stroke, about twice its length. The edge
+/// length is the ink's total variation, the sum of its gradient's length between
+/// interior pixels, so an edge counts the same at any angle and however it is filtered.
+fn stroke_width(ink: &[f32], mask: &[bool]) -> f32 {
+    let s = SIZE as usize;
+    let mut full = vec![None; s * s];
+    let mut k = 0;
+    for (i, inside) in mask.iter().enumerate() {
+        if *inside {
+            full[i] = Some(ink[k]);
+            k += 1;
+        }
+    }
+    let (mut area, mut edges) = (0.0f32, 0.0f32);
+    for y in 0..s - 1 {
+        for x in 0..s - 1 {
+            let i = y * s + x;
+            if let (Some(v), Some(right), Some(down)) = (full[i], full[i + 1], full[i + s]) {
+                area += v;
+                edges += ((right - v).powi(2) + (down - v).powi(2)).sqrt();
+            }
+        }
+    }
+    2.0 * area / edges
+}
+
+#[test]
+fn zooming_keeps_the_strokes_width_in_pixels() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    // A light tone (darkness 0.2, before the cross-hatching): strokes seldom meet, so
+    // their edges are their outlines. Scales s and 2s on a level each (0.5 and 1 px a
+    // finest texel) and in the cross-fade between two (0.35 and 0.7).
+    for mode in ["blend", "threshold"] {
+        for (s, double) in [(0.5f32, 1.0f32), (0.35, 0.7)] {
+            let widths: Vec<f32> = [s, double]
+                .iter()
+                .map(|scale| {
+                    let params = format!(r#""mode": "{mode}", "scale": {scale}, "darkest": 1.0"#);
+                    let ink = interior(
+                        &mut renderer,
+                        &lit_card(0.8f32.acos().to_degrees(), &params, "tam.ink"),
+                        &mask,
+                    );
+                    stroke_width(&ink, &mask)
+                })
+                .collect();
+            println!(
+                "{mode}: stroke width {:.2} px at {s} px a texel, {:.2} px at {double}",
+                widths[0], widths[1]
+            );
+            assert!(
+                (widths[0] - widths[1]).abs() <= 0.5,
+                "{mode}: strokes {:.2} px wide at {s} px a texel, {:.2} px at {double}",
+                widths[0],
+                widths[1]
+            );
+        }
+    }
+}
+
+#[test]
+fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let json = dir.path().join("speed.json");
+    let graph = |name: &str| common::root().join("graphs").join(name);
+    let (sketch, tam) = (graph("sketch.ron"), graph("tam.ron"));
+    let out = common::inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--speed",
+            sketch.to_str().expect("utf-8 path"),
+            tam.to_str().expect("utf-8 path"),
+            "--frames",
+            "1",
+            "--size",
+            "32x32",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = common::read_json(&json);
+    // tam.ron's one map, the default: 6 tones of 256² × 4 levels.
+    let generated = report["tam_generation"].as_array().expect("tam_generation");
+    assert_eq!(generated.len(), 1, "{generated:?}");
+    assert_eq!(generated[0]["graph"], "tam");
+    assert_eq!(
+        (
+            generated[0]["size"].as_u64(),
+            generated[0]["levels"].as_u64()
+        ),
+        (Some(256), Some(4))
+    );
+    assert!(generated[0]["ms"].as_f64().expect("ms") > 0.0);
+    // sketch.ron is tam.ron with hatch in tam_hatch's place; nothing else pairs.
+    let against = report["tam_hatch_against_hatch"]
+        .as_array()
+        .expect("against");
+    assert_eq!(against.len(), 1, "{against:?}");
+    assert_eq!(
+        (&against[0]["graph"], &against[0]["against"]),
+        (&"tam".into(), &"sketch".into())
+    );
+    assert!(
+        against[0]["fused_frame_extra_trivial_passes"].is_f64(),
+        "{}",
+        against[0]
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("tam against sketch: one pass each"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn a_stroke_image_draws_the_map_and_a_missing_corrupt_or_blank_one_is_an_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A black bar on transparency, fading in and out along its length.
+    image::RgbaImage::from_fn(32, 8, |x, _| {
+        let end = (2.0 * x as f32 / 31.0 - 1.0).abs();
+        image::Rgba([0, 0, 0, (255.0 * (1.0 - end * end)) as u8])
+    })
+    .save(dir.path().join("bar.png"))
+    .expect("write bar.png");
+    image::RgbaImage::from_pixel(16, 4, image::Rgba([255, 255, 255, 255]))
+        .save(dir.path().join("white.png"))
+        .expect("write white.png");
+    std::fs::write(dir.path().join("broken.png"), b"not a PNG").expect("write broken.png");
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    let card_with = |stroke: &str, angle: f32| {
+        let mut graph = lit_card(
+            angle,
+            &format!(r#""scale": 0.5, "darkest": 1.0, "stroke": "{stroke}""#),
+            "tam.ink",
+        );
+        graph.base_dir = Some(dir.path().to_path_buf());
+        graph
+    };
+    for (file, says) in [
+        ("missing.png", "missing.png"),
+        ("broken.png", "cannot decode"),
+        ("white.png", "no ink"),
+    ] {
+        let error = renderer
+            .render(&card_with(file, 60.0), SIZE, SIZE)
+            .err()
+            .unwrap_or_else(|| panic!("{file} renders"))
+            .to_string();
+        assert!(
+            error.contains(r#"node "tam""#) && error.contains("stroke") && error.contains(says),
+            "{file}: {error}"
+        );
+    }
+    // The bar's map keeps the tone (n·l = 0.5 and 0.2) and is not the built-in stroke's.
+    for diffuse in [0.5f32, 0.2] {
+        let angle = diffuse.acos().to_degrees();
+        let ink = interior(&mut renderer, &card_with("bar.png", angle), &mask);
+        let builtin = interior(
+            &mut renderer,
+            &lit_card(angle, r#""scale": 0.5, "darkest": 1.0"#, "tam.ink"),
+            &mask,
+        );
+        let (m, darkness) = (mean(&ink), 1.0 - diffuse);
+        let differ = ink
+            .iter()
+            .zip(&builtin)
+            .filter(|(a, b)| (*a - *b).abs() > 0.5)
+            .count();
+        println!("bar.png at darkness {darkness:.1}: mean ink {m:.4}; {differ} pixels differ from the built-in stroke's");
+        assert!(
+            (m - darkness).abs() <= 0.03,
+            "bar.png: darkness {darkness:.1} renders {m:.4}"
+        );
+        assert!(
+            differ > ink.len() / 10,
+            "bar.png draws the built-in stroke ({differ} pixels differ)"
+        );
     }
 }
