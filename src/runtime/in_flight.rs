@@ -47,6 +47,16 @@ impl PendingFrame {
         }
     }
 
+    /// [`PendingFrame::finish`], the image as the display bytes a PNG holds
+    /// ([`Image::to_rgb8`](super::Image::to_rgb8)'s), decoded straight to them.
+    pub fn finish_rgb8(self) -> Result<(image::RgbImage, FrameStats), RuntimeError> {
+        let (image, buffer) = self
+            .readback
+            .finish_rgb8(&self.device, Some(self.submitted))?;
+        self.spares.give(buffer);
+        Ok((image, self.stats))
+    }
+
     /// Waits for this frame's GPU work (not for frames submitted after it), reads its
     /// image and hands the copy buffer back for a later frame.
     pub fn finish(self) -> Result<RenderedFrame, RuntimeError> {

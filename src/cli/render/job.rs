@@ -139,13 +139,10 @@ pub fn render_frames(
                 }
                 let out = job.frames.path(&files.out, number);
                 let frame = pending
-                    .finish()
+                    .finish_rgb8()
                     .map_err(anyhow::Error::from)
                     .with_context(|| render_failed(job, &out, number))
-                    .map(|frame| ReadFrame {
-                        rgb: frame.image.to_rgb8(),
-                        stats: frame.stats,
-                    });
+                    .map(|(rgb, stats)| ReadFrame { rgb, stats });
                 if job.frames.is_single() {
                     job.progress.next();
                 }
@@ -268,8 +265,11 @@ fn decide(
     let why = match skip {
         Skip::Done => {
             entry.status = Status::Skipped;
-            let bytes = std::fs::read(out).with_context(|| format!("{}", out.display()))?;
-            entry.sha256 = Some(sha256(&bytes));
+            // Hashed for the manifest only: a kept 2048² frame is megabytes to read.
+            if job.manifest.is_some() {
+                let bytes = std::fs::read(out).with_context(|| format!("{}", out.display()))?;
+                entry.sha256 = Some(sha256(&bytes));
+            }
             outcome.kept.push(number);
             "already rendered"
         }
@@ -322,7 +322,7 @@ fn write_frame(
         }
     }
     let mut entry = job.entry(files, number, Status::Rendered);
-    entry.sha256 = Some(sha256(&png));
+    entry.sha256 = job.manifest.map(|_| sha256(&png));
     entry.ms = Some(frame.stats.frame_ms);
     job.record(entry, out)
 }

@@ -6,8 +6,9 @@
 //! once through the frame job itself ([`render_frames`]: posing, submitting, reading
 //! back, encoding and writing PNGs into a temporary folder). The share of the job's
 //! wall time spent outside its GPU frames is what reading back and writing cost that
-//! the overlap did not hide. One frame is also taken apart step by step (wait, read
-//! back, convert, encode), to say where that time goes.
+//! the overlap did not hide. One frame is also taken apart step by step (the GPU
+//! frame, the reader's readback to 8 bits, the writer's PNG), to say where that time
+//! goes.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -58,7 +59,6 @@ struct SizeResult {
 struct FrameSteps {
     gpu: f64,
     read_back: f64,
-    convert: f64,
     encode: f64,
 }
 
@@ -93,8 +93,8 @@ pub fn run(mut args: ThroughputArgs) -> anyhow::Result<ExitCode> {
         args.rounds
     );
     println!(
-        "{:>9} {:>11} {:>9} {:>9} {:>9} | one frame, wall: {:>6}; writer cpu: {:>8} {:>8} {:>6}",
-        "size", "GPU frame", "job fps", "GPU fps", "outside", "GPU", "readback", "convert", "PNG"
+        "{:>9} {:>11} {:>9} {:>9} {:>9} | one frame: GPU (wall), reader and writer (cpu)",
+        "size", "GPU frame", "job fps", "GPU fps", "outside"
     );
     let mut rows = Vec::new();
     for r in &results {
@@ -111,7 +111,7 @@ pub fn run(mut args: ThroughputArgs) -> anyhow::Result<ExitCode> {
         let (outside, _) = quantiles(outside);
         let s = &r.steps;
         println!(
-            "{:>9} {:>8.1} ms {:>9.2} {:>9.2} {:>8.0}% | {:>23.1} {:>21.1} {:>8.1} {:>6.1}",
+            "{:>9} {:>8.1} ms {:>9.2} {:>9.2} {:>8.0}% | {:>7.1} ms, {:>5.1} ms, {:>5.1} ms",
             format!("{}x{}", r.size.0, r.size.1),
             gpu / frames,
             frames / job * 1e3,
@@ -119,14 +119,13 @@ pub fn run(mut args: ThroughputArgs) -> anyhow::Result<ExitCode> {
             outside * 100.0,
             s.gpu,
             s.read_back,
-            s.convert,
             s.encode
         );
         rows.push(serde_json::json!({
             "size": [r.size.0, r.size.1], "gpu_frame_ms": gpu / frames, "job_fps": frames / job * 1e3,
             "gpu_fps": frames / gpu * 1e3, "outside_share": outside,
             "rounds": {"gpu_total_ms": r.gpu_ms, "job_total_ms": r.job_ms},
-            "one_frame_ms": {"gpu": s.gpu, "read_back": s.read_back, "convert": s.convert, "png": s.encode},
+            "one_frame_ms": {"gpu": s.gpu, "read_back_rgb8_cpu": s.read_back, "png_cpu": s.encode},
         }));
     }
     println!("outside: the share of the job's wall time outside its GPU frames (readback, PNG and writing the overlap did not hide)");
@@ -221,9 +220,9 @@ fn wait(renderer: &Renderer) -> anyhow::Result<()> {
 }
 
 /// Frame 1 step by step on this thread (after one frame to warm up): the GPU frame's
-/// wall time, then the CPU time this thread spends reading the image back (mapping,
-/// copying and decoding; the copy's own GPU work is not counted), converting it to
-/// 8 bits and encoding the PNG: the work the writing thread does a frame, told apart
+/// wall time with the copy of its image, then the CPU time this thread spends reading
+/// it back to 8-bit RGB (mapping and decoding, as the frame job's reader does) and
+/// encoding the PNG (as its writer does): what each stage costs a frame, told apart
 /// from other load on the machine.
 fn one_frame_apart(
     renderer: &mut Renderer,
@@ -234,22 +233,18 @@ fn one_frame_apart(
     timeline.pose(graph, renderer, 1)?;
     renderer.render(graph, width, height)?;
     let started = Instant::now();
-    let frame = renderer.frame(graph, width, height, std::slice::from_ref(&graph.output))?;
+    let pending = renderer.submit(graph, width, height)?;
     wait(renderer)?;
     let gpu = started.elapsed().as_secs_f64() * 1e3;
     let ms = |since: ThreadTime| since.elapsed().as_secs_f64() * 1e3;
     let started = ThreadTime::now();
-    let image = renderer.read_back(&frame.outputs[0])?;
+    let (rgb, _) = pending.finish_rgb8()?;
     let read_back = ms(started);
-    let started = ThreadTime::now();
-    let rgb = image.to_rgb8();
-    let convert = ms(started);
     let started = ThreadTime::now();
     png_bytes(&rgb)?;
     Ok(FrameSteps {
         gpu,
         read_back,
-        convert,
         encode: ms(started),
     })
 }
