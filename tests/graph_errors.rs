@@ -23,7 +23,7 @@ const CASES: &[(&str, &[&str])] = &[
         &[
             "unknown_field.ron:4:",
             "colour",
-            "expected one of `kind`, `pos`, `params`, `muted`, or `collapsed`",
+            "expected one of `kind`, `pos`, `params`, `muted`, `collapsed`, or `thumbnail_hidden`",
         ],
     ),
     (

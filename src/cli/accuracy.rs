@@ -281,6 +281,7 @@ fn graph_for(base: &Graph, setting: &Setting) -> anyhow::Result<Graph> {
                 pos: (0.0, 0.0),
                 muted: false,
                 collapsed: false,
+                thumbnail_hidden: false,
             },
         );
         let input = Endpoint {

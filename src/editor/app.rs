@@ -129,8 +129,6 @@ pub struct EditorApp {
     pub(super) show_keys: bool,
     /// Node thumbnails are rendered and shown (View → Thumbnails).
     pub(super) show_thumbnails: bool,
-    /// Nodes whose thumbnail is turned off from their menu.
-    pub(super) hidden_thumbnails: BTreeSet<String>,
     /// The Ctrl+right-drag stroke that cuts wires (screen), while it is drawn.
     pub(super) cut: Option<Vec<Pos2>>,
     /// The node being dragged alone, to insert into the wire it is dropped on.
@@ -203,7 +201,6 @@ impl EditorApp {
             search: None,
             show_keys: false,
             show_thumbnails: true,
-            hidden_thumbnails: BTreeSet::new(),
             cut: None,
             dragged_node: None,
             dialog: recovered.map(|(autosave, text)| Dialog::Recover { autosave, text }),
@@ -431,8 +428,6 @@ impl EditorApp {
             }
         }
         self.selected.retain(|id| doc.nodes.contains_key(id));
-        self.hidden_thumbnails
-            .retain(|id| doc.nodes.contains_key(id));
         if let Some((Cause::Problem, text)) = &self.message_cause {
             if !self.problems.texts.contains(text) {
                 self.clear_message(Cause::Problem);

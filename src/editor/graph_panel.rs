@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use egui::Pos2;
 
 use crate::graph::edit::{fragment, fresh_id, paste, Edit};
-use crate::graph::{Catalog, Endpoint, GraphDocument, NodeDocument};
+use crate::graph::{Catalog, Endpoint, GraphDocument, NodeDocument, ViewFlag};
 
 use super::app::EditorApp;
 use super::graph_view::{self, Action, NodeCommand};
@@ -81,7 +81,6 @@ impl EditorApp {
                 true => &self.link.thumbnails,
                 false => &no_thumbnails,
             },
-            hidden_thumbnails: &self.hidden_thumbnails,
             previewed: &self.previewed,
             output,
             selected: &self.selected,
@@ -162,11 +161,7 @@ impl EditorApp {
                 NodeCommand::Remove => self.remove(&[id]),
                 NodeCommand::Duplicate => self.duplicate(&[id]),
                 NodeCommand::ToggleCollapse => self.toggle_collapse(&[id]),
-                NodeCommand::ToggleThumbnail => {
-                    if !self.hidden_thumbnails.remove(&id) {
-                        self.hidden_thumbnails.insert(id);
-                    }
-                }
+                NodeCommand::ToggleThumbnail => self.toggle_thumbnail(&[id]),
                 NodeCommand::SetOutput => {
                     let out = self
                         .session
@@ -232,7 +227,25 @@ impl EditorApp {
         self.toggle_flag(
             ids,
             |n| n.collapsed,
-            |node, collapsed| Edit::SetCollapsed { node, collapsed },
+            |node, on| Edit::SetViewFlag {
+                node,
+                flag: ViewFlag::Collapsed,
+                on,
+            },
+        );
+    }
+
+    /// Hides the thumbnail of every given node that shows one (it is then not rendered),
+    /// or shows them all again when all are hidden.
+    pub fn toggle_thumbnail(&mut self, ids: &[String]) {
+        self.toggle_flag(
+            ids,
+            |n| n.thumbnail_hidden,
+            |node, on| Edit::SetViewFlag {
+                node,
+                flag: ViewFlag::ThumbnailHidden,
+                on,
+            },
         );
     }
 

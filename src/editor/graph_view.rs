@@ -28,6 +28,8 @@ pub struct ViewNode {
     pub muted: bool,
     /// Collapsed in the document (drawn as its title, wires kept).
     pub collapsed: bool,
+    /// Its thumbnail hidden in the document.
+    pub thumbnail_hidden: bool,
 }
 
 /// What the user did in the graph this frame.
@@ -157,7 +159,7 @@ impl GraphView {
             "{:?}|{:?}",
             doc.nodes
                 .iter()
-                .map(|(id, n)| (id, &n.kind, n.muted, n.collapsed))
+                .map(|(id, n)| (id, &n.kind, n.muted, n.collapsed, n.thumbnail_hidden))
                 .collect::<Vec<_>>(),
             doc.links
         );
@@ -172,6 +174,7 @@ impl GraphView {
                     spec: catalog.spec(&node.kind),
                     muted: node.muted,
                     collapsed: node.collapsed,
+                    thumbnail_hidden: node.thumbnail_hidden,
                 };
                 let pos = Pos2::new(node.pos.0, node.pos.1);
                 let nid = match node.collapsed {

@@ -105,6 +105,7 @@ pub fn add_edit(
             params: Default::default(),
             muted: false,
             collapsed: false,
+            thumbnail_hidden: false,
         },
     };
     let connect = match wire {

@@ -499,11 +499,13 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
     super::files::write_atomic(path, bytes).map_err(|e| e.to_string())
 }
 
-/// Thumbnail sockets: each live-able node's first output, keyed by node.
+/// Thumbnail sockets: the first output of each node whose thumbnail is not hidden (a
+/// hidden one is left out of the frame's roots, so it costs nothing).
 pub fn thumbnail_sockets(graph: &Graph) -> Vec<Endpoint> {
     graph
         .nodes
         .values()
+        .filter(|n| !n.thumbnail_hidden)
         .filter_map(|n| {
             n.spec.outputs.first().map(|s| Endpoint {
                 node: n.id.clone(),

@@ -250,7 +250,7 @@ impl PreviewLink {
     }
 
     /// Keeps what the current generation's events bring; frees the thumbnails of nodes
-    /// gone from `doc`.
+    /// gone from `doc` or whose thumbnail it hides.
     fn receive(&mut self, events: Vec<PreviewEvent>, doc: &GraphDocument) -> Vec<Notice> {
         let mut notices = Vec::new();
         for event in events {
@@ -300,10 +300,11 @@ impl PreviewLink {
                 }
             }
         }
+        // Nodes deleted, or whose thumbnail was hidden: their textures go too.
         let gone: Vec<String> = self
             .thumbnails
             .keys()
-            .filter(|id| !doc.nodes.contains_key(*id))
+            .filter(|id| doc.nodes.get(*id).is_none_or(|n| n.thumbnail_hidden))
             .cloned()
             .collect();
         let mut renderer = self.render_state.renderer.write();
@@ -354,8 +355,9 @@ impl PreviewLink {
     }
 }
 
-/// Whether two documents render the same image: equal but for what only the editor
-/// reads (positions, collapse), so that moving or collapsing a node renders nothing.
+/// Whether two documents render the same images: equal but for what only the editor
+/// reads (positions, collapse), so that moving or collapsing a node renders nothing. A
+/// hidden thumbnail counts: it changes which thumbnails the request renders.
 /// Destructured whole, so that a new field must be placed on one side or the other.
 fn same_image(a: &GraphDocument, b: &GraphDocument) -> bool {
     let GraphDocument {
@@ -374,7 +376,10 @@ fn same_image(a: &GraphDocument, b: &GraphDocument) -> bool {
                 params,
                 muted,
                 collapsed: _,
+                thumbnail_hidden,
             } = x;
-            id == other && (kind, params, muted) == (&y.kind, &y.params, &y.muted)
+            id == other
+                && (kind, params, muted, thumbnail_hidden)
+                    == (&y.kind, &y.params, &y.muted, &y.thumbnail_hidden)
         })
 }

@@ -31,8 +31,6 @@ pub struct Viewer<'a> {
     pub timings: bool,
     /// Per node: its thumbnail texture.
     pub thumbnails: &'a BTreeMap<String, super::preview::Shown>,
-    /// Nodes whose thumbnail the user turned off (their menu's "Hide thumbnail").
-    pub hidden_thumbnails: &'a BTreeSet<String>,
     /// The socket shown in the large preview.
     pub previewed: &'a Endpoint,
     /// The graph's output socket.
@@ -166,7 +164,7 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
             return;
         };
         ui.vertical(|ui| {
-            let hidden = self.hidden_thumbnails.contains(&n.id);
+            let hidden = n.thumbnail_hidden;
             if let Some(shown) = self.thumbnails.get(&n.id).filter(|_| !hidden) {
                 ui.add(egui::Image::new((shown.id, egui::vec2(64.0, 64.0))));
             }
@@ -309,7 +307,7 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         } else {
             "Collapse (H)"
         };
-        let thumbnail = if self.hidden_thumbnails.contains(&id) {
+        let thumbnail = if n.thumbnail_hidden {
             "Show thumbnail"
         } else {
             "Hide thumbnail"

@@ -66,7 +66,11 @@ pub fn check(
     } else {
         // A flag newer than the file's version: the file was hand-edited, or written by
         // a build that disagrees about the version.
-        let flags: [Flag; 2] = [("muted", 2, |n| n.muted), ("collapsed", 3, |n| n.collapsed)];
+        let flags: [Flag; 3] = [
+            ("muted", 2, |n| n.muted),
+            ("collapsed", 3, |n| n.collapsed),
+            ("thumbnail_hidden", 3, |n| n.thumbnail_hidden),
+        ];
         for (flag, version, set) in flags.into_iter().filter(|f| doc.version < f.1) {
             for (id, _) in doc.nodes.iter().filter(|(_, n)| set(n)) {
                 let pos = report.at(|t| locate::node_field(t, id, flag));
@@ -181,6 +185,7 @@ fn check_nodes(
                 pos: node_doc.pos,
                 muted: node_doc.muted,
                 collapsed: node_doc.collapsed,
+                thumbnail_hidden: node_doc.thumbnail_hidden,
             },
         );
     }

@@ -9,9 +9,9 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 /// The format version this build writes. Version 2 added the per-node `muted` flag,
-/// version 3 the editor's `collapsed` flag; older files are read as they are (no node
-/// muted or collapsed): [`super::check`] accepts them all, and a checked graph is always
-/// saved as this version.
+/// version 3 the editor's `collapsed` and `thumbnail_hidden` flags; older files are read
+/// as they are (no node muted, collapsed or without its thumbnail): [`super::check`]
+/// accepts them all, and a checked graph is always saved as this version.
 pub const FORMAT_VERSION: u32 = 3;
 
 /// The oldest format version this build still reads.
@@ -105,6 +105,29 @@ pub struct NodeDocument {
     /// Only the editor reads it; written only when set, as `muted` is.
     #[serde(default, skip_serializing_if = "is_false")]
     pub collapsed: bool,
+    /// Its thumbnail turned off in the editor, which then does not render it (version
+    /// 3). Only the editor reads it; written only when set, as `muted` is.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub thumbnail_hidden: bool,
+}
+
+/// A flag that only changes how the editor draws a node, never what it renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewFlag {
+    /// [`NodeDocument::collapsed`].
+    Collapsed,
+    /// [`NodeDocument::thumbnail_hidden`].
+    ThumbnailHidden,
+}
+
+impl ViewFlag {
+    /// The flag's field in `node`.
+    pub fn of(self, node: &mut NodeDocument) -> &mut bool {
+        match self {
+            ViewFlag::Collapsed => &mut node.collapsed,
+            ViewFlag::ThumbnailHidden => &mut node.thumbnail_hidden,
+        }
+    }
 }
 
 fn is_false(b: &bool) -> bool {
@@ -212,8 +235,8 @@ impl GraphDocument {
     }
 
     /// Brings a document of an older version up to [`FORMAT_VERSION`], as the editor
-    /// does on open. Versions 2 and 3 only add the `muted` and `collapsed` flags (absent =
-    /// not set), so an older file means the same in version 3; an unknown version is left
+    /// does on open. Versions 2 and 3 only add the `muted`, `collapsed` and
+    /// `thumbnail_hidden` flags (absent = not set), so an older file means the same in version 3; an unknown version is left
     /// for [`super::check`] to report.
     pub fn migrate(mut self) -> Self {
         if (OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {

@@ -11,7 +11,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::document::{GraphDocument, NodeDocument, FORMAT_VERSION};
+use super::document::{GraphDocument, NodeDocument, ViewFlag, FORMAT_VERSION};
 use super::error::Diagnostic;
 use super::params::{check_value, default_value, to_document_value, Value};
 use super::spec::{Catalog, NodeSpec, SocketType};
@@ -74,12 +74,15 @@ pub enum Edit {
         /// The new flag.
         muted: bool,
     },
-    /// Collapses a node to its title in the editor, or opens it; its wires stay.
-    SetCollapsed {
+    /// Sets or clears a flag of how the editor draws a node: collapsed to its title (its
+    /// wires stay), its thumbnail hidden.
+    SetViewFlag {
         /// The node.
         node: String,
-        /// The new flag.
-        collapsed: bool,
+        /// Which flag.
+        flag: ViewFlag,
+        /// Its new value.
+        on: bool,
     },
     /// Several edits as one step (paste, duplicate, remove a selection). All or none:
     /// when one is refused, those before it are undone.
@@ -213,14 +216,15 @@ impl Edit {
             }
             Edit::Move { node, pos } => move_node(doc, node, *pos)?,
             Edit::SetMuted { node, muted } => return set_muted(doc, catalog, node, *muted),
-            Edit::SetCollapsed { node, collapsed } => {
+            Edit::SetViewFlag { node, flag, on } => {
                 let n = doc
                     .nodes
                     .get_mut(node)
                     .ok_or_else(|| EditError::NoNode(node.to_owned()))?;
-                Edit::SetCollapsed {
+                Edit::SetViewFlag {
                     node: node.to_owned(),
-                    collapsed: std::mem::replace(&mut n.collapsed, *collapsed),
+                    flag: *flag,
+                    on: std::mem::replace(flag.of(n), *on),
                 }
             }
             Edit::Batch(edits) => return apply_batch(doc, catalog, edits),

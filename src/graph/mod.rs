@@ -18,7 +18,8 @@ use std::path::{Path, PathBuf};
 
 pub use check::check;
 pub use document::{
-    GraphDocument, Meta, NodeDocument, ParamValue, SyntaxError, FORMAT_VERSION, OLDEST_VERSION,
+    GraphDocument, Meta, NodeDocument, ParamValue, SyntaxError, ViewFlag, FORMAT_VERSION,
+    OLDEST_VERSION,
 };
 pub use error::{Diagnostic, GraphError};
 pub use params::{check_value, default_value, to_document_value, ParamSet, Value};
@@ -65,6 +66,9 @@ pub struct Node {
     /// Collapsed in the editor (drawn as its title); nothing else reads it, it is
     /// carried so that a save keeps it.
     pub collapsed: bool,
+    /// Its thumbnail hidden in the editor (which then does not render it); carried so
+    /// that a save keeps it, as `collapsed` is.
+    pub thumbnail_hidden: bool,
 }
 
 impl Node {
@@ -187,6 +191,7 @@ impl Graph {
                         params,
                         muted: n.muted,
                         collapsed: n.collapsed,
+                        thumbnail_hidden: n.thumbnail_hidden,
                     },
                 )
             })

@@ -61,9 +61,9 @@ fn h_collapses_the_selection_keeping_its_wires_and_the_file_keeps_it() {
 }
 
 #[test]
-fn a_nodes_thumbnail_is_turned_off_and_on_from_its_menu() {
-    let (_dir, _file, options) = setup();
-    let mut harness = harness(options);
+fn a_nodes_thumbnail_is_turned_off_and_on_from_its_menu_and_the_file_keeps_it() {
+    let (_dir, file, options) = setup();
+    let mut harness = harness(options.clone());
     let (hatch, lighting) = (height(&harness, "hatch"), height(&harness, "lighting"));
     node_menu(&mut harness, "hatch", "Hide thumbnail");
     let zoom = harness.state().graph_zoom();
@@ -76,8 +76,42 @@ fn a_nodes_thumbnail_is_turned_off_and_on_from_its_menu() {
         (height(&harness, "lighting") - lighting).abs() < 1.0,
         "the others keep theirs"
     );
-    node_menu(&mut harness, "hatch", "Show thumbnail");
-    assert!((height(&harness, "hatch") - hatch).abs() < 1.0);
+    // Not rendered: left out of the thumbnail frame's roots, its texture freed.
+    settle(&mut harness);
+    let ids = harness.state().thumbnail_ids();
+    assert!(
+        !ids.iter().any(|id| id == "hatch") && ids.len() == 12,
+        "{ids:?}"
+    );
+    let graph = inkgraph::graph::load_str(
+        &harness.state().document().to_ron(),
+        &file,
+        inkgraph::nodes::registry(),
+    )
+    .expect("checks");
+    let roots = inkgraph::editor::preview::thumbnail_sockets(&graph);
+    assert_eq!(roots.len(), 12, "{roots:?}");
+    assert!(roots.iter().all(|r| r.node != "hatch"), "{roots:?}");
+    // Saved with the file (version 3, only where set); opened again, still hidden.
+    assert!(harness.state_mut().save());
+    let saved = std::fs::read_to_string(&file).expect("saved");
+    assert!(
+        saved.contains("version: 3,") && saved.matches("thumbnail_hidden: true").count() == 1,
+        "{saved}"
+    );
+    assert_eq!(saved.matches("thumbnail_hidden").count(), 1, "{saved}");
+    let mut again = super::support::harness(options);
+    assert!(!again.state_mut().is_dirty());
+    assert!((height(&again, "hatch") - height(&harness, "hatch")).abs() < 1.0);
+    assert!(!again.state().thumbnail_ids().iter().any(|id| id == "hatch"));
+    // Shown again: rendered again; undo hides it, one step.
+    node_menu(&mut again, "hatch", "Show thumbnail");
+    settle(&mut again);
+    again.run_steps(2);
+    assert!((height(&again, "hatch") - hatch).abs() < 1.0);
+    assert!(again.state().thumbnail_ids().iter().any(|id| id == "hatch"));
+    again.state_mut().undo();
+    assert!(again.state().document().nodes["hatch"].thumbnail_hidden);
 }
 
 #[test]

@@ -29,6 +29,7 @@ fn add(kind: &str, id: &str) -> Edit {
             params: Default::default(),
             muted: false,
             collapsed: false,
+            thumbnail_hidden: false,
         },
     }
 }
@@ -362,40 +363,42 @@ fn a_muted_node_saves_and_loads_and_a_v1_file_cannot_mute() {
 }
 
 #[test]
-fn a_collapsed_node_saves_canonically_undoes_and_a_v2_file_cannot_collapse() {
-    let mut doc = sketch();
-    let collapse = Edit::SetCollapsed {
-        node: "paper".into(),
-        collapsed: true,
-    };
-    let applied = collapse.apply(&mut doc, registry()).unwrap();
-    let text = canonical_ron(&doc, registry());
-    assert!(text.contains("collapsed: true"), "{text}");
-    assert_eq!(
-        text.matches("collapsed").count(),
-        1,
-        "only where set: {text}"
-    );
-    let reloaded = GraphDocument::from_ron(&text).expect("parses");
-    assert_eq!(
-        canonical_ron(&reloaded, registry()),
-        text,
-        "save → load → save"
-    );
-    assert_eq!(reloaded.links, doc.links, "its wires kept");
-    let v2 = text.replace("version: 3", "version: 2");
-    let err = crate::graph::load_str(&v2, std::path::Path::new("t.ron"), registry())
-        .expect_err("collapsed in v2");
-    assert!(
-        err.to_string()
-            .contains("`collapsed` needs format version 3"),
-        "{err}"
-    );
-    applied.inverse.apply(&mut doc, registry()).unwrap();
-    assert_eq!(
-        canonical_ron(&doc, registry()),
-        canonical_ron(&sketch(), registry())
-    );
+fn view_flags_save_canonically_undo_and_a_v2_file_cannot_hold_them() {
+    for (flag, name) in [
+        (ViewFlag::Collapsed, "collapsed"),
+        (ViewFlag::ThumbnailHidden, "thumbnail_hidden"),
+    ] {
+        let mut doc = sketch();
+        let set = Edit::SetViewFlag {
+            node: "paper".into(),
+            flag,
+            on: true,
+        };
+        let applied = set.apply(&mut doc, registry()).unwrap();
+        let text = canonical_ron(&doc, registry());
+        assert!(text.contains(&format!("{name}: true")), "{text}");
+        assert_eq!(text.matches(name).count(), 1, "only where set: {text}");
+        let reloaded = GraphDocument::from_ron(&text).expect("parses");
+        assert_eq!(
+            canonical_ron(&reloaded, registry()),
+            text,
+            "save → load → save"
+        );
+        assert_eq!(reloaded.links, doc.links, "its wires kept");
+        let v2 = text.replace("version: 3", "version: 2");
+        let err = crate::graph::load_str(&v2, std::path::Path::new("t.ron"), registry())
+            .expect_err("a version 3 flag in v2");
+        assert!(
+            err.to_string()
+                .contains(&format!("`{name}` needs format version 3")),
+            "{err}"
+        );
+        applied.inverse.apply(&mut doc, registry()).unwrap();
+        assert_eq!(
+            canonical_ron(&doc, registry()),
+            canonical_ron(&sketch(), registry())
+        );
+    }
 }
 
 #[test]
