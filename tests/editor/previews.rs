@@ -1,5 +1,5 @@
 //! The previews: a broken node does not blank them, thumbnails (and turning them off),
-//! orbiting the camera on the preview, shader hot reload.
+//! orbiting the camera on the preview, shader hot reload, a preview error that clears.
 
 use crate::support::*;
 
@@ -199,4 +199,44 @@ fn thumbnails_can_be_turned_off_and_on_again() {
     harness.run_steps(4);
     assert!((height(&harness) - with).abs() < 1.0);
     assert_eq!(harness.state().thumbnail_ids().len(), 13);
+}
+
+#[test]
+fn a_preview_error_shows_in_the_status_bar_and_clears_when_a_preview_renders_again() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let texture = |path: &str| Edit::SetParam {
+        node: "paper".into(),
+        param: "texture".into(),
+        value: Value::Path(path.into()),
+    };
+    // The graph checks, but its render fails: the paper's image is not there.
+    let break_it = |harness: &mut Harness<'static, EditorApp>| {
+        assert!(harness.state_mut().apply(texture("missing.png"), false));
+        settle(harness);
+        harness.run_steps(2);
+        let (shown, error) = harness.state().message().expect("the preview error");
+        assert!(
+            error && shown.contains("paper") && shown.contains("missing.png"),
+            "{shown}"
+        );
+        let shown = shown.to_string();
+        harness.get_by_label(&shown);
+        assert!(
+            harness.state().preview_image().is_some(),
+            "the last good frame stays"
+        );
+    };
+    break_it(&mut harness);
+    // Fixed by undo: the next preview renders and the error goes.
+    harness.state_mut().undo();
+    settle(&mut harness);
+    harness.run_steps(2);
+    assert_eq!(harness.state().message(), None);
+    // Fixed by another edit (the built-in grain): likewise.
+    break_it(&mut harness);
+    assert!(harness.state_mut().apply(texture(""), false));
+    settle(&mut harness);
+    harness.run_steps(2);
+    assert_eq!(harness.state().message(), None);
 }
