@@ -13,6 +13,7 @@ mod command_line;
 mod dialogs;
 mod export;
 pub mod files;
+mod frame_log;
 mod graph_panel;
 pub mod graph_view;
 mod input;

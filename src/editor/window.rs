@@ -11,6 +11,7 @@ use crate::runtime::{Gpu, HeadlessDevice};
 
 use super::app::{EditorApp, EditorError, EditorOptions};
 use super::files;
+use super::frame_log::FrameLog;
 
 /// What the app knows of its window.
 #[derive(Default)]
@@ -21,6 +22,8 @@ pub(super) struct Window {
     title: String,
     /// Closing was confirmed (or there was nothing to lose).
     pub(super) allow_close: bool,
+    /// Frame times printed on stderr (`INKGRAPH_FRAME_TIMES=1`).
+    pub(super) frame_log: Option<FrameLog>,
 }
 
 impl Window {
@@ -51,7 +54,10 @@ impl Window {
 }
 
 impl eframe::App for EditorApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        if let Some(log) = &mut self.window.frame_log {
+            log.frame(frame.info().cpu_usage);
+        }
         self.show(ui);
     }
 
@@ -86,7 +92,10 @@ pub fn run(options: EditorOptions) -> Result<(), EditorError> {
                 .clone()
                 .ok_or("eframe started without its wgpu renderer")?;
             match EditorApp::new(options, render_state) {
-                Ok(app) => Ok(Box::new(app)),
+                Ok(mut app) => {
+                    app.window.frame_log = FrameLog::from_env();
+                    Ok(Box::new(app))
+                }
                 Err(e) => {
                     let text = e.to_string();
                     start_error = Some(e);
