@@ -44,6 +44,16 @@ impl ParamSet {
         }
     }
 
+    /// A copy with the float parameters `names` multiplied by `factor`: a kind's
+    /// lengths in pixels at `factor`× the size (`NodeKind::supersampled`).
+    pub fn with_floats_scaled(&self, names: &[&str], factor: u32) -> ParamSet {
+        let mut scaled = self.clone();
+        for name in names {
+            scaled.set(name, Value::Float(self.f32(name) * factor as f32));
+        }
+        scaled
+    }
+
     /// The value of `name`. Panics only if a node implementation asks for a parameter its
     /// own spec does not declare (a programming error, caught by the node's tests).
     pub fn get(&self, name: &str) -> &Value {

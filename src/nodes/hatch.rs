@@ -13,7 +13,7 @@
 //! and the frame height H; orthographic: independent of depth, so the strokes move rigidly
 //! with the model). Rotations are not compensated, as in the paper.
 
-use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{KindHints, NodeKind, UniformBytes};
 
 /// The `hatch` kind.
@@ -103,17 +103,16 @@ impl NodeKind for Hatch {
     /// Spacings, widths and the wobble's amplitude are pixels: ×k at k× the size (the
     /// wobble's wavelength follows `frame.supersample` in the shader).
     fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
-        let mut scaled = p.clone();
-        for name in [
-            "shadow_spacing",
-            "shadow_width",
-            "sketch_spacing",
-            "sketch_width",
-            "wobble",
-        ] {
-            scaled.set(name, Value::Float(p.f32(name) * factor as f32));
-        }
-        Some(scaled)
+        Some(p.with_floats_scaled(
+            &[
+                "shadow_spacing",
+                "shadow_width",
+                "sketch_spacing",
+                "sketch_width",
+                "wobble",
+            ],
+            factor,
+        ))
     }
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {

@@ -10,7 +10,7 @@
 //! over fine tooth and soft blotches, tileable with a 512-texel period, deterministic
 //! (integer hashing), so the default look needs no image file at all.
 
-use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     Inputs, KindHints, NodeKind, OwnResource, PassContext, Prepared, RuntimeError, UniformBytes,
 };
@@ -92,9 +92,7 @@ impl NodeKind for Paper {
     /// `scale` is screen pixels per paper texel: ×k at k× the size, so the grain stays
     /// the same in output pixels.
     fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
-        let mut scaled = p.clone();
-        scaled.set("scale", Value::Float(p.f32("scale") * factor as f32));
-        Some(scaled)
+        Some(p.with_floats_scaled(&["scale"], factor))
     }
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {

@@ -28,7 +28,7 @@
 //! socket carries a frame-sized image through the planner and the pool, and a map is
 //! neither; a kind's own texture (`OwnResource`) is how the runtime lets a kind keep one.
 
-use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType, Value};
+use crate::graph::{NodeSpec, ParamSet, ParamSpec, ParamType, SocketSpec, SocketType};
 use crate::runtime::{
     hash_of, KindHints, NodeKind, OwnResource, PassContext, PointwiseEntry, Prepared, RuntimeError,
     UniformBytes,
@@ -164,9 +164,7 @@ impl NodeKind for TamHatch {
 
     /// `scale` is screen pixels per texel: ×k at k× the size.
     fn supersampled(&self, p: &ParamSet, factor: u32) -> Option<ParamSet> {
-        let mut scaled = p.clone();
-        scaled.set("scale", Value::Float(p.f32("scale") * factor as f32));
-        Some(scaled)
+        Some(p.with_floats_scaled(&["scale"], factor))
     }
 
     fn uniform(&self, p: &ParamSet) -> UniformBytes {
