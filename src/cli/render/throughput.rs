@@ -80,13 +80,15 @@ pub fn run(mut args: ThroughputArgs) -> anyhow::Result<ExitCode> {
     };
     let adapter = args.renderer.gpu().describe();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // Caught once for every size: each catch adds handlers that stay for the process.
+    let interrupt = Interrupt::catch()?;
     let mut results = Vec::new();
     for size in args.sizes.clone() {
         eprintln!(
             "{}x{}: {} rounds of {TURNTABLE_FRAMES} frames",
             size.0, size.1, args.rounds
         );
-        results.push(measure(&mut args, &timeline, size)?);
+        results.push(measure(&mut args, &timeline, &interrupt, size)?);
     }
     println!(
         "throughput of render --frames {TURNTABLE_FRAMES} (a turntable) on {adapter}, {cores} cores, median of {} rounds",
@@ -143,12 +145,12 @@ pub fn run(mut args: ThroughputArgs) -> anyhow::Result<ExitCode> {
 fn measure(
     args: &mut ThroughputArgs,
     timeline: &Timeline,
+    interrupt: &Interrupt,
     size: (u32, u32),
 ) -> anyhow::Result<SizeResult> {
     let folder = tempfile::tempdir().context("a temporary folder for the frames")?;
     let frames = FrameRange::count(TURNTABLE_FRAMES);
     let progress = Steps::new(false, &["frames"]);
-    let interrupt = Interrupt::catch()?;
     let job = Job {
         frames: &frames,
         size,
@@ -160,7 +162,7 @@ fn measure(
             fps: 24.0,
         },
         progress: &progress,
-        interrupt: &interrupt,
+        interrupt,
         saved_lines: false,
     };
     let files = ModelFiles {
