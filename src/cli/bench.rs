@@ -24,7 +24,7 @@ use super::output::write_atomic;
 
 /// Arguments of `inkgraph bench`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy", "preview", "throughput"])))]
+#[command(group(clap::ArgGroup::new("benchmark").required(true).args(["runtime", "speed", "accuracy", "preview", "throughput", "window"])))]
 pub struct BenchArgs {
     /// Measure the runtime's savings: unused branch, late-parameter and camera changes
     /// under incremental frames, pooled texture memory.
@@ -42,6 +42,12 @@ pub struct BenchArgs {
     /// frame times while a preview renders.
     #[arg(long)]
     preview: bool,
+    /// Measure the editor's frame times in its real window (needs a display: Xvfb
+    /// without one): the graph panned with Shift+wheel, then zoomed with the wheel,
+    /// --frames frames each (default 120), every frame asked for at once; in a window
+    /// of --size (default 1400x860, the editor's).
+    #[arg(long)]
+    window: bool,
     /// Measure `render --frames`' output: a 48-frame turntable written as PNGs, in
     /// frames a second, against its GPU frames alone (the share of wall time outside
     /// them is what the readback and PNG encoding did not hide), at 512², 1024² and
@@ -169,6 +175,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         });
         #[cfg(not(feature = "editor"))]
         bail!("bench --preview measures the editor: build with the `editor` feature");
+    }
+    if args.window {
+        #[cfg(feature = "editor")]
+        return super::window_bench::run(super::window_bench::WindowBenchArgs {
+            graph: args.graphs.first().cloned(),
+            model: args.model,
+            size: args.size.unwrap_or((1400, 860)),
+            frames: args.frames.unwrap_or(120),
+            json: args.json,
+        });
+        #[cfg(not(feature = "editor"))]
+        bail!("bench --window measures the editor: build with the `editor` feature");
     }
     run_runtime(args)
 }

@@ -18,3 +18,5 @@ pub mod render;
 pub mod speed;
 pub mod validate;
 pub mod view;
+#[cfg(feature = "editor")]
+pub mod window_bench;

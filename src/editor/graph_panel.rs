@@ -99,6 +99,17 @@ impl EditorApp {
         // Pins on the node's edge: egui-snarl 0.12 reserves an inside output pin's room
         // outside the node, so a label ran under its pin ("color" read "colo").
         style.pin_placement = Some(egui_snarl::ui::PinPlacement::Edge);
+        // What lavapipe fills a frame is what limits panning a large graph on a machine
+        // without a GPU (#32: 200 nodes at 30 frames a second): a node's drop shadow
+        // covered more than the node itself, and the canvas's fill repeated the
+        // window's clear. Both go; the window clears to the canvas's colour. Panning
+        // and zooming a 200-node chain in a 1400×860 window (`bench --window`,
+        // alternating runs) went from 43–62 to 29–33 ms a frame.
+        let node_frame = egui::Frame::window(ui.style()).shadow(egui::Shadow::NONE);
+        style.node_frame = Some(node_frame);
+        if self.window.clears_to_canvas {
+            style.bg_frame = Some(egui::Frame::canvas(ui.style()).fill(egui::Color32::TRANSPARENT));
+        }
         let snarl = &mut self.view.snarl;
         selection::without_shift(ui, |ui| {
             egui_snarl::ui::SnarlWidget::new()

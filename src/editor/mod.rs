@@ -31,4 +31,5 @@ mod sockets;
 mod timeline;
 mod viewer;
 mod window;
+pub mod window_bench;
 mod wires;

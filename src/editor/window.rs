@@ -12,6 +12,7 @@ use crate::runtime::{Gpu, HeadlessDevice};
 use super::app::{EditorApp, EditorError, EditorOptions};
 use super::files;
 use super::frame_log::FrameLog;
+use super::window_bench::{SharedReport, WindowDrive, WindowReport};
 
 /// What the app knows of its window.
 #[derive(Default)]
@@ -24,6 +25,12 @@ pub(super) struct Window {
     pub(super) allow_close: bool,
     /// Frame times printed on stderr (`INKGRAPH_FRAME_TIMES=1`).
     pub(super) frame_log: Option<FrameLog>,
+    /// The window clears to the graph canvas's colour, so the canvas is not filled
+    /// again ([`EditorApp::clear_color`]); kittest's frames, which draw on a
+    /// background of their own, keep the filled canvas.
+    pub(super) clears_to_canvas: bool,
+    /// `bench --window`'s gestures.
+    pub(super) drive: Option<WindowDrive>,
 }
 
 impl Window {
@@ -55,10 +62,32 @@ impl Window {
 
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let cpu = frame.info().cpu_usage;
         if let Some(log) = &mut self.window.frame_log {
-            log.frame(frame.info().cpu_usage);
+            log.frame(cpu);
+        }
+        if let Some(drive) = &mut self.window.drive {
+            drive.frame(cpu);
         }
         self.show(ui);
+    }
+
+    /// The graph canvas's colour: the canvas covers the window but for the panels,
+    /// and its fill, a second full-window layer, was the largest share of what
+    /// lavapipe drew each frame (0.95 of the 2.2 million pixels of a 200-node graph's
+    /// frame at 1400×860).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.extreme_bg_color.to_normalized_gamma_f32()
+    }
+
+    fn raw_input_hook(&mut self, ctx: &egui::Context, raw: &mut egui::RawInput) {
+        let ready = self.link.preview.is_some() && !self.link.rendering();
+        let pointer = self.view.viewport.center();
+        if let Some(drive) = &mut self.window.drive {
+            if drive.input(ctx, raw, ready, pointer) {
+                self.window.close();
+            }
+        }
     }
 
     fn on_exit(&mut self) {
@@ -71,11 +100,41 @@ impl eframe::App for EditorApp {
     }
 }
 
+/// The window's size at start, in points.
+const WINDOW_SIZE: [f32; 2] = [1400.0, 860.0];
+
 /// Opens the editor window and runs until it closes.
 pub fn run(options: EditorOptions) -> Result<(), EditorError> {
+    open(options, WINDOW_SIZE, None)
+}
+
+/// `bench --window`: opens the editor window at `size`, drives `frames` frames of each
+/// gesture ([`WindowDrive`]) once its preview is drawn, closes it and returns their
+/// times.
+pub fn run_benchmark(
+    options: EditorOptions,
+    size: [f32; 2],
+    frames: usize,
+) -> Result<WindowReport, EditorError> {
+    let report = SharedReport::default();
+    open(
+        options,
+        size,
+        Some(WindowDrive::new(frames, report.clone())),
+    )?;
+    let report = std::mem::take(&mut *report.lock().unwrap_or_else(|e| e.into_inner()));
+    Ok(report)
+}
+
+/// Opens the window and runs until it closes.
+fn open(
+    options: EditorOptions,
+    size: [f32; 2],
+    drive: Option<WindowDrive>,
+) -> Result<(), EditorError> {
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1400.0, 860.0])
+            .with_inner_size(size)
             .with_title("inkgraph")
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
@@ -91,9 +150,15 @@ pub fn run(options: EditorOptions) -> Result<(), EditorError> {
                 .wgpu_render_state
                 .clone()
                 .ok_or("eframe started without its wgpu renderer")?;
+            let adapter = render_state.adapter.get_info().name;
             match EditorApp::new(options, render_state) {
                 Ok(mut app) => {
                     app.window.frame_log = FrameLog::from_env();
+                    app.window.clears_to_canvas = true;
+                    if let Some(drive) = &drive {
+                        drive.set_adapter(adapter);
+                    }
+                    app.window.drive = drive;
                     Ok(Box::new(app))
                 }
                 Err(e) => {
