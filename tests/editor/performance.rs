@@ -6,26 +6,9 @@ use std::time::Instant;
 
 use crate::support::*;
 
-/// A scene and a chain of `n` gamma nodes, 20 to a row, the last the output.
-fn chain(n: usize) -> String {
-    let mut nodes = vec![r#""scene": (kind: "scene", pos: (-240.0, 0.0))"#.to_string()];
-    let mut links = vec![r#""scene.albedo -> g0.color""#.to_string()];
-    for i in 0..n {
-        let (x, y) = ((i % 20) as f32 * 220.0, (i / 20) as f32 * 200.0);
-        nodes.push(format!(
-            r#""g{i}": (kind: "gamma", pos: ({x:.1}, {y:.1}), params: {{"gamma": 1.0}})"#
-        ));
-        if i > 0 {
-            links.push(format!(r#""g{}.color -> g{i}.color""#, i - 1));
-        }
-    }
-    format!(
-        "(version: 3, nodes: {{ {} }}, links: [{}], output: \"g{}.color\")",
-        nodes.join(", "),
-        links.join(", "),
-        n - 1
-    )
-}
+/// A scene and a chain of 200 gamma nodes, 20 to a row, the last the output (the graph
+/// `bench --window` is documented with).
+const CHAIN: &str = include_str!("../data/chain200.ron");
 
 /// Milliseconds per frame of `frames` frames, each after `gesture` queued its input:
 /// the UI's frame (egui's layout of every node), then the tessellation of what it drew
@@ -107,7 +90,7 @@ fn pan_and_zoom(text: &str, nodes: usize) -> Vec<(&'static str, [f64; 3])> {
 
 #[test]
 fn a_200_node_graph_pans_and_zooms_above_30_frames_per_second() {
-    let chain = pan_and_zoom(&chain(200), 201);
+    let chain = pan_and_zoom(CHAIN, 201);
     let sketch = pan_and_zoom(SKETCH, 13);
     for (graph, times) in [
         ("200-node chain", &chain),
