@@ -12,8 +12,8 @@ pub fn nodes_markdown() -> String {
     );
     for spec in registry().specs() {
         out.push_str(&format!("\n## `{}`\n\n{}\n", spec.kind, spec.doc));
-        socket_table(&mut out, "Inputs", spec.inputs);
-        socket_table(&mut out, "Outputs", spec.outputs);
+        socket_table(&mut out, "Inputs", spec.sockets(false));
+        socket_table(&mut out, "Outputs", spec.sockets(true));
         if !spec.params.is_empty() {
             out.push_str(
                 "\n| parameter | type and range | default | what it does |\n|---|---|---|---|\n",
@@ -57,8 +57,13 @@ pub fn keys_table() -> String {
     out
 }
 
-fn socket_table(out: &mut String, title: &str, sockets: &[crate::graph::SocketSpec]) {
-    if sockets.is_empty() {
+fn socket_table<'a>(
+    out: &mut String,
+    title: &str,
+    sockets: impl Iterator<Item = &'a crate::graph::SocketSpec>,
+) {
+    let mut sockets = sockets.peekable();
+    if sockets.peek().is_none() {
         return;
     }
     out.push_str(&format!(
@@ -80,14 +85,14 @@ pub fn nodes_text() -> String {
     let name_width = specs
         .iter()
         .flat_map(|s| {
-            let sockets = s.inputs.iter().chain(s.outputs).map(|x| x.name.len());
+            let sockets = s.sockets(false).chain(s.sockets(true)).map(|x| x.name.len());
             sockets.chain(s.params.iter().map(|p| p.name.len()))
         })
         .max()
         .unwrap_or(0);
     let type_width = specs
         .iter()
-        .flat_map(|s| s.inputs.iter().chain(s.outputs))
+        .flat_map(|s| s.sockets(false).chain(s.sockets(true)))
         .map(|x| socket_type(x).len())
         .max()
         .unwrap_or(0);
@@ -108,8 +113,8 @@ fn socket_type(s: &crate::graph::SocketSpec) -> String {
 /// the type descriptions are too long to share a column with the docs.
 fn node_text(spec: &NodeSpec, name_width: usize, type_width: usize) -> String {
     let mut out = format!("{}\n  {}\n", spec.kind, spec.doc);
-    let sockets = spec.inputs.iter().map(|s| ("in", s));
-    for (role, s) in sockets.chain(spec.outputs.iter().map(|s| ("out", s))) {
+    let sockets = spec.sockets(false).map(|s| ("in", s));
+    for (role, s) in sockets.chain(spec.sockets(true).map(|s| ("out", s))) {
         out.push_str(&format!(
             "  {role:<5} {:<name_width$}  {:<type_width$}  {}\n",
             s.name,

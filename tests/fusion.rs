@@ -509,7 +509,22 @@ fn each_kind_uniform_matches_the_wgsl_params_layout() {
         let (_, module) = composer
             .compose_kind(&inkgraph::runtime::shaders_of(*kind))
             .unwrap_or_else(|e| panic!("{e}"));
-        let params = inkgraph::graph::ParamSet::defaults(spec.params);
+        // With the defaults of what its parameter inputs carry (`tam_hatch`: a `tam`'s),
+        // as it runs.
+        let params = spec
+            .param_inputs
+            .iter()
+            .flat_map(|input| {
+                registry()
+                    .specs()
+                    .filter(move |s| s.param_outputs.iter().any(|o| o.ty == input.ty))
+            })
+            .fold(
+                inkgraph::graph::ParamSet::defaults(spec.params),
+                |params, source| {
+                    params.with_carried(&inkgraph::graph::ParamSet::defaults(source.params))
+                },
+            );
         let uniform = kind.uniform(&params);
         // The uniform named `params`: group 1's first binding in every kind but the
         // scene, whose group 1 is the model's material (bound per draw).

@@ -38,6 +38,8 @@ static BROKEN_SPEC: NodeSpec = NodeSpec {
     )],
     params: &[],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 impl NodeKind for BrokenPipeline {
@@ -312,6 +314,8 @@ static NAN_SPEC: NodeSpec = NodeSpec {
     )],
     params: &[],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 const NAN_WGSL: &str = r#"

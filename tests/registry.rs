@@ -22,7 +22,13 @@ fn every_kind_has_its_shader_and_every_shader_its_kind() {
     };
     let passes = stems("shaders");
     let pointwise = stems("shaders/pointwise");
-    let kinds: BTreeSet<String> = registry().specs().map(|s| s.kind.to_string()).collect();
+    // A kind whose outputs all carry its parameters (`tam`) has no pass, so no WGSL.
+    let passless = |s: &inkgraph::graph::NodeSpec| s.outputs.is_empty();
+    let kinds: BTreeSet<String> = registry()
+        .specs()
+        .filter(|s| !passless(s))
+        .map(|s| s.kind.to_string())
+        .collect();
     assert_eq!(
         kinds,
         passes.union(&pointwise).cloned().collect(),
@@ -47,9 +53,14 @@ fn every_kind_has_its_shader_and_every_shader_its_kind() {
             file(format!("shaders/pointwise/{name}.wgsl")).as_deref(),
             "{name}"
         );
-        assert!(
+        assert_eq!(
             kind.wgsl().is_some() || kind.pointwise().is_some(),
-            "{name} has no shader"
+            !passless(kind.spec()),
+            "{name}: a kind has a shader exactly when it has a frame output"
+        );
+        assert!(
+            !passless(kind.spec()) || !kind.spec().param_outputs.is_empty(),
+            "{name} has no output at all"
         );
     }
 }
@@ -76,8 +87,12 @@ fn every_shared_wgsl_module_is_registered() {
 fn every_kind_documents_its_sockets_and_parameters_with_valid_defaults() {
     for spec in registry().specs() {
         assert!(!spec.doc.is_empty(), "{} has no doc", spec.kind);
-        for s in spec.inputs.iter().chain(spec.outputs) {
+        for s in spec.sockets(false).chain(spec.sockets(true)) {
             assert!(!s.doc.is_empty(), "{}.{} has no doc", spec.kind, s.name);
+            // Parameter sockets, and only they, carry a parameter type.
+            let params = spec.param_inputs.iter().chain(spec.param_outputs);
+            let is_param = params.clone().any(|p| p.name == s.name);
+            assert_eq!(s.ty.carries_params(), is_param, "{}.{}", spec.kind, s.name);
         }
         for p in spec.params {
             assert!(!p.doc.is_empty(), "{}.{} has no doc", spec.kind, p.name);

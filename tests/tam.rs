@@ -593,28 +593,14 @@ fn a_stroke_image_draws_the_map_and_a_missing_corrupt_or_blank_one_is_an_error()
 
 /// The README's image of the default map's layers (`docs/images/tam_layers.png`: tones
 /// lightest to darkest from left to right, mip levels finest at the top, each at its
-/// own size, ink dark on white) is what the generator makes; `INKGRAPH_UPDATE_DOCS=1`
-/// draws it again.
+/// own size, ink dark on white) is what the generator makes (`layers_image`, which the
+/// editor shows as a `tam` node's thumbnail); `INKGRAPH_UPDATE_DOCS=1` draws it again.
 #[test]
 fn the_readmes_image_of_the_maps_layers_is_the_generators() {
     use inkgraph::nodes::tonal_art_map::{generate, TamParams};
-    let map = generate(&TamParams::default()).expect("the default map");
-    let gap = 8;
-    let finest = map.side(map.levels() - 1);
-    let width = map.tones() * (finest + gap) - gap;
-    let height = (0..map.levels()).map(|l| map.side(l) + gap).sum::<u32>() - gap;
-    let mut drawn = image::GrayImage::from_pixel(width, height, image::Luma([255]));
-    for tone in 0..map.tones() {
-        let mut top = 0;
-        for level in (0..map.levels()).rev() {
-            let side = map.side(level);
-            for (i, ink) in map.ink(tone, level).iter().enumerate() {
-                let (x, y) = (i as u32 % side, i as u32 / side);
-                drawn.put_pixel(tone * (finest + gap) + x, top + y, image::Luma([255 - ink]));
-            }
-            top += side + gap;
-        }
-    }
+    let drawn = generate(&TamParams::default())
+        .expect("the default map")
+        .layers_image();
     let rel = "docs/images/tam_layers.png";
     let path = common::root().join(rel);
     if std::env::var_os("INKGRAPH_UPDATE_DOCS").is_some() {

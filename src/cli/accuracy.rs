@@ -110,8 +110,8 @@ fn apply(name: &str, base: &Setting, value: &str) -> Setting {
             "outline_despeckle" => s
                 .params
                 .push(("outline_tangent", "despeckle", value.into())),
-            "tam_size" => s.params.push(("tam_hatch", "size", value.into())),
-            "tam_levels" => s.params.push(("tam_hatch", "levels", value.into())),
+            "tam_size" => s.params.push(("tam", "size", value.into())),
+            "tam_levels" => s.params.push(("tam", "levels", value.into())),
             other => unreachable!("unknown knob {other}"),
         }
         s
@@ -219,7 +219,7 @@ fn knobs(graph: &Graph, quick: bool, max_shadow: u32) -> Vec<Knob> {
             own_reference: ("supersample", MAX_SUPERSAMPLE.to_string()),
         });
     }
-    if has_kind(graph, "tam_hatch") {
+    if has_kind(graph, "tam") {
         // The map's side and mip levels (every value within the coarsest level's
         // 8-texel floor at the default stroke width). A map of another size is other
         // strokes: the error says how far the look moves, not only how much is lost.

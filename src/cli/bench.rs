@@ -467,12 +467,14 @@ fn with_unused_copy(graph: &Graph) -> Graph {
         copy.id = format!("{id}_unused");
         out.nodes.insert(copy.id.clone(), copy);
     }
-    for link in &graph.links {
-        let mut copy: Link = link.clone();
+    let copy = |link: &Link| {
+        let mut copy = link.clone();
         copy.from.node = format!("{}_unused", link.from.node);
         copy.to.node = format!("{}_unused", link.to.node);
-        out.links.push(copy);
-    }
+        copy
+    };
+    out.links.extend(graph.links.iter().map(copy));
+    out.param_links.extend(graph.param_links.iter().map(copy));
     out
 }
 

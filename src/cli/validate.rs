@@ -26,10 +26,15 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let mut failed = 0;
     for file in &args.files {
         let problems = match load_file(file, registry()) {
-            Ok(graph) => check_paths(&graph, &confinement)
-                .into_iter()
-                .map(|problem| format!("{}: {problem}", file.display()))
-                .collect(),
+            Ok(graph) => {
+                for note in &graph.notes {
+                    eprintln!("warning: {}: {note}", file.display());
+                }
+                check_paths(&graph, &confinement)
+                    .into_iter()
+                    .map(|problem| format!("{}: {problem}", file.display()))
+                    .collect()
+            }
             Err(e) => vec![e.to_string()],
         };
         if problems.is_empty() {

@@ -29,7 +29,7 @@ use super::graph_view::{self, GraphView};
 use super::keys;
 use super::preview_link::{Notice, PreviewLink};
 use super::problems::Problems;
-use super::session::{read_document, Session};
+use super::session::{read_document, ReadDocument, Session};
 use super::shader_watch::ShaderWatch;
 use super::timeline::Timeline;
 pub use super::timeline::TimelineState;
@@ -176,7 +176,13 @@ impl EditorApp {
             None => (None, None),
         };
         let file = opened.as_ref().and(options.graph.clone());
-        let (doc, saved) = opened.unwrap_or_else(default_document);
+        let (doc, saved, note) = match opened {
+            Some(ReadDocument { doc, saved, note }) => (doc, saved, note),
+            None => {
+                let (doc, saved) = default_document();
+                (doc, saved, None)
+            }
+        };
         let model = load(options.model.as_deref())?;
         let timeline = Timeline::new(clips_of(&model));
         let link = PreviewLink::start(render_state, model);
@@ -221,6 +227,9 @@ impl EditorApp {
                 format!("{e} (not opened: this is the default look, untitled)"),
                 true,
             ));
+        }
+        if let Some(note) = note {
+            app.message = Some((note, false));
         }
         Ok(app)
     }

@@ -205,14 +205,14 @@ impl GraphView {
     fn out_pin(&self, end: &Endpoint) -> Option<OutPinId> {
         let node = *self.ids.get(&end.node)?;
         let spec = self.snarl.get_node(node)?.spec?;
-        let output = spec.outputs.iter().position(|s| s.name == end.socket)?;
+        let output = spec.sockets(true).position(|s| s.name == end.socket)?;
         Some(OutPinId { node, output })
     }
 
     fn in_pin(&self, end: &Endpoint) -> Option<InPinId> {
         let node = *self.ids.get(&end.node)?;
         let spec = self.snarl.get_node(node)?.spec?;
-        let input = spec.inputs.iter().position(|s| s.name == end.socket)?;
+        let input = spec.sockets(false).position(|s| s.name == end.socket)?;
         Some(InPinId { node, input })
     }
 
@@ -269,8 +269,7 @@ impl GraphView {
     fn pin_rect(&self, end: &Endpoint, output: bool) -> Option<Rect> {
         let id = *self.ids.get(&end.node)?;
         let spec = self.snarl.get_node(id)?.spec?;
-        let sockets = if output { spec.outputs } else { spec.inputs };
-        let index = sockets.iter().position(|s| s.name == end.socket)?;
+        let index = spec.sockets(output).position(|s| s.name == end.socket)?;
         self.pins.borrow().get(&(id, index, output)).copied()
     }
 
@@ -284,11 +283,7 @@ impl GraphView {
             .find(|(_, rect)| rect.expand(1.0).contains(at))?
             .0;
         let view = self.snarl.get_node(node)?;
-        let sockets = match output {
-            true => view.spec?.outputs,
-            false => view.spec?.inputs,
-        };
-        let socket = sockets.get(index)?;
+        let socket = view.spec?.sockets(output).nth(index)?;
         let end = Endpoint {
             node: view.id.clone(),
             socket: socket.name.to_string(),

@@ -17,8 +17,8 @@ const SEARCH_ID: &str = "inkgraph.search";
 /// Whether `spec` can take the dropped wire (has a socket of its type on the other side).
 pub fn accepts(spec: &NodeSpec, wire: &WireEnd) -> bool {
     match wire {
-        WireEnd::From(_, ty) => spec.inputs.iter().any(|s| s.ty == *ty),
-        WireEnd::To(_, ty) => spec.outputs.iter().any(|s| s.ty == *ty),
+        WireEnd::From(_, ty) => spec.sockets(false).any(|s| s.ty == *ty),
+        WireEnd::To(_, ty) => spec.sockets(true).any(|s| s.ty == *ty),
     }
 }
 
@@ -110,8 +110,7 @@ pub fn add_edit(
     };
     let connect = match wire {
         Some(WireEnd::From(from, ty)) => {
-            spec.inputs
-                .iter()
+            spec.sockets(false)
                 .find(|s| s.ty == ty)
                 .map(|s| Edit::Connect {
                     from,
@@ -122,8 +121,7 @@ pub fn add_edit(
                 })
         }
         Some(WireEnd::To(to, ty)) => {
-            spec.outputs
-                .iter()
+            spec.sockets(true)
                 .find(|s| s.ty == ty)
                 .map(|s| Edit::Connect {
                     from: Endpoint {

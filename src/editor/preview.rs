@@ -80,6 +80,17 @@ pub struct Shown {
     pub display: DisplayTexture,
 }
 
+impl Shown {
+    /// The size it is drawn at inside `bound`, its aspect kept: a frame is square, a
+    /// map's layers are wide.
+    pub fn fitted(&self, bound: egui::Vec2) -> egui::Vec2 {
+        let size = self.display.texture.size();
+        let (width, height) = (size.width.max(1) as f32, size.height.max(1) as f32);
+        let scale = (bound.x / width).min(bound.y / height);
+        egui::vec2(width * scale, height * scale)
+    }
+}
+
 /// A finished thumbnail.
 pub struct ThumbnailResult {
     /// The request it belongs to.
@@ -349,11 +360,15 @@ fn worker(
                 }
                 let started = Instant::now();
                 let socket = std::slice::from_ref(&request.socket);
-                let (shown, stats) = match pose(&mut main, request.pose)
-                    .and_then(|()| main.frame(&request.graph, request.size, request.size, socket))
-                {
-                    Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
-                    Err(e) => (Err(e), None),
+                let (shown, stats) = if is_picture(&request.graph, &request.socket) {
+                    (main.picture(&request.graph, &request.socket), None)
+                } else {
+                    match pose(&mut main, request.pose).and_then(|()| {
+                        main.frame(&request.graph, request.size, request.size, socket)
+                    }) {
+                        Ok(frame) => (main.display(&frame.outputs[0]), Some(frame.stats)),
+                        Err(e) => (Err(e), None),
+                    }
                 };
                 // Latency is to the finished image: wait for the GPU (this thread
                 // only; it also keeps the worker from queueing frames ahead of it).
@@ -365,27 +380,26 @@ fn worker(
                     latency_ms: started.elapsed().as_secs_f64() * 1e3,
                 }));
                 // Every thumbnail in one frame: one plan, each node once; each
-                // displayed and sent, unless a newer request makes them stale.
+                // displayed and sent, unless a newer request makes them stale. A
+                // parameter socket's is its kind's picture (`Renderer::picture`).
                 // (None asked, while a clip plays: none rendered.)
                 let size = request.thumbnail_size;
-                let frame = match request.thumbnails.is_empty() {
+                let (pictures, sockets): (Vec<Endpoint>, Vec<Endpoint>) = request
+                    .thumbnails
+                    .iter()
+                    .cloned()
+                    .partition(|s| is_picture(&request.graph, s));
+                let frame = match sockets.is_empty() {
                     true => Ok(Vec::new()),
                     false => pose(&mut thumbs, request.pose).and_then(|()| {
-                        let sockets = &request.thumbnails;
-                        Ok(thumbs.frame(&request.graph, size, size, sockets)?.outputs)
+                        Ok(thumbs.frame(&request.graph, size, size, &sockets)?.outputs)
                     }),
                 };
                 for texture in frame.unwrap_or_default() {
-                    if pending.is_some() {
-                        break;
-                    }
-                    match jobs.try_recv() {
-                        Ok(job) => {
-                            pending = Some(job);
-                            break;
-                        }
-                        Err(TryRecvError::Disconnected) => return,
-                        Err(TryRecvError::Empty) => {}
+                    match newer_job(&jobs, &mut pending) {
+                        None => return,
+                        Some(true) => break,
+                        Some(false) => {}
                     }
                     if let Ok(shown) = thumbs.display(&texture) {
                         send(PreviewEvent::Thumbnail(ThumbnailResult {
@@ -395,10 +409,51 @@ fn worker(
                         }));
                     }
                 }
+                for socket in &pictures {
+                    match newer_job(&jobs, &mut pending) {
+                        None => return,
+                        Some(true) => break,
+                        Some(false) => {}
+                    }
+                    if let Ok(shown) = thumbs.picture(&request.graph, socket) {
+                        send(PreviewEvent::Thumbnail(ThumbnailResult {
+                            generation: request.generation,
+                            node: socket.node.clone(),
+                            shown,
+                        }));
+                    }
+                }
                 send(PreviewEvent::Done(request.generation));
             }
         }
     }
+}
+
+/// Whether a newer job has come (kept in `pending`), which makes the thumbnails still to
+/// send stale; `None` once the editor has gone.
+fn newer_job(jobs: &Receiver<Job>, pending: &mut Option<Job>) -> Option<bool> {
+    if pending.is_some() {
+        return Some(true);
+    }
+    match jobs.try_recv() {
+        Ok(job) => {
+            *pending = Some(job);
+            Some(true)
+        }
+        Err(TryRecvError::Disconnected) => None,
+        Err(TryRecvError::Empty) => Some(false),
+    }
+}
+
+/// Whether `socket` is a parameter output of `graph` (a `tam` node's map): shown as its
+/// kind's picture, not rendered as a frame.
+pub fn is_picture(graph: &Graph, socket: &Endpoint) -> bool {
+    graph.nodes.get(&socket.node).is_some_and(|n| {
+        n.spec
+            .param_outputs
+            .iter()
+            .any(|s| s.name == socket.socket)
+    })
 }
 
 /// Sets `renderer` to `pose`: the clip at its rate (framed anew only when either
@@ -500,14 +555,15 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
 }
 
 /// Thumbnail sockets: the first output of each node whose thumbnail is not hidden (a
-/// hidden one is left out of the frame's roots, so it costs nothing).
+/// hidden one is left out of the frame's roots, so it costs nothing), a parameter
+/// output where it has no other (a `tam` node's map, shown as its layers).
 pub fn thumbnail_sockets(graph: &Graph) -> Vec<Endpoint> {
     graph
         .nodes
         .values()
         .filter(|n| !n.thumbnail_hidden)
         .filter_map(|n| {
-            n.spec.outputs.first().map(|s| Endpoint {
+            n.spec.sockets(true).next().map(|s| Endpoint {
                 node: n.id.clone(),
                 socket: s.name.to_string(),
             })

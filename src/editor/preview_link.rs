@@ -176,7 +176,7 @@ impl PreviewLink {
         let socket_ok = graph
             .nodes
             .get(&previewed.node)
-            .is_some_and(|n| n.spec.output(&previewed.socket).is_some());
+            .is_some_and(|n| n.spec.socket(true, &previewed.socket).is_some());
         let socket = if socket_ok {
             previewed.clone()
         } else {

@@ -235,10 +235,21 @@ pub(super) fn newer_version(doc: &GraphDocument) -> Option<u32> {
     (doc.version > FORMAT_VERSION).then_some(doc.version)
 }
 
-/// Reads and parses a graph file: the document and its canonical text.
-pub(super) fn read_document(path: &Path) -> Result<(GraphDocument, String), EditorError> {
+/// A graph file read for editing.
+pub(super) struct ReadDocument {
+    /// The document, brought to this format version.
+    pub(super) doc: GraphDocument,
+    /// The text it was saved as: its canonical text, or the file's own where bringing it
+    /// up changed it (then it shows as unsaved until it is saved).
+    pub(super) saved: String,
+    /// What bringing it up changed, for the status line: `path: what`, or nothing.
+    pub(super) note: Option<String>,
+}
+
+/// Reads and parses a graph file (see [`ReadDocument`]).
+pub(super) fn read_document(path: &Path) -> Result<ReadDocument, EditorError> {
     let text = files::read_text(path).map_err(|e| EditorError::Graph(e.to_string()))?;
-    let doc = GraphDocument::from_ron(&text)
+    let parsed = GraphDocument::from_ron(&text)
         .map_err(|e| {
             EditorError::Graph(format!(
                 "{}:{}:{}: syntax error: {}",
@@ -247,10 +258,14 @@ pub(super) fn read_document(path: &Path) -> Result<(GraphDocument, String), Edit
                 e.column,
                 e.message
             ))
-        })?
-        .migrate();
-    let saved = canonical_ron(&doc, registry());
-    Ok((doc, saved))
+        })?;
+    let notes = parsed.migration_notes();
+    let doc = parsed.migrate();
+    let (saved, note) = match notes.is_empty() {
+        true => (canonical_ron(&doc, registry()), None),
+        false => (text, Some(format!("{}: {}", path.display(), notes.join("; ")))),
+    };
+    Ok(ReadDocument { doc, saved, note })
 }
 
 impl EditorApp {
@@ -404,7 +419,7 @@ impl EditorApp {
     /// Opens a graph file over the current one (no question asked: callers ask first).
     pub fn open(&mut self, path: &Path) {
         match read_document(path) {
-            Ok((doc, saved)) => {
+            Ok(ReadDocument { doc, saved, note }) => {
                 self.session.file = Some(path.to_path_buf());
                 self.session.newer_version = newer_version(&doc);
                 self.replace_document(doc);
@@ -413,6 +428,9 @@ impl EditorApp {
                 self.session.mark_saved(saved);
                 self.view.fit_requested = Some(graph_view::Fit::Legible);
                 self.restore_state();
+                if let Some(note) = note {
+                    self.message = Some((note, false));
+                }
             }
             Err(e) => self.message = Some((e.to_string(), true)),
         }

@@ -44,6 +44,7 @@ pub fn socket_colour(ty: SocketType) -> Color32 {
         SocketType::ShadowMap => Color32::from_rgb(150, 90, 200),
         SocketType::RawDepth => Color32::from_rgb(100, 100, 100),
         SocketType::Material => Color32::from_rgb(200, 120, 200),
+        SocketType::TonalArtMap => Color32::from_rgb(110, 190, 110),
     }
 }
 
@@ -62,7 +63,7 @@ impl Viewer<'_> {
         pin: OutPinId,
     ) -> Option<(Endpoint, SocketType)> {
         let node = snarl.get_node(pin.node)?;
-        let s = node.spec?.outputs.get(pin.output)?;
+        let s = node.spec?.sockets(true).nth(pin.output)?;
         Some((
             Endpoint {
                 node: node.id.clone(),
@@ -78,7 +79,7 @@ impl Viewer<'_> {
         pin: InPinId,
     ) -> Option<(Endpoint, SocketType)> {
         let node = snarl.get_node(pin.node)?;
-        let s = node.spec?.inputs.get(pin.input)?;
+        let s = node.spec?.sockets(false).nth(pin.input)?;
         Some((
             Endpoint {
                 node: node.id.clone(),
@@ -103,7 +104,7 @@ impl Viewer<'_> {
         let doc = snarl
             .get_node(pin.id.node)
             .and_then(|n| n.spec)
-            .and_then(|s| s.inputs.get(pin.id.input));
+            .and_then(|s| s.sockets(false).nth(pin.id.input));
         let text = match doc {
             Some(s) if s.optional => format!("{} (optional)", s.name),
             _ => end.socket.clone(),
@@ -128,7 +129,7 @@ impl Viewer<'_> {
         let doc = snarl
             .get_node(pin.id.node)
             .and_then(|n| n.spec)
-            .and_then(|s| s.outputs.get(pin.id.output))
+            .and_then(|s| s.sockets(true).nth(pin.id.output))
             .map_or("", |s| s.doc);
         let hint = self.hint(&end, ty, true);
         let mut text = hinted(egui::RichText::new(&end.socket), hint);

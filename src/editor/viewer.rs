@@ -122,11 +122,11 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
     }
 
     fn inputs(&mut self, node: &ViewNode) -> usize {
-        node.spec.map_or(0, |s| s.inputs.len())
+        node.spec.map_or(0, |s| s.sockets(false).count())
     }
 
     fn outputs(&mut self, node: &ViewNode) -> usize {
-        node.spec.map_or(0, |s| s.outputs.len())
+        node.spec.map_or(0, |s| s.sockets(true).count())
     }
     fn show_input(
         &mut self,
@@ -166,7 +166,8 @@ impl SnarlViewer<ViewNode> for Viewer<'_> {
         ui.vertical(|ui| {
             let hidden = n.thumbnail_hidden;
             if let Some(shown) = self.thumbnails.get(&n.id).filter(|_| !hidden) {
-                ui.add(egui::Image::new((shown.id, egui::vec2(64.0, 64.0))));
+                let size = shown.fitted(egui::vec2(64.0, 64.0));
+                ui.add(egui::Image::new((shown.id, size)));
             }
             if let Some((state, gpu)) = self.costs.get(&n.id).filter(|_| self.timings) {
                 let text = match gpu {

@@ -142,8 +142,7 @@ impl EditorApp {
         let frame = Self::wire_frame(ui);
         let type_of = |end: &Endpoint, output: bool| -> Option<SocketType> {
             let spec = self.catalog.spec(&doc.nodes.get(&end.node)?.kind)?;
-            let sockets = if output { spec.outputs } else { spec.inputs };
-            Some(sockets.iter().find(|s| s.name == end.socket)?.ty)
+            Some(spec.socket(output, &end.socket)?.ty)
         };
         let nearest = self
             .view
@@ -155,12 +154,10 @@ impl EditorApp {
                     return None;
                 }
                 let input = spec
-                    .inputs
-                    .iter()
+                    .sockets(false)
                     .find(|s| Some(s.ty) == type_of(&from, true))?;
                 let output = spec
-                    .outputs
-                    .iter()
+                    .sockets(true)
                     .find(|s| Some(s.ty) == type_of(&to, false))?;
                 let distance = points
                     .iter()

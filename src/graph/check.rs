@@ -7,16 +7,25 @@ use std::collections::{BTreeMap, BTreeSet};
 use super::document::{GraphDocument, NodeDocument, FORMAT_VERSION, OLDEST_VERSION};
 use super::error::Diagnostic;
 use super::params::{check_value, ParamSet};
-use super::spec::Catalog;
+use super::spec::{Catalog, NodeSpec};
 use super::{locate, nearest, Endpoint, Graph, Link, Node};
 
 /// Collects diagnostics with positions looked up in the source text (when there is one).
 struct Report<'a> {
     source: Option<(&'a str, locate::Positions<'a>)>,
     diagnostics: Vec<Diagnostic>,
+    /// Nodes an older file's migration added, by the node whose text holds what they
+    /// were made from ([`GraphDocument::migrate`]): their problems are that node's.
+    written: BTreeMap<String, String>,
 }
 
 impl Report<'_> {
+    /// The id of the node whose text holds node `id`'s (itself, but for a node a
+    /// migration added).
+    fn written(&self, id: &str) -> String {
+        self.written.get(id).cloned().unwrap_or_else(|| id.to_string())
+    }
+
     fn push(&mut self, node: Option<&str>, position: Option<(usize, usize)>, message: String) {
         self.diagnostics.push(Diagnostic {
             position,
@@ -52,6 +61,7 @@ pub fn check(
     let mut report = Report {
         source: source.map(|text| (text, locate::Positions::new(text))),
         diagnostics: Vec::new(),
+        written: doc.migration_sources().into_iter().collect(),
     };
     if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&doc.version) {
         let pos = report.at(|t| t.find("version"));
@@ -83,16 +93,29 @@ pub fn check(
         }
     }
 
+    // An older file is checked as what it means in this version (its positions are
+    // still found: a migration only adds nodes and links, and moves parameters).
+    let notes = doc.migration_notes();
+    let migrated;
+    let doc = if doc.version < FORMAT_VERSION {
+        migrated = doc.clone().migrate();
+        &migrated
+    } else {
+        doc
+    };
+
     let nodes = check_nodes(doc, catalog, &mut report);
-    let links = check_links(doc, &nodes, &mut report);
+    let (links, param_links) = check_links(doc, &nodes, &mut report);
     let output = check_output(doc, &nodes, &mut report);
 
     let graph = Graph {
         meta: doc.meta.clone(),
         nodes,
         links,
+        param_links,
         output,
         base_dir: None,
+        notes,
     };
     if let Some(cycle) = find_cycle(&graph) {
         let pos = report.at(|t| locate::node(t, &cycle[0]));
@@ -148,17 +171,21 @@ fn check_nodes(
             continue;
         };
         let mut params = ParamSet::defaults(spec.params);
+        let written = report.written(id);
         for (name, value) in &node_doc.params {
-            let pos = report.at(|t| locate::param(t, id, name));
+            let pos = report.at(|t| locate::param(t, &written, name));
             let Some(param_spec) = spec.param(name) else {
                 let known: Vec<&str> = spec.params.iter().map(|p| p.name).collect();
-                let hint = match nearest(name, known.iter().copied()) {
-                    Some(n) => format!(" (did you mean \"{n}\"?)"),
-                    None if known.is_empty() => " (this kind has no parameters)".to_string(),
-                    None => format!(" (known: {})", known.join(", ")),
+                let hint = match (nearest(name, known.iter().copied()), carrier(spec, name, catalog)) {
+                    (_, Some(hint)) => hint,
+                    (Some(n), None) => format!(" (did you mean \"{n}\"?)"),
+                    (None, None) if known.is_empty() => {
+                        " (this kind has no parameters)".to_string()
+                    }
+                    (None, None) => format!(" (known: {})", known.join(", ")),
                 };
                 report.push(
-                    Some(id),
+                    Some(&written),
                     pos,
                     format!(
                         "unknown parameter \"{name}\" for kind \"{}\"{hint}",
@@ -169,12 +196,12 @@ fn check_nodes(
             };
             match check_value(param_spec, value) {
                 Ok(v) => params.set(name, v),
-                Err(why) => report.push(Some(id), pos, format!("parameter \"{name}\": {why}")),
+                Err(why) => report.push(Some(&written), pos, format!("parameter \"{name}\": {why}")),
             }
         }
         for (name, why) in catalog.check_params(spec.kind, &params) {
-            let pos = report.at(|t| locate::param(t, id, name));
-            report.push(Some(id), pos, format!("parameter \"{name}\": {why}"));
+            let pos = report.at(|t| locate::param(t, &written, name));
+            report.push(Some(&written), pos, format!("parameter \"{name}\": {why}"));
         }
         nodes.insert(
             id.clone(),
@@ -190,6 +217,21 @@ fn check_nodes(
         );
     }
     nodes
+}
+
+/// Where a parameter `name` that `spec` lacks belongs when a kind linked to one of its
+/// parameter inputs declares it (`tones` on `tam_hatch`: the `tam` node's): the hint
+/// for the message.
+fn carrier(spec: &NodeSpec, name: &str, catalog: &dyn Catalog) -> Option<String> {
+    spec.param_inputs.iter().find_map(|input| {
+        let source = catalog.kinds().into_iter().filter_map(|k| catalog.spec(k)).find(|s| {
+            s.param_outputs.iter().any(|o| o.ty == input.ty) && s.param(name).is_some()
+        })?;
+        Some(format!(
+            " (it is a parameter of the \"{}\" node linked to its \"{}\" input: set it there)",
+            source.kind, input.name
+        ))
+    })
 }
 
 /// Parses `node.socket` and checks that the node exists (it may have been rejected
@@ -208,12 +250,15 @@ fn parse_endpoint(text: &str) -> Result<Endpoint, String> {
     })
 }
 
+/// The links between frame sockets and those between parameter sockets (the socket
+/// type says which: a link joins sockets of one type).
 fn check_links(
     doc: &GraphDocument,
     nodes: &BTreeMap<String, Node>,
     report: &mut Report<'_>,
-) -> Vec<Link> {
+) -> (Vec<Link>, Vec<Link>) {
     let mut links: Vec<Link> = Vec::new();
+    let mut param_links: Vec<Link> = Vec::new();
     // The links are written in their order: each is looked for after the one before,
     // so a link written twice is reported at its second place (not at the first one
     // again), and a million links take one pass over the text.
@@ -256,7 +301,11 @@ fn check_links(
             );
             continue;
         }
-        if let Some(other) = links.iter().find(|l| l.to == to) {
+        let list = match from_ty.carries_params() {
+            true => &mut param_links,
+            false => &mut links,
+        };
+        if let Some(other) = list.iter().find(|l| l.to == to) {
             report.push(
                 Some(&to.node),
                 pos,
@@ -267,9 +316,9 @@ fn check_links(
             );
             continue;
         }
-        links.push(Link { from, to });
+        list.push(Link { from, to });
     }
-    links
+    (links, param_links)
 }
 
 /// The type of a link end, or a diagnostic for an unknown node or socket.
@@ -295,15 +344,11 @@ fn socket_type(
         }
         return None;
     };
-    let (sockets, what) = if is_input {
-        (node.spec.inputs, "input")
-    } else {
-        (node.spec.outputs, "output")
-    };
-    match sockets.iter().find(|s| s.name == end.socket) {
+    let what = if is_input { "input" } else { "output" };
+    match node.spec.socket(!is_input, &end.socket) {
         Some(s) => Some(s.ty),
         None => {
-            let names: Vec<&str> = sockets.iter().map(|s| s.name).collect();
+            let names: Vec<&str> = node.spec.sockets(!is_input).map(|s| s.name).collect();
             let hint = match nearest(&end.socket, names.iter().copied()) {
                 Some(n) => format!(" (did you mean \"{n}\"?)"),
                 None if names.is_empty() => format!(" (it has no {what}s)"),
@@ -339,8 +384,20 @@ fn check_output(
         }
     };
     if let Some(node) = nodes.get(&end.node) {
-        if node.spec.output(&end.socket).is_none() {
-            let names: Vec<&str> = node.spec.outputs.iter().map(|s| s.name).collect();
+        if let Some(socket) = node.spec.param_outputs.iter().find(|s| s.name == end.socket) {
+            report.push(
+                Some(&end.node),
+                pos,
+                format!(
+                    "output: \"{}\" is a {}, which carries node \"{}\"'s parameters, not an \
+                     image: output the image of a node it feeds (its outputs: {})",
+                    doc.output.trim(),
+                    socket.ty,
+                    end.node,
+                    frame_outputs(node)
+                ),
+            );
+        } else if node.spec.output(&end.socket).is_none() {
             report.push(
                 Some(&end.node),
                 pos,
@@ -348,7 +405,7 @@ fn check_output(
                     "output: kind \"{}\" has no output socket \"{}\" (its outputs: {})",
                     node.spec.kind,
                     end.socket,
-                    names.join(", ")
+                    frame_outputs(node)
                 ),
             );
         }
@@ -359,6 +416,15 @@ fn check_output(
         report.push(None, pos, format!("output: no node \"{}\"{hint}", end.node));
     }
     end
+}
+
+/// A node's frame outputs, for messages: `a, b`, or `none` for a node whose outputs
+/// all carry parameters.
+fn frame_outputs(node: &Node) -> String {
+    match node.spec.outputs {
+        [] => "none".to_string(),
+        outputs => outputs.iter().map(|s| s.name).collect::<Vec<_>>().join(", "),
+    }
 }
 
 /// A cycle as node ids, first repeated at the end, or `None`.
@@ -377,7 +443,8 @@ fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
     ) -> Option<Vec<String>> {
         marks.insert(id, Mark::OnStack);
         stack.push(id);
-        for link in graph.links.iter().filter(|l| l.from.node == id) {
+        let links = graph.links.iter().chain(&graph.param_links);
+        for link in links.filter(|l| l.from.node == id) {
             let next = link.to.node.as_str();
             match marks.get(next).copied().unwrap_or(Mark::Unseen) {
                 Mark::OnStack => {
@@ -412,12 +479,24 @@ fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
 
 /// Required inputs must be connected on every node that feeds the output; a node that
 /// is not live may be half-wired (as in an editor session) without failing the render.
+/// The nodes whose parameters a live node reads count as live.
 fn check_required_inputs(graph: &Graph, report: &mut Report<'_>) {
-    let live: BTreeSet<String> = graph.live_nodes();
+    let mut live: BTreeSet<String> = graph.live_nodes();
+    let carried: Vec<String> = graph
+        .param_links
+        .iter()
+        .filter(|l| live.contains(&l.to.node))
+        .map(|l| l.from.node.clone())
+        .collect();
+    live.extend(carried);
     for id in &live {
         let node = &graph.nodes[id];
-        for input in node.spec.inputs.iter().filter(|s| !s.optional) {
-            if graph.source_of(id, input.name).is_none() {
+        for input in node.spec.sockets(false).filter(|s| !s.optional) {
+            let source = match input.ty.carries_params() {
+                true => graph.param_source_of(id, input.name),
+                false => graph.source_of(id, input.name),
+            };
+            if source.is_none() {
                 let pos = report.at(|t| locate::node(t, id));
                 report.push(
                     Some(id),

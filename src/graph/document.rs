@@ -10,9 +10,40 @@ use serde::{Deserialize, Serialize};
 
 /// The format version this build writes. Version 2 added the per-node `muted` flag,
 /// version 3 the editor's `collapsed` and `thumbnail_hidden` flags; older files are read
-/// as they are (no node muted, collapsed or without its thumbnail): [`super::check`]
-/// accepts them all, and a checked graph is always saved as this version.
-pub const FORMAT_VERSION: u32 = 3;
+/// as they are (no node muted, collapsed or without its thumbnail). Version 4 moved the
+/// tonal art map's generator parameters from `tam_hatch` to a `tam` node linked to its
+/// `map` input: an older file's `tam_hatch` is given one ([`GraphDocument::migrate`],
+/// which [`super::check`] applies, so every version from [`OLDEST_VERSION`] renders as
+/// it did), and a checked graph is always saved as this version.
+pub const FORMAT_VERSION: u32 = 4;
+
+/// The parameters of a version-3 `tam_hatch` that version 4 moved to its `tam` node: the
+/// generator's. Written out, since an old file's meaning never changes (the `tam`
+/// kind's own list may grow).
+const TAM_MOVED: [&str; 12] = [
+    "tones",
+    "size",
+    "levels",
+    "width",
+    "length",
+    "angle",
+    "cross_angle",
+    "cross_tone",
+    "candidates",
+    "jitter",
+    "seed",
+    "stroke",
+];
+
+/// A `tam_hatch` of an older file that [`GraphDocument::migrate`] gives a `tam` node.
+struct TamMigration {
+    /// The `tam_hatch` node.
+    node: String,
+    /// The new `tam` node's id.
+    map: String,
+    /// The parameters moved to it, as written.
+    moved: Vec<String>,
+}
 
 /// The oldest format version this build still reads.
 pub const OLDEST_VERSION: u32 = 1;
@@ -235,14 +266,113 @@ impl GraphDocument {
     }
 
     /// Brings a document of an older version up to [`FORMAT_VERSION`], as the editor
-    /// does on open. Versions 2 and 3 only add the `muted`, `collapsed` and
-    /// `thumbnail_hidden` flags (absent = not set), so an older file means the same in version 3; an unknown version is left
+    /// does on open and [`super::check`] before it checks. Versions 2 and 3 only add
+    /// the `muted`, `collapsed` and `thumbnail_hidden` flags (absent = not set); version
+    /// 4 gives each `tam_hatch` a `tam` node, `<id>_map`, with the generator's parameters
+    /// it held, linked to its `map` input ([`GraphDocument::migration_notes`] says
+    /// which), so an older file means the same in version 4. An unknown version is left
     /// for [`super::check`] to report.
     pub fn migrate(mut self) -> Self {
-        if (OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {
-            self.version = FORMAT_VERSION;
+        if !(OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {
+            return self;
         }
+        for TamMigration { node, map, moved } in self.tam_migrations() {
+            let Some(hatch) = self.nodes.get_mut(&node) else {
+                continue;
+            };
+            let params = moved
+                .iter()
+                .filter_map(|name| hatch.params.remove_entry(name))
+                .collect();
+            let pos = (hatch.pos.0 - 220.0, hatch.pos.1 + 200.0);
+            self.nodes.insert(
+                map.clone(),
+                NodeDocument {
+                    kind: "tam".to_string(),
+                    pos,
+                    params,
+                    muted: false,
+                    collapsed: false,
+                    thumbnail_hidden: false,
+                },
+            );
+            self.links.push(format!("{map}.map -> {node}.map"));
+        }
+        self.version = FORMAT_VERSION;
         self
+    }
+
+    /// What [`GraphDocument::migrate`] changes in this document beyond its version, one
+    /// line each, for a reader to warn of (the file on disk keeps its old form until it
+    /// is saved).
+    pub fn migration_notes(&self) -> Vec<String> {
+        if !(OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {
+            return Vec::new();
+        }
+        self.tam_migrations()
+            .into_iter()
+            .map(|TamMigration { node, map, moved }| {
+                let what = match moved.is_empty() {
+                    true => "with the default map".to_string(),
+                    false => format!("with its parameters {}", moved.join(", ")),
+                };
+                format!(
+                    "node \"{node}\": the file is format version {}, and version \
+                     {FORMAT_VERSION} moved tam_hatch's tonal art map to a `tam` node: read \
+                     as a new node \"{map}\" {what}, linked to \"{node}.map\" (save the file \
+                     to keep it so)",
+                    self.version
+                )
+            })
+            .collect()
+    }
+
+    /// The nodes [`GraphDocument::migrate`] adds, each with the node it was written in
+    /// (its parameters were that node's): `(new id, written id)`.
+    pub(super) fn migration_sources(&self) -> Vec<(String, String)> {
+        if !(OLDEST_VERSION..FORMAT_VERSION).contains(&self.version) {
+            return Vec::new();
+        }
+        self.tam_migrations()
+            .into_iter()
+            .map(|m| (m.map, m.node))
+            .collect()
+    }
+
+    /// The `tam_hatch` nodes of an older version's document that lack a `map` link, each
+    /// with a free id for its `tam` node and the parameters that move.
+    fn tam_migrations(&self) -> Vec<TamMigration> {
+        let mut taken: std::collections::BTreeSet<String> = self.nodes.keys().cloned().collect();
+        let mut out = Vec::new();
+        for (id, node) in self.nodes.iter().filter(|(_, n)| n.kind == "tam_hatch") {
+            let linked = self
+                .links
+                .iter()
+                .filter_map(|l| l.split_once("->"))
+                .any(|(_, to)| to.trim() == format!("{id}.map"));
+            if linked {
+                continue;
+            }
+            let map = (1..)
+                .map(|n| match n {
+                    1 => format!("{id}_map"),
+                    n => format!("{id}_map{n}"),
+                })
+                .find(|candidate| !taken.contains(candidate))
+                .expect("some suffix is free");
+            taken.insert(map.clone());
+            let moved = TAM_MOVED
+                .iter()
+                .filter(|name| node.params.contains_key(**name))
+                .map(|name| name.to_string())
+                .collect();
+            out.push(TamMigration {
+                node: id.clone(),
+                map,
+                moved,
+            });
+        }
+        out
     }
 
     /// Writes the canonical RON form (4-space indent, sorted keys, trailing newline).

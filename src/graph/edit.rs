@@ -636,14 +636,8 @@ fn socket_type(
     is_input: bool,
 ) -> Result<SocketType, EditError> {
     let spec = node_spec(doc, catalog, &end.node)?;
-    let (sockets, direction) = if is_input {
-        (spec.inputs, "input")
-    } else {
-        (spec.outputs, "output")
-    };
-    sockets
-        .iter()
-        .find(|s| s.name == end.socket)
+    let direction = if is_input { "input" } else { "output" };
+    spec.socket(!is_input, &end.socket)
         .map(|s| s.ty)
         .ok_or_else(|| EditError::NoSocket {
             kind: spec.kind.to_string(),

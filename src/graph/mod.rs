@@ -4,6 +4,7 @@
 //! Invariant: this module knows nothing of wgpu, egui or node implementations; it gets
 //! the node kinds through the [`Catalog`] trait.
 
+mod carried;
 mod check;
 mod document;
 pub mod edit;
@@ -94,14 +95,23 @@ pub struct Graph {
     pub meta: Meta,
     /// Node instances by id.
     pub nodes: BTreeMap<String, Node>,
-    /// Links, each input driven at most once.
+    /// Links between frame sockets, each input driven at most once: the textures the
+    /// planner and the runtime see.
     pub links: Vec<Link>,
+    /// Links between parameter sockets ([`NodeSpec::param_inputs`]), each input driven
+    /// at most once: each carries its producer's parameters to its consumer
+    /// ([`Graph::with_params_carried`]), and no texture.
+    pub param_links: Vec<Link>,
     /// The socket shown as the image.
     pub output: Endpoint,
     /// The directory of the graph file, against which relative paths in `Path` parameters
     /// (paper textures) resolve; `None` for graphs not read from a file (then relative
     /// paths resolve against the working directory).
     pub base_dir: Option<PathBuf>,
+    /// What reading the file changed, one line each, for the reader to pass on as
+    /// warnings (an older file's `tam_hatch` given a `tam` node,
+    /// [`GraphDocument::migrate`]); empty for a file of this version.
+    pub notes: Vec<String>,
 }
 
 impl Graph {
@@ -140,18 +150,11 @@ impl Graph {
     pub fn set_param(&mut self, node: &str, param: &str, text: &str) -> Result<(), String> {
         let ids: Vec<&str> = self.nodes.keys().map(String::as_str).collect();
         let hint = nearest(node, ids.iter().copied()).map(|n| format!(" (did you mean \"{n}\"?)"));
-        let Some(n) = self.nodes.get_mut(node) else {
+        let Some(kind) = self.nodes.get(node).map(|n| n.spec) else {
             return Err(format!("no node \"{node}\"{}", hint.unwrap_or_default()));
         };
-        let Some(spec) = n.spec.param(param) else {
-            let names: Vec<&str> = n.spec.params.iter().map(|p| p.name).collect();
-            let hint = nearest(param, names.iter().copied())
-                .map(|x| format!(" (did you mean \"{x}\"?)"))
-                .unwrap_or_else(|| format!(" (known: {})", names.join(", ")));
-            return Err(format!(
-                "node \"{node}\" ({}) has no parameter \"{param}\"{hint}",
-                n.spec.kind
-            ));
+        let Some(spec) = kind.param(param) else {
+            return Err(self.no_such_param(node, kind, param));
         };
         // Bare words are accepted for choices and paths: `--set shadow.filter=pcf3`.
         let value = ron::from_str::<ParamValue>(text)
@@ -165,8 +168,34 @@ impl Graph {
             (_, v) => v,
         };
         let checked = check_value(spec, &value).map_err(|e| format!("{node}.{param}: {e}"))?;
-        n.params.set(param, checked);
+        if let Some(n) = self.nodes.get_mut(node) {
+            n.params.set(param, checked);
+        }
         Ok(())
+    }
+
+    /// Why `node` (of `kind`) has no parameter `param`: the nearest name, or the node
+    /// a parameter input of it is linked to when `param` is that node's.
+    fn no_such_param(&self, node: &str, kind: &NodeSpec, param: &str) -> String {
+        let carrier = kind.param_inputs.iter().find_map(|input| {
+            let from = self.param_source_of(node, input.name)?;
+            let producer = self.nodes.get(&from.node)?;
+            producer.spec.param(param).map(|_| (input.name, &from.node))
+        });
+        if let Some((input, producer)) = carrier {
+            return format!(
+                "node \"{node}\" ({}) has no parameter \"{param}\": it is a parameter of \"{producer}\", linked to its \"{input}\" input (set {producer}.{param})",
+                kind.kind
+            );
+        }
+        let names: Vec<&str> = kind.params.iter().map(|p| p.name).collect();
+        let hint = nearest(param, names.iter().copied())
+            .map(|x| format!(" (did you mean \"{x}\"?)"))
+            .unwrap_or_else(|| format!(" (known: {})", names.join(", ")));
+        format!(
+            "node \"{node}\" ({}) has no parameter \"{param}\"{hint}",
+            kind.kind
+        )
     }
 
     /// The document form of this graph (for saving after an edit).
@@ -203,6 +232,7 @@ impl Graph {
             links: self
                 .links
                 .iter()
+                .chain(&self.param_links)
                 .map(|l| format!("{} -> {}", l.from, l.to))
                 .collect(),
             output: self.output.to_string(),

@@ -54,6 +54,19 @@ impl ParamSet {
         scaled
     }
 
+    /// A copy with `carried`'s values after its own, those whose names it lacks: a
+    /// node's parameters with those a parameter input carries to it
+    /// ([`super::Graph::with_params_carried`]).
+    pub fn with_carried(&self, carried: &ParamSet) -> ParamSet {
+        let mut values = self.values.clone();
+        for (name, value) in &carried.values {
+            if !values.iter().any(|(n, _)| n == name) {
+                values.push((name, value.clone()));
+            }
+        }
+        ParamSet { values }
+    }
+
     /// The value of `name`. Panics only if a node implementation asks for a parameter its
     /// own spec does not declare (a programming error, caught by the node's tests).
     pub fn get(&self, name: &str) -> &Value {

@@ -7,8 +7,10 @@ use std::fmt;
 
 /// The type carried by a socket. A link is legal only between sockets of the same type.
 ///
-/// Each type has one texture format at run time (chosen by the runtime, not here), so a
-/// node never has to guess how to read its input.
+/// Each frame type (all but [`SocketType::TonalArtMap`]) has one texture format at run
+/// time (chosen by the runtime, not here), so a node never has to guess how to read its
+/// input. [`SocketType::TonalArtMap`] is a parameter socket's
+/// ([`NodeSpec::param_inputs`]): it carries its node's parameters, not a texture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum SocketType {
     /// Linear HDR RGBA colour; alpha is coverage.
@@ -33,10 +35,15 @@ pub enum SocketType {
     /// Which material covers the pixel, as an id to compare for equality only: the
     /// material's index modulo 255, plus 1, over 255 (0 = no model).
     Material,
+    /// A tonal art map (Praun et al. 2001): the `tam` node's generator parameters,
+    /// carried to the node that binds the map. Not frame-sized and not a texture of the
+    /// pool: only parameter sockets ([`NodeSpec::param_outputs`]) have this type.
+    TonalArtMap,
 }
 
 impl SocketType {
-    /// Every socket type.
+    /// Every frame type: the types a texture of the frame carries (all but
+    /// [`SocketType::TonalArtMap`]).
     pub const ALL: [SocketType; 9] = [
         SocketType::Color,
         SocketType::Depth,
@@ -61,7 +68,14 @@ impl SocketType {
             SocketType::ShadowMap => "ShadowMap",
             SocketType::RawDepth => "RawDepth",
             SocketType::Material => "Material",
+            SocketType::TonalArtMap => "TonalArtMap",
         }
+    }
+
+    /// Whether sockets of this type carry their node's parameters rather than a frame
+    /// texture ([`NodeSpec::param_inputs`]).
+    pub fn carries_params(self) -> bool {
+        self == SocketType::TonalArtMap
     }
 }
 
@@ -223,6 +237,16 @@ pub struct NodeSpec {
     /// When the parameters make the node the identity, the (input, output) pair that is
     /// passed through instead of running the pass.
     pub bypass: Option<BypassRule>,
+    /// Inputs that take another node's parameters rather than a texture (`tam_hatch`'s
+    /// `map`): linked like the others, but the planner gives them no texture and the
+    /// runtime binds nothing for them; the node runs with its producer's parameters
+    /// beside its own ([`crate::graph::Graph::with_params_carried`]). Apart from
+    /// [`NodeSpec::inputs`] so that everything binding textures by input index reads
+    /// only those.
+    pub param_inputs: &'static [SocketSpec],
+    /// Outputs that carry this node's parameters to the nodes they feed (`tam`'s `map`): a
+    /// node with no other outputs has no pass (the nodes it feeds do its work).
+    pub param_outputs: &'static [SocketSpec],
 }
 
 impl NodeSpec {
@@ -234,6 +258,22 @@ impl NodeSpec {
     /// The output socket with this name.
     pub fn output(&self, name: &str) -> Option<&SocketSpec> {
         self.outputs.iter().find(|s| s.name == name)
+    }
+
+    /// The inputs (`output` false) or outputs as a graph links them and the editor draws
+    /// them: the frame sockets in binding order, then the parameter sockets.
+    pub fn sockets(&self, output: bool) -> impl Iterator<Item = &'static SocketSpec> {
+        let (frame, params) = match output {
+            true => (self.outputs, self.param_outputs),
+            false => (self.inputs, self.param_inputs),
+        };
+        frame.iter().chain(params)
+    }
+
+    /// The input (`output` false) or output socket with this name, frame or parameter
+    /// socket.
+    pub fn socket(&self, output: bool, name: &str) -> Option<&'static SocketSpec> {
+        self.sockets(output).find(|s| s.name == name)
     }
 
     /// The parameter with this name.

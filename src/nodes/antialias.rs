@@ -45,6 +45,8 @@ static SPEC: NodeSpec = NodeSpec {
         doc: "coverage: blend silhouette pixels by the model's 4× MSAA coverage (one extra draw of the mesh, one full-screen pass); off: pass the colour through (bypassed)",
     }],
     bypass: Some(|p| (p.choice("mode") == "off").then_some(("color", "color"))),
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 /// Samples per pixel of the coverage draw: 4 is the count every WebGPU adapter

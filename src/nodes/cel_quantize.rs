@@ -50,6 +50,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
     ],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 crate::uniform_struct! {

@@ -20,10 +20,8 @@ pub fn check(kind: &str, params: &ParamSet) -> Vec<(&'static str, String)> {
             "[0, 0, 0] has no direction: with light: \"custom\" give a non-zero vector toward the light".to_string(),
         ));
     }
-    if kind == "tam_hatch" {
-        if let Err(e) =
-            super::tonal_art_map::TamParams::check(&super::tam_hatch::tam_params(params))
-        {
+    if kind == "tam" {
+        if let Err(e) = super::tonal_art_map::TamParams::check(&super::tam::tam_params(params)) {
             problems.push((e.parameter(), e.to_string()));
         }
     }

@@ -42,6 +42,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
     ],
     bypass: Some(|p| (p.i32("passes") == 0).then_some(("mask", "mask"))),
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 static HINTS: KindHints = KindHints {

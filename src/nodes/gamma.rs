@@ -22,6 +22,8 @@ static SPEC: NodeSpec = NodeSpec {
         ParamSpec { name: "gamma", ty: ParamType::float(2.2, 1.0, 3.0), doc: "display gamma of the power mode" },
     ],
     bypass: Some(|p| (p.choice("mode") == "power" && p.f32("gamma") == 1.0).then_some(("color", "color"))),
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 static HINTS: KindHints = KindHints {

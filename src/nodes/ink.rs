@@ -25,6 +25,8 @@ static SPEC: NodeSpec = NodeSpec {
         ParamSpec { name: "opacity", ty: ParamType::float(1.0, 0.0, 1.0), doc: "ink opacity (0 = no lines, bypassed)" },
     ],
     bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 static HINTS: KindHints = KindHints {

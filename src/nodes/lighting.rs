@@ -39,6 +39,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
     ],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 crate::uniform_struct! {

@@ -42,6 +42,8 @@ static SPEC: NodeSpec = NodeSpec {
     )],
     params: &[],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 impl NodeKind for LinearDepth {

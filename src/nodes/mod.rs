@@ -1,6 +1,7 @@
 //! The node kinds: one file per kind, each with its WGSL: its pass under
 //! `shaders/<kind>.wgsl`, or, for a pointwise kind, its `apply` functions under
-//! `shaders/pointwise/<kind>.wgsl` (the runtime generates its pass), or both. Adding a
+//! `shaders/pointwise/<kind>.wgsl` (the runtime generates its pass), or both; a kind
+//! whose outputs are all parameter sockets (`tam`) has no pass and no WGSL. Adding a
 //! technique means adding its file here, its WGSL, and one line to `KINDS`; nothing
 //! else in the runtime changes.
 
@@ -21,13 +22,14 @@ mod posterize;
 mod scene;
 mod scene_rest;
 mod shadow_map;
+mod tam;
 mod tam_hatch;
 pub mod tonal_art_map;
 mod tone_map;
 
 pub use linear_depth::{linearize, DepthConvention};
 pub use scene::load_options;
-pub use tam_hatch::tam_params;
+pub use tam::tam_params;
 
 use crate::graph::{Catalog, NodeSpec, ParamSet};
 use crate::runtime::{KindCatalog, NodeKind};
@@ -51,6 +53,7 @@ static KINDS: &[&dyn NodeKind] = &[
     &dilate::Dilate,
     &paper::Paper,
     &hatch::Hatch,
+    &tam::Tam,
     &tam_hatch::TamHatch,
     &ink::Ink,
 ];

@@ -97,6 +97,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
     ],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 /// The gathers' sampler (`shaders/shared/fullscreen.wgsl`).

@@ -44,6 +44,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
     ],
     bypass: Some(|p| (p.f32("opacity") == 0.0).then_some(("color", "color"))),
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 static HINTS: KindHints = KindHints {

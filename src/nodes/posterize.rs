@@ -21,6 +21,8 @@ static SPEC: NodeSpec = NodeSpec {
         doc: "levels per channel, black and white included (2: each channel on or off)",
     }],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 crate::uniform_struct! {

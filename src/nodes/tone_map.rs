@@ -60,6 +60,8 @@ static SPEC: NodeSpec = NodeSpec {
         },
     ],
     bypass: None,
+    param_inputs: &[],
+    param_outputs: &[],
 };
 
 static HINTS: KindHints = KindHints {

@@ -24,6 +24,9 @@ pub enum NodeState {
     Culled,
     /// Its parameters make it the identity: its input is passed through.
     Bypassed,
+    /// It has no pass, and a node that runs reads its parameters through a parameter
+    /// link (a `tam` feeding a live `tam_hatch`, `Graph::with_params_carried`).
+    Folded,
 }
 
 impl NodeState {
@@ -33,6 +36,7 @@ impl NodeState {
             NodeState::Run => "ran",
             NodeState::Culled => "culled",
             NodeState::Bypassed => "bypassed",
+            NodeState::Folded => "folded",
         }
     }
 }
@@ -132,6 +136,10 @@ pub enum PlanError {
     /// A frame was asked for a socket the graph does not have.
     #[error("no output socket \"{0}\" in the graph")]
     UnknownRoot(String),
+    /// A frame was asked for a parameter socket, which carries its node's parameters and
+    /// has no image to render (the editor draws it instead: `Renderer::picture`).
+    #[error("\"{0}\" carries its node's parameters, not an image: render a socket of a node it feeds")]
+    NotAnImage(String),
     /// A frame was asked for no socket at all.
     #[error("nothing to render: no output socket was asked for")]
     NoRoots,
@@ -241,7 +249,13 @@ impl Plan {
                 .get(&r.node)
                 .is_none_or(|n| n.spec.output(&r.socket).is_none())
         }) {
-            return Err(PlanError::UnknownRoot(bad.to_string()));
+            let carries = graph.nodes.get(&bad.node).and_then(|n| {
+                n.spec.param_outputs.iter().find(|s| s.name == bad.socket)
+            });
+            return Err(match carries {
+                Some(_) => PlanError::NotAnImage(bad.to_string()),
+                None => PlanError::UnknownRoot(bad.to_string()),
+            });
         }
         if width == 0 || height == 0 || width > max_side || height > max_side {
             return Err(PlanError::ImpossibleSize {
@@ -265,6 +279,7 @@ impl Plan {
             }
             live = still_read;
         };
+        let states = folded(graph, states);
         let steps_order: Vec<&String> = order
             .iter()
             .filter(|id| states[*id] == NodeState::Run)
@@ -347,6 +362,21 @@ fn bypass_rule(graph: &Graph, node: &Node) -> Option<(&'static str, &'static str
     } else {
         node.spec.bypass.and_then(|rule| rule(&node.params))
     }
+}
+
+/// Phase 3b: the producers of parameter links into a node that runs are `folded`
+/// rather than culled (the filter follows frame links only: a parameter link is no
+/// texture to order or allocate).
+fn folded(
+    graph: &Graph,
+    mut states: BTreeMap<String, NodeState>,
+) -> BTreeMap<String, NodeState> {
+    for link in &graph.param_links {
+        if states.get(&link.to.node) == Some(&NodeState::Run) {
+            states.insert(link.from.node.clone(), NodeState::Folded);
+        }
+    }
+    states
 }
 
 /// Phase 2: live nodes in dependency order (Kahn; ties broken by id for determinism).

@@ -50,16 +50,8 @@ impl Displays {
         (frame_layout, frame_bind_group): (&wgpu::BindGroupLayout, &wgpu::BindGroup),
         shown: &FrameTexture,
     ) -> Result<DisplayTexture, RuntimeError> {
-        let size = shown.texture.size();
         let device = gpu.device.clone();
-        let entry = self
-            .textures
-            .entry(shown.socket.clone())
-            .or_insert_with(|| new_display(&device, size));
-        if entry.texture.size() != size {
-            *entry = new_display(&device, size);
-        }
-        let target = entry.clone();
+        let target = self.target(&device, &shown.socket, shown.texture.size());
         let mode = match shown.ty {
             SocketType::Normal => 1.0,
             SocketType::Depth | SocketType::Position => 2.0,
@@ -132,6 +124,50 @@ impl Displays {
         gpu.queue.submit([encoder.finish()]);
         Ok(target)
     }
+
+    /// `rgba`, display bytes drawn on the CPU (a parameter socket's picture), written
+    /// into the display texture of `socket`.
+    pub(super) fn upload(
+        &mut self,
+        gpu: &Gpu,
+        socket: &Endpoint,
+        rgba: &image::RgbaImage,
+    ) -> DisplayTexture {
+        let size = wgpu::Extent3d {
+            width: rgba.width(),
+            height: rgba.height(),
+            depth_or_array_layers: 1,
+        };
+        let target = self.target(&gpu.device, socket, size);
+        gpu.queue.write_texture(
+            target.texture.as_image_copy(),
+            rgba.as_raw(),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * rgba.width()),
+                rows_per_image: Some(rgba.height()),
+            },
+            size,
+        );
+        target
+    }
+
+    /// The display texture of `socket`, made anew when its size changed.
+    fn target(
+        &mut self,
+        device: &wgpu::Device,
+        socket: &Endpoint,
+        size: wgpu::Extent3d,
+    ) -> DisplayTexture {
+        let entry = self
+            .textures
+            .entry(socket.clone())
+            .or_insert_with(|| new_display(device, size));
+        if entry.texture.size() != size {
+            *entry = new_display(device, size);
+        }
+        entry.clone()
+    }
 }
 
 fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> DisplayTexture {
@@ -141,7 +177,8 @@ fn new_display(device: &wgpu::Device, size: wgpu::Extent3d) -> DisplayTexture {
         DISPLAY_FORMAT,
         wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::COPY_DST,
     ));
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     DisplayTexture { texture, view }

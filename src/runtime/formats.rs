@@ -17,6 +17,9 @@ pub fn format_of(ty: SocketType) -> wgpu::TextureFormat {
         SocketType::Mask | SocketType::ShadowMap | SocketType::Material => {
             wgpu::TextureFormat::R8Unorm
         }
+        // A parameter socket's type: the planner gives it no texture (it carries its
+        // node's parameters). The map's atlas, which its reader keeps, is 8-bit.
+        SocketType::TonalArtMap => wgpu::TextureFormat::R8Unorm,
     }
 }
 

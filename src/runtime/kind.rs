@@ -122,6 +122,19 @@ pub trait NodeKind: Sync {
         0
     }
 
+    /// For a kind with parameter outputs ([`NodeSpec::param_outputs`]), which has no
+    /// pass: what they carry drawn for a person, from these parameters (the editor's
+    /// thumbnail and preview of a `tam` node: the map's layers); `images` decodes the
+    /// image a `Path` parameter names (`None` where it is empty). `Ok(None)` (the
+    /// default): nothing to show.
+    fn picture(
+        &self,
+        _params: &ParamSet,
+        _images: &mut ImageLoader<'_>,
+    ) -> Result<Option<image::GrayImage>, String> {
+        Ok(None)
+    }
+
     /// For the node that owns the camera and light (the scene): this frame's uniforms.
     fn frame_uniforms(
         &self,
@@ -133,6 +146,11 @@ pub trait NodeKind: Sync {
         None
     }
 }
+
+/// What [`NodeKind::picture`] decodes a `Path` parameter's image with: the parameter's
+/// name to its pixels (`None` where the path is empty), or what is wrong with the file.
+pub type ImageLoader<'a> =
+    dyn FnMut(&str) -> Result<Option<std::sync::Arc<image::RgbaImage>>, String> + 'a;
 
 /// A frame's [`NodeKind::own_resources`], made by [`NodeKind::prepare`].
 #[derive(Default)]

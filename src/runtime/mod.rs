@@ -23,6 +23,7 @@ mod in_flight;
 mod kind;
 mod kind_shaders;
 mod pass;
+mod picture;
 mod pipelines;
 mod playback;
 mod pool;
@@ -52,8 +53,8 @@ pub use images::check_paths;
 pub use images::{linear_luminance, resolve, ImageCache, ImageTexture};
 pub use in_flight::{PendingFrame, RenderedFrame};
 pub use kind::{
-    kind_shape, shaders_of, IgnoresInput, Inputs, KindCatalog, KindHints, NodeKind, PointwiseEntry,
-    Prepared,
+    kind_shape, shaders_of, IgnoresInput, ImageLoader, Inputs, KindCatalog, KindHints, NodeKind,
+    PointwiseEntry, Prepared,
 };
 pub use kind_shaders::KindShaders;
 pub use pass::{color_attachments, KindShape, PassContext};

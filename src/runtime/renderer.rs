@@ -425,6 +425,10 @@ impl Renderer {
         self.downsampled
             .drain(..)
             .for_each(|t| self.pool.release(t));
+        // Parameter links applied first (`graph::carried`): the consumer runs with its
+        // producers' parameters, supersampled like its own.
+        let carried = graph.with_params_carried();
+        let graph = carried.as_ref().unwrap_or(graph);
         let scaled = self.supersampled_graph(graph, roots, (width, height))?;
         let graph = scaled.as_ref().unwrap_or(graph);
         let factor = self.supersample;

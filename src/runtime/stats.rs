@@ -17,6 +17,8 @@ pub enum StepState {
     Culled,
     /// Its parameters make it the identity.
     Bypassed,
+    /// It has no pass; a node that runs reads its parameters ([`NodeState::Folded`]).
+    Folded,
 }
 
 impl StepState {
@@ -28,6 +30,7 @@ impl StepState {
             StepState::Cached => "cached",
             StepState::Culled => NodeState::Culled.name(),
             StepState::Bypassed => NodeState::Bypassed.name(),
+            StepState::Folded => NodeState::Folded.name(),
         }
     }
 }
@@ -38,6 +41,7 @@ impl From<NodeState> for StepState {
             NodeState::Run => StepState::Ran,
             NodeState::Culled => StepState::Culled,
             NodeState::Bypassed => StepState::Bypassed,
+            NodeState::Folded => StepState::Folded,
         }
     }
 }

@@ -501,6 +501,7 @@ pub fn every_kind_shader(gathers: bool) -> Vec<(String, wgpu::naga::Module)> {
     registry()
         .all()
         .iter()
+        .filter(|kind| kind.wgsl().is_some() || kind.pointwise().is_some())
         .map(|kind| {
             composer
                 .compose_kind(&inkgraph::runtime::shaders_of(*kind))

@@ -43,7 +43,7 @@ fn save_writes_the_canonical_ron_and_clears_the_unsaved_mark() {
     harness.run_steps(2);
     assert!(!harness.state_mut().title().contains('*'));
     let expected = SKETCH
-        .replace("version: 1,", "version: 3,")
+        .replace("version: 1,", "version: 4,")
         .replace(
             "            kind: \"gamma\",\n            pos: (1760.0, 0.0),\n            params: {},",
             "            kind: \"gamma\",\n            pos: (1760.0, 0.0),\n            params: {\n                \"gamma\": 1.8,\n            },",
@@ -168,18 +168,18 @@ fn a_file_with_an_unknown_kind_opens_with_the_node_marked() {
 
 #[test]
 fn a_file_of_a_newer_format_version_is_never_saved_over() {
-    // Saving a version-4 file as version 3 would drop whatever version 4 holds: the
+    // Saving a version-5 file as version 4 would drop whatever version 5 holds: the
     // title says it is read-only, Ctrl+S writes nothing and asks for another file, and
-    // Save As writes a version-3 copy elsewhere, which is then saved as usual.
+    // Save As writes a version-4 copy elsewhere, which is then saved as usual.
     let (dir, file, options) = setup();
-    let newer = SKETCH.replace("version: 1,", "version: 4,");
+    let newer = SKETCH.replace("version: 1,", "version: 5,");
     std::fs::write(&file, &newer).expect("write");
     let mut harness = harness(options);
     assert!(
         harness
             .state_mut()
             .title()
-            .contains("(read-only: format version 4)"),
+            .contains("(read-only: format version 5)"),
         "{}",
         harness.state_mut().title()
     );
@@ -200,7 +200,7 @@ fn a_file_of_a_newer_format_version_is_never_saved_over() {
     assert!(harness.state_mut().save_as(&copy));
     assert!(std::fs::read_to_string(&copy)
         .expect("copy")
-        .contains("version: 3,"));
+        .contains("version: 4,"));
     assert!(!harness.state_mut().title().contains("read-only"));
     assert!(harness.state_mut().save(), "the copy saves as usual");
 }

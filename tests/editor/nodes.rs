@@ -40,7 +40,7 @@ fn h_collapses_the_selection_keeping_its_wires_and_the_file_keeps_it() {
     assert!(harness.state_mut().save());
     let saved = std::fs::read_to_string(&file).expect("saved");
     assert!(
-        saved.contains("version: 3,") && saved.contains("collapsed: true"),
+        saved.contains("version: 4,") && saved.contains("collapsed: true"),
         "{saved}"
     );
     // Opened again, it is drawn collapsed; H again opens it, Ctrl+Z collapses it back.
@@ -96,7 +96,7 @@ fn a_nodes_thumbnail_is_turned_off_and_on_from_its_menu_and_the_file_keeps_it() 
     assert!(harness.state_mut().save());
     let saved = std::fs::read_to_string(&file).expect("saved");
     assert!(
-        saved.contains("version: 3,") && saved.matches("thumbnail_hidden: true").count() == 1,
+        saved.contains("version: 4,") && saved.matches("thumbnail_hidden: true").count() == 1,
         "{saved}"
     );
     assert_eq!(saved.matches("thumbnail_hidden").count(), 1, "{saved}");

@@ -1,5 +1,6 @@
 //! The previews: a broken node does not blank them, thumbnails (and turning them off),
-//! orbiting the camera on the preview, shader hot reload, a preview error that clears.
+//! orbiting the camera on the preview, shader hot reload, a preview error that clears,
+//! a `tam` node's thumbnail and preview (its map's layers).
 
 use crate::support::*;
 
@@ -239,4 +240,73 @@ fn a_preview_error_shows_in_the_status_bar_and_clears_when_a_preview_renders_aga
     settle(&mut harness);
     harness.run_steps(2);
     assert_eq!(harness.state().message(), None);
+}
+
+#[test]
+fn a_tam_nodes_thumbnail_and_preview_are_its_layers_and_follow_its_parameters() {
+    let (_dir, _file, options) = setup();
+    let mut harness = harness(options);
+    let node = inkgraph::graph::NodeDocument {
+        kind: "tam".into(),
+        pos: (0.0, 900.0),
+        params: Default::default(),
+        muted: false,
+        collapsed: false,
+        thumbnail_hidden: false,
+    };
+    let add = Edit::AddNode {
+        id: "map".into(),
+        node,
+    };
+    assert!(harness.state_mut().apply(add, false));
+    settle(&mut harness);
+    let layers = |tones: u32| {
+        let params = inkgraph::nodes::tonal_art_map::TamParams {
+            tones,
+            ..Default::default()
+        };
+        let map = inkgraph::nodes::tonal_art_map::generate(&params).expect("map");
+        map.layers_image()
+    };
+    let shown = |image: &inkgraph::runtime::Image| -> Vec<u8> {
+        image.to_rgb8().pixels().map(|p| p[0]).collect()
+    };
+    // Its thumbnail is the map's layers (tones left to right, the finest level on top).
+    let six = harness.state().thumbnail("map").expect("the map's thumbnail");
+    let expected = layers(6);
+    assert_eq!((six.width, six.height), expected.dimensions());
+    assert!(shown(&six) == expected.into_raw(), "the default map's layers");
+    // Fewer tones: fewer layers, drawn anew.
+    let tones = Edit::SetParam {
+        node: "map".into(),
+        param: "tones".into(),
+        value: Value::Int(3),
+    };
+    assert!(harness.state_mut().apply(tones, false));
+    settle(&mut harness);
+    let three = harness.state().thumbnail("map").expect("the map's thumbnail");
+    let expected = layers(3);
+    assert_eq!((three.width, three.height), expected.dimensions());
+    assert!(shown(&three) == expected.into_raw(), "the 3-tone map's layers");
+    // Previewed, its output shows the layers too.
+    harness.state_mut().set_previewed(end("map", "map"));
+    settle(&mut harness);
+    harness.run_steps(2);
+    let preview = harness.state().preview_image().expect("the map's preview");
+    assert_eq!((preview.width, preview.height), (three.width, three.height));
+    assert_eq!(harness.state().message(), None);
+    // A stroke file that is not there: the preview says so, naming the node and file.
+    let stroke = Edit::SetParam {
+        node: "map".into(),
+        param: "stroke".into(),
+        value: Value::Path("missing.png".into()),
+    };
+    assert!(harness.state_mut().apply(stroke, false));
+    settle(&mut harness);
+    harness.run_steps(2);
+    let (message, error) = harness.state().message().expect("the preview error");
+    assert!(
+        error && message.contains("map") && message.contains("missing.png"),
+        "{message}"
+    );
 }

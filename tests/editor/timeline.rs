@@ -184,7 +184,7 @@ fn the_clip_and_time_are_saved_beside_the_look_not_in_it() {
     };
 
     let look = std::fs::read_to_string(&file).unwrap();
-    assert_eq!(look, SKETCH.replace("version: 1,", "version: 3,"));
+    assert_eq!(look, SKETCH.replace("version: 1,", "version: 4,"));
     assert!(!look.contains("Walk"));
     let state = std::fs::read_to_string(dir.path().join(".sketch.ron.editor"))
         .expect("the editor's state beside the look");

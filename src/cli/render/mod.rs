@@ -209,6 +209,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Some(path) => load_file(path, registry())?,
         None => inkgraph::defaults::graph()?,
     };
+    if let Some(path) = &args.graph {
+        for note in &graph.notes {
+            eprintln!("warning: {}: {note}", path.display());
+        }
+    }
     // A turntable keeps the model's size as it turns; set first, so `--set` may say
     // otherwise.
     let turns = !args.frames.is_single() && (args.turn.is_some() || args.animation.is_none());

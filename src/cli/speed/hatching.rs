@@ -1,5 +1,5 @@
-//! The tonal art map's costs in `bench --speed` (#33): generating each `tam_hatch`
-//! node's map, once, on the CPU (a frame after the first keeps it), and a frame with
+//! The tonal art map's costs in `bench --speed` (#33): generating each `tam` node's
+//! map, once, on the CPU (a frame after the first keeps it), and a frame with
 //! `tam_hatch` against the same graph with `hatch` in its place: per node one pass
 //! each (`--no-fuse`'s GPU times), and the fused frames, in trivial passes.
 
@@ -11,7 +11,7 @@ use inkgraph::nodes::tonal_art_map::generate;
 
 use super::{quantiles, Case, TrivialTimes};
 
-/// Generates every `tam_hatch` node's map of the measured graphs, once, and prints
+/// Generates every `tam` node's map of the measured graphs, once, and prints
 /// the time; returns the rows for the JSON report.
 pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value>> {
     let mut rows = Vec::new();
@@ -20,7 +20,7 @@ pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value
             .graph
             .nodes
             .values()
-            .filter(|n| n.spec.kind == "tam_hatch")
+            .filter(|n| n.spec.kind == "tam")
         {
             let params = tam_params(&node.params);
             let start = Instant::now();
@@ -107,12 +107,14 @@ fn has(graph: &Graph, kind: &str) -> bool {
     graph.nodes.values().any(|n| n.spec.kind == kind)
 }
 
-/// The graph's node kinds, sorted, with `kind` written as `tam_hatch`: equal for a graph
-/// with `tam_hatch` and one with `hatch` in its place.
+/// The graph's node kinds that run passes, sorted, with `kind` written as `tam_hatch`:
+/// equal for a graph with `tam_hatch` (and the `tam` node it reads, which has no pass)
+/// and one with `hatch` in its place.
 fn kinds(graph: &Graph, kind: &str) -> Vec<&'static str> {
     let mut kinds: Vec<&'static str> = graph
         .nodes
         .values()
+        .filter(|n| !n.spec.outputs.is_empty())
         .map(|n| {
             if n.spec.kind == kind {
                 "tam_hatch"

@@ -327,7 +327,7 @@ fn canonical_save_is_the_cli_round_trip_in_the_current_version() {
     let text = canonical_ron(&doc, registry());
     let graph = crate::defaults::graph().expect("embedded graph");
     assert_eq!(text, graph.to_document().to_ron());
-    assert!(text.contains("version: 3"), "{text}");
+    assert!(text.contains("version: 4"), "{text}");
     // Same wire order as the file: an unchanged graph saves with a one-line diff.
     let original: Vec<&str> = crate::defaults::GRAPH_RON.lines().collect();
     let saved: Vec<&str> = text.lines().collect();
@@ -336,7 +336,7 @@ fn canonical_save_is_the_cli_round_trip_in_the_current_version() {
         .zip(&saved)
         .filter(|(a, b)| a != b)
         .collect();
-    assert_eq!(differing, [(&"    version: 1,", &"    version: 3,")]);
+    assert_eq!(differing, [(&"    version: 1,", &"    version: 4,")]);
 }
 
 #[test]
@@ -353,7 +353,7 @@ fn a_muted_node_saves_and_loads_and_a_v1_file_cannot_mute() {
     let graph =
         crate::graph::load_str(&text, std::path::Path::new("t.ron"), registry()).expect("loads");
     assert!(graph.nodes["paper"].muted);
-    let v1 = text.replace("version: 3", "version: 1");
+    let v1 = text.replace("version: 4", "version: 1");
     let err = crate::graph::load_str(&v1, std::path::Path::new("t.ron"), registry())
         .expect_err("muted in v1");
     assert!(
@@ -385,7 +385,7 @@ fn view_flags_save_canonically_undo_and_a_v2_file_cannot_hold_them() {
             "save → load → save"
         );
         assert_eq!(reloaded.links, doc.links, "its wires kept");
-        let v2 = text.replace("version: 3", "version: 2");
+        let v2 = text.replace("version: 4", "version: 2");
         let err = crate::graph::load_str(&v2, std::path::Path::new("t.ron"), registry())
             .expect_err("a version 3 flag in v2");
         assert!(
