@@ -1,10 +1,11 @@
 // inkgraph node `tam_hatch`: hatching from a tonal art map (Praun et al. 2001; Webb et
 // al. 2002). The map's atlas (group 2) is generated on the CPU and uploaded once. One
-// fragment entry per projection, fs_main (screen_shift), fs_triplanar and fs_object; the
-// ink is `apply`, `apply_triplanar` and `apply_object` in
-// shaders/pointwise/tam_hatch.wgsl, which a fused pass calls too.
+// fragment entry per projection and mode, each calling its `apply…` function of
+// shaders/pointwise/tam_hatch.wgsl, which a fused pass calls too: fs_main (`apply`:
+// threshold, screen_shift), fs_screen_blend, fs_triplanar, fs_triplanar_blend, fs_object
+// and fs_object_blend.
 #import inkgraph::fullscreen::{FullscreenVertex, fullscreen_vertex, pixel_of}
-#import inkgraph::pointwise::tam_hatch::{Params, apply, apply_object, apply_triplanar}
+#import inkgraph::pointwise::tam_hatch::{Params, apply, apply_object, apply_object_blend, apply_screen_blend, apply_triplanar, apply_triplanar_blend}
 
 @group(1) @binding(0) var<uniform> params: Params;
 @group(1) @binding(1) var terms_in: texture_2d<f32>;
@@ -31,13 +32,31 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
 }
 
 @fragment
+fn fs_screen_blend(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    return apply_screen_blend(params, p, textureLoad(terms_in, p, 0), textureLoad(depth_in, p, 0), textureLoad(normal_in, p, 0), textureLoad(mask_in, p, 0), rest_at(p), tam_map).ink;
+}
+
+@fragment
 fn fs_triplanar(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
     return apply_triplanar(params, p, textureLoad(terms_in, p, 0), textureLoad(depth_in, p, 0), textureLoad(normal_in, p, 0), textureLoad(mask_in, p, 0), rest_at(p), tam_map).ink;
 }
 
 @fragment
+fn fs_triplanar_blend(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    return apply_triplanar_blend(params, p, textureLoad(terms_in, p, 0), textureLoad(depth_in, p, 0), textureLoad(normal_in, p, 0), textureLoad(mask_in, p, 0), rest_at(p), tam_map).ink;
+}
+
+@fragment
 fn fs_object(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let p = pixel_of(in.clip);
     return apply_object(params, p, textureLoad(terms_in, p, 0), textureLoad(depth_in, p, 0), textureLoad(normal_in, p, 0), textureLoad(mask_in, p, 0), rest_at(p), tam_map).ink;
+}
+
+@fragment
+fn fs_object_blend(in: FullscreenVertex) -> @location(0) vec4<f32> {
+    let p = pixel_of(in.clip);
+    return apply_object_blend(params, p, textureLoad(terms_in, p, 0), textureLoad(depth_in, p, 0), textureLoad(normal_in, p, 0), textureLoad(mask_in, p, 0), rest_at(p), tam_map).ink;
 }

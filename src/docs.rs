@@ -85,7 +85,10 @@ pub fn nodes_text() -> String {
     let name_width = specs
         .iter()
         .flat_map(|s| {
-            let sockets = s.sockets(false).chain(s.sockets(true)).map(|x| x.name.len());
+            let sockets = s
+                .sockets(false)
+                .chain(s.sockets(true))
+                .map(|x| x.name.len());
             sockets.chain(s.params.iter().map(|p| p.name.len()))
         })
         .max()

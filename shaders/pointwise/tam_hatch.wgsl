@@ -20,10 +20,9 @@ struct Params {
     // Screen pixels per finest texel.
     scale: f32,
     softness: f32,
-    // 1: Webb's thresholds; 0: Praun's blend of two tones.
-    threshold: f32,
     // The darkness where the diffuse term is 0 (the tone curve's dark end).
     darkest: f32,
+    _pad: f32,
 }
 
 // One field per output socket.
@@ -76,10 +75,25 @@ fn levels_at(params: Params, lod: f32) -> vec3<f32> {
     return vec3<f32>(finer, min(finer + 1.0, params.levels - 1.0), clamp(lod - finer, 0.0, 1.0));
 }
 
-// Trilinear: the two levels around `lod`, mixed.
+// Trilinear: the two levels around `lod`, mixed; the coarser is not read where its
+// weight is 0 in every pixel (`screen_shift` at a scale of 1 or more), which halves the
+// loads. Only branches on what is the same in every pixel save anything: a software
+// rasterizer (lavapipe, llvmpipe) runs both sides of a branch that differs between the
+// pixels it shades together, so a per-pixel early return would cost what it skips.
 fn map_sample(params: Params, map: texture_2d<f32>, block: f32, lod: f32, uv: vec2<f32>) -> f32 {
     let l = levels_at(params, lod);
-    return mix(map_bilinear(params, map, block, l.x, uv), map_bilinear(params, map, block, l.y, uv), l.z);
+    let finer = map_bilinear(params, map, block, l.x, uv);
+    if l.z <= 0.0 {
+        return finer;
+    }
+    return mix(finer, map_bilinear(params, map, block, l.y, uv), l.z);
+}
+
+// Tone image `t` (−1 = paper, `tones` = full ink) at `uv`, trilinear.
+fn tone_sample(params: Params, map: texture_2d<f32>, t: f32, lod: f32, uv: vec2<f32>) -> f32 {
+    let last = params.tones - 1.0;
+    let image = map_sample(params, map, clamp(t, 0.0, last), lod, uv);
+    return select(select(image, 1.0, t > last), 0.0, t < 0.0);
 }
 
 // Webb's ink at level `m`: a smoothstep of `softness` around each texel's threshold,
@@ -96,18 +110,22 @@ fn webb(params: Params, map: texture_2d<f32>, m: f32, uv: vec2<f32>, darkness: f
 // darkness mix linearly, so the mean ink follows the darkness and strokes are only added
 // as it grows. Threshold: a texel inks as the darkness passes its threshold; between two
 // levels their inks mix, not their thresholds (two levels' thresholds are unrelated).
-fn ink_at(params: Params, map: texture_2d<f32>, uv: vec2<f32>, lod: f32, darkness: f32) -> f32 {
-    let last = params.tones - 1.0;
+// `threshold` is a constant of each entry (`apply…` below), so the compiler keeps one
+// mode's code: a software rasterizer (lavapipe, llvmpipe) runs both sides of a branch on
+// a uniform, and computing both modes and selecting read 24 texels a pixel at one level
+// where threshold reads 4 and blend 8.
+fn ink_at(params: Params, map: texture_2d<f32>, uv: vec2<f32>, lod: f32, darkness: f32, threshold: bool) -> f32 {
+    if threshold {
+        let l = levels_at(params, lod);
+        var ink = webb(params, map, l.x, uv, darkness);
+        if l.z > 0.0 {
+            ink = mix(ink, webb(params, map, l.y, uv, darkness), l.z);
+        }
+        return select(select(ink, 1.0, darkness >= 1.0), 0.0, darkness <= 0.0);
+    }
     let x = darkness * (params.tones + 1.0) - 1.0;
     let lighter = floor(x);
-    let darker = lighter + 1.0;
-    let a = select(select(map_sample(params, map, clamp(lighter, 0.0, last), lod, uv), 1.0, lighter > last), 0.0, lighter < 0.0);
-    let b = select(select(map_sample(params, map, clamp(darker, 0.0, last), lod, uv), 1.0, darker > last), 0.0, darker < 0.0);
-    let blend = mix(a, b, x - lighter);
-    let l = levels_at(params, lod);
-    let thresholded = mix(webb(params, map, l.x, uv, darkness), webb(params, map, l.y, uv, darkness), l.z);
-    let clamped = select(select(thresholded, 1.0, darkness >= 1.0), 0.0, darkness <= 0.0);
-    return select(blend, clamped, params.threshold > 0.5);
+    return mix(tone_sample(params, map, lighter, lod, uv), tone_sample(params, map, lighter + 1.0, lod, uv), x - lighter);
 }
 
 // The tone curve: darkness `darkest` × (1 − n·l), so a side turned from the light is
@@ -120,13 +138,39 @@ fn inked(ink: f32) -> Out {
     return Out(vec4<f32>(ink, 0.0, 0.0, 1.0));
 }
 
+// The entries, one a mode and projection (`TamHatch::pointwise_entry`): `apply` is the
+// defaults', threshold in screen_shift; each names its projection and, for blend, `blend`.
+fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    return screen_shift(params, p, terms, depth_texel, mask, map, true);
+}
+
+fn apply_screen_blend(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    return screen_shift(params, p, terms, depth_texel, mask, map, false);
+}
+
+fn apply_triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    return triplanar(params, p, terms, depth_texel, normal, mask, map, true);
+}
+
+fn apply_triplanar_blend(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    return triplanar(params, p, terms, depth_texel, normal, mask, map, false);
+}
+
+fn apply_object(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    return object(params, p, terms, depth_texel, normal, mask, rest, map, true);
+}
+
+fn apply_object_blend(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+    return object(params, p, terms, depth_texel, normal, mask, rest, map, false);
+}
+
 // screen_shift: screen pixels (y up) shifted by the model's view-space translation at the pixel's
 // depth, as `hatch` shifts its lines; the finest level at `scale` pixels a texel.
-fn apply(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+fn screen_shift(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, mask: vec4<f32>, map: texture_2d<f32>, threshold: bool) -> Out {
     let q = shifted_pattern_point(p, depth_texel.r);
     let uv = q / (params.size * params.scale);
     let lod = max(-log2(params.scale), 0.0);
-    let ink = ink_at(params, map, uv, lod, darkness_of(params, terms));
+    let ink = ink_at(params, map, uv, lod, darkness_of(params, terms), threshold);
     return inked(select(ink, 0.0, mask.r < 0.5));
 }
 
@@ -165,23 +209,23 @@ fn plane_weights(mv: ModelView, normal: vec4<f32>) -> vec3<f32> {
 
 // The ink of model-space `point` projected on the three axis planes, a tile `tile`
 // model units a side, at `lod`.
-fn planes_ink(params: Params, map: texture_2d<f32>, point: vec3<f32>, w: vec3<f32>, tile: f32, lod: f32, darkness: f32) -> f32 {
-    return w.x * ink_at(params, map, point.yz / tile, lod, darkness)
-        + w.y * ink_at(params, map, point.zx / tile, lod, darkness)
-        + w.z * ink_at(params, map, point.xy / tile, lod, darkness);
+fn planes_ink(params: Params, map: texture_2d<f32>, point: vec3<f32>, w: vec3<f32>, tile: f32, lod: f32, darkness: f32, threshold: bool) -> f32 {
+    return w.x * ink_at(params, map, point.yz / tile, lod, darkness, threshold)
+        + w.y * ink_at(params, map, point.zx / tile, lod, darkness, threshold)
+        + w.z * ink_at(params, map, point.xy / tile, lod, darkness, threshold);
 }
 
 // triplanar: the surface point rebuilt from depth, taken back through the model's
 // transform, on the three axis planes. The tile is `size · scale` pixels at the depth
 // of the model's origin; the level follows each pixel's footprint.
-fn apply_triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+fn triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, map: texture_2d<f32>, threshold: bool) -> Out {
     let mv = model_view();
     let depth = depth_texel.r;
     let model_scale = length(mv.m[0]);
     let tile = params.size * params.scale * safe_div(pixel_footprint(max(-mv.origin.z, 0.0)), model_scale, 1e-30);
     let texel = tile / params.size;
     let lod = max(log2(safe_div(safe_div(pixel_footprint(depth), model_scale, 1e-30), texel, 1e-30)), 0.0);
-    let ink = planes_ink(params, map, model_point(mv, p, depth), plane_weights(mv, normal), tile, lod, darkness_of(params, terms));
+    let ink = planes_ink(params, map, model_point(mv, p, depth), plane_weights(mv, normal), tile, lod, darkness_of(params, terms), threshold);
     return inked(select(ink, 0.0, mask.r < 0.5));
 }
 
@@ -192,7 +236,7 @@ fn apply_triplanar(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: 
 // the two power-of-two texel sizes around it, 2^k and 2^(k+1) (k = ⌊x⌋), mixed by
 // x − k. A surface point keeps its place in the map as the model turns, moves and
 // deforms; only a change of its distance to the camera slides the mix.
-fn apply_object(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>) -> Out {
+fn object(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec4<f32>, normal: vec4<f32>, mask: vec4<f32>, rest: vec4<f32>, map: texture_2d<f32>, threshold: bool) -> Out {
     let mv = model_view();
     let depth = depth_texel.r;
     let point = select(model_point(mv, p, depth), rest.xyz, rest.w > 0.5);
@@ -205,6 +249,6 @@ fn apply_object(params: Params, p: vec2<i32>, terms: vec4<f32>, depth_texel: vec
     let w = plane_weights(mv, normal);
     let darkness = darkness_of(params, terms);
     let tile = params.size * exp2(k);
-    let ink = mix(planes_ink(params, map, point, w, tile, lod, darkness), planes_ink(params, map, point, w, 2.0 * tile, lod - 1.0, darkness), x - k);
+    let ink = mix(planes_ink(params, map, point, w, tile, lod, darkness, threshold), planes_ink(params, map, point, w, 2.0 * tile, lod - 1.0, darkness, threshold), x - k);
     return inked(select(ink, 0.0, mask.r < 0.5));
 }

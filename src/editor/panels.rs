@@ -167,7 +167,8 @@ impl EditorApp {
         self.preview_rect = rect;
         match &self.link.preview {
             Some(shown) => {
-                let shown_rect = egui::Rect::from_center_size(rect.center(), shown.fitted(rect.size()));
+                let shown_rect =
+                    egui::Rect::from_center_size(rect.center(), shown.fitted(rect.size()));
                 ui.painter().rect_filled(rect, 0.0, Color32::from_gray(30));
                 ui.painter().image(
                     shown.id,

@@ -448,12 +448,10 @@ fn newer_job(jobs: &Receiver<Job>, pending: &mut Option<Job>) -> Option<bool> {
 /// Whether `socket` is a parameter output of `graph` (a `tam` node's map): shown as its
 /// kind's picture, not rendered as a frame.
 pub fn is_picture(graph: &Graph, socket: &Endpoint) -> bool {
-    graph.nodes.get(&socket.node).is_some_and(|n| {
-        n.spec
-            .param_outputs
-            .iter()
-            .any(|s| s.name == socket.socket)
-    })
+    graph
+        .nodes
+        .get(&socket.node)
+        .is_some_and(|n| n.spec.param_outputs.iter().any(|s| s.name == socket.socket))
 }
 
 /// Sets `renderer` to `pose`: the clip at its rate (framed anew only when either

@@ -249,21 +249,23 @@ pub(super) struct ReadDocument {
 /// Reads and parses a graph file (see [`ReadDocument`]).
 pub(super) fn read_document(path: &Path) -> Result<ReadDocument, EditorError> {
     let text = files::read_text(path).map_err(|e| EditorError::Graph(e.to_string()))?;
-    let parsed = GraphDocument::from_ron(&text)
-        .map_err(|e| {
-            EditorError::Graph(format!(
-                "{}:{}:{}: syntax error: {}",
-                path.display(),
-                e.line,
-                e.column,
-                e.message
-            ))
-        })?;
+    let parsed = GraphDocument::from_ron(&text).map_err(|e| {
+        EditorError::Graph(format!(
+            "{}:{}:{}: syntax error: {}",
+            path.display(),
+            e.line,
+            e.column,
+            e.message
+        ))
+    })?;
     let notes = parsed.migration_notes();
     let doc = parsed.migrate();
     let (saved, note) = match notes.is_empty() {
         true => (canonical_ron(&doc, registry()), None),
-        false => (text, Some(format!("{}: {}", path.display(), notes.join("; ")))),
+        false => (
+            text,
+            Some(format!("{}: {}", path.display(), notes.join("; "))),
+        ),
     };
     Ok(ReadDocument { doc, saved, note })
 }

@@ -23,7 +23,10 @@ impl Report<'_> {
     /// The id of the node whose text holds node `id`'s (itself, but for a node a
     /// migration added).
     fn written(&self, id: &str) -> String {
-        self.written.get(id).cloned().unwrap_or_else(|| id.to_string())
+        self.written
+            .get(id)
+            .cloned()
+            .unwrap_or_else(|| id.to_string())
     }
 
     fn push(&mut self, node: Option<&str>, position: Option<(usize, usize)>, message: String) {
@@ -176,7 +179,10 @@ fn check_nodes(
             let pos = report.at(|t| locate::param(t, &written, name));
             let Some(param_spec) = spec.param(name) else {
                 let known: Vec<&str> = spec.params.iter().map(|p| p.name).collect();
-                let hint = match (nearest(name, known.iter().copied()), carrier(spec, name, catalog)) {
+                let hint = match (
+                    nearest(name, known.iter().copied()),
+                    carrier(spec, name, catalog),
+                ) {
                     (_, Some(hint)) => hint,
                     (Some(n), None) => format!(" (did you mean \"{n}\"?)"),
                     (None, None) if known.is_empty() => {
@@ -196,7 +202,9 @@ fn check_nodes(
             };
             match check_value(param_spec, value) {
                 Ok(v) => params.set(name, v),
-                Err(why) => report.push(Some(&written), pos, format!("parameter \"{name}\": {why}")),
+                Err(why) => {
+                    report.push(Some(&written), pos, format!("parameter \"{name}\": {why}"))
+                }
             }
         }
         for (name, why) in catalog.check_params(spec.kind, &params) {
@@ -224,9 +232,13 @@ fn check_nodes(
 /// for the message.
 fn carrier(spec: &NodeSpec, name: &str, catalog: &dyn Catalog) -> Option<String> {
     spec.param_inputs.iter().find_map(|input| {
-        let source = catalog.kinds().into_iter().filter_map(|k| catalog.spec(k)).find(|s| {
-            s.param_outputs.iter().any(|o| o.ty == input.ty) && s.param(name).is_some()
-        })?;
+        let source = catalog
+            .kinds()
+            .into_iter()
+            .filter_map(|k| catalog.spec(k))
+            .find(|s| {
+                s.param_outputs.iter().any(|o| o.ty == input.ty) && s.param(name).is_some()
+            })?;
         Some(format!(
             " (it is a parameter of the \"{}\" node linked to its \"{}\" input: set it there)",
             source.kind, input.name
@@ -384,7 +396,12 @@ fn check_output(
         }
     };
     if let Some(node) = nodes.get(&end.node) {
-        if let Some(socket) = node.spec.param_outputs.iter().find(|s| s.name == end.socket) {
+        if let Some(socket) = node
+            .spec
+            .param_outputs
+            .iter()
+            .find(|s| s.name == end.socket)
+        {
             report.push(
                 Some(&end.node),
                 pos,
@@ -423,7 +440,11 @@ fn check_output(
 fn frame_outputs(node: &Node) -> String {
     match node.spec.outputs {
         [] => "none".to_string(),
-        outputs => outputs.iter().map(|s| s.name).collect::<Vec<_>>().join(", "),
+        outputs => outputs
+            .iter()
+            .map(|s| s.name)
+            .collect::<Vec<_>>()
+            .join(", "),
     }
 }
 

@@ -87,9 +87,8 @@ crate::uniform_struct! {
         columns: f32,
         scale: f32,
         softness: f32,
-        /// 1 in threshold mode, 0 in blend mode.
-        threshold: f32,
         darkest: f32,
+        _pad: f32,
     }
 }
 
@@ -110,10 +109,17 @@ impl NodeKind for TamHatch {
         Some(include_str!("../../shaders/pointwise/tam_hatch.wgsl"))
     }
 
+    /// One entry a projection and mode: the mode is a constant of each, so its shader
+    /// holds one mode's code (a software rasterizer runs both sides of a branch on a
+    /// uniform: with the two modes computed and one selected, its own pass cost 7 trivial
+    /// passes, with one mode's code 3.5–4, `bench --speed` on lavapipe).
     fn pointwise_entry(&self, p: &ParamSet) -> PointwiseEntry {
-        match p.choice("projection") {
-            "triplanar" => crate::pointwise_entry!("triplanar"),
-            "object" => crate::pointwise_entry!("object"),
+        match (p.choice("projection"), p.choice("mode")) {
+            ("triplanar", "blend") => crate::pointwise_entry!("triplanar_blend"),
+            ("triplanar", _) => crate::pointwise_entry!("triplanar"),
+            ("object", "blend") => crate::pointwise_entry!("object_blend"),
+            ("object", _) => crate::pointwise_entry!("object"),
+            (_, "blend") => crate::pointwise_entry!("screen_blend"),
             _ => PointwiseEntry::default(),
         }
     }
@@ -131,12 +137,8 @@ impl NodeKind for TamHatch {
             columns: atlas_columns(p.i32("tones") as u32) as f32,
             scale: p.f32("scale"),
             softness: p.f32("softness"),
-            threshold: if p.choice("mode") == "threshold" {
-                1.0
-            } else {
-                0.0
-            },
             darkest: p.f32("darkest"),
+            _pad: 0.0,
         })
     }
 
@@ -159,7 +161,8 @@ impl NodeKind for TamHatch {
         let view = match ctx.kept_texture(&node, key) {
             Some(view) => view,
             None => {
-                let map = map_of(&params, key).map_err(|e| failed(format!("tonal art map: {e}")))?;
+                let map =
+                    map_of(&params, key).map_err(|e| failed(format!("tonal art map: {e}")))?;
                 let view = upload(ctx, &map.atlas())?;
                 ctx.keep_texture(&node, key, view.clone());
                 view

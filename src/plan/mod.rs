@@ -138,7 +138,9 @@ pub enum PlanError {
     UnknownRoot(String),
     /// A frame was asked for a parameter socket, which carries its node's parameters and
     /// has no image to render (the editor draws it instead: `Renderer::picture`).
-    #[error("\"{0}\" carries its node's parameters, not an image: render a socket of a node it feeds")]
+    #[error(
+        "\"{0}\" carries its node's parameters, not an image: render a socket of a node it feeds"
+    )]
     NotAnImage(String),
     /// A frame was asked for no socket at all.
     #[error("nothing to render: no output socket was asked for")]
@@ -249,9 +251,10 @@ impl Plan {
                 .get(&r.node)
                 .is_none_or(|n| n.spec.output(&r.socket).is_none())
         }) {
-            let carries = graph.nodes.get(&bad.node).and_then(|n| {
-                n.spec.param_outputs.iter().find(|s| s.name == bad.socket)
-            });
+            let carries = graph
+                .nodes
+                .get(&bad.node)
+                .and_then(|n| n.spec.param_outputs.iter().find(|s| s.name == bad.socket));
             return Err(match carries {
                 Some(_) => PlanError::NotAnImage(bad.to_string()),
                 None => PlanError::UnknownRoot(bad.to_string()),
@@ -367,10 +370,7 @@ fn bypass_rule(graph: &Graph, node: &Node) -> Option<(&'static str, &'static str
 /// Phase 3b: the producers of parameter links into a node that runs are `folded`
 /// rather than culled (the filter follows frame links only: a parameter link is no
 /// texture to order or allocate).
-fn folded(
-    graph: &Graph,
-    mut states: BTreeMap<String, NodeState>,
-) -> BTreeMap<String, NodeState> {
+fn folded(graph: &Graph, mut states: BTreeMap<String, NodeState>) -> BTreeMap<String, NodeState> {
     for link in &graph.param_links {
         if states.get(&link.to.node) == Some(&NodeState::Run) {
             states.insert(link.from.node.clone(), NodeState::Folded);

@@ -16,12 +16,7 @@ use super::{quantiles, Case, TrivialTimes};
 pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value>> {
     let mut rows = Vec::new();
     for case in cases.iter().filter(|c| !c.fuse) {
-        for node in case
-            .graph
-            .nodes
-            .values()
-            .filter(|n| n.spec.kind == "tam")
-        {
+        for node in case.graph.nodes.values().filter(|n| n.spec.kind == "tam") {
             let params = tam_params(&node.params);
             let start = Instant::now();
             generate(&params).map_err(|e| {
