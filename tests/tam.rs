@@ -161,6 +161,66 @@ fn rendered_ink_follows_the_tone_curve_in_both_modes_and_thresholds_leave_few_gr
     );
 }
 
+/// Each projection has an entry of its own for each mode (`TamHatch::pointwise_entry`),
+/// in the fused shader and in the node's own pass: each renders the tone, fused and alone
+/// alike, and the two modes differ (with one octave, as Webb's thresholds should: fewer
+/// greys).
+#[test]
+fn every_mode_and_projection_renders_its_own_code_fused_and_alone() {
+    let mut renderer = common::renderer(card());
+    let mask = card_interior(&mut renderer);
+    // n·l = 0.405: darkness 0.6 × 0.595 = 0.357, halfway between tones 1 and 2 of 6,
+    // where blend mixes two images half and half.
+    let (angle, darkness) = (0.405f32.acos().to_degrees(), 0.357);
+    for projection in ["screen_shift", "triplanar", "object"] {
+        let (mut greys, mut inks) = (Vec::new(), Vec::new());
+        for mode in ["blend", "threshold"] {
+            let params = format!(r#""mode": "{mode}", "projection": "{projection}", "scale": 0.5"#);
+            let graph = lit_card(angle, &params, "tam.ink");
+            let [fused, alone] = [true, false].map(|fuse| {
+                renderer.set_fuse(fuse);
+                interior(&mut renderer, &graph, &mask)
+            });
+            renderer.set_fuse(true);
+            assert!(fused.iter().chain(&alone).all(|v| v.is_finite()));
+            let (fused_mean, alone_mean) = (mean(&fused), mean(&alone));
+            println!("{projection}, {mode}: ink {fused_mean:.4} fused, {alone_mean:.4} alone");
+            assert!(
+                (fused_mean - darkness).abs() <= 0.05,
+                "{projection}, {mode}: ink {fused_mean:.4} at darkness {darkness}"
+            );
+            assert!(
+                (fused_mean - alone_mean).abs() <= 0.01,
+                "{projection}, {mode}: fused {fused_mean:.4}, alone {alone_mean:.4}"
+            );
+            let grey = fused.iter().filter(|&&v| v > 0.1 && v < 0.9).count();
+            greys.push(grey as f32 / fused.len() as f32);
+            inks.push(fused);
+        }
+        let apart = mean(
+            &inks[0]
+                .iter()
+                .zip(&inks[1])
+                .map(|(a, b)| (a - b).abs())
+                .collect::<Vec<_>>(),
+        );
+        println!(
+            "{projection}: grey share blend {:.4}, threshold {:.4}; modes apart {apart:.4}",
+            greys[0], greys[1]
+        );
+        assert!(apart > 0.05, "{projection}: the modes draw the same ink");
+        // `object` mixes two octaves of the map everywhere, which greys either mode.
+        if projection != "object" {
+            assert!(
+                greys[1] <= greys[0] / 2.0,
+                "{projection}: grey share threshold {:.4}, blend {:.4}",
+                greys[1],
+                greys[0]
+            );
+        }
+    }
+}
+
 #[test]
 fn as_the_light_dims_strokes_are_only_added() {
     let mut renderer = common::renderer(card());
