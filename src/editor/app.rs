@@ -133,6 +133,9 @@ pub struct EditorApp {
     pub(super) cut: Option<Vec<Pos2>>,
     /// The node being dragged alone, to insert into the wire it is dropped on.
     pub(super) dragged_node: Option<String>,
+    /// The wire the node being dragged would be inserted into if dropped now, lit in
+    /// the last frame: (its output end, its input end).
+    pub(super) insertion_hint: Option<(Endpoint, Endpoint)>,
     pub(super) dialog: Option<Dialog>,
     /// The file browser (open, save as, model, export, `Path` parameters).
     pub(super) browser: egui_file_dialog::FileDialog,
@@ -209,6 +212,7 @@ impl EditorApp {
             show_thumbnails: true,
             cut: None,
             dragged_node: None,
+            insertion_hint: None,
             dialog: recovered.map(|(autosave, text)| Dialog::Recover { autosave, text }),
             browser: super::browser::file_browser(),
             window: Window::default(),
@@ -412,6 +416,16 @@ impl EditorApp {
         let key = (node.to_string(), socket.to_string());
         let hint = self.view.hints.get(&key)?;
         Some(*hint == graph_view::WireHint::Fits)
+    }
+
+    /// The wire lit in the last frame as the one the node being dragged would be
+    /// inserted into: `("from.socket", "to.socket")`; `None` when none is.
+    pub fn insertion_hint(&self) -> Option<(String, String)> {
+        let (from, to) = self.insertion_hint.as_ref()?;
+        Some((
+            format!("{}.{}", from.node, from.socket),
+            format!("{}.{}", to.node, to.socket),
+        ))
     }
 
     /// Selects exactly this node.

@@ -309,6 +309,11 @@ impl GraphView {
     pub fn to_graph(&self, screen: Pos2) -> Pos2 {
         self.to_global.inverse() * screen
     }
+
+    /// Screen position of a graph-space position.
+    pub fn to_screen(&self, graph: Pos2) -> Pos2 {
+        self.to_global * graph
+    }
 }
 
 /// Pin rectangles by (snarl node, socket index, is output), in graph space, as snarl

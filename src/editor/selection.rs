@@ -102,10 +102,16 @@ impl EditorApp {
             ui.input(|i| (i.pointer.primary_down(), i.pointer.latest_pos()));
         let dragged = self.view.dragged(&self.session.doc);
         if dragged.is_empty() {
-            if !pointer_down {
-                self.session.history.end_drag();
-                if let (Some(id), Some(at)) = (self.dragged_node.take(), pointer) {
-                    self.insert_on_wire(ui, &id, at);
+            match (self.dragged_node.clone(), pointer) {
+                // Held still: the wire it would go into stays lit.
+                (Some(id), Some(at)) if pointer_down => self.show_insertion(ui, &id, at),
+                _ if pointer_down => {}
+                (dropped, at) => {
+                    self.session.history.end_drag();
+                    self.dragged_node = None;
+                    if let (Some(id), Some(at)) = (dropped, at) {
+                        self.insert_on_wire(ui, &id, at);
+                    }
                 }
             }
             return;
@@ -123,6 +129,10 @@ impl EditorApp {
             [(id, _)] => Some(id.clone()),
             _ => None,
         };
+        match (self.dragged_node.clone(), pointer) {
+            (Some(id), Some(at)) => self.show_insertion(ui, &id, at),
+            _ => self.insertion_hint = None,
+        }
         let edits: Vec<Edit> = moved
             .into_iter()
             .filter_map(|(node, delta)| {

@@ -123,11 +123,11 @@ impl EditorApp {
         }
     }
 
-    /// A node dropped after a drag, with the pointer at `pointer` (screen): when it has
-    /// no wires and meets a wire whose types it has (an input of the wire's type and an
-    /// output of its input's), it is wired into it, in one undo step. Of several wires
-    /// it meets, the one nearest the pointer.
-    pub(super) fn insert_on_wire(&mut self, ui: &egui::Ui, id: &str, pointer: Pos2) {
+    /// The wire a node dragged alone would be inserted into if dropped now, with the
+    /// pointer at `pointer` (screen): when it has no wires and meets a wire whose types
+    /// it has (an input of the wire's type and an output of its input's). Of several
+    /// wires it meets, the one nearest the pointer.
+    fn insertion(&self, ui: &egui::Ui, id: &str, pointer: Pos2) -> Option<Insertion> {
         let doc = &self.session.doc;
         let wired = doc
             .links
@@ -136,7 +136,7 @@ impl EditorApp {
             .any(|(from, to)| from.node == id || to.node == id);
         let spec = doc.nodes.get(id).and_then(|n| self.catalog.spec(&n.kind));
         let (Some(spec), Some(rect), false) = (spec, self.view.rects.get(id), wired) else {
-            return;
+            return None;
         };
         let at = self.view.to_graph(pointer);
         let frame = Self::wire_frame(ui);
@@ -144,8 +144,7 @@ impl EditorApp {
             let spec = self.catalog.spec(&doc.nodes.get(&end.node)?.kind)?;
             Some(spec.socket(output, &end.socket)?.ty)
         };
-        let nearest = self
-            .view
+        self.view
             .wires(doc)
             .into_iter()
             .filter_map(|(from, to, a, b)| {
@@ -163,10 +162,55 @@ impl EditorApp {
                     .iter()
                     .map(|p| p.distance(at))
                     .fold(f32::MAX, f32::min);
-                Some((distance, from, to, input.name, output.name))
+                let insertion = Insertion {
+                    from,
+                    to,
+                    input: input.name,
+                    output: output.name,
+                    points,
+                };
+                Some((distance, insertion))
             })
-            .min_by(|x, y| x.0.total_cmp(&y.0));
-        let Some((_, from, to, input, output)) = nearest else {
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|(_, insertion)| insertion)
+    }
+
+    /// While a node is dragged alone, the wire it would be inserted into is drawn lit
+    /// over the others (Blender's highlight), so the drop is no surprise; none is lit
+    /// when its types fit no wire it meets.
+    pub(super) fn show_insertion(&mut self, ui: &egui::Ui, id: &str, pointer: Pos2) {
+        let Some(insertion) = self.insertion(ui, id, pointer) else {
+            self.insertion_hint = None;
+            return;
+        };
+        let painter = ui.ctx().layer_painter(egui::LayerId::new(
+            egui::Order::Foreground,
+            egui::Id::new("inkgraph.insertion"),
+        ));
+        let points = insertion
+            .points
+            .iter()
+            .map(|p| self.view.to_screen(*p))
+            .collect();
+        painter.add(egui::Shape::line(
+            points,
+            Stroke::new(4.0, Color32::from_rgb(255, 200, 90)),
+        ));
+        self.insertion_hint = Some((insertion.from, insertion.to));
+    }
+
+    /// A node dropped after a drag, with the pointer at `pointer` (screen): wired into
+    /// the wire [`EditorApp::insertion`] finds, in one undo step.
+    pub(super) fn insert_on_wire(&mut self, ui: &egui::Ui, id: &str, pointer: Pos2) {
+        self.insertion_hint = None;
+        let Some(Insertion {
+            from,
+            to,
+            input,
+            output,
+            ..
+        }) = self.insertion(ui, id, pointer)
+        else {
             return;
         };
         let socket = |socket: &str| Endpoint {
@@ -187,6 +231,16 @@ impl EditorApp {
             false,
         );
     }
+}
+
+/// Where a dragged node would go in: the wire's ends, the node's sockets that take and
+/// give its type, and the wire's curve (graph space).
+struct Insertion {
+    from: Endpoint,
+    to: Endpoint,
+    input: &'static str,
+    output: &'static str,
+    points: Vec<Pos2>,
 }
 
 #[cfg(test)]

@@ -272,10 +272,16 @@ fn a_tam_nodes_thumbnail_and_preview_are_its_layers_and_follow_its_parameters() 
         image.to_rgb8().pixels().map(|p| p[0]).collect()
     };
     // Its thumbnail is the map's layers (tones left to right, the finest level on top).
-    let six = harness.state().thumbnail("map").expect("the map's thumbnail");
+    let six = harness
+        .state()
+        .thumbnail("map")
+        .expect("the map's thumbnail");
     let expected = layers(6);
     assert_eq!((six.width, six.height), expected.dimensions());
-    assert!(shown(&six) == expected.into_raw(), "the default map's layers");
+    assert!(
+        shown(&six) == expected.into_raw(),
+        "the default map's layers"
+    );
     // Fewer tones: fewer layers, drawn anew.
     let tones = Edit::SetParam {
         node: "map".into(),
@@ -284,10 +290,16 @@ fn a_tam_nodes_thumbnail_and_preview_are_its_layers_and_follow_its_parameters() 
     };
     assert!(harness.state_mut().apply(tones, false));
     settle(&mut harness);
-    let three = harness.state().thumbnail("map").expect("the map's thumbnail");
+    let three = harness
+        .state()
+        .thumbnail("map")
+        .expect("the map's thumbnail");
     let expected = layers(3);
     assert_eq!((three.width, three.height), expected.dimensions());
-    assert!(shown(&three) == expected.into_raw(), "the 3-tone map's layers");
+    assert!(
+        shown(&three) == expected.into_raw(),
+        "the 3-tone map's layers"
+    );
     // Previewed, its output shows the layers too.
     harness.state_mut().set_previewed(end("map", "map"));
     settle(&mut harness);

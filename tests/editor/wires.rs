@@ -1,5 +1,6 @@
 //! Gestures on sockets and wires (#32): Ctrl+right-drag cuts, a node dropped on a wire
-//! is inserted, a click on an output's dot previews it, and a dragged wire lights the
+//! is inserted (the wire it would go into lit while it is dragged), a click on an
+//! output's dot previews it, and a dragged wire lights the
 //! sockets it fits before it is dropped.
 
 use crate::support::*;
@@ -150,6 +151,58 @@ fn dropping_a_node_on_a_wire_inserts_it_where_its_types_fit_and_undo_takes_it_ou
         harness.state().document().nodes["fxaa"].pos,
         placed,
         "and leaves it where it was dropped"
+    );
+}
+
+#[test]
+fn a_node_dragged_over_a_wire_lights_the_wire_it_would_go_into_before_the_drop() {
+    let (dir, _file, mut options) = setup();
+    let file = dir.path().join("loose.ron");
+    std::fs::write(&file, LOOSE).expect("write graph");
+    options.graph = Some(file);
+    let mut harness = harness(options);
+    // Held over the wire, not dropped: the antialias node fits it, the shadow map not.
+    let held_over = |harness: &mut Harness<'static, EditorApp>, id: &str| {
+        let middle = wire_middle(harness, ("scene", "albedo"), ("gamma", "color"));
+        let zoom = harness.state().graph_zoom();
+        let grip = harness.state().node_screen_rect(id).unwrap().left_top()
+            + egui::vec2(30.0, 12.0) * zoom;
+        harness.hover_at(grip);
+        harness.run_steps(1);
+        harness.drag_at(grip);
+        harness.run_steps(1);
+        for i in 1..=6 {
+            harness.hover_at(grip + (middle - grip) * (i as f32 / 6.0));
+            harness.run_steps(1);
+        }
+        // Held still a moment, as a user does before letting go.
+        harness.run_steps(2);
+        let hint = harness.state().insertion_hint();
+        harness.drop_at(middle);
+        harness.run_steps(2);
+        hint
+    };
+    assert_eq!(
+        held_over(&mut harness, "shadow"),
+        None,
+        "no wire takes a shadow map"
+    );
+    harness.state_mut().undo();
+    harness.run_steps(2);
+    assert_eq!(
+        held_over(&mut harness, "fxaa"),
+        Some(("scene.albedo".to_string(), "gamma.color".to_string())),
+        "the wire it goes into is lit"
+    );
+    assert_eq!(
+        harness.state().insertion_hint(),
+        None,
+        "and unlit once dropped"
+    );
+    assert_eq!(
+        links(&harness),
+        ["fxaa.color -> gamma.color", "scene.albedo -> fxaa.color"],
+        "into the wire that was lit"
     );
 }
 
