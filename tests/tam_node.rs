@@ -73,7 +73,10 @@ fn a_tam_node_linked_to_tam_hatch_renders_the_single_nodes_look_byte_for_byte() 
         .zip(&new.pixels)
         .filter(|(a, b)| (a[0] - b[0]).abs() > 0.5)
         .count();
-    assert!(differ > inked / 4, "seed 8 draws other strokes ({differ} px differ)");
+    assert!(
+        differ > inked / 4,
+        "seed 8 draws other strokes ({differ} px differ)"
+    );
 }
 
 #[test]
@@ -90,8 +93,14 @@ fn a_tam_node_is_folded_into_the_tam_hatch_it_feeds_and_one_that_feeds_nothing_c
     assert_eq!(plan.states["spare"], NodeState::Culled);
     assert_eq!(plan.states["tam"], NodeState::Run);
     // No pass and no texture for either map: they carry parameters.
-    assert!(plan.steps.iter().all(|s| s.node != "map" && s.node != "spare"));
-    assert!(plan.resources.iter().all(|r| r.ty != SocketType::TonalArtMap));
+    assert!(plan
+        .steps
+        .iter()
+        .all(|s| s.node != "map" && s.node != "spare"));
+    assert!(plan
+        .resources
+        .iter()
+        .all(|r| r.ty != SocketType::TonalArtMap));
     let frame = common::render(&graph, inkgraph::defaults::model(), SIZE);
     let state = |id: &str| {
         frame
@@ -105,7 +114,11 @@ fn a_tam_node_is_folded_into_the_tam_hatch_it_feeds_and_one_that_feeds_nothing_c
     assert_eq!(state("map"), StepState::Folded);
     assert_eq!(state("spare"), StepState::Culled);
     // In tam.ron, tam_hatch still fuses into its pointwise group.
-    let preset = common::render(&common::preset("tam.ron"), inkgraph::defaults::model(), SIZE);
+    let preset = common::render(
+        &common::preset("tam.ron"),
+        inkgraph::defaults::model(),
+        SIZE,
+    );
     let states: Vec<(&str, StepState)> = preset
         .stats
         .nodes
@@ -145,7 +158,10 @@ fn a_map_links_only_to_a_map() {
             false => text.replace(r#""map.map -> tam.map","#, ""),
         };
         let error = load(&text).expect_err(link).to_string();
-        assert!(error.contains("look.ron:") && error.contains(says), "{link}: {error}");
+        assert!(
+            error.contains("look.ron:") && error.contains(says),
+            "{link}: {error}"
+        );
     }
     // A map is not an image: the graph's output cannot be one, nor can a frame be.
     let text = with_tam_node(MAP, "").replace(r#"output: "tam.ink""#, r#"output: "map.map""#);
@@ -181,7 +197,10 @@ fn an_older_file_with_the_maps_parameters_on_tam_hatch_reads_with_a_tam_node_and
     let map = &graph.nodes["tam_map"];
     assert_eq!(map.spec.kind, "tam");
     let expected = common::graph(&with_tam_node(moved, ""));
-    assert_eq!(map.params, expected.nodes["map"].params, "every parameter moved");
+    assert_eq!(
+        map.params, expected.nodes["map"].params,
+        "every parameter moved"
+    );
     assert_eq!(graph.nodes["tam"].params, expected.nodes["tam"].params);
     assert_eq!(graph.param_links.len(), 1);
     assert_eq!(graph.param_links[0].from.to_string(), "tam_map.map");
@@ -195,11 +214,16 @@ fn an_older_file_with_the_maps_parameters_on_tam_hatch_reads_with_a_tam_node_and
     // Saved, it is version 4 with the tam node, and reads back without a note.
     let saved = graph.to_document().to_ron();
     let again = load(&saved).unwrap_or_else(|e| panic!("{e}\n{saved}"));
-    assert!(saved.contains("version: 4") && saved.contains(r#"kind: "tam","#), "{saved}");
+    assert!(
+        saved.contains("version: 4") && saved.contains(r#"kind: "tam","#),
+        "{saved}"
+    );
     assert!(again.notes.is_empty(), "{:?}", again.notes);
     // A version-4 file keeps them where version 4 puts them, and says where that is.
     let misplaced = with_tam_node("", "").replace(LOOK, &format!("{LOOK}, \"tones\": 4"));
-    let error = load(&misplaced).expect_err("tones on tam_hatch").to_string();
+    let error = load(&misplaced)
+        .expect_err("tones on tam_hatch")
+        .to_string();
     assert!(
         error.contains(r#"unknown parameter "tones" for kind "tam_hatch""#)
             && error.contains(r#"a parameter of the "tam" node linked to its "map" input"#),
@@ -209,7 +233,9 @@ fn an_older_file_with_the_maps_parameters_on_tam_hatch_reads_with_a_tam_node_and
     let mut graph = common::graph(&with_tam_node(MAP, ""));
     let error = graph.set_param("tam", "tones", "3").expect_err("tones");
     assert!(error.contains("map.tones"), "{error}");
-    graph.set_param("map", "tones", "3").expect("set on the map");
+    graph
+        .set_param("map", "tones", "3")
+        .expect("set on the map");
 }
 
 #[test]
@@ -230,7 +256,10 @@ fn a_maps_picture_is_its_layers() {
     .layers_image();
     assert_eq!((image.width, image.height), layers.dimensions());
     let shown: Vec<u8> = image.to_rgb8().pixels().map(|p| p[0]).collect();
-    assert!(shown == layers.into_raw(), "the picture is the layers image");
+    assert!(
+        shown == layers.into_raw(),
+        "the picture is the layers image"
+    );
     // A frame socket has no picture: a clear error, not a blank texture.
     let ink = Endpoint {
         node: "tam".into(),

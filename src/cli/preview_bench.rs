@@ -44,23 +44,38 @@ struct Change {
     passes: Vec<u32>,
 }
 
-/// Runs the measurement and prints a table.
-pub fn run(args: PreviewBenchArgs) -> anyhow::Result<ExitCode> {
-    if let Some(path) = &args.json {
+/// The editor's options for a benchmark of `graph` on `model`, its recent files and
+/// autosaves in a scratch folder (returned: it lives as long as the run), not the
+/// user's; after checking that `json`, when given, can be written.
+pub(super) fn bench_editor(
+    json: &Option<PathBuf>,
+    graph: &Option<PathBuf>,
+    model: &Option<PathBuf>,
+) -> anyhow::Result<(tempfile::TempDir, EditorOptions)> {
+    if let Some(path) = json {
         super::output::check_writable(path)?;
     }
-    // The editor's recent files and autosaves go to a scratch folder, not the user's.
     let scratch = tempfile::tempdir().context("a scratch folder")?;
     let options = EditorOptions {
-        graph: args.graph.clone(),
-        model: args.model.clone(),
-        preview_size: args.size,
-        thumbnail_size: 64,
+        graph: graph.clone(),
+        model: model.clone(),
         config_dir: scratch.path().join("config"),
         data_dir: scratch.path().join("data"),
         autosave_every: Duration::from_secs(3600),
+        ..Default::default()
+    };
+    Ok((scratch, options))
+}
+
+/// Runs the measurement and prints a table.
+pub fn run(args: PreviewBenchArgs) -> anyhow::Result<ExitCode> {
+    let (_scratch, options) = bench_editor(&args.json, &args.graph, &args.model)?;
+    let options = EditorOptions {
+        preview_size: args.size,
+        thumbnail_size: 64,
         timings: true,
         shaders: None,
+        ..options
     };
     let mut app = EditorApp::new(options, headless_render_state()?)?;
     app.settle();

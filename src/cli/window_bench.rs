@@ -4,11 +4,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
-use anyhow::Context;
-
-use inkgraph::editor::app::{run_benchmark, EditorOptions};
+use inkgraph::editor::app::run_benchmark;
 
 use super::output::write_atomic;
 
@@ -28,19 +25,8 @@ pub struct WindowBenchArgs {
 
 /// Opens the window, drives it, and reports.
 pub fn run(args: WindowBenchArgs) -> anyhow::Result<ExitCode> {
-    if let Some(path) = &args.json {
-        super::output::check_writable(path)?;
-    }
-    // The editor's recent files and autosaves go to a scratch folder, not the user's.
-    let scratch = tempfile::tempdir().context("a scratch folder")?;
-    let options = EditorOptions {
-        graph: args.graph.clone(),
-        model: args.model.clone(),
-        config_dir: scratch.path().join("config"),
-        data_dir: scratch.path().join("data"),
-        autosave_every: Duration::from_secs(3600),
-        ..Default::default()
-    };
+    let (_scratch, options) =
+        super::preview_bench::bench_editor(&args.json, &args.graph, &args.model)?;
     let (width, height) = args.size;
     let report = run_benchmark(options, [width as f32, height as f32], args.frames)?;
     if report.gestures.len() < 2
