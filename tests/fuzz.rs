@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use arbtest::arbitrary::{self, Unstructured};
-use inkgraph::graph::{load_str, Catalog, Graph, ParamType};
+use inkgraph::graph::{load_str, Catalog, Graph, ParamType, FORMAT_VERSION, OLDEST_VERSION};
 use inkgraph::nodes::registry;
 use inkgraph::plan::{NodeState, Plan};
 use inkgraph::runtime::storage_class;
@@ -301,15 +301,45 @@ fn generated_graph(u: &mut Unstructured<'_>, kinds: &[&'static str]) -> arbitrar
             }
         }
     }
-    let (out_id, out_kind, _) = u.choose(&nodes)?;
+    // Parameter sockets (a `tam` node's map into `tam_hatch`'s), wired the same way.
+    for (to, to_kind, _) in &nodes {
+        for input in registry().spec(to_kind).expect("kind").param_inputs {
+            let sources: Vec<(String, &str)> = nodes
+                .iter()
+                .filter(|(from, _, _)| from != to)
+                .flat_map(|(from, kind, _)| {
+                    registry()
+                        .spec(kind)
+                        .expect("kind")
+                        .param_outputs
+                        .iter()
+                        .filter(|o| o.ty == input.ty)
+                        .map(move |o| (from.clone(), o.name))
+                })
+                .collect();
+            if !sources.is_empty() && !u.ratio(1, 8)? {
+                let (from, socket) = u.choose(&sources)?;
+                links.push(format!("\"{from}.{socket} -> {to}.{}\"", input.name));
+            }
+        }
+    }
+    // The output is a frame socket: of a node with one (a `tam` node has none).
+    let with_outputs: Vec<_> = nodes
+        .iter()
+        .filter(|(_, kind, _)| !registry().spec(kind).expect("kind").outputs.is_empty())
+        .collect();
+    let (out_id, out_kind, _) = u.choose(&with_outputs)?;
     let outputs = registry().spec(out_kind).expect("kind").outputs;
     let output = format!("{out_id}.{}", u.choose(outputs)?.name);
     let body: Vec<String> = nodes
         .iter()
         .map(|(id, kind, params)| format!("\"{id}\": (kind: \"{kind}\", params: {{ {params} }})"))
         .collect();
+    // This build's version, or the oldest, which `migrate` brings up (a `tam_hatch`
+    // without a map link is given a `tam` node).
+    let version = *u.choose(&[FORMAT_VERSION, OLDEST_VERSION])?;
     Ok(format!(
-        "(version: 1, nodes: {{ {} }}, links: [ {} ], output: \"{output}\")",
+        "(version: {version}, nodes: {{ {} }}, links: [ {} ], output: \"{output}\")",
         body.join(", "),
         links.join(", ")
     ))
