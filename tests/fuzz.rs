@@ -18,7 +18,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use arbtest::arbitrary::{self, Unstructured};
-use inkgraph::graph::{load_str, Catalog, Graph, ParamType, FORMAT_VERSION, OLDEST_VERSION};
+use inkgraph::graph::{
+    load_str, Catalog, Graph, NodeSpec, ParamType, FORMAT_VERSION, OLDEST_VERSION,
+};
 use inkgraph::nodes::registry;
 use inkgraph::plan::{NodeState, Plan};
 use inkgraph::runtime::storage_class;
@@ -278,48 +280,28 @@ fn generated_graph(u: &mut Unstructured<'_>, kinds: &[&'static str]) -> arbitrar
         }
         nodes.push((format!("n{i}"), kind, params.join(", ")));
     }
+    // Frame sockets, then parameter sockets (a `tam` node's map into `tam_hatch`'s).
     let mut links = Vec::new();
-    for (to, to_kind, _) in &nodes {
-        let to_spec = registry().spec(to_kind).expect("kind");
-        for input in to_spec.inputs {
-            let sources: Vec<(String, &str)> = nodes
-                .iter()
-                .filter(|(from, _, _)| from != to)
-                .flat_map(|(from, kind, _)| {
-                    registry()
-                        .spec(kind)
-                        .expect("kind")
-                        .outputs
-                        .iter()
-                        .filter(|o| o.ty == input.ty)
-                        .map(move |o| (from.clone(), o.name))
-                })
-                .collect();
-            if !sources.is_empty() && !u.ratio(1, 8)? {
-                let (from, socket) = u.choose(&sources)?;
-                links.push(format!("\"{from}.{socket} -> {to}.{}\"", input.name));
-            }
-        }
-    }
-    // Parameter sockets (a `tam` node's map into `tam_hatch`'s), wired the same way.
-    for (to, to_kind, _) in &nodes {
-        for input in registry().spec(to_kind).expect("kind").param_inputs {
-            let sources: Vec<(String, &str)> = nodes
-                .iter()
-                .filter(|(from, _, _)| from != to)
-                .flat_map(|(from, kind, _)| {
-                    registry()
-                        .spec(kind)
-                        .expect("kind")
-                        .param_outputs
-                        .iter()
-                        .filter(|o| o.ty == input.ty)
-                        .map(move |o| (from.clone(), o.name))
-                })
-                .collect();
-            if !sources.is_empty() && !u.ratio(1, 8)? {
-                let (from, socket) = u.choose(&sources)?;
-                links.push(format!("\"{from}.{socket} -> {to}.{}\"", input.name));
+    let frame = |s: &'static NodeSpec| (s.inputs, s.outputs);
+    let param = |s: &'static NodeSpec| (s.param_inputs, s.param_outputs);
+    for sockets in [frame, param] {
+        for (to, to_kind, _) in &nodes {
+            for input in sockets(registry().spec(to_kind).expect("kind")).0 {
+                let sources: Vec<(String, &str)> = nodes
+                    .iter()
+                    .filter(|(from, _, _)| from != to)
+                    .flat_map(|(from, kind, _)| {
+                        sockets(registry().spec(kind).expect("kind"))
+                            .1
+                            .iter()
+                            .filter(|o| o.ty == input.ty)
+                            .map(move |o| (from.clone(), o.name))
+                    })
+                    .collect();
+                if !sources.is_empty() && !u.ratio(1, 8)? {
+                    let (from, socket) = u.choose(&sources)?;
+                    links.push(format!("\"{from}.{socket} -> {to}.{}\"", input.name));
+                }
             }
         }
     }
