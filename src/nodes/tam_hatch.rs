@@ -101,10 +101,6 @@ impl NodeKind for TamHatch {
         &HINTS
     }
 
-    fn wgsl(&self) -> Option<&'static str> {
-        Some(include_str!("../../shaders/tam_hatch.wgsl"))
-    }
-
     fn pointwise(&self) -> Option<&'static str> {
         Some(include_str!("../../shaders/pointwise/tam_hatch.wgsl"))
     }

@@ -427,5 +427,6 @@ pub fn shaders_of(kind: &dyn NodeKind) -> KindShaders {
         spec: kind.spec(),
         pass: kind.wgsl(),
         pointwise: kind.pointwise(),
+        own: kind.own_resources(),
     }
 }

@@ -14,6 +14,8 @@ use std::fmt::Write;
 
 use crate::graph::NodeSpec;
 
+use super::pipelines::OwnResource;
+
 /// A node kind's shaders as the composer needs them: its spec, its pass shader
 /// (`shaders/<kind>.wgsl`, or none: a pointwise kind's pass is generated, below) and
 /// its pointwise module, if it has one. Data, so the composer needs nothing of the kind
@@ -26,6 +28,8 @@ pub struct KindShaders {
     pub pass: Option<&'static str>,
     /// Its pointwise module (`shaders/pointwise/<kind>.wgsl`), if it is pointwise.
     pub pointwise: Option<&'static str>,
+    /// Its own textures and samplers, group 2 of its pass ([`NodeKind::own_resources`](super::NodeKind::own_resources)).
+    pub own: &'static [OwnResource],
 }
 
 /// The pass shader of `kind`: its own `shaders/<kind>.wgsl` where it has one, else
@@ -34,7 +38,7 @@ pub struct KindShaders {
 pub fn pass_source(kind: &KindShaders) -> Cow<'static, str> {
     match (kind.pass, kind.pointwise) {
         (Some(pass), _) => Cow::Borrowed(pass),
-        (None, Some(module)) => Cow::Owned(pointwise_pass(kind.spec, module)),
+        (None, Some(module)) => Cow::Owned(pointwise_pass(kind.spec, kind.own, module)),
         (None, None) => Cow::Borrowed(""),
     }
 }
@@ -62,11 +66,12 @@ pub fn fragment_of(apply: &str) -> String {
 }
 
 /// The generated pass of a pointwise kind: group 1 binds its params at 0 and one
-/// `texture_2d<f32>` per input socket after it (the runtime's node layout); each
-/// fragment entry loads every input at the pixel (clamped for an optional one, which
-/// may be the runtime's 1×1 neutral texture), calls its `apply` and writes one target
-/// per output socket.
-pub fn pointwise_pass(spec: &NodeSpec, module: &str) -> String {
+/// `texture_2d<f32>` per input socket after it (the runtime's node layout), group 2 its
+/// own resources in their order (`own_0`, …; [`PassContext::own_resources_layout`](super::PassContext::own_resources_layout));
+/// each fragment entry loads every input at the pixel (clamped for an optional one,
+/// which may be the runtime's 1×1 neutral texture), calls its `apply` with them and its
+/// own resources, and writes one target per output socket.
+pub fn pointwise_pass(spec: &NodeSpec, own: &[OwnResource], module: &str) -> String {
     let kind = spec.kind;
     let applies = apply_functions(module);
     let mut wgsl = format!(
@@ -83,6 +88,13 @@ pub fn pointwise_pass(spec: &NodeSpec, module: &str) -> String {
             "@group(1) @binding({}) var {}_in: texture_2d<f32>;",
             index + 1,
             input.name
+        );
+    }
+    for (binding, resource) in own.iter().enumerate() {
+        let _ = writeln!(
+            wgsl,
+            "@group(2) @binding({binding}) var own_{binding}: {};",
+            resource.wgsl_type()
         );
     }
     wgsl.push_str(
@@ -104,6 +116,7 @@ pub fn pointwise_pass(spec: &NodeSpec, module: &str) -> String {
             true => format!("load_clamped({}_in, p)", input.name),
             false => format!("textureLoad({}_in, p, 0)", input.name),
         })
+        .chain((0..own.len()).map(|binding| format!("own_{binding}")))
         .collect();
     let fields: Vec<String> = spec
         .outputs
