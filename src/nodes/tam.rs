@@ -79,27 +79,41 @@ pub fn tam_params(p: &ParamSet) -> TamParams {
 /// an error names `stroke` and its file.
 pub(super) fn generator_params(
     p: &ParamSet,
-    stroke: Option<&image::RgbaImage>,
+    stroke: Option<&Arc<image::RgbaImage>>,
 ) -> Result<(TamParams, u64), String> {
     let mut params = tam_params(p);
     if let Some(image) = stroke {
-        let stroke = stroke_image(image)
+        let stroke = stroke_of(image)
             .map_err(|message| format!("stroke: {}: {message}", p.path("stroke")))?;
-        params.stroke = Some(Arc::new(stroke));
+        params.stroke = Some(stroke);
     }
     let key = hash_of(&format!("{params:?}"));
     Ok((params, key))
 }
 
-/// The stroke of a user's image: darkness 1 − linear luminance, times alpha (a stroke
-/// drawn on transparency or on white paper alike).
-fn stroke_image(image: &image::RgbaImage) -> Result<StrokeImage, String> {
+/// The stroke last made from a decoded image, by that image: the image cache hands out
+/// the same `Arc` until the file changes, so a frame finds its stroke here rather than
+/// converting and hashing every pixel again (held, the `Arc` cannot be freed and its
+/// address reused by another image).
+static STROKE: Mutex<Option<(Arc<image::RgbaImage>, Arc<StrokeImage>)>> = Mutex::new(None);
+
+/// The stroke of a user's image, from [`STROKE`] or made now: darkness 1 − linear
+/// luminance, times alpha (a stroke drawn on transparency or on white paper alike).
+fn stroke_of(image: &Arc<image::RgbaImage>) -> Result<Arc<StrokeImage>, String> {
+    let lock = || STROKE.lock().unwrap_or_else(PoisonError::into_inner);
+    if let Some((decoded, stroke)) = lock().as_ref() {
+        if Arc::ptr_eq(decoded, image) {
+            return Ok(stroke.clone());
+        }
+    }
     let darkness = crate::runtime::linear_luminance(image)
         .into_iter()
         .zip(image.pixels())
         .map(|(l, p)| (1.0 - l) * f32::from(p[3]) / 255.0)
         .collect();
-    StrokeImage::new(image.width(), image.height(), darkness)
+    let stroke = Arc::new(StrokeImage::new(image.width(), image.height(), darkness)?);
+    *lock() = Some((image.clone(), stroke.clone()));
+    Ok(stroke)
 }
 
 /// The last few maps generated in this process, newest last, by their key: a renderer
@@ -148,7 +162,7 @@ impl NodeKind for Tam {
         images: &mut ImageLoader<'_>,
     ) -> Result<Option<image::GrayImage>, String> {
         let stroke = images("stroke")?;
-        let (generator, key) = generator_params(params, stroke.as_deref())?;
+        let (generator, key) = generator_params(params, stroke.as_ref())?;
         let map = map_of(&generator, key).map_err(|e| format!("tonal art map: {e}"))?;
         Ok(Some(map.layers_image()))
     }

@@ -153,7 +153,7 @@ impl NodeKind for TamHatch {
         };
         let stroke = ctx.decoded_image("stroke")?;
         let (params, key) =
-            generator_params(&ctx.node().params, stroke.as_deref()).map_err(failed)?;
+            generator_params(&ctx.node().params, stroke.as_ref()).map_err(failed)?;
         let view = match ctx.kept_texture(&node, key) {
             Some(view) => view,
             None => {
