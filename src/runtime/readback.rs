@@ -240,12 +240,7 @@ impl Readback {
         device: &wgpu::Device,
         submitted: Option<wgpu::SubmissionIndex>,
     ) -> Result<(image::RgbImage, wgpu::Buffer), RuntimeError> {
-        let (width, height, ty) = (self.width, self.height, self.ty);
-        let image = map_then(device, &self.buffer, submitted, |bytes| {
-            decode_rgb8(bytes, width, height, ty)
-        })?
-        .ok_or_else(|| out_of_memory(width, height))?;
-        Ok((image, self.buffer))
+        self.finish_with(device, submitted, decode_rgb8)
     }
 
     /// The image, and the buffer for the next frame to reuse; waits for `submitted`
@@ -255,6 +250,17 @@ impl Readback {
         device: &wgpu::Device,
         submitted: Option<wgpu::SubmissionIndex>,
     ) -> Result<(Image, wgpu::Buffer), RuntimeError> {
+        self.finish_with(device, submitted, decode)
+    }
+
+    /// The mapped copy made into a `T` by `decode` (`None`: out of memory), and the
+    /// buffer.
+    fn finish_with<T>(
+        self,
+        device: &wgpu::Device,
+        submitted: Option<wgpu::SubmissionIndex>,
+        decode: fn(&[u8], u32, u32, SocketType) -> Option<T>,
+    ) -> Result<(T, wgpu::Buffer), RuntimeError> {
         let (width, height, ty) = (self.width, self.height, self.ty);
         let image = map_then(device, &self.buffer, submitted, |bytes| {
             decode(bytes, width, height, ty)
