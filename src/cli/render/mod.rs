@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 
-use inkgraph::graph::{load_file, Graph};
+use inkgraph::graph::Graph;
 use inkgraph::nodes::registry;
 use inkgraph::runtime::{Gpu, Renderer};
 use inkgraph::scene::{load_model_with, ClipInfo, LoadOptions, Model};
@@ -206,14 +206,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         .collect();
     prepare_outputs(&first_files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut graph = match &args.graph {
-        Some(path) => load_file(path, registry())?,
+        Some(path) => super::validate::load_warning(path)?,
         None => inkgraph::defaults::graph()?,
     };
-    if let Some(path) = &args.graph {
-        for note in &graph.notes {
-            eprintln!("warning: {}: {note}", path.display());
-        }
-    }
     // A turntable keeps the model's size as it turns; set first, so `--set` may say
     // otherwise.
     let turns = !args.frames.is_single() && (args.turn.is_some() || args.animation.is_none());
