@@ -451,7 +451,7 @@ pub fn is_picture(graph: &Graph, socket: &Endpoint) -> bool {
     graph
         .nodes
         .get(&socket.node)
-        .is_some_and(|n| n.spec.param_outputs.iter().any(|s| s.name == socket.socket))
+        .is_some_and(|n| n.spec.param_output(&socket.socket).is_some())
 }
 
 /// Sets `renderer` to `pose`: the clip at its rate (framed anew only when either

@@ -396,12 +396,7 @@ fn check_output(
         }
     };
     if let Some(node) = nodes.get(&end.node) {
-        if let Some(socket) = node
-            .spec
-            .param_outputs
-            .iter()
-            .find(|s| s.name == end.socket)
-        {
+        if let Some(socket) = node.spec.param_output(&end.socket) {
             report.push(
                 Some(&end.node),
                 pos,

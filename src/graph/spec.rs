@@ -260,6 +260,11 @@ impl NodeSpec {
         self.outputs.iter().find(|s| s.name == name)
     }
 
+    /// Parameter output socket by name ([`NodeSpec::param_outputs`]).
+    pub fn param_output(&self, name: &str) -> Option<&SocketSpec> {
+        self.param_outputs.iter().find(|s| s.name == name)
+    }
+
     /// The inputs (`output` false) or outputs as a graph links them and the editor draws
     /// them: the frame sockets in binding order, then the parameter sockets.
     pub fn sockets(&self, output: bool) -> impl Iterator<Item = &'static SocketSpec> {

@@ -254,7 +254,7 @@ impl Plan {
             let carries = graph
                 .nodes
                 .get(&bad.node)
-                .and_then(|n| n.spec.param_outputs.iter().find(|s| s.name == bad.socket));
+                .and_then(|n| n.spec.param_output(&bad.socket));
             return Err(match carries {
                 Some(_) => PlanError::NotAnImage(bad.to_string()),
                 None => PlanError::UnknownRoot(bad.to_string()),
