@@ -183,8 +183,10 @@ impl Renderer {
         let pixels = u64::from(out_width) * u64::from(out_height);
         let buffer = u64::from(padded_row_bytes(out_width, output.ty)) * u64::from(out_height);
         // A frame job has two frames on their way back (`in_flight.rs`): two copy
-        // buffers, the f32 RGBA image decoded from one and its 8-bit copy, and the
-        // 8-bit image of the frame before with its PNG (at most about as large).
+        // buffers, the image decoded from one (8-bit straight from the copy in a frame
+        // job, but f32 RGBA for depth and positions and in `Renderer::render`: the 16
+        // counts the larger) and its 8-bit form, and the 8-bit image of the frame
+        // before with its PNG (at most about as large).
         let readback = 2 * buffer + pixels * (16 + 3 + 3 + 3);
         let total = textures + scratch + readback;
         let image = match factor {
