@@ -181,7 +181,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         return super::window_bench::run(super::window_bench::WindowBenchArgs {
             graph: args.graphs.first().cloned(),
             model: args.model,
-            size: args.size.unwrap_or((1400, 860)),
+            size: args.size.unwrap_or({
+                let [width, height] = inkgraph::editor::app::WINDOW_SIZE;
+                (width as u32, height as u32)
+            }),
             frames: args.frames.unwrap_or(120),
             json: args.json,
         });

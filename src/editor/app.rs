@@ -21,7 +21,7 @@ use crate::scene::{load_model, Model};
 use eframe::egui_wgpu::RenderState;
 
 pub use super::browser::{Browse, ExportSettings};
-pub use super::window::{headless_render_state, run, run_benchmark};
+pub use super::window::{headless_render_state, run, run_benchmark, WINDOW_SIZE};
 
 use super::dialogs::Dialog;
 use super::files;

@@ -100,8 +100,8 @@ impl eframe::App for EditorApp {
     }
 }
 
-/// The window's size at start, in points.
-const WINDOW_SIZE: [f32; 2] = [1400.0, 860.0];
+/// The window's size at start, in points (`bench --window`'s default too).
+pub const WINDOW_SIZE: [f32; 2] = [1400.0, 860.0];
 
 /// Opens the editor window and runs until it closes.
 pub fn run(options: EditorOptions) -> Result<(), EditorError> {
