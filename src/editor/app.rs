@@ -18,7 +18,7 @@ use crate::graph::{Endpoint, GraphDocument, Value};
 use crate::nodes::registry;
 use crate::runtime::{FrameStats, Image};
 use crate::scene::{load_model, Model};
-use eframe::egui_wgpu::RenderState;
+use egui_wgpu::RenderState;
 
 pub use super::browser::{Browse, ExportSettings};
 pub use super::window::{headless_render_state, run, run_benchmark, WINDOW_SIZE};

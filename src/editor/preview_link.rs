@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use eframe::egui_wgpu::RenderState;
+use egui_wgpu::RenderState;
 
 use crate::graph::{Diagnostic, Endpoint, Graph, GraphDocument, NodeDocument};
 use crate::runtime::{

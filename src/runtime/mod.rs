@@ -28,7 +28,7 @@ mod pipelines;
 mod playback;
 mod pool;
 mod profile;
-mod readback;
+pub(crate) mod readback;
 mod region;
 mod renderer;
 mod resources;

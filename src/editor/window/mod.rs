@@ -1,11 +1,12 @@
-//! The editor's window: eframe's set-up (a wgpu device requested like the runtime's),
-//! the headless equivalent for tests, closing, and what the app knows of its window
-//! (egui's context, the title shown, whether closing is allowed). Separate because none
+//! The editor's window: its loop ([`runner`]) and painter ([`painter`]), its device
+//! (requested like the runtime's), the headless equivalent for tests, closing, and what
+//! the app knows of its window (egui's context, the title shown, whether closing is
+//! allowed). Separate because none
 //! of it is about the graph: it is where the editor meets the windowing system.
 
 use std::sync::Arc;
 
-use eframe::egui_wgpu::RenderState;
+use egui_wgpu::RenderState;
 
 use crate::runtime::{Gpu, HeadlessDevice};
 
@@ -13,6 +14,9 @@ use super::app::{EditorApp, EditorError, EditorOptions};
 use super::files;
 use super::frame_log::FrameLog;
 use super::window_bench::{SharedReport, WindowDrive, WindowReport};
+
+mod painter;
+mod runner;
 
 /// What the app knows of its window.
 #[derive(Default)]
@@ -60,9 +64,10 @@ impl Window {
     }
 }
 
-impl eframe::App for EditorApp {
-    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        let cpu = frame.info().cpu_usage;
+/// What the window's loop ([`runner`]) asks of the app.
+impl EditorApp {
+    /// One frame of the UI; `cpu`: the last frame's time on the UI thread.
+    fn frame(&mut self, ui: &mut egui::Ui, cpu: Option<f32>) {
         if let Some(log) = &mut self.window.frame_log {
             log.frame(cpu);
         }
@@ -80,6 +85,7 @@ impl eframe::App for EditorApp {
         visuals.extreme_bg_color.to_normalized_gamma_f32()
     }
 
+    /// `bench --window`'s gestures, added to the window's input.
     fn raw_input_hook(&mut self, ctx: &egui::Context, raw: &mut egui::RawInput) {
         let ready = self.link.preview.is_some() && !self.link.rendering();
         let pointer = self.view.viewport.center();
@@ -90,6 +96,7 @@ impl eframe::App for EditorApp {
         }
     }
 
+    /// The window closes.
     fn on_exit(&mut self) {
         self.save_state();
         // A clean exit with unsaved work the user chose to drop keeps the autosave
@@ -132,55 +139,33 @@ fn open(
     size: [f32; 2],
     drive: Option<WindowDrive>,
 ) -> Result<(), EditorError> {
-    let native = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_inner_size(size)
-            .with_title("inkgraph")
-            .with_drag_and_drop(true),
-        renderer: eframe::Renderer::Wgpu,
-        wgpu_options: window_wgpu_options(),
-        ..Default::default()
-    };
-    let mut start_error = None;
-    let result = eframe::run_native(
-        "inkgraph",
-        native,
-        Box::new(|cc| {
-            let render_state = cc
-                .wgpu_render_state
-                .clone()
-                .ok_or("eframe started without its wgpu renderer")?;
+    let viewport = egui::ViewportBuilder::default()
+        .with_inner_size(size)
+        .with_title("inkgraph")
+        .with_app_id("inkgraph");
+    runner::run(
+        viewport,
+        window_wgpu_options(),
+        Box::new(move |render_state| {
             let adapter = render_state.adapter.get_info().name;
-            match EditorApp::new(options, render_state) {
-                Ok(mut app) => {
-                    app.window.frame_log = FrameLog::from_env();
-                    app.window.clears_to_canvas = true;
-                    if let Some(drive) = &drive {
-                        drive.set_adapter(adapter);
-                    }
-                    app.window.drive = drive;
-                    Ok(Box::new(app))
-                }
-                Err(e) => {
-                    let text = e.to_string();
-                    start_error = Some(e);
-                    Err(text.into())
-                }
+            let mut app = EditorApp::new(options, render_state)?;
+            app.window.frame_log = FrameLog::from_env();
+            app.window.clears_to_canvas = true;
+            if let Some(drive) = &drive {
+                drive.set_adapter(adapter);
             }
+            app.window.drive = drive;
+            Ok(app)
         }),
-    );
-    if let Some(e) = start_error {
-        return Err(e);
-    }
-    result.map_err(|e| EditorError::Window(e.to_string()))
+    )
 }
 
 /// The window's device: requested like the runtime's headless one
 /// ([`Gpu::device_descriptor`]: timestamps, the G-buffer's limits), on the adapter
 /// `WGPU_ADAPTER_NAME` names when it is set, so previews render on the device egui draws
 /// with.
-fn window_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
-    use eframe::egui_wgpu::{WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
+fn window_wgpu_options() -> egui_wgpu::WgpuConfiguration {
+    use egui_wgpu::{WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
     let mut setup = WgpuSetupCreateNew::without_display_handle();
     setup.device_descriptor = Arc::new(Gpu::device_descriptor);
     if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
@@ -202,7 +187,7 @@ fn window_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
 /// `WGPU_ADAPTER_NAME`): what tests and offscreen tools give [`EditorApp::new`] in place
 /// of a window's.
 pub fn headless_render_state() -> Result<RenderState, EditorError> {
-    use eframe::egui_wgpu::{RendererOptions, WgpuConfiguration, WgpuSetup, WgpuSetupExisting};
+    use egui_wgpu::{RendererOptions, WgpuConfiguration, WgpuSetup, WgpuSetupExisting};
     let parts = HeadlessDevice::open_default().map_err(|e| EditorError::Gpu(e.to_string()))?;
     let instance = parts.instance.clone();
     let config = WgpuConfiguration {
