@@ -14,16 +14,27 @@ pub fn shared_assets(what: &str) -> Option<PathBuf> {
     if dir.is_dir() {
         return Some(dir);
     }
+    skipped(
+        what,
+        "../shared/assets, which is absent",
+        "INKGRAPH_REQUIRE_SHARED",
+    );
+    None
+}
+
+/// Says on the real stderr, which libtest does not capture, that `what` was not
+/// checked because it needs `needs`; fails instead when `required_by` is set (CI sets
+/// it where it provides what is needed).
+pub fn skipped(what: &str, needs: &str, required_by: &str) {
     assert!(
-        std::env::var_os("INKGRAPH_REQUIRE_SHARED").is_none(),
-        "{what} needs ../shared/assets, which is absent (INKGRAPH_REQUIRE_SHARED is set)"
+        std::env::var_os(required_by).is_none(),
+        "{what} needs {needs} ({required_by} is set)"
     );
     use std::io::Write;
     let _ = writeln!(
         std::io::stderr(),
-        "SKIPPED (not checked): {what}: ../shared/assets is absent"
+        "SKIPPED (not checked): {what}: needs {needs}"
     );
-    None
 }
 
 /// The names in `dir`, sorted, hidden ones (temporary files) included: what a test

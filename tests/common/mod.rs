@@ -12,7 +12,7 @@ use inkgraph::scene::Model;
 mod files;
 pub mod glb;
 #[allow(unused_imports)] // each test crate uses some of the helpers
-pub use files::{names_in, shared_assets};
+pub use files::{names_in, shared_assets, skipped};
 
 /// A renderer showing `model`. Panics with the adapter error when there is no GPU
 /// adapter at all: tests must not pass silently without one.
