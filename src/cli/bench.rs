@@ -518,7 +518,9 @@ pub(crate) fn late_parameter(graph: &Graph) -> anyhow::Result<(String, String, S
 }
 
 /// A node the scene feeds directly, the one farthest from the output (a change there
-/// re-runs most of the graph but not the scene), and one of its float parameters.
+/// re-runs most of the graph but not the scene), and one of its float parameters
+/// (`bench --preview`'s edit, an editor benchmark).
+#[cfg(feature = "editor")]
 pub(crate) fn early_parameter(graph: &Graph) -> anyhow::Result<(String, String, String)> {
     let scene = scene_id(graph)?;
     fn hops(graph: &Graph, node: &str, output: &str) -> Option<usize> {
