@@ -96,7 +96,7 @@ pub enum EditorError {
 }
 
 /// The editor's state. [`EditorApp::show`] draws one frame into any [`egui::Ui`] (the
-/// eframe window, or a test harness).
+/// window's, or a test harness's).
 pub struct EditorApp {
     pub(super) options: EditorOptions,
     pub(super) catalog: &'static crate::nodes::Registry,

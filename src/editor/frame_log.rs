@@ -1,7 +1,7 @@
 //! Frame times of the editor's window, for measuring it by hand (#32's 30 frames a
 //! second): with `INKGRAPH_FRAME_TIMES=1` every 60 frames print one line on stderr, the
-//! interval between frames and eframe's CPU time of a frame (the UI, its tessellation
-//! and painting, without waiting for the display). Kittest's frame times
+//! interval between frames and the UI thread's time of a frame (the UI, its
+//! tessellation and painting, without waiting for the display). Kittest's frame times
 //! (tests/editor/performance.rs) leave out the window's surface and its presenting.
 
 use std::time::Instant;
@@ -26,7 +26,7 @@ impl FrameLog {
         })
     }
 
-    /// Notes a frame that starts now; `cpu_seconds`: eframe's CPU time of the one
+    /// Notes a frame that starts now; `cpu_seconds`: the UI thread's time of the one
     /// before.
     pub(super) fn frame(&mut self, cpu_seconds: Option<f32>) {
         let now = Instant::now();

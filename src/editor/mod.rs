@@ -1,4 +1,4 @@
-//! The editor (`inkgraph edit`, cargo feature `editor`): an eframe window with the node
+//! The editor (`inkgraph edit`, cargo feature `editor`): a window with the node
 //! graph (egui-snarl) and live previews rendered through the runtime's
 //! [`crate::runtime::Renderer`], editing the same RON files as the CLI.
 //!

@@ -25,8 +25,9 @@ pub struct GestureTimes {
     pub gesture: &'static str,
     /// Time from one frame's start to the next's.
     pub intervals_ms: Vec<f64>,
-    /// eframe's CPU time of each frame: the UI, its tessellation and the recording of
-    /// its painting, without the GPU's work or the wait for the display.
+    /// Each frame's time on the UI thread: the UI, its tessellation and the recording
+    /// of its painting, without the GPU's work or the wait for the last frame's
+    /// presenting.
     pub cpu_ms: Vec<f64>,
     /// This process's CPU time over each interval, every thread: on a software
     /// adapter (lavapipe) its rasterizer's too. Steadier than the intervals, which
@@ -43,8 +44,8 @@ pub struct WindowReport {
     pub gestures: Vec<GestureTimes>,
 }
 
-/// The report, shared with the caller of the window (eframe owns the app until the
-/// window closes).
+/// The report, shared with the caller of the window (the window's loop owns the app
+/// until the window closes).
 pub(super) type SharedReport = Arc<Mutex<WindowReport>>;
 
 /// Drives the window through the gestures and records their frames.
@@ -131,7 +132,7 @@ impl WindowDrive {
         false
     }
 
-    /// Notes a frame that starts now; `cpu_seconds`: eframe's CPU time of the one
+    /// Notes a frame that starts now; `cpu_seconds`: the UI thread's time of the one
     /// before. Frames before the gestures start are not timed.
     pub(super) fn frame(&mut self, cpu_seconds: Option<f32>) {
         if !self.started {

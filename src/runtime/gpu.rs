@@ -140,8 +140,8 @@ impl Gpu {
     }
 
     /// What a device for the runtime is requested with: timestamps where the adapter has
-    /// them, and [`Gpu::required_limits`]. The editor hands it to eframe, so the window's
-    /// device is one the runtime can render on.
+    /// them, and [`Gpu::required_limits`]. The editor opens its window's device with it,
+    /// so the window's device is one the runtime can render on.
     pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
         let mut required_features = wgpu::Features::empty();
         if adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
