@@ -417,7 +417,9 @@ mod tests {
     }
 
     /// The window's painter draws what egui-wgpu's renderer draws, pixel for pixel
-    /// within rounding (egui-wgpu filters textures by hand for kittest here).
+    /// within rounding (egui-wgpu filters textures by hand for kittest here). Written
+    /// against a planted bug: glyphs taken for untextured meshes (`&&` for `||` in
+    /// `samples_texture`) made 2,427 channels differ.
     #[test]
     fn the_window_painter_draws_what_egui_wgpu_draws() {
         let rs = headless_render_state().expect("a headless device");
