@@ -110,6 +110,11 @@ impl EditorApp {
         if self.window.clears_to_canvas {
             style.bg_frame = Some(egui::Frame::canvas(ui.style()).fill(egui::Color32::TRANSPARENT));
         }
+        // Reserved before egui-snarl draws, so that a wire lit for an insertion lies
+        // under the nodes (and the wire itself), as in Blender.
+        let snarl_layer = egui::LayerId::new(ui.layer_id().order, egui::Id::new(SNARL_ID));
+        let slot = ui.ctx().layer_painter(snarl_layer).add(egui::Shape::Noop);
+        self.view.insertion_slot = Some((snarl_layer, slot));
         let snarl = &mut self.view.snarl;
         selection::without_shift(ui, |ui| {
             egui_snarl::ui::SnarlWidget::new()

@@ -118,6 +118,9 @@ pub struct GraphView {
     /// The sockets lit or dimmed in the last frame for the dragged wire, by (node,
     /// socket); empty when no wire is dragged.
     pub hints: BTreeMap<(String, String), WireHint>,
+    /// This frame's place for the lit wire of a node dropped on it: the first shape
+    /// of egui-snarl's layer, under its wires and nodes.
+    pub insertion_slot: Option<(egui::LayerId, egui::layers::ShapeIdx)>,
 }
 
 /// How the view is fitted to the nodes.
@@ -147,6 +150,7 @@ impl Default for GraphView {
             viewport: Rect::NOTHING,
             fit_requested: None,
             hints: BTreeMap::new(),
+            insertion_slot: None,
         }
     }
 }

@@ -175,27 +175,25 @@ impl EditorApp {
             .map(|(_, insertion)| insertion)
     }
 
-    /// While a node is dragged alone, the wire it would be inserted into is drawn lit
-    /// over the others (Blender's highlight), so the drop is no surprise; none is lit
-    /// when its types fit no wire it meets.
+    /// While a node is dragged alone, the wire it would be inserted into is lit, a
+    /// glow under it and under the nodes (Blender's highlight), so the drop is no
+    /// surprise; none is lit when its types fit no wire it meets.
     pub(super) fn show_insertion(&mut self, ui: &egui::Ui, id: &str, pointer: Pos2) {
         let Some(insertion) = self.insertion(ui, id, pointer) else {
             self.insertion_hint = None;
             return;
         };
-        let painter = ui.ctx().layer_painter(egui::LayerId::new(
-            egui::Order::Foreground,
-            egui::Id::new("inkgraph.insertion"),
-        ));
-        let points = insertion
-            .points
-            .iter()
-            .map(|p| self.view.to_screen(*p))
-            .collect();
-        painter.add(egui::Shape::line(
-            points,
-            Stroke::new(4.0, Color32::from_rgb(255, 200, 90)),
-        ));
+        if let Some((layer, slot)) = self.view.insertion_slot {
+            // egui-snarl's layer is in graph space: the glow keeps 6 points on screen.
+            let width = 6.0 / self.view.to_global.scaling.max(f32::EPSILON);
+            ui.ctx().layer_painter(layer).set(
+                slot,
+                egui::Shape::line(
+                    insertion.points,
+                    Stroke::new(width, Color32::from_rgb(255, 200, 90)),
+                ),
+            );
+        }
         self.insertion_hint = Some((insertion.from, insertion.to));
     }
 
