@@ -213,23 +213,7 @@ impl Painter {
         self.indices
             .write(device, queue, bytemuck::cast_slice(&indices));
 
-        let [r, g, b, a] = clear.map(f64::from);
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("editor ui"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = cleared_pass(encoder, target, clear);
         pass.set_bind_group(0, &self.screen_group, &[]);
         pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
         pass.set_index_buffer(self.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
@@ -261,6 +245,31 @@ impl Painter {
             renderer.free_texture(&id);
         }
     }
+}
+
+/// A render pass on `target`, cleared to `clear` (gamma-space RGBA) first.
+fn cleared_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    clear: [f32; 4],
+) -> wgpu::RenderPass<'e> {
+    let [r, g, b, a] = clear.map(f64::from);
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("editor ui"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 /// egui-wgpu's texture bind group layout, entry for entry: wgpu shares layouts made
@@ -448,25 +457,7 @@ mod tests {
             let mut renderer = rs.renderer.write();
             renderer.update_buffers(device, queue, &mut encoder, &primitives, &screen);
             let view = theirs.create_view(&Default::default());
-            let [r, g, b, a] = clear.map(f64::from);
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: None,
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                .forget_lifetime();
+            let mut pass = cleared_pass(&mut encoder, &view, clear).forget_lifetime();
             renderer.render(&mut pass, &primitives, &screen);
         }
         let theirs = read(&rs, &theirs, encoder);
