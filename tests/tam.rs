@@ -555,6 +555,7 @@ fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
     let generated = report["tam_generation"].as_array().expect("tam_generation");
     assert_eq!(generated.len(), 1, "{generated:?}");
     assert_eq!(generated[0]["graph"], "tam");
+    assert_eq!(generated[0]["stroke"], "", "tam.ron draws the built-in stroke");
     assert_eq!(
         (
             generated[0]["size"].as_u64(),
@@ -580,6 +581,55 @@ fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("tam against sketch: one pass each"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn bench_speed_generates_a_map_with_the_stroke_image_its_node_names() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    image::RgbaImage::from_fn(32, 8, |x, _| image::Rgba([0, 0, 0, (x * 8) as u8]))
+        .save(dir.path().join("bar.png"))
+        .expect("write bar.png");
+    let tam = std::fs::read_to_string(common::root().join("graphs/tam.ron")).expect("tam.ron");
+    let with_stroke = tam.replacen(
+        "kind: \"tam\",\n            pos: (440.0, 400.0),\n            params: {},",
+        "kind: \"tam\",\n            pos: (440.0, 400.0),\n            params: { \"stroke\": \"bar.png\" },",
+        1,
+    );
+    assert_ne!(
+        with_stroke, tam,
+        "tam.ron's map node moved: update this test"
+    );
+    let graph = dir.path().join("tam.ron");
+    std::fs::write(&graph, with_stroke).expect("write the graph");
+    let json = dir.path().join("speed.json");
+    let out = common::inkgraph(
+        dir.path(),
+        &[
+            "bench",
+            "--speed",
+            graph.to_str().expect("utf-8 path"),
+            "--frames",
+            "1",
+            "--size",
+            "32x32",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = common::read_json(&json);
+    let generated = report["tam_generation"].as_array().expect("tam_generation");
+    assert_eq!(generated.len(), 1, "{generated:?}");
+    assert_eq!(generated[0]["stroke"], "bar.png");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("the stroke bar.png, generated in"),
         "{stdout}"
     );
 }

@@ -29,7 +29,7 @@ mod tone_map;
 
 pub use linear_depth::{linearize, DepthConvention};
 pub use scene::load_options;
-pub use tam::tam_params;
+pub use tam::{generator_params, tam_params};
 
 use crate::graph::{Catalog, NodeSpec, ParamSet};
 use crate::runtime::{KindCatalog, NodeKind};

@@ -77,7 +77,7 @@ pub fn tam_params(p: &ParamSet) -> TamParams {
 /// The generator's parameters with the stroke of `stroke`, the image `p`'s `stroke`
 /// names (decoded by the caller, who has the files), and the key the map is kept by;
 /// an error names `stroke` and its file.
-pub(super) fn generator_params(
+pub fn generator_params(
     p: &ParamSet,
     stroke: Option<&Arc<image::RgbaImage>>,
 ) -> Result<(TamParams, u64), String> {

@@ -6,25 +6,39 @@
 use std::time::Instant;
 
 use inkgraph::graph::Graph;
-use inkgraph::nodes::tam_params;
+use inkgraph::nodes::generator_params;
 use inkgraph::nodes::tonal_art_map::generate;
+use inkgraph::runtime::ImageCache;
 
 use super::{quantiles, Case, TrivialTimes};
 
-/// Generates every `tam` node's map of the measured graphs, once, and prints
-/// the time; returns the rows for the JSON report.
+/// Generates every `tam` node's map of the measured graphs, once, with the stroke
+/// image the node names (decoded first, not timed), and prints the time; returns the
+/// rows for the JSON report.
 pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value>> {
     let mut rows = Vec::new();
+    let mut images = ImageCache::default();
     for case in cases.iter().filter(|c| !c.fuse) {
         for node in case.graph.nodes.values().filter(|n| n.spec.kind == "tam") {
-            let params = tam_params(&node.params);
+            let failed = |e: String| anyhow::anyhow!("{}: node {:?}: {e}", case.name, node.id);
+            let stroke = match node.params.path("stroke") {
+                "" => None,
+                written => Some(
+                    images
+                        .decoded(case.graph.base_dir.as_deref(), written)
+                        .map_err(|e| failed(format!("stroke: {e}")))?,
+                ),
+            };
+            let (params, _) = generator_params(&node.params, stroke.as_ref()).map_err(failed)?;
             let start = Instant::now();
-            generate(&params).map_err(|e| {
-                anyhow::anyhow!("{}: node {:?}: tonal art map: {e}", case.name, node.id)
-            })?;
+            generate(&params).map_err(|e| failed(format!("tonal art map: {e}")))?;
             let ms = start.elapsed().as_secs_f64() * 1e3;
+            let stroke = match node.params.path("stroke") {
+                "" => "the built-in stroke".to_string(),
+                written => format!("the stroke {written}"),
+            };
             println!(
-                "{} {:?}: tonal art map of {} tones, {}² × {} levels generated in {ms:.1} ms on the CPU ({} build), once",
+                "{} {:?}: tonal art map of {} tones, {}² × {} levels, {stroke}, generated in {ms:.1} ms on the CPU ({} build), once",
                 case.name,
                 node.id,
                 params.tones,
@@ -34,8 +48,8 @@ pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value
             );
             rows.push(serde_json::json!({
                 "graph": case.name, "node": node.id, "tones": params.tones,
-                "size": params.size, "levels": params.levels, "ms": ms,
-                "profile": build_profile(),
+                "size": params.size, "levels": params.levels, "stroke": node.params.path("stroke"),
+                "ms": ms, "profile": build_profile(),
             }));
         }
     }
