@@ -524,38 +524,38 @@ fn zooming_keeps_the_strokes_width_in_pixels() {
     }
 }
 
-#[test]
-fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let json = dir.path().join("speed.json");
-    let graph = |name: &str| common::root().join("graphs").join(name);
-    let (sketch, tam) = (graph("sketch.ron"), graph("tam.ron"));
-    let out = common::inkgraph(
-        dir.path(),
-        &[
-            "bench",
-            "--speed",
-            sketch.to_str().expect("utf-8 path"),
-            tam.to_str().expect("utf-8 path"),
-            "--frames",
-            "1",
-            "--size",
-            "32x32",
-            "--json",
-            json.to_str().expect("utf-8 path"),
-        ],
-    );
+/// `bench --speed` of `graphs` at 32² for one frame, run in `dir`: its stdout and its
+/// JSON report.
+fn bench_speed(dir: &std::path::Path, graphs: &[&std::path::Path]) -> (String, serde_json::Value) {
+    let json = dir.join("speed.json");
+    let mut args = vec!["bench", "--speed"];
+    args.extend(graphs.iter().map(|g| g.to_str().expect("utf-8 path")));
+    args.extend(["--frames", "1", "--size", "32x32", "--json"]);
+    args.push(json.to_str().expect("utf-8 path"));
+    let out = common::inkgraph(dir, &args);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let report = common::read_json(&json);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    (stdout, common::read_json(&json))
+}
+
+#[test]
+fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let graph = |name: &str| common::root().join("graphs").join(name);
+    let (sketch, tam) = (graph("sketch.ron"), graph("tam.ron"));
+    let (stdout, report) = bench_speed(dir.path(), &[&sketch, &tam]);
     // tam.ron's one map, the default: 6 tones of 256² × 4 levels.
     let generated = report["tam_generation"].as_array().expect("tam_generation");
     assert_eq!(generated.len(), 1, "{generated:?}");
     assert_eq!(generated[0]["graph"], "tam");
-    assert_eq!(generated[0]["stroke"], "", "tam.ron draws the built-in stroke");
+    assert_eq!(
+        generated[0]["stroke"], "",
+        "tam.ron draws the built-in stroke"
+    );
     assert_eq!(
         (
             generated[0]["size"].as_u64(),
@@ -578,7 +578,6 @@ fn bench_speed_times_the_maps_generation_and_tam_hatch_against_hatch() {
         "{}",
         against[0]
     );
-    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("tam against sketch: one pass each"),
         "{stdout}"
@@ -603,31 +602,10 @@ fn bench_speed_generates_a_map_with_the_stroke_image_its_node_names() {
     );
     let graph = dir.path().join("tam.ron");
     std::fs::write(&graph, with_stroke).expect("write the graph");
-    let json = dir.path().join("speed.json");
-    let out = common::inkgraph(
-        dir.path(),
-        &[
-            "bench",
-            "--speed",
-            graph.to_str().expect("utf-8 path"),
-            "--frames",
-            "1",
-            "--size",
-            "32x32",
-            "--json",
-            json.to_str().expect("utf-8 path"),
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report = common::read_json(&json);
+    let (stdout, report) = bench_speed(dir.path(), &[&graph]);
     let generated = report["tam_generation"].as_array().expect("tam_generation");
     assert_eq!(generated.len(), 1, "{generated:?}");
     assert_eq!(generated[0]["stroke"], "bar.png");
-    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("the stroke bar.png, generated in"),
         "{stdout}"
