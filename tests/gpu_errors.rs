@@ -172,7 +172,19 @@ fn a_light_map_over_the_memory_budget_is_refused_with_its_scratch_figure() {
     };
     assert!(matches!(error, RuntimeError::Memory(_)), "{error:?}");
     let text = error.to_string();
-    // "…, 64.02 MiB of scratch targets, …": the figure and its unit before the words.
+    let (scratch, unit) = scratch_figure(&text);
+    assert!(scratch > 0.0, "{text}");
+    assert_eq!(unit, "MiB", "64 MiB of scratch reads in MiB: {text}");
+    // A 512² map (1 MiB) fits the same budget.
+    graph
+        .set_param("shadow", "resolution", "512")
+        .expect("resolution");
+    renderer.render(&graph, 64, 64).expect("within budget");
+}
+
+/// The scratch figure of a memory error and its unit: "…, 64.02 MiB of scratch
+/// targets, …" has them before the words.
+fn scratch_figure(text: &str) -> (f64, String) {
     let head = text
         .split(" of scratch targets")
         .next()
@@ -180,16 +192,30 @@ fn a_light_map_over_the_memory_budget_is_refused_with_its_scratch_figure() {
         .unwrap_or_else(|| panic!("no scratch figure in: {text}"));
     let mut words = head.rsplit(' ');
     let (unit, figure) = (words.next(), words.next());
-    let scratch: f64 = figure
+    let figure = figure
         .and_then(|f| f.parse().ok())
         .unwrap_or_else(|| panic!("no scratch figure in: {text}"));
-    assert!(scratch > 0.0, "{text}");
-    assert_eq!(unit, Some("MiB"), "64 MiB of scratch reads in MiB: {text}");
-    // A 512² map (1 MiB) fits the same budget.
-    graph
-        .set_param("shadow", "resolution", "512")
-        .expect("resolution");
-    renderer.render(&graph, 64, 64).expect("within budget");
+    (figure, unit.unwrap_or_default().to_string())
+}
+
+/// Guards the scene's part of the scratch figure: its rest-position pass borrows a
+/// depth and a packed target of its own (12 bytes a pixel more) only in frames that
+/// read `rest_position`, so a frame that does not is not refused for it. Checked
+/// against the estimate before, which counted 24 bytes a pixel in every frame: the
+/// albedo frame's figure was 24 MiB.
+#[test]
+fn the_scene_counts_its_rest_position_pass_only_in_frames_that_read_it() {
+    let mut renderer = renderer(registry());
+    renderer.set_memory_budget(1 << 20);
+    let mut scratch = |output: &str| {
+        let graph = common::scene_only(output, "");
+        match renderer.render(&graph, 1024, 1024) {
+            Ok(_) => panic!("a 1024² frame of {output} passed a 1 MiB budget"),
+            Err(e) => scratch_figure(&e.to_string()),
+        }
+    };
+    assert_eq!(scratch("albedo"), (12.0, "MiB".to_string()));
+    assert_eq!(scratch("rest_position"), (24.0, "MiB".to_string()));
 }
 
 #[test]

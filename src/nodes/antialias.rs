@@ -84,7 +84,7 @@ impl NodeKind for Antialias {
         &[OwnResource::Texture, OwnResource::Texture]
     }
 
-    fn scratch_bytes(&self, _p: &ParamSet, width: u32, height: u32) -> u64 {
+    fn scratch_bytes(&self, _p: &ParamSet, _written: &[bool], width: u32, height: u32) -> u64 {
         // The multisampled target, its resolve and the centre sample (a byte a sample),
         // and the marks' 32-bit depth.
         u64::from(width) * u64::from(height) * u64::from(SAMPLES + 2 + 4)

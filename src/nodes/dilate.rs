@@ -134,7 +134,7 @@ impl NodeKind for Dilate {
         }
     }
 
-    fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {
+    fn scratch_bytes(&self, p: &ParamSet, _written: &[bool], width: u32, height: u32) -> u64 {
         let pixels = u64::from(width) * u64::from(height);
         if p.choice("method") == "jump_flood" {
             // Two ping-pong offset textures of 8 bytes per pixel.

@@ -198,12 +198,17 @@ impl NodeKind for Scene {
         })
     }
 
-    fn scratch_bytes(&self, _p: &ParamSet, width: u32, height: u32) -> u64 {
+    fn scratch_bytes(&self, _p: &ParamSet, written: &[bool], width: u32, height: u32) -> u64 {
         // The G-buffer pass: its Depth32Float attachment, and two packed targets where
-        // floats are packed (12 bytes a pixel). The rest position's pass after it (where
-        // read): that depth still held as the model depth, a depth of its own and,
-        // packed, an Rgba32Uint target (24).
-        u64::from(width) * u64::from(height) * 24
+        // floats are packed (12 bytes a pixel). The rest position's pass after it, only
+        // where it is read: that depth still held as the model depth, a depth of its
+        // own and, packed, an Rgba32Uint target (24).
+        let per_pixel = if written.get(REST).copied().unwrap_or(false) {
+            24
+        } else {
+            12
+        };
+        u64::from(width) * u64::from(height) * per_pixel
     }
 
     fn frame_uniforms(

@@ -96,7 +96,7 @@ impl NodeKind for ShadowMap {
         })
     }
 
-    fn scratch_bytes(&self, p: &ParamSet, width: u32, height: u32) -> u64 {
+    fn scratch_bytes(&self, p: &ParamSet, _written: &[bool], width: u32, height: u32) -> u64 {
         // The light's Depth32Float map, and the camera's (the pixels the lookup covers).
         let side = u64::from(p.i32("resolution").max(0) as u32);
         side * side * 4 + u64::from(width) * u64::from(height) * 4

@@ -172,7 +172,13 @@ impl Renderer {
             .steps
             .iter()
             .map(|s| {
-                kinds[s.node.as_str()].scratch_bytes(&graph.nodes[&s.node].params, width, height)
+                let written: Vec<bool> = s.outputs.iter().map(Option::is_some).collect();
+                kinds[s.node.as_str()].scratch_bytes(
+                    &graph.nodes[&s.node].params,
+                    &written,
+                    width,
+                    height,
+                )
             })
             .max()
             .unwrap_or(0);

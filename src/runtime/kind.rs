@@ -117,8 +117,16 @@ pub trait NodeKind: Sync {
     }
 
     /// Bytes of the scratch textures its passes borrow at `width`×`height` (depth
-    /// attachments, ping-pong targets), for the memory estimate made before a frame.
-    fn scratch_bytes(&self, _params: &ParamSet, _width: u32, _height: u32) -> u64 {
+    /// attachments, ping-pong targets), for the memory estimate made before a frame;
+    /// `written`: for each output socket, in declaration order, whether this frame
+    /// writes it (a pass only some outputs need borrows its scratch only for them).
+    fn scratch_bytes(
+        &self,
+        _params: &ParamSet,
+        _written: &[bool],
+        _width: u32,
+        _height: u32,
+    ) -> u64 {
         0
     }
 
