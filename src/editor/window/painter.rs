@@ -23,6 +23,17 @@ pub(super) struct Painter {
     screen_group: wgpu::BindGroup,
     vertices: GrowingBuffer,
     indices: GrowingBuffer,
+    /// The last frame's meshes gathered, kept so that their lists' room is reused.
+    frame: Gathered,
+}
+
+/// A frame's meshes in one vertex and one index list, and a draw for each mesh that
+/// has a visible scissor rectangle.
+#[derive(Default)]
+struct Gathered {
+    vertices: Vec<Vertex>,
+    indices: Vec<u32>,
+    draws: Vec<Draw>,
 }
 
 /// A buffer that grows to fit a frame's meshes.
@@ -48,16 +59,15 @@ impl GrowingBuffer {
         })
     }
 
-    /// Writes `bytes` from the start, growing first when they do not fit.
+    /// Writes `bytes` from the start, growing first when they do not fit. Vertices (20
+    /// bytes) and `u32` indices are whole multiples of wgpu's 4-byte copy alignment.
     fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) {
-        let size = (bytes.len() as u64).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+        let size = bytes.len() as u64;
         if size > self.buffer.size() {
             self.buffer = Self::create(device, self.usage, size.next_power_of_two());
         }
-        if !bytes.is_empty() {
-            let mut padded = bytes.to_vec();
-            padded.resize(size as usize, 0);
-            queue.write_buffer(&self.buffer, 0, &padded);
+        if size > 0 {
+            queue.write_buffer(&self.buffer, 0, bytes);
         }
     }
 }
@@ -166,6 +176,7 @@ impl Painter {
             screen_group,
             vertices: GrowingBuffer::new(device, wgpu::BufferUsages::VERTEX),
             indices: GrowingBuffer::new(device, wgpu::BufferUsages::INDEX),
+            frame: Gathered::default(),
         }
     }
 
@@ -207,17 +218,17 @@ impl Painter {
             0,
             bytemuck::cast_slice(&[size_points[0], size_points[1], 0.0, 0.0]),
         );
-        let (vertices, indices, draws) = gather(primitives, pixels_per_point, size_px);
+        self.frame.gather(primitives, pixels_per_point, size_px);
         self.vertices
-            .write(device, queue, bytemuck::cast_slice(&vertices));
+            .write(device, queue, bytemuck::cast_slice(&self.frame.vertices));
         self.indices
-            .write(device, queue, bytemuck::cast_slice(&indices));
+            .write(device, queue, bytemuck::cast_slice(&self.frame.indices));
 
         let mut pass = cleared_pass(encoder, target, clear);
         pass.set_bind_group(0, &self.screen_group, &[]);
         pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
         pass.set_index_buffer(self.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
-        for draw in &draws {
+        for draw in &self.frame.draws {
             let Some(texture) = renderer.texture(&draw.texture) else {
                 continue;
             };
@@ -298,41 +309,44 @@ fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     })
 }
 
-/// The frame's meshes in one vertex and one index list, and a draw for each mesh that
-/// has a visible scissor rectangle.
-fn gather(
-    primitives: &[ClippedPrimitive],
-    pixels_per_point: f32,
-    size_px: [u32; 2],
-) -> (Vec<Vertex>, Vec<u32>, Vec<Draw>) {
-    let (mut vertices, mut indices, mut draws) = (Vec::new(), Vec::new(), Vec::new());
-    for ClippedPrimitive {
-        clip_rect,
-        primitive,
-    } in primitives
-    {
-        // The editor draws no paint callbacks: its previews are textures.
-        let Primitive::Mesh(mesh) = primitive else {
-            continue;
-        };
-        let Some(scissor) = scissor(*clip_rect, pixels_per_point, size_px) else {
-            continue;
-        };
-        if mesh.indices.is_empty() {
-            continue;
+impl Gathered {
+    /// Gathers `primitives` in place of the last frame's.
+    fn gather(
+        &mut self,
+        primitives: &[ClippedPrimitive],
+        pixels_per_point: f32,
+        size_px: [u32; 2],
+    ) {
+        self.vertices.clear();
+        self.indices.clear();
+        self.draws.clear();
+        for ClippedPrimitive {
+            clip_rect,
+            primitive,
+        } in primitives
+        {
+            // The editor draws no paint callbacks: its previews are textures.
+            let Primitive::Mesh(mesh) = primitive else {
+                continue;
+            };
+            let Some(scissor) = scissor(*clip_rect, pixels_per_point, size_px) else {
+                continue;
+            };
+            if mesh.indices.is_empty() {
+                continue;
+            }
+            let start = self.indices.len() as u32;
+            self.draws.push(Draw {
+                indices: start..start + mesh.indices.len() as u32,
+                base_vertex: self.vertices.len() as i32,
+                scissor,
+                texture: mesh.texture_id,
+                textured: samples_texture(mesh),
+            });
+            self.vertices.extend_from_slice(&mesh.vertices);
+            self.indices.extend_from_slice(&mesh.indices);
         }
-        let start = indices.len() as u32;
-        draws.push(Draw {
-            indices: start..start + mesh.indices.len() as u32,
-            base_vertex: vertices.len() as i32,
-            scissor,
-            texture: mesh.texture_id,
-            textured: samples_texture(mesh),
-        });
-        vertices.extend_from_slice(&mesh.vertices);
-        indices.extend_from_slice(&mesh.indices);
     }
-    (vertices, indices, draws)
 }
 
 /// Whether a mesh reads its texture anywhere but the font atlas's white texel, where
@@ -484,11 +498,9 @@ mod tests {
             "{differing} of {} channels differ by more than 2",
             ours.len()
         );
-        let flat = gather(&primitives, 1.0, SIZE)
-            .2
-            .iter()
-            .filter(|d| !d.textured)
-            .count();
+        let mut gathered = Gathered::default();
+        gathered.gather(&primitives, 1.0, SIZE);
+        let flat = gathered.draws.iter().filter(|d| !d.textured).count();
         assert!(flat > 0, "no mesh took the pipeline that samples nothing");
     }
 
