@@ -140,7 +140,7 @@ impl ApplicationHandler<Wake> for Runner {
 
     fn user_event(&mut self, _: &ActiveEventLoop, Wake::Repaint(when): Wake) {
         if let Some(open) = &mut self.open {
-            open.repaint_at = Some(open.repaint_at.map_or(when, |at| at.min(when)));
+            open.repaint_by(when);
         }
     }
 
@@ -204,8 +204,10 @@ impl Open {
 
         let proxy = proxy.clone();
         ctx.set_request_repaint_callback(move |info| {
-            // Fails only once the loop has ended.
-            let _ = proxy.send_event(Wake::Repaint(Instant::now() + info.delay));
+            if let Some(at) = Instant::now().checked_add(info.delay) {
+                // Fails only once the loop has ended.
+                let _ = proxy.send_event(Wake::Repaint(at));
+            }
         });
         let max_texture_side = render_state.device.limits().max_texture_dimension_2d as usize;
         let input = egui_winit::State::new(
@@ -252,14 +254,15 @@ impl Open {
         let close_requested = raw.viewport().close_requested();
 
         let seconds = self.last_frame_seconds;
-        let output = ctx.run_ui(raw, |ui| self.app.frame(ui, seconds));
+        let mut output = ctx.run_ui(raw, |ui| self.app.frame(ui, seconds));
         self.input
             .handle_platform_output(&self.window, output.platform_output);
-        let mut commands = output
+        let (mut commands, repaint_delay) = output
             .viewport_output
-            .get(&ViewportId::ROOT)
-            .map(|v| v.commands.clone())
-            .unwrap_or_default();
+            .remove(&ViewportId::ROOT)
+            .map_or((Vec::new(), Duration::MAX), |v| {
+                (v.commands, v.repaint_delay)
+            });
         let cancelled = commands.contains(&ViewportCommand::CancelClose);
         commands.retain(|c| *c != ViewportCommand::CancelClose);
         let mut actions = Vec::new();
@@ -297,16 +300,16 @@ impl Open {
         let waited = self.paint(&primitives, &mut textures, output.pixels_per_point, clear);
         self.last_frame_seconds = Some((started.elapsed() - waited).as_secs_f32());
 
-        if let Some(delay) = output
-            .viewport_output
-            .get(&ViewportId::ROOT)
-            .map(|v| v.repaint_delay)
-            .filter(|d| *d < Duration::MAX)
-        {
-            let at = Instant::now() + delay;
-            self.repaint_at = Some(self.repaint_at.map_or(at, |t| t.min(at)));
+        // Duration::MAX, egui's "no frame wanted", has no instant.
+        if let Some(at) = Instant::now().checked_add(repaint_delay) {
+            self.repaint_by(at);
         }
         true
+    }
+
+    /// Asks for a frame by `at`, or by when one was asked for already if sooner.
+    fn repaint_by(&mut self, at: Instant) {
+        self.repaint_at = Some(self.repaint_at.map_or(at, |t| t.min(at)));
     }
 
     /// Draws the frame on the surface and hands it to the present thread, once the last
