@@ -246,20 +246,29 @@ fn a_maps_picture_is_its_layers() {
         node: "map".into(),
         socket: "map".into(),
     };
-    let shown = renderer.picture(&graph, &socket).expect("picture");
-    let gpu = renderer.gpu();
-    let image = inkgraph::runtime::read_display(&gpu.device, &gpu.queue, &shown).expect("read");
-    let layers = inkgraph::nodes::tonal_art_map::generate(&inkgraph::nodes::tam_params(
-        &graph.nodes["map"].params,
-    ))
-    .expect("map")
-    .layers_image();
-    assert_eq!((image.width, image.height), layers.dimensions());
-    let shown: Vec<u8> = image.to_rgb8().pixels().map(|p| p[0]).collect();
-    assert!(
-        shown == layers.into_raw(),
-        "the picture is the layers image"
-    );
+    let mut shows_its_layers = |graph: &inkgraph::graph::Graph, seed: &str| {
+        let shown = renderer.picture(graph, &socket).expect("picture");
+        let gpu = renderer.gpu();
+        let image = inkgraph::runtime::read_display(&gpu.device, &gpu.queue, &shown).expect("read");
+        let layers = inkgraph::nodes::tonal_art_map::generate(&inkgraph::nodes::tam_params(
+            &graph.nodes["map"].params,
+        ))
+        .expect("map")
+        .layers_image();
+        assert_eq!((image.width, image.height), layers.dimensions());
+        let shown: Vec<u8> = image.to_rgb8().pixels().map(|p| p[0]).collect();
+        assert!(
+            shown == layers.into_raw(),
+            "the picture of seed {seed} is its layers image"
+        );
+    };
+    shows_its_layers(&graph, "7");
+    // A picture is uploaded only when it changed: another seed (the same size) is
+    // shown, and going back shows the first again, never a stale texture.
+    let mut reseeded = graph.clone();
+    reseeded.set_param("map", "seed", "8").expect("seed");
+    shows_its_layers(&reseeded, "8");
+    shows_its_layers(&graph, "7 again");
     // A frame socket has no picture: a clear error, not a blank texture.
     let ink = Endpoint {
         node: "tam".into(),

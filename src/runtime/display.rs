@@ -37,6 +37,10 @@ pub struct DisplayTexture {
 #[derive(Default)]
 pub struct Displays {
     textures: std::collections::HashMap<Endpoint, DisplayTexture>,
+    /// The picture last uploaded to a socket's texture ([`Displays::upload`]), so that
+    /// the editor's next request for the same picture (every edit elsewhere in the
+    /// graph asks again) reuses the texture instead of converting and uploading it.
+    pictures: std::collections::HashMap<Endpoint, image::GrayImage>,
     /// The params uniform of each (mode, single-channel) pair, made once.
     params: std::collections::HashMap<(u8, bool), wgpu::Buffer>,
 }
@@ -52,6 +56,7 @@ impl Displays {
     ) -> Result<DisplayTexture, RuntimeError> {
         let device = gpu.device.clone();
         let target = self.target(&device, &shown.socket, shown.texture.size());
+        self.pictures.remove(&shown.socket);
         let mode = match shown.ty {
             SocketType::Normal => 1.0,
             SocketType::Depth | SocketType::Position => 2.0,
@@ -125,30 +130,35 @@ impl Displays {
         Ok(target)
     }
 
-    /// `rgba`, display bytes drawn on the CPU (a parameter socket's picture), written
-    /// into the display texture of `socket`.
+    /// The display texture of `socket` showing `picture` (grey levels), uploaded now
+    /// unless it already shows exactly that picture.
     pub(super) fn upload(
         &mut self,
         gpu: &Gpu,
         socket: &Endpoint,
-        rgba: &image::RgbaImage,
+        picture: image::GrayImage,
     ) -> DisplayTexture {
         let size = wgpu::Extent3d {
-            width: rgba.width(),
-            height: rgba.height(),
+            width: picture.width(),
+            height: picture.height(),
             depth_or_array_layers: 1,
         };
         let target = self.target(&gpu.device, socket, size);
+        if self.pictures.get(socket) == Some(&picture) {
+            return target;
+        }
+        let rgba: Vec<u8> = picture.iter().flat_map(|&g| [g, g, g, 255]).collect();
         gpu.queue.write_texture(
             target.texture.as_image_copy(),
-            rgba.as_raw(),
+            &rgba,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(4 * rgba.width()),
-                rows_per_image: Some(rgba.height()),
+                bytes_per_row: Some(4 * size.width),
+                rows_per_image: Some(size.height),
             },
             size,
         );
+        self.pictures.insert(socket.clone(), picture);
         target
     }
 

@@ -58,7 +58,6 @@ impl Renderer {
                     node.spec.kind, socket.socket
                 ))
             })?;
-        let rgba = image::DynamicImage::ImageLuma8(picture).to_rgba8();
-        Ok(self.displays.upload(&self.gpu, socket, &rgba))
+        Ok(self.displays.upload(&self.gpu, socket, picture))
     }
 }

@@ -15,15 +15,19 @@ impl TonalArtMap {
         let width = self.tones() * (finest + GAP) - GAP;
         let height = (0..self.levels()).map(|l| self.side(l) + GAP).sum::<u32>() - GAP;
         let mut drawn = image::GrayImage::from_pixel(width, height, image::Luma([255]));
+        let texels: &mut [u8] = &mut drawn;
         for tone in 0..self.tones() {
             let mut top = 0;
             for level in (0..self.levels()).rev() {
-                let side = self.side(level);
-                for (i, ink) in self.ink(tone, level).iter().enumerate() {
-                    let (x, y) = (i as u32 % side, i as u32 / side);
-                    drawn.put_pixel(tone * (finest + GAP) + x, top + y, image::Luma([255 - ink]));
+                let side = self.side(level) as usize;
+                let left = (tone * (finest + GAP)) as usize;
+                for (y, inks) in self.ink(tone, level).chunks_exact(side).enumerate() {
+                    let start = (top + y) * width as usize + left;
+                    for (texel, ink) in texels[start..start + side].iter_mut().zip(inks) {
+                        *texel = 255 - ink;
+                    }
                 }
-                top += side + GAP;
+                top += side + GAP as usize;
             }
         }
         drawn
