@@ -203,7 +203,7 @@ impl NodeKind for Scene {
         // floats are packed (12 bytes a pixel). The rest position's pass after it, only
         // where it is read: that depth still held as the model depth, a depth of its
         // own and, packed, an Rgba32Uint target (24).
-        let per_pixel = if written.get(REST).copied().unwrap_or(false) {
+        let per_pixel = if written.get(REST) == Some(&true) {
             24
         } else {
             12

@@ -18,7 +18,7 @@ use wgpu::util::DeviceExt;
 
 use super::formats::texture_2d;
 use super::gpu::Gpu;
-use crate::graph::{Graph, ParamType};
+use crate::graph::{Graph, ParamSet, ParamType};
 use crate::scene::MAX_IMAGE_FILE_BYTES;
 use crate::untrusted::{open_file, read_file, Confinement};
 
@@ -142,6 +142,24 @@ impl ImageCache {
         let image = std::sync::Arc::new(decode(&path)?);
         self.decoded.insert(path, (modified, image.clone()));
         Ok(image)
+    }
+
+    /// [`ImageCache::decoded`] of the image the `Path` parameter `param` of `params`
+    /// names, `None` where it is empty (the kind's built-in); an error starts with
+    /// `param`.
+    pub fn decoded_param(
+        &mut self,
+        base_dir: Option<&Path>,
+        params: &ParamSet,
+        param: &str,
+    ) -> Result<Option<std::sync::Arc<image::RgbaImage>>, String> {
+        match params.path(param) {
+            "" => Ok(None),
+            written => self
+                .decoded(base_dir, written)
+                .map(Some)
+                .map_err(|e| format!("{param}: {e}")),
+        }
     }
 
     /// The file `written` names (resolved and confined), opened to check it may be

@@ -42,13 +42,7 @@ impl Renderer {
                     kind: node.spec.kind.to_string(),
                 })?;
         let (images, base_dir) = (&mut self.images, graph.base_dir.as_deref());
-        let mut load = |param: &str| match node.params.path(param) {
-            "" => Ok(None),
-            written => images
-                .decoded(base_dir, written)
-                .map(Some)
-                .map_err(|e| format!("{param}: {e}")),
-        };
+        let mut load = |param: &str| images.decoded_param(base_dir, &node.params, param);
         let picture = kind
             .picture(&node.params, &mut load)
             .map_err(failed)?

@@ -21,19 +21,15 @@ pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value
     for case in cases.iter().filter(|c| !c.fuse) {
         for node in case.graph.nodes.values().filter(|n| n.spec.kind == "tam") {
             let failed = |e: String| anyhow::anyhow!("{}: node {:?}: {e}", case.name, node.id);
-            let stroke = match node.params.path("stroke") {
-                "" => None,
-                written => Some(
-                    images
-                        .decoded(case.graph.base_dir.as_deref(), written)
-                        .map_err(|e| failed(format!("stroke: {e}")))?,
-                ),
-            };
+            let stroke = images
+                .decoded_param(case.graph.base_dir.as_deref(), &node.params, "stroke")
+                .map_err(failed)?;
             let (params, _) = generator_params(&node.params, stroke.as_ref()).map_err(failed)?;
             let start = Instant::now();
             generate(&params).map_err(|e| failed(format!("tonal art map: {e}")))?;
             let ms = start.elapsed().as_secs_f64() * 1e3;
-            let stroke = match node.params.path("stroke") {
+            let written = node.params.path("stroke");
+            let stroke = match written {
                 "" => "the built-in stroke".to_string(),
                 written => format!("the stroke {written}"),
             };
@@ -48,7 +44,7 @@ pub(super) fn generation(cases: &[Case]) -> anyhow::Result<Vec<serde_json::Value
             );
             rows.push(serde_json::json!({
                 "graph": case.name, "node": node.id, "tones": params.tones,
-                "size": params.size, "levels": params.levels, "stroke": node.params.path("stroke"),
+                "size": params.size, "levels": params.levels, "stroke": written,
                 "ms": ms, "profile": build_profile(),
             }));
         }
